@@ -1,0 +1,321 @@
+#include "engine/run.hpp"
+
+#include <tbb/global_control.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "engine/study_problem.hpp"
+#include "solvers/grid_solver.hpp"
+#include "solvers/registry.hpp"
+
+#ifndef REHABOPT_VERSION
+#error "REHABOPT_VERSION must be defined by the build"
+#endif
+
+namespace rehabopt {
+namespace {
+using nlohmann::json;
+
+std::string UtcNow(const char* format) {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[64];
+  std::strftime(buf, sizeof buf, format, &tm);
+  return buf;
+}
+
+std::string HostName() {
+  char buf[256] = {};
+  return gethostname(buf, sizeof buf - 1) == 0 ? buf : "unknown";
+}
+
+std::string Num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+// Written next to the target and renamed over it, so a reader never sees half a file.
+void WriteAtomically(const std::filesystem::path& path, const std::string& content) {
+  const std::filesystem::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << content;
+    if (!out.flush()) throw std::runtime_error("cannot write " + tmp.string());
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+std::filesystem::path MakeRunDirectory(const std::filesystem::path& base, const std::string& study) {
+  const std::filesystem::path parent = base / study;
+  std::filesystem::create_directories(parent);
+  const std::string stamp = UtcNow("%Y%m%dT%H%M%SZ");
+  for (int k = 1;; ++k) {
+    const std::filesystem::path dir = parent / (k == 1 ? stamp : stamp + "-" + std::to_string(k));
+    if (std::filesystem::create_directory(dir)) return dir;
+  }
+}
+
+std::string CsvField(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += (c == '"') ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+// One row per evaluation, appended and flushed as each arrives.
+class EvaluationCsv {
+ public:
+  EvaluationCsv(const std::filesystem::path& path, const Study& s, const StudyProblem& p)
+      : out_(path), study_(s), problem_(p) {
+    out_ << "run,index,finite_difference_probe,status,message,wall_time_s";
+    for (const auto& d : s.design) out_ << ',' << d.name;
+    out_ << ",objective:" << s.objective.label << ",feasible,violation";
+    for (const auto& m : s.metrics) out_ << ',' << m.label;
+    out_ << '\n' << std::flush;
+  }
+
+  void Write(const std::string& run, const Evaluation& e) {
+    out_ << CsvField(run) << ',' << e.index << ',' << (e.for_gradient ? 1 : 0) << ','
+         << (e.value.status.ok() ? "ok" : "failed") << ',' << CsvField(e.value.status.message) << ','
+         << Num(e.wall_seconds);
+    for (std::size_t i = 0; i < study_.design.size(); ++i) out_ << ',' << Num(e.x[i] / study_.design[i].unit.to_si);
+    const bool ok = e.value.status.ok();
+    out_ << ',' << (ok ? Num(e.value.objective / study_.objective.unit.to_si) : "") << ','
+         << (e.feasible ? 1 : 0) << ',' << (ok ? Num(e.violation) : "");
+    for (const auto& m : study_.metrics) {
+      out_ << ',';
+      if (ok) out_ << Num(e.value.outputs[problem_.OutputIndex(m)] / m.unit.to_si);
+    }
+    out_ << '\n' << std::flush;
+  }
+
+ private:
+  std::ofstream out_;
+  const Study& study_;
+  const StudyProblem& problem_;
+};
+
+json DesignJson(const Study& s, const std::vector<double>& x) {
+  json d = json::object();
+  for (std::size_t i = 0; i < s.design.size(); ++i) d[s.design[i].name] = x[i] / s.design[i].unit.to_si;
+  return d;
+}
+
+// `tolerance`: the run's constraint tolerance, so that "satisfied" agrees with "feasible".
+json PointJson(const Study& s, const StudyProblem& p, const std::string& label, const std::vector<double>& x,
+               const PointValue& v, double violation, bool feasible, double tolerance) {
+  json j{{"label", label}, {"design", DesignJson(s, x)}, {"status", v.status.ok() ? "ok" : "failed"}};
+  if (!v.status.ok()) {
+    j["message"] = v.status.message;
+    j["feasible"] = false;
+    return j;
+  }
+  j["objective"] = v.objective / s.objective.unit.to_si;
+  j["feasible"] = feasible;
+  j["violation"] = violation;
+  json cons = json::array();
+  for (std::size_t i = 0; i < s.constraints.size(); ++i) {
+    const Constraint& c = s.constraints[i];
+    const double u = c.metric.unit.to_si;
+    const double g = v.constraints[i];
+    json cj{{"metric", c.metric.label}, {"value", g / u}};
+    cj["lower"] = std::isfinite(c.lower) ? json(c.lower / u) : json(nullptr);
+    cj["upper"] = std::isfinite(c.upper) ? json(c.upper / u) : json(nullptr);
+    cj["satisfied"] = g >= c.lower - tolerance && g <= c.upper + tolerance;
+    cons.push_back(cj);
+  }
+  j["constraints"] = cons;
+  json metrics = json::object();
+  for (const Metric& m : s.metrics) metrics[m.label] = v.outputs[p.OutputIndex(m)] / m.unit.to_si;
+  j["metrics"] = metrics;
+  return j;
+}
+
+// Over the grid: how many nodes are feasible, the share of the design box they cover, and
+// the extent of each design variable over them (the paper's Fig. 5 region).
+json FeasibleRegionJson(const Study& s, const SolveResult& r) {
+  int total = 0, feasible = 0;
+  std::vector<double> lo(s.design.size(), INFINITY), hi(s.design.size(), -INFINITY);
+  for (const Evaluation& e : r.history) {
+    ++total;
+    if (!e.feasible) continue;
+    ++feasible;
+    for (std::size_t i = 0; i < s.design.size(); ++i) {
+      lo[i] = std::min(lo[i], e.x[i]);
+      hi[i] = std::max(hi[i], e.x[i]);
+    }
+  }
+  double box = 1.0;
+  std::string unit;
+  json extents = json::object();
+  for (std::size_t i = 0; i < s.design.size(); ++i) {
+    const DesignVariable& d = s.design[i];
+    box *= (d.upper - d.lower) / d.unit.to_si;
+    if (!unit.empty()) unit += '*';
+    unit += d.unit.suffix.empty() ? std::string_view("1") : d.unit.suffix;
+    if (feasible > 0) extents[d.name] = {lo[i] / d.unit.to_si, hi[i] / d.unit.to_si};
+  }
+  return {{"nodes", total},
+          {"feasible_nodes", feasible},
+          {"feasible_fraction", total ? static_cast<double>(feasible) / total : 0.0},
+          {"feasible_measure", total ? box * feasible / total : 0.0},
+          {"measure_unit", unit},
+          {"extents", extents}};
+}
+
+// Is `a` at least as good as `b` in every metric and better in one?
+bool Dominates(const Study& s, const StudyProblem& p, const PointValue& a, const PointValue& b) {
+  bool strictly = false;
+  for (const auto& [m, maximize] : s.dominance) {
+    const double va = a.outputs[p.OutputIndex(m)], vb = b.outputs[p.OutputIndex(m)];
+    const double gain = maximize ? va - vb : vb - va;
+    const double tol = 1e-12 * (1.0 + std::abs(vb));
+    if (gain < -tol) return false;
+    if (gain > tol) strictly = true;
+  }
+  return strictly;
+}
+
+}  // namespace
+
+StudyOutcome RunStudy(Study study, const RunOptions& options) {
+  if (options.seed) {
+    study.seed = *options.seed;
+    for (SolverRun& r : study.solvers) r.options.seed = *options.seed;
+    study.resolved.get_as<toml::table>("study")->insert_or_assign("seed", static_cast<std::int64_t>(*options.seed));
+  }
+  const int threads = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, threads);
+
+  StudyOutcome outcome;
+  outcome.results_dir = MakeRunDirectory(options.output_dir, study.name);
+  const std::string started = UtcNow("%Y-%m-%dT%H:%M:%SZ");
+  toml::table run_info{{"rehabopt_version", REHABOPT_VERSION}, {"started_utc", started},
+                       {"threads", threads}, {"host", HostName()},
+                       {"hardware_threads", static_cast<std::int64_t>(std::thread::hardware_concurrency())}};
+  study.resolved.insert_or_assign("run", run_info);
+  {
+    std::ostringstream os;
+    os << "# Resolved by rehabopt " << REHABOPT_VERSION << " from " << study.file
+       << ": every default filled in; [run] says where and how it ran.\n"
+       << study.resolved << '\n';
+    WriteAtomically(outcome.results_dir / "study.resolved.toml", os.str());
+  }
+
+  const StudyProblem problem(study);
+  EvaluationCsv csv(outcome.results_dir / "evaluations.csv", study, problem);
+
+  json runs = json::array(), points = json::array();
+  std::vector<PointValue> candidates;  // every feasible non-probe evaluation, for dominance
+  std::vector<std::pair<std::string, PointValue>> feasible_bests;
+  bool any_failure = false, any_feasible = false;
+  for (const SolverRun& run : study.solvers) {
+    std::unique_ptr<Solver> solver;
+    if (run.backend == "grid") {
+      std::vector<std::vector<double>> axes;
+      for (const auto& d : study.design) axes.push_back(GridAxisFor(d, run));
+      solver = std::make_unique<GridSolver>(std::move(axes));
+    } else {
+      solver = MakeSolver(run.backend);
+    }
+    SolveResult r = solver->Solve(problem, run.options,
+                                  [&](const Evaluation& e) { csv.Write(run.backend, e); });
+    json rj{{"backend", run.backend},
+            {"termination", TerminationName(r.termination)},
+            {"termination_text", TerminationText(r.termination)},
+            {"message", r.message},
+            {"evaluations", r.num_evaluations},
+            {"failed_evaluations", std::count_if(r.history.begin(), r.history.end(),
+                                                 [](const Evaluation& e) { return !e.value.status.ok(); })},
+            {"wall_time_s", r.wall_seconds}};
+    if (r.has_best()) {
+      const Evaluation& b = r.best();
+      rj["best"] = PointJson(study, problem, run.backend + " best", b.x, b.value, b.violation, b.feasible,
+                             run.options.constraint_tolerance);
+      points.push_back(rj["best"]);
+      any_feasible = any_feasible || b.feasible;
+      if (b.feasible) feasible_bests.emplace_back(run.backend + " best", b.value);
+    }
+    if (run.backend == "grid") rj["feasible_region"] = FeasibleRegionJson(study, r);
+    any_failure = any_failure || IsFailure(r.termination);
+    for (const Evaluation& e : r.history) {
+      if (e.feasible && !e.for_gradient) candidates.push_back(e.value);
+    }
+    runs.push_back(rj);
+  }
+
+  json summary{{"study",
+                {{"name", study.name}, {"description", study.description}, {"file", study.file},
+                 {"problem", study.problem->kind}, {"seed", study.seed}, {"threads", threads},
+                 {"rehabopt_version", REHABOPT_VERSION}, {"started_utc", started},
+                 {"results_dir", outcome.results_dir.string()}}}};
+  json vars = json::array();
+  for (const auto& d : study.design) {
+    vars.push_back({{"name", d.name}, {"lower", d.lower / d.unit.to_si}, {"upper", d.upper / d.unit.to_si},
+                    {"initial", d.initial / d.unit.to_si}});
+  }
+  summary["design_variables"] = vars;
+  summary["objective"] = {{"metric", study.objective.label}, {"sense", study.maximize ? "maximize" : "minimize"}};
+  json cons = json::array();
+  for (const auto& c : study.constraints) {
+    const double u = c.metric.unit.to_si;
+    cons.push_back({{"metric", c.metric.label},
+                    {"lower", std::isfinite(c.lower) ? json(c.lower / u) : json(nullptr)},
+                    {"upper", std::isfinite(c.upper) ? json(c.upper / u) : json(nullptr)}});
+  }
+  summary["constraints"] = cons;
+  summary["runs"] = runs;
+
+  if (study.reference) {
+    const ReferencePoint& ref = *study.reference;
+    PointValue v;
+    problem.Evaluate(ref.x, v);
+    double violation = 0.0;
+    for (std::size_t i = 0; v.status.ok() && i < study.constraints.size(); ++i) {
+      violation += std::max(0.0, study.constraints[i].lower - v.constraints[i]) +
+                   std::max(0.0, v.constraints[i] - study.constraints[i].upper);
+    }
+    const double tolerance = study.solvers.front().options.constraint_tolerance;
+    const bool feasible = v.status.ok() && violation <= tolerance;
+    json rp = PointJson(study, problem, ref.label, ref.x, v, violation, feasible, tolerance);
+    rp["reference"] = true;
+    points.push_back(rp);
+    if (!study.dominance.empty() && v.status.ok()) {
+      json dom{{"reference", ref.label}};
+      json metrics = json::array();
+      for (const auto& [m, maximize] : study.dominance) {
+        metrics.push_back({{"metric", m.label}, {"sense", maximize ? "maximize" : "minimize"}});
+      }
+      dom["metrics"] = metrics;
+      int count = 0;
+      for (const PointValue& c : candidates) count += Dominates(study, problem, c, v) ? 1 : 0;
+      json by = json::array();
+      for (const auto& [label, best] : feasible_bests) {
+        if (Dominates(study, problem, best, v)) by.push_back(label);
+      }
+      dom["dominated"] = count > 0;
+      dom["dominating_evaluations"] = count;
+      dom["feasible_evaluations"] = candidates.size();
+      dom["dominated_by_reported_points"] = by;
+      summary["reference_dominance"] = dom;
+    }
+  }
+  summary["points"] = points;
+
+  outcome.exit_code = any_failure ? kExitSolverFailed : (any_feasible ? kExitOk : kExitNoFeasible);
+  summary["exit_code"] = outcome.exit_code;
+  outcome.summary = summary;
+  WriteAtomically(outcome.results_dir / "summary.json", summary.dump(2) + "\n");
+  WriteAtomically(outcome.results_dir / "summary.md", SummaryMarkdown(summary));
+  return outcome;
+}
+
+}  // namespace rehabopt

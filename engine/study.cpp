@@ -1,0 +1,703 @@
+#include "engine/study.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "solvers/grid_solver.hpp"
+#include "solvers/registry.hpp"
+
+namespace rehabopt {
+
+std::vector<double> GridAxisFor(const DesignVariable& d, const SolverRun& run) {
+  if (d.upper == d.lower) return {d.lower};
+  return GridAxis(d.lower, d.upper, d.grid_step.value_or((d.upper - d.lower) / (run.grid_points - 1)));
+}
+
+StudyError::StudyError(std::vector<std::string> issues, int unavailable_backends)
+    : std::runtime_error([&] {
+        std::string all;
+        for (const auto& i : issues) all += (all.empty() ? "" : "\n") + i;
+        return all;
+      }()),
+      issues_(std::move(issues)),
+      unavailable_backends_(unavailable_backends) {}
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string Join(const std::vector<std::string>& items) {
+  std::string s;
+  for (const auto& i : items) s += (s.empty() ? "" : ", ") + i;
+  return s;
+}
+
+std::string Num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+// Reads one study file and collects every problem it finds.
+class Reader {
+ public:
+  explicit Reader(std::string file) : file_(std::move(file)) {}
+
+  std::vector<std::string>& issues() { return issues_; }
+  int unavailable() const { return unavailable_; }
+
+  void Error(const toml::source_region& at, const std::string& message, bool unavailable = false) {
+    if (unavailable) ++unavailable_;
+    std::ostringstream os;
+    os << file_ << ':' << at.begin.line << ':' << at.begin.column << ": " << message;
+    issues_.push_back(os.str());
+  }
+
+  // Every key of `t` must be in `allowed`; `what` names the table in messages.
+  void CheckKeys(const toml::table& t, const std::string& what, const std::vector<std::string>& allowed) {
+    for (auto&& [key, node] : t) {
+      if (std::find(allowed.begin(), allowed.end(), key.str()) == allowed.end()) {
+        Error(key.source(), "unknown key '" + std::string(key.str()) + "' in " + what +
+                                "; valid keys: " + Join(allowed));
+      }
+    }
+  }
+
+  const toml::table* Table(const toml::table& root, const std::string& key, bool required) {
+    const toml::node* n = root.get(key);
+    if (!n) {
+      if (required) Error(root.source(), "missing table [" + key + "]");
+      return nullptr;
+    }
+    if (!n->is_table()) {
+      Error(n->source(), "'" + key + "' must be a table [" + key + "]");
+      return nullptr;
+    }
+    return n->as_table();
+  }
+
+  // A table or an array of tables ([[key]]), as a list.
+  std::vector<const toml::table*> Tables(const toml::table& root, const std::string& key) {
+    std::vector<const toml::table*> out;
+    const toml::node* n = root.get(key);
+    if (!n) return out;
+    if (n->is_table()) {
+      out.push_back(n->as_table());
+    } else if (n->is_array_of_tables()) {
+      for (const toml::node& e : *n->as_array()) out.push_back(e.as_table());
+    } else {
+      Error(n->source(), "'" + key + "' must be a table [" + key + "] or tables [[" + key + "]]");
+    }
+    return out;
+  }
+
+  std::optional<std::string> String(const toml::table& t, const std::string& key, const std::string& what,
+                                    bool required) {
+    const toml::node* n = t.get(key);
+    if (!n) {
+      if (required) Error(t.source(), "missing key '" + key + "' in " + what);
+      return std::nullopt;
+    }
+    if (!n->is_string()) {
+      Error(n->source(), "key '" + key + "' in " + what + " must be a string");
+      return std::nullopt;
+    }
+    return std::string(*n->value<std::string_view>());
+  }
+
+  std::optional<double> NumberNode(const toml::node& n, const std::string& key, const std::string& what) {
+    if (!n.is_number()) {
+      Error(n.source(), "key '" + key + "' in " + what + " must be a number");
+      return std::nullopt;
+    }
+    const double v = *n.value<double>();
+    if (!std::isfinite(v)) {
+      Error(n.source(), "key '" + key + "' in " + what + " must be a finite number, got " + Num(v));
+      return std::nullopt;
+    }
+    return v;
+  }
+
+  std::optional<double> Number(const toml::table& t, const std::string& key, const std::string& what,
+                               bool required) {
+    const toml::node* n = t.get(key);
+    if (!n) {
+      if (required) Error(t.source(), "missing key '" + key + "' in " + what);
+      return std::nullopt;
+    }
+    return NumberNode(*n, key, what);
+  }
+
+  std::optional<std::int64_t> Integer(const toml::table& t, const std::string& key, const std::string& what,
+                                      std::int64_t min_value) {
+    const toml::node* n = t.get(key);
+    if (!n) return std::nullopt;
+    if (!n->is_integer()) {
+      Error(n->source(), "key '" + key + "' in " + what + " must be an integer");
+      return std::nullopt;
+    }
+    const std::int64_t v = *n->value<std::int64_t>();
+    if (v < min_value) {
+      Error(n->source(), "key '" + key + "' in " + what + " must be >= " + std::to_string(min_value) +
+                             ", got " + std::to_string(v));
+      return std::nullopt;
+    }
+    return v;
+  }
+
+  // A number (size 1) or an array of exactly `size` numbers.
+  std::optional<std::vector<double>> Numbers(const toml::node& n, const std::string& key,
+                                             const std::string& what, std::size_t size) {
+    std::vector<double> out;
+    if (size == 1 && n.is_number()) {
+      auto v = NumberNode(n, key, what);
+      if (!v) return std::nullopt;
+      return std::vector<double>{*v};
+    }
+    const toml::array* a = n.as_array();
+    if (!a || a->size() != size) {
+      Error(n.source(), "key '" + key + "' in " + what + " must be " +
+                            (size == 1 ? std::string("a number") : "an array of " + std::to_string(size) + " numbers"));
+      return std::nullopt;
+    }
+    for (const toml::node& e : *a) {
+      auto v = NumberNode(e, key, what);
+      if (!v) return std::nullopt;
+      out.push_back(*v);
+    }
+    return out;
+  }
+
+ private:
+  std::string file_;
+  std::vector<std::string> issues_;
+  int unavailable_ = 0;  // issues that only name a back-end this build lacks
+};
+
+toml::array ToArray(const std::vector<double>& v) {
+  toml::array a;
+  for (double x : v) a.push_back(x);
+  return a;
+}
+
+// Builds Study from the parsed document; issues go to the reader.
+class StudyBuilder {
+ public:
+  StudyBuilder(Reader& r, const toml::table& root, Study& s) : r_(r), root_(root), s_(s) {}
+
+  void Build() {
+    r_.CheckKeys(root_, "the study file",
+                 {"study", "problem", "design", "objective", "constraint", "solver", "reference", "comparison"});
+    ReadStudyTable();
+    if (!ReadProblem()) return;  // the rest depends on the problem kind
+    ReadDesign();
+    ReadFixedParameters();
+    ReadObjective();
+    ReadConstraints();
+    ReadSolvers();
+    ReadReference();
+    ReadComparison();
+    CollectMetrics();
+  }
+
+ private:
+  void ReadStudyTable() {
+    const toml::table* t = r_.Table(root_, "study", true);
+    if (!t) return;
+    r_.CheckKeys(*t, "[study]", {"name", "description", "seed"});
+    if (auto name = r_.String(*t, "name", "[study]", true)) {
+      const bool ok = !name->empty() && std::all_of(name->begin(), name->end(), [](char c) {
+        return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
+      });
+      if (!ok) r_.Error(t->get("name")->source(), "[study] name must be letters, digits, '_', '-' or '.' (it names the results folder), got '" + *name + "'");
+      s_.name = *name;
+    }
+    s_.description = r_.String(*t, "description", "[study]", false).value_or("");
+    if (auto seed = r_.Integer(*t, "seed", "[study]", 0)) s_.seed = static_cast<std::uint64_t>(*seed);
+    Resolved("study").insert_or_assign("seed", static_cast<std::int64_t>(s_.seed));
+  }
+
+  bool ReadProblem() {
+    problem_table_ = r_.Table(root_, "problem", true);
+    if (!problem_table_) return false;
+    auto kind = r_.String(*problem_table_, "kind", "[problem]", true);
+    if (!kind) return false;
+    s_.problem = FindProblem(*kind);
+    if (!s_.problem) {
+      std::vector<std::string> kinds;
+      for (const auto& p : ProblemRegistry()) kinds.push_back(p.kind);
+      r_.Error(problem_table_->get("kind")->source(),
+               "unknown problem kind '" + *kind + "'; valid choices: " + Join(kinds));
+      return false;
+    }
+    s_.parameters.assign(s_.problem->parameters.size(), std::nan(""));
+    return true;
+  }
+
+  // Resolves a name with unit to a problem parameter; reports what is wrong.
+  int Parameter(const std::string& written, const toml::source_region& at, Unit* unit) {
+    const UnitName un = SplitUnitName(written);
+    const int idx = s_.problem->IndexOf(un.base);
+    if (idx < 0) {
+      std::vector<std::string> valid;
+      for (const auto& p : s_.problem->parameters) valid.push_back(AcceptedSpellings(p.name, p.quantity));
+      r_.Error(at, "'" + written + "' is not a parameter of " + s_.problem->kind + "; valid: " + Join(valid));
+      return -1;
+    }
+    const ParameterSpec& p = s_.problem->parameters[idx];
+    if (un.unit.quantity != p.quantity) {
+      r_.Error(at, "'" + written + "': parameter '" + p.name + "' is " + std::string(QuantityName(p.quantity)) +
+                       "; write it as " + AcceptedSpellings(p.name, p.quantity));
+      return -1;
+    }
+    *unit = un.unit;
+    return idx;
+  }
+
+  bool InPhysicalRange(int idx, double si, const toml::source_region& at, const std::string& written,
+                       const Unit& unit) {
+    const ParameterSpec& p = s_.problem->parameters[idx];
+    if (si < p.lower - 1e-12 || si > p.upper + 1e-12) {
+      r_.Error(at, "'" + written + "' = " + Num(si / unit.to_si) + " is outside the range of " + p.name +
+                       ", [" + Num(p.lower / unit.to_si) + ", " + Num(p.upper / unit.to_si) + "]");
+      return false;
+    }
+    return true;
+  }
+
+  void ReadDesign() {
+    const std::vector<const toml::table*> tables = r_.Tables(root_, "design");
+    if (tables.empty()) r_.Error(root_.source(), "missing [[design]]: a study needs at least one design variable");
+    toml::array* resolved = Resolved().get_as<toml::array>("design");
+    for (std::size_t k = 0; k < tables.size(); ++k) {
+      const toml::table& t = *tables[k];
+      const std::string what = "[[design]] #" + std::to_string(k + 1);
+      r_.CheckKeys(t, what, {"name", "lower", "upper", "initial", "grid_step"});
+      auto name = r_.String(t, "name", what, true);
+      auto lo = r_.Number(t, "lower", what, true);
+      auto hi = r_.Number(t, "upper", what, true);
+      auto init = r_.Number(t, "initial", what, false);
+      auto step = r_.Number(t, "grid_step", what, false);
+      if (!name) continue;
+      DesignVariable v;
+      v.name = *name;
+      v.parameter = Parameter(*name, t.get("name")->source(), &v.unit);
+      if (v.parameter < 0 || !lo || !hi) continue;
+      for (const auto& d : s_.design) {
+        if (d.parameter == v.parameter) {
+          r_.Error(t.get("name")->source(), "parameter of '" + *name + "' is already a design variable ('" + d.name + "')");
+        }
+      }
+      if (*lo > *hi) {
+        r_.Error(t.get("lower")->source(), what + " '" + *name + "': lower = " + Num(*lo) + " > upper = " + Num(*hi));
+        continue;
+      }
+      const double init_value = init.value_or(0.5 * (*lo + *hi));
+      if (init && (*init < *lo || *init > *hi)) {
+        r_.Error(t.get("initial")->source(), what + " '" + *name + "': initial = " + Num(*init) +
+                                                 " is outside [" + Num(*lo) + ", " + Num(*hi) + "]");
+        continue;
+      }
+      if (step && !(*step > 0)) {
+        r_.Error(t.get("grid_step")->source(), what + " '" + *name + "': grid_step must be > 0, got " + Num(*step));
+        continue;
+      }
+      const double u = v.unit.to_si;
+      if (!InPhysicalRange(v.parameter, *lo * u, t.get("lower")->source(), *name, v.unit) ||
+          !InPhysicalRange(v.parameter, *hi * u, t.get("upper")->source(), *name, v.unit)) {
+        continue;
+      }
+      v.lower = *lo * u, v.upper = *hi * u, v.initial = init_value * u;
+      if (step) v.grid_step = *step * u;
+      if (resolved && k < resolved->size()) {
+        (*resolved)[k].as_table()->insert_or_assign("initial", init_value);
+      }
+      s_.design.push_back(v);
+    }
+  }
+
+  void ReadFixedParameters() {
+    std::vector<bool> fixed(s_.parameters.size(), false);
+    for (auto&& [key, node] : *problem_table_) {
+      if (key.str() == "kind") continue;
+      Unit unit;
+      const int idx = Parameter(std::string(key.str()), key.source(), &unit);
+      if (idx < 0) continue;
+      auto v = r_.NumberNode(node, std::string(key.str()), "[problem]");
+      if (!v) continue;
+      const std::string written(key.str());
+      for (const auto& d : s_.design) {
+        if (d.parameter == idx) {
+          r_.Error(key.source(), "'" + written + "' is fixed in [problem] and also a design variable ('" + d.name + "')");
+        }
+      }
+      if (!InPhysicalRange(idx, *v * unit.to_si, node.source(), std::string(key.str()), unit)) continue;
+      s_.parameters[idx] = *v * unit.to_si;
+      fixed[idx] = true;
+    }
+    for (const auto& d : s_.design) fixed[d.parameter] = true;
+    for (std::size_t i = 0; i < fixed.size(); ++i) {
+      const ParameterSpec& p = s_.problem->parameters[i];
+      if (!fixed[i]) {
+        r_.Error(problem_table_->source(), "parameter '" + p.name + "' has no value: add " +
+                                               AcceptedSpellings(p.name, p.quantity) +
+                                               " to [problem], or a [[design]] entry for it");
+      }
+    }
+  }
+
+  // The evaluator named in `t` with the settings in `t` (keys not in `own_keys`); shared
+  // with earlier uses of the same evaluator and settings.
+  std::optional<int> Use(const toml::table& t, const std::string& what, const std::vector<std::string>& own_keys,
+                         toml::table* resolved) {
+    auto name = r_.String(t, "evaluator", what, true);
+    if (!name) return std::nullopt;
+    const EvaluatorSpec* spec = FindEvaluator(*name);
+    if (!spec || spec->problem_kind != s_.problem->kind) {
+      std::vector<std::string> valid;
+      for (const auto& e : EvaluatorRegistry()) {
+        if (e.problem_kind == s_.problem->kind) valid.push_back(e.name);
+      }
+      r_.Error(t.get("evaluator")->source(), "unknown evaluator '" + *name + "' for problem " +
+                                                 s_.problem->kind + "; valid choices: " + Join(valid));
+      return std::nullopt;
+    }
+    Settings settings = spec->Defaults();
+    std::vector<std::string> allowed = own_keys;
+    for (const SettingSpec& ss : spec->settings) allowed.push_back(AcceptedSpellings(ss.name, ss.quantity));
+    std::map<std::string, toml::source_region> where;
+    bool ok = true;
+    for (auto&& [key, node] : t) {
+      const std::string k(key.str());
+      if (std::find(own_keys.begin(), own_keys.end(), k) != own_keys.end()) continue;
+      const UnitName un = SplitUnitName(k);
+      const auto it = std::find_if(spec->settings.begin(), spec->settings.end(),
+                                   [&](const SettingSpec& ss) { return ss.name == un.base; });
+      if (it == spec->settings.end() || it->quantity != un.unit.quantity) {
+        r_.Error(key.source(), "unknown key '" + k + "' in " + what + " (evaluator " + spec->name +
+                                   "); valid keys: " + Join(allowed));
+        ok = false;
+        continue;
+      }
+      auto values = r_.Numbers(node, k, what, it->default_value.size());
+      if (!values) {
+        ok = false;
+        continue;
+      }
+      for (double& v : *values) v *= un.unit.to_si;
+      settings[it->name] = *values;
+      where[it->name] = node.source();
+    }
+    if (!ok) return std::nullopt;
+    // Defaults written into the resolved study in the display unit.
+    for (const SettingSpec& ss : spec->settings) {
+      if (where.count(ss.name)) continue;
+      const Unit u = DisplayUnit(ss.quantity);
+      std::vector<double> shown;
+      for (double v : ss.default_value) shown.push_back(v / u.to_si);
+      if (resolved) {
+        if (shown.size() == 1) {
+          resolved->insert_or_assign(WithUnit(ss.name, u), shown[0]);
+        } else {
+          resolved->insert_or_assign(WithUnit(ss.name, u), ToArray(shown));
+        }
+      }
+    }
+    for (std::size_t i = 0; i < s_.evaluators.size(); ++i) {
+      if (s_.evaluators[i].spec == spec && s_.evaluators[i].settings == settings) return static_cast<int>(i);
+    }
+    try {
+      s_.evaluators.push_back({spec, settings, spec->make(settings)});
+    } catch (const SettingError& e) {
+      auto w = where.find(e.setting());
+      r_.Error(w != where.end() ? w->second : t.source(), what + ": " + e.what());
+      return std::nullopt;
+    }
+    return static_cast<int>(s_.evaluators.size() - 1);
+  }
+
+  std::optional<Metric> Output(int evaluator, const toml::table& t, const std::string& what) {
+    auto written = r_.String(t, "output", what, true);
+    if (!written) return std::nullopt;
+    const Evaluator& e = *s_.evaluators[evaluator].evaluator;
+    const UnitName un = SplitUnitName(*written);
+    const int idx = e.OutputIndex(un.base);
+    std::vector<std::string> valid;
+    for (const auto& o : e.outputs()) valid.push_back(AcceptedSpellings(o.name, o.quantity));
+    if (idx < 0 || e.outputs()[idx].quantity != un.unit.quantity) {
+      r_.Error(t.get("output")->source(), "evaluator " + e.name() + " has no output '" + *written +
+                                              "'; valid outputs: " + Join(valid));
+      return std::nullopt;
+    }
+    return Metric{evaluator, idx, e.name() + "." + *written, un.unit};
+  }
+
+  void ReadObjective() {
+    const toml::table* t = r_.Table(root_, "objective", true);
+    if (!t) return;
+    const std::vector<std::string> own{"evaluator", "output", "sense"};
+    auto ev = Use(*t, "[objective]", own, &Resolved("objective"));
+    auto sense = r_.String(*t, "sense", "[objective]", true);
+    if (sense && *sense != "minimize" && *sense != "maximize") {
+      r_.Error(t->get("sense")->source(), "[objective] sense must be \"minimize\" or \"maximize\", got \"" + *sense + "\"");
+    }
+    s_.maximize = sense && *sense == "maximize";
+    if (!ev) return;
+    if (auto m = Output(*ev, *t, "[objective]")) s_.objective = *m;
+  }
+
+  void ReadConstraints() {
+    const auto tables = r_.Tables(root_, "constraint");
+    toml::array* resolved = Resolved().get_as<toml::array>("constraint");
+    for (std::size_t k = 0; k < tables.size(); ++k) {
+      const toml::table& t = *tables[k];
+      const std::string what = "[[constraint]] #" + std::to_string(k + 1);
+      toml::table* rt = resolved && k < resolved->size() ? (*resolved)[k].as_table() : nullptr;
+      auto ev = Use(t, what, {"evaluator", "output", "lower", "upper"}, rt);
+      auto lo = r_.Number(t, "lower", what, false);
+      auto hi = r_.Number(t, "upper", what, false);
+      if (!lo && !hi) r_.Error(t.source(), what + " needs 'lower', 'upper' or both");
+      if (lo && hi && *lo > *hi) {
+        r_.Error(t.get("lower")->source(), what + ": lower = " + Num(*lo) + " > upper = " + Num(*hi));
+        continue;
+      }
+      if (!ev) continue;
+      auto m = Output(*ev, t, what);
+      if (!m || (!lo && !hi)) continue;
+      s_.constraints.push_back({*m, lo ? *lo * m->unit.to_si : -kInf, hi ? *hi * m->unit.to_si : kInf});
+    }
+  }
+
+  void ReadSolvers() {
+    const auto tables = r_.Tables(root_, "solver");
+    if (tables.empty()) r_.Error(root_.source(), "missing [solver] (or [[solver]] tables): which back-end runs the study?");
+    toml::node* rnode = Resolved().get("solver");
+    for (std::size_t k = 0; k < tables.size(); ++k) {
+      const toml::table& t = *tables[k];
+      const std::string what = tables.size() == 1 ? "[solver]" : "[[solver]] #" + std::to_string(k + 1);
+      r_.CheckKeys(t, what, {"backend", "xtol_rel", "ftol_rel", "ftol_abs", "max_evaluations", "max_time_s",
+                             "constraint_tolerance", "finite_difference", "grid_points", "on_evaluation_failure"});
+      SolverRun run;
+      auto backend = r_.String(t, "backend", what, true);
+      if (!backend) continue;
+      run.backend = *backend;
+      SolverOptions& o = run.options;
+      o.xtol_rel = r_.Number(t, "xtol_rel", what, false).value_or(o.xtol_rel);
+      o.ftol_rel = r_.Number(t, "ftol_rel", what, false).value_or(o.ftol_rel);
+      o.ftol_abs = r_.Number(t, "ftol_abs", what, false).value_or(o.ftol_abs);
+      o.max_evaluations = static_cast<int>(r_.Integer(t, "max_evaluations", what, 0).value_or(o.max_evaluations));
+      o.max_time_seconds = r_.Number(t, "max_time_s", what, false).value_or(o.max_time_seconds);
+      o.constraint_tolerance = r_.Number(t, "constraint_tolerance", what, false).value_or(o.constraint_tolerance);
+      if (auto fd = r_.String(t, "finite_difference", what, false)) {
+        if (*fd == "forward") {
+          o.finite_difference = SolverOptions::FiniteDifference::kForward;
+        } else if (*fd != "central") {
+          r_.Error(t.get("finite_difference")->source(), what + ": finite_difference must be \"forward\" or \"central\", got \"" + *fd + "\"");
+        }
+      }
+      if (auto policy = r_.String(t, "on_evaluation_failure", what, false)) {
+        if (*policy == "skip") {
+          o.on_failure = SolverOptions::OnFailure::kSkip;
+        } else if (*policy != "abort") {
+          r_.Error(t.get("on_evaluation_failure")->source(),
+                   what + ": on_evaluation_failure must be \"abort\" or \"skip\", got \"" + *policy + "\"");
+        }
+      }
+      run.grid_points = static_cast<int>(r_.Integer(t, "grid_points", what, 2).value_or(run.grid_points));
+      o.seed = s_.seed;
+      std::string why;
+      if (!o.IsValid(&why)) r_.Error(t.source(), what + ": " + why);
+      CheckBackend(run, t, what);
+      if (toml::table* rt = rnode ? (rnode->is_table() ? rnode->as_table() : (*rnode->as_array())[k].as_table()) : nullptr) {
+        rt->insert_or_assign("xtol_rel", o.xtol_rel);
+        rt->insert_or_assign("ftol_rel", o.ftol_rel);
+        rt->insert_or_assign("ftol_abs", o.ftol_abs);
+        rt->insert_or_assign("max_evaluations", static_cast<std::int64_t>(o.max_evaluations));
+        rt->insert_or_assign("max_time_s", o.max_time_seconds);
+        rt->insert_or_assign("constraint_tolerance", o.constraint_tolerance);
+        rt->insert_or_assign("on_evaluation_failure",
+                             o.on_failure == SolverOptions::OnFailure::kSkip ? "skip" : "abort");
+        rt->insert_or_assign("finite_difference",
+                             o.finite_difference == SolverOptions::FiniteDifference::kForward ? "forward" : "central");
+        if (run.backend == "grid") rt->insert_or_assign("grid_points", static_cast<std::int64_t>(run.grid_points));
+      }
+      s_.solvers.push_back(run);
+    }
+  }
+
+  // The back-end exists, is built in, and can handle this study's constraints and budget.
+  void CheckBackend(const SolverRun& run, const toml::table& t, const std::string& what) {
+    const toml::source_region& at = t.get("backend")->source();
+    SolverCapabilities caps;
+    try {
+      caps = BackendCapabilities(run.backend);
+    } catch (const BackendUnavailableError& e) {
+      r_.Error(at, e.what(), /*unavailable=*/true);
+      return;
+    } catch (const std::exception& e) {
+      r_.Error(at, e.what());
+      return;
+    }
+    for (const Constraint& c : s_.constraints) {
+      const bool equality = c.lower == c.upper;
+      if (equality ? !caps.equality_constraints : !caps.inequality_constraints) {
+        r_.Error(at, what + ": back-end '" + run.backend + "' cannot handle the " +
+                         (equality ? "equality" : "inequality") + " constraint on " + c.metric.label +
+                         "; back-ends that can: see `rehabopt list`");
+        break;
+      }
+    }
+    if (run.options.on_failure == SolverOptions::OnFailure::kSkip && !caps.can_skip_failures) {
+      r_.Error(t.get("on_evaluation_failure")->source(),
+               what + ": back-end '" + run.backend + "' cannot skip failed evaluations (only grid can); use \"abort\"");
+    }
+    if (caps.needs_budget && run.options.max_evaluations == 0 && run.options.max_time_seconds == 0) {
+      r_.Error(at, what + ": back-end '" + run.backend + "' stops only on a budget; set max_evaluations or max_time_s");
+    }
+    if (run.backend == "grid") {
+      long long nodes = 1;
+      try {
+        for (const auto& d : s_.design) nodes *= static_cast<long long>(GridAxisFor(d, run).size());
+      } catch (const std::exception& e) {
+        r_.Error(at, what + ": " + e.what());
+        return;
+      }
+      if (run.options.max_evaluations > 0 && nodes > run.options.max_evaluations) {
+        r_.Error(at, what + ": the grid has " + std::to_string(nodes) + " nodes, more than max_evaluations = " +
+                         std::to_string(run.options.max_evaluations) + "; raise max_evaluations or coarsen grid_step");
+      }
+    }
+  }
+
+  void ReadReference() {
+    const toml::table* t = r_.Table(root_, "reference", false);
+    if (!t) return;
+    ReferencePoint ref;
+    ref.label = r_.String(*t, "label", "[reference]", false).value_or("reference");
+    std::vector<std::string> allowed{"label"};
+    for (const auto& d : s_.design) allowed.push_back(d.name);
+    r_.CheckKeys(*t, "[reference]", allowed);
+    for (const auto& d : s_.design) {
+      auto v = r_.Number(*t, d.name, "[reference]", true);
+      if (!v) return;
+      if (!InPhysicalRange(d.parameter, *v * d.unit.to_si, t->get(d.name)->source(), d.name, d.unit)) return;
+      ref.x.push_back(*v * d.unit.to_si);
+    }
+    s_.reference = ref;
+  }
+
+  // "evaluator.output_unit" against the evaluators in use (or a default instance).
+  std::optional<Metric> MetricByLabel(const std::string& label, const toml::source_region& at) {
+    const auto dot = label.find('.');
+    if (dot == std::string::npos) {
+      r_.Error(at, "metric '" + label + "' must be written evaluator.output, e.g. manipulability.mu_max");
+      return std::nullopt;
+    }
+    const std::string ev_name = label.substr(0, dot);
+    std::vector<int> uses;
+    for (std::size_t i = 0; i < s_.evaluators.size(); ++i) {
+      if (s_.evaluators[i].spec->name == ev_name) uses.push_back(static_cast<int>(i));
+    }
+    if (uses.size() > 1) {
+      r_.Error(at, "metric '" + label + "' is ambiguous: evaluator " + ev_name + " is used with different settings");
+      return std::nullopt;
+    }
+    if (uses.empty()) {
+      const EvaluatorSpec* spec = FindEvaluator(ev_name);
+      if (!spec || spec->problem_kind != s_.problem->kind) {
+        r_.Error(at, "metric '" + label + "': unknown evaluator '" + ev_name + "' for problem " + s_.problem->kind);
+        return std::nullopt;
+      }
+      s_.evaluators.push_back({spec, spec->Defaults(), spec->make(spec->Defaults())});
+      uses.push_back(static_cast<int>(s_.evaluators.size() - 1));
+    }
+    const Evaluator& e = *s_.evaluators[uses[0]].evaluator;
+    const UnitName un = SplitUnitName(label.substr(dot + 1));
+    const int idx = e.OutputIndex(un.base);
+    if (idx < 0 || e.outputs()[idx].quantity != un.unit.quantity) {
+      std::vector<std::string> valid;
+      for (const auto& o : e.outputs()) valid.push_back(ev_name + "." + AcceptedSpellings(o.name, o.quantity));
+      r_.Error(at, "unknown metric '" + label + "'; valid: " + Join(valid));
+      return std::nullopt;
+    }
+    return Metric{uses[0], idx, label, un.unit};
+  }
+
+  void ReadComparison() {
+    const toml::table* t = r_.Table(root_, "comparison", false);
+    if (!t) return;
+    r_.CheckKeys(*t, "[comparison]", {"maximize", "minimize"});
+    if (!s_.reference) r_.Error(t->source(), "[comparison] compares designs with the [reference] design: add [reference]");
+    for (const char* key : {"maximize", "minimize"}) {
+      const toml::node* n = t->get(key);
+      if (!n) continue;
+      const toml::array* a = n->as_array();
+      if (!a) {
+        r_.Error(n->source(), std::string("[comparison] ") + key + " must be an array of metric names");
+        continue;
+      }
+      for (const toml::node& e : *a) {
+        if (!e.is_string()) {
+          r_.Error(e.source(), std::string("[comparison] ") + key + " entries must be strings like \"manipulability.mu_max\"");
+          continue;
+        }
+        if (auto m = MetricByLabel(std::string(*e.value<std::string_view>()), e.source())) {
+          s_.dominance.emplace_back(*m, std::string(key) == "maximize");
+        }
+      }
+    }
+  }
+
+  void CollectMetrics() {
+    std::map<std::string, int> seen;
+    for (std::size_t i = 0; i < s_.evaluators.size(); ++i) {
+      const Evaluator& e = *s_.evaluators[i].evaluator;
+      const int n = ++seen[e.name()];
+      const std::string prefix = n == 1 ? e.name() : e.name() + "#" + std::to_string(n);
+      for (int k = 0; k < e.num_outputs(); ++k) {
+        const Unit u = DisplayUnit(e.outputs()[k].quantity);
+        s_.metrics.push_back({static_cast<int>(i), k, prefix + "." + WithUnit(e.outputs()[k].name, u), u});
+      }
+    }
+  }
+
+  toml::table& Resolved(const std::string& table) { return *s_.resolved.get_as<toml::table>(table); }
+  toml::table& Resolved() { return s_.resolved; }
+
+  Reader& r_;
+  const toml::table& root_;
+  Study& s_;
+  const toml::table* problem_table_ = nullptr;
+};
+
+}  // namespace
+
+Study ParseStudy(std::string_view text, const std::string& file_name) {
+  Reader reader(file_name);
+  toml::table root;
+  try {
+    root = toml::parse(text, file_name);
+  } catch (const toml::parse_error& e) {
+    reader.Error(e.source(), std::string("malformed TOML: ") + std::string(e.description()));
+    throw StudyError(reader.issues());
+  }
+  Study s;
+  s.file = file_name;
+  s.resolved = root;
+  StudyBuilder(reader, root, s).Build();
+  if (!reader.issues().empty()) throw StudyError(reader.issues(), reader.unavailable());
+  return s;
+}
+
+Study LoadStudy(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw StudyError({path.string() + ": cannot open the study file"});
+  std::ostringstream text;
+  text << in.rdbuf();
+  return ParseStudy(text.str(), path.string());
+}
+
+}  // namespace rehabopt

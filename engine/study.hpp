@@ -1,0 +1,102 @@
+#pragma once
+// A study file (TOML), loaded strictly: unknown keys, wrong types, out-of-range and
+// non-finite values are errors that name the file, line, key and expected form. Every
+// error in a file is reported, not only the first. docs/study-format.md is the schema.
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <toml++/toml.h>
+
+#include "evaluators/registry.hpp"
+#include "problems/registry.hpp"
+#include "solvers/solver.hpp"
+
+namespace rehabopt {
+
+// Every problem found in a study file, each "file:line:column: message".
+class StudyError : public std::runtime_error {
+ public:
+  explicit StudyError(std::vector<std::string> issues, int unavailable_backends = 0);
+  const std::vector<std::string>& issues() const { return issues_; }
+  // True when the file is fine except that it asks for back-ends this build lacks.
+  bool only_unavailable_backends() const {
+    return unavailable_backends_ > 0 && unavailable_backends_ == static_cast<int>(issues_.size());
+  }
+
+ private:
+  std::vector<std::string> issues_;
+  int unavailable_backends_ = 0;
+};
+
+struct DesignVariable {
+  std::string name;  // as written, with its unit: "alpha_deg"
+  Unit unit;
+  int parameter;     // index into the problem's parameters
+  double lower, upper, initial;     // SI
+  std::optional<double> grid_step;  // SI
+};
+
+// One evaluator with its settings; objectives, constraints and metrics share instances.
+struct EvaluatorUse {
+  const EvaluatorSpec* spec;
+  Settings settings;  // SI, every declared setting
+  std::shared_ptr<const Evaluator> evaluator;
+};
+
+// One output of one evaluator, with the unit the study (and the report) writes it in.
+struct Metric {
+  int evaluator;  // into Study::evaluators
+  int output;     // into that evaluator's outputs
+  std::string label;  // "singular_flexion_angle.angle_deg"
+  Unit unit;
+};
+
+struct Constraint {
+  Metric metric;
+  double lower, upper;  // SI, +-inf for one-sided
+};
+
+struct SolverRun {
+  std::string backend;
+  SolverOptions options;
+  int grid_points = 11;  // per variable without grid_step (grid only)
+};
+
+struct ReferencePoint {
+  std::string label;
+  std::vector<double> x;  // SI, one per design variable
+};
+
+struct Study {
+  std::string file;
+  std::string name;
+  std::string description;
+  const ProblemSpec* problem = nullptr;
+  std::vector<double> parameters;  // SI; design-variable slots are overwritten per design
+  std::vector<DesignVariable> design;
+  std::vector<EvaluatorUse> evaluators;
+  Metric objective;
+  bool maximize = false;
+  std::vector<Constraint> constraints;
+  std::vector<SolverRun> solvers;
+  std::uint64_t seed = 1;
+  std::optional<ReferencePoint> reference;
+  // Metrics in which a design must be at least as good to dominate the reference.
+  std::vector<std::pair<Metric, bool /*maximize*/>> dominance;
+  // Every metric of every evaluator in use: the columns of the record.
+  std::vector<Metric> metrics;
+  toml::table resolved;  // the study as read, with every default filled in
+};
+
+// The grid nodes of one design variable for a grid run (SI).
+std::vector<double> GridAxisFor(const DesignVariable& d, const SolverRun& run);
+
+Study LoadStudy(const std::filesystem::path& path);
+Study ParseStudy(std::string_view text, const std::string& file_name);
+
+}  // namespace rehabopt

@@ -1,0 +1,88 @@
+#include "engine/study_problem.hpp"
+
+namespace rehabopt {
+
+StudyProblem::StudyProblem(const Study& study) : study_(study) {
+  for (const EvaluatorUse& u : study.evaluators) {
+    offsets_.push_back(num_outputs_);
+    num_outputs_ += u.evaluator->num_outputs();
+    thread_safe_ = thread_safe_ && u.evaluator->thread_safe();
+    has_gradient_ = has_gradient_ && u.evaluator->has_gradient();
+  }
+}
+
+std::vector<std::string> StudyProblem::variable_names() const {
+  std::vector<std::string> n;
+  for (const auto& d : study_.design) n.push_back(d.name);
+  return n;
+}
+
+namespace {
+Eigen::VectorXd Field(const std::vector<DesignVariable>& design, double DesignVariable::*field) {
+  Eigen::VectorXd v(design.size());
+  for (std::size_t i = 0; i < design.size(); ++i) v[i] = design[i].*field;
+  return v;
+}
+}  // namespace
+
+Eigen::VectorXd StudyProblem::lower() const { return Field(study_.design, &DesignVariable::lower); }
+Eigen::VectorXd StudyProblem::upper() const { return Field(study_.design, &DesignVariable::upper); }
+Eigen::VectorXd StudyProblem::initial() const { return Field(study_.design, &DesignVariable::initial); }
+
+Eigen::VectorXd StudyProblem::constraint_lower() const {
+  Eigen::VectorXd v(study_.constraints.size());
+  for (std::size_t i = 0; i < study_.constraints.size(); ++i) v[i] = study_.constraints[i].lower;
+  return v;
+}
+
+Eigen::VectorXd StudyProblem::constraint_upper() const {
+  Eigen::VectorXd v(study_.constraints.size());
+  for (std::size_t i = 0; i < study_.constraints.size(); ++i) v[i] = study_.constraints[i].upper;
+  return v;
+}
+
+void StudyProblem::Run(std::span<const double> x, PointValue& value, Eigen::MatrixXd* jacobian) const {
+  std::vector<double> params = study_.parameters;
+  for (std::size_t i = 0; i < study_.design.size(); ++i) params[study_.design[i].parameter] = x[i];
+  value.outputs.assign(num_outputs_, 0.0);
+  if (jacobian) jacobian->setZero(num_outputs_, static_cast<Eigen::Index>(x.size()));
+  for (std::size_t k = 0; k < study_.evaluators.size(); ++k) {
+    const Evaluator& e = *study_.evaluators[k].evaluator;
+    std::span<double> out(value.outputs.data() + offsets_[k], e.num_outputs());
+    EvalStatus status;
+    if (jacobian) {
+      Eigen::MatrixXd dparams(e.num_outputs(), e.num_parameters());
+      status = e.EvalWithGradient(params, out, dparams);
+      // Design variables are problem parameters one to one: pick their columns.
+      for (std::size_t i = 0; i < study_.design.size(); ++i) {
+        jacobian->block(offsets_[k], i, e.num_outputs(), 1) = dparams.col(study_.design[i].parameter);
+      }
+    } else {
+      status = e.Eval(params, out);
+    }
+    if (!status.ok()) {
+      value.status = status;
+      return;
+    }
+  }
+  value.status = EvalStatus::Ok();
+  value.objective = value.outputs[OutputIndex(study_.objective)];
+  value.constraints.clear();
+  for (const Constraint& c : study_.constraints) value.constraints.push_back(value.outputs[OutputIndex(c.metric)]);
+}
+
+void StudyProblem::Evaluate(std::span<const double> x, PointValue& value) const { Run(x, value, nullptr); }
+
+void StudyProblem::EvaluateWithGradient(std::span<const double> x, PointValue& value,
+                                        Eigen::Ref<Eigen::VectorXd> objective_gradient,
+                                        Eigen::Ref<Eigen::MatrixXd> constraint_jacobian) const {
+  Eigen::MatrixXd jac;
+  Run(x, value, &jac);
+  if (!value.status.ok()) return;
+  objective_gradient = jac.row(OutputIndex(study_.objective)).transpose();
+  for (std::size_t i = 0; i < study_.constraints.size(); ++i) {
+    constraint_jacobian.row(i) = jac.row(OutputIndex(study_.constraints[i].metric));
+  }
+}
+
+}  // namespace rehabopt

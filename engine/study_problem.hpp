@@ -1,0 +1,43 @@
+#pragma once
+// A study as the solvers see it: design variables -> problem parameters -> evaluators ->
+// objective, constraints, and every metric of the record (PointValue::outputs, in the
+// order of Study::metrics, SI).
+#include "engine/study.hpp"
+#include "solvers/problem.hpp"
+
+namespace rehabopt {
+
+class StudyProblem final : public OptimizationProblem {
+ public:
+  explicit StudyProblem(const Study& study);
+
+  std::vector<std::string> variable_names() const override;
+  Eigen::VectorXd lower() const override;
+  Eigen::VectorXd upper() const override;
+  Eigen::VectorXd initial() const override;
+  Eigen::VectorXd constraint_lower() const override;
+  Eigen::VectorXd constraint_upper() const override;
+  bool maximize() const override { return study_.maximize; }
+  bool thread_safe() const override { return thread_safe_; }
+  bool has_gradient() const override { return has_gradient_; }
+
+  void Evaluate(std::span<const double> x, PointValue& value) const override;
+  void EvaluateWithGradient(std::span<const double> x, PointValue& value,
+                            Eigen::Ref<Eigen::VectorXd> objective_gradient,
+                            Eigen::Ref<Eigen::MatrixXd> constraint_jacobian) const override;
+
+  // Index of a metric in PointValue::outputs.
+  int OutputIndex(const Metric& m) const { return offsets_[m.evaluator] + m.output; }
+
+ private:
+  // Runs every evaluator; fills value (and the output Jacobian w.r.t. x when asked).
+  void Run(std::span<const double> x, PointValue& value, Eigen::MatrixXd* jacobian) const;
+
+  const Study& study_;
+  std::vector<int> offsets_;  // first output of each evaluator in PointValue::outputs
+  int num_outputs_ = 0;
+  bool thread_safe_ = true;
+  bool has_gradient_ = true;
+};
+
+}  // namespace rehabopt

@@ -1,0 +1,168 @@
+// Renders summary.json for people: a terminal table (rehabopt run) and summary.md.
+#include <cstdio>
+#include <sstream>
+
+#include "engine/run.hpp"
+
+namespace rehabopt {
+namespace {
+using nlohmann::json;
+using Rows = std::vector<std::vector<std::string>>;
+
+std::string Num(const json& v) {
+  if (v.is_null()) return "-";
+  if (v.is_boolean()) return v.get<bool>() ? "yes" : "no";
+  if (v.is_string()) return v.get<std::string>();
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v.get<double>());
+  return buf;
+}
+
+std::string Bounds(const json& lo, const json& hi) {
+  std::string s(1, '[');
+  s += Num(lo);
+  s += ", ";
+  s += Num(hi);
+  s += ']';
+  return s;
+}
+
+std::string Render(const Rows& rows, bool markdown) {
+  std::vector<std::size_t> width;
+  for (const auto& r : rows) {
+    width.resize(std::max(width.size(), r.size()));
+    for (std::size_t i = 0; i < r.size(); ++i) width[i] = std::max(width[i], r[i].size());
+  }
+  std::ostringstream os;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const auto& r = rows[k];
+    for (std::size_t i = 0; i < width.size(); ++i) {
+      const std::string cell = i < r.size() ? r[i] : "";
+      os << (markdown ? "| " : (i ? "  " : "")) << cell << std::string(width[i] - cell.size(), ' ')
+         << (markdown ? " " : "");
+    }
+    os << (markdown ? "|" : "") << '\n';
+    if (k == 0) {
+      for (std::size_t i = 0; i < width.size(); ++i) {
+        os << (markdown ? "|" : (i ? "  " : "")) << std::string(width[i] + (markdown ? 2 : 0), '-');
+      }
+      os << (markdown ? "|" : "") << '\n';
+    }
+  }
+  return os.str();
+}
+
+Rows RunRows(const json& s) {
+  Rows rows{{"back-end", "termination", "evaluations", "wall time (s)", "best objective", "feasible"}};
+  for (const json& r : s["runs"]) {
+    const json best = r.value("best", json::object());
+    rows.push_back({r["backend"].get<std::string>(), r["termination"].get<std::string>(), Num(r["evaluations"]),
+                    Num(r["wall_time_s"]), best.contains("objective") ? Num(best["objective"]) : "-",
+                    best.contains("feasible") ? Num(best["feasible"]) : "-"});
+  }
+  return rows;
+}
+
+// One column per reported point: design, objective, constraints, every metric.
+Rows PointRows(const json& s) {
+  Rows rows{{"quantity"}};
+  for (const json& p : s["points"]) rows[0].push_back(p["label"].get<std::string>());
+  auto add = [&](const std::string& name, auto cell) {
+    std::vector<std::string> row{name};
+    for (const json& p : s["points"]) row.push_back(cell(p));
+    rows.push_back(row);
+  };
+  for (const json& d : s["design_variables"]) {
+    const std::string n = d["name"];
+    add(n + " " + Bounds(d["lower"], d["upper"]), [&](const json& p) { return Num(p["design"][n]); });
+  }
+  add("objective: " + s["objective"]["sense"].get<std::string>() + " " + s["objective"]["metric"].get<std::string>(),
+      [](const json& p) { return p.contains("objective") ? Num(p["objective"]) : "-"; });
+  for (std::size_t i = 0; i < s["constraints"].size(); ++i) {
+    const json& c = s["constraints"][i];
+    add("constraint: " + c["metric"].get<std::string>() + " in " + Bounds(c["lower"], c["upper"]),
+        [&](const json& p) {
+          if (!p.contains("constraints")) return std::string("-");
+          const json& pc = p["constraints"][i];
+          return Num(pc["value"]) + (pc["satisfied"].get<bool>() ? "" : " (violated)");
+        });
+  }
+  add("feasible", [](const json& p) { return Num(p["feasible"]); });
+  if (!s["points"].empty() && s["points"][0].contains("metrics")) {
+    for (const auto& [name, unused] : s["points"][0]["metrics"].items()) {
+      add(name, [&](const json& p) { return p.contains("metrics") ? Num(p["metrics"][name]) : "-"; });
+    }
+  }
+  return rows;
+}
+
+std::vector<std::string> Notes(const json& s) {
+  std::vector<std::string> notes;
+  for (const json& r : s["runs"]) {
+    std::string line = r["backend"].get<std::string>() + ": " + r["termination_text"].get<std::string>();
+    if (!r["message"].get<std::string>().empty()) line += " (" + r["message"].get<std::string>() + ")";
+    if (r["failed_evaluations"].get<int>() > 0) {
+      line += "; " + Num(r["failed_evaluations"]) + " evaluations failed and count as infeasible (see evaluations.csv)";
+    }
+    notes.push_back(line);
+    if (r.contains("feasible_region")) {
+      const json& f = r["feasible_region"];
+      std::string region = "grid feasible region: " + Num(f["feasible_nodes"]) + " of " + Num(f["nodes"]) +
+                           " nodes (" + Num(f["feasible_fraction"].get<double>() * 100) + " %), about " +
+                           Num(f["feasible_measure"]) + " " + f["measure_unit"].get<std::string>();
+      for (const auto& [name, ext] : f["extents"].items()) region += "; " + name + " " + Bounds(ext[0], ext[1]);
+      notes.push_back(region);
+    }
+  }
+  if (s.contains("reference_dominance")) {
+    const json& d = s["reference_dominance"];
+    std::string metrics;
+    for (const json& m : d["metrics"]) {
+      metrics += (metrics.empty() ? "" : ", ") + m["sense"].get<std::string>() + " " + m["metric"].get<std::string>();
+    }
+    std::string line = "reference '" + d["reference"].get<std::string>() + "' ";
+    if (d["dominated"].get<bool>()) {
+      line += "is dominated (" + metrics + ") by " + Num(d["dominating_evaluations"]) + " of " +
+              Num(d["feasible_evaluations"]) + " feasible evaluated designs";
+      std::string by;
+      for (const json& b : d["dominated_by_reported_points"]) by += (by.empty() ? "" : ", ") + b.get<std::string>();
+      if (!by.empty()) line += ", among them " + by;
+    } else {
+      line += "is not dominated (" + metrics + ") by any of " + Num(d["feasible_evaluations"]) +
+              " feasible evaluated designs";
+    }
+    notes.push_back(line);
+  }
+  return notes;
+}
+
+}  // namespace
+
+std::string SummaryText(const json& s) {
+  std::ostringstream os;
+  const json& st = s["study"];
+  os << "study " << st["name"].get<std::string>() << ": " << st["description"].get<std::string>() << "\n"
+     << "problem " << st["problem"].get<std::string>() << ", seed " << Num(st["seed"]) << ", threads "
+     << Num(st["threads"]) << ", results in " << st["results_dir"].get<std::string>() << "\n\n"
+     << Render(RunRows(s), false) << '\n'
+     << Render(PointRows(s), false) << '\n';
+  for (const auto& n : Notes(s)) os << "- " << n << '\n';
+  return os.str();
+}
+
+std::string SummaryMarkdown(const json& s) {
+  std::ostringstream os;
+  const json& st = s["study"];
+  os << "# " << st["name"].get<std::string>() << "\n\n"
+     << st["description"].get<std::string>() << "\n\n"
+     << "Problem `" << st["problem"].get<std::string>() << "`, study file `" << st["file"].get<std::string>()
+     << "`, seed " << Num(st["seed"]) << ", " << Num(st["threads"]) << " threads, rehabopt "
+     << st["rehabopt_version"].get<std::string>() << ", started " << st["started_utc"].get<std::string>()
+     << ".\n\n## Runs\n\n"
+     << Render(RunRows(s), true) << "\n## Designs compared\n\n"
+     << Render(PointRows(s), true) << "\n## Notes\n\n";
+  for (const auto& n : Notes(s)) os << "- " << n << '\n';
+  return os.str();
+}
+
+}  // namespace rehabopt

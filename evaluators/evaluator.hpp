@@ -1,0 +1,70 @@
+#pragma once
+// Objectives and constraints are computed by evaluators: const, size-checked objects that
+// map a problem's parameter vector (SI, ordered as in its ProblemSpec) to named outputs.
+// A numerical failure is a status, never a NaN and never an exception
+// (see DESIGN.md: Drake's Eval -> DoEval, Ceres' CostFunction::Evaluate).
+#include <Eigen/Core>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "problems/common/units.hpp"
+
+namespace rehabopt {
+
+struct EvalStatus {
+  enum class Code { kOk, kNumericalFailure };
+  Code code = Code::kOk;
+  std::string message;
+
+  bool ok() const { return code == Code::kOk; }
+  static EvalStatus Ok() { return {}; }
+  static EvalStatus Failure(std::string why) { return {Code::kNumericalFailure, std::move(why)}; }
+};
+
+struct OutputSpec {
+  std::string name;  // without unit suffix
+  Quantity quantity;
+  std::string description;
+};
+
+class Evaluator {
+ public:
+  Evaluator(std::string name, int num_parameters, std::vector<OutputSpec> outputs, bool thread_safe);
+  virtual ~Evaluator() = default;
+  Evaluator(const Evaluator&) = delete;
+  Evaluator& operator=(const Evaluator&) = delete;
+
+  const std::string& name() const { return name_; }
+  int num_parameters() const { return num_parameters_; }
+  int num_outputs() const { return static_cast<int>(outputs_.size()); }
+  const std::vector<OutputSpec>& outputs() const { return outputs_; }
+  int OutputIndex(std::string_view output_name) const;  // -1 if unknown
+  // True when Eval may be called concurrently on one instance.
+  bool thread_safe() const { return thread_safe_; }
+  virtual bool has_gradient() const { return false; }
+
+  // Checks sizes (programmer error: throws std::invalid_argument "expected N, got M"),
+  // runs DoEval and turns a non-finite output into a failure status naming the output.
+  EvalStatus Eval(std::span<const double> params, std::span<double> outputs) const;
+
+  // Outputs and their Jacobian d outputs / d params (num_outputs x num_parameters).
+  // Only when has_gradient().
+  EvalStatus EvalWithGradient(std::span<const double> params, std::span<double> outputs,
+                              Eigen::Ref<Eigen::MatrixXd> jacobian) const;
+
+ protected:
+  virtual EvalStatus DoEval(std::span<const double> params, std::span<double> outputs) const = 0;
+  virtual EvalStatus DoEvalWithGradient(std::span<const double> params, std::span<double> outputs,
+                                        Eigen::Ref<Eigen::MatrixXd> jacobian) const;
+
+ private:
+  EvalStatus CheckFinite(std::span<const double> outputs) const;
+
+  std::string name_;
+  int num_parameters_;
+  std::vector<OutputSpec> outputs_;
+  bool thread_safe_;
+};
+
+}  // namespace rehabopt

@@ -1,0 +1,37 @@
+#pragma once
+// Units as study files and reports write them: a name ends in its unit (`alpha_deg`,
+// `a_mm`). Everything inside rehabopt is SI (rad, m); these helpers convert at the edge.
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace rehabopt {
+
+enum class Quantity { kDimensionless, kAngle, kLength };
+
+std::string_view QuantityName(Quantity q);
+
+struct Unit {
+  std::string_view suffix;  // "deg", "rad", "mm", "m"; empty for dimensionless
+  Quantity quantity;
+  double to_si;  // SI value = value * to_si
+};
+
+// A name split into its base and its unit suffix ("alpha_deg" -> "alpha", deg). A name
+// without a known suffix is dimensionless.
+struct UnitName {
+  std::string base;
+  Unit unit;
+};
+UnitName SplitUnitName(std::string_view name);
+
+// The unit reports use for a quantity (deg for angles, mm for lengths).
+Unit DisplayUnit(Quantity q);
+
+// The name of `base` written in `unit` ("alpha" + deg -> "alpha_deg").
+std::string WithUnit(std::string_view base, const Unit& unit);
+
+// Every spelling a quantity accepts, for error messages ("alpha_deg or alpha_rad").
+std::string AcceptedSpellings(std::string_view base, Quantity q);
+
+}  // namespace rehabopt

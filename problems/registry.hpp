@@ -1,0 +1,32 @@
+#pragma once
+// The robot models a study can name in `[problem] kind`, and the parameters each one is
+// built from. A parameter is either a design variable or fixed in the study file.
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "problems/common/units.hpp"
+
+namespace rehabopt {
+
+struct ParameterSpec {
+  std::string name;  // without unit suffix
+  Quantity quantity;
+  double lower;  // physically meaningful range, SI
+  double upper;
+  std::string description;
+};
+
+struct ProblemSpec {
+  std::string kind;
+  std::string description;
+  std::vector<ParameterSpec> parameters;
+
+  // Index into `parameters`, or -1.
+  int IndexOf(std::string_view name) const;
+};
+
+const std::vector<ProblemSpec>& ProblemRegistry();
+const ProblemSpec* FindProblem(std::string_view kind);
+
+}  // namespace rehabopt

@@ -1,0 +1,10 @@
+add_library(rehabopt_solvers
+  solver.cpp
+  finite_difference.cpp
+  grid_solver.cpp
+  nlopt_solver.cpp
+  registry.cpp)
+add_library(rehabopt::solvers ALIAS rehabopt_solvers)
+target_link_libraries(rehabopt_solvers
+  PUBLIC rehabopt::evaluators
+  PRIVATE NLopt::nlopt TBB::tbb rehabopt_warnings)

@@ -1,0 +1,35 @@
+#pragma once
+// NLopt back-end (C++ API). Constraints lb <= g <= ub become g - ub <= 0, lb - g <= 0 or
+// g - lb = 0. Exceptions from the problem never cross NLopt's C callbacks: the callback
+// captures them, forces a stop, and the run ends with the evaluator's own message.
+#include <string_view>
+#include <vector>
+
+#include "solvers/solver.hpp"
+
+namespace rehabopt {
+
+struct NloptAlgorithmInfo {
+  std::string_view name;  // NLopt's name without the NLOPT_ prefix, e.g. "LN_COBYLA"
+  int algorithm;          // nlopt::algorithm
+  SolverCapabilities capabilities;
+  bool stochastic;
+  std::string_view description;
+};
+const std::vector<NloptAlgorithmInfo>& NloptAlgorithms();
+const NloptAlgorithmInfo* FindNloptAlgorithm(std::string_view name);
+
+class NloptSolver final : public Solver {
+ public:
+  explicit NloptSolver(const NloptAlgorithmInfo& info) : info_(info) {}
+  std::string name() const override { return "nlopt:" + std::string(info_.name); }
+  SolverCapabilities capabilities() const override { return info_.capabilities; }
+
+ protected:
+  SolveResult DoSolve(EvaluationContext& context) const override;
+
+ private:
+  const NloptAlgorithmInfo& info_;
+};
+
+}  // namespace rehabopt

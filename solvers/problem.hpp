@@ -1,0 +1,47 @@
+#pragma once
+// What a solver sees: n bounded variables, one objective, m constraints lb <= g(x) <= ub
+// (one-sided with +-inf, equality with lb == ub). Values are in SI; the objective is the
+// problem's own value and sense (solvers negate internally when maximising).
+#include <Eigen/Core>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "evaluators/evaluator.hpp"
+
+namespace rehabopt {
+
+struct PointValue {
+  double objective = 0.0;
+  std::vector<double> constraints;
+  std::vector<double> outputs;  // every other number worth recording at this point
+  EvalStatus status;
+};
+
+class OptimizationProblem {
+ public:
+  virtual ~OptimizationProblem() = default;
+
+  virtual std::vector<std::string> variable_names() const = 0;
+  virtual Eigen::VectorXd lower() const = 0;
+  virtual Eigen::VectorXd upper() const = 0;
+  virtual Eigen::VectorXd initial() const = 0;
+  virtual Eigen::VectorXd constraint_lower() const { return {}; }
+  virtual Eigen::VectorXd constraint_upper() const { return {}; }
+  virtual bool maximize() const { return false; }
+  // True when Evaluate may run concurrently on one instance.
+  virtual bool thread_safe() const { return false; }
+  virtual bool has_gradient() const { return false; }
+
+  int num_variables() const { return static_cast<int>(lower().size()); }
+  int num_constraints() const { return static_cast<int>(constraint_lower().size()); }
+
+  // A numerical failure goes into value.status; exceptions mean bugs or bad input.
+  virtual void Evaluate(std::span<const double> x, PointValue& value) const = 0;
+  // Also d objective / dx (n) and d constraints / dx (m x n). Only when has_gradient().
+  virtual void EvaluateWithGradient(std::span<const double> x, PointValue& value,
+                                    Eigen::Ref<Eigen::VectorXd> objective_gradient,
+                                    Eigen::Ref<Eigen::MatrixXd> constraint_jacobian) const;
+};
+
+}  // namespace rehabopt

@@ -1,0 +1,60 @@
+#include "solvers/registry.hpp"
+
+#include "solvers/grid_solver.hpp"
+#include "solvers/nlopt_solver.hpp"
+
+namespace rehabopt {
+namespace {
+constexpr std::string_view kNloptPrefix = "nlopt:";
+
+// Known back-ends that this build does not contain yet.
+const std::vector<BackendInfo>& Unavailable() {
+  static const std::vector<BackendInfo> list{
+      {"ipopt", "interior-point NLP solver (Ipopt 3.11)", false,
+       "not built into this version of rehabopt; use nlopt:LD_SLSQP or nlopt:LN_COBYLA meanwhile"},
+      {"ceres", "least-squares solver (Ceres 2.1)", false,
+       "not built into this version of rehabopt; use nlopt:LD_SLSQP meanwhile"},
+  };
+  return list;
+}
+
+std::string ValidNames() {
+  std::string s = "grid";
+  for (const auto& a : NloptAlgorithms()) s += ", nlopt:" + std::string(a.name);
+  return s;
+}
+
+const NloptAlgorithmInfo& Nlopt(std::string_view backend) {
+  for (const BackendInfo& b : Unavailable()) {
+    if (b.name == backend) {
+      throw BackendUnavailableError("back-end '" + b.name + "' is not available: " + b.how_to_enable);
+    }
+  }
+  const NloptAlgorithmInfo* info = nullptr;
+  if (backend.starts_with(kNloptPrefix)) info = FindNloptAlgorithm(backend.substr(kNloptPrefix.size()));
+  if (!info) {
+    throw UnknownBackendError("unknown back-end '" + std::string(backend) + "'; valid choices: " + ValidNames());
+  }
+  return *info;
+}
+}  // namespace
+
+std::vector<BackendInfo> ListBackends() {
+  std::vector<BackendInfo> out{{"grid", "full-factorial grid over the design box (the papers' method)", true, ""}};
+  for (const auto& a : NloptAlgorithms()) {
+    out.push_back({"nlopt:" + std::string(a.name), std::string(a.description), true, ""});
+  }
+  for (const auto& b : Unavailable()) out.push_back(b);
+  return out;
+}
+
+SolverCapabilities BackendCapabilities(std::string_view backend) {
+  if (backend == "grid") return GridSolver({}).capabilities();
+  return Nlopt(backend).capabilities;
+}
+
+std::unique_ptr<Solver> MakeSolver(std::string_view backend) {
+  return std::make_unique<NloptSolver>(Nlopt(backend));
+}
+
+}  // namespace rehabopt

@@ -1,0 +1,37 @@
+#pragma once
+// Back-end names a study can ask for: "grid", "nlopt:<ALGORITHM>", and the names of
+// back-ends this build does not have (reported as unavailable, not unknown).
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "solvers/solver.hpp"
+
+namespace rehabopt {
+
+struct BackendInfo {
+  std::string name;
+  std::string description;
+  bool available;
+  std::string how_to_enable;  // when not available
+};
+std::vector<BackendInfo> ListBackends();
+
+class UnknownBackendError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+class BackendUnavailableError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Capabilities of a back-end by name, without building it; throws the errors above.
+SolverCapabilities BackendCapabilities(std::string_view backend);
+
+// Builds a non-grid back-end (the grid needs its axes: construct GridSolver directly).
+std::unique_ptr<Solver> MakeSolver(std::string_view backend);
+
+}  // namespace rehabopt

@@ -1,0 +1,296 @@
+#include "solvers/solver.hpp"
+
+#include <tbb/parallel_for.h>
+
+#include <climits>
+#include <cmath>
+#include <sstream>
+
+namespace rehabopt {
+
+void OptimizationProblem::EvaluateWithGradient(std::span<const double>, PointValue&,
+                                               Eigen::Ref<Eigen::VectorXd>,
+                                               Eigen::Ref<Eigen::MatrixXd>) const {
+  throw std::logic_error("OptimizationProblem: has_gradient() is true but EvaluateWithGradient is missing");
+}
+
+bool SolverOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  auto nonneg = [](double v) { return std::isfinite(v) && v >= 0.0; };
+  if (!nonneg(xtol_rel)) return fail("xtol_rel must be a finite number >= 0");
+  if (!nonneg(ftol_rel)) return fail("ftol_rel must be a finite number >= 0");
+  if (!nonneg(ftol_abs)) return fail("ftol_abs must be a finite number >= 0");
+  if (max_evaluations < 0) return fail("max_evaluations must be >= 0 (0: no limit)");
+  if (!nonneg(max_time_seconds)) return fail("max_time_s must be a finite number >= 0 (0: no limit)");
+  if (!nonneg(constraint_tolerance)) return fail("constraint_tolerance must be a finite number >= 0");
+  return true;
+}
+
+std::string_view TerminationName(Termination t) {
+  switch (t) {
+    case Termination::kConverged: return "converged";
+    case Termination::kStopValueReached: return "stopval_reached";
+    case Termination::kFtolReached: return "ftol_reached";
+    case Termination::kXtolReached: return "xtol_reached";
+    case Termination::kMaxEvaluations: return "max_evaluations";
+    case Termination::kMaxTime: return "max_time";
+    case Termination::kGridCompleted: return "grid_completed";
+    case Termination::kRoundoffLimited: return "roundoff_limited";
+    case Termination::kEvaluationFailed: return "evaluation_failed";
+    case Termination::kEvaluatorError: return "evaluator_error";
+    case Termination::kSolverFailure: return "solver_failure";
+  }
+  return "?";
+}
+
+std::string_view TerminationText(Termination t) {
+  switch (t) {
+    case Termination::kConverged: return "converged (the back-end's success criterion)";
+    case Termination::kStopValueReached: return "converged: objective reached the stop value";
+    case Termination::kFtolReached: return "converged: objective change below ftol";
+    case Termination::kXtolReached: return "converged: step in x below xtol";
+    case Termination::kMaxEvaluations: return "stopped: evaluation budget used up";
+    case Termination::kMaxTime: return "stopped: time limit reached";
+    case Termination::kGridCompleted: return "completed: every grid node evaluated";
+    case Termination::kRoundoffLimited: return "stopped by round-off errors; the best point is usable";
+    case Termination::kEvaluationFailed: return "failed: an evaluation reported a numerical failure";
+    case Termination::kEvaluatorError: return "failed: an evaluator raised an error";
+    case Termination::kSolverFailure: return "failed: the back-end reported an error";
+  }
+  return "?";
+}
+
+bool IsFailure(Termination t) {
+  return t == Termination::kEvaluationFailed || t == Termination::kEvaluatorError ||
+         t == Termination::kSolverFailure;
+}
+
+std::string SolveResult::BriefReport() const {
+  std::ostringstream os;
+  os << solver << ": " << TerminationText(termination);
+  if (!message.empty()) os << " (" << message << ")";
+  os << "; " << num_evaluations << " evaluations in " << wall_seconds << " s";
+  if (has_best()) {
+    os << "; best objective " << best().value.objective << (best().feasible ? "" : " (infeasible)");
+  }
+  return os.str();
+}
+
+EvaluationContext::EvaluationContext(const OptimizationProblem& problem,
+                                     const SolverOptions& options, EvaluationObserver observer)
+    : problem_(problem),
+      options_(options),
+      observer_(std::move(observer)),
+      constraint_lower_(problem.constraint_lower()),
+      constraint_upper_(problem.constraint_upper()),
+      start_(std::chrono::steady_clock::now()) {}
+
+double EvaluationContext::elapsed_seconds() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+}
+
+int EvaluationContext::remaining_evaluations() const {
+  if (options_.max_evaluations == 0) return INT_MAX;
+  return std::max(0, options_.max_evaluations - num_evaluations());
+}
+
+namespace {
+double Seconds(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+// Runs the evaluation; an exception becomes a failed value carrying its message and is
+// handed back so that the caller can record first and rethrow after.
+std::exception_ptr EvaluateCapturing(const OptimizationProblem& p, std::span<const double> x,
+                                     PointValue& v) {
+  try {
+    p.Evaluate(x, v);
+    return nullptr;
+  } catch (const std::exception& e) {
+    v.status = EvalStatus::Failure(e.what());
+  } catch (...) {
+    v.status = EvalStatus::Failure("unknown exception");
+  }
+  return std::current_exception();
+}
+}  // namespace
+
+const Evaluation& EvaluationContext::Record(std::span<const double> x, PointValue value,
+                                            double seconds, bool for_gradient) {
+  Evaluation e;
+  e.index = num_evaluations();
+  e.x.assign(x.begin(), x.end());
+  for (std::size_t i = 0; i < value.constraints.size(); ++i) {
+    const double g = value.constraints[i];
+    e.violation += std::max(0.0, constraint_lower_[i] - g) + std::max(0.0, g - constraint_upper_[i]);
+  }
+  e.feasible = value.status.ok() && e.violation <= options_.constraint_tolerance;
+  e.value = std::move(value);
+  e.wall_seconds = seconds;
+  e.for_gradient = for_gradient;
+  history_.push_back(std::move(e));
+  const Evaluation& rec = history_.back();
+
+  if (rec.value.status.ok()) {
+    const double sign = problem_.maximize() ? -1.0 : 1.0;
+    const Evaluation* best = best_index_ >= 0 ? &history_[best_index_] : nullptr;
+    bool better = best == nullptr;
+    if (best) {
+      if (rec.feasible != best->feasible) {
+        better = rec.feasible;
+      } else if (rec.feasible) {
+        better = sign * rec.value.objective < sign * best->value.objective;
+      } else {
+        better = rec.violation < best->violation;
+      }
+    }
+    if (better) best_index_ = rec.index;
+  } else if (!stop_ && options_.on_failure == SolverOptions::OnFailure::kAbort) {
+    stop_ = Termination::kEvaluationFailed;
+    stop_message_ = rec.value.status.message;
+  }
+  if (observer_) observer_(rec);
+  UpdateStop();
+  return rec;
+}
+
+void EvaluationContext::UpdateStop() {
+  if (stop_) return;
+  if (options_.max_evaluations > 0 && num_evaluations() >= options_.max_evaluations) {
+    stop_ = Termination::kMaxEvaluations;
+    stop_message_ = "max_evaluations = " + std::to_string(options_.max_evaluations);
+  } else if (options_.max_time_seconds > 0 && elapsed_seconds() >= options_.max_time_seconds) {
+    stop_ = Termination::kMaxTime;
+    stop_message_ = "max_time_s = " + std::to_string(options_.max_time_seconds);
+  }
+}
+
+const Evaluation& EvaluationContext::Evaluate(std::span<const double> x, bool for_gradient) {
+  const auto t0 = std::chrono::steady_clock::now();
+  PointValue v;
+  std::exception_ptr error = EvaluateCapturing(problem_, x, v);
+  const Evaluation& rec = Record(x, std::move(v), Seconds(t0), for_gradient);
+  if (error) std::rethrow_exception(error);
+  return rec;
+}
+
+const Evaluation& EvaluationContext::EvaluateWithGradient(
+    std::span<const double> x, Eigen::Ref<Eigen::VectorXd> objective_gradient,
+    Eigen::Ref<Eigen::MatrixXd> constraint_jacobian) {
+  const auto t0 = std::chrono::steady_clock::now();
+  PointValue v;
+  std::exception_ptr error;
+  try {
+    problem_.EvaluateWithGradient(x, v, objective_gradient, constraint_jacobian);
+  } catch (const std::exception& e) {
+    v.status = EvalStatus::Failure(e.what());
+    error = std::current_exception();
+  }
+  const Evaluation& rec = Record(x, std::move(v), Seconds(t0), false);
+  if (error) std::rethrow_exception(error);
+  return rec;
+}
+
+void EvaluationContext::EvaluateBatch(const std::vector<Eigen::VectorXd>& xs) {
+  const std::size_t n = xs.size();
+  std::vector<PointValue> values(n);
+  std::vector<double> seconds(n);
+  std::vector<std::exception_ptr> errors(n);
+  auto run = [&](std::size_t i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    errors[i] = EvaluateCapturing(problem_, {xs[i].data(), static_cast<std::size_t>(xs[i].size())}, values[i]);
+    seconds[i] = Seconds(t0);
+  };
+  if (problem_.thread_safe()) {
+    tbb::parallel_for(std::size_t{0}, n, run);
+  } else {
+    for (std::size_t i = 0; i < n; ++i) run(i);
+  }
+  for (std::size_t i = 0; i < n && !stop_; ++i) {
+    Record({xs[i].data(), static_cast<std::size_t>(xs[i].size())}, std::move(values[i]), seconds[i], false);
+    if (errors[i]) std::rethrow_exception(errors[i]);
+  }
+}
+
+SolveResult EvaluationContext::Finish(Termination termination, std::string message) {
+  SolveResult r;
+  r.termination = termination;
+  r.message = std::move(message);
+  r.best_index = best_index_;
+  r.num_evaluations = num_evaluations();
+  r.wall_seconds = elapsed_seconds();
+  r.history.assign(std::make_move_iterator(history_.begin()), std::make_move_iterator(history_.end()));
+  history_.clear();
+  return r;
+}
+
+namespace {
+void Check(bool ok, const std::string& solver, const std::string& what) {
+  if (!ok) throw InvalidProblemError(solver + ": " + what);
+}
+}  // namespace
+
+SolveResult Solver::Solve(const OptimizationProblem& problem, const SolverOptions& options,
+                          EvaluationObserver observer) const {
+  const std::string who = name();
+  std::string why;
+  Check(options.IsValid(&why), who, why);
+
+  const Eigen::VectorXd lb = problem.lower(), ub = problem.upper(), x0 = problem.initial();
+  const auto names = problem.variable_names();
+  const int n = static_cast<int>(lb.size());
+  Check(n > 0, who, "the problem has no design variables");
+  Check(ub.size() == n && x0.size() == n && static_cast<int>(names.size()) == n, who,
+        "bounds, initial point and names must have one entry per variable: expected " +
+            std::to_string(n) + ", got upper " + std::to_string(ub.size()) + ", initial " +
+            std::to_string(x0.size()) + ", names " + std::to_string(names.size()));
+  const SolverCapabilities caps = capabilities();
+  for (int i = 0; i < n; ++i) {
+    const std::string var = "variable '" + names[i] + "'";
+    Check(!std::isnan(lb[i]) && !std::isnan(ub[i]), who, var + ": bound is NaN");
+    Check(lb[i] <= ub[i], who, var + ": lower bound " + std::to_string(lb[i]) +
+                                   " > upper bound " + std::to_string(ub[i]));
+    Check(std::isfinite(x0[i]) && lb[i] <= x0[i] && x0[i] <= ub[i], who,
+          var + ": initial value " + std::to_string(x0[i]) + " is outside [" +
+              std::to_string(lb[i]) + ", " + std::to_string(ub[i]) + "]");
+    Check(!caps.needs_finite_bounds || (std::isfinite(lb[i]) && std::isfinite(ub[i])), who,
+          var + ": this back-end needs finite bounds");
+  }
+  const Eigen::VectorXd cl = problem.constraint_lower(), cu = problem.constraint_upper();
+  Check(cl.size() == cu.size(), who, "constraint bounds must have equal sizes: expected " +
+                                         std::to_string(cl.size()) + ", got " + std::to_string(cu.size()));
+  for (int i = 0; i < cl.size(); ++i) {
+    const std::string c = "constraint " + std::to_string(i);
+    Check(!std::isnan(cl[i]) && !std::isnan(cu[i]), who, c + ": bound is NaN");
+    Check(cl[i] <= cu[i], who, c + ": lower bound " + std::to_string(cl[i]) + " > upper bound " +
+                                   std::to_string(cu[i]));
+    if (cl[i] == cu[i]) {
+      Check(caps.equality_constraints, who, c + " is an equality constraint, which this back-end cannot handle");
+    } else if (std::isfinite(cl[i]) || std::isfinite(cu[i])) {
+      Check(caps.inequality_constraints, who,
+            c + " is an inequality constraint, which this back-end cannot handle");
+    }
+  }
+  Check(options.on_failure == SolverOptions::OnFailure::kAbort || caps.can_skip_failures, who,
+        "this back-end cannot skip failed evaluations; it stops on the first one");
+  Check(!caps.needs_budget || options.max_evaluations > 0 || options.max_time_seconds > 0, who,
+        "this back-end stops only on a budget: set max_evaluations or max_time_s");
+  Validate(problem, options);
+
+  EvaluationContext context(problem, options, std::move(observer));
+  SolveResult result;
+  try {
+    result = DoSolve(context);
+  } catch (const std::exception& e) {
+    result = context.Finish(Termination::kEvaluatorError, e.what());
+  } catch (...) {
+    result = context.Finish(Termination::kEvaluatorError, "unknown exception");
+  }
+  result.solver = who;
+  return result;
+}
+
+}  // namespace rehabopt

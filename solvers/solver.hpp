@@ -1,0 +1,160 @@
+#pragma once
+// One checked entry point for every back-end (Drake's SolverBase): Solver::Solve validates
+// the problem and options once, then hands a recording EvaluationContext to the back-end.
+// Outcomes are values (SolveResult); only invalid input throws (InvalidProblemError).
+#include <chrono>
+#include <cstdint>
+#include <deque>
+#include <exception>
+#include <functional>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "solvers/problem.hpp"
+
+namespace rehabopt {
+
+struct SolverOptions {
+  double xtol_rel = 1e-8;        // 0 disables
+  double ftol_rel = 0.0;         // 0 disables
+  double ftol_abs = 0.0;         // 0 disables
+  int max_evaluations = 2000;    // every evaluation counts, finite-difference ones too; 0: none
+  double max_time_seconds = 0.0; // 0: no limit
+  double constraint_tolerance = 1e-8;  // a point is feasible when its violation is <= this
+  std::uint64_t seed = 1;              // for stochastic back-ends
+  enum class FiniteDifference { kForward, kCentral };
+  FiniteDifference finite_difference = FiniteDifference::kCentral;
+  // What a failed evaluation does: end the run, or count as an infeasible point and go on
+  // (only back-ends that sample a fixed set of points can skip).
+  enum class OnFailure { kAbort, kSkip };
+  OnFailure on_failure = OnFailure::kAbort;
+
+  bool IsValid(std::string* why) const;
+};
+
+enum class Termination {
+  kConverged,         // the back-end's own success criterion
+  kStopValueReached,
+  kFtolReached,
+  kXtolReached,
+  kMaxEvaluations,
+  kMaxTime,
+  kGridCompleted,
+  kRoundoffLimited,   // stopped by round-off; the best point is still usable
+  kEvaluationFailed,  // an evaluation returned a failure status
+  kEvaluatorError,    // an evaluation threw; the message is the exception's
+  kSolverFailure,
+};
+std::string_view TerminationName(Termination t);  // "xtol_reached"
+std::string_view TerminationText(Termination t);  // a sentence for people
+bool IsFailure(Termination t);
+
+struct Evaluation {
+  int index = 0;
+  std::vector<double> x;
+  PointValue value;
+  double violation = 0.0;  // sum of bound excesses of the constraints
+  bool feasible = false;   // status ok and violation <= tolerance
+  double wall_seconds = 0.0;
+  bool for_gradient = false;  // a finite-difference probe
+};
+
+struct SolveResult {
+  std::string solver;
+  Termination termination = Termination::kSolverFailure;
+  std::string message;
+  int best_index = -1;  // into history: feasible first, then lowest objective (or violation)
+  int num_evaluations = 0;
+  double wall_seconds = 0.0;
+  std::vector<Evaluation> history;
+
+  bool has_best() const { return best_index >= 0; }
+  const Evaluation& best() const { return history.at(best_index); }
+  std::string BriefReport() const;
+};
+
+class InvalidProblemError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+struct SolverCapabilities {
+  bool inequality_constraints = false;
+  bool equality_constraints = false;
+  bool needs_finite_bounds = false;
+  bool needs_budget = false;  // global methods stop only on max_evaluations / max_time
+  bool uses_gradient = false;
+  bool can_skip_failures = false;
+};
+
+using EvaluationObserver = std::function<void(const Evaluation&)>;
+
+// Evaluates points for a back-end and keeps the record: history, best point, budget,
+// the first failure. Back-ends call Evaluate / EvaluateBatch and check stop().
+class EvaluationContext {
+ public:
+  EvaluationContext(const OptimizationProblem& problem, const SolverOptions& options,
+                    EvaluationObserver observer);
+
+  const OptimizationProblem& problem() const { return problem_; }
+  const SolverOptions& options() const { return options_; }
+
+  // Evaluates and records x; on an exception the evaluation is recorded and rethrown.
+  // The returned reference stays valid until Finish.
+  const Evaluation& Evaluate(std::span<const double> x, bool for_gradient = false);
+  // Also the gradient (problem().has_gradient() must be true).
+  const Evaluation& EvaluateWithGradient(std::span<const double> x,
+                                         Eigen::Ref<Eigen::VectorXd> objective_gradient,
+                                         Eigen::Ref<Eigen::MatrixXd> constraint_jacobian);
+  // Evaluates the points, concurrently when the problem is thread-safe, and records them
+  // in the given order; stops recording at the first failure.
+  void EvaluateBatch(const std::vector<Eigen::VectorXd>& xs);
+
+  // Set when the run must end: a failed evaluation, the evaluation budget or the time limit.
+  std::optional<Termination> stop() const { return stop_; }
+  const std::string& stop_message() const { return stop_message_; }
+  int num_evaluations() const { return static_cast<int>(history_.size()); }
+  int remaining_evaluations() const;  // INT_MAX when unlimited
+  double elapsed_seconds() const;
+
+  SolveResult Finish(Termination termination, std::string message);
+
+ private:
+  const Evaluation& Record(std::span<const double> x, PointValue value, double seconds,
+                           bool for_gradient);
+  void UpdateStop();
+
+  const OptimizationProblem& problem_;
+  const SolverOptions& options_;
+  EvaluationObserver observer_;
+  Eigen::VectorXd constraint_lower_, constraint_upper_;
+  std::chrono::steady_clock::time_point start_;
+  std::deque<Evaluation> history_;  // a deque: records stay put while it grows
+  int best_index_ = -1;
+  std::optional<Termination> stop_;
+  std::string stop_message_;
+};
+
+class Solver {
+ public:
+  virtual ~Solver() = default;
+  virtual std::string name() const = 0;
+  virtual SolverCapabilities capabilities() const = 0;
+
+  // Throws InvalidProblemError before evaluating anything when the problem or the options
+  // do not fit this back-end. An evaluator's exception ends the run with kEvaluatorError
+  // (its message kept, the history kept); it never escapes through a C callback.
+  SolveResult Solve(const OptimizationProblem& problem, const SolverOptions& options,
+                    EvaluationObserver observer = {}) const;
+
+ protected:
+  // Runs the back-end; returns via context.Finish(...).
+  virtual SolveResult DoSolve(EvaluationContext& context) const = 0;
+  // Back-end specific checks, after the generic ones.
+  virtual void Validate(const OptimizationProblem&, const SolverOptions&) const {}
+};
+
+}  // namespace rehabopt
