@@ -111,10 +111,11 @@ std::exception_ptr EvaluateCapturing(const OptimizationProblem& p, std::span<con
     return nullptr;
   } catch (const std::exception& e) {
     v.status = EvalStatus::Failure(e.what());
+    return std::current_exception();
   } catch (...) {
     v.status = EvalStatus::Failure("unknown exception");
+    return std::current_exception();
   }
-  return std::current_exception();
 }
 }  // namespace
 

@@ -1,1 +1,18 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+function(rehabopt_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE rehabopt::engine GTest::gtest_main rehabopt_warnings)
+  target_compile_definitions(${name} PRIVATE
+    REHABOPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    REHABOPT_CLI="$<TARGET_FILE:rehabopt>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+rehabopt_test(test_gh_joint test_gh_joint.cpp)
+rehabopt_test(test_gh_evaluators test_gh_evaluators.cpp)
+rehabopt_test(test_solvers test_solvers.cpp)
+rehabopt_test(test_study test_study.cpp)
+rehabopt_test(test_cli test_cli.cpp)
+add_dependencies(test_cli rehabopt)

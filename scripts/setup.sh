@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Sets rehabopt up on a fresh Debian 12 machine and then does one job:
+#   scripts/setup.sh run    install, build, run the default study (studies/exo_gh_optimal.toml)
+#   scripts/setup.sh test   install, build, run the whole test suite (ctest)
+#   scripts/setup.sh        install and build only
+# Installing is idempotent: packages already present are skipped.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+packages=(
+  build-essential cmake ninja-build pkg-config
+  libeigen3-dev libnlopt-cxx-dev libtbb-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
+  libgtest-dev
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "setup: installing ${missing[*]}"
+  sudo_cmd=()
+  [[ $(id -u) -eq 0 ]] || sudo_cmd=(sudo)
+  "${sudo_cmd[@]}" apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+build_dir=${REHABOPT_BUILD_DIR:-build}
+cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release
+cmake --build "$build_dir" -j "$(nproc)"
+
+case "${1:-}" in
+  run)  "$build_dir/cli/rehabopt" run studies/exo_gh_optimal.toml ;;
+  test) ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)" ;;
+  "")   ;;
+  *)    echo "usage: scripts/setup.sh [run|test]" >&2; exit 2 ;;
+esac

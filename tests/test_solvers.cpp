@@ -1,0 +1,311 @@
+// Back-ends on golden problems with known optima, and the adapter's guarantees: checked
+// input, budgets, failures and exceptions ending runs with their own messages.
+#include <gtest/gtest.h>
+
+#include <tbb/global_control.h>
+
+#include <cmath>
+#include <functional>
+#include <set>
+
+#include "solvers/grid_solver.hpp"
+#include "solvers/nlopt_solver.hpp"
+#include "solvers/registry.hpp"
+
+namespace rehabopt {
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// A problem from plain functions, for tests.
+class FunctionProblem final : public OptimizationProblem {
+ public:
+  using Fn = std::function<void(std::span<const double>, PointValue&)>;
+  FunctionProblem(Eigen::VectorXd lb, Eigen::VectorXd ub, Eigen::VectorXd x0, Fn fn,
+                  Eigen::VectorXd cl = {}, Eigen::VectorXd cu = {}, bool maximize = false)
+      : lb_(std::move(lb)), ub_(std::move(ub)), x0_(std::move(x0)), cl_(std::move(cl)), cu_(std::move(cu)),
+        fn_(std::move(fn)), maximize_(maximize) {}
+  std::vector<std::string> variable_names() const override {
+    std::vector<std::string> n;
+    for (int i = 0; i < lb_.size(); ++i) n.push_back(std::string(1, 'x') += std::to_string(i));
+    return n;
+  }
+  Eigen::VectorXd lower() const override { return lb_; }
+  Eigen::VectorXd upper() const override { return ub_; }
+  Eigen::VectorXd initial() const override { return x0_; }
+  Eigen::VectorXd constraint_lower() const override { return cl_; }
+  Eigen::VectorXd constraint_upper() const override { return cu_; }
+  bool maximize() const override { return maximize_; }
+  bool thread_safe() const override { return true; }
+  void Evaluate(std::span<const double> x, PointValue& v) const override { fn_(x, v); }
+
+ private:
+  Eigen::VectorXd lb_, ub_, x0_, cl_, cu_;
+  Fn fn_;
+  bool maximize_;
+};
+
+Eigen::VectorXd V(std::initializer_list<double> v) {
+  Eigen::VectorXd r(v.size());
+  int i = 0;
+  for (double x : v) r[i++] = x;
+  return r;
+}
+
+FunctionProblem Rosenbrock() {
+  return {V({-2, -2}), V({2, 2}), V({-1.2, 1}), [](std::span<const double> x, PointValue& v) {
+            v.objective = 100 * std::pow(x[1] - x[0] * x[0], 2) + std::pow(1 - x[0], 2);
+          }};
+}
+
+// Hock-Schittkowski 71: f* = 17.0140173 at (1, 4.743, 3.8211, 1.3794).
+FunctionProblem Hs71() {
+  return {V({1, 1, 1, 1}), V({5, 5, 5, 5}), V({1, 5, 5, 1}),
+          [](std::span<const double> x, PointValue& v) {
+            v.objective = x[0] * x[3] * (x[0] + x[1] + x[2]) + x[2];
+            v.constraints = {x[0] * x[1] * x[2] * x[3], x[0] * x[0] + x[1] * x[1] + x[2] * x[2] + x[3] * x[3]};
+          },
+          V({25, 40}), V({kInf, 40})};
+}
+
+// max x + y on the unit circle x^2 + y^2 = 1: optimum sqrt(2) at (1, 1)/sqrt(2).
+FunctionProblem CircleEquality() {
+  return {V({-2, -2}), V({2, 2}), V({0.5, -0.5}),
+          [](std::span<const double> x, PointValue& v) {
+            v.objective = x[0] + x[1];
+            v.constraints = {x[0] * x[0] + x[1] * x[1]};
+          },
+          V({1}), V({1}), /*maximize=*/true};
+}
+
+SolveResult SolveWith(const std::string& backend, const OptimizationProblem& p, SolverOptions o = {}) {
+  return MakeSolver(backend)->Solve(p, o);
+}
+
+struct Golden {
+  std::string backend;
+  double tolerance;  // on the objective
+  int max_evaluations;
+};
+
+TEST(Solvers, RosenbrockEachBackend) {
+  const FunctionProblem p = Rosenbrock();
+  for (const Golden& g : {Golden{"nlopt:LN_COBYLA", 1e-5, 20000}, Golden{"nlopt:LN_BOBYQA", 1e-8, 5000},
+                          Golden{"nlopt:LN_SBPLX", 1e-8, 20000}, Golden{"nlopt:LD_SLSQP", 1e-8, 5000},
+                          Golden{"nlopt:LD_MMA", 1e-5, 20000}, Golden{"nlopt:LD_LBFGS", 1e-8, 5000},
+                          Golden{"nlopt:GN_DIRECT_L", 1e-3, 20000}}) {
+    SolverOptions o;
+    o.max_evaluations = g.max_evaluations;
+    o.xtol_rel = 1e-12;
+    const SolveResult r = SolveWith(g.backend, p, o);
+    ASSERT_TRUE(r.has_best()) << g.backend;
+    EXPECT_FALSE(IsFailure(r.termination)) << r.BriefReport();
+    EXPECT_NEAR(r.best().value.objective, 0.0, g.tolerance) << r.BriefReport();
+    EXPECT_LE(r.num_evaluations, g.max_evaluations) << g.backend;
+  }
+}
+
+TEST(Solvers, Hs71EachConstrainedBackend) {
+  const FunctionProblem p = Hs71();
+  for (const Golden& g : {Golden{"nlopt:LN_COBYLA", 1e-5, 20000}, Golden{"nlopt:LD_SLSQP", 1e-6, 5000},
+                          Golden{"nlopt:GN_ISRES", 0.2, 100000}}) {  // ISRES: within ~1 %
+    SolverOptions o;
+    o.max_evaluations = g.max_evaluations;
+    o.xtol_rel = 1e-10;
+    o.constraint_tolerance = 1e-6;
+    const SolveResult r = SolveWith(g.backend, p, o);
+    ASSERT_TRUE(r.has_best()) << g.backend;
+    EXPECT_TRUE(r.best().feasible) << r.BriefReport();
+    EXPECT_NEAR(r.best().value.objective, 17.0140173, g.tolerance) << r.BriefReport();
+  }
+}
+
+TEST(Solvers, EqualityConstraintAndMaximisation) {
+  const FunctionProblem p = CircleEquality();
+  for (const std::string backend : {"nlopt:LN_COBYLA", "nlopt:LD_SLSQP"}) {
+    SolverOptions o;
+    o.xtol_rel = 1e-12;
+    o.constraint_tolerance = 1e-7;
+    const SolveResult r = SolveWith(backend, p, o);
+    ASSERT_TRUE(r.has_best()) << backend;
+    EXPECT_TRUE(r.best().feasible) << r.BriefReport();
+    EXPECT_NEAR(r.best().value.objective, std::sqrt(2.0), 1e-6) << r.BriefReport();
+  }
+}
+
+TEST(Solvers, GridFindsTheBestNodeAndKeepsNodeOrder) {
+  // HS71 with its equality relaxed to sum x^2 <= 40 (a grid cannot meet an equality).
+  const FunctionProblem hs71 = Hs71();
+  const FunctionProblem p(hs71.lower(), hs71.upper(), hs71.initial(),
+                          [&](std::span<const double> x, PointValue& v) { hs71.Evaluate(x, v); },
+                          V({25, -kInf}), V({kInf, 40}));
+  std::vector<std::vector<double>> axes(4, GridAxis(1, 5, 0.5));
+  SolverOptions o;
+  o.max_evaluations = 0;
+  o.constraint_tolerance = 0;
+  const SolveResult r = GridSolver(axes).Solve(p, o);
+  EXPECT_EQ(r.termination, Termination::kGridCompleted);
+  ASSERT_EQ(r.num_evaluations, 9 * 9 * 9 * 9);
+  // Brute force over the same nodes, independently of the solver.
+  double best = kInf;
+  int k = 0;
+  for (double a : axes[0])
+    for (double b : axes[1])
+      for (double c : axes[2])
+        for (double d : axes[3]) {
+          EXPECT_EQ(r.history[k].x, (std::vector<double>{a, b, c, d}));
+          ++k;
+          const double prod = a * b * c * d, sq = a * a + b * b + c * c + d * d;
+          if (prod >= 25 && sq <= 40) best = std::min(best, a * d * (a + b + c) + c);
+        }
+  ASSERT_TRUE(r.best().feasible);
+  EXPECT_EQ(r.best().value.objective, best);
+}
+
+TEST(Solvers, GridIsTheSameWithOneThreadOrTwo) {
+  const FunctionProblem p = Rosenbrock();
+  const GridSolver grid({GridAxis(-2, 2, 0.01), GridAxis(-2, 2, 0.01)});
+  SolverOptions o;
+  o.max_evaluations = 0;
+  SolveResult one, two;
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+    one = grid.Solve(p, o);
+  }
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
+    two = grid.Solve(p, o);
+  }
+  ASSERT_EQ(one.num_evaluations, two.num_evaluations);
+  EXPECT_EQ(one.best_index, two.best_index);
+  for (int i = 0; i < one.num_evaluations; ++i) ASSERT_EQ(one.history[i].value.objective, two.history[i].value.objective);
+}
+
+TEST(Solvers, GridAxisIncludesBothBoundsAndRejectsBadSteps) {
+  EXPECT_EQ(GridAxis(0, 90, 1).size(), 91u);
+  const auto a = GridAxis(0, 1, 0.3);
+  EXPECT_EQ(a, (std::vector<double>{0, 0.3, 0.6, 0.8999999999999999, 1}));
+  EXPECT_THROW(GridAxis(0, 1, 0), InvalidProblemError);
+  EXPECT_THROW(GridAxis(0, 1, -0.1), InvalidProblemError);
+  EXPECT_THROW(GridAxis(0, 1, std::nan("")), InvalidProblemError);
+}
+
+TEST(Solvers, StochasticBackendIsRepeatableForASeed) {
+  const FunctionProblem p = Hs71();
+  SolverOptions o;
+  o.max_evaluations = 3000;
+  o.seed = 42;
+  const SolveResult a = SolveWith("nlopt:GN_ISRES", p, o), b = SolveWith("nlopt:GN_ISRES", p, o);
+  ASSERT_EQ(a.num_evaluations, b.num_evaluations);
+  EXPECT_EQ(a.best().x, b.best().x);
+}
+
+TEST(Solvers, BudgetCountsFiniteDifferenceProbes) {
+  const FunctionProblem p = Rosenbrock();
+  SolverOptions o;
+  o.max_evaluations = 37;
+  o.xtol_rel = 0;
+  const SolveResult r = SolveWith("nlopt:LD_SLSQP", p, o);
+  EXPECT_EQ(r.termination, Termination::kMaxEvaluations);
+  EXPECT_EQ(r.num_evaluations, 37);
+  const int probes = static_cast<int>(std::count_if(r.history.begin(), r.history.end(),
+                                                    [](const Evaluation& e) { return e.for_gradient; }));
+  EXPECT_GT(probes, 0);
+}
+
+TEST(Solvers, ExceptionInsideNloptEndsTheRunWithItsMessage) {
+  int calls = 0;
+  const FunctionProblem p(V({-1, -1}), V({1, 1}), V({0.5, 0.5}), [&](std::span<const double> x, PointValue& v) {
+    if (++calls == 5) throw std::runtime_error("model blew up at call 5");
+    v.objective = x[0] * x[0] + x[1] * x[1];
+  });
+  for (const std::string backend : {"nlopt:LN_COBYLA", "nlopt:LD_SLSQP", "nlopt:GN_DIRECT_L"}) {
+    calls = 0;
+    SolverOptions o;
+    o.max_evaluations = 1000;
+    const SolveResult r = SolveWith(backend, p, o);
+    EXPECT_EQ(r.termination, Termination::kEvaluatorError) << backend;
+    EXPECT_EQ(r.message, "model blew up at call 5") << backend;
+    ASSERT_EQ(r.num_evaluations, 5) << backend;
+    EXPECT_FALSE(r.history.back().value.status.ok());
+    EXPECT_TRUE(r.has_best());  // the four good evaluations are kept
+  }
+}
+
+TEST(Solvers, FailureStatusAbortsOrIsSkipped) {
+  // Fails on the left half of the box.
+  const FunctionProblem p(V({-1, -1}), V({1, 1}), V({0.5, 0.5}), [](std::span<const double> x, PointValue& v) {
+    if (x[0] < 0) {
+      v.status = EvalStatus::Failure("left half is out of reach");
+      return;
+    }
+    v.objective = (x[0] - 0.2) * (x[0] - 0.2) + x[1] * x[1];
+  });
+  SolverOptions o;
+  const SolveResult cobyla = SolveWith("nlopt:LN_COBYLA", p, o);
+  if (cobyla.termination == Termination::kEvaluationFailed) {
+    EXPECT_EQ(cobyla.message, "left half is out of reach");
+  } else {
+    EXPECT_NEAR(cobyla.best().value.objective, 0.0, 1e-6);  // never stepped left
+  }
+  const GridSolver grid({GridAxis(-1, 1, 0.1), GridAxis(-1, 1, 0.1)});
+  const SolveResult aborted = grid.Solve(p, o);
+  EXPECT_EQ(aborted.termination, Termination::kEvaluationFailed);
+  EXPECT_EQ(aborted.num_evaluations, 1);  // the very first node is on the left
+  o.on_failure = SolverOptions::OnFailure::kSkip;
+  const SolveResult skipped = grid.Solve(p, o);
+  EXPECT_EQ(skipped.termination, Termination::kGridCompleted);
+  EXPECT_EQ(skipped.num_evaluations, 21 * 21);
+  EXPECT_NEAR(skipped.best().value.objective, 0.0, 1e-12);
+  EXPECT_THROW(MakeSolver("nlopt:LN_COBYLA")->Solve(p, o), InvalidProblemError);
+}
+
+TEST(Solvers, InvalidInputIsRejectedBeforeAnyEvaluation) {
+  int calls = 0;
+  auto fn = [&](std::span<const double>, PointValue&) { ++calls; };
+  auto expect_rejected = [&](const OptimizationProblem& p, const std::string& backend, const std::string& text,
+                             SolverOptions o = {}) {
+    try {
+      SolveWith(backend, p, o);
+      ADD_FAILURE() << "expected rejection: " << text;
+    } catch (const InvalidProblemError& e) {
+      EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+    }
+  };
+  expect_rejected(FunctionProblem(V({1}), V({0}), V({0.5}), fn), "nlopt:LN_COBYLA", "lower bound");
+  expect_rejected(FunctionProblem(V({0}), V({1}), V({2}), fn), "nlopt:LN_COBYLA", "outside");
+  expect_rejected(FunctionProblem(V({0}), V({std::nan("")}), V({0}), fn), "nlopt:LN_COBYLA", "NaN");
+  expect_rejected(FunctionProblem(V({0}), V({1}), V({0.5}), fn, V({0}), V({1})), "nlopt:LN_BOBYQA",
+                  "inequality constraint");
+  expect_rejected(FunctionProblem(V({0}), V({1}), V({0.5}), fn, V({1}), V({1})), "nlopt:LD_MMA",
+                  "equality constraint");
+  expect_rejected(FunctionProblem(V({0}), V({kInf}), V({0.5}), fn), "nlopt:GN_DIRECT_L", "finite bounds");
+  SolverOptions unlimited;
+  unlimited.max_evaluations = 0;
+  expect_rejected(FunctionProblem(V({0}), V({1}), V({0.5}), fn), "nlopt:GN_ISRES", "budget", unlimited);
+  SolverOptions bad;
+  bad.xtol_rel = -1;
+  expect_rejected(FunctionProblem(V({0}), V({1}), V({0.5}), fn), "nlopt:LN_COBYLA", "xtol_rel", bad);
+  EXPECT_EQ(calls, 0);
+}
+
+TEST(Solvers, RegistryNamesUnknownAndUnavailableBackends) {
+  EXPECT_THROW(MakeSolver("nlopt:LN_NOPE"), UnknownBackendError);
+  EXPECT_THROW(MakeSolver("ipopt"), BackendUnavailableError);
+  try {
+    MakeSolver("simplex");
+  } catch (const UnknownBackendError& e) {
+    EXPECT_NE(std::string(e.what()).find("nlopt:LN_COBYLA"), std::string::npos);
+  }
+}
+
+TEST(Solvers, TerminationTextsAreDistinct) {
+  std::set<std::string_view> names;
+  for (int t = 0; t <= static_cast<int>(Termination::kSolverFailure); ++t) {
+    names.insert(TerminationName(static_cast<Termination>(t)));
+    EXPECT_NE(TerminationText(static_cast<Termination>(t)), "?");
+  }
+  EXPECT_EQ(names.size(), static_cast<std::size_t>(Termination::kSolverFailure) + 1);
+}
+
+}  // namespace
+}  // namespace rehabopt
