@@ -273,50 +273,58 @@ class StudyBuilder {
     if (tables.empty()) r_.Error(root_.source(), "missing [[design]]: a study needs at least one design variable");
     toml::array* resolved = Resolved().get_as<toml::array>("design");
     for (std::size_t k = 0; k < tables.size(); ++k) {
-      const toml::table& t = *tables[k];
-      const std::string what = "[[design]] #" + std::to_string(k + 1);
-      r_.CheckKeys(t, what, {"name", "lower", "upper", "initial", "grid_step"});
-      auto name = r_.String(t, "name", what, true);
-      auto lo = r_.Number(t, "lower", what, true);
-      auto hi = r_.Number(t, "upper", what, true);
-      auto init = r_.Number(t, "initial", what, false);
-      auto step = r_.Number(t, "grid_step", what, false);
-      if (!name) continue;
-      DesignVariable v;
-      v.name = *name;
-      v.parameter = Parameter(*name, t.get("name")->source(), &v.unit);
-      if (v.parameter < 0 || !lo || !hi) continue;
-      for (const auto& d : s_.design) {
-        if (d.parameter == v.parameter) {
-          r_.Error(t.get("name")->source(), "parameter of '" + *name + "' is already a design variable ('" + d.name + "')");
-        }
-      }
-      if (*lo > *hi) {
-        r_.Error(t.get("lower")->source(), what + " '" + *name + "': lower = " + Num(*lo) + " > upper = " + Num(*hi));
+      auto v = ReadDesignEntry(*tables[k], "[[design]] #" + std::to_string(k + 1));
+      if (!v) {
+        design_failed_ = true;
         continue;
       }
-      const double init_value = init.value_or(0.5 * (*lo + *hi));
-      if (init && (*init < *lo || *init > *hi)) {
-        r_.Error(t.get("initial")->source(), what + " '" + *name + "': initial = " + Num(*init) +
-                                                 " is outside [" + Num(*lo) + ", " + Num(*hi) + "]");
-        continue;
-      }
-      if (step && !(*step > 0)) {
-        r_.Error(t.get("grid_step")->source(), what + " '" + *name + "': grid_step must be > 0, got " + Num(*step));
-        continue;
-      }
-      const double u = v.unit.to_si;
-      if (!InPhysicalRange(v.parameter, *lo * u, t.get("lower")->source(), *name, v.unit) ||
-          !InPhysicalRange(v.parameter, *hi * u, t.get("upper")->source(), *name, v.unit)) {
-        continue;
-      }
-      v.lower = *lo * u, v.upper = *hi * u, v.initial = init_value * u;
-      if (step) v.grid_step = *step * u;
       if (resolved && k < resolved->size()) {
-        (*resolved)[k].as_table()->insert_or_assign("initial", init_value);
+        (*resolved)[k].as_table()->insert_or_assign("initial", v->initial / v->unit.to_si);
       }
-      s_.design.push_back(v);
+      s_.design.push_back(*v);
     }
+  }
+
+  std::optional<DesignVariable> ReadDesignEntry(const toml::table& t, const std::string& what) {
+    r_.CheckKeys(t, what, {"name", "lower", "upper", "initial", "grid_step"});
+    auto name = r_.String(t, "name", what, true);
+    auto lo = r_.Number(t, "lower", what, true);
+    auto hi = r_.Number(t, "upper", what, true);
+    auto init = r_.Number(t, "initial", what, false);
+    auto step = r_.Number(t, "grid_step", what, false);
+    if (!name) return std::nullopt;
+    DesignVariable v;
+    v.name = *name;
+    v.parameter = Parameter(*name, t.get("name")->source(), &v.unit);
+    if (v.parameter < 0 || !lo || !hi) return std::nullopt;
+    for (const auto& d : s_.design) {
+      if (d.parameter == v.parameter) {
+        r_.Error(t.get("name")->source(), "parameter of '" + *name + "' is already a design variable ('" + d.name + "')");
+        return std::nullopt;
+      }
+    }
+    if (*lo > *hi) {
+      r_.Error(t.get("lower")->source(), what + " '" + *name + "': lower = " + Num(*lo) + " > upper = " + Num(*hi));
+      return std::nullopt;
+    }
+    if (init && (*init < *lo || *init > *hi)) {
+      r_.Error(t.get("initial")->source(), what + " '" + *name + "': initial = " + Num(*init) +
+                                               " is outside [" + Num(*lo) + ", " + Num(*hi) + "]");
+      return std::nullopt;
+    }
+    if (step && !(*step > 0)) {
+      r_.Error(t.get("grid_step")->source(), what + " '" + *name + "': grid_step must be > 0, got " + Num(*step));
+      return std::nullopt;
+    }
+    const double u = v.unit.to_si;
+    if (!InPhysicalRange(v.parameter, *lo * u, t.get("lower")->source(), *name, v.unit) ||
+        !InPhysicalRange(v.parameter, *hi * u, t.get("upper")->source(), *name, v.unit)) {
+      return std::nullopt;
+    }
+    v.lower = *lo * u, v.upper = *hi * u;
+    v.initial = init.value_or(0.5 * (*lo + *hi)) * u;
+    if (step) v.grid_step = *step * u;
+    return v;
   }
 
   void ReadFixedParameters() {
@@ -339,7 +347,8 @@ class StudyBuilder {
       fixed[idx] = true;
     }
     for (const auto& d : s_.design) fixed[d.parameter] = true;
-    for (std::size_t i = 0; i < fixed.size(); ++i) {
+    // A broken [[design]] entry already has its error; "no value" would only repeat it.
+    for (std::size_t i = 0; i < fixed.size() && !design_failed_; ++i) {
       const ParameterSpec& p = s_.problem->parameters[i];
       if (!fixed[i]) {
         r_.Error(problem_table_->source(), "parameter '" + p.name + "' has no value: add " +
@@ -671,6 +680,7 @@ class StudyBuilder {
   const toml::table& root_;
   Study& s_;
   const toml::table* problem_table_ = nullptr;
+  bool design_failed_ = false;
 };
 
 }  // namespace

@@ -1,1 +1,215 @@
+// The rehabopt executable end to end on the shipped studies: exit codes, the summary's
+// numbers against the paper and against closed forms, the results folder, bad input.
 #include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+
+namespace {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct Result {
+  int exit_code;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("rehabopt_cli_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  Result Run(const std::string& args) {
+    const std::string cmd = std::string(REHABOPT_CLI) + " " + args + " >" + (dir_ / "out").string() + " 2>" +
+                            (dir_ / "err").string();
+    const int status = std::system(cmd.c_str());
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(dir_ / "out"), Slurp(dir_ / "err")};
+  }
+
+  std::string Study(const std::string& name) { return std::string(REHABOPT_SOURCE_DIR) + "/studies/" + name; }
+  std::string Write(const std::string& name, const std::string& text) {
+    std::ofstream(dir_ / name) << text;
+    return (dir_ / name).string();
+  }
+  fs::path results() const { return dir_ / "results"; }
+
+  fs::path dir_;
+};
+
+const json& Point(const json& summary, const std::string& label) {
+  for (const json& p : summary["points"]) {
+    if (p["label"] == label) return p;
+  }
+  throw std::runtime_error("no point " + label);
+}
+
+TEST_F(Cli, PaperStudyReproducesThePaper) {
+  const Result r = Run("run " + Study("exo_gh_paper.toml") + " --format json --output-dir " + results().string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json s = json::parse(r.out);
+  // The paper's choice, Section 2.2: mu = 0.935, theta2* = 139 deg.
+  const json& paper = Point(s, "paper (30, 45) deg");
+  EXPECT_NEAR(paper["metrics"]["manipulability.mu_max"].get<double>(), 0.935, 0.001);
+  EXPECT_NEAR(paper["metrics"]["singular_flexion_angle.angle_deg"].get<double>(), 139.0, 0.5);
+  EXPECT_TRUE(paper["feasible"].get<bool>());
+  // The grid: 91 x 91 nodes over [0, 90]^2, every one evaluated.
+  const json& run = s["runs"][0];
+  EXPECT_EQ(run["termination"], "grid_completed");
+  EXPECT_EQ(run["evaluations"], 91 * 91);
+  // Fig. 5's region, counted independently here from Eq. 13 in closed form.
+  int feasible = 0;
+  double a_min = 1e9, a_max = -1e9;
+  const double deg = std::numbers::pi / 180;
+  for (int a = 0; a <= 90; ++a) {
+    for (int b = 0; b <= 90; ++b) {
+      const double sb = std::sin(b * deg), cab = std::cos(a * deg) * std::cos(b * deg);
+      const double mu = std::hypot(sb, cab);
+      const double theta = std::atan2(cab, -sb) / deg;  // zero of sb sin t + cab cos t in (90, 180]
+      if (mu >= 0.85 - 1e-8 && mu <= 0.95 + 1e-8 && theta >= 135 - 1e-8 && theta <= 150 + 1e-8 && mu > 0) {
+        ++feasible;
+        a_min = std::min<double>(a_min, a), a_max = std::max<double>(a_max, a);
+      }
+    }
+  }
+  const json& region = run["feasible_region"];
+  EXPECT_EQ(region["feasible_nodes"].get<int>(), feasible);
+  EXPECT_EQ(region["extents"]["alpha_deg"][0].get<double>(), a_min);
+  EXPECT_EQ(region["extents"]["alpha_deg"][1].get<double>(), a_max);
+  // The paper's choice lies inside the region.
+  EXPECT_GE(30.0, a_min);
+  EXPECT_LE(30.0, a_max);
+  EXPECT_TRUE(s["reference_dominance"]["dominated"].get<bool>());
+
+  // The results folder: resolved study, record with one row per evaluation, summaries.
+  const fs::path dir = s["study"]["results_dir"].get<std::string>();
+  for (const char* f : {"study.resolved.toml", "evaluations.csv", "summary.json", "summary.md"}) {
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  }
+  std::ifstream csv(dir / "evaluations.csv");
+  int lines = 0;
+  for (std::string line; std::getline(csv, line);) ++lines;
+  EXPECT_EQ(lines, 1 + 91 * 91);
+  EXPECT_EQ(json::parse(Slurp(dir / "summary.json")), s);
+  EXPECT_NE(Slurp(dir / "study.resolved.toml").find("[run]"), std::string::npos);
+}
+
+TEST_F(Cli, OptimalStudyBeatsGridAndPaper) {
+  const Result r = Run("run " + Study("exo_gh_optimal.toml") + " --format json --threads 2 --output-dir " +
+                       results().string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json s = json::parse(r.out);
+  // Closed form: both constraints active, mu_max = 0.95 and theta2* = 150 deg, so
+  // sin b = 0.95 / sqrt(1 + tan^2 30), cos a cos b = tan 30 sin b, objective = |det J(135)|.
+  const double t = std::tan(std::numbers::pi / 6);
+  const double sb = 0.95 / std::sqrt(1 + t * t), cab = t * sb;
+  const double optimum = std::sqrt(0.5) * (sb - cab);
+  const double grid = Point(s, "grid best")["objective"].get<double>();
+  for (const char* backend : {"nlopt:LN_COBYLA", "nlopt:LD_SLSQP", "nlopt:GN_ISRES"}) {
+    const json& p = Point(s, std::string(backend) + " best");
+    EXPECT_TRUE(p["feasible"].get<bool>()) << backend;
+    EXPECT_NEAR(p["objective"].get<double>(), optimum, 1e-6) << backend;
+    EXPECT_GE(p["objective"].get<double>(), grid - 1e-9) << backend;
+  }
+  EXPECT_NEAR(Point(s, "nlopt:LD_SLSQP best")["design"]["beta_deg"].get<double>(), std::asin(sb) * 180 / std::numbers::pi, 1e-4);
+  EXPECT_LT(Point(s, "paper (30, 45) deg")["objective"].get<double>(), 0.1);
+  const json& dom = s["reference_dominance"];
+  EXPECT_TRUE(dom["dominated"].get<bool>());
+  EXPECT_EQ(dom["dominated_by_reported_points"].size(), 4u);
+}
+
+TEST_F(Cli, TableSummaryNamesEveryRun) {
+  const Result r = Run("run " + Study("exo_gh_optimal.toml") + " --output-dir " + results().string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* s : {"nlopt:LN_COBYLA", "nlopt:LD_SLSQP", "nlopt:GN_ISRES", "grid", "xtol_reached",
+                        "paper (30, 45) deg", "is dominated"}) {
+    EXPECT_NE(r.out.find(s), std::string::npos) << s;
+  }
+  EXPECT_NE(r.err.find("results written to"), std::string::npos);
+}
+
+TEST_F(Cli, CheckAndListAndHelp) {
+  EXPECT_EQ(Run("check " + Study("exo_gh_paper.toml")).exit_code, 0);
+  const Result list = Run("list");
+  EXPECT_EQ(list.exit_code, 0);
+  for (const char* s : {"exoskeleton.gh_joint", "manipulability", "singular_flexion_angle", "grid", "nlopt:LN_COBYLA",
+                        "nlopt:GN_ISRES", "nlopt:LD_SLSQP", "ipopt"}) {
+    EXPECT_NE(list.out.find(s), std::string::npos) << s;
+  }
+  for (const char* sub : {"", "run ", "check ", "list "}) {
+    const Result help = Run(std::string(sub) + "--help");
+    EXPECT_EQ(help.exit_code, 0) << sub;
+    EXPECT_NE(help.out.find("Usage"), std::string::npos) << sub;
+  }
+  const Result version = Run("--version");
+  EXPECT_EQ(version.exit_code, 0);
+  EXPECT_NE(version.out.find("rehabopt 0."), std::string::npos);
+}
+
+TEST_F(Cli, BadInputExitsWith2AndWritesNothing) {
+  const std::string bad = Write("bad.toml", "[study]\nname = \"x\"\n[problem\nkind = 1\n");
+  const Result r = Run("run " + bad + " --output-dir " + results().string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find(bad + ":3:"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(results()));
+  EXPECT_EQ(Run("check " + bad).exit_code, 2);
+  EXPECT_EQ(Run("run").exit_code, 2);
+  EXPECT_EQ(Run("frobnicate").exit_code, 2);
+  EXPECT_EQ(Run("run " + Study("exo_gh_paper.toml") + " --threads 0").exit_code, 2);
+  EXPECT_EQ(Run("run " + Study("exo_gh_paper.toml") + " --format xml").exit_code, 2);
+  EXPECT_EQ(Run("run /nonexistent.toml").exit_code, 2);
+}
+
+TEST_F(Cli, UnavailableBackEndExitsWith3) {
+  std::string text = Slurp(Study("exo_gh_paper.toml"));
+  text.replace(text.find("backend = \"grid\""), 16, "backend = \"ipopt\"");
+  text.replace(text.find("on_evaluation_failure = \"skip\""), 30, "");
+  const Result r = Run("run " + Write("ipopt.toml", text) + " --output-dir " + results().string());
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_NE(r.err.find("not available"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(results()));
+}
+
+TEST_F(Cli, SolverFailureExitsWith4AndKeepsTheRecord) {
+  // Without "skip", the degenerate node (90, 0) deg stops the grid.
+  std::string text = Slurp(Study("exo_gh_paper.toml"));
+  text.replace(text.find("on_evaluation_failure = \"skip\""), 30, "");
+  const Result r = Run("run " + Write("abort.toml", text) + " --format json --output-dir " + results().string());
+  EXPECT_EQ(r.exit_code, 4) << r.err;
+  const json s = json::parse(r.out);
+  EXPECT_EQ(s["runs"][0]["termination"], "evaluation_failed");
+  EXPECT_NE(s["runs"][0]["message"].get<std::string>().find("every flexion angle"), std::string::npos);
+  const int done = s["runs"][0]["evaluations"];
+  EXPECT_EQ(done, 90 * 91 + 1);  // alpha = 90 deg is the last row; beta = 0 its first node
+  std::ifstream csv(fs::path(s["study"]["results_dir"].get<std::string>()) / "evaluations.csv");
+  int lines = 0;
+  for (std::string line; std::getline(csv, line);) ++lines;
+  EXPECT_EQ(lines, 1 + done);
+}
+
+TEST_F(Cli, SeedOverrideIsRecorded) {
+  const Result r = Run("run " + Study("exo_gh_paper.toml") + " --seed 7 --format json --output-dir " + results().string());
+  ASSERT_EQ(r.exit_code, 0);
+  const json s = json::parse(r.out);
+  EXPECT_EQ(s["study"]["seed"], 7);
+  EXPECT_NE(Slurp(fs::path(s["study"]["results_dir"].get<std::string>()) / "study.resolved.toml").find("seed = 7"),
+            std::string::npos);
+}
+
+}  // namespace

@@ -1,1 +1,232 @@
+// Study files: the shipped ones load; every kind of bad input gives an error that names
+// the file, line, key and what is expected; all errors of a file are reported together.
 #include <gtest/gtest.h>
+
+#include <numbers>
+#include <regex>
+
+#include "engine/study.hpp"
+
+namespace rehabopt {
+namespace {
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+const std::string kValid = R"([study]
+name = "t"
+
+[problem]
+kind = "exoskeleton.gh_joint"
+
+[[design]]
+name = "alpha_deg"
+lower = 0.0
+upper = 90.0
+initial = 30.0
+
+[[design]]
+name = "beta_deg"
+lower = 0.0
+upper = 90.0
+grid_step = 1.0
+
+[objective]
+evaluator = "manipulability"
+output = "min_abs_det"
+sense = "maximize"
+
+[[constraint]]
+evaluator = "singular_flexion_angle"
+output = "angle_deg"
+lower = 135.0
+upper = 150.0
+
+[solver]
+backend = "nlopt:LN_COBYLA"
+)";
+
+// The error messages of a study text, or an empty list when it loads.
+std::vector<std::string> Errors(const std::string& text) {
+  try {
+    ParseStudy(text, "s.toml");
+    return {};
+  } catch (const StudyError& e) {
+    return e.issues();
+  }
+}
+
+std::string Replace(std::string text, const std::string& from, const std::string& to) {
+  const auto pos = text.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  return text.replace(pos, from.size(), to);
+}
+
+// Exactly one error, at `line`, containing every one of `parts`.
+void ExpectError(const std::string& text, int line, std::initializer_list<std::string> parts) {
+  const auto errors = Errors(text);
+  ASSERT_EQ(errors.size(), 1u) << (errors.empty() ? "no error" : errors[0] + " ...");
+  const std::string& e = errors[0];
+  EXPECT_TRUE(std::regex_search(e, std::regex("^s\\.toml:" + std::to_string(line) + ":\\d+: "))) << e;
+  for (const auto& p : parts) EXPECT_NE(e.find(p), std::string::npos) << "'" << p << "' not in: " << e;
+}
+
+TEST(Study, ValidFileLoadsInSI) {
+  const Study s = ParseStudy(kValid, "s.toml");
+  ASSERT_EQ(s.design.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.design[0].upper, 90 * kDeg);
+  EXPECT_DOUBLE_EQ(s.design[0].initial, 30 * kDeg);
+  EXPECT_DOUBLE_EQ(s.design[1].initial, 45 * kDeg);  // midpoint by default
+  EXPECT_DOUBLE_EQ(*s.design[1].grid_step, 1 * kDeg);
+  ASSERT_EQ(s.constraints.size(), 1u);
+  EXPECT_DOUBLE_EQ(s.constraints[0].lower, 135 * kDeg);
+  EXPECT_TRUE(s.maximize);
+  EXPECT_EQ(s.objective.label, "manipulability.min_abs_det");
+  ASSERT_EQ(s.evaluators.size(), 2u);
+  EXPECT_EQ(s.evaluators[0].settings.at("flexion"), (std::vector<double>{0.0, 135 * kDeg}));  // default
+  // Defaults appear in the resolved study.
+  EXPECT_EQ(s.resolved["objective"]["flexion_deg"][1].value<double>(), 135.0);
+  EXPECT_EQ(s.resolved["solver"]["xtol_rel"].value<double>(), 1e-8);
+}
+
+TEST(Study, ShippedStudiesLoad) {
+  for (const char* name : {"exo_gh_paper.toml", "exo_gh_optimal.toml"}) {
+    const Study s = LoadStudy(std::string(REHABOPT_SOURCE_DIR) + "/studies/" + name);
+    EXPECT_EQ(s.problem->kind, "exoskeleton.gh_joint") << name;
+    ASSERT_TRUE(s.reference) << name;
+    EXPECT_DOUBLE_EQ(s.reference->x[0], 30 * kDeg);
+    EXPECT_DOUBLE_EQ(s.reference->x[1], 45 * kDeg);
+  }
+}
+
+TEST(Study, SharedEvaluatorInstancesForEqualSettings) {
+  const std::string text = Replace(kValid, "[solver]", R"([[constraint]]
+evaluator = "manipulability"
+output = "mu_max"
+lower = 0.85
+
+[solver])");
+  const Study s = ParseStudy(text, "s.toml");
+  EXPECT_EQ(s.evaluators.size(), 2u);  // manipulability used twice with the same settings
+  EXPECT_EQ(s.constraints[1].upper, std::numeric_limits<double>::infinity());
+}
+
+TEST(Study, MalformedToml) {
+  ExpectError(Replace(kValid, "upper = 90.0\ninitial", "upper = = 90.0\ninitial"), 10, {"malformed TOML"});
+}
+
+TEST(Study, UnknownKeysListTheValidOnes) {
+  ExpectError(Replace(kValid, "initial = 30.0", "inital = 30.0"), 11,
+              {"unknown key 'inital'", "[[design]] #1", "valid keys: name, lower, upper, initial, grid_step"});
+  ExpectError(Replace(kValid, "[solver]", "[solvr]\nx = 1\n[solver]"), 30, {"unknown key 'solvr'", "solver"});
+  ExpectError(Replace(kValid, "sense = \"maximize\"", "sense = \"maximize\"\nflex_deg = [0.0, 1.0]"), 23,
+              {"unknown key 'flex_deg'", "flexion_deg or flexion_rad"});
+  ExpectError(Replace(kValid, "backend = \"nlopt:LN_COBYLA\"", "backend = \"nlopt:LN_COBYLA\"\nmaxeval = 5"), 32,
+              {"unknown key 'maxeval'", "max_evaluations"});
+}
+
+TEST(Study, UnknownNamesListTheChoices) {
+  ExpectError(Replace(kValid, "exoskeleton.gh_joint", "exoskeleton.elbow"), 5,
+              {"unknown problem kind 'exoskeleton.elbow'", "exoskeleton.gh_joint"});
+  ExpectError(Replace(kValid, "evaluator = \"manipulability\"", "evaluator = \"dexterity\""), 20,
+              {"unknown evaluator 'dexterity'", "manipulability, singular_flexion_angle"});
+  ExpectError(Replace(kValid, "nlopt:LN_COBYLA", "nlopt:LN_COBYLLA"), 31,
+              {"unknown back-end 'nlopt:LN_COBYLLA'", "nlopt:LN_COBYLA", "grid"});
+  ExpectError(Replace(kValid, "name = \"alpha_deg\"", "name = \"gamma_deg\""), 8,
+              {"'gamma_deg' is not a parameter", "alpha_deg or alpha_rad"});
+  ExpectError(Replace(kValid, "output = \"min_abs_det\"", "output = \"mu\""), 21,
+              {"no output 'mu'", "mu_max"});
+}
+
+TEST(Study, UnitsMustFitTheQuantity) {
+  ExpectError(Replace(kValid, "name = \"alpha_deg\"", "name = \"alpha_mm\""), 8,
+              {"'alpha_mm'", "angle", "alpha_deg or alpha_rad"});
+  ExpectError(Replace(kValid, "output = \"angle_deg\"", "output = \"angle\""), 26, {"no output 'angle'", "angle_deg"});
+}
+
+TEST(Study, BadNumbers) {
+  ExpectError(Replace(kValid, "lower = 0.0\nupper = 90.0\ninitial", "lower = 95.0\nupper = 90.0\ninitial"), 9,
+              {"lower = 95 > upper = 90"});
+  ExpectError(Replace(kValid, "initial = 30.0", "initial = 120.0"), 11, {"initial = 120 is outside [0, 90]"});
+  ExpectError(Replace(kValid, "initial = 30.0", "initial = nan"), 11, {"'initial'", "finite number", "nan"});
+  ExpectError(Replace(kValid, "upper = 150.0", "upper = inf"), 28, {"'upper'", "finite number"});
+  ExpectError(Replace(kValid, "grid_step = 1.0", "grid_step = 0.0"), 17, {"grid_step must be > 0"});
+  ExpectError(Replace(kValid, "grid_step = 1.0", "grid_step = -1.0"), 17, {"grid_step must be > 0"});
+  ExpectError(Replace(kValid, "initial = 30.0", "initial = \"30\""), 11, {"'initial'", "must be a number"});
+  ExpectError(Replace(kValid, "upper = 90.0\ninitial", "upper = 400.0\ninitial"), 10,
+              {"outside the range of alpha", "[-180, 180]"});
+  ExpectError(Replace(kValid, "lower = 135.0", "lower = 155.0"), 27, {"lower = 155 > upper = 150"});
+  ExpectError(Replace(kValid, "sense = \"maximize\"", "sense = \"maximise\""), 22, {"\"minimize\" or \"maximize\""});
+  ExpectError(Replace(kValid, "output = \"min_abs_det\"", "output = \"min_abs_det\"\nflexion_deg = [100.0, 10.0]"), 22,
+              {"flexion must be [lower, upper] with lower <= upper"});
+  ExpectError(Replace(kValid, "output = \"min_abs_det\"", "output = \"min_abs_det\"\nflexion_deg = [1.0]"), 22,
+              {"'flexion_deg'", "array of 2 numbers"});
+}
+
+TEST(Study, BackEndMustFitTheProblem) {
+  ExpectError(Replace(kValid, "nlopt:LN_COBYLA", "nlopt:LN_BOBYQA"), 31, {"cannot handle the inequality constraint"});
+  ExpectError(Replace(kValid, "backend = \"nlopt:LN_COBYLA\"", "backend = \"grid\"\nmax_evaluations = 100"), 31,
+              {"the grid has 1001 nodes", "max_evaluations = 100"});
+  ExpectError(Replace(kValid, "backend = \"nlopt:LN_COBYLA\"", "backend = \"nlopt:GN_ISRES\"\nmax_evaluations = 0"), 31,
+              {"stops only on a budget"});
+  ExpectError(Replace(kValid, "backend = \"nlopt:LN_COBYLA\"",
+                      "backend = \"nlopt:LN_COBYLA\"\non_evaluation_failure = \"skip\""), 32,
+              {"cannot skip failed evaluations"});
+}
+
+TEST(Study, UnavailableBackEndIsToldApart) {
+  try {
+    ParseStudy(Replace(kValid, "nlopt:LN_COBYLA", "ipopt"), "s.toml");
+    FAIL();
+  } catch (const StudyError& e) {
+    EXPECT_TRUE(e.only_unavailable_backends());
+    EXPECT_NE(std::string(e.what()).find("not available"), std::string::npos);
+  }
+  try {
+    ParseStudy(Replace(Replace(kValid, "nlopt:LN_COBYLA", "ipopt"), "initial = 30.0", "initial = 300.0"), "s.toml");
+    FAIL();
+  } catch (const StudyError& e) {
+    EXPECT_FALSE(e.only_unavailable_backends());
+    EXPECT_EQ(e.issues().size(), 2u);
+  }
+}
+
+TEST(Study, MissingPiecesAreNamed) {
+  ExpectError(Replace(kValid, "[objective]\nevaluator = \"manipulability\"\noutput = \"min_abs_det\"\nsense = \"maximize\"\n", ""),
+              1, {"missing table [objective]"});
+  const std::string one_design = Replace(kValid, "[[design]]\nname = \"beta_deg\"\nlower = 0.0\nupper = 90.0\ngrid_step = 1.0\n", "");
+  ExpectError(one_design, 4, {"parameter 'beta' has no value", "beta_deg or beta_rad", "[problem]"});
+  const Study fixed = ParseStudy(Replace(one_design, "kind = \"exoskeleton.gh_joint\"", "kind = \"exoskeleton.gh_joint\"\nbeta_deg = 45.0"), "s.toml");
+  EXPECT_DOUBLE_EQ(fixed.parameters[1], 45 * kDeg);
+  ExpectError(Replace(kValid, "kind = \"exoskeleton.gh_joint\"", "kind = \"exoskeleton.gh_joint\"\nbeta_deg = 45.0"), 6,
+              {"fixed in [problem] and also a design variable"});
+  ExpectError(Replace(kValid, "lower = 135.0\nupper = 150.0\n", ""), 24, {"needs 'lower', 'upper' or both"});
+}
+
+TEST(Study, EveryErrorIsReportedAtOnce) {
+  std::string text = Replace(kValid, "initial = 30.0", "initial = 300.0");
+  text = Replace(text, "grid_step = 1.0", "grid_step = -1.0");
+  text = Replace(text, "sense = \"maximize\"", "sense = \"up\"");
+  text = Replace(text, "nlopt:LN_COBYLA", "nlopt:NOPE");
+  EXPECT_EQ(Errors(text).size(), 4u);
+}
+
+TEST(Study, ComparisonNeedsAReferenceAndKnownMetrics) {
+  const std::string with_ref = kValid + "\n[reference]\nalpha_deg = 30.0\nbeta_deg = 45.0\n";
+  const Study s = ParseStudy(with_ref + "\n[comparison]\nmaximize = [\"manipulability.mu_max\"]\n", "s.toml");
+  ASSERT_EQ(s.dominance.size(), 1u);
+  EXPECT_TRUE(s.dominance[0].second);
+  ExpectError(with_ref + "\n[comparison]\nmaximize = [\"manipulability.mu\"]\n", 38, {"unknown metric 'manipulability.mu'"});
+  ExpectError(kValid + "\n[comparison]\nmaximize = [\"manipulability.mu_max\"]\n", 33, {"add [reference]"});
+  ExpectError(kValid + "\n[reference]\nalpha_deg = 30.0\n", 33, {"missing key 'beta_deg' in [reference]"});
+}
+
+TEST(Study, UnreadableFile) {
+  try {
+    LoadStudy("/nonexistent/study.toml");
+    FAIL();
+  } catch (const StudyError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/study.toml: cannot open"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace rehabopt
