@@ -85,6 +85,15 @@ TEST(GhEvaluators, AnalyticGradientsMatchFiniteDifferences) {
   }
 }
 
+TEST(GhEvaluators, NoSingularAngleInTheSearchIntervalIsAFailureStatus) {
+  const auto s = Make("singular_flexion_angle", {{"search", {0.0, 60 * kDeg}}});
+  std::vector<double> out(3);
+  const std::vector<double> p{30 * kDeg, 45 * kDeg};
+  const EvalStatus st = s->Eval(p, out);
+  EXPECT_FALSE(st.ok());
+  EXPECT_EQ(st.message, "singular_flexion_angle: no singular flexion angle in [0, 60] deg");
+}
+
 TEST(GhEvaluators, ReversedIntervalIsASettingError) {
   const EvaluatorSpec* spec = FindEvaluator("manipulability");
   Settings s = spec->Defaults();

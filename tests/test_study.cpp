@@ -2,6 +2,7 @@
 // the file, line, key and what is expected; all errors of a file are reported together.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <numbers>
 #include <regex>
 
@@ -228,5 +229,21 @@ TEST(Study, UnreadableFile) {
   }
 }
 
+}  // namespace
+}  // namespace rehabopt
+
+namespace rehabopt {
+namespace {
+// The complete example in docs/study-format.md must stay a valid study.
+TEST(Study, DocumentedExampleLoads) {
+  std::ifstream in(std::string(REHABOPT_SOURCE_DIR) + "/docs/study-format.md");
+  std::string doc((std::istreambuf_iterator<char>(in)), {});
+  const auto begin = doc.find("```toml\n");
+  ASSERT_NE(begin, std::string::npos);
+  const auto end = doc.find("```", begin + 8);
+  const Study s = ParseStudy(doc.substr(begin + 8, end - begin - 8), "docs/study-format.md");
+  EXPECT_EQ(s.solvers.size(), 2u);
+  EXPECT_EQ(s.dominance.size(), 2u);
+}
 }  // namespace
 }  // namespace rehabopt

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "problems/exoskeleton/gh_joint.hpp"
@@ -37,12 +38,17 @@ Eigen::Vector2d DetGradientAt(const DetWithGradient& d, double t) {
 
 double Sign(double v) { return v < 0 ? -1.0 : 1.0; }
 
+std::string Deg(double rad) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", rad / kDeg);
+  return buf;
+}
+
 void RequireInterval(const Settings& s, const std::string& name) {
   const auto& v = s.at(name);
   if (!(v[0] <= v[1])) {
-    throw SettingError(name, name + " must be [lower, upper] with lower <= upper, got [" +
-                                 std::to_string(v[0] / kDeg) + ", " + std::to_string(v[1] / kDeg) +
-                                 "] deg");
+    throw SettingError(name, name + " must be [lower, upper] with lower <= upper, got [" + Deg(v[0]) + ", " +
+                                 Deg(v[1]) + "] deg");
   }
 }
 
@@ -149,9 +155,8 @@ class SingularFlexionAngle final : public Evaluator {
 
     const std::vector<double> found = SingularFlexionAngles(d.det, search_lo_, search_hi_);
     if (found.empty()) {
-      return EvalStatus::Failure("singular_flexion_angle: no singular flexion angle in [" +
-                                 std::to_string(search_lo_ / kDeg) + ", " +
-                                 std::to_string(search_hi_ / kDeg) + "] deg");
+      return EvalStatus::Failure("singular_flexion_angle: no singular flexion angle in [" + Deg(search_lo_) +
+                                 ", " + Deg(search_hi_) + "] deg");
     }
     out[0] = found.front();
     jac.row(0) = dt.transpose();
