@@ -52,10 +52,24 @@ void RequireInterval(const Settings& s, const std::string& name) {
   }
 }
 
-class Manipulability final : public Evaluator {
+// Both GH evaluators compute values and gradients together: the gradient costs a few
+// dot products, so one code path serves Eval and EvalWithGradient.
+class GhEvaluator : public Evaluator {
+ public:
+  using Evaluator::Evaluator;
+  bool has_gradient() const override { return true; }
+
+ protected:
+  EvalStatus DoEval(std::span<const double> p, std::span<double> out) const final {
+    Eigen::MatrixXd unused(num_outputs(), num_parameters());
+    return DoEvalWithGradient(p, out, unused);
+  }
+};
+
+class Manipulability final : public GhEvaluator {
  public:
   explicit Manipulability(const Settings& s)
-      : Evaluator("manipulability", 2,
+      : GhEvaluator("manipulability", 2,
                   {{"mu_max", Quantity::kDimensionless,
                     "largest |det J| over all flexion angles, sqrt(sin^2 b + cos^2 a cos^2 b)"},
                    {"min_abs_det", Quantity::kDimensionless,
@@ -66,14 +80,7 @@ class Manipulability final : public Evaluator {
         lo_(s.at("flexion")[0]),
         hi_(s.at("flexion")[1]) {}
 
-  bool has_gradient() const override { return true; }
-
  protected:
-  EvalStatus DoEval(std::span<const double> p, std::span<double> out) const override {
-    Eigen::MatrixXd unused(3, 2);
-    return DoEvalWithGradient(p, out, unused);
-  }
-
   EvalStatus DoEvalWithGradient(std::span<const double> p, std::span<double> out,
                                 Eigen::Ref<Eigen::MatrixXd> jac) const override {
     const DetWithGradient d = Determinant(p);
@@ -117,10 +124,10 @@ class Manipulability final : public Evaluator {
   double lo_, hi_;
 };
 
-class SingularFlexionAngle final : public Evaluator {
+class SingularFlexionAngle final : public GhEvaluator {
  public:
   explicit SingularFlexionAngle(const Settings& s)
-      : Evaluator("singular_flexion_angle", 2,
+      : GhEvaluator("singular_flexion_angle", 2,
                   {{"angle", Quantity::kAngle, "first flexion angle in the search interval with det J = 0"},
                    {"margin", Quantity::kAngle,
                     "distance of the nearest singular flexion angle from the motion range "
@@ -133,14 +140,7 @@ class SingularFlexionAngle final : public Evaluator {
         range_lo_(s.at("motion_range")[0]),
         range_hi_(s.at("motion_range")[1]) {}
 
-  bool has_gradient() const override { return true; }
-
  protected:
-  EvalStatus DoEval(std::span<const double> p, std::span<double> out) const override {
-    Eigen::MatrixXd unused(3, 2);
-    return DoEvalWithGradient(p, out, unused);
-  }
-
   EvalStatus DoEvalWithGradient(std::span<const double> p, std::span<double> out,
                                 Eigen::Ref<Eigen::MatrixXd> jac) const override {
     const DetWithGradient d = Determinant(p);
