@@ -1,6 +1,7 @@
 add_library(rehabopt_solvers
   solver.cpp
   finite_difference.cpp
+  point_cache.cpp
   grid_solver.cpp
   nlopt_solver.cpp
   registry.cpp)

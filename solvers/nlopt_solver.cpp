@@ -4,7 +4,7 @@
 #include <exception>
 #include <nlopt.hpp>
 
-#include "solvers/finite_difference.hpp"
+#include "solvers/point_cache.hpp"
 
 namespace rehabopt {
 
@@ -71,78 +71,40 @@ struct Component {
   double bound;
 };
 
-// State shared by the callbacks: the last point, so that the objective and the
-// constraint callbacks at one x cost one evaluation; and the first captured exception.
+// What the callbacks share: the point cache and how constraints map to NLopt's.
 struct CallbackState {
-  EvaluationContext* context;
+  PointCache* cache;
   double sign;  // -1 when maximising
   std::vector<Component> inequalities, equalities;
-  std::vector<double> last_x;
-  bool last_has_gradient = false;
-  double f = 0;
-  std::vector<double> g;
-  Eigen::VectorXd grad;
-  Eigen::MatrixXd jac;
-  std::exception_ptr error;
-  nlopt::opt* opt = nullptr;
-
-  // Evaluates x (with gradient when asked) unless it is the last point; false to stop.
-  bool Update(const double* x, unsigned n, bool need_gradient) {
-    const bool same = last_x.size() == n && std::equal(x, x + n, last_x.begin());
-    if (same && (last_has_gradient || !need_gradient)) return true;
-    if (context->stop() || context->remaining_evaluations() == 0) return false;
-    const int n_int = static_cast<int>(n);
-    const int m = context->problem().num_constraints();
-    try {
-      const Evaluation* e;
-      if (need_gradient) {
-        grad.resize(n_int);
-        jac.resize(m, n_int);
-        e = &EvaluateGradient(*context, {x, n}, grad, jac);
-      } else {
-        e = &context->Evaluate({x, n});
-      }
-      if (!e->value.status.ok()) return false;
-      f = e->value.objective;
-      g = e->value.constraints;
-    } catch (...) {
-      error = std::current_exception();
-      return false;
-    }
-    last_x.assign(x, x + n);
-    last_has_gradient = need_gradient;
-    return !(need_gradient && context->stop());
-  }
-
-  void Stop() { opt->force_stop(); }
+  nlopt::opt* opt;
 };
 
 double Objective(unsigned n, const double* x, double* grad, void* data) {
   auto* s = static_cast<CallbackState*>(data);
-  if (!s->Update(x, n, grad != nullptr)) {
-    s->Stop();
+  if (!s->cache->At(x, static_cast<int>(n), grad != nullptr)) {
+    s->opt->force_stop();
     return HUGE_VAL;
   }
   if (grad) {
-    for (unsigned i = 0; i < n; ++i) grad[i] = s->sign * s->grad[i];
+    for (unsigned i = 0; i < n; ++i) grad[i] = s->sign * s->cache->gradient()[i];
   }
-  return s->sign * s->f;
+  return s->sign * s->cache->objective();
 }
 
 template <bool kEquality>
 void Constraints(unsigned m, double* result, unsigned n, const double* x, double* grad, void* data) {
   auto* s = static_cast<CallbackState*>(data);
   const auto& comps = kEquality ? s->equalities : s->inequalities;
-  if (!s->Update(x, n, grad != nullptr)) {
-    s->Stop();
+  if (!s->cache->At(x, static_cast<int>(n), grad != nullptr)) {
+    s->opt->force_stop();
     for (unsigned k = 0; k < m; ++k) result[k] = HUGE_VAL;
     return;
   }
   for (unsigned k = 0; k < m; ++k) {
     const Component& c = comps[k];
-    result[k] = c.sign * (s->g[c.index] - c.bound);
+    result[k] = c.sign * (s->cache->constraints()[c.index] - c.bound);
     if (grad) {
-      for (unsigned i = 0; i < n; ++i) grad[k * n + i] = c.sign * s->jac(c.index, i);
+      for (unsigned i = 0; i < n; ++i) grad[k * n + i] = c.sign * s->cache->jacobian()(c.index, i);
     }
   }
 }
@@ -165,10 +127,8 @@ SolveResult NloptSolver::DoSolve(EvaluationContext& context) const {
   if (o.max_time_seconds > 0) opt.set_maxtime(o.max_time_seconds);
   if (info_.stochastic) nlopt::srand(static_cast<unsigned long>(o.seed));  // NLopt's RNG is global
 
-  CallbackState state;
-  state.context = &context;
-  state.sign = p.maximize() ? -1.0 : 1.0;
-  state.opt = &opt;
+  PointCache cache(context);
+  CallbackState state{&cache, p.maximize() ? -1.0 : 1.0, {}, {}, &opt};
   const Eigen::VectorXd cl = p.constraint_lower(), cu = p.constraint_upper();
   for (int i = 0; i < cl.size(); ++i) {
     if (cl[i] == cu[i]) {
@@ -203,7 +163,7 @@ SolveResult NloptSolver::DoSolve(EvaluationContext& context) const {
     if (const char* detail = opt.get_errmsg()) failure += std::string(": ") + detail;
   }
   // Our own stops first: they carry the reason NLopt does not know.
-  if (state.error) std::rethrow_exception(state.error);
+  if (cache.error()) std::rethrow_exception(cache.error());
   if (context.stop()) return context.Finish(*context.stop(), context.stop_message());
   if (code == nlopt::FORCED_STOP || !failure.empty()) {
     return context.Finish(Termination::kSolverFailure,

@@ -1,0 +1,40 @@
+#pragma once
+// The last point a back-end asked about. Back-ends with separate objective, gradient and
+// constraint callbacks (NLopt, Ipopt) call At() from each; one point costs one evaluation.
+// Exceptions are captured here, never thrown into the back-end's own code.
+#include <exception>
+#include <vector>
+
+#include "solvers/solver.hpp"
+
+namespace rehabopt {
+
+class PointCache {
+ public:
+  explicit PointCache(EvaluationContext& context) : context_(context) {}
+
+  // Makes x current, with its gradient when asked. False when x could not be evaluated:
+  // the evaluation failed, threw (see error()), or the run must stop (context.stop()).
+  bool At(const double* x, int n, bool need_gradient);
+
+  double objective() const { return objective_; }
+  const std::vector<double>& constraints() const { return constraints_; }
+  const Eigen::VectorXd& gradient() const { return gradient_; }
+  const Eigen::MatrixXd& jacobian() const { return jacobian_; }
+  std::exception_ptr error() const { return error_; }
+  // An evaluator exception or a stop condition: the back-end must end the run.
+  bool must_stop() const { return error_ || context_.stop().has_value(); }
+
+ private:
+  EvaluationContext& context_;
+  std::vector<double> x_;
+  bool valid_ = false;
+  bool has_gradient_ = false;
+  double objective_ = 0.0;
+  std::vector<double> constraints_;
+  Eigen::VectorXd gradient_;
+  Eigen::MatrixXd jacobian_;
+  std::exception_ptr error_;
+};
+
+}  // namespace rehabopt
