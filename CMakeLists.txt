@@ -17,6 +17,8 @@ find_package(TBB REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(tomlplusplus 3.3 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(Ipopt REQUIRED IMPORTED_TARGET ipopt>=3.11)
 
 # Warnings for our own targets only; third-party headers come in as SYSTEM.
 add_library(rehabopt_warnings INTERFACE)

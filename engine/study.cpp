@@ -488,7 +488,7 @@ class StudyBuilder {
       const toml::table& t = *tables[k];
       const std::string what = tables.size() == 1 ? "[solver]" : "[[solver]] #" + std::to_string(k + 1);
       r_.CheckKeys(t, what, {"backend", "xtol_rel", "ftol_rel", "ftol_abs", "max_evaluations", "max_time_s",
-                             "constraint_tolerance", "finite_difference", "grid_points", "on_evaluation_failure"});
+                             "constraint_tolerance", "finite_difference", "grid_points", "on_evaluation_failure", "options"});
       SolverRun run;
       auto backend = r_.String(t, "backend", what, true);
       if (!backend) continue;
@@ -515,6 +515,7 @@ class StudyBuilder {
                    what + ": on_evaluation_failure must be \"abort\" or \"skip\", got \"" + *policy + "\"");
         }
       }
+      ReadBackendOptions(t, what, run);
       run.grid_points = static_cast<int>(r_.Integer(t, "grid_points", what, 2).value_or(run.grid_points));
       o.seed = s_.seed;
       std::string why;
@@ -537,6 +538,29 @@ class StudyBuilder {
     }
   }
 
+  // `options = { name = value, ... }`: handed to the back-end, which checks them.
+  void ReadBackendOptions(const toml::table& t, const std::string& what, SolverRun& run) {
+    const toml::node* n = t.get("options");
+    if (!n) return;
+    const toml::table* opts = n->as_table();
+    if (!opts) {
+      r_.Error(n->source(), what + ": options must be a table, e.g. options = { tol = 1e-10 }");
+      return;
+    }
+    for (auto&& [key, v] : *opts) {
+      const std::string k(key.str());
+      if (v.is_integer()) {
+        run.options.backend_options[k] = *v.value<std::int64_t>();
+      } else if (v.is_floating_point()) {
+        if (auto d = r_.NumberNode(v, k, what + " options")) run.options.backend_options[k] = *d;
+      } else if (v.is_string()) {
+        run.options.backend_options[k] = std::string(*v.value<std::string_view>());
+      } else {
+        r_.Error(v.source(), what + ": option '" + k + "' must be a number or a string");
+      }
+    }
+  }
+
   // The back-end exists, is built in, and can handle this study's constraints and budget.
   void CheckBackend(const SolverRun& run, const toml::table& t, const std::string& what) {
     const toml::source_region& at = t.get("backend")->source();
@@ -549,6 +573,9 @@ class StudyBuilder {
     } catch (const std::exception& e) {
       r_.Error(at, e.what());
       return;
+    }
+    if (const std::string why = CheckBackendOptions(run.backend, run.options.backend_options); !why.empty()) {
+      r_.Error(t.get("options") ? t.get("options")->source() : at, what + ": " + why);
     }
     for (const Constraint& c : s_.constraints) {
       const bool equality = c.lower == c.upper;

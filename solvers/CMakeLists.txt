@@ -4,8 +4,9 @@ add_library(rehabopt_solvers
   point_cache.cpp
   grid_solver.cpp
   nlopt_solver.cpp
+  ipopt_solver.cpp
   registry.cpp)
 add_library(rehabopt::solvers ALIAS rehabopt_solvers)
 target_link_libraries(rehabopt_solvers
   PUBLIC rehabopt::evaluators
-  PRIVATE NLopt::nlopt TBB::tbb rehabopt_warnings)
+  PRIVATE NLopt::nlopt PkgConfig::Ipopt TBB::tbb rehabopt_warnings)

@@ -1,6 +1,7 @@
 #include "solvers/registry.hpp"
 
 #include "solvers/grid_solver.hpp"
+#include "solvers/ipopt_solver.hpp"
 #include "solvers/nlopt_solver.hpp"
 
 namespace rehabopt {
@@ -10,8 +11,6 @@ constexpr std::string_view kNloptPrefix = "nlopt:";
 // Known back-ends that this build does not contain yet.
 const std::vector<BackendInfo>& Unavailable() {
   static const std::vector<BackendInfo> list{
-      {"ipopt", "interior-point NLP solver (Ipopt 3.11)", false,
-       "not built into this version of rehabopt; use nlopt:LD_SLSQP or nlopt:LN_COBYLA meanwhile"},
       {"ceres", "least-squares solver (Ceres 2.1)", false,
        "not built into this version of rehabopt; use nlopt:LD_SLSQP meanwhile"},
   };
@@ -19,12 +18,13 @@ const std::vector<BackendInfo>& Unavailable() {
 }
 
 std::string ValidNames() {
-  std::string s = "grid";
+  std::string s = "grid, ipopt";
   for (const auto& a : NloptAlgorithms()) s += ", nlopt:" + std::string(a.name);
   return s;
 }
 
 const NloptAlgorithmInfo& Nlopt(std::string_view backend) {
+  // (ipopt and grid are handled by the callers)
   for (const BackendInfo& b : Unavailable()) {
     if (b.name == backend) {
       throw BackendUnavailableError("back-end '" + b.name + "' is not available: " + b.how_to_enable);
@@ -40,7 +40,8 @@ const NloptAlgorithmInfo& Nlopt(std::string_view backend) {
 }  // namespace
 
 std::vector<BackendInfo> ListBackends() {
-  std::vector<BackendInfo> out{{"grid", "full-factorial grid over the design box (the papers' method)", true, ""}};
+  std::vector<BackendInfo> out{{"grid", "full-factorial grid over the design box (the papers' method)", true, ""},
+                               {"ipopt", "interior-point NLP solver (Ipopt 3.11), limited-memory Hessian; constraints", true, ""}};
   for (const auto& a : NloptAlgorithms()) {
     out.push_back({"nlopt:" + std::string(a.name), std::string(a.description), true, ""});
   }
@@ -50,10 +51,19 @@ std::vector<BackendInfo> ListBackends() {
 
 SolverCapabilities BackendCapabilities(std::string_view backend) {
   if (backend == "grid") return GridSolver({}).capabilities();
+  if (backend == "ipopt") return IpoptSolver().capabilities();
   return Nlopt(backend).capabilities;
 }
 
+std::string CheckBackendOptions(std::string_view backend,
+                                const std::map<std::string, SolverOptions::OptionValue>& options) {
+  if (backend == "ipopt") return CheckIpoptOptions(options);
+  if (!options.empty()) return "back-end '" + std::string(backend) + "' takes no options";
+  return "";
+}
+
 std::unique_ptr<Solver> MakeSolver(std::string_view backend) {
+  if (backend == "ipopt") return std::make_unique<IpoptSolver>();
   return std::make_unique<NloptSolver>(Nlopt(backend));
 }
 

@@ -31,6 +31,10 @@ class BackendUnavailableError : public std::runtime_error {
 // Capabilities of a back-end by name, without building it; throws the errors above.
 SolverCapabilities BackendCapabilities(std::string_view backend);
 
+// "" when the back-end accepts these options ([solver] options = {...}), else why not.
+std::string CheckBackendOptions(std::string_view backend,
+                                const std::map<std::string, SolverOptions::OptionValue>& options);
+
 // Builds a non-grid back-end (the grid needs its axes: construct GridSolver directly).
 std::unique_ptr<Solver> MakeSolver(std::string_view backend);
 

@@ -36,6 +36,7 @@ std::string_view TerminationName(Termination t) {
     case Termination::kFtolReached: return "ftol_reached";
     case Termination::kXtolReached: return "xtol_reached";
     case Termination::kMaxEvaluations: return "max_evaluations";
+    case Termination::kMaxIterations: return "max_iterations";
     case Termination::kMaxTime: return "max_time";
     case Termination::kGridCompleted: return "grid_completed";
     case Termination::kRoundoffLimited: return "roundoff_limited";
@@ -53,6 +54,7 @@ std::string_view TerminationText(Termination t) {
     case Termination::kFtolReached: return "converged: objective change below ftol";
     case Termination::kXtolReached: return "converged: step in x below xtol";
     case Termination::kMaxEvaluations: return "stopped: evaluation budget used up";
+    case Termination::kMaxIterations: return "stopped: the back-end's iteration limit was reached";
     case Termination::kMaxTime: return "stopped: time limit reached";
     case Termination::kGridCompleted: return "completed: every grid node evaluated";
     case Termination::kRoundoffLimited: return "stopped by round-off errors; the best point is usable";

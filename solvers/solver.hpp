@@ -7,10 +7,12 @@
 #include <deque>
 #include <exception>
 #include <functional>
+#include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <variant>
 #include <vector>
 
 #include "solvers/problem.hpp"
@@ -31,6 +33,9 @@ struct SolverOptions {
   // (only back-ends that sample a fixed set of points can skip).
   enum class OnFailure { kAbort, kSkip };
   OnFailure on_failure = OnFailure::kAbort;
+  // Options passed to the back-end as they are (e.g. Ipopt's "tol", "print_level").
+  using OptionValue = std::variant<std::int64_t, double, std::string>;
+  std::map<std::string, OptionValue> backend_options;
 
   bool IsValid(std::string* why) const;
 };
@@ -41,6 +46,7 @@ enum class Termination {
   kFtolReached,
   kXtolReached,
   kMaxEvaluations,
+  kMaxIterations,
   kMaxTime,
   kGridCompleted,
   kRoundoffLimited,   // stopped by round-off; the best point is still usable

@@ -121,7 +121,7 @@ TEST_F(Cli, OptimalStudyBeatsGridAndPaper) {
   const double sb = 0.95 / std::sqrt(1 + t * t), cab = t * sb;
   const double optimum = std::sqrt(0.5) * (sb - cab);
   const double grid = Point(s, "grid best")["objective"].get<double>();
-  for (const char* backend : {"nlopt:LN_COBYLA", "nlopt:LD_SLSQP", "nlopt:GN_ISRES"}) {
+  for (const char* backend : {"nlopt:LN_COBYLA", "nlopt:LD_SLSQP", "ipopt", "nlopt:GN_ISRES"}) {
     const json& p = Point(s, std::string(backend) + " best");
     EXPECT_TRUE(p["feasible"].get<bool>()) << backend;
     EXPECT_NEAR(p["objective"].get<double>(), optimum, 1e-6) << backend;
@@ -131,7 +131,7 @@ TEST_F(Cli, OptimalStudyBeatsGridAndPaper) {
   EXPECT_LT(Point(s, "paper (30, 45) deg")["objective"].get<double>(), 0.1);
   const json& dom = s["reference_dominance"];
   EXPECT_TRUE(dom["dominated"].get<bool>());
-  EXPECT_EQ(dom["dominated_by_reported_points"].size(), 4u);
+  EXPECT_EQ(dom["dominated_by_reported_points"].size(), 5u);
 }
 
 TEST_F(Cli, TableSummaryNamesEveryRun) {
@@ -178,9 +178,9 @@ TEST_F(Cli, BadInputExitsWith2AndWritesNothing) {
 
 TEST_F(Cli, UnavailableBackEndExitsWith3) {
   std::string text = Slurp(Study("exo_gh_paper.toml"));
-  text.replace(text.find("backend = \"grid\""), 16, "backend = \"ipopt\"");
+  text.replace(text.find("backend = \"grid\""), 16, "backend = \"ceres\"");
   text.replace(text.find("on_evaluation_failure = \"skip\""), 30, "");
-  const Result r = Run("run " + Write("ipopt.toml", text) + " --output-dir " + results().string());
+  const Result r = Run("run " + Write("ceres.toml", text) + " --output-dir " + results().string());
   EXPECT_EQ(r.exit_code, 3) << r.err;
   EXPECT_NE(r.err.find("not available"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(results()));

@@ -92,7 +92,7 @@ TEST(Solvers, RosenbrockEachBackend) {
   for (const Golden& g : {Golden{"nlopt:LN_COBYLA", 1e-5, 20000}, Golden{"nlopt:LN_BOBYQA", 1e-8, 5000},
                           Golden{"nlopt:LN_SBPLX", 1e-8, 20000}, Golden{"nlopt:LD_SLSQP", 1e-8, 5000},
                           Golden{"nlopt:LD_MMA", 1e-5, 20000}, Golden{"nlopt:LD_LBFGS", 1e-8, 5000},
-                          Golden{"nlopt:GN_DIRECT_L", 1e-3, 20000}}) {
+                          Golden{"nlopt:GN_DIRECT_L", 1e-3, 20000}, Golden{"ipopt", 1e-8, 5000}}) {
     SolverOptions o;
     o.max_evaluations = g.max_evaluations;
     o.xtol_rel = 1e-12;
@@ -107,7 +107,8 @@ TEST(Solvers, RosenbrockEachBackend) {
 TEST(Solvers, Hs71EachConstrainedBackend) {
   const FunctionProblem p = Hs71();
   for (const Golden& g : {Golden{"nlopt:LN_COBYLA", 1e-5, 20000}, Golden{"nlopt:LD_SLSQP", 1e-6, 5000},
-                          Golden{"nlopt:GN_ISRES", 0.2, 100000}}) {  // ISRES: within ~1 %
+                          Golden{"nlopt:GN_ISRES", 0.2, 100000},  // ISRES: within ~1 %
+                          Golden{"ipopt", 1e-6, 5000}}) {
     SolverOptions o;
     o.max_evaluations = g.max_evaluations;
     o.xtol_rel = 1e-10;
@@ -121,7 +122,7 @@ TEST(Solvers, Hs71EachConstrainedBackend) {
 
 TEST(Solvers, EqualityConstraintAndMaximisation) {
   const FunctionProblem p = CircleEquality();
-  for (const std::string backend : {"nlopt:LN_COBYLA", "nlopt:LD_SLSQP"}) {
+  for (const std::string backend : {"nlopt:LN_COBYLA", "nlopt:LD_SLSQP", "ipopt"}) {
     SolverOptions o;
     o.xtol_rel = 1e-12;
     o.constraint_tolerance = 1e-7;
@@ -218,7 +219,7 @@ TEST(Solvers, ExceptionInsideNloptEndsTheRunWithItsMessage) {
     if (++calls == 5) throw std::runtime_error("model blew up at call 5");
     v.objective = x[0] * x[0] + x[1] * x[1];
   });
-  for (const std::string backend : {"nlopt:LN_COBYLA", "nlopt:LD_SLSQP", "nlopt:GN_DIRECT_L"}) {
+  for (const std::string backend : {"nlopt:LN_COBYLA", "nlopt:LD_SLSQP", "nlopt:GN_DIRECT_L", "ipopt"}) {
     calls = 0;
     SolverOptions o;
     o.max_evaluations = 1000;
@@ -259,6 +260,47 @@ TEST(Solvers, FailureStatusAbortsOrIsSkipped) {
   EXPECT_THROW(MakeSolver("nlopt:LN_COBYLA")->Solve(p, o), InvalidProblemError);
 }
 
+// Ipopt: a failure status is Ipopt's "evaluation failed", which makes it cut the step
+// back (skip), or ends the run (abort).
+TEST(Solvers, IpoptCutsBackOnFailedEvaluations) {
+  // min (x - 3)^2 + (y - 1)^2 on [-5, 5]^2, undefined (failure) where x + y > 4.5: the
+  // optimum (3, 1) is inside the defined region, but a full Newton-like step overshoots.
+  const FunctionProblem p(V({-5, -5}), V({5, 5}), V({-4, -4}), [](std::span<const double> x, PointValue& v) {
+    if (x[0] + x[1] > 4.5) {
+      v.status = EvalStatus::Failure("undefined beyond x + y = 4.5");
+      return;
+    }
+    v.objective = (x[0] - 3) * (x[0] - 3) + (x[1] - 1) * (x[1] - 1);
+  });
+  SolverOptions o;
+  o.on_failure = SolverOptions::OnFailure::kSkip;
+  const SolveResult skipped = SolveWith("ipopt", p, o);
+  EXPECT_EQ(skipped.termination, Termination::kConverged) << skipped.BriefReport();
+  EXPECT_NEAR(skipped.best().value.objective, 0.0, 1e-8) << skipped.BriefReport();
+  o.on_failure = SolverOptions::OnFailure::kAbort;
+  const SolveResult aborted = SolveWith("ipopt", p, o);
+  const bool failed_somewhere = std::any_of(skipped.history.begin(), skipped.history.end(),
+                                            [](const Evaluation& e) { return !e.value.status.ok(); });
+  ASSERT_TRUE(failed_somewhere) << "the test problem must make Ipopt step into the undefined region";
+  EXPECT_EQ(aborted.termination, Termination::kEvaluationFailed);
+  EXPECT_EQ(aborted.message, "undefined beyond x + y = 4.5");
+}
+
+TEST(Solvers, IpoptOptionsAreChecked) {
+  const FunctionProblem p = Rosenbrock();
+  SolverOptions o;
+  o.backend_options["tol"] = 1e-10;
+  o.backend_options["max_iter"] = std::int64_t{3};
+  const SolveResult r = SolveWith("ipopt", p, o);
+  EXPECT_EQ(r.termination, Termination::kMaxIterations) << r.BriefReport();
+  EXPECT_EQ(r.message, "Ipopt: Maximum_Iterations_Exceeded");
+  o.backend_options["no_such_option"] = 1.0;
+  EXPECT_THROW(SolveWith("ipopt", p, o), InvalidProblemError);
+  EXPECT_NE(CheckBackendOptions("ipopt", {{"tol", -1.0}}), "");
+  EXPECT_EQ(CheckBackendOptions("ipopt", {{"tol", 1e-9}, {"mu_strategy", std::string("adaptive")}}), "");
+  EXPECT_NE(CheckBackendOptions("nlopt:LN_COBYLA", {{"tol", 1e-9}}), "");
+}
+
 TEST(Solvers, InvalidInputIsRejectedBeforeAnyEvaluation) {
   int calls = 0;
   auto fn = [&](std::span<const double>, PointValue&) { ++calls; };
@@ -290,7 +332,7 @@ TEST(Solvers, InvalidInputIsRejectedBeforeAnyEvaluation) {
 
 TEST(Solvers, RegistryNamesUnknownAndUnavailableBackends) {
   EXPECT_THROW(MakeSolver("nlopt:LN_NOPE"), UnknownBackendError);
-  EXPECT_THROW(MakeSolver("ipopt"), BackendUnavailableError);
+  EXPECT_THROW(MakeSolver("ceres"), BackendUnavailableError);
   try {
     MakeSolver("simplex");
   } catch (const UnknownBackendError& e) {

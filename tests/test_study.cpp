@@ -173,16 +173,30 @@ TEST(Study, BackEndMustFitTheProblem) {
               {"cannot skip failed evaluations"});
 }
 
+TEST(Study, BackEndOptionsAreCheckedByTheBackEnd) {
+  const Study s = ParseStudy(Replace(kValid, "backend = \"nlopt:LN_COBYLA\"",
+                                     "backend = \"ipopt\"\noptions = { tol = 1e-9, print_level = 0, mu_strategy = \"adaptive\" }"),
+                             "s.toml");
+  EXPECT_EQ(std::get<double>(s.solvers[0].options.backend_options.at("tol")), 1e-9);
+  EXPECT_EQ(std::get<std::int64_t>(s.solvers[0].options.backend_options.at("print_level")), 0);
+  ExpectError(Replace(kValid, "backend = \"nlopt:LN_COBYLA\"", "backend = \"ipopt\"\noptions = { tolerance = 1e-9 }"), 32,
+              {"Ipopt does not accept option 'tolerance'"});
+  ExpectError(Replace(kValid, "backend = \"nlopt:LN_COBYLA\"", "backend = \"nlopt:LN_COBYLA\"\noptions = { tol = 1e-9 }"), 32,
+              {"takes no options"});
+  ExpectError(Replace(kValid, "backend = \"nlopt:LN_COBYLA\"", "backend = \"ipopt\"\noptions = { tol = [1] }"), 32,
+              {"option 'tol' must be a number or a string"});
+}
+
 TEST(Study, UnavailableBackEndIsToldApart) {
   try {
-    ParseStudy(Replace(kValid, "nlopt:LN_COBYLA", "ipopt"), "s.toml");
+    ParseStudy(Replace(kValid, "nlopt:LN_COBYLA", "ceres"), "s.toml");
     FAIL();
   } catch (const StudyError& e) {
     EXPECT_TRUE(e.only_unavailable_backends());
     EXPECT_NE(std::string(e.what()).find("not available"), std::string::npos);
   }
   try {
-    ParseStudy(Replace(Replace(kValid, "nlopt:LN_COBYLA", "ipopt"), "initial = 30.0", "initial = 300.0"), "s.toml");
+    ParseStudy(Replace(Replace(kValid, "nlopt:LN_COBYLA", "ceres"), "initial = 30.0", "initial = 300.0"), "s.toml");
     FAIL();
   } catch (const StudyError& e) {
     EXPECT_FALSE(e.only_unavailable_backends());
