@@ -11,7 +11,7 @@
 #include <thread>
 
 #include "engine/study_problem.hpp"
-#include "solvers/grid_solver.hpp"
+#include "solvers/sampling.hpp"
 #include "solvers/registry.hpp"
 
 #ifndef REHABOPT_VERSION
@@ -222,7 +222,7 @@ StudyOutcome RunStudy(Study study, const RunOptions& options) {
     if (run.backend == "grid") {
       std::vector<std::vector<double>> axes;
       for (const auto& d : study.design) axes.push_back(GridAxisFor(d, run));
-      solver = std::make_unique<GridSolver>(std::move(axes));
+      solver = std::make_unique<SamplingSolver>("grid", GridPoints(std::move(axes)));
     } else {
       solver = MakeSolver(run.backend);
     }

@@ -6,7 +6,7 @@
 #include <set>
 #include <sstream>
 
-#include "solvers/grid_solver.hpp"
+#include "solvers/sampling.hpp"
 #include "solvers/registry.hpp"
 
 namespace rehabopt {

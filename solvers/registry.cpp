@@ -1,6 +1,6 @@
 #include "solvers/registry.hpp"
 
-#include "solvers/grid_solver.hpp"
+#include "solvers/sampling.hpp"
 #include "solvers/ipopt_solver.hpp"
 #include "solvers/nlopt_solver.hpp"
 
@@ -50,7 +50,7 @@ std::vector<BackendInfo> ListBackends() {
 }
 
 SolverCapabilities BackendCapabilities(std::string_view backend) {
-  if (backend == "grid") return GridSolver({}).capabilities();
+  if (backend == "grid") return SamplingSolver("grid", GridPoints({})).capabilities();
   if (backend == "ipopt") return IpoptSolver().capabilities();
   return Nlopt(backend).capabilities;
 }

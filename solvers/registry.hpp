@@ -35,7 +35,7 @@ SolverCapabilities BackendCapabilities(std::string_view backend);
 std::string CheckBackendOptions(std::string_view backend,
                                 const std::map<std::string, SolverOptions::OptionValue>& options);
 
-// Builds a non-grid back-end (the grid needs its axes: construct GridSolver directly).
+// Builds an optimiser back-end (sampling back-ends need their points: see sampling.hpp).
 std::unique_ptr<Solver> MakeSolver(std::string_view backend);
 
 }  // namespace rehabopt

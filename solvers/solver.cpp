@@ -38,7 +38,7 @@ std::string_view TerminationName(Termination t) {
     case Termination::kMaxEvaluations: return "max_evaluations";
     case Termination::kMaxIterations: return "max_iterations";
     case Termination::kMaxTime: return "max_time";
-    case Termination::kGridCompleted: return "grid_completed";
+    case Termination::kAllPointsEvaluated: return "all_points_evaluated";
     case Termination::kRoundoffLimited: return "roundoff_limited";
     case Termination::kEvaluationFailed: return "evaluation_failed";
     case Termination::kEvaluatorError: return "evaluator_error";
@@ -56,7 +56,7 @@ std::string_view TerminationText(Termination t) {
     case Termination::kMaxEvaluations: return "stopped: evaluation budget used up";
     case Termination::kMaxIterations: return "stopped: the back-end's iteration limit was reached";
     case Termination::kMaxTime: return "stopped: time limit reached";
-    case Termination::kGridCompleted: return "completed: every grid node evaluated";
+    case Termination::kAllPointsEvaluated: return "completed: every point evaluated";
     case Termination::kRoundoffLimited: return "stopped by round-off errors; the best point is usable";
     case Termination::kEvaluationFailed: return "failed: an evaluation reported a numerical failure";
     case Termination::kEvaluatorError: return "failed: an evaluator raised an error";

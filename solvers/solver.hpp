@@ -48,7 +48,7 @@ enum class Termination {
   kMaxEvaluations,
   kMaxIterations,
   kMaxTime,
-  kGridCompleted,
+  kAllPointsEvaluated,
   kRoundoffLimited,   // stopped by round-off; the best point is still usable
   kEvaluationFailed,  // an evaluation returned a failure status
   kEvaluatorError,    // an evaluation threw; the message is the exception's

@@ -71,7 +71,7 @@ TEST_F(Cli, PaperStudyReproducesThePaper) {
   EXPECT_TRUE(paper["feasible"].get<bool>());
   // The grid: 91 x 91 nodes over [0, 90]^2, every one evaluated.
   const json& run = s["runs"][0];
-  EXPECT_EQ(run["termination"], "grid_completed");
+  EXPECT_EQ(run["termination"], "all_points_evaluated");
   EXPECT_EQ(run["evaluations"], 91 * 91);
   // Fig. 5's region, counted independently here from Eq. 13 in closed form.
   int feasible = 0;

@@ -8,7 +8,7 @@
 #include <functional>
 #include <set>
 
-#include "solvers/grid_solver.hpp"
+#include "solvers/sampling.hpp"
 #include "solvers/nlopt_solver.hpp"
 #include "solvers/registry.hpp"
 
@@ -143,8 +143,8 @@ TEST(Solvers, GridFindsTheBestNodeAndKeepsNodeOrder) {
   SolverOptions o;
   o.max_evaluations = 0;
   o.constraint_tolerance = 0;
-  const SolveResult r = GridSolver(axes).Solve(p, o);
-  EXPECT_EQ(r.termination, Termination::kGridCompleted);
+  const SolveResult r = SamplingSolver("grid", GridPoints(axes)).Solve(p, o);
+  EXPECT_EQ(r.termination, Termination::kAllPointsEvaluated);
   ASSERT_EQ(r.num_evaluations, 9 * 9 * 9 * 9);
   // Brute force over the same nodes, independently of the solver.
   double best = kInf;
@@ -164,7 +164,7 @@ TEST(Solvers, GridFindsTheBestNodeAndKeepsNodeOrder) {
 
 TEST(Solvers, GridIsTheSameWithOneThreadOrTwo) {
   const FunctionProblem p = Rosenbrock();
-  const GridSolver grid({GridAxis(-2, 2, 0.01), GridAxis(-2, 2, 0.01)});
+  const SamplingSolver grid("grid", GridPoints({GridAxis(-2, 2, 0.01), GridAxis(-2, 2, 0.01)}));
   SolverOptions o;
   o.max_evaluations = 0;
   SolveResult one, two;
@@ -248,13 +248,13 @@ TEST(Solvers, FailureStatusAbortsOrIsSkipped) {
   } else {
     EXPECT_NEAR(cobyla.best().value.objective, 0.0, 1e-6);  // never stepped left
   }
-  const GridSolver grid({GridAxis(-1, 1, 0.1), GridAxis(-1, 1, 0.1)});
+  const SamplingSolver grid("grid", GridPoints({GridAxis(-1, 1, 0.1), GridAxis(-1, 1, 0.1)}));
   const SolveResult aborted = grid.Solve(p, o);
   EXPECT_EQ(aborted.termination, Termination::kEvaluationFailed);
   EXPECT_EQ(aborted.num_evaluations, 1);  // the very first node is on the left
   o.on_failure = SolverOptions::OnFailure::kSkip;
   const SolveResult skipped = grid.Solve(p, o);
-  EXPECT_EQ(skipped.termination, Termination::kGridCompleted);
+  EXPECT_EQ(skipped.termination, Termination::kAllPointsEvaluated);
   EXPECT_EQ(skipped.num_evaluations, 21 * 21);
   EXPECT_NEAR(skipped.best().value.objective, 0.0, 1e-12);
   EXPECT_THROW(MakeSolver("nlopt:LN_COBYLA")->Solve(p, o), InvalidProblemError);
@@ -347,6 +347,80 @@ TEST(Solvers, TerminationTextsAreDistinct) {
     EXPECT_NE(TerminationText(static_cast<Termination>(t)), "?");
   }
   EXPECT_EQ(names.size(), static_cast<std::size_t>(Termination::kSolverFailure) + 1);
+}
+
+}  // namespace
+}  // namespace rehabopt
+
+namespace rehabopt {
+namespace {
+
+// Every variable's range split into n equal strata holds exactly one point of each set.
+void ExpectStratified(const PointSet& s, const Eigen::VectorXd& lb, const Eigen::VectorXd& ub) {
+  const long long n = s.size();
+  Eigen::VectorXd x(s.dimension());
+  for (int d = 0; d < s.dimension(); ++d) {
+    std::vector<int> count(n, 0);
+    for (long long k = 0; k < n; ++k) {
+      s.Point(k, x);
+      ASSERT_GE(x[d], lb[d]);
+      ASSERT_LT(x[d], ub[d]);
+      ++count[static_cast<long long>((x[d] - lb[d]) / (ub[d] - lb[d]) * n)];
+    }
+    for (long long j = 0; j < n; ++j) EXPECT_EQ(count[j], 1) << "dimension " << d << " stratum " << j;
+  }
+}
+
+TEST(Sampling, LatinHypercubeIsStratifiedAndSeeded) {
+  const Eigen::VectorXd lb = V({-1, 0, 10}), ub = V({1, 5, 20});
+  const auto a = LatinHypercube(lb, ub, 64, 3), b = LatinHypercube(lb, ub, 64, 3), c = LatinHypercube(lb, ub, 64, 4);
+  ExpectStratified(*a, lb, ub);
+  Eigen::VectorXd xa(3), xb(3), xc(3);
+  a->Point(17, xa), b->Point(17, xb), c->Point(17, xc);
+  EXPECT_EQ(xa, xb);
+  EXPECT_NE(xa, xc);
+}
+
+TEST(Sampling, SobolIsTheKnownSequenceAndStaysStratifiedWhenShifted) {
+  const Eigen::VectorXd lb = V({0, 0}), ub = V({1, 1});
+  const auto s = Sobol(lb, ub, 8, 0, /*scramble=*/false);
+  // Sobol's sequence (Gray-code order): dimension 1 is van der Corput's.
+  const double d1[] = {0, 0.5, 0.75, 0.25, 0.375, 0.875, 0.625, 0.125};
+  const double d2[] = {0, 0.5, 0.25, 0.75, 0.375, 0.875, 0.125, 0.625};
+  Eigen::VectorXd x(2);
+  for (int k = 0; k < 8; ++k) {
+    s->Point(k, x);
+    EXPECT_EQ(x[0], d1[k]) << k;
+    EXPECT_EQ(x[1], d2[k]) << k;
+  }
+  const Eigen::VectorXd lb5 = V({0, 0, 0, 0, 0}), ub5 = V({2, 2, 2, 2, 2});
+  ExpectStratified(*Sobol(lb5, ub5, 256, 0, false), lb5, ub5);
+  ExpectStratified(*Sobol(lb5, ub5, 256, 9, true), lb5, ub5);
+  Eigen::VectorXd y(5), z(5);
+  Sobol(lb5, ub5, 4, 9, true)->Point(3, y);
+  Sobol(lb5, ub5, 4, 10, true)->Point(3, z);
+  EXPECT_NE(y, z);
+}
+
+TEST(Sampling, SampledRunsFindTheBestOfTheirPoints) {
+  const FunctionProblem p = Rosenbrock();
+  const auto points = Sobol(p.lower(), p.upper(), 512, 1, true);
+  double best = INFINITY;
+  Eigen::VectorXd x(2);
+  for (long long k = 0; k < points->size(); ++k) {
+    points->Point(k, x);
+    PointValue v;
+    p.Evaluate({x.data(), 2}, v);
+    best = std::min(best, v.objective);
+  }
+  SolverOptions o;
+  const SolveResult r = SamplingSolver("sobol", Sobol(p.lower(), p.upper(), 512, 1, true)).Solve(p, o);
+  EXPECT_EQ(r.termination, Termination::kAllPointsEvaluated);
+  EXPECT_EQ(r.num_evaluations, 512);
+  EXPECT_EQ(r.best().value.objective, best);
+  Eigen::MatrixXd outside(1, 2);
+  outside << 3, 0;
+  EXPECT_THROW(SamplingSolver("points", ListPoints(outside)).Solve(p, o), InvalidProblemError);
 }
 
 }  // namespace
