@@ -11,7 +11,7 @@
 #include <thread>
 
 #include "engine/study_problem.hpp"
-#include "solvers/sampling.hpp"
+#include "solvers/multistart.hpp"
 #include "solvers/registry.hpp"
 
 #ifndef REHABOPT_VERSION
@@ -75,7 +75,7 @@ class EvaluationCsv {
  public:
   EvaluationCsv(const std::filesystem::path& path, const Study& s, const StudyProblem& p)
       : out_(path), study_(s), problem_(p) {
-    out_ << "run,index,finite_difference_probe,status,message,wall_time_s";
+    out_ << "run,start,index,finite_difference_probe,status,message,wall_time_s";
     for (const auto& d : s.design) out_ << ',' << d.name;
     out_ << ",objective:" << s.objective.label << ",feasible,violation";
     for (const auto& m : s.metrics) out_ << ',' << m.label;
@@ -83,7 +83,7 @@ class EvaluationCsv {
   }
 
   void Write(const std::string& run, const Evaluation& e) {
-    out_ << CsvField(run) << ',' << e.index << ',' << (e.for_gradient ? 1 : 0) << ','
+    out_ << CsvField(run) << ',' << (e.start >= 0 ? std::to_string(e.start) : "") << ',' << e.index << ',' << (e.for_gradient ? 1 : 0) << ','
          << (e.value.status.ok() ? "ok" : "failed") << ',' << CsvField(e.value.status.message) << ','
          << Num(e.wall_seconds);
     for (std::size_t i = 0; i < study_.design.size(); ++i) out_ << ',' << Num(e.x[i] / study_.design[i].unit.to_si);
@@ -184,6 +184,30 @@ bool Dominates(const Study& s, const StudyProblem& p, const PointValue& a, const
   return strictly;
 }
 
+// The points of a sampling back-end, or the starts of a multi-start run.
+std::unique_ptr<PointSet> MakePoints(const std::string& kind, const Study& study, const StudyProblem& problem,
+                                     const SolverRun& run) {
+  if (kind == "grid") {
+    std::vector<std::vector<double>> axes;
+    for (const auto& d : study.design) axes.push_back(GridAxisFor(d, run));
+    return GridPoints(std::move(axes));
+  }
+  if (kind == "lhs") return LatinHypercube(problem.lower(), problem.upper(), run.samples, run.options.seed);
+  if (kind == "sobol") return Sobol(problem.lower(), problem.upper(), run.samples, run.options.seed, run.scramble);
+  return ListPoints(run.points);
+}
+
+std::unique_ptr<Solver> MakeRunSolver(const Study& study, const StudyProblem& problem, const SolverRun& run) {
+  if (IsSamplingBackend(run.backend)) {
+    return std::make_unique<SamplingSolver>(run.backend, MakePoints(run.backend, study, problem, run));
+  }
+  if (run.backend == "multistart") {
+    return std::make_unique<MultiStartSolver>(MakeSolver(run.local), MakePoints(run.starts, study, problem, run),
+                                              run.merge_tolerance);
+  }
+  return MakeSolver(run.backend);
+}
+
 }  // namespace
 
 StudyOutcome RunStudy(Study study, const RunOptions& options) {
@@ -218,17 +242,11 @@ StudyOutcome RunStudy(Study study, const RunOptions& options) {
   std::vector<std::pair<std::string, PointValue>> feasible_bests;
   bool any_failure = false, any_feasible = false;
   for (const SolverRun& run : study.solvers) {
-    std::unique_ptr<Solver> solver;
-    if (run.backend == "grid") {
-      std::vector<std::vector<double>> axes;
-      for (const auto& d : study.design) axes.push_back(GridAxisFor(d, run));
-      solver = std::make_unique<SamplingSolver>("grid", GridPoints(std::move(axes)));
-    } else {
-      solver = MakeSolver(run.backend);
-    }
+    const std::unique_ptr<Solver> solver = MakeRunSolver(study, problem, run);
+    const std::string label = solver->name();  // "grid", "nlopt:LN_COBYLA", "multistart:ipopt", ...
     SolveResult r = solver->Solve(problem, run.options,
-                                  [&](const Evaluation& e) { csv.Write(run.backend, e); });
-    json rj{{"backend", run.backend},
+                                  [&](const Evaluation& e) { csv.Write(label, e); });
+    json rj{{"backend", label},
             {"termination", TerminationName(r.termination)},
             {"termination_text", TerminationText(r.termination)},
             {"message", r.message},
@@ -238,13 +256,35 @@ StudyOutcome RunStudy(Study study, const RunOptions& options) {
             {"wall_time_s", r.wall_seconds}};
     if (r.has_best()) {
       const Evaluation& b = r.best();
-      rj["best"] = PointJson(study, problem, run.backend + " best", b.x, b.value, b.violation, b.feasible,
+      rj["best"] = PointJson(study, problem, label + " best", b.x, b.value, b.violation, b.feasible,
                              run.options.constraint_tolerance);
       points.push_back(rj["best"]);
       any_feasible = any_feasible || b.feasible;
-      if (b.feasible) feasible_bests.emplace_back(run.backend + " best", b.value);
+      if (b.feasible) feasible_bests.emplace_back(label + " best", b.value);
     }
     if (run.backend == "grid") rj["feasible_region"] = FeasibleRegionJson(study, r);
+    if (run.backend == "multistart") {
+      json optima = json::array();
+      for (const auto& o : r.optima) {
+        const Evaluation& e = r.history[o.best_index];
+        json oj = PointJson(study, problem, "optimum", e.x, e.value, e.violation, e.feasible,
+                            run.options.constraint_tolerance);
+        oj["starts"] = o.starts.size();
+        optima.push_back(oj);
+      }
+      json starts = json::array();
+      for (const auto& lr : r.local_runs) {
+        json sj{{"start", DesignJson(study, lr.start)}, {"termination", TerminationName(lr.termination)},
+                {"evaluations", lr.evaluations}};
+        if (lr.best_index >= 0) {
+          sj["objective"] = r.history[lr.best_index].value.objective / study.objective.unit.to_si;
+          sj["feasible"] = r.history[lr.best_index].feasible;
+        }
+        starts.push_back(sj);
+      }
+      rj["distinct_optima"] = optima;
+      rj["starts"] = starts;
+    }
     any_failure = any_failure || IsFailure(r.termination);
     for (const Evaluation& e : r.history) {
       if (e.feasible && !e.for_gradient) candidates.push_back(e.value);

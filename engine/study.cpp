@@ -488,7 +488,8 @@ class StudyBuilder {
       const toml::table& t = *tables[k];
       const std::string what = tables.size() == 1 ? "[solver]" : "[[solver]] #" + std::to_string(k + 1);
       r_.CheckKeys(t, what, {"backend", "xtol_rel", "ftol_rel", "ftol_abs", "max_evaluations", "max_time_s",
-                             "constraint_tolerance", "finite_difference", "grid_points", "on_evaluation_failure", "options"});
+                             "constraint_tolerance", "finite_difference", "grid_points", "on_evaluation_failure",
+                             "options", "samples", "scramble", "points_file", "local", "starts", "merge_tolerance"});
       SolverRun run;
       auto backend = r_.String(t, "backend", what, true);
       if (!backend) continue;
@@ -517,6 +518,18 @@ class StudyBuilder {
       }
       ReadBackendOptions(t, what, run);
       run.grid_points = static_cast<int>(r_.Integer(t, "grid_points", what, 2).value_or(run.grid_points));
+      run.samples = static_cast<int>(r_.Integer(t, "samples", what, 1).value_or(run.samples));
+      if (const toml::node* n = t.get("scramble")) {
+        if (n->is_boolean()) {
+          run.scramble = *n->value<bool>();
+        } else {
+          r_.Error(n->source(), what + ": scramble must be true or false");
+        }
+      }
+      run.local = r_.String(t, "local", what, false).value_or("");
+      run.starts = r_.String(t, "starts", what, false).value_or(run.starts);
+      run.merge_tolerance = r_.Number(t, "merge_tolerance", what, false).value_or(run.merge_tolerance);
+      if (auto file = r_.String(t, "points_file", what, false)) ReadPointsFile(*file, t.get("points_file")->source(), run);
       o.seed = s_.seed;
       std::string why;
       if (!o.IsValid(&why)) r_.Error(t.source(), what + ": " + why);
@@ -532,7 +545,16 @@ class StudyBuilder {
                              o.on_failure == SolverOptions::OnFailure::kSkip ? "skip" : "abort");
         rt->insert_or_assign("finite_difference",
                              o.finite_difference == SolverOptions::FiniteDifference::kForward ? "forward" : "central");
-        if (run.backend == "grid") rt->insert_or_assign("grid_points", static_cast<std::int64_t>(run.grid_points));
+        const std::string& sampler = run.backend == "multistart" ? run.starts : run.backend;
+        if (sampler == "grid") rt->insert_or_assign("grid_points", static_cast<std::int64_t>(run.grid_points));
+        if (sampler == "lhs" || sampler == "sobol" || run.backend == "multistart") {
+          rt->insert_or_assign("samples", static_cast<std::int64_t>(run.samples));
+        }
+        if (sampler == "sobol") rt->insert_or_assign("scramble", run.scramble);
+        if (run.backend == "multistart") {
+          rt->insert_or_assign("starts", run.starts);
+          rt->insert_or_assign("merge_tolerance", run.merge_tolerance);
+        }
       }
       s_.solvers.push_back(run);
     }
@@ -561,12 +583,95 @@ class StudyBuilder {
     }
   }
 
+  // A CSV file (relative to the study file) whose header names the design variables as
+  // the study writes them, one design per row, in those units.
+  void ReadPointsFile(const std::string& file, const toml::source_region& at, SolverRun& run) {
+    const std::filesystem::path path = std::filesystem::path(s_.file).parent_path() / file;
+    std::ifstream in(path);
+    if (!in) {
+      r_.Error(at, "points_file '" + file + "': cannot open " + path.string());
+      return;
+    }
+    auto split = [](const std::string& line) {
+      std::vector<std::string> cells;
+      std::stringstream ss(line);
+      for (std::string c; std::getline(ss, c, ',');) {
+        c.erase(0, c.find_first_not_of(" \t\r"));
+        c.erase(c.find_last_not_of(" \t\r") + 1);
+        cells.push_back(c);
+      }
+      return cells;
+    };
+    std::string line;
+    std::getline(in, line);
+    const std::vector<std::string> header = split(line);
+    std::vector<int> column;
+    for (const DesignVariable& d : s_.design) {
+      const auto it = std::find(header.begin(), header.end(), d.name);
+      if (it == header.end()) {
+        r_.Error(at, path.string() + ":1: no column '" + d.name + "' (the header must name every design variable)");
+        return;
+      }
+      column.push_back(static_cast<int>(it - header.begin()));
+    }
+    std::vector<std::vector<double>> rows;
+    for (int line_no = 2; std::getline(in, line); ++line_no) {
+      if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+      const std::vector<std::string> cells = split(line);
+      std::vector<double> x;
+      for (std::size_t i = 0; i < column.size(); ++i) {
+        const DesignVariable& d = s_.design[i];
+        double v = std::nan("");
+        if (static_cast<std::size_t>(column[i]) < cells.size()) {
+          try {
+            std::size_t used = 0;
+            v = std::stod(cells[column[i]], &used);
+            if (used != cells[column[i]].size()) v = std::nan("");
+          } catch (const std::exception&) {
+          }
+        }
+        if (!std::isfinite(v) || v < d.lower / d.unit.to_si - 1e-12 || v > d.upper / d.unit.to_si + 1e-12) {
+          r_.Error(at, path.string() + ":" + std::to_string(line_no) + ": " + d.name + " must be a finite number in [" +
+                           Num(d.lower / d.unit.to_si) + ", " + Num(d.upper / d.unit.to_si) + "]");
+          return;
+        }
+        x.push_back(std::clamp(v * d.unit.to_si, d.lower, d.upper));
+      }
+      rows.push_back(x);
+    }
+    if (rows.empty()) {
+      r_.Error(at, path.string() + ": no designs after the header");
+      return;
+    }
+    run.points.resize(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(s_.design.size()));
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      for (std::size_t i = 0; i < rows[k].size(); ++i) run.points(k, i) = rows[k][i];
+    }
+  }
+
   // The back-end exists, is built in, and can handle this study's constraints and budget.
   void CheckBackend(const SolverRun& run, const toml::table& t, const std::string& what) {
     const toml::source_region& at = t.get("backend")->source();
+    const bool multistart = run.backend == "multistart";
+    const std::string& sampler = multistart ? run.starts : run.backend;
+    if (multistart) {
+      if (run.local.empty() || IsSamplingBackend(run.local) || run.local == "multistart") {
+        r_.Error(at, what + ": multistart needs local = \"<back-end>\", an optimiser such as \"nlopt:LN_COBYLA\" or \"ipopt\"");
+        return;
+      }
+      if (!IsSamplingBackend(run.starts)) {
+        r_.Error(t.get("starts") ? t.get("starts")->source() : at,
+                 what + ": starts must be \"grid\", \"lhs\", \"sobol\" or \"points\", got \"" + run.starts + "\"");
+        return;
+      }
+    }
+    if (sampler == "points" && !t.get("points_file")) {
+      r_.Error(at, what + ": \"points\" needs points_file = \"<file>.csv\"");
+    }
+    if (!(run.merge_tolerance >= 0)) r_.Error(at, what + ": merge_tolerance must be >= 0");
     SolverCapabilities caps;
     try {
-      caps = BackendCapabilities(run.backend);
+      caps = BackendCapabilities(multistart ? run.local : run.backend);
     } catch (const BackendUnavailableError& e) {
       r_.Error(at, e.what(), /*unavailable=*/true);
       return;
@@ -574,7 +679,8 @@ class StudyBuilder {
       r_.Error(at, e.what());
       return;
     }
-    if (const std::string why = CheckBackendOptions(run.backend, run.options.backend_options); !why.empty()) {
+    if (const std::string why = CheckBackendOptions(multistart ? run.local : run.backend, run.options.backend_options);
+        !why.empty()) {
       r_.Error(t.get("options") ? t.get("options")->source() : at, what + ": " + why);
     }
     for (const Constraint& c : s_.constraints) {
@@ -593,7 +699,7 @@ class StudyBuilder {
     if (caps.needs_budget && run.options.max_evaluations == 0 && run.options.max_time_seconds == 0) {
       r_.Error(at, what + ": back-end '" + run.backend + "' stops only on a budget; set max_evaluations or max_time_s");
     }
-    if (run.backend == "grid") {
+    if (sampler == "grid") {
       long long nodes = 1;
       try {
         for (const auto& d : s_.design) nodes *= static_cast<long long>(GridAxisFor(d, run).size());

@@ -64,7 +64,14 @@ struct Constraint {
 struct SolverRun {
   std::string backend;
   SolverOptions options;
-  int grid_points = 11;  // per variable without grid_step (grid only)
+  int grid_points = 11;  // per variable without grid_step (grid, and grid starts)
+  int samples = 64;      // lhs, sobol, and the number of multi-start starts
+  bool scramble = true;  // sobol: digital shift drawn from the seed
+  Eigen::MatrixXd points;  // points: the designs of points_file (SI), one per row
+  // multistart only:
+  std::string local;             // the local back-end
+  std::string starts = "sobol";  // grid, lhs, sobol or points
+  double merge_tolerance = 1e-4; // optima closer than this (share of each range) are one
 };
 
 struct ReferencePoint {

@@ -105,6 +105,20 @@ std::vector<std::string> Notes(const json& s) {
       line += "; " + Num(r["failed_evaluations"]) + " evaluations failed and count as infeasible (see evaluations.csv)";
     }
     notes.push_back(line);
+    if (r.contains("distinct_optima")) {
+      const json& optima = r["distinct_optima"];
+      std::string line = r["backend"].get<std::string>() + ": " + Num(r["starts"].size()) + " starts reached " +
+                         Num(optima.size()) + " distinct optima";
+      for (std::size_t i = 0; i < optima.size() && i < 5; ++i) {
+        const json& o = optima[i];
+        line += i == 0 ? ": " : "; ";
+        line += "objective " + (o.contains("objective") ? Num(o["objective"]) : std::string("-")) + " (" +
+                Num(o["starts"]) + " starts";
+        for (const auto& [name, v] : o["design"].items()) line += ", " + name + " " + Num(v);
+        line += ")";
+      }
+      notes.push_back(line);
+    }
     if (r.contains("feasible_region")) {
       const json& f = r["feasible_region"];
       std::string region = "grid feasible region: " + Num(f["feasible_nodes"]) + " of " + Num(f["nodes"]) +

@@ -3,6 +3,7 @@ add_library(rehabopt_solvers
   finite_difference.cpp
   point_cache.cpp
   sampling.cpp
+  multistart.cpp
   nlopt_solver.cpp
   ipopt_solver.cpp
   registry.cpp)

@@ -15,7 +15,8 @@ class IpoptSolver final : public Solver {
   std::string name() const override { return "ipopt"; }
   SolverCapabilities capabilities() const override {
     return {.inequality_constraints = true, .equality_constraints = true, .needs_finite_bounds = false,
-            .needs_budget = false, .uses_gradient = true, .can_skip_failures = true};
+            .needs_budget = false, .uses_gradient = true, .can_skip_failures = true,
+            .reentrant = false};  // Debian's Ipopt uses sequential MUMPS, which has global state
   }
 
  protected:

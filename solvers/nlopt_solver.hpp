@@ -23,7 +23,11 @@ class NloptSolver final : public Solver {
  public:
   explicit NloptSolver(const NloptAlgorithmInfo& info) : info_(info) {}
   std::string name() const override { return "nlopt:" + std::string(info_.name); }
-  SolverCapabilities capabilities() const override { return info_.capabilities; }
+  SolverCapabilities capabilities() const override {
+    SolverCapabilities c = info_.capabilities;
+    c.reentrant = !info_.stochastic;  // NLopt's random generator is one global state
+    return c;
+  }
 
  protected:
   SolveResult DoSolve(EvaluationContext& context) const override;

@@ -18,7 +18,7 @@ const std::vector<BackendInfo>& Unavailable() {
 }
 
 std::string ValidNames() {
-  std::string s = "grid, ipopt";
+  std::string s = "grid, lhs, sobol, points, multistart, ipopt";
   for (const auto& a : NloptAlgorithms()) s += ", nlopt:" + std::string(a.name);
   return s;
 }
@@ -41,6 +41,10 @@ const NloptAlgorithmInfo& Nlopt(std::string_view backend) {
 
 std::vector<BackendInfo> ListBackends() {
   std::vector<BackendInfo> out{{"grid", "full-factorial grid over the design box (the papers' method)", true, ""},
+                               {"lhs", "Latin hypercube sample of `samples` points (seeded)", true, ""},
+                               {"sobol", "Sobol sequence of `samples` points, digitally shifted by the seed", true, ""},
+                               {"points", "the designs listed in `points_file` (CSV)", true, ""},
+                               {"multistart", "the `local` back-end from each of `samples` start points", true, ""},
                                {"ipopt", "interior-point NLP solver (Ipopt 3.11), limited-memory Hessian; constraints", true, ""}};
   for (const auto& a : NloptAlgorithms()) {
     out.push_back({"nlopt:" + std::string(a.name), std::string(a.description), true, ""});
@@ -50,9 +54,13 @@ std::vector<BackendInfo> ListBackends() {
 }
 
 SolverCapabilities BackendCapabilities(std::string_view backend) {
-  if (backend == "grid") return SamplingSolver("grid", GridPoints({})).capabilities();
+  if (IsSamplingBackend(backend)) return SamplingSolver(std::string(backend), GridPoints({})).capabilities();
   if (backend == "ipopt") return IpoptSolver().capabilities();
   return Nlopt(backend).capabilities;
+}
+
+bool IsSamplingBackend(std::string_view backend) {
+  return backend == "grid" || backend == "lhs" || backend == "sobol" || backend == "points";
 }
 
 std::string CheckBackendOptions(std::string_view backend,

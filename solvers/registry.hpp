@@ -28,6 +28,9 @@ class BackendUnavailableError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// grid, lhs, sobol, points: back-ends that evaluate a fixed set of points.
+bool IsSamplingBackend(std::string_view backend);
+
 // Capabilities of a back-end by name, without building it; throws the errors above.
 SolverCapabilities BackendCapabilities(std::string_view backend);
 

@@ -104,6 +104,15 @@ double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
 
+Evaluation Draft(std::span<const double> x, PointValue value, double seconds, bool for_gradient) {
+  Evaluation e;
+  e.x.assign(x.begin(), x.end());
+  e.value = std::move(value);
+  e.wall_seconds = seconds;
+  e.for_gradient = for_gradient;
+  return e;
+}
+
 // Runs the evaluation; an exception becomes a failed value carrying its message and is
 // handed back so that the caller can record first and rethrow after.
 std::exception_ptr EvaluateCapturing(const OptimizationProblem& p, std::span<const double> x,
@@ -121,19 +130,14 @@ std::exception_ptr EvaluateCapturing(const OptimizationProblem& p, std::span<con
 }
 }  // namespace
 
-const Evaluation& EvaluationContext::Record(std::span<const double> x, PointValue value,
-                                            double seconds, bool for_gradient) {
-  Evaluation e;
+const Evaluation& EvaluationContext::Record(Evaluation e) {
   e.index = num_evaluations();
-  e.x.assign(x.begin(), x.end());
-  for (std::size_t i = 0; i < value.constraints.size(); ++i) {
-    const double g = value.constraints[i];
+  e.violation = 0.0;
+  for (std::size_t i = 0; i < e.value.constraints.size(); ++i) {
+    const double g = e.value.constraints[i];
     e.violation += std::max(0.0, constraint_lower_[i] - g) + std::max(0.0, g - constraint_upper_[i]);
   }
-  e.feasible = value.status.ok() && e.violation <= options_.constraint_tolerance;
-  e.value = std::move(value);
-  e.wall_seconds = seconds;
-  e.for_gradient = for_gradient;
+  e.feasible = e.value.status.ok() && e.violation <= options_.constraint_tolerance;
   history_.push_back(std::move(e));
   const Evaluation& rec = history_.back();
 
@@ -175,7 +179,7 @@ const Evaluation& EvaluationContext::Evaluate(std::span<const double> x, bool fo
   const auto t0 = std::chrono::steady_clock::now();
   PointValue v;
   std::exception_ptr error = EvaluateCapturing(problem_, x, v);
-  const Evaluation& rec = Record(x, std::move(v), Seconds(t0), for_gradient);
+  const Evaluation& rec = Record(Draft(x, std::move(v), Seconds(t0), for_gradient));
   if (error) std::rethrow_exception(error);
   return rec;
 }
@@ -192,7 +196,7 @@ const Evaluation& EvaluationContext::EvaluateWithGradient(
     v.status = EvalStatus::Failure(e.what());
     error = std::current_exception();
   }
-  const Evaluation& rec = Record(x, std::move(v), Seconds(t0), false);
+  const Evaluation& rec = Record(Draft(x, std::move(v), Seconds(t0), false));
   if (error) std::rethrow_exception(error);
   return rec;
 }
@@ -213,8 +217,15 @@ void EvaluationContext::EvaluateBatch(const std::vector<Eigen::VectorXd>& xs) {
     for (std::size_t i = 0; i < n; ++i) run(i);
   }
   for (std::size_t i = 0; i < n && !stop_; ++i) {
-    Record({xs[i].data(), static_cast<std::size_t>(xs[i].size())}, std::move(values[i]), seconds[i], false);
+    Record(Draft({xs[i].data(), static_cast<std::size_t>(xs[i].size())}, std::move(values[i]), seconds[i], false));
     if (errors[i]) std::rethrow_exception(errors[i]);
+  }
+}
+
+void EvaluationContext::Adopt(std::vector<Evaluation> records, int start) {
+  for (Evaluation& e : records) {
+    e.start = start;
+    Record(std::move(e));
   }
 }
 

@@ -66,6 +66,7 @@ struct Evaluation {
   bool feasible = false;   // status ok and violation <= tolerance
   double wall_seconds = 0.0;
   bool for_gradient = false;  // a finite-difference probe
+  int start = -1;             // multi-start: which start's local run made it
 };
 
 struct SolveResult {
@@ -76,6 +77,21 @@ struct SolveResult {
   int num_evaluations = 0;
   double wall_seconds = 0.0;
   std::vector<Evaluation> history;
+
+  // Multi-start only: one entry per start, and the distinct optima they reached.
+  struct LocalRun {
+    std::vector<double> start;
+    Termination termination;
+    std::string message;
+    int evaluations;
+    int best_index;  // into history, -1 if none
+  };
+  struct DistinctOptimum {
+    int best_index;           // into history
+    std::vector<int> starts;  // the starts that reached it
+  };
+  std::vector<LocalRun> local_runs;
+  std::vector<DistinctOptimum> optima;  // best first
 
   bool has_best() const { return best_index >= 0; }
   const Evaluation& best() const { return history.at(best_index); }
@@ -94,6 +110,7 @@ struct SolverCapabilities {
   bool needs_budget = false;  // global methods stop only on max_evaluations / max_time
   bool uses_gradient = false;
   bool can_skip_failures = false;
+  bool reentrant = true;  // several instances may run at once in one process
 };
 
 using EvaluationObserver = std::function<void(const Evaluation&)>;
@@ -126,11 +143,14 @@ class EvaluationContext {
   int remaining_evaluations() const;  // INT_MAX when unlimited
   double elapsed_seconds() const;
 
+  // Takes over the record of an inner run (multi-start), re-indexed, in order.
+  void Adopt(std::vector<Evaluation> records, int start);
+
   SolveResult Finish(Termination termination, std::string message);
 
  private:
-  const Evaluation& Record(std::span<const double> x, PointValue value, double seconds,
-                           bool for_gradient);
+  // Completes (index, violation, feasibility), stores, updates best and stop, tells the observer.
+  const Evaluation& Record(Evaluation draft);
   void UpdateStop();
 
   const OptimizationProblem& problem_;

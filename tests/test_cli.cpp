@@ -121,7 +121,7 @@ TEST_F(Cli, OptimalStudyBeatsGridAndPaper) {
   const double sb = 0.95 / std::sqrt(1 + t * t), cab = t * sb;
   const double optimum = std::sqrt(0.5) * (sb - cab);
   const double grid = Point(s, "grid best")["objective"].get<double>();
-  for (const char* backend : {"nlopt:LN_COBYLA", "nlopt:LD_SLSQP", "ipopt", "nlopt:GN_ISRES"}) {
+  for (const char* backend : {"nlopt:LN_COBYLA", "nlopt:LD_SLSQP", "ipopt", "nlopt:GN_ISRES", "multistart:nlopt:LN_COBYLA"}) {
     const json& p = Point(s, std::string(backend) + " best");
     EXPECT_TRUE(p["feasible"].get<bool>()) << backend;
     EXPECT_NEAR(p["objective"].get<double>(), optimum, 1e-6) << backend;
@@ -131,7 +131,14 @@ TEST_F(Cli, OptimalStudyBeatsGridAndPaper) {
   EXPECT_LT(Point(s, "paper (30, 45) deg")["objective"].get<double>(), 0.1);
   const json& dom = s["reference_dominance"];
   EXPECT_TRUE(dom["dominated"].get<bool>());
-  EXPECT_EQ(dom["dominated_by_reported_points"].size(), 5u);
+  EXPECT_EQ(dom["dominated_by_reported_points"].size(), 6u);
+  // Every one of the 16 starts reaches the same optimum: it is unique in the box.
+  for (const json& run : s["runs"]) {
+    if (run["backend"] != "multistart:nlopt:LN_COBYLA") continue;
+    ASSERT_EQ(run["distinct_optima"].size(), 1u);
+    EXPECT_EQ(run["distinct_optima"][0]["starts"], 16);
+    EXPECT_EQ(run["starts"].size(), 16u);
+  }
 }
 
 TEST_F(Cli, TableSummaryNamesEveryRun) {

@@ -10,6 +10,7 @@
 
 #include "solvers/sampling.hpp"
 #include "solvers/nlopt_solver.hpp"
+#include "solvers/multistart.hpp"
 #include "solvers/registry.hpp"
 
 namespace rehabopt {
@@ -421,6 +422,79 @@ TEST(Sampling, SampledRunsFindTheBestOfTheirPoints) {
   Eigen::MatrixXd outside(1, 2);
   outside << 3, 0;
   EXPECT_THROW(SamplingSolver("points", ListPoints(outside)).Solve(p, o), InvalidProblemError);
+}
+
+}  // namespace
+}  // namespace rehabopt
+
+
+namespace rehabopt {
+namespace {
+
+// Himmelblau's function: four minima of value 0, at (3, 2), (-2.805118, 3.131313),
+// (-3.779310, -3.283186) and (3.584428, -1.848127).
+FunctionProblem Himmelblau() {
+  return {V({-5, -5}), V({5, 5}), V({0, 0}), [](std::span<const double> x, PointValue& v) {
+            v.objective = std::pow(x[0] * x[0] + x[1] - 11, 2) + std::pow(x[0] + x[1] * x[1] - 7, 2);
+          }};
+}
+
+TEST(MultiStart, FindsEveryMinimumOnceAndKeepsEveryStart) {
+  const FunctionProblem p = Himmelblau();
+  SolverOptions o;
+  o.xtol_rel = 1e-12;
+  o.max_evaluations = 32 * 500;
+  const MultiStartSolver ms(MakeSolver("nlopt:LN_BOBYQA"), Sobol(p.lower(), p.upper(), 32, 5, true), 1e-4);
+  const SolveResult r = ms.Solve(p, o);
+  EXPECT_EQ(r.termination, Termination::kConverged) << r.BriefReport();
+  ASSERT_EQ(r.local_runs.size(), 32u);
+  ASSERT_EQ(r.optima.size(), 4u) << r.message;
+  const double known[4][2] = {{3, 2}, {-2.805118, 3.131313}, {-3.779310, -3.283186}, {3.584428, -1.848127}};
+  int starts = 0;
+  for (const auto& o : r.optima) {
+    const Evaluation& e = r.history[o.best_index];
+    EXPECT_NEAR(e.value.objective, 0.0, 1e-10);
+    double nearest = INFINITY;
+    for (const auto& k : known) nearest = std::min(nearest, std::hypot(e.x[0] - k[0], e.x[1] - k[1]));
+    EXPECT_LT(nearest, 1e-5);
+    starts += static_cast<int>(o.starts.size());
+  }
+  EXPECT_EQ(starts, 32);
+  int total = 0;
+  for (const auto& lr : r.local_runs) total += lr.evaluations;
+  EXPECT_EQ(total, r.num_evaluations);
+  EXPECT_EQ(r.history.back().start, 31);
+}
+
+TEST(MultiStart, SameResultWithOneThreadOrTwo) {
+  const FunctionProblem p = Himmelblau();
+  SolverOptions o;
+  o.max_evaluations = 16 * 300;
+  auto run = [&](int threads) {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, threads);
+    return MultiStartSolver(MakeSolver("nlopt:LN_COBYLA"), LatinHypercube(p.lower(), p.upper(), 16, 2), 1e-4)
+        .Solve(p, o);
+  };
+  const SolveResult one = run(1), two = run(2);
+  ASSERT_EQ(one.num_evaluations, two.num_evaluations);
+  for (int i = 0; i < one.num_evaluations; ++i) {
+    ASSERT_EQ(one.history[i].x, two.history[i].x) << i;
+    ASSERT_EQ(one.history[i].start, two.history[i].start) << i;
+  }
+  EXPECT_EQ(one.best_index, two.best_index);
+}
+
+TEST(MultiStart, AnEvaluatorErrorInOneStartIsReported) {
+  const FunctionProblem p(V({-1}), V({1}), V({0}), [](std::span<const double> x, PointValue& v) {
+    if (x[0] > 0.9) throw std::runtime_error("out of the model's range");
+    v.objective = -x[0];
+  });
+  SolverOptions o;
+  const SolveResult r =
+      MultiStartSolver(MakeSolver("nlopt:LN_COBYLA"), LatinHypercube(p.lower(), p.upper(), 4, 1), 1e-4).Solve(p, o);
+  EXPECT_EQ(r.termination, Termination::kEvaluatorError);
+  EXPECT_NE(r.message.find("out of the model's range"), std::string::npos) << r.message;
+  EXPECT_EQ(r.local_runs.size(), 4u);
 }
 
 }  // namespace

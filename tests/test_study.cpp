@@ -2,6 +2,9 @@
 // the file, line, key and what is expected; all errors of a file are reported together.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <regex>
@@ -185,6 +188,43 @@ TEST(Study, BackEndOptionsAreCheckedByTheBackEnd) {
               {"takes no options"});
   ExpectError(Replace(kValid, "backend = \"nlopt:LN_COBYLA\"", "backend = \"ipopt\"\noptions = { tol = [1] }"), 32,
               {"option 'tol' must be a number or a string"});
+}
+
+TEST(Study, SamplingAndMultiStartSettings) {
+  const auto with = [&](const std::string& solver) {
+    return Replace(kValid, "backend = \"nlopt:LN_COBYLA\"", solver);
+  };
+  const Study s = ParseStudy(with("backend = \"multistart\"\nlocal = \"nlopt:LN_COBYLA\"\nstarts = \"lhs\"\nsamples = 8"), "s.toml");
+  EXPECT_EQ(s.solvers[0].local, "nlopt:LN_COBYLA");
+  EXPECT_EQ(s.solvers[0].samples, 8);
+  EXPECT_EQ(s.resolved["solver"]["merge_tolerance"].value<double>(), 1e-4);
+  ExpectError(with("backend = \"multistart\""), 31, {"multistart needs local"});
+  ExpectError(with("backend = \"multistart\"\nlocal = \"nlopt:LN_BOBYQA\""), 31, {"cannot handle the inequality"});
+  ExpectError(with("backend = \"multistart\"\nlocal = \"ipopt\"\nstarts = \"random\""), 33, {"starts must be"});
+  ExpectError(with("backend = \"sobol\"\nsamples = 0"), 32, {"'samples'", ">= 1"});
+  ExpectError(with("backend = \"sobol\"\nscramble = 1"), 32, {"scramble must be true or false"});
+  ExpectError(with("backend = \"points\""), 31, {"needs points_file"});
+  ExpectError(with("backend = \"points\"\npoints_file = \"missing.csv\""), 32, {"cannot open"});
+}
+
+TEST(Study, PointsFileIsReadInTheStudyUnits) {
+  const auto dir = std::filesystem::temp_directory_path() / ("rehabopt_points_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "p.csv") << "beta_deg, alpha_deg\n45, 30\n10, 80\n";
+  std::ofstream(dir / "bad.csv") << "alpha_deg,beta_deg\n30,45\n30,nan\n";
+  const std::string text = Replace(kValid, "backend = \"nlopt:LN_COBYLA\"", "backend = \"points\"\npoints_file = \"p.csv\"");
+  const Study s = ParseStudy(text, (dir / "s.toml").string());
+  ASSERT_EQ(s.solvers[0].points.rows(), 2);
+  EXPECT_DOUBLE_EQ(s.solvers[0].points(0, 0), 30 * kDeg);  // alpha, whatever the column order
+  EXPECT_DOUBLE_EQ(s.solvers[0].points(1, 1), 10 * kDeg);
+  try {
+    ParseStudy(Replace(text, "p.csv", "bad.csv"), (dir / "s.toml").string());
+    FAIL();
+  } catch (const StudyError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.csv:3: beta_deg must be a finite number in [0, 90]"), std::string::npos)
+        << e.what();
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Study, UnavailableBackEndIsToldApart) {
