@@ -10,6 +10,13 @@ endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(REHABOPT_BUILD_TESTS "Build the GoogleTest suite" ON)
+# Optional back-ends: without one, `rehabopt` still names it and exits 3 with how to enable it.
+option(REHABOPT_WITH_IPOPT "Build the Ipopt back-end (Debian: coinor-libipopt-dev)" ON)
+option(REHABOPT_WITH_CERES "Build the Ceres back-end (Debian: libceres-dev)" ON)
+if(REHABOPT_BUILD_TESTS AND NOT (REHABOPT_WITH_IPOPT AND REHABOPT_WITH_CERES))
+  message(FATAL_ERROR "The test suite covers every back-end: configure with REHABOPT_BUILD_TESTS=OFF "
+                      "when leaving one out.")
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(NLopt 2.7 REQUIRED)
@@ -18,8 +25,13 @@ find_package(CLI11 REQUIRED)
 find_package(tomlplusplus 3.3 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # header-only: Boost.Random's Sobol sequence
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(Ipopt REQUIRED IMPORTED_TARGET ipopt>=3.11)
+if(REHABOPT_WITH_CERES)
+  find_package(Ceres 2.1 REQUIRED)
+endif()
+if(REHABOPT_WITH_IPOPT)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(Ipopt REQUIRED IMPORTED_TARGET ipopt>=3.11)
+endif()
 
 # Warnings for our own targets only; third-party headers come in as SYSTEM.
 add_library(rehabopt_warnings INTERFACE)

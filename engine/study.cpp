@@ -190,7 +190,8 @@ class StudyBuilder {
 
   void Build() {
     r_.CheckKeys(root_, "the study file",
-                 {"study", "problem", "design", "objective", "constraint", "solver", "reference", "comparison"});
+                 {"study", "problem", "design", "objective", "residual", "constraint", "solver", "reference",
+                  "comparison"});
     ReadStudyTable();
     if (!ReadProblem()) return;  // the rest depends on the problem kind
     ReadDesign();
@@ -445,6 +446,13 @@ class StudyBuilder {
   }
 
   void ReadObjective() {
+    if (root_.get("residual")) {
+      if (const toml::node* o = root_.get("objective")) {
+        r_.Error(o->source(), "give either [objective] or [[residual]] tables (least squares), not both");
+      }
+      ReadResiduals();
+      return;
+    }
     const toml::table* t = r_.Table(root_, "objective", true);
     if (!t) return;
     const std::vector<std::string> own{"evaluator", "output", "sense"};
@@ -456,6 +464,31 @@ class StudyBuilder {
     s_.maximize = sense && *sense == "maximize";
     if (!ev) return;
     if (auto m = Output(*ev, *t, "[objective]")) s_.objective = *m;
+  }
+
+  // [[residual]]: evaluator, output, target and scale in the output's unit, settings.
+  void ReadResiduals() {
+    s_.objective = Metric{-1, -1, "sum_of_squares", DisplayUnit(Quantity::kDimensionless)};
+    s_.maximize = false;
+    const auto tables = r_.Tables(root_, "residual");
+    toml::array* resolved = Resolved().get_as<toml::array>("residual");
+    for (std::size_t k = 0; k < tables.size(); ++k) {
+      const toml::table& t = *tables[k];
+      const std::string what = "[[residual]] #" + std::to_string(k + 1);
+      toml::table* rt = resolved && k < resolved->size() ? (*resolved)[k].as_table() : nullptr;
+      auto ev = Use(t, what, {"evaluator", "output", "target", "scale"}, rt);
+      auto target = r_.Number(t, "target", what, true);
+      auto scale = r_.Number(t, "scale", what, false);
+      if (scale && !(*scale > 0)) {
+        r_.Error(t.get("scale")->source(), what + ": scale must be > 0, got " + Num(*scale));
+        continue;
+      }
+      if (!ev || !target) continue;
+      auto m = Output(*ev, t, what);
+      if (!m) continue;
+      if (rt && !scale) rt->insert_or_assign("scale", 1.0);
+      s_.residuals.push_back({*m, *target * m->unit.to_si, scale.value_or(1.0) * m->unit.to_si});
+    }
   }
 
   void ReadConstraints() {
@@ -688,7 +721,7 @@ class StudyBuilder {
       if (equality ? !caps.equality_constraints : !caps.inequality_constraints) {
         r_.Error(at, what + ": back-end '" + run.backend + "' cannot handle the " +
                          (equality ? "equality" : "inequality") + " constraint on " + c.metric.label +
-                         "; back-ends that can: see `rehabopt list`");
+                         "; unsupported: use ipopt or nlopt:<method> (e.g. nlopt:LN_COBYLA; `rehabopt list`)");
         break;
       }
     }

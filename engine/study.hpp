@@ -61,6 +61,13 @@ struct Constraint {
   double lower, upper;  // SI, +-inf for one-sided
 };
 
+// Least squares: ((metric - target) / scale)^2 summed over the residuals is the objective.
+struct Residual {
+  Metric metric;
+  double target;  // SI
+  double scale;   // SI, > 0
+};
+
 struct SolverRun {
   std::string backend;
   SolverOptions options;
@@ -87,8 +94,9 @@ struct Study {
   std::vector<double> parameters;  // SI; design-variable slots are overwritten per design
   std::vector<DesignVariable> design;
   std::vector<EvaluatorUse> evaluators;
-  Metric objective;
+  Metric objective;  // for least squares: label "sum_of_squares", evaluator -1
   bool maximize = false;
+  std::vector<Residual> residuals;  // non-empty for a least-squares study
   std::vector<Constraint> constraints;
   std::vector<SolverRun> solvers;
   std::uint64_t seed = 1;

@@ -66,22 +66,37 @@ void StudyProblem::Run(std::span<const double> x, PointValue& value, Eigen::Matr
     }
   }
   value.status = EvalStatus::Ok();
-  value.objective = value.outputs[OutputIndex(study_.objective)];
+  if (study_.residuals.empty()) {
+    value.objective = value.outputs[OutputIndex(study_.objective)];
+  } else {
+    value.residuals.clear();
+    value.objective = 0.0;
+    for (const Residual& r : study_.residuals) {
+      value.residuals.push_back((value.outputs[OutputIndex(r.metric)] - r.target) / r.scale);
+      value.objective += value.residuals.back() * value.residuals.back();
+    }
+  }
   value.constraints.clear();
   for (const Constraint& c : study_.constraints) value.constraints.push_back(value.outputs[OutputIndex(c.metric)]);
 }
 
 void StudyProblem::Evaluate(std::span<const double> x, PointValue& value) const { Run(x, value, nullptr); }
 
-void StudyProblem::EvaluateWithGradient(std::span<const double> x, PointValue& value,
-                                        Eigen::Ref<Eigen::VectorXd> objective_gradient,
-                                        Eigen::Ref<Eigen::MatrixXd> constraint_jacobian) const {
+void StudyProblem::EvaluateWithGradient(std::span<const double> x, PointValue& value, PointDerivatives& d) const {
   Eigen::MatrixXd jac;
   Run(x, value, &jac);
   if (!value.status.ok()) return;
-  objective_gradient = jac.row(OutputIndex(study_.objective)).transpose();
   for (std::size_t i = 0; i < study_.constraints.size(); ++i) {
-    constraint_jacobian.row(i) = jac.row(OutputIndex(study_.constraints[i].metric));
+    d.constraints.row(i) = jac.row(OutputIndex(study_.constraints[i].metric));
+  }
+  if (study_.residuals.empty()) {
+    d.objective = jac.row(OutputIndex(study_.objective)).transpose();
+    return;
+  }
+  d.objective.setZero();
+  for (std::size_t k = 0; k < study_.residuals.size(); ++k) {
+    d.residuals.row(k) = jac.row(OutputIndex(study_.residuals[k].metric)) / study_.residuals[k].scale;
+    d.objective += 2.0 * value.residuals[k] * d.residuals.row(k).transpose();
   }
 }
 

@@ -22,9 +22,8 @@ class StudyProblem final : public OptimizationProblem {
   bool has_gradient() const override { return has_gradient_; }
 
   void Evaluate(std::span<const double> x, PointValue& value) const override;
-  void EvaluateWithGradient(std::span<const double> x, PointValue& value,
-                            Eigen::Ref<Eigen::VectorXd> objective_gradient,
-                            Eigen::Ref<Eigen::MatrixXd> constraint_jacobian) const override;
+  int num_residuals() const override { return static_cast<int>(study_.residuals.size()); }
+  void EvaluateWithGradient(std::span<const double> x, PointValue& value, PointDerivatives& d) const override;
 
   // Index of a metric in PointValue::outputs.
   int OutputIndex(const Metric& m) const { return offsets_[m.evaluator] + m.output; }

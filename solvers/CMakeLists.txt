@@ -5,9 +5,18 @@ add_library(rehabopt_solvers
   sampling.cpp
   multistart.cpp
   nlopt_solver.cpp
-  ipopt_solver.cpp
   registry.cpp)
 add_library(rehabopt::solvers ALIAS rehabopt_solvers)
 target_link_libraries(rehabopt_solvers
   PUBLIC rehabopt::evaluators
-  PRIVATE NLopt::nlopt PkgConfig::Ipopt Boost::headers TBB::tbb rehabopt_warnings)
+  PRIVATE NLopt::nlopt Boost::headers TBB::tbb rehabopt_warnings)
+if(REHABOPT_WITH_IPOPT)
+  target_sources(rehabopt_solvers PRIVATE ipopt_solver.cpp)
+  target_link_libraries(rehabopt_solvers PRIVATE PkgConfig::Ipopt)
+  target_compile_definitions(rehabopt_solvers PRIVATE REHABOPT_HAVE_IPOPT=1)
+endif()
+if(REHABOPT_WITH_CERES)
+  target_sources(rehabopt_solvers PRIVATE ceres_solver.cpp)
+  target_link_libraries(rehabopt_solvers PRIVATE Ceres::ceres)
+  target_compile_definitions(rehabopt_solvers PRIVATE REHABOPT_HAVE_CERES=1)
+endif()

@@ -5,10 +5,10 @@
 
 namespace rehabopt {
 
-const Evaluation& EvaluateGradient(EvaluationContext& context, std::span<const double> x,
-                                   Eigen::Ref<Eigen::VectorXd> grad, Eigen::Ref<Eigen::MatrixXd> jac) {
+const Evaluation& EvaluateGradient(EvaluationContext& context, std::span<const double> x, PointDerivatives& d) {
   const OptimizationProblem& p = context.problem();
-  if (p.has_gradient()) return context.EvaluateWithGradient(x, grad, jac);
+  d.Resize(static_cast<int>(x.size()), p.num_constraints(), p.num_residuals());
+  if (p.has_gradient()) return context.EvaluateWithGradient(x, d);
 
   const Evaluation& base = context.Evaluate(x);
   if (context.stop()) return base;
@@ -17,6 +17,7 @@ const Evaluation& EvaluateGradient(EvaluationContext& context, std::span<const d
   const double rel = central ? std::cbrt(eps) : std::sqrt(eps);
   const Eigen::VectorXd lb = p.lower(), ub = p.upper();
   const int m = static_cast<int>(base.value.constraints.size());
+  const int r = static_cast<int>(base.value.residuals.size());
   std::vector<double> probe(x.begin(), x.end());
 
   auto eval_at = [&](int i, double xi) -> const Evaluation* {
@@ -43,10 +44,9 @@ const Evaluation& EvaluateGradient(EvaluationContext& context, std::span<const d
       hi = &base, lo = eval_at(i, x[i] - h), span = h;
     }
     if (!hi || !lo) return base;  // a probe failed: context.stop() says why
-    grad[i] = (hi->value.objective - lo->value.objective) / span;
-    for (int k = 0; k < m; ++k) {
-      jac(k, i) = (hi->value.constraints[k] - lo->value.constraints[k]) / span;
-    }
+    d.objective[i] = (hi->value.objective - lo->value.objective) / span;
+    for (int k = 0; k < m; ++k) d.constraints(k, i) = (hi->value.constraints[k] - lo->value.constraints[k]) / span;
+    for (int k = 0; k < r; ++k) d.residuals(k, i) = (hi->value.residuals[k] - lo->value.residuals[k]) / span;
     if (context.stop() && i + 1 < static_cast<int>(x.size())) return base;
   }
   return base;

@@ -5,10 +5,8 @@
 
 namespace rehabopt {
 
-// Evaluates x, the objective gradient and the constraint Jacobian. Returns the record of
-// x itself; when a probe fails, context.stop() is set and the gradient is unusable.
-const Evaluation& EvaluateGradient(EvaluationContext& context, std::span<const double> x,
-                                   Eigen::Ref<Eigen::VectorXd> objective_gradient,
-                                   Eigen::Ref<Eigen::MatrixXd> constraint_jacobian);
+// Evaluates x and its derivatives (`d` is resized). Returns the record of x itself; when
+// a probe fails, context.stop() is set and the derivatives are unusable.
+const Evaluation& EvaluateGradient(EvaluationContext& context, std::span<const double> x, PointDerivatives& d);
 
 }  // namespace rehabopt

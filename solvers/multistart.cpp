@@ -21,10 +21,10 @@ class StartedAt final : public OptimizationProblem {
   bool thread_safe() const override { return p_.thread_safe(); }
   bool has_gradient() const override { return p_.has_gradient(); }
   void Evaluate(std::span<const double> x, PointValue& v) const override { p_.Evaluate(x, v); }
-  void EvaluateWithGradient(std::span<const double> x, PointValue& v, Eigen::Ref<Eigen::VectorXd> g,
-                            Eigen::Ref<Eigen::MatrixXd> j) const override {
-    p_.EvaluateWithGradient(x, v, g, j);
+  void EvaluateWithGradient(std::span<const double> x, PointValue& v, PointDerivatives& d) const override {
+    p_.EvaluateWithGradient(x, v, d);
   }
+  int num_residuals() const override { return p_.num_residuals(); }
 
  private:
   const OptimizationProblem& p_;

@@ -16,15 +16,14 @@ bool PointCache::At(const double* x, int n, bool need_gradient) {
   try {
     const Evaluation* e;
     if (need_gradient) {
-      gradient_.resize(n);
-      jacobian_.resize(context_.problem().num_constraints(), n);
-      e = &EvaluateGradient(context_, xs, gradient_, jacobian_);
+      e = &EvaluateGradient(context_, xs, derivatives_);
     } else {
       e = &context_.Evaluate(xs);
     }
     if (!e->value.status.ok()) return false;
     objective_ = e->value.objective;
     constraints_ = e->value.constraints;
+    residuals_ = e->value.residuals;
   } catch (...) {
     error_ = std::current_exception();
     return false;

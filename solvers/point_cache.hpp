@@ -19,8 +19,10 @@ class PointCache {
 
   double objective() const { return objective_; }
   const std::vector<double>& constraints() const { return constraints_; }
-  const Eigen::VectorXd& gradient() const { return gradient_; }
-  const Eigen::MatrixXd& jacobian() const { return jacobian_; }
+  const std::vector<double>& residuals() const { return residuals_; }
+  const Eigen::VectorXd& gradient() const { return derivatives_.objective; }
+  const Eigen::MatrixXd& jacobian() const { return derivatives_.constraints; }
+  const Eigen::MatrixXd& residual_jacobian() const { return derivatives_.residuals; }
   std::exception_ptr error() const { return error_; }
   // An evaluator exception or a stop condition: the back-end must end the run.
   bool must_stop() const { return error_ || context_.stop().has_value(); }
@@ -32,8 +34,8 @@ class PointCache {
   bool has_gradient_ = false;
   double objective_ = 0.0;
   std::vector<double> constraints_;
-  Eigen::VectorXd gradient_;
-  Eigen::MatrixXd jacobian_;
+  std::vector<double> residuals_;
+  PointDerivatives derivatives_;
   std::exception_ptr error_;
 };
 

@@ -14,8 +14,23 @@ namespace rehabopt {
 struct PointValue {
   double objective = 0.0;
   std::vector<double> constraints;
+  std::vector<double> residuals;  // least-squares problems: objective = sum of squares
   std::vector<double> outputs;  // every other number worth recording at this point
   EvalStatus status;
+};
+
+// Derivatives by x at one point, each sized by the caller: objective (n), constraints
+// (m x n), residuals (r x n).
+struct PointDerivatives {
+  Eigen::VectorXd objective;
+  Eigen::MatrixXd constraints;
+  Eigen::MatrixXd residuals;
+
+  void Resize(int n, int m, int r) {
+    objective.resize(n);
+    constraints.resize(m, n);
+    residuals.resize(r, n);
+  }
 };
 
 class OptimizationProblem {
@@ -33,15 +48,15 @@ class OptimizationProblem {
   virtual bool thread_safe() const { return false; }
   virtual bool has_gradient() const { return false; }
 
+  // > 0 for a least-squares problem: the objective is the sum of the residuals' squares.
+  virtual int num_residuals() const { return 0; }
   int num_variables() const { return static_cast<int>(lower().size()); }
   int num_constraints() const { return static_cast<int>(constraint_lower().size()); }
 
   // A numerical failure goes into value.status; exceptions mean bugs or bad input.
   virtual void Evaluate(std::span<const double> x, PointValue& value) const = 0;
-  // Also d objective / dx (n) and d constraints / dx (m x n). Only when has_gradient().
-  virtual void EvaluateWithGradient(std::span<const double> x, PointValue& value,
-                                    Eigen::Ref<Eigen::VectorXd> objective_gradient,
-                                    Eigen::Ref<Eigen::MatrixXd> constraint_jacobian) const;
+  // Also the derivatives (sized by the caller). Only when has_gradient().
+  virtual void EvaluateWithGradient(std::span<const double> x, PointValue& value, PointDerivatives& d) const;
 };
 
 }  // namespace rehabopt

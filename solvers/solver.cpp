@@ -8,9 +8,7 @@
 
 namespace rehabopt {
 
-void OptimizationProblem::EvaluateWithGradient(std::span<const double>, PointValue&,
-                                               Eigen::Ref<Eigen::VectorXd>,
-                                               Eigen::Ref<Eigen::MatrixXd>) const {
+void OptimizationProblem::EvaluateWithGradient(std::span<const double>, PointValue&, PointDerivatives&) const {
   throw std::logic_error("OptimizationProblem: has_gradient() is true but EvaluateWithGradient is missing");
 }
 
@@ -184,14 +182,12 @@ const Evaluation& EvaluationContext::Evaluate(std::span<const double> x, bool fo
   return rec;
 }
 
-const Evaluation& EvaluationContext::EvaluateWithGradient(
-    std::span<const double> x, Eigen::Ref<Eigen::VectorXd> objective_gradient,
-    Eigen::Ref<Eigen::MatrixXd> constraint_jacobian) {
+const Evaluation& EvaluationContext::EvaluateWithGradient(std::span<const double> x, PointDerivatives& d) {
   const auto t0 = std::chrono::steady_clock::now();
   PointValue v;
   std::exception_ptr error;
   try {
-    problem_.EvaluateWithGradient(x, v, objective_gradient, constraint_jacobian);
+    problem_.EvaluateWithGradient(x, v, d);
   } catch (const std::exception& e) {
     v.status = EvalStatus::Failure(e.what());
     error = std::current_exception();
@@ -282,10 +278,13 @@ SolveResult Solver::Solve(const OptimizationProblem& problem, const SolverOption
     Check(cl[i] <= cu[i], who, c + ": lower bound " + std::to_string(cl[i]) + " > upper bound " +
                                    std::to_string(cu[i]));
     if (cl[i] == cu[i]) {
-      Check(caps.equality_constraints, who, c + " is an equality constraint, which this back-end cannot handle");
+      Check(caps.equality_constraints, who,
+            c + " is an equality constraint, which this back-end cannot handle; unsupported: use ipopt, "
+                "nlopt:LN_COBYLA or nlopt:LD_SLSQP");
     } else if (std::isfinite(cl[i]) || std::isfinite(cu[i])) {
       Check(caps.inequality_constraints, who,
-            c + " is an inequality constraint, which this back-end cannot handle");
+            c + " is an inequality constraint, which this back-end cannot handle; unsupported: use ipopt or "
+                "nlopt:<method> (e.g. nlopt:LN_COBYLA)");
     }
   }
   Check(options.on_failure == SolverOptions::OnFailure::kAbort || caps.can_skip_failures, who,

@@ -129,9 +129,7 @@ class EvaluationContext {
   // The returned reference stays valid until Finish.
   const Evaluation& Evaluate(std::span<const double> x, bool for_gradient = false);
   // Also the gradient (problem().has_gradient() must be true).
-  const Evaluation& EvaluateWithGradient(std::span<const double> x,
-                                         Eigen::Ref<Eigen::VectorXd> objective_gradient,
-                                         Eigen::Ref<Eigen::MatrixXd> constraint_jacobian);
+  const Evaluation& EvaluateWithGradient(std::span<const double> x, PointDerivatives& derivatives);
   // Evaluates the points, concurrently when the problem is thread-safe, and records them
   // in the given order; stops recording at the first failure.
   void EvaluateBatch(const std::vector<Eigen::VectorXd>& xs);

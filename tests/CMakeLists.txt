@@ -16,3 +16,8 @@ rehabopt_test(test_solvers test_solvers.cpp)
 rehabopt_test(test_study test_study.cpp)
 rehabopt_test(test_cli test_cli.cpp)
 add_dependencies(test_cli rehabopt)
+
+# The CLI of a build without Ipopt and Ceres (builds a second copy: about a minute).
+add_test(NAME MinimalBuild.ReportsUnavailableBackEnds
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/minimal_build.sh ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/minimal)
+set_tests_properties(MinimalBuild.ReportsUnavailableBackEnds PROPERTIES TIMEOUT 1200)

@@ -141,6 +141,24 @@ TEST_F(Cli, OptimalStudyBeatsGridAndPaper) {
   }
 }
 
+TEST_F(Cli, TargetStudyHitsTheClosedFormWithEveryBackEnd) {
+  const Result r = Run("run " + Study("exo_gh_target.toml") + " --format json --output-dir " + results().string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json s = json::parse(r.out);
+  const double t = std::tan(std::numbers::pi / 6);
+  const double sb = 0.95 / std::sqrt(1 + t * t), cab = t * sb;
+  const double beta = std::asin(sb), alpha = std::acos(cab / std::cos(beta));
+  for (const char* backend : {"ceres", "ipopt", "nlopt:LN_BOBYQA"}) {
+    const json& p = Point(s, std::string(backend) + " best");
+    EXPECT_LT(p["objective"].get<double>(), 1e-16) << backend;
+    EXPECT_NEAR(p["design"]["alpha_deg"].get<double>(), alpha * 180 / std::numbers::pi, 1e-6) << backend;
+    EXPECT_NEAR(p["design"]["beta_deg"].get<double>(), beta * 180 / std::numbers::pi, 1e-6) << backend;
+  }
+  // The paper's choice misses by (0.935 - 0.95) / 0.01 and (139.1 - 150) / 1.
+  EXPECT_NEAR(Point(s, "paper (30, 45) deg")["objective"].get<double>(),
+              std::pow((0.9354143 - 0.95) / 0.01, 2) + std::pow(139.1066054 - 150.0, 2), 1e-4);
+}
+
 TEST_F(Cli, TableSummaryNamesEveryRun) {
   const Result r = Run("run " + Study("exo_gh_optimal.toml") + " --output-dir " + results().string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -183,15 +201,8 @@ TEST_F(Cli, BadInputExitsWith2AndWritesNothing) {
   EXPECT_EQ(Run("run /nonexistent.toml").exit_code, 2);
 }
 
-TEST_F(Cli, UnavailableBackEndExitsWith3) {
-  std::string text = Slurp(Study("exo_gh_paper.toml"));
-  text.replace(text.find("backend = \"grid\""), 16, "backend = \"ceres\"");
-  text.replace(text.find("on_evaluation_failure = \"skip\""), 30, "");
-  const Result r = Run("run " + Write("ceres.toml", text) + " --output-dir " + results().string());
-  EXPECT_EQ(r.exit_code, 3) << r.err;
-  EXPECT_NE(r.err.find("not available"), std::string::npos) << r.err;
-  EXPECT_FALSE(fs::exists(results()));
-}
+// Exit code 3 (a back-end left out of the build) is tested on a build without Ipopt and
+// Ceres: tests/minimal_build.sh.
 
 TEST_F(Cli, SolverFailureExitsWith4AndKeepsTheRecord) {
   // Without "skip", the degenerate node (90, 0) deg stops the grid.

@@ -22,9 +22,10 @@ class FunctionProblem final : public OptimizationProblem {
  public:
   using Fn = std::function<void(std::span<const double>, PointValue&)>;
   FunctionProblem(Eigen::VectorXd lb, Eigen::VectorXd ub, Eigen::VectorXd x0, Fn fn,
-                  Eigen::VectorXd cl = {}, Eigen::VectorXd cu = {}, bool maximize = false)
+                  Eigen::VectorXd cl = {}, Eigen::VectorXd cu = {}, bool maximize = false, int residuals = 0)
       : lb_(std::move(lb)), ub_(std::move(ub)), x0_(std::move(x0)), cl_(std::move(cl)), cu_(std::move(cu)),
-        fn_(std::move(fn)), maximize_(maximize) {}
+        fn_(std::move(fn)), maximize_(maximize), residuals_(residuals) {}
+  int num_residuals() const override { return residuals_; }
   std::vector<std::string> variable_names() const override {
     std::vector<std::string> n;
     for (int i = 0; i < lb_.size(); ++i) n.push_back(std::string(1, 'x') += std::to_string(i));
@@ -43,7 +44,9 @@ class FunctionProblem final : public OptimizationProblem {
   Eigen::VectorXd lb_, ub_, x0_, cl_, cu_;
   Fn fn_;
   bool maximize_;
+  int residuals_;
 };
+
 
 Eigen::VectorXd V(std::initializer_list<double> v) {
   Eigen::VectorXd r(v.size());
@@ -56,6 +59,20 @@ FunctionProblem Rosenbrock() {
   return {V({-2, -2}), V({2, 2}), V({-1.2, 1}), [](std::span<const double> x, PointValue& v) {
             v.objective = 100 * std::pow(x[1] - x[0] * x[0], 2) + std::pow(1 - x[0], 2);
           }};
+}
+
+// Least squares: fit y = a exp(b t) to exact data from (a, b) = (2, 0.3): optimum 0.
+FunctionProblem ExponentialFit() {
+  return {V({0, 0}), V({5, 1}), V({1, 0.1}),
+          [](std::span<const double> x, PointValue& v) {
+            v.residuals.clear();
+            v.objective = 0;
+            for (int t = 0; t < 10; ++t) {
+              v.residuals.push_back(x[0] * std::exp(x[1] * t) - 2 * std::exp(0.3 * t));
+              v.objective += v.residuals.back() * v.residuals.back();
+            }
+          },
+          {}, {}, false, 10};
 }
 
 // Hock-Schittkowski 71: f* = 17.0140173 at (1, 4.743, 3.8211, 1.3794).
@@ -78,7 +95,7 @@ FunctionProblem CircleEquality() {
           V({1}), V({1}), /*maximize=*/true};
 }
 
-SolveResult SolveWith(const std::string& backend, const OptimizationProblem& p, SolverOptions o = {}) {
+SolveResult SolveWith(const std::string& backend, const OptimizationProblem& p, SolverOptions o = SolverOptions()) {
   return MakeSolver(backend)->Solve(p, o);
 }
 
@@ -132,6 +149,38 @@ TEST(Solvers, EqualityConstraintAndMaximisation) {
     EXPECT_TRUE(r.best().feasible) << r.BriefReport();
     EXPECT_NEAR(r.best().value.objective, std::sqrt(2.0), 1e-6) << r.BriefReport();
   }
+}
+
+TEST(Solvers, LeastSquaresFitEachBackend) {
+  const FunctionProblem p = ExponentialFit();
+  for (const Golden& g : {Golden{"ceres", 1e-16, 2000}, Golden{"ipopt", 1e-10, 5000}, Golden{"nlopt:LD_SLSQP", 1e-10, 5000},
+                          Golden{"nlopt:LN_BOBYQA", 1e-10, 5000}}) {
+    SolverOptions o;
+    o.max_evaluations = g.max_evaluations;
+    o.xtol_rel = 1e-12;
+    const SolveResult r = SolveWith(g.backend, p, o);
+    ASSERT_TRUE(r.has_best()) << g.backend;
+    EXPECT_FALSE(IsFailure(r.termination)) << r.BriefReport();
+    EXPECT_NEAR(r.best().value.objective, 0.0, g.tolerance) << r.BriefReport();
+    EXPECT_NEAR(r.best().x[0], 2.0, 1e-4) << r.BriefReport();
+    EXPECT_NEAR(r.best().x[1], 0.3, 1e-5) << r.BriefReport();
+  }
+}
+
+TEST(Solvers, CeresRefusesWhatIsNotLeastSquares) {
+  try {
+    SolveWith("ceres", Hs71());
+    FAIL();
+  } catch (const InvalidProblemError& e) {
+    EXPECT_NE(std::string(e.what()).find("unsupported: use ipopt or nlopt:"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(SolveWith("ceres", Rosenbrock()), InvalidProblemError);  // no residuals
+  SolverOptions o;
+  o.backend_options["max_num_iterations"] = std::int64_t{2};
+  const SolveResult r = SolveWith("ceres", ExponentialFit(), o);
+  EXPECT_EQ(r.termination, Termination::kMaxIterations) << r.BriefReport();
+  o.backend_options["linear_solver"] = std::string("DENSE_QR");
+  EXPECT_THROW(SolveWith("ceres", ExponentialFit(), o), InvalidProblemError);
 }
 
 TEST(Solvers, GridFindsTheBestNodeAndKeepsNodeOrder) {
@@ -220,7 +269,7 @@ TEST(Solvers, ExceptionInsideNloptEndsTheRunWithItsMessage) {
     if (++calls == 5) throw std::runtime_error("model blew up at call 5");
     v.objective = x[0] * x[0] + x[1] * x[1];
   });
-  for (const std::string backend : {"nlopt:LN_COBYLA", "nlopt:LD_SLSQP", "nlopt:GN_DIRECT_L", "ipopt"}) {
+  for (const std::string backend : {"nlopt:LN_COBYLA", "nlopt:LD_SLSQP", "nlopt:GN_DIRECT_L", "ipopt"}) {  // ceres: below
     calls = 0;
     SolverOptions o;
     o.max_evaluations = 1000;
@@ -333,7 +382,6 @@ TEST(Solvers, InvalidInputIsRejectedBeforeAnyEvaluation) {
 
 TEST(Solvers, RegistryNamesUnknownAndUnavailableBackends) {
   EXPECT_THROW(MakeSolver("nlopt:LN_NOPE"), UnknownBackendError);
-  EXPECT_THROW(MakeSolver("ceres"), BackendUnavailableError);
   try {
     MakeSolver("simplex");
   } catch (const UnknownBackendError& e) {

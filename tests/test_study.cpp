@@ -227,21 +227,20 @@ TEST(Study, PointsFileIsReadInTheStudyUnits) {
   std::filesystem::remove_all(dir);
 }
 
-TEST(Study, UnavailableBackEndIsToldApart) {
-  try {
-    ParseStudy(Replace(kValid, "nlopt:LN_COBYLA", "ceres"), "s.toml");
-    FAIL();
-  } catch (const StudyError& e) {
-    EXPECT_TRUE(e.only_unavailable_backends());
-    EXPECT_NE(std::string(e.what()).find("not available"), std::string::npos);
-  }
-  try {
-    ParseStudy(Replace(Replace(kValid, "nlopt:LN_COBYLA", "ceres"), "initial = 30.0", "initial = 300.0"), "s.toml");
-    FAIL();
-  } catch (const StudyError& e) {
-    EXPECT_FALSE(e.only_unavailable_backends());
-    EXPECT_EQ(e.issues().size(), 2u);
-  }
+TEST(Study, ResidualsMakeALeastSquaresStudy) {
+  const std::string objective = "[objective]\nevaluator = \"manipulability\"\noutput = \"min_abs_det\"\nsense = \"maximize\"\n";
+  const std::string residual =
+      "[[residual]]\nevaluator = \"singular_flexion_angle\"\noutput = \"angle_deg\"\ntarget = 150.0\nscale = 2.0\n";
+  const Study s = ParseStudy(Replace(kValid, objective, residual), "s.toml");
+  ASSERT_EQ(s.residuals.size(), 1u);
+  EXPECT_DOUBLE_EQ(s.residuals[0].target, 150 * kDeg);
+  EXPECT_DOUBLE_EQ(s.residuals[0].scale, 2 * kDeg);
+  EXPECT_FALSE(s.maximize);
+  ExpectError(Replace(kValid, objective, objective + residual), 19, {"either [objective] or [[residual]]"});
+  ExpectError(Replace(kValid, objective, Replace(residual, "scale = 2.0", "scale = 0.0")), 23, {"scale must be > 0"});
+  ExpectError(Replace(kValid, objective, Replace(residual, "target = 150.0\n", "")), 19, {"missing key 'target'"});
+  ExpectError(Replace(Replace(kValid, objective, residual), "nlopt:LN_COBYLA", "ceres"), 32,
+              {"unsupported: use ipopt or nlopt:"});
 }
 
 TEST(Study, MissingPiecesAreNamed) {
