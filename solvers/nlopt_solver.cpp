@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <exception>
+#include <optional>
+#include <type_traits>
 #include <nlopt.hpp>
 
 #include "solvers/point_cache.hpp"
@@ -38,6 +40,19 @@ const std::vector<NloptAlgorithmInfo>& NloptAlgorithms() {
       {"LD_MMA", nlopt::LD_MMA, grad(kIneq), false, "local, gradient-based MMA; inequality constraints"},
       {"LD_CCSAQ", nlopt::LD_CCSAQ, grad(kIneq), false, "local, gradient-based CCSA; inequality constraints"},
       {"LD_LBFGS", nlopt::LD_LBFGS, grad(kBound), false, "local, gradient-based L-BFGS; bounds only"},
+      {"LN_PRAXIS", nlopt::LN_PRAXIS, kBound, false, "local, derivative-free principal axis; bounds only"},
+      {"LN_NEWUOA_BOUND", nlopt::LN_NEWUOA_BOUND, kBound, false, "local, derivative-free NEWUOA; bounds only"},
+      {"LD_TNEWTON_PRECOND_RESTART", nlopt::LD_TNEWTON_PRECOND_RESTART, grad(kBound), false,
+       "local, gradient-based truncated Newton; bounds only"},
+      {"LD_VAR2", nlopt::LD_VAR2, grad(kBound), false, "local, gradient-based shifted limited-memory variable metric; bounds only"},
+      {"GN_DIRECT", nlopt::GN_DIRECT, kGlobal, false, "global, deterministic DIRECT; bounds only"},
+      {"AUGLAG", nlopt::AUGLAG, kIneqEq, false,
+       "augmented Lagrangian around local_algorithm; constraints", true},
+      {"AUGLAG_EQ", nlopt::AUGLAG_EQ, kIneqEq, false,
+       "augmented Lagrangian for equalities, local_algorithm handles inequalities", true},
+      {"G_MLSL", nlopt::G_MLSL, kGlobal, true, "global multi-level single linkage around local_algorithm; bounds only", true},
+      {"G_MLSL_LDS", nlopt::G_MLSL_LDS, kGlobal, true,
+       "global MLSL with low-discrepancy starts around local_algorithm; bounds only", true},
   };
   return table;
 }
@@ -50,6 +65,18 @@ const NloptAlgorithmInfo* FindNloptAlgorithm(std::string_view name) {
 }
 
 namespace {
+using Options = std::map<std::string, SolverOptions::OptionValue>;
+
+template <typename T>
+std::optional<T> Get(const Options& o, const std::string& key) {
+  const auto it = o.find(key);
+  if (it == o.end()) return std::nullopt;
+  if (const T* v = std::get_if<T>(&it->second)) return *v;
+  if constexpr (std::is_same_v<T, double>) {  // TOML writes 1 for 1.0
+    if (const auto* i = std::get_if<std::int64_t>(&it->second)) return static_cast<double>(*i);
+  }
+  return std::nullopt;
+}
 
 Termination FromNlopt(nlopt::result r) {
   switch (r) {
@@ -111,6 +138,37 @@ void Constraints(unsigned m, double* result, unsigned n, const double* x, double
 
 }  // namespace
 
+std::string CheckNloptOptions(const NloptAlgorithmInfo& info, const Options& options) {
+  for (const auto& [key, value] : options) {
+    if (key == "local_algorithm" && info.needs_local) {
+      const auto* name = std::get_if<std::string>(&value);
+      const NloptAlgorithmInfo* local = name ? FindNloptAlgorithm(*name) : nullptr;
+      if (!local || local->needs_local || local->capabilities.needs_budget) {
+        return "local_algorithm must name a local NLopt method such as \"LN_BOBYQA\" or \"LD_LBFGS\"";
+      }
+    } else if (key == "local_xtol_rel" && info.needs_local) {
+      const auto v = Get<double>(options, key);
+      if (!v || !(*v >= 0)) return "local_xtol_rel must be a number >= 0";
+    } else if ((key == "local_max_evaluations" && info.needs_local) || (key == "population" && info.stochastic)) {
+      const auto v = Get<std::int64_t>(options, key);
+      if (!v || *v < 0) return key + " must be an integer >= 0";
+    } else {
+      return "nlopt:" + std::string(info.name) + " takes no option '" + key + "'" +
+             (info.needs_local ? " (it takes local_algorithm, local_xtol_rel, local_max_evaluations)"
+                               : info.stochastic ? " (it takes population)" : "");
+    }
+  }
+  if (info.needs_local && !options.count("local_algorithm")) {
+    return "nlopt:" + std::string(info.name) + " needs options = { local_algorithm = \"LN_BOBYQA\" } (or another local method)";
+  }
+  return "";
+}
+
+void NloptSolver::Validate(const OptimizationProblem&, const SolverOptions& options) const {
+  const std::string why = CheckNloptOptions(info_, options.backend_options);
+  if (!why.empty()) throw InvalidProblemError(name() + ": " + why);
+}
+
 SolveResult NloptSolver::DoSolve(EvaluationContext& context) const {
   const OptimizationProblem& p = context.problem();
   const SolverOptions& o = context.options();
@@ -126,6 +184,16 @@ SolveResult NloptSolver::DoSolve(EvaluationContext& context) const {
   if (o.max_evaluations > 0) opt.set_maxeval(o.max_evaluations);
   if (o.max_time_seconds > 0) opt.set_maxtime(o.max_time_seconds);
   if (info_.stochastic) nlopt::srand(static_cast<unsigned long>(o.seed));  // NLopt's RNG is global
+  if (const auto population = Get<std::int64_t>(o.backend_options, "population")) {
+    opt.set_population(static_cast<unsigned>(*population));
+  }
+  if (info_.needs_local) {
+    const NloptAlgorithmInfo& local_info = *FindNloptAlgorithm(*Get<std::string>(o.backend_options, "local_algorithm"));
+    nlopt::opt local(static_cast<nlopt::algorithm>(local_info.algorithm), n);
+    local.set_xtol_rel(Get<double>(o.backend_options, "local_xtol_rel").value_or(1e-6));
+    if (const auto m = Get<std::int64_t>(o.backend_options, "local_max_evaluations")) local.set_maxeval(static_cast<int>(*m));
+    opt.set_local_optimizer(local);
+  }
 
   PointCache cache(context);
   CallbackState state{&cache, p.maximize() ? -1.0 : 1.0, {}, {}, &opt};

@@ -15,9 +15,15 @@ struct NloptAlgorithmInfo {
   SolverCapabilities capabilities;
   bool stochastic;
   std::string_view description;
+  bool needs_local = false;  // AUGLAG and MLSL families: option local_algorithm
 };
 const std::vector<NloptAlgorithmInfo>& NloptAlgorithms();
 const NloptAlgorithmInfo* FindNloptAlgorithm(std::string_view name);
+
+// "" when the options fit the algorithm: local_algorithm (a local LN_/LD_ method, required
+// by the AUGLAG and MLSL families), local_xtol_rel, local_max_evaluations, population.
+std::string CheckNloptOptions(const NloptAlgorithmInfo& info,
+                              const std::map<std::string, SolverOptions::OptionValue>& options);
 
 class NloptSolver final : public Solver {
  public:
@@ -30,6 +36,7 @@ class NloptSolver final : public Solver {
   }
 
  protected:
+  void Validate(const OptimizationProblem& problem, const SolverOptions& options) const override;
   SolveResult DoSolve(EvaluationContext& context) const override;
 
  private:

@@ -101,8 +101,10 @@ SolverCapabilities BackendCapabilities(std::string_view backend) {
 
 std::string CheckBackendOptions(std::string_view backend, const Options& options) {
   if (const OptionalBackend* b = Optional(backend)) return b->check_options(options);
-  if (!options.empty()) return "back-end '" + std::string(backend) + "' takes no options";
-  return "";
+  if (IsSamplingBackend(backend) || backend == "multistart") {
+    return options.empty() ? "" : "back-end '" + std::string(backend) + "' takes no options";
+  }
+  return CheckNloptOptions(Nlopt(backend), options);
 }
 
 std::unique_ptr<Solver> MakeSolver(std::string_view backend) {

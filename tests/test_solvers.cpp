@@ -138,6 +138,28 @@ TEST(Solvers, Hs71EachConstrainedBackend) {
   }
 }
 
+TEST(Solvers, NloptFamiliesWithALocalOptimiser) {
+  SolverOptions o;
+  o.max_evaluations = 50000;
+  o.xtol_rel = 1e-10;
+  o.constraint_tolerance = 1e-6;
+  o.backend_options = {{"local_algorithm", std::string("LN_BOBYQA")}, {"local_xtol_rel", 1e-10}};
+  const SolveResult auglag = SolveWith("nlopt:AUGLAG", Hs71(), o);
+  ASSERT_TRUE(auglag.has_best());
+  EXPECT_TRUE(auglag.best().feasible) << auglag.BriefReport();
+  EXPECT_NEAR(auglag.best().value.objective, 17.0140173, 1e-4) << auglag.BriefReport();
+  o.max_evaluations = 5000;
+  const SolveResult mlsl = SolveWith("nlopt:G_MLSL_LDS", Rosenbrock(), o);
+  EXPECT_NEAR(mlsl.best().value.objective, 0.0, 1e-8) << mlsl.BriefReport();
+  o.backend_options = {};
+  EXPECT_THROW(SolveWith("nlopt:AUGLAG", Hs71(), o), InvalidProblemError);  // no local_algorithm
+  o.backend_options = {{"local_algorithm", std::string("GN_ISRES")}};
+  EXPECT_THROW(SolveWith("nlopt:AUGLAG", Hs71(), o), InvalidProblemError);  // not a local method
+  o.backend_options = {{"population", std::int64_t{50}}};
+  EXPECT_NO_THROW(SolveWith("nlopt:GN_ISRES", Hs71(), o));
+  EXPECT_THROW(SolveWith("nlopt:LN_COBYLA", Hs71(), o), InvalidProblemError);
+}
+
 TEST(Solvers, EqualityConstraintAndMaximisation) {
   const FunctionProblem p = CircleEquality();
   for (const std::string backend : {"nlopt:LN_COBYLA", "nlopt:LD_SLSQP", "ipopt"}) {

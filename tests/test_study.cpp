@@ -185,7 +185,7 @@ TEST(Study, BackEndOptionsAreCheckedByTheBackEnd) {
   ExpectError(Replace(kValid, "backend = \"nlopt:LN_COBYLA\"", "backend = \"ipopt\"\noptions = { tolerance = 1e-9 }"), 32,
               {"Ipopt does not accept option 'tolerance'"});
   ExpectError(Replace(kValid, "backend = \"nlopt:LN_COBYLA\"", "backend = \"nlopt:LN_COBYLA\"\noptions = { tol = 1e-9 }"), 32,
-              {"takes no options"});
+              {"takes no option"});
   ExpectError(Replace(kValid, "backend = \"nlopt:LN_COBYLA\"", "backend = \"ipopt\"\noptions = { tol = [1] }"), 32,
               {"option 'tol' must be a number or a string"});
 }
