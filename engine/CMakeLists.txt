@@ -1,6 +1,7 @@
 add_library(rehabopt_engine
   study.cpp
   study_problem.cpp
+  pareto.cpp
   run.cpp
   summary.cpp)
 add_library(rehabopt::engine ALIAS rehabopt_engine)

@@ -7,10 +7,13 @@
 #include <cmath>
 #include <ctime>
 #include <fstream>
+#include <numeric>
 #include <sstream>
 #include <thread>
 
+#include "engine/pareto.hpp"
 #include "engine/study_problem.hpp"
+#include "solvers/pareto.hpp"
 #include "solvers/multistart.hpp"
 #include "solvers/registry.hpp"
 
@@ -171,6 +174,23 @@ json FeasibleRegionJson(const Study& s, const SolveResult& r) {
           {"extents", extents}};
 }
 
+// A feasible evaluation that may lie on the Pareto front.
+struct FrontCandidate {
+  std::string run;
+  std::vector<double> x;
+  PointValue value;
+};
+
+// The non-dominated members of pool[subset], in the study's objectives.
+std::vector<std::size_t> FrontOf(const Study& s, const StudyProblem& p, const std::vector<FrontCandidate>& pool,
+                                 const std::vector<std::size_t>& subset) {
+  std::vector<std::vector<double>> f;
+  for (std::size_t i : subset) f.push_back(MinimisedObjectives(s, p, pool[i].value));
+  std::vector<std::size_t> out;
+  for (int k : NonDominated(f, std::vector<bool>(f.size(), true))) out.push_back(subset[k]);
+  return out;
+}
+
 // Is `a` at least as good as `b` in every metric and better in one?
 bool Dominates(const Study& s, const StudyProblem& p, const PointValue& a, const PointValue& b) {
   bool strictly = false;
@@ -240,12 +260,21 @@ StudyOutcome RunStudy(Study study, const RunOptions& options) {
   json runs = json::array(), points = json::array();
   std::vector<PointValue> candidates;  // every feasible non-probe evaluation, for dominance
   std::vector<std::pair<std::string, PointValue>> feasible_bests;
+  std::vector<FrontCandidate> front_pool;  // multi-objective: every feasible evaluation
   bool any_failure = false, any_feasible = false;
   for (const SolverRun& run : study.solvers) {
     const std::unique_ptr<Solver> solver = MakeRunSolver(study, problem, run);
-    const std::string label = solver->name();  // "grid", "nlopt:LN_COBYLA", "multistart:ipopt", ...
-    SolveResult r = solver->Solve(problem, run.options,
-                                  [&](const Evaluation& e) { csv.Write(label, e); });
+    // Optimisers sweep the front of a multi-objective study; sampling back-ends just sample.
+    const bool sweep = !study.objectives.empty() && !IsSamplingBackend(run.backend);
+    const std::string label =  // "grid", "nlopt:LN_COBYLA", "multistart:ipopt", "weighted_sum:ipopt", ...
+        (sweep ? std::string(study.pareto.method == ParetoSettings::Method::kWeightedSum ? "weighted_sum:"
+                                                                                         : "epsilon_constraint:")
+               : std::string()) +
+        solver->name();
+    const EvaluationObserver write = [&](const Evaluation& e) { csv.Write(label, e); };
+    SolveResult r = sweep ? ParetoSweep(study, problem, run.options,
+                                        [&] { return MakeRunSolver(study, problem, run); }, write)
+                          : solver->Solve(problem, run.options, write);
     json rj{{"backend", label},
             {"termination", TerminationName(r.termination)},
             {"termination_text", TerminationText(r.termination)},
@@ -286,9 +315,18 @@ StudyOutcome RunStudy(Study study, const RunOptions& options) {
       rj["starts"] = starts;
     }
     any_failure = any_failure || IsFailure(r.termination);
+    if (!study.objectives.empty()) rj["pareto_front_size"] = 0;
+    std::vector<std::size_t> mine;
     for (const Evaluation& e : r.history) {
-      if (e.feasible && !e.for_gradient) candidates.push_back(e.value);
+      if (e.feasible && !e.for_gradient) {
+        candidates.push_back(e.value);
+        if (!study.objectives.empty()) {
+          mine.push_back(front_pool.size());
+          front_pool.push_back({label, e.x, e.value});
+        }
+      }
     }
+    if (!study.objectives.empty()) rj["pareto_front_size"] = FrontOf(study, problem, front_pool, mine).size();
     runs.push_back(rj);
   }
 
@@ -314,10 +352,12 @@ StudyOutcome RunStudy(Study study, const RunOptions& options) {
   summary["constraints"] = cons;
   summary["runs"] = runs;
 
+  std::optional<PointValue> reference_value;
   if (study.reference) {
     const ReferencePoint& ref = *study.reference;
     PointValue v;
     problem.Evaluate(ref.x, v);
+    if (v.status.ok()) reference_value = v;
     double violation = 0.0;
     for (std::size_t i = 0; v.status.ok() && i < study.constraints.size(); ++i) {
       violation += std::max(0.0, study.constraints[i].lower - v.constraints[i]) +
@@ -349,6 +389,46 @@ StudyOutcome RunStudy(Study study, const RunOptions& options) {
     }
   }
   summary["points"] = points;
+  if (!study.objectives.empty()) {
+    std::vector<std::size_t> all(front_pool.size());
+    std::iota(all.begin(), all.end(), std::size_t{0});
+    const std::vector<std::size_t> front = FrontOf(study, problem, front_pool, all);
+    json objectives = json::array();
+    for (const auto& [m, maximize] : study.objectives) {
+      objectives.push_back({{"metric", m.label}, {"sense", maximize ? "maximize" : "minimize"}});
+    }
+    json members = json::array();
+    for (std::size_t i : front) {
+      const FrontCandidate& c = front_pool[i];
+      json values = json::object();
+      for (const auto& [m, maximize] : study.objectives) values[m.label] = c.value.outputs[problem.OutputIndex(m)] / m.unit.to_si;
+      members.push_back({{"run", c.run}, {"design", DesignJson(study, c.x)}, {"objectives", values}});
+    }
+    // Sorted along the first objective, best first.
+    const std::string first = study.objectives[0].first.label;
+    const bool first_max = study.objectives[0].second;
+    std::stable_sort(members.begin(), members.end(), [&](const json& a, const json& b) {
+      const double va = a["objectives"][first], vb = b["objectives"][first];
+      return first_max ? va > vb : va < vb;
+    });
+    summary["pareto"] = {{"method", study.pareto.method == ParetoSettings::Method::kWeightedSum ? "weighted_sum"
+                                                                                            : "epsilon_constraint"},
+                         {"points", study.pareto.points},
+                         {"objectives", objectives},
+                         {"feasible_evaluations", front_pool.size()},
+                         {"front", members}};
+    if (reference_value && summary.contains("reference_dominance")) {
+      // Which members of the front beat the reference in every objective at once.
+      const std::vector<double> fr = MinimisedObjectives(study, problem, *reference_value);
+      json by = json::array();
+      for (std::size_t i : front) {
+        if (Dominates(MinimisedObjectives(study, problem, front_pool[i].value), fr)) {
+          by.push_back({{"run", front_pool[i].run}, {"design", DesignJson(study, front_pool[i].x)}});
+        }
+      }
+      summary["reference_dominance"]["dominating_front_points"] = by;
+    }
+  }
 
   outcome.exit_code = any_failure ? kExitSolverFailed : (any_feasible ? kExitOk : kExitNoFeasible);
   summary["exit_code"] = outcome.exit_code;

@@ -191,7 +191,7 @@ class StudyBuilder {
   void Build() {
     r_.CheckKeys(root_, "the study file",
                  {"study", "problem", "design", "objective", "residual", "constraint", "solver", "reference",
-                  "comparison"});
+                  "comparison", "pareto"});
     ReadStudyTable();
     if (!ReadProblem()) return;  // the rest depends on the problem kind
     ReadDesign();
@@ -442,7 +442,16 @@ class StudyBuilder {
                                               "'; valid outputs: " + Join(valid));
       return std::nullopt;
     }
-    return Metric{evaluator, idx, e.name() + "." + *written, un.unit};
+    return Metric{evaluator, idx, Prefix(evaluator) + "." + *written, un.unit};
+  }
+
+  // The evaluator's name in labels: "manipulability", or "manipulability#2" for its second
+  // use with other settings.
+  std::string Prefix(int evaluator) const {
+    const std::string& name = s_.evaluators[evaluator].evaluator->name();
+    int k = 0;
+    for (int i = 0; i <= evaluator; ++i) k += s_.evaluators[i].evaluator->name() == name ? 1 : 0;
+    return k == 1 ? name : name + "#" + std::to_string(k);
   }
 
   void ReadObjective() {
@@ -453,17 +462,59 @@ class StudyBuilder {
       ReadResiduals();
       return;
     }
-    const toml::table* t = r_.Table(root_, "objective", true);
-    if (!t) return;
-    const std::vector<std::string> own{"evaluator", "output", "sense"};
-    auto ev = Use(*t, "[objective]", own, &Resolved("objective"));
-    auto sense = r_.String(*t, "sense", "[objective]", true);
-    if (sense && *sense != "minimize" && *sense != "maximize") {
-      r_.Error(t->get("sense")->source(), "[objective] sense must be \"minimize\" or \"maximize\", got \"" + *sense + "\"");
+    const auto tables = r_.Tables(root_, "objective");
+    if (tables.empty()) {
+      if (!root_.get("objective")) r_.Error(root_.source(), "missing table [objective] (or [[residual]] tables)");
+      return;
     }
-    s_.maximize = sense && *sense == "maximize";
-    if (!ev) return;
-    if (auto m = Output(*ev, *t, "[objective]")) s_.objective = *m;
+    toml::node* rnode = Resolved().get("objective");
+    for (std::size_t k = 0; k < tables.size(); ++k) {
+      const std::string what = tables.size() == 1 ? "[objective]" : "[[objective]] #" + std::to_string(k + 1);
+      toml::table* rt = rnode->is_table() ? rnode->as_table() : (*rnode->as_array())[k].as_table();
+      if (auto o = ReadObjectiveTable(*tables[k], what, rt)) s_.objectives.push_back(*o);
+    }
+    if (!s_.objectives.empty()) s_.objective = s_.objectives[0].first, s_.maximize = s_.objectives[0].second;
+    if (s_.objectives.size() == 1) s_.objectives.clear();  // single objective
+    ReadPareto(tables.size());
+  }
+
+  std::optional<std::pair<Metric, bool>> ReadObjectiveTable(const toml::table& t, const std::string& what,
+                                                            toml::table* resolved) {
+    auto ev = Use(t, what, {"evaluator", "output", "sense"}, resolved);
+    auto sense = r_.String(t, "sense", what, true);
+    if (sense && *sense != "minimize" && *sense != "maximize") {
+      r_.Error(t.get("sense")->source(), what + " sense must be \"minimize\" or \"maximize\", got \"" + *sense + "\"");
+      return std::nullopt;
+    }
+    if (!ev || !sense) return std::nullopt;
+    auto m = Output(*ev, t, what);
+    if (!m) return std::nullopt;
+    return std::make_pair(*m, *sense == "maximize");
+  }
+
+  void ReadPareto(std::size_t num_objectives) {
+    const toml::table* t = r_.Table(root_, "pareto", false);
+    if (!t) {
+      if (num_objectives >= 2) {
+        Resolved().insert_or_assign("pareto", toml::table{{"method", "weighted_sum"}, {"points", s_.pareto.points}});
+      }
+      return;
+    }
+    if (num_objectives < 2) {
+      r_.Error(t->source(), "[pareto] needs two or more [[objective]] tables");
+      return;
+    }
+    r_.CheckKeys(*t, "[pareto]", {"method", "points"});
+    const std::string method = r_.String(*t, "method", "[pareto]", false).value_or("weighted_sum");
+    if (method == "epsilon_constraint") {
+      s_.pareto.method = ParetoSettings::Method::kEpsilonConstraint;
+    } else if (method != "weighted_sum") {
+      r_.Error(t->get("method")->source(), "[pareto] method must be \"weighted_sum\" or \"epsilon_constraint\", got \"" +
+                                               method + "\"");
+    }
+    s_.pareto.points = static_cast<int>(r_.Integer(*t, "points", "[pareto]", 2).value_or(s_.pareto.points));
+    Resolved("pareto").insert_or_assign("method", method);
+    Resolved("pareto").insert_or_assign("points", s_.pareto.points);
   }
 
   // [[residual]]: evaluator, output, target and scale in the output's unit, settings.
@@ -803,7 +854,11 @@ class StudyBuilder {
 
   void ReadComparison() {
     const toml::table* t = r_.Table(root_, "comparison", false);
-    if (!t) return;
+    if (!t) {
+      // A multi-objective study compares the reference in its own objectives.
+      if (s_.reference) s_.dominance = s_.objectives;
+      return;
+    }
     r_.CheckKeys(*t, "[comparison]", {"maximize", "minimize"});
     if (!s_.reference) r_.Error(t->source(), "[comparison] compares designs with the [reference] design: add [reference]");
     for (const char* key : {"maximize", "minimize"}) {
@@ -827,11 +882,9 @@ class StudyBuilder {
   }
 
   void CollectMetrics() {
-    std::map<std::string, int> seen;
     for (std::size_t i = 0; i < s_.evaluators.size(); ++i) {
       const Evaluator& e = *s_.evaluators[i].evaluator;
-      const int n = ++seen[e.name()];
-      const std::string prefix = n == 1 ? e.name() : e.name() + "#" + std::to_string(n);
+      const std::string prefix = Prefix(static_cast<int>(i));
       for (int k = 0; k < e.num_outputs(); ++k) {
         const Unit u = DisplayUnit(e.outputs()[k].quantity);
         s_.metrics.push_back({static_cast<int>(i), k, prefix + "." + WithUnit(e.outputs()[k].name, u), u});

@@ -68,6 +68,13 @@ struct Residual {
   double scale;   // SI, > 0
 };
 
+// Multi-objective studies: how optimiser back-ends sweep the front.
+struct ParetoSettings {
+  enum class Method { kWeightedSum, kEpsilonConstraint };
+  Method method = Method::kWeightedSum;
+  int points = 11;  // per objective axis (weights or epsilon levels), anchors included
+};
+
 struct SolverRun {
   std::string backend;
   SolverOptions options;
@@ -97,6 +104,10 @@ struct Study {
   Metric objective;  // for least squares: label "sum_of_squares", evaluator -1
   bool maximize = false;
   std::vector<Residual> residuals;  // non-empty for a least-squares study
+  // Two or more for a multi-objective study ([[objective]] tables; `objective` is the
+  // first), with whether each is maximised.
+  std::vector<std::pair<Metric, bool>> objectives;
+  ParetoSettings pareto;
   std::vector<Constraint> constraints;
   std::vector<SolverRun> solvers;
   std::uint64_t seed = 1;

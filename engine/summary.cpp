@@ -53,11 +53,12 @@ std::string Render(const Rows& rows, bool markdown) {
 }
 
 Rows RunRows(const json& s) {
-  Rows rows{{"back-end", "termination", "evaluations", "wall time (s)", "best objective", "feasible"}};
+  Rows rows{{"back-end", "termination", "evaluations", "wall time (s)", "best objective", "violation", "feasible"}};
   for (const json& r : s["runs"]) {
     const json best = r.value("best", json::object());
     rows.push_back({r["backend"].get<std::string>(), r["termination"].get<std::string>(), Num(r["evaluations"]),
                     Num(r["wall_time_s"]), best.contains("objective") ? Num(best["objective"]) : "-",
+                    best.contains("violation") ? Num(best["violation"]) : "-",
                     best.contains("feasible") ? Num(best["feasible"]) : "-"});
   }
   return rows;
@@ -141,6 +142,9 @@ std::vector<std::string> Notes(const json& s) {
       std::string by;
       for (const json& b : d["dominated_by_reported_points"]) by += (by.empty() ? "" : ", ") + b.get<std::string>();
       if (!by.empty()) line += ", among them " + by;
+      if (d.contains("dominating_front_points")) {
+        line += "; " + Num(d["dominating_front_points"].size()) + " members of the Pareto front dominate it";
+      }
     } else {
       line += "is not dominated (" + metrics + ") by any of " + Num(d["feasible_evaluations"]) +
               " feasible evaluated designs";
@@ -148,6 +152,34 @@ std::vector<std::string> Notes(const json& s) {
     notes.push_back(line);
   }
   return notes;
+}
+
+// Multi-objective studies: the front along its first objective (at most `limit` rows).
+Rows FrontRows(const json& s, std::size_t limit) {
+  Rows rows{{"run"}};
+  if (!s.contains("pareto")) return {};
+  const json& p = s["pareto"];
+  for (const json& d : s["design_variables"]) rows[0].push_back(d["name"].get<std::string>());
+  for (const json& o : p["objectives"]) rows[0].push_back(o["sense"].get<std::string>() + " " + o["metric"].get<std::string>());
+  const json& front = p["front"];
+  for (std::size_t i = 0; i < front.size(); ++i) {
+    // Evenly spread rows when the front is long.
+    const std::size_t k = front.size() <= limit ? i : i * (front.size() - 1) / (limit - 1);
+    if (front.size() > limit && i >= limit) break;
+    const json& m = front[k];
+    std::vector<std::string> row{m["run"].get<std::string>()};
+    for (const json& d : s["design_variables"]) row.push_back(Num(m["design"][d["name"].get<std::string>()]));
+    for (const json& o : p["objectives"]) row.push_back(Num(m["objectives"][o["metric"].get<std::string>()]));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+std::string FrontHeading(const json& s) {
+  const json& p = s["pareto"];
+  return "Pareto front: " + Num(p["front"].size()) + " non-dominated of " + Num(p["feasible_evaluations"]) +
+         " feasible evaluations (" + p["method"].get<std::string>() + ", " + Num(p["points"]) +
+         " points per objective axis; every member in summary.json)";
 }
 
 }  // namespace
@@ -160,6 +192,7 @@ std::string SummaryText(const json& s) {
      << Num(st["threads"]) << ", results in " << st["results_dir"].get<std::string>() << "\n\n"
      << Render(RunRows(s), false) << '\n'
      << Render(PointRows(s), false) << '\n';
+  if (s.contains("pareto")) os << FrontHeading(s) << "\n" << Render(FrontRows(s, 15), false) << '\n';
   for (const auto& n : Notes(s)) os << "- " << n << '\n';
   return os.str();
 }
@@ -174,7 +207,9 @@ std::string SummaryMarkdown(const json& s) {
      << st["rehabopt_version"].get<std::string>() << ", started " << st["started_utc"].get<std::string>()
      << ".\n\n## Runs\n\n"
      << Render(RunRows(s), true) << "\n## Designs compared\n\n"
-     << Render(PointRows(s), true) << "\n## Notes\n\n";
+     << Render(PointRows(s), true) << '\n';
+  if (s.contains("pareto")) os << "## " << FrontHeading(s) << "\n\n" << Render(FrontRows(s, 40), true) << '\n';
+  os << "## Notes\n\n";
   for (const auto& n : Notes(s)) os << "- " << n << '\n';
   return os.str();
 }

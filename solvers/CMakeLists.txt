@@ -4,6 +4,7 @@ add_library(rehabopt_solvers
   point_cache.cpp
   sampling.cpp
   multistart.cpp
+  pareto.cpp
   nlopt_solver.cpp
   registry.cpp)
 add_library(rehabopt::solvers ALIAS rehabopt_solvers)

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <set>
 
 namespace {
 namespace fs = std::filesystem;
@@ -157,6 +158,48 @@ TEST_F(Cli, TargetStudyHitsTheClosedFormWithEveryBackEnd) {
   // The paper's choice misses by (0.935 - 0.95) / 0.01 and (139.1 - 150) / 1.
   EXPECT_NEAR(Point(s, "paper (30, 45) deg")["objective"].get<double>(),
               std::pow((0.9354143 - 0.95) / 0.01, 2) + std::pow(139.1066054 - 150.0, 2), 1e-4);
+}
+
+// exo_gh_pareto: rest-pose |det J(0)| = cos a cos b against the margin of the singular
+// angle beyond 135 deg. With alpha = 0 the singular angles are 90 + beta and beta - 90, so
+// the margin is min(beta - 45, 90 - beta) deg and |det J(0)| = cos beta: the analytic front
+// for margins 0..22.5 deg. No design may beat it; the sweep must reach it.
+// `bins`: how many of the 5-degree margin bands the sweep's near-front points must reach
+// (weighted sums spread less evenly than epsilon levels, a known trait of the method).
+void ExpectAnalyticFront(const json& s, std::size_t bins) {
+  const std::string det = "manipulability.min_abs_det", margin = "singular_flexion_angle.margin_deg";
+  const double deg = std::numbers::pi / 180;
+  int on_front = 0;
+  std::set<int> margins_covered;
+  for (const json& m : s["pareto"]["front"]) {
+    const double d = m["objectives"][det], g = m["objectives"][margin];
+    ASSERT_GE(g, -1e-6);
+    ASSERT_LE(g, 22.5 + 1e-6);
+    const double best = std::cos((45.0 + g) * deg);
+    EXPECT_LE(d, best + 1e-6) << "beats the analytic front at margin " << g;
+    if (m["run"].get<std::string>().rfind("grid", 0) != 0 && d > best - 1e-3) {
+      ++on_front;
+      margins_covered.insert(static_cast<int>(g / 5));  // 0-5, 5-10, ... deg
+    }
+  }
+  EXPECT_GE(on_front, 10);
+  EXPECT_GE(margins_covered.size(), bins);  // the sweep spreads along the front
+  EXPECT_TRUE(s["reference_dominance"]["dominated"].get<bool>());
+  EXPECT_GT(s["reference_dominance"]["dominating_front_points"].size(), 0u);
+}
+
+TEST_F(Cli, ParetoStudyTracesTheAnalyticFront) {
+  const Result r = Run("run " + Study("exo_gh_pareto.toml") + " --format json --output-dir " + results().string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ExpectAnalyticFront(json::parse(r.out), 5);
+  // The weighted-sum sweep, on the same study.
+  std::string text = Slurp(Study("exo_gh_pareto.toml"));
+  text.replace(text.find("epsilon_constraint"), 18, "weighted_sum");
+  const Result w = Run("run " + Write("ws.toml", text) + " --format json --output-dir " + results().string());
+  ASSERT_EQ(w.exit_code, 0) << w.err;
+  const json ws = json::parse(w.out);
+  EXPECT_EQ(ws["pareto"]["method"], "weighted_sum");
+  ExpectAnalyticFront(ws, 3);
 }
 
 TEST_F(Cli, TableSummaryNamesEveryRun) {

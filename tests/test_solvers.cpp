@@ -6,11 +6,14 @@
 
 #include <cmath>
 #include <functional>
+#include <numeric>
+#include <random>
 #include <set>
 
 #include "solvers/sampling.hpp"
 #include "solvers/nlopt_solver.hpp"
 #include "solvers/multistart.hpp"
+#include "solvers/pareto.hpp"
 #include "solvers/registry.hpp"
 
 namespace rehabopt {
@@ -565,6 +568,47 @@ TEST(MultiStart, AnEvaluatorErrorInOneStartIsReported) {
   EXPECT_EQ(r.termination, Termination::kEvaluatorError);
   EXPECT_NE(r.message.find("out of the model's range"), std::string::npos) << r.message;
   EXPECT_EQ(r.local_runs.size(), 4u);
+}
+
+}  // namespace
+}  // namespace rehabopt
+
+
+namespace rehabopt {
+namespace {
+
+TEST(Pareto, FilterAgreesWithBruteForce) {
+  std::mt19937 rng(13);
+  std::uniform_int_distribution<int> level(0, 6);  // coarse values: many ties
+  for (int trial = 0; trial < 50; ++trial) {
+    const int n = 200, k = 2 + trial % 3;
+    std::vector<std::vector<double>> f(n, std::vector<double>(k));
+    std::vector<bool> feasible(n);
+    for (int i = 0; i < n; ++i) {
+      for (double& v : f[i]) v = level(rng);
+      feasible[i] = level(rng) > 0;
+    }
+    std::vector<int> brute;  // feasible, not dominated, first of its equals
+    for (int i = 0; i < n; ++i) {
+      if (!feasible[i]) continue;
+      bool keep = true;
+      for (int j = 0; j < n && keep; ++j) {
+        if (feasible[j] && (Dominates(f[j], f[i]) || (j < i && f[j] == f[i]))) keep = false;
+      }
+      if (keep) brute.push_back(i);
+    }
+    EXPECT_EQ(NonDominated(f, feasible), brute) << "trial " << trial;
+  }
+}
+
+TEST(Pareto, SimplexWeightsCoverTheLattice) {
+  const auto w2 = SimplexWeights(2, 4);
+  ASSERT_EQ(w2.size(), 5u);
+  EXPECT_EQ(w2[0], (std::vector<double>{1, 0}));
+  EXPECT_EQ(w2[1], (std::vector<double>{0, 1}));
+  const auto w3 = SimplexWeights(3, 4);
+  EXPECT_EQ(w3.size(), 15u);  // C(4 + 2, 2)
+  for (const auto& w : w3) EXPECT_NEAR(std::accumulate(w.begin(), w.end(), 0.0), 1.0, 1e-15);
 }
 
 }  // namespace

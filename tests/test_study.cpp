@@ -243,6 +243,26 @@ TEST(Study, ResidualsMakeALeastSquaresStudy) {
               {"unsupported: use ipopt or nlopt:"});
 }
 
+TEST(Study, SeveralObjectivesMakeAParetoStudy) {
+  const std::string objective = "[objective]\nevaluator = \"manipulability\"\noutput = \"min_abs_det\"\nsense = \"maximize\"\n";
+  const std::string two =
+      "[[objective]]\nevaluator = \"manipulability\"\noutput = \"min_abs_det\"\nsense = \"maximize\"\n"
+      "[[objective]]\nevaluator = \"singular_flexion_angle\"\noutput = \"margin_deg\"\nsense = \"maximize\"\n";
+  const std::string text = Replace(kValid, objective, two) + "\n[reference]\nalpha_deg = 30.0\nbeta_deg = 45.0\n";
+  const Study s = ParseStudy(text, "s.toml");
+  ASSERT_EQ(s.objectives.size(), 2u);
+  EXPECT_EQ(s.objectives[1].first.label, "singular_flexion_angle.margin_deg");
+  EXPECT_EQ(s.dominance.size(), 2u);  // the reference is compared in the objectives
+  EXPECT_EQ(s.pareto.points, 11);
+  EXPECT_EQ(s.resolved["pareto"]["method"].value<std::string>(), "weighted_sum");
+  const Study e = ParseStudy(text + "\n[pareto]\nmethod = \"epsilon_constraint\"\npoints = 5\n", "s.toml");
+  EXPECT_EQ(e.pareto.method, ParetoSettings::Method::kEpsilonConstraint);
+  EXPECT_EQ(e.pareto.points, 5);
+  ExpectError(text + "\n[pareto]\nmethod = \"nsga\"\n", 42, {"weighted_sum\" or \"epsilon_constraint"});
+  ExpectError(text + "\n[pareto]\npoints = 1\n", 42, {"'points'", ">= 2"});
+  ExpectError(kValid + "\n[pareto]\npoints = 5\n", 33, {"[pareto] needs two or more [[objective]]"});
+}
+
 TEST(Study, MissingPiecesAreNamed) {
   ExpectError(Replace(kValid, "[objective]\nevaluator = \"manipulability\"\noutput = \"min_abs_det\"\nsense = \"maximize\"\n", ""),
               1, {"missing table [objective]"});

@@ -1,0 +1,22 @@
+#pragma once
+// Multi-objective studies ([[objective]] two or more times): a sweep of single-objective
+// sub-problems for an optimiser back-end (weighted sums of the normalised objectives, or
+// the epsilon-constraint method), and the non-dominated filter over every evaluation.
+#include <memory>
+
+#include "engine/study_problem.hpp"
+#include "solvers/solver.hpp"
+
+namespace rehabopt {
+
+// The study's objectives at a point, each turned into one to minimise (maximised ones negated).
+std::vector<double> MinimisedObjectives(const Study& study, const StudyProblem& problem, const PointValue& value);
+
+// Solves the anchors (each objective alone), then the sub-problems of [pareto] with
+// `make_solver()`'s back-end; every evaluation goes into one record, in the base problem's
+// terms (objective: the first objective; constraints: the study's), with
+// Evaluation::start = the sub-problem's index.
+SolveResult ParetoSweep(const Study& study, const StudyProblem& problem, const SolverOptions& options,
+                        const std::function<std::unique_ptr<Solver>()>& make_solver, EvaluationObserver observer);
+
+}  // namespace rehabopt

@@ -1,0 +1,19 @@
+#pragma once
+// Pareto tools over objective vectors in which every component is minimised (negate the
+// ones to maximise first).
+#include <vector>
+
+namespace rehabopt {
+
+// a is no worse than b in every objective and better in one.
+bool Dominates(const std::vector<double>& a, const std::vector<double>& b);
+
+// Indices (ascending) of the feasible points that no other feasible point dominates; of
+// equal points the first is kept. Sorted sweep: O(N log N + N F) for a front of size F.
+std::vector<int> NonDominated(const std::vector<std::vector<double>>& objectives, const std::vector<bool>& feasible);
+
+// Every weight vector with `objectives` components in {0, 1/d, ..., 1} summing to 1
+// (a simplex lattice), the pure single-objective weights first.
+std::vector<std::vector<double>> SimplexWeights(int objectives, int divisions);
+
+}  // namespace rehabopt
