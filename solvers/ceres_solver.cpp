@@ -1,6 +1,7 @@
 #include "solvers/ceres_solver.hpp"
 
 #include <ceres/ceres.h>
+#include <glog/logging.h>
 
 #include <cmath>
 
@@ -102,6 +103,9 @@ SolveResult CeresSolver::DoSolve(EvaluationContext& context) const {
   PointCache cache(context);
   StopWhenAsked stop(cache);
 
+  // Ceres reports through glog (e.g. "evaluation failed" as an error); its message is in
+  // the result already, so keep the terminal quiet.
+  FLAGS_minloglevel = google::GLOG_FATAL;
   ceres::Solver::Options options;
   options.logging_type = ceres::SILENT;
   options.minimizer_progress_to_stdout = false;

@@ -192,6 +192,35 @@ TEST(Solvers, LeastSquaresFitEachBackend) {
   }
 }
 
+TEST(Solvers, CeresEndsOnAnExceptionAndStepsBackFromFailures) {
+  int calls = 0;
+  const FunctionProblem fit = ExponentialFit();
+  const FunctionProblem throws(fit.lower(), fit.upper(), fit.initial(),
+                               [&](std::span<const double> x, PointValue& v) {
+                                 if (++calls == 4) throw std::runtime_error("model blew up at call 4");
+                                 fit.Evaluate(x, v);
+                               },
+                               {}, {}, false, 10);
+  const SolveResult r = SolveWith("ceres", throws);
+  EXPECT_EQ(r.termination, Termination::kEvaluatorError);
+  EXPECT_EQ(r.message, "model blew up at call 4");
+  EXPECT_EQ(r.num_evaluations, 4);
+  // Undefined for b > 0.32: the fit (b = 0.3) is still reached when failures are skipped.
+  const FunctionProblem partial(fit.lower(), fit.upper(), V({1, 0.31}),
+                                [&](std::span<const double> x, PointValue& v) {
+                                  if (x[1] > 0.32) {
+                                    v.status = EvalStatus::Failure("b out of range");
+                                    return;
+                                  }
+                                  fit.Evaluate(x, v);
+                                },
+                                {}, {}, false, 10);
+  SolverOptions o;
+  o.on_failure = SolverOptions::OnFailure::kSkip;
+  const SolveResult skipped = SolveWith("ceres", partial, o);
+  EXPECT_NEAR(skipped.best().x[1], 0.3, 1e-6) << skipped.BriefReport();
+}
+
 TEST(Solvers, CeresRefusesWhatIsNotLeastSquares) {
   try {
     SolveWith("ceres", Hs71());
