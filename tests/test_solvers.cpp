@@ -108,6 +108,18 @@ struct Golden {
   int max_evaluations;
 };
 
+// Solves p with g's back-end and checks the objective against `optimum`.
+SolveResult SolveGolden(const OptimizationProblem& p, const Golden& g, double optimum, SolverOptions o = SolverOptions()) {
+  o.max_evaluations = g.max_evaluations;
+  const SolveResult r = SolveWith(g.backend, p, o);
+  EXPECT_TRUE(r.has_best()) << g.backend;
+  if (!r.has_best()) return r;
+  EXPECT_FALSE(IsFailure(r.termination)) << r.BriefReport();
+  EXPECT_NEAR(r.best().value.objective, optimum, g.tolerance) << r.BriefReport();
+  EXPECT_LE(r.num_evaluations, g.max_evaluations) << g.backend;
+  return r;
+}
+
 TEST(Solvers, RosenbrockEachBackend) {
   const FunctionProblem p = Rosenbrock();
   for (const Golden& g : {Golden{"nlopt:LN_COBYLA", 1e-5, 20000}, Golden{"nlopt:LN_BOBYQA", 1e-8, 5000},
@@ -115,13 +127,8 @@ TEST(Solvers, RosenbrockEachBackend) {
                           Golden{"nlopt:LD_MMA", 1e-5, 20000}, Golden{"nlopt:LD_LBFGS", 1e-8, 5000},
                           Golden{"nlopt:GN_DIRECT_L", 1e-3, 20000}, Golden{"ipopt", 1e-8, 5000}}) {
     SolverOptions o;
-    o.max_evaluations = g.max_evaluations;
     o.xtol_rel = 1e-12;
-    const SolveResult r = SolveWith(g.backend, p, o);
-    ASSERT_TRUE(r.has_best()) << g.backend;
-    EXPECT_FALSE(IsFailure(r.termination)) << r.BriefReport();
-    EXPECT_NEAR(r.best().value.objective, 0.0, g.tolerance) << r.BriefReport();
-    EXPECT_LE(r.num_evaluations, g.max_evaluations) << g.backend;
+    SolveGolden(p, g, 0.0, o);
   }
 }
 
@@ -131,13 +138,11 @@ TEST(Solvers, Hs71EachConstrainedBackend) {
                           Golden{"nlopt:GN_ISRES", 0.2, 100000},  // ISRES: within ~1 %
                           Golden{"ipopt", 1e-6, 5000}}) {
     SolverOptions o;
-    o.max_evaluations = g.max_evaluations;
     o.xtol_rel = 1e-10;
     o.constraint_tolerance = 1e-6;
-    const SolveResult r = SolveWith(g.backend, p, o);
-    ASSERT_TRUE(r.has_best()) << g.backend;
+    const SolveResult r = SolveGolden(p, g, 17.0140173, o);
+    ASSERT_TRUE(r.has_best());
     EXPECT_TRUE(r.best().feasible) << r.BriefReport();
-    EXPECT_NEAR(r.best().value.objective, 17.0140173, g.tolerance) << r.BriefReport();
   }
 }
 
@@ -181,12 +186,9 @@ TEST(Solvers, LeastSquaresFitEachBackend) {
   for (const Golden& g : {Golden{"ceres", 1e-16, 2000}, Golden{"ipopt", 1e-10, 5000}, Golden{"nlopt:LD_SLSQP", 1e-10, 5000},
                           Golden{"nlopt:LN_BOBYQA", 1e-10, 5000}}) {
     SolverOptions o;
-    o.max_evaluations = g.max_evaluations;
     o.xtol_rel = 1e-12;
-    const SolveResult r = SolveWith(g.backend, p, o);
-    ASSERT_TRUE(r.has_best()) << g.backend;
-    EXPECT_FALSE(IsFailure(r.termination)) << r.BriefReport();
-    EXPECT_NEAR(r.best().value.objective, 0.0, g.tolerance) << r.BriefReport();
+    const SolveResult r = SolveGolden(p, g, 0.0, o);
+    ASSERT_TRUE(r.has_best());
     EXPECT_NEAR(r.best().x[0], 2.0, 1e-4) << r.BriefReport();
     EXPECT_NEAR(r.best().x[1], 0.3, 1e-5) << r.BriefReport();
   }
