@@ -1,7 +1,14 @@
 add_library(rehabopt_problems
   common/units.cpp
   registry.cpp
-  exoskeleton/gh_joint.cpp)
+  exoskeleton/gh_joint.cpp
+  cable_robot/planar_cable_robot.cpp
+  cable_robot/tension.cpp)
 add_library(rehabopt::problems ALIAS rehabopt_problems)
 target_include_directories(rehabopt_problems PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rehabopt_problems PUBLIC Eigen3::Eigen PRIVATE rehabopt_warnings)
+if(REHABOPT_WITH_IPOPT)
+  target_sources(rehabopt_problems PRIVATE cable_robot/small_qp.cpp)
+  target_link_libraries(rehabopt_problems PRIVATE PkgConfig::Ipopt)
+  target_compile_definitions(rehabopt_problems PRIVATE REHABOPT_HAVE_IPOPT=1)
+endif()

@@ -12,6 +12,7 @@ endfunction()
 
 rehabopt_test(test_gh_joint test_gh_joint.cpp)
 rehabopt_test(test_gh_evaluators test_gh_evaluators.cpp)
+rehabopt_test(test_cable_robot test_cable_robot.cpp)
 rehabopt_test(test_solvers test_solvers.cpp)
 rehabopt_test(test_study test_study.cpp)
 rehabopt_test(test_cli test_cli.cpp)

@@ -1,0 +1,63 @@
+#pragma once
+// Planar cable-driven parallel robot (paper 001_43d8d960ee309568): a platform with pose
+// (x, y, theta) pulled by m >= 3 cables from frame anchors A_i to platform attachments P_i.
+// Conventions (the paper's, sections 1 and 3.1): L_i = A_i - P_i points from the platform
+// to the frame, u_i = L_i / l_i, r_i = R(theta) P_i^B is the attachment relative to the
+// platform centre. A cable pulls the platform along +u_i, so the structure matrix of
+// Eq. 1 has columns [u_i; r_i x u_i] and S T = w balances the wrench w the cables must
+// apply. Model/Data split: the model is immutable, Data is per-thread scratch.
+#include <Eigen/Core>
+#include <string>
+
+namespace rehabopt::cable_robot {
+
+struct CableRobotModel {
+  Eigen::Matrix2Xd anchors;      // A_i in the frame, one column per cable (m)
+  Eigen::Matrix2Xd attachments;  // P_i in the platform frame
+  double t_min = 0.0;            // N
+  double t_max = 0.0;            // N
+  Eigen::Matrix2Xd hull;         // the anchors' convex hull, counter-clockwise: the frame
+  Eigen::VectorXd home_side;     // sign of r_i x u_i at pose (0, 0, 0), for PaperControllable
+
+  int num_cables() const { return static_cast<int>(anchors.cols()); }
+
+  // Checks the layout; throws std::invalid_argument naming what is wrong: fewer than 3
+  // cables, unequal counts, non-finite coordinates, coincident or collinear anchors,
+  // t_min < 0 or t_min > t_max.
+  static CableRobotModel Make(Eigen::Matrix2Xd anchors, Eigen::Matrix2Xd attachments, double t_min, double t_max);
+  // The paper's rectangle: A = (-a,-b), (a,-b), (a,b), (-a,b); P = (-e,-f), (e,-f), (e,f), (-e,f).
+  static CableRobotModel Rectangle(double a, double b, double e, double f, double t_min, double t_max);
+};
+
+struct CableRobotData {
+  explicit CableRobotData(const CableRobotModel& model);
+  Eigen::Matrix2Xd r;          // R(theta) P_i^B
+  Eigen::Matrix2Xd p;          // P_i in the frame
+  Eigen::Matrix2Xd cable;      // L_i = A_i - P_i
+  Eigen::VectorXd length;      // l_i
+  Eigen::Matrix2Xd u;          // u_i
+  Eigen::Matrix3Xd structure;  // S = J^T (3 x m), columns [u_i; r_i x u_i]
+};
+
+// Eqs. 3-4 and the structure matrix of Eq. 1 at pose (x, y, theta). False when a cable
+// has zero length (P_i on A_i), where u_i is undefined.
+bool InverseKinematics(const CableRobotModel& model, CableRobotData& data, const Eigen::Vector3d& pose);
+
+// Every attachment point strictly inside the frame (the anchors' convex hull).
+bool InsideFrame(const CableRobotModel& model, const CableRobotData& data);
+
+// Cable speeds and accelerations (Eqs. 5-11) for the platform twist (vx, vy, omega) and
+// its derivative (ax, ay, epsilon), after InverseKinematics at the same pose:
+//   l'_i  = -u_i . P'_i,                     P'_i  = v + omega k x r_i
+//   l''_i = -u_i . P''_i + (|P'_i|^2 - l'_i^2) / l_i,   P''_i = a + epsilon k x r_i - omega^2 r_i.
+// The printed Eqs. 6, 8 and 9 carry +u_i . W_pi: with u_i pointing from P_i to A_i that is
+// the rate of -l_i (docs/cable-robot.md); the velocity Jacobian is -S^T.
+void CableRates(const CableRobotData& data, const Eigen::Vector3d& twist, const Eigen::Vector3d& acceleration,
+                Eigen::Ref<Eigen::VectorXd> speed, Eigen::Ref<Eigen::VectorXd> acceleration_out);
+
+// The paper's controllable-workspace test (section 2.2): the reference point P lies on
+// the same side of every cable line P_i A_i as at the reference pose (0, 0, 0); call after
+// InverseKinematics.
+bool PaperControllable(const CableRobotModel& model, const CableRobotData& data);
+
+}  // namespace rehabopt::cable_robot

@@ -1,0 +1,193 @@
+#include "problems/cable_robot/tension.hpp"
+
+#include <Eigen/Dense>
+#include <stdexcept>
+
+#if REHABOPT_HAVE_IPOPT
+#include "problems/cable_robot/small_qp.hpp"
+#endif
+
+namespace rehabopt::cable_robot {
+namespace {
+using Status = TensionResult::Status;
+
+// m = n + 1: T = T0 + lambda n with T0 = pinv(S) w orthogonal to the unit null vector n.
+TensionResult OneDimensionalNullSpace(const CableRobotModel& model, const Eigen::Matrix<double, 3, 4>& s,
+                                      const Eigen::Vector3d& w) {
+  TensionResult r;
+  const Eigen::Vector4d null = NullVector(s);
+  if (null.norm() < 1e-12) {
+    r.message = "the structure matrix has rank < 3 at this pose (singular)";
+    return r;
+  }
+  const Eigen::Vector4d n = null.normalized();
+  const Eigen::Vector4d t0 = s.transpose() * (s * s.transpose()).ldlt().solve(w);
+  // The lines of the margin: (t0_i - t_min) + n_i lambda and (t_max - t0_i) - n_i lambda.
+  std::array<double, 8> a, b;
+  for (int i = 0; i < 4; ++i) {
+    a[2 * i] = t0[i] - model.t_min, b[2 * i] = n[i];
+    a[2 * i + 1] = model.t_max - t0[i], b[2 * i + 1] = -n[i];
+  }
+  auto margin_at = [&](double lambda) {
+    double m = INFINITY;
+    for (int k = 0; k < 8; ++k) m = std::min(m, a[k] + b[k] * lambda);
+    return m;
+  };
+  // The concave margin peaks where a rising line meets a falling one.
+  double best_lambda = 0.0, best = margin_at(0.0);
+  for (int k = 0; k < 8; ++k) {
+    for (int j = 0; j < 8; ++j) {
+      if (b[k] > 0 && b[j] < 0) {
+        const double lambda = (a[j] - a[k]) / (b[k] - b[j]);
+        if (const double m = margin_at(lambda); m > best) best = m, best_lambda = lambda;
+      }
+    }
+  }
+  r.margin = best;
+  if (best < -1e-12 * (1.0 + model.t_max)) {
+    r.status = Status::kInfeasible;
+    r.tensions = t0 + best_lambda * n;
+    r.message = "no tensions within [t_min, t_max] balance the wrench (short by " + std::to_string(-best) + " N)";
+    return r;
+  }
+  // Feasible interval of lambda; the minimum-norm tensions take the lambda nearest to 0.
+  double lo = -INFINITY, hi = INFINITY;
+  for (int i = 0; i < 4; ++i) {
+    if (std::abs(n[i]) < 1e-15) continue;
+    const double l1 = (model.t_min - t0[i]) / n[i], l2 = (model.t_max - t0[i]) / n[i];
+    lo = std::max(lo, std::min(l1, l2));
+    hi = std::min(hi, std::max(l1, l2));
+  }
+  r.status = Status::kFeasible;
+  r.tensions = t0 + std::clamp(0.0, std::min(lo, hi), std::max(lo, hi)) * n;
+  return r;
+}
+
+#if REHABOPT_HAVE_IPOPT
+TensionResult GeneralCables(const CableRobotModel& model, const Eigen::Matrix3Xd& s, const Eigen::Vector3d& w) {
+  const int m = static_cast<int>(s.cols());
+  TensionResult r;
+  Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(s);
+  if (svd.singularValues()[2] < 1e-12 * std::max(1.0, svd.singularValues()[0])) {
+    r.message = "the structure matrix has rank < 3 at this pose (singular)";
+    return r;
+  }
+  // The margin: an LP in (T, s): max s, S T = w, T - s >= t_min, T + s <= t_max.
+  SmallQp lp;
+  lp.h = Eigen::VectorXd::Zero(m + 1);
+  lp.c = Eigen::VectorXd::Zero(m + 1);
+  lp.c[m] = -1.0;
+  lp.C = Eigen::MatrixXd::Zero(3 + 2 * m, m + 1);
+  lp.C.topLeftCorner(3, m) = s;
+  lp.cl.resize(3 + 2 * m), lp.cu.resize(3 + 2 * m);
+  lp.cl.head<3>() = w, lp.cu.head<3>() = w;
+  for (int i = 0; i < m; ++i) {
+    lp.C(3 + i, i) = 1, lp.C(3 + i, m) = -1, lp.cl[3 + i] = model.t_min, lp.cu[3 + i] = INFINITY;
+    lp.C(3 + m + i, i) = 1, lp.C(3 + m + i, m) = 1, lp.cl[3 + m + i] = -INFINITY, lp.cu[3 + m + i] = model.t_max;
+  }
+  lp.xl = Eigen::VectorXd::Constant(m + 1, -INFINITY);
+  lp.xu = Eigen::VectorXd::Constant(m + 1, INFINITY);
+  lp.xu[m] = 0.5 * (model.t_max - model.t_min);
+  lp.x0 = Eigen::VectorXd::Constant(m + 1, 0.5 * (model.t_min + model.t_max));
+  lp.x0[m] = 0.0;
+  const SmallQpResult margin = SolveSmallQp(lp);
+  if (!margin.solved) {
+    r.status = Status::kInfeasible;
+    r.message = "the margin LP did not solve (" + margin.message + ")";
+    return r;
+  }
+  r.margin = margin.x[m];
+  if (r.margin < -1e-9 * (1.0 + model.t_max)) {
+    r.status = Status::kInfeasible;
+    r.tensions = margin.x.head(m);
+    r.message = "no tensions within [t_min, t_max] balance the wrench (short by " + std::to_string(-r.margin) + " N)";
+    return r;
+  }
+  // The minimum-norm tensions: QP min 1/2 |T|^2, S T = w, t_min <= T <= t_max.
+  SmallQp qp;
+  qp.h = Eigen::VectorXd::Ones(m);
+  qp.c = Eigen::VectorXd::Zero(m);
+  qp.C = s;
+  qp.cl = w, qp.cu = w;
+  qp.xl = Eigen::VectorXd::Constant(m, model.t_min);
+  qp.xu = Eigen::VectorXd::Constant(m, model.t_max);
+  qp.x0 = margin.x.head(m);
+  const SmallQpResult t = SolveSmallQp(qp);
+  if (!t.solved) {
+    r.status = Status::kInfeasible;
+    r.message = "the tension QP did not solve (" + t.message + ")";
+    return r;
+  }
+  r.status = Status::kFeasible;
+  r.tensions = t.x;
+  return r;
+}
+#endif
+
+}  // namespace
+
+Eigen::Vector4d NullVector(const Eigen::Matrix<double, 3, 4>& s) {
+  Eigen::Vector4d n;
+  for (int i = 0; i < 4; ++i) {
+    Eigen::Matrix3d minor;
+    for (int j = 0, c = 0; j < 4; ++j) {
+      if (j != i) minor.col(c++) = s.col(j);
+    }
+    n[i] = ((i % 2) ? -1.0 : 1.0) * minor.determinant();  // cofactors: S n = 0 by Laplace
+  }
+  return n;
+}
+
+bool GeneralTensionSolverAvailable() {
+#if REHABOPT_HAVE_IPOPT
+  return true;
+#else
+  return false;
+#endif
+}
+
+TensionResult DistributeTensions(const CableRobotModel& model, const CableRobotData& data, const Eigen::Vector3d& w) {
+  const int m = model.num_cables();
+  if (m == 3) {  // exactly determined
+    TensionResult r;
+    const Eigen::Matrix3d s = data.structure.leftCols<3>();
+    const Eigen::FullPivLU<Eigen::Matrix3d> lu(s);
+    if (lu.rank() < 3) {
+      r.message = "the structure matrix has rank < 3 at this pose (singular)";
+      return r;
+    }
+    r.tensions = lu.solve(w);
+    r.margin = std::min((r.tensions.array() - model.t_min).minCoeff(), (model.t_max - r.tensions.array()).minCoeff());
+    r.status = r.margin >= 0 ? Status::kFeasible : Status::kInfeasible;
+    if (!r.feasible()) r.message = "the unique tensions leave [t_min, t_max]";
+    return r;
+  }
+  if (m == 4) return OneDimensionalNullSpace(model, data.structure.leftCols<4>(), w);
+#if REHABOPT_HAVE_IPOPT
+  return GeneralCables(model, data.structure, w);
+#else
+  throw std::runtime_error("tension distribution for more than 4 cables needs the Ipopt build (-DREHABOPT_WITH_IPOPT=ON)");
+#endif
+}
+
+bool WrenchClosure(const CableRobotModel& model, const CableRobotData& data) {
+  const int m = model.num_cables();
+  if (m < 4) return false;  // positive spanning of R^3 needs n + 1 cables
+  if (m == 4) {
+    const Eigen::Vector4d n = NullVector(data.structure.leftCols<4>());
+    const double tol = 1e-12 * std::max(1.0, n.cwiseAbs().maxCoeff());
+    return (n.array() > tol).all() || (n.array() < -tol).all();
+  }
+#if REHABOPT_HAVE_IPOPT
+  // Scale-free: S T = 0 with every T_i >= 1 exists iff a strictly positive null vector does.
+  // The cap 1000 keeps the LP well scaled; it misses only null vectors whose largest
+  // component exceeds 1000 times the smallest, poses a hair's breadth from losing closure.
+  CableRobotModel unit = model;
+  unit.t_min = 1.0, unit.t_max = 1e3;
+  return GeneralCables(unit, data.structure, Eigen::Vector3d::Zero()).feasible();
+#else
+  throw std::runtime_error("wrench closure for more than 4 cables needs the Ipopt build (-DREHABOPT_WITH_IPOPT=ON)");
+#endif
+}
+
+}  // namespace rehabopt::cable_robot

@@ -1,0 +1,36 @@
+#pragma once
+// Tension distribution for S T = w with t_min <= T <= t_max (paper Eq. 2: T = pinv(S) w +
+// T_null). For m = n + 1 cables (the paper's 4 cables, 3 DOF) in closed form along the
+// one-dimensional null space; for more cables as a small QP / LP solved with Ipopt.
+#include <string>
+
+#include "problems/cable_robot/planar_cable_robot.hpp"
+
+namespace rehabopt::cable_robot {
+
+struct TensionResult {
+  enum class Status { kFeasible, kInfeasible, kSingular };
+  Status status = Status::kSingular;
+  Eigen::VectorXd tensions;  // N; the minimum-norm tensions within the limits when feasible
+  // The largest achievable min_i min(T_i - t_min, t_max - T_i): how far the best tensions
+  // stay from both limits. Negative: no tensions within the limits balance w.
+  double margin = -INFINITY;
+  std::string message;
+
+  bool feasible() const { return status == Status::kFeasible; }
+};
+
+// After InverseKinematics. `wrench` (Fx, Fy, Mz) is what the cables must apply, N and N m.
+TensionResult DistributeTensions(const CableRobotModel& model, const CableRobotData& data, const Eigen::Vector3d& wrench);
+
+// Positive tensions can balance any wrench: S has rank 3 and a strictly positive null vector.
+bool WrenchClosure(const CableRobotModel& model, const CableRobotData& data);
+
+// The null-space direction of a 3 x 4 structure matrix (m = n + 1), from its 3 x 3 minors;
+// zero when S has rank < 3.
+Eigen::Vector4d NullVector(const Eigen::Matrix<double, 3, 4>& structure);
+
+// Whether this build can handle m > 4 cables (Ipopt).
+bool GeneralTensionSolverAvailable();
+
+}  // namespace rehabopt::cable_robot

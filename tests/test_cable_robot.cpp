@@ -1,0 +1,214 @@
+// The planar cable robot against hand computations, finite differences of its own cable
+// lengths, brute-force searches of the null space, and an independent LP.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "problems/cable_robot/planar_cable_robot.hpp"
+#include "problems/cable_robot/small_qp.hpp"
+#include "problems/cable_robot/tension.hpp"
+
+namespace rehabopt::cable_robot {
+namespace {
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// The paper's robot (section 4.1) with b = 1000 mm (docs/cable-robot.md), in metres.
+CableRobotModel Paper(double t_min = 10, double t_max = 500) {
+  return CableRobotModel::Rectangle(1.0, 1.0, 0.1, 0.25, t_min, t_max);
+}
+
+Eigen::VectorXd Lengths(const CableRobotModel& m, const Eigen::Vector3d& pose) {
+  CableRobotData d(m);
+  EXPECT_TRUE(InverseKinematics(m, d, pose));
+  return d.length;
+}
+
+TEST(CableRobot, InverseKinematicsAtHandComputedPoses) {
+  const CableRobotModel m = Paper();
+  CableRobotData d(m);
+  ASSERT_TRUE(InverseKinematics(m, d, {0, 0, 0}));
+  EXPECT_NEAR(d.length[0], std::sqrt(0.9 * 0.9 + 0.75 * 0.75), 1e-15);  // P1 (-0.1,-0.25) to A1 (-1,-1)
+  EXPECT_NEAR(d.u(0, 0), -0.9 / d.length[0], 1e-15);
+  // Platform at (0.1, 0) turned 90 deg: P1 = (0.1, 0) + (0.25, -0.1).
+  ASSERT_TRUE(InverseKinematics(m, d, {0.1, 0, 90 * kDeg}));
+  EXPECT_NEAR(d.p(0, 0), 0.35, 1e-15);
+  EXPECT_NEAR(d.p(1, 0), -0.1, 1e-15);
+  EXPECT_NEAR(d.length[0], std::hypot(1.35, 0.9), 1e-15);
+  // Moment of cable 1 about P: r x u with r = (0.25, -0.1), u = (-1.35, -0.9) / l.
+  EXPECT_NEAR(d.structure(2, 0), (0.25 * -0.9 - (-0.1) * -1.35) / d.length[0], 1e-15);
+}
+
+TEST(CableRobot, RatesMatchFiniteDifferencesAndTheStructureMatrix) {
+  const CableRobotModel m = Paper();
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(-1, 1);
+  CableRobotData d(m);
+  for (int trial = 0; trial < 100; ++trial) {
+    const Eigen::Vector3d pose(0.3 * u(rng), 0.3 * u(rng), 10 * kDeg * u(rng));
+    const Eigen::Vector3d tw(u(rng), u(rng), 3 * u(rng)), acc(u(rng), u(rng), 5 * u(rng));
+    ASSERT_TRUE(InverseKinematics(m, d, pose));
+    Eigen::VectorXd v(4), a(4);
+    CableRates(d, tw, acc, v, a);
+    const double h = 1e-5;
+    auto path = [&](double t) { return Eigen::Vector3d(pose + tw * t + 0.5 * acc * t * t); };
+    const Eigen::VectorXd lp = Lengths(m, path(h)), l0 = Lengths(m, path(0)), lm = Lengths(m, path(-h));
+    EXPECT_LT((v - (lp - lm) / (2 * h)).cwiseAbs().maxCoeff(), 1e-8) << trial;
+    EXPECT_LT((a - (lp - 2 * l0 + lm) / (h * h)).cwiseAbs().maxCoeff(), 1e-4) << trial;
+    // The velocity Jacobian is -S^T; the printed Eq. 8, J_i = [u_x u_y r x u], gives -l'.
+    EXPECT_LT((v + d.structure.transpose() * tw).cwiseAbs().maxCoeff(), 1e-12);
+  }
+}
+
+TEST(CableRobot, MinimumNormTensionsBalanceTheWrenchWithinTheLimits) {
+  const CableRobotModel m = Paper();
+  CableRobotData d(m);
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int feasible = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    ASSERT_TRUE(InverseKinematics(m, d, {0.2 * u(rng), 0.2 * u(rng), 5 * kDeg * u(rng)}));
+    const Eigen::Vector3d w(800 * u(rng), 800 * u(rng), 80 * u(rng));
+    const TensionResult r = DistributeTensions(m, d, w);
+    // Brute force along the null space: the feasible tensions and their smallest norm.
+    const Eigen::Vector4d n = NullVector(d.structure.leftCols<4>()).normalized();
+    const Eigen::Vector4d t0 = d.structure.transpose() * (d.structure * d.structure.transpose()).inverse() * w;
+    double best_norm = INFINITY, best_margin = -INFINITY;
+    for (double lambda = -3000; lambda <= 3000; lambda += 0.05) {
+      const Eigen::Vector4d t = t0 + lambda * n;
+      const double margin = std::min((t.array() - m.t_min).minCoeff(), (m.t_max - t.array()).minCoeff());
+      best_margin = std::max(best_margin, margin);
+      if (margin >= 0) best_norm = std::min(best_norm, t.norm());
+    }
+    EXPECT_NEAR(r.margin, best_margin, 0.05) << trial;  // the scan's resolution
+    if (r.feasible()) {
+      ++feasible;
+      EXPECT_LT((d.structure * r.tensions - w).cwiseAbs().maxCoeff(), 1e-9);
+      EXPECT_GE(r.tensions.minCoeff(), m.t_min - 1e-9);
+      EXPECT_LE(r.tensions.maxCoeff(), m.t_max + 1e-9);
+      EXPECT_LE(r.tensions.norm(), best_norm + 1e-9);
+    } else {
+      EXPECT_EQ(best_norm, INFINITY) << trial;
+    }
+  }
+  EXPECT_GT(feasible, 20);
+  EXPECT_LT(feasible, 200);  // both outcomes exercised
+}
+
+TEST(CableRobot, WrenchClosureAgreesWithAnIndependentLp) {
+  const CableRobotModel m = Paper();
+  CableRobotData d(m);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int closed = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    ASSERT_TRUE(InverseKinematics(m, d, {0.9 * u(rng), 0.9 * u(rng), 60 * kDeg * u(rng)}));
+    // LP: T >= 1 with S T = 0 exists iff a strictly positive null vector does.
+    SmallQp lp;
+    lp.h = Eigen::VectorXd::Zero(4);
+    lp.c = Eigen::VectorXd::Ones(4);
+    lp.C = d.structure;
+    lp.cl = lp.cu = Eigen::VectorXd::Zero(3);
+    lp.xl = Eigen::VectorXd::Ones(4);
+    lp.xu = Eigen::VectorXd::Constant(4, 1e6);
+    lp.x0 = Eigen::VectorXd::Constant(4, 2.0);
+    const SmallQpResult r = SolveSmallQp(lp);
+    const bool lp_closed = r.solved && (d.structure * r.x).norm() < 1e-7;
+    EXPECT_EQ(WrenchClosure(m, d), lp_closed) << trial;
+    closed += lp_closed;
+  }
+  EXPECT_GT(closed, 10);
+  EXPECT_LT(closed, 190);
+}
+
+TEST(CableRobot, MoreCablesThanDegreesOfFreedomUseTheQp) {
+  // Five cables: the paper's four plus one from the middle of the far side.
+  Eigen::Matrix2Xd a(2, 5), p(2, 5);
+  a << -1, 1, 1, -1, 0, -1, -1, 1, 1, 1.2;
+  p << -0.1, 0.1, 0.1, -0.1, 0, -0.25, -0.25, 0.25, 0.25, 0.25;
+  const CableRobotModel m = CableRobotModel::Make(a, p, 10, 500);
+  CableRobotData d(m);
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int trial = 0; trial < 20; ++trial) {
+    ASSERT_TRUE(InverseKinematics(m, d, {0.2 * u(rng), 0.2 * u(rng), 5 * kDeg * u(rng)}));
+    const Eigen::Vector3d w(50 * u(rng), 50 * u(rng), 5 * u(rng));
+    const TensionResult r = DistributeTensions(m, d, w);
+    ASSERT_TRUE(r.feasible()) << r.message;
+    EXPECT_LT((d.structure * r.tensions - w).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_GE(r.tensions.minCoeff(), m.t_min - 1e-9);
+    EXPECT_LE(r.tensions.maxCoeff(), m.t_max + 1e-9);
+    // No feasible combination of the 2-D null space has a smaller norm.
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(d.structure, Eigen::ComputeFullV);
+    const Eigen::MatrixXd null = svd.matrixV().rightCols(2);
+    for (int k = 0; k < 2000; ++k) {
+      const Eigen::VectorXd t = r.tensions + null * Eigen::Vector2d(200 * u(rng), 200 * u(rng));
+      if (t.minCoeff() >= m.t_min && t.maxCoeff() <= m.t_max) {
+        EXPECT_GE(t.norm(), r.tensions.norm() - 1e-9);
+      }
+    }
+    EXPECT_GT(r.margin, 0.0);
+  }
+  EXPECT_TRUE(WrenchClosure(m, d));
+}
+
+TEST(CableRobot, BadLayoutsAreRejectedWithTheReason) {
+  Eigen::Matrix2Xd a(2, 4), p = Eigen::Matrix2Xd::Zero(2, 4);
+  a << -1, 1, 1, -1, -1, -1, 1, 1;
+  auto expect = [&](const Eigen::Matrix2Xd& anchors, const Eigen::Matrix2Xd& att, double lo, double hi, const std::string& text) {
+    try {
+      CableRobotModel::Make(anchors, att, lo, hi);
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+    }
+  };
+  Eigen::Matrix2Xd coincident = a;
+  coincident.col(1) = coincident.col(0);
+  expect(coincident, p, 0, 1, "anchors 1 and 2 coincide");
+  Eigen::Matrix2Xd collinear(2, 4);
+  collinear << 0, 1, 2, 3, 0, 1, 2, 3;
+  expect(collinear, p, 0, 1, "collinear");
+  expect(a, p, 5, 1, "0 <= t_min <= t_max");
+  expect(a.leftCols(2), p.leftCols(2), 0, 1, "at least 3 cables");
+  expect(a, p.leftCols(3), 0, 1, "one attachment point per cable");
+  expect(a, p, std::nan(""), 1, "t_min");
+  // A pose with an attachment outside the frame, and a cable of zero length.
+  const CableRobotModel m = Paper();
+  CableRobotData d(m);
+  ASSERT_TRUE(InverseKinematics(m, d, {0.95, 0, 0}));
+  EXPECT_FALSE(InsideFrame(m, d));
+  ASSERT_TRUE(InverseKinematics(m, d, {0, 0, 0}));
+  EXPECT_TRUE(InsideFrame(m, d));
+  EXPECT_FALSE(InverseKinematics(m, d, {-0.9, -0.75, 0}));  // P1 on A1
+}
+
+TEST(CableRobot, PaperTestIsTheSignOfEachCablesMoment) {
+  const CableRobotModel m = Paper();
+  CableRobotData d(m);
+  ASSERT_TRUE(InverseKinematics(m, d, {0, 0, 0}));
+  EXPECT_TRUE(PaperControllable(m, d));
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Eigen::Vector3d pose(0.9 * u(rng), 0.9 * u(rng), 30 * kDeg * u(rng));
+    ASSERT_TRUE(InverseKinematics(m, d, pose));
+    // Section 2.2 literally: P on the same side of line P_i A_i as at the home pose.
+    CableRobotData home(m);
+    ASSERT_TRUE(InverseKinematics(m, home, Eigen::Vector3d::Zero()));
+    bool same = true;
+    for (int i = 0; i < 4; ++i) {
+      auto side = [](const CableRobotData& s, const Eigen::Vector2d& centre, int k) {
+        const Eigen::Vector2d to_a = s.cable.col(k), to_p = centre - s.p.col(k);
+        return to_a.x() * to_p.y() - to_a.y() * to_p.x();
+      };
+      same = same && (side(d, pose.head<2>(), i) > 0) == (side(home, Eigen::Vector2d::Zero(), i) > 0);
+    }
+    EXPECT_EQ(PaperControllable(m, d), same) << trial;
+  }
+}
+
+}  // namespace
+}  // namespace rehabopt::cable_robot
