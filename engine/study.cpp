@@ -148,19 +148,21 @@ class Reader {
     return v;
   }
 
-  // A number (size 1) or an array of exactly `size` numbers.
+  // A number (size 1) or an array of exactly `size` numbers (size 0: one or more).
   std::optional<std::vector<double>> Numbers(const toml::node& n, const std::string& key,
                                              const std::string& what, std::size_t size) {
     std::vector<double> out;
-    if (size == 1 && n.is_number()) {
+    if (size <= 1 && n.is_number()) {
       auto v = NumberNode(n, key, what);
       if (!v) return std::nullopt;
       return std::vector<double>{*v};
     }
     const toml::array* a = n.as_array();
-    if (!a || a->size() != size) {
+    if (!a || (size > 0 && a->size() != size) || (size == 0 && a->empty())) {
       Error(n.source(), "key '" + key + "' in " + what + " must be " +
-                            (size == 1 ? std::string("a number") : "an array of " + std::to_string(size) + " numbers"));
+                            (size == 1   ? std::string("a number")
+                             : size == 0 ? std::string("a number or an array of numbers")
+                                         : "an array of " + std::to_string(size) + " numbers"));
       return std::nullopt;
     }
     for (const toml::node& e : *a) {
@@ -361,6 +363,51 @@ class StudyBuilder {
 
   // The evaluator named in `t` with the settings in `t` (keys not in `own_keys`); shared
   // with earlier uses of the same evaluator and settings.
+  // The settings in `t` (every key not in `own_keys`), in SI, defaults filled in and
+  // written into `resolved` in their display units; `where` gets each given setting's place.
+  std::optional<Settings> ReadSettings(const toml::table& t, const std::string& what,
+                                       const std::vector<std::string>& own_keys, const std::vector<SettingSpec>& specs,
+                                       const std::string& owner, toml::table* resolved,
+                                       std::map<std::string, toml::source_region>& where) {
+    Settings settings;
+    for (const SettingSpec& ss : specs) settings.emplace(ss.name, ss.default_value);
+    std::vector<std::string> allowed = own_keys;
+    for (const SettingSpec& ss : specs) allowed.push_back(AcceptedSpellings(ss.name, ss.quantity));
+    bool ok = true;
+    for (auto&& [key, node] : t) {
+      const std::string k(key.str());
+      if (std::find(own_keys.begin(), own_keys.end(), k) != own_keys.end()) continue;
+      const UnitName un = SplitUnitName(k);
+      const auto it = std::find_if(specs.begin(), specs.end(), [&](const SettingSpec& ss) { return ss.name == un.base; });
+      if (it == specs.end() || it->quantity != un.unit.quantity) {
+        r_.Error(key.source(), "unknown key '" + k + "' in " + what + " (" + owner + "); valid keys: " + Join(allowed));
+        ok = false;
+        continue;
+      }
+      auto values = r_.Numbers(node, k, what, it->any_size ? 0 : it->default_value.size());
+      if (!values) {
+        ok = false;
+        continue;
+      }
+      for (double& v : *values) v *= un.unit.to_si;
+      settings[it->name] = *values;
+      where[it->name] = node.source();
+    }
+    if (!ok) return std::nullopt;
+    for (const SettingSpec& ss : specs) {
+      if (where.count(ss.name) || !resolved) continue;
+      const Unit u = DisplayUnit(ss.quantity);
+      std::vector<double> shown;
+      for (double v : ss.default_value) shown.push_back(v / u.to_si);
+      if (shown.size() == 1 && !ss.any_size) {
+        resolved->insert_or_assign(WithUnit(ss.name, u), shown[0]);
+      } else {
+        resolved->insert_or_assign(WithUnit(ss.name, u), ToArray(shown));
+      }
+    }
+    return settings;
+  }
+
   std::optional<int> Use(const toml::table& t, const std::string& what, const std::vector<std::string>& own_keys,
                          toml::table* resolved) {
     auto name = r_.String(t, "evaluator", what, true);
@@ -375,47 +422,10 @@ class StudyBuilder {
                                                  s_.problem->kind + "; valid choices: " + Join(valid));
       return std::nullopt;
     }
-    Settings settings = spec->Defaults();
-    std::vector<std::string> allowed = own_keys;
-    for (const SettingSpec& ss : spec->settings) allowed.push_back(AcceptedSpellings(ss.name, ss.quantity));
     std::map<std::string, toml::source_region> where;
-    bool ok = true;
-    for (auto&& [key, node] : t) {
-      const std::string k(key.str());
-      if (std::find(own_keys.begin(), own_keys.end(), k) != own_keys.end()) continue;
-      const UnitName un = SplitUnitName(k);
-      const auto it = std::find_if(spec->settings.begin(), spec->settings.end(),
-                                   [&](const SettingSpec& ss) { return ss.name == un.base; });
-      if (it == spec->settings.end() || it->quantity != un.unit.quantity) {
-        r_.Error(key.source(), "unknown key '" + k + "' in " + what + " (evaluator " + spec->name +
-                                   "); valid keys: " + Join(allowed));
-        ok = false;
-        continue;
-      }
-      auto values = r_.Numbers(node, k, what, it->default_value.size());
-      if (!values) {
-        ok = false;
-        continue;
-      }
-      for (double& v : *values) v *= un.unit.to_si;
-      settings[it->name] = *values;
-      where[it->name] = node.source();
-    }
-    if (!ok) return std::nullopt;
-    // Defaults written into the resolved study in the display unit.
-    for (const SettingSpec& ss : spec->settings) {
-      if (where.count(ss.name)) continue;
-      const Unit u = DisplayUnit(ss.quantity);
-      std::vector<double> shown;
-      for (double v : ss.default_value) shown.push_back(v / u.to_si);
-      if (resolved) {
-        if (shown.size() == 1) {
-          resolved->insert_or_assign(WithUnit(ss.name, u), shown[0]);
-        } else {
-          resolved->insert_or_assign(WithUnit(ss.name, u), ToArray(shown));
-        }
-      }
-    }
+    auto read = ReadSettings(t, what, own_keys, spec->settings, "evaluator " + spec->name, resolved, where);
+    if (!read) return std::nullopt;
+    const Settings& settings = *read;
     for (std::size_t i = 0; i < s_.evaluators.size(); ++i) {
       if (s_.evaluators[i].spec == spec && s_.evaluators[i].settings == settings) return static_cast<int>(i);
     }

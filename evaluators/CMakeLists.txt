@@ -1,6 +1,7 @@
 add_library(rehabopt_evaluators
   evaluator.cpp
   registry.cpp
-  exoskeleton/gh_evaluators.cpp)
+  exoskeleton/gh_evaluators.cpp
+  cable_robot/cable_evaluators.cpp)
 add_library(rehabopt::evaluators ALIAS rehabopt_evaluators)
-target_link_libraries(rehabopt_evaluators PUBLIC rehabopt::problems PRIVATE rehabopt_warnings)
+target_link_libraries(rehabopt_evaluators PUBLIC rehabopt::problems TBB::tbb PRIVATE rehabopt_warnings)

@@ -1,5 +1,6 @@
 #include "evaluators/registry.hpp"
 
+#include "evaluators/cable_robot/cable_evaluators.hpp"
 #include "evaluators/exoskeleton/gh_evaluators.hpp"
 
 namespace rehabopt {
@@ -14,6 +15,11 @@ const std::vector<EvaluatorSpec>& EvaluatorRegistry() {
   static const std::vector<EvaluatorSpec> registry{
       exoskeleton::ManipulabilitySpec(),
       exoskeleton::SingularFlexionAngleSpec(),
+      cable_robot::CableGeometrySpec(),
+      cable_robot::TensionFeasibilitySpec(),
+      cable_robot::CableWorkspaceCoverageSpec(),
+      cable_robot::WorkspaceAreaSpec(),
+      cable_robot::GaitCableRatesSpec(),
   };
   return registry;
 }

@@ -20,6 +20,7 @@ struct SettingSpec {
   Quantity quantity;
   std::vector<double> default_value;  // SI; its size is the size the setting must have
   std::string description;
+  bool any_size = false;  // a list of one or more values instead
 };
 
 // Thrown by a factory for a setting value it cannot accept; names the setting so that the

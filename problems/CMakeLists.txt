@@ -3,7 +3,8 @@ add_library(rehabopt_problems
   registry.cpp
   exoskeleton/gh_joint.cpp
   cable_robot/planar_cable_robot.cpp
-  cable_robot/tension.cpp)
+  cable_robot/tension.cpp
+  cable_robot/gait.cpp)
 add_library(rehabopt::problems ALIAS rehabopt_problems)
 target_include_directories(rehabopt_problems PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rehabopt_problems PUBLIC Eigen3::Eigen PRIVATE rehabopt_warnings)

@@ -1,6 +1,9 @@
 #include "problems/registry.hpp"
 
 #include <numbers>
+#include <stdexcept>
+
+#include "problems/cable_robot/planar_cable_robot.hpp"
 
 namespace rehabopt {
 
@@ -18,7 +21,25 @@ const std::vector<ProblemSpec>& ProblemRegistry() {
        "Equivalent GH joint of the upper-limb exoskeleton (paper 000, section 2.2): three "
        "concurrent revolute axes, axis 1 offset by (alpha, beta) as in Fig. 4b",
        {{"alpha", Quantity::kAngle, -pi, pi, "azimuth of the axis-1 offset (Fig. 4b)"},
-        {"beta", Quantity::kAngle, -pi / 2, pi / 2, "elevation of the axis-1 offset (Fig. 4b)"}}},
+        {"beta", Quantity::kAngle, -pi / 2, pi / 2, "elevation of the axis-1 offset (Fig. 4b)"}},
+       nullptr},
+      {"cable_robot.planar_rectangle",
+       "Planar 3-DOF pelvis robot with 4 cables (paper 001): anchors (+-a, +-b), platform "
+       "attachments (+-e, +-f), tension limits",
+       {{"a", Quantity::kLength, 1e-3, 10.0, "half width of the anchor rectangle (x)"},
+        {"b", Quantity::kLength, 1e-3, 10.0, "half depth of the anchor rectangle (y)"},
+        {"e", Quantity::kLength, 0.0, 2.0, "half width of the platform attachments (x)"},
+        {"f", Quantity::kLength, 0.0, 2.0, "half depth of the platform attachments (y)"},
+        {"t_min", Quantity::kForce, 0.0, 1e5, "smallest allowed cable tension"},
+        {"t_max", Quantity::kForce, 0.0, 1e5, "largest allowed cable tension"}},
+       [](const std::vector<double>& p) -> std::string {
+         try {
+           cable_robot::CableRobotModel::Rectangle(p[0], p[1], p[2], p[3], p[4], p[5]);
+         } catch (const std::invalid_argument& e) {
+           return e.what();
+         }
+         return "";
+       }},
   };
   return registry;
 }

@@ -5,11 +5,27 @@
 
 namespace rehabopt {
 namespace {
-constexpr std::array<Unit, 4> kUnits{{
+// The first unit of each quantity is the one reports use.
+constexpr std::array<Unit, 19> kUnits{{
     {"deg", Quantity::kAngle, std::numbers::pi / 180.0},
     {"rad", Quantity::kAngle, 1.0},
     {"mm", Quantity::kLength, 1e-3},
     {"m", Quantity::kLength, 1.0},
+    {"m2", Quantity::kArea, 1.0},
+    {"mm2", Quantity::kArea, 1e-6},
+    {"N", Quantity::kForce, 1.0},
+    {"N_m", Quantity::kTorque, 1.0},
+    {"kg", Quantity::kMass, 1.0},
+    {"kg_m2", Quantity::kInertia, 1.0},
+    {"mm_s", Quantity::kSpeed, 1e-3},
+    {"m_s", Quantity::kSpeed, 1.0},
+    {"mm_s2", Quantity::kAcceleration, 1e-3},
+    {"m_s2", Quantity::kAcceleration, 1.0},
+    {"deg_s", Quantity::kAngularSpeed, std::numbers::pi / 180.0},
+    {"rad_s", Quantity::kAngularSpeed, 1.0},
+    {"deg_s2", Quantity::kAngularAcceleration, std::numbers::pi / 180.0},
+    {"rad_s2", Quantity::kAngularAcceleration, 1.0},
+    {"s", Quantity::kTime, 1.0},
 }};
 constexpr Unit kNone{"", Quantity::kDimensionless, 1.0};
 }  // namespace
@@ -19,26 +35,37 @@ std::string_view QuantityName(Quantity q) {
     case Quantity::kDimensionless: return "dimensionless";
     case Quantity::kAngle: return "angle";
     case Quantity::kLength: return "length";
+    case Quantity::kArea: return "area";
+    case Quantity::kForce: return "force";
+    case Quantity::kTorque: return "torque";
+    case Quantity::kMass: return "mass";
+    case Quantity::kInertia: return "moment of inertia";
+    case Quantity::kSpeed: return "speed";
+    case Quantity::kAcceleration: return "acceleration";
+    case Quantity::kAngularSpeed: return "angular speed";
+    case Quantity::kAngularAcceleration: return "angular acceleration";
+    case Quantity::kTime: return "time";
   }
   return "?";
 }
 
 UnitName SplitUnitName(std::string_view name) {
-  const auto pos = name.rfind('_');
-  if (pos != std::string_view::npos && pos > 0) {
-    const std::string_view suffix = name.substr(pos + 1);
-    for (const Unit& u : kUnits) {
-      if (u.suffix == suffix) return {std::string(name.substr(0, pos)), u};
+  // The longest suffix wins: "a_mm_s" is a speed, not a time.
+  const Unit* best = nullptr;
+  for (const Unit& u : kUnits) {
+    const std::size_t n = u.suffix.size();
+    if (name.size() > n + 1 && name.substr(name.size() - n) == u.suffix && name[name.size() - n - 1] == '_' &&
+        (!best || n > best->suffix.size())) {
+      best = &u;
     }
   }
-  return {std::string(name), kNone};
+  if (!best) return {std::string(name), kNone};
+  return {std::string(name.substr(0, name.size() - best->suffix.size() - 1)), *best};
 }
 
 Unit DisplayUnit(Quantity q) {
-  switch (q) {
-    case Quantity::kAngle: return kUnits[0];
-    case Quantity::kLength: return kUnits[2];
-    case Quantity::kDimensionless: break;
+  for (const Unit& u : kUnits) {
+    if (u.quantity == q) return u;
   }
   return kNone;
 }

@@ -1,18 +1,32 @@
 #pragma once
 // Units as study files and reports write them: a name ends in its unit (`alpha_deg`,
-// `a_mm`). Everything inside rehabopt is SI (rad, m); these helpers convert at the edge.
+// `a_mm`, `t_max_N`, `peak_speed_mm_s`). Everything inside rehabopt is SI (rad, m); these helpers convert at the edge.
 #include <optional>
 #include <string>
 #include <string_view>
 
 namespace rehabopt {
 
-enum class Quantity { kDimensionless, kAngle, kLength };
+enum class Quantity {
+  kDimensionless,
+  kAngle,
+  kLength,
+  kArea,
+  kForce,
+  kTorque,
+  kMass,
+  kInertia,
+  kSpeed,
+  kAcceleration,
+  kAngularSpeed,
+  kAngularAcceleration,
+  kTime,
+};
 
 std::string_view QuantityName(Quantity q);
 
 struct Unit {
-  std::string_view suffix;  // "deg", "rad", "mm", "m"; empty for dimensionless
+  std::string_view suffix;  // "deg", "mm", "N", "mm_s", ...; empty for dimensionless
   Quantity quantity;
   double to_si;  // SI value = value * to_si
 };
@@ -25,7 +39,7 @@ struct UnitName {
 };
 UnitName SplitUnitName(std::string_view name);
 
-// The unit reports use for a quantity (deg for angles, mm for lengths).
+// The unit reports use for a quantity (deg, mm, m2, N, N_m, kg, kg_m2, mm_s, mm_s2, ...).
 Unit DisplayUnit(Quantity q);
 
 // The name of `base` written in `unit` ("alpha" + deg -> "alpha_deg").

@@ -1,0 +1,411 @@
+#include "evaluators/cable_robot/cable_evaluators.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "evaluators/monte_carlo.hpp"
+#include "problems/cable_robot/gait.hpp"
+#include "problems/cable_robot/tension.hpp"
+
+namespace rehabopt::cable_robot {
+namespace {
+constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr double kMm = 1e-3;
+
+std::string PoseText(const Eigen::Vector3d& pose) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "(%.1f mm, %.1f mm, %.2f deg)", pose.x() / kMm, pose.y() / kMm, pose.z() / kDeg);
+  return buf;
+}
+
+// The smallest tension margin over the wrenches at one pose; a failure status when the
+// pose leaves the frame or the structure matrix is singular there.
+EvalStatus PoseMargin(const CableRobotModel& m, CableRobotData& d, const Eigen::Vector3d& pose,
+                      const std::vector<Eigen::Vector3d>& wrenches, double& margin) {
+  if (!InverseKinematics(m, d, pose) || !InsideFrame(m, d)) {
+    return EvalStatus::Failure("the platform leaves the frame at pose " + PoseText(pose));
+  }
+  for (const Eigen::Vector3d& w : wrenches) {
+    const TensionResult t = DistributeTensions(m, d, w);
+    if (t.status == TensionResult::Status::kSingular) {
+      return EvalStatus::Failure("singular structure matrix at pose " + PoseText(pose));
+    }
+    margin = std::min(margin, t.margin);
+  }
+  return EvalStatus::Ok();
+}
+
+// Every wrench balanced within the limits, and the platform inside the frame.
+bool Feasible(const CableRobotModel& m, CableRobotData& d, const Eigen::Vector3d& pose,
+              const std::vector<Eigen::Vector3d>& wrenches) {
+  if (!InverseKinematics(m, d, pose) || !InsideFrame(m, d)) return false;
+  for (const Eigen::Vector3d& w : wrenches) {
+    if (!DistributeTensions(m, d, w).feasible()) return false;
+  }
+  return true;
+}
+
+std::vector<double> Linspace(double lo, double hi, int n) {
+  if (n <= 1 || hi == lo) return {lo};
+  std::vector<double> v(n);
+  for (int i = 0; i < n; ++i) v[i] = lo + (hi - lo) * i / (n - 1);
+  return v;
+}
+
+void RequireInterval(const Settings& s, const std::string& name) {
+  const auto& v = s.at(name);
+  if (!(v[0] <= v[1])) throw SettingError(name, name + " must be [lower, upper] with lower <= upper");
+}
+
+int Count(const Settings& s, const std::string& name, int min_value) {
+  const double v = s.at(name)[0];
+  if (!(v >= min_value && v == std::floor(v) && v <= 1e8)) {
+    throw SettingError(name, name + " must be a whole number >= " + std::to_string(min_value));
+  }
+  return static_cast<int>(v);
+}
+
+void RequireNonNegative(const Settings& s, const std::string& name) {
+  for (double v : s.at(name)) {
+    if (!(v >= 0)) throw SettingError(name, name + " must be >= 0");
+  }
+}
+
+// The base of every cable evaluator: the robot from the parameters, failures as status.
+class CableEvaluator : public Evaluator {
+ public:
+  using Evaluator::Evaluator;
+
+ protected:
+  EvalStatus DoEval(std::span<const double> p, std::span<double> out) const final {
+    CableRobotModel model;
+    try {
+      model = RectangleFrom(p);
+    } catch (const std::invalid_argument& e) {
+      return EvalStatus::Failure(name() + ": " + e.what());
+    }
+    return Compute(model, out);
+  }
+  virtual EvalStatus Compute(const CableRobotModel& model, std::span<double> out) const = 0;
+};
+
+class Geometry final : public CableEvaluator {
+ public:
+  Geometry()
+      : CableEvaluator("cable_geometry", 6,
+                       {{"footprint", Quantity::kArea, "area of the frame (the anchors' convex hull)"},
+                        {"width", Quantity::kLength, "frame extent in x"},
+                        {"depth", Quantity::kLength, "frame extent in y"}},
+                       true) {}
+
+ protected:
+  EvalStatus Compute(const CableRobotModel& m, std::span<double> out) const override {
+    double area = 0;
+    for (Eigen::Index k = 0; k < m.hull.cols(); ++k) {
+      const Eigen::Vector2d a = m.hull.col(k), b = m.hull.col((k + 1) % m.hull.cols());
+      area += 0.5 * (a.x() * b.y() - a.y() * b.x());
+    }
+    out[0] = area;
+    out[1] = m.hull.row(0).maxCoeff() - m.hull.row(0).minCoeff();
+    out[2] = m.hull.row(1).maxCoeff() - m.hull.row(1).minCoeff();
+    return EvalStatus::Ok();
+  }
+};
+
+// Settings shared by the evaluators that load the platform.
+struct Loads {
+  std::vector<Eigen::Vector3d> corners;
+  double mass, inertia, factor;
+  int gait_samples;
+
+  explicit Loads(const Settings& s)
+      : corners(LoadCorners(s.at("load"), s.at("load_moment")[0])),
+        mass(s.at("mass")[0]),
+        inertia(s.at("inertia")[0]),
+        factor(s.at("load_factor")[0]),
+        gait_samples(Count(s, "gait_samples", 1)) {}
+
+  Eigen::Vector3d GaitWrench(const GaitState& g) const {
+    return factor * Eigen::Vector3d(mass * g.acceleration.x(), mass * g.acceleration.y(), inertia * g.acceleration.z());
+  }
+};
+
+std::vector<SettingSpec> LoadSettings() {
+  return {{"load", Quantity::kForce, {20.0, 20.0}, "external load box +-Fx, +-Fy on the platform"},
+          {"load_moment", Quantity::kTorque, {2.0}, "external moment +-Mz on the platform"},
+          {"mass", Quantity::kMass, {15.0}, "effective pelvis mass moved along the gait (assumption)"},
+          {"inertia", Quantity::kInertia, {0.5}, "pelvis moment of inertia about the vertical (assumption)"},
+          {"load_factor", Quantity::kDimensionless, {1.5}, "margin factor on the gait's inertial wrench"},
+          {"gait_samples", Quantity::kDimensionless, {200}, "time samples over one gait period (2 s)"}};
+}
+
+void CheckLoads(const Settings& s) {
+  RequireNonNegative(s, "load");
+  RequireNonNegative(s, "load_moment");
+  RequireNonNegative(s, "mass");
+  RequireNonNegative(s, "inertia");
+  RequireNonNegative(s, "load_factor");
+  Count(s, "gait_samples", 1);
+}
+
+std::vector<SettingSpec> RegionSettings() {
+  return {{"region_x", Quantity::kLength, {-12.5 * kMm, 12.5 * kMm}, "required region in x (the paper's ~25 mm square)"},
+          {"region_y", Quantity::kLength, {-12.5 * kMm, 12.5 * kMm}, "required region in y"},
+          {"region_theta", Quantity::kAngle, {-5 * kDeg, 5 * kDeg}, "required orientations"}};
+}
+
+void CheckRegion(const Settings& s) {
+  RequireInterval(s, "region_x");
+  RequireInterval(s, "region_y");
+  RequireInterval(s, "region_theta");
+}
+
+class TensionFeasibility final : public CableEvaluator {
+ public:
+  explicit TensionFeasibility(const Settings& s)
+      : CableEvaluator("tension_feasibility", 6,
+                       {{"margin", Quantity::kForce, "smallest tension margin, region and gait (negative: infeasible)"},
+                        {"region_margin", Quantity::kForce, "smallest margin over the region grid under the load box"},
+                        {"gait_margin", Quantity::kForce, "smallest margin along the gait"}},
+                       true),
+        loads_(s) {
+    const int nodes = Count(s, "region_nodes", 1);
+    for (double x : Linspace(s.at("region_x")[0], s.at("region_x")[1], nodes)) {
+      for (double y : Linspace(s.at("region_y")[0], s.at("region_y")[1], nodes)) {
+        for (double t : Linspace(s.at("region_theta")[0], s.at("region_theta")[1], nodes)) region_.emplace_back(x, y, t);
+      }
+    }
+  }
+
+ protected:
+  EvalStatus Compute(const CableRobotModel& m, std::span<double> out) const override {
+    CableRobotData d(m);
+    double region = INFINITY, gait = INFINITY;
+    for (const Eigen::Vector3d& pose : region_) {
+      if (EvalStatus st = PoseMargin(m, d, pose, loads_.corners, region); !st.ok()) return st;
+    }
+    for (int k = 0; k < loads_.gait_samples; ++k) {
+      const GaitState g = PaperGait(kPaperGaitPeriod * k / loads_.gait_samples);
+      if (EvalStatus st = PoseMargin(m, d, g.pose, {loads_.GaitWrench(g)}, gait); !st.ok()) return st;
+    }
+    out[0] = std::min(region, gait);
+    out[1] = region;
+    out[2] = gait;
+    return EvalStatus::Ok();
+  }
+
+ private:
+  Loads loads_;
+  std::vector<Eigen::Vector3d> region_;
+};
+
+class Coverage final : public CableEvaluator {
+ public:
+  explicit Coverage(const Settings& s)
+      : CableEvaluator("cable_workspace_coverage", 6,
+                       {{"fraction", Quantity::kDimensionless, "share of the required region that is wrench-feasible"},
+                        {"standard_error", Quantity::kDimensionless, "Monte-Carlo standard error of fraction"}},
+                       true),
+        corners_(LoadCorners(s.at("load"), s.at("load_moment")[0])),
+        x_(s.at("region_x")),
+        y_(s.at("region_y")),
+        theta_(s.at("region_theta")),
+        samples_(Count(s, "samples", 1)),
+        seed_(static_cast<std::uint64_t>(Count(s, "seed", 0))) {}
+
+ protected:
+  EvalStatus Compute(const CableRobotModel& m, std::span<double> out) const override {
+    const EventCounts c = CountEvents(
+        samples_, seed_, [&] { return CableRobotData(m); },
+        [&](CounterRng& rng, CableRobotData& d) -> unsigned {
+          const Eigen::Vector3d pose(rng.Uniform(x_[0], x_[1]), rng.Uniform(y_[0], y_[1]), rng.Uniform(theta_[0], theta_[1]));
+          return Feasible(m, d, pose, corners_) ? 1u : 0u;
+        });
+    out[0] = c.Fraction(0);
+    out[1] = c.StandardError(0);
+    return EvalStatus::Ok();
+  }
+
+ private:
+  std::vector<Eigen::Vector3d> corners_;
+  std::vector<double> x_, y_, theta_;
+  long long samples_;
+  std::uint64_t seed_;
+};
+
+class WorkspaceArea final : public CableEvaluator {
+ public:
+  explicit WorkspaceArea(const Settings& s)
+      : CableEvaluator("workspace_area", 6,
+                       {{"paper_area", Quantity::kArea, "the paper's controllable workspace (section 2.2)"},
+                        {"closure_area", Quantity::kArea, "wrench-closure workspace"},
+                        {"feasible_area", Quantity::kArea, "wrench-feasible workspace under the load box"},
+                        {"disagreement_area", Quantity::kArea, "where the paper's test and wrench closure differ"},
+                        {"paper_area_se", Quantity::kArea, "standard error of paper_area"},
+                        {"closure_area_se", Quantity::kArea, "standard error of closure_area"},
+                        {"feasible_area_se", Quantity::kArea, "standard error of feasible_area"},
+                        {"disagreement_area_se", Quantity::kArea, "standard error of disagreement_area"}},
+                       true),
+        corners_(LoadCorners(s.at("load"), s.at("load_moment")[0])),
+        thetas_(Linspace(s.at("theta")[0], s.at("theta")[1], Count(s, "theta_steps", 1))),
+        samples_(Count(s, "samples", 1)),
+        seed_(static_cast<std::uint64_t>(Count(s, "seed", 0))) {}
+
+ protected:
+  EvalStatus Compute(const CableRobotModel& m, std::span<double> out) const override {
+    const Eigen::Vector2d lo = m.hull.rowwise().minCoeff(), hi = m.hull.rowwise().maxCoeff();
+    const double box = (hi - lo).prod();
+    const EventCounts c = CountEvents(
+        samples_, seed_, [&] { return CableRobotData(m); },
+        [&](CounterRng& rng, CableRobotData& d) -> unsigned {
+          const double x = rng.Uniform(lo.x(), hi.x()), y = rng.Uniform(lo.y(), hi.y());
+          bool paper = true, closure = true, feasible = true;
+          for (double t : thetas_) {  // the point must pass at every orientation
+            const Eigen::Vector3d pose(x, y, t);
+            if (!InverseKinematics(m, d, pose) || !InsideFrame(m, d)) return 0u;
+            paper = paper && PaperControllable(m, d);
+            closure = closure && WrenchClosure(m, d);
+            feasible = feasible && Feasible(m, d, pose, corners_);
+          }
+          return (paper ? 1u : 0u) | (closure ? 2u : 0u) | (feasible ? 4u : 0u) | (paper != closure ? 8u : 0u);
+        });
+    for (int e = 0; e < 4; ++e) {
+      out[e] = box * c.Fraction(e);
+      out[4 + e] = box * c.StandardError(e);
+    }
+    return EvalStatus::Ok();
+  }
+
+ private:
+  std::vector<Eigen::Vector3d> corners_;
+  std::vector<double> thetas_;
+  long long samples_;
+  std::uint64_t seed_;
+};
+
+class GaitRates final : public CableEvaluator {
+ public:
+  explicit GaitRates(const Settings& s)
+      : CableEvaluator("gait_cable_rates", 6,
+                       {{"peak_speed", Quantity::kSpeed, "largest |cable speed| along the gait"},
+                        {"peak_acceleration", Quantity::kAcceleration, "largest |cable acceleration| along the gait"},
+                        {"peak_tension", Quantity::kForce, "largest minimum-norm tension along the gait"},
+                        {"lowest_tension", Quantity::kForce, "smallest minimum-norm tension along the gait"}},
+                       true),
+        loads_(s) {}
+
+ protected:
+  EvalStatus Compute(const CableRobotModel& m, std::span<double> out) const override {
+    CableRobotData d(m);
+    Eigen::VectorXd v(m.num_cables()), a(m.num_cables());
+    double vmax = 0, amax = 0, tmax = 0, tmin = INFINITY;
+    for (int k = 0; k < loads_.gait_samples; ++k) {
+      const GaitState g = PaperGait(kPaperGaitPeriod * k / loads_.gait_samples);
+      if (!InverseKinematics(m, d, g.pose) || !InsideFrame(m, d)) {
+        return EvalStatus::Failure("the platform leaves the frame at gait pose " + PoseText(g.pose));
+      }
+      CableRates(d, g.twist, g.acceleration, v, a);
+      vmax = std::max(vmax, v.cwiseAbs().maxCoeff());
+      amax = std::max(amax, a.cwiseAbs().maxCoeff());
+      const TensionResult t = DistributeTensions(m, d, loads_.GaitWrench(g));
+      if (t.status == TensionResult::Status::kSingular) return EvalStatus::Failure("singular structure matrix on the gait");
+      tmax = std::max(tmax, t.tensions.maxCoeff());
+      tmin = std::min(tmin, t.tensions.minCoeff());
+    }
+    out[0] = vmax, out[1] = amax, out[2] = tmax, out[3] = tmin;
+    return EvalStatus::Ok();
+  }
+
+ private:
+  Loads loads_;
+};
+
+std::vector<SettingSpec> Join(std::vector<SettingSpec> a, const std::vector<SettingSpec>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+}  // namespace
+
+CableRobotModel RectangleFrom(std::span<const double> p) {
+  return CableRobotModel::Rectangle(p[0], p[1], p[2], p[3], p[4], p[5]);
+}
+
+std::vector<Eigen::Vector3d> LoadCorners(const std::vector<double>& load, double moment) {
+  std::vector<Eigen::Vector3d> corners;
+  for (double sx : {-1.0, 1.0}) {
+    for (double sy : {-1.0, 1.0}) {
+      for (double sm : {-1.0, 1.0}) corners.emplace_back(sx * load[0], sy * load[1], sm * moment);
+    }
+  }
+  return corners;
+}
+
+EvaluatorSpec CableGeometrySpec() {
+  return {"cable_geometry", "frame footprint, width and depth", "cable_robot.planar_rectangle", {},
+          [](const Settings&) { return std::make_unique<Geometry>(); }};
+}
+
+EvaluatorSpec TensionFeasibilitySpec() {
+  return {"tension_feasibility",
+          "smallest tension margin over the required region (grid, load box) and along the gait (Eq. 12)",
+          "cable_robot.planar_rectangle",
+          Join(Join(RegionSettings(), {{"region_nodes", Quantity::kDimensionless, {5}, "grid nodes per region axis"}}),
+               LoadSettings()),
+          [](const Settings& s) {
+            CheckRegion(s);
+            CheckLoads(s);
+            return std::make_unique<TensionFeasibility>(s);
+          }};
+}
+
+EvaluatorSpec CableWorkspaceCoverageSpec() {
+  return {"cable_workspace_coverage",
+          "Monte-Carlo share of the required region that is wrench-feasible (common random numbers)",
+          "cable_robot.planar_rectangle",
+          Join(RegionSettings(),
+               {{"load", Quantity::kForce, {20.0, 20.0}, "external load box +-Fx, +-Fy"},
+                {"load_moment", Quantity::kTorque, {2.0}, "external moment +-Mz"},
+                {"samples", Quantity::kDimensionless, {4096}, "Monte-Carlo samples"},
+                {"seed", Quantity::kDimensionless, {1}, "seed of the samples, the same for every design"}}),
+          [](const Settings& s) {
+            CheckRegion(s);
+            RequireNonNegative(s, "load");
+            RequireNonNegative(s, "load_moment");
+            Count(s, "samples", 1);
+            Count(s, "seed", 0);
+            return std::make_unique<Coverage>(s);
+          }};
+}
+
+EvaluatorSpec WorkspaceAreaSpec() {
+  return {"workspace_area",
+          "Monte-Carlo areas of the paper's, the wrench-closure and the wrench-feasible workspace",
+          "cable_robot.planar_rectangle",
+          {{"theta", Quantity::kAngle, {0.0, 0.0}, "orientations every point must pass [lower, upper]"},
+           {"theta_steps", Quantity::kDimensionless, {1}, "orientations checked across the range"},
+           {"load", Quantity::kForce, {20.0, 20.0}, "external load box +-Fx, +-Fy (feasible workspace)"},
+           {"load_moment", Quantity::kTorque, {2.0}, "external moment +-Mz"},
+           {"samples", Quantity::kDimensionless, {20000}, "Monte-Carlo samples (the paper used 20,000)"},
+           {"seed", Quantity::kDimensionless, {1}, "seed of the samples"}},
+          [](const Settings& s) {
+            RequireInterval(s, "theta");
+            Count(s, "theta_steps", 1);
+            RequireNonNegative(s, "load");
+            RequireNonNegative(s, "load_moment");
+            Count(s, "samples", 1);
+            Count(s, "seed", 0);
+            return std::make_unique<WorkspaceArea>(s);
+          }};
+}
+
+EvaluatorSpec GaitCableRatesSpec() {
+  return {"gait_cable_rates", "peak cable speed, acceleration and tensions along the gait (Eq. 12)",
+          "cable_robot.planar_rectangle", LoadSettings(), [](const Settings& s) {
+            CheckLoads(s);
+            return std::make_unique<GaitRates>(s);
+          }};
+}
+
+}  // namespace rehabopt::cable_robot

@@ -1,0 +1,34 @@
+#pragma once
+// Evaluators of the planar cable robot (problem "cable_robot.planar_rectangle",
+// parameters [a, b, e, f, t_min, t_max]). Wrenches are what the cables must apply to the
+// platform: an external load box (+-Fx, +-Fy, +-Mz, its 8 corners, which suffice since
+// the feasible wrenches form a convex set) and, along the gait of Eq. 12, the pelvis's
+// inertial wrench (m a_x, m a_y, I epsilon) times a load factor.
+#include "evaluators/registry.hpp"
+#include "problems/cable_robot/planar_cable_robot.hpp"
+
+namespace rehabopt::cable_robot {
+
+// The robot of a parameter vector; throws std::invalid_argument for an invalid layout.
+CableRobotModel RectangleFrom(std::span<const double> params);
+
+// The 8 corners of the load box (Fx, Fy, Mz) = (+-load[0], +-load[1], +-moment).
+std::vector<Eigen::Vector3d> LoadCorners(const std::vector<double>& load, double moment);
+
+// `cable_geometry`: footprint (the frame's area), width and depth.
+EvaluatorSpec CableGeometrySpec();
+// `tension_feasibility`: the smallest tension margin over a grid of the required region
+// under the load box, and along the gait; negative when some wrench cannot be balanced.
+EvaluatorSpec TensionFeasibilitySpec();
+// `cable_workspace_coverage`: Monte-Carlo fraction of the required region (x, y, theta)
+// that is wrench-feasible under the load box; common random numbers (fixed seed).
+EvaluatorSpec CableWorkspaceCoverageSpec();
+// `workspace_area`: Monte-Carlo areas of the paper's controllable workspace, the
+// wrench-closure and the wrench-feasible workspace over the frame, for every theta of a
+// range (a slice when the range is one angle), and the area where the paper's test and
+// wrench closure disagree.
+EvaluatorSpec WorkspaceAreaSpec();
+// `gait_cable_rates`: peak cable speed and acceleration and the tension range along Eq. 12.
+EvaluatorSpec GaitCableRatesSpec();
+
+}  // namespace rehabopt::cable_robot
