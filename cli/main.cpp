@@ -36,6 +36,11 @@ void List() {
       std::cout << "    output  " << Spelled(o.name, o.quantity) << "  " << o.description << '\n';
     }
   }
+  std::cout << "analyses:\n";
+  for (const AnalysisSpec& a : AnalysisRegistry()) {
+    std::cout << "  " << a.name << "  (problem " << a.problem_kind << ")\n    " << a.description << '\n';
+    for (const auto& s : a.settings) std::cout << "    setting " << Spelled(s.name, s.quantity) << "  " << s.description << '\n';
+  }
   std::cout << "solver back-ends:\n";
   for (const BackendInfo& b : ListBackends()) {
     std::cout << "  " << b.name << "  " << b.description;

@@ -191,6 +191,25 @@ std::vector<std::size_t> FrontOf(const Study& s, const StudyProblem& p, const st
   return out;
 }
 
+// A label as a file-name part: letters, digits and '_' only.
+std::string Slug(const std::string& s) {
+  std::string out;
+  for (char c : s) out += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+  return out;
+}
+
+// An analysis table as CSV; a NaN (no value at that point) is an empty cell.
+std::string TableCsv(const AnalysisTable& t) {
+  std::ostringstream os;
+  for (std::size_t i = 0; i < t.columns.size(); ++i) os << (i ? "," : "") << t.columns[i];
+  os << '\n';
+  for (const auto& row : t.rows) {
+    for (std::size_t i = 0; i < row.size(); ++i) os << (i ? "," : "") << (std::isfinite(row[i]) ? Num(row[i]) : "");
+    os << '\n';
+  }
+  return os.str();
+}
+
 // Is `a` at least as good as `b` in every metric and better in one?
 bool Dominates(const Study& s, const StudyProblem& p, const PointValue& a, const PointValue& b) {
   bool strictly = false;
@@ -255,7 +274,8 @@ StudyOutcome RunStudy(Study study, const RunOptions& options) {
   }
 
   const StudyProblem problem(study);
-  EvaluationCsv csv(outcome.results_dir / "evaluations.csv", study, problem);
+  std::optional<EvaluationCsv> csv;  // an analysis study evaluates no designs
+  if (!study.solvers.empty()) csv.emplace(outcome.results_dir / "evaluations.csv", study, problem);
 
   json runs = json::array(), points = json::array();
   std::vector<PointValue> candidates;  // every feasible non-probe evaluation, for dominance
@@ -271,7 +291,7 @@ StudyOutcome RunStudy(Study study, const RunOptions& options) {
                                                                                          : "epsilon_constraint:")
                : std::string()) +
         solver->name();
-    const EvaluationObserver write = [&](const Evaluation& e) { csv.Write(label, e); };
+    const EvaluationObserver write = [&](const Evaluation& e) { csv->Write(label, e); };
     SolveResult r = sweep ? ParetoSweep(study, problem, run.options,
                                         [&] { return MakeRunSolver(study, problem, run); }, write)
                           : solver->Solve(problem, run.options, write);
@@ -430,7 +450,48 @@ StudyOutcome RunStudy(Study study, const RunOptions& options) {
     }
   }
 
-  outcome.exit_code = any_failure ? kExitSolverFailed : (any_feasible ? kExitOk : kExitNoFeasible);
+  // Analyses: at the fixed robot, or at the reference and at each run's best feasible design.
+  std::vector<std::pair<std::string, std::vector<double>>> analysed;
+  if (study.design.empty()) {
+    analysed.emplace_back("fixed parameters", std::vector<double>{});
+  } else {
+    if (study.reference) analysed.emplace_back(study.reference->label, study.reference->x);
+    for (const json& run : runs) {
+      if (!run.contains("best") || !run["best"].value("feasible", false)) continue;
+      std::vector<double> x;
+      for (const auto& d : study.design) x.push_back(run["best"]["design"][d.name].get<double>() * d.unit.to_si);
+      analysed.emplace_back(run["best"]["label"].get<std::string>(), x);
+    }
+  }
+  json analyses = json::array();
+  for (const AnalysisUse& use : study.analyses) {
+    for (const auto& [at, x] : analysed) {
+      std::vector<double> params = study.parameters;
+      for (std::size_t i = 0; i < x.size(); ++i) params[study.design[i].parameter] = x[i];
+      json aj{{"kind", use.spec->name}, {"at", at}};
+      try {
+        const AnalysisOutput result = use.analysis->Run(params);
+        json values = json::object();
+        for (const auto& [name, v] : result.values) values[name] = std::isfinite(v) ? json(v) : json(nullptr);
+        json files = json::array();
+        for (const AnalysisTable& table : result.tables) {
+          const std::string file = "analysis_" + Slug(use.spec->name) + "_" + Slug(at) + "_" + table.name + ".csv";
+          WriteAtomically(outcome.results_dir / file, TableCsv(table));
+          files.push_back(file);
+        }
+        aj["values"] = values;
+        aj["files"] = files;
+      } catch (const std::exception& e) {
+        aj["error"] = e.what();
+        any_failure = true;
+      }
+      analyses.push_back(aj);
+    }
+  }
+  if (!analyses.empty()) summary["analyses"] = analyses;
+
+  outcome.exit_code =
+      any_failure ? kExitSolverFailed : (any_feasible || study.solvers.empty() ? kExitOk : kExitNoFeasible);
   summary["exit_code"] = outcome.exit_code;
   outcome.summary = summary;
   WriteAtomically(outcome.results_dir / "summary.json", summary.dump(2) + "\n");

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "solvers/sampling.hpp"
+#include "evaluators/analysis.hpp"
 #include "solvers/registry.hpp"
 
 namespace rehabopt {
@@ -193,11 +194,25 @@ class StudyBuilder {
   void Build() {
     r_.CheckKeys(root_, "the study file",
                  {"study", "problem", "design", "objective", "residual", "constraint", "solver", "reference",
-                  "comparison", "pareto"});
+                  "comparison", "pareto", "analysis"});
     ReadStudyTable();
     if (!ReadProblem()) return;  // the rest depends on the problem kind
+    ReadAnalyses();
+    if (!root_.get("design") && !s_.analyses.empty()) {
+      // An analysis study: the robot of [problem], analysed; nothing to optimise.
+      for (const char* key : {"objective", "residual", "constraint", "solver", "reference", "comparison", "pareto"}) {
+        if (const toml::node* n = root_.get(key)) {
+          r_.Error(n->source(), std::string("'") + key + "' needs design variables: a study without [[design]] only "
+                                                         "runs its [[analysis]] tables");
+        }
+      }
+      ReadFixedParameters();
+      CheckRobot();
+      return;
+    }
     ReadDesign();
     ReadFixedParameters();
+    CheckRobot();
     ReadObjective();
     ReadConstraints();
     ReadSolvers();
@@ -207,6 +222,52 @@ class StudyBuilder {
   }
 
  private:
+  // [[analysis]]: kind and the analysis's settings.
+  void ReadAnalyses() {
+    const auto tables = r_.Tables(root_, "analysis");
+    toml::node* rnode = Resolved().get("analysis");
+    for (std::size_t k = 0; k < tables.size(); ++k) {
+      const toml::table& t = *tables[k];
+      const std::string what = "[[analysis]] #" + std::to_string(k + 1);
+      auto kind = r_.String(t, "kind", what, true);
+      if (!kind) continue;
+      const AnalysisSpec* spec = FindAnalysis(*kind);
+      if (!spec || spec->problem_kind != s_.problem->kind) {
+        std::vector<std::string> valid;
+        for (const auto& a : AnalysisRegistry()) {
+          if (a.problem_kind == s_.problem->kind) valid.push_back(a.name);
+        }
+        r_.Error(t.get("kind")->source(), "unknown analysis '" + *kind + "' for problem " + s_.problem->kind +
+                                              "; valid choices: " + (valid.empty() ? std::string("none") : Join(valid)));
+        continue;
+      }
+      toml::table* rt = rnode->is_table() ? rnode->as_table() : (*rnode->as_array())[k].as_table();
+      std::map<std::string, toml::source_region> where;
+      auto settings = ReadSettings(t, what, {"kind"}, spec->settings, "analysis " + spec->name, rt, where);
+      if (!settings) continue;
+      try {
+        s_.analyses.push_back({spec, *settings, spec->make(*settings)});
+      } catch (const SettingError& e) {
+        auto w = where.find(e.setting());
+        r_.Error(w != where.end() ? w->second : t.source(), what + ": " + e.what());
+      }
+    }
+  }
+
+  // The problem's own check of the robot, at the fixed values and the design's start.
+  void CheckRobot() {
+    if (!s_.problem->check || design_failed_) return;
+    std::vector<double> p = s_.parameters;
+    for (const auto& d : s_.design) p[d.parameter] = d.initial;
+    for (double v : p) {
+      if (std::isnan(v)) return;  // a missing parameter is reported already
+    }
+    if (const std::string why = s_.problem->check(p); !why.empty()) {
+      r_.Error(problem_table_->source(), s_.problem->kind + (s_.design.empty() ? "" : " at the design's initial point") +
+                                             ": " + why);
+    }
+  }
+
   void ReadStudyTable() {
     const toml::table* t = r_.Table(root_, "study", true);
     if (!t) return;

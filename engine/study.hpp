@@ -12,6 +12,7 @@
 
 #include <toml++/toml.h>
 
+#include "evaluators/analysis.hpp"
 #include "evaluators/registry.hpp"
 #include "problems/registry.hpp"
 #include "solvers/solver.hpp"
@@ -93,6 +94,13 @@ struct ReferencePoint {
   std::vector<double> x;  // SI, one per design variable
 };
 
+// One [[analysis]] table: the analysis, built from its settings.
+struct AnalysisUse {
+  const AnalysisSpec* spec;
+  Settings settings;
+  std::shared_ptr<const Analysis> analysis;
+};
+
 struct Study {
   std::string file;
   std::string name;
@@ -114,6 +122,7 @@ struct Study {
   std::optional<ReferencePoint> reference;
   // Metrics in which a design must be at least as good to dominate the reference.
   std::vector<std::pair<Metric, bool /*maximize*/>> dominance;
+  std::vector<AnalysisUse> analyses;
   // Every metric of every evaluator in use: the columns of the record.
   std::vector<Metric> metrics;
   toml::table resolved;  // the study as read, with every default filled in

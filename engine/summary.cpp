@@ -175,6 +175,26 @@ Rows FrontRows(const json& s, std::size_t limit) {
   return rows;
 }
 
+// One table per analysis: its values at each design it ran at.
+std::vector<std::pair<std::string, Rows>> AnalysisTables(const json& s) {
+  std::vector<std::pair<std::string, Rows>> out;
+  if (!s.contains("analyses")) return out;
+  for (const json& a : s["analyses"]) {
+    std::string title = a["kind"].get<std::string>() + " at " + a["at"].get<std::string>();
+    Rows rows{{"value", ""}};
+    if (a.contains("error")) {
+      rows.push_back({"error", a["error"].get<std::string>()});
+    } else {
+      for (const auto& [name, v] : a["values"].items()) rows.push_back({name, Num(v)});
+      std::string files;
+      for (const json& f : a["files"]) files += (files.empty() ? "" : ", ") + f.get<std::string>();
+      if (!files.empty()) title += " (tables: " + files + ")";
+    }
+    out.emplace_back(title, rows);
+  }
+  return out;
+}
+
 std::string FrontHeading(const json& s) {
   const json& p = s["pareto"];
   return "Pareto front: " + Num(p["front"].size()) + " non-dominated of " + Num(p["feasible_evaluations"]) +
@@ -189,9 +209,9 @@ std::string SummaryText(const json& s) {
   const json& st = s["study"];
   os << "study " << st["name"].get<std::string>() << ": " << st["description"].get<std::string>() << "\n"
      << "problem " << st["problem"].get<std::string>() << ", seed " << Num(st["seed"]) << ", threads "
-     << Num(st["threads"]) << ", results in " << st["results_dir"].get<std::string>() << "\n\n"
-     << Render(RunRows(s), false) << '\n'
-     << Render(PointRows(s), false) << '\n';
+     << Num(st["threads"]) << ", results in " << st["results_dir"].get<std::string>() << "\n\n";
+  if (!s["runs"].empty()) os << Render(RunRows(s), false) << '\n' << Render(PointRows(s), false) << '\n';
+  for (const auto& [title, rows] : AnalysisTables(s)) os << title << "\n" << Render(rows, false) << '\n';
   if (s.contains("pareto")) os << FrontHeading(s) << "\n" << Render(FrontRows(s, 15), false) << '\n';
   for (const auto& n : Notes(s)) os << "- " << n << '\n';
   return os.str();
@@ -205,9 +225,11 @@ std::string SummaryMarkdown(const json& s) {
      << "Problem `" << st["problem"].get<std::string>() << "`, study file `" << st["file"].get<std::string>()
      << "`, seed " << Num(st["seed"]) << ", " << Num(st["threads"]) << " threads, rehabopt "
      << st["rehabopt_version"].get<std::string>() << ", started " << st["started_utc"].get<std::string>()
-     << ".\n\n## Runs\n\n"
-     << Render(RunRows(s), true) << "\n## Designs compared\n\n"
-     << Render(PointRows(s), true) << '\n';
+     << ".\n\n";
+  if (!s["runs"].empty()) {
+    os << "## Runs\n\n" << Render(RunRows(s), true) << "\n## Designs compared\n\n" << Render(PointRows(s), true) << '\n';
+  }
+  for (const auto& [title, rows] : AnalysisTables(s)) os << "## " << title << "\n\n" << Render(rows, true) << '\n';
   if (s.contains("pareto")) os << "## " << FrontHeading(s) << "\n\n" << Render(FrontRows(s, 40), true) << '\n';
   os << "## Notes\n\n";
   for (const auto& n : Notes(s)) os << "- " << n << '\n';

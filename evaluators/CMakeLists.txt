@@ -2,6 +2,9 @@ add_library(rehabopt_evaluators
   evaluator.cpp
   registry.cpp
   exoskeleton/gh_evaluators.cpp
-  cable_robot/cable_evaluators.cpp)
+  cable_robot/cable_evaluators.cpp
+  cable_robot/cable_analyses.cpp
+  cable_robot/workspace_tests.cpp
+  analysis.cpp)
 add_library(rehabopt::evaluators ALIAS rehabopt_evaluators)
 target_link_libraries(rehabopt_evaluators PUBLIC rehabopt::problems TBB::tbb PRIVATE rehabopt_warnings)

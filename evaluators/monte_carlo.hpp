@@ -3,6 +3,7 @@
 // blocks of samples; block b draws from its own counter-based stream (seed, b), so the
 // same seed gives the same counts for any thread count.
 #include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
 #include <array>
@@ -70,6 +71,21 @@ EventCounts CountEvents(long long samples, std::uint64_t seed, MakeScratch make_
         return a;
       });
   return total;
+}
+
+// Calls sample(index, rng, scratch) for every sample, blocks in parallel; sample i always
+// sees the same random numbers, so per-sample results (stored by index) are reproducible.
+template <typename MakeScratch, typename Sample>
+void ForEachSample(long long samples, std::uint64_t seed, MakeScratch make_scratch, Sample sample) {
+  const long long blocks = (samples + kMonteCarloBlock - 1) / kMonteCarloBlock;
+  tbb::parallel_for(tbb::blocked_range<long long>(0, blocks), [&](const tbb::blocked_range<long long>& range) {
+    for (long long b = range.begin(); b != range.end(); ++b) {
+      auto scratch = make_scratch();
+      CounterRng rng(seed, static_cast<std::uint64_t>(b));
+      const long long end = std::min(samples, (b + 1) * kMonteCarloBlock);
+      for (long long i = b * kMonteCarloBlock; i < end; ++i) sample(i, rng, scratch);
+    }
+  });
 }
 
 }  // namespace rehabopt

@@ -64,7 +64,7 @@ std::vector<double> GridAxis(double lo, double hi, double step) {
   const double count = std::floor((hi - lo) / step + 1e-9);
   if (count > 1e7) throw InvalidProblemError("grid step " + std::to_string(step) + " gives more than 1e7 nodes on one axis");
   std::vector<double> nodes;
-  for (double k = 0; k <= count; k += 1.0) nodes.push_back(lo + k * step);
+  for (double k = 0; k <= count; k += 1.0) nodes.push_back(std::min(lo + k * step, hi));  // no round-off past hi
   if (hi - nodes.back() > 1e-9 * step) nodes.push_back(hi);
   return nodes;
 }

@@ -13,10 +13,12 @@ endfunction()
 rehabopt_test(test_gh_joint test_gh_joint.cpp)
 rehabopt_test(test_gh_evaluators test_gh_evaluators.cpp)
 rehabopt_test(test_cable_robot test_cable_robot.cpp)
+rehabopt_test(test_cable_studies test_cable_studies.cpp)
 rehabopt_test(test_solvers test_solvers.cpp)
 rehabopt_test(test_study test_study.cpp)
 rehabopt_test(test_cli test_cli.cpp)
 add_dependencies(test_cli rehabopt)
+add_dependencies(test_cable_studies rehabopt)
 
 # The CLI of a build without Ipopt and Ceres (builds a second copy: about a minute).
 add_test(NAME MinimalBuild.ReportsUnavailableBackEnds

@@ -4,6 +4,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "evaluators/cable_robot/workspace_tests.hpp"
 #include "evaluators/monte_carlo.hpp"
 #include "problems/cable_robot/gait.hpp"
 #include "problems/cable_robot/tension.hpp"
@@ -34,23 +35,6 @@ EvalStatus PoseMargin(const CableRobotModel& m, CableRobotData& d, const Eigen::
     margin = std::min(margin, t.margin);
   }
   return EvalStatus::Ok();
-}
-
-// Every wrench balanced within the limits, and the platform inside the frame.
-bool Feasible(const CableRobotModel& m, CableRobotData& d, const Eigen::Vector3d& pose,
-              const std::vector<Eigen::Vector3d>& wrenches) {
-  if (!InverseKinematics(m, d, pose) || !InsideFrame(m, d)) return false;
-  for (const Eigen::Vector3d& w : wrenches) {
-    if (!DistributeTensions(m, d, w).feasible()) return false;
-  }
-  return true;
-}
-
-std::vector<double> Linspace(double lo, double hi, int n) {
-  if (n <= 1 || hi == lo) return {lo};
-  std::vector<double> v(n);
-  for (int i = 0; i < n; ++i) v[i] = lo + (hi - lo) * i / (n - 1);
-  return v;
 }
 
 void RequireInterval(const Settings& s, const std::string& name) {
@@ -220,7 +204,7 @@ class Coverage final : public CableEvaluator {
         samples_, seed_, [&] { return CableRobotData(m); },
         [&](CounterRng& rng, CableRobotData& d) -> unsigned {
           const Eigen::Vector3d pose(rng.Uniform(x_[0], x_[1]), rng.Uniform(y_[0], y_[1]), rng.Uniform(theta_[0], theta_[1]));
-          return Feasible(m, d, pose, corners_) ? 1u : 0u;
+          return WrenchFeasible(m, d, pose, corners_) ? 1u : 0u;
         });
     out[0] = c.Fraction(0);
     out[1] = c.StandardError(0);
@@ -260,17 +244,9 @@ class WorkspaceArea final : public CableEvaluator {
         samples_, seed_, [&] { return CableRobotData(m); },
         [&](CounterRng& rng, CableRobotData& d) -> unsigned {
           const double x = rng.Uniform(lo.x(), hi.x()), y = rng.Uniform(lo.y(), hi.y());
-          bool paper = true, closure = true, feasible = true;
-          for (double t : thetas_) {  // the point must pass at every orientation
-            const Eigen::Vector3d pose(x, y, t);
-            if (!InverseKinematics(m, d, pose) || !InsideFrame(m, d)) return 0u;
-            paper = paper && PaperControllable(m, d);
-            closure = closure && WrenchClosure(m, d);
-            feasible = feasible && Feasible(m, d, pose, corners_);
-          }
-          return (paper ? 1u : 0u) | (closure ? 2u : 0u) | (feasible ? 4u : 0u) | (paper != closure ? 8u : 0u);
+          return ClassifyPoint(m, d, x, y, thetas_, corners_);
         });
-    for (int e = 0; e < 4; ++e) {
+    for (int e = 0; e < 4; ++e) {  // event bits in order: paper, closure, feasible, disagree
       out[e] = box * c.Fraction(e);
       out[4 + e] = box * c.StandardError(e);
     }
@@ -387,7 +363,7 @@ EvaluatorSpec WorkspaceAreaSpec() {
            {"theta_steps", Quantity::kDimensionless, {1}, "orientations checked across the range"},
            {"load", Quantity::kForce, {20.0, 20.0}, "external load box +-Fx, +-Fy (feasible workspace)"},
            {"load_moment", Quantity::kTorque, {2.0}, "external moment +-Mz"},
-           {"samples", Quantity::kDimensionless, {20000}, "Monte-Carlo samples (the paper used 20,000)"},
+           {"samples", Quantity::kDimensionless, {4000}, "Monte-Carlo samples (standard error ~1 % of the frame)"},
            {"seed", Quantity::kDimensionless, {1}, "seed of the samples"}},
           [](const Settings& s) {
             RequireInterval(s, "theta");

@@ -1,0 +1,23 @@
+#include "evaluators/analysis.hpp"
+
+#include "evaluators/cable_robot/cable_analyses.hpp"
+
+namespace rehabopt {
+
+const std::vector<AnalysisSpec>& AnalysisRegistry() {
+  static const std::vector<AnalysisSpec> registry{
+      cable_robot::GaitAnalysisSpec(),
+      cable_robot::WorkspaceAnalysisSpec(),
+      cable_robot::OrientationRangeAnalysisSpec(),
+  };
+  return registry;
+}
+
+const AnalysisSpec* FindAnalysis(std::string_view name) {
+  for (const AnalysisSpec& a : AnalysisRegistry()) {
+    if (a.name == name) return &a;
+  }
+  return nullptr;
+}
+
+}  // namespace rehabopt

@@ -1,0 +1,45 @@
+#pragma once
+// Analyses: what a study reports about one design beyond scalar metrics -- tables written
+// as CSV (a gait's cable rates, workspace samples) and named values. Like evaluators they
+// are built from settings and run on a problem's parameter vector (SI); unlike them they
+// speak display units, since their output is for people.
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "evaluators/registry.hpp"
+
+namespace rehabopt {
+
+struct AnalysisTable {
+  std::string name;                  // part of the CSV file name
+  std::vector<std::string> columns;  // with units: "t_s", "l1_mm", "paper" (0/1)
+  std::vector<std::vector<double>> rows;
+};
+
+struct AnalysisOutput {
+  std::vector<std::pair<std::string, double>> values;  // names with units
+  std::vector<AnalysisTable> tables;
+};
+
+class Analysis {
+ public:
+  virtual ~Analysis() = default;
+  // Throws std::invalid_argument when the parameters describe no valid robot.
+  virtual AnalysisOutput Run(std::span<const double> params) const = 0;
+};
+
+struct AnalysisSpec {
+  std::string name;
+  std::string description;
+  std::string problem_kind;
+  std::vector<SettingSpec> settings;
+  std::function<std::unique_ptr<Analysis>(const Settings&)> make;
+};
+
+const std::vector<AnalysisSpec>& AnalysisRegistry();
+const AnalysisSpec* FindAnalysis(std::string_view name);
+
+}  // namespace rehabopt

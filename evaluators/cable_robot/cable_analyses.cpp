@@ -1,0 +1,253 @@
+#include "evaluators/cable_robot/cable_analyses.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include "evaluators/cable_robot/cable_evaluators.hpp"
+#include "evaluators/cable_robot/workspace_tests.hpp"
+#include "evaluators/monte_carlo.hpp"
+#include "problems/cable_robot/gait.hpp"
+#include "problems/cable_robot/tension.hpp"
+
+namespace rehabopt::cable_robot {
+namespace {
+constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr double kMm = 1e-3;
+
+std::string Cable(const char* what, int i, const char* unit) {
+  return std::string(what) + std::to_string(i + 1) + "_" + unit;
+}
+
+int Whole(const Settings& s, const std::string& name, int min_value) {
+  const double v = s.at(name)[0];
+  if (!(v >= min_value && v == std::floor(v) && v <= 1e8)) {
+    throw SettingError(name, name + " must be a whole number >= " + std::to_string(min_value));
+  }
+  return static_cast<int>(v);
+}
+
+std::string DegName(double theta) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", theta / kDeg);
+  std::string s = buf;
+  for (char& c : s) c = c == '-' ? 'm' : (c == '.' ? 'p' : c);
+  return s;
+}
+
+class Gait final : public Analysis {
+ public:
+  explicit Gait(const Settings& s)
+      : mass_(s.at("mass")[0]), inertia_(s.at("inertia")[0]), samples_(Whole(s, "samples", 2)) {}
+
+  AnalysisOutput Run(std::span<const double> p) const override {
+    const CableRobotModel m = RectangleFrom(p);
+    const int n = m.num_cables();
+    CableRobotData d(m);
+    AnalysisTable table{"gait", {"t_s", "x_mm", "y_mm", "theta_deg"}, {}};
+    for (const char* what : {"l", "v", "a", "T"}) {
+      for (int i = 0; i < n; ++i) {
+        table.columns.push_back(Cable(what, i, *what == 'l' ? "mm" : *what == 'v' ? "mm_s" : *what == 'a' ? "mm_s2" : "N"));
+      }
+    }
+    table.columns.push_back("margin_N");
+    Eigen::VectorXd v(n), a(n), vmax = Eigen::VectorXd::Zero(n), amax = Eigen::VectorXd::Zero(n);
+    double tmax = 0, tmin = INFINITY, margin = INFINITY;
+    for (int k = 0; k <= samples_; ++k) {
+      const double t = kPaperGaitPeriod * k / samples_;
+      const GaitState g = PaperGait(t);
+      if (!InverseKinematics(m, d, g.pose) || !InsideFrame(m, d)) {
+        throw std::invalid_argument("the platform leaves the frame along the gait at t = " + std::to_string(t) + " s");
+      }
+      CableRates(d, g.twist, g.acceleration, v, a);
+      const Eigen::Vector3d wrench(mass_ * g.acceleration.x(), mass_ * g.acceleration.y(), inertia_ * g.acceleration.z());
+      const TensionResult tr = DistributeTensions(m, d, wrench);
+      std::vector<double> row{t, g.pose.x() / kMm, g.pose.y() / kMm, g.pose.z() / kDeg};
+      for (int i = 0; i < n; ++i) row.push_back(d.length[i] / kMm);
+      for (int i = 0; i < n; ++i) row.push_back(v[i] / kMm);
+      for (int i = 0; i < n; ++i) row.push_back(a[i] / kMm);
+      for (int i = 0; i < n; ++i) row.push_back(tr.tensions.size() ? tr.tensions[i] : std::nan(""));
+      row.push_back(tr.margin);
+      table.rows.push_back(row);
+      vmax = vmax.cwiseMax(v.cwiseAbs());
+      amax = amax.cwiseMax(a.cwiseAbs());
+      if (tr.tensions.size()) tmax = std::max(tmax, tr.tensions.maxCoeff()), tmin = std::min(tmin, tr.tensions.minCoeff());
+      margin = std::min(margin, tr.margin);
+    }
+    AnalysisOutput out;
+    for (int i = 0; i < n; ++i) out.values.emplace_back(Cable("peak_speed_cable", i, "mm_s"), vmax[i] / kMm);
+    for (int i = 0; i < n; ++i) out.values.emplace_back(Cable("peak_acceleration_cable", i, "mm_s2"), amax[i] / kMm);
+    out.values.emplace_back("peak_speed_mm_s", vmax.maxCoeff() / kMm);
+    out.values.emplace_back("peak_acceleration_mm_s2", amax.maxCoeff() / kMm);
+    out.values.emplace_back("peak_tension_N", tmax);
+    out.values.emplace_back("lowest_tension_N", tmin);
+    out.values.emplace_back("tension_margin_N", margin);
+    out.tables.push_back(std::move(table));
+    return out;
+  }
+
+ private:
+  double mass_, inertia_;
+  int samples_;
+};
+
+class Workspace final : public Analysis {
+ public:
+  explicit Workspace(const Settings& s)
+      : slices_(s.at("slices")),
+        total_(s.at("total_theta")),
+        steps_(Whole(s, "theta_steps", 1)),
+        samples_(Whole(s, "samples", 1)),
+        seed_(static_cast<std::uint64_t>(Whole(s, "seed", 0))),
+        corners_(LoadCorners(s.at("load"), s.at("load_moment")[0])) {
+    if (!(total_[0] <= total_[1])) throw SettingError("total_theta", "total_theta must be [lower, upper] with lower <= upper");
+  }
+
+  AnalysisOutput Run(std::span<const double> p) const override {
+    const CableRobotModel m = RectangleFrom(p);
+    AnalysisOutput out;
+    for (std::size_t k = 0; k < slices_.size(); ++k) {
+      Sample(m, "slice_" + DegName(slices_[k]) + "deg", {slices_[k]}, seed_ + k, out);
+    }
+    Sample(m, "total_" + DegName(total_[0]) + "_" + DegName(total_[1]) + "deg",
+           Linspace(total_[0], total_[1], steps_), seed_ + slices_.size(), out);
+    return out;
+  }
+
+ private:
+  // One workspace: samples over the frame's bounding box, every orientation of `thetas`.
+  void Sample(const CableRobotModel& m, const std::string& name, const std::vector<double>& thetas, std::uint64_t seed,
+              AnalysisOutput& out) const {
+    const Eigen::Vector2d lo = m.hull.rowwise().minCoeff(), hi = m.hull.rowwise().maxCoeff();
+    std::vector<std::array<double, 2>> xy(samples_);
+    std::vector<unsigned> events(samples_);
+    ForEachSample(samples_, seed, [&] { return CableRobotData(m); }, [&](long long i, CounterRng& rng, CableRobotData& d) {
+      xy[i] = {rng.Uniform(lo.x(), hi.x()), rng.Uniform(lo.y(), hi.y())};
+      events[i] = ClassifyPoint(m, d, xy[i][0], xy[i][1], thetas, corners_);
+    });
+    AnalysisTable table{name, {"x_mm", "y_mm", "paper", "closure", "feasible"}, {}};
+    std::array<long long, 6> hits{};  // paper, closure, feasible, disagree; then each way round
+    double xmin = INFINITY, xmax = -INFINITY, ymin = INFINITY, ymax = -INFINITY;
+    for (long long i = 0; i < samples_; ++i) {
+      for (int e = 0; e < 4; ++e) hits[e] += (events[i] >> e) & 1u;
+      hits[4] += (events[i] & kPaperTest) && !(events[i] & kWrenchClosure);
+      hits[5] += (events[i] & kWrenchClosure) && !(events[i] & kPaperTest);
+      if (events[i] & kPaperTest) {
+        xmin = std::min(xmin, xy[i][0]), xmax = std::max(xmax, xy[i][0]);
+        ymin = std::min(ymin, xy[i][1]), ymax = std::max(ymax, xy[i][1]);
+      }
+      if (events[i] & (kPaperTest | kWrenchClosure | kWrenchFeasible)) {
+        table.rows.push_back({xy[i][0] / kMm, xy[i][1] / kMm, double(events[i] & kPaperTest ? 1 : 0),
+                              double(events[i] & kWrenchClosure ? 1 : 0), double(events[i] & kWrenchFeasible ? 1 : 0)});
+      }
+    }
+    const double box = (hi - lo).prod();
+    const char* labels[6] = {"paper", "closure", "feasible", "disagreement", "paper_without_closure", "closure_without_paper"};
+    for (int e = 0; e < 6; ++e) {
+      const double f = static_cast<double>(hits[e]) / samples_;
+      out.values.emplace_back(name + "_" + labels[e] + "_area_m2", box * f);
+      out.values.emplace_back(name + "_" + labels[e] + "_area_se_m2", box * std::sqrt(f * (1 - f) / samples_));
+    }
+    if (hits[0] > 0) {
+      out.values.emplace_back(name + "_paper_x_extent_mm", (xmax - xmin) / kMm);
+      out.values.emplace_back(name + "_paper_y_extent_mm", (ymax - ymin) / kMm);
+    }
+    out.tables.push_back(std::move(table));
+  }
+
+  std::vector<double> slices_, total_;
+  int steps_;
+  long long samples_;
+  std::uint64_t seed_;
+  std::vector<Eigen::Vector3d> corners_;
+};
+
+class OrientationRange final : public Analysis {
+ public:
+  explicit OrientationRange(const Settings& s)
+      : nodes_(Whole(s, "nodes", 2)), step_(s.at("theta_step")[0]), limit_(s.at("theta_limit")[0]) {
+    if (!(step_ > 0)) throw SettingError("theta_step", "theta_step must be > 0");
+    if (!(limit_ >= step_)) throw SettingError("theta_limit", "theta_limit must be >= theta_step");
+  }
+
+  AnalysisOutput Run(std::span<const double> p) const override {
+    const CableRobotModel m = RectangleFrom(p);
+    CableRobotData d(m);
+    const Eigen::Vector2d lo = m.hull.rowwise().minCoeff(), hi = m.hull.rowwise().maxCoeff();
+    AnalysisTable table{"orientation_range",
+                        {"x_mm", "y_mm", "paper_min_deg", "paper_max_deg", "closure_min_deg", "closure_max_deg"},
+                        {}};
+    AnalysisOutput out;
+    for (int i = 0; i < nodes_; ++i) {
+      for (int j = 0; j < nodes_; ++j) {
+        // Node centres of an nodes x nodes grid over the frame, so the centre (0, 0) is a node for odd counts.
+        const double x = lo.x() + (hi.x() - lo.x()) * (i + 0.5) / nodes_;
+        const double y = lo.y() + (hi.y() - lo.y()) * (j + 0.5) / nodes_;
+        const auto paper = Range(m, d, x, y, [&] { return PaperControllable(m, d); });
+        const auto closure = Range(m, d, x, y, [&] { return WrenchClosure(m, d); });
+        if (std::isnan(paper[0]) && std::isnan(closure[0])) continue;
+        table.rows.push_back({x / kMm, y / kMm, paper[0] / kDeg, paper[1] / kDeg, closure[0] / kDeg, closure[1] / kDeg});
+        if (i == nodes_ / 2 && j == nodes_ / 2 && nodes_ % 2 == 1) {
+          out.values.emplace_back("centre_paper_max_deg", paper[1] / kDeg);
+          out.values.emplace_back("centre_paper_min_deg", paper[0] / kDeg);
+          out.values.emplace_back("centre_closure_max_deg", closure[1] / kDeg);
+          out.values.emplace_back("centre_closure_min_deg", closure[0] / kDeg);
+        }
+      }
+    }
+    out.tables.push_back(std::move(table));
+    return out;
+  }
+
+ private:
+  // [min, max] orientation reachable from 0 in steps while `test` holds; NaN when theta = 0 fails.
+  template <typename Test>
+  std::array<double, 2> Range(const CableRobotModel& m, CableRobotData& d, double x, double y, Test test) const {
+    auto ok = [&](double t) { return InverseKinematics(m, d, {x, y, t}) && InsideFrame(m, d) && test(); };
+    if (!ok(0.0)) return {std::nan(""), std::nan("")};
+    std::array<double, 2> r{0.0, 0.0};
+    while (r[1] + step_ <= limit_ + 1e-12 && ok(r[1] + step_)) r[1] += step_;
+    while (r[0] - step_ >= -limit_ - 1e-12 && ok(r[0] - step_)) r[0] -= step_;
+    return r;
+  }
+
+  int nodes_;
+  double step_, limit_;
+};
+
+}  // namespace
+
+AnalysisSpec GaitAnalysisSpec() {
+  return {"cable_robot.gait",
+          "cable lengths, speeds, accelerations and tensions along the gait of Eq. 12 (Fig. 6)",
+          "cable_robot.planar_rectangle",
+          {{"mass", Quantity::kMass, {15.0}, "effective pelvis mass (assumption)"},
+           {"inertia", Quantity::kInertia, {0.5}, "pelvis moment of inertia about the vertical (assumption)"},
+           {"samples", Quantity::kDimensionless, {400}, "time steps over one period (2 s)"}},
+          [](const Settings& s) { return std::make_unique<Gait>(s); }};
+}
+
+AnalysisSpec WorkspaceAnalysisSpec() {
+  return {"cable_robot.workspace",
+          "Monte-Carlo workspace slices and the total-orientation workspace (Fig. 5)",
+          "cable_robot.planar_rectangle",
+          {{"slices", Quantity::kAngle, {0.0, 5 * kDeg, 15 * kDeg}, "constant orientations", true},
+           {"total_theta", Quantity::kAngle, {-5 * kDeg, 5 * kDeg}, "range for the total-orientation workspace"},
+           {"theta_steps", Quantity::kDimensionless, {11}, "orientations checked across total_theta"},
+           {"samples", Quantity::kDimensionless, {20000}, "samples per workspace (the paper's 20,000)"},
+           {"seed", Quantity::kDimensionless, {1}, "seed of the samples"},
+           {"load", Quantity::kForce, {20.0, 20.0}, "load box +-Fx, +-Fy for the wrench-feasible workspace"},
+           {"load_moment", Quantity::kTorque, {2.0}, "load moment +-Mz"}},
+          [](const Settings& s) { return std::make_unique<Workspace>(s); }};
+}
+
+AnalysisSpec OrientationRangeAnalysisSpec() {
+  return {"cable_robot.orientation_range",
+          "largest and smallest orientation at each point of a grid over the frame (Fig. 4)",
+          "cable_robot.planar_rectangle",
+          {{"nodes", Quantity::kDimensionless, {41}, "grid nodes per axis"},
+           {"theta_step", Quantity::kAngle, {0.5 * kDeg}, "orientation step of the scan"},
+           {"theta_limit", Quantity::kAngle, {45 * kDeg}, "largest |orientation| scanned"}},
+          [](const Settings& s) { return std::make_unique<OrientationRange>(s); }};
+}
+
+}  // namespace rehabopt::cable_robot
