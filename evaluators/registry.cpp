@@ -1,9 +1,24 @@
 #include "evaluators/registry.hpp"
 
+#include <cmath>
+
 #include "evaluators/cable_robot/cable_evaluators.hpp"
 #include "evaluators/exoskeleton/gh_evaluators.hpp"
 
 namespace rehabopt {
+
+void RequireIntervalSetting(const Settings& s, const std::string& name) {
+  const auto& v = s.at(name);
+  if (!(v.size() == 2 && v[0] <= v[1])) throw SettingError(name, name + " must be [lower, upper] with lower <= upper");
+}
+
+int WholeSetting(const Settings& s, const std::string& name, int min_value) {
+  const double v = s.at(name).at(0);
+  if (!(v >= min_value && v == std::floor(v) && v <= 1e8)) {
+    throw SettingError(name, name + " must be a whole number >= " + std::to_string(min_value));
+  }
+  return static_cast<int>(v);
+}
 
 Settings EvaluatorSpec::Defaults() const {
   Settings s;

@@ -35,6 +35,12 @@ class SettingError : public std::invalid_argument {
   std::string setting_;
 };
 
+// Checks for factories; both throw SettingError naming the setting.
+// [lower, upper] with lower <= upper.
+void RequireIntervalSetting(const Settings& s, const std::string& name);
+// A whole number >= min_value (counts, seeds), returned as int.
+int WholeSetting(const Settings& s, const std::string& name, int min_value);
+
 struct EvaluatorSpec {
   std::string name;
   std::string description;

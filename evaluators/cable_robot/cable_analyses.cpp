@@ -18,14 +18,6 @@ std::string Cable(const char* what, int i, const char* unit) {
   return std::string(what) + std::to_string(i + 1) + "_" + unit;
 }
 
-int Whole(const Settings& s, const std::string& name, int min_value) {
-  const double v = s.at(name)[0];
-  if (!(v >= min_value && v == std::floor(v) && v <= 1e8)) {
-    throw SettingError(name, name + " must be a whole number >= " + std::to_string(min_value));
-  }
-  return static_cast<int>(v);
-}
-
 std::string DegName(double theta) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%g", theta / kDeg);
@@ -37,7 +29,7 @@ std::string DegName(double theta) {
 class Gait final : public Analysis {
  public:
   explicit Gait(const Settings& s)
-      : mass_(s.at("mass")[0]), inertia_(s.at("inertia")[0]), samples_(Whole(s, "samples", 2)) {}
+      : mass_(s.at("mass")[0]), inertia_(s.at("inertia")[0]), samples_(WholeSetting(s, "samples", 2)) {}
 
   AnalysisOutput Run(std::span<const double> p) const override {
     const CableRobotModel m = RectangleFrom(p);
@@ -95,9 +87,9 @@ class Workspace final : public Analysis {
   explicit Workspace(const Settings& s)
       : slices_(s.at("slices")),
         total_(s.at("total_theta")),
-        steps_(Whole(s, "theta_steps", 1)),
-        samples_(Whole(s, "samples", 1)),
-        seed_(static_cast<std::uint64_t>(Whole(s, "seed", 0))),
+        steps_(WholeSetting(s, "theta_steps", 1)),
+        samples_(WholeSetting(s, "samples", 1)),
+        seed_(static_cast<std::uint64_t>(WholeSetting(s, "seed", 0))),
         corners_(LoadCorners(s.at("load"), s.at("load_moment")[0])) {
     if (!(total_[0] <= total_[1])) throw SettingError("total_theta", "total_theta must be [lower, upper] with lower <= upper");
   }
@@ -164,7 +156,7 @@ class Workspace final : public Analysis {
 class OrientationRange final : public Analysis {
  public:
   explicit OrientationRange(const Settings& s)
-      : nodes_(Whole(s, "nodes", 2)), step_(s.at("theta_step")[0]), limit_(s.at("theta_limit")[0]) {
+      : nodes_(WholeSetting(s, "nodes", 2)), step_(s.at("theta_step")[0]), limit_(s.at("theta_limit")[0]) {
     if (!(step_ > 0)) throw SettingError("theta_step", "theta_step must be > 0");
     if (!(limit_ >= step_)) throw SettingError("theta_limit", "theta_limit must be >= theta_step");
   }

@@ -37,19 +37,6 @@ EvalStatus PoseMargin(const CableRobotModel& m, CableRobotData& d, const Eigen::
   return EvalStatus::Ok();
 }
 
-void RequireInterval(const Settings& s, const std::string& name) {
-  const auto& v = s.at(name);
-  if (!(v[0] <= v[1])) throw SettingError(name, name + " must be [lower, upper] with lower <= upper");
-}
-
-int Count(const Settings& s, const std::string& name, int min_value) {
-  const double v = s.at(name)[0];
-  if (!(v >= min_value && v == std::floor(v) && v <= 1e8)) {
-    throw SettingError(name, name + " must be a whole number >= " + std::to_string(min_value));
-  }
-  return static_cast<int>(v);
-}
-
 void RequireNonNegative(const Settings& s, const std::string& name) {
   for (double v : s.at(name)) {
     if (!(v >= 0)) throw SettingError(name, name + " must be >= 0");
@@ -108,7 +95,7 @@ struct Loads {
         mass(s.at("mass")[0]),
         inertia(s.at("inertia")[0]),
         factor(s.at("load_factor")[0]),
-        gait_samples(Count(s, "gait_samples", 1)) {}
+        gait_samples(WholeSetting(s, "gait_samples", 1)) {}
 
   Eigen::Vector3d GaitWrench(const GaitState& g) const {
     return factor * Eigen::Vector3d(mass * g.acceleration.x(), mass * g.acceleration.y(), inertia * g.acceleration.z());
@@ -130,7 +117,7 @@ void CheckLoads(const Settings& s) {
   RequireNonNegative(s, "mass");
   RequireNonNegative(s, "inertia");
   RequireNonNegative(s, "load_factor");
-  Count(s, "gait_samples", 1);
+  WholeSetting(s, "gait_samples", 1);
 }
 
 std::vector<SettingSpec> RegionSettings() {
@@ -140,9 +127,9 @@ std::vector<SettingSpec> RegionSettings() {
 }
 
 void CheckRegion(const Settings& s) {
-  RequireInterval(s, "region_x");
-  RequireInterval(s, "region_y");
-  RequireInterval(s, "region_theta");
+  RequireIntervalSetting(s, "region_x");
+  RequireIntervalSetting(s, "region_y");
+  RequireIntervalSetting(s, "region_theta");
 }
 
 class TensionFeasibility final : public CableEvaluator {
@@ -154,7 +141,7 @@ class TensionFeasibility final : public CableEvaluator {
                         {"gait_margin", Quantity::kForce, "smallest margin along the gait"}},
                        true),
         loads_(s) {
-    const int nodes = Count(s, "region_nodes", 1);
+    const int nodes = WholeSetting(s, "region_nodes", 1);
     for (double x : Linspace(s.at("region_x")[0], s.at("region_x")[1], nodes)) {
       for (double y : Linspace(s.at("region_y")[0], s.at("region_y")[1], nodes)) {
         for (double t : Linspace(s.at("region_theta")[0], s.at("region_theta")[1], nodes)) region_.emplace_back(x, y, t);
@@ -195,8 +182,8 @@ class Coverage final : public CableEvaluator {
         x_(s.at("region_x")),
         y_(s.at("region_y")),
         theta_(s.at("region_theta")),
-        samples_(Count(s, "samples", 1)),
-        seed_(static_cast<std::uint64_t>(Count(s, "seed", 0))) {}
+        samples_(WholeSetting(s, "samples", 1)),
+        seed_(static_cast<std::uint64_t>(WholeSetting(s, "seed", 0))) {}
 
  protected:
   EvalStatus Compute(const CableRobotModel& m, std::span<double> out) const override {
@@ -232,9 +219,9 @@ class WorkspaceArea final : public CableEvaluator {
                         {"disagreement_area_se", Quantity::kArea, "standard error of disagreement_area"}},
                        true),
         corners_(LoadCorners(s.at("load"), s.at("load_moment")[0])),
-        thetas_(Linspace(s.at("theta")[0], s.at("theta")[1], Count(s, "theta_steps", 1))),
-        samples_(Count(s, "samples", 1)),
-        seed_(static_cast<std::uint64_t>(Count(s, "seed", 0))) {}
+        thetas_(Linspace(s.at("theta")[0], s.at("theta")[1], WholeSetting(s, "theta_steps", 1))),
+        samples_(WholeSetting(s, "samples", 1)),
+        seed_(static_cast<std::uint64_t>(WholeSetting(s, "seed", 0))) {}
 
  protected:
   EvalStatus Compute(const CableRobotModel& m, std::span<double> out) const override {
@@ -349,8 +336,8 @@ EvaluatorSpec CableWorkspaceCoverageSpec() {
             CheckRegion(s);
             RequireNonNegative(s, "load");
             RequireNonNegative(s, "load_moment");
-            Count(s, "samples", 1);
-            Count(s, "seed", 0);
+            WholeSetting(s, "samples", 1);
+            WholeSetting(s, "seed", 0);
             return std::make_unique<Coverage>(s);
           }};
 }
@@ -366,12 +353,12 @@ EvaluatorSpec WorkspaceAreaSpec() {
            {"samples", Quantity::kDimensionless, {4000}, "Monte-Carlo samples (standard error ~1 % of the frame)"},
            {"seed", Quantity::kDimensionless, {1}, "seed of the samples"}},
           [](const Settings& s) {
-            RequireInterval(s, "theta");
-            Count(s, "theta_steps", 1);
+            RequireIntervalSetting(s, "theta");
+            WholeSetting(s, "theta_steps", 1);
             RequireNonNegative(s, "load");
             RequireNonNegative(s, "load_moment");
-            Count(s, "samples", 1);
-            Count(s, "seed", 0);
+            WholeSetting(s, "samples", 1);
+            WholeSetting(s, "seed", 0);
             return std::make_unique<WorkspaceArea>(s);
           }};
 }

@@ -44,14 +44,6 @@ std::string Deg(double rad) {
   return buf;
 }
 
-void RequireInterval(const Settings& s, const std::string& name) {
-  const auto& v = s.at(name);
-  if (!(v[0] <= v[1])) {
-    throw SettingError(name, name + " must be [lower, upper] with lower <= upper, got [" + Deg(v[0]) + ", " +
-                                 Deg(v[1]) + "] deg");
-  }
-}
-
 // Both GH evaluators compute values and gradients together: the gradient costs a few
 // dot products, so one code path serves Eval and EvalWithGradient.
 class GhEvaluator : public Evaluator {
@@ -197,7 +189,7 @@ EvaluatorSpec ManipulabilitySpec() {
           {{"flexion", Quantity::kAngle, {0.0, 135.0 * kDeg},
             "flexion interval [lower, upper] for min/mean |det J|"}},
           [](const Settings& s) {
-            RequireInterval(s, "flexion");
+            RequireIntervalSetting(s, "flexion");
             return std::make_unique<Manipulability>(s);
           }};
 }
@@ -211,8 +203,8 @@ EvaluatorSpec SingularFlexionAngleSpec() {
            {"motion_range", Quantity::kAngle, {0.0, 135.0 * kDeg},
             "required flexion range [lower, upper] that should stay free of singularities"}},
           [](const Settings& s) {
-            RequireInterval(s, "search");
-            RequireInterval(s, "motion_range");
+            RequireIntervalSetting(s, "search");
+            RequireIntervalSetting(s, "motion_range");
             return std::make_unique<SingularFlexionAngle>(s);
           }};
 }
