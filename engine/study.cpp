@@ -334,7 +334,10 @@ class StudyBuilder {
 
   void ReadDesign() {
     const std::vector<const toml::table*> tables = r_.Tables(root_, "design");
-    if (tables.empty()) r_.Error(root_.source(), "missing [[design]]: a study needs at least one design variable");
+    if (tables.empty()) {
+      r_.Error(root_.source(), "missing [[design]]: a study needs at least one design variable (or, to analyse a fixed "
+                               "robot, [[analysis]] tables instead)");
+    }
     toml::array* resolved = Resolved().get_as<toml::array>("design");
     for (std::size_t k = 0; k < tables.size(); ++k) {
       auto v = ReadDesignEntry(*tables[k], "[[design]] #" + std::to_string(k + 1));
@@ -993,6 +996,11 @@ Study ParseStudy(std::string_view text, const std::string& file_name) {
 }
 
 Study LoadStudy(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw StudyError({path.string() + ": cannot open the study file (" +
+                      (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file") + ")"});
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw StudyError({path.string() + ": cannot open the study file"});
   std::ostringstream text;

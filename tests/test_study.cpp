@@ -300,6 +300,12 @@ TEST(Study, UnreadableFile) {
   } catch (const StudyError& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/study.toml: cannot open"), std::string::npos);
   }
+  try {
+    LoadStudy(std::filesystem::temp_directory_path());
+    FAIL();
+  } catch (const StudyError& e) {
+    EXPECT_NE(std::string(e.what()).find("not a regular file"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
