@@ -211,7 +211,7 @@ std::string TableCsv(const AnalysisTable& t) {
 }
 
 // Is `a` at least as good as `b` in every metric and better in one?
-bool Dominates(const Study& s, const StudyProblem& p, const PointValue& a, const PointValue& b) {
+bool DominatesInMetrics(const Study& s, const StudyProblem& p, const PointValue& a, const PointValue& b) {
   bool strictly = false;
   for (const auto& [m, maximize] : s.dominance) {
     const double va = a.outputs[p.OutputIndex(m)], vb = b.outputs[p.OutputIndex(m)];
@@ -247,6 +247,214 @@ std::unique_ptr<Solver> MakeRunSolver(const Study& study, const StudyProblem& pr
   return MakeSolver(run.backend);
 }
 
+// What the runs leave for the summary's comparisons.
+struct Collected {
+  struct Best {
+    std::string label;
+    std::vector<double> x;
+    PointValue value;
+  };
+  std::vector<PointValue> candidates;  // every feasible non-probe evaluation, for dominance
+  std::vector<Best> feasible_bests;    // each run's best, when feasible
+  std::vector<FrontCandidate> front_pool;  // multi-objective: every feasible evaluation
+  bool any_failure = false;
+  bool any_feasible = false;
+};
+
+json MultiStartJson(const Study& study, const StudyProblem& problem, const SolverRun& run, const SolveResult& r,
+                    json& rj) {
+  json optima = json::array();
+  for (const auto& o : r.optima) {
+    const Evaluation& e = r.history[o.best_index];
+    json oj = PointJson(study, problem, "optimum", e.x, e.value, e.violation, e.feasible, run.options.constraint_tolerance);
+    oj["starts"] = o.starts.size();
+    optima.push_back(oj);
+  }
+  json starts = json::array();
+  for (const auto& lr : r.local_runs) {
+    json sj{{"start", DesignJson(study, lr.start)}, {"termination", TerminationName(lr.termination)},
+            {"evaluations", lr.evaluations}};
+    if (lr.best_index >= 0) {
+      sj["objective"] = r.history[lr.best_index].value.objective / study.objective.unit.to_si;
+      sj["feasible"] = r.history[lr.best_index].feasible;
+    }
+    starts.push_back(sj);
+  }
+  rj["distinct_optima"] = optima;
+  rj["starts"] = starts;
+  return rj;
+}
+
+// One run's summary entry; its evaluations go into `c` for the comparisons.
+json RunJson(const Study& study, const StudyProblem& problem, const SolverRun& run, const std::string& label,
+             const SolveResult& r, Collected& c) {
+  json rj{{"backend", label},
+          {"termination", TerminationName(r.termination)},
+          {"termination_text", TerminationText(r.termination)},
+          {"message", r.message},
+          {"evaluations", r.num_evaluations},
+          {"failed_evaluations", std::count_if(r.history.begin(), r.history.end(),
+                                               [](const Evaluation& e) { return !e.value.status.ok(); })},
+          {"wall_time_s", r.wall_seconds}};
+  if (r.has_best()) {
+    const Evaluation& b = r.best();
+    rj["best"] = PointJson(study, problem, label + " best", b.x, b.value, b.violation, b.feasible,
+                           run.options.constraint_tolerance);
+    c.any_feasible = c.any_feasible || b.feasible;
+    if (b.feasible) c.feasible_bests.push_back({label + " best", b.x, b.value});
+  }
+  if (run.backend == "grid") rj["feasible_region"] = FeasibleRegionJson(study, r);
+  if (run.backend == "multistart") MultiStartJson(study, problem, run, r, rj);
+  c.any_failure = c.any_failure || IsFailure(r.termination);
+  std::vector<std::size_t> mine;
+  for (const Evaluation& e : r.history) {
+    if (!e.feasible || e.for_gradient) continue;
+    c.candidates.push_back(e.value);
+    if (!study.objectives.empty()) {
+      mine.push_back(c.front_pool.size());
+      c.front_pool.push_back({label, e.x, e.value});
+    }
+  }
+  if (!study.objectives.empty()) rj["pareto_front_size"] = FrontOf(study, problem, c.front_pool, mine).size();
+  return rj;
+}
+
+// The reference design evaluated, and whether (and by what) it is dominated.
+json ReferenceJson(const Study& study, const StudyProblem& problem, const Collected& c, PointValue& v, json& dominance) {
+  const ReferencePoint& ref = *study.reference;
+  problem.Evaluate(ref.x, v);
+  double violation = 0.0;
+  for (std::size_t i = 0; v.status.ok() && i < study.constraints.size(); ++i) {
+    violation += std::max(0.0, study.constraints[i].lower - v.constraints[i]) +
+                 std::max(0.0, v.constraints[i] - study.constraints[i].upper);
+  }
+  const double tolerance = study.solvers.front().options.constraint_tolerance;
+  const bool feasible = v.status.ok() && violation <= tolerance;
+  json rp = PointJson(study, problem, ref.label, ref.x, v, violation, feasible, tolerance);
+  rp["reference"] = true;
+  if (!study.dominance.empty() && v.status.ok()) {
+    json metrics = json::array();
+    for (const auto& [m, maximize] : study.dominance) {
+      metrics.push_back({{"metric", m.label}, {"sense", maximize ? "maximize" : "minimize"}});
+    }
+    int count = 0;
+    for (const PointValue& cand : c.candidates) count += DominatesInMetrics(study, problem, cand, v) ? 1 : 0;
+    json by = json::array();
+    for (const auto& best : c.feasible_bests) {
+      if (DominatesInMetrics(study, problem, best.value, v)) by.push_back(best.label);
+    }
+    dominance = {{"reference", ref.label},
+                 {"metrics", metrics},
+                 {"dominated", count > 0},
+                 {"dominating_evaluations", count},
+                 {"feasible_evaluations", c.candidates.size()},
+                 {"dominated_by_reported_points", by}};
+  }
+  return rp;
+}
+
+// The Pareto front over every run's feasible evaluations, along the first objective.
+json ParetoJson(const Study& study, const StudyProblem& problem, const Collected& c, const PointValue* reference,
+                json& dominance) {
+  std::vector<std::size_t> all(c.front_pool.size());
+  std::iota(all.begin(), all.end(), std::size_t{0});
+  const std::vector<std::size_t> front = FrontOf(study, problem, c.front_pool, all);
+  json objectives = json::array();
+  for (const auto& [m, maximize] : study.objectives) {
+    objectives.push_back({{"metric", m.label}, {"sense", maximize ? "maximize" : "minimize"}});
+  }
+  json members = json::array();
+  for (std::size_t i : front) {
+    const FrontCandidate& fc = c.front_pool[i];
+    json values = json::object();
+    for (const auto& [m, maximize] : study.objectives) values[m.label] = fc.value.outputs[problem.OutputIndex(m)] / m.unit.to_si;
+    members.push_back({{"run", fc.run}, {"design", DesignJson(study, fc.x)}, {"objectives", values}});
+  }
+  const std::string first = study.objectives[0].first.label;
+  const bool first_max = study.objectives[0].second;
+  std::stable_sort(members.begin(), members.end(), [&](const json& a, const json& b) {
+    const double va = a["objectives"][first], vb = b["objectives"][first];
+    return first_max ? va > vb : va < vb;
+  });
+  if (reference && dominance.is_object()) {
+    // Which members of the front beat the reference in every objective at once.
+    const std::vector<double> fr = MinimisedObjectives(study, problem, *reference);
+    json by = json::array();
+    for (std::size_t i : front) {
+      if (Dominates(MinimisedObjectives(study, problem, c.front_pool[i].value), fr)) {
+        by.push_back({{"run", c.front_pool[i].run}, {"design", DesignJson(study, c.front_pool[i].x)}});
+      }
+    }
+    dominance["dominating_front_points"] = by;
+  }
+  return {{"method", study.pareto.method == ParetoSettings::Method::kWeightedSum ? "weighted_sum" : "epsilon_constraint"},
+          {"points", study.pareto.points},
+          {"objectives", objectives},
+          {"feasible_evaluations", c.front_pool.size()},
+          {"front", members}};
+}
+
+// Every analysis at the fixed robot, or at the reference and each run's best feasible
+// design; tables go to CSV files in `dir`.
+json AnalysesJson(const Study& study, const std::filesystem::path& dir, const Collected& c, bool& any_failure) {
+  std::vector<std::pair<std::string, std::vector<double>>> analysed;
+  if (study.design.empty()) {
+    analysed.emplace_back("fixed parameters", std::vector<double>{});
+  } else {
+    if (study.reference) analysed.emplace_back(study.reference->label, study.reference->x);
+    for (const auto& best : c.feasible_bests) analysed.emplace_back(best.label, best.x);
+  }
+  json analyses = json::array();
+  for (const AnalysisUse& use : study.analyses) {
+    for (const auto& [at, x] : analysed) {
+      std::vector<double> params = study.parameters;
+      for (std::size_t i = 0; i < x.size(); ++i) params[study.design[i].parameter] = x[i];
+      json aj{{"kind", use.spec->name}, {"at", at}};
+      try {
+        const AnalysisOutput result = use.analysis->Run(params);
+        json values = json::object();
+        for (const auto& [name, v] : result.values) values[name] = std::isfinite(v) ? json(v) : json(nullptr);
+        json files = json::array();
+        for (const AnalysisTable& table : result.tables) {
+          const std::string file = "analysis_" + Slug(use.spec->name) + "_" + Slug(at) + "_" + table.name + ".csv";
+          WriteAtomically(dir / file, TableCsv(table));
+          files.push_back(file);
+        }
+        aj["values"] = values;
+        aj["files"] = files;
+      } catch (const std::exception& e) {
+        aj["error"] = e.what();
+        any_failure = true;
+      }
+      analyses.push_back(aj);
+    }
+  }
+  return analyses;
+}
+
+json StudyHeaderJson(const Study& study, int threads, const std::string& started, const std::filesystem::path& dir) {
+  json summary{{"study",
+                {{"name", study.name}, {"description", study.description}, {"file", study.file},
+                 {"problem", study.problem->kind}, {"seed", study.seed}, {"threads", threads},
+                 {"rehabopt_version", REHABOPT_VERSION}, {"started_utc", started}, {"results_dir", dir.string()}}}};
+  json vars = json::array();
+  for (const auto& d : study.design) {
+    vars.push_back({{"name", d.name}, {"lower", d.lower / d.unit.to_si}, {"upper", d.upper / d.unit.to_si},
+                    {"initial", d.initial / d.unit.to_si}});
+  }
+  summary["design_variables"] = vars;
+  summary["objective"] = {{"metric", study.objective.label}, {"sense", study.maximize ? "maximize" : "minimize"}};
+  json cons = json::array();
+  for (const auto& con : study.constraints) {
+    const double u = con.metric.unit.to_si;
+    cons.push_back({{"metric", con.metric.label},
+                    {"lower", std::isfinite(con.lower) ? json(con.lower / u) : json(nullptr)},
+                    {"upper", std::isfinite(con.upper) ? json(con.upper / u) : json(nullptr)}});
+  }
+  summary["constraints"] = cons;
+  return summary;
+}
+
 }  // namespace
 
 StudyOutcome RunStudy(Study study, const RunOptions& options) {
@@ -277,11 +485,8 @@ StudyOutcome RunStudy(Study study, const RunOptions& options) {
   std::optional<EvaluationCsv> csv;  // an analysis study evaluates no designs
   if (!study.solvers.empty()) csv.emplace(outcome.results_dir / "evaluations.csv", study, problem);
 
+  Collected collected;
   json runs = json::array(), points = json::array();
-  std::vector<PointValue> candidates;  // every feasible non-probe evaluation, for dominance
-  std::vector<std::pair<std::string, PointValue>> feasible_bests;
-  std::vector<FrontCandidate> front_pool;  // multi-objective: every feasible evaluation
-  bool any_failure = false, any_feasible = false;
   for (const SolverRun& run : study.solvers) {
     const std::unique_ptr<Solver> solver = MakeRunSolver(study, problem, run);
     // Optimisers sweep the front of a multi-objective study; sampling back-ends just sample.
@@ -292,206 +497,34 @@ StudyOutcome RunStudy(Study study, const RunOptions& options) {
                : std::string()) +
         solver->name();
     const EvaluationObserver write = [&](const Evaluation& e) { csv->Write(label, e); };
-    SolveResult r = sweep ? ParetoSweep(study, problem, run.options,
-                                        [&] { return MakeRunSolver(study, problem, run); }, write)
-                          : solver->Solve(problem, run.options, write);
-    json rj{{"backend", label},
-            {"termination", TerminationName(r.termination)},
-            {"termination_text", TerminationText(r.termination)},
-            {"message", r.message},
-            {"evaluations", r.num_evaluations},
-            {"failed_evaluations", std::count_if(r.history.begin(), r.history.end(),
-                                                 [](const Evaluation& e) { return !e.value.status.ok(); })},
-            {"wall_time_s", r.wall_seconds}};
-    if (r.has_best()) {
-      const Evaluation& b = r.best();
-      rj["best"] = PointJson(study, problem, label + " best", b.x, b.value, b.violation, b.feasible,
-                             run.options.constraint_tolerance);
-      points.push_back(rj["best"]);
-      any_feasible = any_feasible || b.feasible;
-      if (b.feasible) feasible_bests.emplace_back(label + " best", b.value);
-    }
-    if (run.backend == "grid") rj["feasible_region"] = FeasibleRegionJson(study, r);
-    if (run.backend == "multistart") {
-      json optima = json::array();
-      for (const auto& o : r.optima) {
-        const Evaluation& e = r.history[o.best_index];
-        json oj = PointJson(study, problem, "optimum", e.x, e.value, e.violation, e.feasible,
-                            run.options.constraint_tolerance);
-        oj["starts"] = o.starts.size();
-        optima.push_back(oj);
-      }
-      json starts = json::array();
-      for (const auto& lr : r.local_runs) {
-        json sj{{"start", DesignJson(study, lr.start)}, {"termination", TerminationName(lr.termination)},
-                {"evaluations", lr.evaluations}};
-        if (lr.best_index >= 0) {
-          sj["objective"] = r.history[lr.best_index].value.objective / study.objective.unit.to_si;
-          sj["feasible"] = r.history[lr.best_index].feasible;
-        }
-        starts.push_back(sj);
-      }
-      rj["distinct_optima"] = optima;
-      rj["starts"] = starts;
-    }
-    any_failure = any_failure || IsFailure(r.termination);
-    if (!study.objectives.empty()) rj["pareto_front_size"] = 0;
-    std::vector<std::size_t> mine;
-    for (const Evaluation& e : r.history) {
-      if (e.feasible && !e.for_gradient) {
-        candidates.push_back(e.value);
-        if (!study.objectives.empty()) {
-          mine.push_back(front_pool.size());
-          front_pool.push_back({label, e.x, e.value});
-        }
-      }
-    }
-    if (!study.objectives.empty()) rj["pareto_front_size"] = FrontOf(study, problem, front_pool, mine).size();
-    runs.push_back(rj);
+    const SolveResult r = sweep ? ParetoSweep(study, problem, run.options,
+                                              [&] { return MakeRunSolver(study, problem, run); }, write)
+                                : solver->Solve(problem, run.options, write);
+    runs.push_back(RunJson(study, problem, run, label, r, collected));
+    if (runs.back().contains("best")) points.push_back(runs.back()["best"]);
   }
 
-  json summary{{"study",
-                {{"name", study.name}, {"description", study.description}, {"file", study.file},
-                 {"problem", study.problem->kind}, {"seed", study.seed}, {"threads", threads},
-                 {"rehabopt_version", REHABOPT_VERSION}, {"started_utc", started},
-                 {"results_dir", outcome.results_dir.string()}}}};
-  json vars = json::array();
-  for (const auto& d : study.design) {
-    vars.push_back({{"name", d.name}, {"lower", d.lower / d.unit.to_si}, {"upper", d.upper / d.unit.to_si},
-                    {"initial", d.initial / d.unit.to_si}});
-  }
-  summary["design_variables"] = vars;
-  summary["objective"] = {{"metric", study.objective.label}, {"sense", study.maximize ? "maximize" : "minimize"}};
-  json cons = json::array();
-  for (const auto& c : study.constraints) {
-    const double u = c.metric.unit.to_si;
-    cons.push_back({{"metric", c.metric.label},
-                    {"lower", std::isfinite(c.lower) ? json(c.lower / u) : json(nullptr)},
-                    {"upper", std::isfinite(c.upper) ? json(c.upper / u) : json(nullptr)}});
-  }
-  summary["constraints"] = cons;
+  json summary = StudyHeaderJson(study, threads, started, outcome.results_dir);
   summary["runs"] = runs;
-
   std::optional<PointValue> reference_value;
+  json dominance;
   if (study.reference) {
-    const ReferencePoint& ref = *study.reference;
     PointValue v;
-    problem.Evaluate(ref.x, v);
+    points.push_back(ReferenceJson(study, problem, collected, v, dominance));
     if (v.status.ok()) reference_value = v;
-    double violation = 0.0;
-    for (std::size_t i = 0; v.status.ok() && i < study.constraints.size(); ++i) {
-      violation += std::max(0.0, study.constraints[i].lower - v.constraints[i]) +
-                   std::max(0.0, v.constraints[i] - study.constraints[i].upper);
-    }
-    const double tolerance = study.solvers.front().options.constraint_tolerance;
-    const bool feasible = v.status.ok() && violation <= tolerance;
-    json rp = PointJson(study, problem, ref.label, ref.x, v, violation, feasible, tolerance);
-    rp["reference"] = true;
-    points.push_back(rp);
-    if (!study.dominance.empty() && v.status.ok()) {
-      json dom{{"reference", ref.label}};
-      json metrics = json::array();
-      for (const auto& [m, maximize] : study.dominance) {
-        metrics.push_back({{"metric", m.label}, {"sense", maximize ? "maximize" : "minimize"}});
-      }
-      dom["metrics"] = metrics;
-      int count = 0;
-      for (const PointValue& c : candidates) count += Dominates(study, problem, c, v) ? 1 : 0;
-      json by = json::array();
-      for (const auto& [label, best] : feasible_bests) {
-        if (Dominates(study, problem, best, v)) by.push_back(label);
-      }
-      dom["dominated"] = count > 0;
-      dom["dominating_evaluations"] = count;
-      dom["feasible_evaluations"] = candidates.size();
-      dom["dominated_by_reported_points"] = by;
-      summary["reference_dominance"] = dom;
-    }
   }
   summary["points"] = points;
   if (!study.objectives.empty()) {
-    std::vector<std::size_t> all(front_pool.size());
-    std::iota(all.begin(), all.end(), std::size_t{0});
-    const std::vector<std::size_t> front = FrontOf(study, problem, front_pool, all);
-    json objectives = json::array();
-    for (const auto& [m, maximize] : study.objectives) {
-      objectives.push_back({{"metric", m.label}, {"sense", maximize ? "maximize" : "minimize"}});
-    }
-    json members = json::array();
-    for (std::size_t i : front) {
-      const FrontCandidate& c = front_pool[i];
-      json values = json::object();
-      for (const auto& [m, maximize] : study.objectives) values[m.label] = c.value.outputs[problem.OutputIndex(m)] / m.unit.to_si;
-      members.push_back({{"run", c.run}, {"design", DesignJson(study, c.x)}, {"objectives", values}});
-    }
-    // Sorted along the first objective, best first.
-    const std::string first = study.objectives[0].first.label;
-    const bool first_max = study.objectives[0].second;
-    std::stable_sort(members.begin(), members.end(), [&](const json& a, const json& b) {
-      const double va = a["objectives"][first], vb = b["objectives"][first];
-      return first_max ? va > vb : va < vb;
-    });
-    summary["pareto"] = {{"method", study.pareto.method == ParetoSettings::Method::kWeightedSum ? "weighted_sum"
-                                                                                            : "epsilon_constraint"},
-                         {"points", study.pareto.points},
-                         {"objectives", objectives},
-                         {"feasible_evaluations", front_pool.size()},
-                         {"front", members}};
-    if (reference_value && summary.contains("reference_dominance")) {
-      // Which members of the front beat the reference in every objective at once.
-      const std::vector<double> fr = MinimisedObjectives(study, problem, *reference_value);
-      json by = json::array();
-      for (std::size_t i : front) {
-        if (Dominates(MinimisedObjectives(study, problem, front_pool[i].value), fr)) {
-          by.push_back({{"run", front_pool[i].run}, {"design", DesignJson(study, front_pool[i].x)}});
-        }
-      }
-      summary["reference_dominance"]["dominating_front_points"] = by;
-    }
+    summary["pareto"] = ParetoJson(study, problem, collected, reference_value ? &*reference_value : nullptr, dominance);
+  }
+  if (dominance.is_object()) summary["reference_dominance"] = dominance;
+  bool analysis_failed = false;
+  if (const json analyses = AnalysesJson(study, outcome.results_dir, collected, analysis_failed); !analyses.empty()) {
+    summary["analyses"] = analyses;
   }
 
-  // Analyses: at the fixed robot, or at the reference and at each run's best feasible design.
-  std::vector<std::pair<std::string, std::vector<double>>> analysed;
-  if (study.design.empty()) {
-    analysed.emplace_back("fixed parameters", std::vector<double>{});
-  } else {
-    if (study.reference) analysed.emplace_back(study.reference->label, study.reference->x);
-    for (const json& run : runs) {
-      if (!run.contains("best") || !run["best"].value("feasible", false)) continue;
-      std::vector<double> x;
-      for (const auto& d : study.design) x.push_back(run["best"]["design"][d.name].get<double>() * d.unit.to_si);
-      analysed.emplace_back(run["best"]["label"].get<std::string>(), x);
-    }
-  }
-  json analyses = json::array();
-  for (const AnalysisUse& use : study.analyses) {
-    for (const auto& [at, x] : analysed) {
-      std::vector<double> params = study.parameters;
-      for (std::size_t i = 0; i < x.size(); ++i) params[study.design[i].parameter] = x[i];
-      json aj{{"kind", use.spec->name}, {"at", at}};
-      try {
-        const AnalysisOutput result = use.analysis->Run(params);
-        json values = json::object();
-        for (const auto& [name, v] : result.values) values[name] = std::isfinite(v) ? json(v) : json(nullptr);
-        json files = json::array();
-        for (const AnalysisTable& table : result.tables) {
-          const std::string file = "analysis_" + Slug(use.spec->name) + "_" + Slug(at) + "_" + table.name + ".csv";
-          WriteAtomically(outcome.results_dir / file, TableCsv(table));
-          files.push_back(file);
-        }
-        aj["values"] = values;
-        aj["files"] = files;
-      } catch (const std::exception& e) {
-        aj["error"] = e.what();
-        any_failure = true;
-      }
-      analyses.push_back(aj);
-    }
-  }
-  if (!analyses.empty()) summary["analyses"] = analyses;
-
-  outcome.exit_code =
-      any_failure ? kExitSolverFailed : (any_feasible || study.solvers.empty() ? kExitOk : kExitNoFeasible);
+  const bool failed = collected.any_failure || analysis_failed;
+  outcome.exit_code = failed ? kExitSolverFailed : (collected.any_feasible || study.solvers.empty() ? kExitOk : kExitNoFeasible);
   summary["exit_code"] = outcome.exit_code;
   outcome.summary = summary;
   WriteAtomically(outcome.results_dir / "summary.json", summary.dump(2) + "\n");
