@@ -1,7 +1,10 @@
 add_library(rehabopt_problems
   common/units.cpp
+  common/dh.cpp
+  common/quintic.cpp
   registry.cpp
   exoskeleton/gh_joint.cpp
+  exoskeleton/arm.cpp
   cable_robot/planar_cable_robot.cpp
   cable_robot/tension.cpp
   cable_robot/gait.cpp)

@@ -12,6 +12,7 @@ endfunction()
 
 rehabopt_test(test_gh_joint test_gh_joint.cpp)
 rehabopt_test(test_gh_evaluators test_gh_evaluators.cpp)
+rehabopt_test(test_arm test_arm.cpp)
 rehabopt_test(test_cable_robot test_cable_robot.cpp)
 rehabopt_test(test_cable_studies test_cable_studies.cpp)
 rehabopt_test(test_solvers test_solvers.cpp)

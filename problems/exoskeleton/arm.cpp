@@ -1,0 +1,76 @@
+#include "problems/exoskeleton/arm.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <numbers>
+
+#include "problems/common/dh.hpp"
+
+namespace rehabopt::exoskeleton {
+namespace {
+constexpr double kDeg = std::numbers::pi / 180.0;
+}  // namespace
+
+const std::array<AnatomicalJoint, kArmJoints>& ArmJointTable() {
+  // Zeros: theta0 = [0, 28 pi / 45, -139 pi / 180, 0, 0, 0] (section 3.3). Ranges: Table 3's
+  // mechanism column, assigned by the motion each joint drives. The wrist's two joints take
+  // flexion/extension then adduction/abduction: the trajectory end (theta6 = 30 deg) lies in
+  // the flexion range (-40..40) and outside the abduction range (-40..20).
+  static const std::array<AnatomicalJoint, kArmJoints> table{{
+      {"girdle_protraction", 0.0, -30 * kDeg, 15 * kDeg},
+      {"shoulder_abduction", 112 * kDeg, -30 * kDeg, 120 * kDeg},
+      {"shoulder_flexion", -139 * kDeg, -45 * kDeg, 120 * kDeg},
+      {"shoulder_rotation", 0.0, -60 * kDeg, 75 * kDeg},
+      {"elbow_flexion", 0.0, 0.0, 130 * kDeg},
+      {"wrist_flexion", 0.0, -40 * kDeg, 40 * kDeg},
+      {"wrist_abduction", 0.0, -40 * kDeg, 20 * kDeg},
+  }};
+  return table;
+}
+
+void ArmForwardKinematics(const ArmDimensions& d, const ArmJoints& q, ArmPose& pose) {
+  const Eigen::Isometry3d t1 = DhTransform({0.0, d.base_height, d.shoulder_offset, -90 * kDeg}, 0.0);
+  // Row 2' (Eq. 15): the parallelogram translates the GH centre, frame 2' keeps frame 1's axes.
+  const double phi = d.link_angle + q[0];
+  Eigen::Isometry3d t2p = t1;
+  t2p.translate(Eigen::Vector3d(-d.clavicle * std::cos(phi), -d.clavicle * std::sin(phi), d.gh_height));
+  pose.parallelogram_rate = t1.linear() * Eigen::Vector3d(d.clavicle * std::sin(phi), -d.clavicle * std::cos(phi), 0.0);
+
+  const Eigen::Isometry3d t2 = t2p * DhTransform({-60 * kDeg, 0, 0, 135 * kDeg}, 0.0);
+  const Eigen::Isometry3d t3 = t2 * DhTransform({0, 0, 0, 69 * kDeg}, q[1]);
+  const Eigen::Isometry3d t4 = t3 * DhTransform({0, 0, 0, -90 * kDeg}, q[2]);
+  const Eigen::Isometry3d t5 = t4 * DhTransform({0, -d.upper_arm, 0, 90 * kDeg}, q[3]);
+  const Eigen::Isometry3d t7 = t5 * DhTransform({0, d.elbow_offset, 0, -90 * kDeg}, q[4]);
+  const Eigen::Isometry3d t8 = t7 * DhTransform({0, -d.forearm + d.forearm_slider, 0, 90 * kDeg}, 0.0);
+  const Eigen::Isometry3d t9 = t8 * DhTransform({0, -d.elbow_offset, 0, -90 * kDeg}, q[5]);
+  const Eigen::Isometry3d t10 = t9 * DhTransform({0, 0, 0, 0}, q[6]);
+  pose.handle = t10 * DhTransform({0, d.handle, 0, 0}, 0.0);
+  pose.gh_centre = t2p.translation();
+  pose.elbow = t5.translation();
+  pose.wrist = t10.translation();
+  // Joint i turns about the z axis of the frame before it; the parallelogram translates.
+  const Eigen::Isometry3d* before[kArmJoints] = {&t1, &t2, &t3, &t4, &t5, &t8, &t9};
+  for (int i = 0; i < kArmJoints; ++i) {
+    pose.axes[i] = before[i]->linear().col(2);
+    pose.origins[i] = before[i]->translation();
+  }
+}
+
+Eigen::Matrix<double, 6, kArmJoints> ArmJacobian(const ArmPose& pose) {
+  Eigen::Matrix<double, 6, kArmJoints> j;
+  j.col(0) << pose.parallelogram_rate, Eigen::Vector3d::Zero();
+  const Eigen::Vector3d p = pose.handle.translation();
+  for (int i = 1; i < kArmJoints; ++i) {
+    j.col(i) << pose.axes[i].cross(p - pose.origins[i]), pose.axes[i];
+  }
+  return j;
+}
+
+ArmDexterity Dexterity(const Eigen::Matrix<double, 6, kArmJoints>& jacobian) {
+  // The singular values of J are the square roots of the eigenvalues of J J^T (6 x 6).
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(jacobian * jacobian.transpose());
+  const Eigen::Matrix<double, 6, 1> s = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt();  // ascending
+  return {s.prod(), s[0] > 0 ? s[5] / s[0] : INFINITY};
+}
+
+}  // namespace rehabopt::exoskeleton

@@ -1,0 +1,63 @@
+#pragma once
+// The whole 7-DOF exoskeleton (paper 000, section 3.1, Table 2, Eqs. 14-18), standard
+// D-H with the parallelogram row 2' of Eq. 15 (a translation of the GH centre, no
+// rotation). Active joints, in order: the parallelogram (Table 2's theta2: shoulder-girdle
+// protraction/retraction), theta3, theta4, theta5 (the offset GH joint), theta7 (elbow),
+// theta9, theta10 (wrist). Table 2 has no row 6; its rows 7 and 9 carry the elbow's offset
+// l9 out and back. Every length the paper does not print is an assumption of the study file.
+#include <Eigen/Geometry>
+#include <array>
+
+namespace rehabopt::exoskeleton {
+
+inline constexpr int kArmJoints = 7;
+using ArmJoints = std::array<double, kArmJoints>;
+
+struct ArmDimensions {  // SI
+  double base_height = 0.0;      // l1 + d1: row 1's d
+  double shoulder_offset = 0.0;  // 0.5 l3 + l5: row 1's a
+  double clavicle = 0.0;         // l_sg: the parallelogram's link
+  double link_angle = 0.0;       // g: the link's angle to the sagittal axis at theta2 = 0
+  double gh_height = 0.0;        // l4 + (0.5 l3 + l5) tan(beta) / cos(alpha): Eq. 15's z
+  double upper_arm = 0.0;        // l6
+  double forearm = 0.0;          // l7
+  double elbow_offset = 0.0;     // l9
+  double forearm_slider = 0.0;   // d2 (a passive slider, locked in the analysis)
+  double handle = 0.0;           // d3: wrist centre to the handle frame 11
+};
+
+struct ArmPose {
+  Eigen::Isometry3d handle;      // frame 11 in the base frame
+  Eigen::Vector3d gh_centre;     // origin of frames 2', 2, 3, 4
+  Eigen::Vector3d elbow;         // origin of frame 5
+  Eigen::Vector3d wrist;         // origin of frames 9, 10
+  std::array<Eigen::Vector3d, kArmJoints> axes;     // each active joint's axis (base frame)
+  std::array<Eigen::Vector3d, kArmJoints> origins;  // a point on it
+  Eigen::Vector3d parallelogram_rate;               // d gh_centre / d theta2
+};
+
+// q: the seven active joints' D-H angles (rad).
+void ArmForwardKinematics(const ArmDimensions& dims, const ArmJoints& q, ArmPose& pose);
+
+// Geometric Jacobian of the handle frame (rows: linear velocity, then angular velocity).
+Eigen::Matrix<double, 6, kArmJoints> ArmJacobian(const ArmPose& pose);
+
+// sqrt(det(J J^T)) and the 2-norm condition number of J.
+struct ArmDexterity {
+  double manipulability;
+  double condition_number;
+};
+ArmDexterity Dexterity(const Eigen::Matrix<double, 6, kArmJoints>& jacobian);
+
+// The mapping between anatomical angles and D-H angles: D-H = anatomical + zero, where
+// `zero` is the D-H posture of the paper's trajectory start theta0 (section 3.3, the arm
+// hanging, palm facing the body; Table 3's measurement posture). theta0 lists six values
+// for seven joints: the wrist's last one is taken as 0.
+struct AnatomicalJoint {
+  const char* name;
+  double zero;            // D-H angle at anatomical zero, rad
+  double lower, upper;    // mechanism range (Table 3), anatomical, rad
+};
+const std::array<AnatomicalJoint, kArmJoints>& ArmJointTable();
+
+}  // namespace rehabopt::exoskeleton

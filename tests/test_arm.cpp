@@ -1,0 +1,161 @@
+// The 7-DOF exoskeleton chain (Table 2) and quintic trajectories (Eqs. 19-20): finite
+// differences, distances the chain must keep, the GH joint of issue 2 inside the chain,
+// an independent linear solve and the closed-form peaks of a rest-to-rest quintic.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "problems/common/quintic.hpp"
+#include "problems/exoskeleton/arm.hpp"
+#include "problems/exoskeleton/gh_joint.hpp"
+
+namespace rehabopt::exoskeleton {
+namespace {
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+ArmDimensions SomeDimensions() {
+  ArmDimensions d;
+  d.base_height = 0.2, d.shoulder_offset = 0.15, d.clavicle = 0.14, d.link_angle = 0.3, d.gh_height = 0.1;
+  d.upper_arm = 0.32, d.forearm = 0.245, d.elbow_offset = 0.05, d.forearm_slider = 0.01, d.handle = 0.08;
+  return d;
+}
+
+ArmJoints Random(std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-std::numbers::pi, std::numbers::pi);
+  ArmJoints q;
+  for (double& v : q) v = u(rng);
+  return q;
+}
+
+Eigen::Vector3d Vee(const Eigen::Matrix3d& w) { return {w(2, 1), w(0, 2), w(1, 0)}; }
+
+TEST(Arm, JacobianMatchesFiniteDifferences) {
+  std::mt19937 rng(1);
+  const ArmDimensions d = SomeDimensions();
+  ArmPose pose, plus, minus;
+  for (int trial = 0; trial < 50; ++trial) {
+    const ArmJoints q = Random(rng);
+    ArmForwardKinematics(d, q, pose);
+    const auto j = ArmJacobian(pose);
+    const double h = 1e-6;
+    for (int i = 0; i < kArmJoints; ++i) {
+      ArmJoints qp = q, qm = q;
+      qp[i] += h, qm[i] -= h;
+      ArmForwardKinematics(d, qp, plus);
+      ArmForwardKinematics(d, qm, minus);
+      const Eigen::Vector3d v = (plus.handle.translation() - minus.handle.translation()) / (2 * h);
+      const Eigen::Vector3d w = Vee((plus.handle.linear() - minus.handle.linear()) / (2 * h) * pose.handle.linear().transpose());
+      EXPECT_LT((v - j.col(i).head<3>()).norm(), 1e-8) << trial << " joint " << i;
+      EXPECT_LT((w - j.col(i).tail<3>()).norm(), 1e-8) << trial << " joint " << i;
+    }
+  }
+}
+
+TEST(Arm, KeepsItsLinkLengthsAndTheParallelogramOnlyTranslates) {
+  std::mt19937 rng(2);
+  const ArmDimensions d = SomeDimensions();
+  ArmPose pose, moved;
+  for (int trial = 0; trial < 50; ++trial) {
+    const ArmJoints q = Random(rng);
+    ArmForwardKinematics(d, q, pose);
+    EXPECT_NEAR((pose.elbow - pose.gh_centre).norm(), d.upper_arm, 1e-12);
+    EXPECT_NEAR((pose.wrist - pose.elbow).norm(), d.forearm - d.forearm_slider, 1e-12);  // the l9 offsets cancel
+    EXPECT_NEAR((pose.handle.translation() - pose.wrist).norm(), d.handle, 1e-12);
+    ArmJoints q2 = q;
+    q2[0] += 0.4;  // Eq. 4: the parallelogram moves the GH centre, turns nothing
+    ArmForwardKinematics(d, q2, moved);
+    EXPECT_LT((moved.handle.linear() - pose.handle.linear()).norm(), 1e-12);
+    EXPECT_LT(((moved.handle.translation() - pose.handle.translation()) - (moved.gh_centre - pose.gh_centre)).norm(), 1e-12);
+    EXPECT_NEAR((moved.gh_centre - pose.gh_centre).norm(), 2 * d.clavicle * std::sin(0.2), 1e-12);
+  }
+}
+
+// The GH joint inside the chain: its three axes give det = -sin(69 deg) sin(theta4), so
+// mu_max = sin 69 deg against issue 2's 0.9354 for (30, 45) deg (Table 2 rounds the 69.3 deg
+// between axes 1 and 2), and the singularity sits at D-H theta4 = 0, i.e. 139 deg of
+// flexion from the start posture theta0 -- the paper's 139 deg.
+TEST(Arm, ContainsTheOffsetGhJoint) {
+  std::mt19937 rng(3);
+  const ArmDimensions d = SomeDimensions();
+  ArmPose pose;
+  for (int trial = 0; trial < 50; ++trial) {
+    const ArmJoints q = Random(rng);
+    ArmForwardKinematics(d, q, pose);
+    Eigen::Matrix3d gh;
+    gh << pose.axes[1], pose.axes[2], pose.axes[3];
+    EXPECT_NEAR(gh.determinant(), -std::sin(69 * kDeg) * std::sin(q[2]), 1e-12) << trial;
+  }
+  const double mu_gh = GhFlexionDeterminant(GhJointModel::WithOffsetAxis1(30 * kDeg, 45 * kDeg)).Amplitude();
+  EXPECT_NEAR(std::sin(69 * kDeg), mu_gh, 0.002);
+  // The angle between GH axes 1 and 2 of issue 2's model: acos(sin a cos b).
+  EXPECT_NEAR(std::acos(std::sin(30 * kDeg) * std::cos(45 * kDeg)) / kDeg, 69.3, 0.05);
+  const AnatomicalJoint& flexion = ArmJointTable()[2];
+  EXPECT_NEAR((0.0 - flexion.zero) / kDeg, 139.0, 1e-12);
+  EXPECT_GT((0.0 - flexion.zero), flexion.upper);  // beyond the mechanism's 120 deg: no singularity in range
+}
+
+TEST(Quintic, BoundaryConditionsAndAnIndependentSolve) {
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(-2, 2);
+  for (int trial = 0; trial < 100; ++trial) {
+    const QuinticState s{u(rng), u(rng), u(rng)}, e{u(rng), u(rng), u(rng)};
+    const double T = 0.5 + std::abs(u(rng));
+    const QuinticSegment seg(s, e, T);
+    const QuinticState a = seg.At(0), b = seg.At(T);
+    EXPECT_NEAR(a.position, s.position, 1e-12);
+    EXPECT_NEAR(a.velocity, s.velocity, 1e-12);
+    EXPECT_NEAR(a.acceleration, s.acceleration, 1e-12);
+    EXPECT_NEAR(b.position, e.position, 1e-12);
+    EXPECT_NEAR(b.velocity, e.velocity, 1e-12);
+    EXPECT_NEAR(b.acceleration, e.acceleration, 1e-12);
+    // The six conditions as a linear system, solved independently of Eq. 20.
+    Eigen::Matrix<double, 6, 6> m = Eigen::Matrix<double, 6, 6>::Zero();
+    for (int k = 0; k < 6; ++k) {
+      m(0, k) = k == 0, m(1, k) = k == 1, m(2, k) = k == 2 ? 2 : 0;
+      m(3, k) = std::pow(T, k);
+      m(4, k) = k * std::pow(T, k - 1);
+      m(5, k) = k * (k - 1) * std::pow(T, k - 2);
+    }
+    Eigen::Matrix<double, 6, 1> rhs;
+    rhs << s.position, s.velocity, s.acceleration, e.position, e.velocity, e.acceleration;
+    const Eigen::Matrix<double, 6, 1> c = m.fullPivLu().solve(rhs);
+    for (int k = 0; k < 6; ++k) EXPECT_NEAR(seg.coefficients()[k], c[k], 1e-9 * (1 + std::abs(c[k])));
+  }
+}
+
+TEST(Quintic, RestToRestPeaksHaveClosedForms) {
+  // The paper's case: 5 s, zero end velocities and accelerations. Peak speed 15/8 h/T at
+  // T/2, peak acceleration 10 / sqrt(3) h / T^2 at T/2 -+ T/(2 sqrt 3).
+  const double h = 1.3, T = 5.0;
+  const QuinticSegment seg({0.2, 0, 0}, {0.2 + h, 0, 0}, T);
+  double vmax = 0, amax = 0;
+  for (int k = 0; k <= 100000; ++k) {
+    const QuinticState st = seg.At(T * k / 100000);
+    vmax = std::max(vmax, std::abs(st.velocity));
+    amax = std::max(amax, std::abs(st.acceleration));
+  }
+  EXPECT_NEAR(vmax, 15.0 / 8.0 * h / T, 1e-9);
+  EXPECT_NEAR(amax, 10.0 / std::sqrt(3.0) * h / (T * T), 1e-7);
+}
+
+TEST(Quintic, PathsAreSmoothThroughViaPoints) {
+  const QuinticPath path({0, 1, 2.5, 4}, {0, 1, 0.5, 2}, 0.1, -0.2, 0.3, 0);
+  for (double t : {1.0, 2.5}) {
+    const QuinticState l = path.At(t - 1e-9), r = path.At(t + 1e-9);
+    EXPECT_NEAR(l.position, r.position, 1e-8);
+    EXPECT_NEAR(l.velocity, r.velocity, 1e-7);
+    EXPECT_NEAR(l.acceleration, r.acceleration, 1e-6);
+  }
+  EXPECT_NEAR(path.At(1.0).position, 1.0, 1e-12);
+  EXPECT_NEAR(path.At(1.0).velocity, 0.0, 1e-12);  // the path turns back there
+  EXPECT_NEAR(path.At(0).velocity, 0.1, 1e-12);
+  EXPECT_NEAR(path.At(0).acceleration, 0.3, 1e-12);
+  EXPECT_NEAR(path.At(4).velocity, -0.2, 1e-12);
+  EXPECT_THROW(QuinticPath({0, 1, 1}, {0, 1, 2}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace rehabopt::exoskeleton
