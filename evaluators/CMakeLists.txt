@@ -2,6 +2,7 @@ add_library(rehabopt_evaluators
   evaluator.cpp
   registry.cpp
   exoskeleton/gh_evaluators.cpp
+  exoskeleton/arm_analyses.cpp
   cable_robot/cable_evaluators.cpp
   cable_robot/cable_analyses.cpp
   cable_robot/workspace_tests.cpp

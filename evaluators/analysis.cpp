@@ -1,11 +1,14 @@
 #include "evaluators/analysis.hpp"
 
 #include "evaluators/cable_robot/cable_analyses.hpp"
+#include "evaluators/exoskeleton/arm_analyses.hpp"
 
 namespace rehabopt {
 
 const std::vector<AnalysisSpec>& AnalysisRegistry() {
   static const std::vector<AnalysisSpec> registry{
+      exoskeleton::ArmWorkspaceAnalysisSpec(),
+      exoskeleton::ArmTrajectoryAnalysisSpec(),
       cable_robot::GaitAnalysisSpec(),
       cable_robot::WorkspaceAnalysisSpec(),
       cable_robot::OrientationRangeAnalysisSpec(),

@@ -2,12 +2,14 @@
 // differences, distances the chain must keep, the GH joint of issue 2 inside the chain,
 // an independent linear solve and the closed-form peaks of a rest-to-rest quintic.
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include <Eigen/Dense>
 #include <cmath>
 #include <numbers>
 #include <random>
 
+#include "evaluators/analysis.hpp"
 #include "problems/common/quintic.hpp"
 #include "problems/exoskeleton/arm.hpp"
 #include "problems/exoskeleton/gh_joint.hpp"
@@ -155,6 +157,74 @@ TEST(Quintic, PathsAreSmoothThroughViaPoints) {
   EXPECT_NEAR(path.At(0).acceleration, 0.3, 1e-12);
   EXPECT_NEAR(path.At(4).velocity, -0.2, 1e-12);
   EXPECT_THROW(QuinticPath({0, 1, 1}, {0, 1, 2}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace rehabopt::exoskeleton
+
+
+namespace rehabopt::exoskeleton {
+namespace {
+
+// The study files' dimensions (exo_workspace.toml), SI, in the problem's parameter order.
+const std::vector<double> kStudyArm{0.0, 0.15, 0.15, 0.0, 0.0, 0.3215, 0.2435, 0.05, 0.0, 0.08};
+
+AnalysisOutput RunArm(const std::string& kind, Settings overrides = {}) {
+  const AnalysisSpec* spec = FindAnalysis(kind);
+  Settings s;
+  for (const auto& ss : spec->settings) s[ss.name] = ss.default_value;
+  for (auto& [k, v] : overrides) s[k] = v;
+  return spec->make(s)->Run(kStudyArm);
+}
+
+std::map<std::string, double> ValuesOf(const AnalysisOutput& o) { return {o.values.begin(), o.values.end()}; }
+
+TEST(ArmAnalyses, PaperTrajectoryPeaksAreTheQuinticClosedForms) {
+  const AnalysisOutput out = RunArm("exoskeleton.trajectory");
+  const auto v = ValuesOf(out);
+  const double start[7] = {0, 112, -139, 0, 0, 0, 0}, end[7] = {15, 158, -83, 0, 45, 30, 0};
+  for (int i = 0; i < 7; ++i) {
+    const double h = std::abs(end[i] - start[i]);
+    EXPECT_NEAR(v.at("peak_speed_joint" + std::to_string(i + 1) + "_deg_s"), 15.0 / 8.0 * h / 5.0, 1e-9) << i;
+    // Sampled every 10 ms: the acceleration peaks fall between samples.
+    EXPECT_NEAR(v.at("peak_acceleration_joint" + std::to_string(i + 1) + "_deg_s2"), 10.0 / std::sqrt(3.0) * h / 25.0,
+                1e-3 * (1 + h)) << i;
+  }
+  EXPECT_EQ(v.at("within_mechanism_ranges"), 1.0);
+  const AnalysisTable& t = out.tables.at(0);
+  for (int i = 0; i < 7; ++i) {  // the boundary conditions, exactly
+    EXPECT_NEAR(t.rows.front()[1 + i], start[i], 1e-12);
+    EXPECT_NEAR(t.rows.back()[1 + i], end[i], 1e-12);
+    EXPECT_NEAR(t.rows.front()[8 + i], 0.0, 1e-12);
+    EXPECT_NEAR(t.rows.back()[8 + i], 0.0, 1e-12);
+    EXPECT_NEAR(t.rows.front()[15 + i], 0.0, 1e-12);
+    EXPECT_NEAR(t.rows.back()[15 + i], 0.0, 1e-12);
+  }
+}
+
+TEST(ArmAnalyses, WorkspaceExtentsGrowTowardTheirSupremumAndDoNotDependOnThreads) {
+  double previous = -INFINITY;
+  for (double n : {1e3, 1e4, 1e5}) {
+    const auto v = ValuesOf(RunArm("exoskeleton.workspace", {{"samples", {n}}}));
+    // Sample sets are nested (the first n samples do not depend on the total): the max only grows.
+    EXPECT_GE(v.at("max_x_from_gh_mm"), previous);
+    previous = v.at("max_x_from_gh_mm");
+    // And no sample reaches beyond the arm's full length.
+    for (const char* a : {"x", "y", "z"}) {
+      EXPECT_LE(v.at(std::string("max_") + a + "_from_gh_mm"), (0.3215 + 0.2435 + 0.08) * 1e3 + 1e-6);
+    }
+  }
+  AnalysisOutput one, two;
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+    one = RunArm("exoskeleton.workspace");
+  }
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
+    two = RunArm("exoskeleton.workspace");
+  }
+  EXPECT_EQ(one.values, two.values);
+  EXPECT_EQ(one.tables.at(0).rows, two.tables.at(0).rows);
 }
 
 }  // namespace

@@ -212,6 +212,24 @@ TEST_F(Cli, TableSummaryNamesEveryRun) {
   EXPECT_NE(r.err.find("results written to"), std::string::npos);
 }
 
+TEST_F(Cli, EveryShippedStudyChecksAndTheExoskeletonOnesRun) {
+  int studies = 0;
+  for (const auto& f : fs::directory_iterator(std::string(REHABOPT_SOURCE_DIR) + "/studies")) {
+    if (f.path().extension() != ".toml") continue;
+    ++studies;
+    EXPECT_EQ(Run("check " + f.path().string()).exit_code, 0) << f.path();
+  }
+  EXPECT_GE(studies, 8);
+  for (const char* study : {"exo_workspace.toml", "exo_trajectory.toml"}) {
+    const Result r = Run("run " + Study(study) + " --format json --output-dir " + results().string());
+    ASSERT_EQ(r.exit_code, 0) << study << r.err;
+    const json s = json::parse(r.out);
+    ASSERT_EQ(s["analyses"].size(), 1u);
+    const fs::path dir = s["study"]["results_dir"].get<std::string>();
+    EXPECT_TRUE(fs::exists(dir / s["analyses"][0]["files"][0].get<std::string>())) << study;
+  }
+}
+
 TEST_F(Cli, CheckAndListAndHelp) {
   EXPECT_EQ(Run("check " + Study("exo_gh_paper.toml")).exit_code, 0);
   const Result list = Run("list");

@@ -1,0 +1,19 @@
+#pragma once
+// Analyses of the whole exoskeleton (problem "exoskeleton.arm").
+#include "evaluators/analysis.hpp"
+#include "problems/exoskeleton/arm.hpp"
+
+namespace rehabopt::exoskeleton {
+
+// The arm of a parameter vector (ordered as the problem's parameters).
+ArmDimensions ArmFrom(std::span<const double> params);
+
+// `exoskeleton.workspace` (section 3.2, Fig. 9): Monte-Carlo samples of the joints,
+// uniform in Table 3's mechanism ranges; the handle's point cloud, and its farthest
+// positive and negative reach along x, y, z from the base and from the GH centre.
+AnalysisSpec ArmWorkspaceAnalysisSpec();
+// `exoskeleton.trajectory` (section 3.3, Fig. 10): quintic joint trajectories from start
+// to end D-H angles, with joint angles, speeds, accelerations and the handle's path.
+AnalysisSpec ArmTrajectoryAnalysisSpec();
+
+}  // namespace rehabopt::exoskeleton
