@@ -9,6 +9,7 @@ const std::vector<AnalysisSpec>& AnalysisRegistry() {
   static const std::vector<AnalysisSpec> registry{
       exoskeleton::ArmWorkspaceAnalysisSpec(),
       exoskeleton::ArmTrajectoryAnalysisSpec(),
+      exoskeleton::MobilityAnalysisSpec(),
       cable_robot::GaitAnalysisSpec(),
       cable_robot::WorkspaceAnalysisSpec(),
       cable_robot::OrientationRangeAnalysisSpec(),

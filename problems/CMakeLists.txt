@@ -2,6 +2,7 @@ add_library(rehabopt_problems
   common/units.cpp
   common/dh.cpp
   common/quintic.cpp
+  common/mobility.cpp
   registry.cpp
   exoskeleton/gh_joint.cpp
   exoskeleton/arm.cpp

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "evaluators/analysis.hpp"
+#include "problems/common/mobility.hpp"
 #include "problems/common/quintic.hpp"
 #include "problems/exoskeleton/arm.hpp"
 #include "problems/exoskeleton/gh_joint.hpp"
@@ -229,3 +230,28 @@ TEST(ArmAnalyses, WorkspaceExtentsGrowTowardTheirSupremumAndDoNotDependOnThreads
 
 }  // namespace
 }  // namespace rehabopt::exoskeleton
+
+
+namespace rehabopt {
+namespace {
+
+// Section 1.2: the shoulder loop (F_s = 4, f_k = 8, l = 1) needs 2 passive DOF, the whole
+// exoskeleton-arm system (F_w = 7, f_k = 15, l = 2) needs 4.
+TEST(Mobility, ReproducesThePapersPassiveJointCounts) {
+  EXPECT_EQ(PassiveDofNeeded(4, 8, 1), 2);
+  EXPECT_EQ(PassiveDofNeeded(7, 15, 2), 4);
+  // The same from the chains themselves. Shoulder loop: the exoskeleton's 4 active
+  // revolutes and 2 passive sliders, the human GH (3) and girdle elevation (1) -- one loop
+  // of 8 joints and 8 links: F = 4 + 2 + 4 - 6 = 4.
+  const MobilityChain shoulder{{1, 1, 1, 1, 1, 1, 3, 1}, 8, 6};
+  EXPECT_EQ(IndependentLoops(shoulder), 1);
+  EXPECT_EQ(Mobility(shoulder), 4);
+  // A planar four-bar: 1 DOF; a planar five-bar: 2.
+  EXPECT_EQ(Mobility({{1, 1, 1, 1}, 4, 3}), 1);
+  EXPECT_EQ(Mobility({{1, 1, 1, 1, 1}, 5, 3}), 2);
+  EXPECT_THROW(PassiveDofNeeded(1, 10, 1), std::invalid_argument);
+  EXPECT_THROW(IndependentLoops({{1}, 5, 6}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace rehabopt

@@ -224,9 +224,13 @@ TEST_F(Cli, EveryShippedStudyChecksAndTheExoskeletonOnesRun) {
     const Result r = Run("run " + Study(study) + " --format json --output-dir " + results().string());
     ASSERT_EQ(r.exit_code, 0) << study << r.err;
     const json s = json::parse(r.out);
-    ASSERT_EQ(s["analyses"].size(), 1u);
+    ASSERT_GE(s["analyses"].size(), 1u);
     const fs::path dir = s["study"]["results_dir"].get<std::string>();
     EXPECT_TRUE(fs::exists(dir / s["analyses"][0]["files"][0].get<std::string>())) << study;
+    if (std::string(study) == "exo_workspace.toml") {  // the paper's passive-joint counts
+      EXPECT_EQ(s["analyses"][1]["values"]["passive_dof_shoulder"], 2);
+      EXPECT_EQ(s["analyses"][1]["values"]["passive_dof_system"], 4);
+    }
   }
 }
 

@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "evaluators/monte_carlo.hpp"
+#include "problems/common/mobility.hpp"
 #include "problems/common/quintic.hpp"
 
 namespace rehabopt::exoskeleton {
@@ -130,6 +131,32 @@ class Trajectory final : public Analysis {
   int samples_;
 };
 
+// Eq. 2 for the shoulder loop and the whole system; the counts are the study's settings.
+class Mobility final : public Analysis {
+ public:
+  explicit Mobility(const Settings& s) {
+    for (const char* loop : {"shoulder", "system"}) {
+      const std::string l(loop);
+      counts_.push_back({l, WholeSetting(s, l + "_mobility", 0), WholeSetting(s, l + "_known_dof", 0),
+                         WholeSetting(s, l + "_loops", 0)});
+    }
+  }
+  AnalysisOutput Run(std::span<const double>) const override {
+    AnalysisOutput out;
+    for (const auto& c : counts_) {
+      out.values.emplace_back("passive_dof_" + c.name, PassiveDofNeeded(c.mobility, c.known, c.loops));
+    }
+    return out;
+  }
+
+ private:
+  struct Loop {
+    std::string name;
+    int mobility, known, loops;
+  };
+  std::vector<Loop> counts_;
+};
+
 }  // namespace
 
 ArmDimensions ArmFrom(std::span<const double> p) {
@@ -146,6 +173,19 @@ AnalysisSpec ArmWorkspaceAnalysisSpec() {
           {{"samples", Quantity::kDimensionless, {20000}, "samples (the paper's 20,000)"},
            {"seed", Quantity::kDimensionless, {1}, "seed of the samples"}},
           [](const Settings& s) { return std::make_unique<Workspace>(s); }};
+}
+
+AnalysisSpec MobilityAnalysisSpec() {
+  return {"exoskeleton.mobility",
+          "passive DOF each human-machine closed chain needs (Hunt's formula, Eqs. 1-2)",
+          "exoskeleton.arm",
+          {{"shoulder_mobility", Quantity::kDimensionless, {4}, "F_s: DOF the shoulder loop must keep"},
+           {"shoulder_known_dof", Quantity::kDimensionless, {8}, "f_k of the shoulder loop"},
+           {"shoulder_loops", Quantity::kDimensionless, {1}, "independent loops of the shoulder chain"},
+           {"system_mobility", Quantity::kDimensionless, {7}, "F_w: DOF the whole system must keep"},
+           {"system_known_dof", Quantity::kDimensionless, {15}, "f_k of the whole system"},
+           {"system_loops", Quantity::kDimensionless, {2}, "independent loops of the whole system"}},
+          [](const Settings& s) { return std::make_unique<Mobility>(s); }};
 }
 
 AnalysisSpec ArmTrajectoryAnalysisSpec() {

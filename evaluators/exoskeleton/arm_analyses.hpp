@@ -15,5 +15,7 @@ AnalysisSpec ArmWorkspaceAnalysisSpec();
 // `exoskeleton.trajectory` (section 3.3, Fig. 10): quintic joint trajectories from start
 // to end D-H angles, with joint angles, speeds, accelerations and the handle's path.
 AnalysisSpec ArmTrajectoryAnalysisSpec();
+// `exoskeleton.mobility` (section 1.2): the passive DOF of each closed chain, Eq. 2.
+AnalysisSpec MobilityAnalysisSpec();
 
 }  // namespace rehabopt::exoskeleton
