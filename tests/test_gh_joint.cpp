@@ -65,7 +65,7 @@ TEST(GhJoint, DeterminantFromGeometryIsEquation11) {
 
 // Eq. 10 as printed: columns 1 and 2 follow from the geometry; column 3 does not
 // (docs/gh-joint.md). Its determinant, Eq. 11, is right all the same.
-TEST(GhJoint, PrintedEquation10ColumnsOneAndTwoAgreeColumnThreeIsATypo) {
+TEST(GhJoint, PrintedEquation10AgreesButForA13AndA33) {
   const double a = 30 * kDeg, b = 45 * kDeg, t1 = 0.7, t2 = 1.1;
   const double ca = std::cos(a), sa = std::sin(a), cb = std::cos(b), sb = std::sin(b);
   const double c1 = std::cos(t1), s1 = std::sin(t1), c2 = std::cos(t2), s2 = std::sin(t2);
@@ -79,6 +79,10 @@ TEST(GhJoint, PrintedEquation10ColumnsOneAndTwoAgreeColumnThreeIsATypo) {
   const double printed_a13 = -c2 * (cb * sa * s1 + ca * cb * sb * (c1 - 1)) -
                              s2 * (cb * sa * s1 - ca * cb * sb * (c1 - 1));
   EXPECT_GT(std::abs(j(0, 2) - printed_a13), 0.1);
+  const double printed_a23 = c2 * (ca * cb * s1 - cb * sa * sb * (c1 - 1)) + s2 * (ca * sa * (c1 - 1) * cb * cb + sb * s1);
+  EXPECT_NEAR(j(1, 2), printed_a23, 1e-12);  // A23 is right
+  const double printed_a33 = c2 * ((c1 - 1) * (cb * cb + 1)) - s2 * (cb * sa * s1 - ca * cb * sb * (c1 - 1));
+  EXPECT_GT(std::abs(j(2, 2) - printed_a33), 0.1);
   // What the geometry gives for that entry (Rodrigues' formula about axis 1).
   const double a13 = -s2 * (c1 + ca * ca * cb * cb * (1 - c1)) - sa * cb * c2 * s1 +
                      ca * cb * sb * c2 * (1 - c1);
