@@ -63,8 +63,8 @@ TEST(GhJoint, DeterminantFromGeometryIsEquation11) {
   }
 }
 
-// Eq. 10 as printed: columns 1 and 2 follow from the geometry; column 3 does not
-// (docs/gh-joint.md). Its determinant, Eq. 11, is right all the same.
+// Eq. 10 as printed: columns 1 and 2 and A23 follow from the geometry; A13 and A33 do
+// not (docs/gh-joint.md). Its determinant, Eq. 11, is right all the same.
 TEST(GhJoint, PrintedEquation10AgreesButForA13AndA33) {
   const double a = 30 * kDeg, b = 45 * kDeg, t1 = 0.7, t2 = 1.1;
   const double ca = std::cos(a), sa = std::sin(a), cb = std::cos(b), sb = std::sin(b);
