@@ -10,6 +10,7 @@ const std::vector<AnalysisSpec>& AnalysisRegistry() {
       exoskeleton::ArmWorkspaceAnalysisSpec(),
       exoskeleton::ArmTrajectoryAnalysisSpec(),
       exoskeleton::MobilityAnalysisSpec(),
+      exoskeleton::ShoulderChainAnalysisSpec(),
       cable_robot::GaitAnalysisSpec(),
       cable_robot::WorkspaceAnalysisSpec(),
       cable_robot::OrientationRangeAnalysisSpec(),

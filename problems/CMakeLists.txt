@@ -6,6 +6,7 @@ add_library(rehabopt_problems
   registry.cpp
   exoskeleton/gh_joint.cpp
   exoskeleton/arm.cpp
+  exoskeleton/shoulder_chain.cpp
   cable_robot/planar_cable_robot.cpp
   cable_robot/tension.cpp
   cable_robot/gait.cpp)
@@ -16,4 +17,8 @@ if(REHABOPT_WITH_IPOPT)
   target_sources(rehabopt_problems PRIVATE cable_robot/small_qp.cpp)
   target_link_libraries(rehabopt_problems PRIVATE PkgConfig::Ipopt)
   target_compile_definitions(rehabopt_problems PRIVATE REHABOPT_HAVE_IPOPT=1)
+endif()
+if(REHABOPT_WITH_CERES)
+  target_link_libraries(rehabopt_problems PRIVATE Ceres::ceres)
+  target_compile_definitions(rehabopt_problems PRIVATE REHABOPT_HAVE_CERES=1)
 endif()

@@ -14,6 +14,7 @@
 #include "problems/common/quintic.hpp"
 #include "problems/exoskeleton/arm.hpp"
 #include "problems/exoskeleton/gh_joint.hpp"
+#include "problems/exoskeleton/shoulder_chain.hpp"
 
 namespace rehabopt::exoskeleton {
 namespace {
@@ -255,3 +256,78 @@ TEST(Mobility, ReproducesThePapersPassiveJointCounts) {
 
 }  // namespace
 }  // namespace rehabopt
+
+namespace rehabopt::exoskeleton {
+namespace {
+
+ShoulderChain StudyChain() { return {0.15, 90 * kDeg, 0.15, GirdleRhythm{}}; }
+
+TEST(ShoulderChain, KlopcarRhythmAsPublished) {
+  const GirdleRhythm r;
+  EXPECT_EQ(r.Elevation(20 * kDeg), 0.0);
+  EXPECT_NEAR(r.Elevation(90 * kDeg) / kDeg, 0.31 * 90 - 9.3, 1e-12);
+  EXPECT_EQ(r.Protraction(60 * kDeg), 0.0);
+  EXPECT_NEAR(r.Protraction(120 * kDeg) / kDeg, -0.21 * 120 + 14.7, 1e-12);
+  // The GH centre stays l_sg from the sternoclavicular joint.
+  EXPECT_NEAR(HumanGhCentre(StudyChain(), 110 * kDeg).norm(), 0.15, 1e-15);
+}
+
+TEST(ShoulderChain, ClosedFormSatisfiesEquation7AndAgreesWithCeres) {
+  const ShoulderChain chain = StudyChain();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> plane(0, 90 * kDeg), elevation(0, 75 * kDeg), rotation(-60 * kDeg, 75 * kDeg);
+  int solved = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const HumanPose h{plane(rng), elevation(rng), rotation(rng)};
+    const ChainSolution s = SolveShoulderChain(chain, h);
+    if (!s.ok) continue;
+    ++solved;
+    EXPECT_LT(ShoulderChainResiduals(chain, h, s.x).norm(), 1e-9) << trial;
+    if (trial % 10 == 0) {
+      const ChainSolution n = SolveShoulderChainNumerically(
+          chain, h, {s.x.theta2 + 0.2, s.x.theta3 - 0.2, s.x.theta4 + 0.2, s.x.theta5 - 0.2, s.x.d1 + 0.02, s.x.d2 + 0.02});
+      ASSERT_TRUE(n.ok) << n.why;
+      EXPECT_NEAR(n.x.d1, s.x.d1, 1e-9);
+      EXPECT_NEAR(n.x.d2, s.x.d2, 1e-9);
+      EXPECT_NEAR(std::remainder(n.x.theta3 - s.x.theta3, 2 * std::numbers::pi), 0.0, 1e-9);
+      EXPECT_NEAR(std::remainder(n.x.theta4 - s.x.theta4, 2 * std::numbers::pi), 0.0, 1e-9);
+    }
+  }
+  EXPECT_GT(solved, 180);  // below 75 deg of elevation the chain closes
+}
+
+// Eq. 8 as printed: theta4 = -arccos(sin a sin phi) is right; theta3 = -arctan(cos phi /
+// (cos a sin phi)) is the right ratio in the wrong quadrant over the whole range (cos a sin
+// phi > 0 puts the true angle in (90, 270) deg): off by exactly 180 deg.
+TEST(ShoulderChain, PrintedEquation8NeedsAtan2) {
+  const ShoulderChain chain = StudyChain();
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> plane(1 * kDeg, 89 * kDeg), elevation(5 * kDeg, 75 * kDeg),
+      rotation(-60 * kDeg, 75 * kDeg);
+  for (int trial = 0; trial < 200; ++trial) {
+    const HumanPose h{plane(rng), elevation(rng), rotation(rng)};
+    const ChainSolution s = SolveShoulderChain(chain, h);
+    ASSERT_TRUE(s.ok) << s.why;
+    const auto e8 = PrintedEquation8(h);
+    EXPECT_NEAR(e8[1], s.x.theta4, 1e-12);
+    EXPECT_NEAR(std::abs(std::remainder(e8[0] - s.x.theta3, 2 * std::numbers::pi)), std::numbers::pi, 1e-9);
+    EXPECT_GT(ShoulderChainResiduals(chain, h, {0, e8[0], e8[1], e8[2], 0, 0}).tail<3>().norm(), 1e-6);
+  }
+}
+
+// P2 along the upper arm takes up the GH centre's rise: d2 = l_sg sin(elevation) / cos(phi),
+// which grows without bound as the arm nears horizontal.
+TEST(ShoulderChain, CuffSliderStrokeHasAClosedForm) {
+  const ShoulderChain chain = StudyChain();
+  for (double phi : {40.0, 60.0, 70.0, 80.0}) {
+    const HumanPose h{0.0, phi * kDeg, 0.0};
+    const ChainSolution s = SolveShoulderChain(chain, h);
+    ASSERT_TRUE(s.ok) << phi << ": " << s.why;
+    const double e = chain.rhythm.Elevation(h.phi);
+    EXPECT_NEAR(s.x.d2, 0.15 * std::sin(e) / std::cos(h.phi), 1e-12) << phi;
+  }
+  EXPECT_FALSE(SolveShoulderChain(chain, {0.0, 90 * kDeg, 0.0}).ok);
+}
+
+}  // namespace
+}  // namespace rehabopt::exoskeleton

@@ -230,6 +230,11 @@ TEST_F(Cli, EveryShippedStudyChecksAndTheExoskeletonOnesRun) {
     if (std::string(study) == "exo_workspace.toml") {  // the paper's passive-joint counts
       EXPECT_EQ(s["analyses"][1]["values"]["passive_dof_shoulder"], 2);
       EXPECT_EQ(s["analyses"][1]["values"]["passive_dof_system"], 4);
+      const json& chain = s["analyses"][2]["values"];  // the shoulder closed chain
+      EXPECT_LT(chain["max_closed_form_residual"].get<double>(), 1e-9);
+      EXPECT_GT(chain["ceres_checked_poses"].get<double>(), 100);
+      EXPECT_LT(chain["max_ceres_gap"].get<double>(), 1e-9);
+      EXPECT_EQ(chain["printed_theta3_right_fraction"].get<double>(), 0.0);
     }
   }
 }

@@ -1,11 +1,13 @@
 #include "evaluators/exoskeleton/arm_analyses.hpp"
 
+#include <array>
 #include <cmath>
 #include <numbers>
 
 #include "evaluators/monte_carlo.hpp"
 #include "problems/common/mobility.hpp"
 #include "problems/common/quintic.hpp"
+#include "problems/exoskeleton/shoulder_chain.hpp"
 
 namespace rehabopt::exoskeleton {
 namespace {
@@ -131,6 +133,130 @@ class Trajectory final : public Analysis {
   int samples_;
 };
 
+// The human-machine shoulder chain over a grid of human poses: the closed form checked
+// against Eq. 7 and against Ceres, the printed Eq. 8 checked against Eq. 7, and the strokes
+// the passive joints need.
+class ShoulderChainAnalysis final : public Analysis {
+ public:
+  explicit ShoulderChainAnalysis(const Settings& s)
+      : cuff_(s.at("cuff")[0]),
+        plane_(s.at("plane")),
+        elevation_(s.at("elevation")),
+        rotation_(s.at("rotation")),
+        nodes_(WholeSetting(s, "nodes", 2)),
+        ceres_every_(WholeSetting(s, "ceres_every", 1)),
+        stroke_limit_(s.at("stroke_limit")[0]) {
+    rhythm_.elevation_start = s.at("girdle_elevation_start")[0];
+    rhythm_.elevation_slope = s.at("girdle_elevation_slope")[0];
+    rhythm_.protraction_start = s.at("protraction_start")[0];
+    rhythm_.protraction_slope = s.at("protraction_slope")[0];
+    for (const char* name : {"plane", "elevation", "rotation"}) RequireIntervalSetting(s, name);
+    if (!(cuff_ > 0)) throw SettingError("cuff", "cuff must be > 0");
+  }
+
+  AnalysisOutput Run(std::span<const double> p) const override {
+    const ArmDimensions arm = ArmFrom(p);
+    const ShoulderChain chain{arm.clavicle, arm.link_angle, cuff_, rhythm_};
+    AnalysisTable table{"shoulder_chain",
+                        {"plane_deg", "elevation_deg", "rotation_deg", "theta2_deg", "theta3_deg", "theta4_deg",
+                         "theta5_deg", "d1_mm", "d2_mm", "residual", "eq8_satisfies_eq7"},
+                        {}};
+    long long total = 0, solved = 0, eq8_ok = 0, ceres_checked = 0, theta3_ok = 0, theta5_ok = 0;
+    double max_residual = 0, max_ceres_gap = 0;
+    double d1_lo = INFINITY, d1_hi = -INFINITY, d2_lo = INFINITY, d2_hi = -INFINITY, t2_lo = INFINITY, t2_hi = -INFINITY;
+    std::array<double, 2> p1_limited{INFINITY, -INFINITY}, p2_limited{INFINITY, -INFINITY};  // elevation <= stroke_limit
+    auto axis = [&](const std::vector<double>& r, int i) { return r[0] + (r[1] - r[0]) * i / (nodes_ - 1); };
+    for (int i = 0; i < nodes_; ++i) {
+      for (int j = 0; j < nodes_; ++j) {
+        for (int k = 0; k < nodes_; ++k, ++total) {
+          const HumanPose h{axis(plane_, i), axis(elevation_, j), axis(rotation_, k)};
+          // Eq. 8 as printed against Eq. 7's orientation equations (position takes no part).
+          const auto e8 = PrintedEquation8(h);
+          const double e8_residual = ShoulderChainResiduals(chain, h, {0, e8[0], e8[1], e8[2], 0, 0}).tail<3>().norm();
+          const bool e8_ok = std::isfinite(e8_residual) && e8_residual < 1e-9;
+          eq8_ok += e8_ok;
+          const ChainSolution s = SolveShoulderChain(chain, h);
+          if (s.ok) {  // which printed angles are right, each modulo 2 pi
+            const double pi2 = 2 * std::numbers::pi;
+            theta3_ok += std::abs(std::remainder(e8[0] - s.x.theta3, pi2)) < 1e-9;
+            theta5_ok += std::abs(std::remainder(e8[2] - s.x.theta5, pi2)) < 1e-9;
+          }
+          std::vector<double> row{h.alpha / kDeg, h.phi / kDeg, h.gamma / kDeg};
+          if (!s.ok) {
+            row.insert(row.end(), 7, std::nan(""));
+            row.push_back(e8_ok);
+            table.rows.push_back(row);
+            continue;
+          }
+          ++solved;
+          const double residual = ShoulderChainResiduals(chain, h, s.x).norm();
+          max_residual = std::max(max_residual, residual);
+          if (total % ceres_every_ == 0) {  // Ceres from a start 0.2 rad / 20 mm off every unknown
+            const ChainSolution n = SolveShoulderChainNumerically(
+                chain, h,
+                {s.x.theta2 + 0.2, s.x.theta3 + 0.2, s.x.theta4 - 0.2, s.x.theta5 + 0.2, s.x.d1 + 0.02, s.x.d2 - 0.02});
+            if (n.ok) {
+              ++ceres_checked;
+              const double pi2 = 2 * std::numbers::pi;
+              max_ceres_gap = std::max({max_ceres_gap, std::abs(n.x.d1 - s.x.d1), std::abs(n.x.d2 - s.x.d2),
+                                        std::abs(std::remainder(n.x.theta2 - s.x.theta2, pi2)),
+                                        std::abs(std::remainder(n.x.theta3 - s.x.theta3, pi2)),
+                                        std::abs(std::remainder(n.x.theta4 - s.x.theta4, pi2)),
+                                        std::abs(std::remainder(n.x.theta5 - s.x.theta5, pi2))});
+            }
+          }
+          d1_lo = std::min(d1_lo, s.x.d1), d1_hi = std::max(d1_hi, s.x.d1);
+          d2_lo = std::min(d2_lo, s.x.d2), d2_hi = std::max(d2_hi, s.x.d2);
+          t2_lo = std::min(t2_lo, s.x.theta2), t2_hi = std::max(t2_hi, s.x.theta2);
+          if (h.phi <= stroke_limit_ + 1e-12) {
+            p1_limited = {std::min(p1_limited[0], s.x.d1), std::max(p1_limited[1], s.x.d1)};
+            p2_limited = {std::min(p2_limited[0], s.x.d2), std::max(p2_limited[1], s.x.d2)};
+          }
+          for (double v : {s.x.theta2, s.x.theta3, s.x.theta4, s.x.theta5}) row.push_back(v / kDeg);
+          row.push_back(s.x.d1 / kMm);
+          row.push_back(s.x.d2 / kMm);
+          row.push_back(residual);
+          row.push_back(e8_ok);
+          table.rows.push_back(row);
+        }
+      }
+    }
+    AnalysisOutput out;
+    out.values.emplace_back("poses", static_cast<double>(total));
+    out.values.emplace_back("solvable_fraction", static_cast<double>(solved) / total);
+    out.values.emplace_back("max_closed_form_residual", max_residual);
+    out.values.emplace_back("ceres_checked_poses", static_cast<double>(ceres_checked));
+    out.values.emplace_back("max_ceres_gap", max_ceres_gap);
+    out.values.emplace_back("printed_eq8_satisfies_eq7_fraction", static_cast<double>(eq8_ok) / total);
+    if (solved > 0) {
+      out.values.emplace_back("printed_theta3_right_fraction", static_cast<double>(theta3_ok) / solved);
+      out.values.emplace_back("printed_theta5_right_fraction", static_cast<double>(theta5_ok) / solved);
+    }
+    if (solved > 0) {
+      out.values.emplace_back("p1_stroke_mm", (d1_hi - d1_lo) / kMm);
+      out.values.emplace_back("p2_stroke_mm", (d2_hi - d2_lo) / kMm);
+      out.values.emplace_back("p1_min_mm", d1_lo / kMm);
+      out.values.emplace_back("p1_max_mm", d1_hi / kMm);
+      out.values.emplace_back("p2_min_mm", d2_lo / kMm);
+      out.values.emplace_back("p2_max_mm", d2_hi / kMm);
+      out.values.emplace_back("theta2_range_deg", (t2_hi - t2_lo) / kDeg);
+    }
+    if (p1_limited[0] <= p1_limited[1]) {
+      out.values.emplace_back("p1_stroke_to_limit_mm", (p1_limited[1] - p1_limited[0]) / kMm);
+      out.values.emplace_back("p2_stroke_to_limit_mm", (p2_limited[1] - p2_limited[0]) / kMm);
+    }
+    out.tables.push_back(std::move(table));
+    return out;
+  }
+
+ private:
+  double cuff_;
+  std::vector<double> plane_, elevation_, rotation_;
+  int nodes_, ceres_every_;
+  double stroke_limit_;
+  GirdleRhythm rhythm_;
+};
+
 // Eq. 2 for the shoulder loop and the whole system; the counts are the study's settings.
 class Mobility final : public Analysis {
  public:
@@ -186,6 +312,25 @@ AnalysisSpec MobilityAnalysisSpec() {
            {"system_known_dof", Quantity::kDimensionless, {15}, "f_k of the whole system"},
            {"system_loops", Quantity::kDimensionless, {2}, "independent loops of the whole system"}},
           [](const Settings& s) { return std::make_unique<Mobility>(s); }};
+}
+
+AnalysisSpec ShoulderChainAnalysisSpec() {
+  return {"exoskeleton.shoulder_chain",
+          "human-machine shoulder closed chain (Table 1, Eqs. 3-8): closed form vs Eq. 7 and Ceres, Eq. 8 checked, "
+          "passive-slider strokes",
+          "exoskeleton.arm",
+          {{"cuff", Quantity::kLength, {0.15}, "Table 1's l5: GH centre to the upper-arm cuff (assumption)"},
+           {"girdle_elevation_start", Quantity::kAngle, {30 * kDeg}, "Klopcar & Lenarcic (2006): 0.31 phi - 9.3 deg"},
+           {"girdle_elevation_slope", Quantity::kDimensionless, {0.31}, "from the humeral elevation given by its start"},
+           {"protraction_start", Quantity::kAngle, {70 * kDeg}, "Klopcar & Lenarcic (2006): -0.21 phi + 14.7 deg"},
+           {"protraction_slope", Quantity::kDimensionless, {-0.21}, "from the humeral elevation given by its start"},
+           {"plane", Quantity::kAngle, {0.0, 90 * kDeg}, "plane of elevation (0 abduction, 90 deg flexion)"},
+           {"elevation", Quantity::kAngle, {0.0, 120 * kDeg}, "humeral elevation (the mechanism's 120 deg)"},
+           {"rotation", Quantity::kAngle, {-60 * kDeg, 75 * kDeg}, "axial rotation (Table 3)"},
+           {"nodes", Quantity::kDimensionless, {13}, "grid nodes per human angle"},
+           {"ceres_every", Quantity::kDimensionless, {7}, "check every n-th solvable pose with Ceres"},
+           {"stroke_limit", Quantity::kAngle, {60 * kDeg}, "elevation up to which the *_to_limit strokes are taken"}},
+          [](const Settings& s) { return std::make_unique<ShoulderChainAnalysis>(s); }};
 }
 
 AnalysisSpec ArmTrajectoryAnalysisSpec() {

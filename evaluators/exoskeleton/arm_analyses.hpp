@@ -15,6 +15,9 @@ AnalysisSpec ArmWorkspaceAnalysisSpec();
 // `exoskeleton.trajectory` (section 3.3, Fig. 10): quintic joint trajectories from start
 // to end D-H angles, with joint angles, speeds, accelerations and the handle's path.
 AnalysisSpec ArmTrajectoryAnalysisSpec();
+// `exoskeleton.shoulder_chain` (section 2.1): the human-machine shoulder chain solved over
+// a grid of human poses, its checks, and the passive sliders' strokes.
+AnalysisSpec ShoulderChainAnalysisSpec();
 // `exoskeleton.mobility` (section 1.2): the passive DOF of each closed chain, Eq. 2.
 AnalysisSpec MobilityAnalysisSpec();
 

@@ -1,0 +1,144 @@
+#include "problems/exoskeleton/shoulder_chain.hpp"
+
+#include <array>
+#include <cmath>
+#include <numbers>
+
+#include "problems/common/dh.hpp"
+
+#if REHABOPT_HAVE_CERES
+#include <ceres/ceres.h>
+#endif
+#include <stdexcept>
+
+namespace rehabopt::exoskeleton {
+namespace {
+constexpr double kPi = std::numbers::pi;
+
+Eigen::Matrix3d Rz(double t) { return Eigen::AngleAxisd(t, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
+Eigen::Matrix3d Ry(double t) { return Eigen::AngleAxisd(t, Eigen::Vector3d::UnitY()).toRotationMatrix(); }
+
+Eigen::Matrix3d HumerusRotation(const HumanPose& h) { return Rz(h.alpha) * Ry(-h.phi) * Rz(h.gamma); }
+
+// Frame 1 in frame 0 (0_sT s_1T with d1 = 0): origin at the SC joint, turned by Rz(90 deg).
+Eigen::Matrix3d R01() { return Rz(kPi / 2); }
+
+// The constant rotation from frame 2' (= frame 1's axes) to frame 2: Table 1 row 2.
+Eigen::Matrix3d R12() { return DhTransform({-kPi / 2, 0, 0, kPi / 2}, 0.0).linear(); }
+
+Eigen::Vector3d ExoGhCentre(const ShoulderChain& c, const ChainUnknowns& x) {
+  const double u = c.link_angle + x.theta2;
+  return Eigen::Vector3d(x.d1, 0, 0) + R01() * Eigen::Vector3d(-c.clavicle * std::cos(u), -c.clavicle * std::sin(u), 0);
+}
+
+Eigen::Isometry3d ExoFrame5(const ShoulderChain& c, const ChainUnknowns& x) {
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = R01() * R12();
+  t.translation() = ExoGhCentre(c, x);
+  return t * DhTransform({0, 0, 0, kPi / 2}, x.theta3) * DhTransform({0, 0, 0, -kPi / 2}, x.theta4) *
+         DhTransform({0, -c.cuff, 0, 0}, x.theta5);
+}
+
+}  // namespace
+
+Eigen::Vector3d HumanGhCentre(const ShoulderChain& c, double phi) {
+  return c.clavicle * (Rz(c.rhythm.Protraction(phi)) * Ry(-c.rhythm.Elevation(phi)) * Eigen::Vector3d::UnitX());
+}
+
+Eigen::Matrix<double, 6, 1> ShoulderChainResiduals(const ShoulderChain& c, const HumanPose& h, const ChainUnknowns& x) {
+  const Eigen::Isometry3d t5 = ExoFrame5(c, x);
+  const Eigen::Matrix3d r6 = HumerusRotation(h);
+  const Eigen::Vector3d p6 = HumanGhCentre(c, h.phi) + r6 * Eigen::Vector3d(0, 0, -c.cuff - x.d2);
+  const Eigen::Vector3d n6 = r6.col(0), o6 = r6.col(1);
+  const Eigen::Vector3d o5 = t5.linear().col(1), a5 = t5.linear().col(2);
+  Eigen::Matrix<double, 6, 1> r;
+  r << t5.translation() - p6, a5.dot(n6), a5.dot(o6), o5.dot(n6);
+  return r;
+}
+
+ChainSolution SolveShoulderChain(const ShoulderChain& c, const HumanPose& h, double theta2_near) {
+  ChainSolution s;
+  // Orientation: R01 R12 Rz(t3) Rx(90) Rz(t4) Rx(-90) Rz(t5) = R_h, and the middle is
+  // Ry(-t4): so Rz(t3) Ry(-t4) Rz(t5) = M, a ZYZ decomposition with -t4 in [0, pi].
+  const Eigen::Matrix3d m = (R01() * R12()).transpose() * HumerusRotation(h);
+  const double t4 = -std::acos(std::clamp(m(2, 2), -1.0, 1.0));
+  if (std::abs(std::sin(t4)) < 1e-9) {
+    s.why = "the GH joint is singular here (theta4 = 0): theta3 and theta5 are not unique";
+    return s;
+  }
+  s.x.theta4 = t4;
+  s.x.theta3 = std::atan2(m(1, 2), m(0, 2));   // the ZYZ column z: (-cos t3 sin(-t4) ...) signs below
+  s.x.theta5 = std::atan2(m(2, 1), -m(2, 0));
+  // With beta = -t4 >= 0: M(0,2) = cos t3 sin beta, M(1,2) = sin t3 sin beta,
+  // M(2,0) = -sin beta cos t5, M(2,1) = sin beta sin t5.
+  // Position: GH_exo = GH_h - d2 z_h (the cuff frames coincide, Eq. 7).
+  const Eigen::Vector3d gh = HumanGhCentre(c, h.phi);
+  const Eigen::Vector3d z = HumerusRotation(h).col(2);
+  if (std::abs(z.z()) < 1e-6) {
+    s.why = "the upper arm is horizontal: slider P2 cannot take up the GH centre's vertical motion";
+    return s;
+  }
+  s.x.d2 = gh.z() / z.z();  // the exoskeleton's GH centre stays in the horizontal plane z = 0
+  const Eigen::Vector3d target = gh - s.x.d2 * z;
+  // R01 (-l cos u, -l sin u, 0) = (l sin u, -l cos u, 0): the y equation gives cos u.
+  const double cu = -target.y() / c.clavicle;
+  if (std::abs(cu) > 1.0) {
+    s.why = "the parallelogram cannot reach the GH centre's anterior position";
+    return s;
+  }
+  // The two branches u = +-acos(cu); keep the one whose theta2 is nearer theta2_near.
+  const double u1 = std::acos(cu), u2 = -u1;
+  const double t2a = u1 - c.link_angle, t2b = u2 - c.link_angle;
+  auto dist = [&](double t) { return std::abs(std::remainder(t - theta2_near, 2 * kPi)); };
+  s.x.theta2 = dist(t2a) <= dist(t2b) ? t2a : t2b;
+  s.x.d1 = target.x() - c.clavicle * std::sin(c.link_angle + s.x.theta2);
+  s.ok = true;
+  return s;
+}
+
+#if REHABOPT_HAVE_CERES
+namespace {
+struct Eq7Residuals {
+  const ShoulderChain& chain;
+  const HumanPose& human;
+  bool operator()(const double* x, double* r) const {
+    const Eigen::Matrix<double, 6, 1> v = ShoulderChainResiduals(chain, human, {x[0], x[1], x[2], x[3], x[4], x[5]});
+    for (int i = 0; i < 6; ++i) r[i] = v[i];
+    return true;
+  }
+};
+}  // namespace
+
+ChainSolution SolveShoulderChainNumerically(const ShoulderChain& c, const HumanPose& h, const ChainUnknowns& start) {
+  std::array<double, 6> x{start.theta2, start.theta3, start.theta4, start.theta5, start.d1, start.d2};
+  ceres::Problem problem;
+  problem.AddResidualBlock(
+      new ceres::NumericDiffCostFunction<Eq7Residuals, ceres::CENTRAL, 6, 6>(new Eq7Residuals{c, h}), nullptr, x.data());
+  ceres::Solver::Options options;
+  options.logging_type = ceres::SILENT;
+  options.linear_solver_type = ceres::DENSE_QR;
+  options.function_tolerance = 1e-16;
+  options.gradient_tolerance = 1e-16;
+  options.parameter_tolerance = 1e-14;
+  options.max_num_iterations = 200;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+  ChainSolution s;
+  s.x = {x[0], x[1], x[2], x[3], x[4], x[5]};
+  s.ok = summary.IsSolutionUsable() && ShoulderChainResiduals(c, h, s.x).norm() < 1e-9;
+  if (!s.ok) s.why = "Ceres: " + summary.message;
+  return s;
+}
+#else
+ChainSolution SolveShoulderChainNumerically(const ShoulderChain&, const HumanPose&, const ChainUnknowns&) {
+  throw std::runtime_error("the numeric shoulder-chain solve needs the Ceres build (-DREHABOPT_WITH_CERES=ON)");
+}
+#endif
+
+std::array<double, 3> PrintedEquation8(const HumanPose& h) {
+  const double ca = std::cos(h.alpha), sa = std::sin(h.alpha), cp = std::cos(h.phi), sp = std::sin(h.phi);
+  const double cg = std::cos(h.gamma), sg = std::sin(h.gamma);
+  return {-std::atan(cp / (ca * sp)), -std::acos(sa * sp), -std::atan((ca * cg - sa * cp * sg) / (ca * sg + sa * cp * cg))};
+}
+
+}  // namespace rehabopt::exoskeleton
