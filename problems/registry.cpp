@@ -35,7 +35,9 @@ const std::vector<ProblemSpec>& ProblemRegistry() {
         {"forearm", Quantity::kLength, 0.05, 1.0, "l7"},
         {"elbow_offset", Quantity::kLength, 0.0, 0.5, "l9"},
         {"forearm_slider", Quantity::kLength, -0.5, 0.5, "d2, a passive slider, locked"},
-        {"handle", Quantity::kLength, 0.0, 0.5, "d3: wrist centre to the handle frame 11"}},
+        {"handle", Quantity::kLength, -0.5, 0.5,
+         "d3: wrist centre to the handle frame 11 along z10 (negative: towards the hand, as rows 5 and 8 go down "
+         "the arm with negative d)"}},
        nullptr},
       {"cable_robot.planar_rectangle",
        "Planar 3-DOF pelvis robot with 4 cables (paper 001): anchors (+-a, +-b), platform "
