@@ -11,6 +11,7 @@ const std::vector<AnalysisSpec>& AnalysisRegistry() {
       exoskeleton::ArmTrajectoryAnalysisSpec(),
       exoskeleton::MobilityAnalysisSpec(),
       exoskeleton::ShoulderChainAnalysisSpec(),
+      exoskeleton::ShoulderWorkspaceAnalysisSpec(),
       cable_robot::GaitAnalysisSpec(),
       cable_robot::WorkspaceAnalysisSpec(),
       cable_robot::OrientationRangeAnalysisSpec(),

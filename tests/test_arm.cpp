@@ -8,6 +8,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <tuple>
 
 #include "evaluators/analysis.hpp"
 #include "problems/common/mobility.hpp"
@@ -169,7 +170,7 @@ namespace rehabopt::exoskeleton {
 namespace {
 
 // The study files' dimensions (exo_workspace.toml), SI, in the problem's parameter order.
-const std::vector<double> kStudyArm{0.0, 0.15, 0.15, 0.0, 0.0, 0.3215, 0.2435, 0.05, 0.0, 0.08};
+const std::vector<double> kStudyArm{0.0, 0.15, 0.15, 0.0, 0.0, 0.3215, 0.2435, 0.05, 0.0, 0.08};  // upper arm 321.5 mm
 
 AnalysisOutput RunArm(const std::string& kind, Settings overrides = {}) {
   const AnalysisSpec* spec = FindAnalysis(kind);
@@ -327,6 +328,43 @@ TEST(ShoulderChain, CuffSliderStrokeHasAClosedForm) {
     EXPECT_NEAR(s.x.d2, 0.15 * std::sin(e) / std::cos(h.phi), 1e-12) << phi;
   }
   EXPECT_FALSE(SolveShoulderChain(chain, {0.0, 90 * kDeg, 0.0}).ok);
+}
+
+}  // namespace
+}  // namespace rehabopt::exoskeleton
+
+namespace rehabopt::exoskeleton {
+namespace {
+
+// The share of flexion angles (uniform over the range) where |sin(twist) sin(theta4)| < eps,
+// by integration on a fine grid: an independent check of the Monte-Carlo count.
+double NearSingularShare(double twist, double zero, double lo, double hi, double eps) {
+  const int n = 2000000;
+  int near = 0;
+  for (int k = 0; k < n; ++k) {
+    const double f = lo + (hi - lo) * (k + 0.5) / n;
+    near += std::abs(std::sin(twist) * std::sin(zero + f)) < eps;
+  }
+  return static_cast<double>(near) / n;
+}
+
+TEST(ArmAnalyses, ShoulderWorkspaceBeforeAndAfterTheOffset) {
+  const AnalysisOutput out = RunArm("exoskeleton.shoulder_workspace");
+  const auto v = ValuesOf(out);
+  const double n = 20000;
+  for (const auto& [name, twist, zero] : {std::tuple{"orthogonal", 90 * kDeg, -90 * kDeg},
+                                          std::tuple{"offset", 69 * kDeg, -139 * kDeg}}) {
+    const double share = NearSingularShare(twist, zero, -45 * kDeg, 120 * kDeg, 0.1);
+    EXPECT_NEAR(v.at(std::string(name) + "_near_singular_fraction"), share, 4 * std::sqrt(share * (1 - share) / n)) << name;
+    EXPECT_GT(share, 0.0) << name;  // both mechanisms meet a singularity inside Table 3's range
+  }
+  // The orthogonal joint is singular at 90 deg of flexion; the offset one at 139 deg (outside
+  // the 120 deg range) and at 139 - 180 = -41 deg, inside the -45 deg of extension.
+  EXPECT_NEAR(std::sin(-90 * kDeg + 90 * kDeg), 0.0, 1e-15);
+  EXPECT_NEAR(std::sin(-139 * kDeg + (-41 * kDeg)), 0.0, 1e-15);
+  EXPECT_NEAR(v.at("front_fraction_gain"), v.at("offset_front_fraction") - v.at("orthogonal_front_fraction"), 1e-15);
+  // Every elbow lies one upper arm from the GH centre.
+  for (const auto& row : out.tables.at(0).rows) ASSERT_NEAR(std::hypot(row[1], row[2], row[3]), 321.5, 1e-9);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "evaluators/monte_carlo.hpp"
+#include "problems/common/dh.hpp"
 #include "problems/common/mobility.hpp"
 #include "problems/common/quintic.hpp"
 #include "problems/exoskeleton/shoulder_chain.hpp"
@@ -257,6 +258,79 @@ class ShoulderChainAnalysis final : public Analysis {
   GirdleRhythm rhythm_;
 };
 
+// Fig. 6: the shoulder alone, orthogonal GH axes (Table 1 rows 2-4) against the offset
+// ones (Table 2 rows 2-4), joints uniform over the same anatomical ranges around each
+// mechanism's hanging-arm posture; the elbow in the anatomical frame (x lateral, y
+// anterior, z up; Table 1's 0_sT), relative to the GH centre.
+class ShoulderWorkspace final : public Analysis {
+ public:
+  explicit ShoulderWorkspace(const Settings& s)
+      : samples_(WholeSetting(s, "samples", 1)),
+        seed_(static_cast<std::uint64_t>(WholeSetting(s, "seed", 0))),
+        ranges_{s.at("abduction"), s.at("flexion"), s.at("rotation")},
+        near_(s.at("near_singular")[0]) {
+    for (const char* name : {"abduction", "flexion", "rotation"}) RequireIntervalSetting(s, name);
+  }
+
+  AnalysisOutput Run(std::span<const double> p) const override {
+    const double upper_arm = ArmFrom(p).upper_arm;
+    struct Layout {
+      const char* name;
+      DhRow fixed;
+      double twist;                // Table's alpha between GH axes 1 and 2
+      std::array<double, 3> zero;  // D-H angles of the hanging arm
+    };
+    // The orthogonal zero is the closed chain's solution for the hanging arm (docs/exoskeleton.md).
+    const Layout layouts[2] = {{"orthogonal", {-90 * kDeg, 0, 0, 90 * kDeg}, 90 * kDeg, {90 * kDeg, -90 * kDeg, -90 * kDeg}},
+                               {"offset", {-60 * kDeg, 0, 0, 135 * kDeg}, 69 * kDeg, {112 * kDeg, -139 * kDeg, 0.0}}};
+    Eigen::Matrix3d r0s;
+    r0s << 0, 0, 1, 1, 0, 0, 0, 1, 0;
+    AnalysisOutput out;
+    AnalysisTable table{"elbow", {"offset", "x_mm", "y_mm", "z_mm", "abs_det"}, {}};
+    for (int l = 0; l < 2; ++l) {
+      const Layout& lay = layouts[l];
+      std::vector<std::array<double, 4>> pts(samples_);
+      ForEachSample(samples_, seed_, [] { return 0; }, [&](long long i, CounterRng& rng, int&) {
+        std::array<double, 3> q;
+        for (int k = 0; k < 3; ++k) q[k] = lay.zero[k] + rng.Uniform(ranges_[k][0], ranges_[k][1]);
+        Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+        t.linear() = r0s * DhTransform({0, 0, 0, -90 * kDeg}, 0.0).linear();
+        t = t * DhTransform(lay.fixed, 0.0) * DhTransform({0, 0, 0, lay.twist}, q[0]) *
+            DhTransform({0, 0, 0, -90 * kDeg}, q[1]) * DhTransform({0, -upper_arm, 0, 0}, q[2]);
+        // The GH joint's det: -sin(twist) sin(theta4), as for the whole chain.
+        pts[i] = {t.translation().x(), t.translation().y(), t.translation().z(), std::abs(std::sin(lay.twist) * std::sin(q[1]))};
+      });
+      long long front = 0, near = 0;
+      double forward = 0;
+      for (const auto& e : pts) {
+        front += e[1] > 0;
+        near += e[3] < near_;
+        forward += e[1];
+        table.rows.push_back({double(l), e[0] / kMm, e[1] / kMm, e[2] / kMm, e[3]});
+      }
+      const std::string n = lay.name;
+      out.values.emplace_back(n + "_front_fraction", static_cast<double>(front) / samples_);
+      out.values.emplace_back(n + "_mean_anterior_mm", forward / samples_ / kMm);
+      out.values.emplace_back(n + "_near_singular_fraction", static_cast<double>(near) / samples_);
+    }
+    const auto value = [&](const std::string& name) {
+      for (const auto& [k, v] : out.values) {
+        if (k == name) return v;
+      }
+      return std::nan("");
+    };
+    out.values.emplace_back("front_fraction_gain", value("offset_front_fraction") - value("orthogonal_front_fraction"));
+    out.tables.push_back(std::move(table));
+    return out;
+  }
+
+ private:
+  long long samples_;
+  std::uint64_t seed_;
+  std::array<std::vector<double>, 3> ranges_;
+  double near_;
+};
+
 // Eq. 2 for the shoulder loop and the whole system; the counts are the study's settings.
 class Mobility final : public Analysis {
  public:
@@ -331,6 +405,20 @@ AnalysisSpec ShoulderChainAnalysisSpec() {
            {"ceres_every", Quantity::kDimensionless, {7}, "check every n-th solvable pose with Ceres"},
            {"stroke_limit", Quantity::kAngle, {60 * kDeg}, "elevation up to which the *_to_limit strokes are taken"}},
           [](const Settings& s) { return std::make_unique<ShoulderChainAnalysis>(s); }};
+}
+
+AnalysisSpec ShoulderWorkspaceAnalysisSpec() {
+  return {"exoskeleton.shoulder_workspace",
+          "the shoulder's workspace with orthogonal and with offset GH axes (Fig. 6): elbow positions, how much lies in "
+          "front of the body, how much near a singularity",
+          "exoskeleton.arm",
+          {{"samples", Quantity::kDimensionless, {20000}, "samples per mechanism (the paper's 20,000)"},
+           {"seed", Quantity::kDimensionless, {1}, "seed of the samples"},
+           {"abduction", Quantity::kAngle, {-30 * kDeg, 120 * kDeg}, "Table 3 mechanism range"},
+           {"flexion", Quantity::kAngle, {-45 * kDeg, 120 * kDeg}, "Table 3 mechanism range"},
+           {"rotation", Quantity::kAngle, {-60 * kDeg, 75 * kDeg}, "Table 3 mechanism range"},
+           {"near_singular", Quantity::kDimensionless, {0.1}, "|det J| below which a posture counts as near singular"}},
+          [](const Settings& s) { return std::make_unique<ShoulderWorkspace>(s); }};
 }
 
 AnalysisSpec ArmTrajectoryAnalysisSpec() {

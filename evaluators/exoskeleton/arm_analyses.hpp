@@ -18,6 +18,8 @@ AnalysisSpec ArmTrajectoryAnalysisSpec();
 // `exoskeleton.shoulder_chain` (section 2.1): the human-machine shoulder chain solved over
 // a grid of human poses, its checks, and the passive sliders' strokes.
 AnalysisSpec ShoulderChainAnalysisSpec();
+// `exoskeleton.shoulder_workspace` (Fig. 6): the shoulder with orthogonal against offset GH axes.
+AnalysisSpec ShoulderWorkspaceAnalysisSpec();
 // `exoskeleton.mobility` (section 1.2): the passive DOF of each closed chain, Eq. 2.
 AnalysisSpec MobilityAnalysisSpec();
 
