@@ -3,6 +3,7 @@ add_library(rehabopt_evaluators
   registry.cpp
   exoskeleton/gh_evaluators.cpp
   exoskeleton/arm_analyses.cpp
+  exoskeleton/arm_evaluators.cpp
   cable_robot/cable_evaluators.cpp
   cable_robot/cable_analyses.cpp
   cable_robot/workspace_tests.cpp

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "evaluators/cable_robot/cable_evaluators.hpp"
+#include "evaluators/exoskeleton/arm_evaluators.hpp"
 #include "evaluators/exoskeleton/gh_evaluators.hpp"
 
 namespace rehabopt {
@@ -30,6 +31,7 @@ const std::vector<EvaluatorSpec>& EvaluatorRegistry() {
   static const std::vector<EvaluatorSpec> registry{
       exoskeleton::ManipulabilitySpec(),
       exoskeleton::SingularFlexionAngleSpec(),
+      exoskeleton::WorkspaceCoverageSpec(),
       cable_robot::CableGeometrySpec(),
       cable_robot::TensionFeasibilitySpec(),
       cable_robot::CableWorkspaceCoverageSpec(),

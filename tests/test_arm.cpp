@@ -11,6 +11,7 @@
 #include <tuple>
 
 #include "evaluators/analysis.hpp"
+#include "evaluators/registry.hpp"
 #include "problems/common/mobility.hpp"
 #include "problems/common/quintic.hpp"
 #include "problems/exoskeleton/arm.hpp"
@@ -365,6 +366,65 @@ TEST(ArmAnalyses, ShoulderWorkspaceBeforeAndAfterTheOffset) {
   EXPECT_NEAR(v.at("front_fraction_gain"), v.at("offset_front_fraction") - v.at("orthogonal_front_fraction"), 1e-15);
   // Every elbow lies one upper arm from the GH centre.
   for (const auto& row : out.tables.at(0).rows) ASSERT_NEAR(std::hypot(row[1], row[2], row[3]), 321.5, 1e-9);
+}
+
+}  // namespace
+}  // namespace rehabopt::exoskeleton
+
+
+namespace rehabopt::exoskeleton {
+namespace {
+
+// At theta0 the chain hangs the arm down (-y of the base: up is y by Table 1's 0_sT), and
+// 90 deg of anatomical flexion points it forward (+x); within 2 mm, from Table 2's rounded
+// angles (69 deg for 69.3 deg).
+TEST(Arm, HangsTheArmDownAtTheStartPosture) {
+  ArmDimensions d;
+  d.clavicle = 0.15, d.link_angle = 90 * kDeg, d.shoulder_offset = 0.15, d.upper_arm = 0.3215;
+  ArmJoints q;
+  for (int i = 0; i < kArmJoints; ++i) q[i] = ArmJointTable()[i].zero;
+  ArmPose pose;
+  ArmForwardKinematics(d, q, pose);
+  EXPECT_LT((pose.elbow - pose.gh_centre - Eigen::Vector3d(0, -0.3215, 0)).norm(), 0.002);
+  q[2] += 90 * kDeg;
+  ArmForwardKinematics(d, q, pose);
+  EXPECT_LT((pose.elbow - pose.gh_centre - Eigen::Vector3d(0.3215, 0, 0)).norm(), 0.002);
+}
+
+TEST(ArmAnalyses, WorkspaceIsTheSameWithEightThreads) {
+  AnalysisOutput one, eight;
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+    one = RunArm("exoskeleton.workspace");
+  }
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 8);
+    eight = RunArm("exoskeleton.workspace");
+  }
+  EXPECT_EQ(one.tables.at(0).rows, eight.tables.at(0).rows);
+}
+
+// workspace_coverage: postures inside the mechanism ranges are independent uniform draws,
+// so their share is the product of the per-joint overlaps of Table 3's two columns.
+TEST(ArmEvaluators, WorkspaceCoverageMatchesTheRangeOverlapAndIsDeterministic) {
+  const EvaluatorSpec* spec = FindEvaluator("workspace_coverage");
+  Settings s = spec->Defaults();
+  s["samples"] = {40000};
+  const auto e = spec->make(s);
+  std::vector<double> out(3), again(3);
+  ASSERT_TRUE(e->Eval(kStudyArm, out).ok());
+  ASSERT_TRUE(e->Eval(kStudyArm, again).ok());
+  EXPECT_EQ(out, again);  // common random numbers
+  const double overlap = 1.0 * (150.0 / 230) * (165.0 / 245) * (135.0 / 170) * (130.0 / 150) * (80.0 / 155) * 1.0;
+  EXPECT_NEAR(out[2], overlap, 4 * std::sqrt(overlap * (1 - overlap) / 40000));
+  EXPECT_LE(out[0], out[2]);
+  EXPECT_NEAR(out[1], std::sqrt(out[0] * (1 - out[0]) / 40000), 1e-15);
+  // A stricter threshold can only lower the share.
+  s["min_manipulability"] = {0.05};
+  std::vector<double> strict(3);
+  ASSERT_TRUE(spec->make(s)->Eval(kStudyArm, strict).ok());
+  EXPECT_LE(strict[0], out[0]);
+  EXPECT_EQ(strict[2], out[2]);
 }
 
 }  // namespace

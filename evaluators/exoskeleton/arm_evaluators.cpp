@@ -1,0 +1,84 @@
+#include "evaluators/exoskeleton/arm_evaluators.hpp"
+
+#include <numbers>
+
+#include "evaluators/exoskeleton/arm_analyses.hpp"
+#include "evaluators/monte_carlo.hpp"
+#include "problems/exoskeleton/arm.hpp"
+
+namespace rehabopt::exoskeleton {
+namespace {
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+class WorkspaceCoverage final : public Evaluator {
+ public:
+  explicit WorkspaceCoverage(const Settings& s)
+      : Evaluator("workspace_coverage", 10,
+                  {{"fraction", Quantity::kDimensionless, "share of target postures reached with enough manipulability"},
+                   {"standard_error", Quantity::kDimensionless, "Monte-Carlo standard error of fraction"},
+                   {"range_fraction", Quantity::kDimensionless, "share of target postures inside the mechanism ranges"}},
+                  true),
+        targets_(s.at("targets")),
+        threshold_(s.at("min_manipulability")[0]),
+        samples_(WholeSetting(s, "samples", 1)),
+        seed_(static_cast<std::uint64_t>(WholeSetting(s, "seed", 0))) {}
+
+ protected:
+  EvalStatus DoEval(std::span<const double> p, std::span<double> out) const override {
+    const ArmDimensions dims = ArmFrom(p);
+    const double length = dims.upper_arm + dims.forearm;
+    const EventCounts c = CountEvents(samples_, seed_, [] { return ArmPose{}; }, [&](CounterRng& rng, ArmPose& pose) -> unsigned {
+      ArmJoints q;
+      bool inside = true;
+      for (int j = 0; j < kArmJoints; ++j) {
+        const double a = rng.Uniform(targets_[2 * j], targets_[2 * j + 1]);
+        const AnatomicalJoint& joint = ArmJointTable()[j];
+        inside = inside && a >= joint.lower && a <= joint.upper;
+        q[j] = joint.zero + a;
+      }
+      if (!inside) return 0u;
+      ArmForwardKinematics(dims, q, pose);
+      Eigen::Matrix<double, 6, kArmJoints> j = ArmJacobian(pose);
+      j.topRows<3>() /= length;
+      return 2u | (Dexterity(j).manipulability >= threshold_ ? 1u : 0u);
+    });
+    out[0] = c.Fraction(0);
+    out[1] = c.StandardError(0);
+    out[2] = c.Fraction(1);
+    return EvalStatus::Ok();
+  }
+
+ private:
+  std::vector<double> targets_;
+  double threshold_;
+  long long samples_;
+  std::uint64_t seed_;
+};
+
+}  // namespace
+
+EvaluatorSpec WorkspaceCoverageSpec() {
+  // Table 3's human limits, in the joint order of ArmJointTable (forearm pronation has no joint).
+  const std::vector<double> human{-30 * kDeg, 15 * kDeg, -50 * kDeg, 180 * kDeg, -65 * kDeg, 180 * kDeg,
+                                  -90 * kDeg, 80 * kDeg, -5 * kDeg,  145 * kDeg, -70 * kDeg, 85 * kDeg,
+                                  -40 * kDeg, 20 * kDeg};
+  return {"workspace_coverage",
+          "share of target arm postures reached within the mechanism ranges with enough manipulability",
+          "exoskeleton.arm",
+          {{"targets", Quantity::kAngle, human, "[lower, upper] per joint, 7 pairs (default: Table 3's human limits)"},
+           {"min_manipulability", Quantity::kDimensionless, {0.01}, "threshold on sqrt(det(J J^T)), linear rows / (l6 + l7)"},
+           {"samples", Quantity::kDimensionless, {4096}, "Monte-Carlo samples"},
+           {"seed", Quantity::kDimensionless, {1}, "seed of the samples, the same for every design"}},
+          [](const Settings& s) {
+            const auto& t = s.at("targets");
+            for (int j = 0; j < 7; ++j) {
+              if (!(t[2 * j] <= t[2 * j + 1])) throw SettingError("targets", "targets must be 7 [lower, upper] pairs");
+            }
+            if (!(s.at("min_manipulability")[0] >= 0)) throw SettingError("min_manipulability", "min_manipulability must be >= 0");
+            WholeSetting(s, "samples", 1);
+            WholeSetting(s, "seed", 0);
+            return std::make_unique<WorkspaceCoverage>(s);
+          }};
+}
+
+}  // namespace rehabopt::exoskeleton
