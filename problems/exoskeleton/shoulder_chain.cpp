@@ -66,11 +66,11 @@ ChainSolution SolveShoulderChain(const ShoulderChain& c, const HumanPose& h, dou
     s.why = "the GH joint is singular here (theta4 = 0): theta3 and theta5 are not unique";
     return s;
   }
+  // With b = -t4 > 0: M(0,2) = cos t3 sin b, M(1,2) = sin t3 sin b, M(2,0) = -sin b cos t5,
+  // M(2,1) = sin b sin t5.
   s.x.theta4 = t4;
-  s.x.theta3 = std::atan2(m(1, 2), m(0, 2));   // the ZYZ column z: (-cos t3 sin(-t4) ...) signs below
+  s.x.theta3 = std::atan2(m(1, 2), m(0, 2));
   s.x.theta5 = std::atan2(m(2, 1), -m(2, 0));
-  // With beta = -t4 >= 0: M(0,2) = cos t3 sin beta, M(1,2) = sin t3 sin beta,
-  // M(2,0) = -sin beta cos t5, M(2,1) = sin beta sin t5.
   // Position: GH_exo = GH_h - d2 z_h (the cuff frames coincide, Eq. 7).
   const Eigen::Vector3d gh = HumanGhCentre(c, h.phi);
   const Eigen::Vector3d z = HumerusRotation(h).col(2);
