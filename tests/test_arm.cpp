@@ -429,3 +429,19 @@ TEST(ArmEvaluators, WorkspaceCoverageMatchesTheRangeOverlapAndIsDeterministic) {
 
 }  // namespace
 }  // namespace rehabopt::exoskeleton
+
+namespace rehabopt::exoskeleton {
+namespace {
+TEST(Arm, PositionOnlyKinematicsMatchesTheFullChain) {
+  std::mt19937 rng(11);
+  const ArmDimensions d = SomeDimensions();
+  const ArmPositionKinematics fast(d);
+  ArmPose pose;
+  for (int trial = 0; trial < 200; ++trial) {
+    const ArmJoints q = Random(rng);
+    ArmForwardKinematics(d, q, pose);
+    EXPECT_LT((fast.HandlePosition(q) - pose.handle.translation()).norm(), 1e-12) << trial;
+  }
+}
+}  // namespace
+}  // namespace rehabopt::exoskeleton

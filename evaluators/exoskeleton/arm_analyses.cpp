@@ -16,12 +16,6 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kMm = 1e-3;
 constexpr char kAxes[] = "xyz";
 
-ArmJoints ToDh(const ArmJoints& anatomical) {
-  ArmJoints q;
-  for (int i = 0; i < kArmJoints; ++i) q[i] = ArmJointTable()[i].zero + anatomical[i];
-  return q;
-}
-
 ArmJoints StartPosture() {
   ArmJoints q;
   for (int i = 0; i < kArmJoints; ++i) q[i] = ArmJointTable()[i].zero;
@@ -35,21 +29,13 @@ class Workspace final : public Analysis {
 
   AnalysisOutput Run(std::span<const double> p) const override {
     const ArmDimensions dims = ArmFrom(p);
-    std::vector<Eigen::Vector3d> handle(samples_), wrist(samples_);
-    ForEachSample(samples_, seed_, [] { return ArmPose{}; }, [&](long long i, CounterRng& rng, ArmPose& pose) {
-      ArmJoints anatomical;
-      for (int j = 0; j < kArmJoints; ++j) anatomical[j] = rng.Uniform(ArmJointTable()[j].lower, ArmJointTable()[j].upper);
-      ArmForwardKinematics(dims, ToDh(anatomical), pose);
-      handle[i] = pose.handle.translation();
-      wrist[i] = pose.wrist;
-    });
+    const std::vector<Eigen::Vector3d> handle = SampleHandleWorkspace(dims, samples_, seed_);
     ArmPose start;
     ArmForwardKinematics(dims, StartPosture(), start);
-    AnalysisTable table{"points", {"x_mm", "y_mm", "z_mm", "wrist_x_mm", "wrist_y_mm", "wrist_z_mm"}, {}};
+    AnalysisTable table{"points", {"x_mm", "y_mm", "z_mm"}, {}};
     Eigen::Vector3d hi = Eigen::Vector3d::Constant(-INFINITY), lo = Eigen::Vector3d::Constant(INFINITY);
     for (long long i = 0; i < samples_; ++i) {
-      table.rows.push_back({handle[i].x() / kMm, handle[i].y() / kMm, handle[i].z() / kMm, wrist[i].x() / kMm,
-                            wrist[i].y() / kMm, wrist[i].z() / kMm});
+      table.rows.push_back({handle[i].x() / kMm, handle[i].y() / kMm, handle[i].z() / kMm});
       hi = hi.cwiseMax(handle[i]);
       lo = lo.cwiseMin(handle[i]);
     }
@@ -358,6 +344,22 @@ class Mobility final : public Analysis {
 };
 
 }  // namespace
+
+std::vector<Eigen::Vector3d> SampleHandleWorkspace(const ArmDimensions& dims, long long samples, std::uint64_t seed) {
+  const ArmPositionKinematics fk(dims);
+  std::array<double, kArmJoints> lo, width, zero;
+  for (int j = 0; j < kArmJoints; ++j) {
+    const AnatomicalJoint& a = ArmJointTable()[j];
+    lo[j] = a.lower, width[j] = a.upper - a.lower, zero[j] = a.zero;
+  }
+  std::vector<Eigen::Vector3d> handle(samples);
+  ForEachSample(samples, seed, [] { return 0; }, [&](long long i, CounterRng& rng, int&) {
+    ArmJoints q;
+    for (int j = 0; j < kArmJoints; ++j) q[j] = zero[j] + lo[j] + width[j] * rng.Uniform();
+    handle[i] = fk.HandlePosition(q);
+  });
+  return handle;
+}
 
 ArmDimensions ArmFrom(std::span<const double> p) {
   ArmDimensions d;

@@ -1,5 +1,7 @@
 #pragma once
 // Analyses of the whole exoskeleton (problem "exoskeleton.arm").
+#include <cstdint>
+
 #include "evaluators/analysis.hpp"
 #include "problems/exoskeleton/arm.hpp"
 
@@ -7,6 +9,10 @@ namespace rehabopt::exoskeleton {
 
 // The arm of a parameter vector (ordered as the problem's parameters).
 ArmDimensions ArmFrom(std::span<const double> params);
+
+// The Monte-Carlo core of `exoskeleton.workspace`: handle positions for `samples` joint
+// vectors uniform in Table 3's mechanism ranges (sample i is the same for any thread count).
+std::vector<Eigen::Vector3d> SampleHandleWorkspace(const ArmDimensions& dims, long long samples, std::uint64_t seed);
 
 // `exoskeleton.workspace` (section 3.2, Fig. 9): Monte-Carlo samples of the joints,
 // uniform in Table 3's mechanism ranges; the handle's point cloud, and its farthest

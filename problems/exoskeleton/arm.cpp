@@ -56,6 +56,45 @@ void ArmForwardKinematics(const ArmDimensions& d, const ArmJoints& q, ArmPose& p
   }
 }
 
+namespace {
+// Row (d, a, alpha) then Rz(theta), applied to a point: T p = Rz(theta) (Rx(alpha) p + (a, 0, d)).
+inline void ApplyRow(double d, double a, double ca, double sa, double ct, double st, Eigen::Vector3d& p) {
+  const double y = ca * p.y() - sa * p.z(), z = sa * p.y() + ca * p.z(), x = p.x() + a;
+  p = Eigen::Vector3d(ct * x - st * y, st * x + ct * y, z + d);
+}
+}  // namespace
+
+ArmPositionKinematics::ArmPositionKinematics(const ArmDimensions& d) : dims_(d) {
+  auto row = [](double dd, double a, double alpha) { return Row{dd, a, std::cos(alpha), std::sin(alpha)}; };
+  // Table 2 rows in chain order: 1, 2, 3, 4, 5, 7, 8, 9, 10, 11 (row 2' is the parallelogram).
+  rows_ = {row(d.base_height, d.shoulder_offset, -90 * kDeg), row(0, 0, 135 * kDeg), row(0, 0, 69 * kDeg),
+           row(0, 0, -90 * kDeg),         row(-d.upper_arm, 0, 90 * kDeg), row(d.elbow_offset, 0, -90 * kDeg),
+           row(-d.forearm + d.forearm_slider, 0, 90 * kDeg), row(-d.elbow_offset, 0, -90 * kDeg), row(0, 0, 0),
+           row(d.handle, 0, 0)};
+  fixed_theta_cos_sin_ = {std::cos(-60 * kDeg), std::sin(-60 * kDeg)};
+}
+
+Eigen::Vector3d ArmPositionKinematics::HandlePosition(const ArmJoints& q) const {
+  // From the handle's origin back to the base: rows 11, 10, 9, 8, 7, 5, 4, 3, 2, 2', 1.
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  const auto& r = rows_;
+  auto revolute = [&](const Row& row, double theta) { ApplyRow(row.d, row.a, row.cos_alpha, row.sin_alpha, std::cos(theta), std::sin(theta), p); };
+  auto fixed = [&](const Row& row, double ct, double st) { ApplyRow(row.d, row.a, row.cos_alpha, row.sin_alpha, ct, st, p); };
+  fixed(r[9], 1.0, 0.0);           // 11: d3
+  revolute(r[8], q[6]);            // 10
+  revolute(r[7], q[5]);            // 9
+  fixed(r[6], 1.0, 0.0);           // 8
+  revolute(r[5], q[4]);            // 7
+  revolute(r[4], q[3]);            // 5
+  revolute(r[3], q[2]);            // 4
+  revolute(r[2], q[1]);            // 3
+  fixed(r[1], fixed_theta_cos_sin_[0], fixed_theta_cos_sin_[1]);  // 2
+  const double u = dims_.link_angle + q[0];  // 2': the parallelogram translates
+  p += Eigen::Vector3d(-dims_.clavicle * std::cos(u), -dims_.clavicle * std::sin(u), dims_.gh_height);
+  fixed(r[0], 1.0, 0.0);           // 1
+  return p;
+}
+
 Eigen::Matrix<double, 6, kArmJoints> ArmJacobian(const ArmPose& pose) {
   Eigen::Matrix<double, 6, kArmJoints> j;
   j.col(0) << pose.parallelogram_rate, Eigen::Vector3d::Zero();

@@ -39,6 +39,23 @@ struct ArmPose {
 // q: the seven active joints' D-H angles (rad).
 void ArmForwardKinematics(const ArmDimensions& dims, const ArmJoints& q, ArmPose& pose);
 
+// The handle's position alone, for Monte-Carlo loops: the constant rows precomputed, a
+// point carried back through the chain row by row (no 4 x 4 or 3 x 3 products), one sine
+// and cosine per joint. Equal to ArmForwardKinematics to round-off (tested).
+class ArmPositionKinematics {
+ public:
+  explicit ArmPositionKinematics(const ArmDimensions& dims);
+  Eigen::Vector3d HandlePosition(const ArmJoints& q) const;
+
+ private:
+  struct Row {
+    double d, a, cos_alpha, sin_alpha;
+  };
+  ArmDimensions dims_;
+  std::array<Row, 10> rows_;  // Table 2 rows 1, 2, 3, 4, 5, 7, 8, 9, 10, 11
+  std::array<double, 2> fixed_theta_cos_sin_;  // row 2's constant -60 deg
+};
+
 // Geometric Jacobian of the handle frame (rows: linear velocity, then angular velocity).
 Eigen::Matrix<double, 6, kArmJoints> ArmJacobian(const ArmPose& pose);
 
