@@ -10,6 +10,7 @@ endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(REHABOPT_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(REHABOPT_BUILD_BENCH "Build the benchmarks (bench/: Google Benchmark, Orocos KDL)" ON)
 # Optional back-ends: without one, `rehabopt` still names it and exits 3 with how to enable it.
 option(REHABOPT_WITH_IPOPT "Build the Ipopt back-end (Debian: coinor-libipopt-dev)" ON)
 option(REHABOPT_WITH_CERES "Build the Ceres back-end (Debian: libceres-dev)" ON)
@@ -42,6 +43,10 @@ add_subdirectory(evaluators)
 add_subdirectory(solvers)
 add_subdirectory(engine)
 add_subdirectory(cli)
+
+if(REHABOPT_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
 
 if(REHABOPT_BUILD_TESTS)
   enable_testing()

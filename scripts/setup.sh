@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libnlopt-cxx-dev coinor-libipopt-dev libceres-dev libtbb-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libboost-dev
-  libgtest-dev
+  libgtest-dev libbenchmark-dev liborocos-kdl-dev
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -8,7 +8,7 @@ src=$1
 work=$2
 rm -rf "$work"
 mkdir -p "$work"
-cmake -S "$src" -B "$work/build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DREHABOPT_BUILD_TESTS=OFF \
+cmake -S "$src" -B "$work/build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DREHABOPT_BUILD_TESTS=OFF -DREHABOPT_BUILD_BENCH=OFF \
   -DREHABOPT_WITH_IPOPT=OFF -DREHABOPT_WITH_CERES=OFF >"$work/configure.log"
 cmake --build "$work/build" --target rehabopt -j 2 >"$work/build.log"
 cli=$work/build/cli/rehabopt

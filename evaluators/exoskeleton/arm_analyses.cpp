@@ -345,20 +345,54 @@ class Mobility final : public Analysis {
 
 }  // namespace
 
-std::vector<Eigen::Vector3d> SampleHandleWorkspace(const ArmDimensions& dims, long long samples, std::uint64_t seed) {
-  const ArmPositionKinematics fk(dims);
-  std::array<double, kArmJoints> lo, width, zero;
-  for (int j = 0; j < kArmJoints; ++j) {
-    const AnatomicalJoint& a = ArmJointTable()[j];
-    lo[j] = a.lower, width[j] = a.upper - a.lower, zero[j] = a.zero;
+namespace {
+// One workspace sample: joints uniform in Table 3's mechanism ranges, the handle's position.
+class HandleSampler {
+ public:
+  explicit HandleSampler(const ArmDimensions& dims) : fk_(dims) {
+    for (int j = 0; j < kArmJoints; ++j) {
+      const AnatomicalJoint& a = ArmJointTable()[j];
+      lo_[j] = a.zero + a.lower, width_[j] = a.upper - a.lower;
+    }
   }
-  std::vector<Eigen::Vector3d> handle(samples);
-  ForEachSample(samples, seed, [] { return 0; }, [&](long long i, CounterRng& rng, int&) {
+  Eigen::Vector3d operator()(CounterRng& rng) const {
     ArmJoints q;
-    for (int j = 0; j < kArmJoints; ++j) q[j] = zero[j] + lo[j] + width[j] * rng.Uniform();
-    handle[i] = fk.HandlePosition(q);
-  });
+    for (int j = 0; j < kArmJoints; ++j) q[j] = lo_[j] + width_[j] * rng.Uniform();
+    return fk_.HandlePosition(q);
+  }
+
+ private:
+  ArmPositionKinematics fk_;
+  std::array<double, kArmJoints> lo_, width_;
+};
+}  // namespace
+
+std::vector<Eigen::Vector3d> SampleHandleWorkspace(const ArmDimensions& dims, long long samples, std::uint64_t seed) {
+  const HandleSampler sample(dims);
+  std::vector<Eigen::Vector3d> handle(samples);
+  ForEachSample(samples, seed, [] { return 0; }, [&](long long i, CounterRng& rng, int&) { handle[i] = sample(rng); });
   return handle;
+}
+
+HandleBox HandleWorkspaceBox(const ArmDimensions& dims, long long samples, std::uint64_t seed) {
+  const HandleSampler sample(dims);
+  const long long blocks = (samples + kMonteCarloBlock - 1) / kMonteCarloBlock;
+  const HandleBox empty{Eigen::Vector3d::Constant(INFINITY), Eigen::Vector3d::Constant(-INFINITY)};
+  return tbb::parallel_reduce(
+      tbb::blocked_range<long long>(0, blocks), empty,
+      [&](const tbb::blocked_range<long long>& r, HandleBox box) {
+        for (long long b = r.begin(); b != r.end(); ++b) {
+          CounterRng rng(seed, static_cast<std::uint64_t>(b));
+          for (long long i = b * kMonteCarloBlock; i < std::min(samples, (b + 1) * kMonteCarloBlock); ++i) {
+            const Eigen::Vector3d p = sample(rng);
+            box.lo = box.lo.cwiseMin(p), box.hi = box.hi.cwiseMax(p);
+          }
+        }
+        return box;
+      },
+      [](HandleBox a, const HandleBox& b) {  // min and max: exact in any order
+        return HandleBox{a.lo.cwiseMin(b.lo), a.hi.cwiseMax(b.hi)};
+      });
 }
 
 ArmDimensions ArmFrom(std::span<const double> p) {

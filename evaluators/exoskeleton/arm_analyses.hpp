@@ -14,6 +14,12 @@ ArmDimensions ArmFrom(std::span<const double> params);
 // vectors uniform in Table 3's mechanism ranges (sample i is the same for any thread count).
 std::vector<Eigen::Vector3d> SampleHandleWorkspace(const ArmDimensions& dims, long long samples, std::uint64_t seed);
 
+// The same samples reduced on the fly: the handle's bounding box, for throughput (no storage).
+struct HandleBox {
+  Eigen::Vector3d lo, hi;
+};
+HandleBox HandleWorkspaceBox(const ArmDimensions& dims, long long samples, std::uint64_t seed);
+
 // `exoskeleton.workspace` (section 3.2, Fig. 9): Monte-Carlo samples of the joints,
 // uniform in Table 3's mechanism ranges; the handle's point cloud, and its farthest
 // positive and negative reach along x, y, z from the base and from the GH centre.

@@ -78,7 +78,11 @@ Eigen::Vector3d ArmPositionKinematics::HandlePosition(const ArmJoints& q) const 
   // From the handle's origin back to the base: rows 11, 10, 9, 8, 7, 5, 4, 3, 2, 2', 1.
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
   const auto& r = rows_;
-  auto revolute = [&](const Row& row, double theta) { ApplyRow(row.d, row.a, row.cos_alpha, row.sin_alpha, std::cos(theta), std::sin(theta), p); };
+  auto revolute = [&](const Row& row, double theta) {
+    double st, ct;
+    ::sincos(theta, &st, &ct);  // one call for both (glibc)
+    ApplyRow(row.d, row.a, row.cos_alpha, row.sin_alpha, ct, st, p);
+  };
   auto fixed = [&](const Row& row, double ct, double st) { ApplyRow(row.d, row.a, row.cos_alpha, row.sin_alpha, ct, st, p); };
   fixed(r[9], 1.0, 0.0);           // 11: d3
   revolute(r[8], q[6]);            // 10
@@ -89,8 +93,9 @@ Eigen::Vector3d ArmPositionKinematics::HandlePosition(const ArmJoints& q) const 
   revolute(r[3], q[2]);            // 4
   revolute(r[2], q[1]);            // 3
   fixed(r[1], fixed_theta_cos_sin_[0], fixed_theta_cos_sin_[1]);  // 2
-  const double u = dims_.link_angle + q[0];  // 2': the parallelogram translates
-  p += Eigen::Vector3d(-dims_.clavicle * std::cos(u), -dims_.clavicle * std::sin(u), dims_.gh_height);
+  double su, cu;  // 2': the parallelogram translates
+  ::sincos(dims_.link_angle + q[0], &su, &cu);
+  p += Eigen::Vector3d(-dims_.clavicle * cu, -dims_.clavicle * su, dims_.gh_height);
   fixed(r[0], 1.0, 0.0);           // 1
   return p;
 }

@@ -1,0 +1,257 @@
+// Benchmarks of the inner kernels (Google Benchmark), with Orocos KDL as the peer for the
+// exoskeleton's forward kinematics and Jacobian. Run: build/bench/rehabopt_bench
+// (docs/performance.md). Each peer comparison first checks that both give the same result.
+#include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
+
+#include <kdl/chain.hpp>
+#include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/chainjnttojacsolver.hpp>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+
+#include "evaluators/cable_robot/workspace_tests.hpp"
+#include "evaluators/exoskeleton/arm_analyses.hpp"
+#include "evaluators/monte_carlo.hpp"
+#include "problems/cable_robot/tension.hpp"
+#include "problems/exoskeleton/arm.hpp"
+#include "problems/exoskeleton/gh_joint.hpp"
+
+namespace {
+using namespace rehabopt;
+using namespace rehabopt::exoskeleton;
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// The dimensions of studies/exo_workspace.toml.
+ArmDimensions StudyArm() {
+  ArmDimensions d;
+  d.shoulder_offset = 0.15, d.clavicle = 0.15, d.link_angle = 90 * kDeg, d.upper_arm = 0.3215, d.forearm = 0.2435;
+  d.elbow_offset = 0.05, d.handle = -0.08;
+  return d;
+}
+
+std::vector<ArmJoints> RandomPostures(int n) {
+  std::mt19937 rng(1);
+  std::vector<ArmJoints> out(n);
+  for (auto& q : out) {
+    for (int j = 0; j < kArmJoints; ++j) {
+      std::uniform_real_distribution<double> u(ArmJointTable()[j].lower, ArmJointTable()[j].upper);
+      q[j] = ArmJointTable()[j].zero + u(rng);
+    }
+  }
+  return out;
+}
+
+// Table 2 as a KDL chain. KDL has no joint for the parallelogram's circular translation, so
+// row 2' enters as a fixed segment at the postures' theta2; both sides use the same theta2.
+KDL::Chain KdlArm(const ArmDimensions& d, double theta2) {
+  using KDL::Frame, KDL::Joint, KDL::Segment, KDL::Vector;
+  KDL::Chain c;
+  c.addSegment(Segment(Joint(Joint::None), Frame::DH(d.shoulder_offset, -90 * kDeg, d.base_height, 0)));
+  const double u = d.link_angle + theta2;
+  c.addSegment(Segment(Joint(Joint::None), Frame(Vector(-d.clavicle * std::cos(u), -d.clavicle * std::sin(u), d.gh_height))));
+  c.addSegment(Segment(Joint(Joint::None), Frame::DH(0, 135 * kDeg, 0, -60 * kDeg)));
+  c.addSegment(Segment(Joint(Joint::RotZ), Frame::DH(0, 69 * kDeg, 0, 0)));
+  c.addSegment(Segment(Joint(Joint::RotZ), Frame::DH(0, -90 * kDeg, 0, 0)));
+  c.addSegment(Segment(Joint(Joint::RotZ), Frame::DH(0, 90 * kDeg, -d.upper_arm, 0)));
+  c.addSegment(Segment(Joint(Joint::RotZ), Frame::DH(0, -90 * kDeg, d.elbow_offset, 0)));
+  c.addSegment(Segment(Joint(Joint::None), Frame::DH(0, 90 * kDeg, -d.forearm + d.forearm_slider, 0)));
+  c.addSegment(Segment(Joint(Joint::RotZ), Frame::DH(0, -90 * kDeg, -d.elbow_offset, 0)));
+  c.addSegment(Segment(Joint(Joint::RotZ), Frame::DH(0, 0, 0, 0)));
+  c.addSegment(Segment(Joint(Joint::None), Frame::DH(0, 0, d.handle, 0)));
+  return c;
+}
+
+// The postures with one theta2 (KDL's chain bakes it in), and the check that both agree.
+struct FkCase {
+  ArmDimensions dims = StudyArm();
+  std::vector<ArmJoints> q = RandomPostures(1024);
+  KDL::Chain chain;
+  std::vector<KDL::JntArray> kdl_q;
+
+  FkCase() {
+    for (auto& p : q) p[0] = 5 * kDeg;
+    chain = KdlArm(dims, 5 * kDeg);
+    KDL::ChainFkSolverPos_recursive fk(chain);
+    ArmPose pose;
+    for (const auto& p : q) {
+      KDL::JntArray j(6);
+      for (int k = 0; k < 6; ++k) j(k) = p[k + 1];
+      kdl_q.push_back(j);
+      KDL::Frame f;
+      fk.JntToCart(j, f);
+      ArmForwardKinematics(dims, p, pose);
+      const Eigen::Vector3d ours = pose.handle.translation();
+      double worst = 0;
+      for (int k = 0; k < 3; ++k) worst = std::max(worst, std::abs(f.p(k) - ours[k]));
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(f.M(r, c) - pose.handle.linear()(r, c)));
+      }
+      if (worst > 1e-12) throw std::runtime_error("KDL and rehabopt disagree: " + std::to_string(worst));
+    }
+  }
+};
+
+const FkCase& Case() {
+  static const FkCase c;
+  return c;
+}
+
+void BM_ArmFk_rehabopt_full(benchmark::State& state) {
+  const FkCase& c = Case();
+  ArmPose pose;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    ArmForwardKinematics(c.dims, c.q[i++ & 1023], pose);
+    benchmark::DoNotOptimize(pose.handle);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ArmFk_rehabopt_full);
+
+void BM_ArmFk_rehabopt_position(benchmark::State& state) {
+  const FkCase& c = Case();
+  const ArmPositionKinematics fk(c.dims);
+  std::size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(fk.HandlePosition(c.q[i++ & 1023]));
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ArmFk_rehabopt_position);
+
+void BM_ArmFk_kdl_recursive(benchmark::State& state) {
+  const FkCase& c = Case();
+  KDL::ChainFkSolverPos_recursive fk(c.chain);
+  KDL::Frame f;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    fk.JntToCart(c.kdl_q[i++ & 1023], f);
+    benchmark::DoNotOptimize(f);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ArmFk_kdl_recursive);
+
+void BM_ArmJacobian_rehabopt(benchmark::State& state) {
+  const FkCase& c = Case();
+  ArmPose pose;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    ArmForwardKinematics(c.dims, c.q[i++ & 1023], pose);
+    benchmark::DoNotOptimize(ArmJacobian(pose));
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ArmJacobian_rehabopt);
+
+void BM_ArmJacobian_kdl(benchmark::State& state) {
+  const FkCase& c = Case();
+  KDL::ChainJntToJacSolver jac(c.chain);
+  KDL::Jacobian j(6);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    jac.JntToJac(c.kdl_q[i++ & 1023], j);
+    benchmark::DoNotOptimize(j.data);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ArmJacobian_kdl);
+
+void BM_GhDeterminant(benchmark::State& state) {
+  const GhJointModel m = GhJointModel::WithOffsetAxis1(30 * kDeg, 45 * kDeg);
+  double t = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(GhJacobian(m, {0.3, t, 0.2}).determinant());
+    t += 1e-3;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_GhDeterminant);
+
+// Monte-Carlo workspace, samples per second: range(0) samples, range(1) threads.
+void BM_ArmWorkspaceMonteCarlo(benchmark::State& state) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, state.range(1));
+  const ArmDimensions d = StudyArm();
+  for (auto _ : state) benchmark::DoNotOptimize(HandleWorkspaceBox(d, state.range(0), 1).hi);
+  state.SetItemsProcessed(state.iterations() * state.range(0));
+}
+BENCHMARK(BM_ArmWorkspaceMonteCarlo)
+    ->ArgsProduct({{10000, 100000, 1000000, 10000000}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The paper's cable robot, per pose.
+cable_robot::CableRobotModel PaperCable() { return cable_robot::CableRobotModel::Rectangle(1, 1, 0.1, 0.25, 10, 500); }
+
+void BM_CableInverseKinematics(benchmark::State& state) {
+  const auto m = PaperCable();
+  cable_robot::CableRobotData d(m);
+  double x = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(cable_robot::InverseKinematics(m, d, {x, 0.01, 0.02}));
+    x = x > 0.2 ? -0.2 : x + 1e-4;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_CableInverseKinematics);
+
+void BM_CableWrenchClosure(benchmark::State& state) {
+  const auto m = PaperCable();
+  cable_robot::CableRobotData d(m);
+  double x = 0;
+  for (auto _ : state) {
+    cable_robot::InverseKinematics(m, d, {x, 0.01, 0.02});
+    benchmark::DoNotOptimize(cable_robot::WrenchClosure(m, d));
+    x = x > 0.2 ? -0.2 : x + 1e-4;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_CableWrenchClosure);
+
+void BM_CableWrenchFeasibility(benchmark::State& state) {
+  const auto m = PaperCable();
+  cable_robot::CableRobotData d(m);
+  const std::vector<Eigen::Vector3d> w{{20, 20, 2}};
+  double x = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(cable_robot::WrenchFeasible(m, d, {x, 0.01, 0.02}, w));
+    x = x > 0.2 ? -0.2 : x + 1e-4;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_CableWrenchFeasibility);
+
+// Wrench feasibility over the frame, points per second: range(0) points, range(1) threads.
+void BM_CableFeasibilityMonteCarlo(benchmark::State& state) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, state.range(1));
+  const auto m = PaperCable();
+  const std::vector<Eigen::Vector3d> w{{20, 20, 2}};
+  for (auto _ : state) {
+    const EventCounts c = CountEvents(
+        state.range(0), 1, [&] { return cable_robot::CableRobotData(m); },
+        [&](CounterRng& rng, cable_robot::CableRobotData& d) -> unsigned {
+          return cable_robot::WrenchFeasible(m, d, {rng.Uniform(-1, 1), rng.Uniform(-1, 1), 0.0}, w) ? 1u : 0u;
+        });
+    benchmark::DoNotOptimize(c.hits[0]);
+  }
+  state.SetItemsProcessed(state.iterations() * state.range(0));
+}
+BENCHMARK(BM_CableFeasibilityMonteCarlo)->ArgsProduct({{100000, 1000000}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_CableTensionQp(benchmark::State& state) {
+  Eigen::Matrix2Xd a(2, 5), p(2, 5);
+  a << -1, 1, 1, -1, 0, -1, -1, 1, 1, 1.2;
+  p << -0.1, 0.1, 0.1, -0.1, 0, -0.25, -0.25, 0.25, 0.25, 0.25;
+  const auto m = cable_robot::CableRobotModel::Make(a, p, 10, 500);
+  cable_robot::CableRobotData d(m);
+  cable_robot::InverseKinematics(m, d, {0.05, 0.02, 0.03});
+  for (auto _ : state) benchmark::DoNotOptimize(cable_robot::DistributeTensions(m, d, {30, 20, 2}).margin);
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_CableTensionQp)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
