@@ -72,6 +72,7 @@ TEST(CableRobot, MinimumNormTensionsBalanceTheWrenchWithinTheLimits) {
     ASSERT_TRUE(InverseKinematics(m, d, {0.2 * u(rng), 0.2 * u(rng), 5 * kDeg * u(rng)}));
     const Eigen::Vector3d w(800 * u(rng), 800 * u(rng), 80 * u(rng));
     const TensionResult r = DistributeTensions(m, d, w);
+    EXPECT_EQ(TensionsFeasible(m, d, w), r.feasible()) << trial;
     // Brute force along the null space: the feasible tensions and their smallest norm.
     const Eigen::Vector4d n = NullVector(d.structure.leftCols<4>()).normalized();
     const Eigen::Vector4d t0 = d.structure.transpose() * (d.structure * d.structure.transpose()).inverse() * w;

@@ -8,7 +8,7 @@ bool WrenchFeasible(const CableRobotModel& m, CableRobotData& d, const Eigen::Ve
                     const std::vector<Eigen::Vector3d>& wrenches) {
   if (!InverseKinematics(m, d, pose) || !InsideFrame(m, d)) return false;
   for (const Eigen::Vector3d& w : wrenches) {
-    if (!DistributeTensions(m, d, w).feasible()) return false;
+    if (!TensionsFeasible(m, d, w)) return false;
   }
   return true;
 }

@@ -12,16 +12,22 @@ namespace {
 using Status = TensionResult::Status;
 
 // m = n + 1: T = T0 + lambda n with T0 = pinv(S) w orthogonal to the unit null vector n.
-TensionResult OneDimensionalNullSpace(const CableRobotModel& model, const Eigen::Matrix<double, 3, 4>& s,
-                                      const Eigen::Vector3d& w) {
-  TensionResult r;
+// The best margin over lambda, fixed-size and allocation-free (the hot path of workspaces).
+struct NullSpaceMargin {
+  bool singular = true;
+  Eigen::Vector4d n, t0;
+  double margin = -INFINITY, best_lambda = 0.0;
+};
+
+NullSpaceMargin Margin4(const CableRobotModel& model, const Eigen::Matrix<double, 3, 4>& s, const Eigen::Vector3d& w) {
+  NullSpaceMargin r;
   const Eigen::Vector4d null = NullVector(s);
-  if (null.norm() < 1e-12) {
-    r.message = "the structure matrix has rank < 3 at this pose (singular)";
-    return r;
-  }
-  const Eigen::Vector4d n = null.normalized();
-  const Eigen::Vector4d t0 = s.transpose() * (s * s.transpose()).ldlt().solve(w);
+  if (null.norm() < 1e-12) return r;
+  r.singular = false;
+  r.n = null.normalized();
+  r.t0 = s.transpose() * (s * s.transpose()).ldlt().solve(w);
+  const Eigen::Vector4d& n = r.n;
+  const Eigen::Vector4d& t0 = r.t0;
   // The lines of the margin: (t0_i - t_min) + n_i lambda and (t_max - t0_i) - n_i lambda.
   std::array<double, 8> a, b;
   for (int i = 0; i < 4; ++i) {
@@ -34,17 +40,34 @@ TensionResult OneDimensionalNullSpace(const CableRobotModel& model, const Eigen:
     return m;
   };
   // The concave margin peaks where a rising line meets a falling one.
-  double best_lambda = 0.0, best = margin_at(0.0);
+  r.margin = margin_at(0.0);
   for (int k = 0; k < 8; ++k) {
     for (int j = 0; j < 8; ++j) {
       if (b[k] > 0 && b[j] < 0) {
         const double lambda = (a[j] - a[k]) / (b[k] - b[j]);
-        if (const double m = margin_at(lambda); m > best) best = m, best_lambda = lambda;
+        if (const double m = margin_at(lambda); m > r.margin) r.margin = m, r.best_lambda = lambda;
       }
     }
   }
+  return r;
+}
+
+bool Feasible4(const CableRobotModel& model, const NullSpaceMargin& m) {
+  return !m.singular && m.margin >= -1e-12 * (1.0 + model.t_max);
+}
+
+TensionResult OneDimensionalNullSpace(const CableRobotModel& model, const Eigen::Matrix<double, 3, 4>& s,
+                                      const Eigen::Vector3d& w) {
+  TensionResult r;
+  const NullSpaceMargin m = Margin4(model, s, w);
+  if (m.singular) {
+    r.message = "the structure matrix has rank < 3 at this pose (singular)";
+    return r;
+  }
+  const Eigen::Vector4d &n = m.n, &t0 = m.t0;
+  const double best = m.margin, best_lambda = m.best_lambda;
   r.margin = best;
-  if (best < -1e-12 * (1.0 + model.t_max)) {
+  if (!Feasible4(model, m)) {
     r.status = Status::kInfeasible;
     r.tensions = t0 + best_lambda * n;
     r.message = "no tensions within [t_min, t_max] balance the wrench (short by " + std::to_string(-best) + " N)";
@@ -168,6 +191,44 @@ TensionResult DistributeTensions(const CableRobotModel& model, const CableRobotD
 #else
   throw std::runtime_error("tension distribution for more than 4 cables needs the Ipopt build (-DREHABOPT_WITH_IPOPT=ON)");
 #endif
+}
+
+bool TensionsFeasible(const CableRobotModel& model, const CableRobotData& data, const Eigen::Vector3d& w) {
+  if (model.num_cables() != 4) return DistributeTensions(model, data, w).feasible();
+  // margin >= -tol for some lambda  <=>  the lambda interval of the limits widened by tol is
+  // not empty: an O(m) test instead of the margin's search. Any particular solution serves:
+  // T = t0 + lambda n, with t0 from Cramer's rule on the best-conditioned 3 x 3 minor, whose
+  // determinant is a component of the null vector already.
+  const Eigen::Matrix<double, 3, 4> s = data.structure.leftCols<4>();
+  const Eigen::Vector4d n = NullVector(s);
+  if (n.norm() < 1e-12) return false;
+  int k;
+  n.cwiseAbs().maxCoeff(&k);
+  std::array<int, 3> cols{};
+  for (int j = 0, c = 0; j < 4; ++j) {
+    if (j != k) cols[c++] = j;
+  }
+  Eigen::Matrix3d minor;
+  minor << s.col(cols[0]), s.col(cols[1]), s.col(cols[2]);
+  const double det = minor.determinant();
+  Eigen::Vector4d t0 = Eigen::Vector4d::Zero();
+  for (int c = 0; c < 3; ++c) {
+    Eigen::Matrix3d replaced = minor;
+    replaced.col(c) = w;
+    t0[cols[c]] = replaced.determinant() / det;
+  }
+  const double tol = 1e-12 * (1.0 + model.t_max), lo_t = model.t_min - tol, hi_t = model.t_max + tol;
+  double lo = -INFINITY, hi = INFINITY;
+  for (int i = 0; i < 4; ++i) {
+    if (n[i] == 0.0) {
+      if (t0[i] < lo_t || t0[i] > hi_t) return false;
+      continue;
+    }
+    const double l1 = (lo_t - t0[i]) / n[i], l2 = (hi_t - t0[i]) / n[i];
+    lo = std::max(lo, std::min(l1, l2));
+    hi = std::min(hi, std::max(l1, l2));
+  }
+  return lo <= hi;
 }
 
 bool WrenchClosure(const CableRobotModel& model, const CableRobotData& data) {

@@ -23,6 +23,9 @@ struct TensionResult {
 // After InverseKinematics. `wrench` (Fx, Fy, Mz) is what the cables must apply, N and N m.
 TensionResult DistributeTensions(const CableRobotModel& model, const CableRobotData& data, const Eigen::Vector3d& wrench);
 
+// DistributeTensions(...).feasible(), without building the result (allocation-free for 4 cables).
+bool TensionsFeasible(const CableRobotModel& model, const CableRobotData& data, const Eigen::Vector3d& wrench);
+
 // Positive tensions can balance any wrench: S has rank 3 and a strictly positive null vector.
 bool WrenchClosure(const CableRobotModel& model, const CableRobotData& data);
 
