@@ -12,6 +12,7 @@
 
 #include "evaluators/analysis.hpp"
 #include "evaluators/registry.hpp"
+#include "problems/common/fast_sincos.hpp"
 #include "problems/common/mobility.hpp"
 #include "problems/common/quintic.hpp"
 #include "problems/exoskeleton/arm.hpp"
@@ -445,3 +446,27 @@ TEST(Arm, PositionOnlyKinematicsMatchesTheFullChain) {
 }
 }  // namespace
 }  // namespace rehabopt::exoskeleton
+
+
+namespace rehabopt {
+namespace {
+TEST(FastSinCos, AgreesWithTheStandardLibrary) {
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> u(-20, 20);
+  double worst = 0;
+  for (int k = 0; k < 1000000; ++k) {
+    const double x = u(rng);
+    double s, c;
+    FastSinCos(x, s, c);
+    worst = std::max(worst, std::max(std::abs(s - std::sin(x)), std::abs(c - std::cos(x))));
+  }
+  EXPECT_LT(worst, 1e-15);
+  for (double x : {0.0, std::numbers::pi / 4, std::numbers::pi / 2, std::numbers::pi, -std::numbers::pi / 2}) {
+    double s, c;
+    FastSinCos(x, s, c);
+    EXPECT_NEAR(s, std::sin(x), 1e-16);
+    EXPECT_NEAR(c, std::cos(x), 1e-16);
+  }
+}
+}  // namespace
+}  // namespace rehabopt

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "problems/common/dh.hpp"
+#include "problems/common/fast_sincos.hpp"
 
 namespace rehabopt::exoskeleton {
 namespace {
@@ -80,7 +81,7 @@ Eigen::Vector3d ArmPositionKinematics::HandlePosition(const ArmJoints& q) const 
   const auto& r = rows_;
   auto revolute = [&](const Row& row, double theta) {
     double st, ct;
-    ::sincos(theta, &st, &ct);  // one call for both (glibc)
+    FastSinCos(theta, st, ct);
     ApplyRow(row.d, row.a, row.cos_alpha, row.sin_alpha, ct, st, p);
   };
   auto fixed = [&](const Row& row, double ct, double st) { ApplyRow(row.d, row.a, row.cos_alpha, row.sin_alpha, ct, st, p); };
@@ -94,7 +95,7 @@ Eigen::Vector3d ArmPositionKinematics::HandlePosition(const ArmJoints& q) const 
   revolute(r[2], q[1]);            // 3
   fixed(r[1], fixed_theta_cos_sin_[0], fixed_theta_cos_sin_[1]);  // 2
   double su, cu;  // 2': the parallelogram translates
-  ::sincos(dims_.link_angle + q[0], &su, &cu);
+  FastSinCos(dims_.link_angle + q[0], su, cu);
   p += Eigen::Vector3d(-dims_.clavicle * cu, -dims_.clavicle * su, dims_.gh_height);
   fixed(r[0], 1.0, 0.0);           // 1
   return p;
