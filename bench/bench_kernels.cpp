@@ -185,13 +185,18 @@ BENCHMARK(BM_ArmWorkspaceMonteCarlo)
 // The paper's cable robot, per pose.
 cable_robot::CableRobotModel PaperCable() { return cable_robot::CableRobotModel::Rectangle(1, 1, 0.1, 0.25, 10, 500); }
 
+// Poses swept along x across the required region, one per call.
+Eigen::Vector3d NextPose(double& x) {
+  x = x > 0.2 ? -0.2 : x + 1e-4;
+  return {x, 0.01, 0.02};
+}
+
 void BM_CableInverseKinematics(benchmark::State& state) {
   const auto m = PaperCable();
   cable_robot::CableRobotData d(m);
   double x = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(cable_robot::InverseKinematics(m, d, {x, 0.01, 0.02}));
-    x = x > 0.2 ? -0.2 : x + 1e-4;
+    benchmark::DoNotOptimize(cable_robot::InverseKinematics(m, d, NextPose(x)));
   }
   state.SetItemsProcessed(state.iterations());
 }
@@ -202,9 +207,8 @@ void BM_CableWrenchClosure(benchmark::State& state) {
   cable_robot::CableRobotData d(m);
   double x = 0;
   for (auto _ : state) {
-    cable_robot::InverseKinematics(m, d, {x, 0.01, 0.02});
+    cable_robot::InverseKinematics(m, d, NextPose(x));
     benchmark::DoNotOptimize(cable_robot::WrenchClosure(m, d));
-    x = x > 0.2 ? -0.2 : x + 1e-4;
   }
   state.SetItemsProcessed(state.iterations());
 }
@@ -216,8 +220,7 @@ void BM_CableWrenchFeasibility(benchmark::State& state) {
   const std::vector<Eigen::Vector3d> w{{20, 20, 2}};
   double x = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(cable_robot::WrenchFeasible(m, d, {x, 0.01, 0.02}, w));
-    x = x > 0.2 ? -0.2 : x + 1e-4;
+    benchmark::DoNotOptimize(cable_robot::WrenchFeasible(m, d, NextPose(x), w));
   }
   state.SetItemsProcessed(state.iterations());
 }

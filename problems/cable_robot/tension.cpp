@@ -1,6 +1,8 @@
 #include "problems/cable_robot/tension.hpp"
 
 #include <Eigen/Dense>
+#include <array>
+#include <optional>
 #include <stdexcept>
 
 #if REHABOPT_HAVE_IPOPT
@@ -52,8 +54,28 @@ NullSpaceMargin Margin4(const CableRobotModel& model, const Eigen::Matrix<double
   return r;
 }
 
+double Tolerance(const CableRobotModel& model) { return 1e-12 * (1.0 + model.t_max); }
+
 bool Feasible4(const CableRobotModel& model, const NullSpaceMargin& m) {
-  return !m.singular && m.margin >= -1e-12 * (1.0 + model.t_max);
+  return !m.singular && m.margin >= -Tolerance(model);
+}
+
+// The lambda for which t0 + lambda n stays within the limits widened by the tolerance, as
+// [lo, hi] (empty when lo > hi); nothing when a cable the null space does not move is out.
+std::optional<std::array<double, 2>> LambdaInterval(const CableRobotModel& model, const Eigen::Vector4d& t0,
+                                                    const Eigen::Vector4d& n) {
+  const double lo_t = model.t_min - Tolerance(model), hi_t = model.t_max + Tolerance(model);
+  std::array<double, 2> r{-INFINITY, INFINITY};
+  for (int i = 0; i < 4; ++i) {
+    if (n[i] == 0.0) {
+      if (t0[i] < lo_t || t0[i] > hi_t) return std::nullopt;
+      continue;
+    }
+    const double l1 = (lo_t - t0[i]) / n[i], l2 = (hi_t - t0[i]) / n[i];
+    r[0] = std::max(r[0], std::min(l1, l2));
+    r[1] = std::min(r[1], std::max(l1, l2));
+  }
+  return r;
 }
 
 TensionResult OneDimensionalNullSpace(const CableRobotModel& model, const Eigen::Matrix<double, 3, 4>& s,
@@ -74,13 +96,8 @@ TensionResult OneDimensionalNullSpace(const CableRobotModel& model, const Eigen:
     return r;
   }
   // Feasible interval of lambda; the minimum-norm tensions take the lambda nearest to 0.
-  double lo = -INFINITY, hi = INFINITY;
-  for (int i = 0; i < 4; ++i) {
-    if (std::abs(n[i]) < 1e-15) continue;
-    const double l1 = (model.t_min - t0[i]) / n[i], l2 = (model.t_max - t0[i]) / n[i];
-    lo = std::max(lo, std::min(l1, l2));
-    hi = std::min(hi, std::max(l1, l2));
-  }
+  const auto interval = LambdaInterval(model, t0, n);
+  const double lo = interval ? (*interval)[0] : 0.0, hi = interval ? (*interval)[1] : 0.0;
   r.status = Status::kFeasible;
   r.tensions = t0 + std::clamp(0.0, std::min(lo, hi), std::max(lo, hi)) * n;
   return r;
@@ -217,18 +234,8 @@ bool TensionsFeasible(const CableRobotModel& model, const CableRobotData& data, 
     replaced.col(c) = w;
     t0[cols[c]] = replaced.determinant() / det;
   }
-  const double tol = 1e-12 * (1.0 + model.t_max), lo_t = model.t_min - tol, hi_t = model.t_max + tol;
-  double lo = -INFINITY, hi = INFINITY;
-  for (int i = 0; i < 4; ++i) {
-    if (n[i] == 0.0) {
-      if (t0[i] < lo_t || t0[i] > hi_t) return false;
-      continue;
-    }
-    const double l1 = (lo_t - t0[i]) / n[i], l2 = (hi_t - t0[i]) / n[i];
-    lo = std::max(lo, std::min(l1, l2));
-    hi = std::min(hi, std::max(l1, l2));
-  }
-  return lo <= hi;
+  const auto interval = LambdaInterval(model, t0, n);
+  return interval && (*interval)[0] <= (*interval)[1];
 }
 
 bool WrenchClosure(const CableRobotModel& model, const CableRobotData& data) {
