@@ -26,6 +26,7 @@ find_package(CLI11 REQUIRED)
 find_package(tomlplusplus 3.3 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # header-only: Boost.Random's Sobol sequence
+find_package(SQLite3 REQUIRED)  # the durable evaluation record
 if(REHABOPT_WITH_CERES)
   find_package(Ceres 2.1 REQUIRED)
 endif()

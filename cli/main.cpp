@@ -2,7 +2,12 @@
 // README "Exit codes"): errors of the user are 2/3, outcomes 4/5, our own bugs 1.
 #include <CLI/CLI.hpp>
 
+#include <csignal>
+#include <fstream>
 #include <iostream>
+#include <unistd.h>
+
+#include "engine/record.hpp"
 
 #include "engine/run.hpp"
 #include "engine/study.hpp"
@@ -48,6 +53,45 @@ void List() {
     std::cout << '\n';
   }
 }
+// The first Ctrl-C (or SIGTERM) asks the solvers to stop after their current evaluations,
+// so that everything is recorded; a second one ends the process at once.
+extern "C" void OnInterrupt(int) {
+  RequestInterrupt();
+  static const char note[] = "\nrehabopt: stopping after the current evaluations (Ctrl-C again to abort)\n";
+  [[maybe_unused]] const auto n = write(STDERR_FILENO, note, sizeof note - 1);
+  struct sigaction dfl {};
+  dfl.sa_handler = SIG_DFL;
+  sigaction(SIGINT, &dfl, nullptr);
+  sigaction(SIGTERM, &dfl, nullptr);
+}
+
+void InstallInterruptHandler() {
+  struct sigaction sa {};
+  sa.sa_handler = OnInterrupt;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+// The newest results folder of a study (folder names are UTC time stamps).
+std::filesystem::path LatestRun(const std::filesystem::path& output_dir, const std::string& study) {
+  std::filesystem::path latest;
+  const std::filesystem::path parent = output_dir / study;
+  if (std::filesystem::is_directory(parent)) {
+    for (const auto& entry : std::filesystem::directory_iterator(parent)) {
+      if (entry.is_directory() && (latest.empty() || entry.path().filename() > latest.filename())) latest = entry.path();
+    }
+  }
+  if (latest.empty()) throw RecordError("no results of study '" + study + "' under " + parent.string() + " to resume");
+  return latest;
+}
+
+Progress::Mode ProgressMode(const std::string& name) {
+  if (name == "bar") return Progress::Mode::kTerminal;
+  if (name == "lines") return Progress::Mode::kLines;
+  if (name == "off") return Progress::Mode::kOff;
+  return Progress::ForStderr();
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -55,15 +99,27 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("rehabopt ") + REHABOPT_VERSION);
   app.require_subcommand(1);
   app.footer("Exit codes: 0 ok, 1 internal error, 2 bad command line or study file, 3 back-end not built in, "
-             "4 solver or evaluation failed, 5 no feasible design found.");
+             "4 solver or evaluation failed, 5 no feasible design found, 130 interrupted (resume with --resume).");
 
   std::string study_path;
   RunOptions run_options;
   std::string output_dir = "results", format = "table";
   std::uint64_t seed = 0;
   CLI::App* run = app.add_subcommand("run", "Run a study, print its summary and write its results folder");
-  run->add_option("STUDY", study_path, "Study file (TOML)")->required();
+  run->add_option("STUDY", study_path, "Study file (TOML); optional with --resume DIR");
   run->add_option("--output-dir", output_dir, "Folder that receives <study>/<run-id>/")->capture_default_str();
+  std::string resume_dir, results_dir, progress = "auto";
+  CLI::Option* resume_opt =
+      run->add_option("--resume", resume_dir,
+                      "Continue an interrupted run in its results folder DIR (bare: the newest run of STUDY under "
+                      "--output-dir); finished evaluations are served from its record")
+          ->expected(0, 1);
+  run->add_option("--results-dir", results_dir, "Write into exactly this folder (new or empty) instead of "
+                                                "<output-dir>/<study>/<run-id>/");
+  run->add_option("--progress", progress, "Progress on stderr: auto (a bar on a terminal, lines every 10 s "
+                                          "otherwise), bar, lines or off")
+      ->check(CLI::IsMember({"auto", "bar", "lines", "off"}))
+      ->capture_default_str();
   run->add_option("--threads", run_options.threads, "Worker threads (default: all cores)")->check(CLI::PositiveNumber);
   CLI::Option* seed_opt = run->add_option("--seed", seed, "Random seed (overrides [study] seed)");
   run->add_option("--format", format, "Summary on stdout: table or json")
@@ -75,6 +131,19 @@ int main(int argc, char** argv) {
   check->add_option("STUDY", check_path, "Study file (TOML)")->required();
 
   CLI::App* list = app.add_subcommand("list", "List the problems, evaluators and solver back-ends of this build");
+
+  std::string export_dir, export_format = "csv", export_table = "history", export_output;
+  CLI::App* export_cmd = app.add_subcommand("export", "Write the evaluation record of a results folder as a table");
+  export_cmd->add_option("RESULTS", export_dir, "Results folder (has record.sqlite)")->required();
+  export_cmd->add_option("--format", export_format, "csv or json")
+      ->check(CLI::IsMember({"csv", "json"}))
+      ->capture_default_str();
+  export_cmd->add_option("--table", export_table,
+                         "history (each solver run's evaluations in order, served ones included) or evaluations "
+                         "(what was computed, as it finished)")
+      ->check(CLI::IsMember({"history", "evaluations"}))
+      ->capture_default_str();
+  export_cmd->add_option("--output", export_output, "File to write (default: stdout)");
 
   try {
     app.parse(argc, argv);
@@ -94,9 +163,41 @@ int main(int argc, char** argv) {
                 << s.constraints.size() << " constraints, " << s.solvers.size() << " solver runs)\n";
       return kExitOk;
     }
-    Study study = LoadStudy(study_path);
+    if (export_cmd->parsed()) {
+      const RecordTable table = ReadRecord(export_dir, export_table);
+      const std::string text = export_format == "csv" ? RecordCsv(table) : RecordJson(table).dump(2) + "\n";
+      if (export_output.empty()) {
+        std::cout << text;
+      } else {
+        std::ofstream out(export_output, std::ios::binary);
+        if (!(out << text) || !out.flush()) throw RecordError("cannot write " + export_output);
+      }
+      return kExitOk;
+    }
     run_options.output_dir = output_dir;
+    run_options.progress = ProgressMode(progress);
     if (seed_opt->count() > 0) run_options.seed = seed;
+    Study study;
+    if (resume_opt->count() > 0) {
+      if (!results_dir.empty()) throw CLI::ValidationError("--results-dir", "cannot be combined with --resume");
+      if (resume_dir.empty() && study_path.empty()) {
+        throw CLI::ValidationError("--resume", "give the results folder (--resume DIR) or the study file");
+      }
+      run_options.resume = true;
+      if (!resume_dir.empty() && !std::filesystem::is_directory(resume_dir)) {
+        throw RecordError(resume_dir + ": no such results folder to resume");
+      }
+      run_options.results_dir =
+          resume_dir.empty() ? LatestRun(output_dir, LoadStudy(study_path).name) : std::filesystem::path(resume_dir);
+      // The run continues exactly as it was resolved, whatever the study file says now.
+      study = LoadStudy(run_options.results_dir / "study.resolved.toml");
+      std::cerr << "resuming " << run_options.results_dir.string() << '\n';
+    } else {
+      if (study_path.empty()) throw CLI::RequiredError("STUDY");
+      study = LoadStudy(study_path);
+      run_options.results_dir = results_dir;
+    }
+    InstallInterruptHandler();
     const StudyOutcome outcome = RunStudy(std::move(study), run_options);
     if (format == "json") {
       std::cout << outcome.summary.dump(2) << '\n';
@@ -105,9 +206,19 @@ int main(int argc, char** argv) {
     }
     std::cout.flush();
     std::cerr << "results written to " << outcome.results_dir.string() << '\n';
+    if (outcome.exit_code == kExitInterrupted) {
+      std::cerr << "interrupted: every finished evaluation is in the record; continue with\n  rehabopt run --resume "
+                << outcome.results_dir.string() << '\n';
+    }
     return outcome.exit_code;
+  } catch (const CLI::Error& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return kExitBadInput;
   } catch (const StudyError& e) {
     return ReportStudyError(e);
+  } catch (const RecordError& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return kExitBadInput;
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << '\n';
     return kExitInternal;

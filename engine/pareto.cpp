@@ -78,7 +78,7 @@ SolveResult ParetoSweep(const Study& s, const StudyProblem& base, const SolverOp
     SolveResult r = make_solver()->Solve(problem, options);
     std::optional<PointValue> best;
     if (r.has_best() && r.best().feasible) best = r.best().value;
-    if (IsFailure(r.termination) && !failure) {
+    if ((IsFailure(r.termination) || r.termination == Termination::kInterrupted) && !failure) {
       failure = r.termination;
       failure_message = "sub-problem " + std::to_string(sub) + ": " + r.message;
     }

@@ -12,6 +12,8 @@
 #include <thread>
 
 #include "engine/pareto.hpp"
+#include "engine/progress.hpp"
+#include "engine/record.hpp"
 #include "engine/study_problem.hpp"
 #include "solvers/pareto.hpp"
 #include "solvers/multistart.hpp"
@@ -66,45 +68,21 @@ std::filesystem::path MakeRunDirectory(const std::filesystem::path& base, const 
   }
 }
 
-std::string CsvField(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) q += (c == '"') ? std::string("\"\"") : std::string(1, c);
-  return q + "\"";
-}
-
-// One row per evaluation, appended and flushed as each arrives.
-class EvaluationCsv {
- public:
-  EvaluationCsv(const std::filesystem::path& path, const Study& s, const StudyProblem& p)
-      : out_(path), study_(s), problem_(p) {
-    out_ << "run,start,index,finite_difference_probe,status,message,wall_time_s";
-    for (const auto& d : s.design) out_ << ',' << d.name;
-    out_ << ",objective:" << s.objective.label << ",feasible,violation";
-    for (const auto& m : s.metrics) out_ << ',' << m.label;
-    out_ << '\n' << std::flush;
-  }
-
-  void Write(const std::string& run, const Evaluation& e) {
-    out_ << CsvField(run) << ',' << (e.start >= 0 ? std::to_string(e.start) : "") << ',' << e.index << ',' << (e.for_gradient ? 1 : 0) << ','
-         << (e.value.status.ok() ? "ok" : "failed") << ',' << CsvField(e.value.status.message) << ','
-         << Num(e.wall_seconds);
-    for (std::size_t i = 0; i < study_.design.size(); ++i) out_ << ',' << Num(e.x[i] / study_.design[i].unit.to_si);
-    const bool ok = e.value.status.ok();
-    out_ << ',' << (ok ? Num(e.value.objective / study_.objective.unit.to_si) : "") << ','
-         << (e.feasible ? 1 : 0) << ',' << (ok ? Num(e.violation) : "");
-    for (const auto& m : study_.metrics) {
-      out_ << ',';
-      if (ok) out_ << Num(e.value.outputs[problem_.OutputIndex(m)] / m.unit.to_si);
+// The folder a run writes: a new one, the one asked for (empty or new), or the one resumed.
+std::filesystem::path RunDirectory(const Study& study, const RunOptions& options) {
+  if (options.resume) {
+    if (!std::filesystem::is_directory(options.results_dir)) {
+      throw RecordError(options.results_dir.string() + ": no such results folder to resume");
     }
-    out_ << '\n' << std::flush;
+    return options.results_dir;
   }
-
- private:
-  std::ofstream out_;
-  const Study& study_;
-  const StudyProblem& problem_;
-};
+  if (options.results_dir.empty()) return MakeRunDirectory(options.output_dir, study.name);
+  std::filesystem::create_directories(options.results_dir);
+  if (!std::filesystem::is_empty(options.results_dir)) {
+    throw RecordError(options.results_dir.string() + ": the results folder is not empty (resume it with --resume)");
+  }
+  return options.results_dir;
+}
 
 json DesignJson(const Study& s, const std::vector<double>& x) {
   json d = json::object();
@@ -455,6 +433,19 @@ json StudyHeaderJson(const Study& study, int threads, const std::string& started
   return summary;
 }
 
+
+// How many evaluations a run makes (sampling), or its budget (optimisers; 0: none).
+std::pair<long long, bool> ExpectedEvaluations(const Study& study, const SolverRun& run) {
+  if (run.backend == "grid") {
+    long long n = 1;
+    for (const auto& d : study.design) n *= static_cast<long long>(GridAxisFor(d, run).size());
+    return {n, true};
+  }
+  if (run.backend == "lhs" || run.backend == "sobol") return {run.samples, true};
+  if (run.backend == "points") return {run.points.rows(), true};
+  return {run.options.max_evaluations, false};
+}
+
 }  // namespace
 
 StudyOutcome RunStudy(Study study, const RunOptions& options) {
@@ -467,11 +458,12 @@ StudyOutcome RunStudy(Study study, const RunOptions& options) {
   tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, threads);
 
   StudyOutcome outcome;
-  outcome.results_dir = MakeRunDirectory(options.output_dir, study.name);
+  outcome.results_dir = RunDirectory(study, options);
   const std::string started = UtcNow("%Y-%m-%dT%H:%M:%SZ");
   toml::table run_info{{"rehabopt_version", REHABOPT_VERSION}, {"started_utc", started},
                        {"threads", threads}, {"host", HostName()},
                        {"hardware_threads", static_cast<std::int64_t>(std::thread::hardware_concurrency())}};
+  if (options.resume) run_info.insert_or_assign("resumed", true);
   study.resolved.insert_or_assign("run", run_info);
   {
     std::ostringstream os;
@@ -481,13 +473,15 @@ StudyOutcome RunStudy(Study study, const RunOptions& options) {
     WriteAtomically(outcome.results_dir / "study.resolved.toml", os.str());
   }
 
-  const StudyProblem problem(study);
-  std::optional<EvaluationCsv> csv;  // an analysis study evaluates no designs
-  if (!study.solvers.empty()) csv.emplace(outcome.results_dir / "evaluations.csv", study, problem);
+  std::optional<EvaluationRecord> record;  // an analysis study evaluates no designs
+  if (!study.solvers.empty()) record.emplace(outcome.results_dir, study, options.resume);
+  const StudyProblem problem(study, record ? &*record : nullptr);
 
   Collected collected;
   json runs = json::array(), points = json::array();
-  for (const SolverRun& run : study.solvers) {
+  bool interrupted = false;
+  for (std::size_t k = 0; k < study.solvers.size() && !interrupted; ++k) {
+    const SolverRun& run = study.solvers[k];
     const std::unique_ptr<Solver> solver = MakeRunSolver(study, problem, run);
     // Optimisers sweep the front of a multi-objective study; sampling back-ends just sample.
     const bool sweep = !study.objectives.empty() && !IsSamplingBackend(run.backend);
@@ -496,19 +490,32 @@ StudyOutcome RunStudy(Study study, const RunOptions& options) {
                                                                                          : "epsilon_constraint:")
                : std::string()) +
         solver->name();
-    const EvaluationObserver write = [&](const Evaluation& e) { csv->Write(label, e); };
+    const auto [total, exact] = ExpectedEvaluations(study, run);
+    Progress progress(options.progress, label, total, exact && !sweep);
+    record->BeginRun(static_cast<int>(k));
+    long long seen = 0;
+    const EvaluationObserver write = [&](const Evaluation& e) {
+      record->Append(static_cast<int>(k), label, e, problem);
+      progress.Update(++seen);
+    };
     const SolveResult r = sweep ? ParetoSweep(study, problem, run.options,
                                               [&] { return MakeRunSolver(study, problem, run); }, write)
                                 : solver->Solve(problem, run.options, write);
     runs.push_back(RunJson(study, problem, run, label, r, collected));
     if (runs.back().contains("best")) points.push_back(runs.back()["best"]);
+    interrupted = r.termination == Termination::kInterrupted;
   }
 
   json summary = StudyHeaderJson(study, threads, started, outcome.results_dir);
   summary["runs"] = runs;
+  if (record) {
+    summary["record"] = {{"file", EvaluationRecord::kFileName},
+                         {"computed", record->computed()},
+                         {"served_from_record", record->served()}};
+  }
   std::optional<PointValue> reference_value;
   json dominance;
-  if (study.reference) {
+  if (study.reference && !interrupted) {
     PointValue v;
     points.push_back(ReferenceJson(study, problem, collected, v, dominance));
     if (v.status.ok()) reference_value = v;
@@ -519,16 +526,22 @@ StudyOutcome RunStudy(Study study, const RunOptions& options) {
   }
   if (dominance.is_object()) summary["reference_dominance"] = dominance;
   bool analysis_failed = false;
-  if (const json analyses = AnalysesJson(study, outcome.results_dir, collected, analysis_failed); !analyses.empty()) {
+  if (interrupted) {
+    summary["interrupted"] = true;
+  } else if (const json analyses = AnalysesJson(study, outcome.results_dir, collected, analysis_failed);
+             !analyses.empty()) {
     summary["analyses"] = analyses;
   }
 
   const bool failed = collected.any_failure || analysis_failed;
-  outcome.exit_code = failed ? kExitSolverFailed : (collected.any_feasible || study.solvers.empty() ? kExitOk : kExitNoFeasible);
+  outcome.exit_code = interrupted ? kExitInterrupted
+                      : failed    ? kExitSolverFailed
+                                  : (collected.any_feasible || study.solvers.empty() ? kExitOk : kExitNoFeasible);
   summary["exit_code"] = outcome.exit_code;
   outcome.summary = summary;
   WriteAtomically(outcome.results_dir / "summary.json", summary.dump(2) + "\n");
   WriteAtomically(outcome.results_dir / "summary.md", SummaryMarkdown(summary));
+  if (record) WriteAtomically(outcome.results_dir / "evaluations.csv", RecordCsv(ReadRecord(outcome.results_dir)));
   return outcome;
 }
 

@@ -1,12 +1,14 @@
 #pragma once
-// Runs a loaded study: every [[solver]] in turn on the same problem, the reference design
-// evaluated, the record streamed to evaluations.csv, then summary.json / summary.md.
+// Runs a loaded study: every [[solver]] in turn on the same problem, every evaluation into
+// the durable record (record.sqlite, engine/record.hpp) as it finishes, the reference design
+// evaluated, then summary.json, summary.md and evaluations.csv (the record's history).
 #include <cstdint>
 #include <filesystem>
 #include <optional>
 
 #include <nlohmann/json.hpp>
 
+#include "engine/progress.hpp"
 #include "engine/study.hpp"
 
 namespace rehabopt {
@@ -19,10 +21,16 @@ enum ExitCode : int {
   kExitUnavailable = 3,     // a requested back-end is not built in
   kExitSolverFailed = 4,    // a run ended with a solver or evaluation failure
   kExitNoFeasible = 5,      // the runs finished but none found a feasible design
+  kExitInterrupted = 130,   // stopped by Ctrl-C (128 + SIGINT); resume with --resume
 };
 
 struct RunOptions {
-  std::filesystem::path output_dir = "results";
+  std::filesystem::path output_dir = "results";  // receives <study>/<run-id>/
+  // The exact results folder instead (new or empty), or with `resume` the folder of the
+  // interrupted run to continue.
+  std::filesystem::path results_dir;
+  bool resume = false;
+  Progress::Mode progress = Progress::Mode::kOff;
   std::optional<std::uint64_t> seed;  // overrides [study] seed
   int threads = 0;                    // 0: all cores
 };

@@ -194,7 +194,9 @@ class StudyBuilder {
   void Build() {
     r_.CheckKeys(root_, "the study file",
                  {"study", "problem", "design", "objective", "residual", "constraint", "solver", "reference",
-                  "comparison", "pareto", "analysis"});
+                  "comparison", "pareto", "analysis", "run"});
+    // [run] is what rehabopt writes into study.resolved.toml about a run (version, host,
+    // threads); it does not change the study, so a resolved file loads as it is.
     ReadStudyTable();
     if (!ReadProblem()) return;  // the rest depends on the problem kind
     ReadAnalyses();
@@ -647,6 +649,7 @@ class StudyBuilder {
       const std::string what = tables.size() == 1 ? "[solver]" : "[[solver]] #" + std::to_string(k + 1);
       r_.CheckKeys(t, what, {"backend", "xtol_rel", "ftol_rel", "ftol_abs", "max_evaluations", "max_time_s",
                              "constraint_tolerance", "finite_difference", "grid_points", "on_evaluation_failure",
+                             "failure_penalty", "evaluation_retries",
                              "options", "samples", "scramble", "points_file", "local", "starts", "merge_tolerance"});
       SolverRun run;
       auto backend = r_.String(t, "backend", what, true);
@@ -669,11 +672,25 @@ class StudyBuilder {
       if (auto policy = r_.String(t, "on_evaluation_failure", what, false)) {
         if (*policy == "skip") {
           o.on_failure = SolverOptions::OnFailure::kSkip;
+        } else if (*policy == "penalty") {
+          o.on_failure = SolverOptions::OnFailure::kPenalty;
         } else if (*policy != "abort") {
-          r_.Error(t.get("on_evaluation_failure")->source(),
-                   what + ": on_evaluation_failure must be \"abort\" or \"skip\", got \"" + *policy + "\"");
+          r_.Error(t.get("on_evaluation_failure")->source(), what +
+                   ": on_evaluation_failure must be \"abort\", \"skip\" or \"penalty\", got \"" + *policy + "\"");
         }
       }
+      // In the objective's unit, like the objective: a value worse than any real one.
+      if (auto penalty = r_.Number(t, "failure_penalty", what, false)) {
+        if (o.on_failure != SolverOptions::OnFailure::kPenalty) {
+          r_.Error(t.get("failure_penalty")->source(), what + ": failure_penalty needs on_evaluation_failure = \"penalty\"");
+        }
+        o.failure_penalty = *penalty * (s_.objective.label.empty() ? 1.0 : s_.objective.unit.to_si);
+      } else if (o.on_failure == SolverOptions::OnFailure::kPenalty) {
+        r_.Error(t.get("on_evaluation_failure")->source(),
+                 what + ": on_evaluation_failure = \"penalty\" needs failure_penalty (the objective value a failed "
+                        "evaluation counts as, in the objective's unit)");
+      }
+      o.evaluation_retries = static_cast<int>(r_.Integer(t, "evaluation_retries", what, 0).value_or(0));
       ReadBackendOptions(t, what, run);
       run.grid_points = static_cast<int>(r_.Integer(t, "grid_points", what, 2).value_or(run.grid_points));
       run.samples = static_cast<int>(r_.Integer(t, "samples", what, 1).value_or(run.samples));
@@ -699,8 +716,10 @@ class StudyBuilder {
         rt->insert_or_assign("max_evaluations", static_cast<std::int64_t>(o.max_evaluations));
         rt->insert_or_assign("max_time_s", o.max_time_seconds);
         rt->insert_or_assign("constraint_tolerance", o.constraint_tolerance);
-        rt->insert_or_assign("on_evaluation_failure",
-                             o.on_failure == SolverOptions::OnFailure::kSkip ? "skip" : "abort");
+        rt->insert_or_assign("on_evaluation_failure", o.on_failure == SolverOptions::OnFailure::kSkip      ? "skip"
+                                                      : o.on_failure == SolverOptions::OnFailure::kPenalty ? "penalty"
+                                                                                                           : "abort");
+        rt->insert_or_assign("evaluation_retries", static_cast<std::int64_t>(o.evaluation_retries));
         rt->insert_or_assign("finite_difference",
                              o.finite_difference == SolverOptions::FiniteDifference::kForward ? "forward" : "central");
         const std::string& sampler = run.backend == "multistart" ? run.starts : run.backend;
@@ -852,7 +871,13 @@ class StudyBuilder {
     }
     if (run.options.on_failure == SolverOptions::OnFailure::kSkip && !caps.can_skip_failures) {
       r_.Error(t.get("on_evaluation_failure")->source(),
-               what + ": back-end '" + run.backend + "' cannot skip failed evaluations (only grid can); use \"abort\"");
+               what + ": back-end '" + run.backend +
+                   "' cannot skip failed evaluations (sampling back-ends and ipopt can); use \"penalty\" or \"abort\"");
+    }
+    if (run.options.on_failure == SolverOptions::OnFailure::kPenalty && caps.uses_gradient) {
+      r_.Error(t.get("on_evaluation_failure")->source(),
+               what + ": back-end '" + run.backend +
+                   "' uses gradients, which a penalty value does not have; use a derivative-free back-end or \"abort\"");
     }
     if (caps.needs_budget && run.options.max_evaluations == 0 && run.options.max_time_seconds == 0) {
       r_.Error(at, what + ": back-end '" + run.backend + "' stops only on a budget; set max_evaluations or max_time_s");

@@ -1,8 +1,12 @@
 #include "engine/study_problem.hpp"
 
+#include <chrono>
+
+#include "engine/record.hpp"
+
 namespace rehabopt {
 
-StudyProblem::StudyProblem(const Study& study) : study_(study) {
+StudyProblem::StudyProblem(const Study& study, EvaluationRecord* record) : study_(study), record_(record) {
   for (const EvaluatorUse& u : study.evaluators) {
     offsets_.push_back(num_outputs_);
     num_outputs_ += u.evaluator->num_outputs();
@@ -80,11 +84,25 @@ void StudyProblem::Run(std::span<const double> x, PointValue& value, Eigen::Matr
   for (const Constraint& c : study_.constraints) value.constraints.push_back(value.outputs[OutputIndex(c.metric)]);
 }
 
-void StudyProblem::Evaluate(std::span<const double> x, PointValue& value) const { Run(x, value, nullptr); }
+namespace {
+double SecondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+void StudyProblem::Evaluate(std::span<const double> x, PointValue& value) const {
+  if (record_ && record_->Find(x, value)) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  Run(x, value, nullptr);
+  if (record_) record_->Store(*this, x, value, SecondsSince(t0));
+}
 
 void StudyProblem::EvaluateWithGradient(std::span<const double> x, PointValue& value, PointDerivatives& d) const {
+  // The record keeps the value; derivatives are not recorded, so these are never served.
+  const auto t0 = std::chrono::steady_clock::now();
   Eigen::MatrixXd jac;
   Run(x, value, &jac);
+  if (record_) record_->Store(*this, x, value, SecondsSince(t0));
   if (!value.status.ok()) return;
   for (std::size_t i = 0; i < study_.constraints.size(); ++i) {
     d.constraints.row(i) = jac.row(OutputIndex(study_.constraints[i].metric));

@@ -7,9 +7,13 @@
 
 namespace rehabopt {
 
+class EvaluationRecord;
+
 class StudyProblem final : public OptimizationProblem {
  public:
-  explicit StudyProblem(const Study& study);
+  // With a record, every computed evaluation is stored in it and finished ones are served
+  // from it instead of being computed again.
+  explicit StudyProblem(const Study& study, EvaluationRecord* record = nullptr);
 
   std::vector<std::string> variable_names() const override;
   Eigen::VectorXd lower() const override;
@@ -33,6 +37,7 @@ class StudyProblem final : public OptimizationProblem {
   void Run(std::span<const double> x, PointValue& value, Eigen::MatrixXd* jacobian) const;
 
   const Study& study_;
+  EvaluationRecord* record_;
   std::vector<int> offsets_;  // first output of each evaluator in PointValue::outputs
   int num_outputs_ = 0;
   bool thread_safe_ = true;

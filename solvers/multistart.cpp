@@ -72,7 +72,7 @@ SolveResult MultiStartSolver::DoSolve(EvaluationContext& context) const {
     SolveResult& r = runs[i];
     local_runs.push_back({std::vector<double>(x0[i].data(), x0[i].data() + x0[i].size()), r.termination, r.message,
                           r.num_evaluations, r.has_best() ? offset + r.best_index : -1});
-    if (IsFailure(r.termination) && !failure) {
+    if ((IsFailure(r.termination) || r.termination == Termination::kInterrupted) && !failure) {
       failure = r.termination;
       failure_message = "start " + std::to_string(i) + ": " + r.message;
     }

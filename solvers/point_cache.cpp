@@ -1,6 +1,7 @@
 #include "solvers/point_cache.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "solvers/finite_difference.hpp"
 
@@ -20,10 +21,22 @@ bool PointCache::At(const double* x, int n, bool need_gradient) {
     } else {
       e = &context_.Evaluate(xs);
     }
-    if (!e->value.status.ok()) return false;
-    objective_ = e->value.objective;
-    constraints_ = e->value.constraints;
-    residuals_ = e->value.residuals;
+    if (e->value.status.ok()) {
+      objective_ = e->value.objective;
+      constraints_ = e->value.constraints;
+      residuals_ = e->value.residuals;
+    } else if (context_.options().on_failure == SolverOptions::OnFailure::kPenalty) {
+      // The back-end goes on with a bad objective; the constraints sit on their bounds so
+      // that only the penalty steers it away.
+      const OptimizationProblem& p = context_.problem();
+      const Eigen::VectorXd lo = p.constraint_lower(), hi = p.constraint_upper();
+      objective_ = context_.options().failure_penalty;
+      constraints_.resize(static_cast<std::size_t>(lo.size()));
+      for (Eigen::Index i = 0; i < lo.size(); ++i) constraints_[i] = std::isfinite(lo[i]) ? lo[i] : hi[i];
+      residuals_.assign(static_cast<std::size_t>(p.num_residuals()), 0.0);
+    } else {
+      return false;
+    }
   } catch (...) {
     error_ = std::current_exception();
     return false;

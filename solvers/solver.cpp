@@ -2,6 +2,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include <atomic>
 #include <climits>
 #include <cmath>
 #include <sstream>
@@ -11,6 +12,15 @@ namespace rehabopt {
 void OptimizationProblem::EvaluateWithGradient(std::span<const double>, PointValue&, PointDerivatives&) const {
   throw std::logic_error("OptimizationProblem: has_gradient() is true but EvaluateWithGradient is missing");
 }
+
+namespace {
+std::atomic<bool> interrupt_requested{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "RequestInterrupt must be async-signal-safe");
+}  // namespace
+
+void RequestInterrupt() noexcept { interrupt_requested.store(true); }
+void ClearInterrupt() noexcept { interrupt_requested.store(false); }
+bool InterruptRequested() noexcept { return interrupt_requested.load(); }
 
 bool SolverOptions::IsValid(std::string* why) const {
   auto fail = [&](const std::string& m) {
@@ -24,6 +34,8 @@ bool SolverOptions::IsValid(std::string* why) const {
   if (max_evaluations < 0) return fail("max_evaluations must be >= 0 (0: no limit)");
   if (!nonneg(max_time_seconds)) return fail("max_time_s must be a finite number >= 0 (0: no limit)");
   if (!nonneg(constraint_tolerance)) return fail("constraint_tolerance must be a finite number >= 0");
+  if (!std::isfinite(failure_penalty)) return fail("failure_penalty must be a finite number");
+  if (evaluation_retries < 0) return fail("evaluation_retries must be >= 0");
   return true;
 }
 
@@ -38,6 +50,7 @@ std::string_view TerminationName(Termination t) {
     case Termination::kMaxTime: return "max_time";
     case Termination::kAllPointsEvaluated: return "all_points_evaluated";
     case Termination::kRoundoffLimited: return "roundoff_limited";
+    case Termination::kInterrupted: return "interrupted";
     case Termination::kEvaluationFailed: return "evaluation_failed";
     case Termination::kEvaluatorError: return "evaluator_error";
     case Termination::kSolverFailure: return "solver_failure";
@@ -56,6 +69,7 @@ std::string_view TerminationText(Termination t) {
     case Termination::kMaxTime: return "stopped: time limit reached";
     case Termination::kAllPointsEvaluated: return "completed: every point evaluated";
     case Termination::kRoundoffLimited: return "stopped by round-off errors; the best point is usable";
+    case Termination::kInterrupted: return "interrupted: stopped on request, the record so far is kept";
     case Termination::kEvaluationFailed: return "failed: an evaluation reported a numerical failure";
     case Termination::kEvaluatorError: return "failed: an evaluator raised an error";
     case Termination::kSolverFailure: return "failed: the back-end reported an error";
@@ -111,21 +125,6 @@ Evaluation Draft(std::span<const double> x, PointValue value, double seconds, bo
   return e;
 }
 
-// Runs the evaluation; an exception becomes a failed value carrying its message and is
-// handed back so that the caller can record first and rethrow after.
-std::exception_ptr EvaluateCapturing(const OptimizationProblem& p, std::span<const double> x,
-                                     PointValue& v) {
-  try {
-    p.Evaluate(x, v);
-    return nullptr;
-  } catch (const std::exception& e) {
-    v.status = EvalStatus::Failure(e.what());
-    return std::current_exception();
-  } catch (...) {
-    v.status = EvalStatus::Failure("unknown exception");
-    return std::current_exception();
-  }
-}
 }  // namespace
 
 const Evaluation& EvaluationContext::Record(Evaluation e) {
@@ -162,6 +161,38 @@ const Evaluation& EvaluationContext::Record(Evaluation e) {
   return rec;
 }
 
+std::exception_ptr EvaluationContext::EvaluateWithRetries(const std::function<void(PointValue&)>& evaluate,
+                                                          PointValue& v, int& attempts) const {
+  std::exception_ptr error;
+  for (attempts = 1;; ++attempts) {
+    v = PointValue{};
+    error = nullptr;
+    try {
+      evaluate(v);
+    } catch (const std::exception& e) {
+      v.status = EvalStatus::Failure(e.what());
+      error = std::current_exception();
+    } catch (...) {
+      v.status = EvalStatus::Failure("unknown exception");
+      error = std::current_exception();
+    }
+    if (v.status.ok() || attempts > options_.evaluation_retries) break;
+  }
+  if (attempts > 1 && !v.status.ok()) v.status.message += " (failed " + std::to_string(attempts) + " attempts)";
+  // Under skip and penalty an exception is a failed evaluation like any other: recorded, not thrown.
+  return options_.on_failure == SolverOptions::OnFailure::kAbort ? error : nullptr;
+}
+
+std::optional<Termination> EvaluationContext::stop() const {
+  if (!stop_ && InterruptRequested()) return Termination::kInterrupted;
+  return stop_;
+}
+
+const std::string& EvaluationContext::stop_message() const {
+  static const std::string interrupted = "interrupted on request (Ctrl-C)";
+  return !stop_ && InterruptRequested() ? interrupted : stop_message_;
+}
+
 void EvaluationContext::UpdateStop() {
   if (stop_) return;
   if (options_.max_evaluations > 0 && num_evaluations() >= options_.max_evaluations) {
@@ -170,14 +201,20 @@ void EvaluationContext::UpdateStop() {
   } else if (options_.max_time_seconds > 0 && elapsed_seconds() >= options_.max_time_seconds) {
     stop_ = Termination::kMaxTime;
     stop_message_ = "max_time_s = " + std::to_string(options_.max_time_seconds);
+  } else if (InterruptRequested()) {
+    stop_ = Termination::kInterrupted;
+    stop_message_ = "interrupted on request (Ctrl-C)";
   }
 }
 
 const Evaluation& EvaluationContext::Evaluate(std::span<const double> x, bool for_gradient) {
   const auto t0 = std::chrono::steady_clock::now();
   PointValue v;
-  std::exception_ptr error = EvaluateCapturing(problem_, x, v);
-  const Evaluation& rec = Record(Draft(x, std::move(v), Seconds(t0), for_gradient));
+  int attempts = 1;
+  const std::exception_ptr error = EvaluateWithRetries([&](PointValue& out) { problem_.Evaluate(x, out); }, v, attempts);
+  Evaluation draft = Draft(x, std::move(v), Seconds(t0), for_gradient);
+  draft.attempts = attempts;
+  const Evaluation& rec = Record(std::move(draft));
   if (error) std::rethrow_exception(error);
   return rec;
 }
@@ -185,37 +222,43 @@ const Evaluation& EvaluationContext::Evaluate(std::span<const double> x, bool fo
 const Evaluation& EvaluationContext::EvaluateWithGradient(std::span<const double> x, PointDerivatives& d) {
   const auto t0 = std::chrono::steady_clock::now();
   PointValue v;
-  std::exception_ptr error;
-  try {
-    problem_.EvaluateWithGradient(x, v, d);
-  } catch (const std::exception& e) {
-    v.status = EvalStatus::Failure(e.what());
-    error = std::current_exception();
-  }
-  const Evaluation& rec = Record(Draft(x, std::move(v), Seconds(t0), false));
+  int attempts = 1;
+  const std::exception_ptr error =
+      EvaluateWithRetries([&](PointValue& out) { problem_.EvaluateWithGradient(x, out, d); }, v, attempts);
+  Evaluation draft = Draft(x, std::move(v), Seconds(t0), false);
+  draft.attempts = attempts;
+  const Evaluation& rec = Record(std::move(draft));
   if (error) std::rethrow_exception(error);
   return rec;
 }
 
 void EvaluationContext::EvaluateBatch(const std::vector<Eigen::VectorXd>& xs) {
   const std::size_t n = xs.size();
-  std::vector<PointValue> values(n);
-  std::vector<double> seconds(n);
+  std::vector<Evaluation> drafts(n);
   std::vector<std::exception_ptr> errors(n);
+  std::vector<char> done(n, 0);
   auto run = [&](std::size_t i) {
+    if (InterruptRequested()) return;  // the rest of the batch is left for a resumed run
+    done[i] = 1;
     const auto t0 = std::chrono::steady_clock::now();
-    errors[i] = EvaluateCapturing(problem_, {xs[i].data(), static_cast<std::size_t>(xs[i].size())}, values[i]);
-    seconds[i] = Seconds(t0);
+    const std::span<const double> x(xs[i].data(), static_cast<std::size_t>(xs[i].size()));
+    PointValue v;
+    int attempts = 1;
+    errors[i] = EvaluateWithRetries([&](PointValue& out) { problem_.Evaluate(x, out); }, v, attempts);
+    drafts[i] = Draft(x, std::move(v), Seconds(t0), false);
+    drafts[i].attempts = attempts;
   };
   if (problem_.thread_safe()) {
     tbb::parallel_for(std::size_t{0}, n, run);
   } else {
     for (std::size_t i = 0; i < n; ++i) run(i);
   }
-  for (std::size_t i = 0; i < n && !stop_; ++i) {
-    Record(Draft({xs[i].data(), static_cast<std::size_t>(xs[i].size())}, std::move(values[i]), seconds[i], false));
+  // An interrupt still records every point of the batch that had finished, in order.
+  for (std::size_t i = 0; i < n && done[i] && (!stop_ || *stop_ == Termination::kInterrupted); ++i) {
+    Record(std::move(drafts[i]));
     if (errors[i]) std::rethrow_exception(errors[i]);
   }
+  UpdateStop();
 }
 
 void EvaluationContext::Adopt(std::vector<Evaluation> records, int start) {
@@ -287,8 +330,11 @@ SolveResult Solver::Solve(const OptimizationProblem& problem, const SolverOption
                 "nlopt:<method> (e.g. nlopt:LN_COBYLA)");
     }
   }
-  Check(options.on_failure == SolverOptions::OnFailure::kAbort || caps.can_skip_failures, who,
-        "this back-end cannot skip failed evaluations; it stops on the first one");
+  Check(options.on_failure != SolverOptions::OnFailure::kSkip || caps.can_skip_failures, who,
+        "this back-end cannot skip failed evaluations: use on_evaluation_failure = \"penalty\" (derivative-free "
+        "back-ends) or \"abort\"");
+  Check(options.on_failure != SolverOptions::OnFailure::kPenalty || !caps.uses_gradient, who,
+        "on_evaluation_failure = \"penalty\" needs a derivative-free back-end (a penalty value has no gradient)");
   Check(!caps.needs_budget || options.max_evaluations > 0 || options.max_time_seconds > 0, who,
         "this back-end stops only on a budget: set max_evaluations or max_time_s");
   Validate(problem, options);

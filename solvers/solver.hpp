@@ -29,10 +29,15 @@ struct SolverOptions {
   std::uint64_t seed = 1;              // for stochastic back-ends
   enum class FiniteDifference { kForward, kCentral };
   FiniteDifference finite_difference = FiniteDifference::kCentral;
-  // What a failed evaluation does: end the run, or count as an infeasible point and go on
-  // (only back-ends that sample a fixed set of points can skip).
-  enum class OnFailure { kAbort, kSkip };
+  // What a failed evaluation (a failure status or an evaluator's exception, after its
+  // retries) does: end the run; count as an infeasible point and go on (back-ends that can
+  // skip: sampling, Ipopt); or go on with `failure_penalty` as the back-end's objective and
+  // the constraints on their bounds (derivative-free back-ends). Every failure is recorded
+  // with its message whatever the policy.
+  enum class OnFailure { kAbort, kSkip, kPenalty };
   OnFailure on_failure = OnFailure::kAbort;
+  double failure_penalty = 0.0;  // SI, in the objective's sense (large when minimising)
+  int evaluation_retries = 0;    // attempts after the first before an evaluation counts as failed
   // Options passed to the back-end as they are (e.g. Ipopt's "tol", "print_level").
   using OptionValue = std::variant<std::int64_t, double, std::string>;
   std::map<std::string, OptionValue> backend_options;
@@ -50,6 +55,7 @@ enum class Termination {
   kMaxTime,
   kAllPointsEvaluated,
   kRoundoffLimited,   // stopped by round-off; the best point is still usable
+  kInterrupted,       // RequestInterrupt() (Ctrl-C): the record so far is kept
   kEvaluationFailed,  // an evaluation returned a failure status
   kEvaluatorError,    // an evaluation threw; the message is the exception's
   kSolverFailure,
@@ -67,6 +73,7 @@ struct Evaluation {
   double wall_seconds = 0.0;
   bool for_gradient = false;  // a finite-difference probe
   int start = -1;             // multi-start: which start's local run made it
+  int attempts = 1;           // evaluation_retries: how many times it was evaluated
 };
 
 struct SolveResult {
@@ -115,6 +122,12 @@ struct SolverCapabilities {
 
 using EvaluationObserver = std::function<void(const Evaluation&)>;
 
+// Asks every running solve to stop after its current evaluation (async-signal-safe: a
+// SIGINT handler may call it). Runs end with Termination::kInterrupted.
+void RequestInterrupt() noexcept;
+void ClearInterrupt() noexcept;
+bool InterruptRequested() noexcept;
+
 // Evaluates points for a back-end and keeps the record: history, best point, budget,
 // the first failure. Back-ends call Evaluate / EvaluateBatch and check stop().
 class EvaluationContext {
@@ -134,9 +147,10 @@ class EvaluationContext {
   // in the given order; stops recording at the first failure.
   void EvaluateBatch(const std::vector<Eigen::VectorXd>& xs);
 
-  // Set when the run must end: a failed evaluation, the evaluation budget or the time limit.
-  std::optional<Termination> stop() const { return stop_; }
-  const std::string& stop_message() const { return stop_message_; }
+  // Set when the run must end: a failed evaluation, the evaluation budget, the time limit
+  // or an interrupt.
+  std::optional<Termination> stop() const;
+  const std::string& stop_message() const;
   int num_evaluations() const { return static_cast<int>(history_.size()); }
   int remaining_evaluations() const;  // INT_MAX when unlimited
   double elapsed_seconds() const;
@@ -149,6 +163,10 @@ class EvaluationContext {
  private:
   // Completes (index, violation, feasibility), stores, updates best and stop, tells the observer.
   const Evaluation& Record(Evaluation draft);
+  // One evaluation under the retry policy; an exception that the failure policy does not
+  // turn into a failed value is handed back for the caller to rethrow after recording.
+  std::exception_ptr EvaluateWithRetries(const std::function<void(PointValue&)>& evaluate, PointValue& value,
+                                         int& attempts) const;
   void UpdateStop();
 
   const OptimizationProblem& problem_;

@@ -18,6 +18,8 @@ rehabopt_test(test_cable_studies test_cable_studies.cpp)
 rehabopt_test(test_solvers test_solvers.cpp)
 rehabopt_test(test_study test_study.cpp)
 rehabopt_test(test_cli test_cli.cpp)
+rehabopt_test(test_record test_record.cpp)
+add_dependencies(test_record rehabopt)
 add_dependencies(test_cli rehabopt)
 add_dependencies(test_cable_studies rehabopt)
 

@@ -5,7 +5,10 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <atomic>
 #include <functional>
+#include <map>
+#include <mutex>
 #include <numeric>
 #include <random>
 #include <set>
@@ -640,6 +643,118 @@ TEST(Pareto, SimplexWeightsCoverTheLattice) {
   const auto w3 = SimplexWeights(3, 4);
   EXPECT_EQ(w3.size(), 15u);  // C(4 + 2, 2)
   for (const auto& w : w3) EXPECT_NEAR(std::accumulate(w.begin(), w.end(), 0.0), 1.0, 1e-15);
+}
+
+// Failure policies. penalty: a derivative-free optimiser goes on past failed points with
+// the penalty as their objective, and every failure is still recorded with its message.
+TEST(Solvers, PenaltyLetsADerivativeFreeOptimiserPassUndefinedPoints) {
+  // min (x + 0.4)^2 + (y + 0.4)^2 on [-1, 1]^2, where every 7th evaluation fails (a
+  // simulation that crashes now and then).
+  std::atomic<int> calls{0};
+  const FunctionProblem p(V({-1, -1}), V({1, 1}), V({0.9, 0.9}), [&](std::span<const double> x, PointValue& v) {
+    if (++calls % 7 == 0) {
+      v.status = EvalStatus::Failure("crashed at call " + std::to_string(calls.load()));
+      return;
+    }
+    v.objective = (x[0] + 0.4) * (x[0] + 0.4) + (x[1] + 0.4) * (x[1] + 0.4);
+  });
+  SolverOptions o;
+  const SolveResult aborted = SolveWith("nlopt:LN_COBYLA", p, o);
+  o.on_failure = SolverOptions::OnFailure::kPenalty;
+  o.failure_penalty = 10.0;
+  calls = 0;
+  const SolveResult penalised = SolveWith("nlopt:LN_COBYLA", p, o);
+  const auto failures = std::count_if(penalised.history.begin(), penalised.history.end(),
+                                      [](const Evaluation& e) { return !e.value.status.ok(); });
+  ASSERT_GT(failures, 0) << "the test problem must make COBYLA step into the undefined region";
+  EXPECT_EQ(aborted.termination, Termination::kEvaluationFailed);
+  EXPECT_EQ(aborted.message, "crashed at call 7");
+  EXPECT_EQ(aborted.num_evaluations, 7);
+  EXPECT_FALSE(IsFailure(penalised.termination)) << penalised.BriefReport();
+  EXPECT_NEAR(penalised.best().x[0], -0.4, 1e-4) << penalised.BriefReport();
+  EXPECT_NEAR(penalised.best().x[1], -0.4, 1e-4);
+  for (const Evaluation& e : penalised.history) {
+    if (!e.value.status.ok()) {
+      EXPECT_EQ(e.value.status.message.rfind("crashed at call ", 0), 0u) << e.value.status.message;
+      EXPECT_FALSE(e.feasible);
+    }
+  }
+  // A penalty has no gradient: refused before anything is evaluated.
+  EXPECT_THROW(SolveWith("nlopt:LD_SLSQP", p, o), InvalidProblemError);
+}
+
+// retries: a transient failure is evaluated again; a lasting one says how often it failed.
+TEST(Solvers, RetriesEvaluateAFailedPointAgain) {
+  std::mutex mutex;
+  std::map<std::vector<double>, int> calls;
+  const FunctionProblem flaky(V({0}), V({1}), V({0.5}), [&](std::span<const double> x, PointValue& v) {
+    std::lock_guard lock(mutex);
+    const int call = ++calls[std::vector<double>(x.begin(), x.end())];
+    if (x[0] > 0.75) {
+      v.status = EvalStatus::Failure("always fails here");
+    } else if (call == 1) {
+      throw std::runtime_error("transient: first try fails");
+    }
+    v.objective = x[0];
+  });
+  const SamplingSolver grid("grid", GridPoints({GridAxis(0, 1, 0.25)}));
+  SolverOptions o;
+  o.evaluation_retries = 2;
+  o.on_failure = SolverOptions::OnFailure::kSkip;
+  const SolveResult r = grid.Solve(flaky, o);
+  ASSERT_EQ(r.num_evaluations, 5);
+  for (const Evaluation& e : r.history) {
+    if (e.x[0] > 0.75) {
+      EXPECT_FALSE(e.value.status.ok());
+      EXPECT_EQ(e.attempts, 3);
+      EXPECT_EQ(e.value.status.message, "always fails here (failed 3 attempts)");
+    } else {
+      EXPECT_TRUE(e.value.status.ok()) << e.value.status.message;
+      EXPECT_EQ(e.attempts, 2);
+    }
+  }
+  // Without retries the exception is a failed evaluation under skip, recorded, not thrown.
+  calls.clear();
+  o.evaluation_retries = 0;
+  const SolveResult once = grid.Solve(flaky, o);
+  EXPECT_EQ(once.termination, Termination::kAllPointsEvaluated);
+  for (const Evaluation& e : once.history) {
+    EXPECT_FALSE(e.value.status.ok());
+    if (e.x[0] <= 0.75) EXPECT_EQ(e.value.status.message, "transient: first try fails");
+  }
+  // Under abort the exception ends the run with its message.
+  calls.clear();
+  o.on_failure = SolverOptions::OnFailure::kAbort;
+  const SolveResult aborted = grid.Solve(flaky, o);
+  EXPECT_EQ(aborted.termination, Termination::kEvaluatorError);
+  EXPECT_EQ(aborted.message, "transient: first try fails");
+}
+
+// An interrupt (Ctrl-C) ends a grid within the block in flight and an optimiser at its next
+// evaluation; what was evaluated is kept.
+TEST(Solvers, InterruptStopsRunsAndKeepsTheRecord) {
+  std::atomic<int> calls{0};
+  const FunctionProblem p(V({-1, -1}), V({1, 1}), V({0.5, 0.5}), [&](std::span<const double> x, PointValue& v) {
+    if (++calls == 100) RequestInterrupt();
+    v.objective = x[0] * x[0] + x[1] * x[1];
+  });
+  const SamplingSolver grid("grid", GridPoints({GridAxis(-1, 1, 0.01), GridAxis(-1, 1, 0.01)}));
+  SolverOptions unlimited;
+  unlimited.max_evaluations = 0;
+  // One thread, so that the points run in order (concurrently, the record keeps the prefix
+  // of the batch that had finished).
+  tbb::global_control one_thread(tbb::global_control::max_allowed_parallelism, 1);
+  const SolveResult r = grid.Solve(p, unlimited);
+  EXPECT_EQ(r.termination, Termination::kInterrupted);
+  EXPECT_GE(r.num_evaluations, 99);
+  EXPECT_LT(r.num_evaluations, 201 * 201);
+  const SolveResult next = SolveWith("nlopt:LN_COBYLA", p);  // still requested: stops at once
+  EXPECT_EQ(next.termination, Termination::kInterrupted);
+  EXPECT_LE(next.num_evaluations, 1);
+  ClearInterrupt();
+  calls = 1000;
+  const SolveResult cleared = SolveWith("nlopt:LN_COBYLA", p);
+  EXPECT_FALSE(cleared.termination == Termination::kInterrupted) << cleared.BriefReport();
 }
 
 }  // namespace

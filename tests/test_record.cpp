@@ -1,0 +1,255 @@
+// The durable record end to end: a run killed (SIGKILL) or interrupted (SIGINT) mid-way
+// and resumed ends with the record of an uninterrupted run; export; the cache's key.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "engine/record.hpp"
+#include "engine/study_problem.hpp"
+
+namespace rehabopt {
+namespace {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// A grid and then COBYLA over the cable robot's frame height b, each evaluation a
+// Monte-Carlo workspace (about 20 ms): slow enough to be stopped mid-way.
+std::string SlowStudy(int samples) {
+  return R"([study]
+name = "record_slow"
+seed = 7
+[problem]
+kind = "cable_robot.planar_rectangle"
+a_mm = 1000.0
+e_mm = 100.0
+f_mm = 250.0
+t_min_N = 10.0
+t_max_N = 500.0
+[[design]]
+name = "b_mm"
+lower = 500.0
+upper = 1500.0
+initial = 1000.0
+grid_step = 25.0
+[objective]
+evaluator = "workspace_area"
+output = "closure_area_m2"
+sense = "maximize"
+samples = )" + std::to_string(samples) + R"(
+[[solver]]
+backend = "grid"
+[[solver]]
+backend = "nlopt:LN_COBYLA"
+max_evaluations = 40
+)";
+}
+
+int CountRows(const fs::path& db_file, const char* table) {
+  sqlite3* db = nullptr;
+  int n = -1;
+  if (sqlite3_open_v2(db_file.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
+    sqlite3_stmt* st = nullptr;
+    const std::string sql = std::string("SELECT count(*) FROM ") + table;
+    if (sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr) == SQLITE_OK && sqlite3_step(st) == SQLITE_ROW) {
+      n = sqlite3_column_int(st, 0);
+    }
+    sqlite3_finalize(st);
+  }
+  sqlite3_close(db);
+  return n;
+}
+
+class Record : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("rehabopt_record_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    study_ = (dir_ / "slow.toml").string();
+    std::ofstream(study_) << SlowStudy(100000);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  int Run(const std::string& args) {
+    const std::string cmd = std::string(REHABOPT_CLI) + " " + args + " >" + (dir_ / "out").string() + " 2>" +
+                            (dir_ / "err").string();
+    const int status = std::system(cmd.c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  std::string Err() const {
+    std::ifstream in(dir_ / "err");
+    return {std::istreambuf_iterator<char>(in), {}};
+  }
+
+  // Starts `rehabopt run` into `results`, sends `signal` once `rows` evaluations are
+  // recorded, and returns the exit status.
+  int RunAndStop(const fs::path& results, int signal, int rows) {
+    const pid_t pid = fork();
+    if (pid == 0) {
+      const std::string err = (dir_ / "err").string();
+      freopen("/dev/null", "w", stdout);
+      freopen(err.c_str(), "w", stderr);
+      execl(REHABOPT_CLI, REHABOPT_CLI, "run", study_.c_str(), "--threads", "1", "--progress", "off",
+            "--results-dir", results.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (CountRows(results / EvaluationRecord::kFileName, "evaluations") < rows &&
+           std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    kill(pid, signal);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    return status;
+  }
+
+  // The record without what legitimately differs between runs: wall times.
+  static json Comparable(const fs::path& results, const std::string& table) {
+    json rows = RecordJson(ReadRecord(results, table));
+    for (json& r : rows) {
+      r.erase("wall_time_s");
+      r.erase("id");
+    }
+    return rows;
+  }
+
+  fs::path dir_;
+  std::string study_;
+};
+
+TEST_F(Record, KilledRunResumesToTheUninterruptedRecord) {
+  const fs::path whole = dir_ / "whole", killed = dir_ / "killed";
+  ASSERT_EQ(Run("run " + study_ + " --threads 1 --progress off --results-dir " + whole.string()), 0) << Err();
+  const int status = RunAndStop(killed, SIGKILL, 12);
+  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << "the run ended before it was killed";
+  EXPECT_FALSE(fs::exists(killed / "summary.json"));
+  const int kept = CountRows(killed / EvaluationRecord::kFileName, "evaluations");
+  EXPECT_GE(kept, 12);  // every evaluation that had finished is in the record
+
+  ASSERT_EQ(Run("run --resume " + killed.string() + " --threads 1 --progress off --format json"), 0) << Err();
+  std::ifstream out(dir_ / "out");
+  const json summary = json::parse(out);
+  std::ifstream ws(whole / "summary.json");
+  const json whole_summary = json::parse(ws);
+  // Served: what the killed run had finished, and what any run serves from its own cache
+  // (an optimiser asking for a point twice).
+  EXPECT_EQ(summary["record"]["served_from_record"].get<int>(),
+            kept + whole_summary["record"]["served_from_record"].get<int>());
+  EXPECT_EQ(summary["record"]["computed"].get<int>() + kept, whole_summary["record"]["computed"].get<int>());
+  // The same history (every solver run, in order, served evaluations included) and the
+  // same evaluations, computed in the same order, as the run that was never stopped.
+  EXPECT_EQ(Comparable(killed, "history"), Comparable(whole, "history"));
+  EXPECT_EQ(Comparable(killed, "evaluations"), Comparable(whole, "evaluations"));
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(summary["runs"][k]["best"]["design"], whole_summary["runs"][k]["best"]["design"]);
+    EXPECT_EQ(summary["runs"][k]["evaluations"], whole_summary["runs"][k]["evaluations"]);
+  }
+}
+
+TEST_F(Record, CtrlCStopsCleanlyAndSaysHowToResume) {
+  const fs::path results = dir_ / "interrupted";
+  const int status = RunAndStop(results, SIGINT, 5);
+  ASSERT_TRUE(WIFEXITED(status)) << "SIGINT must end the run cleanly, not kill it";
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  EXPECT_NE(Err().find("rehabopt run --resume " + results.string()), std::string::npos) << Err();
+  std::ifstream in(results / "summary.json");
+  const json summary = json::parse(in);
+  EXPECT_TRUE(summary["interrupted"].get<bool>());
+  EXPECT_EQ(summary["runs"][0]["termination"], "interrupted");
+  EXPECT_EQ(summary["runs"].size(), 1u);  // the runs after it were not started
+  const int kept = CountRows(results / EvaluationRecord::kFileName, "evaluations");
+  EXPECT_GE(kept, 5);
+  EXPECT_LT(kept, 41);
+  ASSERT_EQ(Run("run --resume " + results.string() + " --progress off"), 0) << Err();
+  std::ifstream again(results / "summary.json");
+  const json resumed = json::parse(again);
+  EXPECT_FALSE(resumed.contains("interrupted"));
+  EXPECT_EQ(resumed["runs"][0]["evaluations"], 41);
+  EXPECT_EQ(CountRows(results / EvaluationRecord::kFileName, "history"),
+            resumed["runs"][0]["evaluations"].get<int>() + resumed["runs"][1]["evaluations"].get<int>());
+  EXPECT_GE(resumed["record"]["served_from_record"].get<int>(), kept);
+}
+
+TEST_F(Record, ExportWritesTheRecordAsCsvAndJson) {
+  std::ofstream(study_) << SlowStudy(2000);
+  const fs::path results = dir_ / "r";
+  ASSERT_EQ(Run("run " + study_ + " --progress off --results-dir " + results.string()), 0) << Err();
+  ASSERT_EQ(Run("export " + results.string() + " --format json"), 0) << Err();
+  std::ifstream out(dir_ / "out");
+  const json rows = json::parse(out);
+  ASSERT_GE(rows.size(), 42u);  // 41 grid nodes and COBYLA's evaluations
+  EXPECT_EQ(rows[0]["backend"], "grid");
+  EXPECT_EQ(rows[0]["b_mm"], 500.0);
+  EXPECT_EQ(rows[40]["b_mm"], 1500.0);
+  EXPECT_TRUE(rows[0].contains("workspace_area.closure_area_m2"));
+  EXPECT_EQ(rows[0]["objective:workspace_area.closure_area_m2"], rows[0]["workspace_area.closure_area_m2"]);
+  // The CSV export is the same table, and what the run left as evaluations.csv.
+  const fs::path csv = dir_ / "export.csv";
+  ASSERT_EQ(Run("export " + results.string() + " --format csv --output " + csv.string()), 0) << Err();
+  std::ifstream a(csv), b(results / "evaluations.csv");
+  const std::string exported{std::istreambuf_iterator<char>(a), {}}, left{std::istreambuf_iterator<char>(b), {}};
+  EXPECT_EQ(exported, left);
+  EXPECT_EQ(static_cast<std::size_t>(std::count(exported.begin(), exported.end(), '\n')), rows.size() + 1);
+  // Bad input: not a results folder, an unknown table.
+  EXPECT_EQ(Run("export " + dir_.string()), 2);
+  EXPECT_NE(Err().find("no record here"), std::string::npos) << Err();
+  EXPECT_EQ(Run("export " + results.string() + " --table nonsense"), 2);
+  EXPECT_EQ(Run("run --resume " + (dir_ / "missing").string()), 2);
+  EXPECT_NE(Err().find("no such results folder"), std::string::npos) << Err();
+}
+
+// The cache serves an evaluation only under the same evaluator settings.
+TEST_F(Record, CacheKeyChangesWithEverySettingThatChangesValues) {
+  const Study base = ParseStudy(SlowStudy(1000), "a.toml");
+  const std::string key = EvaluationSettingsKey(base);
+  EXPECT_EQ(EvaluationSettingsKey(ParseStudy(SlowStudy(1000), "b.toml")), key);
+  EXPECT_NE(EvaluationSettingsKey(ParseStudy(SlowStudy(1001), "a.toml")), key);  // a setting
+  std::string other_parameter = SlowStudy(1000);
+  other_parameter.replace(other_parameter.find("e_mm = 100.0"), 12, "e_mm = 101.0");
+  EXPECT_NE(EvaluationSettingsKey(ParseStudy(other_parameter, "a.toml")), key);  // a fixed parameter
+  std::string other_budget = SlowStudy(1000);
+  other_budget.replace(other_budget.find("max_evaluations = 40"), 20, "max_evaluations = 50");
+  EXPECT_EQ(EvaluationSettingsKey(ParseStudy(other_budget, "a.toml")), key);  // solver options do not count
+
+  // Stored and served back bit for bit; a record under other settings serves nothing.
+  const fs::path results = dir_ / "cache";
+  fs::create_directories(results);
+  const std::vector<double> x{0.8};
+  PointValue computed;
+  {
+    EvaluationRecord record(results, base, false);
+    const StudyProblem problem(base, &record);
+    problem.Evaluate(x, computed);
+    ASSERT_TRUE(computed.status.ok());
+    EXPECT_EQ(record.computed(), 1);
+  }
+  {
+    EvaluationRecord record(results, base, true);
+    PointValue served;
+    ASSERT_TRUE(record.Find(x, served));
+    EXPECT_EQ(served.objective, computed.objective);
+    EXPECT_EQ(served.outputs, computed.outputs);
+    const std::vector<double> other{0.9};
+    EXPECT_FALSE(record.Find(other, served));
+  }
+  const Study changed = ParseStudy(SlowStudy(1001), "a.toml");
+  EvaluationRecord record(results, changed, true);
+  PointValue served;
+  EXPECT_FALSE(record.Find(x, served));
+  EXPECT_EQ(record.cached(), 0);
+}
+
+}  // namespace
+}  // namespace rehabopt
