@@ -7,6 +7,7 @@
 #include <iostream>
 #include <unistd.h>
 
+#include "engine/batch.hpp"
 #include "engine/record.hpp"
 
 #include "engine/run.hpp"
@@ -114,6 +115,9 @@ int main(int argc, char** argv) {
                       "Continue an interrupted run in its results folder DIR (bare: the newest run of STUDY under "
                       "--output-dir); finished evaluations are served from its record")
           ->expected(0, 1);
+  int sweep_point = -1;
+  run->add_option("--sweep-point", sweep_point, "Run point K (0-based) of the study's [sweep] alone")
+      ->check(CLI::NonNegativeNumber);
   run->add_option("--results-dir", results_dir, "Write into exactly this folder (new or empty) instead of "
                                                 "<output-dir>/<study>/<run-id>/");
   run->add_option("--progress", progress, "Progress on stderr: auto (a bar on a terminal, lines every 10 s "
@@ -131,6 +135,23 @@ int main(int argc, char** argv) {
   check->add_option("STUDY", check_path, "Study file (TOML)")->required();
 
   CLI::App* list = app.add_subcommand("list", "List the problems, evaluators and solver back-ends of this build");
+
+  BatchOptions batch_options;
+  std::string batch_resume;
+  std::vector<std::string> batch_studies;
+  CLI::App* batch = app.add_subcommand(
+      "batch", "Run many studies (and every point of their sweeps) in parallel, each in its own process and results "
+               "folder, and compare their optima");
+  batch->add_option("STUDY", batch_studies, "Study files (TOML)");
+  batch->add_option("--jobs", batch_options.jobs, "Studies at once (default: min(studies, cores))")
+      ->check(CLI::PositiveNumber);
+  batch->add_option("--threads", batch_options.threads, "Worker threads per study (default: cores / jobs)")
+      ->check(CLI::PositiveNumber);
+  batch->add_option("--output-dir", output_dir, "Folder that receives each <study>/<run-id>/ and batch/<id>/")
+      ->capture_default_str();
+  CLI::Option* batch_seed = batch->add_option("--seed", seed, "Random seed for every study (overrides [study] seed)");
+  batch->add_option("--resume", batch_resume, "Continue the batch in this batch folder: finished studies are kept, "
+                                              "interrupted ones resumed, the rest started");
 
   std::string export_dir, export_format = "csv", export_table = "history", export_output;
   CLI::App* export_cmd = app.add_subcommand("export", "Write the evaluation record of a results folder as a table");
@@ -158,10 +179,30 @@ int main(int argc, char** argv) {
       return kExitOk;
     }
     if (check->parsed()) {
-      const Study s = LoadStudy(check_path);
+      const std::vector<Study> studies = LoadStudies(check_path);
+      const Study& s = studies.front();
       std::cout << check_path << ": ok (" << s.problem->kind << ", " << s.design.size() << " design variables, "
-                << s.constraints.size() << " constraints, " << s.solvers.size() << " solver runs)\n";
+                << s.constraints.size() << " constraints, " << s.solvers.size() << " solver runs";
+      if (studies.size() > 1) std::cout << "; a sweep of " << studies.size() << " studies";
+      std::cout << ")\n";
       return kExitOk;
+    }
+    if (batch->parsed()) {
+      if (batch_resume.empty() == batch_studies.empty()) {
+        throw CLI::ValidationError("batch", "give study files, or --resume BATCH_DIR (not both)");
+      }
+      for (const auto& f : batch_studies) batch_options.studies.emplace_back(f);
+      batch_options.resume = batch_resume;
+      batch_options.output_dir = output_dir;
+      if (batch_seed->count() > 0) batch_options.seed = seed;
+      batch_options.executable = std::filesystem::read_symlink("/proc/self/exe");
+      const BatchOutcome outcome = RunBatch(batch_options);
+      std::cout << BatchTable(outcome.manifest, false);
+      std::cerr << "batch folder: " << outcome.dir.string() << '\n';
+      if (outcome.exit_code == kExitInterrupted) {
+        std::cerr << "interrupted: continue with\n  rehabopt batch --resume " << outcome.dir.string() << '\n';
+      }
+      return outcome.exit_code;
     }
     if (export_cmd->parsed()) {
       const RecordTable table = ReadRecord(export_dir, export_table);
@@ -194,7 +235,17 @@ int main(int argc, char** argv) {
       std::cerr << "resuming " << run_options.results_dir.string() << '\n';
     } else {
       if (study_path.empty()) throw CLI::RequiredError("STUDY");
-      study = LoadStudy(study_path);
+      std::vector<Study> studies = LoadStudies(study_path);
+      if (sweep_point >= static_cast<int>(studies.size())) {
+        throw CLI::ValidationError("--sweep-point", std::to_string(sweep_point) + " is not a point of " + study_path +
+                                                        ", which makes " + std::to_string(studies.size()) + " studies");
+      }
+      if (sweep_point < 0 && studies.size() > 1) {
+        throw StudyError({study_path + ": its [sweep] makes " + std::to_string(studies.size()) +
+                          " studies; run them with `rehabopt batch " + study_path +
+                          "`, or one with --sweep-point K (0 to " + std::to_string(studies.size() - 1) + ")"});
+      }
+      study = std::move(studies[sweep_point < 0 ? 0 : sweep_point]);
       run_options.results_dir = results_dir;
     }
     InstallInterruptHandler();

@@ -2,6 +2,7 @@ add_library(rehabopt_engine
   study.cpp
   study_problem.cpp
   record.cpp
+  batch.cpp
   progress.cpp
   pareto.cpp
   run.cpp

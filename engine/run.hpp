@@ -46,5 +46,7 @@ StudyOutcome RunStudy(Study study, const RunOptions& options);
 // The summary as a terminal table and as Markdown, both rendered from summary.json.
 std::string SummaryText(const nlohmann::json& summary);
 std::string SummaryMarkdown(const nlohmann::json& summary);
+// Rows of cells as an aligned text table or a Markdown table; the first row is the header.
+std::string RenderTable(const std::vector<std::vector<std::string>>& rows, bool markdown);
 
 }  // namespace rehabopt

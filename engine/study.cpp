@@ -53,7 +53,9 @@ class Reader {
   void Error(const toml::source_region& at, const std::string& message, bool unavailable = false) {
     if (unavailable) ++unavailable_;
     std::ostringstream os;
-    os << file_ << ':' << at.begin.line << ':' << at.begin.column << ": " << message;
+    os << file_;
+    if (at.begin.line > 0) os << ':' << at.begin.line << ':' << at.begin.column;  // 0: a value rehabopt set
+    os << ": " << message;
     issues_.push_back(os.str());
   }
 
@@ -1001,9 +1003,106 @@ class StudyBuilder {
   bool design_failed_ = false;
 };
 
+// [sweep]: fixed [problem] parameters, each with the values to run the study at.
+struct SweepAxis {
+  std::string key;
+  std::vector<double> values;
+};
+
+// A swept key must be a parameter of the problem, in its unit and physical range; said
+// here, at the [sweep] line, rather than once per expanded study.
+void CheckSweptParameter(Reader& r, const toml::table& root, const toml::source_region& at, const SweepAxis& axis) {
+  const toml::table* problem = root.get_as<toml::table>("problem");
+  const toml::node* kind = problem ? problem->get("kind") : nullptr;
+  const ProblemSpec* spec = kind && kind->is_string() ? FindProblem(*kind->value<std::string>()) : nullptr;
+  if (!spec) return;  // the study's own checks say what is wrong with [problem]
+  const UnitName un = SplitUnitName(axis.key);
+  const int idx = spec->IndexOf(un.base);
+  if (idx < 0) {
+    std::vector<std::string> valid;
+    for (const auto& p : spec->parameters) valid.push_back(AcceptedSpellings(p.name, p.quantity));
+    r.Error(at, "[sweep]: '" + axis.key + "' is not a parameter of " + spec->kind + "; valid: " + Join(valid));
+    return;
+  }
+  const ParameterSpec& p = spec->parameters[idx];
+  if (un.unit.quantity != p.quantity) {
+    r.Error(at, "[sweep]: '" + axis.key + "': parameter '" + p.name + "' is " + std::string(QuantityName(p.quantity)) +
+                    "; write it as " + AcceptedSpellings(p.name, p.quantity));
+    return;
+  }
+  for (double v : axis.values) {
+    const double si = v * un.unit.to_si;
+    if (si < p.lower - 1e-12 || si > p.upper + 1e-12) {
+      r.Error(at, "[sweep]: '" + axis.key + "' = " + Num(v) + " is outside the range of " + p.name + ", [" +
+                      Num(p.lower / un.unit.to_si) + ", " + Num(p.upper / un.unit.to_si) + "]");
+    }
+  }
+}
+
+std::vector<SweepAxis> ReadSweep(Reader& r, const toml::table& root) {
+  std::vector<SweepAxis> axes;
+  const toml::table* sweep = r.Table(root, "sweep", false);
+  if (!sweep) return axes;
+  const toml::table* problem = root.get_as<toml::table>("problem");
+  long long combinations = 1;
+  for (auto&& [key, node] : *sweep) {
+    const std::string k(key.str());
+    const std::string what = "[sweep] " + k;
+    SweepAxis axis{k, {}};
+    if (problem && problem->contains(k)) {
+      r.Error(key.source(), what + ": '" + k + "' is also set in [problem]; a swept parameter takes its values from [sweep] only");
+    }
+    if (const toml::array* list = node.as_array()) {
+      for (const toml::node& v : *list) {
+        if (auto x = r.NumberNode(v, k, "[sweep]")) axis.values.push_back(*x);
+      }
+      if (list->empty()) r.Error(node.source(), what + ": the list of values is empty");
+    } else if (const toml::table* range = node.as_table()) {
+      r.CheckKeys(*range, what, {"from", "to", "step"});
+      const auto from = r.Number(*range, "from", what, true), to = r.Number(*range, "to", what, true),
+                 step = r.Number(*range, "step", what, true);
+      if (from && to && step) {
+        if (!(*step > 0) || *to < *from) {
+          r.Error(node.source(), what + ": needs from <= to and step > 0, got from = " + Num(*from) + ", to = " + Num(*to) +
+                                     ", step = " + Num(*step));
+        } else if ((*to - *from) / *step > 10000) {
+          r.Error(node.source(), what + ": more than 10000 values; use a larger step");
+        } else {
+          // The end is included when the steps reach it (to within rounding).
+          for (long long i = 0; *from + static_cast<double>(i) * *step <= *to + 1e-9 * *step; ++i) {
+            axis.values.push_back(*from + static_cast<double>(i) * *step);
+          }
+        }
+      }
+    } else {
+      r.Error(node.source(), what + " must be a list of numbers [v1, v2, ...] or a range {from = ..., to = ..., step = ...}");
+    }
+    CheckSweptParameter(r, root, key.source(), axis);
+    combinations *= std::max<std::size_t>(1, axis.values.size());
+    axes.push_back(std::move(axis));
+  }
+  if (axes.empty()) r.Error(sweep->source(), "[sweep] is empty: name a [problem] parameter and its values");
+  if (combinations > 10000) r.Error(sweep->source(), "[sweep] makes " + std::to_string(combinations) + " studies; at most 10000");
+  return axes;
+}
+
+std::string SweepName(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+Study Build(Reader& reader, const toml::table& root, const std::string& file_name) {
+  Study s;
+  s.file = file_name;
+  s.resolved = root;
+  StudyBuilder(reader, root, s).Build();
+  return s;
+}
+
 }  // namespace
 
-Study ParseStudy(std::string_view text, const std::string& file_name) {
+std::vector<Study> ParseStudies(std::string_view text, const std::string& file_name) {
   Reader reader(file_name);
   toml::table root;
   try {
@@ -1012,15 +1111,56 @@ Study ParseStudy(std::string_view text, const std::string& file_name) {
     reader.Error(e.source(), std::string("malformed TOML: ") + std::string(e.description()));
     throw StudyError(reader.issues());
   }
-  Study s;
-  s.file = file_name;
-  s.resolved = root;
-  StudyBuilder(reader, root, s).Build();
-  if (!reader.issues().empty()) throw StudyError(reader.issues(), reader.unavailable());
-  return s;
+  const std::vector<SweepAxis> axes = ReadSweep(reader, root);
+  if (!reader.issues().empty()) throw StudyError(reader.issues());
+  if (axes.empty()) {
+    Study s = Build(reader, root, file_name);
+    if (!reader.issues().empty()) throw StudyError(reader.issues(), reader.unavailable());
+    return {std::move(s)};
+  }
+  // One study per combination, the last key varying fastest; each is the file with the
+  // values put into [problem] and named "<name>.<key>-<value>...".
+  std::vector<Study> studies;
+  std::vector<std::size_t> at(axes.size(), 0);
+  std::set<std::string> seen;
+  std::vector<std::string> issues;
+  int unavailable = 0;
+  // The values go into the parsed document itself, not a copy: toml++ copies drop the
+  // source positions that every error message gives.
+  root.erase("sweep");
+  toml::table* problem = root.get_as<toml::table>("problem");
+  toml::table* study = root.get_as<toml::table>("study");
+  const toml::node* name_node = study ? study->get("name") : nullptr;
+  const std::string base = name_node && name_node->is_string() ? *name_node->value<std::string>() : "";
+  for (bool more = true; more;) {
+    std::string suffix;
+    for (std::size_t i = 0; i < axes.size(); ++i) {
+      const double v = axes[i].values[at[i]];
+      if (problem) problem->insert_or_assign(axes[i].key, v);
+      suffix += "." + axes[i].key + "-" + SweepName(v);
+    }
+    if (!base.empty()) study->insert_or_assign("name", base + suffix);
+    Reader r(file_name);
+    Study s = Build(r, root, file_name);
+    for (const auto& issue : r.issues()) {
+      if (seen.insert(issue).second) issues.push_back(issue + " (in study " + base + suffix + ")");
+    }
+    unavailable = std::max(unavailable, r.unavailable());
+    studies.push_back(std::move(s));
+    more = false;
+    for (std::size_t i = axes.size(); i-- > 0;) {
+      if (++at[i] < axes[i].values.size()) {
+        more = true;
+        break;
+      }
+      at[i] = 0;
+    }
+  }
+  if (!issues.empty()) throw StudyError(issues, unavailable);
+  return studies;
 }
 
-Study LoadStudy(const std::filesystem::path& path) {
+std::vector<Study> LoadStudies(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {
     throw StudyError({path.string() + ": cannot open the study file (" +
@@ -1030,7 +1170,23 @@ Study LoadStudy(const std::filesystem::path& path) {
   if (!in) throw StudyError({path.string() + ": cannot open the study file"});
   std::ostringstream text;
   text << in.rdbuf();
-  return ParseStudy(text.str(), path.string());
+  return ParseStudies(text.str(), path.string());
 }
+
+namespace {
+Study Single(std::vector<Study> studies, const std::string& file_name) {
+  if (studies.size() != 1) {
+    throw StudyError({file_name + ": its [sweep] makes " + std::to_string(studies.size()) +
+                      " studies; run them with `rehabopt batch " + file_name + "`, or one with --sweep-point K"});
+  }
+  return std::move(studies.front());
+}
+}  // namespace
+
+Study ParseStudy(std::string_view text, const std::string& file_name) {
+  return Single(ParseStudies(text, file_name), file_name);
+}
+
+Study LoadStudy(const std::filesystem::path& path) { return Single(LoadStudies(path), path.string()); }
 
 }  // namespace rehabopt

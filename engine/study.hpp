@@ -131,6 +131,11 @@ struct Study {
 // The grid nodes of one design variable for a grid run (SI).
 std::vector<double> GridAxisFor(const DesignVariable& d, const SolverRun& run);
 
+// The studies of a file: one, or with a [sweep] one per combination of the swept values
+// (the last key varying fastest), each named "<name>.<key>-<value>".
+std::vector<Study> LoadStudies(const std::filesystem::path& path);
+std::vector<Study> ParseStudies(std::string_view text, const std::string& file_name);
+// Exactly one study: a file with a [sweep] of several is an error that says how to run it.
 Study LoadStudy(const std::filesystem::path& path);
 Study ParseStudy(std::string_view text, const std::string& file_name);
 

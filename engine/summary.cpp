@@ -27,31 +27,6 @@ std::string Bounds(const json& lo, const json& hi) {
   return s;
 }
 
-std::string Render(const Rows& rows, bool markdown) {
-  std::vector<std::size_t> width;
-  for (const auto& r : rows) {
-    width.resize(std::max(width.size(), r.size()));
-    for (std::size_t i = 0; i < r.size(); ++i) width[i] = std::max(width[i], r[i].size());
-  }
-  std::ostringstream os;
-  for (std::size_t k = 0; k < rows.size(); ++k) {
-    const auto& r = rows[k];
-    for (std::size_t i = 0; i < width.size(); ++i) {
-      const std::string cell = i < r.size() ? r[i] : "";
-      os << (markdown ? "| " : (i ? "  " : "")) << cell << std::string(width[i] - cell.size(), ' ')
-         << (markdown ? " " : "");
-    }
-    os << (markdown ? "|" : "") << '\n';
-    if (k == 0) {
-      for (std::size_t i = 0; i < width.size(); ++i) {
-        os << (markdown ? "|" : (i ? "  " : "")) << std::string(width[i] + (markdown ? 2 : 0), '-');
-      }
-      os << (markdown ? "|" : "") << '\n';
-    }
-  }
-  return os.str();
-}
-
 Rows RunRows(const json& s) {
   Rows rows{{"back-end", "termination", "evaluations", "wall time (s)", "best objective", "violation", "feasible"}};
   for (const json& r : s["runs"]) {
@@ -204,15 +179,41 @@ std::string FrontHeading(const json& s) {
 
 }  // namespace
 
+std::string RenderTable(const std::vector<std::vector<std::string>>& rows, bool markdown) {
+  std::vector<std::size_t> width;
+  for (const auto& r : rows) {
+    width.resize(std::max(width.size(), r.size()));
+    for (std::size_t i = 0; i < r.size(); ++i) width[i] = std::max(width[i], r[i].size());
+  }
+  std::ostringstream os;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const auto& r = rows[k];
+    for (std::size_t i = 0; i < width.size(); ++i) {
+      const std::string cell = i < r.size() ? r[i] : "";
+      os << (markdown ? "| " : (i ? "  " : "")) << cell << std::string(width[i] - cell.size(), ' ')
+         << (markdown ? " " : "");
+    }
+    os << (markdown ? "|" : "") << '\n';
+    if (k == 0) {
+      for (std::size_t i = 0; i < width.size(); ++i) {
+        os << (markdown ? "|" : (i ? "  " : "")) << std::string(width[i] + (markdown ? 2 : 0), '-');
+      }
+      os << (markdown ? "|" : "") << '\n';
+    }
+  }
+  return os.str();
+}
+
+
 std::string SummaryText(const json& s) {
   std::ostringstream os;
   const json& st = s["study"];
   os << "study " << st["name"].get<std::string>() << ": " << st["description"].get<std::string>() << "\n"
      << "problem " << st["problem"].get<std::string>() << ", seed " << Num(st["seed"]) << ", threads "
      << Num(st["threads"]) << ", results in " << st["results_dir"].get<std::string>() << "\n\n";
-  if (!s["runs"].empty()) os << Render(RunRows(s), false) << '\n' << Render(PointRows(s), false) << '\n';
-  for (const auto& [title, rows] : AnalysisTables(s)) os << title << "\n" << Render(rows, false) << '\n';
-  if (s.contains("pareto")) os << FrontHeading(s) << "\n" << Render(FrontRows(s, 15), false) << '\n';
+  if (!s["runs"].empty()) os << RenderTable(RunRows(s), false) << '\n' << RenderTable(PointRows(s), false) << '\n';
+  for (const auto& [title, rows] : AnalysisTables(s)) os << title << "\n" << RenderTable(rows, false) << '\n';
+  if (s.contains("pareto")) os << FrontHeading(s) << "\n" << RenderTable(FrontRows(s, 15), false) << '\n';
   for (const auto& n : Notes(s)) os << "- " << n << '\n';
   return os.str();
 }
@@ -227,10 +228,10 @@ std::string SummaryMarkdown(const json& s) {
      << st["rehabopt_version"].get<std::string>() << ", started " << st["started_utc"].get<std::string>()
      << ".\n\n";
   if (!s["runs"].empty()) {
-    os << "## Runs\n\n" << Render(RunRows(s), true) << "\n## Designs compared\n\n" << Render(PointRows(s), true) << '\n';
+    os << "## Runs\n\n" << RenderTable(RunRows(s), true) << "\n## Designs compared\n\n" << RenderTable(PointRows(s), true) << '\n';
   }
-  for (const auto& [title, rows] : AnalysisTables(s)) os << "## " << title << "\n\n" << Render(rows, true) << '\n';
-  if (s.contains("pareto")) os << "## " << FrontHeading(s) << "\n\n" << Render(FrontRows(s, 40), true) << '\n';
+  for (const auto& [title, rows] : AnalysisTables(s)) os << "## " << title << "\n\n" << RenderTable(rows, true) << '\n';
+  if (s.contains("pareto")) os << "## " << FrontHeading(s) << "\n\n" << RenderTable(FrontRows(s, 40), true) << '\n';
   os << "## Notes\n\n";
   for (const auto& n : Notes(s)) os << "- " << n << '\n';
   return os.str();

@@ -20,6 +20,8 @@ rehabopt_test(test_study test_study.cpp)
 rehabopt_test(test_cli test_cli.cpp)
 rehabopt_test(test_record test_record.cpp)
 add_dependencies(test_record rehabopt)
+rehabopt_test(test_batch test_batch.cpp)
+add_dependencies(test_batch rehabopt)
 add_dependencies(test_cli rehabopt)
 add_dependencies(test_cable_studies rehabopt)
 

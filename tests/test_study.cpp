@@ -324,5 +324,95 @@ TEST(Study, DocumentedExampleLoads) {
   EXPECT_EQ(s.solvers.size(), 2u);
   EXPECT_EQ(s.dominance.size(), 2u);
 }
+TEST(Study, FailurePolicies) {
+  const std::string cobyla = "backend = \"nlopt:LN_COBYLA\"";
+  const Study s = ParseStudy(Replace(kValid, cobyla, cobyla + "\non_evaluation_failure = \"penalty\"\nfailure_penalty = "
+                                                                "-1.0\nevaluation_retries = 2"),
+                             "s.toml");
+  EXPECT_EQ(s.solvers[0].options.on_failure, SolverOptions::OnFailure::kPenalty);
+  EXPECT_DOUBLE_EQ(s.solvers[0].options.failure_penalty, -1.0);  // min_abs_det is dimensionless
+  EXPECT_EQ(s.solvers[0].options.evaluation_retries, 2);
+  EXPECT_EQ(s.resolved["solver"]["on_evaluation_failure"].value<std::string>(), "penalty");
+  EXPECT_EQ(s.resolved["solver"]["evaluation_retries"].value<std::int64_t>(), 2);
+  ExpectError(Replace(kValid, cobyla, cobyla + "\non_evaluation_failure = \"penalty\""), 32, {"needs failure_penalty"});
+  ExpectError(Replace(kValid, cobyla, cobyla + "\nfailure_penalty = 1.0"), 32,
+              {"failure_penalty needs on_evaluation_failure = \"penalty\""});
+  ExpectError(Replace(kValid, cobyla, cobyla + "\non_evaluation_failure = \"retry\""), 32,
+              {"\"abort\", \"skip\" or \"penalty\"", "\"retry\""});
+  ExpectError(Replace(kValid, cobyla, cobyla + "\nevaluation_retries = -1"), 32, {"'evaluation_retries'", ">= 0"});
+  ExpectError(Replace(kValid, cobyla,
+                      "backend = \"nlopt:LD_SLSQP\"\non_evaluation_failure = \"penalty\"\nfailure_penalty = 0.0"),
+              32, {"uses gradients"});
+}
+
+// [sweep] expands one file into one study per combination of the swept values.
+TEST(Study, SweepsExpandIntoStudies) {
+  const std::string cable = R"([study]
+name = "c"
+[problem]
+kind = "cable_robot.planar_rectangle"
+a_mm = 1000.0
+t_min_N = 10.0
+t_max_N = 500.0
+[sweep]
+b_mm = [800.0, 1000.0]
+f_mm = { from = 150.0, to = 250.0, step = 50.0 }
+[[design]]
+name = "e_mm"
+lower = 50.0
+upper = 150.0
+[objective]
+evaluator = "cable_geometry"
+output = "footprint_m2"
+sense = "minimize"
+[solver]
+backend = "nlopt:LN_COBYLA"
+)";
+  const std::vector<Study> studies = ParseStudies(cable, "s.toml");
+  ASSERT_EQ(studies.size(), 6u);
+  EXPECT_EQ(studies[0].name, "c.b_mm-800.f_mm-150");
+  EXPECT_EQ(studies[2].name, "c.b_mm-800.f_mm-250");
+  EXPECT_EQ(studies[5].name, "c.b_mm-1000.f_mm-250");
+  const ProblemSpec& p = *studies[0].problem;
+  EXPECT_DOUBLE_EQ(studies[4].parameters[p.IndexOf("b")], 1.0);
+  EXPECT_DOUBLE_EQ(studies[4].parameters[p.IndexOf("f")], 0.2);
+  // Each resolved study is a plain study: the values in [problem], no [sweep].
+  EXPECT_FALSE(studies[4].resolved.contains("sweep"));
+  EXPECT_EQ(studies[4].resolved["problem"]["f_mm"].value<double>(), 200.0);
+  EXPECT_EQ(studies[4].resolved["study"]["name"].value<std::string>(), "c.b_mm-1000.f_mm-200");
+  // One study only where one is expected: the error says how to run a sweep.
+  try {
+    ParseStudy(cable, "s.toml");
+    FAIL();
+  } catch (const StudyError& e) {
+    EXPECT_NE(std::string(e.what()).find("makes 6 studies; run them with `rehabopt batch s.toml`"), std::string::npos)
+        << e.what();
+  }
+  auto sweep_error = [&](const std::string& from, const std::string& to, int line,
+                         std::initializer_list<std::string> parts) {
+    try {
+      ParseStudies(Replace(cable, from, to), "s.toml");
+      ADD_FAILURE() << "no error for " << to;
+    } catch (const StudyError& e) {
+      ASSERT_EQ(e.issues().size(), 1u) << e.what();
+      const std::string& m = e.issues()[0];
+      if (line > 0) EXPECT_EQ(m.rfind("s.toml:" + std::to_string(line) + ":", 0), 0u) << m;
+      for (const auto& part : parts) EXPECT_NE(m.find(part), std::string::npos) << "'" << part << "' not in: " << m;
+    }
+  };
+  sweep_error("b_mm = [800.0, 1000.0]", "b_mm = []", 9, {"the list of values is empty"});
+  sweep_error("b_mm = [800.0, 1000.0]", "b_mm = [800.0, \"x\"]", 9, {"must be a number"});
+  sweep_error("b_mm = [800.0, 1000.0]", "b_mm = 800.0", 9, {"must be a list of numbers", "or a range"});
+  sweep_error("step = 50.0", "step = 0.0", 10, {"step > 0"});
+  sweep_error("step = 50.0 }", "step = 50.0, by = 1.0 }", 10, {"unknown key 'by'"});
+  sweep_error("a_mm = 1000.0", "a_mm = 1000.0\nb_mm = 900.0", 0, {"'b_mm' is also set in [problem]"});
+  // A swept value is checked like any [problem] value, and the message says which study.
+  sweep_error("b_mm = [800.0, 1000.0]", "b_mm = [800.0, -5.0]", 9, {"'b_mm' = -5 is outside the range of b"});
+  sweep_error("b_mm = [800.0, 1000.0]", "q_mm = [800.0]", 9, {"'q_mm' is not a parameter", "b_mm or b_m"});
+  sweep_error("b_mm = [800.0, 1000.0]", "b_deg = [800.0]", 9, {"'b' is length", "b_mm or b_m"});
+  // Errors of the study itself are said once, with the study they were found in.
+  sweep_error("sense = \"minimize\"", "sense = \"least\"", 18, {"\"minimize\" or \"maximize\"", "(in study c.b_mm-800.f_mm-150)"});
+}
+
 }  // namespace
 }  // namespace rehabopt

@@ -1,0 +1,44 @@
+#pragma once
+// Many studies at once: every study file (and every point of its [sweep]) runs as its own
+// `rehabopt run` process with its own results folder and record, `jobs` at a time with
+// `threads` worker threads each, so that jobs x threads says how the cores are shared.
+// Processes rather than threads: a study's back-ends (Ipopt's MUMPS) and its Ctrl-C
+// handling stay those of a single run, and one study crashing cannot take the others down.
+//
+// The batch folder (<output-dir>/batch/<time stamp>/) holds batch.json (the manifest: each
+// entry's study, results folder and exit code, rewritten as entries finish), batch.md (the
+// table comparing the optima) and logs/ (each run's stdout and stderr). A batch stopped
+// by Ctrl-C or killed continues with `rehabopt batch --resume <batch folder>`.
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace rehabopt {
+
+struct BatchOptions {
+  std::vector<std::filesystem::path> studies;  // study files; each may sweep
+  std::filesystem::path output_dir = "results";
+  std::filesystem::path resume;  // a batch folder to continue instead
+  int jobs = 0;     // studies at once; 0: min(studies, cores)
+  int threads = 0;  // worker threads per study; 0: cores / jobs (at least 1)
+  std::optional<std::uint64_t> seed;
+  std::filesystem::path executable;  // the rehabopt binary that runs each study
+};
+
+struct BatchOutcome {
+  std::filesystem::path dir;
+  nlohmann::json manifest;
+  int exit_code = 0;
+};
+
+// Throws StudyError before starting anything when a study file is bad.
+BatchOutcome RunBatch(const BatchOptions& options);
+
+// The comparison of the entries' optima, as a terminal table or Markdown.
+std::string BatchTable(const nlohmann::json& manifest, bool markdown);
+
+}  // namespace rehabopt
