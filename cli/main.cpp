@@ -9,6 +9,7 @@
 
 #include "engine/batch.hpp"
 #include "engine/record.hpp"
+#include "engine/report.hpp"
 
 #include "engine/run.hpp"
 #include "engine/study.hpp"
@@ -153,6 +154,15 @@ int main(int argc, char** argv) {
   batch->add_option("--resume", batch_resume, "Continue the batch in this batch folder: finished studies are kept, "
                                               "interrupted ones resumed, the rest started");
 
+  std::vector<std::string> report_dirs;
+  std::string report_output;
+  CLI::App* report = app.add_subcommand(
+      "report", "Write a self-contained HTML report (and a Markdown summary beside it) of one or more results folders");
+  report->add_option("RESULTS", report_dirs, "Results folders")->required();
+  report->add_option("--output", report_output,
+                     "HTML file to write (default: RESULTS/report.html for one folder, report.html for several); the "
+                     "Markdown goes beside it as .md");
+
   std::string export_dir, export_format = "csv", export_table = "history", export_output;
   CLI::App* export_cmd = app.add_subcommand("export", "Write the evaluation record of a results folder as a table");
   export_cmd->add_option("RESULTS", export_dir, "Results folder (has record.sqlite)")->required();
@@ -203,6 +213,16 @@ int main(int argc, char** argv) {
         std::cerr << "interrupted: continue with\n  rehabopt batch --resume " << outcome.dir.string() << '\n';
       }
       return outcome.exit_code;
+    }
+    if (report->parsed()) {
+      std::vector<std::filesystem::path> dirs(report_dirs.begin(), report_dirs.end());
+      const std::filesystem::path html = !report_output.empty() ? std::filesystem::path(report_output)
+                                         : dirs.size() == 1     ? dirs[0] / "report.html"
+                                                                : std::filesystem::path("report.html");
+      WriteReport(dirs, html);
+      std::cerr << "report written to " << html.string() << " and " << std::filesystem::path(html).replace_extension(".md").string()
+                << '\n';
+      return kExitOk;
     }
     if (export_cmd->parsed()) {
       const RecordTable table = ReadRecord(export_dir, export_table);

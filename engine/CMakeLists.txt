@@ -3,6 +3,8 @@ add_library(rehabopt_engine
   study_problem.cpp
   record.cpp
   batch.cpp
+  report.cpp
+  svg_plot.cpp
   progress.cpp
   pareto.cpp
   run.cpp

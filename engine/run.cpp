@@ -14,6 +14,7 @@
 #include "engine/pareto.hpp"
 #include "engine/progress.hpp"
 #include "engine/record.hpp"
+#include "engine/report.hpp"
 #include "engine/study_problem.hpp"
 #include "solvers/pareto.hpp"
 #include "solvers/multistart.hpp"
@@ -542,6 +543,8 @@ StudyOutcome RunStudy(Study study, const RunOptions& options) {
   WriteAtomically(outcome.results_dir / "summary.json", summary.dump(2) + "\n");
   WriteAtomically(outcome.results_dir / "summary.md", SummaryMarkdown(summary));
   if (record) WriteAtomically(outcome.results_dir / "evaluations.csv", RecordCsv(ReadRecord(outcome.results_dir)));
+  // summary.md is the Markdown of this run; the report is its page.
+  WriteReport({outcome.results_dir}, outcome.results_dir / "report.html", false);
   return outcome;
 }
 

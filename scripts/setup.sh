@@ -12,6 +12,8 @@ packages=(
   libeigen3-dev libnlopt-cxx-dev coinor-libipopt-dev libceres-dev libtbb-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libboost-dev libsqlite3-dev
   libgtest-dev libbenchmark-dev liborocos-kdl-dev
 )
+# The tests also open every report in a real browser (scripts/check_report.sh).
+[[ ${1:-} == test ]] && packages+=(chromium)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

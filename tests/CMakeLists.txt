@@ -29,3 +29,9 @@ add_dependencies(test_cable_studies rehabopt)
 add_test(NAME MinimalBuild.ReportsUnavailableBackEnds
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/minimal_build.sh ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/minimal)
 set_tests_properties(MinimalBuild.ReportsUnavailableBackEnds PROPERTIES TIMEOUT 1200)
+
+# Every shipped study's report, rendered by headless Chromium (scripts/check_report.sh).
+add_test(NAME Reports.RenderInHeadlessChromium
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/reports_in_browser.sh ${PROJECT_SOURCE_DIR} $<TARGET_FILE:rehabopt>
+                 ${CMAKE_CURRENT_BINARY_DIR}/reports)
+set_tests_properties(Reports.RenderInHeadlessChromium PROPERTIES TIMEOUT 900)

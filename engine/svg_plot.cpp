@@ -1,0 +1,201 @@
+#include "engine/svg_plot.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace rehabopt {
+namespace {
+
+std::string Fmt(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f", v);
+  return buf;
+}
+
+std::string TickLabel(double v, double step) {
+  if (std::abs(v) < step * 1e-9) v = 0;
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+// Ticks at 1, 2 or 5 times a power of ten, about `target` of them over [lo, hi].
+std::vector<double> Ticks(double lo, double hi, int target) {
+  const double raw = (hi - lo) / target;
+  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  double step = mag;
+  for (double m : {1.0, 2.0, 5.0, 10.0}) {
+    step = m * mag;
+    if (step >= raw) break;
+  }
+  std::vector<double> t;
+  for (double v = std::ceil(lo / step - 1e-9) * step; v <= hi + step * 1e-9; v += step) t.push_back(v);
+  return t;
+}
+
+std::pair<double, double> Padded(double lo, double hi) {
+  if (!(hi > lo)) {
+    const double d = lo == 0 ? 1.0 : std::abs(lo) * 0.1;
+    return {lo - d, hi + d};
+  }
+  const double pad = 0.04 * (hi - lo);
+  return {lo - pad, hi + pad};
+}
+
+}  // namespace
+
+std::string Escape(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+SvgPlot::SvgPlot(std::string title, std::string x_label, std::string y_label, int width, int height)
+    : title_(std::move(title)), x_label_(std::move(x_label)), y_label_(std::move(y_label)), width_(width),
+      height_(height) {}
+
+void SvgPlot::Add(std::string legend, std::vector<std::pair<double, double>> points, SeriesStyle style) {
+  series_.push_back({std::move(legend), std::move(points), std::move(style)});
+}
+
+bool SvgPlot::empty() const {
+  for (const auto& s : series_) {
+    for (const auto& [x, y] : s.points) {
+      if (std::isfinite(x) && std::isfinite(y)) return false;
+    }
+  }
+  return true;
+}
+
+std::string SvgPlot::Render() const {
+  const double left = 70, right = 16, top = 30, bottom = 48;
+  const double legend_h = 18.0 * static_cast<double>(std::count_if(series_.begin(), series_.end(), [](const Series& s) {
+                            return !s.legend.empty();
+                          }));
+  const double pw = width_ - left - right, ph = height_ - top - bottom;
+  double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+  for (const auto& s : series_) {
+    for (const auto& [x, y] : s.points) {
+      if (!std::isfinite(x) || !std::isfinite(y)) continue;
+      x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+    }
+  }
+  if (!std::isfinite(x0)) x0 = 0, x1 = 1, y0 = 0, y1 = 1;
+  auto [xl, xh] = fixed_x_ ? x_range_ : Padded(x0, x1);
+  auto [yl, yh] = fixed_y_ ? y_range_ : Padded(y0, y1);
+  if (equal_aspect_) {
+    // Widen the narrower range so that one unit is as long on both axes.
+    const double sx = (xh - xl) / pw, sy = (yh - yl) / ph, s = std::max(sx, sy);
+    const double cx = 0.5 * (xl + xh), cy = 0.5 * (yl + yh);
+    xl = cx - 0.5 * s * pw, xh = cx + 0.5 * s * pw, yl = cy - 0.5 * s * ph, yh = cy + 0.5 * s * ph;
+  }
+  auto X = [&](double x) { return left + (x - xl) / (xh - xl) * pw; };
+  auto Y = [&](double y) { return top + (yh - y) / (yh - yl) * ph; };
+
+  std::ostringstream os;
+  os << "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"plot\" width=\"" << width_ << "\" height=\""
+     << height_ + legend_h << "\" viewBox=\"0 0 " << width_ << ' ' << height_ + legend_h
+     << "\" font-family=\"sans-serif\" font-size=\"11\">\n";
+  os << "<text x=\"" << width_ / 2 << "\" y=\"16\" text-anchor=\"middle\" font-size=\"13\" font-weight=\"bold\">"
+     << Escape(title_) << "</text>\n";
+  os << "<rect x=\"" << left << "\" y=\"" << top << "\" width=\"" << pw << "\" height=\"" << ph
+     << "\" fill=\"#fff\" stroke=\"#444\"/>\n";
+  const auto xt = Ticks(xl, xh, 6), yt = Ticks(yl, yh, 6);
+  const double xs = xt.size() > 1 ? xt[1] - xt[0] : 1, ys = yt.size() > 1 ? yt[1] - yt[0] : 1;
+  for (double t : xt) {
+    os << "<line x1=\"" << Fmt(X(t)) << "\" y1=\"" << top << "\" x2=\"" << Fmt(X(t)) << "\" y2=\"" << top + ph
+       << "\" stroke=\"#e4e4e4\"/><text x=\"" << Fmt(X(t)) << "\" y=\"" << top + ph + 15
+       << "\" text-anchor=\"middle\">" << TickLabel(t, xs) << "</text>\n";
+  }
+  for (double t : yt) {
+    os << "<line x1=\"" << left << "\" y1=\"" << Fmt(Y(t)) << "\" x2=\"" << left + pw << "\" y2=\"" << Fmt(Y(t))
+       << "\" stroke=\"#e4e4e4\"/><text x=\"" << left - 5 << "\" y=\"" << Fmt(Y(t) + 4)
+       << "\" text-anchor=\"end\">" << TickLabel(t, ys) << "</text>\n";
+  }
+  os << "<text x=\"" << left + pw / 2 << "\" y=\"" << top + ph + 36 << "\" text-anchor=\"middle\">"
+     << Escape(x_label_) << "</text>\n";
+  os << "<text transform=\"translate(16," << top + ph / 2 << ") rotate(-90)\" text-anchor=\"middle\">"
+     << Escape(y_label_) << "</text>\n";
+  os << "<svg x=\"" << left << "\" y=\"" << top << "\" width=\"" << pw << "\" height=\"" << ph << "\" viewBox=\""
+     << left << ' ' << top << ' ' << pw << ' ' << ph << "\" overflow=\"hidden\">\n";
+
+  auto marker = [&](const SeriesStyle& st, double px, double py) {
+    const double r = st.size;
+    switch (st.marker) {
+      case SeriesStyle::Marker::kNone: return std::string();
+      case SeriesStyle::Marker::kDot:
+        return "<circle cx=\"" + Fmt(px) + "\" cy=\"" + Fmt(py) + "\" r=\"" + Fmt(r) + "\"/>";
+      case SeriesStyle::Marker::kCircle:
+        return "<circle cx=\"" + Fmt(px) + "\" cy=\"" + Fmt(py) + "\" r=\"" + Fmt(r) + "\" fill=\"none\"/>";
+      case SeriesStyle::Marker::kCross:
+        return "<path d=\"M" + Fmt(px - r) + ' ' + Fmt(py - r) + "L" + Fmt(px + r) + ' ' + Fmt(py + r) + "M" +
+               Fmt(px - r) + ' ' + Fmt(py + r) + "L" + Fmt(px + r) + ' ' + Fmt(py - r) + "\" fill=\"none\"/>";
+      case SeriesStyle::Marker::kDiamond:
+        return "<path d=\"M" + Fmt(px) + ' ' + Fmt(py - r) + "L" + Fmt(px + r) + ' ' + Fmt(py) + "L" + Fmt(px) + ' ' +
+               Fmt(py + r) + "L" + Fmt(px - r) + ' ' + Fmt(py) + "Z\"/>";
+      case SeriesStyle::Marker::kStar: {
+        std::string d = "M";
+        for (int k = 0; k < 10; ++k) {
+          const double a = -M_PI / 2 + k * M_PI / 5, rr = k % 2 ? 0.45 * r : r;
+          if (k) d += 'L';
+          d += Fmt(px + rr * std::cos(a)) + ' ' + Fmt(py + rr * std::sin(a));
+        }
+        return "<path d=\"" + d + "Z\"/>";
+      }
+    }
+    return std::string();
+  };
+  for (const auto& s : series_) {
+    const SeriesStyle& st = s.style;
+    os << "<g fill=\"" << st.colour << "\" stroke=\"" << st.colour << "\" opacity=\"" << st.opacity << "\">";
+    if (st.line_width > 0) {
+      std::string d;
+      bool pen = false;
+      for (const auto& [x, y] : s.points) {
+        if (!std::isfinite(x) || !std::isfinite(y)) {
+          pen = false;
+          continue;
+        }
+        d += pen ? 'L' : 'M';
+        d += Fmt(X(x)) + ' ' + Fmt(Y(y));
+        pen = true;
+      }
+      if (st.closed && !d.empty()) d += "Z";
+      os << "<path d=\"" << d << "\" fill=\"none\" stroke-width=\"" << st.line_width << "\"/>";
+    }
+    for (const auto& [x, y] : s.points) {
+      if (std::isfinite(x) && std::isfinite(y)) os << marker(st, X(x), Y(y));
+    }
+    os << "</g>\n";
+  }
+  os << "</svg>\n";
+  double ly = height_ + 4;
+  for (const auto& s : series_) {
+    if (s.legend.empty()) continue;
+    SeriesStyle st = s.style;
+    st.size = std::max(3.5, std::min(st.size, 6.0));
+    os << "<g fill=\"" << st.colour << "\" stroke=\"" << st.colour << "\">";
+    if (st.marker == SeriesStyle::Marker::kNone) {
+      os << "<line x1=\"" << left << "\" y1=\"" << ly + 5 << "\" x2=\"" << left + 16 << "\" y2=\"" << ly + 5
+         << "\" stroke-width=\"2\"/>";
+    } else {
+      os << marker(st, left + 8, ly + 5);
+    }
+    os << "</g><text x=\"" << left + 24 << "\" y=\"" << ly + 9 << "\">" << Escape(s.legend) << "</text>\n";
+    ly += 18;
+  }
+  os << "</svg>\n";
+  return os.str();
+}
+
+}  // namespace rehabopt

@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# Every shipped study run, reported and opened in headless Chromium (scripts/check_report.sh):
+# no blank page, no blank plot, no script error. Also a report that compares several
+# studies, and the check itself failing on a blank page and on a script error.
+# Usage: reports_in_browser.sh SOURCE_DIR CLI WORK_DIR
+set -euo pipefail
+src=$1
+cli=$2
+work=$3
+rm -rf "$work"
+mkdir -p "$work"
+check=$src/scripts/check_report.sh
+failures=0
+fail() {
+  echo "FAIL: $*" >&2
+  failures=$((failures + 1))
+}
+
+for study in "$src"/studies/*.toml; do
+  name=$(basename "$study" .toml)
+  if grep -q '^\[sweep\]' "$study"; then
+    "$cli" batch "$study" --output-dir "$work/results" >"$work/$name.out" 2>"$work/$name.err" || fail "$name: batch failed"
+    dirs=$(find "$work/results" -mindepth 2 -maxdepth 2 -type d -path "*/$name.*/*")
+  else
+    "$cli" run "$study" --output-dir "$work/results" --progress off >"$work/$name.out" 2>"$work/$name.err" ||
+      fail "$name: run failed ($(tail -1 "$work/$name.err"))"
+    dirs=$(find "$work/results/$name" -mindepth 1 -maxdepth 1 -type d)
+  fi
+  for dir in $dirs; do
+    [[ -f $dir/report.html ]] || fail "$name: the run wrote no report.html in $dir"
+    "$check" "$dir/report.html" || fail "$name: report did not render"
+  done
+done
+
+# One report comparing the exoskeleton studies' optima with the paper's choice.
+"$cli" report "$work"/results/exo_gh_paper/* "$work"/results/exo_gh_optimal/* "$work"/results/exo_gh_target/* \
+  --output "$work/compare.html" 2>"$work/compare.err" || fail "compare: report failed"
+"$check" "$work/compare.html" "$work/compare.png" || fail "compare: report did not render"
+grep -q 'Optimal geometries compared with the published ones' "$work/compare.html" || fail "compare: no comparison table"
+grep -q 'exo_gh_optimal: paper (30, 45) deg' "$work/compare.html" || fail "compare: the paper's geometry is missing"
+[[ -s $work/compare.md && -s $work/compare.png ]] || fail "compare: no Markdown or screenshot beside the report"
+
+# The check must fail on what it is there to catch.
+printf '<!DOCTYPE html><html><body></body></html>\n' >"$work/blank.html"
+if "$check" "$work/blank.html" 2>/dev/null; then fail "check passed a blank page"; fi
+sed 's|</body>|<script>undefinedFunction();</script></body>|' "$work/compare.html" >"$work/error.html"
+if "$check" "$work/error.html" 2>"$work/error.err"; then fail "check passed a page with a script error"; fi
+grep -q 'script error' "$work/error.err" || fail "the script error was not named: $(cat "$work/error.err")"
+# A results folder without a summary (a run that did not finish) is an error that says so.
+mkdir -p "$work/unfinished"
+if "$cli" report "$work/unfinished" 2>"$work/unfinished.err"; then fail "report of an empty folder succeeded"; fi
+grep -q 'no summary.json' "$work/unfinished.err" || fail "unfinished: $(cat "$work/unfinished.err")"
+
+if ((failures)); then
+  echo "$failures failure(s)" >&2
+  exit 1
+fi
+echo "every report rendered"
