@@ -210,6 +210,32 @@ TEST_F(Record, ExportWritesTheRecordAsCsvAndJson) {
   EXPECT_NE(Err().find("no such results folder"), std::string::npos) << Err();
 }
 
+// A failure is recorded with its message in both tables; the progress bar draws on a terminal.
+TEST_F(Record, FailuresAreRecordedAndProgressIsShown) {
+  const fs::path paper = dir_ / "paper";
+  ASSERT_EQ(Run(std::string("run ") + REHABOPT_SOURCE_DIR + "/studies/exo_gh_paper.toml --progress off --results-dir " +
+                paper.string()),
+            0)
+      << Err();
+  for (const char* table : {"history", "evaluations"}) {
+    int failed = 0;
+    for (const json& row : RecordJson(ReadRecord(paper, table))) {
+      if (row["status"] == "ok") continue;
+      ++failed;
+      EXPECT_EQ(row["alpha_deg"], 90.0);  // axis 1 on axis 2: no singular angle to find
+      EXPECT_EQ(row["beta_deg"], 0.0);
+      EXPECT_FALSE(row["message"].get<std::string>().empty());
+      EXPECT_TRUE(row["manipulability.mu_max"].is_null());
+    }
+    EXPECT_EQ(failed, 1) << table;
+  }
+  ASSERT_EQ(Run("run " + study_ + " --threads 1 --progress bar --results-dir " + (dir_ / "bar").string()), 0) << Err();
+  const std::string err = Err();
+  EXPECT_NE(err.find("\rgrid  ["), std::string::npos) << err;
+  EXPECT_NE(err.find("/41 evaluations ("), std::string::npos) << err;
+  EXPECT_NE(err.find("/s, "), std::string::npos) << err;
+}
+
 // The cache serves an evaluation only under the same evaluator settings.
 TEST_F(Record, CacheKeyChangesWithEverySettingThatChangesValues) {
   const Study base = ParseStudy(SlowStudy(1000), "a.toml");

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <numbers>
 #include <regex>
+#include <set>
 
 #include "engine/study.hpp"
 
@@ -314,15 +315,28 @@ TEST(Study, UnreadableFile) {
 namespace rehabopt {
 namespace {
 // The complete example in docs/study-format.md must stay a valid study.
-TEST(Study, DocumentedExampleLoads) {
+// Every example of docs/study-format.md loads, and there is one per problem.
+TEST(Study, DocumentedExamplesLoad) {
   std::ifstream in(std::string(REHABOPT_SOURCE_DIR) + "/docs/study-format.md");
   std::string doc((std::istreambuf_iterator<char>(in)), {});
-  const auto begin = doc.find("```toml\n");
-  ASSERT_NE(begin, std::string::npos);
-  const auto end = doc.find("```", begin + 8);
-  const Study s = ParseStudy(doc.substr(begin + 8, end - begin - 8), "docs/study-format.md");
-  EXPECT_EQ(s.solvers.size(), 2u);
-  EXPECT_EQ(s.dominance.size(), 2u);
+  std::set<std::string> kinds;
+  int examples = 0;
+  for (auto begin = doc.find("```toml\n"); begin != std::string::npos; begin = doc.find("```toml\n", begin + 8)) {
+    const auto end = doc.find("```", begin + 8);
+    const std::vector<Study> studies = ParseStudies(doc.substr(begin + 8, end - begin - 8), "docs/study-format.md");
+    ++examples;
+    kinds.insert(studies.front().problem->kind);
+    if (studies.front().problem->kind == "exoskeleton.gh_joint") {
+      EXPECT_EQ(studies[0].solvers.size(), 2u);
+      EXPECT_EQ(studies[0].dominance.size(), 2u);
+    }
+    if (studies.front().problem->kind == "cable_robot.planar_rectangle") {
+      EXPECT_EQ(studies.size(), 3u);  // b = 800, 900, 1000 mm
+      EXPECT_EQ(studies[0].solvers[0].options.on_failure, SolverOptions::OnFailure::kPenalty);
+    }
+  }
+  EXPECT_EQ(examples, 3);
+  EXPECT_EQ(kinds.size(), ProblemRegistry().size()) << "one example per problem";
 }
 TEST(Study, FailurePolicies) {
   const std::string cobyla = "backend = \"nlopt:LN_COBYLA\"";
