@@ -146,13 +146,6 @@ void Summarise(json& entry) {
   entry["result"] = c;
 }
 
-std::string Cell(const json& v) {
-  if (v.is_null()) return "-";
-  if (v.is_string()) return v.get<std::string>();
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v.get<double>());
-  return buf;
-}
 
 // SIGINT/SIGTERM: stop starting studies, pass the stop on to the running ones.
 extern "C" void OnBatchInterrupt(int) { RequestInterrupt(); }
@@ -182,12 +175,12 @@ std::string BatchTable(const json& manifest, bool markdown) {
     row.push_back(r.contains("objective") ? r["objective"]["sense"].get<std::string>() + " " +
                                                 r["objective"]["metric"].get<std::string>()
                                           : "-");
-    row.push_back(best.is_null() ? "-" : Cell(best["objective"]));
-    row.push_back(best.is_null() ? "-" : Cell(best["label"]));
-    for (const auto& d : design) row.push_back(best.is_null() ? "-" : Cell(best["design"].value(d, json())));
-    if (any_reference) row.push_back(r.contains("reference") ? Cell(r["reference"].value("objective", json())) : "-");
+    row.push_back(best.is_null() ? "-" : CellText(best["objective"]));
+    row.push_back(best.is_null() ? "-" : CellText(best["label"]));
+    for (const auto& d : design) row.push_back(best.is_null() ? "-" : CellText(best["design"].value(d, json())));
+    if (any_reference) row.push_back(r.contains("reference") ? CellText(r["reference"].value("objective", json())) : "-");
     row.push_back(r.contains("evaluations") ? std::to_string(r["evaluations"].get<int>()) : "-");
-    row.push_back(e.contains("wall_time_s") ? Cell(e["wall_time_s"]) : "-");
+    row.push_back(e.contains("wall_time_s") ? CellText(e["wall_time_s"]) : "-");
     rows.push_back(row);
   }
   return RenderTable(rows, markdown);
@@ -285,7 +278,7 @@ BatchOutcome RunBatch(const BatchOptions& o) {
     Summarise(e);
     WriteAtomically(out.dir / "batch.json", m.dump(2) + "\n");
     std::cerr << "[" << ++done << "/" << n << "] " << e["name"].get<std::string>() << ": "
-              << Outcome(e["exit_code"]) << " (" << Cell(e["wall_time_s"]) << " s)\n";
+              << Outcome(e["exit_code"]) << " (" << CellText(e["wall_time_s"]) << " s)\n";
   }
   sigaction(SIGINT, &old_int, nullptr);
   sigaction(SIGTERM, &old_term, nullptr);

@@ -30,14 +30,6 @@ constexpr const char* kPalette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", 
                                     "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
 constexpr std::size_t kMaxCloudPoints = 4000;  // per plot: keeps the page light
 
-std::string Num(const json& v) {
-  if (v.is_null()) return "-";
-  if (v.is_boolean()) return v.get<bool>() ? "yes" : "no";
-  if (v.is_string()) return v.get<std::string>();
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v.get<double>());
-  return buf;
-}
 
 // "alpha_deg" -> "alpha (deg)", "workspace_area.closure_area_m2" -> "workspace_area.closure_area (m²)".
 std::string WithUnit(const std::string& name) {
@@ -207,13 +199,13 @@ void Header(Html& h, const StudyResults& s) {
   rows.push_back({"study file", st["file"]});
   rows.push_back({"results folder", s.dir.string()});
   rows.push_back({"rehabopt", st["rehabopt_version"]});
-  rows.push_back({"seed", Num(st["seed"])});
-  rows.push_back({"threads", Num(st["threads"])});
+  rows.push_back({"seed", CellText(st["seed"])});
+  rows.push_back({"threads", CellText(st["threads"])});
   rows.push_back({"started (UTC)", st["started_utc"]});
   if (s.summary.contains("record")) {
     const json& r = s.summary["record"];
     rows.push_back({"evaluations computed / served from the record",
-                    Num(r["computed"]) + " / " + Num(r["served_from_record"])});
+                    CellText(r["computed"]) + " / " + CellText(r["served_from_record"])});
   }
   if (s.summary.value("interrupted", false)) rows.push_back({"status", "interrupted: resume it to finish"});
   h.Table(rows, "kv");
@@ -222,9 +214,9 @@ void Header(Html& h, const StudyResults& s) {
       {"back-end", "termination", "message", "evaluations", "failed", "wall time (s)", "best objective", "feasible"}};
   for (const json& r : s.summary["runs"]) {
     const json best = r.value("best", json::object());
-    runs.push_back({r["backend"], r["termination_text"], r["message"], Num(r["evaluations"]),
-                    Num(r["failed_evaluations"]), Num(r["wall_time_s"]), Num(best.value("objective", json())),
-                    Num(best.value("feasible", json()))});
+    runs.push_back({r["backend"], r["termination_text"], r["message"], CellText(r["evaluations"]),
+                    CellText(r["failed_evaluations"]), CellText(r["wall_time_s"]), CellText(best.value("objective", json())),
+                    CellText(best.value("feasible", json()))});
   }
   h.Tag("h3", "Runs");
   h.Table(runs);
@@ -241,7 +233,7 @@ void DesignAgainstBounds(Html& h, const StudyResults& s) {
   for (const json& d : vars) {
     const std::string name = d["name"];
     const double lo = d["lower"], hi = d["upper"];
-    h.Raw("<tr><td>" + Escape(WithUnit(name)) + "</td><td>" + Num(lo) + "</td><td>" + Num(hi) + "</td>");
+    h.Raw("<tr><td>" + Escape(WithUnit(name)) + "</td><td>" + CellText(lo) + "</td><td>" + CellText(hi) + "</td>");
     for (const json& p : s.summary["points"]) {
       const double v = p["design"].value(name, NAN);
       const double share = hi > lo ? std::clamp((v - lo) / (hi - lo), 0.0, 1.0) : 0.5;
@@ -251,7 +243,7 @@ void DesignAgainstBounds(Html& h, const StudyResults& s) {
                     "<svg width=\"90\" height=\"10\"><rect x=\"0\" y=\"3\" width=\"90\" height=\"4\" fill=\"#ddd\"/>"
                     "<rect x=\"%.1f\" y=\"0\" width=\"3\" height=\"10\" fill=\"%s\"/></svg>",
                     share * 87, p.value("reference", false) ? kReference : kOptimum);
-      h.Raw("<td>" + Num(v) + (at_bound ? " (at bound)" : "") + "<br>" + bar + "</td>");
+      h.Raw("<td>" + CellText(v) + (at_bound ? " (at bound)" : "") + "<br>" + bar + "</td>");
     }
     h.Raw("</tr>\n");
   }
@@ -269,19 +261,19 @@ std::vector<std::vector<std::string>> PointTable(const StudyResults& s) {
   };
   for (const json& d : s.summary["design_variables"]) {
     const std::string n = d["name"];
-    add(WithUnit(n), [&](const json& p) { return Num(p["design"].value(n, json())); });
+    add(WithUnit(n), [&](const json& p) { return CellText(p["design"].value(n, json())); });
   }
   add("objective: " + s.summary["objective"]["sense"].get<std::string>() + " " +
           WithUnit(s.summary["objective"]["metric"]),
-      [](const json& p) { return Num(p.value("objective", json())); });
-  add("feasible", [](const json& p) { return Num(p.value("feasible", json())); });
+      [](const json& p) { return CellText(p.value("objective", json())); });
+  add("feasible", [](const json& p) { return CellText(p.value("feasible", json())); });
   for (std::size_t i = 0; i < s.summary["constraints"].size(); ++i) {
     const json& c = s.summary["constraints"][i];
-    add("constraint " + WithUnit(c["metric"]) + " in [" + Num(c["lower"]) + ", " + Num(c["upper"]) + "]",
+    add("constraint " + WithUnit(c["metric"]) + " in [" + CellText(c["lower"]) + ", " + CellText(c["upper"]) + "]",
         [&](const json& p) {
           if (!p.contains("constraints")) return std::string("-");
           const json& pc = p["constraints"][i];
-          return Num(pc["value"]) + (pc["satisfied"].get<bool>() ? "" : " (violated)");
+          return CellText(pc["value"]) + (pc["satisfied"].get<bool>() ? "" : " (violated)");
         });
   }
   std::set<std::string> metrics;
@@ -290,7 +282,7 @@ std::vector<std::vector<std::string>> PointTable(const StudyResults& s) {
     for (const auto& [k, v] : m.items()) metrics.insert(k);
   }
   for (const auto& m : metrics) {
-    add(WithUnit(m), [&](const json& p) { return Num(p.value("metrics", json::object()).value(m, json())); });
+    add(WithUnit(m), [&](const json& p) { return CellText(p.value("metrics", json::object()).value(m, json())); });
   }
   return rows;
 }
@@ -439,7 +431,7 @@ void AnalysisPlots(Html& h, const fs::path& dir, const std::string& file, const 
       if (groups.size() > 1) {
         std::size_t k = 0;
         for (double g : groups) {
-          plot.Add("offset = " + Num(g), Thin(column(a, b, group, g), kMaxCloudPoints / 2),
+          plot.Add("offset = " + CellText(g), Thin(column(a, b, group, g), kMaxCloudPoints / 2),
                    {Marker::kDot, kPalette[k++ % std::size(kPalette)], 1.2, 0, false, 0.45});
         }
       } else {
@@ -506,7 +498,7 @@ void Analyses(Html& h, const StudyResults& s) {
       continue;
     }
     std::vector<std::vector<std::string>> rows;
-    for (const auto& [k, v] : a["values"].items()) rows.push_back({WithUnit(k), Num(v)});
+    for (const auto& [k, v] : a["values"].items()) rows.push_back({WithUnit(k), CellText(v)});
     if (!rows.empty()) h.Table(rows, "kv");
     for (const json& f : a["files"]) AnalysisPlots(h, s.dir, f, kind);
   }
@@ -548,20 +540,20 @@ std::vector<std::vector<std::string>> Comparison(const std::vector<StudyResults>
   }
   for (const auto& d : design) {
     std::vector<std::string> row{WithUnit(d)};
-    for (const auto& c : cols) row.push_back(Num((*c.point)["design"].value(d, json())));
+    for (const auto& c : cols) row.push_back(CellText((*c.point)["design"].value(d, json())));
     rows.push_back(row);
   }
   std::vector<std::string> obj{"objective"}, feasible{"feasible"};
   for (const auto& c : cols) {
-    obj.push_back(Num(c.point->value("objective", json())) + " (" + c.study->summary["objective"]["sense"].get<std::string>() +
+    obj.push_back(CellText(c.point->value("objective", json())) + " (" + c.study->summary["objective"]["sense"].get<std::string>() +
                   " " + c.study->summary["objective"]["metric"].get<std::string>() + ")");
-    feasible.push_back(Num(c.point->value("feasible", json())));
+    feasible.push_back(CellText(c.point->value("feasible", json())));
   }
   rows.push_back(obj);
   rows.push_back(feasible);
   for (const auto& m : metrics) {
     std::vector<std::string> row{WithUnit(m)};
-    for (const auto& c : cols) row.push_back(Num(c.point->value("metrics", json::object()).value(m, json())));
+    for (const auto& c : cols) row.push_back(CellText(c.point->value("metrics", json::object()).value(m, json())));
     rows.push_back(row);
   }
   return rows;

@@ -46,6 +46,8 @@ StudyOutcome RunStudy(Study study, const RunOptions& options);
 // The summary as a terminal table and as Markdown, both rendered from summary.json.
 std::string SummaryText(const nlohmann::json& summary);
 std::string SummaryMarkdown(const nlohmann::json& summary);
+// A summary value as a table cell: 6 significant digits, yes/no, "-" for none.
+std::string CellText(const nlohmann::json& v);
 // Rows of cells as an aligned text table or a Markdown table; the first row is the header.
 std::string RenderTable(const std::vector<std::vector<std::string>>& rows, bool markdown);
 

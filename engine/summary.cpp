@@ -9,20 +9,12 @@ namespace {
 using nlohmann::json;
 using Rows = std::vector<std::vector<std::string>>;
 
-std::string Num(const json& v) {
-  if (v.is_null()) return "-";
-  if (v.is_boolean()) return v.get<bool>() ? "yes" : "no";
-  if (v.is_string()) return v.get<std::string>();
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v.get<double>());
-  return buf;
-}
 
 std::string Bounds(const json& lo, const json& hi) {
   std::string s(1, '[');
-  s += Num(lo);
+  s += CellText(lo);
   s += ", ";
-  s += Num(hi);
+  s += CellText(hi);
   s += ']';
   return s;
 }
@@ -31,10 +23,10 @@ Rows RunRows(const json& s) {
   Rows rows{{"back-end", "termination", "evaluations", "wall time (s)", "best objective", "violation", "feasible"}};
   for (const json& r : s["runs"]) {
     const json best = r.value("best", json::object());
-    rows.push_back({r["backend"].get<std::string>(), r["termination"].get<std::string>(), Num(r["evaluations"]),
-                    Num(r["wall_time_s"]), best.contains("objective") ? Num(best["objective"]) : "-",
-                    best.contains("violation") ? Num(best["violation"]) : "-",
-                    best.contains("feasible") ? Num(best["feasible"]) : "-"});
+    rows.push_back({r["backend"].get<std::string>(), r["termination"].get<std::string>(), CellText(r["evaluations"]),
+                    CellText(r["wall_time_s"]), best.contains("objective") ? CellText(best["objective"]) : "-",
+                    best.contains("violation") ? CellText(best["violation"]) : "-",
+                    best.contains("feasible") ? CellText(best["feasible"]) : "-"});
   }
   return rows;
 }
@@ -50,23 +42,23 @@ Rows PointRows(const json& s) {
   };
   for (const json& d : s["design_variables"]) {
     const std::string n = d["name"];
-    add(n + " " + Bounds(d["lower"], d["upper"]), [&](const json& p) { return Num(p["design"][n]); });
+    add(n + " " + Bounds(d["lower"], d["upper"]), [&](const json& p) { return CellText(p["design"][n]); });
   }
   add("objective: " + s["objective"]["sense"].get<std::string>() + " " + s["objective"]["metric"].get<std::string>(),
-      [](const json& p) { return p.contains("objective") ? Num(p["objective"]) : "-"; });
+      [](const json& p) { return p.contains("objective") ? CellText(p["objective"]) : "-"; });
   for (std::size_t i = 0; i < s["constraints"].size(); ++i) {
     const json& c = s["constraints"][i];
     add("constraint: " + c["metric"].get<std::string>() + " in " + Bounds(c["lower"], c["upper"]),
         [&](const json& p) {
           if (!p.contains("constraints")) return std::string("-");
           const json& pc = p["constraints"][i];
-          return Num(pc["value"]) + (pc["satisfied"].get<bool>() ? "" : " (violated)");
+          return CellText(pc["value"]) + (pc["satisfied"].get<bool>() ? "" : " (violated)");
         });
   }
-  add("feasible", [](const json& p) { return Num(p["feasible"]); });
+  add("feasible", [](const json& p) { return CellText(p["feasible"]); });
   if (!s["points"].empty() && s["points"][0].contains("metrics")) {
     for (const auto& [name, unused] : s["points"][0]["metrics"].items()) {
-      add(name, [&](const json& p) { return p.contains("metrics") ? Num(p["metrics"][name]) : "-"; });
+      add(name, [&](const json& p) { return p.contains("metrics") ? CellText(p["metrics"][name]) : "-"; });
     }
   }
   return rows;
@@ -78,28 +70,28 @@ std::vector<std::string> Notes(const json& s) {
     std::string line = r["backend"].get<std::string>() + ": " + r["termination_text"].get<std::string>();
     if (!r["message"].get<std::string>().empty()) line += " (" + r["message"].get<std::string>() + ")";
     if (r["failed_evaluations"].get<int>() > 0) {
-      line += "; " + Num(r["failed_evaluations"]) + " evaluations failed and count as infeasible (see evaluations.csv)";
+      line += "; " + CellText(r["failed_evaluations"]) + " evaluations failed and count as infeasible (see evaluations.csv)";
     }
     notes.push_back(line);
     if (r.contains("distinct_optima")) {
       const json& optima = r["distinct_optima"];
-      std::string line = r["backend"].get<std::string>() + ": " + Num(r["starts"].size()) + " starts reached " +
-                         Num(optima.size()) + " distinct optima";
+      std::string line = r["backend"].get<std::string>() + ": " + CellText(r["starts"].size()) + " starts reached " +
+                         CellText(optima.size()) + " distinct optima";
       for (std::size_t i = 0; i < optima.size() && i < 5; ++i) {
         const json& o = optima[i];
         line += i == 0 ? ": " : "; ";
-        line += "objective " + (o.contains("objective") ? Num(o["objective"]) : std::string("-")) + " (" +
-                Num(o["starts"]) + " starts";
-        for (const auto& [name, v] : o["design"].items()) line += ", " + name + " " + Num(v);
+        line += "objective " + (o.contains("objective") ? CellText(o["objective"]) : std::string("-")) + " (" +
+                CellText(o["starts"]) + " starts";
+        for (const auto& [name, v] : o["design"].items()) line += ", " + name + " " + CellText(v);
         line += ")";
       }
       notes.push_back(line);
     }
     if (r.contains("feasible_region")) {
       const json& f = r["feasible_region"];
-      std::string region = "grid feasible region: " + Num(f["feasible_nodes"]) + " of " + Num(f["nodes"]) +
-                           " nodes (" + Num(f["feasible_fraction"].get<double>() * 100) + " %), about " +
-                           Num(f["feasible_measure"]) + " " + f["measure_unit"].get<std::string>();
+      std::string region = "grid feasible region: " + CellText(f["feasible_nodes"]) + " of " + CellText(f["nodes"]) +
+                           " nodes (" + CellText(f["feasible_fraction"].get<double>() * 100) + " %), about " +
+                           CellText(f["feasible_measure"]) + " " + f["measure_unit"].get<std::string>();
       for (const auto& [name, ext] : f["extents"].items()) region += "; " + name + " " + Bounds(ext[0], ext[1]);
       notes.push_back(region);
     }
@@ -112,16 +104,16 @@ std::vector<std::string> Notes(const json& s) {
     }
     std::string line = "reference '" + d["reference"].get<std::string>() + "' ";
     if (d["dominated"].get<bool>()) {
-      line += "is dominated (" + metrics + ") by " + Num(d["dominating_evaluations"]) + " of " +
-              Num(d["feasible_evaluations"]) + " feasible evaluated designs";
+      line += "is dominated (" + metrics + ") by " + CellText(d["dominating_evaluations"]) + " of " +
+              CellText(d["feasible_evaluations"]) + " feasible evaluated designs";
       std::string by;
       for (const json& b : d["dominated_by_reported_points"]) by += (by.empty() ? "" : ", ") + b.get<std::string>();
       if (!by.empty()) line += ", among them " + by;
       if (d.contains("dominating_front_points")) {
-        line += "; " + Num(d["dominating_front_points"].size()) + " members of the Pareto front dominate it";
+        line += "; " + CellText(d["dominating_front_points"].size()) + " members of the Pareto front dominate it";
       }
     } else {
-      line += "is not dominated (" + metrics + ") by any of " + Num(d["feasible_evaluations"]) +
+      line += "is not dominated (" + metrics + ") by any of " + CellText(d["feasible_evaluations"]) +
               " feasible evaluated designs";
     }
     notes.push_back(line);
@@ -143,8 +135,8 @@ Rows FrontRows(const json& s, std::size_t limit) {
     if (front.size() > limit && i >= limit) break;
     const json& m = front[k];
     std::vector<std::string> row{m["run"].get<std::string>()};
-    for (const json& d : s["design_variables"]) row.push_back(Num(m["design"][d["name"].get<std::string>()]));
-    for (const json& o : p["objectives"]) row.push_back(Num(m["objectives"][o["metric"].get<std::string>()]));
+    for (const json& d : s["design_variables"]) row.push_back(CellText(m["design"][d["name"].get<std::string>()]));
+    for (const json& o : p["objectives"]) row.push_back(CellText(m["objectives"][o["metric"].get<std::string>()]));
     rows.push_back(row);
   }
   return rows;
@@ -160,7 +152,7 @@ std::vector<std::pair<std::string, Rows>> AnalysisTables(const json& s) {
     if (a.contains("error")) {
       rows.push_back({"error", a["error"].get<std::string>()});
     } else {
-      for (const auto& [name, v] : a["values"].items()) rows.push_back({name, Num(v)});
+      for (const auto& [name, v] : a["values"].items()) rows.push_back({name, CellText(v)});
       std::string files;
       for (const json& f : a["files"]) files += (files.empty() ? "" : ", ") + f.get<std::string>();
       if (!files.empty()) title += " (tables: " + files + ")";
@@ -172,12 +164,21 @@ std::vector<std::pair<std::string, Rows>> AnalysisTables(const json& s) {
 
 std::string FrontHeading(const json& s) {
   const json& p = s["pareto"];
-  return "Pareto front: " + Num(p["front"].size()) + " non-dominated of " + Num(p["feasible_evaluations"]) +
-         " feasible evaluations (" + p["method"].get<std::string>() + ", " + Num(p["points"]) +
+  return "Pareto front: " + CellText(p["front"].size()) + " non-dominated of " + CellText(p["feasible_evaluations"]) +
+         " feasible evaluations (" + p["method"].get<std::string>() + ", " + CellText(p["points"]) +
          " points per objective axis; every member in summary.json)";
 }
 
 }  // namespace
+
+std::string CellText(const nlohmann::json& v) {
+  if (v.is_null()) return "-";
+  if (v.is_boolean()) return v.get<bool>() ? "yes" : "no";
+  if (v.is_string()) return v.get<std::string>();
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v.get<double>());
+  return buf;
+}
 
 std::string RenderTable(const std::vector<std::vector<std::string>>& rows, bool markdown) {
   std::vector<std::size_t> width;
@@ -209,8 +210,8 @@ std::string SummaryText(const json& s) {
   std::ostringstream os;
   const json& st = s["study"];
   os << "study " << st["name"].get<std::string>() << ": " << st["description"].get<std::string>() << "\n"
-     << "problem " << st["problem"].get<std::string>() << ", seed " << Num(st["seed"]) << ", threads "
-     << Num(st["threads"]) << ", results in " << st["results_dir"].get<std::string>() << "\n\n";
+     << "problem " << st["problem"].get<std::string>() << ", seed " << CellText(st["seed"]) << ", threads "
+     << CellText(st["threads"]) << ", results in " << st["results_dir"].get<std::string>() << "\n\n";
   if (!s["runs"].empty()) os << RenderTable(RunRows(s), false) << '\n' << RenderTable(PointRows(s), false) << '\n';
   for (const auto& [title, rows] : AnalysisTables(s)) os << title << "\n" << RenderTable(rows, false) << '\n';
   if (s.contains("pareto")) os << FrontHeading(s) << "\n" << RenderTable(FrontRows(s, 15), false) << '\n';
@@ -224,7 +225,7 @@ std::string SummaryMarkdown(const json& s) {
   os << "# " << st["name"].get<std::string>() << "\n\n"
      << st["description"].get<std::string>() << "\n\n"
      << "Problem `" << st["problem"].get<std::string>() << "`, study file `" << st["file"].get<std::string>()
-     << "`, seed " << Num(st["seed"]) << ", " << Num(st["threads"]) << " threads, rehabopt "
+     << "`, seed " << CellText(st["seed"]) << ", " << CellText(st["threads"]) << " threads, rehabopt "
      << st["rehabopt_version"].get<std::string>() << ", started " << st["started_utc"].get<std::string>()
      << ".\n\n";
   if (!s["runs"].empty()) {

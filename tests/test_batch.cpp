@@ -13,6 +13,8 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "cli_fixture.hpp"
+
 namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -22,36 +24,15 @@ json ReadJson(const fs::path& p) {
   return json::parse(in);
 }
 
-class Batch : public ::testing::Test {
+class Batch : public rehabopt_test::CliTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("rehabopt_batch_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  int Run(const std::string& args) {
-    const std::string cmd = std::string(REHABOPT_CLI) + " " + args + " >" + (dir_ / "out").string() + " 2>" +
-                            (dir_ / "err").string();
-    const int status = std::system(cmd.c_str());
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-  std::string Read(const char* name) const {
-    std::ifstream in(dir_ / name);
-    return {std::istreambuf_iterator<char>(in), {}};
-  }
-  std::string Study(const std::string& name) const { return std::string(REHABOPT_SOURCE_DIR) + "/studies/" + name; }
   // The batch folder named on stderr.
   fs::path BatchFolder() const {
-    const std::string err = Read("err");
+    const std::string err = LastErr();
     const auto at = err.find("batch folder: ");
     if (at == std::string::npos) return {};
     return err.substr(at + 14, err.find('\n', at) - at - 14);
   }
-
-  fs::path dir_;
 };
 
 // Each run's best point: design and objective.
@@ -63,25 +44,25 @@ json Optima(const json& summary) {
 
 TEST_F(Batch, TwoJobsGiveTheOptimaOfRunningOneByOne) {
   const std::string sweep = Study("cable_attachment_sweep.toml"), target = Study("exo_gh_target.toml");
-  ASSERT_EQ(Run("batch " + sweep + " " + target + " --jobs 2 --threads 1 --output-dir " + (dir_ / "batch").string()),
+  ASSERT_EQ(Exit("batch " + sweep + " " + target + " --jobs 2 --threads 1 --output-dir " + (dir_ / "batch").string()),
             0)
-      << Read("err");
+      << LastErr();
   const json manifest = ReadJson(BatchFolder() / "batch.json");
   ASSERT_EQ(manifest["entries"].size(), 4u);  // three frame heights and the GH study
   EXPECT_EQ(manifest["jobs"], 2);
   EXPECT_EQ(manifest["threads_per_study"], 1);
-  const std::string table = Read("out");
+  const std::string table = LastOut();
   for (const json& e : manifest["entries"]) {
     EXPECT_EQ(e["exit_code"], 0) << e.dump();
     EXPECT_NE(table.find(e["name"].get<std::string>()), std::string::npos) << table;
     const json batched = ReadJson(fs::path(e["results_dir"].get<std::string>()) / "summary.json");
     const int point = e["sweep_point"];
     const std::string file = e["file"];
-    ASSERT_EQ(Run("run " + file + (point >= 0 ? " --sweep-point " + std::to_string(point) : "") +
+    ASSERT_EQ(Exit("run " + file + (point >= 0 ? " --sweep-point " + std::to_string(point) : "") +
                   " --threads 1 --progress off --format json --output-dir " + (dir_ / "single").string()),
               0)
-        << Read("err");
-    const json single = json::parse(Read("out"));
+        << LastErr();
+    const json single = json::parse(LastOut());
     EXPECT_EQ(single["study"]["name"], e["name"]);
     EXPECT_EQ(Optima(single), Optima(batched)) << e["name"];
   }
@@ -92,17 +73,17 @@ TEST_F(Batch, TwoJobsGiveTheOptimaOfRunningOneByOne) {
 
 TEST_F(Batch, ABadStudyFileStopsTheBatchBeforeAnythingRuns) {
   std::ofstream(dir_ / "bad.toml") << "[study]\nname = \"bad\"\n[problem]\nkind = \"nonsense\"\n";
-  EXPECT_EQ(Run("batch " + Study("exo_gh_target.toml") + " " + (dir_ / "bad.toml").string() + " --output-dir " +
+  EXPECT_EQ(Exit("batch " + Study("exo_gh_target.toml") + " " + (dir_ / "bad.toml").string() + " --output-dir " +
                 (dir_ / "results").string()),
             2);
-  EXPECT_NE(Read("err").find("bad.toml:4:8: unknown problem kind 'nonsense'"), std::string::npos) << Read("err");
+  EXPECT_NE(LastErr().find("bad.toml:4:8: unknown problem kind 'nonsense'"), std::string::npos) << LastErr();
   EXPECT_FALSE(fs::exists(dir_ / "results"));
   // Two entries with one name would share a results folder.
-  EXPECT_EQ(Run("batch " + Study("exo_gh_target.toml") + " " + Study("exo_gh_target.toml") + " --output-dir " +
+  EXPECT_EQ(Exit("batch " + Study("exo_gh_target.toml") + " " + Study("exo_gh_target.toml") + " --output-dir " +
                 (dir_ / "results").string()),
             2);
-  EXPECT_NE(Read("err").find("already in this batch"), std::string::npos) << Read("err");
-  EXPECT_EQ(Run("batch --jobs 2"), 2);  // neither studies nor --resume
+  EXPECT_NE(LastErr().find("already in this batch"), std::string::npos) << LastErr();
+  EXPECT_EQ(Exit("batch --jobs 2"), 2);  // neither studies nor --resume
 }
 
 // A sweep of three slow studies (each ~0.5 s), stopped with Ctrl-C during the second.
@@ -135,15 +116,7 @@ backend = "nlopt:LN_COBYLA"
 max_evaluations = 40
 )";
   const fs::path results = dir_ / "results";
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const std::string err = (dir_ / "err").string();
-    freopen("/dev/null", "w", stdout);
-    freopen(err.c_str(), "w", stderr);
-    execl(REHABOPT_CLI, REHABOPT_CLI, "batch", study.c_str(), "--jobs", "1", "--threads", "1", "--output-dir",
-          results.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
+  const pid_t pid = Spawn({"batch", study.string(), "--jobs", "1", "--threads", "1", "--output-dir", results.string()});
   // Wait until the second study has a record, then press Ctrl-C.
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   auto second_started = [&] {
@@ -161,9 +134,9 @@ max_evaluations = 40
   int status = 0;
   waitpid(pid, &status, 0);
   ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 130) << Read("err");
+  EXPECT_EQ(WEXITSTATUS(status), 130) << LastErr();
   const fs::path folder = BatchFolder();
-  EXPECT_NE(Read("err").find("rehabopt batch --resume " + folder.string()), std::string::npos) << Read("err");
+  EXPECT_NE(LastErr().find("rehabopt batch --resume " + folder.string()), std::string::npos) << LastErr();
   json manifest = ReadJson(folder / "batch.json");
   ASSERT_EQ(manifest["entries"].size(), 3u);
   EXPECT_EQ(manifest["entries"][0]["exit_code"], 0);
@@ -172,7 +145,7 @@ max_evaluations = 40
   const auto first_summary = fs::last_write_time(fs::path(manifest["entries"][0]["results_dir"].get<std::string>()) /
                                                  "summary.json");
 
-  ASSERT_EQ(Run("batch --resume " + folder.string()), 0) << Read("err");
+  ASSERT_EQ(Exit("batch --resume " + folder.string()), 0) << LastErr();
   manifest = ReadJson(folder / "batch.json");
   for (const json& e : manifest["entries"]) EXPECT_EQ(e["exit_code"], 0) << e.dump();
   // The finished study was not run again; the stopped one continued from its record.

@@ -2,6 +2,8 @@
 // numbers against the paper and against closed forms, the results folder, bad input.
 #include <gtest/gtest.h>
 
+#include "cli_fixture.hpp"
+
 #include <sys/wait.h>
 
 #include <cmath>
@@ -16,43 +18,9 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct Result {
-  int exit_code;
-  std::string out;  // stdout
-  std::string err;  // stderr
-};
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
-
-class Cli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("rehabopt_cli_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  Result Run(const std::string& args) {
-    const std::string cmd = std::string(REHABOPT_CLI) + " " + args + " >" + (dir_ / "out").string() + " 2>" +
-                            (dir_ / "err").string();
-    const int status = std::system(cmd.c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(dir_ / "out"), Slurp(dir_ / "err")};
-  }
-
-  std::string Study(const std::string& name) { return std::string(REHABOPT_SOURCE_DIR) + "/studies/" + name; }
-  std::string Write(const std::string& name, const std::string& text) {
-    std::ofstream(dir_ / name) << text;
-    return (dir_ / name).string();
-  }
-  fs::path results() const { return dir_ / "results"; }
-
-  fs::path dir_;
-};
+class Cli : public rehabopt_test::CliTest {};
+using rehabopt_test::Result;
+using rehabopt_test::Slurp;
 
 const json& Point(const json& summary, const std::string& label) {
   for (const json& p : summary["points"]) {

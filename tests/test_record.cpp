@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "cli_fixture.hpp"
 #include "engine/record.hpp"
 #include "engine/study_problem.hpp"
 
@@ -69,41 +70,17 @@ int CountRows(const fs::path& db_file, const char* table) {
   return n;
 }
 
-class Record : public ::testing::Test {
+class Record : public rehabopt_test::CliTest {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("rehabopt_record_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    study_ = (dir_ / "slow.toml").string();
-    std::ofstream(study_) << SlowStudy(100000);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  int Run(const std::string& args) {
-    const std::string cmd = std::string(REHABOPT_CLI) + " " + args + " >" + (dir_ / "out").string() + " 2>" +
-                            (dir_ / "err").string();
-    const int status = std::system(cmd.c_str());
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-  std::string Err() const {
-    std::ifstream in(dir_ / "err");
-    return {std::istreambuf_iterator<char>(in), {}};
+    CliTest::SetUp();
+    study_ = Write("slow.toml", SlowStudy(100000));
   }
 
   // Starts `rehabopt run` into `results`, sends `signal` once `rows` evaluations are
   // recorded, and returns the exit status.
   int RunAndStop(const fs::path& results, int signal, int rows) {
-    const pid_t pid = fork();
-    if (pid == 0) {
-      const std::string err = (dir_ / "err").string();
-      freopen("/dev/null", "w", stdout);
-      freopen(err.c_str(), "w", stderr);
-      execl(REHABOPT_CLI, REHABOPT_CLI, "run", study_.c_str(), "--threads", "1", "--progress", "off",
-            "--results-dir", results.c_str(), static_cast<char*>(nullptr));
-      _exit(127);
-    }
+    const pid_t pid = Spawn({"run", study_, "--threads", "1", "--progress", "off", "--results-dir", results.string()});
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
     while (CountRows(results / EvaluationRecord::kFileName, "evaluations") < rows &&
            std::chrono::steady_clock::now() < deadline) {
@@ -125,22 +102,20 @@ class Record : public ::testing::Test {
     return rows;
   }
 
-  fs::path dir_;
   std::string study_;
 };
 
 TEST_F(Record, KilledRunResumesToTheUninterruptedRecord) {
   const fs::path whole = dir_ / "whole", killed = dir_ / "killed";
-  ASSERT_EQ(Run("run " + study_ + " --threads 1 --progress off --results-dir " + whole.string()), 0) << Err();
+  ASSERT_EQ(Exit("run " + study_ + " --threads 1 --progress off --results-dir " + whole.string()), 0) << LastErr();
   const int status = RunAndStop(killed, SIGKILL, 12);
   ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << "the run ended before it was killed";
   EXPECT_FALSE(fs::exists(killed / "summary.json"));
   const int kept = CountRows(killed / EvaluationRecord::kFileName, "evaluations");
   EXPECT_GE(kept, 12);  // every evaluation that had finished is in the record
 
-  ASSERT_EQ(Run("run --resume " + killed.string() + " --threads 1 --progress off --format json"), 0) << Err();
-  std::ifstream out(dir_ / "out");
-  const json summary = json::parse(out);
+  ASSERT_EQ(Exit("run --resume " + killed.string() + " --threads 1 --progress off --format json"), 0) << LastErr();
+  const json summary = json::parse(LastOut());
   std::ifstream ws(whole / "summary.json");
   const json whole_summary = json::parse(ws);
   // Served: what the killed run had finished, and what any run serves from its own cache
@@ -163,7 +138,7 @@ TEST_F(Record, CtrlCStopsCleanlyAndSaysHowToResume) {
   const int status = RunAndStop(results, SIGINT, 5);
   ASSERT_TRUE(WIFEXITED(status)) << "SIGINT must end the run cleanly, not kill it";
   EXPECT_EQ(WEXITSTATUS(status), 130);
-  EXPECT_NE(Err().find("rehabopt run --resume " + results.string()), std::string::npos) << Err();
+  EXPECT_NE(LastErr().find("rehabopt run --resume " + results.string()), std::string::npos) << LastErr();
   std::ifstream in(results / "summary.json");
   const json summary = json::parse(in);
   EXPECT_TRUE(summary["interrupted"].get<bool>());
@@ -172,7 +147,7 @@ TEST_F(Record, CtrlCStopsCleanlyAndSaysHowToResume) {
   const int kept = CountRows(results / EvaluationRecord::kFileName, "evaluations");
   EXPECT_GE(kept, 5);
   EXPECT_LT(kept, 41);
-  ASSERT_EQ(Run("run --resume " + results.string() + " --progress off"), 0) << Err();
+  ASSERT_EQ(Exit("run --resume " + results.string() + " --progress off"), 0) << LastErr();
   std::ifstream again(results / "summary.json");
   const json resumed = json::parse(again);
   EXPECT_FALSE(resumed.contains("interrupted"));
@@ -185,10 +160,9 @@ TEST_F(Record, CtrlCStopsCleanlyAndSaysHowToResume) {
 TEST_F(Record, ExportWritesTheRecordAsCsvAndJson) {
   std::ofstream(study_) << SlowStudy(2000);
   const fs::path results = dir_ / "r";
-  ASSERT_EQ(Run("run " + study_ + " --progress off --results-dir " + results.string()), 0) << Err();
-  ASSERT_EQ(Run("export " + results.string() + " --format json"), 0) << Err();
-  std::ifstream out(dir_ / "out");
-  const json rows = json::parse(out);
+  ASSERT_EQ(Exit("run " + study_ + " --progress off --results-dir " + results.string()), 0) << LastErr();
+  ASSERT_EQ(Exit("export " + results.string() + " --format json"), 0) << LastErr();
+  const json rows = json::parse(LastOut());
   ASSERT_GE(rows.size(), 42u);  // 41 grid nodes and COBYLA's evaluations
   EXPECT_EQ(rows[0]["backend"], "grid");
   EXPECT_EQ(rows[0]["b_mm"], 500.0);
@@ -197,26 +171,26 @@ TEST_F(Record, ExportWritesTheRecordAsCsvAndJson) {
   EXPECT_EQ(rows[0]["objective:workspace_area.closure_area_m2"], rows[0]["workspace_area.closure_area_m2"]);
   // The CSV export is the same table, and what the run left as evaluations.csv.
   const fs::path csv = dir_ / "export.csv";
-  ASSERT_EQ(Run("export " + results.string() + " --format csv --output " + csv.string()), 0) << Err();
+  ASSERT_EQ(Exit("export " + results.string() + " --format csv --output " + csv.string()), 0) << LastErr();
   std::ifstream a(csv), b(results / "evaluations.csv");
   const std::string exported{std::istreambuf_iterator<char>(a), {}}, left{std::istreambuf_iterator<char>(b), {}};
   EXPECT_EQ(exported, left);
   EXPECT_EQ(static_cast<std::size_t>(std::count(exported.begin(), exported.end(), '\n')), rows.size() + 1);
   // Bad input: not a results folder, an unknown table.
-  EXPECT_EQ(Run("export " + dir_.string()), 2);
-  EXPECT_NE(Err().find("no record here"), std::string::npos) << Err();
-  EXPECT_EQ(Run("export " + results.string() + " --table nonsense"), 2);
-  EXPECT_EQ(Run("run --resume " + (dir_ / "missing").string()), 2);
-  EXPECT_NE(Err().find("no such results folder"), std::string::npos) << Err();
+  EXPECT_EQ(Exit("export " + dir_.string()), 2);
+  EXPECT_NE(LastErr().find("no record here"), std::string::npos) << LastErr();
+  EXPECT_EQ(Exit("export " + results.string() + " --table nonsense"), 2);
+  EXPECT_EQ(Exit("run --resume " + (dir_ / "missing").string()), 2);
+  EXPECT_NE(LastErr().find("no such results folder"), std::string::npos) << LastErr();
 }
 
 // A failure is recorded with its message in both tables; the progress bar draws on a terminal.
 TEST_F(Record, FailuresAreRecordedAndProgressIsShown) {
   const fs::path paper = dir_ / "paper";
-  ASSERT_EQ(Run(std::string("run ") + REHABOPT_SOURCE_DIR + "/studies/exo_gh_paper.toml --progress off --results-dir " +
+  ASSERT_EQ(Exit(std::string("run ") + REHABOPT_SOURCE_DIR + "/studies/exo_gh_paper.toml --progress off --results-dir " +
                 paper.string()),
             0)
-      << Err();
+      << LastErr();
   for (const char* table : {"history", "evaluations"}) {
     int failed = 0;
     for (const json& row : RecordJson(ReadRecord(paper, table))) {
@@ -229,8 +203,8 @@ TEST_F(Record, FailuresAreRecordedAndProgressIsShown) {
     }
     EXPECT_EQ(failed, 1) << table;
   }
-  ASSERT_EQ(Run("run " + study_ + " --threads 1 --progress bar --results-dir " + (dir_ / "bar").string()), 0) << Err();
-  const std::string err = Err();
+  ASSERT_EQ(Exit("run " + study_ + " --threads 1 --progress bar --results-dir " + (dir_ / "bar").string()), 0) << LastErr();
+  const std::string err = LastErr();
   EXPECT_NE(err.find("\rgrid  ["), std::string::npos) << err;
   EXPECT_NE(err.find("/41 evaluations ("), std::string::npos) << err;
   EXPECT_NE(err.find("/s, "), std::string::npos) << err;
@@ -238,7 +212,7 @@ TEST_F(Record, FailuresAreRecordedAndProgressIsShown) {
 
 // The cache serves an evaluation only under the same evaluator settings.
 TEST_F(Record, CacheKeyChangesWithEverySettingThatChangesValues) {
-  const Study base = ParseStudy(SlowStudy(1000), "a.toml");
+  const rehabopt::Study base = ParseStudy(SlowStudy(1000), "a.toml");
   const std::string key = EvaluationSettingsKey(base);
   EXPECT_EQ(EvaluationSettingsKey(ParseStudy(SlowStudy(1000), "b.toml")), key);
   EXPECT_NE(EvaluationSettingsKey(ParseStudy(SlowStudy(1001), "a.toml")), key);  // a setting
@@ -270,7 +244,7 @@ TEST_F(Record, CacheKeyChangesWithEverySettingThatChangesValues) {
     const std::vector<double> other{0.9};
     EXPECT_FALSE(record.Find(other, served));
   }
-  const Study changed = ParseStudy(SlowStudy(1001), "a.toml");
+  const rehabopt::Study changed = ParseStudy(SlowStudy(1001), "a.toml");
   EvaluationRecord record(results, changed, true);
   PointValue served;
   EXPECT_FALSE(record.Find(x, served));

@@ -1,0 +1,76 @@
+#pragma once
+// A fixture for tests that run the rehabopt executable: a fresh temporary folder per test,
+// and the command's exit code, stdout and stderr.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace rehabopt_test {
+namespace fs = std::filesystem;
+
+inline std::string Slurp(const fs::path& p) {
+  std::ifstream in(p);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+struct Result {
+  int exit_code;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("rehabopt_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // `rehabopt ARGS` through the shell, to its end.
+  Result Run(const std::string& args) {
+    const std::string cmd = std::string(REHABOPT_CLI) + " " + args + " >" + (dir_ / "out").string() + " 2>" +
+                            (dir_ / "err").string();
+    const int status = std::system(cmd.c_str());
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(dir_ / "out"), Slurp(dir_ / "err")};
+  }
+  int Exit(const std::string& args) { return Run(args).exit_code; }
+  std::string LastOut() const { return Slurp(dir_ / "out"); }
+  std::string LastErr() const { return Slurp(dir_ / "err"); }
+
+  // `rehabopt ARGS...` started in the background (stdout dropped, stderr to LastErr()).
+  pid_t Spawn(std::vector<std::string> args) {
+    const pid_t pid = fork();
+    if (pid == 0) {
+      const std::string err = (dir_ / "err").string();
+      if (!freopen("/dev/null", "w", stdout) || !freopen(err.c_str(), "w", stderr)) _exit(126);
+      args.insert(args.begin(), REHABOPT_CLI);
+      std::vector<char*> argv;
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      execv(REHABOPT_CLI, argv.data());
+      _exit(127);
+    }
+    return pid;
+  }
+
+  std::string Study(const std::string& name) const { return std::string(REHABOPT_SOURCE_DIR) + "/studies/" + name; }
+  std::string Write(const std::string& name, const std::string& text) {
+    std::ofstream(dir_ / name) << text;
+    return (dir_ / name).string();
+  }
+  fs::path results() const { return dir_ / "results"; }
+
+  fs::path dir_;
+};
+
+}  // namespace rehabopt_test
