@@ -385,6 +385,7 @@ json AnalysesJson(const Study& study, const std::filesystem::path& dir, const Co
   }
   json analyses = json::array();
   for (const AnalysisUse& use : study.analyses) {
+    if (InterruptRequested()) break;  // the analyses left are for a rerun
     for (const auto& [at, x] : analysed) {
       std::vector<double> params = study.parameters;
       for (std::size_t i = 0; i < x.size(); ++i) params[study.design[i].parameter] = x[i];
@@ -527,12 +528,13 @@ StudyOutcome RunStudy(Study study, const RunOptions& options) {
   }
   if (dominance.is_object()) summary["reference_dominance"] = dominance;
   bool analysis_failed = false;
-  if (interrupted) {
-    summary["interrupted"] = true;
-  } else if (const json analyses = AnalysesJson(study, outcome.results_dir, collected, analysis_failed);
-             !analyses.empty()) {
-    summary["analyses"] = analyses;
+  if (!interrupted) {
+    const json analyses = AnalysesJson(study, outcome.results_dir, collected, analysis_failed);
+    if (!analyses.empty()) summary["analyses"] = analyses;
   }
+  // A Ctrl-C during the analyses (or between runs) ends the run as interrupted too.
+  interrupted = interrupted || InterruptRequested();
+  if (interrupted) summary["interrupted"] = true;
 
   const bool failed = collected.any_failure || analysis_failed;
   outcome.exit_code = interrupted ? kExitInterrupted
