@@ -73,18 +73,26 @@ EventCounts CountEvents(long long samples, std::uint64_t seed, MakeScratch make_
   return total;
 }
 
+// Calls block(first, last, rng) for every block of samples [first, last), blocks in
+// parallel, each with its own random stream: for kernels that take samples several at a time.
+template <typename Block>
+void ForEachBlock(long long samples, std::uint64_t seed, Block block) {
+  const long long blocks = (samples + kMonteCarloBlock - 1) / kMonteCarloBlock;
+  tbb::parallel_for(tbb::blocked_range<long long>(0, blocks), [&](const tbb::blocked_range<long long>& range) {
+    for (long long b = range.begin(); b != range.end(); ++b) {
+      CounterRng rng(seed, static_cast<std::uint64_t>(b));
+      block(b * kMonteCarloBlock, std::min(samples, (b + 1) * kMonteCarloBlock), rng);
+    }
+  });
+}
+
 // Calls sample(index, rng, scratch) for every sample, blocks in parallel; sample i always
 // sees the same random numbers, so per-sample results (stored by index) are reproducible.
 template <typename MakeScratch, typename Sample>
 void ForEachSample(long long samples, std::uint64_t seed, MakeScratch make_scratch, Sample sample) {
-  const long long blocks = (samples + kMonteCarloBlock - 1) / kMonteCarloBlock;
-  tbb::parallel_for(tbb::blocked_range<long long>(0, blocks), [&](const tbb::blocked_range<long long>& range) {
-    for (long long b = range.begin(); b != range.end(); ++b) {
-      auto scratch = make_scratch();
-      CounterRng rng(seed, static_cast<std::uint64_t>(b));
-      const long long end = std::min(samples, (b + 1) * kMonteCarloBlock);
-      for (long long i = b * kMonteCarloBlock; i < end; ++i) sample(i, rng, scratch);
-    }
+  ForEachBlock(samples, seed, [&](long long first, long long last, CounterRng& rng) {
+    auto scratch = make_scratch();
+    for (long long i = first; i < last; ++i) sample(i, rng, scratch);
   });
 }
 

@@ -2,6 +2,8 @@
 // differences, distances the chain must keep, the GH joint of issue 2 inside the chain,
 // an independent linear solve and the closed-form peaks of a rest-to-rest quintic.
 #include <gtest/gtest.h>
+
+#include <bit>
 #include <tbb/global_control.h>
 
 #include <Eigen/Dense>
@@ -433,15 +435,32 @@ TEST(ArmEvaluators, WorkspaceCoverageMatchesTheRangeOverlapAndIsDeterministic) {
 
 namespace rehabopt::exoskeleton {
 namespace {
-TEST(Arm, PositionOnlyKinematicsMatchesTheFullChain) {
+TEST(Arm, HandleKinematicsMatchesTheFullChain) {
   std::mt19937 rng(11);
   const ArmDimensions d = SomeDimensions();
-  const ArmPositionKinematics fast(d);
+  const ArmHandleKinematics fast(d);
   ArmPose pose;
   for (int trial = 0; trial < 200; ++trial) {
     const ArmJoints q = Random(rng);
     ArmForwardKinematics(d, q, pose);
     EXPECT_LT((fast.HandlePosition(q) - pose.handle.translation()).norm(), 1e-12) << trial;
+    const Eigen::Isometry3d frame = fast.HandleFrame(q);
+    EXPECT_LT((frame.matrix() - pose.handle.matrix()).cwiseAbs().maxCoeff(), 1e-12) << trial;
+  }
+  // Several postures at once (vectorised): the same bits as one at a time.
+  std::array<ArmHandleKinematics::Lanes, kArmJoints> lanes;
+  std::array<ArmHandleKinematics::Lanes, 3> out;
+  for (int trial = 0; trial < 50; ++trial) {
+    std::array<ArmJoints, ArmHandleKinematics::kLanes> qs;
+    for (int l = 0; l < ArmHandleKinematics::kLanes; ++l) {
+      qs[l] = Random(rng);
+      for (int j = 0; j < kArmJoints; ++j) lanes[j][l] = qs[l][j];
+    }
+    fast.HandlePositions(lanes, out);
+    for (int l = 0; l < ArmHandleKinematics::kLanes; ++l) {
+      const Eigen::Vector3d one = fast.HandlePosition(qs[l]);
+      for (int k = 0; k < 3; ++k) ASSERT_EQ(std::bit_cast<std::uint64_t>(out[k][l]), std::bit_cast<std::uint64_t>(one[k]));
+    }
   }
 }
 }  // namespace
@@ -459,6 +478,10 @@ TEST(FastSinCos, AgreesWithTheStandardLibrary) {
     double s, c;
     FastSinCos(x, s, c);
     worst = std::max(worst, std::max(std::abs(s - std::sin(x)), std::abs(c - std::cos(x))));
+    double sb, cb;  // the branch-free copy gives the same bits, every quadrant and sign
+    FastSinCosBranchFree(x, sb, cb);
+    ASSERT_EQ(std::bit_cast<std::uint64_t>(sb), std::bit_cast<std::uint64_t>(s)) << x;
+    ASSERT_EQ(std::bit_cast<std::uint64_t>(cb), std::bit_cast<std::uint64_t>(c)) << x;
   }
   EXPECT_LT(worst, 1e-15);
   for (double x : {0.0, std::numbers::pi / 4, std::numbers::pi / 2, std::numbers::pi, -std::numbers::pi / 2}) {

@@ -355,27 +355,41 @@ class HandleSampler {
       lo_[j] = a.zero + a.lower, width_[j] = a.upper - a.lower;
     }
   }
-  Eigen::Vector3d operator()(CounterRng& rng) const {
-    ArmJoints q;
-    for (int j = 0; j < kArmJoints; ++j) q[j] = lo_[j] + width_[j] * rng.Uniform();
-    return fk_.HandlePosition(q);
+  // Calls f(index, handle) for samples [first, last) of one block, kLanes postures per call
+  // of the vectorised kinematics; each sample draws its joints in joint order, as one at a
+  // time would.
+  template <typename F>
+  void Block(CounterRng& rng, long long first, long long last, F&& f) const {
+    constexpr int kLanes = ArmHandleKinematics::kLanes;
+    std::array<ArmHandleKinematics::Lanes, kArmJoints> q;
+    std::array<ArmHandleKinematics::Lanes, 3> p;
+    for (long long i = first; i < last; i += kLanes) {
+      const int n = static_cast<int>(std::min<long long>(kLanes, last - i));
+      for (int l = 0; l < kLanes; ++l) {
+        for (int j = 0; j < kArmJoints; ++j) q[j][l] = l < n ? lo_[j] + width_[j] * rng.Uniform() : lo_[j];
+      }
+      fk_.HandlePositions(q, p);
+      for (int l = 0; l < n; ++l) f(i + l, Eigen::Vector3d(p[0][l], p[1][l], p[2][l]));
+    }
   }
 
  private:
-  ArmPositionKinematics fk_;
+  ArmHandleKinematics fk_;
   std::array<double, kArmJoints> lo_, width_;
 };
 }  // namespace
 
 std::vector<Eigen::Vector3d> SampleHandleWorkspace(const ArmDimensions& dims, long long samples, std::uint64_t seed) {
-  const HandleSampler sample(dims);
+  const HandleSampler sampler(dims);
   std::vector<Eigen::Vector3d> handle(samples);
-  ForEachSample(samples, seed, [] { return 0; }, [&](long long i, CounterRng& rng, int&) { handle[i] = sample(rng); });
+  ForEachBlock(samples, seed, [&](long long first, long long last, CounterRng& rng) {
+    sampler.Block(rng, first, last, [&](long long i, const Eigen::Vector3d& p) { handle[i] = p; });
+  });
   return handle;
 }
 
 HandleBox HandleWorkspaceBox(const ArmDimensions& dims, long long samples, std::uint64_t seed) {
-  const HandleSampler sample(dims);
+  const HandleSampler sampler(dims);
   const long long blocks = (samples + kMonteCarloBlock - 1) / kMonteCarloBlock;
   const HandleBox empty{Eigen::Vector3d::Constant(INFINITY), Eigen::Vector3d::Constant(-INFINITY)};
   return tbb::parallel_reduce(
@@ -383,10 +397,8 @@ HandleBox HandleWorkspaceBox(const ArmDimensions& dims, long long samples, std::
       [&](const tbb::blocked_range<long long>& r, HandleBox box) {
         for (long long b = r.begin(); b != r.end(); ++b) {
           CounterRng rng(seed, static_cast<std::uint64_t>(b));
-          for (long long i = b * kMonteCarloBlock; i < std::min(samples, (b + 1) * kMonteCarloBlock); ++i) {
-            const Eigen::Vector3d p = sample(rng);
-            box.lo = box.lo.cwiseMin(p), box.hi = box.hi.cwiseMax(p);
-          }
+          sampler.Block(rng, b * kMonteCarloBlock, std::min(samples, (b + 1) * kMonteCarloBlock),
+                        [&](long long, const Eigen::Vector3d& p) { box.lo = box.lo.cwiseMin(p), box.hi = box.hi.cwiseMax(p); });
         }
         return box;
       },

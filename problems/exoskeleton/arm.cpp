@@ -65,7 +65,7 @@ inline void ApplyRow(double d, double a, double ca, double sa, double ct, double
 }
 }  // namespace
 
-ArmPositionKinematics::ArmPositionKinematics(const ArmDimensions& d) : dims_(d) {
+ArmHandleKinematics::ArmHandleKinematics(const ArmDimensions& d) : dims_(d) {
   auto row = [](double dd, double a, double alpha) { return Row{dd, a, std::cos(alpha), std::sin(alpha)}; };
   // Table 2 rows in chain order: 1, 2, 3, 4, 5, 7, 8, 9, 10, 11 (row 2' is the parallelogram).
   rows_ = {row(d.base_height, d.shoulder_offset, -90 * kDeg), row(0, 0, 135 * kDeg), row(0, 0, 69 * kDeg),
@@ -75,7 +75,7 @@ ArmPositionKinematics::ArmPositionKinematics(const ArmDimensions& d) : dims_(d) 
   fixed_theta_cos_sin_ = {std::cos(-60 * kDeg), std::sin(-60 * kDeg)};
 }
 
-Eigen::Vector3d ArmPositionKinematics::HandlePosition(const ArmJoints& q) const {
+Eigen::Vector3d ArmHandleKinematics::HandlePosition(const ArmJoints& q) const {
   // From the handle's origin back to the base: rows 11, 10, 9, 8, 7, 5, 4, 3, 2, 2', 1.
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
   const auto& r = rows_;
@@ -99,6 +99,82 @@ Eigen::Vector3d ArmPositionKinematics::HandlePosition(const ArmJoints& q) const 
   p += Eigen::Vector3d(-dims_.clavicle * cu, -dims_.clavicle * su, dims_.gh_height);
   fixed(r[0], 1.0, 0.0);           // 1
   return p;
+}
+
+__attribute__((target_clones("avx2", "default")))
+void ArmHandleKinematics::HandlePositions(const std::array<Lanes, kArmJoints>& q, std::array<Lanes, 3>& out) const {
+  const std::array<Row, 10> r = rows_;  // a local copy: `out` cannot alias it, so the loop vectorizes
+  const double fc = fixed_theta_cos_sin_[0], fs = fixed_theta_cos_sin_[1];
+  const double link = dims_.link_angle, clavicle = dims_.clavicle, gh = dims_.gh_height;
+  for (int i = 0; i < kLanes; ++i) {
+    // HandlePosition's steps with plain doubles: handle origin back to the base.
+    double x = 0, y = 0, z = 0;
+    auto apply = [&](const Row& row, double ct, double st) {
+      const double yy = row.cos_alpha * y - row.sin_alpha * z, zz = row.sin_alpha * y + row.cos_alpha * z, xx = x + row.a;
+      x = ct * xx - st * yy, y = st * xx + ct * yy, z = zz + row.d;
+    };
+    auto revolute = [&](const Row& row, double theta) {
+      double st, ct;
+      FastSinCosBranchFree(theta, st, ct);
+      apply(row, ct, st);
+    };
+    apply(r[9], 1.0, 0.0);
+    revolute(r[8], q[6][i]);
+    revolute(r[7], q[5][i]);
+    apply(r[6], 1.0, 0.0);
+    revolute(r[5], q[4][i]);
+    revolute(r[4], q[3][i]);
+    revolute(r[3], q[2][i]);
+    revolute(r[2], q[1][i]);
+    apply(r[1], fc, fs);
+    double su, cu;
+    FastSinCosBranchFree(link + q[0][i], su, cu);
+    x += -clavicle * cu, y += -clavicle * su, z += gh;
+    apply(r[0], 1.0, 0.0);
+    out[0][i] = x, out[1][i] = y, out[2][i] = z;
+  }
+}
+
+Eigen::Isometry3d ArmHandleKinematics::HandleFrame(const ArmJoints& q) const {
+  // Base to handle, row by row: R <- R Rz(theta) Rx(alpha), p <- p + R (a cos, a sin, d).
+  // R is kept row-wise in plain doubles so that each row's update is 12 independent lines.
+  double m[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, p[3] = {0, 0, 0};
+  auto step = [&](const Row& row, double ct, double st) {
+    for (int i = 0; i < 3; ++i) {
+      const double c0 = m[i][0] * ct + m[i][1] * st, c1 = m[i][1] * ct - m[i][0] * st, c2 = m[i][2];
+      p[i] += row.a * c0 + row.d * c2;
+      m[i][0] = c0;
+      m[i][1] = c1 * row.cos_alpha + c2 * row.sin_alpha;
+      m[i][2] = c2 * row.cos_alpha - c1 * row.sin_alpha;
+    }
+  };
+  auto revolute = [&](const Row& row, double theta) {
+    double st, ct;
+    FastSinCos(theta, st, ct);
+    step(row, ct, st);
+  };
+  const auto& r = rows_;
+  step(r[0], 1.0, 0.0);  // 1
+  double su, cu;         // 2': the parallelogram translates, in frame 1
+  FastSinCos(dims_.link_angle + q[0], su, cu);
+  const double t[3] = {-dims_.clavicle * cu, -dims_.clavicle * su, dims_.gh_height};
+  for (int i = 0; i < 3; ++i) p[i] += m[i][0] * t[0] + m[i][1] * t[1] + m[i][2] * t[2];
+  step(r[1], fixed_theta_cos_sin_[0], fixed_theta_cos_sin_[1]);  // 2
+  revolute(r[2], q[1]);  // 3
+  revolute(r[3], q[2]);  // 4
+  revolute(r[4], q[3]);  // 5
+  revolute(r[5], q[4]);  // 7
+  step(r[6], 1.0, 0.0);  // 8
+  revolute(r[7], q[5]);  // 9
+  revolute(r[8], q[6]);  // 10
+  step(r[9], 1.0, 0.0);  // 11: d3
+  Eigen::Isometry3d frame;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) frame.matrix()(i, j) = m[i][j];
+    frame.matrix()(i, 3) = p[i];
+  }
+  frame.matrix().row(3) << 0, 0, 0, 1;
+  return frame;
 }
 
 Eigen::Matrix<double, 6, kArmJoints> ArmJacobian(const ArmPose& pose) {

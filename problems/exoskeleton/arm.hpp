@@ -39,13 +39,24 @@ struct ArmPose {
 // q: the seven active joints' D-H angles (rad).
 void ArmForwardKinematics(const ArmDimensions& dims, const ArmJoints& q, ArmPose& pose);
 
-// The handle's position alone, for Monte-Carlo loops: the constant rows precomputed, a
-// point carried back through the chain row by row (no 4 x 4 or 3 x 3 products), one sine
-// and cosine per joint. Equal to ArmForwardKinematics to round-off (tested).
-class ArmPositionKinematics {
+// The handle alone, for loops over many postures: the constant rows precomputed, one
+// inline sine and cosine per joint, no 4 x 4 products. HandlePosition carries a point back
+// through the chain row by row; HandleFrame carries the frame (rotation and position) from
+// the base out, as KDL's recursive solver does. Both equal ArmForwardKinematics to
+// round-off (tested).
+class ArmHandleKinematics {
  public:
-  explicit ArmPositionKinematics(const ArmDimensions& dims);
+  explicit ArmHandleKinematics(const ArmDimensions& dims);
   Eigen::Vector3d HandlePosition(const ArmJoints& q) const;
+  Eigen::Isometry3d HandleFrame(const ArmJoints& q) const;
+
+  // kLanes postures at once, as structure of arrays (q[j][i]: joint j of posture i): the
+  // same arithmetic as HandlePosition, bit for bit, in a loop over the postures that the
+  // compiler turns into vector instructions (an AVX2 copy is picked at load time on CPUs
+  // that have it).
+  static constexpr int kLanes = 8;
+  using Lanes = std::array<double, kLanes>;
+  void HandlePositions(const std::array<Lanes, kArmJoints>& q, std::array<Lanes, 3>& p) const;
 
  private:
   struct Row {
