@@ -47,7 +47,7 @@ class Gait final : public Analysis {
     for (int k = 0; k <= samples_; ++k) {
       const double t = kPaperGaitPeriod * k / samples_;
       const GaitState g = PaperGait(t);
-      if (!InverseKinematics(m, d, g.pose) || !InsideFrame(m, d)) {
+      if (!PlacePlatform(m, d, g.pose)) {
         throw std::invalid_argument("the platform leaves the frame along the gait at t = " + std::to_string(t) + " s");
       }
       CableRates(d, g.twist, g.acceleration, v, a);
@@ -194,7 +194,7 @@ class OrientationRange final : public Analysis {
   // [min, max] orientation reachable from 0 in steps while `test` holds; NaN when theta = 0 fails.
   template <typename Test>
   std::array<double, 2> Range(const CableRobotModel& m, CableRobotData& d, double x, double y, Test test) const {
-    auto ok = [&](double t) { return InverseKinematics(m, d, {x, y, t}) && InsideFrame(m, d) && test(); };
+    auto ok = [&](double t) { return PlacePlatform(m, d, {x, y, t}) && test(); };
     if (!ok(0.0)) return {std::nan(""), std::nan("")};
     std::array<double, 2> r{0.0, 0.0};
     while (r[1] + step_ <= limit_ + 1e-12 && ok(r[1] + step_)) r[1] += step_;

@@ -24,7 +24,7 @@ std::string PoseText(const Eigen::Vector3d& pose) {
 // pose leaves the frame or the structure matrix is singular there.
 EvalStatus PoseMargin(const CableRobotModel& m, CableRobotData& d, const Eigen::Vector3d& pose,
                       const std::vector<Eigen::Vector3d>& wrenches, double& margin) {
-  if (!InverseKinematics(m, d, pose) || !InsideFrame(m, d)) {
+  if (!PlacePlatform(m, d, pose)) {
     return EvalStatus::Failure("the platform leaves the frame at pose " + PoseText(pose));
   }
   for (const Eigen::Vector3d& w : wrenches) {
@@ -265,7 +265,7 @@ class GaitRates final : public CableEvaluator {
     double vmax = 0, amax = 0, tmax = 0, tmin = INFINITY;
     for (int k = 0; k < loads_.gait_samples; ++k) {
       const GaitState g = PaperGait(kPaperGaitPeriod * k / loads_.gait_samples);
-      if (!InverseKinematics(m, d, g.pose) || !InsideFrame(m, d)) {
+      if (!PlacePlatform(m, d, g.pose)) {
         return EvalStatus::Failure("the platform leaves the frame at gait pose " + PoseText(g.pose));
       }
       CableRates(d, g.twist, g.acceleration, v, a);

@@ -6,7 +6,7 @@ namespace rehabopt::cable_robot {
 
 bool WrenchFeasible(const CableRobotModel& m, CableRobotData& d, const Eigen::Vector3d& pose,
                     const std::vector<Eigen::Vector3d>& wrenches) {
-  if (!InverseKinematics(m, d, pose) || !InsideFrame(m, d)) return false;
+  if (!PlacePlatform(m, d, pose)) return false;
   for (const Eigen::Vector3d& w : wrenches) {
     if (!TensionsFeasible(m, d, w)) return false;
   }
@@ -18,7 +18,7 @@ unsigned ClassifyPoint(const CableRobotModel& m, CableRobotData& d, double x, do
   bool paper = true, closure = true, feasible = true;
   for (double t : thetas) {
     const Eigen::Vector3d pose(x, y, t);
-    if (!InverseKinematics(m, d, pose) || !InsideFrame(m, d)) return 0u;
+    if (!PlacePlatform(m, d, pose)) return 0u;
     paper = paper && PaperControllable(m, d);
     closure = closure && WrenchClosure(m, d);
     feasible = feasible && WrenchFeasible(m, d, pose, wrenches);

@@ -1,5 +1,7 @@
 #include "problems/cable_robot/planar_cable_robot.hpp"
 
+#include "problems/common/fast_sincos.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -60,6 +62,13 @@ CableRobotModel CableRobotModel::Make(Eigen::Matrix2Xd anchors, Eigen::Matrix2Xd
   CableRobotModel model;
   model.hull = ConvexHull(anchors);
   if (model.hull.cols() < 3) throw std::invalid_argument("the anchors are collinear: the frame encloses no area");
+  // Edge a -> b: (b - a) x (p - a) > 0  <=>  -e_y p_x + e_x p_y > e_x a_y - e_y a_x.
+  const auto nh = model.hull.cols();
+  model.hull_lines.resize(3, nh);
+  for (Eigen::Index k = 0; k < nh; ++k) {
+    const Eigen::Vector2d a = model.hull.col(k), e = model.hull.col((k + 1) % nh) - a;
+    model.hull_lines.col(k) << -e.y(), e.x(), e.x() * a.y() - e.y() * a.x();
+  }
   model.anchors = std::move(anchors);
   model.attachments = std::move(attachments);
   model.t_min = t_min;
@@ -90,30 +99,66 @@ CableRobotData::CableRobotData(const CableRobotModel& model)
       u(2, model.num_cables()),
       structure(3, model.num_cables()) {}
 
+namespace {
+// Eq. 3: the attachment points at the pose (r_i = R P_i^B and P_i). Raw column-major
+// pointers, hoisted: the compiler cannot see that the outputs do not alias the model.
+void PlatformPoints(const CableRobotModel& model, CableRobotData& d, const Eigen::Vector3d& pose) {
+  double s, c;
+  FastSinCos(pose.z(), s, c);  // within 1e-15 of libm, tested
+  const double x = pose.x(), y = pose.y();
+  const double* __restrict b = model.attachments.data();
+  double* __restrict r = d.r.data();
+  double* __restrict p = d.p.data();
+  for (Eigen::Index i = 0, n = model.attachments.cols(); i < n; ++i) {
+    const double rx = c * b[2 * i] - s * b[2 * i + 1], ry = s * b[2 * i] + c * b[2 * i + 1];
+    r[2 * i] = rx, r[2 * i + 1] = ry, p[2 * i] = rx + x, p[2 * i + 1] = ry + y;
+  }
+}
+
+// Eq. 4 and the structure matrix from the attachment points; false for a zero-length cable.
+bool Cables(const CableRobotModel& model, CableRobotData& d) {
+  const double* __restrict a = model.anchors.data();
+  const double* __restrict p = d.p.data();
+  const double* __restrict r = d.r.data();
+  double* __restrict cable = d.cable.data();
+  double* __restrict length = d.length.data();
+  double* __restrict u = d.u.data();
+  double* __restrict st = d.structure.data();
+  bool ok = true;
+  for (Eigen::Index i = 0, n = model.anchors.cols(); i < n; ++i) {
+    const double lx = a[2 * i] - p[2 * i], ly = a[2 * i + 1] - p[2 * i + 1];
+    const double l = std::sqrt(lx * lx + ly * ly);
+    ok = ok && l >= 1e-12;
+    const double inv = 1.0 / l;
+    const double ux = lx * inv, uy = ly * inv;
+    cable[2 * i] = lx, cable[2 * i + 1] = ly, length[i] = l, u[2 * i] = ux, u[2 * i + 1] = uy;
+    st[3 * i] = ux, st[3 * i + 1] = uy, st[3 * i + 2] = r[2 * i] * uy - r[2 * i + 1] * ux;
+  }
+  return ok;
+}
+}  // namespace
+
+// Cable by cable in plain doubles: the hot path of every workspace.
 bool InverseKinematics(const CableRobotModel& model, CableRobotData& d, const Eigen::Vector3d& pose) {
-  const double c = std::cos(pose.z()), s = std::sin(pose.z());
-  Eigen::Matrix2d rot;
-  rot << c, -s, s, c;
-  d.r.noalias() = rot * model.attachments;
-  d.p = d.r.colwise() + pose.head<2>();
-  d.cable = model.anchors - d.p;
-  d.length = d.cable.colwise().norm().transpose();
-  if ((d.length.array() < 1e-12).any()) return false;
-  d.u = d.cable.array().rowwise() / d.length.transpose().array();
-  d.structure.topRows<2>() = d.u;
-  d.structure.row(2) = d.r.row(0).cwiseProduct(d.u.row(1)) - d.r.row(1).cwiseProduct(d.u.row(0));
-  return true;
+  PlatformPoints(model, d, pose);
+  return Cables(model, d);
+}
+
+bool PlacePlatform(const CableRobotModel& model, CableRobotData& d, const Eigen::Vector3d& pose) {
+  PlatformPoints(model, d, pose);
+  return InsideFrame(model, d) && Cables(model, d);
 }
 
 bool InsideFrame(const CableRobotModel& model, const CableRobotData& d) {
-  const auto n = model.hull.cols();
-  for (int i = 0; i < d.p.cols(); ++i) {
-    for (Eigen::Index k = 0; k < n; ++k) {
-      const Eigen::Vector2d a = model.hull.col(k), b = model.hull.col((k + 1) % n);
-      if (Cross(b - a, d.p.col(i) - a) <= 0) return false;
-    }
+  const double* __restrict line = model.hull_lines.data();
+  const double* __restrict p = d.p.data();
+  const Eigen::Index points = d.p.cols();
+  bool inside = true;  // no early exit: a branch per test costs more than the tests
+  for (Eigen::Index k = 0, n = model.hull_lines.cols(); k < n; ++k) {
+    const double nx = line[3 * k], ny = line[3 * k + 1], c = line[3 * k + 2];
+    for (Eigen::Index i = 0; i < points; ++i) inside &= nx * p[2 * i] + ny * p[2 * i + 1] > c;
   }
-  return true;
+  return inside;
 }
 
 void CableRates(const CableRobotData& d, const Eigen::Vector3d& twist, const Eigen::Vector3d& acc,

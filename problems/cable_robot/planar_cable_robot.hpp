@@ -17,6 +17,7 @@ struct CableRobotModel {
   double t_min = 0.0;            // N
   double t_max = 0.0;            // N
   Eigen::Matrix2Xd hull;         // the anchors' convex hull, counter-clockwise: the frame
+  Eigen::Matrix3Xd hull_lines;   // its edges as (nx, ny, c): inside when nx x + ny y > c
   Eigen::VectorXd home_side;     // sign of r_i x u_i at pose (0, 0, 0), for PaperControllable
 
   int num_cables() const { return static_cast<int>(anchors.cols()); }
@@ -45,6 +46,11 @@ bool InverseKinematics(const CableRobotModel& model, CableRobotData& data, const
 
 // Every attachment point strictly inside the frame (the anchors' convex hull).
 bool InsideFrame(const CableRobotModel& model, const CableRobotData& data);
+
+// InverseKinematics for a pose that must keep the platform inside the frame: false when it
+// does not (checked before the cables are computed: workspaces reject such poses early) or
+// a cable has zero length. On false the cable data are not for this pose.
+bool PlacePlatform(const CableRobotModel& model, CableRobotData& data, const Eigen::Vector3d& pose);
 
 // Cable speeds and accelerations (Eqs. 5-11) for the platform twist (vx, vy, omega) and
 // its derivative (ax, ay, epsilon), after InverseKinematics at the same pose:

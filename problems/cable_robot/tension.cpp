@@ -71,7 +71,8 @@ std::optional<std::array<double, 2>> LambdaInterval(const CableRobotModel& model
       if (t0[i] < lo_t || t0[i] > hi_t) return std::nullopt;
       continue;
     }
-    const double l1 = (lo_t - t0[i]) / n[i], l2 = (hi_t - t0[i]) / n[i];
+    const double inv = 1.0 / n[i];
+    const double l1 = (lo_t - t0[i]) * inv, l2 = (hi_t - t0[i]) * inv;
     r[0] = std::max(r[0], std::min(l1, l2));
     r[1] = std::min(r[1], std::max(l1, l2));
   }
@@ -166,16 +167,17 @@ TensionResult GeneralCables(const CableRobotModel& model, const Eigen::Matrix3Xd
 
 }  // namespace
 
+namespace {
+// det [a b c] of three columns of S.
+inline double Det3(const Eigen::Matrix<double, 3, 4>& s, int a, int b, int c) {
+  return s(0, a) * (s(1, b) * s(2, c) - s(2, b) * s(1, c)) - s(1, a) * (s(0, b) * s(2, c) - s(2, b) * s(0, c)) +
+         s(2, a) * (s(0, b) * s(1, c) - s(1, b) * s(0, c));
+}
+}  // namespace
+
 Eigen::Vector4d NullVector(const Eigen::Matrix<double, 3, 4>& s) {
-  Eigen::Vector4d n;
-  for (int i = 0; i < 4; ++i) {
-    Eigen::Matrix3d minor;
-    for (int j = 0, c = 0; j < 4; ++j) {
-      if (j != i) minor.col(c++) = s.col(j);
-    }
-    n[i] = ((i % 2) ? -1.0 : 1.0) * minor.determinant();  // cofactors: S n = 0 by Laplace
-  }
-  return n;
+  // Cofactors along a fourth row: S n = 0 by Laplace expansion.
+  return {Det3(s, 1, 2, 3), -Det3(s, 0, 2, 3), Det3(s, 0, 1, 3), -Det3(s, 0, 1, 2)};
 }
 
 bool GeneralTensionSolverAvailable() {
@@ -218,22 +220,21 @@ bool TensionsFeasible(const CableRobotModel& model, const CableRobotData& data, 
   // determinant is a component of the null vector already.
   const Eigen::Matrix<double, 3, 4> s = data.structure.leftCols<4>();
   const Eigen::Vector4d n = NullVector(s);
-  if (n.norm() < 1e-12) return false;
+  if (n.squaredNorm() < 1e-24) return false;
   int k;
   n.cwiseAbs().maxCoeff(&k);
   std::array<int, 3> cols{};
   for (int j = 0, c = 0; j < 4; ++j) {
     if (j != k) cols[c++] = j;
   }
-  Eigen::Matrix3d minor;
-  minor << s.col(cols[0]), s.col(cols[1]), s.col(cols[2]);
-  const double det = minor.determinant();
+  // Cramer's rule on the minor without column k, whose determinant is n_k up to sign.
+  Eigen::Matrix<double, 3, 4> m;
+  m << s.col(cols[0]), s.col(cols[1]), s.col(cols[2]), w;
+  const double inv_det = 1.0 / Det3(m, 0, 1, 2);
   Eigen::Vector4d t0 = Eigen::Vector4d::Zero();
-  for (int c = 0; c < 3; ++c) {
-    Eigen::Matrix3d replaced = minor;
-    replaced.col(c) = w;
-    t0[cols[c]] = replaced.determinant() / det;
-  }
+  t0[cols[0]] = Det3(m, 3, 1, 2) * inv_det;
+  t0[cols[1]] = Det3(m, 0, 3, 2) * inv_det;
+  t0[cols[2]] = Det3(m, 0, 1, 3) * inv_det;
   const auto interval = LambdaInterval(model, t0, n);
   return interval && (*interval)[0] <= (*interval)[1];
 }
