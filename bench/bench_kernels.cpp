@@ -1,6 +1,7 @@
 // Benchmarks of the inner kernels (Google Benchmark), with Orocos KDL as the peer for the
-// exoskeleton's forward kinematics and Jacobian. Run: build/bench/rehabopt_bench
-// (docs/performance.md). Each peer comparison first checks that both give the same result.
+// exoskeleton's forward kinematics and Jacobian, and the wall time of every shipped study.
+// Run: build/bench/rehabopt_bench (docs/performance.md). Each peer comparison first checks
+// that both give the same result.
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
@@ -8,11 +9,17 @@
 #include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/chainjnttojacsolver.hpp>
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <numbers>
 #include <random>
 #include <stdexcept>
 
+#include "engine/run.hpp"
+#include "engine/study.hpp"
 #include "evaluators/cable_robot/workspace_tests.hpp"
 #include "evaluators/exoskeleton/arm_analyses.hpp"
 #include "evaluators/monte_carlo.hpp"
@@ -90,6 +97,11 @@ struct FkCase {
       for (int r = 0; r < 3; ++r) {
         for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(f.M(r, c) - pose.handle.linear()(r, c)));
       }
+      const Eigen::Isometry3d frame = ArmHandleKinematics(dims).HandleFrame(p);
+      for (int r = 0; r < 3; ++r) {
+        worst = std::max(worst, std::abs(f.p(r) - frame.translation()[r]));
+        for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(f.M(r, c) - frame.linear()(r, c)));
+      }
       if (worst > 1e-12) throw std::runtime_error("KDL and rehabopt disagree: " + std::to_string(worst));
     }
   }
@@ -100,7 +112,8 @@ const FkCase& Case() {
   return c;
 }
 
-void BM_ArmFk_rehabopt_full(benchmark::State& state) {
+// Every joint's frame and axis (what the Jacobian needs), not only the handle's.
+void BM_ArmFk_rehabopt_all_frames(benchmark::State& state) {
   const FkCase& c = Case();
   ArmPose pose;
   std::size_t i = 0;
@@ -110,11 +123,21 @@ void BM_ArmFk_rehabopt_full(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(BM_ArmFk_rehabopt_full);
+BENCHMARK(BM_ArmFk_rehabopt_all_frames);
+
+// The handle's frame (rotation and position): the same output as KDL's JntToCart.
+void BM_ArmFk_rehabopt_frame(benchmark::State& state) {
+  const FkCase& c = Case();
+  const ArmHandleKinematics fk(c.dims);
+  std::size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(fk.HandleFrame(c.q[i++ & 1023]));
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ArmFk_rehabopt_frame);
 
 void BM_ArmFk_rehabopt_position(benchmark::State& state) {
   const FkCase& c = Case();
-  const ArmPositionKinematics fk(c.dims);
+  const ArmHandleKinematics fk(c.dims);
   std::size_t i = 0;
   for (auto _ : state) benchmark::DoNotOptimize(fk.HandlePosition(c.q[i++ & 1023]));
   state.SetItemsProcessed(state.iterations());
@@ -241,7 +264,10 @@ void BM_CableFeasibilityMonteCarlo(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * state.range(0));
 }
-BENCHMARK(BM_CableFeasibilityMonteCarlo)->ArgsProduct({{100000, 1000000}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_CableFeasibilityMonteCarlo)
+    ->ArgsProduct({{10000, 100000, 1000000, 10000000}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_CableTensionQp(benchmark::State& state) {
   Eigen::Matrix2Xd a(2, 5), p(2, 5);
@@ -255,6 +281,43 @@ void BM_CableTensionQp(benchmark::State& state) {
 }
 BENCHMARK(BM_CableTensionQp)->Unit(benchmark::kMillisecond);
 
+// Whole studies: the wall time of each shipped study (every point of a sweep, one after
+// the other), records and reports included, with every core. Registered at start-up from
+// the studies/ folder; `--benchmark_filter=Study/` runs only these.
+void BM_Study(benchmark::State& state, const std::filesystem::path& file) {
+  const std::filesystem::path out = std::filesystem::temp_directory_path() / ("rehabopt_bench_" + std::to_string(getpid()));
+  for (auto _ : state) {
+    for (Study& study : LoadStudies(file)) {
+      RunOptions options;
+      options.output_dir = out;
+      const StudyOutcome outcome = RunStudy(std::move(study), options);
+      if (outcome.exit_code != kExitOk) state.SkipWithError(("exit code " + std::to_string(outcome.exit_code)).c_str());
+    }
+  }
+  std::filesystem::remove_all(out);
+}
+
+void RegisterStudies() {
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::directory_iterator(std::string(REHABOPT_SOURCE_DIR) + "/studies")) {
+    if (e.path().extension() == ".toml") files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  for (const auto& f : files) {
+    benchmark::RegisterBenchmark(("Study/" + f.stem().string()).c_str(), BM_Study, f)
+        ->Iterations(1)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+  }
+}
+
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  RegisterStudies();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
