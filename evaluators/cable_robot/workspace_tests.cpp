@@ -21,7 +21,8 @@ unsigned ClassifyPoint(const CableRobotModel& m, CableRobotData& d, double x, do
     if (!PlacePlatform(m, d, pose)) return 0u;
     paper = paper && PaperControllable(m, d);
     closure = closure && WrenchClosure(m, d);
-    feasible = feasible && WrenchFeasible(m, d, pose, wrenches);
+    // WrenchFeasible without placing the platform again: d already holds this pose.
+    for (std::size_t k = 0; feasible && k < wrenches.size(); ++k) feasible = TensionsFeasible(m, d, wrenches[k]);
   }
   return (paper ? kPaperTest : 0u) | (closure ? kWrenchClosure : 0u) | (feasible ? kWrenchFeasible : 0u) |
          (paper != closure ? kTestsDisagree : 0u);
