@@ -115,7 +115,7 @@ void ArmHandleKinematics::HandlePositions(const std::array<Lanes, kArmJoints>& q
     };
     auto revolute = [&](const Row& row, double theta) {
       double st, ct;
-      FastSinCosBranchFree(theta, st, ct);
+      FastSinCos(theta, st, ct);
       apply(row, ct, st);
     };
     apply(r[9], 1.0, 0.0);
@@ -128,7 +128,7 @@ void ArmHandleKinematics::HandlePositions(const std::array<Lanes, kArmJoints>& q
     revolute(r[2], q[1][i]);
     apply(r[1], fc, fs);
     double su, cu;
-    FastSinCosBranchFree(link + q[0][i], su, cu);
+    FastSinCos(link + q[0][i], su, cu);
     x += -clavicle * cu, y += -clavicle * su, z += gh;
     apply(r[0], 1.0, 0.0);
     out[0][i] = x, out[1][i] = y, out[2][i] = z;
