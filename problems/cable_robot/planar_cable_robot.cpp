@@ -1,5 +1,6 @@
 #include "problems/cable_robot/planar_cable_robot.hpp"
 
+#include "problems/cable_robot/four_cable_math.hpp"
 #include "problems/common/fast_sincos.hpp"
 
 #include <algorithm>
@@ -105,13 +106,11 @@ namespace {
 void PlatformPoints(const CableRobotModel& model, CableRobotData& d, const Eigen::Vector3d& pose) {
   double s, c;
   FastSinCos(pose.z(), s, c);  // within 1e-15 of libm, tested
-  const double x = pose.x(), y = pose.y();
   const double* __restrict b = model.attachments.data();
   double* __restrict r = d.r.data();
   double* __restrict p = d.p.data();
   for (Eigen::Index i = 0, n = model.attachments.cols(); i < n; ++i) {
-    const double rx = c * b[2 * i] - s * b[2 * i + 1], ry = s * b[2 * i] + c * b[2 * i + 1];
-    r[2 * i] = rx, r[2 * i + 1] = ry, p[2 * i] = rx + x, p[2 * i + 1] = ry + y;
+    formulas::Attachment(c, s, b[2 * i], b[2 * i + 1], pose.x(), pose.y(), r[2 * i], r[2 * i + 1], p[2 * i], p[2 * i + 1]);
   }
 }
 
@@ -126,13 +125,9 @@ bool Cables(const CableRobotModel& model, CableRobotData& d) {
   double* __restrict st = d.structure.data();
   bool ok = true;
   for (Eigen::Index i = 0, n = model.anchors.cols(); i < n; ++i) {
-    const double lx = a[2 * i] - p[2 * i], ly = a[2 * i + 1] - p[2 * i + 1];
-    const double l = std::sqrt(lx * lx + ly * ly);
-    ok = ok && l >= 1e-12;
-    const double inv = 1.0 / l;
-    const double ux = lx * inv, uy = ly * inv;
-    cable[2 * i] = lx, cable[2 * i + 1] = ly, length[i] = l, u[2 * i] = ux, u[2 * i + 1] = uy;
-    st[3 * i] = ux, st[3 * i + 1] = uy, st[3 * i + 2] = r[2 * i] * uy - r[2 * i + 1] * ux;
+    ok &= formulas::Cable(a[2 * i], a[2 * i + 1], p[2 * i], p[2 * i + 1], r[2 * i], r[2 * i + 1], cable[2 * i],
+                          cable[2 * i + 1], length[i], u[2 * i], u[2 * i + 1], st[3 * i + 2]);
+    st[3 * i] = u[2 * i], st[3 * i + 1] = u[2 * i + 1];
   }
   return ok;
 }
@@ -155,8 +150,9 @@ bool InsideFrame(const CableRobotModel& model, const CableRobotData& d) {
   const Eigen::Index points = d.p.cols();
   bool inside = true;  // no early exit: a branch per test costs more than the tests
   for (Eigen::Index k = 0, n = model.hull_lines.cols(); k < n; ++k) {
-    const double nx = line[3 * k], ny = line[3 * k + 1], c = line[3 * k + 2];
-    for (Eigen::Index i = 0; i < points; ++i) inside &= nx * p[2 * i] + ny * p[2 * i + 1] > c;
+    for (Eigen::Index i = 0; i < points; ++i) {
+      inside &= formulas::InsideEdge(line[3 * k], line[3 * k + 1], line[3 * k + 2], p[2 * i], p[2 * i + 1]);
+    }
   }
   return inside;
 }
@@ -176,8 +172,7 @@ void CableRates(const CableRobotData& d, const Eigen::Vector3d& twist, const Eig
 bool PaperControllable(const CableRobotModel& model, const CableRobotData& d) {
   // (A_i - P_i) x (P - P_i) = l_i (r_i x u_i): the side of P is the sign of cable i's moment.
   for (int i = 0; i < d.structure.cols(); ++i) {
-    const double side = d.structure(2, i);
-    if (side == 0.0 || (side > 0) != (model.home_side[i] > 0)) return false;
+    if (!formulas::SameSideAsHome(d.structure(2, i), model.home_side[i] > 0)) return false;
   }
   return true;
 }

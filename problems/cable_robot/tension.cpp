@@ -1,5 +1,7 @@
 #include "problems/cable_robot/tension.hpp"
 
+#include "problems/cable_robot/four_cable_math.hpp"
+
 #include <Eigen/Dense>
 #include <array>
 #include <optional>
@@ -167,17 +169,10 @@ TensionResult GeneralCables(const CableRobotModel& model, const Eigen::Matrix3Xd
 
 }  // namespace
 
-namespace {
-// det [a b c] of three columns of S.
-inline double Det3(const Eigen::Matrix<double, 3, 4>& s, int a, int b, int c) {
-  return s(0, a) * (s(1, b) * s(2, c) - s(2, b) * s(1, c)) - s(1, a) * (s(0, b) * s(2, c) - s(2, b) * s(0, c)) +
-         s(2, a) * (s(0, b) * s(1, c) - s(1, b) * s(0, c));
-}
-}  // namespace
-
 Eigen::Vector4d NullVector(const Eigen::Matrix<double, 3, 4>& s) {
-  // Cofactors along a fourth row: S n = 0 by Laplace expansion.
-  return {Det3(s, 1, 2, 3), -Det3(s, 0, 2, 3), Det3(s, 0, 1, 3), -Det3(s, 0, 1, 2)};
+  Eigen::Vector4d n;
+  formulas::NullVector(s.data(), n.data());
+  return n;
 }
 
 bool GeneralTensionSolverAvailable() {
@@ -219,33 +214,24 @@ bool TensionsFeasible(const CableRobotModel& model, const CableRobotData& data, 
   // T = t0 + lambda n, with t0 from Cramer's rule on the best-conditioned 3 x 3 minor, whose
   // determinant is a component of the null vector already.
   const Eigen::Matrix<double, 3, 4> s = data.structure.leftCols<4>();
-  const Eigen::Vector4d n = NullVector(s);
-  if (n.squaredNorm() < 1e-24) return false;
-  int k;
-  n.cwiseAbs().maxCoeff(&k);
-  std::array<int, 3> cols{};
-  for (int j = 0, c = 0; j < 4; ++j) {
-    if (j != k) cols[c++] = j;
-  }
-  // Cramer's rule on the minor without column k, whose determinant is n_k up to sign.
-  Eigen::Matrix<double, 3, 4> m;
-  m << s.col(cols[0]), s.col(cols[1]), s.col(cols[2]), w;
-  const double inv_det = 1.0 / Det3(m, 0, 1, 2);
-  Eigen::Vector4d t0 = Eigen::Vector4d::Zero();
-  t0[cols[0]] = Det3(m, 3, 1, 2) * inv_det;
-  t0[cols[1]] = Det3(m, 0, 3, 2) * inv_det;
-  t0[cols[2]] = Det3(m, 0, 1, 3) * inv_det;
-  const auto interval = LambdaInterval(model, t0, n);
-  return interval && (*interval)[0] <= (*interval)[1];
+  double n[4];
+  formulas::NullVector(s.data(), n);
+  const auto [lo, hi] = FeasibleTensionRange(model);
+  return formulas::Feasible(s.data(), n, w.data(), lo, hi);
+}
+
+std::array<double, 2> FeasibleTensionRange(const CableRobotModel& model) {
+  return {model.t_min - Tolerance(model), model.t_max + Tolerance(model)};
 }
 
 bool WrenchClosure(const CableRobotModel& model, const CableRobotData& data) {
   const int m = model.num_cables();
   if (m < 4) return false;  // positive spanning of R^3 needs n + 1 cables
   if (m == 4) {
-    const Eigen::Vector4d n = NullVector(data.structure.leftCols<4>());
-    const double tol = 1e-12 * std::max(1.0, n.cwiseAbs().maxCoeff());
-    return (n.array() > tol).all() || (n.array() < -tol).all();
+    const Eigen::Matrix<double, 3, 4> s = data.structure.leftCols<4>();
+    double n[4];
+    formulas::NullVector(s.data(), n);
+    return formulas::Closure(n);
   }
 #if REHABOPT_HAVE_IPOPT
   // Scale-free: S T = 0 with every T_i >= 1 exists iff a strictly positive null vector does.

@@ -2,6 +2,7 @@
 // Tension distribution for S T = w with t_min <= T <= t_max (paper Eq. 2: T = pinv(S) w +
 // T_null). For m = n + 1 cables (the paper's 4 cables, 3 DOF) in closed form along the
 // one-dimensional null space; for more cables as a small QP / LP solved with Ipopt.
+#include <array>
 #include <string>
 
 #include "problems/cable_robot/planar_cable_robot.hpp"
@@ -22,6 +23,9 @@ struct TensionResult {
 
 // After InverseKinematics. `wrench` (Fx, Fy, Mz) is what the cables must apply, N and N m.
 TensionResult DistributeTensions(const CableRobotModel& model, const CableRobotData& data, const Eigen::Vector3d& wrench);
+
+// The tensions TensionsFeasible accepts: [t_min, t_max] widened by 1e-12 (1 + t_max).
+std::array<double, 2> FeasibleTensionRange(const CableRobotModel& model);
 
 // DistributeTensions(...).feasible(), without building the result (allocation-free for 4 cables).
 bool TensionsFeasible(const CableRobotModel& model, const CableRobotData& data, const Eigen::Vector3d& wrench);
