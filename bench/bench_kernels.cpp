@@ -23,6 +23,7 @@
 #include "evaluators/cable_robot/workspace_tests.hpp"
 #include "evaluators/exoskeleton/arm_analyses.hpp"
 #include "evaluators/monte_carlo.hpp"
+#include "problems/cable_robot/four_cable_lanes.hpp"
 #include "problems/cable_robot/tension.hpp"
 #include "problems/exoskeleton/arm.hpp"
 #include "problems/exoskeleton/gh_joint.hpp"
@@ -249,17 +250,37 @@ void BM_CableWrenchFeasibility(benchmark::State& state) {
 }
 BENCHMARK(BM_CableWrenchFeasibility);
 
+// 8 poses per call of the vectorised 4-cable kernel (per-point time), the same poses.
+void BM_CableWrenchFeasibility_lanes(benchmark::State& state) {
+  const auto m = PaperCable();
+  const cable_robot::FourCableLanes lanes(m);
+  const std::vector<Eigen::Vector3d> w{{20, 20, 2}};
+  cable_robot::FourCableLanes::Lanes x, y, t;
+  cable_robot::FourCableLanes::Verdicts v;
+  double px = 0;
+  for (auto _ : state) {
+    for (int l = 0; l < cable_robot::FourCableLanes::kLanes; ++l) {
+      const Eigen::Vector3d pose = NextPose(px);
+      x[l] = pose.x(), y[l] = pose.y(), t[l] = pose.z();
+    }
+    lanes.Test(x, y, t, w, v);
+    benchmark::DoNotOptimize(v.feasible);
+  }
+  state.SetItemsProcessed(state.iterations() * cable_robot::FourCableLanes::kLanes);
+}
+BENCHMARK(BM_CableWrenchFeasibility_lanes);
+
 // Wrench feasibility over the frame, points per second: range(0) points, range(1) threads.
+// The kernel of the cable_workspace_coverage evaluator (WorkspaceSampler::FeasibleBlock).
 void BM_CableFeasibilityMonteCarlo(benchmark::State& state) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, state.range(1));
   const auto m = PaperCable();
+  const cable_robot::WorkspaceSampler sampler(m);
   const std::vector<Eigen::Vector3d> w{{20, 20, 2}};
   for (auto _ : state) {
-    const EventCounts c = CountEvents(
-        state.range(0), 1, [&] { return cable_robot::CableRobotData(m); },
-        [&](CounterRng& rng, cable_robot::CableRobotData& d) -> unsigned {
-          return cable_robot::WrenchFeasible(m, d, {rng.Uniform(-1, 1), rng.Uniform(-1, 1), 0.0}, w) ? 1u : 0u;
-        });
+    const EventCounts c = CountEventsByBlock(state.range(0), 1, [&](CounterRng& rng, long long n, unsigned* events) {
+      sampler.FeasibleBlock(rng, n, {-1, 1}, {-1, 1}, {0, 0}, w, events);
+    });
     benchmark::DoNotOptimize(c.hits[0]);
   }
   state.SetItemsProcessed(state.iterations() * state.range(0));

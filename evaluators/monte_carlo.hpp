@@ -45,21 +45,21 @@ struct EventCounts {
 
 inline constexpr long long kMonteCarloBlock = 4096;
 
-// classify(rng, scratch) -> bit mask of the events of one sample. make_scratch() builds
-// the per-block scratch (e.g. a robot's Data), so no state is shared between threads.
-template <typename MakeScratch, typename Classify>
-EventCounts CountEvents(long long samples, std::uint64_t seed, MakeScratch make_scratch, Classify classify) {
+// classify_block(rng, n, events) sets events[0..n) for the n samples of one block, drawing
+// them from rng in sample order (kernels that take several samples per call).
+template <typename ClassifyBlock>
+EventCounts CountEventsByBlock(long long samples, std::uint64_t seed, ClassifyBlock classify_block) {
   const long long blocks = (samples + kMonteCarloBlock - 1) / kMonteCarloBlock;
   EventCounts total = tbb::parallel_reduce(
       tbb::blocked_range<long long>(0, blocks), EventCounts{},
       [&](const tbb::blocked_range<long long>& range, EventCounts acc) {
+        std::array<unsigned, kMonteCarloBlock> events;
         for (long long b = range.begin(); b != range.end(); ++b) {
-          auto scratch = make_scratch();
           CounterRng rng(seed, static_cast<std::uint64_t>(b));
           const long long n = std::min(kMonteCarloBlock, samples - b * kMonteCarloBlock);
+          classify_block(rng, n, events.data());
           for (long long i = 0; i < n; ++i) {
-            const unsigned events = classify(rng, scratch);
-            for (int e = 0; e < 8; ++e) acc.hits[e] += (events >> e) & 1u;
+            for (int e = 0; e < 8; ++e) acc.hits[e] += (events[i] >> e) & 1u;
           }
           acc.samples += n;
         }
@@ -71,6 +71,16 @@ EventCounts CountEvents(long long samples, std::uint64_t seed, MakeScratch make_
         return a;
       });
   return total;
+}
+
+// classify(rng, scratch) -> bit mask of the events of one sample. make_scratch() builds
+// the per-block scratch (e.g. a robot's Data), so no state is shared between threads.
+template <typename MakeScratch, typename Classify>
+EventCounts CountEvents(long long samples, std::uint64_t seed, MakeScratch make_scratch, Classify classify) {
+  return CountEventsByBlock(samples, seed, [&](CounterRng& rng, long long n, unsigned* events) {
+    auto scratch = make_scratch();
+    for (long long i = 0; i < n; ++i) events[i] = classify(rng, scratch);
+  });
 }
 
 // Calls block(first, last, rng) for every block of samples [first, last), blocks in

@@ -9,6 +9,7 @@ add_library(rehabopt_problems
   exoskeleton/shoulder_chain.cpp
   cable_robot/planar_cable_robot.cpp
   cable_robot/tension.cpp
+  cable_robot/four_cable_lanes.cpp
   cable_robot/gait.cpp)
 add_library(rehabopt::problems ALIAS rehabopt_problems)
 target_include_directories(rehabopt_problems PUBLIC ${PROJECT_SOURCE_DIR})
@@ -22,3 +23,6 @@ if(REHABOPT_WITH_CERES)
   target_link_libraries(rehabopt_problems PRIVATE Ceres::ceres)
   target_compile_definitions(rehabopt_problems PRIVATE REHABOPT_HAVE_CERES=1)
 endif()
+# std::sqrt without errno: the only difference is that a negative argument does not set
+# errno; it lets the lane loops of the 4-cable kernel vectorise.
+set_source_files_properties(cable_robot/four_cable_lanes.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)

@@ -108,7 +108,7 @@ grid_step = 50.0
 evaluator = "workspace_area"
 output = "closure_area_m2"
 sense = "maximize"
-samples = 50000
+samples = 200000
 [[solver]]
 backend = "grid"
 [[solver]]

@@ -7,6 +7,8 @@
 #include <numbers>
 #include <random>
 
+#include "evaluators/cable_robot/workspace_tests.hpp"
+#include "problems/cable_robot/four_cable_lanes.hpp"
 #include "problems/cable_robot/planar_cable_robot.hpp"
 #include "problems/cable_robot/small_qp.hpp"
 #include "problems/cable_robot/tension.hpp"
@@ -209,6 +211,86 @@ TEST(CableRobot, PaperTestIsTheSignOfEachCablesMoment) {
     }
     EXPECT_EQ(PaperControllable(m, d), same) << trial;
   }
+}
+
+// The 8-points-at-once kernel gives the one-pose functions' verdicts exactly, on the paper's
+// rectangle and on irregular layouts (one with a triangular frame: an anchor inside the
+// other three), at poses inside and outside the frame, with 1 to 4 wrenches.
+TEST(CableLanes, SameVerdictsAsOnePoseAtATime) {
+  Eigen::Matrix2Xd tri_a(2, 4), tri_p(2, 4), odd_a(2, 4), odd_p(2, 4);
+  tri_a << -1, 1, 0, 0.1, -0.8, -0.8, 1, -0.2;  // the fourth anchor lies inside the triangle
+  tri_p << -0.1, 0.1, 0.05, -0.05, -0.1, -0.1, 0.15, 0.12;
+  odd_a << -1.2, 0.9, 1.1, -0.7, -0.9, -1.1, 0.8, 1.0;
+  odd_p << -0.12, 0.1, 0.09, -0.1, -0.2, -0.25, 0.2, 0.25;
+  const CableRobotModel models[] = {CableRobotModel::Rectangle(1, 1, 0.1, 0.25, 10, 500),
+                                    CableRobotModel::Make(tri_a, tri_p, 5, 300), CableRobotModel::Make(odd_a, odd_p, 10, 500)};
+  ASSERT_EQ(models[1].hull_lines.cols(), 3);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.25, 1.25), angle(-0.6, 0.6), load(-60, 60);
+  constexpr int kLanes = FourCableLanes::kLanes;
+  for (const CableRobotModel& m : models) {
+    const FourCableLanes lanes(m);
+    CableRobotData d(m);
+    std::array<long long, 4> seen{};  // how often each verdict held where placed
+    long long placed_count = 0;
+    for (int group = 0; group < 3000; ++group) {
+      std::vector<Eigen::Vector3d> wrenches(1 + group % 4);
+      for (auto& w : wrenches) w = {load(rng), load(rng), 0.1 * load(rng)};
+      FourCableLanes::Lanes x, y, t;
+      for (int l = 0; l < kLanes; ++l) x[l] = u(rng), y[l] = u(rng), t[l] = angle(rng);
+      FourCableLanes::Verdicts v;
+      lanes.Test(x, y, t, wrenches, v);
+      for (int l = 0; l < kLanes; ++l) {
+        const bool placed = PlacePlatform(m, d, {x[l], y[l], t[l]});
+        ASSERT_EQ(v.placed[l] != 0, placed) << x[l] << ", " << y[l] << ", " << t[l];
+        if (!placed) continue;
+        ++placed_count;
+        bool feasible = true;
+        for (const auto& w : wrenches) feasible = feasible && TensionsFeasible(m, d, w);
+        ASSERT_EQ(v.paper[l] != 0, PaperControllable(m, d)) << x[l] << ", " << y[l] << ", " << t[l];
+        ASSERT_EQ(v.closure[l] != 0, WrenchClosure(m, d)) << x[l] << ", " << y[l] << ", " << t[l];
+        ASSERT_EQ(v.feasible[l] != 0, feasible) << x[l] << ", " << y[l] << ", " << t[l];
+        seen[0] += v.paper[l], seen[1] += v.closure[l], seen[2] += v.feasible[l], seen[3] += v.paper[l] != v.closure[l];
+      }
+    }
+    // Not a vacuous comparison: every verdict both held and failed somewhere.
+    EXPECT_GT(placed_count, 1000);
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_GT(seen[k], 0) << k;
+      EXPECT_LT(seen[k], placed_count) << k;
+    }
+  }
+  Eigen::Matrix2Xd five(2, 5);
+  five << -1, 1, 1, -1, 0, -1, -1, 1, 1, 1.2;
+  EXPECT_THROW(FourCableLanes(CableRobotModel::Make(five, 0.1 * five, 10, 500)), std::invalid_argument);
+}
+
+// The workspace sampler's blocks (8 points per kernel call, the tail of a block included)
+// give ClassifyPoint's and WrenchFeasible's events for the same random draws.
+TEST(CableLanes, SamplerBlocksMatchClassifyPoint) {
+  const CableRobotModel m = CableRobotModel::Rectangle(1, 1, 0.1, 0.25, 10, 500);
+  const WorkspaceSampler sampler(m);
+  const std::vector<double> thetas = Linspace(-5 * std::numbers::pi / 180, 5 * std::numbers::pi / 180, 5);
+  const std::vector<Eigen::Vector3d> wrenches{{20, 20, 2}, {-20, 20, -2}};
+  const Eigen::Vector2d lo(-1, -1), hi(1, 1);
+  constexpr long long n = 1003;
+  std::vector<unsigned> events(n), feasible(n);
+  std::vector<std::array<double, 2>> xy(n);
+  CounterRng rng(9, 0), again(9, 0), rng2(9, 1), again2(9, 1);
+  sampler.ClassifyBlock(rng, n, lo, hi, thetas, wrenches, events.data(), xy.data());
+  sampler.FeasibleBlock(rng2, n, {-1, 1}, {-1, 1}, {-0.1, 0.1}, wrenches, feasible.data());
+  CableRobotData d(m);
+  std::array<int, 4> bits{};
+  for (long long i = 0; i < n; ++i) {
+    const double x = again.Uniform(lo.x(), hi.x()), y = again.Uniform(lo.y(), hi.y());
+    ASSERT_EQ(xy[i][0], x);
+    ASSERT_EQ(xy[i][1], y);
+    ASSERT_EQ(events[i], ClassifyPoint(m, d, x, y, thetas, wrenches)) << i;
+    const double fx = again2.Uniform(-1, 1), fy = again2.Uniform(-1, 1), ft = again2.Uniform(-0.1, 0.1);
+    ASSERT_EQ(feasible[i], WrenchFeasible(m, d, {fx, fy, ft}, wrenches) ? 1u : 0u) << i;
+    for (int b = 0; b < 4; ++b) bits[b] += (events[i] >> b) & 1u;
+  }
+  for (int b = 0; b < 4; ++b) EXPECT_GT(bits[b], 0) << b;  // every event occurs
 }
 
 }  // namespace

@@ -24,7 +24,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 // A grid and then COBYLA over the cable robot's frame height b, each evaluation a
-// Monte-Carlo workspace (about 20 ms): slow enough to be stopped mid-way.
+// Monte-Carlo workspace (about 20 ms with 400,000 samples): slow enough to be stopped mid-way.
 std::string SlowStudy(int samples) {
   return R"([study]
 name = "record_slow"
@@ -74,7 +74,7 @@ class Record : public rehabopt_test::CliTest {
  protected:
   void SetUp() override {
     CliTest::SetUp();
-    study_ = Write("slow.toml", SlowStudy(100000));
+    study_ = Write("slow.toml", SlowStudy(400000));
   }
 
   // Starts `rehabopt run` into `results`, sends `signal` once `rows` evaluations are

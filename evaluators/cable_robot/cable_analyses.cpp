@@ -112,9 +112,9 @@ class Workspace final : public Analysis {
     const Eigen::Vector2d lo = m.hull.rowwise().minCoeff(), hi = m.hull.rowwise().maxCoeff();
     std::vector<std::array<double, 2>> xy(samples_);
     std::vector<unsigned> events(samples_);
-    ForEachSample(samples_, seed, [&] { return CableRobotData(m); }, [&](long long i, CounterRng& rng, CableRobotData& d) {
-      xy[i] = {rng.Uniform(lo.x(), hi.x()), rng.Uniform(lo.y(), hi.y())};
-      events[i] = ClassifyPoint(m, d, xy[i][0], xy[i][1], thetas, corners_);
+    const WorkspaceSampler sampler(m);
+    ForEachBlock(samples_, seed, [&](long long first, long long last, CounterRng& rng) {
+      sampler.ClassifyBlock(rng, last - first, lo, hi, thetas, corners_, events.data() + first, xy.data() + first);
     });
     AnalysisTable table{name, {"x_mm", "y_mm", "paper", "closure", "feasible"}, {}};
     std::array<long long, 6> hits{};  // paper, closure, feasible, disagree; then each way round

@@ -187,12 +187,10 @@ class Coverage final : public CableEvaluator {
 
  protected:
   EvalStatus Compute(const CableRobotModel& m, std::span<double> out) const override {
-    const EventCounts c = CountEvents(
-        samples_, seed_, [&] { return CableRobotData(m); },
-        [&](CounterRng& rng, CableRobotData& d) -> unsigned {
-          const Eigen::Vector3d pose(rng.Uniform(x_[0], x_[1]), rng.Uniform(y_[0], y_[1]), rng.Uniform(theta_[0], theta_[1]));
-          return WrenchFeasible(m, d, pose, corners_) ? 1u : 0u;
-        });
+    const WorkspaceSampler sampler(m);
+    const EventCounts c = CountEventsByBlock(samples_, seed_, [&](CounterRng& rng, long long n, unsigned* events) {
+      sampler.FeasibleBlock(rng, n, {x_[0], x_[1]}, {y_[0], y_[1]}, {theta_[0], theta_[1]}, corners_, events);
+    });
     out[0] = c.Fraction(0);
     out[1] = c.StandardError(0);
     return EvalStatus::Ok();
@@ -227,12 +225,10 @@ class WorkspaceArea final : public CableEvaluator {
   EvalStatus Compute(const CableRobotModel& m, std::span<double> out) const override {
     const Eigen::Vector2d lo = m.hull.rowwise().minCoeff(), hi = m.hull.rowwise().maxCoeff();
     const double box = (hi - lo).prod();
-    const EventCounts c = CountEvents(
-        samples_, seed_, [&] { return CableRobotData(m); },
-        [&](CounterRng& rng, CableRobotData& d) -> unsigned {
-          const double x = rng.Uniform(lo.x(), hi.x()), y = rng.Uniform(lo.y(), hi.y());
-          return ClassifyPoint(m, d, x, y, thetas_, corners_);
-        });
+    const WorkspaceSampler sampler(m);
+    const EventCounts c = CountEventsByBlock(samples_, seed_, [&](CounterRng& rng, long long n, unsigned* events) {
+      sampler.ClassifyBlock(rng, n, lo, hi, thetas_, corners_, events);
+    });
     for (int e = 0; e < 4; ++e) {  // event bits in order: paper, closure, feasible, disagree
       out[e] = box * c.Fraction(e);
       out[4 + e] = box * c.StandardError(e);
