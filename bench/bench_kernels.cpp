@@ -278,7 +278,8 @@ void BM_CableFeasibilityMonteCarlo(benchmark::State& state) {
   const cable_robot::WorkspaceSampler sampler(m);
   const std::vector<Eigen::Vector3d> w{{20, 20, 2}};
   for (auto _ : state) {
-    const EventCounts c = CountEventsByBlock(state.range(0), 1, [&](CounterRng& rng, long long n, unsigned* events) {
+    const EventCounts c = CountEventsInRanges(state.range(0), 1, cable_robot::WorkspaceSampler::kFeasibleDraws,
+                                              [&](CounterRng& rng, long long n, unsigned* events) {
       sampler.FeasibleBlock(rng, n, {-1, 1}, {-1, 1}, {0, 0}, w, events);
     });
     benchmark::DoNotOptimize(c.hits[0]);

@@ -16,12 +16,15 @@ namespace rehabopt {
 class CounterRng {
  public:
   CounterRng(std::uint64_t seed, std::uint64_t stream) : state_(Mix(seed ^ Mix(stream + 0x632be59bd9b4e019ULL))) {}
-  std::uint64_t Next() { return Mix(state_ += 0x9e3779b97f4a7c15ULL); }
+  std::uint64_t Next() { return Mix(state_ += kIncrement); }
+  // As if `draws` numbers had been drawn: the stream is a counter, so this is exact.
+  void Skip(std::uint64_t draws) { state_ += draws * kIncrement; }
   // Uniform in [0, 1) with 53 random bits.
   double Uniform() { return static_cast<double>(Next() >> 11) * 0x1.0p-53; }
   double Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
 
  private:
+  static constexpr std::uint64_t kIncrement = 0x9e3779b97f4a7c15ULL;
   static std::uint64_t Mix(std::uint64_t z) {
     z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
     z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
@@ -44,20 +47,51 @@ struct EventCounts {
 };
 
 inline constexpr long long kMonteCarloBlock = 4096;
+// Kernels that draw a fixed number of values per sample go to the threads in chunks of
+// this many samples: a chunk starts its block's stream where its first sample's draws begin,
+// so it sees the numbers the whole block would have given it. Finer than a block, so that
+// a few thousand samples still split evenly between the threads.
+inline constexpr long long kMonteCarloChunk = 512;
 
-// classify_block(rng, n, events) sets events[0..n) for the n samples of one block, drawing
-// them from rng in sample order (kernels that take several samples per call).
-template <typename ClassifyBlock>
-EventCounts CountEventsByBlock(long long samples, std::uint64_t seed, ClassifyBlock classify_block) {
-  const long long blocks = (samples + kMonteCarloBlock - 1) / kMonteCarloBlock;
-  EventCounts total = tbb::parallel_reduce(
-      tbb::blocked_range<long long>(0, blocks), EventCounts{},
-      [&](const tbb::blocked_range<long long>& range, EventCounts acc) {
+// The stream of sample `sample`'s block, skipped ahead to that sample's first draw.
+inline CounterRng StreamAt(std::uint64_t seed, long long sample, int draws_per_sample) {
+  const long long block = sample / kMonteCarloBlock;
+  CounterRng rng(seed, static_cast<std::uint64_t>(block));
+  rng.Skip(static_cast<std::uint64_t>((sample - block * kMonteCarloBlock) * draws_per_sample));
+  return rng;
+}
+
+// Calls range(first, last, rng) over [0, samples) in parallel, rng at sample `first`.
+// draws_per_sample > 0: every sample draws exactly that many numbers, and the ranges are
+// chunks; 0: the count varies, and the ranges are whole blocks.
+template <typename Range>
+void ForEachRange(long long samples, std::uint64_t seed, int draws_per_sample, Range range) {
+  const long long size = draws_per_sample > 0 ? kMonteCarloChunk : kMonteCarloBlock;
+  const long long pieces = (samples + size - 1) / size;
+  tbb::parallel_for(tbb::blocked_range<long long>(0, pieces), [&](const tbb::blocked_range<long long>& r) {
+    for (long long c = r.begin(); c != r.end(); ++c) {
+      CounterRng rng = StreamAt(seed, c * size, draws_per_sample);
+      range(c * size, std::min(samples, (c + 1) * size), rng);
+    }
+  });
+}
+
+// classify_range(rng, n, events) sets events[0..n) for n consecutive samples, drawing them
+// from rng in sample order (kernels that take several samples per call); draws_per_sample
+// as for ForEachRange.
+template <typename ClassifyRange>
+EventCounts CountEventsInRanges(long long samples, std::uint64_t seed, int draws_per_sample,
+                                ClassifyRange classify_range) {
+  const long long size = draws_per_sample > 0 ? kMonteCarloChunk : kMonteCarloBlock;
+  const long long pieces = (samples + size - 1) / size;
+  return tbb::parallel_reduce(
+      tbb::blocked_range<long long>(0, pieces), EventCounts{},
+      [&](const tbb::blocked_range<long long>& r, EventCounts acc) {
         std::array<unsigned, kMonteCarloBlock> events;
-        for (long long b = range.begin(); b != range.end(); ++b) {
-          CounterRng rng(seed, static_cast<std::uint64_t>(b));
-          const long long n = std::min(kMonteCarloBlock, samples - b * kMonteCarloBlock);
-          classify_block(rng, n, events.data());
+        for (long long c = r.begin(); c != r.end(); ++c) {
+          CounterRng rng = StreamAt(seed, c * size, draws_per_sample);
+          const long long n = std::min(size, samples - c * size);
+          classify_range(rng, n, events.data());
           for (long long i = 0; i < n; ++i) {
             for (int e = 0; e < 8; ++e) acc.hits[e] += (events[i] >> e) & 1u;
           }
@@ -70,29 +104,15 @@ EventCounts CountEventsByBlock(long long samples, std::uint64_t seed, ClassifyBl
         for (int e = 0; e < 8; ++e) a.hits[e] += b.hits[e];
         return a;
       });
-  return total;
 }
 
 // classify(rng, scratch) -> bit mask of the events of one sample. make_scratch() builds
 // the per-block scratch (e.g. a robot's Data), so no state is shared between threads.
 template <typename MakeScratch, typename Classify>
 EventCounts CountEvents(long long samples, std::uint64_t seed, MakeScratch make_scratch, Classify classify) {
-  return CountEventsByBlock(samples, seed, [&](CounterRng& rng, long long n, unsigned* events) {
+  return CountEventsInRanges(samples, seed, 0, [&](CounterRng& rng, long long n, unsigned* events) {
     auto scratch = make_scratch();
     for (long long i = 0; i < n; ++i) events[i] = classify(rng, scratch);
-  });
-}
-
-// Calls block(first, last, rng) for every block of samples [first, last), blocks in
-// parallel, each with its own random stream: for kernels that take samples several at a time.
-template <typename Block>
-void ForEachBlock(long long samples, std::uint64_t seed, Block block) {
-  const long long blocks = (samples + kMonteCarloBlock - 1) / kMonteCarloBlock;
-  tbb::parallel_for(tbb::blocked_range<long long>(0, blocks), [&](const tbb::blocked_range<long long>& range) {
-    for (long long b = range.begin(); b != range.end(); ++b) {
-      CounterRng rng(seed, static_cast<std::uint64_t>(b));
-      block(b * kMonteCarloBlock, std::min(samples, (b + 1) * kMonteCarloBlock), rng);
-    }
   });
 }
 
@@ -100,7 +120,7 @@ void ForEachBlock(long long samples, std::uint64_t seed, Block block) {
 // sees the same random numbers, so per-sample results (stored by index) are reproducible.
 template <typename MakeScratch, typename Sample>
 void ForEachSample(long long samples, std::uint64_t seed, MakeScratch make_scratch, Sample sample) {
-  ForEachBlock(samples, seed, [&](long long first, long long last, CounterRng& rng) {
+  ForEachRange(samples, seed, 0, [&](long long first, long long last, CounterRng& rng) {
     auto scratch = make_scratch();
     for (long long i = first; i < last; ++i) sample(i, rng, scratch);
   });

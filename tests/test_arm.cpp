@@ -13,6 +13,8 @@
 #include <tuple>
 
 #include "evaluators/analysis.hpp"
+#include "evaluators/exoskeleton/arm_analyses.hpp"
+#include "evaluators/monte_carlo.hpp"
 #include "evaluators/registry.hpp"
 #include "problems/common/fast_sincos.hpp"
 #include "problems/common/mobility.hpp"
@@ -489,5 +491,34 @@ TEST(FastSinCos, AgreesWithTheStandardLibrary) {
     EXPECT_NEAR(c, std::cos(x), 2.3e-16);
   }
 }
+// The Monte-Carlo workspace goes to the threads in chunks of 512 samples, each starting its
+// block's stream at its first sample (7 draws per sample): the same handles as drawing each
+// block from its start, one sample after the other, with the one-posture kinematics.
+TEST(MonteCarlo, ChunkedWorkspaceEqualsBlockBySampleOrder) {
+  exoskeleton::ArmDimensions d;
+  d.shoulder_offset = 0.15, d.clavicle = 0.15, d.link_angle = std::numbers::pi / 2, d.upper_arm = 0.3215;
+  d.forearm = 0.2435, d.elbow_offset = 0.05, d.handle = -0.08;
+  constexpr long long n = 10000;  // two whole blocks and part of a third
+  const std::vector<Eigen::Vector3d> chunked = exoskeleton::SampleHandleWorkspace(d, n, 3);
+  const exoskeleton::ArmHandleKinematics fk(d);
+  for (long long b = 0; b * kMonteCarloBlock < n; ++b) {
+    CounterRng rng(3, static_cast<std::uint64_t>(b));
+    for (long long i = b * kMonteCarloBlock; i < std::min(n, (b + 1) * kMonteCarloBlock); ++i) {
+      exoskeleton::ArmJoints q;
+      for (int j = 0; j < exoskeleton::kArmJoints; ++j) {
+        const exoskeleton::AnatomicalJoint& a = exoskeleton::ArmJointTable()[j];
+        q[j] = (a.zero + a.lower) + (a.upper - a.lower) * rng.Uniform();
+      }
+      const Eigen::Vector3d p = fk.HandlePosition(q);
+      ASSERT_EQ(chunked[i], p) << i;
+    }
+  }
+  // And a skip ahead is exact: Skip(k) then a draw equals the k+1-th draw.
+  CounterRng a(5, 2), b(5, 2);
+  for (int k = 0; k < 37; ++k) a.Next();
+  b.Skip(37);
+  EXPECT_EQ(a.Next(), b.Next());
+}
+
 }  // namespace
 }  // namespace rehabopt

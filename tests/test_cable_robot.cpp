@@ -293,5 +293,31 @@ TEST(CableLanes, SamplerBlocksMatchClassifyPoint) {
   for (int b = 0; b < 4; ++b) EXPECT_GT(bits[b], 0) << b;  // every event occurs
 }
 
+// The samplers' chunks (512 samples, each starting its block's stream at its first sample)
+// give the events of drawing each block from its start, one sample after the other.
+TEST(CableLanes, ChunkedSamplingEqualsBlockBySampleOrder) {
+  const CableRobotModel m = CableRobotModel::Rectangle(1, 1, 0.1, 0.25, 10, 500);
+  const WorkspaceSampler sampler(m);
+  const std::vector<double> thetas{-0.05, 0.0, 0.05};
+  const std::vector<Eigen::Vector3d> wrenches{{20, 20, 2}};
+  const Eigen::Vector2d lo(-1, -1), hi(1, 1);
+  constexpr long long n = 10000;
+  std::vector<unsigned> classified(n), feasible(n), reference(n), reference_feasible(n);
+  ForEachRange(n, 4, WorkspaceSampler::kClassifyDraws, [&](long long first, long long last, CounterRng& rng) {
+    sampler.ClassifyBlock(rng, last - first, lo, hi, thetas, wrenches, classified.data() + first);
+  });
+  ForEachRange(n, 4, WorkspaceSampler::kFeasibleDraws, [&](long long first, long long last, CounterRng& rng) {
+    sampler.FeasibleBlock(rng, last - first, {-1, 1}, {-1, 1}, {-0.1, 0.1}, wrenches, feasible.data() + first);
+  });
+  for (long long b = 0; b * kMonteCarloBlock < n; ++b) {
+    const long long first = b * kMonteCarloBlock, count = std::min(kMonteCarloBlock, n - first);
+    CounterRng r1(4, static_cast<std::uint64_t>(b)), r2(4, static_cast<std::uint64_t>(b));
+    sampler.ClassifyBlock(r1, count, lo, hi, thetas, wrenches, reference.data() + first);
+    sampler.FeasibleBlock(r2, count, {-1, 1}, {-1, 1}, {-0.1, 0.1}, wrenches, reference_feasible.data() + first);
+  }
+  EXPECT_EQ(classified, reference);
+  EXPECT_EQ(feasible, reference_feasible);
+}
+
 }  // namespace
 }  // namespace rehabopt::cable_robot

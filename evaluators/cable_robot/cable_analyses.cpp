@@ -113,7 +113,7 @@ class Workspace final : public Analysis {
     std::vector<std::array<double, 2>> xy(samples_);
     std::vector<unsigned> events(samples_);
     const WorkspaceSampler sampler(m);
-    ForEachBlock(samples_, seed, [&](long long first, long long last, CounterRng& rng) {
+    ForEachRange(samples_, seed, WorkspaceSampler::kClassifyDraws, [&](long long first, long long last, CounterRng& rng) {
       sampler.ClassifyBlock(rng, last - first, lo, hi, thetas, corners_, events.data() + first, xy.data() + first);
     });
     AnalysisTable table{name, {"x_mm", "y_mm", "paper", "closure", "feasible"}, {}};

@@ -188,7 +188,8 @@ class Coverage final : public CableEvaluator {
  protected:
   EvalStatus Compute(const CableRobotModel& m, std::span<double> out) const override {
     const WorkspaceSampler sampler(m);
-    const EventCounts c = CountEventsByBlock(samples_, seed_, [&](CounterRng& rng, long long n, unsigned* events) {
+    const EventCounts c = CountEventsInRanges(samples_, seed_, WorkspaceSampler::kFeasibleDraws,
+                                              [&](CounterRng& rng, long long n, unsigned* events) {
       sampler.FeasibleBlock(rng, n, {x_[0], x_[1]}, {y_[0], y_[1]}, {theta_[0], theta_[1]}, corners_, events);
     });
     out[0] = c.Fraction(0);
@@ -226,7 +227,8 @@ class WorkspaceArea final : public CableEvaluator {
     const Eigen::Vector2d lo = m.hull.rowwise().minCoeff(), hi = m.hull.rowwise().maxCoeff();
     const double box = (hi - lo).prod();
     const WorkspaceSampler sampler(m);
-    const EventCounts c = CountEventsByBlock(samples_, seed_, [&](CounterRng& rng, long long n, unsigned* events) {
+    const EventCounts c = CountEventsInRanges(samples_, seed_, WorkspaceSampler::kClassifyDraws,
+                                              [&](CounterRng& rng, long long n, unsigned* events) {
       sampler.ClassifyBlock(rng, n, lo, hi, thetas_, corners_, events);
     });
     for (int e = 0; e < 4; ++e) {  // event bits in order: paper, closure, feasible, disagree

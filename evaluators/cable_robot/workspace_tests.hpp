@@ -33,6 +33,8 @@ unsigned ClassifyPoint(const CableRobotModel& m, CableRobotData& d, double x, do
 class WorkspaceSampler {
  public:
   explicit WorkspaceSampler(const CableRobotModel& m);
+  // Random numbers each sample draws (for ForEachRange / CountEventsInRanges).
+  static constexpr int kClassifyDraws = 2, kFeasibleDraws = 3;
 
   // ClassifyPoint's events of n points uniform in [lo, hi] (x and y); their coordinates
   // into xy when it is given.

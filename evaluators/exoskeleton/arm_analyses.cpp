@@ -355,7 +355,8 @@ class HandleSampler {
       lo_[j] = a.zero + a.lower, width_[j] = a.upper - a.lower;
     }
   }
-  // Calls f(index, handle) for samples [first, last) of one block, kLanes postures per call
+  static constexpr int kDraws = kArmJoints;  // random numbers per sample
+  // Calls f(index, handle) for samples [first, last), rng at sample first, kLanes postures per call
   // of the vectorised kinematics; each sample draws its joints in joint order, as one at a
   // time would.
   template <typename F>
@@ -382,7 +383,7 @@ class HandleSampler {
 std::vector<Eigen::Vector3d> SampleHandleWorkspace(const ArmDimensions& dims, long long samples, std::uint64_t seed) {
   const HandleSampler sampler(dims);
   std::vector<Eigen::Vector3d> handle(samples);
-  ForEachBlock(samples, seed, [&](long long first, long long last, CounterRng& rng) {
+  ForEachRange(samples, seed, HandleSampler::kDraws, [&](long long first, long long last, CounterRng& rng) {
     sampler.Block(rng, first, last, [&](long long i, const Eigen::Vector3d& p) { handle[i] = p; });
   });
   return handle;
@@ -390,14 +391,15 @@ std::vector<Eigen::Vector3d> SampleHandleWorkspace(const ArmDimensions& dims, lo
 
 HandleBox HandleWorkspaceBox(const ArmDimensions& dims, long long samples, std::uint64_t seed) {
   const HandleSampler sampler(dims);
-  const long long blocks = (samples + kMonteCarloBlock - 1) / kMonteCarloBlock;
+  const long long chunks = (samples + kMonteCarloChunk - 1) / kMonteCarloChunk;
   const HandleBox empty{Eigen::Vector3d::Constant(INFINITY), Eigen::Vector3d::Constant(-INFINITY)};
   return tbb::parallel_reduce(
-      tbb::blocked_range<long long>(0, blocks), empty,
+      tbb::blocked_range<long long>(0, chunks), empty,
       [&](const tbb::blocked_range<long long>& r, HandleBox box) {
-        for (long long b = r.begin(); b != r.end(); ++b) {
-          CounterRng rng(seed, static_cast<std::uint64_t>(b));
-          sampler.Block(rng, b * kMonteCarloBlock, std::min(samples, (b + 1) * kMonteCarloBlock),
+        for (long long c = r.begin(); c != r.end(); ++c) {
+          const long long first = c * kMonteCarloChunk;
+          CounterRng rng = StreamAt(seed, first, HandleSampler::kDraws);
+          sampler.Block(rng, first, std::min(samples, first + kMonteCarloChunk),
                         [&](long long, const Eigen::Vector3d& p) { box.lo = box.lo.cwiseMin(p), box.hi = box.hi.cwiseMax(p); });
         }
         return box;
