@@ -40,7 +40,9 @@ std::string Progress::Line(long long done, double seconds) const {
     const double share = std::min(1.0, static_cast<double>(done) / static_cast<double>(total_));
     if (mode_ == Mode::kTerminal) {
       const int width = 24, filled = static_cast<int>(std::lround(share * width));
-      line += "[" + std::string(filled, '#') + std::string(width - filled, '.') + "] ";
+      line += '[';
+      line.append(filled, '#').append(width - filled, '.');
+      line += "] ";
     }
     std::snprintf(buf, sizeof buf, "%lld/%lld evaluations (%.0f %%)", done, total_, 100 * share);
   } else if (total_ > 0) {

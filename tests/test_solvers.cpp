@@ -720,7 +720,9 @@ TEST(Solvers, RetriesEvaluateAFailedPointAgain) {
   EXPECT_EQ(once.termination, Termination::kAllPointsEvaluated);
   for (const Evaluation& e : once.history) {
     EXPECT_FALSE(e.value.status.ok());
-    if (e.x[0] <= 0.75) EXPECT_EQ(e.value.status.message, "transient: first try fails");
+    if (e.x[0] <= 0.75) {
+      EXPECT_EQ(e.value.status.message, "transient: first try fails");
+    }
   }
   // Under abort the exception ends the run with its message.
   calls.clear();

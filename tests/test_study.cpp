@@ -410,7 +410,9 @@ backend = "nlopt:LN_COBYLA"
     } catch (const StudyError& e) {
       ASSERT_EQ(e.issues().size(), 1u) << e.what();
       const std::string& m = e.issues()[0];
-      if (line > 0) EXPECT_EQ(m.rfind("s.toml:" + std::to_string(line) + ":", 0), 0u) << m;
+      if (line > 0) {
+        EXPECT_EQ(m.rfind("s.toml:" + std::to_string(line) + ":", 0), 0u) << m;
+      }
       for (const auto& part : parts) EXPECT_NE(m.find(part), std::string::npos) << "'" << part << "' not in: " << m;
     }
   };
