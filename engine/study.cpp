@@ -706,7 +706,11 @@ class StudyBuilder {
       run.local = r_.String(t, "local", what, false).value_or("");
       run.starts = r_.String(t, "starts", what, false).value_or(run.starts);
       run.merge_tolerance = r_.Number(t, "merge_tolerance", what, false).value_or(run.merge_tolerance);
-      if (auto file = r_.String(t, "points_file", what, false)) ReadPointsFile(*file, t.get("points_file")->source(), run);
+      std::optional<std::filesystem::path> points_path;
+      if (auto file = r_.String(t, "points_file", what, false)) {
+        points_path = std::filesystem::path(s_.file).parent_path() / *file;
+        ReadPointsFile(*file, *points_path, t.get("points_file")->source(), run);
+      }
       o.seed = s_.seed;
       std::string why;
       if (!o.IsValid(&why)) r_.Error(t.source(), what + ": " + why);
@@ -724,6 +728,8 @@ class StudyBuilder {
         rt->insert_or_assign("evaluation_retries", static_cast<std::int64_t>(o.evaluation_retries));
         rt->insert_or_assign("finite_difference",
                              o.finite_difference == SolverOptions::FiniteDifference::kForward ? "forward" : "central");
+        // Absolute in the resolved study, which is read from the results folder on resume.
+        if (points_path) rt->insert_or_assign("points_file", std::filesystem::absolute(*points_path).lexically_normal().string());
         const std::string& sampler = run.backend == "multistart" ? run.starts : run.backend;
         if (sampler == "grid") rt->insert_or_assign("grid_points", static_cast<std::int64_t>(run.grid_points));
         if (sampler == "lhs" || sampler == "sobol" || run.backend == "multistart") {
@@ -764,8 +770,9 @@ class StudyBuilder {
 
   // A CSV file (relative to the study file) whose header names the design variables as
   // the study writes them, one design per row, in those units.
-  void ReadPointsFile(const std::string& file, const toml::source_region& at, SolverRun& run) {
-    const std::filesystem::path path = std::filesystem::path(s_.file).parent_path() / file;
+  // `path`: `file` as written, relative to the study file's folder.
+  void ReadPointsFile(const std::string& file, const std::filesystem::path& path, const toml::source_region& at,
+                      SolverRun& run) {
     std::ifstream in(path);
     if (!in) {
       r_.Error(at, "points_file '" + file + "': cannot open " + path.string());

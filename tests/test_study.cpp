@@ -9,6 +9,7 @@
 #include <numbers>
 #include <regex>
 #include <set>
+#include <sstream>
 
 #include "engine/study.hpp"
 
@@ -218,6 +219,13 @@ TEST(Study, PointsFileIsReadInTheStudyUnits) {
   ASSERT_EQ(s.solvers[0].points.rows(), 2);
   EXPECT_DOUBLE_EQ(s.solvers[0].points(0, 0), 30 * kDeg);  // alpha, whatever the column order
   EXPECT_DOUBLE_EQ(s.solvers[0].points(1, 1), 10 * kDeg);
+  // The resolved study names the file absolutely: it still loads from the results folder.
+  EXPECT_EQ(s.resolved["solver"]["points_file"].value<std::string>(), (dir / "p.csv").string());
+  std::ostringstream resolved;
+  resolved << s.resolved;
+  std::filesystem::create_directories(dir / "results");
+  EXPECT_EQ(ParseStudy(resolved.str(), (dir / "results" / "study.resolved.toml").string()).solvers[0].points,
+            s.solvers[0].points);
   try {
     ParseStudy(Replace(text, "p.csv", "bad.csv"), (dir / "s.toml").string());
     FAIL();
