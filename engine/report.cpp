@@ -357,9 +357,11 @@ void DesignMaps(Html& h, const StudyResults& s) {
       const double y = y_is_objective ? p.value("objective", NAN) : p["design"].value(yn, NAN);
       plot.Add(p["label"], {{x, y}}, {ref ? Marker::kDiamond : Marker::kStar, ref ? kReference : kOptimum, ref ? 7.0 : 9.0});
     }
+    // The bounds, and 3 % beyond them so that an optimum on a bound stays visible.
     for (const json& d : vars) {
-      if (d["name"] == xn) plot.XRange(d["lower"], d["upper"]);
-      if (!y_is_objective && d["name"] == yn) plot.YRange(d["lower"], d["upper"]);
+      const double lo = d["lower"], hi = d["upper"], pad = 0.03 * (hi - lo);
+      if (d["name"] == xn) plot.XRange(lo - pad, hi + pad);
+      if (!y_is_objective && d["name"] == yn) plot.YRange(lo - pad, hi + pad);
     }
     h.Figure(plot, y_is_objective ? "The objective at every evaluated design; stars: each run's best, diamond: the "
                                     "reference."
