@@ -1,8 +1,10 @@
 #include "engine/study.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -1014,11 +1016,14 @@ class StudyBuilder {
 struct SweepAxis {
   std::string key;
   std::vector<double> values;
+  // A valid value to check the rest of the study with when the sweep has errors: the first
+  // value in range, or the parameter's lower bound; none for a key that is no parameter.
+  std::optional<double> probe;
 };
 
 // A swept key must be a parameter of the problem, in its unit and physical range; said
 // here, at the [sweep] line, rather than once per expanded study.
-void CheckSweptParameter(Reader& r, const toml::table& root, const toml::source_region& at, const SweepAxis& axis) {
+void CheckSweptParameter(Reader& r, const toml::table& root, const toml::source_region& at, SweepAxis& axis) {
   const toml::table* problem = root.get_as<toml::table>("problem");
   const toml::node* kind = problem ? problem->get("kind") : nullptr;
   const ProblemSpec* spec = kind && kind->is_string() ? FindProblem(*kind->value<std::string>()) : nullptr;
@@ -1042,8 +1047,11 @@ void CheckSweptParameter(Reader& r, const toml::table& root, const toml::source_
     if (si < p.lower - 1e-12 || si > p.upper + 1e-12) {
       r.Error(at, "[sweep]: '" + axis.key + "' = " + Num(v) + " is outside the range of " + p.name + ", [" +
                       Num(p.lower / un.unit.to_si) + ", " + Num(p.upper / un.unit.to_si) + "]");
+    } else if (!axis.probe) {
+      axis.probe = v;
     }
   }
+  if (!axis.probe) axis.probe = p.lower / un.unit.to_si;
 }
 
 std::vector<SweepAxis> ReadSweep(Reader& r, const toml::table& root) {
@@ -1055,7 +1063,7 @@ std::vector<SweepAxis> ReadSweep(Reader& r, const toml::table& root) {
   for (auto&& [key, node] : *sweep) {
     const std::string k(key.str());
     const std::string what = "[sweep] " + k;
-    SweepAxis axis{k, {}};
+    SweepAxis axis{k, {}, std::nullopt};
     if (problem && problem->contains(k)) {
       r.Error(key.source(), what + ": '" + k + "' is also set in [problem]; a swept parameter takes its values from [sweep] only");
     }
@@ -1119,7 +1127,22 @@ std::vector<Study> ParseStudies(std::string_view text, const std::string& file_n
     throw StudyError(reader.issues());
   }
   const std::vector<SweepAxis> axes = ReadSweep(reader, root);
-  if (!reader.issues().empty()) throw StudyError(reader.issues());
+  if (!reader.issues().empty()) {
+    // Every error of the file at once: the rest of the study too, checked at valid values.
+    root.erase("sweep");
+    if (toml::table* problem = root.get_as<toml::table>("problem")) {
+      for (const SweepAxis& a : axes) {
+        if (a.probe && !problem->contains(a.key)) problem->insert_or_assign(a.key, *a.probe);
+      }
+    }
+    std::vector<std::string> issues = reader.issues();
+    Reader rest(file_name);
+    Build(rest, root, file_name);
+    for (const auto& issue : rest.issues()) {
+      if (std::find(issues.begin(), issues.end(), issue) == issues.end()) issues.push_back(issue);
+    }
+    throw StudyError(issues, 0);
+  }
   if (axes.empty()) {
     Study s = Build(reader, root, file_name);
     if (!reader.issues().empty()) throw StudyError(reader.issues(), reader.unavailable());

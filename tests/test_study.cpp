@@ -416,7 +416,7 @@ backend = "nlopt:LN_COBYLA"
       ParseStudies(Replace(cable, from, to), "s.toml");
       ADD_FAILURE() << "no error for " << to;
     } catch (const StudyError& e) {
-      ASSERT_EQ(e.issues().size(), 1u) << e.what();
+      ASSERT_GE(e.issues().size(), 1u);  // the first names the sweep; consequences may follow
       const std::string& m = e.issues()[0];
       if (line > 0) {
         EXPECT_EQ(m.rfind("s.toml:" + std::to_string(line) + ":", 0), 0u) << m;
@@ -434,6 +434,16 @@ backend = "nlopt:LN_COBYLA"
   sweep_error("b_mm = [800.0, 1000.0]", "b_mm = [800.0, -5.0]", 9, {"'b_mm' = -5 is outside the range of b"});
   sweep_error("b_mm = [800.0, 1000.0]", "q_mm = [800.0]", 9, {"'q_mm' is not a parameter", "b_mm or b_m"});
   sweep_error("b_mm = [800.0, 1000.0]", "b_deg = [800.0]", 9, {"'b' is length", "b_mm or b_m"});
+  // A bad sweep does not hide the file's other errors: they are all reported at once.
+  try {
+    ParseStudies(Replace(Replace(cable, "b_mm = [800.0, 1000.0]", "b_mm = [800.0, -5.0]"), "sense = \"minimize\"\n", ""),
+                 "s.toml");
+    ADD_FAILURE() << "no error";
+  } catch (const StudyError& e) {
+    ASSERT_EQ(e.issues().size(), 2u) << e.what();
+    EXPECT_NE(e.issues()[0].find("'b_mm' = -5 is outside"), std::string::npos) << e.issues()[0];
+    EXPECT_NE(e.issues()[1].find("missing key 'sense' in [objective]"), std::string::npos) << e.issues()[1];
+  }
   // Errors of the study itself are said once, with the study they were found in.
   sweep_error("sense = \"minimize\"", "sense = \"least\"", 18, {"\"minimize\" or \"maximize\"", "(in study c.b_mm-800.f_mm-150)"});
 }
