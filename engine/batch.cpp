@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "engine/record.hpp"
+#include "engine/report.hpp"
 #include "engine/run.hpp"
 #include "engine/study.hpp"
 #include "solvers/solver.hpp"
@@ -284,6 +285,9 @@ BatchOutcome RunBatch(const BatchOptions& o) {
   sigaction(SIGTERM, &old_term, nullptr);
 
   WriteAtomically(out.dir / "batch.md", "# Batch " + out.dir.filename().string() + "\n\n" + BatchTable(m, true));
+  bool any_finished = false;
+  for (const json& e : entries) any_finished = any_finished || fs::exists(fs::path(e["results_dir"].get<std::string>()) / "summary.json");
+  if (any_finished) WriteReport({out.dir}, out.dir / "report.html", false);  // the studies side by side
   bool interrupted = false, internal = false, failed = false, infeasible = false, bad = false;
   for (const json& e : entries) {
     const int code = e.value("exit_code", kExitInterrupted);

@@ -587,9 +587,35 @@ document.addEventListener('DOMContentLoaded', function () {
 </script>
 )";
 
+
+// The results folders a folder stands for: itself, or a batch folder's finished studies.
+std::vector<fs::path> Expand(const std::vector<fs::path>& dirs) {
+  std::vector<fs::path> out;
+  for (const auto& d : dirs) {
+    if (!fs::exists(d / "batch.json")) {
+      out.push_back(d);
+      continue;
+    }
+    std::ifstream in(d / "batch.json");
+    json manifest;
+    try {
+      manifest = json::parse(in);
+    } catch (const json::exception& e) {
+      throw RecordError((d / "batch.json").string() + ": not valid JSON: " + e.what());
+    }
+    for (const json& e : manifest.value("entries", json::array())) {
+      const fs::path results = e.value("results_dir", std::string());
+      if (fs::exists(results / "summary.json")) out.push_back(results);
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
-Report MakeReport(const std::vector<fs::path>& dirs) {
+Report MakeReport(const std::vector<fs::path>& requested) {
+  const std::vector<fs::path> dirs = Expand(requested);
+  if (dirs.empty()) throw RecordError("no finished study in the folders given");
   std::vector<StudyResults> studies;
   for (const auto& d : dirs) studies.push_back(Load(d));
   Html h;

@@ -19,7 +19,8 @@ struct Report {
   std::string markdown;
 };
 
-// Throws RecordError when a folder has no summary.json (a run that did not finish).
+// A batch folder (with batch.json) stands for its finished studies. Throws RecordError when
+// a folder has no summary.json (a run that did not finish).
 Report MakeReport(const std::vector<std::filesystem::path>& results_dirs);
 
 // Writes `html_file` and, with `markdown`, the Markdown next to it (same name, .md).

@@ -21,6 +21,11 @@ for study in "$src"/studies/*.toml; do
   if grep -q '^\[sweep\]' "$study"; then
     "$cli" batch "$study" --output-dir "$work/results" >"$work/$name.out" 2>"$work/$name.err" || fail "$name: batch failed"
     dirs=$(find "$work/results" -mindepth 2 -maxdepth 2 -type d -path "*/$name.*/*")
+    # The batch's own report puts the sweep's studies side by side.
+    batch_report=$(find "$work/results/batch" -name report.html | head -1)
+    [[ -n $batch_report ]] || fail "$name: the batch wrote no report.html"
+    "$check" "$batch_report" || fail "$name: the batch report did not render"
+    grep -q 'Optimal geometries compared with the published ones' "$batch_report" || fail "$name: no comparison in the batch report"
   else
     "$cli" run "$study" --output-dir "$work/results" --progress off >"$work/$name.out" 2>"$work/$name.err" ||
       fail "$name: run failed ($(tail -1 "$work/$name.err"))"

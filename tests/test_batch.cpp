@@ -47,7 +47,8 @@ TEST_F(Batch, TwoJobsGiveTheOptimaOfRunningOneByOne) {
   ASSERT_EQ(Exit("batch " + sweep + " " + target + " --jobs 2 --threads 1 --output-dir " + (dir_ / "batch").string()),
             0)
       << LastErr();
-  const json manifest = ReadJson(BatchFolder() / "batch.json");
+  const fs::path folder = BatchFolder();
+  const json manifest = ReadJson(folder / "batch.json");
   ASSERT_EQ(manifest["entries"].size(), 4u);  // three frame heights and the GH study
   EXPECT_EQ(manifest["jobs"], 2);
   EXPECT_EQ(manifest["threads_per_study"], 1);
@@ -66,6 +67,10 @@ TEST_F(Batch, TwoJobsGiveTheOptimaOfRunningOneByOne) {
     EXPECT_EQ(single["study"]["name"], e["name"]);
     EXPECT_EQ(Optima(single), Optima(batched)) << e["name"];
   }
+  // The batch's report (the studies side by side), also made from the batch folder on demand.
+  EXPECT_TRUE(fs::exists(folder / "report.html"));
+  ASSERT_EQ(Exit("report " + folder.string() + " --output " + (dir_ / "again.html").string()), 0) << LastErr();
+  EXPECT_NE(rehabopt_test::Slurp(dir_ / "again.html").find("cable_attachment_sweep.b_mm-800"), std::string::npos);
   // The comparison names the swept values and the optimum of each.
   EXPECT_NE(table.find("cable_attachment_sweep.b_mm-600"), std::string::npos) << table;
   EXPECT_NE(table.find("33.3196"), std::string::npos) << table;  // the GH target's optimum, alpha
