@@ -23,6 +23,7 @@
 #include "evaluators/cable_robot/workspace_tests.hpp"
 #include "evaluators/exoskeleton/arm_analyses.hpp"
 #include "evaluators/monte_carlo.hpp"
+#include "evaluators/registry.hpp"
 #include "problems/cable_robot/four_cable_lanes.hpp"
 #include "problems/cable_robot/tension.hpp"
 #include "problems/exoskeleton/arm.hpp"
@@ -205,6 +206,25 @@ BENCHMARK(BM_ArmWorkspaceMonteCarlo)
     ->ArgsProduct({{10000, 100000, 1000000, 10000000}, {1, 2}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+// One evaluation of the workspace_coverage evaluator at its default (study) settings, 4096
+// postures with a Jacobian and its singular values for those inside the ranges, at the
+// dimensions of exo_workspace.toml; range(0) threads.
+void BM_WorkspaceCoverageEvaluation(benchmark::State& state) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, state.range(0));
+  const EvaluatorSpec* spec = FindEvaluator("workspace_coverage");
+  const auto evaluator = spec->make(spec->Defaults());
+  const ArmDimensions d = StudyArm();
+  const std::vector<double> p{d.base_height, d.shoulder_offset, d.clavicle, d.link_angle, d.gh_height,
+                              d.upper_arm,   d.forearm,         d.elbow_offset, d.forearm_slider, d.handle};
+  std::vector<double> out(evaluator->num_outputs());
+  for (auto _ : state) {
+    if (!evaluator->Eval(p, out).ok()) state.SkipWithError("evaluation failed");
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.counters["fraction"] = out[0];
+}
+BENCHMARK(BM_WorkspaceCoverageEvaluation)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The paper's cable robot, per pose.
 cable_robot::CableRobotModel PaperCable() { return cable_robot::CableRobotModel::Rectangle(1, 1, 0.1, 0.25, 10, 500); }

@@ -27,7 +27,9 @@ class WorkspaceCoverage final : public Evaluator {
   EvalStatus DoEval(std::span<const double> p, std::span<double> out) const override {
     const ArmDimensions dims = ArmFrom(p);
     const double length = dims.upper_arm + dims.forearm;
-    const EventCounts c = CountEvents(samples_, seed_, [] { return ArmPose{}; }, [&](CounterRng& rng, ArmPose& pose) -> unsigned {
+    // Every sample draws its 7 joints, inside the ranges or not: a fixed count, so the
+    // samples go to the threads in chunks (the same numbers as block by block).
+    auto classify = [&](CounterRng& rng, ArmPose& pose) -> unsigned {
       ArmJoints q;
       bool inside = true;
       for (int j = 0; j < kArmJoints; ++j) {
@@ -41,6 +43,10 @@ class WorkspaceCoverage final : public Evaluator {
       Eigen::Matrix<double, 6, kArmJoints> j = ArmJacobian(pose);
       j.topRows<3>() /= length;
       return 2u | (Dexterity(j).manipulability >= threshold_ ? 1u : 0u);
+    };
+    const EventCounts c = CountEventsInRanges(samples_, seed_, kArmJoints, [&](CounterRng& rng, long long n, unsigned* events) {
+      ArmPose pose;
+      for (long long i = 0; i < n; ++i) events[i] = classify(rng, pose);
     });
     out[0] = c.Fraction(0);
     out[1] = c.StandardError(0);
