@@ -435,7 +435,6 @@ json StudyHeaderJson(const Study& study, int threads, const std::string& started
   return summary;
 }
 
-
 // How many evaluations a run makes (sampling), or its budget (optimisers; 0: none).
 std::pair<long long, bool> ExpectedEvaluations(const Study& study, const SolverRun& run) {
   if (run.backend == "grid") {
