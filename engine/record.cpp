@@ -214,6 +214,10 @@ EvaluationRecord::EvaluationRecord(const std::filesystem::path& dir, const Study
 }
 
 EvaluationRecord::~EvaluationRecord() {
+  try {
+    Flush();
+  } catch (...) {  // a destructor must not throw; Flush at the end of a run reports errors
+  }
   sqlite3_finalize(insert_evaluation_);
   sqlite3_finalize(insert_history_);
   sqlite3_close(db_);
@@ -264,23 +268,47 @@ void EvaluationRecord::Store(const StudyProblem& problem, std::span<const double
 
 void EvaluationRecord::Append(int run, const std::string& backend, const Evaluation& e, const StudyProblem& problem) {
   std::lock_guard lock(mutex_);
-  sqlite3_stmt* st = insert_history_;
-  sqlite3_reset(st);
-  sqlite3_clear_bindings(st);
-  sqlite3_bind_int(st, 1, run);
-  sqlite3_bind_text(st, 2, backend.c_str(), -1, SQLITE_TRANSIENT);
-  sqlite3_bind_int(st, 3, e.index);
-  if (e.start >= 0) sqlite3_bind_int(st, 4, e.start);
-  sqlite3_bind_int(st, 5, e.for_gradient ? 1 : 0);
-  sqlite3_bind_text(st, 6, e.value.status.ok() ? "ok" : "failed", -1, SQLITE_STATIC);
-  sqlite3_bind_text(st, 7, e.value.status.message.c_str(), -1, SQLITE_TRANSIENT);
-  sqlite3_bind_int(st, 8, e.attempts);
-  sqlite3_bind_double(st, 9, e.wall_seconds);
-  BindValues(st, 10, study_, problem, e.x, e.value);
-  const int at = 10 + static_cast<int>(ValueColumns(study_).size());
-  sqlite3_bind_int(st, at, e.feasible ? 1 : 0);
-  if (e.value.status.ok()) sqlite3_bind_double(st, at + 1, e.violation);
-  if (sqlite3_step(st) != SQLITE_DONE) throw RecordError(std::string("record: cannot store the history: ") + sqlite3_errmsg(db_));
+  pending_.push_back({run, backend, e, &problem});
+  if (pending_.size() >= 512 || std::chrono::steady_clock::now() - last_flush_ > std::chrono::milliseconds(200)) {
+    FlushLocked();
+  }
+}
+
+void EvaluationRecord::Flush() {
+  std::lock_guard lock(mutex_);
+  FlushLocked();
+}
+
+void EvaluationRecord::FlushLocked() {
+  last_flush_ = std::chrono::steady_clock::now();
+  if (pending_.empty()) return;
+  Exec("BEGIN");
+  for (const PendingEntry& p : pending_) {
+    const Evaluation& e = p.evaluation;
+    sqlite3_stmt* st = insert_history_;
+    sqlite3_reset(st);
+    sqlite3_clear_bindings(st);
+    sqlite3_bind_int(st, 1, p.run);
+    sqlite3_bind_text(st, 2, p.backend.c_str(), -1, SQLITE_TRANSIENT);
+    sqlite3_bind_int(st, 3, e.index);
+    if (e.start >= 0) sqlite3_bind_int(st, 4, e.start);
+    sqlite3_bind_int(st, 5, e.for_gradient ? 1 : 0);
+    sqlite3_bind_text(st, 6, e.value.status.ok() ? "ok" : "failed", -1, SQLITE_STATIC);
+    sqlite3_bind_text(st, 7, e.value.status.message.c_str(), -1, SQLITE_TRANSIENT);
+    sqlite3_bind_int(st, 8, e.attempts);
+    sqlite3_bind_double(st, 9, e.wall_seconds);
+    BindValues(st, 10, study_, *p.problem, e.x, e.value);
+    const int at = 10 + static_cast<int>(ValueColumns(study_).size());
+    sqlite3_bind_int(st, at, e.feasible ? 1 : 0);
+    if (e.value.status.ok()) sqlite3_bind_double(st, at + 1, e.violation);
+    if (sqlite3_step(st) != SQLITE_DONE) {
+      const std::string why = sqlite3_errmsg(db_);
+      sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+      throw RecordError("record: cannot store the history: " + why);
+    }
+  }
+  Exec("COMMIT");
+  pending_.clear();
 }
 
 RecordTable ReadRecord(const std::filesystem::path& results_dir, const std::string& table) {

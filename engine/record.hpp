@@ -8,11 +8,13 @@
 //    and the key of the evaluator settings it was computed with. It is also the cache that
 //    `--resume` serves finished evaluations from.
 //  - `history`: each solver run's sequence of evaluations, as the back-end saw them (served
-//    ones included), in study units; `rehabopt export` writes it as a table. A resumed run
-//    replays it from the start.
+//    ones included), in study units; `rehabopt export` writes it as a table. It is derived
+//    (a resumed run replays it from the start), so it is written in batches, at most 0.2 s
+//    or 512 rows behind, and in full by Flush.
 #include <sqlite3.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <mutex>
@@ -60,6 +62,8 @@ class EvaluationRecord {
   void BeginRun(int run) { run_.store(run); }
   // One entry of a run's history (thread-safe), in the study's units.
   void Append(int run, const std::string& backend, const Evaluation& e, const StudyProblem& problem);
+  // Writes the history entries not yet written (the destructor does too).
+  void Flush();
 
   int served() const { return served_.load(); }
   int computed() const { return computed_.load(); }
@@ -74,6 +78,15 @@ class EvaluationRecord {
   sqlite3* db_ = nullptr;
   sqlite3_stmt* insert_evaluation_ = nullptr;
   sqlite3_stmt* insert_history_ = nullptr;
+  struct PendingEntry {
+    int run;
+    std::string backend;
+    Evaluation evaluation;
+    const StudyProblem* problem;
+  };
+  void FlushLocked();
+  std::vector<PendingEntry> pending_;
+  std::chrono::steady_clock::time_point last_flush_ = std::chrono::steady_clock::now();
   mutable std::mutex mutex_;
   std::unordered_map<std::string, PointValue> cache_;  // key: the bytes of x
   std::atomic<int> run_{0};

@@ -502,6 +502,7 @@ StudyOutcome RunStudy(Study study, const RunOptions& options) {
     const SolveResult r = sweep ? ParetoSweep(study, problem, run.options,
                                               [&] { return MakeRunSolver(study, problem, run); }, write)
                                 : solver->Solve(problem, run.options, write);
+    record->Flush();
     runs.push_back(RunJson(study, problem, run, label, r, collected));
     if (runs.back().contains("best")) points.push_back(runs.back()["best"]);
     interrupted = r.termination == Termination::kInterrupted;
