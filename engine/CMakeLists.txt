@@ -1,6 +1,7 @@
 add_library(rehabopt_engine
   study.cpp
   study_problem.cpp
+  files.cpp
   record.cpp
   batch.cpp
   report.cpp

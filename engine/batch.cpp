@@ -9,13 +9,12 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
-#include <ctime>
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <set>
 #include <thread>
 
+#include "engine/files.hpp"
 #include "engine/record.hpp"
 #include "engine/report.hpp"
 #include "engine/run.hpp"
@@ -29,40 +28,11 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-std::string Stamp() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y%m%dT%H%M%SZ", &tm);
-  return buf;
-}
-
 // A folder name under parent that is not taken yet (created later, by whoever fills it).
 fs::path NewFolder(const fs::path& parent, const std::string& stamp) {
   for (int k = 1;; ++k) {
     const fs::path dir = parent / (k == 1 ? stamp : stamp + "-" + std::to_string(k));
     if (!fs::exists(dir)) return dir;
-  }
-}
-
-void WriteAtomically(const fs::path& path, const std::string& content) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << content;
-    if (!out.flush()) throw std::runtime_error("cannot write " + tmp.string());
-  }
-  fs::rename(tmp, path);
-}
-
-json ReadJson(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) throw RecordError(path.string() + ": cannot open");
-  try {
-    return json::parse(in);
-  } catch (const json::exception& e) {
-    throw RecordError(path.string() + ": not valid JSON: " + e.what());
   }
 }
 
@@ -135,7 +105,7 @@ json BestPoint(const json& summary) {
 void Summarise(json& entry) {
   const fs::path file = fs::path(entry["results_dir"].get<std::string>()) / "summary.json";
   if (!fs::exists(file)) return;
-  const json s = ReadJson(file);
+  const json s = ReadJsonFile(file);
   json c{{"objective", s["objective"]}};
   int evaluations = 0;
   for (const json& r : s.value("runs", json::array())) evaluations += r["evaluations"].get<int>();
@@ -193,14 +163,14 @@ BatchOutcome RunBatch(const BatchOptions& o) {
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   if (!o.resume.empty()) {
     out.dir = o.resume;
-    m = ReadJson(out.dir / "batch.json");
+    m = ReadJsonFile(out.dir / "batch.json");
   } else {
     if (o.studies.empty()) throw RecordError("batch: no study files");
     // Every file is checked before anything runs.
     std::vector<std::string> issues;
     json entries = json::array();
     std::map<std::string, fs::path> folders;
-    const std::string stamp = Stamp();
+    const std::string stamp = UtcNow("%Y%m%dT%H%M%SZ");
     for (const fs::path& file : o.studies) {
       try {
         const std::vector<Study> studies = LoadStudies(file);

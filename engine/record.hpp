@@ -25,6 +25,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/files.hpp"
 #include "engine/study.hpp"
 #include "solvers/solver.hpp"
 
@@ -36,11 +37,6 @@ class StudyProblem;
 // parameters, evaluators with their settings, and which metrics are objective, constraints,
 // residuals and record columns. Evaluations with equal keys and equal designs are equal.
 std::string EvaluationSettingsKey(const Study& study);
-
-class RecordError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 class EvaluationRecord {
  public:

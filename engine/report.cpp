@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/files.hpp"
 #include "engine/record.hpp"
 #include "engine/run.hpp"
 #include "engine/svg_plot.hpp"
@@ -179,12 +180,7 @@ StudyResults Load(const fs::path& dir) {
                            ? "the run did not finish: continue it with `rehabopt run --resume " + dir.string() + "`"
                            : "not a results folder"));
   }
-  std::ifstream in(file);
-  try {
-    r.summary = json::parse(in);
-  } catch (const json::exception& e) {
-    throw RecordError(file.string() + ": not valid JSON: " + e.what());
-  }
+  r.summary = ReadJsonFile(file);
   if (fs::exists(dir / EvaluationRecord::kFileName)) r.history = ReadRecord(dir);
   return r;
 }
@@ -596,13 +592,7 @@ std::vector<fs::path> Expand(const std::vector<fs::path>& dirs) {
       out.push_back(d);
       continue;
     }
-    std::ifstream in(d / "batch.json");
-    json manifest;
-    try {
-      manifest = json::parse(in);
-    } catch (const json::exception& e) {
-      throw RecordError((d / "batch.json").string() + ": not valid JSON: " + e.what());
-    }
+    const json manifest = ReadJsonFile(d / "batch.json");
     for (const json& e : manifest.value("entries", json::array())) {
       const fs::path results = e.value("results_dir", std::string());
       if (fs::exists(results / "summary.json")) out.push_back(results);
@@ -660,18 +650,8 @@ Report MakeReport(const std::vector<fs::path>& requested) {
 
 void WriteReport(const std::vector<fs::path>& dirs, const fs::path& html_file, bool markdown) {
   const Report r = MakeReport(dirs);
-  fs::path md = html_file;
-  md.replace_extension(".md");
-  std::vector<std::pair<fs::path, std::string>> files{{html_file, r.html}};
-  if (markdown) files.emplace_back(md, r.markdown);
-  for (const auto& [path, text] : files) {
-    const fs::path tmp = path.string() + ".tmp";
-    {
-      std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-      if (!(out << text) || !out.flush()) throw RecordError("cannot write " + tmp.string());
-    }
-    fs::rename(tmp, path);
-  }
+  WriteAtomically(html_file, r.html);
+  if (markdown) WriteAtomically(fs::path(html_file).replace_extension(".md"), r.markdown);
 }
 
 }  // namespace rehabopt

@@ -5,12 +5,11 @@
 
 #include <chrono>
 #include <cmath>
-#include <ctime>
-#include <fstream>
 #include <numeric>
 #include <sstream>
 #include <thread>
 
+#include "engine/files.hpp"
 #include "engine/pareto.hpp"
 #include "engine/progress.hpp"
 #include "engine/record.hpp"
@@ -28,15 +27,6 @@ namespace rehabopt {
 namespace {
 using nlohmann::json;
 
-std::string UtcNow(const char* format) {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[64];
-  std::strftime(buf, sizeof buf, format, &tm);
-  return buf;
-}
-
 std::string HostName() {
   char buf[256] = {};
   return gethostname(buf, sizeof buf - 1) == 0 ? buf : "unknown";
@@ -46,17 +36,6 @@ std::string Num(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.10g", v);
   return buf;
-}
-
-// Written next to the target and renamed over it, so a reader never sees half a file.
-void WriteAtomically(const std::filesystem::path& path, const std::string& content) {
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << content;
-    if (!out.flush()) throw std::runtime_error("cannot write " + tmp.string());
-  }
-  std::filesystem::rename(tmp, path);
 }
 
 std::filesystem::path MakeRunDirectory(const std::filesystem::path& base, const std::string& study) {
