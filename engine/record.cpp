@@ -75,7 +75,7 @@ std::vector<std::string> ValueColumns(const Study& s) {
 
 class Statement {
  public:
-  Statement(sqlite3* db, const std::string& sql) : db_(db) {
+  Statement(sqlite3* db, const std::string& sql) {
     if (sqlite3_prepare_v2(db, sql.c_str(), -1, &stmt_, nullptr) != SQLITE_OK) {
       throw RecordError(std::string("record: ") + sqlite3_errmsg(db) + " in: " + sql);
     }
@@ -91,7 +91,6 @@ class Statement {
   }
 
  private:
-  sqlite3* db_;
   sqlite3_stmt* stmt_ = nullptr;
 };
 
@@ -173,8 +172,11 @@ EvaluationRecord::EvaluationRecord(const std::filesystem::path& dir, const Study
     // Each transaction reaches the operating system before the next evaluation: a killed
     // process loses nothing; only a power cut can drop the last ones (WAL keeps the file intact).
     Exec("PRAGMA synchronous=NORMAL");
-    std::string values;
-    for (const auto& c : ValueColumns(study)) values += ", " + Quoted(c) + " REAL";
+    // The value columns, once: their declarations, their names for the insert, their count.
+    const std::vector<std::string> columns = ValueColumns(study);
+    num_values_ = static_cast<int>(columns.size());
+    std::string values, names;
+    for (const auto& c : columns) values += ", " + Quoted(c) + " REAL", names += ", " + Quoted(c);
     Exec("CREATE TABLE IF NOT EXISTS evaluations (id INTEGER PRIMARY KEY, run INTEGER NOT NULL, settings_key TEXT "
          "NOT NULL, status TEXT NOT NULL, message TEXT NOT NULL, wall_time_s REAL NOT NULL, mc_seed INTEGER, "
          "mc_samples INTEGER, x BLOB NOT NULL, value BLOB" + values + ")");
@@ -197,13 +199,9 @@ EvaluationRecord::EvaluationRecord(const std::filesystem::path& dir, const Study
         cache_.emplace(std::string(x, static_cast<std::size_t>(xn)), std::move(pv));
       }
     }
-    const std::size_t nv = ValueColumns(study).size();
+    const auto nv = columns.size();
     insert_evaluation_ = Statement(db_, "INSERT INTO evaluations (run, settings_key, status, message, wall_time_s, "
-                                        "mc_seed, mc_samples, x, value" + [&] {
-                                          std::string c;
-                                          for (const auto& n : ValueColumns(study)) c += ", " + Quoted(n);
-                                          return c;
-                                        }() + ") VALUES (" + Placeholders(9 + nv) + ")")
+                                        "mc_seed, mc_samples, x, value" + names + ") VALUES (" + Placeholders(9 + nv) + ")")
                              .release();
     insert_history_ = Statement(db_, "INSERT OR REPLACE INTO history VALUES (" + Placeholders(9 + nv + 2) + ")").release();
   } catch (...) {
@@ -298,7 +296,7 @@ void EvaluationRecord::FlushLocked() {
     sqlite3_bind_int(st, 8, e.attempts);
     sqlite3_bind_double(st, 9, e.wall_seconds);
     BindValues(st, 10, study_, *p.problem, e.x, e.value);
-    const int at = 10 + static_cast<int>(ValueColumns(study_).size());
+    const int at = 10 + num_values_;
     sqlite3_bind_int(st, at, e.feasible ? 1 : 0);
     if (e.value.status.ok()) sqlite3_bind_double(st, at + 1, e.violation);
     if (sqlite3_step(st) != SQLITE_DONE) {

@@ -71,6 +71,7 @@ class EvaluationRecord {
   const Study& study_;
   std::string key_;
   std::int64_t mc_seed_ = -1, mc_samples_ = -1;  // -1: the study has no Monte-Carlo evaluator
+  int num_values_ = 0;  // design, objective and metric columns of both tables
   sqlite3* db_ = nullptr;
   sqlite3_stmt* insert_evaluation_ = nullptr;
   sqlite3_stmt* insert_history_ = nullptr;
