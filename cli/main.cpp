@@ -97,6 +97,9 @@ Progress::Mode ProgressMode(const std::string& name) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A file-size limit (ulimit -f) makes writes fail with EFBIG, reported like a full disk,
+  // instead of killing the process.
+  signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"rehabopt: design optimisation of rehabilitation robots"};
   app.set_version_flag("--version", std::string("rehabopt ") + REHABOPT_VERSION);
   app.require_subcommand(1);
@@ -106,7 +109,7 @@ int main(int argc, char** argv) {
   std::string study_path;
   RunOptions run_options;
   std::string output_dir = "results", format = "table";
-  std::uint64_t seed = 0;
+  std::int64_t seed = 0;  // signed: CLI11 refuses what does not fit, and the check refuses -1
   CLI::App* run = app.add_subcommand("run", "Run a study, print its summary and write its results folder");
   run->add_option("STUDY", study_path, "Study file (TOML); optional with --resume DIR");
   run->add_option("--output-dir", output_dir, "Folder that receives <study>/<run-id>/")->capture_default_str();
@@ -125,8 +128,11 @@ int main(int argc, char** argv) {
                                           "otherwise), bar, lines or off")
       ->check(CLI::IsMember({"auto", "bar", "lines", "off"}))
       ->capture_default_str();
-  run->add_option("--threads", run_options.threads, "Worker threads (default: all cores)")->check(CLI::PositiveNumber);
-  CLI::Option* seed_opt = run->add_option("--seed", seed, "Random seed (overrides [study] seed)");
+  const CLI::Range thread_range(1, kMaxThreads);
+  run->add_option("--threads", run_options.threads, "Worker threads (default: all cores; a resumed run: the run's)")
+      ->check(thread_range);
+  CLI::Option* seed_opt =
+      run->add_option("--seed", seed, "Random seed, 0 to 2^63-1 (overrides [study] seed)")->check(CLI::NonNegativeNumber);
   run->add_option("--format", format, "Summary on stdout: table or json")
       ->check(CLI::IsMember({"table", "json"}))
       ->capture_default_str();
@@ -145,12 +151,14 @@ int main(int argc, char** argv) {
                "folder, and compare their optima");
   batch->add_option("STUDY", batch_studies, "Study files (TOML)");
   batch->add_option("--jobs", batch_options.jobs, "Studies at once (default: min(studies, cores))")
-      ->check(CLI::PositiveNumber);
+      ->check(thread_range);
   batch->add_option("--threads", batch_options.threads, "Worker threads per study (default: cores / jobs)")
-      ->check(CLI::PositiveNumber);
+      ->check(thread_range);
   batch->add_option("--output-dir", output_dir, "Folder that receives each <study>/<run-id>/ and batch/<id>/")
       ->capture_default_str();
-  CLI::Option* batch_seed = batch->add_option("--seed", seed, "Random seed for every study (overrides [study] seed)");
+  CLI::Option* batch_seed = batch->add_option("--seed", seed, "Random seed for every study, 0 to 2^63-1 (overrides "
+                                                              "[study] seed)")
+                                ->check(CLI::NonNegativeNumber);
   batch->add_option("--resume", batch_resume, "Continue the batch in this batch folder: finished studies are kept, "
                                               "interrupted ones resumed, the rest started");
 
@@ -250,8 +258,13 @@ int main(int argc, char** argv) {
       }
       run_options.results_dir =
           resume_dir.empty() ? LatestRun(output_dir, LoadStudy(study_path).name) : std::filesystem::path(resume_dir);
-      // The run continues exactly as it was resolved, whatever the study file says now.
+      // The run continues exactly as it was resolved, whatever the study file says now, and
+      // with the threads it had unless told otherwise.
       study = LoadStudy(run_options.results_dir / "study.resolved.toml");
+      if (run_options.threads == 0) {
+        const auto recorded = study.resolved["run"]["threads"].value<std::int64_t>();
+        if (recorded && *recorded >= 1 && *recorded <= kMaxThreads) run_options.threads = static_cast<int>(*recorded);
+      }
       std::cerr << "resuming " << run_options.results_dir.string() << '\n';
     } else {
       if (study_path.empty()) throw CLI::RequiredError("STUDY");
@@ -290,6 +303,9 @@ int main(int argc, char** argv) {
   } catch (const RecordError& e) {
     std::cerr << "error: " << e.what() << '\n';
     return kExitBadInput;
+  } catch (const WriteError& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return kExitInternal;
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << '\n';
     return kExitInternal;

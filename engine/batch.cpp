@@ -11,6 +11,7 @@
 #include <cstring>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <set>
 #include <thread>
 
@@ -28,14 +29,6 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-// A folder name under parent that is not taken yet (created later, by whoever fills it).
-fs::path NewFolder(const fs::path& parent, const std::string& stamp) {
-  for (int k = 1;; ++k) {
-    const fs::path dir = parent / (k == 1 ? stamp : stamp + "-" + std::to_string(k));
-    if (!fs::exists(dir)) return dir;
-  }
-}
-
 // A finished entry needs no rerun: it ended with an outcome, not a stop or a crash.
 bool Finished(const json& entry) {
   if (!entry.contains("exit_code")) return false;
@@ -52,7 +45,7 @@ std::string Outcome(int code) {
     case kExitSolverFailed: return "solver or evaluation failed";
     case kExitNoFeasible: return "no feasible design";
     case kExitInterrupted: return "interrupted";
-    default: return code < 0 ? "killed by signal " + std::to_string(-code) : "exit code " + std::to_string(code);
+    default: return code < 0 ? "killed by signal " + std::to_string(-code) + " (resumable)" : "exit code " + std::to_string(code);
   }
 }
 
@@ -64,7 +57,11 @@ pid_t Launch(const BatchOptions& o, const json& entry, int threads, const fs::pa
   if (fs::exists(results / EvaluationRecord::kFileName)) {
     args.insert(args.end(), {"--resume", results.string()});
   } else {
-    fs::remove_all(results);  // started but nothing recorded: start again
+    // Started but nothing recorded: start again in the same (emptied) folder.
+    std::error_code ec;
+    for (const auto& file : fs::directory_iterator(results, ec)) {
+      if (file.path().filename() != FolderLock::kFileName) fs::remove_all(file.path(), ec);
+    }
     args.insert(args.end(), {entry["file"].get<std::string>(), "--results-dir", results.string()});
     if (entry["sweep_point"].get<int>() >= 0) args.insert(args.end(), {"--sweep-point", entry["sweep_point"].dump()});
     if (o.seed) args.insert(args.end(), {"--seed", std::to_string(*o.seed)});
@@ -161,8 +158,10 @@ BatchOutcome RunBatch(const BatchOptions& o) {
   BatchOutcome out;
   json& m = out.manifest;
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::optional<FolderLock> lock;  // one batch process per batch folder
   if (!o.resume.empty()) {
     out.dir = o.resume;
+    lock.emplace(out.dir);
     m = ReadJsonFile(out.dir / "batch.json");
   } else {
     if (o.studies.empty()) throw RecordError("batch: no study files");
@@ -184,16 +183,18 @@ BatchOutcome RunBatch(const BatchOptions& o) {
           folders[name] = file;
           entries.push_back({{"file", fs::absolute(file).string()},
                              {"sweep_point", studies.size() > 1 ? static_cast<int>(k) : -1},
-                             {"name", name},
-                             {"results_dir", fs::absolute(NewFolder(o.output_dir / name, stamp)).string()}});
+                             {"name", name}});
         }
       } catch (const StudyError& e) {
         issues.insert(issues.end(), e.issues().begin(), e.issues().end());
       }
     }
     if (!issues.empty()) throw StudyError(issues);
-    out.dir = NewFolder(o.output_dir / "batch", stamp);
-    fs::create_directories(out.dir / "logs");
+    // Created exclusively, so that batches started together never share a folder.
+    out.dir = CreateNewFolder(o.output_dir / "batch", stamp);
+    lock.emplace(out.dir);
+    CreateNewFolder(out.dir, "logs");
+    for (json& e : entries) e["results_dir"] = fs::absolute(CreateNewFolder(o.output_dir / e["name"].get<std::string>(), stamp)).string();
     m = {{"created_utc", stamp}, {"entries", entries}};
   }
   json& entries = m["entries"];
@@ -261,8 +262,8 @@ BatchOutcome RunBatch(const BatchOptions& o) {
   bool interrupted = false, internal = false, failed = false, infeasible = false, bad = false;
   for (const json& e : entries) {
     const int code = e.value("exit_code", kExitInterrupted);
-    interrupted = interrupted || code == kExitInterrupted || code < 0;
-    internal = internal || code == kExitInternal;
+    interrupted = interrupted || code == kExitInterrupted;
+    internal = internal || code == kExitInternal || code < 0;  // killed by a signal: a failure, resumable
     bad = bad || code == kExitBadInput || code == kExitUnavailable;
     failed = failed || code == kExitSolverFailed;
     infeasible = infeasible || code == kExitNoFeasible;

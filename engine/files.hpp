@@ -7,6 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "solvers/solver.hpp"
+
 namespace rehabopt {
 
 // A results or batch folder, or a file in it, that cannot be used as it is (the CLI's
@@ -16,11 +18,42 @@ class RecordError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A file of a results or batch folder that cannot be written (disk full, no permission,
+// file too large): the CLI's exit code 1, with the file and the operating system's reason.
+// Fatal to a run when it happens inside an evaluation (the record).
+class WriteError : public FatalEvaluationError {
+ public:
+  using FatalEvaluationError::FatalEvaluationError;
+};
+
+// "<path>: <what>: <the OS's reason for errno>".
+[[noreturn]] void ThrowWriteError(const std::filesystem::path& path, const std::string& what, int error_number);
+
 // The current UTC time in strftime's `format`.
 std::string UtcNow(const char* format);
 
-// Written next to the target and renamed over it, so a reader never sees half a file.
+// Written next to the target and renamed over it, so a reader never sees half a file; on
+// failure nothing is left behind but the old file, and WriteError says why.
 void WriteAtomically(const std::filesystem::path& path, const std::string& content);
+
+// A new folder parent/<stamp> (or <stamp>-2, -3, ...), created exclusively: two processes
+// started in the same second never get the same one. WriteError when it cannot be made.
+std::filesystem::path CreateNewFolder(const std::filesystem::path& parent, const std::string& stamp);
+
+// Ownership of a results or batch folder while this object lives: an exclusive flock on
+// DIR/.lock, which the kernel releases when the process ends however it ends. A second
+// process is refused with a RecordError that names the owner's PID.
+class FolderLock {
+ public:
+  explicit FolderLock(const std::filesystem::path& dir);
+  ~FolderLock();
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+  static constexpr const char* kFileName = ".lock";
+
+ private:
+  int fd_ = -1;
+};
 
 // A JSON file; RecordError when it cannot be opened or parsed.
 nlohmann::json ReadJsonFile(const std::filesystem::path& path);

@@ -1,8 +1,10 @@
 #include "engine/record.hpp"
 
 #include <charconv>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <sstream>
 
 #include "engine/study_problem.hpp"
@@ -94,24 +96,39 @@ class Statement {
   sqlite3_stmt* stmt_ = nullptr;
 };
 
-// Binds the shared value columns from position `at` on.
-void BindValues(sqlite3_stmt* st, int at, const Study& s, const StudyProblem& p, std::span<const double> x,
-                const PointValue& v) {
-  for (std::size_t i = 0; i < s.design.size(); ++i) sqlite3_bind_double(st, at++, x[i] / s.design[i].unit.to_si);
+// The shared value columns in study units: the design, then (NaN when the evaluation
+// failed) the objective and every metric.
+std::vector<double> ColumnValues(const Study& s, const StudyProblem& p, std::span<const double> x, const PointValue& v) {
+  std::vector<double> c;
+  for (std::size_t i = 0; i < s.design.size(); ++i) c.push_back(x[i] / s.design[i].unit.to_si);
   const bool ok = v.status.ok();
-  if (ok) {
-    sqlite3_bind_double(st, at, v.objective / s.objective.unit.to_si);
-  } else {
-    sqlite3_bind_null(st, at);
-  }
-  ++at;
-  for (const Metric& m : s.metrics) {
-    if (ok) {
-      sqlite3_bind_double(st, at, v.outputs[p.OutputIndex(m)] / m.unit.to_si);
+  c.push_back(ok ? v.objective / s.objective.unit.to_si : NAN);
+  for (const Metric& m : s.metrics) c.push_back(ok ? v.outputs[p.OutputIndex(m)] / m.unit.to_si : NAN);
+  return c;
+}
+
+// Binds value columns from position `at` on; NaN is NULL (no value).
+void BindColumns(sqlite3_stmt* st, int at, const std::vector<double>& columns) {
+  for (double v : columns) {
+    if (std::isnan(v)) {
+      sqlite3_bind_null(st, at++);
     } else {
-      sqlite3_bind_null(st, at);
+      sqlite3_bind_double(st, at++, v);
     }
-    ++at;
+  }
+}
+
+// The first line where two texts differ, both versions, for a message.
+std::string FirstDifference(const std::string& now, const std::string& was) {
+  std::istringstream a(now), b(was);
+  std::string la, lb;
+  for (int line = 1;; ++line) {
+    const bool ha = static_cast<bool>(std::getline(a, la)), hb = static_cast<bool>(std::getline(b, lb));
+    if (!ha && !hb) return "the same lines, other bytes";
+    if (!ha || !hb || la != lb) {
+      return "line " + std::to_string(line) + " is now \"" + (ha ? la : std::string("(end of file)")) +
+             "\", the run wrote \"" + (hb ? lb : std::string("(end of file)")) + "\"";
+    }
   }
 }
 
@@ -147,8 +164,9 @@ std::string EvaluationSettingsKey(const Study& s) {
   return Fnv1a(os.str());
 }
 
-EvaluationRecord::EvaluationRecord(const std::filesystem::path& dir, const Study& study, bool resume)
-    : study_(study), key_(EvaluationSettingsKey(study)) {
+EvaluationRecord::EvaluationRecord(const std::filesystem::path& dir, const Study& study,
+                                   const std::string& resolved_text, bool resume)
+    : study_(study), file_(dir / kFileName), key_(EvaluationSettingsKey(study)) {
   for (const EvaluatorUse& e : study.evaluators) {
     const auto samples = e.settings.find("samples"), seed = e.settings.find("seed");
     if (samples != e.settings.end() && seed != e.settings.end() && mc_samples_ < 0) {
@@ -156,18 +174,24 @@ EvaluationRecord::EvaluationRecord(const std::filesystem::path& dir, const Study
       mc_seed_ = static_cast<std::int64_t>(seed->second.at(0));
     }
   }
-  const std::filesystem::path file = dir / kFileName;
-  if (resume && !std::filesystem::exists(file)) {
-    throw RecordError(file.string() + ": no record to resume from (was the run started by this version?)");
+  std::error_code ec;
+  if (resume && !std::filesystem::exists(file_, ec)) {
+    throw RecordError(file_.string() + ": no record to resume from (was the run started by this version?)");
   }
-  if (sqlite3_open_v2(file.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, nullptr) !=
-      SQLITE_OK) {
+  if (resume && std::filesystem::file_size(file_, ec) == 0) {
+    throw RecordError(file_.string() + ": the record is empty (0 bytes), not a record of the run: it cannot be resumed");
+  }
+  const int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOMUTEX | (resume ? 0 : SQLITE_OPEN_CREATE);
+  if (sqlite3_open_v2(file_.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
     const std::string why = db_ ? sqlite3_errmsg(db_) : "out of memory";
+    const int os_error = db_ ? sqlite3_system_errno(db_) : 0;
     sqlite3_close(db_);
-    throw RecordError(file.string() + ": cannot open the record: " + why);
+    throw WriteError(file_.string() + ": cannot open the record: " + why +
+                     (os_error ? std::string(" (") + std::strerror(os_error) + ")" : std::string()));
   }
   try {
     sqlite3_busy_timeout(db_, 5000);
+    if (resume) CheckResumable(resolved_text);
     Exec("PRAGMA journal_mode=WAL");
     // Each transaction reaches the operating system before the next evaluation: a killed
     // process loses nothing; only a power cut can drop the last ones (WAL keeps the file intact).
@@ -177,9 +201,10 @@ EvaluationRecord::EvaluationRecord(const std::filesystem::path& dir, const Study
     num_values_ = static_cast<int>(columns.size());
     std::string values, names;
     for (const auto& c : columns) values += ", " + Quoted(c) + " REAL", names += ", " + Quoted(c);
+    Exec("CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL)");
     Exec("CREATE TABLE IF NOT EXISTS evaluations (id INTEGER PRIMARY KEY, run INTEGER NOT NULL, settings_key TEXT "
          "NOT NULL, status TEXT NOT NULL, message TEXT NOT NULL, wall_time_s REAL NOT NULL, mc_seed INTEGER, "
-         "mc_samples INTEGER, x BLOB NOT NULL, value BLOB" + values + ")");
+         "mc_samples INTEGER, gradient INTEGER NOT NULL, x BLOB NOT NULL, value BLOB, jacobian BLOB" + values + ")");
     Exec("CREATE TABLE IF NOT EXISTS history (run INTEGER NOT NULL, backend TEXT NOT NULL, \"index\" INTEGER NOT "
          "NULL, start INTEGER, finite_difference_probe INTEGER NOT NULL, status TEXT NOT NULL, message TEXT NOT NULL, "
          "attempts INTEGER NOT NULL, wall_time_s REAL NOT NULL" + values +
@@ -187,21 +212,22 @@ EvaluationRecord::EvaluationRecord(const std::filesystem::path& dir, const Study
     if (resume) {
       // The history is replayed from the start; the evaluations serve it.
       Exec("DELETE FROM history");
-      Statement q(db_, "SELECT x, value FROM evaluations WHERE settings_key = ? AND status = 'ok'");
-      sqlite3_bind_text(q.get(), 1, key_.c_str(), -1, SQLITE_TRANSIENT);
-      while (sqlite3_step(q.get()) == SQLITE_ROW) {
-        const auto* x = static_cast<const char*>(sqlite3_column_blob(q.get(), 0));
-        const int xn = sqlite3_column_bytes(q.get(), 0);
-        const auto* v = static_cast<const double*>(sqlite3_column_blob(q.get(), 1));
-        const auto vn = static_cast<std::size_t>(sqlite3_column_bytes(q.get(), 1)) / sizeof(double);
-        PointValue pv;
-        if (xn != static_cast<int>(study.design.size() * sizeof(double)) || !v || !Unpack(v, vn, pv)) continue;
-        cache_.emplace(std::string(x, static_cast<std::size_t>(xn)), std::move(pv));
+      LoadPrevious();
+    } else {
+      Statement meta(db_, "INSERT INTO meta VALUES (?, ?)");
+      for (const auto& [k, v] : {std::pair<std::string, std::string>{"schema_version", std::to_string(kSchemaVersion)},
+                                 {"study_resolved_toml", resolved_text}}) {
+        sqlite3_reset(meta.get());
+        sqlite3_bind_text(meta.get(), 1, k.c_str(), -1, SQLITE_TRANSIENT);
+        sqlite3_bind_text(meta.get(), 2, v.c_str(), -1, SQLITE_TRANSIENT);
+        errno = 0;
+        if (sqlite3_step(meta.get()) != SQLITE_DONE) Fail("cannot write the record's header", errno);
       }
     }
     const auto nv = columns.size();
     insert_evaluation_ = Statement(db_, "INSERT INTO evaluations (run, settings_key, status, message, wall_time_s, "
-                                        "mc_seed, mc_samples, x, value" + names + ") VALUES (" + Placeholders(9 + nv) + ")")
+                                        "mc_seed, mc_samples, gradient, x, value, jacobian" + names + ") VALUES (" +
+                                            Placeholders(11 + nv) + ")")
                              .release();
     insert_history_ = Statement(db_, "INSERT OR REPLACE INTO history VALUES (" + Placeholders(9 + nv + 2) + ")").release();
   } catch (...) {
@@ -209,6 +235,64 @@ EvaluationRecord::EvaluationRecord(const std::filesystem::path& dir, const Study
     sqlite3_close(db_);
     throw;
   }
+}
+
+// A record of this version (a SQLite file with its header) whose run had this resolved study.
+void EvaluationRecord::CheckResumable(const std::string& resolved_text) {
+  sqlite3_stmt* q = nullptr;
+  if (sqlite3_prepare_v2(db_, "SELECT key, value FROM meta", -1, &q, nullptr) != SQLITE_OK) {
+    const std::string why = sqlite3_errmsg(db_);
+    sqlite3_finalize(q);
+    throw RecordError(file_.string() + ": not a record of a rehabopt run (" + why + "): it cannot be resumed");
+  }
+  std::map<std::string, std::string> meta;
+  int rc;
+  while ((rc = sqlite3_step(q)) == SQLITE_ROW) {
+    meta[reinterpret_cast<const char*>(sqlite3_column_text(q, 0))] = reinterpret_cast<const char*>(sqlite3_column_text(q, 1));
+  }
+  const std::string why = sqlite3_errmsg(db_);
+  sqlite3_finalize(q);
+  if (rc != SQLITE_DONE) throw RecordError(file_.string() + ": the record is damaged (" + why + "): it cannot be resumed");
+  if (meta["schema_version"] != std::to_string(kSchemaVersion)) {
+    throw RecordError(file_.string() + ": written by another version of rehabopt (record schema '" +
+                      meta["schema_version"] + "', this version writes " + std::to_string(kSchemaVersion) +
+                      "): start a new run");
+  }
+  if (meta["study_resolved_toml"] != resolved_text) {
+    throw RecordError((file_.parent_path() / "study.resolved.toml").string() +
+                      " was changed after the run started (" + FirstDifference(resolved_text, meta["study_resolved_toml"]) +
+                      "): restore it, or start a new run from a study file");
+  }
+}
+
+void EvaluationRecord::LoadPrevious() {
+  Statement q(db_, "SELECT gradient, status, message, x, value, jacobian FROM evaluations WHERE settings_key = ? "
+                   "ORDER BY id");
+  sqlite3_bind_text(q.get(), 1, key_.c_str(), -1, SQLITE_TRANSIENT);
+  const int xn = static_cast<int>(study_.design.size() * sizeof(double));
+  int rc;
+  while ((rc = sqlite3_step(q.get())) == SQLITE_ROW) {
+    if (sqlite3_column_bytes(q.get(), 3) != xn) continue;
+    Previous p;
+    p.gradient = sqlite3_column_int(q.get(), 0) != 0;
+    const std::string status = reinterpret_cast<const char*>(sqlite3_column_text(q.get(), 1));
+    if (status == "ok") {
+      const auto* v = static_cast<const double*>(sqlite3_column_blob(q.get(), 4));
+      const auto vn = static_cast<std::size_t>(sqlite3_column_bytes(q.get(), 4)) / sizeof(double);
+      if (!v || !Unpack(v, vn, p.value)) continue;
+      if (p.gradient) {
+        const auto* j = static_cast<const double*>(sqlite3_column_blob(q.get(), 5));
+        const auto jn = static_cast<std::size_t>(sqlite3_column_bytes(q.get(), 5)) / sizeof(double);
+        if (!j) continue;
+        p.jacobian.assign(j, j + jn);
+      }
+    } else {
+      p.value.status = EvalStatus::Failure(reinterpret_cast<const char*>(sqlite3_column_text(q.get(), 2)));
+    }
+    const auto* x = static_cast<const char*>(sqlite3_column_blob(q.get(), 3));
+    previous_[std::string(x, static_cast<std::size_t>(xn))].push_back(std::move(p));
+  }
+  if (rc != SQLITE_DONE) throw RecordError(file_.string() + ": the record is damaged (" + sqlite3_errmsg(db_) + ")");
 }
 
 EvaluationRecord::~EvaluationRecord() {
@@ -221,26 +305,72 @@ EvaluationRecord::~EvaluationRecord() {
   sqlite3_close(db_);
 }
 
+std::string EvaluationRecord::Reason(int errno_after) const {
+  // SQLite does not always keep the system error of a failed write (ulimit -f: EFBIG); errno
+  // right after the call has it then.
+  int os_error = sqlite3_system_errno(db_);
+  if (os_error == 0 && (sqlite3_extended_errcode(db_) & 0xff) == SQLITE_IOERR) os_error = errno_after;
+  return sqlite3_errmsg(db_) + (os_error ? std::string(" (") + std::strerror(os_error) + ")" : std::string());
+}
+
+void EvaluationRecord::Fail(const std::string& what, int errno_after) const {
+  throw WriteError(file_.string() + ": " + what + ": " + Reason(errno_after));
+}
+
 void EvaluationRecord::Exec(const std::string& sql) {
   char* error = nullptr;
+  errno = 0;
   if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &error) != SQLITE_OK) {
-    const std::string why = error ? error : "unknown error";
+    const int e = errno;
     sqlite3_free(error);
-    throw RecordError("record: " + why + " in: " + sql);
+    Fail("cannot write the record (" + sql.substr(0, sql.find(' ', 7)) + ")", e);
   }
 }
 
-bool EvaluationRecord::Find(std::span<const double> x, PointValue& value) const {
+int EvaluationRecord::cached() const {
   std::lock_guard lock(mutex_);
-  const auto it = cache_.find(KeyOf(x));
-  if (it == cache_.end()) return false;
-  value = it->second;
+  int n = 0;
+  for (const auto& [x, rows] : previous_) n += static_cast<int>(rows.size());
+  return n;
+}
+
+bool EvaluationRecord::TakePrevious(std::span<const double> x, bool gradient, Previous& out) const {
+  const auto it = previous_.find(KeyOf(x));
+  if (it == previous_.end() || it->second.front().gradient != gradient) return false;
+  out = std::move(it->second.front());
+  it->second.pop_front();
+  if (it->second.empty()) previous_.erase(it);
+  if (out.value.status.ok()) values_.emplace(KeyOf(x), out.value);
   served_.fetch_add(1);
   return true;
 }
 
+bool EvaluationRecord::Find(std::span<const double> x, PointValue& value) const {
+  std::lock_guard lock(mutex_);
+  if (const auto it = values_.find(KeyOf(x)); it != values_.end()) {
+    value = it->second;
+    served_.fetch_add(1);
+    return true;
+  }
+  Previous p;
+  if (!TakePrevious(x, false, p)) return false;
+  value = std::move(p.value);
+  return true;
+}
+
+bool EvaluationRecord::FindWithJacobian(std::span<const double> x, PointValue& value, Eigen::MatrixXd& jacobian) const {
+  std::lock_guard lock(mutex_);
+  Previous p;
+  if (!TakePrevious(x, true, p)) return false;
+  value = std::move(p.value);
+  const auto cols = static_cast<Eigen::Index>(x.size());
+  jacobian = Eigen::Map<const Eigen::MatrixXd>(p.jacobian.data(), cols ? static_cast<Eigen::Index>(p.jacobian.size()) / cols : 0, cols);
+  return true;
+}
+
 void EvaluationRecord::Store(const StudyProblem& problem, std::span<const double> x, const PointValue& value,
-                             double wall_seconds) {
+                             double wall_seconds, const Eigen::MatrixXd* jacobian) {
+  const std::vector<double> columns = ColumnValues(study_, problem, x, value);
   std::lock_guard lock(mutex_);
   sqlite3_stmt* st = insert_evaluation_;
   sqlite3_reset(st);
@@ -255,18 +385,24 @@ void EvaluationRecord::Store(const StudyProblem& problem, std::span<const double
     sqlite3_bind_int64(st, 6, mc_seed_);
     sqlite3_bind_int64(st, 7, mc_samples_);
   }
-  sqlite3_bind_blob(st, 8, x.data(), static_cast<int>(x.size() * sizeof(double)), SQLITE_TRANSIENT);
+  sqlite3_bind_int(st, 8, jacobian ? 1 : 0);
+  sqlite3_bind_blob(st, 9, x.data(), static_cast<int>(x.size() * sizeof(double)), SQLITE_TRANSIENT);
   const std::vector<double> packed = ok ? Pack(value) : std::vector<double>{};
-  if (ok) sqlite3_bind_blob(st, 9, packed.data(), static_cast<int>(packed.size() * sizeof(double)), SQLITE_TRANSIENT);
-  BindValues(st, 10, study_, problem, x, value);
-  if (sqlite3_step(st) != SQLITE_DONE) throw RecordError(std::string("record: cannot store an evaluation: ") + sqlite3_errmsg(db_));
-  if (ok) cache_.emplace(KeyOf(x), value);
+  if (ok) sqlite3_bind_blob(st, 10, packed.data(), static_cast<int>(packed.size() * sizeof(double)), SQLITE_TRANSIENT);
+  if (ok && jacobian) {
+    sqlite3_bind_blob(st, 11, jacobian->data(), static_cast<int>(jacobian->size() * sizeof(double)), SQLITE_TRANSIENT);
+  }
+  BindColumns(st, 12, columns);
+  errno = 0;
+  if (sqlite3_step(st) != SQLITE_DONE) Fail("cannot store an evaluation", errno);
+  if (ok) values_.emplace(KeyOf(x), value);
   computed_.fetch_add(1);
 }
 
 void EvaluationRecord::Append(int run, const std::string& backend, const Evaluation& e, const StudyProblem& problem) {
+  std::vector<double> columns = ColumnValues(study_, problem, e.x, e.value);
   std::lock_guard lock(mutex_);
-  pending_.push_back({run, backend, e, &problem});
+  pending_.push_back({run, backend, e, std::move(columns)});
   if (pending_.size() >= 512 || std::chrono::steady_clock::now() - last_flush_ > std::chrono::milliseconds(200)) {
     FlushLocked();
   }
@@ -295,14 +431,16 @@ void EvaluationRecord::FlushLocked() {
     sqlite3_bind_text(st, 7, e.value.status.message.c_str(), -1, SQLITE_TRANSIENT);
     sqlite3_bind_int(st, 8, e.attempts);
     sqlite3_bind_double(st, 9, e.wall_seconds);
-    BindValues(st, 10, study_, *p.problem, e.x, e.value);
+    BindColumns(st, 10, p.columns);
     const int at = 10 + num_values_;
     sqlite3_bind_int(st, at, e.feasible ? 1 : 0);
     if (e.value.status.ok()) sqlite3_bind_double(st, at + 1, e.violation);
+    errno = 0;
     if (sqlite3_step(st) != SQLITE_DONE) {
-      const std::string why = sqlite3_errmsg(db_);
+      const std::string why = Reason(errno);
       sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
-      throw RecordError("record: cannot store the history: " + why);
+      pending_.clear();  // the history is derived: a resumed run writes it again
+      throw WriteError(file_.string() + ": cannot store the history: " + why);
     }
   }
   Exec("COMMIT");
@@ -329,7 +467,7 @@ RecordTable ReadRecord(const std::filesystem::path& results_dir, const std::stri
     std::vector<int> shown;  // the blobs (exact SI copies for the cache) are not for tables
     for (int i = 0; i < n; ++i) {
       const std::string name = sqlite3_column_name(q.get(), i);
-      if (name == "x" || name == "value") continue;
+      if (name == "x" || name == "value" || name == "jacobian") continue;
       shown.push_back(i);
       t.columns.push_back(name);
     }

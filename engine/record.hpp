@@ -5,8 +5,10 @@
 //
 //  - `evaluations`: every evaluation the study computed (any thread, as it finished): the
 //    design, the values, status and message, wall time, Monte-Carlo seed and sample count,
-//    and the key of the evaluator settings it was computed with. It is also the cache that
-//    `--resume` serves finished evaluations from.
+//    the key of the evaluator settings it was computed with, and for gradient evaluations
+//    the outputs' Jacobian. It is also what `--resume` serves finished evaluations from.
+//  - `meta`: the schema version and the run's study.resolved.toml as it was written, so a
+//    resume refuses a damaged record or an edited resolved study.
 //  - `history`: each solver run's sequence of evaluations, as the back-end saw them (served
 //    ones included), in study units; `rehabopt export` writes it as a table. It is derived
 //    (a resumed run replays it from the start), so it is written in batches, at most 0.2 s
@@ -15,6 +17,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <deque>
 #include <cstdint>
 #include <filesystem>
 #include <mutex>
@@ -23,6 +26,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
 #include "engine/files.hpp"
@@ -40,19 +44,30 @@ std::string EvaluationSettingsKey(const Study& study);
 
 class EvaluationRecord {
  public:
-  // Creates dir/record.sqlite, or with `resume` opens the one there and loads its finished
-  // evaluations as the cache (those made under other settings stay in the file, unused).
-  EvaluationRecord(const std::filesystem::path& dir, const Study& study, bool resume);
+  // Creates dir/record.sqlite for a new run, keeping `resolved_text` (the run's
+  // study.resolved.toml) in it; or with `resume` opens the one there, checks that it is a
+  // record of this version whose study is `resolved_text`, and loads its evaluations to be
+  // served again (those made under other settings stay in the file, unused). A damaged or
+  // foreign record, or a changed resolved study, is a RecordError; a record that cannot be
+  // written is a WriteError naming the file and the operating system's reason.
+  EvaluationRecord(const std::filesystem::path& dir, const Study& study, const std::string& resolved_text, bool resume);
   ~EvaluationRecord();
   EvaluationRecord(const EvaluationRecord&) = delete;
   EvaluationRecord& operator=(const EvaluationRecord&) = delete;
 
   static constexpr const char* kFileName = "record.sqlite";
+  static constexpr int kSchemaVersion = 2;
 
-  // The cache: a finished, successful evaluation of x under this study's settings.
+  // The value of x, if the run has it: computed before in this run (successful values only,
+  // as an optimiser asking twice gets it), or the next evaluation of x that an earlier
+  // session of this run recorded (successes and failures, in the order they were made), so
+  // that a resumed run repeats the uninterrupted run's requests row for row.
   bool Find(std::span<const double> x, PointValue& value) const;
-  // Records one computed evaluation (thread-safe).
-  void Store(const StudyProblem& problem, std::span<const double> x, const PointValue& value, double wall_seconds);
+  // The same for an evaluation with the outputs' Jacobian (num_outputs x design variables).
+  bool FindWithJacobian(std::span<const double> x, PointValue& value, Eigen::MatrixXd& jacobian) const;
+  // Records one computed evaluation (thread-safe), with its Jacobian when it has one.
+  void Store(const StudyProblem& problem, std::span<const double> x, const PointValue& value, double wall_seconds,
+             const Eigen::MatrixXd* jacobian = nullptr);
 
   // The solver run that following evaluations belong to (0-based [[solver]] index).
   void BeginRun(int run) { run_.store(run); }
@@ -63,12 +78,27 @@ class EvaluationRecord {
 
   int served() const { return served_.load(); }
   int computed() const { return computed_.load(); }
-  int cached() const { return static_cast<int>(cache_.size()); }
+  // Evaluations of earlier sessions not yet served again.
+  int cached() const;
 
  private:
   void Exec(const std::string& sql);
+  // SQLite's and the operating system's reason for the last error; `errno_after`: errno
+  // right after the failed call.
+  std::string Reason(int errno_after) const;
+  [[noreturn]] void Fail(const std::string& what, int errno_after) const;  // a WriteError with that reason
+  void CheckResumable(const std::string& resolved_text);
+  void LoadPrevious();
+  // An earlier session's row for x of the asked kind, next in line; moved into `value`.
+  struct Previous {
+    bool gradient;
+    PointValue value;
+    std::vector<double> jacobian;  // column-major, gradient rows that succeeded
+  };
+  bool TakePrevious(std::span<const double> x, bool gradient, Previous& out) const;
 
   const Study& study_;
+  std::filesystem::path file_;
   std::string key_;
   std::int64_t mc_seed_ = -1, mc_samples_ = -1;  // -1: the study has no Monte-Carlo evaluator
   int num_values_ = 0;  // design, objective and metric columns of both tables
@@ -79,13 +109,15 @@ class EvaluationRecord {
     int run;
     std::string backend;
     Evaluation evaluation;
-    const StudyProblem* problem;
+    std::vector<double> columns;  // the value columns in study units, NaN for none
   };
   void FlushLocked();
   std::vector<PendingEntry> pending_;
   std::chrono::steady_clock::time_point last_flush_ = std::chrono::steady_clock::now();
   mutable std::mutex mutex_;
-  std::unordered_map<std::string, PointValue> cache_;  // key: the bytes of x
+  // key: the bytes of x
+  mutable std::unordered_map<std::string, PointValue> values_;              // this session's successes
+  mutable std::unordered_map<std::string, std::deque<Previous>> previous_;  // earlier sessions' rows, in order
   std::atomic<int> run_{0};
   mutable std::atomic<int> served_{0};
   std::atomic<int> computed_{0};

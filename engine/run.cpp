@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <fstream>
 #include <cmath>
 #include <numeric>
 #include <sstream>
@@ -38,28 +39,34 @@ std::string Num(double v) {
   return buf;
 }
 
-std::filesystem::path MakeRunDirectory(const std::filesystem::path& base, const std::string& study) {
-  const std::filesystem::path parent = base / study;
-  std::filesystem::create_directories(parent);
-  const std::string stamp = UtcNow("%Y%m%dT%H%M%SZ");
-  for (int k = 1;; ++k) {
-    const std::filesystem::path dir = parent / (k == 1 ? stamp : stamp + "-" + std::to_string(k));
-    if (std::filesystem::create_directory(dir)) return dir;
-  }
-}
-
-// The folder a run writes: a new one, the one asked for (empty or new), or the one resumed.
-std::filesystem::path RunDirectory(const Study& study, const RunOptions& options) {
+// The folder a run writes, owned by this process from here on: a new one, the one asked for
+// (new or empty), or the one resumed. `created`: this run made it.
+std::filesystem::path RunDirectory(const Study& study, const RunOptions& options, std::optional<FolderLock>& lock,
+                                   bool& created) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  created = false;
   if (options.resume) {
-    if (!std::filesystem::is_directory(options.results_dir)) {
+    if (!fs::is_directory(options.results_dir, ec)) {
       throw RecordError(options.results_dir.string() + ": no such results folder to resume");
     }
+    lock.emplace(options.results_dir);
     return options.results_dir;
   }
-  if (options.results_dir.empty()) return MakeRunDirectory(options.output_dir, study.name);
-  std::filesystem::create_directories(options.results_dir);
-  if (!std::filesystem::is_empty(options.results_dir)) {
-    throw RecordError(options.results_dir.string() + ": the results folder is not empty (resume it with --resume)");
+  if (options.results_dir.empty()) {
+    const fs::path dir = CreateNewFolder(options.output_dir / study.name, UtcNow("%Y%m%dT%H%M%SZ"));
+    created = true;
+    lock.emplace(dir);
+    return dir;
+  }
+  created = !fs::exists(options.results_dir, ec);
+  fs::create_directories(options.results_dir, ec);
+  if (ec) ThrowWriteError(options.results_dir, "cannot create the results folder", ec.value());
+  lock.emplace(options.results_dir);
+  for (const auto& entry : fs::directory_iterator(options.results_dir)) {
+    if (entry.path().filename() != FolderLock::kFileName) {
+      throw RecordError(options.results_dir.string() + ": the results folder is not empty (resume it with --resume)");
+    }
   }
   return options.results_dir;
 }
@@ -426,35 +433,39 @@ std::pair<long long, bool> ExpectedEvaluations(const Study& study, const SolverR
   return {run.options.max_evaluations, false};
 }
 
-}  // namespace
-
-StudyOutcome RunStudy(Study study, const RunOptions& options) {
-  if (options.seed) {
-    study.seed = *options.seed;
-    for (SolverRun& r : study.solvers) r.options.seed = *options.seed;
-    study.resolved.get_as<toml::table>("study")->insert_or_assign("seed", static_cast<std::int64_t>(*options.seed));
-  }
-  const int threads = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, threads);
-
+// The run itself, in its folder; `recorded`: the evaluations the record got, also when a
+// WriteError ends the run.
+StudyOutcome RunInFolder(Study& study, const RunOptions& options, const std::filesystem::path& dir, int threads,
+                         int& recorded) {
   StudyOutcome outcome;
-  outcome.results_dir = RunDirectory(study, options);
+  outcome.results_dir = dir;
   const std::string started = UtcNow("%Y-%m-%dT%H:%M:%SZ");
-  toml::table run_info{{"rehabopt_version", REHABOPT_VERSION}, {"started_utc", started},
-                       {"threads", threads}, {"host", HostName()},
-                       {"hardware_threads", static_cast<std::int64_t>(std::thread::hardware_concurrency())}};
-  if (options.resume) run_info.insert_or_assign("resumed", true);
-  study.resolved.insert_or_assign("run", run_info);
-  {
+  const std::filesystem::path resolved_file = dir / "study.resolved.toml";
+  std::string resolved_text;
+  if (options.resume) {
+    // Kept as the run wrote it: the record checks that it is unchanged.
+    std::ifstream in(resolved_file, std::ios::binary);
+    resolved_text.assign(std::istreambuf_iterator<char>(in), {});
+  } else {
+    toml::table run_info{{"rehabopt_version", REHABOPT_VERSION}, {"started_utc", started},
+                         {"threads", threads}, {"host", HostName()},
+                         {"hardware_threads", static_cast<std::int64_t>(std::thread::hardware_concurrency())}};
+    study.resolved.insert_or_assign("run", run_info);
     std::ostringstream os;
     os << "# Resolved by rehabopt " << REHABOPT_VERSION << " from " << study.file
        << ": every default filled in; [run] says where and how it ran.\n"
        << study.resolved << '\n';
-    WriteAtomically(outcome.results_dir / "study.resolved.toml", os.str());
+    resolved_text = os.str();
+    WriteAtomically(resolved_file, resolved_text);
   }
 
   std::optional<EvaluationRecord> record;  // an analysis study evaluates no designs
-  if (!study.solvers.empty()) record.emplace(outcome.results_dir, study, options.resume);
+  if (!study.solvers.empty()) record.emplace(outcome.results_dir, study, resolved_text, options.resume);
+  struct CountOnExit {
+    const std::optional<EvaluationRecord>& record;
+    int& count;
+    ~CountOnExit() { count = record ? record->computed() : 0; }
+  } count_on_exit{record, recorded};
   const StudyProblem problem(study, record ? &*record : nullptr);
 
   Collected collected;
@@ -488,6 +499,7 @@ StudyOutcome RunStudy(Study study, const RunOptions& options) {
   }
 
   json summary = StudyHeaderJson(study, threads, started, outcome.results_dir);
+  if (options.resume) summary["study"]["resumed"] = true;
   summary["runs"] = runs;
   if (record) {
     summary["record"] = {{"file", EvaluationRecord::kFileName},
@@ -527,6 +539,44 @@ StudyOutcome RunStudy(Study study, const RunOptions& options) {
   // summary.md is the Markdown of this run; the report is its page.
   WriteReport({outcome.results_dir}, outcome.results_dir / "report.html", false);
   return outcome;
+}
+
+}  // namespace
+
+StudyOutcome RunStudy(Study study, const RunOptions& options) {
+  if (options.seed && options.resume && *options.seed != study.seed) {
+    throw RecordError("--seed " + std::to_string(*options.seed) + " contradicts the seed of the run being resumed (" +
+                      std::to_string(study.seed) + ", in its study.resolved.toml): a resumed run keeps its seed; "
+                      "leave --seed out");
+  }
+  if (options.seed) {
+    study.seed = *options.seed;
+    for (SolverRun& r : study.solvers) r.options.seed = *options.seed;
+    study.resolved.get_as<toml::table>("study")->insert_or_assign("seed", static_cast<std::int64_t>(*options.seed));
+  }
+  const int threads = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, threads);
+
+  std::optional<FolderLock> lock;
+  bool created = false;
+  const std::filesystem::path dir = RunDirectory(study, options, lock, created);
+  int recorded = 0;
+  try {
+    return RunInFolder(study, options, dir, threads, recorded);
+  } catch (const WriteError& e) {
+    if (recorded > 0 || options.resume) {
+      throw WriteError(std::string(e.what()) + "\nevery finished evaluation is in the record: once the cause is fixed, "
+                                               "continue with\n  rehabopt run --resume " + dir.string());
+    }
+    std::string note = "\nnothing was recorded";
+    if (created) {
+      lock.reset();
+      std::error_code ec;
+      std::filesystem::remove_all(dir, ec);
+      if (!ec) note += "; the results folder " + dir.string() + " was removed";
+    }
+    throw WriteError(std::string(e.what()) + note);
+  }
 }
 
 }  // namespace rehabopt

@@ -24,6 +24,9 @@ enum ExitCode : int {
   kExitInterrupted = 130,   // stopped by Ctrl-C (128 + SIGINT); resume with --resume
 };
 
+// The most worker threads a run (or a batch's jobs x threads) may ask for.
+inline constexpr int kMaxThreads = 256;
+
 struct RunOptions {
   std::filesystem::path output_dir = "results";  // receives <study>/<run-id>/
   // The exact results folder instead (new or empty), or with `resume` the folder of the

@@ -98,11 +98,13 @@ void StudyProblem::Evaluate(std::span<const double> x, PointValue& value) const 
 }
 
 void StudyProblem::EvaluateWithGradient(std::span<const double> x, PointValue& value, PointDerivatives& d) const {
-  // The record keeps the value; derivatives are not recorded, so these are never served.
-  const auto t0 = std::chrono::steady_clock::now();
+  // Recorded with the outputs' Jacobian, so that a resumed run serves it like a value.
   Eigen::MatrixXd jac;
-  Run(x, value, &jac);
-  if (record_) record_->Store(*this, x, value, SecondsSince(t0));
+  if (!(record_ && record_->FindWithJacobian(x, value, jac))) {
+    const auto t0 = std::chrono::steady_clock::now();
+    Run(x, value, &jac);
+    if (record_) record_->Store(*this, x, value, SecondsSince(t0), &jac);
+  }
   if (!value.status.ok()) return;
   for (std::size_t i = 0; i < study_.constraints.size(); ++i) {
     d.constraints.row(i) = jac.row(OutputIndex(study_.constraints[i].metric));

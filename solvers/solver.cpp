@@ -169,6 +169,8 @@ std::exception_ptr EvaluationContext::EvaluateWithRetries(const std::function<vo
     error = nullptr;
     try {
       evaluate(v);
+    } catch (const FatalEvaluationError&) {
+      throw;
     } catch (const std::exception& e) {
       v.status = EvalStatus::Failure(e.what());
       error = std::current_exception();
@@ -343,6 +345,8 @@ SolveResult Solver::Solve(const OptimizationProblem& problem, const SolverOption
   SolveResult result;
   try {
     result = DoSolve(context);
+  } catch (const FatalEvaluationError&) {
+    throw;
   } catch (const std::exception& e) {
     result = context.Finish(Termination::kEvaluatorError, e.what());
   } catch (...) {

@@ -110,6 +110,13 @@ class InvalidProblemError : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
+// A failure around an evaluation rather than of it (the record cannot be written): never
+// retried, never skipped or penalised, and it leaves Solve as the exception it is.
+class FatalEvaluationError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 struct SolverCapabilities {
   bool inequality_constraints = false;
   bool equality_constraints = false;

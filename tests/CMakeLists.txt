@@ -22,6 +22,8 @@ rehabopt_test(test_record test_record.cpp)
 add_dependencies(test_record rehabopt)
 rehabopt_test(test_batch test_batch.cpp)
 add_dependencies(test_batch rehabopt)
+rehabopt_test(test_reliability test_reliability.cpp)
+add_dependencies(test_reliability rehabopt)
 add_dependencies(test_cli rehabopt)
 add_dependencies(test_cable_studies rehabopt)
 

@@ -229,14 +229,14 @@ TEST_F(Record, CacheKeyChangesWithEverySettingThatChangesValues) {
   const std::vector<double> x{0.8};
   PointValue computed;
   {
-    EvaluationRecord record(results, base, false);
+    EvaluationRecord record(results, base, "resolved", false);
     const StudyProblem problem(base, &record);
     problem.Evaluate(x, computed);
     ASSERT_TRUE(computed.status.ok());
     EXPECT_EQ(record.computed(), 1);
   }
   {
-    EvaluationRecord record(results, base, true);
+    EvaluationRecord record(results, base, "resolved", true);
     PointValue served;
     ASSERT_TRUE(record.Find(x, served));
     EXPECT_EQ(served.objective, computed.objective);
@@ -245,7 +245,7 @@ TEST_F(Record, CacheKeyChangesWithEverySettingThatChangesValues) {
     EXPECT_FALSE(record.Find(other, served));
   }
   const rehabopt::Study changed = ParseStudy(SlowStudy(1001), "a.toml");
-  EvaluationRecord record(results, changed, true);
+  EvaluationRecord record(results, changed, "resolved", true);
   PointValue served;
   EXPECT_FALSE(record.Find(x, served));
   EXPECT_EQ(record.cached(), 0);
