@@ -2,7 +2,10 @@
 // README "Exit codes"): errors of the user are 2/3, outcomes 4/5, our own bugs 1.
 #include <CLI/CLI.hpp>
 
+#include <charconv>
 #include <csignal>
+#include <limits>
+#include <optional>
 #include <fstream>
 #include <iostream>
 #include <unistd.h>
@@ -88,6 +91,26 @@ std::filesystem::path LatestRun(const std::filesystem::path& output_dir, const s
   return latest;
 }
 
+// A seed is a whole number in [0, 2^63 - 1] (the record keeps it as a signed 64-bit
+// integer), written in decimal digits only.
+std::optional<std::uint64_t> ParseSeed(const std::string& text) {
+  std::uint64_t v = 0;
+  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (text.empty() || r.ec != std::errc() || r.ptr != text.data() + text.size() ||
+      v > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) {
+    return std::nullopt;
+  }
+  return v;
+}
+
+CLI::Validator SeedValidator() {
+  return CLI::Validator(
+      [](std::string& text) {
+        return ParseSeed(text) ? std::string() : "the seed must be a whole number from 0 to 9223372036854775807, got " + text;
+      },
+      "0..2^63-1");
+}
+
 Progress::Mode ProgressMode(const std::string& name) {
   if (name == "bar") return Progress::Mode::kTerminal;
   if (name == "lines") return Progress::Mode::kLines;
@@ -109,7 +132,7 @@ int main(int argc, char** argv) {
   std::string study_path;
   RunOptions run_options;
   std::string output_dir = "results", format = "table";
-  std::int64_t seed = 0;  // signed: CLI11 refuses what does not fit, and the check refuses -1
+  std::string seed_text;  // checked by SeedValidator, read by ParseSeed
   CLI::App* run = app.add_subcommand("run", "Run a study, print its summary and write its results folder");
   run->add_option("STUDY", study_path, "Study file (TOML); optional with --resume DIR");
   run->add_option("--output-dir", output_dir, "Folder that receives <study>/<run-id>/")->capture_default_str();
@@ -132,7 +155,7 @@ int main(int argc, char** argv) {
   run->add_option("--threads", run_options.threads, "Worker threads (default: all cores; a resumed run: the run's)")
       ->check(thread_range);
   CLI::Option* seed_opt =
-      run->add_option("--seed", seed, "Random seed, 0 to 2^63-1 (overrides [study] seed)")->check(CLI::NonNegativeNumber);
+      run->add_option("--seed", seed_text, "Random seed, 0 to 2^63-1 (overrides [study] seed)")->check(SeedValidator());
   run->add_option("--format", format, "Summary on stdout: table or json")
       ->check(CLI::IsMember({"table", "json"}))
       ->capture_default_str();
@@ -156,9 +179,9 @@ int main(int argc, char** argv) {
       ->check(thread_range);
   batch->add_option("--output-dir", output_dir, "Folder that receives each <study>/<run-id>/ and batch/<id>/")
       ->capture_default_str();
-  CLI::Option* batch_seed = batch->add_option("--seed", seed, "Random seed for every study, 0 to 2^63-1 (overrides "
+  CLI::Option* batch_seed = batch->add_option("--seed", seed_text, "Random seed for every study, 0 to 2^63-1 (overrides "
                                                               "[study] seed)")
-                                ->check(CLI::NonNegativeNumber);
+                                ->check(SeedValidator());
   batch->add_option("--resume", batch_resume, "Continue the batch in this batch folder: finished studies are kept, "
                                               "interrupted ones resumed, the rest started");
 
@@ -212,7 +235,7 @@ int main(int argc, char** argv) {
       for (const auto& f : batch_studies) batch_options.studies.emplace_back(f);
       batch_options.resume = batch_resume;
       batch_options.output_dir = output_dir;
-      if (batch_seed->count() > 0) batch_options.seed = seed;
+      if (batch_seed->count() > 0) batch_options.seed = ParseSeed(seed_text);
       batch_options.executable = std::filesystem::read_symlink("/proc/self/exe");
       const BatchOutcome outcome = RunBatch(batch_options);
       std::cout << BatchTable(outcome.manifest, false);
@@ -245,7 +268,7 @@ int main(int argc, char** argv) {
     }
     run_options.output_dir = output_dir;
     run_options.progress = ProgressMode(progress);
-    if (seed_opt->count() > 0) run_options.seed = seed;
+    if (seed_opt->count() > 0) run_options.seed = ParseSeed(seed_text);
     Study study;
     if (resume_opt->count() > 0) {
       if (!results_dir.empty()) throw CLI::ValidationError("--results-dir", "cannot be combined with --resume");

@@ -68,13 +68,20 @@ std::vector<double> MinimisedObjectives(const Study& s, const StudyProblem& p, c
 SolveResult ParetoSweep(const Study& s, const StudyProblem& base, const SolverOptions& options,
                         const std::function<std::unique_ptr<Solver>()>& make_solver, EvaluationObserver observer) {
   const int k = static_cast<int>(s.objectives.size());
-  EvaluationContext record(base, options, std::move(observer));
+  // Every sub-problem has the run's budget; all of them together at most one run's limit.
+  SolverOptions whole = options;
+  whole.max_evaluations = static_cast<int>(StudyLimits::kEvaluations);
+  whole.max_time_seconds = 0.0;
+  EvaluationContext record(base, whole, std::move(observer));
   int sub = 0;
   std::optional<Termination> failure;
   std::string failure_message;
   // Solves one sub-problem and hands its evaluations to the record, back in the base
   // problem's terms; returns the sub-problem's best feasible point, if any.
+  // No sub-problem starts after a Ctrl-C, an aborting failure or the sweep's whole budget.
+  auto stopped = [&] { return record.stop().has_value(); };
   auto solve = [&](const Scalarized& problem) -> std::optional<PointValue> {
+    if (stopped()) return std::nullopt;
     SolveResult r = make_solver()->Solve(problem, options);
     std::optional<PointValue> best;
     if (r.has_best() && r.best().feasible) best = r.best().value;
@@ -96,6 +103,7 @@ SolveResult ParetoSweep(const Study& s, const StudyProblem& base, const SolverOp
     std::vector<double> w(k, 0.0);
     w[a] = 1.0;
     const auto best = solve(Scalarized(s, base, w, {}, std::vector<double>(k, 0.0), std::vector<double>(k, 1.0)));
+    if (!best && stopped() && !failure) return record.Finish(*record.stop(), record.stop_message());
     if (!best) {
       return record.Finish(failure.value_or(Termination::kSolverFailure),
                            failure ? failure_message
@@ -113,13 +121,13 @@ SolveResult ParetoSweep(const Study& s, const StudyProblem& base, const SolverOp
   const int divisions = s.pareto.points - 1;
   if (s.pareto.method == ParetoSettings::Method::kWeightedSum) {
     const auto weights = SimplexWeights(k, divisions);
-    for (std::size_t i = static_cast<std::size_t>(k); i < weights.size(); ++i) {
+    for (std::size_t i = static_cast<std::size_t>(k); i < weights.size() && !stopped(); ++i) {
       solve(Scalarized(s, base, weights[i], {}, ideal, span));
     }
   } else {
     // Levels 0, 1/d, ..., 1 of every objective but the first, in normalised units.
     std::vector<int> level(k - 1, 0);
-    for (;;) {
+    while (!stopped()) {
       std::vector<double> eps;
       for (int l : level) eps.push_back(static_cast<double>(l) / divisions);
       solve(Scalarized(s, base, {}, eps, ideal, span));
@@ -129,7 +137,9 @@ SolveResult ParetoSweep(const Study& s, const StudyProblem& base, const SolverOp
     }
   }
   const std::string summary = std::to_string(sub) + " sub-problems (" + std::to_string(k) + " anchors)";
-  return failure ? record.Finish(*failure, failure_message) : record.Finish(Termination::kConverged, summary);
+  if (failure) return record.Finish(*failure, failure_message);
+  if (record.stop()) return record.Finish(*record.stop(), record.stop_message() + " after " + summary);
+  return record.Finish(Termination::kConverged, summary);
 }
 
 }  // namespace rehabopt

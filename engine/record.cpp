@@ -447,10 +447,9 @@ void EvaluationRecord::FlushLocked() {
   pending_.clear();
 }
 
-RecordTable ReadRecord(const std::filesystem::path& results_dir, const std::string& table) {
-  if (table != "history" && table != "evaluations") {
-    throw RecordError("record table must be \"history\" or \"evaluations\", got \"" + table + "\"");
-  }
+namespace {
+// The record of a results folder, opened to read.
+sqlite3* OpenToRead(const std::filesystem::path& results_dir) {
   const std::filesystem::path file = results_dir / EvaluationRecord::kFileName;
   if (!std::filesystem::exists(file)) throw RecordError(file.string() + ": no record here (not a results folder?)");
   sqlite3* db = nullptr;
@@ -459,15 +458,49 @@ RecordTable ReadRecord(const std::filesystem::path& results_dir, const std::stri
     sqlite3_close(db);
     throw RecordError(file.string() + ": cannot open: " + why);
   }
+  return db;
+}
+
+std::int64_t CountRows(sqlite3* db, const std::string& table, const std::filesystem::path& file) {
+  Statement q(db, "SELECT count(*) FROM " + table);
+  if (sqlite3_step(q.get()) != SQLITE_ROW) throw RecordError(file.string() + ": " + sqlite3_errmsg(db));
+  return sqlite3_column_int64(q.get(), 0);
+}
+}  // namespace
+
+std::int64_t HistoryRows(const std::filesystem::path& results_dir) {
+  sqlite3* db = OpenToRead(results_dir);
+  try {
+    const std::int64_t n = CountRows(db, "history", results_dir / EvaluationRecord::kFileName);
+    sqlite3_close(db);
+    return n;
+  } catch (...) {
+    sqlite3_close(db);
+    throw;
+  }
+}
+
+RecordTable ReadRecord(const std::filesystem::path& results_dir, const std::string& table, std::int64_t max_rows) {
+  if (table != "history" && table != "evaluations") {
+    throw RecordError("record table must be \"history\" or \"evaluations\", got \"" + table + "\"");
+  }
+  const std::filesystem::path file = results_dir / EvaluationRecord::kFileName;
+  sqlite3* db = OpenToRead(results_dir);
   RecordTable t;
   try {
-    Statement q(db, table == "history" ? "SELECT * FROM history ORDER BY run, \"index\""
-                                       : "SELECT * FROM evaluations ORDER BY id");
+    t.total_rows = CountRows(db, table, file);
+    if (max_rows > 0 && t.total_rows > max_rows) t.stride = (t.total_rows + max_rows - 1) / max_rows;
+    const std::string order = table == "history" ? "run, \"index\"" : "id";
+    // Thinned: the row numbers of the ordered table, every stride-th.
+    Statement q(db, t.stride == 1 ? "SELECT * FROM " + table + " ORDER BY " + order
+                                  : "SELECT * FROM (SELECT *, row_number() OVER (ORDER BY " + order +
+                                        ") AS row_number_ FROM " + table + ") WHERE (row_number_ - 1) % " +
+                                        std::to_string(t.stride) + " = 0 ORDER BY " + order);
     const int n = sqlite3_column_count(q.get());
     std::vector<int> shown;  // the blobs (exact SI copies for the cache) are not for tables
     for (int i = 0; i < n; ++i) {
       const std::string name = sqlite3_column_name(q.get(), i);
-      if (name == "x" || name == "value" || name == "jacobian") continue;
+      if (name == "x" || name == "value" || name == "jacobian" || name == "row_number_") continue;
       shown.push_back(i);
       t.columns.push_back(name);
     }

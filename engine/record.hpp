@@ -125,11 +125,20 @@ class EvaluationRecord {
 
 // The record of a results folder as a table: its `history` (what every solver run
 // evaluated, in order) or its `evaluations` (what was computed, in the order it finished).
+// With `max_rows` (> 0) a larger table is read thinned: every stride-th row, in order.
 struct RecordTable {
   std::vector<std::string> columns;
   std::vector<std::vector<nlohmann::json>> rows;  // numbers, strings or null
+  std::int64_t total_rows = 0;                    // in the table
+  std::int64_t stride = 1;                        // 1: every row
 };
-RecordTable ReadRecord(const std::filesystem::path& results_dir, const std::string& table = "history");
+RecordTable ReadRecord(const std::filesystem::path& results_dir, const std::string& table = "history",
+                       std::int64_t max_rows = 0);
+// The most history rows a run writes to evaluations.csv; above it, `rehabopt export` writes
+// the table on demand (a big run's shutdown stays short).
+inline constexpr std::int64_t kMaxCsvRows = 100000;
+// The number of rows of a results folder's history.
+std::int64_t HistoryRows(const std::filesystem::path& results_dir);
 std::string RecordCsv(const RecordTable& t);
 nlohmann::json RecordJson(const RecordTable& t);  // an array of objects, one per row
 

@@ -30,6 +30,7 @@ constexpr const char* kReference = "#ff7f0e";
 constexpr const char* kPalette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
                                     "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
 constexpr std::size_t kMaxCloudPoints = 4000;  // per plot: keeps the page light
+constexpr std::int64_t kMaxHistoryRows = 200000;  // read of a record's history, thinned above
 
 
 // "alpha_deg" -> "alpha (deg)", "workspace_area.closure_area_m2" -> "workspace_area.closure_area (m²)".
@@ -181,7 +182,8 @@ StudyResults Load(const fs::path& dir) {
                            : "not a results folder"));
   }
   r.summary = ReadJsonFile(file);
-  if (fs::exists(dir / EvaluationRecord::kFileName)) r.history = ReadRecord(dir);
+  // The plots show at most kMaxCloudPoints of a cloud: a big history is read thinned.
+  if (fs::exists(dir / EvaluationRecord::kFileName)) r.history = ReadRecord(dir, "history", kMaxHistoryRows);
   return r;
 }
 
@@ -293,7 +295,7 @@ void HistoryPlot(Html& h, const StudyResults& s) {
   const bool maximize = s.summary["objective"]["sense"] == "maximize";
   SvgPlot plot("Objective history", "evaluation", WithUnit(s.summary["objective"]["metric"]));
   std::map<std::int64_t, std::pair<std::string, std::array<Points, 3>>> by_run;  // feasible, infeasible, best so far
-  std::map<std::int64_t, double> best;
+  std::map<std::int64_t, double> best, last;  // per run: best feasible so far, last evaluation
   for (const auto& row : s.history.rows) {
     if (row[probe].get<int>() != 0) continue;
     const std::int64_t r = row[run];
@@ -303,12 +305,18 @@ void HistoryPlot(Html& h, const StudyResults& s) {
     if (!std::isfinite(y)) continue;
     const bool f = row[feas].get<int>() != 0;
     series[f ? 0 : 1].push_back({x, y});
-    if (f && (!best.count(r) || (maximize ? y > best[r] : y < best[r]))) best[r] = y;
-    if (best.count(r)) series[2].push_back({x, best[r]});
+    last[r] = x;
+    if (f && (!best.count(r) || (maximize ? y > best[r] : y < best[r]))) {
+      // The best so far as a step line: its corners only.
+      if (best.count(r)) series[2].push_back({x, best[r]});
+      best[r] = y;
+      series[2].push_back({x, y});
+    }
   }
   std::size_t k = 0;
   for (auto& [r, named] : by_run) {
     auto& [name, series] = named;
+    if (best.count(r)) series[2].push_back({last[r], best[r]});
     const std::string colour = kPalette[k++ % std::size(kPalette)];
     plot.Add(name + ": feasible", Thin(series[0], kMaxCloudPoints), {Marker::kDot, colour, 1.8, 0, false, 0.6});
     if (!series[1].empty()) {
@@ -316,8 +324,11 @@ void HistoryPlot(Html& h, const StudyResults& s) {
     }
     plot.Add(name + ": best feasible so far", series[2], {Marker::kNone, colour, 1, 1.6});
   }
-  h.Figure(plot, "Every evaluation of every run (finite-difference probes left out); the line is the best feasible "
-                 "objective found so far.");
+  h.Figure(plot, (s.history.stride > 1 ? "Every " + std::to_string(s.history.stride) + "th evaluation of " +
+                                              std::to_string(s.history.total_rows) + ", of every run"
+                                        : std::string("Every evaluation of every run")) +
+                     " (finite-difference probes left out); the line is the best feasible objective found so far" +
+                     (s.history.stride > 1 ? " among them." : "."));
 }
 
 // The design space, one plot per pair of design variables (up to four variables), or the

@@ -505,6 +505,10 @@ StudyOutcome RunInFolder(Study& study, const RunOptions& options, const std::fil
     summary["record"] = {{"file", EvaluationRecord::kFileName},
                          {"computed", record->computed()},
                          {"served_from_record", record->served()}};
+    record->Flush();
+    const std::int64_t rows = HistoryRows(outcome.results_dir);
+    summary["record"]["history_rows"] = rows;
+    summary["record"]["csv"] = rows <= kMaxCsvRows ? json("evaluations.csv") : json(nullptr);
   }
   std::optional<PointValue> reference_value;
   json dominance;
@@ -535,7 +539,9 @@ StudyOutcome RunInFolder(Study& study, const RunOptions& options, const std::fil
   outcome.summary = summary;
   WriteAtomically(outcome.results_dir / "summary.json", summary.dump(2) + "\n");
   WriteAtomically(outcome.results_dir / "summary.md", SummaryMarkdown(summary));
-  if (record) WriteAtomically(outcome.results_dir / "evaluations.csv", RecordCsv(ReadRecord(outcome.results_dir)));
+  if (record && HistoryRows(outcome.results_dir) <= kMaxCsvRows) {
+    WriteAtomically(outcome.results_dir / "evaluations.csv", RecordCsv(ReadRecord(outcome.results_dir)));
+  }
   // summary.md is the Markdown of this run; the report is its page.
   WriteReport({outcome.results_dir}, outcome.results_dir / "report.html", false);
   return outcome;

@@ -1,6 +1,7 @@
 #include "engine/study.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -15,7 +16,7 @@
 namespace rehabopt {
 
 std::vector<double> GridAxisFor(const DesignVariable& d, const SolverRun& run) {
-  if (d.upper == d.lower) return {d.lower};
+  if (!(d.upper > d.lower)) return {d.lower};
   return GridAxis(d.lower, d.upper, d.grid_step.value_or((d.upper - d.lower) / (run.grid_points - 1)));
 }
 
@@ -136,8 +137,10 @@ class Reader {
     return NumberNode(*n, key, what);
   }
 
+  // An integer in [min_value, max_value]: settings are range-checked here, at their line,
+  // before anything narrows them.
   std::optional<std::int64_t> Integer(const toml::table& t, const std::string& key, const std::string& what,
-                                      std::int64_t min_value) {
+                                      std::int64_t min_value, std::int64_t max_value) {
     const toml::node* n = t.get(key);
     if (!n) return std::nullopt;
     if (!n->is_integer()) {
@@ -145,9 +148,9 @@ class Reader {
       return std::nullopt;
     }
     const std::int64_t v = *n->value<std::int64_t>();
-    if (v < min_value) {
-      Error(n->source(), "key '" + key + "' in " + what + " must be >= " + std::to_string(min_value) +
-                             ", got " + std::to_string(v));
+    if (v < min_value || v > max_value) {
+      Error(n->source(), "key '" + key + "' in " + what + " must be in [" + std::to_string(min_value) + ", " +
+                             std::to_string(max_value) + "], got " + std::to_string(v));
       return std::nullopt;
     }
     return v;
@@ -183,6 +186,74 @@ class Reader {
   std::vector<std::string> issues_;
   int unavailable_ = 0;  // issues that only name a back-end this build lacks
 };
+
+// The shape of the text, before the TOML parser sees it: a parser that recurses per dotted
+// key part or nesting level must not meet a key of 50,000 parts. Strings and comments are
+// skipped; a "key run" is a stretch of bare-key characters, blanks, dots and quoted parts.
+void CheckTomlShape(std::string_view text, const std::string& file) {
+  int line = 1, column = 1, depth = 0, keys = 0, dots = 0;
+  auto refuse = [&](const std::string& what) {
+    throw StudyError({file + ":" + std::to_string(line) + ":" + std::to_string(column) + ": " + what +
+                      "; refused before parsing (limits: docs/study-format.md)"});
+  };
+  bool line_start = true;
+  for (std::size_t i = 0; i < text.size(); ++i, ++column) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line, column = 0, dots = 0, line_start = true;
+      continue;
+    }
+    if (c == '#') {
+      while (i + 1 < text.size() && text[i + 1] != '\n') ++i;
+      continue;
+    }
+    if (c == '"' || c == '\'') {
+      const bool multi = text.substr(i, 3) == std::string(3, c);
+      const std::size_t open = i;
+      i += multi ? 3 : 1;
+      for (; i < text.size(); ++i) {
+        if (text[i] == '\n') ++line, column = 0;
+        if (c == '"' && text[i] == '\\') {
+          ++i;
+          continue;
+        }
+        if (text[i] != c) continue;
+        if (!multi) break;
+        if (text.substr(i, 3) == std::string(3, c)) {
+          i += 2;
+          while (i + 1 < text.size() && text[i + 1] == c) ++i;  // up to two quotes end the content
+          break;
+        }
+      }
+      column += static_cast<int>(i - open);
+      line_start = false;
+      continue;
+    }
+    if (c == '[' || c == '{') {
+      if (c == '[' && line_start && depth == 0 && ++keys > StudyLimits::kKeys) {
+        refuse("more than " + std::to_string(StudyLimits::kKeys) + " keys and tables");
+      }
+      if (++depth > StudyLimits::kNesting) {
+        refuse("arrays or inline tables nested more than " + std::to_string(StudyLimits::kNesting) + " deep");
+      }
+      dots = 0;
+    } else if (c == ']' || c == '}') {
+      depth = std::max(0, depth - 1);
+      dots = 0;
+    } else if (c == '=') {
+      if (++keys > StudyLimits::kKeys) refuse("more than " + std::to_string(StudyLimits::kKeys) + " keys and tables");
+      dots = 0;
+    } else if (c == '.') {
+      if (++dots >= StudyLimits::kKeyParts) {
+        refuse("a key or table name of more than " + std::to_string(StudyLimits::kKeyParts) + " dotted parts");
+      }
+    } else if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '+' || c == ' ' ||
+                 c == '\t' || c == '\r')) {
+      dots = 0;
+    }
+    if (c != ' ' && c != '\t') line_start = false;
+  }
+}
 
 toml::array ToArray(const std::vector<double>& v) {
   toml::array a;
@@ -279,14 +350,22 @@ class StudyBuilder {
     if (!t) return;
     r_.CheckKeys(*t, "[study]", {"name", "description", "seed"});
     if (auto name = r_.String(*t, "name", "[study]", true)) {
-      const bool ok = !name->empty() && std::all_of(name->begin(), name->end(), [](char c) {
-        return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
-      });
-      if (!ok) r_.Error(t->get("name")->source(), "[study] name must be letters, digits, '_', '-' or '.' (it names the results folder), got '" + *name + "'");
+      // It names a folder: no '.' or '..', no hidden folder, no separator, a length a file
+      // system takes.
+      const bool ok = !name->empty() && name->front() != '.' && name->size() <= StudyLimits::kNameLength &&
+                      std::all_of(name->begin(), name->end(), [](char c) {
+                        return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
+                      });
+      if (!ok) {
+        r_.Error(t->get("name")->source(), "[study] name must be 1 to " + std::to_string(StudyLimits::kNameLength) +
+                                               " letters, digits, '_', '-' or '.', not starting with '.' (it names the "
+                                               "results folder), got '" + name->substr(0, 80) +
+                                               (name->size() > 80 ? "...' (" + std::to_string(name->size()) + " characters)" : "'"));
+      }
       s_.name = *name;
     }
     s_.description = r_.String(*t, "description", "[study]", false).value_or("");
-    if (auto seed = r_.Integer(*t, "seed", "[study]", 0)) s_.seed = static_cast<std::uint64_t>(*seed);
+    if (auto seed = r_.Integer(*t, "seed", "[study]", 0, std::numeric_limits<std::int64_t>::max())) s_.seed = static_cast<std::uint64_t>(*seed);
     Resolved("study").insert_or_assign("seed", static_cast<std::int64_t>(s_.seed));
   }
 
@@ -459,7 +538,18 @@ class StudyBuilder {
         ok = false;
         continue;
       }
-      for (double& v : *values) v *= un.unit.to_si;
+      const double limit = SettingLimit(it->quantity);
+      for (double& v : *values) {
+        v *= un.unit.to_si;
+        if (!(std::abs(v) <= limit)) {
+          r_.Error(node.source(), "key '" + k + "' in " + what + " (" + owner + "): " + Num(v / un.unit.to_si) +
+                                      " is beyond any physical " + std::string(QuantityName(it->quantity)) +
+                                      " setting, |value| <= " + Num(limit / un.unit.to_si));
+          ok = false;
+          break;
+        }
+      }
+      if (!ok) continue;
       settings[it->name] = *values;
       where[it->name] = node.source();
     }
@@ -592,7 +682,22 @@ class StudyBuilder {
       r_.Error(t->get("method")->source(), "[pareto] method must be \"weighted_sum\" or \"epsilon_constraint\", got \"" +
                                                method + "\"");
     }
-    s_.pareto.points = static_cast<int>(r_.Integer(*t, "points", "[pareto]", 2).value_or(s_.pareto.points));
+    s_.pareto.points =
+        static_cast<int>(r_.Integer(*t, "points", "[pareto]", 2, StudyLimits::kParetoPoints).value_or(s_.pareto.points));
+    // Sub-problems: weighted sums C(points + k - 2, k - 1), epsilon levels points^(k - 1).
+    const auto k = static_cast<long long>(num_objectives);
+    long long subproblems = 1;
+    for (long long j = 1; j < k && subproblems <= StudyLimits::kParetoSubproblems; ++j) {
+      subproblems = s_.pareto.method == ParetoSettings::Method::kWeightedSum
+                        ? subproblems * (s_.pareto.points - 1 + j) / j
+                        : subproblems * s_.pareto.points;
+    }
+    if (subproblems > StudyLimits::kParetoSubproblems) {
+      r_.Error(t->get("points") ? t->get("points")->source() : t->source(),
+               "[pareto]: " + std::to_string(num_objectives) + " objectives with points = " +
+                   std::to_string(s_.pareto.points) + " make more than " +
+                   std::to_string(StudyLimits::kParetoSubproblems) + " sub-problems; use fewer points");
+    }
     Resolved("pareto").insert_or_assign("method", method);
     Resolved("pareto").insert_or_assign("points", s_.pareto.points);
   }
@@ -663,7 +768,8 @@ class StudyBuilder {
       o.xtol_rel = r_.Number(t, "xtol_rel", what, false).value_or(o.xtol_rel);
       o.ftol_rel = r_.Number(t, "ftol_rel", what, false).value_or(o.ftol_rel);
       o.ftol_abs = r_.Number(t, "ftol_abs", what, false).value_or(o.ftol_abs);
-      o.max_evaluations = static_cast<int>(r_.Integer(t, "max_evaluations", what, 0).value_or(o.max_evaluations));
+      o.max_evaluations =
+          static_cast<int>(r_.Integer(t, "max_evaluations", what, 0, StudyLimits::kEvaluations).value_or(o.max_evaluations));
       o.max_time_seconds = r_.Number(t, "max_time_s", what, false).value_or(o.max_time_seconds);
       o.constraint_tolerance = r_.Number(t, "constraint_tolerance", what, false).value_or(o.constraint_tolerance);
       if (auto fd = r_.String(t, "finite_difference", what, false)) {
@@ -694,10 +800,11 @@ class StudyBuilder {
                  what + ": on_evaluation_failure = \"penalty\" needs failure_penalty (the objective value a failed "
                         "evaluation counts as, in the objective's unit)");
       }
-      o.evaluation_retries = static_cast<int>(r_.Integer(t, "evaluation_retries", what, 0).value_or(0));
+      o.evaluation_retries = static_cast<int>(r_.Integer(t, "evaluation_retries", what, 0, StudyLimits::kRetries).value_or(0));
       ReadBackendOptions(t, what, run);
-      run.grid_points = static_cast<int>(r_.Integer(t, "grid_points", what, 2).value_or(run.grid_points));
-      run.samples = static_cast<int>(r_.Integer(t, "samples", what, 1).value_or(run.samples));
+      run.grid_points =
+          static_cast<int>(r_.Integer(t, "grid_points", what, 2, StudyLimits::kEvaluations).value_or(run.grid_points));
+      run.samples = static_cast<int>(r_.Integer(t, "samples", what, 1, StudyLimits::kEvaluations).value_or(run.samples));
       if (const toml::node* n = t.get("scramble")) {
         if (n->is_boolean()) {
           run.scramble = *n->value<bool>();
@@ -717,6 +824,8 @@ class StudyBuilder {
       std::string why;
       if (!o.IsValid(&why)) r_.Error(t.source(), what + ": " + why);
       CheckBackend(run, t, what);
+      // "No limit" is the largest budget: what a run keeps in memory stays bounded.
+      if (o.max_evaluations == 0) o.max_evaluations = static_cast<int>(StudyLimits::kEvaluations);
       if (toml::table* rt = rnode ? (rnode->is_table() ? rnode->as_table() : (*rnode->as_array())[k].as_table()) : nullptr) {
         rt->insert_or_assign("xtol_rel", o.xtol_rel);
         rt->insert_or_assign("ftol_rel", o.ftol_rel);
@@ -770,70 +879,31 @@ class StudyBuilder {
     }
   }
 
-  // A CSV file (relative to the study file) whose header names the design variables as
-  // the study writes them, one design per row, in those units.
-  // `path`: `file` as written, relative to the study file's folder.
+  // `points_file`: `file` as written, `path` relative to the study file's folder. A regular
+  // file of bounded size, read whole, then parsed.
   void ReadPointsFile(const std::string& file, const std::filesystem::path& path, const toml::source_region& at,
                       SolverRun& run) {
-    std::ifstream in(path);
-    if (!in) {
-      r_.Error(at, "points_file '" + file + "': cannot open " + path.string());
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) {
+      r_.Error(at, "points_file '" + file + "': " + path.string() +
+                       (std::filesystem::exists(path, ec) ? " is not a regular file" : " does not exist"));
       return;
     }
-    auto split = [](const std::string& line) {
-      std::vector<std::string> cells;
-      std::stringstream ss(line);
-      for (std::string c; std::getline(ss, c, ',');) {
-        c.erase(0, c.find_first_not_of(" \t\r"));
-        c.erase(c.find_last_not_of(" \t\r") + 1);
-        cells.push_back(c);
-      }
-      return cells;
-    };
-    std::string line;
-    std::getline(in, line);
-    const std::vector<std::string> header = split(line);
-    std::vector<int> column;
-    for (const DesignVariable& d : s_.design) {
-      const auto it = std::find(header.begin(), header.end(), d.name);
-      if (it == header.end()) {
-        r_.Error(at, path.string() + ":1: no column '" + d.name + "' (the header must name every design variable)");
-        return;
-      }
-      column.push_back(static_cast<int>(it - header.begin()));
-    }
-    std::vector<std::vector<double>> rows;
-    for (int line_no = 2; std::getline(in, line); ++line_no) {
-      if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-      const std::vector<std::string> cells = split(line);
-      std::vector<double> x;
-      for (std::size_t i = 0; i < column.size(); ++i) {
-        const DesignVariable& d = s_.design[i];
-        double v = std::nan("");
-        if (static_cast<std::size_t>(column[i]) < cells.size()) {
-          try {
-            std::size_t used = 0;
-            v = std::stod(cells[column[i]], &used);
-            if (used != cells[column[i]].size()) v = std::nan("");
-          } catch (const std::exception&) {
-          }
-        }
-        if (!std::isfinite(v) || v < d.lower / d.unit.to_si - 1e-12 || v > d.upper / d.unit.to_si + 1e-12) {
-          r_.Error(at, path.string() + ":" + std::to_string(line_no) + ": " + d.name + " must be a finite number in [" +
-                           Num(d.lower / d.unit.to_si) + ", " + Num(d.upper / d.unit.to_si) + "]");
-          return;
-        }
-        x.push_back(std::clamp(v * d.unit.to_si, d.lower, d.upper));
-      }
-      rows.push_back(x);
-    }
-    if (rows.empty()) {
-      r_.Error(at, path.string() + ": no designs after the header");
+    if (const auto size = std::filesystem::file_size(path, ec); ec || size > StudyLimits::kPointsFileBytes) {
+      r_.Error(at, "points_file '" + file + "': " + path.string() + " has more than " +
+                       std::to_string(StudyLimits::kPointsFileBytes) + " bytes");
       return;
     }
-    run.points.resize(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(s_.design.size()));
-    for (std::size_t k = 0; k < rows.size(); ++k) {
-      for (std::size_t i = 0; i < rows[k].size(); ++i) run.points(k, i) = rows[k][i];
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream text;
+    if (!(in && text << in.rdbuf())) {
+      r_.Error(at, "points_file '" + file + "': cannot read " + path.string());
+      return;
+    }
+    try {
+      run.points = ParsePointsCsv(text.str(), s_.design, path.string());
+    } catch (const std::invalid_argument& e) {
+      r_.Error(at, e.what());
     }
   }
 
@@ -893,18 +963,35 @@ class StudyBuilder {
     if (caps.needs_budget && run.options.max_evaluations == 0 && run.options.max_time_seconds == 0) {
       r_.Error(at, what + ": back-end '" + run.backend + "' stops only on a budget; set max_evaluations or max_time_s");
     }
+    // What the sampler (or the multi-start) makes must fit the budget, checked here as the
+    // run would refuse it.
+    const long long budget = run.options.max_evaluations > 0 ? run.options.max_evaluations : StudyLimits::kEvaluations;
+    const std::string budget_text = run.options.max_evaluations > 0
+                                        ? "max_evaluations = " + std::to_string(run.options.max_evaluations)
+                                        : "the limit of " + std::to_string(StudyLimits::kEvaluations) + " evaluations";
     if (sampler == "grid") {
-      long long nodes = 1;
+      double nodes = 1;  // counted without making the axes, in floating point: no overflow
       try {
-        for (const auto& d : s_.design) nodes *= static_cast<long long>(GridAxisFor(d, run).size());
+        for (const auto& d : s_.design) {
+          if (d.upper > d.lower) {
+            nodes *= GridAxisSize(d.lower, d.upper, d.grid_step.value_or((d.upper - d.lower) / (run.grid_points - 1)));
+          }
+        }
       } catch (const std::exception& e) {
         r_.Error(at, what + ": " + e.what());
         return;
       }
-      if (run.options.max_evaluations > 0 && nodes > run.options.max_evaluations) {
-        r_.Error(at, what + ": the grid has " + std::to_string(nodes) + " nodes, more than max_evaluations = " +
-                         std::to_string(run.options.max_evaluations) + "; raise max_evaluations or coarsen grid_step");
+      if (nodes > static_cast<double>(budget)) {
+        r_.Error(at, what + ": the grid has " + Num(nodes) + " nodes, more than " + budget_text +
+                         "; raise max_evaluations or coarsen grid_step");
       }
+    }
+    const long long points = sampler == "points"                        ? run.points.rows()
+                             : sampler == "lhs" || sampler == "sobol" ? run.samples
+                                                                      : 0;
+    if (points > budget) {
+      r_.Error(at, what + ": " + std::to_string(points) + (multistart ? " starts" : " points") + " are more than " +
+                       budget_text + (multistart ? " (each start needs at least one evaluation)" : ""));
     }
   }
 
@@ -1093,11 +1180,15 @@ std::vector<SweepAxis> ReadSweep(Reader& r, const toml::table& root) {
       r.Error(node.source(), what + " must be a list of numbers [v1, v2, ...] or a range {from = ..., to = ..., step = ...}");
     }
     CheckSweptParameter(r, root, key.source(), axis);
-    combinations *= std::max<std::size_t>(1, axis.values.size());
+    // Saturated: five keys of 10,000 values must not wrap around.
+    combinations = std::min<long long>(StudyLimits::kStudies + 1,
+                                       combinations * static_cast<long long>(std::max<std::size_t>(1, axis.values.size())));
     axes.push_back(std::move(axis));
   }
   if (axes.empty()) r.Error(sweep->source(), "[sweep] is empty: name a [problem] parameter and its values");
-  if (combinations > 10000) r.Error(sweep->source(), "[sweep] makes " + std::to_string(combinations) + " studies; at most 10000");
+  if (combinations > StudyLimits::kStudies) {
+    r.Error(sweep->source(), "[sweep] makes more than " + std::to_string(StudyLimits::kStudies) + " studies");
+  }
   return axes;
 }
 
@@ -1117,7 +1208,77 @@ Study Build(Reader& reader, const toml::table& root, const std::string& file_nam
 
 }  // namespace
 
+Eigen::MatrixXd ParsePointsCsv(std::string_view text, const std::vector<DesignVariable>& design,
+                               const std::string& file_name) {
+  auto fail = [&](int line, const std::string& what) {
+    throw std::invalid_argument(file_name + ":" + std::to_string(line) + ": " + what);
+  };
+  auto trim = [](std::string_view c) {
+    const auto b = c.find_first_not_of(" \t\r");
+    return b == std::string_view::npos ? std::string_view() : c.substr(b, c.find_last_not_of(" \t\r") - b + 1);
+  };
+  auto split = [&](std::string_view line) {
+    std::vector<std::string_view> cells;
+    for (std::size_t at = 0;;) {
+      const std::size_t comma = line.find(',', at);
+      cells.push_back(trim(line.substr(at, comma == std::string_view::npos ? std::string_view::npos : comma - at)));
+      if (comma == std::string_view::npos) return cells;
+      at = comma + 1;
+    }
+  };
+  std::vector<std::string_view> lines;
+  for (std::size_t at = 0; at < text.size();) {
+    const std::size_t end = std::min(text.find('\n', at), text.size());
+    lines.push_back(text.substr(at, end - at));
+    at = end + 1;
+  }
+  if (lines.empty()) fail(1, "empty: the header must name every design variable");
+  const std::vector<std::string_view> header = split(lines[0]);
+  std::vector<std::size_t> column;
+  for (const DesignVariable& d : design) {
+    const auto it = std::find(header.begin(), header.end(), d.name);
+    if (it == header.end()) fail(1, "no column '" + d.name + "' (the header must name every design variable)");
+    column.push_back(static_cast<std::size_t>(it - header.begin()));
+  }
+  std::vector<std::vector<double>> rows;
+  for (std::size_t k = 1; k < lines.size(); ++k) {
+    const int line_no = static_cast<int>(k + 1);
+    if (trim(lines[k]).empty()) continue;
+    if (static_cast<std::int64_t>(rows.size()) >= StudyLimits::kEvaluations) {
+      fail(line_no, "more than " + std::to_string(StudyLimits::kEvaluations) + " designs");
+    }
+    const std::vector<std::string_view> cells = split(lines[k]);
+    std::vector<double> x;
+    for (std::size_t i = 0; i < column.size(); ++i) {
+      const DesignVariable& d = design[i];
+      double v = std::nan("");
+      if (column[i] < cells.size()) {
+        const std::string_view c = cells[column[i]];
+        const auto r = std::from_chars(c.data(), c.data() + c.size(), v);
+        if (r.ec != std::errc() || r.ptr != c.data() + c.size()) v = std::nan("");
+      }
+      if (!std::isfinite(v) || v < d.lower / d.unit.to_si - 1e-12 || v > d.upper / d.unit.to_si + 1e-12) {
+        fail(line_no, d.name + " must be a finite number in [" + Num(d.lower / d.unit.to_si) + ", " +
+                          Num(d.upper / d.unit.to_si) + "]");
+      }
+      x.push_back(std::clamp(v * d.unit.to_si, d.lower, d.upper));
+    }
+    rows.push_back(std::move(x));
+  }
+  if (rows.empty()) throw std::invalid_argument(file_name + ": no designs after the header");
+  Eigen::MatrixXd points(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(design.size()));
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    for (std::size_t i = 0; i < rows[k].size(); ++i) points(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(i)) = rows[k][i];
+  }
+  return points;
+}
+
 std::vector<Study> ParseStudies(std::string_view text, const std::string& file_name) {
+  if (text.size() > StudyLimits::kFileBytes) {
+    throw StudyError({file_name + ": " + std::to_string(text.size()) + " bytes: a study file has at most " +
+                      std::to_string(StudyLimits::kFileBytes) + " (docs/study-format.md, limits)"});
+  }
+  CheckTomlShape(text, file_name);
   Reader reader(file_name);
   toml::table root;
   try {
@@ -1195,6 +1356,10 @@ std::vector<Study> LoadStudies(const std::filesystem::path& path) {
   if (!std::filesystem::is_regular_file(path, ec)) {
     throw StudyError({path.string() + ": cannot open the study file (" +
                       (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file") + ")"});
+  }
+  if (const auto size = std::filesystem::file_size(path, ec); !ec && size > StudyLimits::kFileBytes) {
+    throw StudyError({path.string() + ": " + std::to_string(size) + " bytes: a study file has at most " +
+                      std::to_string(StudyLimits::kFileBytes) + " (docs/study-format.md, limits)"});
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw StudyError({path.string() + ": cannot open the study file"});

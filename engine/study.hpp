@@ -128,8 +128,30 @@ struct Study {
   toml::table resolved;  // the study as read, with every default filled in
 };
 
+// What a study file may hold (docs/study-format.md, "Limits"): anything that grows with
+// the input is bounded, and checked at load, before anything runs.
+struct StudyLimits {
+  static constexpr std::size_t kFileBytes = 1 << 20;  // a study file, and the parsed document's
+  static constexpr int kKeyParts = 16;                 // dotted parts of one key or table header
+  static constexpr int kNesting = 32;                  // arrays and inline tables inside each other
+  static constexpr int kKeys = 20000;                  // keys and table headers of a file
+  static constexpr int kNameLength = 200;              // [study] name (a folder name), sweep suffixes included
+  static constexpr std::int64_t kEvaluations = 1000000;  // of one solver run (max_evaluations, grid nodes, samples)
+  static constexpr int kParetoPoints = 1000;           // [pareto] points per objective axis
+  static constexpr int kParetoSubproblems = 10000;     // sub-problems of one front
+  static constexpr int kRetries = 100;                 // evaluation_retries
+  static constexpr std::uintmax_t kPointsFileBytes = 64u << 20;  // points_file
+  static constexpr int kStudies = 10000;               // studies of one [sweep]
+};
+
 // The grid nodes of one design variable for a grid run (SI).
 std::vector<double> GridAxisFor(const DesignVariable& d, const SolverRun& run);
+
+// The designs of a points file (SI, one row each): CSV whose header names every design
+// variable as the study writes it, one design per line in those units, each within its
+// bounds; at most StudyLimits::kEvaluations. std::invalid_argument names the line.
+Eigen::MatrixXd ParsePointsCsv(std::string_view text, const std::vector<DesignVariable>& design,
+                               const std::string& file_name);
 
 // The studies of a file: one, or with a [sweep] one per combination of the swept values
 // (the last key varying fastest), each named "<name>.<key>-<value>".

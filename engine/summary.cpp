@@ -70,7 +70,7 @@ std::vector<std::string> Notes(const json& s) {
     std::string line = r["backend"].get<std::string>() + ": " + r["termination_text"].get<std::string>();
     if (!r["message"].get<std::string>().empty()) line += " (" + r["message"].get<std::string>() + ")";
     if (r["failed_evaluations"].get<int>() > 0) {
-      line += "; " + CellText(r["failed_evaluations"]) + " evaluations failed and count as infeasible (see evaluations.csv)";
+      line += "; " + CellText(r["failed_evaluations"]) + " evaluations failed and count as infeasible (see the record: rehabopt export)";
     }
     notes.push_back(line);
     if (r.contains("distinct_optima")) {

@@ -22,8 +22,11 @@ std::string TickLabel(double v, double step) {
 }
 
 // Ticks at 1, 2 or 5 times a power of ten, about `target` of them over [lo, hi].
+// A range without width, or too narrow for its magnitude to step through, gets its ends.
 std::vector<double> Ticks(double lo, double hi, int target) {
+  if (!(std::isfinite(lo) && std::isfinite(hi) && hi > lo)) return {lo};
   const double raw = (hi - lo) / target;
+  if (!(std::abs(lo) + raw > std::abs(lo) && std::abs(hi) + raw > std::abs(hi))) return {lo, hi};
   const double mag = std::pow(10.0, std::floor(std::log10(raw)));
   double step = mag;
   for (double m : {1.0, 2.0, 5.0, 10.0}) {
@@ -31,7 +34,12 @@ std::vector<double> Ticks(double lo, double hi, int target) {
     if (step >= raw) break;
   }
   std::vector<double> t;
-  for (double v = std::ceil(lo / step - 1e-9) * step; v <= hi + step * 1e-9; v += step) t.push_back(v);
+  const double first = std::ceil(lo / step - 1e-9);
+  for (int k = 0; k <= 4 * target; ++k) {  // about `target`; the bound is for round-off's sake
+    const double v = (first + k) * step;
+    if (v > hi + step * 1e-9) break;
+    t.push_back(v);
+  }
   return t;
 }
 

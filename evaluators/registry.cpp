@@ -8,6 +8,25 @@
 
 namespace rehabopt {
 
+double SettingLimit(Quantity q) {
+  switch (q) {
+    case Quantity::kDimensionless: return 1e9;
+    case Quantity::kAngle: return 4 * 3.14159265358979323846;  // two turns either way
+    case Quantity::kLength: return 100.0;
+    case Quantity::kArea: return 1e4;
+    case Quantity::kForce: return 1e6;
+    case Quantity::kTorque: return 1e5;
+    case Quantity::kMass: return 1e4;
+    case Quantity::kInertia: return 1e4;
+    case Quantity::kSpeed: return 100.0;
+    case Quantity::kAcceleration: return 1e4;
+    case Quantity::kAngularSpeed: return 1e3;
+    case Quantity::kAngularAcceleration: return 1e5;
+    case Quantity::kTime: return 1e5;
+  }
+  return 0.0;
+}
+
 void RequireIntervalSetting(const Settings& s, const std::string& name) {
   const auto& v = s.at(name);
   if (!(v.size() == 2 && v[0] <= v[1])) throw SettingError(name, name + " must be [lower, upper] with lower <= upper");

@@ -35,6 +35,11 @@ class SettingError : public std::invalid_argument {
   std::string setting_;
 };
 
+// The largest magnitude (SI) any setting of a quantity may have: a few turns of angle, a
+// building's length, a forklift's force. What grows with a setting (roots collected over an
+// interval, a linear solve's numbers) stays bounded; the study loader checks every setting.
+double SettingLimit(Quantity q);
+
 // Checks for factories; both throw SettingError naming the setting.
 // [lower, upper] with lower <= upper.
 void RequireIntervalSetting(const Settings& s, const std::string& name);

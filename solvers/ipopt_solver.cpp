@@ -141,6 +141,21 @@ class Tnlp final : public Ipopt::TNLP {
 std::string CheckIpoptOptions(const std::map<std::string, SolverOptions::OptionValue>& options) {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(/*create_console_out=*/false);
   for (const auto& [name, value] : options) {
+    // A study writes only into its results folder, and reads nothing beside the study file.
+    if (name.find("file") != std::string::npos) {
+      return "Ipopt option '" + name + "' names or writes a file, which a study may not do (results go to the "
+             "results folder)";
+    }
+    const auto* text = std::get_if<std::string>(&value);
+    // Ipopt accepts these values and fails only when it solves: say so at check time.
+    if (name == "linear_solver" && !(text && *text == "mumps")) {
+      return "Ipopt option linear_solver: this build has MUMPS only (Debian's Ipopt; the HSL and Pardiso solvers are "
+             "not distributed with it): use \"mumps\" or leave it out";
+    }
+    if (name == "hessian_approximation" && !(text && *text == "limited-memory")) {
+      return "Ipopt option hessian_approximation: rehabopt gives Ipopt first derivatives only, so it must be "
+             "\"limited-memory\" (the default here)";
+    }
     if (!SetOption(*app->Options(), name, value)) {
       return "Ipopt does not accept option '" + name + "' with that value (see Ipopt's option list)";
     }
@@ -162,7 +177,7 @@ SolveResult IpoptSolver::DoSolve(EvaluationContext& context) const {
   list.SetStringValue("sb", "yes");  // no banner
   if (o.max_time_seconds > 0) list.SetNumericValue("max_cpu_time", o.max_time_seconds);
   for (const auto& [name, value] : o.backend_options) SetOption(list, name, value);  // checked in Validate
-  if (app->Initialize() != Ipopt::Solve_Succeeded) {
+  if (app->Initialize("") != Ipopt::Solve_Succeeded) {  // "": no ipopt.opt from the working folder
     return context.Finish(Termination::kSolverFailure, "Ipopt: initialisation failed");
   }
   Ipopt::SmartPtr<Tnlp> tnlp = new Tnlp(context);

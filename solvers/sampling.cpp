@@ -54,7 +54,7 @@ void CheckBox(const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, int n,
 
 }  // namespace
 
-std::vector<double> GridAxis(double lo, double hi, double step) {
+double GridAxisSize(double lo, double hi, double step) {
   if (!(std::isfinite(step) && step > 0.0)) {
     throw InvalidProblemError("grid step must be a positive finite number, got " + std::to_string(step));
   }
@@ -62,10 +62,15 @@ std::vector<double> GridAxis(double lo, double hi, double step) {
     throw InvalidProblemError("grid axis needs finite bounds lo <= hi");
   }
   const double count = std::floor((hi - lo) / step + 1e-9);
-  if (count > 1e7) throw InvalidProblemError("grid step " + std::to_string(step) + " gives more than 1e7 nodes on one axis");
+  const bool upper_added = hi - std::min(lo + count * step, hi) > 1e-9 * step;
+  return count + 1.0 + (upper_added ? 1.0 : 0.0);
+}
+
+std::vector<double> GridAxis(double lo, double hi, double step) {
+  const double size = GridAxisSize(lo, hi, step);
+  if (size > 1e7) throw InvalidProblemError("grid step " + std::to_string(step) + " gives more than 1e7 nodes on one axis");
   std::vector<double> nodes;
-  for (double k = 0; k <= count; k += 1.0) nodes.push_back(std::min(lo + k * step, hi));  // no round-off past hi
-  if (hi - nodes.back() > 1e-9 * step) nodes.push_back(hi);
+  for (double k = 0; k < size; k += 1.0) nodes.push_back(std::min(lo + k * step, hi));  // no round-off past hi
   return nodes;
 }
 

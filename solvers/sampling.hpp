@@ -23,6 +23,8 @@ class PointSet {
 // lo, lo + step, ... up to hi; hi itself is added when the steps do not land on it.
 // Throws InvalidProblemError for a step that is not a positive finite number.
 std::vector<double> GridAxis(double lo, double hi, double step);
+// How many nodes GridAxis(lo, hi, step) has, without making them.
+double GridAxisSize(double lo, double hi, double step);
 
 // Every combination of the axes' values, the last axis varying fastest.
 std::unique_ptr<PointSet> GridPoints(std::vector<std::vector<double>> axes);

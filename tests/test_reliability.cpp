@@ -269,3 +269,196 @@ TEST_F(Reliability, BatchesStartedTogetherGetTheirOwnFolders) {
 
 }  // namespace
 }  // namespace rehabopt
+
+namespace rehabopt {
+namespace {
+
+// A valid cable study (the shipped cable_optimal's problem, COBYLA) to break in one place.
+constexpr const char* kCable = R"([study]
+name = "cable"
+[problem]
+kind = "cable_robot.planar_rectangle"
+t_min_N = 10.0
+t_max_N = 500.0
+e_mm = 100.0
+f_mm = 250.0
+[[design]]
+name = "a_mm"
+lower = 400.0
+upper = 1500.0
+[[design]]
+name = "b_mm"
+lower = 400.0
+upper = 1500.0
+[objective]
+evaluator = "cable_geometry"
+output = "footprint_m2"
+sense = "minimize"
+[[constraint]]
+evaluator = "tension_feasibility"
+output = "margin_N"
+lower = 90.0
+load_N = [150.0, 150.0]
+[[solver]]
+backend = "nlopt:LN_COBYLA"
+max_evaluations = 300
+)";
+
+std::string With(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return at == std::string::npos ? text : text.replace(at, from.size(), to);
+}
+
+// `rehabopt check` of hostile study files: exit 2 and a message that says what is wrong,
+// never a crash, a hang or a run that `check` passed and `run` refuses.
+class HostileStudy : public rehabopt_test::CliTest {
+ protected:
+  // Checks `text`: exit 2 and every one of `parts` in the message.
+  void Refused(const std::string& text, std::initializer_list<std::string> parts) {
+    const std::string file = Write("hostile.toml", text);
+    const rehabopt_test::Result r = Run("check " + file);
+    EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
+    for (const std::string& p : parts) EXPECT_NE(r.err.find(p), std::string::npos) << "'" << p << "' not in: " << r.err;
+  }
+};
+
+TEST_F(HostileStudy, TheValidBaseLoads) {
+  EXPECT_EQ(Exit("check " + Write("base.toml", kCable)), 0) << LastErr();
+  EXPECT_EQ(Exit("check " + Write("base.toml", kGradientsAndFailures)), 0) << LastErr();
+}
+
+TEST_F(HostileStudy, InputThatWouldOverflowTheParserIsRefusedBeforeParsing) {
+  std::string dotted = "[a";
+  for (int i = 0; i < 50000; ++i) dotted += ".a";
+  Refused(std::string(kCable) + dotted + "]\n", {"hostile.toml:29:", "more than 16 dotted parts", "refused before parsing"});
+  std::string dotted_key = "a";
+  for (int i = 0; i < 50000; ++i) dotted_key += ".\"a\"";
+  Refused(std::string(kCable) + dotted_key + " = 1\n", {"more than 16 dotted parts"});
+  Refused(std::string(kCable) + "x = " + std::string(100000, '[') + "\n", {"nested more than 32 deep"});
+  Refused(std::string(kCable) + "x = " + std::string(100000, '{') + "\n", {"nested more than 32 deep"});
+  std::string keys = kCable;
+  for (int i = 0; i < 20001; ++i) keys += "[t" + std::to_string(i) + "]\n";
+  Refused(keys, {"more than 20000 keys and tables"});
+  Refused(std::string(kCable) + "# " + std::string(2 << 20, 'x') + "\n", {"a study file has at most 1048576"});
+  // Dots, brackets and quotes inside strings and comments are not structure.
+  const std::string quoted = With(kCable, "name = \"cable\"",
+                                  "name = \"cable\"\ndescription = \"" + std::string(100, '.') + std::string(100, '[') +
+                                      "\\\" ''' \\\"\\\"\\\" \" # " + std::string(100, '{'));
+  EXPECT_EQ(Exit("check " + Write("quoted.toml", quoted)), 0) << LastErr();
+  const std::string multiline = With(kCable, "name = \"cable\"",
+                                     "name = \"cable\"\ndescription = '''\n" + std::string(100, '.') + "\n[[[[\n'''");
+  EXPECT_EQ(Exit("check " + Write("multiline.toml", multiline)), 0) << LastErr();
+}
+
+TEST_F(HostileStudy, NamesThatLeaveTheResultsFolderAreRefused) {
+  for (const char* name : {"..", ".", ".hidden", "a/b", ""}) {
+    Refused(With(kCable, "name = \"cable\"", std::string("name = \"") + name + "\""), {"[study] name must be"});
+  }
+  Refused(With(kCable, "name = \"cable\"", "name = \"" + std::string(300, 'n') + "\""), {"1 to 200", "300 characters"});
+}
+
+TEST_F(HostileStudy, IpoptOptionsThatNameFilesOrCannotRunAreRefused) {
+  const std::string ipopt = With(kCable, "backend = \"nlopt:LN_COBYLA\"", "backend = \"ipopt\"");
+  Refused(With(ipopt, "max_evaluations = 300", "options = { output_file = \"/tmp/x.txt\" }"), {"'output_file'", "file"});
+  Refused(With(ipopt, "max_evaluations = 300", "options = { option_file_name = \"/etc/x\" }"), {"'option_file_name'"});
+  Refused(With(ipopt, "max_evaluations = 300", "options = { linear_solver = \"ma57\" }"), {"MUMPS only"});
+  Refused(With(ipopt, "max_evaluations = 300", "options = { hessian_approximation = \"exact\" }"), {"limited-memory"});
+  EXPECT_EQ(Exit("check " + Write("ok.toml", With(ipopt, "max_evaluations = 300", "options = { linear_solver = \"mumps\" }"))), 0)
+      << LastErr();
+}
+
+TEST_F(HostileStudy, SettingsBeyondPhysicsAreRefusedAtTheirLine) {
+  const std::string gh = kGradientsAndFailures;
+  Refused(With(gh, "output = \"mu_max\"", "output = \"mu_max\"\nflexion_deg = [0.0, 1e300]"),
+          {"hostile.toml:24:", "'flexion_deg'", "beyond any physical angle setting, |value| <= 720"});
+  Refused(With(gh, "output = \"margin_deg\"", "output = \"margin_deg\"\nsearch_deg = [90.0, 1e300]"), {"'search_deg'"});
+  Refused(With(gh, "output = \"margin_deg\"", "output = \"margin_deg\"\nmotion_range_rad = [0.0, 1e9]"),
+          {"'motion_range_rad'", "<= 12.566"});
+  Refused(With(kCable, "load_N = [150.0, 150.0]", "load_N = [1e308, 150.0]"), {"'load_N'", "|value| <= 1000000"});
+  // At the bound a setting is accepted: a 1 MN load box makes Ipopt (and COBYLA) end at once.
+  const std::string big = With(With(kCable, "load_N = [150.0, 150.0]", "load_N = [1000000.0, 150.0]"),
+                               "backend = \"nlopt:LN_COBYLA\"", "backend = \"ipopt\"");
+  EXPECT_EQ(Exit("run " + Write("big.toml", big) + " --progress off --output-dir " + results().string()), 5) << LastErr();
+}
+
+TEST_F(HostileStudy, CountsAreRangeCheckedBeforeTheyAreNarrowed) {
+  const std::string grid = With(kCable, "backend = \"nlopt:LN_COBYLA\"", "backend = \"grid\"");
+  Refused(With(grid, "max_evaluations = 300", "grid_points = 4294967299"), {"'grid_points'", "[2, 1000000]"});
+  Refused(With(kCable, "max_evaluations = 300", "max_evaluations = 4294967306"), {"'max_evaluations'", "[0, 1000000]"});
+  const std::string sobol = With(kCable, "backend = \"nlopt:LN_COBYLA\"", "backend = \"sobol\"");
+  Refused(With(sobol, "max_evaluations = 300", "samples = 4294967301"), {"'samples'", "[1, 1000000]"});
+  Refused(With(kCable, "max_evaluations = 300", "max_evaluations = 300\nevaluation_retries = 1000"), {"[0, 100]"});
+  // A grid of 10^9 nodes with "no limit", and one finer than any budget.
+  Refused(With(grid, "max_evaluations = 300", "max_evaluations = 0\ngrid_points = 31623"),
+          {"the grid has 1000014129 nodes, more than the limit of 1000000 evaluations"});
+  Refused(With(With(grid, "lower = 400.0", "lower = 400.0\ngrid_step = 1e-300"), "max_evaluations = 300", ""),
+          {"nodes, more than max_evaluations = 2000"});
+  // What the run would refuse, check refuses: more starts or points than evaluations.
+  const std::string multistart = With(kCable, "backend = \"nlopt:LN_COBYLA\"",
+                                      "backend = \"multistart\"\nlocal = \"nlopt:LN_COBYLA\"\nsamples = 400");
+  Refused(multistart, {"400 starts are more than max_evaluations = 300"});
+  Write("points.csv", "a_mm,b_mm\n500,500\n600,600\n700,700\n");
+  const std::string points = With(kCable, "backend = \"nlopt:LN_COBYLA\"", "backend = \"points\"\npoints_file = \"points.csv\"");
+  Refused(With(points, "max_evaluations = 300", "max_evaluations = 2"), {"3 points are more than max_evaluations = 2"});
+  EXPECT_EQ(Exit("check " + Write("points_ok.toml", points)), 0) << LastErr();
+}
+
+TEST_F(HostileStudy, PointsFilesMustBeRegularAndBounded) {
+  const std::string points = With(kCable, "backend = \"nlopt:LN_COBYLA\"", "backend = \"points\"\npoints_file = \"p.csv\"");
+  fs::create_symlink("/dev/zero", dir_ / "p.csv");
+  Refused(points, {"p.csv is not a regular file"});
+  fs::remove(dir_ / "p.csv");
+  {
+    std::ofstream(dir_ / "p.csv") << "a_mm,b_mm\n";
+  }
+  fs::resize_file(dir_ / "p.csv", (64u << 20) + 1);  // sparse: no 64 MiB written
+  Refused(points, {"has more than 67108864 bytes"});
+}
+
+TEST_F(HostileStudy, ParetoAndSweepSizesAreBoundedWithoutEnumerating) {
+  const std::string two = With(kGradientsAndFailures, "[[solver]]\nbackend = \"nlopt:LD_SLSQP\"",
+                               "[[objective]]\nevaluator = \"manipulability\"\noutput = \"mu_max\"\nsense = "
+                               "\"maximize\"\n[[solver]]\nbackend = \"nlopt:LD_SLSQP\"");
+  const std::string pareto = With(two, "[objective]", "[[objective]]");
+  EXPECT_EQ(Exit("check " + Write("pareto.toml", pareto)), 0) << LastErr();
+  Refused(pareto + "[pareto]\npoints = 1000000\n", {"'points'", "[2, 1000]"});
+  const std::string three =
+      With(pareto, "[[solver]]\nbackend = \"nlopt:LD_SLSQP\"",
+           "[[objective]]\nevaluator = \"manipulability\"\noutput = \"min_abs_det\"\nsense = \"maximize\"\n[[solver]]\n"
+           "backend = \"nlopt:LD_SLSQP\"");
+  Refused(three + "[pareto]\npoints = 200\n", {"3 objectives with points = 200 make more than 10000 sub-problems"});
+  Refused(three + "[pareto]\nmethod = \"epsilon_constraint\"\npoints = 101\n", {"more than 10000 sub-problems"});
+  // Five keys of 10,000 values each: 10^20 studies, counted without wrapping or enumerating.
+  std::string sweep = With(kCable, "t_min_N = 10.0\nt_max_N = 500.0\ne_mm = 100.0\nf_mm = 250.0\n", "");
+  sweep += "[sweep]\n";
+  for (const char* key : {"t_min_N", "t_max_N", "e_mm", "f_mm", "f_mm"}) {
+    if (sweep.find(std::string(key) + " =") != std::string::npos) continue;
+    sweep += std::string(key) + " = { from = 1.0, to = 10000.0, step = 1.0 }\n";
+  }
+  sweep = With(sweep, "lower = 90.0", "lower = 90.0");
+  Refused(sweep, {"[sweep] makes more than 10000 studies"});
+}
+
+TEST_F(HostileStudy, SeedsAndThreadsOutOfRangeAreRefused) {
+  const std::string file = Write("s.toml", kCable);
+  for (const char* seed : {"-1", "9223372036854775808", "18446744073709551616", "1e3"}) {
+    EXPECT_EQ(Exit("run " + file + " --progress off --output-dir " + results().string() + " --seed " + seed), 2) << seed;
+  }
+  EXPECT_EQ(Exit("run " + file + " --threads 100000 --output-dir " + results().string()), 2);
+  EXPECT_NE(LastErr().find("256"), std::string::npos) << LastErr();
+  EXPECT_EQ(Exit("batch " + file + " --jobs 100000 --output-dir " + results().string()), 2);
+  EXPECT_FALSE(fs::exists(results())) << "a refused command must write nothing";
+  EXPECT_EQ(Exit("run " + file + " --progress off --output-dir " + results().string() + " --seed 9223372036854775807"), 0)
+      << LastErr();
+}
+
+TEST_F(HostileStudy, ADesignVariableWithoutWidthStillGetsAReport) {
+  const std::string fixed = With(kCable, "name = \"b_mm\"\nlower = 400.0", "name = \"b_mm\"\nlower = 1500.0");
+  ASSERT_EQ(Exit("run " + Write("fixed.toml", fixed) + " --progress off --results-dir " + (dir_ / "r").string()), 0)
+      << LastErr();
+  EXPECT_TRUE(fs::exists(dir_ / "r" / "report.html"));
+}
+
+}  // namespace
+}  // namespace rehabopt

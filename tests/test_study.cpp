@@ -203,10 +203,10 @@ TEST(Study, SamplingAndMultiStartSettings) {
   ExpectError(with("backend = \"multistart\""), 31, {"multistart needs local"});
   ExpectError(with("backend = \"multistart\"\nlocal = \"nlopt:LN_BOBYQA\""), 31, {"cannot handle the inequality"});
   ExpectError(with("backend = \"multistart\"\nlocal = \"ipopt\"\nstarts = \"random\""), 33, {"starts must be"});
-  ExpectError(with("backend = \"sobol\"\nsamples = 0"), 32, {"'samples'", ">= 1"});
+  ExpectError(with("backend = \"sobol\"\nsamples = 0"), 32, {"'samples'", "must be in [1, 1000000], got 0"});
   ExpectError(with("backend = \"sobol\"\nscramble = 1"), 32, {"scramble must be true or false"});
   ExpectError(with("backend = \"points\""), 31, {"needs points_file"});
-  ExpectError(with("backend = \"points\"\npoints_file = \"missing.csv\""), 32, {"cannot open"});
+  ExpectError(with("backend = \"points\"\npoints_file = \"missing.csv\""), 32, {"missing.csv does not exist"});
 }
 
 TEST(Study, PointsFileIsReadInTheStudyUnits) {
@@ -268,7 +268,7 @@ TEST(Study, SeveralObjectivesMakeAParetoStudy) {
   EXPECT_EQ(e.pareto.method, ParetoSettings::Method::kEpsilonConstraint);
   EXPECT_EQ(e.pareto.points, 5);
   ExpectError(text + "\n[pareto]\nmethod = \"nsga\"\n", 42, {"weighted_sum\" or \"epsilon_constraint"});
-  ExpectError(text + "\n[pareto]\npoints = 1\n", 42, {"'points'", ">= 2"});
+  ExpectError(text + "\n[pareto]\npoints = 1\n", 42, {"'points'", "must be in [2, 1000], got 1"});
   ExpectError(kValid + "\n[pareto]\npoints = 5\n", 33, {"[pareto] needs two or more [[objective]]"});
 }
 
@@ -361,7 +361,7 @@ TEST(Study, FailurePolicies) {
               {"failure_penalty needs on_evaluation_failure = \"penalty\""});
   ExpectError(Replace(kValid, cobyla, cobyla + "\non_evaluation_failure = \"retry\""), 32,
               {"\"abort\", \"skip\" or \"penalty\"", "\"retry\""});
-  ExpectError(Replace(kValid, cobyla, cobyla + "\nevaluation_retries = -1"), 32, {"'evaluation_retries'", ">= 0"});
+  ExpectError(Replace(kValid, cobyla, cobyla + "\nevaluation_retries = -1"), 32, {"'evaluation_retries'", "must be in [0, 100], got -1"});
   ExpectError(Replace(kValid, cobyla,
                       "backend = \"nlopt:LD_SLSQP\"\non_evaluation_failure = \"penalty\"\nfailure_penalty = 0.0"),
               32, {"uses gradients"});

@@ -1,6 +1,8 @@
 #include "problems/cable_robot/small_qp.hpp"
 
 #include <IpIpoptApplication.hpp>
+
+#include <mutex>
 #include <IpTNLP.hpp>
 
 #include <cmath>
@@ -83,6 +85,10 @@ class QpNlp final : public Ipopt::TNLP {
 }  // namespace
 
 SmallQpResult SolveSmallQp(const SmallQp& qp) {
+  // Debian's Ipopt solves with the sequential MUMPS, whose state is global: one solve at a
+  // time in the process, so that evaluators calling this from a TBB loop stay thread-safe.
+  static std::mutex one_at_a_time;
+  const std::lock_guard lock(one_at_a_time);
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(/*create_console_out=*/false);
   Ipopt::OptionsList& o = *app->Options();
   o.SetIntegerValue("print_level", 0);
@@ -94,7 +100,7 @@ SmallQpResult SolveSmallQp(const SmallQp& qp) {
   o.SetStringValue("jac_c_constant", "yes");
   o.SetStringValue("jac_d_constant", "yes");
   SmallQpResult result;
-  if (app->Initialize() != Ipopt::Solve_Succeeded) {
+  if (app->Initialize("") != Ipopt::Solve_Succeeded) {  // "": no ipopt.opt from the working folder
     result.message = "Ipopt could not be initialised";
     return result;
   }
