@@ -35,6 +35,22 @@ if(REHABOPT_WITH_IPOPT)
   pkg_check_modules(Ipopt REQUIRED IMPORTED_TARGET ipopt>=3.11)
 endif()
 
+# A second configuration for the test suite (scripts/setup.sh test): AddressSanitizer and
+# UndefinedBehaviorSanitizer over everything we compile; any report fails the test.
+option(REHABOPT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# libFuzzer targets of the study loader and the points-file reader (Clang only; fuzz/).
+option(REHABOPT_FUZZ "Build the libFuzzer targets (needs Clang and libfuzzer-14-dev)" OFF)
+if(REHABOPT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(REHABOPT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "REHABOPT_FUZZ needs Clang (e.g. CXX=clang++-14), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)  # coverage for the fuzzer, in every library
+endif()
+
 # Warnings for our own targets only; third-party headers come in as SYSTEM.
 add_library(rehabopt_warnings INTERFACE)
 target_compile_options(rehabopt_warnings INTERFACE -Wall -Wextra -Wpedantic)
@@ -52,4 +68,5 @@ endif()
 if(REHABOPT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  add_subdirectory(fuzz)
 endif()

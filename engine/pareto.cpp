@@ -57,6 +57,13 @@ class Scalarized final : public OptimizationProblem {
   std::vector<double> weights_, epsilon_, ideal_, span_;
 };
 
+// A sweep that stopped before its last sub-problem: interrupted, or out of evaluations.
+SolveResult StoppedEarly(EvaluationContext& record, const std::string& done) {
+  if (InterruptRequested()) return record.Finish(Termination::kInterrupted, "interrupted on request (Ctrl-C) after " + done);
+  return record.Finish(Termination::kMaxEvaluations,
+                       std::to_string(StudyLimits::kEvaluations) + " evaluations (a run's limit) after " + done);
+}
+
 }  // namespace
 
 std::vector<double> MinimisedObjectives(const Study& s, const StudyProblem& p, const PointValue& v) {
@@ -68,18 +75,15 @@ std::vector<double> MinimisedObjectives(const Study& s, const StudyProblem& p, c
 SolveResult ParetoSweep(const Study& s, const StudyProblem& base, const SolverOptions& options,
                         const std::function<std::unique_ptr<Solver>()>& make_solver, EvaluationObserver observer) {
   const int k = static_cast<int>(s.objectives.size());
-  // Every sub-problem has the run's budget; all of them together at most one run's limit.
-  SolverOptions whole = options;
-  whole.max_evaluations = static_cast<int>(StudyLimits::kEvaluations);
-  whole.max_time_seconds = 0.0;
-  EvaluationContext record(base, whole, std::move(observer));
+  EvaluationContext record(base, options, std::move(observer));
   int sub = 0;
   std::optional<Termination> failure;
   std::string failure_message;
   // Solves one sub-problem and hands its evaluations to the record, back in the base
   // problem's terms; returns the sub-problem's best feasible point, if any.
-  // No sub-problem starts after a Ctrl-C, an aborting failure or the sweep's whole budget.
-  auto stopped = [&] { return record.stop().has_value(); };
+  // No sub-problem starts after a Ctrl-C, or once the sub-problems together have made as
+  // many evaluations as one run may (each has the run's budget).
+  auto stopped = [&] { return InterruptRequested() || record.num_evaluations() >= StudyLimits::kEvaluations; };
   auto solve = [&](const Scalarized& problem) -> std::optional<PointValue> {
     if (stopped()) return std::nullopt;
     SolveResult r = make_solver()->Solve(problem, options);
@@ -103,7 +107,7 @@ SolveResult ParetoSweep(const Study& s, const StudyProblem& base, const SolverOp
     std::vector<double> w(k, 0.0);
     w[a] = 1.0;
     const auto best = solve(Scalarized(s, base, w, {}, std::vector<double>(k, 0.0), std::vector<double>(k, 1.0)));
-    if (!best && stopped() && !failure) return record.Finish(*record.stop(), record.stop_message());
+    if (!best && stopped() && !failure) return StoppedEarly(record, "the anchors");
     if (!best) {
       return record.Finish(failure.value_or(Termination::kSolverFailure),
                            failure ? failure_message
@@ -138,7 +142,7 @@ SolveResult ParetoSweep(const Study& s, const StudyProblem& base, const SolverOp
   }
   const std::string summary = std::to_string(sub) + " sub-problems (" + std::to_string(k) + " anchors)";
   if (failure) return record.Finish(*failure, failure_message);
-  if (record.stop()) return record.Finish(*record.stop(), record.stop_message() + " after " + summary);
+  if (stopped()) return StoppedEarly(record, summary);
   return record.Finish(Termination::kConverged, summary);
 }
 

@@ -30,7 +30,7 @@ add_dependencies(test_cable_studies rehabopt)
 # The CLI of a build without Ipopt and Ceres (builds a second copy: about a minute).
 add_test(NAME MinimalBuild.ReportsUnavailableBackEnds
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/minimal_build.sh ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/minimal)
-set_tests_properties(MinimalBuild.ReportsUnavailableBackEnds PROPERTIES TIMEOUT 1200)
+set_tests_properties(MinimalBuild.ReportsUnavailableBackEnds PROPERTIES TIMEOUT 1200 LABELS second-build)
 
 # Every shipped study's report, rendered by headless Chromium (scripts/check_report.sh).
 add_test(NAME Reports.RenderInHeadlessChromium

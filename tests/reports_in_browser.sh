@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Every shipped study run, reported and opened in headless Chromium (scripts/check_report.sh):
-# no blank page, no blank plot, no script error. Also a report that compares several
+# no blank page, no blank plot, no script error; no file outside the output directory changed. Also a report that compares several
 # studies, and the check itself failing on a blank page and on a script error.
 # Usage: reports_in_browser.sh SOURCE_DIR CLI WORK_DIR
 set -euo pipefail
@@ -15,6 +15,14 @@ fail() {
   echo "FAIL: $*" >&2
   failures=$((failures + 1))
 }
+
+# Nothing outside the output directory may change during the runs: not the source tree
+# (build folders aside) and not the working folder.
+mkdir -p "$work/cwd"
+cd "$work/cwd"
+marker=$work/started
+touch "$marker"
+sleep 1  # file times have a resolution: what changes after this is newer than the marker
 
 for study in "$src"/studies/*.toml; do
   name=$(basename "$study" .toml)
@@ -36,6 +44,10 @@ for study in "$src"/studies/*.toml; do
     "$check" "$dir/report.html" || fail "$name: report did not render"
   done
 done
+
+changed=$(find "$src" \( -path "$src/build*" -o -path "$src/.git" \) -prune -o -newer "$marker" -print)
+[[ -z $changed ]] || fail "the runs changed files outside the output directory: $changed"
+[[ -z $(ls -A "$work/cwd") ]] || fail "the runs wrote into the working folder: $(ls -A "$work/cwd")"
 
 # One report comparing the exoskeleton studies' optima with the paper's choice.
 "$cli" report "$work"/results/exo_gh_paper/* "$work"/results/exo_gh_optimal/* "$work"/results/exo_gh_target/* \

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <thread>
+#include <vector>
 
 #include "evaluators/cable_robot/workspace_tests.hpp"
 #include "problems/cable_robot/four_cable_lanes.hpp"
@@ -155,6 +157,38 @@ TEST(CableRobot, MoreCablesThanDegreesOfFreedomUseTheQp) {
     EXPECT_GT(r.margin, 0.0);
   }
   EXPECT_TRUE(WrenchClosure(m, d));
+}
+
+// Above four cables the tensions come from Ipopt with Debian's sequential MUMPS (global
+// state): many threads at once must get what one thread gets, bit for bit.
+TEST(CableRobot, MoreThanFourCablesAreThreadSafe) {
+  Eigen::Matrix2Xd a(2, 5), p(2, 5);
+  a << -1, 1, 1, -1, 0, -1, -1, 1, 1, 1.2;
+  p << -0.1, 0.1, 0.1, -0.1, 0, -0.25, -0.25, 0.25, 0.25, 0.25;
+  const CableRobotModel m = CableRobotModel::Make(a, p, 10, 500);
+  constexpr int kPoses = 32;
+  std::vector<Eigen::Vector3d> poses, wrenches;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int k = 0; k < kPoses; ++k) {
+    poses.emplace_back(0.2 * u(rng), 0.2 * u(rng), 5 * kDeg * u(rng));
+    wrenches.emplace_back(50 * u(rng), 50 * u(rng), 5 * u(rng));
+  }
+  auto solve = [&](int k) {
+    CableRobotData d(m);
+    EXPECT_TRUE(InverseKinematics(m, d, poses[k]));
+    return DistributeTensions(m, d, wrenches[k]).tensions;
+  };
+  std::vector<Eigen::VectorXd> one_thread(kPoses), many(kPoses);
+  for (int k = 0; k < kPoses; ++k) one_thread[k] = solve(k);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 8; ++t) {
+    threads.emplace_back([&, t] {
+      for (int k = t; k < kPoses; k += 8) many[k] = solve(k);
+    });
+  }
+  for (auto& t : threads) t.join();
+  for (int k = 0; k < kPoses; ++k) EXPECT_EQ(many[k], one_thread[k]) << "pose " << k;
 }
 
 TEST(CableRobot, BadLayoutsAreRejectedWithTheReason) {

@@ -60,6 +60,30 @@ max_evaluations = 10000
 on_evaluation_failure = "skip"
 )";
 
+// A slow study: a cable robot's 400,000-sample workspace per evaluation (about 20 ms).
+constexpr const char* kSlow = R"([study]
+name = "slow"
+[problem]
+kind = "cable_robot.planar_rectangle"
+a_mm = 1000.0
+e_mm = 100.0
+f_mm = 250.0
+t_min_N = 10.0
+t_max_N = 500.0
+[[design]]
+name = "b_mm"
+lower = 500.0
+upper = 1500.0
+grid_step = 10.0
+[objective]
+evaluator = "workspace_area"
+output = "closure_area_m2"
+sense = "maximize"
+samples = 400000
+[solver]
+backend = "grid"
+)";
+
 int CountRows(const fs::path& results, const char* table) {
   sqlite3* db = nullptr;
   int n = -1;
@@ -176,29 +200,7 @@ TEST_F(Reliability, AnUnwritableResultsFolderExitsOneAndLeavesNothing) {
 }
 
 TEST_F(Reliability, AResultsFolderIsOwnedByOneProcessAtATime) {
-  // A slow study: the same with 400,000-sample Monte-Carlo evaluations of a cable robot.
-  const std::string slow = Write("slow.toml", R"([study]
-name = "slow"
-[problem]
-kind = "cable_robot.planar_rectangle"
-a_mm = 1000.0
-e_mm = 100.0
-f_mm = 250.0
-t_min_N = 10.0
-t_max_N = 500.0
-[[design]]
-name = "b_mm"
-lower = 500.0
-upper = 1500.0
-grid_step = 10.0
-[objective]
-evaluator = "workspace_area"
-output = "closure_area_m2"
-sense = "maximize"
-samples = 400000
-[solver]
-backend = "grid"
-)");
+  const std::string slow = Write("slow.toml", kSlow);
   const fs::path results = dir_ / "r";
   const pid_t pid = Spawn({"run", slow, "--threads", "1", "--progress", "off", "--results-dir", results.string()});
   WaitForRows(results, 2);
@@ -245,6 +247,63 @@ TEST_F(Reliability, ADamagedRecordOrAnEditedResolvedStudyIsRefusedOnResume) {
   EXPECT_NE(LastErr().find("not a record of a rehabopt run"), std::string::npos) << LastErr();
   fs::copy_file(dir_ / "saved.sqlite", record, fs::copy_options::overwrite_existing);
   EXPECT_EQ(Exit("run --resume " + results.string() + " --progress off"), 0) << LastErr();
+}
+
+// A batch child killed by a signal is a failure of the batch (exit 1, "killed by signal 9"),
+// not an interruption; batch --resume completes it from its record.
+TEST_F(Reliability, ABatchChildKilledByASignalIsAFailureAndResumes) {
+  const std::string slow = Write("slow.toml", kSlow);
+  const pid_t batch = Spawn({"batch", slow, "--jobs", "1", "--threads", "1", "--output-dir", results().string()});
+  pid_t child = 0;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (child == 0 && std::chrono::steady_clock::now() < deadline) {
+    std::ifstream children("/proc/" + std::to_string(batch) + "/task/" + std::to_string(batch) + "/children");
+    children >> child;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_GT(child, 0);
+  fs::path run_dir;
+  for (const auto& d : fs::directory_iterator(results() / "slow")) run_dir = d.path();
+  WaitForRows(run_dir, 3);
+  kill(child, SIGKILL);
+  int status = 0;
+  waitpid(batch, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  EXPECT_NE(LastErr().find("killed by signal 9"), std::string::npos) << LastErr();
+  fs::path batch_dir;
+  for (const auto& d : fs::directory_iterator(results() / "batch")) batch_dir = d.path();
+  EXPECT_EQ(Exit("batch --resume " + batch_dir.string()), 0) << LastErr();
+  EXPECT_TRUE(fs::exists(run_dir / "summary.json"));
+}
+
+// [pareto] points = 1000 (1,000 sub-problems): one Ctrl-C stops the sweep between them.
+TEST_F(Reliability, CtrlCStopsAParetoSweepBetweenSubproblems) {
+  std::string pareto = kGradientsAndFailures;
+  pareto = pareto.replace(pareto.find("[objective]"), 11, "[[objective]]");
+  pareto = pareto.replace(pareto.find("[[constraint]]"), 14,
+                          "[[objective]]\nevaluator = \"manipulability\"\noutput = \"min_abs_det\"\nsense = "
+                          "\"maximize\"\n[[constraint]]");
+  pareto = pareto.substr(0, pareto.find("[[solver]]\nbackend = \"grid\"")) + "[pareto]\npoints = 1000\n";
+  pareto = pareto.replace(pareto.find("nlopt:LD_SLSQP"), 14, "nlopt:LN_COBYLA");
+  const fs::path results = dir_ / "pareto";
+  const pid_t pid = Spawn({"run", Write("pareto.toml", pareto), "--threads", "1", "--progress", "off", "--results-dir",
+                           results.string()});
+  WaitForRows(results, 200);
+  kill(pid, SIGINT);
+  const auto sent = std::chrono::steady_clock::now();
+  int status = 0;
+  waitpid(pid, &status, 0);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130) << LastErr();
+  EXPECT_LT(seconds, 5.0);  // "within a second" on an idle machine; generous for a shared one
+  const json summary = json::parse(rehabopt_test::Slurp(results / "summary.json"));
+  EXPECT_EQ(summary["runs"][0]["termination"], "interrupted");
+  // No sub-problem started after the Ctrl-C (each would make at least one evaluation).
+  std::set<int> subproblems;
+  for (const json& row : RecordJson(ReadRecord(results, "history"))) subproblems.insert(row["start"].get<int>());
+  EXPECT_LT(subproblems.size(), 100u);
 }
 
 TEST_F(Reliability, BatchesStartedTogetherGetTheirOwnFolders) {
