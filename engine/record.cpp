@@ -243,6 +243,9 @@ void EvaluationRecord::CheckResumable(const std::string& resolved_text) {
   if (sqlite3_prepare_v2(db_, "SELECT key, value FROM meta", -1, &q, nullptr) != SQLITE_OK) {
     const std::string why = sqlite3_errmsg(db_);
     sqlite3_finalize(q);
+    if (why.starts_with("no such table")) {
+      throw RecordError(file_.string() + ": written by an older version of rehabopt (no record header): start a new run");
+    }
     throw RecordError(file_.string() + ": not a record of a rehabopt run (" + why + "): it cannot be resumed");
   }
   std::map<std::string, std::string> meta;

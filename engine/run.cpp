@@ -4,8 +4,8 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <fstream>
 #include <cmath>
+#include <fstream>
 #include <numeric>
 #include <sstream>
 #include <thread>
@@ -539,7 +539,7 @@ StudyOutcome RunInFolder(Study& study, const RunOptions& options, const std::fil
   outcome.summary = summary;
   WriteAtomically(outcome.results_dir / "summary.json", summary.dump(2) + "\n");
   WriteAtomically(outcome.results_dir / "summary.md", SummaryMarkdown(summary));
-  if (record && HistoryRows(outcome.results_dir) <= kMaxCsvRows) {
+  if (record && summary["record"]["csv"].is_string()) {
     WriteAtomically(outcome.results_dir / "evaluations.csv", RecordCsv(ReadRecord(outcome.results_dir)));
   }
   // summary.md is the Markdown of this run; the report is its page.

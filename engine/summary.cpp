@@ -57,7 +57,8 @@ Rows PointRows(const json& s) {
   }
   add("feasible", [](const json& p) { return CellText(p["feasible"]); });
   if (!s["points"].empty() && s["points"][0].contains("metrics")) {
-    for (const auto& [name, unused] : s["points"][0]["metrics"].items()) {
+    for (const auto& item : s["points"][0]["metrics"].items()) {
+      const std::string& name = item.key();
       add(name, [&](const json& p) { return p.contains("metrics") ? CellText(p["metrics"][name]) : "-"; });
     }
   }

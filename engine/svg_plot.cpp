@@ -100,8 +100,10 @@ std::string SvgPlot::Render() const {
   }
   if (!std::isfinite(x0)) x0 = 0, x1 = 1, y0 = 0, y1 = 1;
   // A fixed range must have width (a design variable may have lower == upper).
-  auto [xl, xh] = fixed_x_ && x_range_.second > x_range_.first ? x_range_ : Padded(x0, x1);
-  auto [yl, yh] = fixed_y_ && y_range_.second > y_range_.first ? y_range_ : Padded(y0, y1);
+  // Plain variables, not structured bindings: the lambdas below capture them (Clang 14).
+  const std::pair<double, double> x_span = fixed_x_ && x_range_.second > x_range_.first ? x_range_ : Padded(x0, x1);
+  const std::pair<double, double> y_span = fixed_y_ && y_range_.second > y_range_.first ? y_range_ : Padded(y0, y1);
+  double xl = x_span.first, xh = x_span.second, yl = y_span.first, yh = y_span.second;
   if (equal_aspect_) {
     // Widen the narrower range so that one unit is as long on both axes.
     const double sx = (xh - xl) / pw, sy = (yh - yl) / ph, s = std::max(sx, sy);

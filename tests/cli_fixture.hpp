@@ -3,6 +3,7 @@
 // and the command's exit code, stdout and stderr.
 #include <gtest/gtest.h>
 
+#include <sqlite3.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -18,6 +19,24 @@ namespace fs = std::filesystem;
 inline std::string Slurp(const fs::path& p) {
   std::ifstream in(p);
   return {std::istreambuf_iterator<char>(in), {}};
+}
+
+// Rows of a table of the record in a results folder (-1 while there is none), read as
+// another process would while a run writes it.
+inline int CountRows(const fs::path& results, const char* table) {
+  sqlite3* db = nullptr;
+  int n = -1;
+  const fs::path file = results / "record.sqlite";
+  if (sqlite3_open_v2(file.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
+    sqlite3_stmt* st = nullptr;
+    const std::string sql = std::string("SELECT count(*) FROM ") + table;
+    if (sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr) == SQLITE_OK && sqlite3_step(st) == SQLITE_ROW) {
+      n = sqlite3_column_int(st, 0);
+    }
+    sqlite3_finalize(st);
+  }
+  sqlite3_close(db);
+  return n;
 }
 
 struct Result {

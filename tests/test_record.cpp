@@ -55,20 +55,6 @@ max_evaluations = 40
 )";
 }
 
-int CountRows(const fs::path& db_file, const char* table) {
-  sqlite3* db = nullptr;
-  int n = -1;
-  if (sqlite3_open_v2(db_file.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
-    sqlite3_stmt* st = nullptr;
-    const std::string sql = std::string("SELECT count(*) FROM ") + table;
-    if (sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr) == SQLITE_OK && sqlite3_step(st) == SQLITE_ROW) {
-      n = sqlite3_column_int(st, 0);
-    }
-    sqlite3_finalize(st);
-  }
-  sqlite3_close(db);
-  return n;
-}
 
 class Record : public rehabopt_test::CliTest {
  protected:
@@ -82,7 +68,7 @@ class Record : public rehabopt_test::CliTest {
   int RunAndStop(const fs::path& results, int signal, int rows) {
     const pid_t pid = Spawn({"run", study_, "--threads", "1", "--progress", "off", "--results-dir", results.string()});
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-    while (CountRows(results / EvaluationRecord::kFileName, "evaluations") < rows &&
+    while (rehabopt_test::CountRows(results, "evaluations") < rows &&
            std::chrono::steady_clock::now() < deadline) {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
@@ -111,7 +97,7 @@ TEST_F(Record, KilledRunResumesToTheUninterruptedRecord) {
   const int status = RunAndStop(killed, SIGKILL, 12);
   ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << "the run ended before it was killed";
   EXPECT_FALSE(fs::exists(killed / "summary.json"));
-  const int kept = CountRows(killed / EvaluationRecord::kFileName, "evaluations");
+  const int kept = rehabopt_test::CountRows(killed, "evaluations");
   EXPECT_GE(kept, 12);  // every evaluation that had finished is in the record
 
   ASSERT_EQ(Exit("run --resume " + killed.string() + " --threads 1 --progress off --format json"), 0) << LastErr();
@@ -144,7 +130,7 @@ TEST_F(Record, CtrlCStopsCleanlyAndSaysHowToResume) {
   EXPECT_TRUE(summary["interrupted"].get<bool>());
   EXPECT_EQ(summary["runs"][0]["termination"], "interrupted");
   EXPECT_EQ(summary["runs"].size(), 1u);  // the runs after it were not started
-  const int kept = CountRows(results / EvaluationRecord::kFileName, "evaluations");
+  const int kept = rehabopt_test::CountRows(results, "evaluations");
   EXPECT_GE(kept, 5);
   EXPECT_LT(kept, 41);
   ASSERT_EQ(Exit("run --resume " + results.string() + " --progress off"), 0) << LastErr();
@@ -152,7 +138,7 @@ TEST_F(Record, CtrlCStopsCleanlyAndSaysHowToResume) {
   const json resumed = json::parse(again);
   EXPECT_FALSE(resumed.contains("interrupted"));
   EXPECT_EQ(resumed["runs"][0]["evaluations"], 41);
-  EXPECT_EQ(CountRows(results / EvaluationRecord::kFileName, "history"),
+  EXPECT_EQ(rehabopt_test::CountRows(results, "history"),
             resumed["runs"][0]["evaluations"].get<int>() + resumed["runs"][1]["evaluations"].get<int>());
   EXPECT_GE(resumed["record"]["served_from_record"].get<int>(), kept);
 }

@@ -84,21 +84,6 @@ samples = 400000
 backend = "grid"
 )";
 
-int CountRows(const fs::path& results, const char* table) {
-  sqlite3* db = nullptr;
-  int n = -1;
-  const fs::path file = results / EvaluationRecord::kFileName;
-  if (sqlite3_open_v2(file.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
-    sqlite3_stmt* st = nullptr;
-    const std::string sql = std::string("SELECT count(*) FROM ") + table;
-    if (sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr) == SQLITE_OK && sqlite3_step(st) == SQLITE_ROW) {
-      n = sqlite3_column_int(st, 0);
-    }
-    sqlite3_finalize(st);
-  }
-  sqlite3_close(db);
-  return n;
-}
 
 // The evaluations table without what differs between runs of one study: wall times, ids.
 json Evaluations(const fs::path& results) {
@@ -120,7 +105,7 @@ class Reliability : public rehabopt_test::CliTest {
   // Waits (at most 60 s) until the record under `results` has `rows` evaluations.
   static void WaitForRows(const fs::path& results, int rows) {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-    while (CountRows(results, "evaluations") < rows && std::chrono::steady_clock::now() < deadline) {
+    while (rehabopt_test::CountRows(results, "evaluations") < rows && std::chrono::steady_clock::now() < deadline) {
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
   }
@@ -147,8 +132,8 @@ TEST_F(Reliability, KilledAndResumedRunLeavesTheUninterruptedEvaluationsRowForRo
   kill(pid, SIGKILL);
   int status = 0;
   waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFSIGNALED(status)) << "the run ended before it was killed; " << CountRows(killed, "evaluations");
-  const int kept = CountRows(killed, "evaluations");
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the run ended before it was killed; " << rehabopt_test::CountRows(killed, "evaluations");
+  const int kept = rehabopt_test::CountRows(killed, "evaluations");
   ASSERT_GT(kept, failed_at);
   ASSERT_LT(kept, static_cast<int>(expected.size()));
 
@@ -252,7 +237,8 @@ TEST_F(Reliability, ADamagedRecordOrAnEditedResolvedStudyIsRefusedOnResume) {
 // A batch child killed by a signal is a failure of the batch (exit 1, "killed by signal 9"),
 // not an interruption; batch --resume completes it from its record.
 TEST_F(Reliability, ABatchChildKilledByASignalIsAFailureAndResumes) {
-  const std::string slow = Write("slow.toml", kSlow);
+  const std::string slow = Write("slow.toml", std::string(kSlow).replace(std::string(kSlow).find("grid_step = 10.0"), 16,
+                                                                        "grid_step = 50.0"));
   const pid_t batch = Spawn({"batch", slow, "--jobs", "1", "--threads", "1", "--output-dir", results().string()});
   pid_t child = 0;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);

@@ -4,6 +4,7 @@
 
 #include "problems/cable_robot/four_cable_math.hpp"
 #include "problems/cable_robot/tension.hpp"
+#include "problems/common/avx2_clone.hpp"
 #include "problems/common/fast_sincos.hpp"
 
 namespace rehabopt::cable_robot {
@@ -22,7 +23,7 @@ FourCableLanes::FourCableLanes(const CableRobotModel& m) {
   lo_ = range[0], hi_ = range[1];
 }
 
-__attribute__((target_clones("avx2", "default")))
+REHABOPT_AVX2_CLONE
 void FourCableLanes::Test(const Lanes& x, const Lanes& y, const Lanes& theta,
                           const std::vector<Eigen::Vector3d>& wrenches, Verdicts& v) const {
   // Local copies: the outputs cannot alias them, so the loops vectorise.

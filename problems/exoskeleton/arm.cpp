@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "problems/common/avx2_clone.hpp"
 #include "problems/common/dh.hpp"
 #include "problems/common/fast_sincos.hpp"
 
@@ -101,7 +102,7 @@ Eigen::Vector3d ArmHandleKinematics::HandlePosition(const ArmJoints& q) const {
   return p;
 }
 
-__attribute__((target_clones("avx2", "default")))
+REHABOPT_AVX2_CLONE
 void ArmHandleKinematics::HandlePositions(const std::array<Lanes, kArmJoints>& q, std::array<Lanes, 3>& out) const {
   const std::array<Row, 10> r = rows_;  // a local copy: `out` cannot alias it, so the loop vectorizes
   const double fc = fixed_theta_cos_sin_[0], fs = fixed_theta_cos_sin_[1];
