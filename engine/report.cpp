@@ -500,7 +500,7 @@ void Analyses(Html& h, const StudyResults& s) {
   h.Tag("h3", "Analyses");
   for (const json& a : s.summary["analyses"]) {
     const std::string kind = a["kind"];
-    h.Tag("h4", kind + " at " + a["at"].get<std::string>());
+    h.Tag("h4", a.value("name", kind) + " at " + a["at"].get<std::string>());
     if (const AnalysisSpec* spec = FindAnalysis(kind)) h.Tag("p", spec->description, "class=\"note\"");
     if (a.contains("error")) {
       h.Tag("p", "failed: " + a["error"].get<std::string>(), "class=\"error\"");

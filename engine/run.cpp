@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <numeric>
 #include <sstream>
 #include <thread>
@@ -107,13 +108,15 @@ json PointJson(const Study& s, const StudyProblem& p, const std::string& label, 
   return j;
 }
 
-// Over the grid: how many nodes are feasible, the share of the design box they cover, and
-// the extent of each design variable over them (the paper's Fig. 5 region).
-json FeasibleRegionJson(const Study& s, const SolveResult& r) {
-  int total = 0, feasible = 0;
+// Over the grid: how many nodes are feasible, the measure of the region they cover (the
+// trapezoid rule, with the uncertainty of its boundary cells) and the extent of each design
+// variable over them (the paper's Fig. 5 region). The measure needs the whole grid.
+json FeasibleRegionJson(const Study& s, const SolverRun& run, const SolveResult& r) {
+  int feasible = 0;
   std::vector<double> lo(s.design.size(), INFINITY), hi(s.design.size(), -INFINITY);
+  std::vector<char> inside;
   for (const Evaluation& e : r.history) {
-    ++total;
+    inside.push_back(e.feasible ? 1 : 0);
     if (!e.feasible) continue;
     ++feasible;
     for (std::size_t i = 0; i < s.design.size(); ++i) {
@@ -121,22 +124,36 @@ json FeasibleRegionJson(const Study& s, const SolveResult& r) {
       hi[i] = std::max(hi[i], e.x[i]);
     }
   }
-  double box = 1.0;
+  std::vector<std::vector<double>> axes;
+  std::size_t nodes = 1;
   std::string unit;
-  json extents = json::object();
-  for (std::size_t i = 0; i < s.design.size(); ++i) {
-    const DesignVariable& d = s.design[i];
-    box *= (d.upper - d.lower) / d.unit.to_si;
-    if (!unit.empty()) unit += '*';
-    unit += d.unit.suffix.empty() ? std::string_view("1") : d.unit.suffix;
-    if (feasible > 0) extents[d.name] = {lo[i] / d.unit.to_si, hi[i] / d.unit.to_si};
+  json cell = json::object(), extents = json::object();
+  for (const DesignVariable& d : s.design) {
+    axes.push_back(GridAxisFor(d, run));
+    nodes *= axes.back().size();
+    for (double& v : axes.back()) v /= d.unit.to_si;  // the measure in the study's units
+    if (axes.back().size() > 1) {
+      if (!unit.empty()) unit += '*';
+      unit += d.unit.suffix.empty() ? std::string_view("1") : d.unit.suffix;
+      cell[d.name] = axes.back()[1] - axes.back()[0];
+    }
   }
-  return {{"nodes", total},
-          {"feasible_nodes", feasible},
-          {"feasible_fraction", total ? static_cast<double>(feasible) / total : 0.0},
-          {"feasible_measure", total ? box * feasible / total : 0.0},
-          {"measure_unit", unit},
-          {"extents", extents}};
+  for (std::size_t i = 0; feasible > 0 && i < s.design.size(); ++i) {
+    extents[s.design[i].name] = {lo[i] / s.design[i].unit.to_si, hi[i] / s.design[i].unit.to_si};
+  }
+  const int total = static_cast<int>(r.history.size());
+  json region{{"nodes", total},
+              {"feasible_nodes", feasible},
+              {"feasible_fraction", total ? static_cast<double>(feasible) / total : 0.0},
+              {"measure_unit", unit},
+              {"cell", cell},
+              {"extents", extents}};
+  if (inside.size() == nodes) {
+    const GridMeasure m = MeasureOnGrid(axes, inside);
+    region["feasible_measure"] = m.measure;
+    region["feasible_measure_uncertainty"] = m.uncertainty;
+  }
+  return region;
 }
 
 // A feasible evaluation that may lie on the Pareto front.
@@ -268,7 +285,7 @@ json RunJson(const Study& study, const StudyProblem& problem, const SolverRun& r
     c.any_feasible = c.any_feasible || b.feasible;
     if (b.feasible) c.feasible_bests.push_back({label + " best", b.x, b.value});
   }
-  if (run.backend == "grid") rj["feasible_region"] = FeasibleRegionJson(study, r);
+  if (run.backend == "grid") rj["feasible_region"] = FeasibleRegionJson(study, run, r);
   if (run.backend == "multistart") MultiStartJson(study, problem, run, r, rj);
   c.any_failure = c.any_failure || IsFailure(r.termination);
   std::vector<std::size_t> mine;
@@ -370,19 +387,22 @@ json AnalysesJson(const Study& study, const std::filesystem::path& dir, const Co
     for (const auto& best : c.feasible_bests) analysed.emplace_back(best.label, best.x);
   }
   json analyses = json::array();
+  std::map<std::string, int> uses;  // of each kind so far: the second is "<kind>#2", its files "<kind>_2_..."
   for (const AnalysisUse& use : study.analyses) {
     if (InterruptRequested()) break;  // the analyses left are for a rerun
+    const int use_number = ++uses[use.spec->name];
+    const std::string name = use_number == 1 ? use.spec->name : use.spec->name + "#" + std::to_string(use_number);
     for (const auto& [at, x] : analysed) {
       std::vector<double> params = study.parameters;
       for (std::size_t i = 0; i < x.size(); ++i) params[study.design[i].parameter] = x[i];
-      json aj{{"kind", use.spec->name}, {"at", at}};
+      json aj{{"kind", use.spec->name}, {"name", name}, {"at", at}};
       try {
         const AnalysisOutput result = use.analysis->Run(params);
         json values = json::object();
         for (const auto& [name, v] : result.values) values[name] = std::isfinite(v) ? json(v) : json(nullptr);
         json files = json::array();
         for (const AnalysisTable& table : result.tables) {
-          const std::string file = "analysis_" + Slug(use.spec->name) + "_" + Slug(at) + "_" + table.name + ".csv";
+          const std::string file = "analysis_" + Slug(name) + "_" + Slug(at) + "_" + table.name + ".csv";
           WriteAtomically(dir / file, TableCsv(table));
           files.push_back(file);
         }

@@ -91,8 +91,13 @@ std::vector<std::string> Notes(const json& s) {
     if (r.contains("feasible_region")) {
       const json& f = r["feasible_region"];
       std::string region = "grid feasible region: " + CellText(f["feasible_nodes"]) + " of " + CellText(f["nodes"]) +
-                           " nodes (" + CellText(f["feasible_fraction"].get<double>() * 100) + " %), about " +
-                           CellText(f["feasible_measure"]) + " " + f["measure_unit"].get<std::string>();
+                           " nodes (" + CellText(f["feasible_fraction"].get<double>() * 100) + " %)";
+      if (f.contains("feasible_measure") && !f["measure_unit"].get<std::string>().empty()) {
+        std::string cells;
+        for (const auto& [name, step] : f["cell"].items()) cells += (cells.empty() ? "" : " x ") + CellText(step);
+        region += ", " + CellText(f["feasible_measure"]) + " +- " + CellText(f["feasible_measure_uncertainty"]) + " " +
+                  f["measure_unit"].get<std::string>() + " (trapezoid rule on cells of " + cells + ")";
+      }
       for (const auto& [name, ext] : f["extents"].items()) region += "; " + name + " " + Bounds(ext[0], ext[1]);
       notes.push_back(region);
     }
@@ -148,7 +153,7 @@ std::vector<std::pair<std::string, Rows>> AnalysisTables(const json& s) {
   std::vector<std::pair<std::string, Rows>> out;
   if (!s.contains("analyses")) return out;
   for (const json& a : s["analyses"]) {
-    std::string title = a["kind"].get<std::string>() + " at " + a["at"].get<std::string>();
+    std::string title = a.value("name", a["kind"].get<std::string>()) + " at " + a["at"].get<std::string>();
     Rows rows{{"value", ""}};
     if (a.contains("error")) {
       rows.push_back({"error", a["error"].get<std::string>()});

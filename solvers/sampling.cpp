@@ -74,6 +74,44 @@ std::vector<double> GridAxis(double lo, double hi, double step) {
   return nodes;
 }
 
+GridMeasure MeasureOnGrid(const std::vector<std::vector<double>>& axes, const std::vector<char>& inside) {
+  const std::size_t d = axes.size();
+  std::vector<std::vector<double>> weights(d);
+  std::vector<std::size_t> stride(d, 1);
+  std::size_t nodes = 1;
+  for (std::size_t i = d; i-- > 0;) {
+    const std::vector<double>& a = axes[i];
+    stride[i] = nodes;
+    nodes *= a.size();
+    weights[i].assign(a.size(), 1.0);
+    for (std::size_t k = 0; a.size() > 1 && k < a.size(); ++k) {
+      weights[i][k] = 0.5 * ((k + 1 < a.size() ? a[k + 1] : a[k]) - (k > 0 ? a[k - 1] : a[k]));
+    }
+  }
+  if (inside.size() != nodes) {
+    throw std::invalid_argument("MeasureOnGrid: expected " + std::to_string(nodes) + " verdicts, got " +
+                                std::to_string(inside.size()));
+  }
+  GridMeasure m;
+  std::vector<std::size_t> digit(d, 0);
+  for (std::size_t n = 0; n < nodes; ++n) {
+    double w = 1.0;
+    bool boundary = false;
+    for (std::size_t i = 0; i < d; ++i) {
+      w *= weights[i][digit[i]];
+      if (digit[i] > 0 && inside[n - stride[i]] != inside[n]) boundary = true;
+      if (digit[i] + 1 < axes[i].size() && inside[n + stride[i]] != inside[n]) boundary = true;
+    }
+    if (inside[n]) m.measure += w;
+    if (boundary) m.uncertainty += 0.5 * w;
+    for (std::size_t i = d; i-- > 0;) {  // the next node: last axis fastest
+      if (++digit[i] < axes[i].size()) break;
+      digit[i] = 0;
+    }
+  }
+  return m;
+}
+
 std::unique_ptr<PointSet> GridPoints(std::vector<std::vector<double>> axes) {
   return std::make_unique<Grid>(std::move(axes));
 }

@@ -28,6 +28,18 @@ double GridAxisSize(double lo, double hi, double step);
 
 // Every combination of the axes' values, the last axis varying fastest.
 std::unique_ptr<PointSet> GridPoints(std::vector<std::vector<double>> axes);
+
+// The measure of a region known at the nodes of a full-factorial grid (`inside`, one entry
+// per node in GridPoints order): the trapezoid rule over its indicator, each node weighing
+// the product over the axes of half the spacings on either side (an axis of one node
+// weighs 1). `uncertainty`: half the weight of the nodes with an axis neighbour of the
+// other verdict, the cells the boundary runs through; the rule's error for a region with a
+// smooth boundary is of that order.
+struct GridMeasure {
+  double measure = 0.0;
+  double uncertainty = 0.0;
+};
+GridMeasure MeasureOnGrid(const std::vector<std::vector<double>>& axes, const std::vector<char>& inside);
 // The rows of `points` (one point per row).
 std::unique_ptr<PointSet> ListPoints(Eigen::MatrixXd points);
 // n points, one in each of n equal strata of every variable, strata paired at random.

@@ -227,6 +227,50 @@ TEST(CableStudies, PaperStudyWritesEveryTableAndIsThreadIndependent) {
   fs::remove_all(out);
 }
 
+// Two analyses of one kind keep their own tables: "<kind>#2" writes analysis_<kind>_2_...
+TEST(CableStudies, AnalysesOfOneKindWriteTheirOwnTables) {
+  const fs::path out = fs::temp_directory_path() / ("rehabopt_same_kind_" + std::to_string(::getpid()));
+  fs::create_directories(out);
+  std::ofstream(out / "twice.toml") << R"([study]
+name = "twice"
+[problem]
+kind = "cable_robot.planar_rectangle"
+a_mm = 1000.0
+b_mm = 1000.0
+e_mm = 100.0
+f_mm = 250.0
+t_min_N = 10.0
+t_max_N = 500.0
+[[analysis]]
+kind = "cable_robot.orientation_range"
+nodes = 5
+theta_limit_deg = 10.0
+[[analysis]]
+kind = "cable_robot.orientation_range"
+nodes = 5
+theta_limit_deg = 45.0
+)";
+  const std::string cmd = std::string(REHABOPT_CLI) + " run " + (out / "twice.toml").string() + " --format json --results-dir " +
+                          (out / "r").string() + " > " + (out / "stdout").string() + " 2>/dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::ifstream in(out / "stdout");
+  const json summary = json::parse(in);
+  ASSERT_EQ(summary["analyses"].size(), 2u);
+  EXPECT_EQ(summary["analyses"][0]["name"], "cable_robot.orientation_range");
+  EXPECT_EQ(summary["analyses"][1]["name"], "cable_robot.orientation_range#2");
+  const std::string first = summary["analyses"][0]["files"][0], second = summary["analyses"][1]["files"][0];
+  EXPECT_NE(first, second);
+  auto slurp = [&](const std::string& f) {
+    std::ifstream t(out / "r" / f);
+    return std::string(std::istreambuf_iterator<char>(t), {});
+  };
+  // Each file is its own analysis: the scan to 10 deg finds narrower ranges than the one to 45 deg.
+  EXPECT_NE(slurp(first), slurp(second));
+  EXPECT_NE(slurp(first).find("paper_min_deg"), std::string::npos);
+  EXPECT_NE(summary["analyses"][0]["values"], summary["analyses"][1]["values"]);
+  fs::remove_all(out);
+}
+
 TEST(CableStudies, OptimalStudyShrinksTheFrameAndKeepsTheMargin) {
   const fs::path out = fs::temp_directory_path() / ("rehabopt_cable_opt_" + std::to_string(::getpid()));
   const CliRun r = RunCli("cable_optimal.toml", "", out);

@@ -479,6 +479,53 @@ void ExpectStratified(const PointSet& s, const Eigen::VectorXd& lb, const Eigen:
   }
 }
 
+// The region measure of a grid on regions of known area: a disk of radius 0.6 in [-1, 1]^2
+// (area 0.36 pi) and a box [-0.45, 0.3] x [-0.7, 0.55] (0.9375), on grids from 11 to 321
+// nodes per axis and with an uneven last step. The trapezoid estimate is within its stated
+// uncertainty, the uncertainty shrinks like the spacing, and the old estimate (box x
+// feasible share, both bounds as nodes) is biased low by about (n - 1)/n per axis.
+TEST(Sampling, GridRegionMeasureIsWithinItsUncertaintyOfKnownAreas) {
+  const double pi = std::acos(-1.0);
+  struct Region {
+    double area;
+    std::function<bool(double, double)> inside;
+  };
+  const Region regions[] = {{0.36 * pi, [](double x, double y) { return x * x + y * y <= 0.36; }},
+                            {0.75 * 1.25, [](double x, double y) { return x >= -0.45 && x <= 0.3 && y >= -0.7 && y <= 0.55; }}};
+  for (const Region& region : regions) {
+    double previous_uncertainty = INFINITY;
+    for (int n : {11, 41, 161, 321}) {
+      const std::vector<double> axis = GridAxis(-1.0, 1.0, 2.0 / (n - 1));
+      const std::vector<double> uneven = GridAxis(-1.0, 1.0, 2.0 / (n - 1.5));  // last step shorter
+      for (const auto& axes : {std::vector<std::vector<double>>{axis, axis}, {axis, uneven}}) {
+        std::vector<char> inside;
+        for (double x : axes[0]) {
+          for (double y : axes[1]) inside.push_back(region.inside(x, y) ? 1 : 0);
+        }
+        const GridMeasure m = MeasureOnGrid(axes, inside);
+        EXPECT_LE(std::abs(m.measure - region.area), m.uncertainty) << n << ": " << m.measure << " +- " << m.uncertainty;
+        EXPECT_LT(m.uncertainty, 10.0 / n);  // about perimeter x spacing
+      }
+      const std::vector<std::vector<double>> square{axis, axis};
+      std::vector<char> inside;
+      for (double x : axis) {
+        for (double y : axis) inside.push_back(region.inside(x, y) ? 1 : 0);
+      }
+      const GridMeasure m = MeasureOnGrid(square, inside);
+      EXPECT_LT(m.uncertainty, previous_uncertainty);
+      previous_uncertainty = m.uncertainty;
+      // The region lies inside the box, so every node in it weighs h^2.
+      const double old_estimate = 4.0 * std::count(inside.begin(), inside.end(), 1) / static_cast<double>(inside.size());
+      EXPECT_NEAR(old_estimate / m.measure, std::pow((n - 1.0) / n, 2), 1e-12);
+    }
+  }
+  // An axis of one node weighs 1: the measure of the other axes. Nodes 0 and 0.5 inside, 1
+  // outside: the trapezoid rule says 0.25 + 0.5, give or take half the two boundary nodes.
+  const GridMeasure line = MeasureOnGrid({{0.5}, {0.0, 0.5, 1.0}}, {1, 1, 0});
+  EXPECT_DOUBLE_EQ(line.measure, 0.75);
+  EXPECT_DOUBLE_EQ(line.uncertainty, 0.5 * (0.5 + 0.25));
+}
+
 TEST(Sampling, LatinHypercubeIsStratifiedAndSeeded) {
   const Eigen::VectorXd lb = V({-1, 0, 10}), ub = V({1, 5, 20});
   const auto a = LatinHypercube(lb, ub, 64, 3), b = LatinHypercube(lb, ub, 64, 3), c = LatinHypercube(lb, ub, 64, 4);
