@@ -313,6 +313,10 @@ int main(int argc, char** argv) {
     }
     std::cout.flush();
     std::cerr << "results written to " << outcome.results_dir.string() << '\n';
+    if (run_options.resume && outcome.exit_code != kExitInterrupted && outcome.summary.contains("record") &&
+        outcome.summary["record"]["computed"] == 0) {
+      std::cerr << "the run was already complete: every evaluation was served from its record, none computed\n";
+    }
     if (outcome.exit_code == kExitInterrupted) {
       std::cerr << "interrupted: every finished evaluation is in the record; continue with\n  rehabopt run --resume "
                 << outcome.results_dir.string() << '\n';

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 
 namespace rehabopt {
 namespace {
@@ -21,14 +22,42 @@ std::string Duration(double s) {
 
 Progress::Mode Progress::ForStderr() { return isatty(STDERR_FILENO) ? Mode::kTerminal : Mode::kLines; }
 
-Progress::Progress(Mode mode, std::string label, long long total, bool exact_total)
-    : mode_(mode), label_(std::move(label)), total_(total), exact_(exact_total),
-      start_(std::chrono::steady_clock::now()), last_(start_) {}
+Progress::Progress(Mode mode, std::string label, long long total, bool exact_total,
+                   std::function<long long()> finished)
+    : mode_(mode), label_(std::move(label)), total_(total), exact_(exact_total), finished_(std::move(finished)),
+      start_(std::chrono::steady_clock::now()) {
+  if (mode_ != Mode::kOff) ticker_ = std::thread([this] { Tick(); });
+}
 
 Progress::~Progress() {
+  if (!ticker_.joinable()) return;
+  {
+    const std::lock_guard lock(mutex_);
+    stop_ = true;
+  }
+  wake_.notify_one();
+  ticker_.join();
   if (mode_ == Mode::kTerminal && drawn_) {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-    std::fprintf(stderr, "\r%s\033[K\n", Line(done_, s).c_str());
+    std::fprintf(stderr, "\r%s\033[K\n", Line(finished_(), s).c_str());
+  }
+}
+
+// A terminal: the bar every 0.1 s from 0.5 s on (short runs draw nothing); lines: every 10 s.
+void Progress::Tick() {
+  const auto first = mode_ == Mode::kTerminal ? std::chrono::milliseconds(500) : std::chrono::milliseconds(10000);
+  const auto every = mode_ == Mode::kTerminal ? std::chrono::milliseconds(100) : std::chrono::milliseconds(10000);
+  std::unique_lock lock(mutex_);
+  for (auto wait = first; !wake_.wait_for(lock, wait, [this] { return stop_; }); wait = every) {
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const std::string line = Line(finished_(), seconds);
+    if (mode_ == Mode::kTerminal) {
+      std::fprintf(stderr, "\r%s\033[K", line.c_str());
+      drawn_ = true;
+    } else {
+      std::fprintf(stderr, "progress: %s\n", line.c_str());
+    }
+    std::fflush(stderr);
   }
 }
 
@@ -55,24 +84,6 @@ std::string Progress::Line(long long done, double seconds) const {
   line += buf;
   if (exact_ && total_ > done && rate > 0) line += ", about " + Duration(static_cast<double>(total_ - done) / rate) + " left";
   return line;
-}
-
-void Progress::Update(long long done) {
-  done_ = done;
-  if (mode_ == Mode::kOff) return;
-  const auto now = std::chrono::steady_clock::now();
-  const double since_last = std::chrono::duration<double>(now - last_).count();
-  const double seconds = std::chrono::duration<double>(now - start_).count();
-  if (mode_ == Mode::kTerminal) {
-    if (since_last < 0.1 || seconds < 0.5) return;  // short runs draw nothing
-    std::fprintf(stderr, "\r%s\033[K", Line(done, seconds).c_str());
-    std::fflush(stderr);
-    drawn_ = true;
-  } else {
-    if (since_last < 10.0) return;
-    std::fprintf(stderr, "progress: %s\n", Line(done, seconds).c_str());
-  }
-  last_ = now;
 }
 
 }  // namespace rehabopt

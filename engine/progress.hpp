@@ -1,9 +1,15 @@
 #pragma once
 // Progress of a long solver run on stderr: on a terminal a bar redrawn in place with the
-// rate and the time left; otherwise (a log file, CI) a plain line every 10 s.
+// rate and the time left; otherwise (a log file, CI) a plain line every 10 s. A ticker
+// thread draws it from a count of the evaluations that have finished (computed or served,
+// on any thread), so a grid's parallel block shows as it goes and a quiet stretch still
+// prints its line.
 #include <chrono>
-#include <cstdio>
+#include <condition_variable>
+#include <functional>
+#include <mutex>
 #include <string>
+#include <thread>
 
 namespace rehabopt {
 
@@ -14,24 +20,28 @@ class Progress {
   static Mode ForStderr();
 
   // `total`: how many evaluations the run makes (a sampling run), or its budget when
-  // `exact_total` is false (an optimiser may stop earlier); 0 when unknown.
-  Progress(Mode mode, std::string label, long long total, bool exact_total);
-  ~Progress();
+  // `exact_total` is false (an optimiser may stop earlier); 0 when unknown. `finished`:
+  // the evaluations finished so far, called from the ticker thread (must be thread-safe).
+  Progress(Mode mode, std::string label, long long total, bool exact_total, std::function<long long()> finished);
+  ~Progress();  // stops the ticker; a terminal gets the final line
   Progress(const Progress&) = delete;
   Progress& operator=(const Progress&) = delete;
 
-  void Update(long long done);  // cheap: draws at most 10 times a second
-
  private:
+  void Tick();
   std::string Line(long long done, double seconds) const;
 
   Mode mode_;
   std::string label_;
   long long total_;
   bool exact_;
-  long long done_ = 0;
+  std::function<long long()> finished_;
   bool drawn_ = false;
-  std::chrono::steady_clock::time_point start_, last_;
+  std::chrono::steady_clock::time_point start_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool stop_ = false;
+  std::thread ticker_;
 };
 
 }  // namespace rehabopt

@@ -502,13 +502,12 @@ StudyOutcome RunInFolder(Study& study, const RunOptions& options, const std::fil
                : std::string()) +
         solver->name();
     const auto [total, exact] = ExpectedEvaluations(study, run);
-    Progress progress(options.progress, label, total, exact && !sweep);
+    // Counted as evaluations finish (computed or served by the record), on any thread.
+    const long long before = record->computed() + record->served();
+    const Progress progress(options.progress, label, total, exact && !sweep,
+                            [&record, before] { return record->computed() + record->served() - before; });
     record->BeginRun(static_cast<int>(k));
-    long long seen = 0;
-    const EvaluationObserver write = [&](const Evaluation& e) {
-      record->Append(static_cast<int>(k), label, e, problem);
-      progress.Update(++seen);
-    };
+    const EvaluationObserver write = [&](const Evaluation& e) { record->Append(static_cast<int>(k), label, e, problem); };
     const SolveResult r = sweep ? ParetoSweep(study, problem, run.options,
                                               [&] { return MakeRunSolver(study, problem, run); }, write)
                                 : solver->Solve(problem, run.options, write);

@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -145,6 +146,7 @@ TEST_F(Reliability, KilledAndResumedRunLeavesTheUninterruptedEvaluationsRowForRo
   // A second resume of the finished run computes nothing and changes nothing.
   ASSERT_EQ(Exit("run --resume " + killed.string() + " --progress off --format json"), 0) << LastErr();
   EXPECT_EQ(json::parse(LastOut())["record"]["computed"], 0);
+  EXPECT_NE(LastErr().find("the run was already complete"), std::string::npos) << LastErr();
   EXPECT_EQ(Evaluations(killed), expected);
 }
 
@@ -201,6 +203,22 @@ TEST_F(Reliability, AResultsFolderIsOwnedByOneProcessAtATime) {
   EXPECT_EQ(Exit("run --resume " + results.string() + " --seed 5 --progress off"), 2);
   EXPECT_NE(LastErr().find("contradicts the seed of the run being resumed (1"), std::string::npos) << LastErr();
   EXPECT_EQ(Exit("run --resume " + results.string() + " --progress off"), 0) << LastErr();
+}
+
+// A grid's block runs in parallel: the bar counts its evaluations as they finish, not when
+// the block is recorded (issue 16: it jumped from 1 to the whole grid).
+TEST_F(Reliability, ProgressCountsAGridsEvaluationsAsTheyFinish) {
+  const rehabopt_test::Result r = Run("run " + Write("slow.toml", kSlow) + " --threads 2 --progress bar --results-dir " +
+                       (dir_ / "r").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::vector<int> counts;
+  for (std::size_t at = r.err.find("] "); at != std::string::npos; at = r.err.find("] ", at + 1)) {
+    counts.push_back(std::atoi(r.err.c_str() + at + 2));
+  }
+  ASSERT_GE(counts.size(), 3u) << r.err;
+  EXPECT_TRUE(std::is_sorted(counts.begin(), counts.end())) << r.err;
+  EXPECT_EQ(counts.back(), 101);
+  EXPECT_TRUE(std::any_of(counts.begin(), counts.end(), [](int k) { return k > 1 && k < 101; })) << r.err;
 }
 
 TEST_F(Reliability, ADamagedRecordOrAnEditedResolvedStudyIsRefusedOnResume) {
