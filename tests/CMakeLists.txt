@@ -24,6 +24,8 @@ rehabopt_test(test_batch test_batch.cpp)
 add_dependencies(test_batch rehabopt)
 rehabopt_test(test_reliability test_reliability.cpp)
 add_dependencies(test_reliability rehabopt)
+rehabopt_test(test_doc_claims test_doc_claims.cpp)
+add_dependencies(test_doc_claims rehabopt)
 add_dependencies(test_cli rehabopt)
 add_dependencies(test_cable_studies rehabopt)
 
