@@ -281,13 +281,8 @@ int main(int argc, char** argv) {
       }
       run_options.results_dir =
           resume_dir.empty() ? LatestRun(output_dir, LoadStudy(study_path).name) : std::filesystem::path(resume_dir);
-      // The run continues exactly as it was resolved, whatever the study file says now, and
-      // with the threads it had unless told otherwise.
+      // The run continues exactly as it was resolved, whatever the study file says now.
       study = LoadStudy(run_options.results_dir / "study.resolved.toml");
-      if (run_options.threads == 0) {
-        const auto recorded = study.resolved["run"]["threads"].value<std::int64_t>();
-        if (recorded && *recorded >= 1 && *recorded <= kMaxThreads) run_options.threads = static_cast<int>(*recorded);
-      }
       std::cerr << "resuming " << run_options.results_dir.string() << '\n';
     } else {
       if (study_path.empty()) throw CLI::RequiredError("STUDY");

@@ -579,7 +579,12 @@ StudyOutcome RunStudy(Study study, const RunOptions& options) {
     for (SolverRun& r : study.solvers) r.options.seed = *options.seed;
     study.resolved.get_as<toml::table>("study")->insert_or_assign("seed", static_cast<std::int64_t>(*options.seed));
   }
-  const int threads = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  // A resume keeps the run's threads unless told otherwise (results do not depend on them).
+  int threads = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (options.resume && options.threads == 0) {
+    const auto recorded = study.resolved["run"]["threads"].value<std::int64_t>();
+    if (recorded && *recorded >= 1 && *recorded <= kMaxThreads) threads = static_cast<int>(*recorded);
+  }
   tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, threads);
 
   std::optional<FolderLock> lock;

@@ -141,6 +141,7 @@ TEST_F(Reliability, KilledAndResumedRunLeavesTheUninterruptedEvaluationsRowForRo
   ASSERT_EQ(Exit("run --resume " + killed.string() + " --progress off --format json"), 0) << LastErr();
   EXPECT_EQ(Evaluations(killed), expected);
   const json summary = json::parse(LastOut());
+  EXPECT_EQ(summary["study"]["threads"], 1);  // the run's --threads, kept by the resume
   EXPECT_GE(summary["record"]["served_from_record"].get<int>(), kept);
   EXPECT_EQ(summary["record"]["computed"].get<int>(), static_cast<int>(expected.size()) - kept);
   // A second resume of the finished run computes nothing and changes nothing.
