@@ -182,6 +182,9 @@ int main(int argc, char** argv) {
   CLI::Option* batch_seed = batch->add_option("--seed", seed_text, "Random seed for every study, 0 to 2^63-1 (overrides "
                                                               "[study] seed)")
                                 ->check(SeedValidator());
+  batch->add_option("--format", format, "Comparison on stdout: table or json (the manifest, batch.json)")
+      ->check(CLI::IsMember({"table", "json"}))
+      ->capture_default_str();
   batch->add_option("--resume", batch_resume, "Continue the batch in this batch folder: finished studies are kept, "
                                               "interrupted ones resumed, the rest started");
 
@@ -238,7 +241,7 @@ int main(int argc, char** argv) {
       if (batch_seed->count() > 0) batch_options.seed = ParseSeed(seed_text);
       batch_options.executable = std::filesystem::read_symlink("/proc/self/exe");
       const BatchOutcome outcome = RunBatch(batch_options);
-      std::cout << BatchTable(outcome.manifest, false);
+      std::cout << (format == "json" ? outcome.manifest.dump(2) + "\n" : BatchTable(outcome.manifest, false));
       std::cerr << "batch folder: " << outcome.dir.string() << '\n';
       if (outcome.exit_code == kExitInterrupted) {
         std::cerr << "interrupted: continue with\n  rehabopt batch --resume " << outcome.dir.string() << '\n';

@@ -131,9 +131,10 @@ std::string BatchTable(const json& manifest, bool markdown) {
     }
     any_reference = any_reference || e["result"].contains("reference");
   }
-  std::vector<std::vector<std::string>> rows{{"study", "outcome", "objective", "best", "found by"}};
-  for (const auto& d : design) rows[0].push_back(d);
+  std::vector<std::vector<std::string>> rows{{"study", "outcome", "objective", "best"}};
   if (any_reference) rows[0].push_back("reference");
+  rows[0].push_back("found by");
+  for (const auto& d : design) rows[0].push_back(d);
   rows[0].push_back("evaluations");
   rows[0].push_back("wall time (s)");
   for (const json& e : manifest["entries"]) {
@@ -144,9 +145,9 @@ std::string BatchTable(const json& manifest, bool markdown) {
                                                 r["objective"]["metric"].get<std::string>()
                                           : "-");
     row.push_back(best.is_null() ? "-" : CellText(best["objective"]));
+    if (any_reference) row.push_back(r.contains("reference") ? CellText(r["reference"].value("objective", json())) : "-");
     row.push_back(best.is_null() ? "-" : CellText(best["label"]));
     for (const auto& d : design) row.push_back(best.is_null() ? "-" : CellText(best["design"].value(d, json())));
-    if (any_reference) row.push_back(r.contains("reference") ? CellText(r["reference"].value("objective", json())) : "-");
     row.push_back(r.contains("evaluations") ? std::to_string(r["evaluations"].get<int>()) : "-");
     row.push_back(e.contains("wall_time_s") ? CellText(e["wall_time_s"]) : "-");
     rows.push_back(row);

@@ -52,6 +52,8 @@ std::string SummaryMarkdown(const nlohmann::json& summary);
 // A summary value as a table cell: 6 significant digits, yes/no, "-" for none.
 std::string CellText(const nlohmann::json& v);
 // Rows of cells as an aligned text table or a Markdown table; the first row is the header.
+// A text table wider than kTextTableWidth columns is printed in parts that fit.
+inline constexpr std::size_t kTextTableWidth = 120;
 std::string RenderTable(const std::vector<std::vector<std::string>>& rows, bool markdown);
 
 }  // namespace rehabopt

@@ -186,31 +186,64 @@ std::string CellText(const nlohmann::json& v) {
   return buf;
 }
 
-std::string RenderTable(const std::vector<std::vector<std::string>>& rows, bool markdown) {
-  std::vector<std::size_t> width;
-  for (const auto& r : rows) {
-    width.resize(std::max(width.size(), r.size()));
-    for (std::size_t i = 0; i < r.size(); ++i) width[i] = std::max(width[i], r[i].size());
-  }
-  std::ostringstream os;
+namespace {
+// Display width of UTF-8 text: one column per code point (the units and Greek letters of
+// our cells are all single-width).
+std::size_t DisplayWidth(const std::string& text) {
+  std::size_t n = 0;
+  for (const unsigned char c : text) n += (c & 0xC0) != 0x80 ? 1 : 0;
+  return n;
+}
+
+void RenderRows(std::ostringstream& os, const std::vector<std::vector<std::string>>& rows,
+                const std::vector<std::size_t>& columns, const std::vector<std::size_t>& width, bool markdown) {
   for (std::size_t k = 0; k < rows.size(); ++k) {
     const auto& r = rows[k];
-    for (std::size_t i = 0; i < width.size(); ++i) {
+    for (std::size_t j = 0; j < columns.size(); ++j) {
+      const std::size_t i = columns[j];
       const std::string cell = i < r.size() ? r[i] : "";
-      os << (markdown ? "| " : (i ? "  " : "")) << cell << std::string(width[i] - cell.size(), ' ')
+      os << (markdown ? "| " : (j ? "  " : "")) << cell << std::string(width[i] - DisplayWidth(cell), ' ')
          << (markdown ? " " : "");
     }
     os << (markdown ? "|" : "") << '\n';
     if (k == 0) {
-      for (std::size_t i = 0; i < width.size(); ++i) {
-        os << (markdown ? "|" : (i ? "  " : "")) << std::string(width[i] + (markdown ? 2 : 0), '-');
+      for (std::size_t j = 0; j < columns.size(); ++j) {
+        os << (markdown ? "|" : (j ? "  " : "")) << std::string(width[columns[j]] + (markdown ? 2 : 0), '-');
       }
       os << (markdown ? "|" : "") << '\n';
     }
   }
+}
+}  // namespace
+
+std::string RenderTable(const std::vector<std::vector<std::string>>& rows, bool markdown) {
+  std::vector<std::size_t> width;
+  for (const auto& r : rows) {
+    width.resize(std::max(width.size(), r.size()));
+    for (std::size_t i = 0; i < r.size(); ++i) width[i] = std::max(width[i], DisplayWidth(r[i]));
+  }
+  std::ostringstream os;
+  if (markdown || width.empty()) {
+    std::vector<std::size_t> all(width.size());
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+    RenderRows(os, rows, all, width, markdown);
+    return os.str();
+  }
+  // A text table wider than the terminal is printed in parts, each repeating the first
+  // column (as R prints a wide data frame); a part always takes at least one more column.
+  std::size_t next = 1;
+  do {
+    std::vector<std::size_t> part{0};
+    std::size_t used = width[0];
+    while (next < width.size() && (part.size() == 1 || used + 2 + width[next] <= kTextTableWidth)) {
+      used += 2 + width[next];
+      part.push_back(next++);
+    }
+    if (part.size() > 1 && part[1] > 1) os << '\n';  // the parts after the first are set apart
+    RenderRows(os, rows, part, width, false);
+  } while (next < width.size());
   return os.str();
 }
-
 
 std::string SummaryText(const json& s) {
   std::ostringstream os;

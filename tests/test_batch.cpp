@@ -6,14 +6,17 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <thread>
 
 #include "cli_fixture.hpp"
+#include "engine/run.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -74,6 +77,39 @@ TEST_F(Batch, TwoJobsGiveTheOptimaOfRunningOneByOne) {
   // The comparison names the swept values and the optimum of each.
   EXPECT_NE(table.find("cable_attachment_sweep.b_mm-600"), std::string::npos) << table;
   EXPECT_NE(table.find("33.3196"), std::string::npos) << table;  // the GH target's optimum, alpha
+  // The table fits a 120-column terminal (it has 5 design variables' columns and more).
+  std::istringstream lines(table);
+  for (std::string line; std::getline(lines, line);) EXPECT_LE(line.size(), 120u) << line;
+  // --format json prints the manifest; resuming a finished batch recomputes nothing.
+  ASSERT_EQ(Exit("batch --resume " + folder.string() + " --format json"), 0) << LastErr();
+  EXPECT_EQ(json::parse(LastOut()), ReadJson(folder / "batch.json"));
+}
+
+// A text table wider than the terminal is printed in parts of at most 120 columns, each
+// repeating the first column; every cell appears once per part it belongs to.
+TEST(TextTable, AWideTableIsPrintedInPartsThatFit) {
+  std::vector<std::vector<std::string>> rows{{"name"}, {"first-row"}, {"second"}};
+  for (int c = 0; c < 12; ++c) {
+    rows[0].push_back("column_" + std::to_string(c) + "_mm");
+    rows[1].push_back(std::to_string(1000 + c) + ".25");
+    rows[2].push_back("\u03bc=" + std::to_string(c));  // a two-byte character counts as one column
+  }
+  const std::string text = rehabopt::RenderTable(rows, false);
+  std::istringstream lines(text);
+  int headers = 0;
+  for (std::string line; std::getline(lines, line);) {
+    std::size_t columns = 0;
+    for (const unsigned char ch : line) columns += (ch & 0xC0) != 0x80 ? 1 : 0;
+    EXPECT_LE(columns, rehabopt::kTextTableWidth) << line;
+    headers += line.rfind("name", 0) == 0 ? 1 : 0;
+  }
+  EXPECT_GE(headers, 2) << text;  // it did not fit in one part
+  for (const auto& row : rows) {
+    for (std::size_t c = 1; c < row.size(); ++c) EXPECT_NE(text.find(row[c]), std::string::npos) << row[c];
+  }
+  // Markdown is never split.
+  const std::string markdown = rehabopt::RenderTable(rows, true);
+  EXPECT_EQ(std::count(markdown.begin(), markdown.end(), '\n'), 4);
 }
 
 TEST_F(Batch, ABadStudyFileStopsTheBatchBeforeAnythingRuns) {
