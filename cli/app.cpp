@@ -1,0 +1,121 @@
+#include "cli/app.hpp"
+
+#include <charconv>
+#include <limits>
+
+namespace rehabopt {
+namespace {
+
+CLI::Validator SeedValidator() {
+  return CLI::Validator(
+      [](std::string& text) {
+        return ParseSeed(text) ? std::string() : "the seed must be a whole number from 0 to 9223372036854775807, got " + text;
+      },
+      "0..2^63-1");
+}
+
+std::string ExitCodeFooter() {
+  std::string text = "Exit codes:";
+  for (const ExitCodeText& e : ExitCodeTexts()) text += " " + std::to_string(e.code) + " " + e.meaning + ";";
+  text.back() = '.';
+  return text;
+}
+
+}  // namespace
+
+std::optional<std::uint64_t> ParseSeed(const std::string& text) {
+  std::uint64_t v = 0;
+  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (text.empty() || r.ec != std::errc() || r.ptr != text.data() + text.size() ||
+      v > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) {
+    return std::nullopt;
+  }
+  return v;
+}
+
+const std::vector<ExitCodeText>& ExitCodeTexts() {
+  static const std::vector<ExitCodeText> texts{
+      {kExitOk, "ok"},
+      {kExitInternal, "internal error, or a file of the results folder cannot be written"},
+      {kExitBadInput, "bad command line or study file, or a results folder that cannot be used"},
+      {kExitUnavailable, "back-end not built in"},
+      {kExitSolverFailed, "solver or evaluation failed"},
+      {kExitNoFeasible, "no feasible design found"},
+      {kExitInterrupted, "interrupted (resume with --resume)"}};
+  return texts;
+}
+
+CommandLine::CommandLine() {
+  app.set_version_flag("--version", std::string("rehabopt ") + REHABOPT_VERSION);
+  app.require_subcommand(1);
+  app.footer(ExitCodeFooter());
+  const CLI::Range thread_range(1, kMaxThreads);
+
+  run = app.add_subcommand("run", "Run a study, print its summary and write its results folder");
+  run->add_option("STUDY", study_path, "Study file (TOML); optional with --resume DIR");
+  run->add_option("--output-dir", output_dir, "Folder that receives <study>/<run-id>/")->capture_default_str();
+  resume = run->add_option("--resume", resume_dir,
+                           "Continue an interrupted run in its results folder DIR (bare: the newest run of STUDY "
+                           "under --output-dir); finished evaluations are served from its record")
+               ->expected(0, 1);
+  run->add_option("--sweep-point", sweep_point, "Run point K (0-based) of the study's [sweep] alone")
+      ->check(CLI::NonNegativeNumber);
+  run->add_option("--results-dir", results_dir, "Write into exactly this folder (new or empty) instead of "
+                                                "<output-dir>/<study>/<run-id>/");
+  run->add_option("--progress", progress, "Progress on stderr: auto (a bar on a terminal, lines every 10 s "
+                                          "otherwise), bar, lines or off")
+      ->check(CLI::IsMember({"auto", "bar", "lines", "off"}))
+      ->capture_default_str();
+  run->add_option("--threads", run_options.threads, "Worker threads (default: all cores; a resumed run: the run's)")
+      ->check(thread_range);
+  run_seed = run->add_option("--seed", seed_text, "Random seed, 0 to 2^63-1 (overrides [study] seed)")
+                 ->check(SeedValidator());
+  run->add_option("--format", format, "Summary on stdout: table or json")
+      ->check(CLI::IsMember({"table", "json"}))
+      ->capture_default_str();
+
+  check = app.add_subcommand("check", "Validate a study file without running it");
+  check->add_option("STUDY", check_path, "Study file (TOML)")->required();
+
+  list = app.add_subcommand("list", "List the problems, evaluators and solver back-ends of this build");
+
+  batch = app.add_subcommand(
+      "batch", "Run many studies (and every point of their sweeps) in parallel, each in its own process and results "
+               "folder, and compare their optima");
+  batch->add_option("STUDY", batch_studies, "Study files (TOML)");
+  batch->add_option("--jobs", batch_options.jobs, "Studies at once (default: min(studies, cores))")
+      ->check(thread_range);
+  batch->add_option("--threads", batch_options.threads, "Worker threads per study (default: cores / jobs)")
+      ->check(thread_range);
+  batch->add_option("--output-dir", output_dir, "Folder that receives each <study>/<run-id>/ and batch/<id>/")
+      ->capture_default_str();
+  batch_seed = batch->add_option("--seed", seed_text, "Random seed for every study, 0 to 2^63-1 (overrides [study] "
+                                                      "seed)")
+                   ->check(SeedValidator());
+  batch->add_option("--format", format, "Comparison on stdout: table or json (the manifest, batch.json)")
+      ->check(CLI::IsMember({"table", "json"}))
+      ->capture_default_str();
+  batch->add_option("--resume", batch_resume, "Continue the batch in this batch folder: finished studies are kept, "
+                                              "interrupted ones resumed, the rest started");
+
+  report = app.add_subcommand(
+      "report", "Write a self-contained HTML report (and a Markdown summary beside it) of one or more results folders");
+  report->add_option("RESULTS", report_dirs, "Results folders")->required();
+  report->add_option("--output", report_output,
+                     "HTML file to write (default: RESULTS/report.html for one folder, report.html for several); the "
+                     "Markdown goes beside it as .md");
+
+  export_cmd = app.add_subcommand("export", "Write the evaluation record of a results folder as a table");
+  export_cmd->add_option("RESULTS", export_dir, "Results folder (has record.sqlite)")->required();
+  export_cmd->add_option("--format", export_format, "csv or json")
+      ->check(CLI::IsMember({"csv", "json"}))
+      ->capture_default_str();
+  export_cmd->add_option("--table", export_table,
+                         "history (each solver run's evaluations in order, served ones included) or evaluations "
+                         "(what was computed, as it finished)")
+      ->check(CLI::IsMember({"history", "evaluations"}))
+      ->capture_default_str();
+  export_cmd->add_option("--output", export_output, "File to write (default: stdout)");
+}
+
+}  // namespace rehabopt
