@@ -14,9 +14,8 @@ packages=(
   libeigen3-dev libnlopt-cxx-dev coinor-libipopt-dev libceres-dev libtbb-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libboost-dev libsqlite3-dev
   libgtest-dev libbenchmark-dev liborocos-kdl-dev
 )
-# The tests also open every report in a real browser (scripts/check_report.sh), render the man page
-# (groff, col), and run
-# under the sanitizers and the fuzzers of Clang 14.
+# The tests also open every report in a real browser (scripts/check_report.sh), render the
+# man page (groff, col), and run under the sanitizers and the fuzzers of Clang 14.
 [[ ${1:-} == test ]] && packages+=(chromium clang-14 libclang-rt-14-dev libfuzzer-14-dev groff-base bsdextrautils)
 missing=()
 for p in "${packages[@]}"; do
