@@ -70,3 +70,36 @@ if(REHABOPT_BUILD_TESTS)
   add_subdirectory(tests)
   add_subdirectory(fuzz)
 endif()
+
+# `cmake --install build --prefix P`: the executable with its man page and bash completion,
+# the libraries and headers with a CMake package (find_package(rehabopt) from another
+# project: tests/consumer/), the docs and the example studies.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set(rehabopt_libraries rehabopt_problems rehabopt_evaluators rehabopt_solvers rehabopt_engine)
+foreach(library IN LISTS rehabopt_libraries)
+  string(REPLACE "rehabopt_" "" short ${library})
+  set_target_properties(${library} PROPERTIES EXPORT_NAME ${short})
+endforeach()
+install(TARGETS ${rehabopt_libraries} EXPORT rehabopt-targets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/rehabopt)
+install(TARGETS rehabopt RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+foreach(layer problems evaluators solvers engine)
+  install(DIRECTORY ${layer}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/rehabopt/${layer} FILES_MATCHING PATTERN "*.hpp")
+endforeach()
+install(FILES ${PROJECT_BINARY_DIR}/generated/engine/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/rehabopt/engine)
+set(rehabopt_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/rehabopt)
+install(EXPORT rehabopt-targets NAMESPACE rehabopt:: DESTINATION ${rehabopt_cmake_dir})
+configure_package_config_file(cmake/rehabopt-config.cmake.in ${PROJECT_BINARY_DIR}/rehabopt-config.cmake
+                              INSTALL_DESTINATION ${rehabopt_cmake_dir} PATH_VARS CMAKE_INSTALL_BINDIR)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/rehabopt-config-version.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/rehabopt-config.cmake ${PROJECT_BINARY_DIR}/rehabopt-config-version.cmake
+        DESTINATION ${rehabopt_cmake_dir})
+install(FILES ${PROJECT_BINARY_DIR}/cli/rehabopt.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+install(FILES ${PROJECT_BINARY_DIR}/cli/rehabopt.bash DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions
+        RENAME rehabopt)
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY studies/ DESTINATION ${CMAKE_INSTALL_DATADIR}/rehabopt/studies)

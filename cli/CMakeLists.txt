@@ -2,8 +2,6 @@
 # and bash completion.
 add_library(rehabopt_cli_definition STATIC app.cpp)
 target_link_libraries(rehabopt_cli_definition PUBLIC rehabopt::engine CLI11::CLI11 PRIVATE rehabopt_warnings)
-target_compile_definitions(rehabopt_cli_definition PUBLIC REHABOPT_VERSION="${PROJECT_VERSION}")
-target_include_directories(rehabopt_cli_definition PUBLIC ${PROJECT_SOURCE_DIR})
 
 add_executable(rehabopt main.cpp)
 target_link_libraries(rehabopt PRIVATE rehabopt_cli_definition rehabopt_warnings)

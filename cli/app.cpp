@@ -1,5 +1,7 @@
 #include "cli/app.hpp"
 
+#include "engine/version.hpp"
+
 #include <charconv>
 #include <limits>
 
@@ -46,7 +48,7 @@ const std::vector<ExitCodeText>& ExitCodeTexts() {
 }
 
 CommandLine::CommandLine() {
-  app.set_version_flag("--version", std::string("rehabopt ") + REHABOPT_VERSION);
+  app.set_version_flag("--version", std::string("rehabopt ") + kVersion);
   app.require_subcommand(1);
   app.footer(ExitCodeFooter());
   const CLI::Range thread_range(1, kMaxThreads);

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "cli/app.hpp"
+#include "engine/version.hpp"
 
 namespace {
 using rehabopt::CommandLine;
@@ -60,7 +61,7 @@ std::string Placeholder(const CLI::Option& o) {
 std::string ManPage(CommandLine& cl) {
   const std::string title = cl.app.get_description();  // "rehabopt: what it does"
   std::ostringstream m;
-  m << ".TH REHABOPT 1 \"\" \"rehabopt " << REHABOPT_VERSION << "\" \"User Commands\"\n"
+  m << ".TH REHABOPT 1 \"\" \"rehabopt " << rehabopt::kVersion << "\" \"User Commands\"\n"
     << ".SH NAME\nrehabopt \\- " << Roff(title.substr(title.find(": ") + 2)) << "\n"
     << ".SH SYNOPSIS\n";
   for (const CLI::App* sub : cl.app.get_subcommands([](const CLI::App*) { return true; })) {
@@ -123,7 +124,7 @@ std::string BashCompletion(CommandLine& cl) {
   for (const CLI::App* sub : cl.app.get_subcommands([](const CLI::App*) { return true; })) {
     subcommands.push_back(sub->get_name());
   }
-  b << "# bash completion for rehabopt " << REHABOPT_VERSION << ", generated from its command-line definition\n"
+  b << "# bash completion for rehabopt " << rehabopt::kVersion << ", generated from its command-line definition\n"
     << "_rehabopt() {\n"
     << "  local cur=\"${COMP_WORDS[COMP_CWORD]}\" prev=\"${COMP_WORDS[COMP_CWORD-1]}\" sub=\"\" i\n"
     << "  for ((i = 1; i < COMP_CWORD; i++)); do\n"

@@ -13,5 +13,6 @@ add_library(rehabopt_engine
 add_library(rehabopt::engine ALIAS rehabopt_engine)
 target_link_libraries(rehabopt_engine
   PUBLIC rehabopt::solvers tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json SQLite::SQLite3
-  PRIVATE TBB::tbb rehabopt_warnings)
-target_compile_definitions(rehabopt_engine PRIVATE REHABOPT_VERSION="${PROJECT_VERSION}")
+  PRIVATE TBB::tbb $<BUILD_INTERFACE:rehabopt_warnings>)
+configure_file(version.hpp.in ${PROJECT_BINARY_DIR}/generated/engine/version.hpp @ONLY)
+target_include_directories(rehabopt_engine PUBLIC $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>)

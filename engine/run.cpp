@@ -17,13 +17,11 @@
 #include "engine/record.hpp"
 #include "engine/report.hpp"
 #include "engine/study_problem.hpp"
+#include "engine/version.hpp"
 #include "solvers/pareto.hpp"
 #include "solvers/multistart.hpp"
 #include "solvers/registry.hpp"
 
-#ifndef REHABOPT_VERSION
-#error "REHABOPT_VERSION must be defined by the build"
-#endif
 
 namespace rehabopt {
 namespace {
@@ -422,7 +420,7 @@ json StudyHeaderJson(const Study& study, int threads, const std::string& started
   json summary{{"study",
                 {{"name", study.name}, {"description", study.description}, {"file", study.file},
                  {"problem", study.problem->kind}, {"seed", study.seed}, {"threads", threads},
-                 {"rehabopt_version", REHABOPT_VERSION}, {"started_utc", started}, {"results_dir", dir.string()}}}};
+                 {"rehabopt_version", kVersion}, {"started_utc", started}, {"results_dir", dir.string()}}}};
   json vars = json::array();
   for (const auto& d : study.design) {
     vars.push_back({{"name", d.name}, {"lower", d.lower / d.unit.to_si}, {"upper", d.upper / d.unit.to_si},
@@ -467,12 +465,12 @@ StudyOutcome RunInFolder(Study& study, const RunOptions& options, const std::fil
     std::ifstream in(resolved_file, std::ios::binary);
     resolved_text.assign(std::istreambuf_iterator<char>(in), {});
   } else {
-    toml::table run_info{{"rehabopt_version", REHABOPT_VERSION}, {"started_utc", started},
+    toml::table run_info{{"rehabopt_version", kVersion}, {"started_utc", started},
                          {"threads", threads}, {"host", HostName()},
                          {"hardware_threads", static_cast<std::int64_t>(std::thread::hardware_concurrency())}};
     study.resolved.insert_or_assign("run", run_info);
     std::ostringstream os;
-    os << "# Resolved by rehabopt " << REHABOPT_VERSION << " from " << study.file
+    os << "# Resolved by rehabopt " << kVersion << " from " << study.file
        << ": every default filled in; [run] says where and how it ran.\n"
        << study.resolved << '\n';
     resolved_text = os.str();

@@ -9,4 +9,4 @@ add_library(rehabopt_evaluators
   cable_robot/workspace_tests.cpp
   analysis.cpp)
 add_library(rehabopt::evaluators ALIAS rehabopt_evaluators)
-target_link_libraries(rehabopt_evaluators PUBLIC rehabopt::problems TBB::tbb PRIVATE rehabopt_warnings)
+target_link_libraries(rehabopt_evaluators PUBLIC rehabopt::problems TBB::tbb PRIVATE $<BUILD_INTERFACE:rehabopt_warnings>)

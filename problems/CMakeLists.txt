@@ -12,8 +12,9 @@ add_library(rehabopt_problems
   cable_robot/four_cable_lanes.cpp
   cable_robot/gait.cpp)
 add_library(rehabopt::problems ALIAS rehabopt_problems)
-target_include_directories(rehabopt_problems PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(rehabopt_problems PUBLIC Eigen3::Eigen PRIVATE rehabopt_warnings)
+target_include_directories(rehabopt_problems PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                                                  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/rehabopt>)
+target_link_libraries(rehabopt_problems PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:rehabopt_warnings>)
 if(REHABOPT_WITH_IPOPT)
   target_sources(rehabopt_problems PRIVATE cable_robot/small_qp.cpp)
   target_link_libraries(rehabopt_problems PRIVATE PkgConfig::Ipopt)

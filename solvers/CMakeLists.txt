@@ -10,7 +10,7 @@ add_library(rehabopt_solvers
 add_library(rehabopt::solvers ALIAS rehabopt_solvers)
 target_link_libraries(rehabopt_solvers
   PUBLIC rehabopt::evaluators
-  PRIVATE NLopt::nlopt Boost::headers TBB::tbb rehabopt_warnings)
+  PRIVATE NLopt::nlopt Boost::headers TBB::tbb $<BUILD_INTERFACE:rehabopt_warnings>)
 if(REHABOPT_WITH_IPOPT)
   target_sources(rehabopt_solvers PRIVATE ipopt_solver.cpp)
   target_link_libraries(rehabopt_solvers PRIVATE PkgConfig::Ipopt)

@@ -37,6 +37,13 @@ add_test(NAME MinimalBuild.ReportsUnavailableBackEnds
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/minimal_build.sh ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/minimal)
 set_tests_properties(MinimalBuild.ReportsUnavailableBackEnds PROPERTIES TIMEOUT 1200 LABELS second-build)
 
+# The installed package used from another CMake project (builds a small program: half a
+# minute). Not in the sanitizer pass: the program is built without the sanitizers.
+add_test(NAME Install.AnOutOfTreeProgramUsesTheInstalledPackage
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_and_consume.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/install)
+set_tests_properties(Install.AnOutOfTreeProgramUsesTheInstalledPackage PROPERTIES TIMEOUT 900 LABELS second-build)
+
 # Every shipped study's report, rendered by headless Chromium (scripts/check_report.sh).
 add_test(NAME Reports.RenderInHeadlessChromium
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/reports_in_browser.sh ${PROJECT_SOURCE_DIR} $<TARGET_FILE:rehabopt>
