@@ -9,6 +9,7 @@ add_library(rehabopt_problems
   exoskeleton/shoulder_chain.cpp
   cable_robot/planar_cable_robot.cpp
   cable_robot/tension.cpp
+  cable_robot/paper_test_region.cpp
   cable_robot/four_cable_lanes.cpp
   cable_robot/gait.cpp)
 add_library(rehabopt::problems ALIAS rehabopt_problems)

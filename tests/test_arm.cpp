@@ -221,6 +221,10 @@ TEST(ArmAnalyses, WorkspaceExtentsGrowTowardTheirSupremumAndDoNotDependOnThreads
     // And no sample reaches beyond the arm's full length.
     for (const char* a : {"x", "y", "z"}) {
       EXPECT_LE(v.at(std::string("max_") + a + "_from_gh_mm"), (0.3215 + 0.2435 + 0.08) * 1e3 + 1e-6);
+      // The wrist centre of each sample lies 80 mm from its handle: the two maxima differ
+      // by at most that.
+      EXPECT_LE(std::abs(v.at(std::string("max_") + a + "_from_gh_mm") - v.at(std::string("max_") + a + "_wrist_from_gh_mm")),
+                80.0 + 1e-9) << a;
     }
   }
   AnalysisOutput one, two;

@@ -11,6 +11,7 @@
 
 #include "evaluators/cable_robot/workspace_tests.hpp"
 #include "problems/cable_robot/four_cable_lanes.hpp"
+#include "problems/cable_robot/paper_test_region.hpp"
 #include "problems/cable_robot/planar_cable_robot.hpp"
 #include "problems/cable_robot/small_qp.hpp"
 #include "problems/cable_robot/tension.hpp"
@@ -244,6 +245,46 @@ TEST(CableRobot, PaperTestIsTheSignOfEachCablesMoment) {
       same = same && (side(d, pose.head<2>(), i) > 0) == (side(home, Eigen::Vector2d::Zero(), i) > 0);
     }
     EXPECT_EQ(PaperControllable(m, d), same) << trial;
+  }
+}
+
+// The exact region of the paper's test (a convex polygon) holds exactly the poses that the
+// one-pose functions accept at every orientation, on the paper's rectangle and on a 5-cable
+// layout, for one orientation and for a range: 20,000 random poses each, those within 1e-9 m
+// of an edge left out.
+TEST(CableRobot, PaperTestRegionIsExactlyWhereThePoseTestsPass) {
+  Eigen::Matrix2Xd anchors(2, 5), attachments(2, 5);
+  anchors << 1.0, 0.3, -0.9, -1.1, 0.2, 0.1, 1.0, 0.8, -0.7, -1.2;
+  attachments << 0.15, 0.0, -0.12, -0.1, 0.1, 0.0, 0.2, 0.05, -0.15, -0.12;
+  const CableRobotModel layouts[] = {Paper(), CableRobotModel::Make(anchors, attachments, 10, 500)};
+  const std::vector<std::vector<double>> orientations{
+      {0.0}, {5 * kDeg}, {15 * kDeg}, {-5 * kDeg, -4 * kDeg, -3 * kDeg, -2 * kDeg, -1 * kDeg, 0.0, kDeg, 2 * kDeg, 3 * kDeg, 4 * kDeg, 5 * kDeg}};
+  std::mt19937 rng(11);
+  for (const CableRobotModel& m : layouts) {
+    CableRobotData d(m);
+    const Eigen::Vector2d lo = m.hull.rowwise().minCoeff(), hi = m.hull.rowwise().maxCoeff();
+    std::uniform_real_distribution<double> ux(lo.x(), hi.x()), uy(lo.y(), hi.y());
+    for (const auto& thetas : orientations) {
+      const ConvexPolygon region = PaperTestRegion(m, thetas);
+      ASSERT_GE(region.vertices.size(), 3u);
+      EXPECT_GT(region.Area(), 0.0);
+      int inside = 0, checked = 0;
+      for (int trial = 0; trial < 20000; ++trial) {
+        const Eigen::Vector2d p(ux(rng), uy(rng));
+        double nearest = INFINITY;  // signed distance to the nearest edge, > 0 inside
+        for (std::size_t k = 0; k < region.vertices.size(); ++k) {
+          const Eigen::Vector2d a = region.vertices[k], e = region.vertices[(k + 1) % region.vertices.size()] - a;
+          nearest = std::min(nearest, (e.x() * (p.y() - a.y()) - e.y() * (p.x() - a.x())) / e.norm());
+        }
+        if (std::abs(nearest) < 1e-9) continue;
+        bool accepted = true;
+        for (const double t : thetas) accepted = accepted && PlacePlatform(m, d, {p.x(), p.y(), t}) && PaperControllable(m, d);
+        ASSERT_EQ(nearest > 0, accepted) << p.transpose() << " at distance " << nearest;
+        inside += accepted, ++checked;
+      }
+      EXPECT_GT(inside, 100);  // the region is not a sliver of the box
+      EXPECT_GT(checked, 19990);
+    }
   }
 }
 

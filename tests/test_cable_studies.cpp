@@ -94,6 +94,12 @@ TEST(CableStudies, PaperTestAgainstWrenchClosure) {
   // hexagon of about 600 mm, which we read as its side; see docs/cable-robot.md).
   EXPECT_GT(v.at("total_m5_5deg_paper_x_extent_mm"), 900.0);
   EXPECT_LT(v.at("total_m5_5deg_paper_x_extent_mm"), 1250.0);
+  // The Monte-Carlo areas of the paper's test agree with its exact region (a polygon)
+  // within 4 standard errors.
+  for (const char* region : {"slice_0deg", "slice_5deg", "slice_15deg", "total_m5_5deg"}) {
+    const std::string r = region;
+    EXPECT_NEAR(v.at(r + "_paper_area_m2"), v.at(r + "_paper_exact_area_m2"), 4 * v.at(r + "_paper_area_se_m2")) << r;
+  }
 }
 
 TEST(CableStudies, MonteCarloIsTheSameForAnyThreadCount) {

@@ -7,6 +7,7 @@
 #include "evaluators/cable_robot/workspace_tests.hpp"
 #include "evaluators/monte_carlo.hpp"
 #include "problems/cable_robot/gait.hpp"
+#include "problems/cable_robot/paper_test_region.hpp"
 #include "problems/cable_robot/tension.hpp"
 
 namespace rehabopt::cable_robot {
@@ -118,15 +119,10 @@ class Workspace final : public Analysis {
     });
     AnalysisTable table{name, {"x_mm", "y_mm", "paper", "closure", "feasible"}, {}};
     std::array<long long, 6> hits{};  // paper, closure, feasible, disagree; then each way round
-    double xmin = INFINITY, xmax = -INFINITY, ymin = INFINITY, ymax = -INFINITY;
     for (long long i = 0; i < samples_; ++i) {
       for (int e = 0; e < 4; ++e) hits[e] += (events[i] >> e) & 1u;
       hits[4] += (events[i] & kPaperTest) && !(events[i] & kWrenchClosure);
       hits[5] += (events[i] & kWrenchClosure) && !(events[i] & kPaperTest);
-      if (events[i] & kPaperTest) {
-        xmin = std::min(xmin, xy[i][0]), xmax = std::max(xmax, xy[i][0]);
-        ymin = std::min(ymin, xy[i][1]), ymax = std::max(ymax, xy[i][1]);
-      }
       if (events[i] & (kPaperTest | kWrenchClosure | kWrenchFeasible)) {
         table.rows.push_back({xy[i][0] / kMm, xy[i][1] / kMm, double(events[i] & kPaperTest ? 1 : 0),
                               double(events[i] & kWrenchClosure ? 1 : 0), double(events[i] & kWrenchFeasible ? 1 : 0)});
@@ -139,9 +135,13 @@ class Workspace final : public Analysis {
       out.values.emplace_back(name + "_" + labels[e] + "_area_m2", box * f);
       out.values.emplace_back(name + "_" + labels[e] + "_area_se_m2", box * std::sqrt(f * (1 - f) / samples_));
     }
-    if (hits[0] > 0) {
-      out.values.emplace_back(name + "_paper_x_extent_mm", (xmax - xmin) / kMm);
-      out.values.emplace_back(name + "_paper_y_extent_mm", (ymax - ymin) / kMm);
+    // The paper's test region is a convex polygon (problems/cable_robot/paper_test_region.hpp):
+    // its extents and area exactly, not from the samples.
+    const ConvexPolygon region = PaperTestRegion(m, thetas);
+    out.values.emplace_back(name + "_paper_exact_area_m2", region.Area());
+    if (!region.vertices.empty()) {
+      out.values.emplace_back(name + "_paper_x_extent_mm", (region.Upper().x() - region.Lower().x()) / kMm);
+      out.values.emplace_back(name + "_paper_y_extent_mm", (region.Upper().y() - region.Lower().y()) / kMm);
     }
     out.tables.push_back(std::move(table));
   }

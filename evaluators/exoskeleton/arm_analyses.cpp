@@ -48,6 +48,14 @@ class Workspace final : public Analysis {
       out.values.emplace_back("min_" + a + "_from_gh_mm", (lo[k] - start.gh_centre[k]) / kMm);
     }
     for (int k = 0; k < 3; ++k) out.values.emplace_back(std::string("gh_centre_") + kAxes[k] + "_mm", start.gh_centre[k] / kMm);
+    // The same joint samples with the handle at the wrist centre: the paper does not print
+    // its handle length (l8), and this bounds what the handle adds.
+    ArmDimensions at_wrist = dims;
+    at_wrist.handle = 0;
+    const HandleBox wrist = HandleWorkspaceBox(at_wrist, samples_, seed_);
+    for (int k = 0; k < 3; ++k) {
+      out.values.emplace_back(std::string("max_") + kAxes[k] + "_wrist_from_gh_mm", (wrist.hi[k] - start.gh_centre[k]) / kMm);
+    }
     out.tables.push_back(std::move(table));
     return out;
   }
