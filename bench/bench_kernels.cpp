@@ -213,7 +213,7 @@ BENCHMARK(BM_ArmWorkspaceMonteCarlo)
 void BM_WorkspaceCoverageEvaluation(benchmark::State& state) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, state.range(0));
   const EvaluatorSpec* spec = FindEvaluator("workspace_coverage");
-  const auto evaluator = spec->make(spec->Defaults());
+  const auto evaluator = spec->Make(spec->Defaults());
   const ArmDimensions d = StudyArm();
   const std::vector<double> p{d.base_height, d.shoulder_offset, d.clavicle, d.link_angle, d.gh_height,
                               d.upper_arm,   d.forearm,         d.elbow_offset, d.forearm_slider, d.handle};

@@ -8,6 +8,7 @@
 #include <optional>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 #include <unistd.h>
 
 #include "cli/app.hpp"
@@ -30,19 +31,37 @@ int ReportStudyError(const StudyError& e) {
 
 std::string Spelled(const std::string& base, Quantity q) { return AcceptedSpellings(base, q); }
 
+// A number in a unit, as a study would write it.
+std::string InUnit(double si, const Unit& u) {
+  std::ostringstream os;
+  os.precision(12);
+  os << si / u.to_si;
+  return os.str();
+}
+
+void ListSettings(const std::vector<SettingSpec>& settings) {
+  for (const auto& s : settings) {
+    std::cout << "    setting " << Spelled(s.name, s.quantity) << "  " << s.description << "\n            "
+              << SettingSummary(s) << '\n';
+  }
+}
+
 void List() {
   std::cout << "problems:\n";
   for (const ProblemSpec& p : ProblemRegistry()) {
     std::cout << "  " << p.kind << "\n    " << p.description << "\n    parameters:\n";
     for (const auto& par : p.parameters) {
-      std::cout << "      " << Spelled(par.name, par.quantity) << "  " << par.description << '\n';
+      const Unit u = DisplayUnit(par.quantity);
+      std::cout << "      " << Spelled(par.name, par.quantity) << "  " << par.description << "\n          physical range ["
+                << InUnit(par.lower, u) << ", " << InUnit(par.upper, u) << "]"
+                << (u.suffix.empty() ? "" : " " + std::string(u.suffix)) << '\n';
     }
   }
   std::cout << "evaluators:\n";
   for (const EvaluatorSpec& e : EvaluatorRegistry()) {
     std::cout << "  " << e.name << "  (problem " << e.problem_kind << ")\n    " << e.description << '\n';
-    for (const auto& s : e.settings) std::cout << "    setting " << Spelled(s.name, s.quantity) << "  " << s.description << '\n';
-    const auto instance = e.make(e.Defaults());
+    ListSettings(e.settings);
+    const auto instance = e.Make(e.Defaults());
     for (const auto& o : instance->outputs()) {
       std::cout << "    output  " << Spelled(o.name, o.quantity) << "  " << o.description << '\n';
     }
@@ -50,7 +69,7 @@ void List() {
   std::cout << "analyses:\n";
   for (const AnalysisSpec& a : AnalysisRegistry()) {
     std::cout << "  " << a.name << "  (problem " << a.problem_kind << ")\n    " << a.description << '\n';
-    for (const auto& s : a.settings) std::cout << "    setting " << Spelled(s.name, s.quantity) << "  " << s.description << '\n';
+    ListSettings(a.settings);
   }
   std::cout << "solver back-ends:\n";
   for (const BackendInfo& b : ListBackends()) {

@@ -323,7 +323,7 @@ class StudyBuilder {
       auto settings = ReadSettings(t, what, {"kind"}, spec->settings, "analysis " + spec->name, rt, where);
       if (!settings) continue;
       try {
-        s_.analyses.push_back({spec, *settings, spec->make(*settings)});
+        s_.analyses.push_back({spec, *settings, spec->Make(*settings)});
       } catch (const SettingError& e) {
         auto w = where.find(e.setting());
         r_.Error(w != where.end() ? w->second : t.source(), what + ": " + e.what());
@@ -533,23 +533,18 @@ class StudyBuilder {
         ok = false;
         continue;
       }
-      auto values = r_.Numbers(node, k, what, it->any_size ? 0 : it->default_value.size());
+      // Any length for a list; SettingProblem says what a list may hold.
+      auto values = r_.Numbers(node, k, what, it->type == SettingType::kList ? 0 : it->default_value.size());
       if (!values) {
         ok = false;
         continue;
       }
-      const double limit = SettingLimit(it->quantity);
-      for (double& v : *values) {
-        v *= un.unit.to_si;
-        if (!(std::abs(v) <= limit)) {
-          r_.Error(node.source(), "key '" + k + "' in " + what + " (" + owner + "): " + Num(v / un.unit.to_si) +
-                                      " is beyond any physical " + std::string(QuantityName(it->quantity)) +
-                                      " setting, |value| <= " + Num(limit / un.unit.to_si));
-          ok = false;
-          break;
-        }
+      for (double& v : *values) v *= un.unit.to_si;
+      if (const std::string why = SettingProblem(*it, *values, un.unit); !why.empty()) {
+        r_.Error(node.source(), "key '" + k + "' in " + what + " (" + owner + "): " + why);
+        ok = false;
+        continue;
       }
-      if (!ok) continue;
       settings[it->name] = *values;
       where[it->name] = node.source();
     }
@@ -559,7 +554,7 @@ class StudyBuilder {
       const Unit u = DisplayUnit(ss.quantity);
       std::vector<double> shown;
       for (double v : ss.default_value) shown.push_back(v / u.to_si);
-      if (shown.size() == 1 && !ss.any_size) {
+      if (shown.size() == 1 && ss.type != SettingType::kList) {
         resolved->insert_or_assign(WithUnit(ss.name, u), shown[0]);
       } else {
         resolved->insert_or_assign(WithUnit(ss.name, u), ToArray(shown));
@@ -590,7 +585,7 @@ class StudyBuilder {
       if (s_.evaluators[i].spec == spec && s_.evaluators[i].settings == settings) return static_cast<int>(i);
     }
     try {
-      s_.evaluators.push_back({spec, settings, spec->make(settings)});
+      s_.evaluators.push_back({spec, settings, spec->Make(settings)});
     } catch (const SettingError& e) {
       auto w = where.find(e.setting());
       r_.Error(w != where.end() ? w->second : t.source(), what + ": " + e.what());
@@ -1034,7 +1029,7 @@ class StudyBuilder {
         r_.Error(at, "metric '" + label + "': unknown evaluator '" + ev_name + "' for problem " + s_.problem->kind);
         return std::nullopt;
       }
-      s_.evaluators.push_back({spec, spec->Defaults(), spec->make(spec->Defaults())});
+      s_.evaluators.push_back({spec, spec->Defaults(), spec->Make(spec->Defaults())});
       uses.push_back(static_cast<int>(s_.evaluators.size() - 1));
     }
     const Evaluator& e = *s_.evaluators[uses[0]].evaluator;

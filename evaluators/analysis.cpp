@@ -5,6 +5,17 @@
 
 namespace rehabopt {
 
+Settings AnalysisSpec::Defaults() const {
+  Settings s;
+  for (const SettingSpec& spec : settings) s.emplace(spec.name, spec.default_value);
+  return s;
+}
+
+std::unique_ptr<Analysis> AnalysisSpec::Make(const Settings& values) const {
+  CheckSettings(settings, values);
+  return factory(values);
+}
+
 const std::vector<AnalysisSpec>& AnalysisRegistry() {
   static const std::vector<AnalysisSpec> registry{
       exoskeleton::ArmWorkspaceAnalysisSpec(),

@@ -31,12 +31,19 @@ class Analysis {
   virtual AnalysisOutput Run(std::span<const double> params) const = 0;
 };
 
+// The most rows an analysis may tabulate (a sample or a node each): what it keeps in memory
+// and writes to its CSV stays bounded.
+inline constexpr double kMaxTableRows = 1e6;
+
 struct AnalysisSpec {
   std::string name;
   std::string description;
   std::string problem_kind;
   std::vector<SettingSpec> settings;
-  std::function<std::unique_ptr<Analysis>(const Settings&)> make;
+  std::function<std::unique_ptr<Analysis>(const Settings&)> factory;  // from checked settings
+
+  Settings Defaults() const;
+  std::unique_ptr<Analysis> Make(const Settings& settings) const;  // CheckSettings, then the factory
 };
 
 const std::vector<AnalysisSpec>& AnalysisRegistry();

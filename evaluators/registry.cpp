@@ -1,6 +1,8 @@
 #include "evaluators/registry.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include "evaluators/cable_robot/cable_evaluators.hpp"
 #include "evaluators/exoskeleton/arm_evaluators.hpp"
@@ -27,23 +29,133 @@ double SettingLimit(Quantity q) {
   return 0.0;
 }
 
-void RequireIntervalSetting(const Settings& s, const std::string& name) {
-  const auto& v = s.at(name);
-  if (!(v.size() == 2 && v[0] <= v[1])) throw SettingError(name, name + " must be [lower, upper] with lower <= upper");
+namespace {
+// A number as a study would write it, in the setting's display unit.
+std::string Shown(double si, const Unit& u) {
+  std::ostringstream os;
+  os.precision(12);
+  os << si / u.to_si;
+  return os.str();
 }
 
-int WholeSetting(const Settings& s, const std::string& name, int min_value) {
-  const double v = s.at(name).at(0);
-  if (!(v >= min_value && v == std::floor(v) && v <= 1e8)) {
-    throw SettingError(name, name + " must be a whole number >= " + std::to_string(min_value));
-  }
-  return static_cast<int>(v);
+// " deg", " mm", or "" for a dimensionless setting.
+std::string UnitText(const Unit& u) {
+  std::string text;
+  if (!u.suffix.empty()) text.append(" ").append(u.suffix);
+  return text;
 }
+}  // namespace
+
+SettingSpec NumberSetting(std::string name, Quantity q, double value, std::string description, double lower,
+                          double upper) {
+  return {std::move(name), q, {value}, std::move(description), SettingType::kNumber, lower, upper};
+}
+
+SettingSpec CountSetting(std::string name, double value, double lower, std::string description, double upper) {
+  return {std::move(name), Quantity::kDimensionless, {value}, std::move(description), SettingType::kWhole, lower, upper};
+}
+
+SettingSpec SeedSetting(std::string description) {
+  return {"seed", Quantity::kDimensionless, {1}, std::move(description), SettingType::kWhole, 0, kMaxSeedSetting};
+}
+
+SettingSpec IntervalSetting(std::string name, Quantity q, double lower_value, double upper_value, std::string description,
+                            double lower, double upper) {
+  return {std::move(name), q, {lower_value, upper_value}, std::move(description), SettingType::kInterval, lower, upper};
+}
+
+SettingSpec NumbersSetting(std::string name, Quantity q, std::vector<double> values, std::string description,
+                           double lower, double upper) {
+  return {std::move(name), q, std::move(values), std::move(description), SettingType::kNumbers, lower, upper};
+}
+
+SettingSpec ListSetting(std::string name, Quantity q, std::vector<double> values, std::string description, double lower,
+                        double upper) {
+  return {std::move(name), q, std::move(values), std::move(description), SettingType::kList, lower, upper};
+}
+
+std::string SettingProblem(const SettingSpec& spec, const std::vector<double>& values) {
+  return SettingProblem(spec, values, DisplayUnit(spec.quantity));
+}
+
+std::string SettingProblem(const SettingSpec& spec, const std::vector<double>& values, const Unit& u) {
+  const std::string unit = UnitText(u);
+  const std::string& n = spec.name;
+  switch (spec.type) {
+    case SettingType::kNumber:
+    case SettingType::kWhole:
+      if (values.size() != 1) return n + " must be one number, got " + std::to_string(values.size());
+      break;
+    case SettingType::kInterval:
+      if (values.size() != 2) return n + " must be [lower, upper], got " + std::to_string(values.size()) + " numbers";
+      break;
+    case SettingType::kNumbers:
+      if (values.size() != spec.default_value.size()) {
+        return n + " must be " + std::to_string(spec.default_value.size()) + " numbers, got " + std::to_string(values.size());
+      }
+      break;
+    case SettingType::kList:
+      if (values.empty() || values.size() > kMaxListSetting) {
+        return n + " must be 1 to " + std::to_string(kMaxListSetting) + " numbers, got " + std::to_string(values.size());
+      }
+      break;
+  }
+  const double lo = std::max(spec.lower, -SettingLimit(spec.quantity)), hi = std::min(spec.upper, SettingLimit(spec.quantity));
+  for (const double v : values) {
+    if (spec.type == SettingType::kWhole && !(v >= lo && v <= hi && v == std::floor(v))) {
+      return n + " must be a whole number from " + Shown(lo, u) + " to " + Shown(hi, u) + ", got " + Shown(v, u);
+    }
+    if (!(v >= lo && v <= hi)) {
+      return n + " must be within [" + Shown(lo, u) + ", " + Shown(hi, u) + "]" + unit + ", got " + Shown(v, u);
+    }
+  }
+  if (spec.type == SettingType::kInterval && !(values[0] <= values[1])) {
+    return n + " must be [lower, upper] with lower <= upper, got [" + Shown(values[0], u) + ", " + Shown(values[1], u) + "]";
+  }
+  return "";
+}
+
+void CheckSettings(const std::vector<SettingSpec>& specs, const Settings& settings) {
+  for (const SettingSpec& spec : specs) {
+    const auto it = settings.find(spec.name);
+    if (it == settings.end()) throw SettingError(spec.name, spec.name + " is missing");
+    if (const std::string why = SettingProblem(spec, it->second); !why.empty()) throw SettingError(spec.name, why);
+  }
+}
+
+std::string SettingSummary(const SettingSpec& spec) {
+  const Unit u = DisplayUnit(spec.quantity);
+  const std::string unit = UnitText(u);
+  std::string text;
+  switch (spec.type) {
+    case SettingType::kNumber: text = "number"; break;
+    case SettingType::kWhole: text = "whole number"; break;
+    case SettingType::kInterval: text = "[lower, upper]"; break;
+    case SettingType::kNumbers: text = std::to_string(spec.default_value.size()) + " numbers"; break;
+    case SettingType::kList: text = "list of 1 to " + std::to_string(kMaxListSetting) + " numbers"; break;
+  }
+  text += unit.empty() ? "" : "," + unit;
+  text += ", default ";
+  std::string shown;
+  for (const double v : spec.default_value) shown += (shown.empty() ? "" : ", ") + Shown(v, u);
+  text += spec.default_value.size() == 1 && spec.type != SettingType::kList ? shown : "[" + shown + "]";
+  const double lo = std::max(spec.lower, -SettingLimit(spec.quantity)), hi = std::min(spec.upper, SettingLimit(spec.quantity));
+  const bool single = spec.type == SettingType::kNumber || spec.type == SettingType::kWhole;
+  text += (single ? ", range " : ", each value ") + Shown(lo, u) + " to " + Shown(hi, u);
+  return text;
+}
+
+long long WholeValue(const Settings& s, const std::string& name) { return static_cast<long long>(s.at(name).at(0)); }
 
 Settings EvaluatorSpec::Defaults() const {
   Settings s;
   for (const SettingSpec& spec : settings) s.emplace(spec.name, spec.default_value);
   return s;
+}
+
+std::unique_ptr<Evaluator> EvaluatorSpec::Make(const Settings& values) const {
+  CheckSettings(settings, values);
+  return factory(values);
 }
 
 const std::vector<EvaluatorSpec>& EvaluatorRegistry() {

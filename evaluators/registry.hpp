@@ -1,6 +1,7 @@
 #pragma once
 // The evaluators a study can name, the settings each accepts and how to build one.
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <stdexcept>
@@ -12,19 +13,53 @@
 
 namespace rehabopt {
 
-// Setting values in SI; every setting is a fixed-size vector of numbers.
+// Setting values in SI; every setting is a vector of numbers.
 using Settings = std::map<std::string, std::vector<double>, std::less<>>;
+
+// What a setting holds. Every setting declares its type, unit, default and range once; the
+// study loader checks a study's values against it (with file:line), `rehabopt list` prints
+// it, and EvaluatorSpec::Make / AnalysisSpec::Make check again for callers that are not the
+// loader, with the same function.
+enum class SettingType {
+  kNumber,    // one number
+  kWhole,     // one whole number: a count or a seed
+  kInterval,  // [lower, upper] with lower <= upper
+  kNumbers,   // exactly as many numbers as the default (a load box, a posture)
+  kList,      // 1 to kMaxListSetting numbers
+};
+inline constexpr std::size_t kMaxListSetting = 1000;
 
 struct SettingSpec {
   std::string name;  // without unit suffix
   Quantity quantity;
-  std::vector<double> default_value;  // SI; its size is the size the setting must have
+  std::vector<double> default_value;  // SI
   std::string description;
-  bool any_size = false;  // a list of one or more values instead
+  SettingType type = SettingType::kNumber;
+  // Every value's range (SI), within +-SettingLimit(quantity) in any case.
+  double lower = -std::numeric_limits<double>::infinity();
+  double upper = std::numeric_limits<double>::infinity();
 };
 
-// Thrown by a factory for a setting value it cannot accept; names the setting so that the
-// study loader can point at its line.
+// The largest whole number a count setting may be: 10^8 (samples, nodes, steps); seeds go
+// to 2^53 - 1, the largest whole number a double holds exactly.
+inline constexpr double kMaxCountSetting = 1e8;
+inline constexpr double kMaxSeedSetting = 9007199254740991.0;
+
+inline constexpr double kUnbounded = std::numeric_limits<double>::infinity();
+SettingSpec NumberSetting(std::string name, Quantity q, double value, std::string description,
+                          double lower = -kUnbounded, double upper = kUnbounded);
+SettingSpec CountSetting(std::string name, double value, double lower, std::string description,
+                         double upper = kMaxCountSetting);
+SettingSpec SeedSetting(std::string description);  // "seed", default 1
+SettingSpec IntervalSetting(std::string name, Quantity q, double lower_value, double upper_value, std::string description,
+                            double lower = -kUnbounded, double upper = kUnbounded);
+SettingSpec NumbersSetting(std::string name, Quantity q, std::vector<double> values, std::string description,
+                           double lower = -kUnbounded, double upper = kUnbounded);
+SettingSpec ListSetting(std::string name, Quantity q, std::vector<double> values, std::string description,
+                        double lower = -kUnbounded, double upper = kUnbounded);
+
+// Thrown for a setting value that cannot be accepted; names the setting so that the study
+// loader can point at its line.
 class SettingError : public std::invalid_argument {
  public:
   SettingError(std::string setting, const std::string& what)
@@ -37,24 +72,33 @@ class SettingError : public std::invalid_argument {
 
 // The largest magnitude (SI) any setting of a quantity may have: a few turns of angle, a
 // building's length, a forklift's force. What grows with a setting (roots collected over an
-// interval, a linear solve's numbers) stays bounded; the study loader checks every setting.
+// interval, a linear solve's numbers) stays bounded.
 double SettingLimit(Quantity q);
 
-// Checks for factories; both throw SettingError naming the setting.
-// [lower, upper] with lower <= upper.
-void RequireIntervalSetting(const Settings& s, const std::string& name);
-// A whole number >= min_value (counts, seeds), returned as int.
-int WholeSetting(const Settings& s, const std::string& name, int min_value);
+// "" when `values` (SI) are what `spec` takes, else why not, in the setting's display unit:
+// "samples must be a whole number from 1 to 100000000, got 0.5".
+std::string SettingProblem(const SettingSpec& spec, const std::vector<double>& values);
+// The same, in the unit the study wrote (`_rad` for a setting shown in degrees).
+std::string SettingProblem(const SettingSpec& spec, const std::vector<double>& values, const Unit& written);
+// Every setting of `settings` against its spec; throws SettingError for the first wrong one.
+void CheckSettings(const std::vector<SettingSpec>& specs, const Settings& settings);
+// The type, unit, default and range, as `rehabopt list` prints them.
+std::string SettingSummary(const SettingSpec& spec);
+
+// A whole-number setting (already checked) as an integer.
+long long WholeValue(const Settings& s, const std::string& name);
 
 struct EvaluatorSpec {
   std::string name;
   std::string description;
   std::string problem_kind;  // the ProblemSpec kind it evaluates
   std::vector<SettingSpec> settings;
-  // `settings` holds every declared setting (defaults filled in by the caller).
-  std::function<std::unique_ptr<Evaluator>(const Settings&)> make;
+  // Builds the evaluator from checked settings (every declared one, defaults filled in).
+  std::function<std::unique_ptr<Evaluator>(const Settings&)> factory;
 
   Settings Defaults() const;
+  // CheckSettings, then the factory (which checks what depends on several settings).
+  std::unique_ptr<Evaluator> Make(const Settings& settings) const;
 };
 
 const std::vector<EvaluatorSpec>& EvaluatorRegistry();

@@ -183,7 +183,7 @@ AnalysisOutput RunArm(const std::string& kind, Settings overrides = {}) {
   Settings s;
   for (const auto& ss : spec->settings) s[ss.name] = ss.default_value;
   for (auto& [k, v] : overrides) s[k] = v;
-  return spec->make(s)->Run(kStudyArm);
+  return spec->Make(s)->Run(kStudyArm);
 }
 
 std::map<std::string, double> ValuesOf(const AnalysisOutput& o) { return {o.values.begin(), o.values.end()}; }
@@ -419,7 +419,7 @@ TEST(ArmEvaluators, WorkspaceCoverageMatchesTheRangeOverlapAndIsDeterministic) {
   const EvaluatorSpec* spec = FindEvaluator("workspace_coverage");
   Settings s = spec->Defaults();
   s["samples"] = {40000};
-  const auto e = spec->make(s);
+  const auto e = spec->Make(s);
   std::vector<double> out(3), again(3);
   ASSERT_TRUE(e->Eval(kStudyArm, out).ok());
   ASSERT_TRUE(e->Eval(kStudyArm, again).ok());
@@ -431,7 +431,7 @@ TEST(ArmEvaluators, WorkspaceCoverageMatchesTheRangeOverlapAndIsDeterministic) {
   // A stricter threshold can only lower the share.
   s["min_manipulability"] = {0.05};
   std::vector<double> strict(3);
-  ASSERT_TRUE(spec->make(s)->Eval(kStudyArm, strict).ok());
+  ASSERT_TRUE(spec->Make(s)->Eval(kStudyArm, strict).ok());
   EXPECT_LE(strict[0], out[0]);
   EXPECT_EQ(strict[2], out[2]);
 }

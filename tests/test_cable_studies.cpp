@@ -33,7 +33,7 @@ AnalysisOutput RunAnalysis(const std::string& kind, const std::vector<double>& p
   Settings s;
   for (const auto& ss : spec->settings) s[ss.name] = ss.default_value;
   for (auto& [k, v] : overrides) s[k] = v;
-  return spec->make(s)->Run(params);
+  return spec->Make(s)->Run(params);
 }
 
 // Fig. 6: "the largest cable speed and acceleration are 250 and 1250" (read off the
@@ -104,7 +104,7 @@ TEST(CableStudies, PaperTestAgainstWrenchClosure) {
 
 TEST(CableStudies, MonteCarloIsTheSameForAnyThreadCount) {
   const EvaluatorSpec* spec = FindEvaluator("workspace_area");
-  const auto e = spec->make(spec->Defaults());
+  const auto e = spec->Make(spec->Defaults());
   const std::vector<double> p = PaperRobot();
   std::vector<double> one(e->num_outputs()), two(e->num_outputs()), eight(e->num_outputs());
   {
@@ -128,18 +128,18 @@ TEST(CableStudies, MonteCarloAreaConvergesWithinItsStandardError) {
   Settings s = spec->Defaults();
   s["samples"] = {200000};
   std::vector<double> fine(8), coarse(8);
-  ASSERT_TRUE(spec->make(s)->Eval(PaperRobot(), fine).ok());
+  ASSERT_TRUE(spec->Make(s)->Eval(PaperRobot(), fine).ok());
   for (int seed = 2; seed < 6; ++seed) {
     s["samples"] = {4000};
     s["seed"] = {static_cast<double>(seed)};
-    ASSERT_TRUE(spec->make(s)->Eval(PaperRobot(), coarse).ok());
+    ASSERT_TRUE(spec->Make(s)->Eval(PaperRobot(), coarse).ok());
     for (int k = 0; k < 4; ++k) EXPECT_NEAR(coarse[k], fine[k], 4 * coarse[4 + k] + 4 * fine[4 + k]) << k;
   }
 }
 
 TEST(CableStudies, TensionFeasibilityReportsWhereThePlatformLeavesTheFrame) {
   const EvaluatorSpec* spec = FindEvaluator("tension_feasibility");
-  const auto e = spec->make(spec->Defaults());
+  const auto e = spec->Make(spec->Defaults());
   std::vector<double> out(3);
   ASSERT_TRUE(e->Eval(PaperRobot(), out).ok());
   EXPECT_GT(out[0], 0.0);
@@ -187,7 +187,7 @@ kind = "cable_robot.gait"
   EXPECT_NE(errors(swapped).find("c.toml:3:1: cable_robot.planar_rectangle: tension limits must satisfy"), std::string::npos)
       << errors(swapped);
   std::string bad_setting = base + "samples = 1\n";
-  EXPECT_NE(errors(bad_setting).find("samples must be a whole number >= 2"), std::string::npos) << errors(bad_setting);
+  EXPECT_NE(errors(bad_setting).find("samples must be a whole number from 2 to 1000000, got 1"), std::string::npos) << errors(bad_setting);
 }
 
 // The shipped cable studies through the CLI.

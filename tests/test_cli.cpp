@@ -2,6 +2,8 @@
 // numbers against the paper and against closed forms, the results folder, bad input.
 #include <gtest/gtest.h>
 
+#include <sstream>
+
 #include "cli_fixture.hpp"
 
 #include <sys/wait.h>
@@ -215,6 +217,21 @@ TEST_F(Cli, CheckAndListAndHelp) {
                         "nlopt:GN_ISRES", "nlopt:LD_SLSQP", "ipopt"}) {
     EXPECT_NE(list.out.find(s), std::string::npos) << s;
   }
+  // Every setting is listed with its type, default and range, every parameter with its range.
+  std::size_t settings = 0, summaries = 0, parameters = 0, ranges = 0;
+  std::istringstream lines(list.out);
+  for (std::string line; std::getline(lines, line);) {
+    settings += line.rfind("    setting ", 0) == 0;
+    summaries += line.find(", default ") != std::string::npos && line.find(" to ") != std::string::npos;
+    parameters += line.rfind("      ", 0) == 0 && line.find("physical range") == std::string::npos &&
+                  line.rfind("       ", 0) != 0;
+    ranges += line.find("physical range [") != std::string::npos;
+  }
+  EXPECT_GT(settings, 60u);
+  EXPECT_EQ(settings, summaries);
+  EXPECT_GT(parameters, 10u);
+  EXPECT_EQ(parameters, ranges);
+  EXPECT_NE(list.out.find("whole number, default 20000, range 1 to 1000000"), std::string::npos);
   for (const char* sub : {"", "run ", "check ", "list "}) {
     const Result help = Run(std::string(sub) + "--help");
     EXPECT_EQ(help.exit_code, 0) << sub;

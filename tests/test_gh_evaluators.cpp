@@ -18,7 +18,7 @@ std::unique_ptr<Evaluator> Make(const std::string& name, Settings overrides = {}
   EXPECT_NE(spec, nullptr);
   Settings s = spec->Defaults();
   for (auto& [k, v] : overrides) s[k] = v;
-  return spec->make(s);
+  return spec->Make(s);
 }
 
 std::vector<double> Eval(const Evaluator& e, double a, double b) {
@@ -99,7 +99,7 @@ TEST(GhEvaluators, ReversedIntervalIsASettingError) {
   Settings s = spec->Defaults();
   s["flexion"] = {1.0, 0.5};
   try {
-    spec->make(s);
+    spec->Make(s);
     FAIL() << "expected SettingError";
   } catch (const SettingError& e) {
     EXPECT_EQ(e.setting(), "flexion");

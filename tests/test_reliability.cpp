@@ -435,15 +435,31 @@ TEST_F(HostileStudy, IpoptOptionsThatNameFilesOrCannotRunAreRefused) {
 TEST_F(HostileStudy, SettingsBeyondPhysicsAreRefusedAtTheirLine) {
   const std::string gh = kGradientsAndFailures;
   Refused(With(gh, "output = \"mu_max\"", "output = \"mu_max\"\nflexion_deg = [0.0, 1e300]"),
-          {"hostile.toml:24:", "'flexion_deg'", "beyond any physical angle setting, |value| <= 720"});
+          {"hostile.toml:24:", "'flexion_deg'", "flexion must be within [-720, 720] deg, got 1e+300"});
   Refused(With(gh, "output = \"margin_deg\"", "output = \"margin_deg\"\nsearch_deg = [90.0, 1e300]"), {"'search_deg'"});
   Refused(With(gh, "output = \"margin_deg\"", "output = \"margin_deg\"\nmotion_range_rad = [0.0, 1e9]"),
-          {"'motion_range_rad'", "<= 12.566"});
-  Refused(With(kCable, "load_N = [150.0, 150.0]", "load_N = [1e308, 150.0]"), {"'load_N'", "|value| <= 1000000"});
+          {"'motion_range_rad'", "within [-12.566"});
+  Refused(With(kCable, "load_N = [150.0, 150.0]", "load_N = [1e308, 150.0]"), {"'load_N'", "within [0, 1000000] N"});
   // At the bound a setting is accepted: a 1 MN load box makes Ipopt (and COBYLA) end at once.
   const std::string big = With(With(kCable, "load_N = [150.0, 150.0]", "load_N = [1000000.0, 150.0]"),
                                "backend = \"nlopt:LN_COBYLA\"", "backend = \"ipopt\"");
   EXPECT_EQ(Exit("run " + Write("big.toml", big) + " --progress off --output-dir " + results().string()), 5) << LastErr();
+}
+
+// Sizes that multiply (nodes^3 poses, samples x slices rows) are bounded where they are
+// declared, so that a study cannot ask for 10^24 poses or a table of 10^9 rows.
+TEST_F(HostileStudy, SettingsThatMultiplyAreBounded) {
+  Refused(With(kCable, "load_N = [150.0, 150.0]", "load_N = [150.0, 150.0]\nregion_nodes = 100000"),
+          {"hostile.toml:26:", "region_nodes must be a whole number from 1 to 100, got 100000"});
+  Refused(std::string(kCable) + "[[analysis]]\nkind = \"cable_robot.workspace\"\nsamples = 400000\n",
+          {"samples x (slices + 1) must be at most 1000000 rows, got 400000 x 4"});
+  Refused(std::string(kCable) + "[[analysis]]\nkind = \"cable_robot.orientation_range\"\ntheta_step_deg = 1e-300\n",
+          {"theta_step must be within [0.01, 720] deg, got 1e-300"});
+  Refused(std::string(kCable) + "[[analysis]]\nkind = \"cable_robot.workspace\"\nslices_deg = []\n",
+          {"'slices_deg'", "a number or an array of numbers"});
+  Refused(With(kCable, "load_N = [150.0, 150.0]", "load_N = [150.0, -1.0]"), {"load must be within [0, 1000000] N, got -1"});
+  Refused(With(kCable, "load_N = [150.0, 150.0]", "load_N = [150.0, 150.0]\nregion_x_mm = [5.0, -5.0]"),
+          {"region_x must be [lower, upper] with lower <= upper, got [5, -5]"});
 }
 
 TEST_F(HostileStudy, CountsAreRangeCheckedBeforeTheyAreNarrowed) {

@@ -12,6 +12,8 @@
 #include <sstream>
 
 #include "engine/study.hpp"
+#include "evaluators/analysis.hpp"
+#include "evaluators/registry.hpp"
 
 namespace rehabopt {
 namespace {
@@ -315,6 +317,46 @@ TEST(Study, UnreadableFile) {
   } catch (const StudyError& e) {
     EXPECT_NE(std::string(e.what()).find("not a regular file"), std::string::npos) << e.what();
   }
+}
+
+
+// Every setting declares its type and range once: every default fits its own declaration,
+// Make refuses a value outside it (with the setting's name), whatever the caller.
+TEST(TypedSettings, DefaultsFitTheirDeclarationsAndMakeRefusesWhatDoesNot) {
+  int settings = 0;
+  auto check = [&](const std::vector<SettingSpec>& specs, const std::string& owner) {
+    for (const SettingSpec& s : specs) {
+      ++settings;
+      EXPECT_EQ(SettingProblem(s, s.default_value), "") << owner << " " << s.name;
+      EXPECT_NE(SettingSummary(s).find("default"), std::string::npos);
+    }
+  };
+  for (const EvaluatorSpec& e : EvaluatorRegistry()) check(e.settings, e.name);
+  for (const AnalysisSpec& a : AnalysisRegistry()) check(a.settings, a.name);
+  EXPECT_GT(settings, 60);
+  const EvaluatorSpec* coverage = FindEvaluator("cable_workspace_coverage");
+  ASSERT_NE(coverage, nullptr);
+  Settings s = coverage->Defaults();
+  EXPECT_NO_THROW(coverage->Make(s));
+  s["samples"] = {2.5};
+  try {
+    coverage->Make(s);
+    ADD_FAILURE() << "a fractional sample count was accepted";
+  } catch (const SettingError& e) {
+    EXPECT_EQ(e.setting(), "samples");
+    EXPECT_EQ(std::string(e.what()), "samples must be a whole number from 1 to 100000000, got 2.5");
+  }
+  s = coverage->Defaults();
+  s["region_theta"] = {0.1, -0.1};
+  EXPECT_THROW(coverage->Make(s), SettingError);
+  s = coverage->Defaults();
+  s["load"] = {1.0};  // the load box has two numbers
+  EXPECT_THROW(coverage->Make(s), SettingError);
+  const AnalysisSpec* workspace = FindAnalysis("cable_robot.workspace");
+  ASSERT_NE(workspace, nullptr);
+  s = workspace->Defaults();
+  s["slices"] = std::vector<double>(kMaxListSetting + 1, 0.0);
+  EXPECT_THROW(workspace->Make(s), SettingError);
 }
 
 }  // namespace

@@ -30,7 +30,7 @@ std::string DegName(double theta) {
 class Gait final : public Analysis {
  public:
   explicit Gait(const Settings& s)
-      : mass_(s.at("mass")[0]), inertia_(s.at("inertia")[0]), samples_(WholeSetting(s, "samples", 2)) {}
+      : mass_(s.at("mass")[0]), inertia_(s.at("inertia")[0]), samples_(static_cast<int>(WholeValue(s, "samples"))) {}
 
   AnalysisOutput Run(std::span<const double> p) const override {
     const CableRobotModel m = RectangleFrom(p);
@@ -88,11 +88,16 @@ class Workspace final : public Analysis {
   explicit Workspace(const Settings& s)
       : slices_(s.at("slices")),
         total_(s.at("total_theta")),
-        steps_(WholeSetting(s, "theta_steps", 1)),
-        samples_(WholeSetting(s, "samples", 1)),
-        seed_(static_cast<std::uint64_t>(WholeSetting(s, "seed", 0))),
+        steps_(static_cast<int>(WholeValue(s, "theta_steps"))),
+        samples_(WholeValue(s, "samples")),
+        seed_(static_cast<std::uint64_t>(WholeValue(s, "seed"))),
         corners_(LoadCorners(s.at("load"), s.at("load_moment")[0])) {
-    if (!(total_[0] <= total_[1])) throw SettingError("total_theta", "total_theta must be [lower, upper] with lower <= upper");
+    // Every workspace (each slice and the total one) tabulates its samples.
+    if (static_cast<double>(slices_.size() + 1) * static_cast<double>(samples_) > kMaxTableRows) {
+      throw SettingError("samples", "samples x (slices + 1) must be at most " + std::to_string(long(kMaxTableRows)) +
+                                        " rows, got " + std::to_string(samples_) + " x " +
+                                        std::to_string(slices_.size() + 1));
+    }
   }
 
   AnalysisOutput Run(std::span<const double> p) const override {
@@ -156,8 +161,7 @@ class Workspace final : public Analysis {
 class OrientationRange final : public Analysis {
  public:
   explicit OrientationRange(const Settings& s)
-      : nodes_(WholeSetting(s, "nodes", 2)), step_(s.at("theta_step")[0]), limit_(s.at("theta_limit")[0]) {
-    if (!(step_ > 0)) throw SettingError("theta_step", "theta_step must be > 0");
+      : nodes_(static_cast<int>(WholeValue(s, "nodes"))), step_(s.at("theta_step")[0]), limit_(s.at("theta_limit")[0]) {
     if (!(limit_ >= step_)) throw SettingError("theta_limit", "theta_limit must be >= theta_step");
   }
 
@@ -212,9 +216,9 @@ AnalysisSpec GaitAnalysisSpec() {
   return {"cable_robot.gait",
           "cable lengths, speeds, accelerations and tensions along the gait of Eq. 12 (Fig. 6)",
           "cable_robot.planar_rectangle",
-          {{"mass", Quantity::kMass, {15.0}, "effective pelvis mass (assumption)"},
-           {"inertia", Quantity::kInertia, {0.5}, "pelvis moment of inertia about the vertical (assumption)"},
-           {"samples", Quantity::kDimensionless, {400}, "time steps over one period (2 s)"}},
+          {NumberSetting("mass", Quantity::kMass, 15.0, "effective pelvis mass (assumption)", 0),
+           NumberSetting("inertia", Quantity::kInertia, 0.5, "pelvis moment of inertia about the vertical (assumption)", 0),
+           CountSetting("samples", 400, 2, "time steps over one period (2 s), each a row", kMaxTableRows)},
           [](const Settings& s) { return std::make_unique<Gait>(s); }};
 }
 
@@ -222,13 +226,14 @@ AnalysisSpec WorkspaceAnalysisSpec() {
   return {"cable_robot.workspace",
           "Monte-Carlo workspace slices and the total-orientation workspace (Fig. 5)",
           "cable_robot.planar_rectangle",
-          {{"slices", Quantity::kAngle, {0.0, 5 * kDeg, 15 * kDeg}, "constant orientations", true},
-           {"total_theta", Quantity::kAngle, {-5 * kDeg, 5 * kDeg}, "range for the total-orientation workspace"},
-           {"theta_steps", Quantity::kDimensionless, {11}, "orientations checked across total_theta"},
-           {"samples", Quantity::kDimensionless, {20000}, "samples per workspace (the paper's 20,000)"},
-           {"seed", Quantity::kDimensionless, {1}, "seed of the samples"},
-           {"load", Quantity::kForce, {20.0, 20.0}, "load box +-Fx, +-Fy for the wrench-feasible workspace"},
-           {"load_moment", Quantity::kTorque, {2.0}, "load moment +-Mz"}},
+          {ListSetting("slices", Quantity::kAngle, {0.0, 5 * kDeg, 15 * kDeg}, "constant orientations"),
+           IntervalSetting("total_theta", Quantity::kAngle, -5 * kDeg, 5 * kDeg, "range for the total-orientation workspace"),
+           CountSetting("theta_steps", 11, 1, "orientations checked across total_theta", 1000),
+           CountSetting("samples", 20000, 1, "samples per workspace (the paper's 20,000), each a row; x (slices + 1) at "
+                                             "most 10^6", kMaxTableRows),
+           SeedSetting("seed of the samples"),
+           NumbersSetting("load", Quantity::kForce, {20.0, 20.0}, "load box +-Fx, +-Fy for the wrench-feasible workspace", 0),
+           NumberSetting("load_moment", Quantity::kTorque, 2.0, "load moment +-Mz", 0)},
           [](const Settings& s) { return std::make_unique<Workspace>(s); }};
 }
 
@@ -236,9 +241,10 @@ AnalysisSpec OrientationRangeAnalysisSpec() {
   return {"cable_robot.orientation_range",
           "largest and smallest orientation at each point of a grid over the frame (Fig. 4)",
           "cable_robot.planar_rectangle",
-          {{"nodes", Quantity::kDimensionless, {41}, "grid nodes per axis"},
-           {"theta_step", Quantity::kAngle, {0.5 * kDeg}, "orientation step of the scan"},
-           {"theta_limit", Quantity::kAngle, {45 * kDeg}, "largest |orientation| scanned"}},
+          {CountSetting("nodes", 41, 2, "grid nodes per axis (nodes^2 points, each a row)", 1000),
+           NumberSetting("theta_step", Quantity::kAngle, 0.5 * kDeg, "orientation step of the scan", 0.01 * kDeg),
+           NumberSetting("theta_limit", Quantity::kAngle, 45 * kDeg, "largest |orientation| scanned (>= theta_step)",
+                         0.01 * kDeg, 180 * kDeg)},
           [](const Settings& s) { return std::make_unique<OrientationRange>(s); }};
 }
 

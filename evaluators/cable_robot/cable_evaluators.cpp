@@ -37,12 +37,6 @@ EvalStatus PoseMargin(const CableRobotModel& m, CableRobotData& d, const Eigen::
   return EvalStatus::Ok();
 }
 
-void RequireNonNegative(const Settings& s, const std::string& name) {
-  for (double v : s.at(name)) {
-    if (!(v >= 0)) throw SettingError(name, name + " must be >= 0");
-  }
-}
-
 // The base of every cable evaluator: the robot from the parameters, failures as status.
 class CableEvaluator : public Evaluator {
  public:
@@ -95,7 +89,7 @@ struct Loads {
         mass(s.at("mass")[0]),
         inertia(s.at("inertia")[0]),
         factor(s.at("load_factor")[0]),
-        gait_samples(WholeSetting(s, "gait_samples", 1)) {}
+        gait_samples(static_cast<int>(WholeValue(s, "gait_samples"))) {}
 
   Eigen::Vector3d GaitWrench(const GaitState& g) const {
     return factor * Eigen::Vector3d(mass * g.acceleration.x(), mass * g.acceleration.y(), inertia * g.acceleration.z());
@@ -103,33 +97,19 @@ struct Loads {
 };
 
 std::vector<SettingSpec> LoadSettings() {
-  return {{"load", Quantity::kForce, {20.0, 20.0}, "external load box +-Fx, +-Fy on the platform"},
-          {"load_moment", Quantity::kTorque, {2.0}, "external moment +-Mz on the platform"},
-          {"mass", Quantity::kMass, {15.0}, "effective pelvis mass moved along the gait (assumption)"},
-          {"inertia", Quantity::kInertia, {0.5}, "pelvis moment of inertia about the vertical (assumption)"},
-          {"load_factor", Quantity::kDimensionless, {1.5}, "margin factor on the gait's inertial wrench"},
-          {"gait_samples", Quantity::kDimensionless, {200}, "time samples over one gait period (2 s)"}};
-}
-
-void CheckLoads(const Settings& s) {
-  RequireNonNegative(s, "load");
-  RequireNonNegative(s, "load_moment");
-  RequireNonNegative(s, "mass");
-  RequireNonNegative(s, "inertia");
-  RequireNonNegative(s, "load_factor");
-  WholeSetting(s, "gait_samples", 1);
+  return {NumbersSetting("load", Quantity::kForce, {20.0, 20.0}, "external load box +-Fx, +-Fy on the platform", 0),
+          NumberSetting("load_moment", Quantity::kTorque, 2.0, "external moment +-Mz on the platform", 0),
+          NumberSetting("mass", Quantity::kMass, 15.0, "effective pelvis mass moved along the gait (assumption)", 0),
+          NumberSetting("inertia", Quantity::kInertia, 0.5, "pelvis moment of inertia about the vertical (assumption)", 0),
+          NumberSetting("load_factor", Quantity::kDimensionless, 1.5, "margin factor on the gait's inertial wrench", 0, 100),
+          CountSetting("gait_samples", 200, 1, "time samples over one gait period (2 s)", 1e5)};
 }
 
 std::vector<SettingSpec> RegionSettings() {
-  return {{"region_x", Quantity::kLength, {-12.5 * kMm, 12.5 * kMm}, "required region in x (the paper's ~25 mm square)"},
-          {"region_y", Quantity::kLength, {-12.5 * kMm, 12.5 * kMm}, "required region in y"},
-          {"region_theta", Quantity::kAngle, {-5 * kDeg, 5 * kDeg}, "required orientations"}};
-}
-
-void CheckRegion(const Settings& s) {
-  RequireIntervalSetting(s, "region_x");
-  RequireIntervalSetting(s, "region_y");
-  RequireIntervalSetting(s, "region_theta");
+  return {IntervalSetting("region_x", Quantity::kLength, -12.5 * kMm, 12.5 * kMm,
+                          "required region in x (the paper's ~25 mm square)"),
+          IntervalSetting("region_y", Quantity::kLength, -12.5 * kMm, 12.5 * kMm, "required region in y"),
+          IntervalSetting("region_theta", Quantity::kAngle, -5 * kDeg, 5 * kDeg, "required orientations")};
 }
 
 class TensionFeasibility final : public CableEvaluator {
@@ -141,7 +121,7 @@ class TensionFeasibility final : public CableEvaluator {
                         {"gait_margin", Quantity::kForce, "smallest margin along the gait"}},
                        true),
         loads_(s) {
-    const int nodes = WholeSetting(s, "region_nodes", 1);
+    const int nodes = static_cast<int>(WholeValue(s, "region_nodes"));
     for (double x : Linspace(s.at("region_x")[0], s.at("region_x")[1], nodes)) {
       for (double y : Linspace(s.at("region_y")[0], s.at("region_y")[1], nodes)) {
         for (double t : Linspace(s.at("region_theta")[0], s.at("region_theta")[1], nodes)) region_.emplace_back(x, y, t);
@@ -182,8 +162,8 @@ class Coverage final : public CableEvaluator {
         x_(s.at("region_x")),
         y_(s.at("region_y")),
         theta_(s.at("region_theta")),
-        samples_(WholeSetting(s, "samples", 1)),
-        seed_(static_cast<std::uint64_t>(WholeSetting(s, "seed", 0))) {}
+        samples_(WholeValue(s, "samples")),
+        seed_(static_cast<std::uint64_t>(WholeValue(s, "seed"))) {}
 
  protected:
   EvalStatus Compute(const CableRobotModel& m, std::span<double> out) const override {
@@ -218,9 +198,9 @@ class WorkspaceArea final : public CableEvaluator {
                         {"disagreement_area_se", Quantity::kArea, "standard error of disagreement_area"}},
                        true),
         corners_(LoadCorners(s.at("load"), s.at("load_moment")[0])),
-        thetas_(Linspace(s.at("theta")[0], s.at("theta")[1], WholeSetting(s, "theta_steps", 1))),
-        samples_(WholeSetting(s, "samples", 1)),
-        seed_(static_cast<std::uint64_t>(WholeSetting(s, "seed", 0))) {}
+        thetas_(Linspace(s.at("theta")[0], s.at("theta")[1], static_cast<int>(WholeValue(s, "theta_steps")))),
+        samples_(WholeValue(s, "samples")),
+        seed_(static_cast<std::uint64_t>(WholeValue(s, "seed"))) {}
 
  protected:
   EvalStatus Compute(const CableRobotModel& m, std::span<double> out) const override {
@@ -312,13 +292,9 @@ EvaluatorSpec TensionFeasibilitySpec() {
   return {"tension_feasibility",
           "smallest tension margin over the required region (grid, load box) and along the gait (Eq. 12)",
           "cable_robot.planar_rectangle",
-          Join(Join(RegionSettings(), {{"region_nodes", Quantity::kDimensionless, {5}, "grid nodes per region axis"}}),
+          Join(Join(RegionSettings(), {CountSetting("region_nodes", 5, 1, "grid nodes per region axis (nodes^3 poses)", 100)}),
                LoadSettings()),
-          [](const Settings& s) {
-            CheckRegion(s);
-            CheckLoads(s);
-            return std::make_unique<TensionFeasibility>(s);
-          }};
+          [](const Settings& s) { return std::make_unique<TensionFeasibility>(s); }};
 }
 
 EvaluatorSpec CableWorkspaceCoverageSpec() {
@@ -326,47 +302,30 @@ EvaluatorSpec CableWorkspaceCoverageSpec() {
           "Monte-Carlo share of the required region that is wrench-feasible (common random numbers)",
           "cable_robot.planar_rectangle",
           Join(RegionSettings(),
-               {{"load", Quantity::kForce, {20.0, 20.0}, "external load box +-Fx, +-Fy"},
-                {"load_moment", Quantity::kTorque, {2.0}, "external moment +-Mz"},
-                {"samples", Quantity::kDimensionless, {4096}, "Monte-Carlo samples"},
-                {"seed", Quantity::kDimensionless, {1}, "seed of the samples, the same for every design"}}),
-          [](const Settings& s) {
-            CheckRegion(s);
-            RequireNonNegative(s, "load");
-            RequireNonNegative(s, "load_moment");
-            WholeSetting(s, "samples", 1);
-            WholeSetting(s, "seed", 0);
-            return std::make_unique<Coverage>(s);
-          }};
+               {NumbersSetting("load", Quantity::kForce, {20.0, 20.0}, "external load box +-Fx, +-Fy", 0),
+                NumberSetting("load_moment", Quantity::kTorque, 2.0, "external moment +-Mz", 0),
+                CountSetting("samples", 4096, 1, "Monte-Carlo samples"),
+                SeedSetting("seed of the samples, the same for every design")}),
+          [](const Settings& s) { return std::make_unique<Coverage>(s); }};
 }
 
 EvaluatorSpec WorkspaceAreaSpec() {
   return {"workspace_area",
           "Monte-Carlo areas of the paper's, the wrench-closure and the wrench-feasible workspace",
           "cable_robot.planar_rectangle",
-          {{"theta", Quantity::kAngle, {0.0, 0.0}, "orientations every point must pass [lower, upper]"},
-           {"theta_steps", Quantity::kDimensionless, {1}, "orientations checked across the range"},
-           {"load", Quantity::kForce, {20.0, 20.0}, "external load box +-Fx, +-Fy (feasible workspace)"},
-           {"load_moment", Quantity::kTorque, {2.0}, "external moment +-Mz"},
-           {"samples", Quantity::kDimensionless, {4000}, "Monte-Carlo samples (standard error ~1 % of the frame)"},
-           {"seed", Quantity::kDimensionless, {1}, "seed of the samples"}},
-          [](const Settings& s) {
-            RequireIntervalSetting(s, "theta");
-            WholeSetting(s, "theta_steps", 1);
-            RequireNonNegative(s, "load");
-            RequireNonNegative(s, "load_moment");
-            WholeSetting(s, "samples", 1);
-            WholeSetting(s, "seed", 0);
-            return std::make_unique<WorkspaceArea>(s);
-          }};
+          {IntervalSetting("theta", Quantity::kAngle, 0.0, 0.0, "orientations every point must pass [lower, upper]"),
+           CountSetting("theta_steps", 1, 1, "orientations checked across the range", 1000),
+           NumbersSetting("load", Quantity::kForce, {20.0, 20.0}, "external load box +-Fx, +-Fy (feasible workspace)", 0),
+           NumberSetting("load_moment", Quantity::kTorque, 2.0, "external moment +-Mz", 0),
+           CountSetting("samples", 4000, 1, "Monte-Carlo samples (standard error ~1 % of the frame)"),
+           SeedSetting("seed of the samples")},
+          [](const Settings& s) { return std::make_unique<WorkspaceArea>(s); }};
 }
 
 EvaluatorSpec GaitCableRatesSpec() {
   return {"gait_cable_rates", "peak cable speed, acceleration and tensions along the gait (Eq. 12)",
-          "cable_robot.planar_rectangle", LoadSettings(), [](const Settings& s) {
-            CheckLoads(s);
-            return std::make_unique<GaitRates>(s);
-          }};
+          "cable_robot.planar_rectangle", LoadSettings(),
+          [](const Settings& s) { return std::make_unique<GaitRates>(s); }};
 }
 
 }  // namespace rehabopt::cable_robot

@@ -25,7 +25,7 @@ ArmJoints StartPosture() {
 class Workspace final : public Analysis {
  public:
   explicit Workspace(const Settings& s)
-      : samples_(WholeSetting(s, "samples", 1)), seed_(static_cast<std::uint64_t>(WholeSetting(s, "seed", 0))) {}
+      : samples_(WholeValue(s, "samples")), seed_(static_cast<std::uint64_t>(WholeValue(s, "seed"))) {}
 
   AnalysisOutput Run(std::span<const double> p) const override {
     const ArmDimensions dims = ArmFrom(p);
@@ -68,7 +68,7 @@ class Workspace final : public Analysis {
 class Trajectory final : public Analysis {
  public:
   explicit Trajectory(const Settings& s)
-      : start_(s.at("start")), end_(s.at("end")), duration_(s.at("duration")[0]), samples_(WholeSetting(s, "samples", 2)) {
+      : start_(s.at("start")), end_(s.at("end")), duration_(s.at("duration")[0]), samples_(WholeValue(s, "samples")) {
     if (!(duration_ > 0)) throw SettingError("duration", "duration must be > 0");
   }
 
@@ -138,15 +138,13 @@ class ShoulderChainAnalysis final : public Analysis {
         plane_(s.at("plane")),
         elevation_(s.at("elevation")),
         rotation_(s.at("rotation")),
-        nodes_(WholeSetting(s, "nodes", 2)),
-        ceres_every_(WholeSetting(s, "ceres_every", 1)),
+        nodes_(WholeValue(s, "nodes")),
+        ceres_every_(WholeValue(s, "ceres_every")),
         stroke_limit_(s.at("stroke_limit")[0]) {
     rhythm_.elevation_start = s.at("girdle_elevation_start")[0];
     rhythm_.elevation_slope = s.at("girdle_elevation_slope")[0];
     rhythm_.protraction_start = s.at("protraction_start")[0];
     rhythm_.protraction_slope = s.at("protraction_slope")[0];
-    for (const char* name : {"plane", "elevation", "rotation"}) RequireIntervalSetting(s, name);
-    if (!(cuff_ > 0)) throw SettingError("cuff", "cuff must be > 0");
   }
 
   AnalysisOutput Run(std::span<const double> p) const override {
@@ -259,12 +257,10 @@ class ShoulderChainAnalysis final : public Analysis {
 class ShoulderWorkspace final : public Analysis {
  public:
   explicit ShoulderWorkspace(const Settings& s)
-      : samples_(WholeSetting(s, "samples", 1)),
-        seed_(static_cast<std::uint64_t>(WholeSetting(s, "seed", 0))),
+      : samples_(WholeValue(s, "samples")),
+        seed_(static_cast<std::uint64_t>(WholeValue(s, "seed"))),
         ranges_{s.at("abduction"), s.at("flexion"), s.at("rotation")},
-        near_(s.at("near_singular")[0]) {
-    for (const char* name : {"abduction", "flexion", "rotation"}) RequireIntervalSetting(s, name);
-  }
+        near_(s.at("near_singular")[0]) {}
 
   AnalysisOutput Run(std::span<const double> p) const override {
     const double upper_arm = ArmFrom(p).upper_arm;
@@ -331,8 +327,8 @@ class Mobility final : public Analysis {
   explicit Mobility(const Settings& s) {
     for (const char* loop : {"shoulder", "system"}) {
       const std::string l(loop);
-      counts_.push_back({l, WholeSetting(s, l + "_mobility", 0), WholeSetting(s, l + "_known_dof", 0),
-                         WholeSetting(s, l + "_loops", 0)});
+      counts_.push_back({l, static_cast<int>(WholeValue(s, l + "_mobility")),
+                         static_cast<int>(WholeValue(s, l + "_known_dof")), static_cast<int>(WholeValue(s, l + "_loops"))});
     }
   }
   AnalysisOutput Run(std::span<const double>) const override {
@@ -428,8 +424,8 @@ AnalysisSpec ArmWorkspaceAnalysisSpec() {
   return {"exoskeleton.workspace",
           "Monte-Carlo workspace of the handle, joints uniform in Table 3's mechanism ranges (Fig. 9)",
           "exoskeleton.arm",
-          {{"samples", Quantity::kDimensionless, {20000}, "samples (the paper's 20,000)"},
-           {"seed", Quantity::kDimensionless, {1}, "seed of the samples"}},
+          {CountSetting("samples", 20000, 1, "samples (the paper's 20,000), each a row of its table", kMaxTableRows),
+           SeedSetting("seed of the samples")},
           [](const Settings& s) { return std::make_unique<Workspace>(s); }};
 }
 
@@ -437,12 +433,12 @@ AnalysisSpec MobilityAnalysisSpec() {
   return {"exoskeleton.mobility",
           "passive DOF each human-machine closed chain needs (Hunt's formula, Eqs. 1-2)",
           "exoskeleton.arm",
-          {{"shoulder_mobility", Quantity::kDimensionless, {4}, "F_s: DOF the shoulder loop must keep"},
-           {"shoulder_known_dof", Quantity::kDimensionless, {8}, "f_k of the shoulder loop"},
-           {"shoulder_loops", Quantity::kDimensionless, {1}, "independent loops of the shoulder chain"},
-           {"system_mobility", Quantity::kDimensionless, {7}, "F_w: DOF the whole system must keep"},
-           {"system_known_dof", Quantity::kDimensionless, {15}, "f_k of the whole system"},
-           {"system_loops", Quantity::kDimensionless, {2}, "independent loops of the whole system"}},
+          {CountSetting("shoulder_mobility", 4, 0, "F_s: DOF the shoulder loop must keep", 1000),
+           CountSetting("shoulder_known_dof", 8, 0, "f_k of the shoulder loop", 1000),
+           CountSetting("shoulder_loops", 1, 0, "independent loops of the shoulder chain", 1000),
+           CountSetting("system_mobility", 7, 0, "F_w: DOF the whole system must keep", 1000),
+           CountSetting("system_known_dof", 15, 0, "f_k of the whole system", 1000),
+           CountSetting("system_loops", 2, 0, "independent loops of the whole system", 1000)},
           [](const Settings& s) { return std::make_unique<Mobility>(s); }};
 }
 
@@ -451,17 +447,22 @@ AnalysisSpec ShoulderChainAnalysisSpec() {
           "human-machine shoulder closed chain (Table 1, Eqs. 3-8): closed form vs Eq. 7 and Ceres, Eq. 8 checked, "
           "passive-slider strokes",
           "exoskeleton.arm",
-          {{"cuff", Quantity::kLength, {0.15}, "Table 1's l5: GH centre to the upper-arm cuff (assumption)"},
-           {"girdle_elevation_start", Quantity::kAngle, {30 * kDeg}, "Klopcar & Lenarcic (2006): 0.31 phi - 9.3 deg"},
-           {"girdle_elevation_slope", Quantity::kDimensionless, {0.31}, "from the humeral elevation given by its start"},
-           {"protraction_start", Quantity::kAngle, {70 * kDeg}, "Klopcar & Lenarcic (2006): -0.21 phi + 14.7 deg"},
-           {"protraction_slope", Quantity::kDimensionless, {-0.21}, "from the humeral elevation given by its start"},
-           {"plane", Quantity::kAngle, {0.0, 90 * kDeg}, "plane of elevation (0 abduction, 90 deg flexion)"},
-           {"elevation", Quantity::kAngle, {0.0, 120 * kDeg}, "humeral elevation (the mechanism's 120 deg)"},
-           {"rotation", Quantity::kAngle, {-60 * kDeg, 75 * kDeg}, "axial rotation (Table 3)"},
-           {"nodes", Quantity::kDimensionless, {13}, "grid nodes per human angle"},
-           {"ceres_every", Quantity::kDimensionless, {7}, "check every n-th solvable pose with Ceres"},
-           {"stroke_limit", Quantity::kAngle, {60 * kDeg}, "elevation up to which the *_to_limit strokes are taken"}},
+          {NumberSetting("cuff", Quantity::kLength, 0.15, "Table 1's l5: GH centre to the upper-arm cuff (assumption)",
+                         1e-3),
+           NumberSetting("girdle_elevation_start", Quantity::kAngle, 30 * kDeg,
+                         "Klopcar & Lenarcic (2006): 0.31 phi - 9.3 deg"),
+           NumberSetting("girdle_elevation_slope", Quantity::kDimensionless, 0.31,
+                         "from the humeral elevation given by its start", -10, 10),
+           NumberSetting("protraction_start", Quantity::kAngle, 70 * kDeg, "Klopcar & Lenarcic (2006): -0.21 phi + 14.7 deg"),
+           NumberSetting("protraction_slope", Quantity::kDimensionless, -0.21,
+                         "from the humeral elevation given by its start", -10, 10),
+           IntervalSetting("plane", Quantity::kAngle, 0.0, 90 * kDeg, "plane of elevation (0 abduction, 90 deg flexion)"),
+           IntervalSetting("elevation", Quantity::kAngle, 0.0, 120 * kDeg, "humeral elevation (the mechanism's 120 deg)"),
+           IntervalSetting("rotation", Quantity::kAngle, -60 * kDeg, 75 * kDeg, "axial rotation (Table 3)"),
+           CountSetting("nodes", 13, 2, "grid nodes per human angle (nodes^3 poses, each a row)", 100),
+           CountSetting("ceres_every", 7, 1, "check every n-th solvable pose with Ceres"),
+           NumberSetting("stroke_limit", Quantity::kAngle, 60 * kDeg,
+                         "elevation up to which the *_to_limit strokes are taken")},
           [](const Settings& s) { return std::make_unique<ShoulderChainAnalysis>(s); }};
 }
 
@@ -470,12 +471,13 @@ AnalysisSpec ShoulderWorkspaceAnalysisSpec() {
           "the shoulder's workspace with orthogonal and with offset GH axes (Fig. 6): elbow positions, how much lies in "
           "front of the body, how much near a singularity",
           "exoskeleton.arm",
-          {{"samples", Quantity::kDimensionless, {20000}, "samples per mechanism (the paper's 20,000)"},
-           {"seed", Quantity::kDimensionless, {1}, "seed of the samples"},
-           {"abduction", Quantity::kAngle, {-30 * kDeg, 120 * kDeg}, "Table 3 mechanism range"},
-           {"flexion", Quantity::kAngle, {-45 * kDeg, 120 * kDeg}, "Table 3 mechanism range"},
-           {"rotation", Quantity::kAngle, {-60 * kDeg, 75 * kDeg}, "Table 3 mechanism range"},
-           {"near_singular", Quantity::kDimensionless, {0.1}, "|det J| below which a posture counts as near singular"}},
+          {CountSetting("samples", 20000, 1, "samples per mechanism (the paper's 20,000), each a row", kMaxTableRows),
+           SeedSetting("seed of the samples"),
+           IntervalSetting("abduction", Quantity::kAngle, -30 * kDeg, 120 * kDeg, "Table 3 mechanism range"),
+           IntervalSetting("flexion", Quantity::kAngle, -45 * kDeg, 120 * kDeg, "Table 3 mechanism range"),
+           IntervalSetting("rotation", Quantity::kAngle, -60 * kDeg, 75 * kDeg, "Table 3 mechanism range"),
+           NumberSetting("near_singular", Quantity::kDimensionless, 0.1,
+                         "|det J| below which a posture counts as near singular", 0, 1)},
           [](const Settings& s) { return std::make_unique<ShoulderWorkspace>(s); }};
 }
 
@@ -485,10 +487,11 @@ AnalysisSpec ArmTrajectoryAnalysisSpec() {
   return {"exoskeleton.trajectory",
           "quintic joint trajectories between two D-H postures, at rest at both ends (Fig. 10)",
           "exoskeleton.arm",
-          {{"start", Quantity::kAngle, {0, 112 * kDeg, -139 * kDeg, 0, 0, 0, 0}, "D-H angles at t = 0 (7)"},
-           {"end", Quantity::kAngle, {15 * kDeg, 158 * kDeg, -83 * kDeg, 0, 45 * kDeg, 30 * kDeg, 0}, "D-H angles at the end (7)"},
-           {"duration", Quantity::kTime, {5.0}, "time to the end posture"},
-           {"samples", Quantity::kDimensionless, {500}, "time steps"}},
+          {NumbersSetting("start", Quantity::kAngle, {0, 112 * kDeg, -139 * kDeg, 0, 0, 0, 0}, "D-H angles at t = 0 (7)"),
+           NumbersSetting("end", Quantity::kAngle, {15 * kDeg, 158 * kDeg, -83 * kDeg, 0, 45 * kDeg, 30 * kDeg, 0},
+                          "D-H angles at the end (7)"),
+           NumberSetting("duration", Quantity::kTime, 5.0, "time to the end posture (> 0)", 0),
+           CountSetting("samples", 500, 2, "time steps, each a row", kMaxTableRows)},
           [](const Settings& s) { return std::make_unique<Trajectory>(s); }};
 }
 

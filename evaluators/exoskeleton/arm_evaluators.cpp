@@ -20,8 +20,8 @@ class WorkspaceCoverage final : public Evaluator {
                   true),
         targets_(s.at("targets")),
         threshold_(s.at("min_manipulability")[0]),
-        samples_(WholeSetting(s, "samples", 1)),
-        seed_(static_cast<std::uint64_t>(WholeSetting(s, "seed", 0))) {}
+        samples_(WholeValue(s, "samples")),
+        seed_(static_cast<std::uint64_t>(WholeValue(s, "seed"))) {}
 
  protected:
   EvalStatus DoEval(std::span<const double> p, std::span<double> out) const override {
@@ -71,18 +71,17 @@ EvaluatorSpec WorkspaceCoverageSpec() {
   return {"workspace_coverage",
           "share of target arm postures reached within the mechanism ranges with enough manipulability",
           "exoskeleton.arm",
-          {{"targets", Quantity::kAngle, human, "[lower, upper] per joint, 7 pairs (default: Table 3's human limits)"},
-           {"min_manipulability", Quantity::kDimensionless, {0.01}, "threshold on sqrt(det(J J^T)), linear rows / (l6 + l7)"},
-           {"samples", Quantity::kDimensionless, {4096}, "Monte-Carlo samples"},
-           {"seed", Quantity::kDimensionless, {1}, "seed of the samples, the same for every design"}},
+          {NumbersSetting("targets", Quantity::kAngle, human,
+                          "[lower, upper] per joint, 7 pairs (default: Table 3's human limits)"),
+           NumberSetting("min_manipulability", Quantity::kDimensionless, 0.01,
+                         "threshold on sqrt(det(J J^T)), linear rows / (l6 + l7)", 0.0),
+           CountSetting("samples", 4096, 1, "Monte-Carlo samples"),
+           SeedSetting("seed of the samples, the same for every design")},
           [](const Settings& s) {
             const auto& t = s.at("targets");
             for (int j = 0; j < 7; ++j) {
               if (!(t[2 * j] <= t[2 * j + 1])) throw SettingError("targets", "targets must be 7 [lower, upper] pairs");
             }
-            if (!(s.at("min_manipulability")[0] >= 0)) throw SettingError("min_manipulability", "min_manipulability must be >= 0");
-            WholeSetting(s, "samples", 1);
-            WholeSetting(s, "seed", 0);
             return std::make_unique<WorkspaceCoverage>(s);
           }};
 }
