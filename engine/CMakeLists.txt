@@ -5,6 +5,8 @@ add_library(rehabopt_engine
   record.cpp
   batch.cpp
   report.cpp
+  report_parts.cpp
+  report_plots.cpp
   svg_plot.cpp
   progress.cpp
   pareto.cpp

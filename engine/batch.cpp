@@ -104,6 +104,7 @@ void Summarise(json& entry) {
   if (!fs::exists(file)) return;
   const json s = ReadJsonFile(file);
   json c{{"objective", s["objective"]}};
+  if (s["study"].contains("sweep")) c["sweep"] = s["study"]["sweep"];
   int evaluations = 0;
   for (const json& r : s.value("runs", json::array())) evaluations += r["evaluations"].get<int>();
   c["evaluations"] = evaluations;
@@ -121,25 +122,34 @@ extern "C" void OnBatchInterrupt(int) { RequestInterrupt(); }
 }  // namespace
 
 std::string BatchTable(const json& manifest, bool markdown) {
-  std::vector<std::string> design;  // every design variable of any entry, in first-seen order
+  std::vector<std::string> design, swept;  // of any entry, in first-seen order
   std::set<std::string> seen;
   bool any_reference = false;
   for (const json& e : manifest["entries"]) {
+    if (e.contains("result") && e["result"].contains("sweep")) {
+      for (const auto& [name, v] : e["result"]["sweep"].items()) {
+        if (seen.insert("sweep:" + name).second) swept.push_back(name);
+      }
+    }
     if (!e.contains("result") || !e["result"].contains("best")) continue;
     for (const auto& [name, v] : e["result"]["best"]["design"].items()) {
       if (seen.insert(name).second) design.push_back(name);
     }
     any_reference = any_reference || e["result"].contains("reference");
   }
-  std::vector<std::vector<std::string>> rows{{"study", "outcome", "objective", "best"}};
+  std::vector<std::vector<std::string>> rows{{"study"}};
+  for (const auto& k : swept) rows[0].push_back("swept " + k);
+  for (const char* c : {"outcome", "objective", "best"}) rows[0].push_back(c);
   if (any_reference) rows[0].push_back("reference");
   rows[0].push_back("found by");
   for (const auto& d : design) rows[0].push_back(d);
   rows[0].push_back("evaluations");
   rows[0].push_back("wall time (s)");
   for (const json& e : manifest["entries"]) {
-    std::vector<std::string> row{e["name"], e.contains("exit_code") ? Outcome(e["exit_code"]) : "not run"};
     const json r = e.value("result", json::object());
+    std::vector<std::string> row{e["name"]};
+    for (const auto& k : swept) row.push_back(r.contains("sweep") ? CellText(r["sweep"].value(k, json())) : "-");
+    row.push_back(e.contains("exit_code") ? Outcome(e["exit_code"]) : "not run");
     const json best = r.value("best", json());
     row.push_back(r.contains("objective") ? r["objective"]["sense"].get<std::string>() + " " +
                                                 r["objective"]["metric"].get<std::string>()

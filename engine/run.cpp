@@ -427,6 +427,11 @@ json StudyHeaderJson(const Study& study, int threads, const std::string& started
                     {"initial", d.initial / d.unit.to_si}});
   }
   summary["design_variables"] = vars;
+  if (!study.swept.empty()) {
+    json sweep = json::object();
+    for (const auto& [key, value] : study.swept) sweep[key] = value;
+    summary["study"]["sweep"] = sweep;
+  }
   summary["objective"] = {{"metric", study.objective.label}, {"sense", study.maximize ? "maximize" : "minimize"}};
   json cons = json::array();
   for (const auto& con : study.constraints) {
@@ -468,6 +473,11 @@ StudyOutcome RunInFolder(Study& study, const RunOptions& options, const std::fil
     toml::table run_info{{"rehabopt_version", kVersion}, {"started_utc", started},
                          {"threads", threads}, {"host", HostName()},
                          {"hardware_threads", static_cast<std::int64_t>(std::thread::hardware_concurrency())}};
+    if (!study.swept.empty()) {
+      toml::table sweep;
+      for (const auto& [key, value] : study.swept) sweep.insert_or_assign(key, value);
+      run_info.insert_or_assign("sweep", sweep);
+    }
     study.resolved.insert_or_assign("run", run_info);
     std::ostringstream os;
     os << "# Resolved by rehabopt " << kVersion << " from " << study.file

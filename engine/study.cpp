@@ -273,6 +273,7 @@ class StudyBuilder {
     // [run] is what rehabopt writes into study.resolved.toml about a run (version, host,
     // threads); it does not change the study, so a resolved file loads as it is.
     ReadStudyTable();
+    ReadSweptValues();
     if (!ReadProblem()) return;  // the rest depends on the problem kind
     ReadAnalyses();
     if (!root_.get("design") && !s_.analyses.empty()) {
@@ -367,6 +368,16 @@ class StudyBuilder {
     s_.description = r_.String(*t, "description", "[study]", false).value_or("");
     if (auto seed = r_.Integer(*t, "seed", "[study]", 0, std::numeric_limits<std::int64_t>::max())) s_.seed = static_cast<std::uint64_t>(*seed);
     Resolved("study").insert_or_assign("seed", static_cast<std::int64_t>(s_.seed));
+  }
+
+  // A resolved study of a [sweep] says in [run] sweep which values it was run at.
+  void ReadSweptValues() {
+    const toml::table* run = root_.get_as<toml::table>("run");
+    const toml::table* sweep = run ? run->get_as<toml::table>("sweep") : nullptr;
+    if (!sweep) return;
+    for (auto&& [key, node] : *sweep) {
+      if (auto v = r_.NumberNode(node, std::string(key.str()), "[run] sweep")) s_.swept.emplace_back(key.str(), *v);
+    }
   }
 
   bool ReadProblem() {
@@ -1328,6 +1339,7 @@ std::vector<Study> ParseStudies(std::string_view text, const std::string& file_n
     if (!base.empty()) study->insert_or_assign("name", base + suffix);
     Reader r(file_name);
     Study s = Build(r, root, file_name);
+    for (std::size_t i = 0; i < axes.size(); ++i) s.swept.emplace_back(axes[i].key, axes[i].values[at[i]]);
     for (const auto& issue : r.issues()) {
       if (seen.insert(issue).second) issues.push_back(issue + " (in study " + base + suffix + ")");
     }

@@ -126,6 +126,9 @@ struct Study {
   // Every metric of every evaluator in use: the columns of the record.
   std::vector<Metric> metrics;
   toml::table resolved;  // the study as read, with every default filled in
+  // A study of a [sweep]: each swept key as written (b_mm) and this study's value, as
+  // written; study.resolved.toml keeps them in [run] sweep, so a resumed run knows them.
+  std::vector<std::pair<std::string, double>> swept;
 };
 
 // What a study file may hold (docs/study-format.md, "Limits"): anything that grows with

@@ -52,6 +52,20 @@ std::pair<double, double> Padded(double lo, double hi) {
   return {lo - pad, hi + pad};
 }
 
+// Viridis at five stops, interpolated: dark blue (low) to yellow (high), readable in grey.
+std::string ScaleColour(double t) {
+  static const double stops[5][3] = {{68, 1, 84}, {59, 82, 139}, {33, 145, 140}, {94, 201, 98}, {253, 231, 37}};
+  if (!std::isfinite(t)) return "#aaaaaa";
+  t = std::clamp(t, 0.0, 1.0) * 4;
+  const int k = std::min(3, static_cast<int>(t));
+  const double f = t - k;
+  char buf[8];
+  std::snprintf(buf, sizeof buf, "#%02x%02x%02x", static_cast<int>(stops[k][0] + f * (stops[k + 1][0] - stops[k][0])),
+                static_cast<int>(stops[k][1] + f * (stops[k + 1][1] - stops[k][1])),
+                static_cast<int>(stops[k][2] + f * (stops[k + 1][2] - stops[k][2])));
+  return buf;
+}
+
 }  // namespace
 
 std::string Escape(const std::string& text) {
@@ -73,7 +87,18 @@ SvgPlot::SvgPlot(std::string title, std::string x_label, std::string y_label, in
       height_(height) {}
 
 void SvgPlot::Add(std::string legend, std::vector<std::pair<double, double>> points, SeriesStyle style) {
-  series_.push_back({std::move(legend), std::move(points), std::move(style)});
+  series_.push_back({std::move(legend), std::move(points), std::move(style), {}, {}});
+}
+
+void SvgPlot::AddColoured(std::string legend, std::vector<std::pair<double, double>> points, std::vector<double> values,
+                          SeriesStyle style, const std::string& label) {
+  colour_label_ = label;
+  series_.push_back({std::move(legend), std::move(points), std::move(style), std::move(values), {}});
+}
+
+void SvgPlot::AddWithErrors(std::string legend, std::vector<std::pair<double, double>> points, std::vector<double> errors,
+                            SeriesStyle style) {
+  series_.push_back({std::move(legend), std::move(points), std::move(style), {}, std::move(errors)});
 }
 
 bool SvgPlot::empty() const {
@@ -90,12 +115,22 @@ std::string SvgPlot::Render() const {
   const double legend_h = 18.0 * static_cast<double>(std::count_if(series_.begin(), series_.end(), [](const Series& s) {
                             return !s.legend.empty();
                           }));
+  double v0 = INFINITY, v1 = -INFINITY;  // the colour scale's range
+  for (const auto& s : series_) {
+    for (const double v : s.values) {
+      if (std::isfinite(v)) v0 = std::min(v0, v), v1 = std::max(v1, v);
+    }
+  }
+  const bool colour_bar = std::isfinite(v0);
+  const double bar_h = colour_bar ? 40 : 0;
   const double pw = width_ - left - right, ph = height_ - top - bottom;
   double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
   for (const auto& s : series_) {
-    for (const auto& [x, y] : s.points) {
+    for (std::size_t k = 0; k < s.points.size(); ++k) {
+      const auto [x, y] = s.points[k];
       if (!std::isfinite(x) || !std::isfinite(y)) continue;
-      x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+      const double e = k < s.errors.size() && std::isfinite(s.errors[k]) ? s.errors[k] : 0;
+      x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y - e), y1 = std::max(y1, y + e);
     }
   }
   if (!std::isfinite(x0)) x0 = 0, x1 = 1, y0 = 0, y1 = 1;
@@ -115,7 +150,7 @@ std::string SvgPlot::Render() const {
 
   std::ostringstream os;
   os << "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"plot\" width=\"" << width_ << "\" height=\""
-     << height_ + legend_h << "\" viewBox=\"0 0 " << width_ << ' ' << height_ + legend_h
+     << height_ + legend_h + bar_h << "\" viewBox=\"0 0 " << width_ << ' ' << height_ + legend_h + bar_h
      << "\" font-family=\"sans-serif\" font-size=\"11\">\n";
   os << "<text x=\"" << width_ / 2 << "\" y=\"16\" text-anchor=\"middle\" font-size=\"13\" font-weight=\"bold\">"
      << Escape(title_) << "</text>\n";
@@ -169,6 +204,14 @@ std::string SvgPlot::Render() const {
   for (const auto& s : series_) {
     const SeriesStyle& st = s.style;
     os << "<g fill=\"" << st.colour << "\" stroke=\"" << st.colour << "\" opacity=\"" << st.opacity << "\">";
+    for (std::size_t k = 0; k < s.errors.size() && k < s.points.size(); ++k) {
+      const auto [x, y] = s.points[k];
+      const double e = s.errors[k];
+      if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(e)) continue;
+      os << "<path d=\"M" << Fmt(X(x)) << ' ' << Fmt(Y(y - e)) << "L" << Fmt(X(x)) << ' ' << Fmt(Y(y + e)) << "M"
+         << Fmt(X(x) - 3) << ' ' << Fmt(Y(y - e)) << "h6M" << Fmt(X(x) - 3) << ' ' << Fmt(Y(y + e))
+         << "h6\" fill=\"none\" stroke-width=\"1\"/>";
+    }
     if (st.line_width > 0) {
       std::string d;
       bool pen = false;
@@ -182,10 +225,19 @@ std::string SvgPlot::Render() const {
         pen = true;
       }
       if (st.closed && !d.empty()) d += "Z";
-      os << "<path d=\"" << d << "\" fill=\"none\" stroke-width=\"" << st.line_width << "\"/>";
+      os << "<path d=\"" << d << "\" stroke-width=\"" << st.line_width << "\""
+         << (st.fill_opacity > 0 ? " fill-opacity=\"" + Fmt(st.fill_opacity) + "\"" : std::string(" fill=\"none\""))
+         << "/>";
     }
-    for (const auto& [x, y] : s.points) {
-      if (std::isfinite(x) && std::isfinite(y)) os << marker(st, X(x), Y(y));
+    for (std::size_t k = 0; k < s.points.size(); ++k) {
+      const auto [x, y] = s.points[k];
+      if (!std::isfinite(x) || !std::isfinite(y)) continue;
+      if (k < s.values.size()) {
+        const std::string c = ScaleColour(v1 > v0 ? (s.values[k] - v0) / (v1 - v0) : 0.5);
+        os << "<g fill=\"" << c << "\" stroke=\"" << c << "\">" << marker(st, X(x), Y(y)) << "</g>";
+      } else {
+        os << marker(st, X(x), Y(y));
+      }
     }
     os << "</g>\n";
   }
@@ -204,6 +256,19 @@ std::string SvgPlot::Render() const {
     }
     os << "</g><text x=\"" << left + 24 << "\" y=\"" << ly + 9 << "\">" << Escape(s.legend) << "</text>\n";
     ly += 18;
+  }
+  if (colour_bar) {
+    // The colour scale: a strip of 40 steps from the lowest to the highest value.
+    const double w = std::min(260.0, pw), step = w / 40;
+    for (int k = 0; k < 40; ++k) {
+      os << "<rect x=\"" << Fmt(left + k * step) << "\" y=\"" << ly + 4 << "\" width=\"" << Fmt(step + 0.5)
+         << "\" height=\"10\" fill=\"" << ScaleColour((k + 0.5) / 40) << "\"/>";
+    }
+    const double span = v1 > v0 ? v1 - v0 : 1;
+    os << "\n<text x=\"" << left << "\" y=\"" << ly + 27 << "\">" << TickLabel(v0, span * 1e-3) << "</text><text x=\""
+       << Fmt(left + w) << "\" y=\"" << ly + 27 << "\" text-anchor=\"end\">" << TickLabel(v1, span * 1e-3)
+       << "</text><text x=\"" << Fmt(left + w + 10) << "\" y=\"" << ly + 13 << "\">" << Escape(colour_label_)
+       << "</text>\n";
   }
   os << "</svg>\n";
   return os.str();

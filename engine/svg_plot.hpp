@@ -16,6 +16,7 @@ struct SeriesStyle {
   double line_width = 0;   // > 0: the points are joined by a line
   bool closed = false;     // line: back to the first point (a boundary)
   double opacity = 1.0;
+  double fill_opacity = 0;  // closed line: > 0 fills the polygon (a required region)
 };
 
 class SvgPlot {
@@ -24,6 +25,13 @@ class SvgPlot {
 
   // NaN coordinates are left out; a NaN between line points breaks the line.
   void Add(std::string legend, std::vector<std::pair<double, double>> points, SeriesStyle style);
+  // Markers coloured by a value each, on one colour scale for the plot (drawn as a bar
+  // under the legend with `label`); NaN values are drawn grey.
+  void AddColoured(std::string legend, std::vector<std::pair<double, double>> points, std::vector<double> values,
+                   SeriesStyle style, const std::string& label);
+  // Markers with vertical error bars of +-errors[k] (a Monte-Carlo estimate and its standard error).
+  void AddWithErrors(std::string legend, std::vector<std::pair<double, double>> points, std::vector<double> errors,
+                     SeriesStyle style);
   // Equal scales on both axes (workspaces, design maps in one unit).
   void EqualAspect() { equal_aspect_ = true; }
   // Fixes an axis range (e.g. a design variable's bounds) instead of fitting the data.
@@ -38,7 +46,10 @@ class SvgPlot {
     std::string legend;
     std::vector<std::pair<double, double>> points;
     SeriesStyle style;
+    std::vector<double> values;  // per point: its colour on the plot's scale
+    std::vector<double> errors;  // per point: half its error bar
   };
+  std::string colour_label_;
   std::string title_, x_label_, y_label_;
   int width_, height_;
   std::vector<Series> series_;

@@ -7,6 +7,7 @@ add_library(rehabopt_evaluators
   cable_robot/cable_evaluators.cpp
   cable_robot/cable_analyses.cpp
   cable_robot/workspace_tests.cpp
-  analysis.cpp)
+  analysis.cpp
+  boundary_contour.cpp)
 add_library(rehabopt::evaluators ALIAS rehabopt_evaluators)
 target_link_libraries(rehabopt_evaluators PUBLIC rehabopt::problems TBB::tbb PRIVATE $<BUILD_INTERFACE:rehabopt_warnings>)

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "evaluators/boundary_contour.hpp"
 #include "evaluators/cable_robot/cable_evaluators.hpp"
 #include "evaluators/cable_robot/workspace_tests.hpp"
 #include "evaluators/monte_carlo.hpp"
@@ -91,7 +92,9 @@ class Workspace final : public Analysis {
         steps_(static_cast<int>(WholeValue(s, "theta_steps"))),
         samples_(WholeValue(s, "samples")),
         seed_(static_cast<std::uint64_t>(WholeValue(s, "seed"))),
-        corners_(LoadCorners(s.at("load"), s.at("load_moment")[0])) {
+        corners_(LoadCorners(s.at("load"), s.at("load_moment")[0])),
+        region_x_(s.at("region_x")),
+        region_y_(s.at("region_y")) {
     // Every workspace (each slice and the total one) tabulates its samples.
     if (static_cast<double>(slices_.size() + 1) * static_cast<double>(samples_) > kMaxTableRows) {
       throw SettingError("samples", "samples x (slices + 1) must be at most " + std::to_string(long(kMaxTableRows)) +
@@ -108,6 +111,16 @@ class Workspace final : public Analysis {
     }
     Sample(m, "total_" + DegName(total_[0]) + "_" + DegName(total_[1]) + "deg",
            Linspace(total_[0], total_[1], steps_), seed_ + slices_.size(), out);
+    // What the plots draw around the workspaces: the frame and the required region.
+    AnalysisTable frame{"frame", {"x_mm", "y_mm"}, {}};
+    for (Eigen::Index k = 0; k < m.hull.cols(); ++k) frame.rows.push_back({m.hull(0, k) / kMm, m.hull(1, k) / kMm});
+    out.tables.push_back(std::move(frame));
+    out.tables.push_back({"required_region",
+                          {"x_mm", "y_mm"},
+                          {{region_x_[0] / kMm, region_y_[0] / kMm},
+                           {region_x_[1] / kMm, region_y_[0] / kMm},
+                           {region_x_[1] / kMm, region_y_[1] / kMm},
+                           {region_x_[0] / kMm, region_y_[1] / kMm}}});
     return out;
   }
 
@@ -149,6 +162,25 @@ class Workspace final : public Analysis {
       out.values.emplace_back(name + "_paper_y_extent_mm", (region.Upper().y() - region.Lower().y()) / kMm);
     }
     out.tables.push_back(std::move(table));
+    // The boundaries for the plots: the paper's region exactly, the others as the contour of
+    // their tests on a grid over the frame (each crossing bisected along its cell edge).
+    AnalysisTable boundaries{name + "_boundaries", {"workspace", "x0_mm", "y0_mm", "x1_mm", "y1_mm"}, {}};
+    auto add = [&](double workspace, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+      boundaries.rows.push_back({workspace, a.x() / kMm, a.y() / kMm, b.x() / kMm, b.y() / kMm});
+    };
+    for (std::size_t k = 0; k < region.vertices.size(); ++k) {
+      add(1, region.vertices[k], region.vertices[(k + 1) % region.vertices.size()]);
+    }
+    CableRobotData d(m);
+    for (const auto& [workspace, event] : {std::pair{2.0, kWrenchClosure}, std::pair{3.0, kWrenchFeasible}}) {
+      const unsigned bit = event;
+      for (const Segment& s : BoundaryContour(lo, hi, kContourNodes, [&](const Eigen::Vector2d& q) {
+             return (ClassifyPoint(m, d, q.x(), q.y(), thetas, corners_) & bit) != 0;
+           })) {
+        add(workspace, s.a, s.b);
+      }
+    }
+    out.tables.push_back(std::move(boundaries));
   }
 
   std::vector<double> slices_, total_;
@@ -156,6 +188,8 @@ class Workspace final : public Analysis {
   long long samples_;
   std::uint64_t seed_;
   std::vector<Eigen::Vector3d> corners_;
+  std::vector<double> region_x_, region_y_;
+  static constexpr int kContourNodes = 81;  // per axis of the frame's box
 };
 
 class OrientationRange final : public Analysis {
@@ -233,7 +267,10 @@ AnalysisSpec WorkspaceAnalysisSpec() {
                                              "most 10^6", kMaxTableRows),
            SeedSetting("seed of the samples"),
            NumbersSetting("load", Quantity::kForce, {20.0, 20.0}, "load box +-Fx, +-Fy for the wrench-feasible workspace", 0),
-           NumberSetting("load_moment", Quantity::kTorque, 2.0, "load moment +-Mz", 0)},
+           NumberSetting("load_moment", Quantity::kTorque, 2.0, "load moment +-Mz", 0),
+           IntervalSetting("region_x", Quantity::kLength, -12.5 * kMm, 12.5 * kMm,
+                           "required region in x, drawn on the plots (the paper's ~25 mm square)"),
+           IntervalSetting("region_y", Quantity::kLength, -12.5 * kMm, 12.5 * kMm, "required region in y, drawn")},
           [](const Settings& s) { return std::make_unique<Workspace>(s); }};
 }
 

@@ -1,0 +1,379 @@
+#include "engine/report_plots.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "engine/run.hpp"
+#include "evaluators/analysis.hpp"
+
+namespace rehabopt::report {
+namespace {
+
+// The unit part of a column name ("q3_deg_s" -> "deg_s"), for grouping trajectory columns,
+// and what columns in that unit are.
+const std::pair<const char*, const char*> kTrajectoryUnits[] = {
+    {"deg_s2", "angular accelerations (deg/s²)"}, {"deg_s", "angular speeds (deg/s)"}, {"deg", "angles (deg)"},
+    {"mm_s2", "accelerations (mm/s²)"},           {"mm_s", "speeds (mm/s)"},           {"mm", "positions and lengths (mm)"},
+    {"N_m", "moments (N·m)"},                      {"N", "forces (N)"}};
+
+std::string UnitOf(const std::string& name) {
+  for (const auto& [u, what] : kTrajectoryUnits) {
+    const std::string s = std::string("_") + u;
+    if (name.size() > s.size() && name.compare(name.size() - s.size(), s.size(), s) == 0) return u;
+  }
+  return "";
+}
+
+std::string QuantityOf(const std::string& unit) {
+  for (const auto& [u, what] : kTrajectoryUnits) {
+    if (unit == u) return what;
+  }
+  return unit;
+}
+
+// An analysis table as plots, by what its columns are.
+void AnalysisPlots(Html& h, const fs::path& dir, const std::string& file, const std::string& title) {
+  const Csv t = ReadCsv(dir / file);
+  if (t.rows.empty()) return;
+  const int x = t.Col("x_mm"), y = t.Col("y_mm"), z = t.Col("z_mm"), time = t.Col("t_s");
+  auto column = [&](int cx, int cy, int only_col = -1, double only = 0) {
+    Points p;
+    for (const auto& r : t.rows) {
+      if (only_col >= 0 && r[only_col] != only) continue;
+      p.push_back({r[cx], r[cy]});
+    }
+    return p;
+  };
+  if (x >= 0 && y >= 0 && z >= 0) {
+    // A point cloud: three projections; split by a group column (e.g. offset) when there is one.
+    const int group = t.Col("offset");
+    std::set<double> groups;
+    if (group >= 0) {
+      for (const auto& r : t.rows) groups.insert(r[group]);
+    }
+    const std::pair<int, int> views[] = {{x, y}, {x, z}, {y, z}};
+    for (const auto& [a, b] : views) {
+      SvgPlot plot(title + ": " + t.columns[b].substr(0, 1) + " against " + t.columns[a].substr(0, 1),
+                   WithUnit(t.columns[a]), WithUnit(t.columns[b]), 420, 380);
+      plot.EqualAspect();
+      if (groups.size() > 1) {
+        std::size_t k = 0;
+        for (double g : groups) {
+          plot.Add("offset = " + CellText(g), Thin(column(a, b, group, g), kMaxCloudPoints / 2),
+                   {Marker::kDot, kPalette[k++ % std::size(kPalette)], 1.2, 0, false, 0.45});
+        }
+      } else {
+        plot.Add("", Thin(column(a, b), kMaxCloudPoints), {Marker::kDot, kFeasible, 1.2, 0, false, 0.45});
+      }
+      h.Figure(plot, file + ": projection of " + std::to_string(t.rows.size()) + " points (at most " +
+                         std::to_string(kMaxCloudPoints) + " drawn).");
+    }
+    return;
+  }
+  if (time == 0) {
+    // A trajectory: one plot per unit (angles, speeds, accelerations; lengths, ...).
+    std::map<std::string, std::vector<int>> by_unit;
+    std::vector<std::string> order;
+    for (std::size_t c = 1; c < t.columns.size(); ++c) {
+      const std::string u = UnitOf(t.columns[c]);
+      if (u.empty()) continue;
+      if (!by_unit.count(u)) order.push_back(u);
+      by_unit[u].push_back(static_cast<int>(c));
+    }
+    for (const auto& u : order) {
+      const auto& cols = by_unit[u];
+      SvgPlot plot(title + ": " + QuantityOf(u), "t (s)", QuantityOf(u));
+      std::size_t k = 0;
+      for (int c : cols) {
+        const std::string n = t.columns[c].substr(0, t.columns[c].size() - u.size() - 1);
+        plot.Add(n, column(time, c), {Marker::kNone, kPalette[k++ % std::size(kPalette)], 1, 1.4});
+      }
+      h.Figure(plot, file + ": " + std::to_string(cols.size()) + " columns of " + QuantityOf(u) + ".");
+    }
+  }
+}
+
+// "slice_m5deg" -> "θ = −5°", "total_m5_5deg" -> "θ from −5° to 5°" (the cable workspace's
+// table names: 'm' for a minus sign, 'p' for a decimal point).
+std::string SliceTitle(const std::string& table) {
+  auto degrees = [](std::string t) {
+    for (char& c : t) c = c == 'p' ? '.' : c;
+    return (t.rfind('m', 0) == 0 ? "\u2212" + t.substr(1) : t) + "\u00b0";
+  };
+  if (table.rfind("slice_", 0) == 0) return "\u03b8 = " + degrees(table.substr(6, table.size() - 9));
+  if (table.rfind("total_", 0) == 0) {
+    const std::string range = table.substr(6, table.size() - 9);
+    const auto cut = range.find('_');
+    return "\u03b8 from " + degrees(range.substr(0, cut)) + " to " + degrees(range.substr(cut + 1));
+  }
+  return table;
+}
+
+// The cable workspace analysis at each design: per slice, the samples, the boundary of each
+// workspace (the paper's region exactly, the others as the contour of their tests), the
+// frame and the required region, on equal axes; with several designs, their wrench-feasible
+// workspaces and frames on the same axes.
+void CableWorkspacePlots(Html& h, const StudyResults& s, const std::vector<const json*>& entries) {
+  static const char* kWorkspaces[] = {"paper", "closure", "feasible"};
+  static const char* kNames[] = {"the paper's test", "wrench closure", "wrench feasible"};
+  auto table_file = [](const json& entry, const std::string& suffix) {
+    for (const json& f : entry["files"]) {
+      const std::string name = f;
+      if (name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) return name;
+    }
+    return std::string();
+  };
+  auto closed = [](const Csv& t) {
+    Points p;
+    for (const auto& r : t.rows) p.push_back({r[0], r[1]});
+    return p;
+  };
+  // The slices, from the first design's files: "<...>_<slice>_boundaries.csv".
+  std::vector<std::string> slices;
+  for (const json& f : (*entries.front())["files"]) {
+    const std::string name = f;
+    const std::string tail = "_boundaries.csv";
+    if (name.size() <= tail.size() || name.compare(name.size() - tail.size(), tail.size(), tail) != 0) continue;
+    const std::string stem = name.substr(0, name.size() - tail.size());
+    const auto slice = stem.rfind("_slice_"), total = stem.rfind("_total_");
+    slices.push_back(stem.substr((slice != std::string::npos ? slice : total) + 1));
+  }
+  std::map<std::string, std::vector<std::pair<std::string, Points>>> overlay;  // slice -> (design, feasible boundary)
+  std::vector<std::pair<std::string, Points>> frames;
+  for (const json* e : entries) {
+    const std::string at = (*e)["at"];
+    const Csv frame = ReadCsv(s.dir / table_file(*e, "_frame.csv"));
+    const Csv region = ReadCsv(s.dir / table_file(*e, "_required_region.csv"));
+    frames.push_back({at, closed(frame)});
+    for (const std::string& slice : slices) {
+      const Csv samples = ReadCsv(s.dir / table_file(*e, "_" + slice + ".csv"));
+      const Csv bounds = ReadCsv(s.dir / table_file(*e, "_" + slice + "_boundaries.csv"));
+      SvgPlot plot("Workspace at " + SliceTitle(slice) + ": " + at, "x (mm)", "y (mm)", 460, 440);
+      plot.EqualAspect();
+      plot.Add("frame (the anchors)", closed(frame), {Marker::kNone, "#444444", 1, 1.4, true});
+      plot.Add("required region", closed(region), {Marker::kNone, kFailed, 1, 1, true, 1.0, 0.35});
+      for (int w = 0; w < 3; ++w) {
+        const int member = samples.Col(kWorkspaces[w]);
+        const std::string colour = kPalette[w];
+        Points inside, boundary;
+        for (const auto& r : samples.rows) {
+          if (member >= 0 && r[member] == 1.0) inside.push_back({r[0], r[1]});
+        }
+        for (const auto& r : bounds.rows) {
+          if (r[0] != w + 1) continue;
+          boundary.push_back({r[1], r[2]});
+          boundary.push_back({r[3], r[4]});
+          boundary.push_back({NAN, NAN});  // segments, not one line
+        }
+        plot.Add("", Thin(inside, kMaxCloudPoints / 3), {Marker::kDot, colour, 1.0, 0, false, 0.2});
+        plot.Add(std::string(kNames[w]) + " (" + std::to_string(inside.size()) + " samples)", boundary,
+                 {Marker::kNone, colour, 1, 1.8});
+        if (w == 2) overlay[slice].push_back({at, boundary});
+      }
+      h.Figure(plot, "The Monte-Carlo samples inside each workspace (light) and its boundary: the paper's test "
+                     "region exactly (a convex polygon), wrench closure and wrench feasibility as the contour of their "
+                     "tests on an 81 x 81 grid over the frame; the frame and the required region.");
+    }
+  }
+  if (entries.size() < 2) return;
+  for (const std::string& slice : slices) {
+    SvgPlot plot("Wrench-feasible workspace at " + SliceTitle(slice) + ": every design", "x (mm)", "y (mm)", 460, 440);
+    plot.EqualAspect();
+    for (std::size_t k = 0; k < entries.size(); ++k) {
+      const std::string colour = k == 0 && s.summary.contains("points") ? kReference : kPalette[k % std::size(kPalette)];
+      plot.Add("", frames[k].second, {Marker::kNone, colour, 1, 0.8, true, 0.6});
+      plot.Add(overlay[slice][k].first + ": workspace and frame", overlay[slice][k].second, {Marker::kNone, colour, 1, 1.8});
+    }
+    h.Figure(plot, "Each design's wrench-feasible workspace (thick) and frame (thin) on the same axes.");
+  }
+}
+
+}  // namespace
+
+// Objective by evaluation, one panel per run on its own axes (a 30-evaluation Ipopt run is
+// not squeezed next to a 2,000-node grid), with the best feasible value so far.
+void HistoryPlots(Html& h, const StudyResults& s) {
+  const int run = s.Col("run"), probe = s.Col("finite_difference_probe"), idx = s.Col("index"),
+            feas = s.Col("feasible"), backend = s.Col("backend");
+  const std::string objective = "objective:" + s.summary["objective"]["metric"].get<std::string>();
+  const int obj = s.Col(objective);
+  if (run < 0 || obj < 0 || s.history.rows.empty()) return;
+  const bool maximize = s.summary["objective"]["sense"] == "maximize";
+  struct Run {
+    std::string backend;
+    Points feasible, infeasible, best_so_far;
+    double best = NAN, last = NAN;
+  };
+  std::map<std::int64_t, Run> runs;
+  for (const auto& row : s.history.rows) {
+    if (row[probe].get<int>() != 0) continue;
+    Run& r = runs[row[run].get<std::int64_t>()];
+    r.backend = row[backend];
+    const double x = row[idx].get<double>(), y = s.Value(row, obj);
+    if (!std::isfinite(y)) continue;
+    const bool f = row[feas].get<int>() != 0;
+    (f ? r.feasible : r.infeasible).push_back({x, y});
+    r.last = x;
+    if (f && (std::isnan(r.best) || (maximize ? y > r.best : y < r.best))) {
+      // The best so far as a step line: its corners only.
+      if (!std::isnan(r.best)) r.best_so_far.push_back({x, r.best});
+      r.best = y;
+      r.best_so_far.push_back({x, y});
+    }
+  }
+  for (auto& [k, r] : runs) {
+    if (!std::isnan(r.best)) r.best_so_far.push_back({r.last, r.best});
+    const std::string colour = RunColour(static_cast<std::size_t>(k));
+    const std::size_t n = r.feasible.size() + r.infeasible.size();
+    SvgPlot plot("Run " + std::to_string(k + 1) + ": " + r.backend, "evaluation", Label(objective), 440, 300);
+    plot.Add("feasible", Thin(r.feasible, kMaxCloudPoints), {Marker::kDot, colour, 1.8, 0, false, 0.6});
+    if (!r.infeasible.empty()) {
+      plot.Add("infeasible", Thin(r.infeasible, kMaxCloudPoints), {Marker::kCircle, kInfeasible, 2.2, 0, false, 0.5});
+    }
+    plot.Add("best feasible so far", r.best_so_far, {Marker::kNone, colour, 1, 1.6});
+    h.Figure(plot, std::to_string(n) + " evaluations" +
+                       (s.history.stride > 1 ? " (every " + std::to_string(s.history.stride) + "th of the record drawn)"
+                                             : std::string()) +
+                       ", finite-difference probes left out; the line is the best feasible objective so far.");
+  }
+}
+
+// The design space, one plot per pair of design variables (up to four variables), or the
+// objective along the one variable: feasible, infeasible and failed evaluations, the optimum
+// of each run and the reference.
+void DesignMaps(Html& h, const StudyResults& s) {
+  const json& vars = s.summary["design_variables"];
+  const int feas = s.Col("feasible"), status = s.Col("status"), probe = s.Col("finite_difference_probe");
+  if (vars.empty() || vars.size() > 4 || feas < 0 || s.history.rows.empty()) return;
+  std::vector<std::string> names;
+  for (const json& d : vars) names.push_back(d["name"]);
+  const std::string objective = "objective:" + s.summary["objective"]["metric"].get<std::string>();
+  const int obj = s.Col(objective);
+  auto plot_pair = [&](const std::string& xn, const std::string& yn, bool y_is_objective) {
+    const int xc = s.Col(xn), yc = s.Col(y_is_objective ? objective : yn);
+    const std::string y_label = y_is_objective ? Label(objective) : Label(yn);
+    SvgPlot plot("Design space: " + y_label + " against " + Label(xn), Label(xn), y_label);
+    Points feasible, infeasible, failed;
+    std::vector<double> value;  // the objective of each feasible design, for its colour
+    for (const auto& row : s.history.rows) {
+      if (row[probe].get<int>() != 0) continue;
+      const std::pair<double, double> pt{s.Value(row, xc), s.Value(row, yc)};
+      if (row[status] != "ok") {
+        if (!y_is_objective) failed.push_back(pt);
+      } else if (row[feas].get<int>() != 0) {
+        feasible.push_back(pt);
+        value.push_back(s.Value(row, obj));
+      } else {
+        infeasible.push_back(pt);
+      }
+    }
+    plot.Add("infeasible", Thin(infeasible, kMaxCloudPoints), {Marker::kCircle, kInfeasible, 2.2, 0, false, 0.6});
+    if (y_is_objective) {
+      plot.Add("feasible", Thin(feasible, kMaxCloudPoints), {Marker::kDot, kFeasible, 2.2, 0, false, 0.75});
+    } else {
+      // Thinned together: every k-th point and its value.
+      const std::size_t step = std::max<std::size_t>(1, (feasible.size() + kMaxCloudPoints - 1) / kMaxCloudPoints);
+      Points drawn;
+      std::vector<double> drawn_value;
+      for (std::size_t k = 0; k < feasible.size(); k += step) drawn.push_back(feasible[k]), drawn_value.push_back(value[k]);
+      plot.AddColoured("feasible, coloured by the objective", drawn, drawn_value, {Marker::kDot, kFeasible, 2.4, 0, false, 0.85},
+                       Label(objective));
+    }
+    if (!failed.empty()) plot.Add("evaluation failed", failed, {Marker::kCross, kFailed, 3, 0, false, 0.9});
+    for (const json& p : s.summary["points"]) {
+      const bool ref = p.value("reference", false);
+      const double x = p["design"].value(xn, NAN);
+      const double y = y_is_objective ? p.value("objective", NAN) : p["design"].value(yn, NAN);
+      const int k = RunOfPoint(s, p);
+      const std::string colour = ref ? kReference : k >= 0 ? RunColour(static_cast<std::size_t>(k)) : kOptimum;
+      plot.Add(p["label"], {{x, y}}, {ref ? Marker::kDiamond : Marker::kStar, colour, ref ? 7.0 : 9.0});
+    }
+    // The bounds, and 3 % beyond them so that an optimum on a bound stays visible.
+    for (const json& d : vars) {
+      const double lo = d["lower"], hi = d["upper"], pad = 0.03 * (hi - lo);
+      if (d["name"] == xn) plot.XRange(lo - pad, hi + pad);
+      if (!y_is_objective && d["name"] == yn) plot.YRange(lo - pad, hi + pad);
+    }
+    h.Figure(plot, y_is_objective ? "The objective at every evaluated design; stars: each run's best (in its "
+                                    "history's colour), diamond: the reference."
+                                  : "Every evaluated design (probes left out): the feasible ones, coloured by their "
+                                    "objective, show the feasible region; stars: each run's best (in its history's "
+                                    "colour), diamond: the reference (the paper's choice).");
+  };
+  if (names.size() == 1) {
+    plot_pair(names[0], "", true);
+    return;
+  }
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    for (std::size_t j = i + 1; j < names.size(); ++j) plot_pair(names[i], names[j], false);
+  }
+}
+
+// The first two objectives: every feasible evaluation, the infeasible ones, the front.
+void ParetoPlot(Html& h, const StudyResults& s) {
+  if (!s.summary.contains("pareto")) return;
+  const json& p = s.summary["pareto"];
+  if (p["objectives"].size() < 2) return;
+  const std::string a = p["objectives"][0]["metric"], b = p["objectives"][1]["metric"];
+  const int ca = s.Col(a), cb = s.Col(b), feas = s.Col("feasible"), status = s.Col("status");
+  SvgPlot plot("Pareto front", WithUnit(a) + " (" + p["objectives"][0]["sense"].get<std::string>() + ")",
+               WithUnit(b) + " (" + p["objectives"][1]["sense"].get<std::string>() + ")");
+  Points feasible, infeasible;
+  for (const auto& row : s.history.rows) {
+    if (row[status] != "ok") continue;
+    (row[feas].get<int>() != 0 ? feasible : infeasible).push_back({s.Value(row, ca), s.Value(row, cb)});
+  }
+  Points front;
+  for (const json& m : p["front"]) front.push_back({m["objectives"][a], m["objectives"][b]});
+  plot.Add("infeasible", Thin(infeasible, kMaxCloudPoints), {Marker::kCross, kInfeasible, 2, 0, false, 0.5});
+  plot.Add("feasible, dominated", Thin(feasible, kMaxCloudPoints), {Marker::kDot, "#9ecae1", 2, 0, false, 0.7});
+  plot.Add("Pareto front (" + std::to_string(front.size()) + " designs)", front, {Marker::kDot, kFailed, 2.6, 1.2});
+  for (const json& pt : s.summary["points"]) {
+    if (!pt.value("reference", false) || !pt.contains("metrics")) continue;
+    plot.Add(pt["label"], {{pt["metrics"].value(a, NAN), pt["metrics"].value(b, NAN)}},
+             {Marker::kDiamond, kReference, 7});
+  }
+  h.Figure(plot, "Every evaluation in the space of the first two objectives: the front (non-dominated feasible "
+                 "designs) joined, dominated feasible designs light, infeasible ones as crosses.");
+}
+
+void Analyses(Html& h, const StudyResults& s) {
+  if (!s.summary.contains("analyses")) return;
+  h.Tag("h3", "Analyses");
+  // The entries of one analysis (one per design it ran at), in order.
+  std::vector<std::pair<std::string, std::vector<const json*>>> groups;
+  for (const json& a : s.summary["analyses"]) {
+    const std::string name = a.value("name", a["kind"].get<std::string>());
+    if (groups.empty() || groups.back().first != name) groups.push_back({name, {}});
+    groups.back().second.push_back(&a);
+  }
+  for (const auto& [name, entries] : groups) {
+    const std::string kind = (*entries.front())["kind"];
+    std::vector<const json*> done;
+    for (const json* a : entries) {
+      h.Tag("h4", name + " at " + (*a)["at"].get<std::string>());
+      if (const AnalysisSpec* spec = FindAnalysis(kind)) h.Tag("p", spec->description, "class=\"note\"");
+      if (a->contains("error")) {
+        h.Tag("p", "failed: " + (*a)["error"].get<std::string>(), "class=\"error\"");
+        continue;
+      }
+      std::vector<std::vector<std::string>> rows;
+      const json& values = (*a)["values"];  // standard errors go with their estimates
+      for (const auto& [k, v] : values.items()) {
+        if (!IsStandardError(k, values)) rows.push_back({WithUnit(k), MetricCell(values, k)});
+      }
+      if (!rows.empty()) h.Table(rows, "kv");
+      if (kind == "cable_robot.workspace") {
+        done.push_back(a);
+        continue;
+      }
+      for (const json& f : (*a)["files"]) AnalysisPlots(h, s.dir, f, kind);
+    }
+    if (!done.empty()) CableWorkspacePlots(h, s, done);
+  }
+}
+
+
+}  // namespace rehabopt::report
