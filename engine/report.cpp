@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <random>
 #include <set>
 #include <sstream>
 
@@ -10,64 +11,98 @@
 #include "engine/report_parts.hpp"
 #include "engine/report_plots.hpp"
 #include "engine/run.hpp"
+#include "solvers/registry.hpp"
 
 namespace rehabopt {
 namespace {
 using namespace report;
 
-// Design variables that do not move the objective over the evaluations of a study (as the
-// handle length does not move the exoskeleton's coverage): the evaluations sorted by the
-// variable and cut into five equal bins; when the bins' mean objectives differ by less
-// than two Monte-Carlo standard errors (or not at all, for a deterministic objective), the
-// variable has no measurable main effect, and the report says so.
-void NoEffectWarnings(Html& h, const StudyResults& s) {
-  const int probe = s.Col("finite_difference_probe"), status = s.Col("status");
-  const std::string metric = s.summary["objective"]["metric"];
-  const int obj = s.Col("objective:" + metric);
-  if (obj < 0 || probe < 0 || status < 0) return;
-  json columns = json::object();
-  for (const auto& c : s.history.columns) columns[c] = true;
-  const std::string se_key = StandardErrorKey(metric, columns);
-  const int se = se_key.empty() ? -1 : s.Col(se_key);
-  for (const json& d : s.summary["design_variables"]) {
-    const std::string name = d["name"];
-    const int x = s.Col(name);
-    std::vector<std::pair<double, double>> xf;
-    std::vector<double> errors;
-    for (const auto& row : s.history.rows) {
-      if (row[probe].get<int>() != 0 || row[status] != "ok") continue;
-      const double xv = s.Value(row, x), fv = s.Value(row, obj);
-      if (!std::isfinite(xv) || !std::isfinite(fv)) continue;
-      xf.push_back({xv, fv});
-      if (se >= 0 && std::isfinite(s.Value(row, se))) errors.push_back(s.Value(row, se));
-    }
-    constexpr std::size_t kBins = 5;
-    if (xf.size() < 4 * kBins) continue;
-    std::sort(xf.begin(), xf.end());
-    if (!(xf.back().first > xf.front().first)) continue;  // never varied: nothing to say
-    double lo = INFINITY, hi = -INFINITY, scale = 0;
-    for (std::size_t b = 0; b < kBins; ++b) {
-      const std::size_t first = b * xf.size() / kBins, last = (b + 1) * xf.size() / kBins;
+// Design variables that do not move the objective (as the handle length does not move the
+// exoskeleton's coverage), tested on each sampling run (grid, LHS, Sobol, points: designs
+// spread independently of the objective; an optimiser's path would confound a variable
+// with the others that change along it). The evaluations, ranked by the variable, are cut
+// into five equal bins (equal values kept together); the spread of the bins' mean
+// objectives (their between-bin sum of squares) is compared with that of 199 random
+// groupings of the same values (a permutation test of the variable's main effect, with a
+// fixed seed). When the variable's grouping is not among the top 5 %, it has no measurable
+// effect, and the report says so. The p-value of that test, NaN when it cannot be made
+// (too few evaluations, a variable that never changed).
+double MainEffectPValue(std::vector<std::pair<double, double>> xf) {
+  constexpr std::size_t kBins = 5, kMaxValues = 20000;
+  constexpr int kPermutations = 199;
+  if (xf.size() < 4 * kBins) return NAN;
+  if (xf.size() > kMaxValues) {  // every k-th: the test's cost stays bounded
+    std::vector<std::pair<double, double>> kept;
+    for (std::size_t k = 0; k < xf.size(); k += xf.size() / kMaxValues + 1) kept.push_back(xf[k]);
+    xf = std::move(kept);
+  }
+  std::stable_sort(xf.begin(), xf.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  if (!(xf.back().first > xf.front().first)) return NAN;  // never varied: nothing to say
+  std::vector<double> f;
+  for (const auto& [x, v] : xf) f.push_back(v);
+  // Bin ends at every fifth of the ranks, moved to the end of a run of equal values: equal
+  // designs share a bin (a grid's three values of a variable make three bins).
+  std::vector<std::size_t> ends;
+  for (std::size_t b = 1; b <= kBins; ++b) {
+    std::size_t end = b * xf.size() / kBins;
+    while (end < xf.size() && end > 0 && xf[end].first == xf[end - 1].first) ++end;
+    if (ends.empty() || end > ends.back()) ends.push_back(end);
+  }
+  if (ends.size() < 2) return NAN;
+  double mean = 0;
+  for (const double v : f) mean += v;
+  mean /= static_cast<double>(f.size());
+  auto spread = [&](const std::vector<double>& values) {  // the between-bin sum of squares
+    double ss = 0;
+    std::size_t first = 0;
+    for (const std::size_t last : ends) {
       double sum = 0;
-      for (std::size_t k = first; k < last; ++k) sum += xf[k].second, scale = std::max(scale, std::abs(xf[k].second));
-      const double mean = sum / static_cast<double>(last - first);
-      lo = std::min(lo, mean), hi = std::max(hi, mean);
+      for (std::size_t k = first; k < last; ++k) sum += values[k];
+      const double m = sum / static_cast<double>(last - first);
+      ss += static_cast<double>(last - first) * (m - mean) * (m - mean);
+      first = last;
     }
-    double noise = 0;
-    if (!errors.empty()) {
-      std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
-      noise = errors[errors.size() / 2];
+    return ss;
+  };
+  const double actual = spread(f);
+  std::mt19937 rng(1);
+  int as_large = 0;
+  for (int k = 0; k < kPermutations; ++k) {
+    std::shuffle(f.begin(), f.end(), rng);
+    as_large += spread(f) >= actual ? 1 : 0;
+  }
+  return (as_large + 1.0) / (kPermutations + 1.0);
+}
+
+void NoEffectWarnings(Html& h, const StudyResults& s) {
+  const int probe = s.Col("finite_difference_probe"), status = s.Col("status"), run = s.Col("run");
+  const int obj = s.Col("objective:" + s.summary["objective"]["metric"].get<std::string>());
+  if (obj < 0 || probe < 0 || status < 0 || run < 0) return;
+  const bool constrained = !s.summary["constraints"].empty();
+  for (std::size_t r = 0; r < s.summary["runs"].size(); ++r) {
+    const std::string backend = s.summary["runs"][r]["backend"];
+    if (!IsSamplingBackend(backend)) continue;
+    for (const json& d : s.summary["design_variables"]) {
+      const std::string name = d["name"];
+      const int x = s.Col(name);
+      std::vector<std::pair<double, double>> xf;
+      for (const auto& row : s.history.rows) {
+        if (row[run].get<std::size_t>() != r || row[probe].get<int>() != 0 || row[status] != "ok") continue;
+        const double xv = s.Value(row, x), fv = s.Value(row, obj);
+        if (std::isfinite(xv) && std::isfinite(fv)) xf.push_back({xv, fv});
+      }
+      const std::size_t n = xf.size();
+      const double p = MainEffectPValue(std::move(xf));
+      if (!(p > 0.05)) continue;
+      h.Tag("p",
+            "Warning: " + name + " has no measurable effect on the objective over the " + std::to_string(n) +
+                " evaluations of run " + std::to_string(r + 1) + " (" + backend + "): ranked by " + name +
+                " into up to five bins, the objective spreads no more than in random groupings (permutation test, p = " +
+                CellText(p) + ")." +
+                (constrained ? " It can matter through the constraints only."
+                             : " Optimising over it finds nothing: fix it, or choose an objective it moves."),
+            "class=\"warning\"");
     }
-    const double threshold = errors.empty() ? 1e-9 * scale : 2 * noise;
-    if (hi - lo > threshold) continue;
-    h.Tag("p",
-          "Warning: " + name + " has no measurable effect on the objective over this study's " + std::to_string(xf.size()) +
-              " evaluations: sorted by " + name + " into five equal bins, their mean objectives differ by " +
-              CellText(hi - lo) +
-              (errors.empty() ? std::string(" (the objective is deterministic)")
-                              : ", less than two Monte-Carlo standard errors (" + CellText(noise) + " each)") +
-              ". Optimising over it finds nothing; fix it, or choose an objective it moves.",
-          "class=\"warning\"");
   }
 }
 

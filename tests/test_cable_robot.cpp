@@ -9,6 +9,7 @@
 #include <thread>
 #include <vector>
 
+#include "evaluators/boundary_contour.hpp"
 #include "evaluators/cable_robot/workspace_tests.hpp"
 #include "problems/cable_robot/four_cable_lanes.hpp"
 #include "problems/cable_robot/paper_test_region.hpp"
@@ -286,6 +287,38 @@ TEST(CableRobot, PaperTestRegionIsExactlyWhereThePoseTestsPass) {
       EXPECT_GT(checked, 19990);
     }
   }
+}
+
+// The contour of a region's test: on an annulus (a hole, so two boundaries, and saddle
+// cells on its rim) every segment end lies on one of the two circles to within the
+// bisection's resolution, and the total length is the two circumferences to within the
+// chords' shortfall (< 0.1 % for cells of 1/40 of the box).
+TEST(BoundaryContour, AnAnnulusHasBothCirclesAsItsBoundary) {
+  const double inner = 0.35, outer = 0.8;
+  const auto ring = [&](const Eigen::Vector2d& p) { return p.norm() >= inner && p.norm() <= outer; };
+  const std::vector<Segment> segments = rehabopt::BoundaryContour({-1, -1}, {1, 1}, 81, ring, 16);
+  double length = 0;
+  for (const Segment& s : segments) {
+    for (const Eigen::Vector2d& p : {s.a, s.b}) {
+      const double r = p.norm();
+      EXPECT_LT(std::min(std::abs(r - inner), std::abs(r - outer)), 2.0 / 80 / (1 << 15)) << p.transpose();
+    }
+    length += (s.b - s.a).norm();
+  }
+  const double circumferences = 2 * std::numbers::pi * (inner + outer);
+  EXPECT_LT(length, circumferences);
+  EXPECT_GT(length, 0.999 * circumferences);
+  // A region cut by the box ends at the box: a half-plane gives one straight line across.
+  const std::vector<Segment> half = rehabopt::BoundaryContour({-1, -1}, {1, 1}, 11, [](const Eigen::Vector2d& p) {
+    return p.x() < 0.3;
+  });
+  double across = 0;
+  for (const Segment& s : half) {
+    EXPECT_NEAR(s.a.x(), 0.3, 1e-3);
+    EXPECT_NEAR(s.b.x(), 0.3, 1e-3);
+    across += (s.b - s.a).norm();
+  }
+  EXPECT_NEAR(across, 2.0, 1e-9);
 }
 
 // The 8-points-at-once kernel gives the one-pose functions' verdicts exactly, on the paper's
