@@ -377,6 +377,7 @@ document.addEventListener('DOMContentLoaded', function () {
     if (box.width < 10 || box.height < 10 || plots[i].querySelectorAll('path, circle').length === 0) ++blank;
   }
   document.body.setAttribute('data-plots', String(plots.length));
+  document.body.setAttribute('data-height', String(Math.ceil(document.documentElement.scrollHeight)));
   document.body.setAttribute('data-rendered', blank === 0 && document.body.innerText.length > 200 ? 'ok' : 'blank: ' + blank);
 });
 </script>

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Every shipped study run, reported and opened in headless Chromium (scripts/check_report.sh):
-# no blank page, no blank plot, no script error; no file outside the output directory changed. Also a report that compares several
-# studies, and the check itself failing on a blank page and on a script error.
+# no blank page, no blank plot, no script error, and a screenshot of the full page (its
+# height checked against the page's); no file outside the output directory changed. Also a
+# report that compares several studies, and the check itself failing on a blank page and on
+# a script error.
 # Usage: reports_in_browser.sh SOURCE_DIR CLI WORK_DIR
 set -euo pipefail
 src=$1
@@ -18,7 +20,7 @@ fail() {
 
 # Nothing outside the output directory may change during the runs: not the source tree
 # (build folders aside) and not the working folder.
-mkdir -p "$work/cwd"
+mkdir -p "$work/cwd" "$work/shots"
 cd "$work/cwd"
 marker=$work/started
 touch "$marker"
@@ -32,7 +34,7 @@ for study in "$src"/studies/*.toml; do
     # The batch's own report puts the sweep's studies side by side.
     batch_report=$(find "$work/results/batch" -name report.html | head -1)
     [[ -n $batch_report ]] || fail "$name: the batch wrote no report.html"
-    "$check" "$batch_report" || fail "$name: the batch report did not render"
+    "$check" "$batch_report" "$work/shots/$name-batch.png" || fail "$name: the batch report did not render"
     grep -q 'Optimal geometries compared with the published ones' "$batch_report" || fail "$name: no comparison in the batch report"
   else
     "$cli" run "$study" --output-dir "$work/results" --progress off >"$work/$name.out" 2>"$work/$name.err" ||
@@ -41,7 +43,7 @@ for study in "$src"/studies/*.toml; do
   fi
   for dir in $dirs; do
     [[ -f $dir/report.html ]] || fail "$name: the run wrote no report.html in $dir"
-    "$check" "$dir/report.html" || fail "$name: report did not render"
+    "$check" "$dir/report.html" "$work/shots/$(basename "$(dirname "$dir")")-$(basename "$dir").png" || fail "$name: report did not render"
   done
 done
 
