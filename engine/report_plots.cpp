@@ -190,6 +190,14 @@ void CableWorkspacePlots(Html& h, const StudyResults& s, const std::vector<const
   }
 }
 
+// The record's column of the objective's Monte-Carlo standard error, or -1.
+int ObjectiveErrorColumn(const StudyResults& s) {
+  json columns = json::object();
+  for (const auto& c : s.history.columns) columns[c] = true;
+  const std::string key = StandardErrorKey(s.summary["objective"]["metric"], columns);
+  return key.empty() ? -1 : s.Col(key);
+}
+
 }  // namespace
 
 // Objective by evaluation, one panel per run on its own axes (a 30-evaluation Ipopt run is
@@ -201,10 +209,12 @@ void HistoryPlots(Html& h, const StudyResults& s) {
   const int obj = s.Col(objective);
   if (run < 0 || obj < 0 || s.history.rows.empty()) return;
   const bool maximize = s.summary["objective"]["sense"] == "maximize";
+  const int se = ObjectiveErrorColumn(s);
   struct Run {
     std::string backend;
     Points feasible, infeasible, best_so_far;
-    double best = NAN, last = NAN;
+    std::vector<double> best_error;  // of each corner of best_so_far
+    double best = NAN, last = NAN, error = NAN;
   };
   std::map<std::int64_t, Run> runs;
   for (const auto& row : s.history.rows) {
@@ -218,13 +228,15 @@ void HistoryPlots(Html& h, const StudyResults& s) {
     r.last = x;
     if (f && (std::isnan(r.best) || (maximize ? y > r.best : y < r.best))) {
       // The best so far as a step line: its corners only.
-      if (!std::isnan(r.best)) r.best_so_far.push_back({x, r.best});
+      if (!std::isnan(r.best)) r.best_so_far.push_back({x, r.best}), r.best_error.push_back(r.error);
       r.best = y;
+      r.error = s.Value(row, se);
       r.best_so_far.push_back({x, y});
+      r.best_error.push_back(r.error);
     }
   }
   for (auto& [k, r] : runs) {
-    if (!std::isnan(r.best)) r.best_so_far.push_back({r.last, r.best});
+    if (!std::isnan(r.best)) r.best_so_far.push_back({r.last, r.best}), r.best_error.push_back(r.error);
     const std::string colour = RunColour(static_cast<std::size_t>(k));
     const std::size_t n = r.feasible.size() + r.infeasible.size();
     SvgPlot plot("Run " + std::to_string(k + 1) + ": " + r.backend, "evaluation", Label(objective), 440, 300);
@@ -233,6 +245,15 @@ void HistoryPlots(Html& h, const StudyResults& s) {
       plot.Add("infeasible", Thin(r.infeasible, kMaxCloudPoints), {Marker::kCircle, kInfeasible, 2.2, 0, false, 0.5});
     }
     plot.Add("best feasible so far", r.best_so_far, {Marker::kNone, colour, 1, 1.6});
+    if (se >= 0) {  // a Monte-Carlo objective: the band of one standard error around the best
+      Points lower, upper;
+      for (std::size_t i = 0; i < r.best_so_far.size(); ++i) {
+        const auto [x, y] = r.best_so_far[i];
+        lower.push_back({x, y - r.best_error[i]}), upper.push_back({x, y + r.best_error[i]});
+      }
+      plot.Add("± one standard error", lower, {Marker::kNone, colour, 1, 0.8, false, 0.5});
+      plot.Add("", upper, {Marker::kNone, colour, 1, 0.8, false, 0.5});
+    }
     h.Figure(plot, std::to_string(n) + " evaluations" +
                        (s.history.stride > 1 ? " (every " + std::to_string(s.history.stride) + "th of the record drawn)"
                                              : std::string()) +
@@ -250,13 +271,13 @@ void DesignMaps(Html& h, const StudyResults& s) {
   std::vector<std::string> names;
   for (const json& d : vars) names.push_back(d["name"]);
   const std::string objective = "objective:" + s.summary["objective"]["metric"].get<std::string>();
-  const int obj = s.Col(objective);
+  const int obj = s.Col(objective), se = ObjectiveErrorColumn(s);
   auto plot_pair = [&](const std::string& xn, const std::string& yn, bool y_is_objective) {
     const int xc = s.Col(xn), yc = s.Col(y_is_objective ? objective : yn);
     const std::string y_label = y_is_objective ? Label(objective) : Label(yn);
     SvgPlot plot("Design space: " + y_label + " against " + Label(xn), Label(xn), y_label);
     Points feasible, infeasible, failed;
-    std::vector<double> value;  // the objective of each feasible design, for its colour
+    std::vector<double> value, errors;  // the objective of each feasible design and its standard error
     for (const auto& row : s.history.rows) {
       if (row[probe].get<int>() != 0) continue;
       const std::pair<double, double> pt{s.Value(row, xc), s.Value(row, yc)};
@@ -265,13 +286,20 @@ void DesignMaps(Html& h, const StudyResults& s) {
       } else if (row[feas].get<int>() != 0) {
         feasible.push_back(pt);
         value.push_back(s.Value(row, obj));
+        errors.push_back(s.Value(row, se));
       } else {
         infeasible.push_back(pt);
       }
     }
     plot.Add("infeasible", Thin(infeasible, kMaxCloudPoints), {Marker::kCircle, kInfeasible, 2.2, 0, false, 0.6});
     if (y_is_objective) {
-      plot.Add("feasible", Thin(feasible, kMaxCloudPoints), {Marker::kDot, kFeasible, 2.2, 0, false, 0.75});
+      // With a Monte-Carlo objective each design gets its error bar (one standard error).
+      const std::size_t step = std::max<std::size_t>(1, (feasible.size() + kMaxCloudPoints - 1) / kMaxCloudPoints);
+      Points drawn;
+      std::vector<double> bars;
+      for (std::size_t k = 0; k < feasible.size(); k += step) drawn.push_back(feasible[k]), bars.push_back(errors[k]);
+      plot.AddWithErrors(se >= 0 ? "feasible (± one standard error)" : "feasible", drawn, bars,
+                         {Marker::kDot, kFeasible, 2.2, 0, false, 0.75});
     } else {
       // Thinned together: every k-th point and its value.
       const std::size_t step = std::max<std::size_t>(1, (feasible.size() + kMaxCloudPoints - 1) / kMaxCloudPoints);

@@ -154,6 +154,8 @@ TEST_F(Report, ASweepIsShownAgainstItsValueAndAResumeKeepsIt) {
   // One point of the sweep on its own, then resumed: the swept value stays in its summary.
   const fs::path point = RunInto(Study("cable_attachment_sweep.toml"), "point", "--sweep-point 1");
   EXPECT_EQ(json::parse(Slurp(point / "summary.json"))["study"]["sweep"]["b_mm"], 800.0);
+  // Its objective is a Monte-Carlo estimate: the best so far has its standard-error band.
+  EXPECT_NE(Figure(Slurp(point / "report.html"), "Run 1: grid").find("± one standard error"), std::string::npos);
   ASSERT_EQ(Exit("run --resume " + point.string() + " --progress off"), 0) << LastErr();
   EXPECT_EQ(json::parse(Slurp(point / "summary.json"))["study"]["sweep"]["b_mm"], 800.0);
 }
