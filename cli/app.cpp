@@ -2,6 +2,7 @@
 
 #include "engine/version.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <limits>
 
@@ -33,6 +34,31 @@ std::optional<std::uint64_t> ParseSeed(const std::string& text) {
     return std::nullopt;
   }
   return v;
+}
+
+std::string NearestSubcommand(const CommandLine& cl, const std::string& word) {
+  // Levenshtein distance, one row at a time.
+  auto distance = [](const std::string& a, const std::string& b) {
+    std::vector<std::size_t> row(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+      std::size_t diagonal = row[0];
+      row[0] = i;
+      for (std::size_t j = 1; j <= b.size(); ++j) {
+        const std::size_t above = row[j];
+        row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+        diagonal = above;
+      }
+    }
+    return row[b.size()];
+  };
+  std::string best;
+  std::size_t best_distance = word.size() / 2 + 1;
+  for (const CLI::App* sub : cl.app.get_subcommands([](const CLI::App*) { return true; })) {
+    const std::size_t d = distance(word, sub->get_name());
+    if (d < best_distance) best = sub->get_name(), best_distance = d;
+  }
+  return best;
 }
 
 const std::vector<ExitCodeText>& ExitCodeTexts() {
@@ -76,8 +102,10 @@ CommandLine::CommandLine() {
       ->check(CLI::IsMember({"table", "json"}))
       ->capture_default_str();
 
-  check = app.add_subcommand("check", "Validate a study file without running it");
-  check->add_option("STUDY", check_path, "Study file (TOML)")->required();
+  check = app.add_subcommand("check", "Validate study files without running them: every error of each file at once");
+  check->add_option("STUDY", check_paths, "Study files (TOML)")->required();
+  check->add_flag("--resolved", check_resolved,
+                  "Print each study as it would run (study.resolved.toml: every default filled in)");
 
   list = app.add_subcommand("list", "List the problems, evaluators and solver back-ends of this build");
 

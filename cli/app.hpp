@@ -32,7 +32,8 @@ struct CommandLine {
   std::string output_dir = "results", format = "table";
   std::string seed_text;  // checked by the seed validator, read by ParseSeed
   // check
-  std::string check_path;
+  std::vector<std::string> check_paths;
+  bool check_resolved = false;
   // batch
   BatchOptions batch_options;
   std::string batch_resume;
@@ -52,6 +53,10 @@ struct CommandLine {
 // A seed is a whole number in [0, 2^63 - 1] (the record keeps it as a signed 64-bit integer),
 // written in decimal digits only; nullopt otherwise.
 std::optional<std::uint64_t> ParseSeed(const std::string& text);
+
+// For a first argument that is not a subcommand: the nearest subcommand's name (fewest
+// letters to add, drop or change, at most half the word), or "".
+std::string NearestSubcommand(const CommandLine& cl, const std::string& word);
 
 // The exit codes as the help, the man page and the README state them.
 struct ExitCodeText {

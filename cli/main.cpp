@@ -78,6 +78,30 @@ void List() {
     std::cout << '\n';
   }
 }
+// `rehabopt check FILE...`: each file's errors, all at once; the exit code is the most
+// serious of the files' (2 over 3 over 0).
+int Check(const std::vector<std::string>& files, bool resolved) {
+  int code = kExitOk;
+  for (const std::string& file : files) {
+    try {
+      const std::vector<Study> studies = LoadStudies(file);
+      if (resolved) {
+        for (const Study& s : studies) std::cout << "# " << file << ": study " << s.name << "\n" << ResolvedText(s.resolved) << "\n\n";
+        continue;
+      }
+      const Study& s = studies.front();
+      std::cout << file << ": ok (" << s.problem->kind << ", " << s.design.size() << " design variables, "
+                << s.constraints.size() << " constraints, " << s.solvers.size() << " solver runs";
+      if (studies.size() > 1) std::cout << "; a sweep of " << studies.size() << " studies";
+      std::cout << ")\n";
+    } catch (const StudyError& e) {
+      const int c = ReportStudyError(e);
+      code = code == kExitBadInput || c == kExitBadInput ? kExitBadInput : std::max(code, c);
+    }
+  }
+  return code;
+}
+
 // The first Ctrl-C (or SIGTERM) asks the solvers to stop after their current evaluations,
 // so that everything is recorded; a second one ends the process at once.
 extern "C" void OnInterrupt(int) {
@@ -125,6 +149,14 @@ int main(int argc, char** argv) {
   signal(SIGXFSZ, SIG_IGN);
   CommandLine cl;
   CLI::App& app = cl.app;
+  const std::string first = argc > 1 ? argv[1] : "";
+  if (!first.empty() && first[0] != '-' &&
+      app.get_subcommands([&](const CLI::App* sub) { return sub->get_name() == first; }).empty()) {
+    const std::string nearest = NearestSubcommand(cl, first);
+    std::cerr << "error: unknown command '" << argv[1] << "'"
+              << (nearest.empty() ? "" : "; did you mean '" + nearest + "'?") << "\n(rehabopt --help lists them)\n";
+    return kExitBadInput;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -137,15 +169,7 @@ int main(int argc, char** argv) {
       List();
       return kExitOk;
     }
-    if (cl.check->parsed()) {
-      const std::vector<Study> studies = LoadStudies(cl.check_path);
-      const Study& s = studies.front();
-      std::cout << cl.check_path << ": ok (" << s.problem->kind << ", " << s.design.size() << " design variables, "
-                << s.constraints.size() << " constraints, " << s.solvers.size() << " solver runs";
-      if (studies.size() > 1) std::cout << "; a sweep of " << studies.size() << " studies";
-      std::cout << ")\n";
-      return kExitOk;
-    }
+    if (cl.check->parsed()) return Check(cl.check_paths, cl.check_resolved);
     if (cl.batch->parsed()) {
       if (cl.batch_resume.empty() == cl.batch_studies.empty()) {
         throw CLI::ValidationError("batch", "give study files, or --resume BATCH_DIR (not both)");

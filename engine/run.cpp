@@ -482,7 +482,7 @@ StudyOutcome RunInFolder(Study& study, const RunOptions& options, const std::fil
     std::ostringstream os;
     os << "# Resolved by rehabopt " << kVersion << " from " << study.file
        << ": every default filled in; [run] says where and how it ran.\n"
-       << study.resolved << '\n';
+       << ResolvedText(study.resolved) << '\n';
     resolved_text = os.str();
     WriteAtomically(resolved_file, resolved_text);
   }

@@ -39,6 +39,13 @@ std::string Join(const std::vector<std::string>& items) {
   return s;
 }
 
+// 15 significant digits: what a double converted from SI and back can be trusted to.
+std::string Num15(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.15g", v);
+  return buf;
+}
+
 std::string Num(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.10g", v);
@@ -441,8 +448,11 @@ class StudyBuilder {
         design_failed_ = true;
         continue;
       }
-      if (resolved && k < resolved->size()) {
-        (*resolved)[k].as_table()->insert_or_assign("initial", v->initial / v->unit.to_si);
+      if (resolved && k < resolved->size() && !tables[k]->contains("initial")) {
+        // The midpoint, from the bounds as written (no SI round trip); a written initial stays.
+        const double lower = tables[k]->get("lower")->value<double>().value_or(0.0);
+        const double upper = tables[k]->get("upper")->value<double>().value_or(0.0);
+        (*resolved)[k].as_table()->insert_or_assign("initial", 0.5 * (lower + upper));
       }
       s_.design.push_back(*v);
     }
@@ -564,8 +574,11 @@ class StudyBuilder {
       if (where.count(ss.name) || !resolved) continue;
       const Unit u = DisplayUnit(ss.quantity);
       std::vector<double> shown;
-      for (double v : ss.default_value) shown.push_back(v / u.to_si);
-      if (shown.size() == 1 && ss.type != SettingType::kList) {
+      // A default from SI, in the display unit to 15 digits: -30 deg, not -29.999999999999996.
+      for (double v : ss.default_value) shown.push_back(std::stod(Num15(v / u.to_si)));
+      if (ss.type == SettingType::kWhole) {
+        resolved->insert_or_assign(WithUnit(ss.name, u), static_cast<std::int64_t>(shown[0]));
+      } else if (shown.size() == 1 && ss.type != SettingType::kList) {
         resolved->insert_or_assign(WithUnit(ss.name, u), shown[0]);
       } else {
         resolved->insert_or_assign(WithUnit(ss.name, u), ToArray(shown));
@@ -658,14 +671,17 @@ class StudyBuilder {
                                                             toml::table* resolved) {
     auto ev = Use(t, what, {"evaluator", "output", "sense"}, resolved);
     auto sense = r_.String(t, "sense", what, true);
-    if (sense && *sense != "minimize" && *sense != "maximize") {
-      r_.Error(t.get("sense")->source(), what + " sense must be \"minimize\" or \"maximize\", got \"" + *sense + "\"");
+    // Both spellings, as users write them.
+    const bool maximize = sense && (*sense == "maximize" || *sense == "maximise");
+    if (sense && !maximize && *sense != "minimize" && *sense != "minimise") {
+      r_.Error(t.get("sense")->source(), what + " sense must be \"minimize\" or \"maximize\" (or \"minimise\", "
+                                                "\"maximise\"), got \"" + *sense + "\"");
       return std::nullopt;
     }
     if (!ev || !sense) return std::nullopt;
     auto m = Output(*ev, t, what);
     if (!m) return std::nullopt;
-    return std::make_pair(*m, *sense == "maximize");
+    return std::make_pair(*m, maximize);
   }
 
   void ReadPareto(std::size_t num_objectives) {
@@ -1062,9 +1078,9 @@ class StudyBuilder {
       if (s_.reference) s_.dominance = s_.objectives;
       return;
     }
-    r_.CheckKeys(*t, "[comparison]", {"maximize", "minimize"});
+    r_.CheckKeys(*t, "[comparison]", {"maximize", "minimize", "maximise", "minimise"});
     if (!s_.reference) r_.Error(t->source(), "[comparison] compares designs with the [reference] design: add [reference]");
-    for (const char* key : {"maximize", "minimize"}) {
+    for (const char* key : {"maximize", "minimize", "maximise", "minimise"}) {
       const toml::node* n = t->get(key);
       if (!n) continue;
       const toml::array* a = n->as_array();
@@ -1078,7 +1094,7 @@ class StudyBuilder {
           continue;
         }
         if (auto m = MetricByLabel(std::string(*e.value<std::string_view>()), e.source())) {
-          s_.dominance.emplace_back(*m, std::string(key) == "maximize");
+          s_.dominance.emplace_back(*m, std::string(key).rfind("maxim", 0) == 0);
         }
       }
     }
@@ -1356,6 +1372,55 @@ std::vector<Study> ParseStudies(std::string_view text, const std::string& file_n
   }
   if (!issues.empty()) throw StudyError(issues, unavailable);
   return studies;
+}
+
+std::string ResolvedText(const toml::table& resolved) {
+  std::ostringstream rendered;
+  rendered << resolved;
+  const std::string text = rendered.str();
+  std::string out;
+  out.reserve(text.size());
+  char quote = 0;  // inside a string: the quote that ends it
+  for (std::size_t i = 0; i < text.size();) {
+    const char c = text[i];
+    if (quote) {
+      out += c;
+      if (c == '\\' && quote == '"' && i + 1 < text.size()) out += text[++i];
+      else if (c == quote) quote = 0;
+      ++i;
+      continue;
+    }
+    if (c == '"' || c == '\'') {
+      quote = c;
+      out += c;
+      ++i;
+      continue;
+    }
+    // A number that starts here (not inside a key or a word): its shortest round-trip form.
+    const bool starts = (std::isdigit(static_cast<unsigned char>(c)) || c == '-') &&
+                        (i == 0 || std::string_view(" =[,\t").find(text[i - 1]) != std::string_view::npos);
+    if (starts) {
+      std::size_t end = i + 1;
+      while (end < text.size() && std::string_view("0123456789.eE+-").find(text[end]) != std::string_view::npos) ++end;
+      const std::string token = text.substr(i, end - i);
+      double v = 0;
+      const auto r = std::from_chars(token.data(), token.data() + token.size(), v);
+      if (token.find_first_of(".eE") != std::string::npos && r.ec == std::errc() && r.ptr == token.data() + token.size()) {
+        char buf[32];
+        const auto w = std::to_chars(buf, buf + sizeof buf, v);
+        std::string shortest(buf, w.ptr);
+        if (shortest.find_first_of(".eEn") == std::string::npos) shortest += ".0";  // stays a float
+        out += shortest;
+      } else {
+        out += token;
+      }
+      i = end;
+      continue;
+    }
+    out += c;
+    ++i;
+  }
+  return out;
 }
 
 std::vector<Study> LoadStudies(const std::filesystem::path& path) {

@@ -242,6 +242,34 @@ TEST_F(Cli, CheckAndListAndHelp) {
   EXPECT_NE(version.out.find("rehabopt 0."), std::string::npos);
 }
 
+// `check` takes several files and reports each (a bad one does not hide the others' verdicts);
+// --resolved prints the study as it would run, which loads again as a study.
+TEST_F(Cli, CheckTakesSeveralFilesAndPrintsTheResolvedStudy) {
+  const std::string bad = Write("bad.toml", "[study]\nname = \"x\"\n[problem]\nkind = \"nope\"\n");
+  const Result r = Run("check " + Study("exo_gh_paper.toml") + " " + bad + " " + Study("cable_paper.toml"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("exo_gh_paper.toml: ok"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("cable_paper.toml: ok"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("bad.toml:4:"), std::string::npos) << r.err;
+  const Result resolved = Run("check --resolved " + Study("exo_gh_target.toml"));
+  ASSERT_EQ(resolved.exit_code, 0) << resolved.err;
+  EXPECT_NE(resolved.out.find("initial = 30.0"), std::string::npos) << resolved.out;
+  EXPECT_NE(resolved.out.find("xtol_rel = "), std::string::npos) << resolved.out;  // a default, filled in
+  EXPECT_EQ(Exit("check " + Write("again.toml", resolved.out)), 0) << LastErr();
+}
+
+TEST_F(Cli, AMistypedCommandNamesTheNearest) {
+  for (const auto& [typed, meant] : {std::pair{"rn", "run"}, {"chek", "check"}, {"bacth", "batch"}, {"lsit", "list"}}) {
+    const Result r = Run(std::string(typed) + " x.toml");
+    EXPECT_EQ(r.exit_code, 2) << typed;
+    EXPECT_NE(r.err.find(std::string("unknown command '") + typed + "'; did you mean '" + meant + "'?"), std::string::npos)
+        << r.err;
+  }
+  const Result far = Run("optimise x.toml");
+  EXPECT_EQ(far.exit_code, 2);
+  EXPECT_EQ(far.err.find("did you mean"), std::string::npos) << far.err;
+}
+
 TEST_F(Cli, BadInputExitsWith2AndWritesNothing) {
   const std::string bad = Write("bad.toml", "[study]\nname = \"x\"\n[problem\nkind = 1\n");
   const Result r = Run("run " + bad + " --output-dir " + results().string());

@@ -117,6 +117,65 @@ lower = 0.85
   EXPECT_EQ(s.constraints[1].upper, std::numeric_limits<double>::infinity());
 }
 
+// Users write British and American spellings alike.
+TEST(Study, SensesInEitherSpelling) {
+  EXPECT_TRUE(ParseStudy(Replace(kValid, "sense = \"maximize\"", "sense = \"maximise\""), "s.toml").maximize);
+  EXPECT_FALSE(ParseStudy(Replace(kValid, "sense = \"maximize\"", "sense = \"minimise\""), "s.toml").maximize);
+  EXPECT_FALSE(ParseStudy(Replace(kValid, "sense = \"maximize\"", "sense = \"minimize\""), "s.toml").maximize);
+}
+
+// Every shipped study, written as its resolved text and read again, is the same study:
+// the same parameters, design variables (bounds, initial points, grid steps), settings of
+// every evaluator and analysis, constraints and solver runs, exactly. The text keeps the
+// user's numbers as written (no SI round trip: initial = 30.0, not 29.999999999999996).
+TEST(Study, ResolvedStudiesReadBackToTheSameStudy) {
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(REHABOPT_SOURCE_DIR) + "/studies")) {
+    for (const Study& s : LoadStudies(entry.path())) {
+      const std::string text = ResolvedText(s.resolved);
+      EXPECT_FALSE(std::regex_search(text, std::regex("[0-9]\\.[0-9]{12,}"))) << s.name << ": a long number in\n" << text;
+      const Study again = ParseStudy(text, "resolved.toml");
+      EXPECT_EQ(again.name, s.name);
+      // Design-variable slots hold NaN until a design fills them: equal as NaN.
+      ASSERT_EQ(again.parameters.size(), s.parameters.size()) << s.name;
+      for (std::size_t k = 0; k < s.parameters.size(); ++k) {
+        if (!(std::isnan(s.parameters[k]) && std::isnan(again.parameters[k]))) {
+          EXPECT_EQ(again.parameters[k], s.parameters[k]) << s.name << " parameter " << k;
+        }
+      }
+      ASSERT_EQ(again.design.size(), s.design.size()) << s.name;
+      for (std::size_t k = 0; k < s.design.size(); ++k) {
+        EXPECT_EQ(again.design[k].name, s.design[k].name);
+        EXPECT_EQ(again.design[k].lower, s.design[k].lower) << s.name << " " << s.design[k].name;
+        EXPECT_EQ(again.design[k].upper, s.design[k].upper) << s.name << " " << s.design[k].name;
+        EXPECT_EQ(again.design[k].initial, s.design[k].initial) << s.name << " " << s.design[k].name;
+        EXPECT_EQ(again.design[k].grid_step, s.design[k].grid_step) << s.name << " " << s.design[k].name;
+      }
+      ASSERT_EQ(again.evaluators.size(), s.evaluators.size()) << s.name;
+      for (std::size_t k = 0; k < s.evaluators.size(); ++k) {
+        EXPECT_EQ(again.evaluators[k].settings, s.evaluators[k].settings) << s.name << " " << s.evaluators[k].spec->name;
+      }
+      ASSERT_EQ(again.analyses.size(), s.analyses.size()) << s.name;
+      for (std::size_t k = 0; k < s.analyses.size(); ++k) {
+        EXPECT_EQ(again.analyses[k].settings, s.analyses[k].settings) << s.name << " " << s.analyses[k].spec->name;
+      }
+      ASSERT_EQ(again.constraints.size(), s.constraints.size()) << s.name;
+      for (std::size_t k = 0; k < s.constraints.size(); ++k) {
+        EXPECT_EQ(again.constraints[k].lower, s.constraints[k].lower) << s.name;
+        EXPECT_EQ(again.constraints[k].upper, s.constraints[k].upper) << s.name;
+      }
+      ASSERT_EQ(again.solvers.size(), s.solvers.size()) << s.name;
+      for (std::size_t k = 0; k < s.solvers.size(); ++k) {
+        EXPECT_EQ(again.solvers[k].backend, s.solvers[k].backend) << s.name;
+        EXPECT_EQ(again.solvers[k].options.max_evaluations, s.solvers[k].options.max_evaluations) << s.name;
+        EXPECT_EQ(again.solvers[k].options.xtol_rel, s.solvers[k].options.xtol_rel) << s.name;
+      }
+      EXPECT_EQ(ResolvedText(again.resolved), text) << s.name;  // and writes the same text again
+    }
+  }
+  const Study target = LoadStudy(std::string(REHABOPT_SOURCE_DIR) + "/studies/exo_gh_target.toml");
+  EXPECT_NE(ResolvedText(target.resolved).find("initial = 30.0\n"), std::string::npos);
+}
+
 TEST(Study, MalformedToml) {
   ExpectError(Replace(kValid, "upper = 90.0\ninitial", "upper = = 90.0\ninitial"), 10, {"malformed TOML"});
 }
@@ -162,7 +221,7 @@ TEST(Study, BadNumbers) {
   ExpectError(Replace(kValid, "upper = 90.0\ninitial", "upper = 400.0\ninitial"), 10,
               {"outside the range of alpha", "[-180, 180]"});
   ExpectError(Replace(kValid, "lower = 135.0", "lower = 155.0"), 27, {"lower = 155 > upper = 150"});
-  ExpectError(Replace(kValid, "sense = \"maximize\"", "sense = \"maximise\""), 22, {"\"minimize\" or \"maximize\""});
+  ExpectError(Replace(kValid, "sense = \"maximize\"", "sense = \"largest\""), 22, {"\"minimize\" or \"maximize\""});
   ExpectError(Replace(kValid, "output = \"min_abs_det\"", "output = \"min_abs_det\"\nflexion_deg = [100.0, 10.0]"), 22,
               {"flexion must be [lower, upper] with lower <= upper"});
   ExpectError(Replace(kValid, "output = \"min_abs_det\"", "output = \"min_abs_det\"\nflexion_deg = [1.0]"), 22,
