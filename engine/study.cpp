@@ -929,6 +929,22 @@ class StudyBuilder {
     }
   }
 
+  // The problem's shape as the file states it: each [[constraint]] table an equality when
+  // its lower and upper are the same number, an inequality otherwise.
+  ProblemShape ShapeFromFile() const {
+    ProblemShape shape;
+    if (const toml::array* constraints = root_.get_as<toml::array>("constraint")) {
+      for (const toml::node& c : *constraints) {
+        const toml::table* t = c.as_table();
+        if (!t) continue;
+        const auto lo = t->get("lower") ? t->get("lower")->value<double>() : std::nullopt;
+        const auto hi = t->get("upper") ? t->get("upper")->value<double>() : std::nullopt;
+        ++(lo && hi && *lo == *hi ? shape.equality_constraints : shape.inequality_constraints);
+      }
+    }
+    return shape;
+  }
+
   // The back-end exists, is built in, and can handle this study's constraints and budget.
   void CheckBackend(const SolverRun& run, const toml::table& t, const std::string& what) {
     const toml::source_region& at = t.get("backend")->source();
@@ -963,27 +979,12 @@ class StudyBuilder {
         !why.empty()) {
       r_.Error(t.get("options") ? t.get("options")->source() : at, what + ": " + why);
     }
-    for (const Constraint& c : s_.constraints) {
-      const bool equality = c.lower == c.upper;
-      if (equality ? !caps.equality_constraints : !caps.inequality_constraints) {
-        r_.Error(at, what + ": back-end '" + run.backend + "' cannot handle the " +
-                         (equality ? "equality" : "inequality") + " constraint on " + c.metric.label +
-                         "; unsupported: use ipopt or nlopt:<method> (e.g. nlopt:LN_COBYLA; `rehabopt list`)");
-        break;
-      }
-    }
-    if (run.options.on_failure == SolverOptions::OnFailure::kSkip && !caps.can_skip_failures) {
-      r_.Error(t.get("on_evaluation_failure")->source(),
-               what + ": back-end '" + run.backend +
-                   "' cannot skip failed evaluations (sampling back-ends and ipopt can); use \"penalty\" or \"abort\"");
-    }
-    if (run.options.on_failure == SolverOptions::OnFailure::kPenalty && caps.uses_gradient) {
-      r_.Error(t.get("on_evaluation_failure")->source(),
-               what + ": back-end '" + run.backend +
-                   "' uses gradients, which a penalty value does not have; use a derivative-free back-end or \"abort\"");
-    }
-    if (caps.needs_budget && run.options.max_evaluations == 0 && run.options.max_time_seconds == 0) {
-      r_.Error(at, what + ": back-end '" + run.backend + "' stops only on a budget; set max_evaluations or max_time_s");
+    // The one capability check (solvers/), on the constraints as the file states them, so
+    // that a constraint with an error of its own still counts.
+    for (const std::string& why : ExplainUnsupported(caps, ShapeFromFile(), run.options)) {
+      const bool failures = why.find("on_evaluation_failure") != std::string::npos;
+      r_.Error(failures && t.get("on_evaluation_failure") ? t.get("on_evaluation_failure")->source() : at,
+               what + ": back-end '" + (multistart ? run.local : run.backend) + "' " + why);
     }
     // What the sampler (or the multi-start) makes must fit the budget, checked here as the
     // run would refuse it.

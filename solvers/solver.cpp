@@ -288,6 +288,32 @@ void Check(bool ok, const std::string& solver, const std::string& what) {
 }
 }  // namespace
 
+std::vector<std::string> ExplainUnsupported(const SolverCapabilities& caps, const ProblemShape& shape,
+                                            const SolverOptions& options) {
+  std::vector<std::string> why;
+  if (shape.inequality_constraints > 0 && !caps.inequality_constraints) {
+    why.push_back("cannot handle inequality constraints (the problem has " + std::to_string(shape.inequality_constraints) +
+                  "); unsupported: use ipopt or nlopt:<method> (e.g. nlopt:LN_COBYLA; `rehabopt list`)");
+  }
+  if (shape.equality_constraints > 0 && !caps.equality_constraints) {
+    why.push_back("cannot handle equality constraints (the problem has " + std::to_string(shape.equality_constraints) +
+                  "); unsupported: use ipopt, nlopt:LN_COBYLA or nlopt:LD_SLSQP");
+  }
+  if (shape.infinite_bounds && caps.needs_finite_bounds) why.push_back("needs finite bounds on every variable");
+  if (options.on_failure == SolverOptions::OnFailure::kSkip && !caps.can_skip_failures) {
+    why.push_back("cannot skip failed evaluations (sampling back-ends and ipopt can); use on_evaluation_failure = "
+                  "\"penalty\" (derivative-free back-ends) or \"abort\"");
+  }
+  if (options.on_failure == SolverOptions::OnFailure::kPenalty && caps.uses_gradient) {
+    why.push_back("uses gradients, which a penalty value does not have (on_evaluation_failure = \"penalty\"); use a "
+                  "derivative-free back-end or \"abort\"");
+  }
+  if (caps.needs_budget && options.max_evaluations <= 0 && options.max_time_seconds <= 0) {
+    why.push_back("stops only on a budget; set max_evaluations or max_time_s");
+  }
+  return why;
+}
+
 SolveResult Solver::Solve(const OptimizationProblem& problem, const SolverOptions& options,
                           EvaluationObserver observer) const {
   const std::string who = name();
@@ -302,7 +328,7 @@ SolveResult Solver::Solve(const OptimizationProblem& problem, const SolverOption
         "bounds, initial point and names must have one entry per variable: expected " +
             std::to_string(n) + ", got upper " + std::to_string(ub.size()) + ", initial " +
             std::to_string(x0.size()) + ", names " + std::to_string(names.size()));
-  const SolverCapabilities caps = capabilities();
+  ProblemShape shape;
   for (int i = 0; i < n; ++i) {
     const std::string var = "variable '" + names[i] + "'";
     Check(!std::isnan(lb[i]) && !std::isnan(ub[i]), who, var + ": bound is NaN");
@@ -311,8 +337,7 @@ SolveResult Solver::Solve(const OptimizationProblem& problem, const SolverOption
     Check(std::isfinite(x0[i]) && lb[i] <= x0[i] && x0[i] <= ub[i], who,
           var + ": initial value " + std::to_string(x0[i]) + " is outside [" +
               std::to_string(lb[i]) + ", " + std::to_string(ub[i]) + "]");
-    Check(!caps.needs_finite_bounds || (std::isfinite(lb[i]) && std::isfinite(ub[i])), who,
-          var + ": this back-end needs finite bounds");
+    shape.infinite_bounds = shape.infinite_bounds || !std::isfinite(lb[i]) || !std::isfinite(ub[i]);
   }
   const Eigen::VectorXd cl = problem.constraint_lower(), cu = problem.constraint_upper();
   Check(cl.size() == cu.size(), who, "constraint bounds must have equal sizes: expected " +
@@ -323,22 +348,13 @@ SolveResult Solver::Solve(const OptimizationProblem& problem, const SolverOption
     Check(cl[i] <= cu[i], who, c + ": lower bound " + std::to_string(cl[i]) + " > upper bound " +
                                    std::to_string(cu[i]));
     if (cl[i] == cu[i]) {
-      Check(caps.equality_constraints, who,
-            c + " is an equality constraint, which this back-end cannot handle; unsupported: use ipopt, "
-                "nlopt:LN_COBYLA or nlopt:LD_SLSQP");
+      ++shape.equality_constraints;
     } else if (std::isfinite(cl[i]) || std::isfinite(cu[i])) {
-      Check(caps.inequality_constraints, who,
-            c + " is an inequality constraint, which this back-end cannot handle; unsupported: use ipopt or "
-                "nlopt:<method> (e.g. nlopt:LN_COBYLA)");
+      ++shape.inequality_constraints;
     }
   }
-  Check(options.on_failure != SolverOptions::OnFailure::kSkip || caps.can_skip_failures, who,
-        "this back-end cannot skip failed evaluations: use on_evaluation_failure = \"penalty\" (derivative-free "
-        "back-ends) or \"abort\"");
-  Check(options.on_failure != SolverOptions::OnFailure::kPenalty || !caps.uses_gradient, who,
-        "on_evaluation_failure = \"penalty\" needs a derivative-free back-end (a penalty value has no gradient)");
-  Check(!caps.needs_budget || options.max_evaluations > 0 || options.max_time_seconds > 0, who,
-        "this back-end stops only on a budget: set max_evaluations or max_time_s");
+  const std::vector<std::string> unsupported = ExplainUnsupported(capabilities(), shape, options);
+  Check(unsupported.empty(), who, unsupported.empty() ? "" : unsupported.front());
   Validate(problem, options);
 
   EvaluationContext context(problem, options, std::move(observer));

@@ -127,6 +127,20 @@ struct SolverCapabilities {
   bool reentrant = true;  // several instances may run at once in one process
 };
 
+// What a back-end must handle in a problem, for the capability check; known before anything
+// is built (the study loader counts it from the file).
+struct ProblemShape {
+  int inequality_constraints = 0;
+  int equality_constraints = 0;
+  bool infinite_bounds = false;
+};
+
+// Every reason a back-end with `caps` cannot solve a problem of `shape` with `options`, one
+// sentence each; empty when it can. The one capability check: Solver::Solve refuses the
+// first, the study loader lists them all with file:line.
+std::vector<std::string> ExplainUnsupported(const SolverCapabilities& caps, const ProblemShape& shape,
+                                            const SolverOptions& options);
+
 using EvaluationObserver = std::function<void(const Evaluation&)>;
 
 // Asks every running solve to stop after its current evaluation (async-signal-safe: a

@@ -176,6 +176,19 @@ TEST(Study, ResolvedStudiesReadBackToTheSameStudy) {
   EXPECT_NE(ResolvedText(target.resolved).find("initial = 30.0\n"), std::string::npos);
 }
 
+// One pass: a back-end that cannot handle the study's constraint is reported together with
+// an error in that very constraint (its shape is taken from the file, not from the parsed
+// constraints), each at its own line.
+TEST(Study, OnePassListsABackEndMismatchWithTheOtherErrors) {
+  const auto errors = Errors(Replace(Replace(kValid, "nlopt:LN_COBYLA", "nlopt:LN_BOBYQA"), "lower = 135.0",
+                                     "lower = 135.0\nbogus = 1"));
+  ASSERT_EQ(errors.size(), 2u) << (errors.empty() ? "" : errors[0]);
+  EXPECT_NE(errors[0].find("s.toml:28:1: unknown key 'bogus'"), std::string::npos) << errors[0];
+  EXPECT_NE(errors[1].find("s.toml:32:11: [solver]: back-end 'nlopt:LN_BOBYQA' cannot handle inequality constraints"),
+            std::string::npos)
+      << errors[1];
+}
+
 TEST(Study, MalformedToml) {
   ExpectError(Replace(kValid, "upper = 90.0\ninitial", "upper = = 90.0\ninitial"), 10, {"malformed TOML"});
 }
@@ -229,7 +242,7 @@ TEST(Study, BadNumbers) {
 }
 
 TEST(Study, BackEndMustFitTheProblem) {
-  ExpectError(Replace(kValid, "nlopt:LN_COBYLA", "nlopt:LN_BOBYQA"), 31, {"cannot handle the inequality constraint"});
+  ExpectError(Replace(kValid, "nlopt:LN_COBYLA", "nlopt:LN_BOBYQA"), 31, {"cannot handle inequality constraints (the problem has 1)"});
   ExpectError(Replace(kValid, "backend = \"nlopt:LN_COBYLA\"", "backend = \"grid\"\nmax_evaluations = 100"), 31,
               {"the grid has 1001 nodes", "max_evaluations = 100"});
   ExpectError(Replace(kValid, "backend = \"nlopt:LN_COBYLA\"", "backend = \"nlopt:GN_ISRES\"\nmax_evaluations = 0"), 31,
@@ -262,7 +275,7 @@ TEST(Study, SamplingAndMultiStartSettings) {
   EXPECT_EQ(s.solvers[0].samples, 8);
   EXPECT_EQ(s.resolved["solver"]["merge_tolerance"].value<double>(), 1e-4);
   ExpectError(with("backend = \"multistart\""), 31, {"multistart needs local"});
-  ExpectError(with("backend = \"multistart\"\nlocal = \"nlopt:LN_BOBYQA\""), 31, {"cannot handle the inequality"});
+  ExpectError(with("backend = \"multistart\"\nlocal = \"nlopt:LN_BOBYQA\""), 31, {"back-end 'nlopt:LN_BOBYQA' cannot handle inequality"});
   ExpectError(with("backend = \"multistart\"\nlocal = \"ipopt\"\nstarts = \"random\""), 33, {"starts must be"});
   ExpectError(with("backend = \"sobol\"\nsamples = 0"), 32, {"'samples'", "must be in [1, 1000000], got 0"});
   ExpectError(with("backend = \"sobol\"\nscramble = 1"), 32, {"scramble must be true or false"});
