@@ -1129,11 +1129,50 @@ struct SweepAxis {
   // A valid value to check the rest of the study with when the sweep has errors: the first
   // value in range, or the parameter's lower bound; none for a key that is no parameter.
   std::optional<double> probe;
+  bool setting = false;  // an evaluator or analysis setting, not a [problem] parameter
 };
 
-// A swept key must be a parameter of the problem, in its unit and physical range; said
-// here, at the [sweep] line, rather than once per expanded study.
-void CheckSweptParameter(Reader& r, const toml::table& root, const toml::source_region& at, SweepAxis& axis) {
+// The tables of a study whose evaluator or analysis declares the one-number setting `key`
+// (its name with a unit of its quantity): where a swept setting goes. `spec` gets the
+// declaration.
+template <typename Root>
+auto SettingTables(Root& root, const std::string& key, const SettingSpec** spec) {
+  using Table = std::remove_reference_t<decltype(*root.template get_as<toml::table>(""))>;
+  std::vector<Table*> tables;
+  const UnitName un = SplitUnitName(key);
+  auto consider = [&](Table* t, const std::vector<SettingSpec>& settings) {
+    for (const SettingSpec& ss : settings) {
+      const bool one = ss.type == SettingType::kNumber || ss.type == SettingType::kWhole;
+      if (ss.name == un.base && ss.quantity == un.unit.quantity && one) tables.push_back(t), *spec = &ss;
+    }
+  };
+  auto each = [&](const char* name, bool analysis) {
+    auto visit = [&](Table* t) {
+      const toml::node* which = t ? t->get(analysis ? "kind" : "evaluator") : nullptr;
+      if (!which || !which->is_string()) return;
+      const std::string n = *which->template value<std::string>();
+      if (analysis) {
+        if (const AnalysisSpec* a = FindAnalysis(n)) consider(t, a->settings);
+      } else if (const EvaluatorSpec* e = FindEvaluator(n)) {
+        consider(t, e->settings);
+      }
+    };
+    if (auto* t = root.template get_as<toml::table>(name)) visit(t);
+    if (auto* a = root.template get_as<toml::array>(name)) {
+      for (auto& node : *a) visit(node.as_table());
+    }
+  };
+  each("objective", false);
+  each("constraint", false);
+  each("residual", false);
+  each("analysis", true);
+  return tables;
+}
+
+// A swept key must be a parameter of the problem, in its unit and physical range, or a
+// one-number setting of an evaluator or analysis the study uses, within its declared
+// range; said here, at the [sweep] line, rather than once per expanded study.
+void CheckSweptKey(Reader& r, const toml::table& root, const toml::source_region& at, SweepAxis& axis) {
   const toml::table* problem = root.get_as<toml::table>("problem");
   const toml::node* kind = problem ? problem->get("kind") : nullptr;
   const ProblemSpec* spec = kind && kind->is_string() ? FindProblem(*kind->value<std::string>()) : nullptr;
@@ -1141,9 +1180,29 @@ void CheckSweptParameter(Reader& r, const toml::table& root, const toml::source_
   const UnitName un = SplitUnitName(axis.key);
   const int idx = spec->IndexOf(un.base);
   if (idx < 0) {
-    std::vector<std::string> valid;
-    for (const auto& p : spec->parameters) valid.push_back(AcceptedSpellings(p.name, p.quantity));
-    r.Error(at, "[sweep]: '" + axis.key + "' is not a parameter of " + spec->kind + "; valid: " + Join(valid));
+    const SettingSpec* setting = nullptr;
+    const auto tables = SettingTables(root, axis.key, &setting);
+    if (tables.empty()) {
+      std::vector<std::string> valid;
+      for (const auto& p : spec->parameters) valid.push_back(AcceptedSpellings(p.name, p.quantity));
+      r.Error(at, "[sweep]: '" + axis.key + "' is neither a parameter of " + spec->kind +
+                      " nor a one-number setting of an evaluator or analysis this study uses; parameters: " + Join(valid));
+      return;
+    }
+    for (const toml::table* t : tables) {
+      if (t->contains(axis.key)) {
+        r.Error(t->get(axis.key)->source(), "[sweep]: '" + axis.key + "' is also set here; a swept setting takes its "
+                                                                      "values from [sweep] only");
+      }
+    }
+    for (double v : axis.values) {
+      if (const std::string why = SettingProblem(*setting, {v * un.unit.to_si}, un.unit); !why.empty()) {
+        r.Error(at, "[sweep]: '" + axis.key + "' = " + Num(v) + ": " + why);
+      } else if (!axis.probe) {
+        axis.probe = v;
+      }
+    }
+    axis.setting = true;
     return;
   }
   const ParameterSpec& p = spec->parameters[idx];
@@ -1202,13 +1261,13 @@ std::vector<SweepAxis> ReadSweep(Reader& r, const toml::table& root) {
     } else {
       r.Error(node.source(), what + " must be a list of numbers [v1, v2, ...] or a range {from = ..., to = ..., step = ...}");
     }
-    CheckSweptParameter(r, root, key.source(), axis);
+    CheckSweptKey(r, root, key.source(), axis);
     // Saturated: five keys of 10,000 values must not wrap around.
     combinations = std::min<long long>(StudyLimits::kStudies + 1,
                                        combinations * static_cast<long long>(std::max<std::size_t>(1, axis.values.size())));
     axes.push_back(std::move(axis));
   }
-  if (axes.empty()) r.Error(sweep->source(), "[sweep] is empty: name a [problem] parameter and its values");
+  if (axes.empty()) r.Error(sweep->source(), "[sweep] is empty: name a [problem] parameter or a setting, and its values");
   if (combinations > StudyLimits::kStudies) {
     r.Error(sweep->source(), "[sweep] makes more than " + std::to_string(StudyLimits::kStudies) + " studies");
   }
@@ -1316,7 +1375,7 @@ std::vector<Study> ParseStudies(std::string_view text, const std::string& file_n
     root.erase("sweep");
     if (toml::table* problem = root.get_as<toml::table>("problem")) {
       for (const SweepAxis& a : axes) {
-        if (a.probe && !problem->contains(a.key)) problem->insert_or_assign(a.key, *a.probe);
+        if (a.probe && !a.setting && !problem->contains(a.key)) problem->insert_or_assign(a.key, *a.probe);
       }
     }
     std::vector<std::string> issues = reader.issues();
@@ -1350,7 +1409,12 @@ std::vector<Study> ParseStudies(std::string_view text, const std::string& file_n
     std::string suffix;
     for (std::size_t i = 0; i < axes.size(); ++i) {
       const double v = axes[i].values[at[i]];
-      if (problem) problem->insert_or_assign(axes[i].key, v);
+      if (!axes[i].setting) {
+        if (problem) problem->insert_or_assign(axes[i].key, v);
+      } else {
+        const SettingSpec* setting = nullptr;
+        for (toml::table* t : SettingTables(root, axes[i].key, &setting)) t->insert_or_assign(axes[i].key, v);
+      }
       suffix += "." + axes[i].key + "-" + SweepName(v);
     }
     if (!base.empty()) study->insert_or_assign("name", base + suffix);

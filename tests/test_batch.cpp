@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -83,6 +84,60 @@ TEST_F(Batch, TwoJobsGiveTheOptimaOfRunningOneByOne) {
   // --format json prints the manifest; resuming a finished batch recomputes nothing.
   ASSERT_EQ(Exit("batch --resume " + folder.string() + " --format json"), 0) << LastErr();
   EXPECT_EQ(json::parse(LastOut()), ReadJson(folder / "batch.json"));
+}
+
+// A [sweep] over an evaluator setting (the load moment the frame must balance) runs in
+// batch: each study has its value in its constraint's settings, and the smallest frame
+// grows with the moment (0.36 m² at the bounds for 2 and 20 N m, more for 40).
+TEST_F(Batch, ASweepOverAnEvaluatorSettingRuns) {
+  const std::string study = Write("moment.toml", R"([study]
+name = "moment_sweep"
+[problem]
+kind = "cable_robot.planar_rectangle"
+t_min_N = 10.0
+t_max_N = 500.0
+e_mm = 100.0
+f_mm = 250.0
+[sweep]
+load_moment_N_m = [2.0, 20.0, 40.0]
+[[design]]
+name = "a_mm"
+lower = 300.0
+upper = 1500.0
+[[design]]
+name = "b_mm"
+lower = 300.0
+upper = 1500.0
+[objective]
+evaluator = "cable_geometry"
+output = "footprint_m2"
+sense = "minimize"
+[[constraint]]
+evaluator = "tension_feasibility"
+output = "margin_N"
+lower = 90.0
+[[solver]]
+backend = "nlopt:LN_COBYLA"
+max_evaluations = 300
+)");
+  ASSERT_EQ(Exit("batch " + study + " --jobs 2 --threads 1 --format json --output-dir " + (dir_ / "batch").string()), 0)
+      << LastErr();
+  const json manifest = json::parse(LastOut());
+  ASSERT_EQ(manifest["entries"].size(), 3u);
+  std::vector<double> footprints;
+  for (const json& e : manifest["entries"]) {
+    const fs::path results = e["results_dir"].get<std::string>();
+    const json s = ReadJson(results / "summary.json");
+    const double moment = s["study"]["sweep"]["load_moment_N_m"];
+    const std::string resolved = rehabopt_test::Slurp(results / "study.resolved.toml");
+    char line[64];
+    std::snprintf(line, sizeof line, "load_moment_N_m = %.1f\n", moment);
+    EXPECT_NE(resolved.find(line), std::string::npos) << resolved;
+    footprints.push_back(e["result"]["best"]["objective"]);
+  }
+  EXPECT_NEAR(footprints[0], 0.36, 1e-6);
+  EXPECT_NEAR(footprints[1], 0.36, 1e-6);
+  EXPECT_GT(footprints[2], footprints[1] + 0.01);
 }
 
 // A text table wider than the terminal is printed in parts of at most 120 columns, each

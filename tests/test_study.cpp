@@ -481,6 +481,68 @@ TEST(Study, FailurePolicies) {
               32, {"uses gradients"});
 }
 
+// A [sweep] over an evaluator or analysis setting puts each value into every table whose
+// evaluator or analysis declares it; the value is checked against the declaration.
+TEST(Study, SweepsOverSettings) {
+  const std::string cable = R"([study]
+name = "m"
+[problem]
+kind = "cable_robot.planar_rectangle"
+b_mm = 1000.0
+t_min_N = 10.0
+t_max_N = 500.0
+e_mm = 100.0
+f_mm = 250.0
+[sweep]
+load_moment_N_m = [2.0, 40.0]
+[[design]]
+name = "a_mm"
+lower = 300.0
+upper = 1500.0
+[objective]
+evaluator = "cable_geometry"
+output = "footprint_m2"
+sense = "minimize"
+[[constraint]]
+evaluator = "tension_feasibility"
+output = "margin_N"
+lower = 90.0
+[[analysis]]
+kind = "cable_robot.workspace"
+samples = 1000
+[solver]
+backend = "nlopt:LN_COBYLA"
+)";
+  const std::vector<Study> studies = ParseStudies(cable, "s.toml");
+  ASSERT_EQ(studies.size(), 2u);
+  EXPECT_EQ(studies[1].name, "m.load_moment_N_m-40");
+  for (const Study& s : studies) {  // the constraint's evaluator and the analysis both take it
+    const double moment = s.swept.at(0).second;
+    const auto& tension = std::find_if(s.evaluators.begin(), s.evaluators.end(),
+                                       [](const EvaluatorUse& e) { return e.spec->name == "tension_feasibility"; });
+    ASSERT_NE(tension, s.evaluators.end());
+    EXPECT_EQ(tension->settings.at("load_moment"), std::vector<double>{moment});
+    EXPECT_EQ(s.analyses.at(0).settings.at("load_moment"), std::vector<double>{moment});
+  }
+  auto first_error = [&](const std::string& from, const std::string& to) {
+    try {
+      ParseStudies(Replace(cable, from, to), "s.toml");
+    } catch (const StudyError& e) {
+      return e.issues().at(0);
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(first_error("load_moment_N_m = [2.0, 40.0]", "load_moment_N_m = [2.0, -4.0]")
+                .find("s.toml:11:1: [sweep]: 'load_moment_N_m' = -4: load_moment must be within [0, 100000] N_m"),
+            std::string::npos);
+  EXPECT_NE(first_error("lower = 90.0", "lower = 90.0\nload_moment_N_m = 3.0")
+                .find("s.toml:24:19: [sweep]: 'load_moment_N_m' is also set here"),
+            std::string::npos);
+  // A setting of two numbers (the load box) cannot take one swept number.
+  EXPECT_NE(first_error("load_moment_N_m = [2.0, 40.0]", "load_N = [20.0, 40.0]").find("is neither a parameter"),
+            std::string::npos);
+}
+
 // [sweep] expands one file into one study per combination of the swept values.
 TEST(Study, SweepsExpandIntoStudies) {
   const std::string cable = R"([study]
@@ -546,7 +608,8 @@ backend = "nlopt:LN_COBYLA"
   sweep_error("a_mm = 1000.0", "a_mm = 1000.0\nb_mm = 900.0", 0, {"'b_mm' is also set in [problem]"});
   // A swept value is checked like any [problem] value, and the message says which study.
   sweep_error("b_mm = [800.0, 1000.0]", "b_mm = [800.0, -5.0]", 9, {"'b_mm' = -5 is outside the range of b"});
-  sweep_error("b_mm = [800.0, 1000.0]", "q_mm = [800.0]", 9, {"'q_mm' is not a parameter", "b_mm or b_m"});
+  sweep_error("b_mm = [800.0, 1000.0]", "q_mm = [800.0]", 9,
+              {"'q_mm' is neither a parameter of cable_robot.planar_rectangle nor a one-number setting", "b_mm or b_m"});
   sweep_error("b_mm = [800.0, 1000.0]", "b_deg = [800.0]", 9, {"'b' is length", "b_mm or b_m"});
   // A bad sweep does not hide the file's other errors: they are all reported at once.
   try {
