@@ -269,6 +269,43 @@ toml::array ToArray(const std::vector<double>& v) {
 }
 
 // Builds Study from the parsed document; issues go to the reader.
+// The tables of a study whose evaluator or analysis declares the one-number setting `key`
+// (its name with a unit of its quantity): where a swept setting goes. `spec` gets the
+// declaration.
+template <typename Root>
+auto SettingTables(Root& root, const std::string& key, const SettingSpec** spec) {
+  using Table = std::remove_reference_t<decltype(*root.template get_as<toml::table>(""))>;
+  std::vector<Table*> tables;
+  const UnitName un = SplitUnitName(key);
+  auto consider = [&](Table* t, const std::vector<SettingSpec>& settings) {
+    for (const SettingSpec& ss : settings) {
+      const bool one = ss.type == SettingType::kNumber || ss.type == SettingType::kWhole;
+      if (ss.name == un.base && ss.quantity == un.unit.quantity && one) tables.push_back(t), *spec = &ss;
+    }
+  };
+  auto each = [&](const char* name, bool analysis) {
+    auto visit = [&](Table* t) {
+      const toml::node* which = t ? t->get(analysis ? "kind" : "evaluator") : nullptr;
+      if (!which || !which->is_string()) return;
+      const std::string n = *which->template value<std::string>();
+      if (analysis) {
+        if (const AnalysisSpec* a = FindAnalysis(n)) consider(t, a->settings);
+      } else if (const EvaluatorSpec* e = FindEvaluator(n)) {
+        consider(t, e->settings);
+      }
+    };
+    if (auto* t = root.template get_as<toml::table>(name)) visit(t);
+    if (auto* a = root.template get_as<toml::array>(name)) {
+      for (auto& node : *a) visit(node.as_table());
+    }
+  };
+  each("objective", false);
+  each("constraint", false);
+  each("residual", false);
+  each("analysis", true);
+  return tables;
+}
+
 class StudyBuilder {
  public:
   StudyBuilder(Reader& r, const toml::table& root, Study& s) : r_(r), root_(root), s_(s) {}
@@ -377,13 +414,35 @@ class StudyBuilder {
     Resolved("study").insert_or_assign("seed", static_cast<std::int64_t>(s_.seed));
   }
 
-  // A resolved study of a [sweep] says in [run] sweep which values it was run at.
+  // A resolved study of a [sweep] says in [run] sweep which values it was run at; each must
+  // be what the study sets (in [problem], or in the tables of a swept setting), so that a
+  // hand-written [run] cannot make a summary claim a sweep that did not happen.
   void ReadSweptValues() {
     const toml::table* run = root_.get_as<toml::table>("run");
     const toml::table* sweep = run ? run->get_as<toml::table>("sweep") : nullptr;
     if (!sweep) return;
     for (auto&& [key, node] : *sweep) {
-      if (auto v = r_.NumberNode(node, std::string(key.str()), "[run] sweep")) s_.swept.emplace_back(key.str(), *v);
+      const std::string k(key.str());
+      const auto v = r_.NumberNode(node, k, "[run] sweep");
+      if (!v) continue;
+      const toml::table* problem = root_.get_as<toml::table>("problem");
+      std::vector<const toml::table*> tables;
+      if (problem && problem->contains(k)) {
+        tables.push_back(problem);
+      } else {
+        const SettingSpec* setting = nullptr;
+        tables = SettingTables(root_, k, &setting);
+      }
+      const bool set = !tables.empty() && std::all_of(tables.begin(), tables.end(), [&](const toml::table* t) {
+        const toml::node* n = t->get(k);
+        return n && n->value<double>() == *v;
+      });
+      if (!set) {
+        r_.Error(node.source(), "[run] sweep: '" + k + "' = " + Num(*v) + " is not what this study sets ([run] is "
+                                                                          "written by rehabopt, from a [sweep])");
+        continue;
+      }
+      s_.swept.emplace_back(k, *v);
     }
   }
 
@@ -1131,43 +1190,6 @@ struct SweepAxis {
   std::optional<double> probe;
   bool setting = false;  // an evaluator or analysis setting, not a [problem] parameter
 };
-
-// The tables of a study whose evaluator or analysis declares the one-number setting `key`
-// (its name with a unit of its quantity): where a swept setting goes. `spec` gets the
-// declaration.
-template <typename Root>
-auto SettingTables(Root& root, const std::string& key, const SettingSpec** spec) {
-  using Table = std::remove_reference_t<decltype(*root.template get_as<toml::table>(""))>;
-  std::vector<Table*> tables;
-  const UnitName un = SplitUnitName(key);
-  auto consider = [&](Table* t, const std::vector<SettingSpec>& settings) {
-    for (const SettingSpec& ss : settings) {
-      const bool one = ss.type == SettingType::kNumber || ss.type == SettingType::kWhole;
-      if (ss.name == un.base && ss.quantity == un.unit.quantity && one) tables.push_back(t), *spec = &ss;
-    }
-  };
-  auto each = [&](const char* name, bool analysis) {
-    auto visit = [&](Table* t) {
-      const toml::node* which = t ? t->get(analysis ? "kind" : "evaluator") : nullptr;
-      if (!which || !which->is_string()) return;
-      const std::string n = *which->template value<std::string>();
-      if (analysis) {
-        if (const AnalysisSpec* a = FindAnalysis(n)) consider(t, a->settings);
-      } else if (const EvaluatorSpec* e = FindEvaluator(n)) {
-        consider(t, e->settings);
-      }
-    };
-    if (auto* t = root.template get_as<toml::table>(name)) visit(t);
-    if (auto* a = root.template get_as<toml::array>(name)) {
-      for (auto& node : *a) visit(node.as_table());
-    }
-  };
-  each("objective", false);
-  each("constraint", false);
-  each("residual", false);
-  each("analysis", true);
-  return tables;
-}
 
 // A swept key must be a parameter of the problem, in its unit and physical range, or a
 // one-number setting of an evaluator or analysis the study uses, within its declared

@@ -462,6 +462,14 @@ TEST_F(HostileStudy, SettingsThatMultiplyAreBounded) {
           {"region_x must be [lower, upper] with lower <= upper, got [5, -5]"});
 }
 
+// [run] is what rehabopt writes; a [run] sweep that the study does not bear out is refused,
+// so that a summary never claims a sweep value the run did not use.
+TEST_F(HostileStudy, ARunSweepMustBeWhatTheStudySets) {
+  Refused(std::string(kCable) + "[run]\nsweep = { e_mm = 60.0 }\n", {"[run] sweep: 'e_mm' = 60 is not what this study sets"});
+  Refused(std::string(kCable) + "[run]\nsweep = { mass_kg = 3.0 }\n", {"[run] sweep: 'mass_kg' = 3"});
+  EXPECT_EQ(Exit("check " + Write("ok.toml", std::string(kCable) + "[run]\nsweep = { e_mm = 100.0 }\n")), 0) << LastErr();
+}
+
 TEST_F(HostileStudy, CountsAreRangeCheckedBeforeTheyAreNarrowed) {
   const std::string grid = With(kCable, "backend = \"nlopt:LN_COBYLA\"", "backend = \"grid\"");
   Refused(With(grid, "max_evaluations = 300", "grid_points = 4294967299"), {"'grid_points'", "[2, 1000000]"});
