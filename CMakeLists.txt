@@ -51,6 +51,9 @@ if(REHABOPT_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)  # coverage for the fuzzer, in every library
 endif()
 
+# Install directories (lib/, include/, share/...): known before the layers name them.
+include(GNUInstallDirs)
+
 # Warnings for our own targets only; third-party headers come in as SYSTEM.
 add_library(rehabopt_warnings INTERFACE)
 target_compile_options(rehabopt_warnings INTERFACE -Wall -Wextra -Wpedantic)
@@ -74,7 +77,6 @@ endif()
 # `cmake --install build --prefix P`: the executable with its man page and bash completion,
 # the libraries and headers with a CMake package (find_package(rehabopt) from another
 # project: tests/consumer/), the docs and the example studies.
-include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 set(rehabopt_libraries rehabopt_problems rehabopt_evaluators rehabopt_solvers rehabopt_engine)
 foreach(library IN LISTS rehabopt_libraries)
