@@ -2,9 +2,7 @@
 // README "Exit codes"): errors of the user are 2/3, outcomes 4/5, our own bugs 1.
 #include <CLI/CLI.hpp>
 
-#include <charconv>
 #include <csignal>
-#include <limits>
 #include <optional>
 #include <fstream>
 #include <iostream>
@@ -15,7 +13,6 @@
 #include "engine/batch.hpp"
 #include "engine/record.hpp"
 #include "engine/report.hpp"
-
 #include "engine/run.hpp"
 #include "engine/study.hpp"
 #include "solvers/registry.hpp"

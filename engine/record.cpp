@@ -168,10 +168,10 @@ EvaluationRecord::EvaluationRecord(const std::filesystem::path& dir, const Study
                                    const std::string& resolved_text, bool resume)
     : study_(study), file_(dir / kFileName), key_(EvaluationSettingsKey(study)) {
   for (const EvaluatorUse& e : study.evaluators) {
-    const auto samples = e.settings.find("samples"), seed = e.settings.find("seed");
-    if (samples != e.settings.end() && seed != e.settings.end() && mc_samples_ < 0) {
-      mc_samples_ = static_cast<std::int64_t>(samples->second.at(0));
-      mc_seed_ = static_cast<std::int64_t>(seed->second.at(0));
+    // A Monte-Carlo evaluator declares it, with the settings of MonteCarloSettings.
+    if (e.spec->monte_carlo && mc_samples_ < 0) {
+      mc_samples_ = static_cast<std::int64_t>(e.settings.at("samples").at(0));
+      mc_seed_ = static_cast<std::int64_t>(e.settings.at("seed").at(0));
     }
   }
   std::error_code ec;

@@ -74,6 +74,16 @@ SettingSpec ListSetting(std::string name, Quantity q, std::vector<double> values
   return {std::move(name), q, std::move(values), std::move(description), SettingType::kList, lower, upper};
 }
 
+std::vector<SettingSpec> MonteCarloSettings(double samples, std::string samples_description) {
+  return {CountSetting("samples", samples, 1, std::move(samples_description)),
+          SeedSetting("seed of the samples, the same for every design (common random numbers)")};
+}
+
+std::vector<SettingSpec> JoinSettings(std::vector<SettingSpec> a, const std::vector<SettingSpec>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
 std::string SettingProblem(const SettingSpec& spec, const std::vector<double>& values) {
   return SettingProblem(spec, values, DisplayUnit(spec.quantity));
 }

@@ -75,6 +75,12 @@ class SettingError : public std::invalid_argument {
 // interval, a linear solve's numbers) stays bounded.
 double SettingLimit(Quantity q);
 
+// The settings every Monte-Carlo evaluator has, declared once: `samples` (its count) and
+// `seed` (of its common random numbers, the same for every design). An EvaluatorSpec with
+// them says so (monte_carlo), and the record keeps their values with each evaluation.
+std::vector<SettingSpec> MonteCarloSettings(double samples, std::string samples_description);
+std::vector<SettingSpec> JoinSettings(std::vector<SettingSpec> a, const std::vector<SettingSpec>& b);
+
 // "" when `values` (SI) are what `spec` takes, else why not, in the setting's display unit:
 // "samples must be a whole number from 1 to 100000000, got 0.5".
 std::string SettingProblem(const SettingSpec& spec, const std::vector<double>& values);
@@ -95,6 +101,7 @@ struct EvaluatorSpec {
   std::vector<SettingSpec> settings;
   // Builds the evaluator from checked settings (every declared one, defaults filled in).
   std::function<std::unique_ptr<Evaluator>(const Settings&)> factory;
+  bool monte_carlo = false;  // its settings include MonteCarloSettings
 
   Settings Defaults() const;
   // CheckSettings, then the factory (which checks what depends on several settings).

@@ -156,6 +156,12 @@ TEST_F(Report, ASweepIsShownAgainstItsValueAndAResumeKeepsIt) {
   EXPECT_EQ(json::parse(Slurp(point / "summary.json"))["study"]["sweep"]["b_mm"], 800.0);
   // Its objective is a Monte-Carlo estimate: the best so far has its standard-error band.
   EXPECT_NE(Figure(Slurp(point / "report.html"), "Run 1: grid").find("± one standard error"), std::string::npos);
+  // The record keeps the Monte-Carlo evaluator's samples and seed with every evaluation.
+  ASSERT_EQ(Exit("export " + point.string() + " --table evaluations --format json"), 0) << LastErr();
+  for (const json& row : json::parse(LastOut())) {
+    EXPECT_EQ(row["mc_samples"], 4000);
+    EXPECT_EQ(row["mc_seed"], 1);
+  }
   ASSERT_EQ(Exit("run --resume " + point.string() + " --progress off"), 0) << LastErr();
   EXPECT_EQ(json::parse(Slurp(point / "summary.json"))["study"]["sweep"]["b_mm"], 800.0);
 }

@@ -403,7 +403,17 @@ TEST(TypedSettings, DefaultsFitTheirDeclarationsAndMakeRefusesWhatDoesNot) {
       EXPECT_NE(SettingSummary(s).find("default"), std::string::npos);
     }
   };
-  for (const EvaluatorSpec& e : EvaluatorRegistry()) check(e.settings, e.name);
+  int monte_carlo = 0;
+  for (const EvaluatorSpec& e : EvaluatorRegistry()) {
+    check(e.settings, e.name);
+    // A Monte-Carlo evaluator declares it, and has the shared samples and seed settings.
+    auto has = [&](const char* n) {
+      return std::any_of(e.settings.begin(), e.settings.end(), [&](const SettingSpec& s) { return s.name == n; });
+    };
+    EXPECT_EQ(e.monte_carlo, has("samples") && has("seed")) << e.name;
+    monte_carlo += e.monte_carlo;
+  }
+  EXPECT_EQ(monte_carlo, 3);  // workspace_coverage, cable_workspace_coverage, workspace_area
   for (const AnalysisSpec& a : AnalysisRegistry()) check(a.settings, a.name);
   EXPECT_GT(settings, 60);
   const EvaluatorSpec* coverage = FindEvaluator("cable_workspace_coverage");

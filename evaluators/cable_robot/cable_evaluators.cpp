@@ -262,11 +262,6 @@ class GaitRates final : public CableEvaluator {
   Loads loads_;
 };
 
-std::vector<SettingSpec> Join(std::vector<SettingSpec> a, const std::vector<SettingSpec>& b) {
-  a.insert(a.end(), b.begin(), b.end());
-  return a;
-}
-
 }  // namespace
 
 CableRobotModel RectangleFrom(std::span<const double> p) {
@@ -292,7 +287,7 @@ EvaluatorSpec TensionFeasibilitySpec() {
   return {"tension_feasibility",
           "smallest tension margin over the required region (grid, load box) and along the gait (Eq. 12)",
           "cable_robot.planar_rectangle",
-          Join(Join(RegionSettings(), {CountSetting("region_nodes", 5, 1, "grid nodes per region axis (nodes^3 poses)", 100)}),
+          JoinSettings(JoinSettings(RegionSettings(), {CountSetting("region_nodes", 5, 1, "grid nodes per region axis (nodes^3 poses)", 100)}),
                LoadSettings()),
           [](const Settings& s) { return std::make_unique<TensionFeasibility>(s); }};
 }
@@ -301,25 +296,24 @@ EvaluatorSpec CableWorkspaceCoverageSpec() {
   return {"cable_workspace_coverage",
           "Monte-Carlo share of the required region that is wrench-feasible (common random numbers)",
           "cable_robot.planar_rectangle",
-          Join(RegionSettings(),
-               {NumbersSetting("load", Quantity::kForce, {20.0, 20.0}, "external load box +-Fx, +-Fy", 0),
-                NumberSetting("load_moment", Quantity::kTorque, 2.0, "external moment +-Mz", 0),
-                CountSetting("samples", 4096, 1, "Monte-Carlo samples"),
-                SeedSetting("seed of the samples, the same for every design")}),
-          [](const Settings& s) { return std::make_unique<Coverage>(s); }};
+          JoinSettings(JoinSettings(RegionSettings(),
+                                    {NumbersSetting("load", Quantity::kForce, {20.0, 20.0}, "external load box +-Fx, +-Fy", 0),
+                                     NumberSetting("load_moment", Quantity::kTorque, 2.0, "external moment +-Mz", 0)}),
+                       MonteCarloSettings(4096, "Monte-Carlo samples")),
+          [](const Settings& s) { return std::make_unique<Coverage>(s); }, /*monte_carlo=*/true};
 }
 
 EvaluatorSpec WorkspaceAreaSpec() {
   return {"workspace_area",
           "Monte-Carlo areas of the paper's, the wrench-closure and the wrench-feasible workspace",
           "cable_robot.planar_rectangle",
-          {IntervalSetting("theta", Quantity::kAngle, 0.0, 0.0, "orientations every point must pass [lower, upper]"),
-           CountSetting("theta_steps", 1, 1, "orientations checked across the range", 1000),
-           NumbersSetting("load", Quantity::kForce, {20.0, 20.0}, "external load box +-Fx, +-Fy (feasible workspace)", 0),
-           NumberSetting("load_moment", Quantity::kTorque, 2.0, "external moment +-Mz", 0),
-           CountSetting("samples", 4000, 1, "Monte-Carlo samples (standard error ~1 % of the frame)"),
-           SeedSetting("seed of the samples")},
-          [](const Settings& s) { return std::make_unique<WorkspaceArea>(s); }};
+          JoinSettings(
+              {IntervalSetting("theta", Quantity::kAngle, 0.0, 0.0, "orientations every point must pass [lower, upper]"),
+               CountSetting("theta_steps", 1, 1, "orientations checked across the range", 1000),
+               NumbersSetting("load", Quantity::kForce, {20.0, 20.0}, "external load box +-Fx, +-Fy (feasible workspace)", 0),
+               NumberSetting("load_moment", Quantity::kTorque, 2.0, "external moment +-Mz", 0)},
+              MonteCarloSettings(4000, "Monte-Carlo samples (standard error ~1 % of the frame)")),
+          [](const Settings& s) { return std::make_unique<WorkspaceArea>(s); }, /*monte_carlo=*/true};
 }
 
 EvaluatorSpec GaitCableRatesSpec() {

@@ -71,19 +71,19 @@ EvaluatorSpec WorkspaceCoverageSpec() {
   return {"workspace_coverage",
           "share of target arm postures reached within the mechanism ranges with enough manipulability",
           "exoskeleton.arm",
-          {NumbersSetting("targets", Quantity::kAngle, human,
-                          "[lower, upper] per joint, 7 pairs (default: Table 3's human limits)"),
-           NumberSetting("min_manipulability", Quantity::kDimensionless, 0.01,
-                         "threshold on sqrt(det(J J^T)), linear rows / (l6 + l7)", 0.0),
-           CountSetting("samples", 4096, 1, "Monte-Carlo samples"),
-           SeedSetting("seed of the samples, the same for every design")},
+          JoinSettings({NumbersSetting("targets", Quantity::kAngle, human,
+                                       "[lower, upper] per joint, 7 pairs (default: Table 3's human limits)"),
+                        NumberSetting("min_manipulability", Quantity::kDimensionless, 0.01,
+                                      "threshold on sqrt(det(J J^T)), linear rows / (l6 + l7)", 0.0)},
+                       MonteCarloSettings(4096, "Monte-Carlo samples")),
           [](const Settings& s) {
             const auto& t = s.at("targets");
             for (int j = 0; j < 7; ++j) {
               if (!(t[2 * j] <= t[2 * j + 1])) throw SettingError("targets", "targets must be 7 [lower, upper] pairs");
             }
             return std::make_unique<WorkspaceCoverage>(s);
-          }};
+          },
+          /*monte_carlo=*/true};
 }
 
 }  // namespace rehabopt::exoskeleton
