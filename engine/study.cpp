@@ -598,8 +598,7 @@ class StudyBuilder {
                                        const std::vector<std::string>& own_keys, const std::vector<SettingSpec>& specs,
                                        const std::string& owner, toml::table* resolved,
                                        std::map<std::string, toml::source_region>& where) {
-    Settings settings;
-    for (const SettingSpec& ss : specs) settings.emplace(ss.name, ss.default_value);
+    Settings settings = DefaultSettings(specs);
     std::vector<std::string> allowed = own_keys;
     for (const SettingSpec& ss : specs) allowed.push_back(AcceptedSpellings(ss.name, ss.quantity));
     bool ok = true;

@@ -5,11 +5,7 @@
 
 namespace rehabopt {
 
-Settings AnalysisSpec::Defaults() const {
-  Settings s;
-  for (const SettingSpec& spec : settings) s.emplace(spec.name, spec.default_value);
-  return s;
-}
+Settings AnalysisSpec::Defaults() const { return DefaultSettings(settings); }
 
 std::unique_ptr<Analysis> AnalysisSpec::Make(const Settings& values) const {
   CheckSettings(settings, values);

@@ -157,11 +157,13 @@ std::string SettingSummary(const SettingSpec& spec) {
 
 long long WholeValue(const Settings& s, const std::string& name) { return static_cast<long long>(s.at(name).at(0)); }
 
-Settings EvaluatorSpec::Defaults() const {
+Settings DefaultSettings(const std::vector<SettingSpec>& specs) {
   Settings s;
-  for (const SettingSpec& spec : settings) s.emplace(spec.name, spec.default_value);
+  for (const SettingSpec& spec : specs) s.emplace(spec.name, spec.default_value);
   return s;
 }
+
+Settings EvaluatorSpec::Defaults() const { return DefaultSettings(settings); }
 
 std::unique_ptr<Evaluator> EvaluatorSpec::Make(const Settings& values) const {
   CheckSettings(settings, values);

@@ -86,6 +86,8 @@ std::vector<SettingSpec> JoinSettings(std::vector<SettingSpec> a, const std::vec
 std::string SettingProblem(const SettingSpec& spec, const std::vector<double>& values);
 // The same, in the unit the study wrote (`_rad` for a setting shown in degrees).
 std::string SettingProblem(const SettingSpec& spec, const std::vector<double>& values, const Unit& written);
+// Every declared setting at its default.
+Settings DefaultSettings(const std::vector<SettingSpec>& specs);
 // Every setting of `settings` against its spec; throws SettingError for the first wrong one.
 void CheckSettings(const std::vector<SettingSpec>& specs, const Settings& settings);
 // The type, unit, default and range, as `rehabopt list` prints them.
