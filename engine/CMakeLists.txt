@@ -1,5 +1,9 @@
 add_library(rehabopt_engine
   study.cpp
+  study_reader.cpp
+  study_builder.cpp
+  study_objectives.cpp
+  study_solvers.cpp
   study_problem.cpp
   files.cpp
   record.cpp

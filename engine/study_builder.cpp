@@ -1,0 +1,372 @@
+#include "engine/study_builder.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace rehabopt::study_loading {
+
+Study Build(Reader& reader, const toml::table& root, const std::string& file_name) {
+  Study s;
+  s.file = file_name;
+  s.resolved = root;
+  StudyBuilder(reader, root, s).Build();
+  return s;
+}
+
+void StudyBuilder::Build() {
+  r_.CheckKeys(root_, "the study file",
+               {"study", "problem", "design", "objective", "residual", "constraint", "solver", "reference",
+                "comparison", "pareto", "analysis", "run"});
+  // [run] is what rehabopt writes into study.resolved.toml about a run (version, host,
+  // threads); it does not change the study, so a resolved file loads as it is.
+  ReadStudyTable();
+  ReadSweptValues();
+  if (!ReadProblem()) return;  // the rest depends on the problem kind
+  ReadAnalyses();
+  if (!root_.get("design") && !s_.analyses.empty()) {
+    // An analysis study: the robot of [problem], analysed; nothing to optimise.
+    for (const char* key : {"objective", "residual", "constraint", "solver", "reference", "comparison", "pareto"}) {
+      if (const toml::node* n = root_.get(key)) {
+        r_.Error(n->source(), std::string("'") + key + "' needs design variables: a study without [[design]] only "
+                                                       "runs its [[analysis]] tables");
+      }
+    }
+    ReadFixedParameters();
+    CheckRobot();
+    return;
+  }
+  ReadDesign();
+  ReadFixedParameters();
+  CheckRobot();
+  ReadObjective();
+  ReadConstraints();
+  ReadSolvers();
+  ReadReference();
+  ReadComparison();
+  CollectMetrics();
+}
+
+void StudyBuilder::ReadAnalyses() {
+  const auto tables = r_.Tables(root_, "analysis");
+  toml::node* rnode = Resolved().get("analysis");
+  for (std::size_t k = 0; k < tables.size(); ++k) {
+    const toml::table& t = *tables[k];
+    const std::string what = "[[analysis]] #" + std::to_string(k + 1);
+    auto kind = r_.String(t, "kind", what, true);
+    if (!kind) continue;
+    const AnalysisSpec* spec = FindAnalysis(*kind);
+    if (!spec || spec->problem_kind != s_.problem->kind) {
+      std::vector<std::string> valid;
+      for (const auto& a : AnalysisRegistry()) {
+        if (a.problem_kind == s_.problem->kind) valid.push_back(a.name);
+      }
+      r_.Error(t.get("kind")->source(), "unknown analysis '" + *kind + "' for problem " + s_.problem->kind +
+                                            "; valid choices: " + (valid.empty() ? std::string("none") : Join(valid)));
+      continue;
+    }
+    toml::table* rt = rnode->is_table() ? rnode->as_table() : (*rnode->as_array())[k].as_table();
+    std::map<std::string, toml::source_region> where;
+    auto settings = ReadSettings(t, what, {"kind"}, spec->settings, "analysis " + spec->name, rt, where);
+    if (!settings) continue;
+    try {
+      s_.analyses.push_back({spec, *settings, spec->Make(*settings)});
+    } catch (const SettingError& e) {
+      auto w = where.find(e.setting());
+      r_.Error(w != where.end() ? w->second : t.source(), what + ": " + e.what());
+    }
+  }
+}
+
+void StudyBuilder::CheckRobot() {
+  if (!s_.problem->check || design_failed_) return;
+  std::vector<double> p = s_.parameters;
+  for (const auto& d : s_.design) p[d.parameter] = d.initial;
+  for (double v : p) {
+    if (std::isnan(v)) return;  // a missing parameter is reported already
+  }
+  if (const std::string why = s_.problem->check(p); !why.empty()) {
+    r_.Error(problem_table_->source(), s_.problem->kind + (s_.design.empty() ? "" : " at the design's initial point") +
+                                           ": " + why);
+  }
+}
+
+void StudyBuilder::ReadStudyTable() {
+  const toml::table* t = r_.Table(root_, "study", true);
+  if (!t) return;
+  r_.CheckKeys(*t, "[study]", {"name", "description", "seed"});
+  if (auto name = r_.String(*t, "name", "[study]", true)) {
+    // It names a folder: no '.' or '..', no hidden folder, no separator, a length a file
+    // system takes.
+    const bool ok = !name->empty() && name->front() != '.' && name->size() <= StudyLimits::kNameLength &&
+                    std::all_of(name->begin(), name->end(), [](char c) {
+                      return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
+                    });
+    if (!ok) {
+      r_.Error(t->get("name")->source(), "[study] name must be 1 to " + std::to_string(StudyLimits::kNameLength) +
+                                             " letters, digits, '_', '-' or '.', not starting with '.' (it names the "
+                                             "results folder), got '" + name->substr(0, 80) +
+                                             (name->size() > 80 ? "...' (" + std::to_string(name->size()) + " characters)" : "'"));
+    }
+    s_.name = *name;
+  }
+  s_.description = r_.String(*t, "description", "[study]", false).value_or("");
+  if (auto seed = r_.Integer(*t, "seed", "[study]", 0, std::numeric_limits<std::int64_t>::max())) s_.seed = static_cast<std::uint64_t>(*seed);
+  Resolved("study").insert_or_assign("seed", static_cast<std::int64_t>(s_.seed));
+}
+
+void StudyBuilder::ReadSweptValues() {
+  const toml::table* run = root_.get_as<toml::table>("run");
+  const toml::table* sweep = run ? run->get_as<toml::table>("sweep") : nullptr;
+  if (!sweep) return;
+  for (auto&& [key, node] : *sweep) {
+    const std::string k(key.str());
+    const auto v = r_.NumberNode(node, k, "[run] sweep");
+    if (!v) continue;
+    const toml::table* problem = root_.get_as<toml::table>("problem");
+    std::vector<const toml::table*> tables;
+    if (problem && problem->contains(k)) {
+      tables.push_back(problem);
+    } else {
+      const SettingSpec* setting = nullptr;
+      tables = SettingTables(root_, k, &setting);
+    }
+    const bool set = !tables.empty() && std::all_of(tables.begin(), tables.end(), [&](const toml::table* t) {
+      const toml::node* n = t->get(k);
+      return n && n->value<double>() == *v;
+    });
+    if (!set) {
+      r_.Error(node.source(), "[run] sweep: '" + k + "' = " + Num(*v) + " is not what this study sets ([run] is "
+                                                                        "written by rehabopt, from a [sweep])");
+      continue;
+    }
+    s_.swept.emplace_back(k, *v);
+  }
+}
+
+bool StudyBuilder::ReadProblem() {
+  problem_table_ = r_.Table(root_, "problem", true);
+  if (!problem_table_) return false;
+  auto kind = r_.String(*problem_table_, "kind", "[problem]", true);
+  if (!kind) return false;
+  s_.problem = FindProblem(*kind);
+  if (!s_.problem) {
+    std::vector<std::string> kinds;
+    for (const auto& p : ProblemRegistry()) kinds.push_back(p.kind);
+    r_.Error(problem_table_->get("kind")->source(),
+             "unknown problem kind '" + *kind + "'; valid choices: " + Join(kinds));
+    return false;
+  }
+  s_.parameters.assign(s_.problem->parameters.size(), std::nan(""));
+  return true;
+}
+
+int StudyBuilder::Parameter(const std::string& written, const toml::source_region& at, Unit* unit) {
+  const UnitName un = SplitUnitName(written);
+  const int idx = s_.problem->IndexOf(un.base);
+  if (idx < 0) {
+    std::vector<std::string> valid;
+    for (const auto& p : s_.problem->parameters) valid.push_back(AcceptedSpellings(p.name, p.quantity));
+    r_.Error(at, "'" + written + "' is not a parameter of " + s_.problem->kind + "; valid: " + Join(valid));
+    return -1;
+  }
+  const ParameterSpec& p = s_.problem->parameters[idx];
+  if (un.unit.quantity != p.quantity) {
+    r_.Error(at, "'" + written + "': parameter '" + p.name + "' is " + std::string(QuantityName(p.quantity)) +
+                     "; write it as " + AcceptedSpellings(p.name, p.quantity));
+    return -1;
+  }
+  *unit = un.unit;
+  return idx;
+}
+
+bool StudyBuilder::InPhysicalRange(int idx, double si, const toml::source_region& at, const std::string& written,
+                     const Unit& unit) {
+  const ParameterSpec& p = s_.problem->parameters[idx];
+  if (si < p.lower - 1e-12 || si > p.upper + 1e-12) {
+    r_.Error(at, "'" + written + "' = " + Num(si / unit.to_si) + " is outside the range of " + p.name +
+                     ", [" + Num(p.lower / unit.to_si) + ", " + Num(p.upper / unit.to_si) + "]");
+    return false;
+  }
+  return true;
+}
+
+void StudyBuilder::ReadDesign() {
+  const std::vector<const toml::table*> tables = r_.Tables(root_, "design");
+  if (tables.empty()) {
+    r_.Error(root_.source(), "missing [[design]]: a study needs at least one design variable (or, to analyse a fixed "
+                             "robot, [[analysis]] tables instead)");
+  }
+  toml::array* resolved = Resolved().get_as<toml::array>("design");
+  for (std::size_t k = 0; k < tables.size(); ++k) {
+    auto v = ReadDesignEntry(*tables[k], "[[design]] #" + std::to_string(k + 1));
+    if (!v) {
+      design_failed_ = true;
+      continue;
+    }
+    if (resolved && k < resolved->size() && !tables[k]->contains("initial")) {
+      // The midpoint, from the bounds as written (no SI round trip); a written initial stays.
+      const double lower = tables[k]->get("lower")->value<double>().value_or(0.0);
+      const double upper = tables[k]->get("upper")->value<double>().value_or(0.0);
+      (*resolved)[k].as_table()->insert_or_assign("initial", 0.5 * (lower + upper));
+    }
+    s_.design.push_back(*v);
+  }
+}
+
+std::optional<DesignVariable> StudyBuilder::ReadDesignEntry(const toml::table& t, const std::string& what) {
+  r_.CheckKeys(t, what, {"name", "lower", "upper", "initial", "grid_step"});
+  auto name = r_.String(t, "name", what, true);
+  auto lo = r_.Number(t, "lower", what, true);
+  auto hi = r_.Number(t, "upper", what, true);
+  auto init = r_.Number(t, "initial", what, false);
+  auto step = r_.Number(t, "grid_step", what, false);
+  if (!name) return std::nullopt;
+  DesignVariable v;
+  v.name = *name;
+  v.parameter = Parameter(*name, t.get("name")->source(), &v.unit);
+  if (v.parameter < 0 || !lo || !hi) return std::nullopt;
+  for (const auto& d : s_.design) {
+    if (d.parameter == v.parameter) {
+      r_.Error(t.get("name")->source(), "parameter of '" + *name + "' is already a design variable ('" + d.name + "')");
+      return std::nullopt;
+    }
+  }
+  if (*lo > *hi) {
+    r_.Error(t.get("lower")->source(), what + " '" + *name + "': lower = " + Num(*lo) + " > upper = " + Num(*hi));
+    return std::nullopt;
+  }
+  if (init && (*init < *lo || *init > *hi)) {
+    r_.Error(t.get("initial")->source(), what + " '" + *name + "': initial = " + Num(*init) +
+                                             " is outside [" + Num(*lo) + ", " + Num(*hi) + "]");
+    return std::nullopt;
+  }
+  if (step && !(*step > 0)) {
+    r_.Error(t.get("grid_step")->source(), what + " '" + *name + "': grid_step must be > 0, got " + Num(*step));
+    return std::nullopt;
+  }
+  const double u = v.unit.to_si;
+  if (!InPhysicalRange(v.parameter, *lo * u, t.get("lower")->source(), *name, v.unit) ||
+      !InPhysicalRange(v.parameter, *hi * u, t.get("upper")->source(), *name, v.unit)) {
+    return std::nullopt;
+  }
+  v.lower = *lo * u, v.upper = *hi * u;
+  v.initial = init.value_or(0.5 * (*lo + *hi)) * u;
+  if (step) v.grid_step = *step * u;
+  return v;
+}
+
+void StudyBuilder::ReadFixedParameters() {
+  std::vector<bool> fixed(s_.parameters.size(), false);
+  for (auto&& [key, node] : *problem_table_) {
+    if (key.str() == "kind") continue;
+    Unit unit;
+    const int idx = Parameter(std::string(key.str()), key.source(), &unit);
+    if (idx < 0) continue;
+    auto v = r_.NumberNode(node, std::string(key.str()), "[problem]");
+    if (!v) continue;
+    const std::string written(key.str());
+    for (const auto& d : s_.design) {
+      if (d.parameter == idx) {
+        r_.Error(key.source(), "'" + written + "' is fixed in [problem] and also a design variable ('" + d.name + "')");
+      }
+    }
+    if (!InPhysicalRange(idx, *v * unit.to_si, node.source(), std::string(key.str()), unit)) continue;
+    s_.parameters[idx] = *v * unit.to_si;
+    fixed[idx] = true;
+  }
+  for (const auto& d : s_.design) fixed[d.parameter] = true;
+  // A broken [[design]] entry already has its error; "no value" would only repeat it.
+  for (std::size_t i = 0; i < fixed.size() && !design_failed_; ++i) {
+    const ParameterSpec& p = s_.problem->parameters[i];
+    if (!fixed[i]) {
+      r_.Error(problem_table_->source(), "parameter '" + p.name + "' has no value: add " +
+                                             AcceptedSpellings(p.name, p.quantity) +
+                                             " to [problem], or a [[design]] entry for it");
+    }
+  }
+}
+
+std::optional<Settings> StudyBuilder::ReadSettings(const toml::table& t, const std::string& what,
+                                     const std::vector<std::string>& own_keys, const std::vector<SettingSpec>& specs,
+                                     const std::string& owner, toml::table* resolved,
+                                     std::map<std::string, toml::source_region>& where) {
+  Settings settings = DefaultSettings(specs);
+  std::vector<std::string> allowed = own_keys;
+  for (const SettingSpec& ss : specs) allowed.push_back(AcceptedSpellings(ss.name, ss.quantity));
+  bool ok = true;
+  for (auto&& [key, node] : t) {
+    const std::string k(key.str());
+    if (std::find(own_keys.begin(), own_keys.end(), k) != own_keys.end()) continue;
+    const UnitName un = SplitUnitName(k);
+    const auto it = std::find_if(specs.begin(), specs.end(), [&](const SettingSpec& ss) { return ss.name == un.base; });
+    if (it == specs.end() || it->quantity != un.unit.quantity) {
+      r_.Error(key.source(), "unknown key '" + k + "' in " + what + " (" + owner + "); valid keys: " + Join(allowed));
+      ok = false;
+      continue;
+    }
+    // Any length for a list; SettingProblem says what a list may hold.
+    auto values = r_.Numbers(node, k, what, it->type == SettingType::kList ? 0 : it->default_value.size());
+    if (!values) {
+      ok = false;
+      continue;
+    }
+    for (double& v : *values) v *= un.unit.to_si;
+    if (const std::string why = SettingProblem(*it, *values, un.unit); !why.empty()) {
+      r_.Error(node.source(), "key '" + k + "' in " + what + " (" + owner + "): " + why);
+      ok = false;
+      continue;
+    }
+    settings[it->name] = *values;
+    where[it->name] = node.source();
+  }
+  if (!ok) return std::nullopt;
+  for (const SettingSpec& ss : specs) {
+    if (where.count(ss.name) || !resolved) continue;
+    const Unit u = DisplayUnit(ss.quantity);
+    std::vector<double> shown;
+    // A default from SI, in the display unit to 15 digits: -30 deg, not -29.999999999999996.
+    for (double v : ss.default_value) shown.push_back(std::stod(Num15(v / u.to_si)));
+    if (ss.type == SettingType::kWhole) {
+      resolved->insert_or_assign(WithUnit(ss.name, u), static_cast<std::int64_t>(shown[0]));
+    } else if (shown.size() == 1 && ss.type != SettingType::kList) {
+      resolved->insert_or_assign(WithUnit(ss.name, u), shown[0]);
+    } else {
+      resolved->insert_or_assign(WithUnit(ss.name, u), ToArray(shown));
+    }
+  }
+  return settings;
+}
+
+// The evaluator named in `t`, shared with earlier uses of the same settings.
+std::optional<int> StudyBuilder::Use(const toml::table& t, const std::string& what, const std::vector<std::string>& own_keys,
+                       toml::table* resolved) {
+  auto name = r_.String(t, "evaluator", what, true);
+  if (!name) return std::nullopt;
+  const EvaluatorSpec* spec = FindEvaluator(*name);
+  if (!spec || spec->problem_kind != s_.problem->kind) {
+    std::vector<std::string> valid;
+    for (const auto& e : EvaluatorRegistry()) {
+      if (e.problem_kind == s_.problem->kind) valid.push_back(e.name);
+    }
+    r_.Error(t.get("evaluator")->source(), "unknown evaluator '" + *name + "' for problem " +
+                                               s_.problem->kind + "; valid choices: " + Join(valid));
+    return std::nullopt;
+  }
+  std::map<std::string, toml::source_region> where;
+  auto read = ReadSettings(t, what, own_keys, spec->settings, "evaluator " + spec->name, resolved, where);
+  if (!read) return std::nullopt;
+  const Settings& settings = *read;
+  for (std::size_t i = 0; i < s_.evaluators.size(); ++i) {
+    if (s_.evaluators[i].spec == spec && s_.evaluators[i].settings == settings) return static_cast<int>(i);
+  }
+  try {
+    s_.evaluators.push_back({spec, settings, spec->Make(settings)});
+  } catch (const SettingError& e) {
+    auto w = where.find(e.setting());
+    r_.Error(w != where.end() ? w->second : t.source(), what + ": " + e.what());
+    return std::nullopt;
+  }
+  return static_cast<int>(s_.evaluators.size() - 1);
+}
+
+}  // namespace rehabopt::study_loading

@@ -1,0 +1,159 @@
+#pragma once
+// Builds a Study from a parsed study file, every problem going to the Reader; split by
+// part of the file: study_builder.cpp (study, problem, design, parameters, evaluator and
+// analysis settings), study_objectives.cpp (objectives, constraints, reference, metrics),
+// study_solvers.cpp (solver runs and their back-ends). Internal to engine/study*.
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include "engine/study.hpp"
+#include "engine/study_reader.hpp"
+
+namespace rehabopt::study_loading {
+
+// The tables of a study whose evaluator or analysis declares the one-number setting `key`
+// (its name with a unit of its quantity): where a swept setting goes. `spec` gets the
+// declaration.
+template <typename Root>
+auto SettingTables(Root& root, const std::string& key, const SettingSpec** spec) {
+  using Table = std::remove_reference_t<decltype(*root.template get_as<toml::table>(""))>;
+  std::vector<Table*> tables;
+  const UnitName un = SplitUnitName(key);
+  auto consider = [&](Table* t, const std::vector<SettingSpec>& settings) {
+    for (const SettingSpec& ss : settings) {
+      const bool one = ss.type == SettingType::kNumber || ss.type == SettingType::kWhole;
+      if (ss.name == un.base && ss.quantity == un.unit.quantity && one) tables.push_back(t), *spec = &ss;
+    }
+  };
+  auto each = [&](const char* name, bool analysis) {
+    auto visit = [&](Table* t) {
+      const toml::node* which = t ? t->get(analysis ? "kind" : "evaluator") : nullptr;
+      if (!which || !which->is_string()) return;
+      const std::string n = *which->template value<std::string>();
+      if (analysis) {
+        if (const AnalysisSpec* a = FindAnalysis(n)) consider(t, a->settings);
+      } else if (const EvaluatorSpec* e = FindEvaluator(n)) {
+        consider(t, e->settings);
+      }
+    };
+    if (auto* t = root.template get_as<toml::table>(name)) visit(t);
+    if (auto* a = root.template get_as<toml::array>(name)) {
+      for (auto& node : *a) visit(node.as_table());
+    }
+  };
+  each("objective", false);
+  each("constraint", false);
+  each("residual", false);
+  each("analysis", true);
+  return tables;
+}
+
+// The study of a parsed file (`root` with any swept values put in).
+Study Build(Reader& reader, const toml::table& root, const std::string& file_name);
+
+class StudyBuilder {
+ public:
+  StudyBuilder(Reader& r, const toml::table& root, Study& s) : r_(r), root_(root), s_(s) {}
+
+  void Build();
+
+ private:
+  // [[analysis]]: kind and the analysis's settings.
+  void ReadAnalyses();
+
+  // The problem's own check of the robot, at the fixed values and the design's start.
+  void CheckRobot();
+
+  void ReadStudyTable();
+
+  // A resolved study of a [sweep] says in [run] sweep which values it was run at; each must
+  // be what the study sets (in [problem], or in the tables of a swept setting), so that a
+  // hand-written [run] cannot make a summary claim a sweep that did not happen.
+  void ReadSweptValues();
+
+  bool ReadProblem();
+
+  // Resolves a name with unit to a problem parameter; reports what is wrong.
+  int Parameter(const std::string& written, const toml::source_region& at, Unit* unit);
+
+  bool InPhysicalRange(int idx, double si, const toml::source_region& at, const std::string& written,
+                       const Unit& unit);
+
+  void ReadDesign();
+
+  std::optional<DesignVariable> ReadDesignEntry(const toml::table& t, const std::string& what);
+
+  void ReadFixedParameters();
+
+  // The settings in `t` (every key not in `own_keys`), in SI, defaults filled in and
+  // written into `resolved` in their display units; `where` gets each given setting's place.
+  std::optional<Settings> ReadSettings(const toml::table& t, const std::string& what,
+                                       const std::vector<std::string>& own_keys, const std::vector<SettingSpec>& specs,
+                                       const std::string& owner, toml::table* resolved,
+                                       std::map<std::string, toml::source_region>& where);
+
+  // The evaluator named in `t` with the settings in `t` (keys not in `own_keys`); shared
+  // with earlier uses of the same evaluator and settings.
+  std::optional<int> Use(const toml::table& t, const std::string& what, const std::vector<std::string>& own_keys,
+                         toml::table* resolved);
+
+  std::optional<Metric> Output(int evaluator, const toml::table& t, const std::string& what);
+
+  // The evaluator's name in labels: "manipulability", or "manipulability#2" for its second
+  // use with other settings.
+  std::string Prefix(int evaluator) const;
+
+  void ReadObjective();
+
+  std::optional<std::pair<Metric, bool>> ReadObjectiveTable(const toml::table& t, const std::string& what,
+                                                            toml::table* resolved);
+
+  void ReadPareto(std::size_t num_objectives);
+
+  // [[residual]]: evaluator, output, target and scale in the output's unit, settings.
+  void ReadResiduals();
+
+  void ReadConstraints();
+
+  void ReadSolvers();
+
+  // `options = { name = value, ... }`: handed to the back-end, which checks them.
+  void ReadBackendOptions(const toml::table& t, const std::string& what, SolverRun& run);
+
+  // `points_file`: `file` as written, `path` relative to the study file's folder. A regular
+  // file of bounded size, read whole, then parsed.
+  void ReadPointsFile(const std::string& file, const std::filesystem::path& path, const toml::source_region& at,
+                      SolverRun& run);
+
+  // The problem's shape as the file states it: each [[constraint]] table an equality when
+  // its lower and upper are the same number, an inequality otherwise.
+  ProblemShape ShapeFromFile() const;
+
+  // The back-end exists, is built in, and can handle this study's constraints and budget.
+  void CheckBackend(const SolverRun& run, const toml::table& t, const std::string& what);
+
+  void ReadReference();
+
+  // "evaluator.output_unit" against the evaluators in use (or a default instance).
+  std::optional<Metric> MetricByLabel(const std::string& label, const toml::source_region& at);
+
+  void ReadComparison();
+
+  void CollectMetrics();
+
+  toml::table& Resolved(const std::string& table) { return *s_.resolved.get_as<toml::table>(table); }
+  toml::table& Resolved() { return s_.resolved; }
+
+  Reader& r_;
+  const toml::table& root_;
+  Study& s_;
+  const toml::table* problem_table_ = nullptr;
+  bool design_failed_ = false;
+};
+
+}  // namespace rehabopt::study_loading
