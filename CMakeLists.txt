@@ -27,6 +27,7 @@ find_package(tomlplusplus 3.3 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # header-only: Boost.Random's Sobol sequence
 find_package(SQLite3 REQUIRED)  # the durable evaluation record
+find_package(muparser 2.3 REQUIRED)  # derived parameters: expressions in study files
 if(REHABOPT_WITH_CERES)
   find_package(Ceres 2.1 REQUIRED)
 endif()

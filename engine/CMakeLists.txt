@@ -4,6 +4,7 @@ add_library(rehabopt_engine
   study_builder.cpp
   study_objectives.cpp
   study_solvers.cpp
+  derived_parameters.cpp
   study_problem.cpp
   files.cpp
   record.cpp
@@ -19,6 +20,6 @@ add_library(rehabopt_engine
 add_library(rehabopt::engine ALIAS rehabopt_engine)
 target_link_libraries(rehabopt_engine
   PUBLIC rehabopt::solvers tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json SQLite::SQLite3
-  PRIVATE TBB::tbb $<BUILD_INTERFACE:rehabopt_warnings>)
+  PRIVATE TBB::tbb muparser::muparser $<BUILD_INTERFACE:rehabopt_warnings>)
 configure_file(version.hpp.in ${PROJECT_BINARY_DIR}/generated/engine/version.hpp @ONLY)
 target_include_directories(rehabopt_engine PUBLIC $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>)

@@ -65,11 +65,14 @@ bool Unpack(const double* b, std::size_t n, PointValue& v) {
   return at == n;
 }
 
-// The columns both tables share, in study units: each design variable, the objective and
-// every metric (empty when the evaluation failed).
+// The columns both tables share, in study units: each design variable, each derived
+// parameter, the objective and every metric (empty when the evaluation failed).
 std::vector<std::string> ValueColumns(const Study& s) {
   std::vector<std::string> c;
   for (const auto& d : s.design) c.push_back(d.name);
+  if (s.derived) {
+    for (const auto& d : s.derived->derived()) c.push_back(d.key);
+  }
   c.push_back("objective:" + s.objective.label);
   for (const auto& m : s.metrics) c.push_back(m.label);
   return c;
@@ -96,11 +99,16 @@ class Statement {
   sqlite3_stmt* stmt_ = nullptr;
 };
 
-// The shared value columns in study units: the design, then (NaN when the evaluation
-// failed) the objective and every metric.
+// The shared value columns in study units: the design, the derived parameters, then (NaN
+// when the evaluation failed) the objective and every metric.
 std::vector<double> ColumnValues(const Study& s, const StudyProblem& p, std::span<const double> x, const PointValue& v) {
   std::vector<double> c;
   for (std::size_t i = 0; i < s.design.size(); ++i) c.push_back(x[i] / s.design[i].unit.to_si);
+  if (s.derived) {
+    std::vector<double> params;
+    const bool derived_ok = ParametersAt(s, x, params).empty();
+    for (const auto& d : s.derived->derived()) c.push_back(derived_ok ? params[d.parameter] / d.unit.to_si : NAN);
+  }
   const bool ok = v.status.ok();
   c.push_back(ok ? v.objective / s.objective.unit.to_si : NAN);
   for (const Metric& m : s.metrics) c.push_back(ok ? v.outputs[p.OutputIndex(m)] / m.unit.to_si : NAN);
@@ -147,6 +155,9 @@ std::string EvaluationSettingsKey(const Study& s) {
     bool design = false;
     for (const auto& d : s.design) design = design || d.parameter == static_cast<int>(i);
     os << "parameter " << s.problem->parameters[i].name << ' ' << (design ? "design" : Hex(s.parameters[i])) << '\n';
+  }
+  if (s.derived) {
+    for (const auto& d : s.derived->derived()) os << "derived " << d.key << " = " << d.expression << '\n';
   }
   for (const auto& d : s.design) os << "design " << d.name << '\n';
   for (const EvaluatorUse& e : s.evaluators) {

@@ -179,6 +179,11 @@ std::vector<std::vector<std::string>> PointTable(const StudyResults& s) {
     const std::string n = d["name"];
     add(WithUnit(n), [&](const json& p) { return CellText(p["design"].value(n, json())); });
   }
+  for (const json& d : s.summary.value("derived_parameters", json::array())) {
+    const std::string n = d["name"];
+    add(WithUnit(n) + " = " + d["expression"].get<std::string>(),
+        [&](const json& p) { return CellText(p.value("derived", json::object()).value(n, json())); });
+  }
   add("objective: " + s.summary["objective"]["sense"].get<std::string>() + " " +
           WithUnit(s.summary["objective"]["metric"]),
       [](const json& p) { return CellText(p.value("objective", json())); });

@@ -80,6 +80,13 @@ json DesignJson(const Study& s, const std::vector<double>& x) {
 json PointJson(const Study& s, const StudyProblem& p, const std::string& label, const std::vector<double>& x,
                const PointValue& v, double violation, bool feasible, double tolerance) {
   json j{{"label", label}, {"design", DesignJson(s, x)}, {"status", v.status.ok() ? "ok" : "failed"}};
+  if (s.derived) {
+    std::vector<double> params;
+    const bool ok = ParametersAt(s, x, params).empty();
+    json d = json::object();
+    for (const auto& dp : s.derived->derived()) d[dp.key] = ok ? json(params[dp.parameter] / dp.unit.to_si) : json(nullptr);
+    j["derived"] = d;
+  }
   if (!v.status.ok()) {
     j["message"] = v.status.message;
     j["feasible"] = false;
@@ -391,9 +398,14 @@ json AnalysesJson(const Study& study, const std::filesystem::path& dir, const Co
     const int use_number = ++uses[use.spec->name];
     const std::string name = use_number == 1 ? use.spec->name : use.spec->name + "#" + std::to_string(use_number);
     for (const auto& [at, x] : analysed) {
-      std::vector<double> params = study.parameters;
-      for (std::size_t i = 0; i < x.size(); ++i) params[study.design[i].parameter] = x[i];
       json aj{{"kind", use.spec->name}, {"name", name}, {"at", at}};
+      std::vector<double> params;
+      if (const std::string why = ParametersAt(study, x, params); !why.empty()) {
+        aj["error"] = why;
+        any_failure = true;
+        analyses.push_back(aj);
+        continue;
+      }
       try {
         const AnalysisOutput result = use.analysis->Run(params);
         json values = json::object();
@@ -427,6 +439,11 @@ json StudyHeaderJson(const Study& study, int threads, const std::string& started
                     {"initial", d.initial / d.unit.to_si}});
   }
   summary["design_variables"] = vars;
+  if (study.derived) {
+    json derived = json::array();
+    for (const auto& d : study.derived->derived()) derived.push_back({{"name", d.key}, {"expression", d.expression}});
+    summary["derived_parameters"] = derived;
+  }
   if (!study.swept.empty()) {
     json sweep = json::object();
     for (const auto& [key, value] : study.swept) sweep[key] = value;

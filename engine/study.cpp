@@ -19,6 +19,12 @@ std::vector<double> GridAxisFor(const DesignVariable& d, const SolverRun& run) {
   return GridAxis(d.lower, d.upper, d.grid_step.value_or((d.upper - d.lower) / (run.grid_points - 1)));
 }
 
+std::string ParametersAt(const Study& study, std::span<const double> x, std::vector<double>& params) {
+  params = study.parameters;
+  for (std::size_t i = 0; i < study.design.size(); ++i) params[study.design[i].parameter] = x[i];
+  return study.derived ? study.derived->Evaluate(params) : std::string();
+}
+
 StudyError::StudyError(std::vector<std::string> issues, int unavailable_backends)
     : std::runtime_error([&] {
         std::string all;

@@ -6,12 +6,14 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include <toml++/toml.h>
 
+#include "engine/derived_parameters.hpp"
 #include "evaluators/analysis.hpp"
 #include "evaluators/registry.hpp"
 #include "problems/registry.hpp"
@@ -106,7 +108,9 @@ struct Study {
   std::string name;
   std::string description;
   const ProblemSpec* problem = nullptr;
-  std::vector<double> parameters;  // SI; design-variable slots are overwritten per design
+  std::vector<double> parameters;  // SI; design-variable and derived slots are set per design
+  // The parameters [problem] gives as expressions; null when there are none.
+  std::shared_ptr<const ParameterExpressions> derived;
   std::vector<DesignVariable> design;
   std::vector<EvaluatorUse> evaluators;
   Metric objective;  // for least squares: label "sum_of_squares", evaluator -1
@@ -146,6 +150,11 @@ struct StudyLimits {
   static constexpr std::uintmax_t kPointsFileBytes = 64u << 20;  // points_file
   static constexpr int kStudies = 10000;               // studies of one [sweep]
 };
+
+// The problem's parameters (SI) at design x (SI, one per design variable): the fixed ones,
+// x in the design slots, the derived ones evaluated. Returns "" or why not (a derived value
+// not finite or outside its range).
+std::string ParametersAt(const Study& study, std::span<const double> x, std::vector<double>& params);
 
 // The grid nodes of one design variable for a grid run (SI).
 std::vector<double> GridAxisFor(const DesignVariable& d, const SolverRun& run);

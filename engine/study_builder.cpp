@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "engine/derived_parameters.hpp"
+
 namespace rehabopt::study_loading {
 
 Study Build(Reader& reader, const toml::table& root, const std::string& file_name) {
@@ -78,12 +80,22 @@ void StudyBuilder::ReadAnalyses() {
 }
 
 void StudyBuilder::CheckRobot() {
-  if (!s_.problem->check || design_failed_) return;
+  if (design_failed_) return;
   std::vector<double> p = s_.parameters;
   for (const auto& d : s_.design) p[d.parameter] = d.initial;
+  if (s_.derived) {
+    int failed = -1;
+    if (const std::string why = s_.derived->Evaluate(p, &failed); !why.empty()) {
+      const DerivedParameter& d = s_.derived->derived()[failed];
+      r_.Error(problem_table_->get(d.key)->source(),
+               "[problem] " + why + (s_.design.empty() ? "" : " (at the design's initial point)"));
+      return;
+    }
+  }
   for (double v : p) {
     if (std::isnan(v)) return;  // a missing parameter is reported already
   }
+  if (!s_.problem->check) return;
   if (const std::string why = s_.problem->check(p); !why.empty()) {
     r_.Error(problem_table_->source(), s_.problem->kind + (s_.design.empty() ? "" : " at the design's initial point") +
                                            ": " + why);
@@ -257,22 +269,50 @@ std::optional<DesignVariable> StudyBuilder::ReadDesignEntry(const toml::table& t
 
 void StudyBuilder::ReadFixedParameters() {
   std::vector<bool> fixed(s_.parameters.size(), false);
-  for (auto&& [key, node] : *problem_table_) {
+  std::vector<std::string> written_as(s_.parameters.size());
+  std::vector<DerivedParameter> derived;
+  // In the order of the file (a table iterates by name), so that "given twice" is said of the second.
+  std::vector<std::pair<const toml::key*, const toml::node*>> entries;
+  for (auto&& [key, node] : *problem_table_) entries.emplace_back(&key, &node);
+  std::sort(entries.begin(), entries.end(), [](const auto& x, const auto& y) {
+    const auto& a = x.first->source().begin;
+    const auto& b = y.first->source().begin;
+    return std::pair(a.line, a.column) < std::pair(b.line, b.column);
+  });
+  for (const auto& [key_ptr, node_ptr] : entries) {
+    const toml::key& key = *key_ptr;
+    const toml::node& node = *node_ptr;
     if (key.str() == "kind") continue;
-    Unit unit;
-    const int idx = Parameter(std::string(key.str()), key.source(), &unit);
-    if (idx < 0) continue;
-    auto v = r_.NumberNode(node, std::string(key.str()), "[problem]");
-    if (!v) continue;
     const std::string written(key.str());
+    Unit unit;
+    const int idx = Parameter(written, key.source(), &unit);
+    if (idx < 0) continue;
+    if (!written_as[idx].empty()) {
+      r_.Error(key.source(), "'" + written + "': parameter '" + s_.problem->parameters[idx].name +
+                                 "' is already given as '" + written_as[idx] + "'");
+      continue;
+    }
+    written_as[idx] = written;
+    fixed[idx] = true;  // given: what is wrong with its value is said at it, not as "no value"
     for (const auto& d : s_.design) {
       if (d.parameter == idx) {
         r_.Error(key.source(), "'" + written + "' is fixed in [problem] and also a design variable ('" + d.name + "')");
       }
     }
-    if (!InPhysicalRange(idx, *v * unit.to_si, node.source(), std::string(key.str()), unit)) continue;
+    if (node.is_string()) {
+      const ParameterSpec& p = s_.problem->parameters[idx];
+      derived.push_back({written, idx, unit, p.lower, p.upper, std::string(*node.value<std::string_view>()), {}});
+      continue;
+    }
+    if (!node.is_number()) {
+      r_.Error(node.source(), "key '" + written + "' in [problem] must be a number, or an expression of other "
+                                                  "parameters in quotes (\"1.5 * a_mm\")");
+      continue;
+    }
+    auto v = r_.NumberNode(node, written, "[problem]");
+    if (!v) continue;
+    if (!InPhysicalRange(idx, *v * unit.to_si, node.source(), written, unit)) continue;
     s_.parameters[idx] = *v * unit.to_si;
-    fixed[idx] = true;
   }
   for (const auto& d : s_.design) fixed[d.parameter] = true;
   // A broken [[design]] entry already has its error; "no value" would only repeat it.
@@ -284,6 +324,77 @@ void StudyBuilder::ReadFixedParameters() {
                                              " to [problem], or a [[design]] entry for it");
     }
   }
+  if (!derived.empty()) ReadDerived(std::move(derived));
+}
+
+namespace {
+// Where `name` stands as a whole name in `expression` (-1: nowhere).
+int NamePosition(const std::string& expression, const std::string& name) {
+  auto is_name_char = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
+  for (std::size_t at = expression.find(name); at != std::string::npos; at = expression.find(name, at + 1)) {
+    const std::size_t end = at + name.size();
+    if ((at == 0 || !is_name_char(expression[at - 1])) && (end == expression.size() || !is_name_char(expression[end]))) {
+      return static_cast<int>(at);
+    }
+  }
+  return -1;
+}
+}  // namespace
+
+void StudyBuilder::ReadDerived(std::vector<DerivedParameter> derived) {
+  bool ok = true;
+  std::vector<DerivedParameter> parsed_fine;
+  for (DerivedParameter& d : derived) {
+    const toml::node& node = *problem_table_->get(d.key);
+    // The file position of the expression's character `at` (after the opening quote).
+    auto at = [&](int position) {
+      toml::source_region r = node.source();
+      // Counted on one line, after the opening quote ('...' or "..."; not a multi-line string).
+      if (position >= 0 && r.begin.line == r.end.line) {
+        // muParser may point one past the end: at most the closing quote.
+        const auto within = std::min<std::size_t>(static_cast<std::size_t>(position), d.expression.size());
+        r.begin.column += static_cast<toml::source_index>(within + 1);
+      }
+      return r;
+    };
+    const std::string head = "[problem] " + d.key + " = \"" + d.expression.substr(0, 200) + "\": ";
+    ParsedExpression parsed = ParseExpression(d.expression);
+    if (!parsed.error.empty()) {
+      // muParser ends its messages with "at position N"; the file position says it.
+      const auto tail = parsed.error.rfind(" at position ");
+      r_.Error(at(parsed.position), head + (tail == std::string::npos ? parsed.error : parsed.error.substr(0, tail)));
+      ok = false;
+      continue;
+    }
+    for (const std::string& name : parsed.names) {
+      const UnitName un = SplitUnitName(name);
+      const int idx = s_.problem->IndexOf(un.base);
+      const int column = NamePosition(d.expression, name);
+      if (idx < 0 || s_.problem->parameters[idx].quantity != un.unit.quantity) {
+        std::vector<std::string> valid;
+        for (const auto& p : s_.problem->parameters) valid.push_back(AcceptedSpellings(p.name, p.quantity));
+        r_.Error(at(column), head + (idx < 0 ? "unknown name '" + name + "'"
+                                             : "'" + name + "': parameter '" + un.base + "' is " +
+                                                   std::string(QuantityName(s_.problem->parameters[idx].quantity))) +
+                                 "; an expression names parameters in a unit of theirs: " + Join(valid));
+        ok = false;
+        continue;
+      }
+      d.inputs.push_back({name, idx, un.unit.to_si});
+    }
+    if (d.inputs.size() == parsed.names.size()) parsed_fine.push_back(d);
+  }
+  // Every cycle among the others is said, also when another expression has an error.
+  for (std::string cycle; !(cycle = SortByDependency(parsed_fine)).empty();) {
+    const std::string first = cycle.substr(0, cycle.find(' '));
+    r_.Error(problem_table_->get(first)->source(),
+             "[problem] derived parameters refer to themselves: " + cycle + "; give one of them a number");
+    ok = false;
+    std::erase_if(parsed_fine, [&](const DerivedParameter& d) {
+      return (" " + cycle + " ").find(" " + d.key + " ") != std::string::npos;
+    });
+  }
+  if (ok) s_.derived = std::make_shared<const ParameterExpressions>(std::move(parsed_fine));
 }
 
 std::optional<Settings> StudyBuilder::ReadSettings(const toml::table& t, const std::string& what,

@@ -88,7 +88,11 @@ class StudyBuilder {
 
   std::optional<DesignVariable> ReadDesignEntry(const toml::table& t, const std::string& what);
 
+  // [problem]: each parameter a number, or an expression of others (a derived parameter).
   void ReadFixedParameters();
+  // The derived parameters' names resolved and checked, ordered so that each comes after
+  // those it uses: Study::derived.
+  void ReadDerived(std::vector<DerivedParameter> derived);
 
   // The settings in `t` (every key not in `own_keys`), in SI, defaults filled in and
   // written into `resolved` in their display units; `where` gets each given setting's place.

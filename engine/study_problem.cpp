@@ -1,6 +1,8 @@
 #include "engine/study_problem.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 
 #include "engine/record.hpp"
 
@@ -46,10 +48,38 @@ Eigen::VectorXd StudyProblem::constraint_upper() const {
 }
 
 void StudyProblem::Run(std::span<const double> x, PointValue& value, Eigen::MatrixXd* jacobian) const {
-  std::vector<double> params = study_.parameters;
-  for (std::size_t i = 0; i < study_.design.size(); ++i) params[study_.design[i].parameter] = x[i];
   value.outputs.assign(num_outputs_, 0.0);
-  if (jacobian) jacobian->setZero(num_outputs_, static_cast<Eigen::Index>(x.size()));
+  std::vector<double> params;
+  if (std::string why = ParametersAt(study_, x, params); !why.empty()) {
+    value.status = EvalStatus::Failure(std::move(why));
+    return;
+  }
+  // d(parameters)/dx: the design variables' columns of the identity, the derived
+  // parameters' rows by central differences of their expressions (cheap, and O(h^2)).
+  Eigen::MatrixXd dparams_dx;
+  if (jacobian) {
+    jacobian->setZero(num_outputs_, static_cast<Eigen::Index>(x.size()));
+    dparams_dx.setZero(static_cast<Eigen::Index>(params.size()), static_cast<Eigen::Index>(x.size()));
+    for (std::size_t i = 0; i < study_.design.size(); ++i) dparams_dx(study_.design[i].parameter, i) = 1.0;
+    if (study_.derived) {
+      std::vector<double> xs(x.begin(), x.end()), up, down;
+      for (std::size_t i = 0; i < xs.size(); ++i) {
+        const double h = 1e-6 * std::max(1.0, std::abs(x[i]));
+        xs[i] = x[i] + h;
+        std::string why = ParametersAt(study_, xs, up);
+        xs[i] = x[i] - h;
+        if (why.empty()) why = ParametersAt(study_, xs, down);
+        xs[i] = x[i];
+        if (!why.empty()) {
+          value.status = EvalStatus::Failure("the derivative of the derived parameters: " + why);
+          return;
+        }
+        for (const DerivedParameter& d : study_.derived->derived()) {
+          dparams_dx(d.parameter, i) = (up[d.parameter] - down[d.parameter]) / (2 * h);
+        }
+      }
+    }
+  }
   for (std::size_t k = 0; k < study_.evaluators.size(); ++k) {
     const Evaluator& e = *study_.evaluators[k].evaluator;
     std::span<double> out(value.outputs.data() + offsets_[k], e.num_outputs());
@@ -57,9 +87,11 @@ void StudyProblem::Run(std::span<const double> x, PointValue& value, Eigen::Matr
     if (jacobian) {
       Eigen::MatrixXd dparams(e.num_outputs(), e.num_parameters());
       status = e.EvalWithGradient(params, out, dparams);
-      // Design variables are problem parameters one to one: pick their columns.
-      for (std::size_t i = 0; i < study_.design.size(); ++i) {
-        jacobian->block(offsets_[k], i, e.num_outputs(), 1) = dparams.col(study_.design[i].parameter);
+      // Only the parameters that move with x: an infinite derivative in a fixed one stays out.
+      for (Eigen::Index p = 0; p < dparams_dx.rows(); ++p) {
+        if (!dparams_dx.row(p).isZero(0.0)) {
+          jacobian->middleRows(offsets_[k], e.num_outputs()) += dparams.col(p) * dparams_dx.row(p);
+        }
       }
     } else {
       status = e.Eval(params, out);

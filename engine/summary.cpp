@@ -44,6 +44,11 @@ Rows PointRows(const json& s) {
     const std::string n = d["name"];
     add(n + " " + Bounds(d["lower"], d["upper"]), [&](const json& p) { return CellText(p["design"][n]); });
   }
+  for (const json& d : s.value("derived_parameters", json::array())) {
+    const std::string n = d["name"];
+    add(n + " = " + d["expression"].get<std::string>(),
+        [&](const json& p) { return CellText(p.value("derived", json::object()).value(n, json())); });
+  }
   add("objective: " + s["objective"]["sense"].get<std::string>() + " " + s["objective"]["metric"].get<std::string>(),
       [](const json& p) { return p.contains("objective") ? CellText(p["objective"]) : "-"; });
   for (std::size_t i = 0; i < s["constraints"].size(); ++i) {
