@@ -84,6 +84,11 @@ void StudyBuilder::CheckRobot() {
   std::vector<double> p = s_.parameters;
   for (const auto& d : s_.design) p[d.parameter] = d.initial;
   if (s_.derived) {
+    std::vector<bool> derived(p.size(), false);
+    for (const DerivedParameter& d : s_.derived->derived()) derived[d.parameter] = true;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (!derived[i] && std::isnan(p[i])) return;  // a missing parameter is reported already
+    }
     int failed = -1;
     if (const std::string why = s_.derived->Evaluate(p, &failed); !why.empty()) {
       const DerivedParameter& d = s_.derived->derived()[failed];

@@ -6,17 +6,9 @@
 #include <string_view>
 #include <vector>
 
-#include "problems/common/units.hpp"
+#include "problems/common/parameters.hpp"
 
 namespace rehabopt {
-
-struct ParameterSpec {
-  std::string name;  // without unit suffix
-  Quantity quantity;
-  double lower;  // physically meaningful range, SI
-  double upper;
-  std::string description;
-};
 
 struct ProblemSpec {
   std::string kind;

@@ -8,6 +8,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <map>
 #include <numbers>
 #include <random>
 #include <tuple>
@@ -166,6 +167,29 @@ TEST(Quintic, PathsAreSmoothThroughViaPoints) {
   EXPECT_NEAR(path.At(0).acceleration, 0.3, 1e-12);
   EXPECT_NEAR(path.At(4).velocity, -0.2, 1e-12);
   EXPECT_THROW(QuinticPath({0, 1, 1}, {0, 1, 2}), std::invalid_argument);
+}
+
+// The problem's declared parameters and the arm they give are one list: each value lands in
+// the field of its name, and a vector of another length is refused.
+TEST(Arm, EachParameterSetsTheDimensionOfItsName) {
+  const auto& specs = ArmParameters();
+  std::vector<double> p(specs.size());
+  for (std::size_t i = 0; i < p.size(); ++i) p[i] = 0.01 * static_cast<double>(i + 1);
+  const ArmDimensions d = ArmFrom(p);
+  const std::map<std::string, double> field{
+      {"base_height", d.base_height}, {"shoulder_offset", d.shoulder_offset}, {"clavicle", d.clavicle},
+      {"link_angle", d.link_angle},   {"gh_height", d.gh_height},             {"upper_arm", d.upper_arm},
+      {"forearm", d.forearm},         {"elbow_offset", d.elbow_offset},       {"forearm_slider", d.forearm_slider},
+      {"handle", d.handle}};
+  ASSERT_EQ(field.size(), specs.size());
+  for (std::size_t i = 0; i < specs.size(); ++i) EXPECT_EQ(field.at(specs[i].name), p[i]) << specs[i].name;
+  EXPECT_THROW(ArmFrom(std::vector<double>(3, 0.1)), std::invalid_argument);
+  const std::vector<double> gh{0.1, 0.2};
+  EXPECT_EQ(GhOffsetFrom(gh).alpha, 0.1);
+  EXPECT_EQ(GhOffsetFrom(gh).beta, 0.2);
+  EXPECT_EQ(GhJointParameters()[0].name, "alpha");
+  EXPECT_EQ(GhJointParameters()[1].name, "beta");
+  EXPECT_THROW(GhOffsetFrom(std::vector<double>(3, 0.1)), std::invalid_argument);
 }
 
 }  // namespace

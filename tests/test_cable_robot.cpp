@@ -427,5 +427,21 @@ TEST(CableLanes, ChunkedSamplingEqualsBlockBySampleOrder) {
   EXPECT_EQ(feasible, reference_feasible);
 }
 
+// The declared parameters [a, b, e, f, t_min, t_max] are the rectangle's, in that order.
+TEST(CableRobot, EachParameterSetsTheDimensionOfItsName) {
+  const auto& specs = RectangleParameters();
+  std::vector<std::string> names;
+  for (const auto& s : specs) names.push_back(s.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"a", "b", "e", "f", "t_min", "t_max"}));
+  const CableRobotModel m = RectangleFrom(std::vector<double>{1.1, 0.9, 0.2, 0.3, 5.0, 400.0});
+  EXPECT_EQ(m.anchors(0, 2), 1.1);
+  EXPECT_EQ(m.anchors(1, 2), 0.9);
+  EXPECT_EQ(m.attachments(0, 2), 0.2);
+  EXPECT_EQ(m.attachments(1, 2), 0.3);
+  EXPECT_EQ(m.t_min, 5.0);
+  EXPECT_EQ(m.t_max, 400.0);
+  EXPECT_THROW(RectangleFrom(std::vector<double>{1.0, 1.0}), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace rehabopt::cable_robot

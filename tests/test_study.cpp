@@ -462,12 +462,16 @@ TEST(Study, DocumentedExamplesLoad) {
       EXPECT_EQ(studies[0].solvers.size(), 2u);
       EXPECT_EQ(studies[0].dominance.size(), 2u);
     }
-    if (studies.front().problem->kind == "cable_robot.planar_rectangle") {
+    if (studies.front().name.rfind("cable_example", 0) == 0) {
       EXPECT_EQ(studies.size(), 3u);  // b = 800, 900, 1000 mm
       EXPECT_EQ(studies[0].solvers[0].options.on_failure, SolverOptions::OnFailure::kPenalty);
     }
+    if (studies.front().name == "square_frame") {
+      ASSERT_TRUE(studies[0].derived);
+      EXPECT_EQ(studies[0].derived->derived().size(), 3u);  // b, f, t_max
+    }
   }
-  EXPECT_EQ(examples, 3);
+  EXPECT_EQ(examples, 4);
   EXPECT_EQ(kinds.size(), ProblemRegistry().size()) << "one example per problem";
 }
 TEST(Study, FailurePolicies) {

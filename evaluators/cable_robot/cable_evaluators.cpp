@@ -264,10 +264,6 @@ class GaitRates final : public CableEvaluator {
 
 }  // namespace
 
-CableRobotModel RectangleFrom(std::span<const double> p) {
-  return CableRobotModel::Rectangle(p[0], p[1], p[2], p[3], p[4], p[5]);
-}
-
 std::vector<Eigen::Vector3d> LoadCorners(const std::vector<double>& load, double moment) {
   std::vector<Eigen::Vector3d> corners;
   for (double sx : {-1.0, 1.0}) {

@@ -9,9 +9,6 @@
 
 namespace rehabopt::cable_robot {
 
-// The robot of a parameter vector; throws std::invalid_argument for an invalid layout.
-CableRobotModel RectangleFrom(std::span<const double> params);
-
 // The 8 corners of the load box (Fx, Fy, Mz) = (+-load[0], +-load[1], +-moment).
 std::vector<Eigen::Vector3d> LoadCorners(const std::vector<double>& load, double moment);
 

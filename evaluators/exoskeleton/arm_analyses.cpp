@@ -413,13 +413,6 @@ HandleBox HandleWorkspaceBox(const ArmDimensions& dims, long long samples, std::
       });
 }
 
-ArmDimensions ArmFrom(std::span<const double> p) {
-  ArmDimensions d;
-  d.base_height = p[0], d.shoulder_offset = p[1], d.clavicle = p[2], d.link_angle = p[3], d.gh_height = p[4];
-  d.upper_arm = p[5], d.forearm = p[6], d.elbow_offset = p[7], d.forearm_slider = p[8], d.handle = p[9];
-  return d;
-}
-
 AnalysisSpec ArmWorkspaceAnalysisSpec() {
   return {"exoskeleton.workspace",
           "Monte-Carlo workspace of the handle, joints uniform in Table 3's mechanism ranges (Fig. 9)",

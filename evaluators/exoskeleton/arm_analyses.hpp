@@ -7,9 +7,6 @@
 
 namespace rehabopt::exoskeleton {
 
-// The arm of a parameter vector (ordered as the problem's parameters).
-ArmDimensions ArmFrom(std::span<const double> params);
-
 // The Monte-Carlo core of `exoskeleton.workspace`: handle positions for `samples` joint
 // vectors uniform in Table 3's mechanism ranges (sample i is the same for any thread count).
 std::vector<Eigen::Vector3d> SampleHandleWorkspace(const ArmDimensions& dims, long long samples, std::uint64_t seed);

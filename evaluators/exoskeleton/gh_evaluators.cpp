@@ -20,9 +20,10 @@ struct DetWithGradient {
 };
 
 DetWithGradient Determinant(std::span<const double> p) {
-  const double ca = std::cos(p[0]), sa = std::sin(p[0]);
-  const double cb = std::cos(p[1]), sb = std::sin(p[1]);
-  const GhJointModel m = GhJointModel::WithOffsetAxis1(p[0], p[1]);
+  const GhOffset o = GhOffsetFrom(p);
+  const double ca = std::cos(o.alpha), sa = std::sin(o.alpha);
+  const double cb = std::cos(o.beta), sb = std::sin(o.beta);
+  const GhJointModel m = GhJointModel::WithOffsetAxis1(o.alpha, o.beta);
   const Eigen::Vector3d a2xa3 = m.axis2.cross(m.axis3);
   const Eigen::Vector3d a2xa2xa3 = m.axis2.cross(a2xa3);
   const Eigen::Vector3d da1_dalpha(sa * cb, -ca * cb, 0.0);

@@ -9,6 +9,21 @@
 #include <vector>
 
 namespace rehabopt::cable_robot {
+
+const std::vector<ParameterSpec>& RectangleParameters() {
+  static const std::vector<ParameterSpec> list{{"a", Quantity::kLength, 1e-3, 10.0, "half width of the anchor rectangle (x)"},
+      {"b", Quantity::kLength, 1e-3, 10.0, "half depth of the anchor rectangle (y)"},
+      {"e", Quantity::kLength, 0.0, 2.0, "half width of the platform attachments (x)"},
+      {"f", Quantity::kLength, 0.0, 2.0, "half depth of the platform attachments (y)"},
+      {"t_min", Quantity::kForce, 0.0, 1e5, "smallest allowed cable tension"},
+      {"t_max", Quantity::kForce, 0.0, 1e5, "largest allowed cable tension"}};
+  return list;
+}
+
+CableRobotModel RectangleFrom(std::span<const double> p) {
+  CheckParameterCount(p, RectangleParameters().size(), "cable_robot.planar_rectangle");
+  return CableRobotModel::Rectangle(p[0], p[1], p[2], p[3], p[4], p[5]);
+}
 namespace {
 
 double Cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }

@@ -7,7 +7,11 @@
 // Eq. 1 has columns [u_i; r_i x u_i] and S T = w balances the wrench w the cables must
 // apply. Model/Data split: the model is immutable, Data is per-thread scratch.
 #include <Eigen/Core>
+#include <span>
 #include <string>
+#include <vector>
+
+#include "problems/common/parameters.hpp"
 
 namespace rehabopt::cable_robot {
 
@@ -29,6 +33,11 @@ struct CableRobotModel {
   // The paper's rectangle: A = (-a,-b), (a,-b), (a,b), (-a,b); P = (-e,-f), (e,-f), (e,f), (-e,f).
   static CableRobotModel Rectangle(double a, double b, double e, double f, double t_min, double t_max);
 };
+
+// cable_robot.planar_rectangle's parameters [a, b, e, f, t_min, t_max], and the robot of a
+// parameter vector in their order (CableRobotModel::Rectangle; throws for an invalid one).
+const std::vector<ParameterSpec>& RectangleParameters();
+CableRobotModel RectangleFrom(std::span<const double> params);
 
 struct CableRobotData {
   explicit CableRobotData(const CableRobotModel& model);

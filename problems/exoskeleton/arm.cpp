@@ -9,6 +9,31 @@
 #include "problems/common/fast_sincos.hpp"
 
 namespace rehabopt::exoskeleton {
+
+const std::vector<ParameterSpec>& ArmParameters() {
+  constexpr double pi = std::numbers::pi;
+  static const std::vector<ParameterSpec> list{{"base_height", Quantity::kLength, 0.0, 2.0, "l1 + d1: row 1's d"},
+      {"shoulder_offset", Quantity::kLength, 0.0, 2.0, "0.5 l3 + l5: row 1's a"},
+      {"clavicle", Quantity::kLength, 0.0, 1.0, "l_sg: the parallelogram's link"},
+      {"link_angle", Quantity::kAngle, -pi, pi, "g: the link's angle to the sagittal axis"},
+      {"gh_height", Quantity::kLength, -1.0, 1.0, "Eq. 15's z: l4 + (0.5 l3 + l5) tan(beta) / cos(alpha)"},
+      {"upper_arm", Quantity::kLength, 0.05, 1.0, "l6"},
+      {"forearm", Quantity::kLength, 0.05, 1.0, "l7"},
+      {"elbow_offset", Quantity::kLength, 0.0, 0.5, "l9"},
+      {"forearm_slider", Quantity::kLength, -0.5, 0.5, "d2, a passive slider, locked"},
+      {"handle", Quantity::kLength, -0.5, 0.5,
+       "d3: wrist centre to the handle frame 11 along z10 (negative: towards the hand, as rows 5 and 8 go down "
+       "the arm with negative d)"}};
+  return list;
+}
+
+ArmDimensions ArmFrom(std::span<const double> p) {
+  CheckParameterCount(p, ArmParameters().size(), "exoskeleton.arm");
+  ArmDimensions d;
+  d.base_height = p[0], d.shoulder_offset = p[1], d.clavicle = p[2], d.link_angle = p[3], d.gh_height = p[4];
+  d.upper_arm = p[5], d.forearm = p[6], d.elbow_offset = p[7], d.forearm_slider = p[8], d.handle = p[9];
+  return d;
+}
 namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
 }  // namespace

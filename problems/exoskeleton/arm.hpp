@@ -7,6 +7,10 @@
 // l9 out and back. Every length the paper does not print is an assumption of the study file.
 #include <Eigen/Geometry>
 #include <array>
+#include <span>
+#include <vector>
+
+#include "problems/common/parameters.hpp"
 
 namespace rehabopt::exoskeleton {
 
@@ -25,6 +29,10 @@ struct ArmDimensions {  // SI
   double forearm_slider = 0.0;   // d2 (a passive slider, locked in the analysis)
   double handle = 0.0;           // d3: wrist centre to the handle frame 11
 };
+
+// exoskeleton.arm's parameters, and the arm of a parameter vector in their order.
+const std::vector<ParameterSpec>& ArmParameters();
+ArmDimensions ArmFrom(std::span<const double> params);
 
 struct ArmPose {
   Eigen::Isometry3d handle;      // frame 11 in the base frame

@@ -6,6 +6,18 @@
 #include <numbers>
 
 namespace rehabopt::exoskeleton {
+
+const std::vector<ParameterSpec>& GhJointParameters() {
+  constexpr double pi = std::numbers::pi;
+  static const std::vector<ParameterSpec> list{{"alpha", Quantity::kAngle, -pi, pi, "azimuth of the axis-1 offset (Fig. 4b)"},
+      {"beta", Quantity::kAngle, -pi / 2, pi / 2, "elevation of the axis-1 offset (Fig. 4b)"}};
+  return list;
+}
+
+GhOffset GhOffsetFrom(std::span<const double> p) {
+  CheckParameterCount(p, GhJointParameters().size(), "exoskeleton.gh_joint");
+  return {p[0], p[1]};
+}
 namespace {
 constexpr double kPi = std::numbers::pi;
 

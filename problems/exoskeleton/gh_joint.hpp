@@ -11,9 +11,19 @@
 // it gives Eq. 11 (det J2 = sin b sin t2 + cos a cos b cos t2). docs/gh-joint.md records
 // what in the printed Eq. 10 does not follow from this geometry.
 #include <Eigen/Core>
+#include <span>
 #include <vector>
 
+#include "problems/common/parameters.hpp"
+
 namespace rehabopt::exoskeleton {
+
+// exoskeleton.gh_joint's parameters: the axis-1 offset (alpha, beta) of Fig. 4b.
+const std::vector<ParameterSpec>& GhJointParameters();
+struct GhOffset {
+  double alpha, beta;  // rad
+};
+GhOffset GhOffsetFrom(std::span<const double> params);  // ordered as GhJointParameters()
 
 // Immutable: the joint axes in the base frame at zero joint angles (unit vectors).
 struct GhJointModel {

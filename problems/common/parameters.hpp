@@ -1,0 +1,29 @@
+#pragma once
+// A robot model's study parameters: each model declares its list next to the function that
+// turns a parameter vector (SI, in that order) into its geometry, so the two cannot drift.
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+#include "problems/common/units.hpp"
+
+namespace rehabopt {
+
+struct ParameterSpec {
+  std::string name;  // without unit suffix
+  Quantity quantity;
+  double lower;  // physically meaningful range, SI
+  double upper;
+  std::string description;
+};
+
+// A parameter vector must have the model's length: "expected 6 parameters, got 4".
+inline void CheckParameterCount(std::span<const double> p, std::size_t expected, std::string_view model) {
+  if (p.size() != expected) {
+    throw std::invalid_argument(std::string(model) + ": expected " + std::to_string(expected) + " parameters, got " +
+                                std::to_string(p.size()));
+  }
+}
+
+}  // namespace rehabopt
