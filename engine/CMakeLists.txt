@@ -4,6 +4,7 @@ add_library(rehabopt_engine
   study_builder.cpp
   study_objectives.cpp
   study_solvers.cpp
+  study_sweep.cpp
   derived_parameters.cpp
   study_problem.cpp
   files.cpp

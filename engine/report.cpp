@@ -285,7 +285,8 @@ std::vector<SweepGroup> SweepGroups(const std::vector<StudyResults>& studies) {
   std::vector<SweepGroup> groups;
   for (const StudyResults& s : studies) {
     const json& st = s.summary["study"];
-    if (!st.contains("sweep") || st["sweep"].size() != 1) continue;
+    // One swept number: a value on an axis (a swept load box is a table of studies only).
+    if (!st.contains("sweep") || st["sweep"].size() != 1 || !st["sweep"].begin()->is_number()) continue;
     const std::string name = st["name"], base = name.substr(0, name.find('.')), key = st["sweep"].begin().key();
     auto it = std::find_if(groups.begin(), groups.end(), [&](const SweepGroup& g) { return g.base == base && g.key == key; });
     if (it == groups.end()) it = groups.insert(groups.end(), {base, key, {}});

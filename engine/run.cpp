@@ -446,7 +446,9 @@ json StudyHeaderJson(const Study& study, int threads, const std::string& started
   }
   if (!study.swept.empty()) {
     json sweep = json::object();
-    for (const auto& [key, value] : study.swept) sweep[key] = value;
+    for (const auto& [key, value, whole] : study.swept) {
+      sweep[key] = whole ? json(static_cast<std::int64_t>(value[0])) : value.size() == 1 ? json(value[0]) : json(value);
+    }
     summary["study"]["sweep"] = sweep;
   }
   summary["objective"] = {{"metric", study.objective.label}, {"sense", study.maximize ? "maximize" : "minimize"}};
@@ -492,7 +494,17 @@ StudyOutcome RunInFolder(Study& study, const RunOptions& options, const std::fil
                          {"hardware_threads", static_cast<std::int64_t>(std::thread::hardware_concurrency())}};
     if (!study.swept.empty()) {
       toml::table sweep;
-      for (const auto& [key, value] : study.swept) sweep.insert_or_assign(key, value);
+      for (const auto& [key, value, whole] : study.swept) {
+        toml::array numbers;
+        for (double v : value) numbers.push_back(v);
+        if (whole) {
+          sweep.insert_or_assign(key, static_cast<std::int64_t>(value[0]));
+        } else if (value.size() == 1) {
+          sweep.insert_or_assign(key, value[0]);
+        } else {
+          sweep.insert_or_assign(key, numbers);
+        }
+      }
       run_info.insert_or_assign("sweep", sweep);
     }
     study.resolved.insert_or_assign("run", run_info);

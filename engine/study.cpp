@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "engine/study_builder.hpp"
+#include "engine/study_sweep.hpp"
 #include "solvers/sampling.hpp"
 
 namespace rehabopt {
@@ -37,127 +38,6 @@ StudyError::StudyError(std::vector<std::string> issues, int unavailable_backends
 namespace {
 
 using namespace study_loading;
-
-// [sweep]: fixed [problem] parameters, each with the values to run the study at.
-struct SweepAxis {
-  std::string key;
-  std::vector<double> values;
-  // A valid value to check the rest of the study with when the sweep has errors: the first
-  // value in range, or the parameter's lower bound; none for a key that is no parameter.
-  std::optional<double> probe;
-  bool setting = false;  // an evaluator or analysis setting, not a [problem] parameter
-};
-
-// A swept key must be a parameter of the problem, in its unit and physical range, or a
-// one-number setting of an evaluator or analysis the study uses, within its declared
-// range; said here, at the [sweep] line, rather than once per expanded study.
-void CheckSweptKey(Reader& r, const toml::table& root, const toml::source_region& at, SweepAxis& axis) {
-  const toml::table* problem = root.get_as<toml::table>("problem");
-  const toml::node* kind = problem ? problem->get("kind") : nullptr;
-  const ProblemSpec* spec = kind && kind->is_string() ? FindProblem(*kind->value<std::string>()) : nullptr;
-  if (!spec) return;  // the study's own checks say what is wrong with [problem]
-  const UnitName un = SplitUnitName(axis.key);
-  const int idx = spec->IndexOf(un.base);
-  if (idx < 0) {
-    const SettingSpec* setting = nullptr;
-    const auto tables = SettingTables(root, axis.key, &setting);
-    if (tables.empty()) {
-      std::vector<std::string> valid;
-      for (const auto& p : spec->parameters) valid.push_back(AcceptedSpellings(p.name, p.quantity));
-      r.Error(at, "[sweep]: '" + axis.key + "' is neither a parameter of " + spec->kind +
-                      " nor a one-number setting of an evaluator or analysis this study uses; parameters: " + Join(valid));
-      return;
-    }
-    for (const toml::table* t : tables) {
-      if (t->contains(axis.key)) {
-        r.Error(t->get(axis.key)->source(), "[sweep]: '" + axis.key + "' is also set here; a swept setting takes its "
-                                                                      "values from [sweep] only");
-      }
-    }
-    for (double v : axis.values) {
-      if (const std::string why = SettingProblem(*setting, {v * un.unit.to_si}, un.unit); !why.empty()) {
-        r.Error(at, "[sweep]: '" + axis.key + "' = " + Num(v) + ": " + why);
-      } else if (!axis.probe) {
-        axis.probe = v;
-      }
-    }
-    axis.setting = true;
-    return;
-  }
-  const ParameterSpec& p = spec->parameters[idx];
-  if (un.unit.quantity != p.quantity) {
-    r.Error(at, "[sweep]: '" + axis.key + "': parameter '" + p.name + "' is " + std::string(QuantityName(p.quantity)) +
-                    "; write it as " + AcceptedSpellings(p.name, p.quantity));
-    return;
-  }
-  for (double v : axis.values) {
-    const double si = v * un.unit.to_si;
-    if (si < p.lower - 1e-12 || si > p.upper + 1e-12) {
-      r.Error(at, "[sweep]: '" + axis.key + "' = " + Num(v) + " is outside the range of " + p.name + ", [" +
-                      Num(p.lower / un.unit.to_si) + ", " + Num(p.upper / un.unit.to_si) + "]");
-    } else if (!axis.probe) {
-      axis.probe = v;
-    }
-  }
-  if (!axis.probe) axis.probe = p.lower / un.unit.to_si;
-}
-
-std::vector<SweepAxis> ReadSweep(Reader& r, const toml::table& root) {
-  std::vector<SweepAxis> axes;
-  const toml::table* sweep = r.Table(root, "sweep", false);
-  if (!sweep) return axes;
-  const toml::table* problem = root.get_as<toml::table>("problem");
-  long long combinations = 1;
-  for (auto&& [key, node] : *sweep) {
-    const std::string k(key.str());
-    const std::string what = "[sweep] " + k;
-    SweepAxis axis{k, {}, std::nullopt};
-    if (problem && problem->contains(k)) {
-      r.Error(key.source(), what + ": '" + k + "' is also set in [problem]; a swept parameter takes its values from [sweep] only");
-    }
-    if (const toml::array* list = node.as_array()) {
-      for (const toml::node& v : *list) {
-        if (auto x = r.NumberNode(v, k, "[sweep]")) axis.values.push_back(*x);
-      }
-      if (list->empty()) r.Error(node.source(), what + ": the list of values is empty");
-    } else if (const toml::table* range = node.as_table()) {
-      r.CheckKeys(*range, what, {"from", "to", "step"});
-      const auto from = r.Number(*range, "from", what, true), to = r.Number(*range, "to", what, true),
-                 step = r.Number(*range, "step", what, true);
-      if (from && to && step) {
-        if (!(*step > 0) || *to < *from) {
-          r.Error(node.source(), what + ": needs from <= to and step > 0, got from = " + Num(*from) + ", to = " + Num(*to) +
-                                     ", step = " + Num(*step));
-        } else if ((*to - *from) / *step > 10000) {
-          r.Error(node.source(), what + ": more than 10000 values; use a larger step");
-        } else {
-          // The end is included when the steps reach it (to within rounding).
-          for (long long i = 0; *from + static_cast<double>(i) * *step <= *to + 1e-9 * *step; ++i) {
-            axis.values.push_back(*from + static_cast<double>(i) * *step);
-          }
-        }
-      }
-    } else {
-      r.Error(node.source(), what + " must be a list of numbers [v1, v2, ...] or a range {from = ..., to = ..., step = ...}");
-    }
-    CheckSweptKey(r, root, key.source(), axis);
-    // Saturated: five keys of 10,000 values must not wrap around.
-    combinations = std::min<long long>(StudyLimits::kStudies + 1,
-                                       combinations * static_cast<long long>(std::max<std::size_t>(1, axis.values.size())));
-    axes.push_back(std::move(axis));
-  }
-  if (axes.empty()) r.Error(sweep->source(), "[sweep] is empty: name a [problem] parameter or a setting, and its values");
-  if (combinations > StudyLimits::kStudies) {
-    r.Error(sweep->source(), "[sweep] makes more than " + std::to_string(StudyLimits::kStudies) + " studies");
-  }
-  return axes;
-}
-
-std::string SweepName(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
 
 }  // namespace
 
@@ -244,10 +124,8 @@ std::vector<Study> ParseStudies(std::string_view text, const std::string& file_n
   if (!reader.issues().empty()) {
     // Every error of the file at once: the rest of the study too, checked at valid values.
     root.erase("sweep");
-    if (toml::table* problem = root.get_as<toml::table>("problem")) {
-      for (const SweepAxis& a : axes) {
-        if (a.probe && !a.setting && !problem->contains(a.key)) problem->insert_or_assign(a.key, *a.probe);
-      }
+    for (const SweepAxis& a : axes) {
+      if (a.probe) PutSweptValue(root, a, *a.probe);
     }
     std::vector<std::string> issues = reader.issues();
     Reader rest(file_name);
@@ -263,7 +141,7 @@ std::vector<Study> ParseStudies(std::string_view text, const std::string& file_n
     return {std::move(s)};
   }
   // One study per combination, the last key varying fastest; each is the file with the
-  // values put into [problem] and named "<name>.<key>-<value>...".
+  // values put into its tables and named "<name>.<key>-<value>...".
   std::vector<Study> studies;
   std::vector<std::size_t> at(axes.size(), 0);
   std::set<std::string> seen;
@@ -272,26 +150,19 @@ std::vector<Study> ParseStudies(std::string_view text, const std::string& file_n
   // The values go into the parsed document itself, not a copy: toml++ copies drop the
   // source positions that every error message gives.
   root.erase("sweep");
-  toml::table* problem = root.get_as<toml::table>("problem");
   toml::table* study = root.get_as<toml::table>("study");
   const toml::node* name_node = study ? study->get("name") : nullptr;
   const std::string base = name_node && name_node->is_string() ? *name_node->value<std::string>() : "";
   for (bool more = true; more;) {
     std::string suffix;
     for (std::size_t i = 0; i < axes.size(); ++i) {
-      const double v = axes[i].values[at[i]];
-      if (!axes[i].setting) {
-        if (problem) problem->insert_or_assign(axes[i].key, v);
-      } else {
-        const SettingSpec* setting = nullptr;
-        for (toml::table* t : SettingTables(root, axes[i].key, &setting)) t->insert_or_assign(axes[i].key, v);
-      }
-      suffix += "." + axes[i].key + "-" + SweepName(v);
+      PutSweptValue(root, axes[i], axes[i].values[at[i]]);
+      suffix += "." + axes[i].key + "-" + SweepName(axes[i].values[at[i]]);
     }
     if (!base.empty()) study->insert_or_assign("name", base + suffix);
     Reader r(file_name);
     Study s = Build(r, root, file_name);
-    for (std::size_t i = 0; i < axes.size(); ++i) s.swept.emplace_back(axes[i].key, axes[i].values[at[i]]);
+    for (std::size_t i = 0; i < axes.size(); ++i) s.swept.push_back({axes[i].key, axes[i].values[at[i]], axes[i].whole});
     for (const auto& issue : r.issues()) {
       if (seen.insert(issue).second) issues.push_back(issue + " (in study " + base + suffix + ")");
     }

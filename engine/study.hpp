@@ -130,9 +130,15 @@ struct Study {
   // Every metric of every evaluator in use: the columns of the record.
   std::vector<Metric> metrics;
   toml::table resolved;  // the study as read, with every default filled in
-  // A study of a [sweep]: each swept key as written (b_mm) and this study's value, as
-  // written; study.resolved.toml keeps them in [run] sweep, so a resumed run knows them.
-  std::vector<std::pair<std::string, double>> swept;
+  // A study of a [sweep]: each swept key as written (b_mm, load_N, solver.samples) and
+  // this study's value as written (one number, or a setting's numbers); study.resolved.toml
+  // keeps them in [run] sweep, so a resumed run knows them.
+  struct Swept {
+    std::string key;
+    std::vector<double> value;
+    bool whole = false;  // an integer setting of the solver
+  };
+  std::vector<Swept> swept;
 };
 
 // What a study file may hold (docs/study-format.md, "Limits"): anything that grows with

@@ -131,32 +131,67 @@ void StudyBuilder::ReadStudyTable() {
   Resolved("study").insert_or_assign("seed", static_cast<std::int64_t>(s_.seed));
 }
 
+std::vector<std::pair<const toml::key*, const toml::node*>> InFileOrder(const toml::table& t) {
+  std::vector<std::pair<const toml::key*, const toml::node*>> entries;
+  for (auto&& [key, node] : t) entries.emplace_back(&key, &node);
+  std::stable_sort(entries.begin(), entries.end(), [](const auto& x, const auto& y) {
+    const auto& a = x.first->source().begin;
+    const auto& b = y.first->source().begin;
+    return std::pair(a.line, a.column) < std::pair(b.line, b.column);
+  });
+  return entries;
+}
+
+std::optional<std::vector<double>> NumbersOf(const toml::node& node) {
+  if (node.is_number()) return std::vector<double>{*node.value<double>()};
+  const toml::array* a = node.as_array();
+  if (!a || a->empty()) return std::nullopt;
+  std::vector<double> out;
+  for (const toml::node& e : *a) {
+    if (!e.is_number()) return std::nullopt;
+    out.push_back(*e.value<double>());
+  }
+  return out;
+}
+
 void StudyBuilder::ReadSweptValues() {
   const toml::table* run = root_.get_as<toml::table>("run");
   const toml::table* sweep = run ? run->get_as<toml::table>("sweep") : nullptr;
   if (!sweep) return;
   for (auto&& [key, node] : *sweep) {
     const std::string k(key.str());
-    const auto v = r_.NumberNode(node, k, "[run] sweep");
-    if (!v) continue;
-    const toml::table* problem = root_.get_as<toml::table>("problem");
-    std::vector<const toml::table*> tables;
-    if (problem && problem->contains(k)) {
-      tables.push_back(problem);
-    } else {
-      const SettingSpec* setting = nullptr;
-      tables = SettingTables(root_, k, &setting);
-    }
-    const bool set = !tables.empty() && std::all_of(tables.begin(), tables.end(), [&](const toml::table* t) {
-      const toml::node* n = t->get(k);
-      return n && n->value<double>() == *v;
-    });
-    if (!set) {
-      r_.Error(node.source(), "[run] sweep: '" + k + "' = " + Num(*v) + " is not what this study sets ([run] is "
-                                                                        "written by rehabopt, from a [sweep])");
+    const auto v = NumbersOf(node);
+    if (!v) {
+      r_.Error(node.source(), "[run] sweep: '" + k + "' must be a number or an array of numbers");
       continue;
     }
-    s_.swept.emplace_back(k, *v);
+    const toml::table* problem = root_.get_as<toml::table>("problem");
+    std::vector<const toml::table*> tables;
+    std::string inner = k;  // the key inside those tables
+    if (k.rfind("solver.", 0) == 0) {
+      tables = SolverTables(root_);
+      inner = k.substr(7);
+    } else if (problem && problem->contains(k)) {
+      tables.push_back(problem);
+    } else {
+      tables = SettingTables(root_, k, nullptr);
+    }
+    const bool set = !tables.empty() && std::all_of(tables.begin(), tables.end(), [&](const toml::table* t) {
+      const toml::node* n = t->get(inner);
+      return n && NumbersOf(*n) == v;
+    });
+    if (!set) {
+      std::string shown;
+      for (double x : *v) {
+        if (!shown.empty()) shown += ", ";
+        shown += Num(x);
+      }
+      if (v->size() > 1) shown = "[" + shown + "]";
+      r_.Error(node.source(), "[run] sweep: '" + k + "' = " + shown + " is not what this study sets ([run] is written "
+                                                                      "by rehabopt, from a [sweep])");
+      continue;
+    }
+    s_.swept.push_back({k, *v, node.is_integer()});
   }
 }
 
@@ -276,15 +311,8 @@ void StudyBuilder::ReadFixedParameters() {
   std::vector<bool> fixed(s_.parameters.size(), false);
   std::vector<std::string> written_as(s_.parameters.size());
   std::vector<DerivedParameter> derived;
-  // In the order of the file (a table iterates by name), so that "given twice" is said of the second.
-  std::vector<std::pair<const toml::key*, const toml::node*>> entries;
-  for (auto&& [key, node] : *problem_table_) entries.emplace_back(&key, &node);
-  std::sort(entries.begin(), entries.end(), [](const auto& x, const auto& y) {
-    const auto& a = x.first->source().begin;
-    const auto& b = y.first->source().begin;
-    return std::pair(a.line, a.column) < std::pair(b.line, b.column);
-  });
-  for (const auto& [key_ptr, node_ptr] : entries) {
+  // In the order of the file, so that "given twice" is said of the second.
+  for (const auto& [key_ptr, node_ptr] : InFileOrder(*problem_table_)) {
     const toml::key& key = *key_ptr;
     const toml::node& node = *node_ptr;
     if (key.str() == "kind") continue;

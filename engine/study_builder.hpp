@@ -16,9 +16,8 @@
 
 namespace rehabopt::study_loading {
 
-// The tables of a study whose evaluator or analysis declares the one-number setting `key`
-// (its name with a unit of its quantity): where a swept setting goes. `spec` gets the
-// declaration.
+// The tables of a study whose evaluator or analysis declares the setting `key` (its name
+// with a unit of its quantity): where a swept setting goes. `spec` gets the declaration.
 template <typename Root>
 auto SettingTables(Root& root, const std::string& key, const SettingSpec** spec) {
   using Table = std::remove_reference_t<decltype(*root.template get_as<toml::table>(""))>;
@@ -26,8 +25,10 @@ auto SettingTables(Root& root, const std::string& key, const SettingSpec** spec)
   const UnitName un = SplitUnitName(key);
   auto consider = [&](Table* t, const std::vector<SettingSpec>& settings) {
     for (const SettingSpec& ss : settings) {
-      const bool one = ss.type == SettingType::kNumber || ss.type == SettingType::kWhole;
-      if (ss.name == un.base && ss.quantity == un.unit.quantity && one) tables.push_back(t), *spec = &ss;
+      if (ss.name == un.base && ss.quantity == un.unit.quantity) {
+        tables.push_back(t);
+        if (spec) *spec = &ss;
+      }
     }
   };
   auto each = [&](const char* name, bool analysis) {
@@ -52,6 +53,36 @@ auto SettingTables(Root& root, const std::string& key, const SettingSpec** spec)
   each("analysis", true);
   return tables;
 }
+
+// The numbers of a [solver] table that [sweep.solver] may vary; `whole`: an integer.
+struct SolverNumberKey {
+  const char* name;
+  bool whole;
+};
+inline constexpr SolverNumberKey kSolverNumberKeys[] = {
+    {"xtol_rel", false},       {"ftol_rel", false},           {"ftol_abs", false},        {"max_evaluations", true},
+    {"max_time_s", false},     {"constraint_tolerance", false}, {"failure_penalty", false}, {"evaluation_retries", true},
+    {"grid_points", true},     {"samples", true},             {"merge_tolerance", false}};
+
+// The [solver] table, or each [[solver]] table, of a study.
+template <typename Root>
+auto SolverTables(Root& root) {
+  using Table = std::remove_reference_t<decltype(*root.template get_as<toml::table>(""))>;
+  std::vector<Table*> tables;
+  if (auto* t = root.template get_as<toml::table>("solver")) tables.push_back(t);
+  if (auto* a = root.template get_as<toml::array>("solver")) {
+    for (auto& node : *a) {
+      if (auto* t = node.as_table()) tables.push_back(t);
+    }
+  }
+  return tables;
+}
+
+// The entries of a table in the order of the file (a toml++ table iterates by name).
+std::vector<std::pair<const toml::key*, const toml::node*>> InFileOrder(const toml::table& t);
+
+// The numbers of a node: one number, or an array of numbers; nothing for anything else.
+std::optional<std::vector<double>> NumbersOf(const toml::node& node);
 
 // The study of a parsed file (`root` with any swept values put in).
 Study Build(Reader& reader, const toml::table& root, const std::string& file_name);

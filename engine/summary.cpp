@@ -186,6 +186,15 @@ std::string CellText(const nlohmann::json& v) {
   if (v.is_null()) return "-";
   if (v.is_boolean()) return v.get<bool>() ? "yes" : "no";
   if (v.is_string()) return v.get<std::string>();
+  if (v.is_array()) {  // a swept load box, [100, 150]
+    std::string all;
+    for (const auto& e : v) {
+      if (!all.empty()) all += ", ";
+      all += CellText(e);
+    }
+    return "[" + all + "]";
+  }
+  if (!v.is_number()) return v.dump();
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.6g", v.get<double>());
   return buf;

@@ -140,6 +140,63 @@ max_evaluations = 300
   EXPECT_GT(footprints[2], footprints[1] + 0.01);
 }
 
+// A [sweep] over a setting of several numbers (the load box) and over a solver setting
+// (the grid's points per axis) runs in batch: every study has its values where they go.
+TEST_F(Batch, ASweepOverALoadBoxAndASolverSettingRuns) {
+  const std::string study = Write("box.toml", R"([study]
+name = "box_sweep"
+[problem]
+kind = "cable_robot.planar_rectangle"
+t_min_N = 10.0
+t_max_N = 500.0
+e_mm = 100.0
+f_mm = 250.0
+[sweep]
+load_N = [[50.0, 50.0], [150.0, 100.0]]
+solver.grid_points = [2, 3]
+[[design]]
+name = "a_mm"
+lower = 600.0
+upper = 1200.0
+[[design]]
+name = "b_mm"
+lower = 600.0
+upper = 1200.0
+[objective]
+evaluator = "cable_geometry"
+output = "footprint_m2"
+sense = "minimize"
+[[constraint]]
+evaluator = "tension_feasibility"
+output = "margin_N"
+lower = 50.0
+region_nodes = 2
+[solver]
+backend = "grid"
+)");
+  ASSERT_EQ(Exit("batch " + study + " --jobs 2 --threads 1 --output-dir " + (dir_ / "batch").string()), 0) << LastErr();
+  const std::string table = LastOut();
+  EXPECT_NE(table.find("swept load_N"), std::string::npos) << table;
+  EXPECT_NE(table.find("[150, 100]"), std::string::npos) << table;
+  const json manifest = ReadJson(BatchFolder() / "batch.json");
+  ASSERT_EQ(manifest["entries"].size(), 4u);
+  EXPECT_EQ(manifest["entries"][1]["name"], "box_sweep.load_N-50_50.solver.grid_points-3");
+  for (const json& e : manifest["entries"]) {
+    ASSERT_EQ(e["exit_code"], 0) << e.dump();
+    const fs::path results = e["results_dir"].get<std::string>();
+    const json s = ReadJson(results / "summary.json");
+    const json& sweep = s["study"]["sweep"];
+    const int points = sweep["solver.grid_points"];
+    EXPECT_EQ(s["runs"][0]["evaluations"], points * points);  // two design variables
+    const std::string resolved = rehabopt_test::Slurp(results / "study.resolved.toml");
+    EXPECT_NE(resolved.find("grid_points = " + std::to_string(points) + "\n"), std::string::npos) << resolved;
+    const std::vector<double> box = sweep["load_N"];
+    char line[64];
+    std::snprintf(line, sizeof line, "load_N = [ %.1f, %.1f ]", box[0], box[1]);
+    EXPECT_NE(resolved.find(line), std::string::npos) << resolved;
+  }
+}
+
 // A text table wider than the terminal is printed in parts of at most 120 columns, each
 // repeating the first column; every cell appears once per part it belongs to.
 TEST(TextTable, AWideTableIsPrintedInPartsThatFit) {

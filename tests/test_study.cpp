@@ -531,7 +531,7 @@ backend = "nlopt:LN_COBYLA"
   ASSERT_EQ(studies.size(), 2u);
   EXPECT_EQ(studies[1].name, "m.load_moment_N_m-40");
   for (const Study& s : studies) {  // the constraint's evaluator and the analysis both take it
-    const double moment = s.swept.at(0).second;
+    const double moment = s.swept.at(0).value.at(0);
     const auto& tension = std::find_if(s.evaluators.begin(), s.evaluators.end(),
                                        [](const EvaluatorUse& e) { return e.spec->name == "tension_feasibility"; });
     ASSERT_NE(tension, s.evaluators.end());
@@ -552,8 +552,54 @@ backend = "nlopt:LN_COBYLA"
   EXPECT_NE(first_error("lower = 90.0", "lower = 90.0\nload_moment_N_m = 3.0")
                 .find("s.toml:24:19: [sweep]: 'load_moment_N_m' is also set here"),
             std::string::npos);
-  // A setting of two numbers (the load box) cannot take one swept number.
-  EXPECT_NE(first_error("load_moment_N_m = [2.0, 40.0]", "load_N = [20.0, 40.0]").find("is neither a parameter"),
+  // A setting of two numbers (the load box) takes arrays of two numbers, not one number.
+  EXPECT_NE(first_error("load_moment_N_m = [2.0, 40.0]", "load_N = [20.0, 40.0]")
+                .find("s.toml:11:1: [sweep]: 'load_N' = 20: load must be 2 numbers, got 1"),
+            std::string::npos);
+  const std::vector<Study> boxes =
+      ParseStudies(Replace(cable, "load_moment_N_m = [2.0, 40.0]", "load_N = [[100.0, 50.0], [150.0, 150.0]]"), "s.toml");
+  ASSERT_EQ(boxes.size(), 2u);
+  EXPECT_EQ(boxes[0].name, "m.load_N-100_50");
+  EXPECT_EQ(boxes[0].swept.at(0).value, (std::vector<double>{100.0, 50.0}));
+  EXPECT_EQ(boxes[1].analyses.at(0).settings.at("load"), (std::vector<double>{150.0, 150.0}));
+}
+
+// [sweep.solver]: a number of every [solver] table, checked at its line.
+TEST(Study, SweepsOverSolverSettings) {
+  const std::string text = Replace(Replace(kValid, "[objective]", "[sweep.solver]\nxtol_rel = [1e-4, 1e-6]\nsamples = [8, 16]\n\n[objective]"),
+                                   "[solver]\nbackend = \"nlopt:LN_COBYLA\"",
+                                   "[[solver]]\nbackend = \"nlopt:LN_COBYLA\"\n[[solver]]\nbackend = \"lhs\"");
+  const std::vector<Study> studies = ParseStudies(text, "s.toml");
+  ASSERT_EQ(studies.size(), 4u);
+  EXPECT_EQ(studies[1].name, "t.solver.xtol_rel-0.0001.solver.samples-16");
+  for (const Study& s : studies) {
+    ASSERT_EQ(s.solvers.size(), 2u);
+    for (const SolverRun& run : s.solvers) {  // every [[solver]] table gets the value
+      EXPECT_EQ(run.options.xtol_rel, s.swept.at(0).value.at(0));
+      EXPECT_EQ(run.samples, s.swept.at(1).value.at(0));
+    }
+  }
+  EXPECT_EQ(studies[3].solvers[1].samples, 16);
+  // What the solver reads, as integers where it takes them.
+  EXPECT_NE(ResolvedText(studies[0].resolved).find("samples = 8\n"), std::string::npos);
+  auto errors = [&](const std::string& from, const std::string& to) {
+    try {
+      ParseStudies(Replace(text, from, to), "s.toml");
+    } catch (const StudyError& e) {
+      std::string all;
+      for (const auto& i : e.issues()) all += i + "\n";
+      return all;
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(errors("samples = [8, 16]", "sample = [8, 16]").find("'sample' is not a number of [solver]; valid: xtol_rel"),
+            std::string::npos);
+  EXPECT_NE(errors("samples = [8, 16]", "samples = [8, 16.5]").find("'solver.samples': each value is one whole number"),
+            std::string::npos);
+  EXPECT_NE(errors("backend = \"lhs\"", "backend = \"lhs\"\nxtol_rel = 1e-3").find("'solver.xtol_rel' is also set here"),
+            std::string::npos);
+  // A value the solver refuses is said as the solver reads it, naming the study.
+  EXPECT_NE(errors("samples = [8, 16]", "samples = [0, 16]").find("(in study t.solver.xtol_rel-0.0001.solver.samples-0)"),
             std::string::npos);
 }
 
@@ -616,14 +662,14 @@ backend = "nlopt:LN_COBYLA"
   };
   sweep_error("b_mm = [800.0, 1000.0]", "b_mm = []", 9, {"the list of values is empty"});
   sweep_error("b_mm = [800.0, 1000.0]", "b_mm = [800.0, \"x\"]", 9, {"must be a number"});
-  sweep_error("b_mm = [800.0, 1000.0]", "b_mm = 800.0", 9, {"must be a list of numbers", "or a range"});
+  sweep_error("b_mm = [800.0, 1000.0]", "b_mm = 800.0", 9, {"must be a list of values", "or a range"});
   sweep_error("step = 50.0", "step = 0.0", 10, {"step > 0"});
   sweep_error("step = 50.0 }", "step = 50.0, by = 1.0 }", 10, {"unknown key 'by'"});
   sweep_error("a_mm = 1000.0", "a_mm = 1000.0\nb_mm = 900.0", 0, {"'b_mm' is also set in [problem]"});
   // A swept value is checked like any [problem] value, and the message says which study.
   sweep_error("b_mm = [800.0, 1000.0]", "b_mm = [800.0, -5.0]", 9, {"'b_mm' = -5 is outside the range of b"});
   sweep_error("b_mm = [800.0, 1000.0]", "q_mm = [800.0]", 9,
-              {"'q_mm' is neither a parameter of cable_robot.planar_rectangle nor a one-number setting", "b_mm or b_m"});
+              {"'q_mm' is neither a parameter of cable_robot.planar_rectangle nor a setting of an evaluator", "b_mm or b_m"});
   sweep_error("b_mm = [800.0, 1000.0]", "b_deg = [800.0]", 9, {"'b' is length", "b_mm or b_m"});
   // A bad sweep does not hide the file's other errors: they are all reported at once.
   try {
