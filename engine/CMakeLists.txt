@@ -5,6 +5,7 @@ add_library(rehabopt_engine
   study_objectives.cpp
   study_solvers.cpp
   study_sweep.cpp
+  toml_writer.cpp
   derived_parameters.cpp
   study_problem.cpp
   files.cpp

@@ -181,55 +181,6 @@ std::vector<Study> ParseStudies(std::string_view text, const std::string& file_n
   return studies;
 }
 
-std::string ResolvedText(const toml::table& resolved) {
-  std::ostringstream rendered;
-  rendered << resolved;
-  const std::string text = rendered.str();
-  std::string out;
-  out.reserve(text.size());
-  char quote = 0;  // inside a string: the quote that ends it
-  for (std::size_t i = 0; i < text.size();) {
-    const char c = text[i];
-    if (quote) {
-      out += c;
-      if (c == '\\' && quote == '"' && i + 1 < text.size()) out += text[++i];
-      else if (c == quote) quote = 0;
-      ++i;
-      continue;
-    }
-    if (c == '"' || c == '\'') {
-      quote = c;
-      out += c;
-      ++i;
-      continue;
-    }
-    // A number that starts here (not inside a key or a word): its shortest round-trip form.
-    const bool starts = (std::isdigit(static_cast<unsigned char>(c)) || c == '-') &&
-                        (i == 0 || std::string_view(" =[,\t").find(text[i - 1]) != std::string_view::npos);
-    if (starts) {
-      std::size_t end = i + 1;
-      while (end < text.size() && std::string_view("0123456789.eE+-").find(text[end]) != std::string_view::npos) ++end;
-      const std::string token = text.substr(i, end - i);
-      double v = 0;
-      const auto r = std::from_chars(token.data(), token.data() + token.size(), v);
-      if (token.find_first_of(".eE") != std::string::npos && r.ec == std::errc() && r.ptr == token.data() + token.size()) {
-        char buf[32];
-        const auto w = std::to_chars(buf, buf + sizeof buf, v);
-        std::string shortest(buf, w.ptr);
-        if (shortest.find_first_of(".eEn") == std::string::npos) shortest += ".0";  // stays a float
-        out += shortest;
-      } else {
-        out += token;
-      }
-      i = end;
-      continue;
-    }
-    out += c;
-    ++i;
-  }
-  return out;
-}
-
 std::vector<Study> LoadStudies(const std::filesystem::path& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {

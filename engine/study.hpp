@@ -171,8 +171,9 @@ std::vector<double> GridAxisFor(const DesignVariable& d, const SolverRun& run);
 Eigen::MatrixXd ParsePointsCsv(std::string_view text, const std::vector<DesignVariable>& design,
                                const std::string& file_name);
 
-// The resolved study as TOML text: toml++'s rendering with every number written in its
-// shortest form that reads back as the same double (0.85, not 0.84999999999999998).
+// The resolved study as TOML text (engine/toml_writer.cpp): its keys in the order of the
+// file they came from, those rehabopt added after them; every number in its shortest form
+// that reads back as the same double (0.85, not 0.84999999999999998).
 std::string ResolvedText(const toml::table& resolved);
 
 // The studies of a file: one, or with a [sweep] one per combination of the swept values

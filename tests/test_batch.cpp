@@ -192,7 +192,7 @@ backend = "grid"
     EXPECT_NE(resolved.find("grid_points = " + std::to_string(points) + "\n"), std::string::npos) << resolved;
     const std::vector<double> box = sweep["load_N"];
     char line[64];
-    std::snprintf(line, sizeof line, "load_N = [ %.1f, %.1f ]", box[0], box[1]);
+    std::snprintf(line, sizeof line, "load_N = [%.1f, %.1f]", box[0], box[1]);
     EXPECT_NE(resolved.find(line), std::string::npos) << resolved;
   }
 }

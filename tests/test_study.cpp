@@ -176,6 +176,35 @@ TEST(Study, ResolvedStudiesReadBackToTheSameStudy) {
   EXPECT_NE(ResolvedText(target.resolved).find("initial = 30.0\n"), std::string::npos);
 }
 
+// The resolved text keeps the user's order of tables and keys, adds the defaults after the
+// keys of their table, and writes strings that read back as they were.
+TEST(Study, ResolvedTextKeepsTheFilesOrder) {
+  const std::string text = Replace(Replace(kValid, "name = \"t\"", "name = \"t\"\ndescription = \"a \\\"quoted\\\" \\\\ path, \u00b0\""),
+                                   "[[design]]\nname = \"beta_deg\"\nlower = 0.0\nupper = 90.0",
+                                   "[[design]]\nupper = 90.0\nname = \"beta_deg\"\nlower = 0.0");
+  const Study s = ParseStudy(text, "s.toml");
+  const std::string resolved = ResolvedText(s.resolved);
+  auto at = [&](const std::string& part) {
+    const auto p = resolved.find(part);
+    EXPECT_NE(p, std::string::npos) << part << " not in\n" << resolved;
+    return p;
+  };
+  EXPECT_LT(at("[study]"), at("[problem]"));
+  EXPECT_LT(at("[problem]"), at("[[design]]"));
+  EXPECT_LT(at("[[design]]"), at("[objective]"));
+  EXPECT_LT(at("[objective]"), at("[[constraint]]"));
+  EXPECT_LT(at("[[constraint]]"), at("[solver]"));
+  // The second design variable as written (upper, name, lower), its default initial after.
+  EXPECT_NE(resolved.find("upper = 90.0\nname = \"beta_deg\"\nlower = 0.0\ngrid_step = 1.0\ninitial = 45.0\n"),
+            std::string::npos)
+      << resolved;
+  EXPECT_LT(at("backend = \"nlopt:LN_COBYLA\""), at("xtol_rel = "));  // a default, after the user's key
+  const Study again = ParseStudy(resolved, "resolved.toml");
+  EXPECT_EQ(again.description, s.description);
+  EXPECT_EQ(s.description, "a \"quoted\" \\ path, \u00b0");
+  EXPECT_EQ(ResolvedText(again.resolved), resolved);
+}
+
 // One pass: a back-end that cannot handle the study's constraint is reported together with
 // an error in that very constraint (its shape is taken from the file, not from the parsed
 // constraints), each at its own line.
