@@ -211,26 +211,25 @@ bool DominatesInMetrics(const Study& s, const StudyProblem& p, const PointValue&
 }
 
 // The points of a sampling back-end, or the starts of a multi-start run.
-std::unique_ptr<PointSet> MakePoints(const std::string& kind, const Study& study, const StudyProblem& problem,
-                                     const SolverRun& run) {
-  if (kind == "grid") {
-    std::vector<std::vector<double>> axes;
-    for (const auto& d : study.design) axes.push_back(GridAxisFor(d, run));
-    return GridPoints(std::move(axes));
+std::unique_ptr<PointSet> MakePoints(const Study& study, const StudyProblem& problem, const SolverRun& run) {
+  switch (*run.sampler) {
+    case Sampler::kGrid: {
+      std::vector<std::vector<double>> axes;
+      for (const auto& d : study.design) axes.push_back(GridAxisFor(d, run));
+      return GridPoints(std::move(axes));
+    }
+    case Sampler::kLhs: return LatinHypercube(problem.lower(), problem.upper(), run.samples, run.options.seed);
+    case Sampler::kSobol: return Sobol(problem.lower(), problem.upper(), run.samples, run.options.seed, run.scramble);
+    case Sampler::kPoints: break;
   }
-  if (kind == "lhs") return LatinHypercube(problem.lower(), problem.upper(), run.samples, run.options.seed);
-  if (kind == "sobol") return Sobol(problem.lower(), problem.upper(), run.samples, run.options.seed, run.scramble);
   return ListPoints(run.points);
 }
 
 std::unique_ptr<Solver> MakeRunSolver(const Study& study, const StudyProblem& problem, const SolverRun& run) {
-  if (IsSamplingBackend(run.backend)) {
-    return std::make_unique<SamplingSolver>(run.backend, MakePoints(run.backend, study, problem, run));
+  if (run.multistart()) {
+    return std::make_unique<MultiStartSolver>(MakeSolver(run.local), MakePoints(study, problem, run), run.merge_tolerance);
   }
-  if (run.backend == "multistart") {
-    return std::make_unique<MultiStartSolver>(MakeSolver(run.local), MakePoints(run.starts, study, problem, run),
-                                              run.merge_tolerance);
-  }
+  if (run.sampler) return std::make_unique<SamplingSolver>(run.backend, MakePoints(study, problem, run));
   return MakeSolver(run.backend);
 }
 
@@ -290,8 +289,8 @@ json RunJson(const Study& study, const StudyProblem& problem, const SolverRun& r
     c.any_feasible = c.any_feasible || b.feasible;
     if (b.feasible) c.feasible_bests.push_back({label + " best", b.x, b.value});
   }
-  if (run.backend == "grid") rj["feasible_region"] = FeasibleRegionJson(study, run, r);
-  if (run.backend == "multistart") MultiStartJson(study, problem, run, r, rj);
+  if (run.sampler == Sampler::kGrid && !run.multistart()) rj["feasible_region"] = FeasibleRegionJson(study, run, r);
+  if (run.multistart()) MultiStartJson(study, problem, run, r, rj);
   c.any_failure = c.any_failure || IsFailure(r.termination);
   std::vector<std::size_t> mine;
   for (const Evaluation& e : r.history) {
@@ -465,13 +464,14 @@ json StudyHeaderJson(const Study& study, int threads, const std::string& started
 
 // How many evaluations a run makes (sampling), or its budget (optimisers; 0: none).
 std::pair<long long, bool> ExpectedEvaluations(const Study& study, const SolverRun& run) {
-  if (run.backend == "grid") {
+  if (run.multistart()) return {run.options.max_evaluations, false};
+  if (run.sampler == Sampler::kGrid) {
     long long n = 1;
     for (const auto& d : study.design) n *= static_cast<long long>(GridAxisFor(d, run).size());
     return {n, true};
   }
-  if (run.backend == "lhs" || run.backend == "sobol") return {run.samples, true};
-  if (run.backend == "points") return {run.points.rows(), true};
+  if (run.sampler == Sampler::kLhs || run.sampler == Sampler::kSobol) return {run.samples, true};
+  if (run.sampler == Sampler::kPoints) return {run.points.rows(), true};
   return {run.options.max_evaluations, false};
 }
 

@@ -17,6 +17,7 @@
 #include "evaluators/analysis.hpp"
 #include "evaluators/registry.hpp"
 #include "problems/registry.hpp"
+#include "solvers/registry.hpp"
 #include "solvers/solver.hpp"
 
 namespace rehabopt {
@@ -85,6 +86,10 @@ struct SolverRun {
   int samples = 64;      // lhs, sobol, and the number of multi-start starts
   bool scramble = true;  // sobol: digital shift drawn from the seed
   Eigen::MatrixXd points;  // points: the designs of points_file (SI), one per row
+  // The points it evaluates: a sampling back-end's, or a multi-start's starts (none for an
+  // optimiser on its own).
+  std::optional<Sampler> sampler;
+  bool multistart() const { return backend == kMultiStart; }
   // multistart only:
   std::string local;             // the local back-end
   std::string starts = "sobol";  // grid, lhs, sobol or points

@@ -73,6 +73,7 @@ void StudyBuilder::ReadSolvers() {
     }
     run.local = r_.String(t, "local", what, false).value_or("");
     run.starts = r_.String(t, "starts", what, false).value_or(run.starts);
+    run.sampler = SamplerNamed(run.multistart() ? run.starts : run.backend);
     run.merge_tolerance = r_.Number(t, "merge_tolerance", what, false).value_or(run.merge_tolerance);
     std::optional<std::filesystem::path> points_path;
     if (auto file = r_.String(t, "points_file", what, false)) {
@@ -100,13 +101,12 @@ void StudyBuilder::ReadSolvers() {
                            o.finite_difference == SolverOptions::FiniteDifference::kForward ? "forward" : "central");
       // Absolute in the resolved study, which is read from the results folder on resume.
       if (points_path) rt->insert_or_assign("points_file", std::filesystem::absolute(*points_path).lexically_normal().string());
-      const std::string& sampler = run.backend == "multistart" ? run.starts : run.backend;
-      if (sampler == "grid") rt->insert_or_assign("grid_points", static_cast<std::int64_t>(run.grid_points));
-      if (sampler == "lhs" || sampler == "sobol" || run.backend == "multistart") {
+      if (run.sampler == Sampler::kGrid) rt->insert_or_assign("grid_points", static_cast<std::int64_t>(run.grid_points));
+      if (run.sampler == Sampler::kLhs || run.sampler == Sampler::kSobol || run.multistart()) {
         rt->insert_or_assign("samples", static_cast<std::int64_t>(run.samples));
       }
-      if (sampler == "sobol") rt->insert_or_assign("scramble", run.scramble);
-      if (run.backend == "multistart") {
+      if (run.sampler == Sampler::kSobol) rt->insert_or_assign("scramble", run.scramble);
+      if (run.multistart()) {
         rt->insert_or_assign("starts", run.starts);
         rt->insert_or_assign("merge_tolerance", run.merge_tolerance);
       }
@@ -179,20 +179,19 @@ ProblemShape StudyBuilder::ShapeFromFile() const {
 
 void StudyBuilder::CheckBackend(const SolverRun& run, const toml::table& t, const std::string& what) {
   const toml::source_region& at = t.get("backend")->source();
-  const bool multistart = run.backend == "multistart";
-  const std::string& sampler = multistart ? run.starts : run.backend;
+  const bool multistart = run.multistart();
   if (multistart) {
-    if (run.local.empty() || IsSamplingBackend(run.local) || run.local == "multistart") {
+    if (run.local.empty() || IsSamplingBackend(run.local) || run.local == kMultiStart) {
       r_.Error(at, what + ": multistart needs local = \"<back-end>\", an optimiser such as \"nlopt:LN_COBYLA\" or \"ipopt\"");
       return;
     }
-    if (!IsSamplingBackend(run.starts)) {
+    if (!run.sampler) {
       r_.Error(t.get("starts") ? t.get("starts")->source() : at,
                what + ": starts must be \"grid\", \"lhs\", \"sobol\" or \"points\", got \"" + run.starts + "\"");
       return;
     }
   }
-  if (sampler == "points" && !t.get("points_file")) {
+  if (run.sampler == Sampler::kPoints && !t.get("points_file")) {
     r_.Error(at, what + ": \"points\" needs points_file = \"<file>.csv\"");
   }
   if (!(run.merge_tolerance >= 0)) r_.Error(at, what + ": merge_tolerance must be >= 0");
@@ -223,7 +222,7 @@ void StudyBuilder::CheckBackend(const SolverRun& run, const toml::table& t, cons
   const std::string budget_text = run.options.max_evaluations > 0
                                       ? "max_evaluations = " + std::to_string(run.options.max_evaluations)
                                       : "the limit of " + std::to_string(StudyLimits::kEvaluations) + " evaluations";
-  if (sampler == "grid") {
+  if (run.sampler == Sampler::kGrid) {
     double nodes = 1;  // counted without making the axes, in floating point: no overflow
     try {
       for (const auto& d : s_.design) {
@@ -240,9 +239,9 @@ void StudyBuilder::CheckBackend(const SolverRun& run, const toml::table& t, cons
                        "; raise max_evaluations or coarsen grid_step");
     }
   }
-  const long long points = sampler == "points"                        ? run.points.rows()
-                           : sampler == "lhs" || sampler == "sobol" ? run.samples
-                                                                    : 0;
+  const long long points = run.sampler == Sampler::kPoints                                     ? run.points.rows()
+                           : run.sampler == Sampler::kLhs || run.sampler == Sampler::kSobol ? run.samples
+                                                                                              : 0;
   if (points > budget) {
     r_.Error(at, what + ": " + std::to_string(points) + (multistart ? " starts" : " points") + " are more than " +
                      budget_text + (multistart ? " (each start needs at least one evaluation)" : ""));

@@ -89,8 +89,12 @@ std::vector<BackendInfo> ListBackends() {
   return out;
 }
 
-bool IsSamplingBackend(std::string_view backend) {
-  return backend == "grid" || backend == "lhs" || backend == "sobol" || backend == "points";
+std::optional<Sampler> SamplerNamed(std::string_view backend) {
+  if (backend == "grid") return Sampler::kGrid;
+  if (backend == "lhs") return Sampler::kLhs;
+  if (backend == "sobol") return Sampler::kSobol;
+  if (backend == "points") return Sampler::kPoints;
+  return std::nullopt;
 }
 
 SolverCapabilities BackendCapabilities(std::string_view backend) {
@@ -101,7 +105,7 @@ SolverCapabilities BackendCapabilities(std::string_view backend) {
 
 std::string CheckBackendOptions(std::string_view backend, const Options& options) {
   if (const OptionalBackend* b = Optional(backend)) return b->check_options(options);
-  if (IsSamplingBackend(backend) || backend == "multistart") {
+  if (IsSamplingBackend(backend) || backend == kMultiStart) {
     return options.empty() ? "" : "back-end '" + std::string(backend) + "' takes no options";
   }
   return CheckNloptOptions(Nlopt(backend), options);

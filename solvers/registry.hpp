@@ -3,6 +3,7 @@
 // back-ends this build does not have (reported as unavailable, not unknown).
 #include <memory>
 #include <stdexcept>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -28,8 +29,12 @@ class BackendUnavailableError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// grid, lhs, sobol, points: back-ends that evaluate a fixed set of points.
-bool IsSamplingBackend(std::string_view backend);
+// The back-ends that evaluate a fixed set of points, which a multi-start also takes its
+// starts from; and the multi-start's name.
+enum class Sampler { kGrid, kLhs, kSobol, kPoints };
+std::optional<Sampler> SamplerNamed(std::string_view backend);  // "grid", "lhs", "sobol", "points"
+inline constexpr std::string_view kMultiStart = "multistart";
+inline bool IsSamplingBackend(std::string_view backend) { return SamplerNamed(backend).has_value(); }
 
 // Capabilities of a back-end by name, without building it; throws the errors above.
 SolverCapabilities BackendCapabilities(std::string_view backend);
