@@ -28,6 +28,8 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # header-only: Boost.Random's Sobol sequence
 find_package(SQLite3 REQUIRED)  # the durable evaluation record
 find_package(muparser 2.3 REQUIRED)  # derived parameters: expressions in study files
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+find_package(GLPK REQUIRED)  # the tension margin LP of robots with more than n + 1 cables
 if(REHABOPT_WITH_CERES)
   find_package(Ceres 2.1 REQUIRED)
 endif()
@@ -99,6 +101,7 @@ configure_package_config_file(cmake/rehabopt-config.cmake.in ${PROJECT_BINARY_DI
                               INSTALL_DESTINATION ${rehabopt_cmake_dir} PATH_VARS CMAKE_INSTALL_BINDIR)
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/rehabopt-config-version.cmake COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/rehabopt-config.cmake ${PROJECT_BINARY_DIR}/rehabopt-config-version.cmake
+              cmake/FindGLPK.cmake
         DESTINATION ${rehabopt_cmake_dir})
 install(FILES ${PROJECT_BINARY_DIR}/cli/rehabopt.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 install(FILES ${PROJECT_BINARY_DIR}/cli/rehabopt.bash DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions

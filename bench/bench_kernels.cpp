@@ -26,6 +26,7 @@
 #include "evaluators/registry.hpp"
 #include "problems/cable_robot/four_cable_lanes.hpp"
 #include "problems/cable_robot/tension.hpp"
+#include "ipopt_small_qp.hpp"  // tests/: the peer
 #include "problems/exoskeleton/arm.hpp"
 #include "problems/exoskeleton/gh_joint.hpp"
 
@@ -311,17 +312,68 @@ BENCHMARK(BM_CableFeasibilityMonteCarlo)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
-void BM_CableTensionQp(benchmark::State& state) {
-  Eigen::Matrix2Xd a(2, 5), p(2, 5);
-  a << -1, 1, 1, -1, 0, -1, -1, 1, 1, 1.2;
-  p << -0.1, 0.1, 0.1, -0.1, 0, -0.25, -0.25, 0.25, 0.25, 0.25;
-  const auto m = cable_robot::CableRobotModel::Make(a, p, 10, 500);
+// Tension distribution above n + 1 cables: the margin LP (GLPK) and the minimum-norm QP
+// (active set), for 5 and 8 cables, on 1 and 2 threads at once (each thread its own poses:
+// they share nothing, so the rate should double); the peer is the same pair of problems
+// solved by Ipopt, as the tests' independent method does (one solve at a time: its MUMPS
+// is sequential).
+cable_robot::CableRobotModel RingOfCables(int cables) {
+  Eigen::Matrix2Xd a(2, cables), p(2, cables);
+  for (int i = 0; i < cables; ++i) {
+    const double phi = 2 * std::numbers::pi * (i + 0.1) / cables, psi = phi + 0.2;
+    a.col(i) << std::cos(phi), std::sin(phi);
+    p.col(i) << 0.15 * std::cos(psi), 0.15 * std::sin(psi);
+  }
+  return cable_robot::CableRobotModel::Make(a, p, 10, 300);
+}
+
+void BM_CableTensionLpQp(benchmark::State& state) {
+  const auto m = RingOfCables(static_cast<int>(state.range(0)));
   cable_robot::CableRobotData d(m);
   cable_robot::InverseKinematics(m, d, {0.05, 0.02, 0.03});
-  for (auto _ : state) benchmark::DoNotOptimize(cable_robot::DistributeTensions(m, d, {30, 20, 2}).margin);
+  for (auto _ : state) benchmark::DoNotOptimize(cable_robot::DistributeTensions(m, d, {150, -80, 8}).margin);
   state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(BM_CableTensionQp)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CableTensionLpQp)->Arg(5)->Arg(8)->Threads(1)->Threads(2)->UseRealTime()->Unit(benchmark::kMicrosecond);
+
+void BM_CableTensionLpQp_ipopt(benchmark::State& state) {
+  const auto m = RingOfCables(static_cast<int>(state.range(0)));
+  cable_robot::CableRobotData d(m);
+  cable_robot::InverseKinematics(m, d, {0.05, 0.02, 0.03});
+  const Eigen::Vector3d w(150, -80, 8);
+  const int n = m.num_cables();
+  cable_robot::SmallQp lp;  // max s: S T = w, t_min + s <= T <= t_max - s
+  lp.h = Eigen::VectorXd::Zero(n + 1);
+  lp.c = Eigen::VectorXd::Zero(n + 1);
+  lp.c[n] = -1.0;
+  lp.C = Eigen::MatrixXd::Zero(3 + 2 * n, n + 1);
+  lp.C.topLeftCorner(3, n) = d.structure;
+  lp.cl.resize(3 + 2 * n), lp.cu.resize(3 + 2 * n);
+  lp.cl.head<3>() = w, lp.cu.head<3>() = w;
+  for (int i = 0; i < n; ++i) {
+    lp.C(3 + i, i) = 1, lp.C(3 + i, n) = -1, lp.cl[3 + i] = m.t_min, lp.cu[3 + i] = INFINITY;
+    lp.C(3 + n + i, i) = 1, lp.C(3 + n + i, n) = 1, lp.cl[3 + n + i] = -INFINITY, lp.cu[3 + n + i] = m.t_max;
+  }
+  lp.xl = Eigen::VectorXd::Constant(n + 1, -INFINITY);
+  lp.xu = Eigen::VectorXd::Constant(n + 1, INFINITY);
+  lp.xu[n] = 0.5 * (m.t_max - m.t_min);
+  lp.x0 = Eigen::VectorXd::Constant(n + 1, 0.5 * (m.t_min + m.t_max));
+  lp.x0[n] = 0.0;
+  cable_robot::SmallQp qp;  // min |T|^2: S T = w, t_min <= T <= t_max
+  qp.h = Eigen::VectorXd::Ones(n);
+  qp.c = Eigen::VectorXd::Zero(n);
+  qp.C = d.structure;
+  qp.cl = w, qp.cu = w;
+  qp.xl = Eigen::VectorXd::Constant(n, m.t_min);
+  qp.xu = Eigen::VectorXd::Constant(n, m.t_max);
+  for (auto _ : state) {
+    const cable_robot::SmallQpResult margin = cable_robot::SolveSmallQp(lp);
+    qp.x0 = margin.x.head(n);
+    benchmark::DoNotOptimize(cable_robot::SolveSmallQp(qp).x[0]);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_CableTensionLpQp_ipopt)->Arg(5)->Arg(8)->UseRealTime()->Unit(benchmark::kMicrosecond);
 
 // Whole studies: the wall time of each shipped study (every point of a sweep, one after
 // the other), records and reports included, with every core. Registered at start-up from

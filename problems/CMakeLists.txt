@@ -9,18 +9,15 @@ add_library(rehabopt_problems
   exoskeleton/shoulder_chain.cpp
   cable_robot/planar_cable_robot.cpp
   cable_robot/tension.cpp
+  cable_robot/tension_lp.cpp
+  cable_robot/tension_qp.cpp
   cable_robot/paper_test_region.cpp
   cable_robot/four_cable_lanes.cpp
   cable_robot/gait.cpp)
 add_library(rehabopt::problems ALIAS rehabopt_problems)
 target_include_directories(rehabopt_problems PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
                                                   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/rehabopt>)
-target_link_libraries(rehabopt_problems PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:rehabopt_warnings>)
-if(REHABOPT_WITH_IPOPT)
-  target_sources(rehabopt_problems PRIVATE cable_robot/small_qp.cpp)
-  target_link_libraries(rehabopt_problems PRIVATE PkgConfig::Ipopt)
-  target_compile_definitions(rehabopt_problems PRIVATE REHABOPT_HAVE_IPOPT=1)
-endif()
+target_link_libraries(rehabopt_problems PUBLIC Eigen3::Eigen PRIVATE GLPK::GLPK $<BUILD_INTERFACE:rehabopt_warnings>)
 if(REHABOPT_WITH_CERES)
   target_link_libraries(rehabopt_problems PRIVATE Ceres::ceres)
   target_compile_definitions(rehabopt_problems PRIVATE REHABOPT_HAVE_CERES=1)

@@ -13,9 +13,10 @@
 #include "evaluators/cable_robot/workspace_tests.hpp"
 #include "problems/cable_robot/four_cable_lanes.hpp"
 #include "problems/cable_robot/paper_test_region.hpp"
+#include "ipopt_small_qp.hpp"
 #include "problems/cable_robot/planar_cable_robot.hpp"
-#include "problems/cable_robot/small_qp.hpp"
 #include "problems/cable_robot/tension.hpp"
+#include "problems/cable_robot/tension_qp.hpp"
 
 namespace rehabopt::cable_robot {
 namespace {
@@ -161,8 +162,8 @@ TEST(CableRobot, MoreCablesThanDegreesOfFreedomUseTheQp) {
   EXPECT_TRUE(WrenchClosure(m, d));
 }
 
-// Above four cables the tensions come from Ipopt with Debian's sequential MUMPS (global
-// state): many threads at once must get what one thread gets, bit for bit.
+// Above four cables the margin comes from GLPK (its state per thread) and the tensions
+// from the active-set QP (no state): many threads at once get what one thread gets, bit for bit.
 TEST(CableRobot, MoreThanFourCablesAreThreadSafe) {
   Eigen::Matrix2Xd a(2, 5), p(2, 5);
   a << -1, 1, 1, -1, 0, -1, -1, 1, 1, 1.2;
@@ -191,6 +192,110 @@ TEST(CableRobot, MoreThanFourCablesAreThreadSafe) {
   }
   for (auto& t : threads) t.join();
   for (int k = 0; k < kPoses; ++k) EXPECT_EQ(many[k], one_thread[k]) << "pose " << k;
+}
+
+// The margin LP (GLPK) and the active-set QP against Ipopt, an independent interior-point
+// method, on random poses and wrenches of 5-, 6- and 8-cable layouts.
+TEST(CableRobot, TheTensionLpAndQpAgreeWithIpopt) {
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int feasible = 0, infeasible = 0, at_limits = 0;
+  for (int cables : {5, 6, 8}) {
+    // Anchors on a 1 m circle, attachments on a 0.15 m one, each a little off its even angle.
+    Eigen::Matrix2Xd a(2, cables), p(2, cables);
+    for (int i = 0; i < cables; ++i) {
+      const double phi = 2 * std::numbers::pi * (i + 0.2 * u(rng)) / cables;
+      const double psi = phi + 0.3 * u(rng);
+      a.col(i) << std::cos(phi), std::sin(phi);
+      p.col(i) << 0.15 * std::cos(psi), 0.15 * std::sin(psi);
+    }
+    const CableRobotModel m = CableRobotModel::Make(a, p, 10, 300);
+    CableRobotData d(m);
+    for (int trial = 0; trial < 60; ++trial) {
+      if (!InverseKinematics(m, d, {0.3 * u(rng), 0.3 * u(rng), 20 * kDeg * u(rng)})) continue;
+      const Eigen::Vector3d w(400 * u(rng), 400 * u(rng), 40 * u(rng));
+      const TensionResult r = DistributeTensions(m, d, w);
+      if (r.status == TensionResult::Status::kSingular) continue;
+      // Ipopt's margin: max s, S T = w, t_min + s <= T <= t_max - s.
+      const int n = cables;
+      SmallQp lp;
+      lp.h = Eigen::VectorXd::Zero(n + 1);
+      lp.c = Eigen::VectorXd::Zero(n + 1);
+      lp.c[n] = -1.0;
+      lp.C = Eigen::MatrixXd::Zero(3 + 2 * n, n + 1);
+      lp.C.topLeftCorner(3, n) = d.structure;
+      lp.cl.resize(3 + 2 * n), lp.cu.resize(3 + 2 * n);
+      lp.cl.head<3>() = w, lp.cu.head<3>() = w;
+      for (int i = 0; i < n; ++i) {
+        lp.C(3 + i, i) = 1, lp.C(3 + i, n) = -1, lp.cl[3 + i] = m.t_min, lp.cu[3 + i] = INFINITY;
+        lp.C(3 + n + i, i) = 1, lp.C(3 + n + i, n) = 1, lp.cl[3 + n + i] = -INFINITY, lp.cu[3 + n + i] = m.t_max;
+      }
+      lp.xl = Eigen::VectorXd::Constant(n + 1, -INFINITY);
+      lp.xu = Eigen::VectorXd::Constant(n + 1, INFINITY);
+      lp.xu[n] = 0.5 * (m.t_max - m.t_min);
+      lp.x0 = Eigen::VectorXd::Constant(n + 1, 0.5 * (m.t_min + m.t_max));
+      lp.x0[n] = 0.0;
+      const SmallQpResult ipopt_margin = SolveSmallQp(lp);
+      ASSERT_TRUE(ipopt_margin.solved) << ipopt_margin.message;
+      EXPECT_NEAR(r.margin, ipopt_margin.x[n], 1e-6 * m.t_max) << cables << " cables, trial " << trial;
+      if (!r.feasible()) {
+        ++infeasible;
+        continue;
+      }
+      ++feasible;
+      EXPECT_LT((d.structure * r.tensions - w).cwiseAbs().maxCoeff(), 1e-9);
+      EXPECT_GE(r.tensions.minCoeff(), m.t_min);
+      EXPECT_LE(r.tensions.maxCoeff(), m.t_max);
+      // Ipopt's minimum-norm tensions.
+      SmallQp qp;
+      qp.h = Eigen::VectorXd::Ones(n);
+      qp.c = Eigen::VectorXd::Zero(n);
+      qp.C = d.structure;
+      qp.cl = w, qp.cu = w;
+      qp.xl = Eigen::VectorXd::Constant(n, m.t_min);
+      qp.xu = Eigen::VectorXd::Constant(n, m.t_max);
+      qp.x0 = ipopt_margin.x.head(n);
+      const SmallQpResult ipopt_t = SolveSmallQp(qp);
+      ASSERT_TRUE(ipopt_t.solved) << ipopt_t.message;
+      EXPECT_LT((r.tensions - ipopt_t.x).cwiseAbs().maxCoeff(), 1e-6 * m.t_max) << cables << " cables, trial " << trial;
+      EXPECT_LE(r.tensions.norm(), ipopt_t.x.norm() + 1e-9 * m.t_max);
+      at_limits += (r.tensions.array() <= m.t_min).any() || (r.tensions.array() >= m.t_max).any();
+    }
+  }
+  // Every case met: feasible with some cables at a limit (the active set at work), and infeasible.
+  EXPECT_GT(feasible, 30);
+  EXPECT_GT(infeasible, 10);
+  EXPECT_GT(at_limits, 10);
+}
+
+// The active-set QP on its own: the unconstrained minimum-norm tensions pinv(S) w leave the
+// limits, so the optimum has cables at t_min; it is the KKT point (checked by its
+// multipliers) and no feasible point of the null space has a smaller norm.
+TEST(CableRobot, TheActiveSetQpEndsAtTheKktPoint) {
+  Eigen::MatrixXd s(3, 6);
+  s << 1, 0, -1, 0.5, -0.5, 0.2, 0, 1, 0, -1, 0.7, -0.6, 0.1, -0.1, 0.2, 0.05, -0.15, 0.1;
+  const Eigen::VectorXd w = Eigen::Vector3d(100, -50, 5);
+  const Eigen::VectorXd pinv = s.transpose() * (s * s.transpose()).ldlt().solve(w);
+  ASSERT_LT(pinv.minCoeff(), 10.0);  // the limits matter
+  // A feasible start: the minimum-norm tensions from a large uniform pretension.
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(s, Eigen::ComputeFullV);
+  const Eigen::MatrixXd null = svd.matrixV().rightCols(3);
+  Eigen::VectorXd start = pinv + null * (null.transpose() * Eigen::VectorXd::Constant(6, 200.0));
+  ASSERT_GE(start.minCoeff(), 10.0);
+  ASSERT_LE(start.maxCoeff(), 500.0);
+  const MinimumNormResult r = MinimumNormTensions(s, w, 10, 500, start);
+  ASSERT_TRUE(r.solved) << r.message;
+  EXPECT_LT((s * r.tensions - w).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_GE(r.tensions.minCoeff(), 10.0);
+  EXPECT_NEAR(r.tensions.minCoeff(), 10.0, 1e-9);  // some cable at its limit
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int k = 0; k < 20000; ++k) {
+    const Eigen::VectorXd t = r.tensions + null * Eigen::Vector3d(50 * u(rng), 50 * u(rng), 50 * u(rng));
+    if (t.minCoeff() >= 10 && t.maxCoeff() <= 500) {
+      EXPECT_GE(t.norm(), r.tensions.norm() - 1e-9);
+    }
+  }
 }
 
 TEST(CableRobot, BadLayoutsAreRejectedWithTheReason) {

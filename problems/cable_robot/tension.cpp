@@ -7,9 +7,8 @@
 #include <optional>
 #include <stdexcept>
 
-#if REHABOPT_HAVE_IPOPT
-#include "problems/cable_robot/small_qp.hpp"
-#endif
+#include "problems/cable_robot/tension_lp.hpp"
+#include "problems/cable_robot/tension_qp.hpp"
 
 namespace rehabopt::cable_robot {
 namespace {
@@ -106,66 +105,38 @@ TensionResult OneDimensionalNullSpace(const CableRobotModel& model, const Eigen:
   return r;
 }
 
-#if REHABOPT_HAVE_IPOPT
+// m > n + 1: the margin by an LP (GLPK), then the minimum-norm tensions by an exact
+// active-set QP from the LP's tensions. Both are safe from many threads at once.
 TensionResult GeneralCables(const CableRobotModel& model, const Eigen::Matrix3Xd& s, const Eigen::Vector3d& w) {
-  const int m = static_cast<int>(s.cols());
   TensionResult r;
   Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(s);
   if (svd.singularValues()[2] < 1e-12 * std::max(1.0, svd.singularValues()[0])) {
     r.message = "the structure matrix has rank < 3 at this pose (singular)";
     return r;
   }
-  // The margin: an LP in (T, s): max s, S T = w, T - s >= t_min, T + s <= t_max.
-  SmallQp lp;
-  lp.h = Eigen::VectorXd::Zero(m + 1);
-  lp.c = Eigen::VectorXd::Zero(m + 1);
-  lp.c[m] = -1.0;
-  lp.C = Eigen::MatrixXd::Zero(3 + 2 * m, m + 1);
-  lp.C.topLeftCorner(3, m) = s;
-  lp.cl.resize(3 + 2 * m), lp.cu.resize(3 + 2 * m);
-  lp.cl.head<3>() = w, lp.cu.head<3>() = w;
-  for (int i = 0; i < m; ++i) {
-    lp.C(3 + i, i) = 1, lp.C(3 + i, m) = -1, lp.cl[3 + i] = model.t_min, lp.cu[3 + i] = INFINITY;
-    lp.C(3 + m + i, i) = 1, lp.C(3 + m + i, m) = 1, lp.cl[3 + m + i] = -INFINITY, lp.cu[3 + m + i] = model.t_max;
-  }
-  lp.xl = Eigen::VectorXd::Constant(m + 1, -INFINITY);
-  lp.xu = Eigen::VectorXd::Constant(m + 1, INFINITY);
-  lp.xu[m] = 0.5 * (model.t_max - model.t_min);
-  lp.x0 = Eigen::VectorXd::Constant(m + 1, 0.5 * (model.t_min + model.t_max));
-  lp.x0[m] = 0.0;
-  const SmallQpResult margin = SolveSmallQp(lp);
+  const MarginLpResult margin = SolveMarginLp(s, w, model.t_min, model.t_max);
   if (!margin.solved) {
     r.status = Status::kInfeasible;
     r.message = "the margin LP did not solve (" + margin.message + ")";
     return r;
   }
-  r.margin = margin.x[m];
+  r.margin = margin.margin;
   if (r.margin < -1e-9 * (1.0 + model.t_max)) {
     r.status = Status::kInfeasible;
-    r.tensions = margin.x.head(m);
+    r.tensions = margin.tensions;
     r.message = "no tensions within [t_min, t_max] balance the wrench (short by " + std::to_string(-r.margin) + " N)";
     return r;
   }
-  // The minimum-norm tensions: QP min 1/2 |T|^2, S T = w, t_min <= T <= t_max.
-  SmallQp qp;
-  qp.h = Eigen::VectorXd::Ones(m);
-  qp.c = Eigen::VectorXd::Zero(m);
-  qp.C = s;
-  qp.cl = w, qp.cu = w;
-  qp.xl = Eigen::VectorXd::Constant(m, model.t_min);
-  qp.xu = Eigen::VectorXd::Constant(m, model.t_max);
-  qp.x0 = margin.x.head(m);
-  const SmallQpResult t = SolveSmallQp(qp);
+  const MinimumNormResult t = MinimumNormTensions(s, w, model.t_min, model.t_max, margin.tensions);
   if (!t.solved) {
     r.status = Status::kInfeasible;
     r.message = "the tension QP did not solve (" + t.message + ")";
     return r;
   }
   r.status = Status::kFeasible;
-  r.tensions = t.x;
+  r.tensions = t.tensions;
   return r;
 }
-#endif
 
 }  // namespace
 
@@ -173,14 +144,6 @@ Eigen::Vector4d NullVector(const Eigen::Matrix<double, 3, 4>& s) {
   Eigen::Vector4d n;
   formulas::NullVector(s.data(), n.data());
   return n;
-}
-
-bool GeneralTensionSolverAvailable() {
-#if REHABOPT_HAVE_IPOPT
-  return true;
-#else
-  return false;
-#endif
 }
 
 TensionResult DistributeTensions(const CableRobotModel& model, const CableRobotData& data, const Eigen::Vector3d& w) {
@@ -200,11 +163,7 @@ TensionResult DistributeTensions(const CableRobotModel& model, const CableRobotD
     return r;
   }
   if (m == 4) return OneDimensionalNullSpace(model, data.structure.leftCols<4>(), w);
-#if REHABOPT_HAVE_IPOPT
   return GeneralCables(model, data.structure, w);
-#else
-  throw std::runtime_error("tension distribution for more than 4 cables needs the Ipopt build (-DREHABOPT_WITH_IPOPT=ON)");
-#endif
 }
 
 bool TensionsFeasible(const CableRobotModel& model, const CableRobotData& data, const Eigen::Vector3d& w) {
@@ -233,16 +192,13 @@ bool WrenchClosure(const CableRobotModel& model, const CableRobotData& data) {
     formulas::NullVector(s.data(), n);
     return formulas::Closure(n);
   }
-#if REHABOPT_HAVE_IPOPT
   // Scale-free: S T = 0 with every T_i >= 1 exists iff a strictly positive null vector does.
   // The cap 1000 keeps the LP well scaled; it misses only null vectors whose largest
   // component exceeds 1000 times the smallest, poses a hair's breadth from losing closure.
-  CableRobotModel unit = model;
-  unit.t_min = 1.0, unit.t_max = 1e3;
-  return GeneralCables(unit, data.structure, Eigen::Vector3d::Zero()).feasible();
-#else
-  throw std::runtime_error("wrench closure for more than 4 cables needs the Ipopt build (-DREHABOPT_WITH_IPOPT=ON)");
-#endif
+  Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(data.structure);
+  if (svd.singularValues()[2] < 1e-12 * std::max(1.0, svd.singularValues()[0])) return false;  // rank < 3
+  const MarginLpResult lp = SolveMarginLp(data.structure, Eigen::Vector3d::Zero(), 1.0, 1e3);
+  return lp.solved && lp.margin >= -1e-9 * (1.0 + 1e3);
 }
 
 }  // namespace rehabopt::cable_robot

@@ -1,7 +1,8 @@
 #pragma once
 // Tension distribution for S T = w with t_min <= T <= t_max (paper Eq. 2: T = pinv(S) w +
 // T_null). For m = n + 1 cables (the paper's 4 cables, 3 DOF) in closed form along the
-// one-dimensional null space; for more cables as a small QP / LP solved with Ipopt.
+// one-dimensional null space; for more cables the margin by an LP (tension_lp.hpp) and the
+// tensions by an active-set QP (tension_qp.hpp).
 #include <array>
 #include <string>
 
@@ -36,8 +37,5 @@ bool WrenchClosure(const CableRobotModel& model, const CableRobotData& data);
 // The null-space direction of a 3 x 4 structure matrix (m = n + 1), from its 3 x 3 minors;
 // zero when S has rank < 3.
 Eigen::Vector4d NullVector(const Eigen::Matrix<double, 3, 4>& structure);
-
-// Whether this build can handle m > 4 cables (Ipopt).
-bool GeneralTensionSolverAvailable();
 
 }  // namespace rehabopt::cable_robot

@@ -1,6 +1,7 @@
 #pragma once
-// A small dense QP or LP solved with Ipopt, for tension distributions of robots with more
-// than n + 1 cables:  min 1/2 x' diag(h) x + c' x  s.t.  cl <= C x <= cu,  xl <= x <= xu.
+// A small dense QP or LP solved with Ipopt: the independent method the tests check the
+// tension LP (GLPK) and QP (active set) against:
+//   min 1/2 x' diag(h) x + c' x  s.t.  cl <= C x <= cu,  xl <= x <= xu.
 #include <Eigen/Core>
 #include <string>
 

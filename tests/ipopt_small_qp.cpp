@@ -1,4 +1,4 @@
-#include "problems/cable_robot/small_qp.hpp"
+#include "ipopt_small_qp.hpp"
 
 #include <IpIpoptApplication.hpp>
 
@@ -86,7 +86,7 @@ class QpNlp final : public Ipopt::TNLP {
 
 SmallQpResult SolveSmallQp(const SmallQp& qp) {
   // Debian's Ipopt solves with the sequential MUMPS, whose state is global: one solve at a
-  // time in the process, so that evaluators calling this from a TBB loop stay thread-safe.
+  // time in the process.
   static std::mutex one_at_a_time;
   const std::lock_guard lock(one_at_a_time);
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(/*create_console_out=*/false);
