@@ -44,6 +44,14 @@ ParsedExpression ParseExpression(const std::string& expression) {
     out.error = "longer than " + std::to_string(kMaxExpressionLength) + " characters";
     return out;
   }
+  // muParser reads a C string: a NUL would end the expression early, unseen.
+  for (std::size_t i = 0; i < expression.size(); ++i) {
+    if (static_cast<unsigned char>(expression[i]) < 0x20 || expression[i] == 0x7f) {
+      out.error = "a control character (code " + std::to_string(static_cast<int>(expression[i])) + ")";
+      out.position = static_cast<int>(i);
+      return out;
+    }
+  }
   if (const int at = AssignmentAt(expression); at >= 0) {
     out.error = "'=' assigns; an expression gives a value (compare with '==')";
     out.position = at;

@@ -406,10 +406,16 @@ void StudyBuilder::ReadDerived(std::vector<DerivedParameter> derived) {
       if (idx < 0 || s_.problem->parameters[idx].quantity != un.unit.quantity) {
         std::vector<std::string> valid;
         for (const auto& p : s_.problem->parameters) valid.push_back(AcceptedSpellings(p.name, p.quantity));
-        r_.Error(at(column), head + (idx < 0 ? "unknown name '" + name + "'"
-                                             : "'" + name + "': parameter '" + un.base + "' is " +
-                                                   std::string(QuantityName(s_.problem->parameters[idx].quantity))) +
-                                 "; an expression names parameters in a unit of theirs: " + Join(valid));
+        std::string why;
+        if (std::isdigit(static_cast<unsigned char>(name[0]))) {  // a literal muParser cannot read
+          why.append("'").append(name.substr(0, 40)).append("' is not a number it can read");
+        } else if (idx < 0) {
+          why.append("unknown name '").append(name).append("'");
+        } else {
+          why.append("'").append(name).append("': parameter '").append(un.base).append("' is ");
+          why.append(QuantityName(s_.problem->parameters[idx].quantity));
+        }
+        r_.Error(at(column), head + why + "; an expression names parameters in a unit of theirs: " + Join(valid));
         ok = false;
         continue;
       }

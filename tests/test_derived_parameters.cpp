@@ -241,6 +241,8 @@ TEST(DerivedParameters, BadExpressionsAreErrorsAtTheirLineAndColumn) {
   ExpectError(Replace(kCable, line8, "b_mm = \"(a_mm\""), "8:14", {"Missing parenthesis"});
   ExpectError(Replace(kCable, line8, "b_mm = true"), "8:8", {"must be a number, or an expression"});
   ExpectError(Replace(kCable, line8, "b_mm = \"" + std::string(1001, '1') + "\""), "8:8", {"longer than 1000"});
+  ExpectError(Replace(kCable, line8, "b_mm = \"a_mm\\u0000 + 1\""), "8:13", {"a control character (code 0)"});
+  ExpectError(Replace(kCable, line8, "b_mm = \"" + std::string(400, '9') + "\""), "8:9", {"is not a number it can read"});
   // Division by zero and a value out of the parameter's range, at the initial design.
   ExpectError(Replace(kCable, line8, "b_mm = \"1 / (a_mm - 1000)\""), "8:8",
               {"= inf at a_mm = 1000", "not a finite number", "initial point"});
