@@ -27,5 +27,5 @@ function(rehabopt_fuzz_target name seeds)
   endif()
 endfunction()
 
-rehabopt_fuzz_target(fuzz_study_loader ${PROJECT_SOURCE_DIR}/studies)
+rehabopt_fuzz_target(fuzz_study_loader "${PROJECT_SOURCE_DIR}/studies;${CMAKE_CURRENT_SOURCE_DIR}/corpus/studies")
 rehabopt_fuzz_target(fuzz_points_file ${CMAKE_CURRENT_SOURCE_DIR}/corpus/points)
