@@ -342,33 +342,10 @@ void BM_CableTensionLpQp_ipopt(benchmark::State& state) {
   cable_robot::InverseKinematics(m, d, {0.05, 0.02, 0.03});
   const Eigen::Vector3d w(150, -80, 8);
   const int n = m.num_cables();
-  cable_robot::SmallQp lp;  // max s: S T = w, t_min + s <= T <= t_max - s
-  lp.h = Eigen::VectorXd::Zero(n + 1);
-  lp.c = Eigen::VectorXd::Zero(n + 1);
-  lp.c[n] = -1.0;
-  lp.C = Eigen::MatrixXd::Zero(3 + 2 * n, n + 1);
-  lp.C.topLeftCorner(3, n) = d.structure;
-  lp.cl.resize(3 + 2 * n), lp.cu.resize(3 + 2 * n);
-  lp.cl.head<3>() = w, lp.cu.head<3>() = w;
-  for (int i = 0; i < n; ++i) {
-    lp.C(3 + i, i) = 1, lp.C(3 + i, n) = -1, lp.cl[3 + i] = m.t_min, lp.cu[3 + i] = INFINITY;
-    lp.C(3 + n + i, i) = 1, lp.C(3 + n + i, n) = 1, lp.cl[3 + n + i] = -INFINITY, lp.cu[3 + n + i] = m.t_max;
-  }
-  lp.xl = Eigen::VectorXd::Constant(n + 1, -INFINITY);
-  lp.xu = Eigen::VectorXd::Constant(n + 1, INFINITY);
-  lp.xu[n] = 0.5 * (m.t_max - m.t_min);
-  lp.x0 = Eigen::VectorXd::Constant(n + 1, 0.5 * (m.t_min + m.t_max));
-  lp.x0[n] = 0.0;
-  cable_robot::SmallQp qp;  // min |T|^2: S T = w, t_min <= T <= t_max
-  qp.h = Eigen::VectorXd::Ones(n);
-  qp.c = Eigen::VectorXd::Zero(n);
-  qp.C = d.structure;
-  qp.cl = w, qp.cu = w;
-  qp.xl = Eigen::VectorXd::Constant(n, m.t_min);
-  qp.xu = Eigen::VectorXd::Constant(n, m.t_max);
+  const cable_robot::SmallQp lp = cable_robot::TensionMarginLp(d.structure, w, m.t_min, m.t_max);
   for (auto _ : state) {
     const cable_robot::SmallQpResult margin = cable_robot::SolveSmallQp(lp);
-    qp.x0 = margin.x.head(n);
+    const auto qp = cable_robot::MinimumNormQp(d.structure, w, m.t_min, m.t_max, margin.x.head(n));
     benchmark::DoNotOptimize(cable_robot::SolveSmallQp(qp).x[0]);
   }
   state.SetItemsProcessed(state.iterations());

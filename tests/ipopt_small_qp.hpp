@@ -24,4 +24,11 @@ struct SmallQpResult {
 
 SmallQpResult SolveSmallQp(const SmallQp& qp);
 
+// The tension problems of a structure matrix S (n x m) and wrench w, as Ipopt takes them:
+// the margin LP (x = [T; s]: max s, S T = w, t_min + s <= T_i <= t_max - s) and the
+// minimum-norm QP (min |T|^2, S T = w, t_min <= T <= t_max) from `start`.
+SmallQp TensionMarginLp(const Eigen::MatrixXd& s, const Eigen::VectorXd& w, double t_min, double t_max);
+SmallQp MinimumNormQp(const Eigen::MatrixXd& s, const Eigen::VectorXd& w, double t_min, double t_max,
+                      const Eigen::VectorXd& start);
+
 }  // namespace rehabopt::cable_robot

@@ -216,26 +216,8 @@ TEST(CableRobot, TheTensionLpAndQpAgreeWithIpopt) {
       const Eigen::Vector3d w(400 * u(rng), 400 * u(rng), 40 * u(rng));
       const TensionResult r = DistributeTensions(m, d, w);
       if (r.status == TensionResult::Status::kSingular) continue;
-      // Ipopt's margin: max s, S T = w, t_min + s <= T <= t_max - s.
       const int n = cables;
-      SmallQp lp;
-      lp.h = Eigen::VectorXd::Zero(n + 1);
-      lp.c = Eigen::VectorXd::Zero(n + 1);
-      lp.c[n] = -1.0;
-      lp.C = Eigen::MatrixXd::Zero(3 + 2 * n, n + 1);
-      lp.C.topLeftCorner(3, n) = d.structure;
-      lp.cl.resize(3 + 2 * n), lp.cu.resize(3 + 2 * n);
-      lp.cl.head<3>() = w, lp.cu.head<3>() = w;
-      for (int i = 0; i < n; ++i) {
-        lp.C(3 + i, i) = 1, lp.C(3 + i, n) = -1, lp.cl[3 + i] = m.t_min, lp.cu[3 + i] = INFINITY;
-        lp.C(3 + n + i, i) = 1, lp.C(3 + n + i, n) = 1, lp.cl[3 + n + i] = -INFINITY, lp.cu[3 + n + i] = m.t_max;
-      }
-      lp.xl = Eigen::VectorXd::Constant(n + 1, -INFINITY);
-      lp.xu = Eigen::VectorXd::Constant(n + 1, INFINITY);
-      lp.xu[n] = 0.5 * (m.t_max - m.t_min);
-      lp.x0 = Eigen::VectorXd::Constant(n + 1, 0.5 * (m.t_min + m.t_max));
-      lp.x0[n] = 0.0;
-      const SmallQpResult ipopt_margin = SolveSmallQp(lp);
+      const SmallQpResult ipopt_margin = SolveSmallQp(TensionMarginLp(d.structure, w, m.t_min, m.t_max));
       ASSERT_TRUE(ipopt_margin.solved) << ipopt_margin.message;
       EXPECT_NEAR(r.margin, ipopt_margin.x[n], 1e-6 * m.t_max) << cables << " cables, trial " << trial;
       if (!r.feasible()) {
@@ -246,16 +228,8 @@ TEST(CableRobot, TheTensionLpAndQpAgreeWithIpopt) {
       EXPECT_LT((d.structure * r.tensions - w).cwiseAbs().maxCoeff(), 1e-9);
       EXPECT_GE(r.tensions.minCoeff(), m.t_min);
       EXPECT_LE(r.tensions.maxCoeff(), m.t_max);
-      // Ipopt's minimum-norm tensions.
-      SmallQp qp;
-      qp.h = Eigen::VectorXd::Ones(n);
-      qp.c = Eigen::VectorXd::Zero(n);
-      qp.C = d.structure;
-      qp.cl = w, qp.cu = w;
-      qp.xl = Eigen::VectorXd::Constant(n, m.t_min);
-      qp.xu = Eigen::VectorXd::Constant(n, m.t_max);
-      qp.x0 = ipopt_margin.x.head(n);
-      const SmallQpResult ipopt_t = SolveSmallQp(qp);
+      const SmallQpResult ipopt_t =
+          SolveSmallQp(MinimumNormQp(d.structure, w, m.t_min, m.t_max, ipopt_margin.x.head(n)));
       ASSERT_TRUE(ipopt_t.solved) << ipopt_t.message;
       EXPECT_LT((r.tensions - ipopt_t.x).cwiseAbs().maxCoeff(), 1e-6 * m.t_max) << cables << " cables, trial " << trial;
       EXPECT_LE(r.tensions.norm(), ipopt_t.x.norm() + 1e-9 * m.t_max);
