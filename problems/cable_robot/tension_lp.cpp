@@ -13,10 +13,23 @@ bool GlpkIsThreadLocal() {
   return tls;
 }
 
+namespace {
+// GLPK's per-thread environment lives until glp_free_env: called as each thread that used
+// it ends (the main thread at exit), so that threads coming and going leak nothing.
+struct ThreadEnvironment {
+  ~ThreadEnvironment() { glp_free_env(); }
+};
+}  // namespace
+
 MarginLpResult SolveMarginLp(const Eigen::MatrixXd& s, const Eigen::VectorXd& w, double t_min, double t_max) {
   static std::mutex one_at_a_time;  // only for a GLPK without thread-local storage
   std::unique_lock lock(one_at_a_time, std::defer_lock);
-  if (!GlpkIsThreadLocal()) lock.lock();
+  if (GlpkIsThreadLocal()) {
+    static thread_local ThreadEnvironment environment;
+    (void)environment;  // constructed in this thread, so destroyed when it ends
+  } else {
+    lock.lock();
+  }
   glp_term_out(GLP_OFF);  // GLPK prints to stdout, per thread, unless told not to
   const int n = static_cast<int>(s.rows()), m = static_cast<int>(s.cols());
   const std::unique_ptr<glp_prob, void (*)(glp_prob*)> lp(glp_create_prob(), glp_delete_prob);
