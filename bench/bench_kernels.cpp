@@ -25,7 +25,9 @@
 #include "evaluators/monte_carlo.hpp"
 #include "evaluators/registry.hpp"
 #include "problems/cable_robot/four_cable_lanes.hpp"
+#include "problems/cable_robot/capacity_hyperplanes.hpp"
 #include "problems/cable_robot/tension.hpp"
+#include "problems/cable_robot/tension_lp.hpp"
 #include "ipopt_small_qp.hpp"  // tests/: the peer
 #include "problems/exoskeleton/arm.hpp"
 #include "problems/exoskeleton/gh_joint.hpp"
@@ -351,6 +353,40 @@ void BM_CableTensionLpQp_ipopt(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_CableTensionLpQp_ipopt)->Arg(5)->Arg(8)->UseRealTime()->Unit(benchmark::kMicrosecond);
+
+// A box of required wrenches at one pose: feasible by the capacity hyperplanes (made at the
+// pose, then the box's support function), against its peer, the margin LP (GLPK) at each of
+// the box's 8 corners.
+void BM_CableWrenchBox_hyperplanes(benchmark::State& state) {
+  const auto m = RingOfCables(static_cast<int>(state.range(0)));
+  cable_robot::CableRobotData d(m);
+  cable_robot::InverseKinematics(m, d, {0.05, 0.02, 0.03});
+  const Eigen::Vector3d centre(50, -30, 3), half(60, 60, 6);
+  for (auto _ : state) {
+    const cable_robot::CapacityHyperplanes h = cable_robot::CapacityHyperplanesOf(d.structure, m.t_min, m.t_max);
+    benchmark::DoNotOptimize(cable_robot::CapacityMarginOfBox(h, centre, half));
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_CableWrenchBox_hyperplanes)->Arg(5)->Arg(8)->Unit(benchmark::kMicrosecond);
+
+void BM_CableWrenchBox_lp_per_corner(benchmark::State& state) {
+  const auto m = RingOfCables(static_cast<int>(state.range(0)));
+  cable_robot::CableRobotData d(m);
+  cable_robot::InverseKinematics(m, d, {0.05, 0.02, 0.03});
+  const Eigen::Vector3d centre(50, -30, 3), half(60, 60, 6);
+  for (auto _ : state) {
+    double worst = INFINITY;
+    for (int k = 0; k < 8; ++k) {
+      const Eigen::Vector3d w = centre + Eigen::Vector3d((k & 1 ? 1 : -1) * half[0], (k & 2 ? 1 : -1) * half[1],
+                                                         (k & 4 ? 1 : -1) * half[2]);
+      worst = std::min(worst, cable_robot::SolveMarginLp(d.structure, w, m.t_min, m.t_max).margin);
+    }
+    benchmark::DoNotOptimize(worst);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_CableWrenchBox_lp_per_corner)->Arg(5)->Arg(8)->Unit(benchmark::kMicrosecond);
 
 // Whole studies: the wall time of each shipped study (every point of a sweep, one after
 // the other), records and reports included, with every core. Registered at start-up from

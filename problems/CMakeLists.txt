@@ -11,6 +11,7 @@ add_library(rehabopt_problems
   cable_robot/tension.cpp
   cable_robot/tension_lp.cpp
   cable_robot/tension_qp.cpp
+  cable_robot/capacity_hyperplanes.cpp
   cable_robot/paper_test_region.cpp
   cable_robot/four_cable_lanes.cpp
   cable_robot/gait.cpp)

@@ -14,8 +14,10 @@
 #include "problems/cable_robot/four_cable_lanes.hpp"
 #include "problems/cable_robot/paper_test_region.hpp"
 #include "ipopt_small_qp.hpp"
+#include "problems/cable_robot/capacity_hyperplanes.hpp"
 #include "problems/cable_robot/planar_cable_robot.hpp"
 #include "problems/cable_robot/tension.hpp"
+#include "problems/cable_robot/tension_lp.hpp"
 #include "problems/cable_robot/tension_qp.hpp"
 
 namespace rehabopt::cable_robot {
@@ -270,6 +272,107 @@ TEST(CableRobot, TheActiveSetQpEndsAtTheKktPoint) {
       EXPECT_GE(t.norm(), r.tensions.norm() - 1e-9);
     }
   }
+}
+
+// Hyperplane shifting against the margin LP (GLPK), the independent method: a box of
+// wrenches is feasible iff the LP finds a non-negative margin at each of its 8 corners.
+// 10,000 random poses and boxes over 5-, 6- and 8-cable layouts; cases within 1e-6 t_max
+// of the boundary (where the two tolerances may differ) are not counted.
+TEST(CableRobot, CapacityHyperplanesAgreeWithTheLpOnWrenchBoxes) {
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int compared = 0, feasible = 0;
+  for (int cables : {5, 6, 8}) {
+    Eigen::Matrix2Xd a(2, cables), p(2, cables);
+    for (int i = 0; i < cables; ++i) {
+      const double phi = 2 * std::numbers::pi * (i + 0.2 * u(rng)) / cables;
+      a.col(i) << std::cos(phi), std::sin(phi);
+      p.col(i) << 0.15 * std::cos(phi + 0.3 * u(rng)), 0.15 * std::sin(phi + 0.3 * u(rng));
+    }
+    const CableRobotModel m = CableRobotModel::Make(a, p, 10, 300);
+    CableRobotData d(m);
+    for (int trial = 0; trial < 3334; ++trial) {
+      if (!InverseKinematics(m, d, {0.4 * u(rng), 0.4 * u(rng), 30 * kDeg * u(rng)})) continue;
+      const Eigen::Vector3d centre(150 * u(rng), 150 * u(rng), 15 * u(rng));
+      const Eigen::Vector3d half(60 * std::abs(u(rng)), 60 * std::abs(u(rng)), 6 * std::abs(u(rng)));
+      double lp = INFINITY;  // the worst corner's margin
+      for (double sx : {-1.0, 1.0}) {
+        for (double sy : {-1.0, 1.0}) {
+          for (double sm : {-1.0, 1.0}) {
+            const Eigen::Vector3d w = centre + Eigen::Vector3d(sx * half[0], sy * half[1], sm * half[2]);
+            const MarginLpResult r = SolveMarginLp(d.structure, w, m.t_min, m.t_max);
+            ASSERT_TRUE(r.solved) << r.message;
+            lp = std::min(lp, r.margin);
+          }
+        }
+      }
+      if (std::abs(lp) < 1e-6 * m.t_max) continue;
+      const CapacityHyperplanes h = CapacityHyperplanesOf(d.structure, m.t_min, m.t_max);
+      EXPECT_EQ(CapacityMarginOfBox(h, centre, half) >= 0, lp >= 0) << cables << " cables, trial " << trial;
+      // The box's support function and its corners one by one say the same.
+      double corners = INFINITY;
+      for (int k = 0; k < 8; ++k) {
+        const Eigen::Vector3d w = centre + Eigen::Vector3d((k & 1 ? 1 : -1) * half[0], (k & 2 ? 1 : -1) * half[1],
+                                                           (k & 4 ? 1 : -1) * half[2]);
+        corners = std::min(corners, CapacityMargin(h, w));
+      }
+      EXPECT_NEAR(CapacityMarginOfBox(h, centre, half), corners, 1e-9 * m.t_max);
+      ++compared;
+      feasible += lp >= 0;
+    }
+  }
+  RecordProperty("compared", compared);
+  RecordProperty("feasible", feasible);
+  EXPECT_GT(compared, 9000);
+  EXPECT_GT(feasible, 1000);
+  EXPECT_GT(compared - feasible, 1000);
+}
+
+// The same test on random 6 x 8 structure matrices (a spatial robot's size): the
+// hyperplanes' normals come from 5 columns at a time (LU kernels, not cross products).
+TEST(CableRobot, CapacityHyperplanesAgreeWithTheLpInSixDimensions) {
+  std::mt19937 rng(37);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int compared = 0, feasible = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    Eigen::MatrixXd s(6, 8);
+    for (Eigen::Index k = 0; k < s.size(); ++k) s.data()[k] = u(rng);
+    // The wrench of tensions drawn a little beyond the limits: about as often in as out.
+    Eigen::VectorXd t(8);
+    for (int k = 0; k < 8; ++k) t[k] = 155 + 230 * u(rng);
+    const Eigen::VectorXd w = s * t;
+    const MarginLpResult lp = SolveMarginLp(s, w, 10, 300);
+    ASSERT_TRUE(lp.solved) << lp.message;
+    if (std::abs(lp.margin) < 1e-6 * 300) continue;
+    EXPECT_EQ(CapacityMargin(CapacityHyperplanesOf(s, 10, 300), w) >= 0, lp.margin >= 0) << trial;
+    ++compared;
+    feasible += lp.margin >= 0;
+  }
+  RecordProperty("compared", compared);
+  RecordProperty("feasible", feasible);
+  EXPECT_GT(compared, 1900);
+  EXPECT_GT(feasible, 200);
+  EXPECT_GT(compared - feasible, 200);
+}
+
+// For four cables the hyperplanes and the closed form along the null space (two methods
+// that share nothing) give the same verdict at random poses and wrenches.
+TEST(CableRobot, CapacityHyperplanesOfFourCablesMatchTheClosedForm) {
+  const CableRobotModel m = Paper();
+  CableRobotData d(m);
+  std::mt19937 rng(41);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int feasible = 0;
+  for (int trial = 0; trial < 5000; ++trial) {
+    if (!InverseKinematics(m, d, {0.9 * u(rng), 0.9 * u(rng), 40 * kDeg * u(rng)})) continue;
+    const Eigen::Vector3d w(300 * u(rng), 300 * u(rng), 30 * u(rng));
+    const auto [lo, hi] = FeasibleTensionRange(m);
+    const double margin = CapacityMargin(CapacityHyperplanesOf(d.structure, lo, hi), w);
+    if (std::abs(margin) < 1e-9 * m.t_max) continue;
+    EXPECT_EQ(margin >= 0, TensionsFeasible(m, d, w)) << trial;
+    feasible += margin >= 0;
+  }
+  EXPECT_GT(feasible, 200);
 }
 
 TEST(CableRobot, BadLayoutsAreRejectedWithTheReason) {

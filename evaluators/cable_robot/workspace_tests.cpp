@@ -6,11 +6,7 @@ namespace rehabopt::cable_robot {
 
 bool WrenchFeasible(const CableRobotModel& m, CableRobotData& d, const Eigen::Vector3d& pose,
                     const std::vector<Eigen::Vector3d>& wrenches) {
-  if (!PlacePlatform(m, d, pose)) return false;
-  for (const Eigen::Vector3d& w : wrenches) {
-    if (!TensionsFeasible(m, d, w)) return false;
-  }
-  return true;
+  return PlacePlatform(m, d, pose) && AllTensionsFeasible(m, d, wrenches);
 }
 
 unsigned ClassifyPoint(const CableRobotModel& m, CableRobotData& d, double x, double y,
@@ -22,7 +18,7 @@ unsigned ClassifyPoint(const CableRobotModel& m, CableRobotData& d, double x, do
     paper = paper && PaperControllable(m, d);
     closure = closure && WrenchClosure(m, d);
     // WrenchFeasible without placing the platform again: d already holds this pose.
-    for (std::size_t k = 0; feasible && k < wrenches.size(); ++k) feasible = TensionsFeasible(m, d, wrenches[k]);
+    feasible = feasible && AllTensionsFeasible(m, d, wrenches);
   }
   return (paper ? kPaperTest : 0u) | (closure ? kWrenchClosure : 0u) | (feasible ? kWrenchFeasible : 0u) |
          (paper != closure ? kTestsDisagree : 0u);

@@ -7,6 +7,7 @@
 #include <optional>
 #include <stdexcept>
 
+#include "problems/cable_robot/capacity_hyperplanes.hpp"
 #include "problems/cable_robot/tension_lp.hpp"
 #include "problems/cable_robot/tension_qp.hpp"
 
@@ -166,7 +167,24 @@ TensionResult DistributeTensions(const CableRobotModel& model, const CableRobotD
   return GeneralCables(model, data.structure, w);
 }
 
+bool AllTensionsFeasible(const CableRobotModel& model, const CableRobotData& data,
+                         const std::vector<Eigen::Vector3d>& wrenches) {
+  if (model.num_cables() > 4) {
+    const auto [lo, hi] = FeasibleTensionRange(model);
+    const CapacityHyperplanes h = CapacityHyperplanesOf(data.structure, lo, hi);
+    for (const Eigen::Vector3d& w : wrenches) {
+      if (!(CapacityMargin(h, w) >= 0)) return false;
+    }
+    return true;
+  }
+  for (const Eigen::Vector3d& w : wrenches) {
+    if (!TensionsFeasible(model, data, w)) return false;
+  }
+  return true;
+}
+
 bool TensionsFeasible(const CableRobotModel& model, const CableRobotData& data, const Eigen::Vector3d& w) {
+  if (model.num_cables() > 4) return AllTensionsFeasible(model, data, {w});
   if (model.num_cables() != 4) return DistributeTensions(model, data, w).feasible();
   // margin >= -tol for some lambda  <=>  the lambda interval of the limits widened by tol is
   // not empty: an O(m) test instead of the margin's search. Any particular solution serves:

@@ -5,6 +5,7 @@
 // tensions by an active-set QP (tension_qp.hpp).
 #include <array>
 #include <string>
+#include <vector>
 
 #include "problems/cable_robot/planar_cable_robot.hpp"
 
@@ -28,8 +29,13 @@ TensionResult DistributeTensions(const CableRobotModel& model, const CableRobotD
 // The tensions TensionsFeasible accepts: [t_min, t_max] widened by 1e-12 (1 + t_max).
 std::array<double, 2> FeasibleTensionRange(const CableRobotModel& model);
 
-// DistributeTensions(...).feasible(), without building the result (allocation-free for 4 cables).
+// DistributeTensions(...).feasible(), without building the result: allocation-free for 4
+// cables; above, exact by the capacity hyperplanes (capacity_hyperplanes.hpp) of the limits
+// FeasibleTensionRange gives, without an LP.
 bool TensionsFeasible(const CableRobotModel& model, const CableRobotData& data, const Eigen::Vector3d& wrench);
+// TensionsFeasible for every wrench of the list at this pose (the hyperplanes made once).
+bool AllTensionsFeasible(const CableRobotModel& model, const CableRobotData& data,
+                         const std::vector<Eigen::Vector3d>& wrenches);
 
 // Positive tensions can balance any wrench: S has rank 3 and a strictly positive null vector.
 bool WrenchClosure(const CableRobotModel& model, const CableRobotData& data);
