@@ -18,6 +18,7 @@ add_library(rehabopt_engine
   progress.cpp
   pareto.cpp
   run.cpp
+  run_analyses.cpp
   summary.cpp)
 add_library(rehabopt::engine ALIAS rehabopt_engine)
 target_link_libraries(rehabopt_engine

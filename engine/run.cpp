@@ -15,6 +15,7 @@
 #include "engine/pareto.hpp"
 #include "engine/progress.hpp"
 #include "engine/record.hpp"
+#include "engine/run_analyses.hpp"
 #include "engine/report.hpp"
 #include "engine/study_problem.hpp"
 #include "engine/version.hpp"
@@ -30,12 +31,6 @@ using nlohmann::json;
 std::string HostName() {
   char buf[256] = {};
   return gethostname(buf, sizeof buf - 1) == 0 ? buf : "unknown";
-}
-
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
 }
 
 // The folder a run writes, owned by this process from here on: a new one, the one asked for
@@ -176,25 +171,6 @@ std::vector<std::size_t> FrontOf(const Study& s, const StudyProblem& p, const st
   std::vector<std::size_t> out;
   for (int k : NonDominated(f, std::vector<bool>(f.size(), true))) out.push_back(subset[k]);
   return out;
-}
-
-// A label as a file-name part: letters, digits and '_' only.
-std::string Slug(const std::string& s) {
-  std::string out;
-  for (char c : s) out += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
-  return out;
-}
-
-// An analysis table as CSV; a NaN (no value at that point) is an empty cell.
-std::string TableCsv(const AnalysisTable& t) {
-  std::ostringstream os;
-  for (std::size_t i = 0; i < t.columns.size(); ++i) os << (i ? "," : "") << t.columns[i];
-  os << '\n';
-  for (const auto& row : t.rows) {
-    for (std::size_t i = 0; i < row.size(); ++i) os << (i ? "," : "") << (std::isfinite(row[i]) ? Num(row[i]) : "");
-    os << '\n';
-  }
-  return os.str();
 }
 
 // Is `a` at least as good as `b` in every metric and better in one?
@@ -380,53 +356,6 @@ json ParetoJson(const Study& study, const StudyProblem& problem, const Collected
           {"front", members}};
 }
 
-// Every analysis at the fixed robot, or at the reference and each run's best feasible
-// design; tables go to CSV files in `dir`.
-json AnalysesJson(const Study& study, const std::filesystem::path& dir, const Collected& c, bool& any_failure) {
-  std::vector<std::pair<std::string, std::vector<double>>> analysed;
-  if (study.design.empty()) {
-    analysed.emplace_back("fixed parameters", std::vector<double>{});
-  } else {
-    if (study.reference) analysed.emplace_back(study.reference->label, study.reference->x);
-    for (const auto& best : c.feasible_bests) analysed.emplace_back(best.label, best.x);
-  }
-  json analyses = json::array();
-  std::map<std::string, int> uses;  // of each kind so far: the second is "<kind>#2", its files "<kind>_2_..."
-  for (const AnalysisUse& use : study.analyses) {
-    if (InterruptRequested()) break;  // the analyses left are for a rerun
-    const int use_number = ++uses[use.spec->name];
-    const std::string name = use_number == 1 ? use.spec->name : use.spec->name + "#" + std::to_string(use_number);
-    for (const auto& [at, x] : analysed) {
-      json aj{{"kind", use.spec->name}, {"name", name}, {"at", at}};
-      std::vector<double> params;
-      if (const std::string why = ParametersAt(study, x, params); !why.empty()) {
-        aj["error"] = why;
-        any_failure = true;
-        analyses.push_back(aj);
-        continue;
-      }
-      try {
-        const AnalysisOutput result = use.analysis->Run(params);
-        json values = json::object();
-        for (const auto& [name, v] : result.values) values[name] = std::isfinite(v) ? json(v) : json(nullptr);
-        json files = json::array();
-        for (const AnalysisTable& table : result.tables) {
-          const std::string file = "analysis_" + Slug(name) + "_" + Slug(at) + "_" + table.name + ".csv";
-          WriteAtomically(dir / file, TableCsv(table));
-          files.push_back(file);
-        }
-        aj["values"] = values;
-        aj["files"] = files;
-      } catch (const std::exception& e) {
-        aj["error"] = e.what();
-        any_failure = true;
-      }
-      analyses.push_back(aj);
-    }
-  }
-  return analyses;
-}
-
 json StudyHeaderJson(const Study& study, int threads, const std::string& started, const std::filesystem::path& dir) {
   json summary{{"study",
                 {{"name", study.name}, {"description", study.description}, {"file", study.file},
@@ -580,7 +509,14 @@ StudyOutcome RunInFolder(Study& study, const RunOptions& options, const std::fil
   if (dominance.is_object()) summary["reference_dominance"] = dominance;
   bool analysis_failed = false;
   if (!interrupted) {
-    const json analyses = AnalysesJson(study, outcome.results_dir, collected, analysis_failed);
+    std::vector<AnalysedDesign> at;  // the fixed robot, or the reference and each run's best feasible design
+    if (study.design.empty()) {
+      at.push_back({"fixed parameters", {}});
+    } else {
+      if (study.reference) at.push_back({study.reference->label, study.reference->x});
+      for (const auto& best : collected.feasible_bests) at.push_back({best.label, best.x});
+    }
+    const json analyses = AnalysesJson(study, outcome.results_dir, at, analysis_failed);
     if (!analyses.empty()) summary["analyses"] = analyses;
   }
   // A Ctrl-C during the analyses (or between runs) ends the run as interrupted too.

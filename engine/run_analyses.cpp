@@ -1,0 +1,81 @@
+#include "engine/run_analyses.hpp"
+
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <map>
+
+#include "engine/files.hpp"
+
+namespace rehabopt {
+namespace {
+
+using json = nlohmann::json;
+
+std::string Num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+// A label as a file-name part: letters, digits and '_' only.
+std::string Slug(const std::string& s) {
+  std::string out;
+  for (char c : s) out += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+  return out;
+}
+
+// An analysis table as CSV; a NaN (no value at that point) is an empty cell.
+std::string TableCsv(const AnalysisTable& t) {
+  std::ostringstream os;
+  for (std::size_t i = 0; i < t.columns.size(); ++i) os << (i ? "," : "") << t.columns[i];
+  os << '\n';
+  for (const auto& row : t.rows) {
+    for (std::size_t i = 0; i < row.size(); ++i) os << (i ? "," : "") << (std::isfinite(row[i]) ? Num(row[i]) : "");
+    os << '\n';
+  }
+  return os.str();
+}
+
+}  // namespace
+
+json AnalysesJson(const Study& study, const std::filesystem::path& dir, const std::vector<AnalysedDesign>& analysed,
+                  bool& any_failure) {
+  json analyses = json::array();
+  std::map<std::string, int> uses;  // of each kind so far: the second is "<kind>#2", its files "<kind>_2_..."
+  for (const AnalysisUse& use : study.analyses) {
+    if (InterruptRequested()) break;  // the analyses left are for a rerun
+    const int use_number = ++uses[use.spec->name];
+    const std::string name = use_number == 1 ? use.spec->name : use.spec->name + "#" + std::to_string(use_number);
+    for (const auto& [at, x] : analysed) {
+      json aj{{"kind", use.spec->name}, {"name", name}, {"at", at}};
+      std::vector<double> params;
+      if (const std::string why = ParametersAt(study, x, params); !why.empty()) {
+        aj["error"] = why;
+        any_failure = true;
+        analyses.push_back(aj);
+        continue;
+      }
+      try {
+        const AnalysisOutput result = use.analysis->Run(params);
+        json values = json::object();
+        for (const auto& [name, v] : result.values) values[name] = std::isfinite(v) ? json(v) : json(nullptr);
+        json files = json::array();
+        for (const AnalysisTable& table : result.tables) {
+          const std::string file = "analysis_" + Slug(name) + "_" + Slug(at) + "_" + table.name + ".csv";
+          WriteAtomically(dir / file, TableCsv(table));
+          files.push_back(file);
+        }
+        aj["values"] = values;
+        aj["files"] = files;
+      } catch (const std::exception& e) {
+        aj["error"] = e.what();
+        any_failure = true;
+      }
+      analyses.push_back(aj);
+    }
+  }
+  return analyses;
+}
+
+}  // namespace rehabopt
