@@ -4,18 +4,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <deque>
 #include <map>
 
+#include "engine/number_text.hpp"
+
 namespace rehabopt {
 namespace {
-
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
 
 // While parsing, every name that is not a function or constant becomes a variable here.
 struct NameCollector {

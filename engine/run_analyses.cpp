@@ -2,21 +2,15 @@
 
 #include <cctype>
 #include <cmath>
-#include <cstdio>
 #include <map>
 
 #include "engine/files.hpp"
+#include "engine/number_text.hpp"
 
 namespace rehabopt {
 namespace {
 
 using json = nlohmann::json;
-
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
 
 // A label as a file-name part: letters, digits and '_' only.
 std::string Slug(const std::string& s) {

@@ -10,13 +10,13 @@
 
 #include <toml++/toml.h>
 
+#include "engine/number_text.hpp"
+
 namespace rehabopt::study_loading {
 
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::string Join(const std::vector<std::string>& items);  // "a, b, c"
-std::string Num(double v);    // 10 significant digits, for messages
-std::string Num15(double v);  // 15: what a double converted from SI and back can be trusted to
 toml::array ToArray(const std::vector<double>& v);
 
 // Reads one study file and collects every problem it finds.
