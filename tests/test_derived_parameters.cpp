@@ -14,6 +14,7 @@
 #include "engine/run.hpp"
 #include "engine/study.hpp"
 #include "engine/study_problem.hpp"
+#include "study_text.hpp"
 
 namespace rehabopt {
 namespace {
@@ -75,28 +76,9 @@ backend = "grid"
 grid_points = 3
 )";
 
-std::vector<std::string> Errors(const std::string& text) {
-  try {
-    ParseStudy(text, "s.toml");
-    return {};
-  } catch (const StudyError& e) {
-    return e.issues();
-  }
-}
-
-std::string Replace(std::string text, const std::string& from, const std::string& to) {
-  const auto pos = text.find(from);
-  EXPECT_NE(pos, std::string::npos) << from;
-  return text.replace(pos, from.size(), to);
-}
-
-// Exactly one error, at line:column, containing every one of `parts`.
-void ExpectError(const std::string& text, const std::string& at, std::initializer_list<std::string> parts) {
-  const auto errors = Errors(text);
-  ASSERT_EQ(errors.size(), 1u) << (errors.empty() ? "no error" : errors[0] + " ...");
-  EXPECT_EQ(errors[0].rfind("s.toml:" + at + ": ", 0), 0u) << errors[0];
-  for (const auto& p : parts) EXPECT_NE(errors[0].find(p), std::string::npos) << "'" << p << "' not in: " << errors[0];
-}
+using study_text::Errors;
+using study_text::ExpectError;
+using study_text::Replace;
 
 TEST(DerivedParameters, GiveTheValuesOfTheNumbersTheyStandFor) {
   const Study derived = ParseStudy(GhStudy("\"alpha_deg / 2 + 10\""), "s.toml");

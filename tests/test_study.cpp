@@ -14,6 +14,7 @@
 #include "engine/study.hpp"
 #include "evaluators/analysis.hpp"
 #include "evaluators/registry.hpp"
+#include "study_text.hpp"
 
 namespace rehabopt {
 namespace {
@@ -52,30 +53,9 @@ upper = 150.0
 backend = "nlopt:LN_COBYLA"
 )";
 
-// The error messages of a study text, or an empty list when it loads.
-std::vector<std::string> Errors(const std::string& text) {
-  try {
-    ParseStudy(text, "s.toml");
-    return {};
-  } catch (const StudyError& e) {
-    return e.issues();
-  }
-}
-
-std::string Replace(std::string text, const std::string& from, const std::string& to) {
-  const auto pos = text.find(from);
-  EXPECT_NE(pos, std::string::npos) << from;
-  return text.replace(pos, from.size(), to);
-}
-
-// Exactly one error, at `line`, containing every one of `parts`.
-void ExpectError(const std::string& text, int line, std::initializer_list<std::string> parts) {
-  const auto errors = Errors(text);
-  ASSERT_EQ(errors.size(), 1u) << (errors.empty() ? "no error" : errors[0] + " ...");
-  const std::string& e = errors[0];
-  EXPECT_TRUE(std::regex_search(e, std::regex("^s\\.toml:" + std::to_string(line) + ":\\d+: "))) << e;
-  for (const auto& p : parts) EXPECT_NE(e.find(p), std::string::npos) << "'" << p << "' not in: " << e;
-}
+using study_text::Errors;
+using study_text::ExpectError;
+using study_text::Replace;
 
 TEST(Study, ValidFileLoadsInSI) {
   const Study s = ParseStudy(kValid, "s.toml");

@@ -1,0 +1,46 @@
+#pragma once
+// For tests that load study texts: the errors of a text, a text with one part replaced, and
+// the check that a text has exactly one error, where and what it should be.
+#include <gtest/gtest.h>
+
+#include <initializer_list>
+#include <regex>
+#include <string>
+#include <vector>
+
+#include "engine/study.hpp"
+
+namespace rehabopt::study_text {
+
+// The error messages of a study text (as file "s.toml", one study), or an empty list when it loads.
+inline std::vector<std::string> Errors(const std::string& text) {
+  try {
+    ParseStudy(text, "s.toml");
+    return {};
+  } catch (const StudyError& e) {
+    return e.issues();
+  }
+}
+
+// `text` with the first `from` replaced by `to` (which must be there).
+inline std::string Replace(std::string text, const std::string& from, const std::string& to) {
+  const auto pos = text.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  return pos == std::string::npos ? text : text.replace(pos, from.size(), to);
+}
+
+// Exactly one error, at `at` ("8": line 8, any column; "8:15": line 8, column 15), containing
+// every one of `parts`.
+inline void ExpectError(const std::string& text, const std::string& at, std::initializer_list<std::string> parts) {
+  const auto errors = Errors(text);
+  ASSERT_EQ(errors.size(), 1u) << (errors.empty() ? "no error" : errors[0] + " ...");
+  const std::string& e = errors[0];
+  const std::string where = at.find(':') == std::string::npos ? at + ":\\d+" : at;
+  EXPECT_TRUE(std::regex_search(e, std::regex("^s\\.toml:" + where + ": "))) << e;
+  for (const auto& p : parts) EXPECT_NE(e.find(p), std::string::npos) << "'" << p << "' not in: " << e;
+}
+inline void ExpectError(const std::string& text, int line, std::initializer_list<std::string> parts) {
+  ExpectError(text, std::to_string(line), parts);
+}
+
+}  // namespace rehabopt::study_text
