@@ -329,19 +329,28 @@ cable_robot::CableRobotModel RingOfCables(int cables) {
   return cable_robot::CableRobotModel::Make(a, p, 10, 300);
 }
 
+// That ring with its platform at the one pose the benchmarks below share.
+struct RingAtPose {
+  explicit RingAtPose(int cables) : model(RingOfCables(cables)), data(model) {
+    cable_robot::InverseKinematics(model, data, {0.05, 0.02, 0.03});
+  }
+  cable_robot::CableRobotModel model;
+  cable_robot::CableRobotData data;
+};
+
 void BM_CableTensionLpQp(benchmark::State& state) {
-  const auto m = RingOfCables(static_cast<int>(state.range(0)));
-  cable_robot::CableRobotData d(m);
-  cable_robot::InverseKinematics(m, d, {0.05, 0.02, 0.03});
+  const RingAtPose ring(static_cast<int>(state.range(0)));
+  const auto& m = ring.model;
+  const auto& d = ring.data;
   for (auto _ : state) benchmark::DoNotOptimize(cable_robot::DistributeTensions(m, d, {150, -80, 8}).margin);
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_CableTensionLpQp)->Arg(5)->Arg(8)->Threads(1)->Threads(2)->UseRealTime()->Unit(benchmark::kMicrosecond);
 
 void BM_CableTensionLpQp_ipopt(benchmark::State& state) {
-  const auto m = RingOfCables(static_cast<int>(state.range(0)));
-  cable_robot::CableRobotData d(m);
-  cable_robot::InverseKinematics(m, d, {0.05, 0.02, 0.03});
+  const RingAtPose ring(static_cast<int>(state.range(0)));
+  const auto& m = ring.model;
+  const auto& d = ring.data;
   const Eigen::Vector3d w(150, -80, 8);
   const int n = m.num_cables();
   const cable_robot::SmallQp lp = cable_robot::TensionMarginLp(d.structure, w, m.t_min, m.t_max);
@@ -358,9 +367,9 @@ BENCHMARK(BM_CableTensionLpQp_ipopt)->Arg(5)->Arg(8)->UseRealTime()->Unit(benchm
 // pose, then the box's support function), against its peer, the margin LP (GLPK) at each of
 // the box's 8 corners.
 void BM_CableWrenchBox_hyperplanes(benchmark::State& state) {
-  const auto m = RingOfCables(static_cast<int>(state.range(0)));
-  cable_robot::CableRobotData d(m);
-  cable_robot::InverseKinematics(m, d, {0.05, 0.02, 0.03});
+  const RingAtPose ring(static_cast<int>(state.range(0)));
+  const auto& m = ring.model;
+  const auto& d = ring.data;
   const Eigen::Vector3d centre(50, -30, 3), half(60, 60, 6);
   for (auto _ : state) {
     const cable_robot::CapacityHyperplanes h = cable_robot::CapacityHyperplanesOf(d.structure, m.t_min, m.t_max);
@@ -371,9 +380,9 @@ void BM_CableWrenchBox_hyperplanes(benchmark::State& state) {
 BENCHMARK(BM_CableWrenchBox_hyperplanes)->Arg(5)->Arg(8)->Unit(benchmark::kMicrosecond);
 
 void BM_CableWrenchBox_lp_per_corner(benchmark::State& state) {
-  const auto m = RingOfCables(static_cast<int>(state.range(0)));
-  cable_robot::CableRobotData d(m);
-  cable_robot::InverseKinematics(m, d, {0.05, 0.02, 0.03});
+  const RingAtPose ring(static_cast<int>(state.range(0)));
+  const auto& m = ring.model;
+  const auto& d = ring.data;
   const Eigen::Vector3d centre(50, -30, 3), half(60, 60, 6);
   for (auto _ : state) {
     double worst = INFINITY;
