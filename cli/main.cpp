@@ -45,9 +45,17 @@ void ListSettings(const std::vector<SettingSpec>& settings) {
 
 void List() {
   std::cout << "problems:\n";
-  for (const ProblemSpec& p : ProblemRegistry()) {
-    std::cout << "  " << p.kind << "\n    " << p.description << "\n    parameters:\n";
-    for (const auto& par : p.parameters) {
+  for (const ProblemKind& kind : ProblemRegistry()) {
+    std::cout << "  " << kind.kind << "\n    " << kind.description << '\n';
+    for (const ShapeKey& k : kind.shape_keys) {
+      std::cout << "    " << k.name << " = " << k.lower << " to " << k.upper << "  " << k.description << " (required)\n";
+    }
+    const Shape smallest = kind.SmallestShape();
+    std::string at;
+    for (const auto& [name, value] : smallest) at.append(at.empty() ? " (for " : ", ").append(name).append(" = ").append(std::to_string(value));
+    std::cout << "    parameters" << (at.empty() ? "" : at + ")") << ":\n";
+    const auto problem = kind.MakeProblem(smallest);
+    for (const auto& par : problem->parameters) {
       const Unit u = DisplayUnit(par.quantity);
       std::cout << "      " << Spelled(par.name, par.quantity) << "  " << par.description << "\n          physical range ["
                 << InUnit(par.lower, u) << ", " << InUnit(par.upper, u) << "]"
@@ -56,7 +64,7 @@ void List() {
   }
   std::cout << "evaluators:\n";
   for (const EvaluatorSpec& e : EvaluatorRegistry()) {
-    std::cout << "  " << e.name << "  (problem " << e.problem_kind << ")\n    " << e.description << '\n';
+    std::cout << "  " << e.name << "  (problem " << KindsText(e.problem_kinds) << ")\n    " << e.description << '\n';
     ListSettings(e.settings);
     const auto instance = e.Make(e.Defaults());
     for (const auto& o : instance->outputs()) {
@@ -65,7 +73,7 @@ void List() {
   }
   std::cout << "analyses:\n";
   for (const AnalysisSpec& a : AnalysisRegistry()) {
-    std::cout << "  " << a.name << "  (problem " << a.problem_kind << ")\n    " << a.description << '\n';
+    std::cout << "  " << a.name << "  (problem " << KindsText(a.problem_kinds) << ")\n    " << a.description << '\n';
     ListSettings(a.settings);
   }
   std::cout << "solver back-ends:\n";

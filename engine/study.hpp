@@ -112,7 +112,7 @@ struct Study {
   std::string file;
   std::string name;
   std::string description;
-  const ProblemSpec* problem = nullptr;
+  std::shared_ptr<const ProblemSpec> problem;  // its kind at the shape [problem] gives
   std::vector<double> parameters;  // SI; design-variable and derived slots are set per design
   // The parameters [problem] gives as expressions; null when there are none.
   std::shared_ptr<const ParameterExpressions> derived;

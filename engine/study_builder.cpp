@@ -57,10 +57,10 @@ void StudyBuilder::ReadAnalyses() {
     auto kind = r_.String(t, "kind", what, true);
     if (!kind) continue;
     const AnalysisSpec* spec = FindAnalysis(*kind);
-    if (!spec || spec->problem_kind != s_.problem->kind) {
+    if (!spec || !spec->Analyses(s_.problem->kind)) {
       std::vector<std::string> valid;
       for (const auto& a : AnalysisRegistry()) {
-        if (a.problem_kind == s_.problem->kind) valid.push_back(a.name);
+        if (a.Analyses(s_.problem->kind)) valid.push_back(a.name);
       }
       r_.Error(t.get("kind")->source(), "unknown analysis '" + *kind + "' for problem " + s_.problem->kind +
                                             "; valid choices: " + (valid.empty() ? std::string("none") : Join(valid)));
@@ -71,7 +71,7 @@ void StudyBuilder::ReadAnalyses() {
     auto settings = ReadSettings(t, what, {"kind"}, spec->settings, "analysis " + spec->name, rt, where);
     if (!settings) continue;
     try {
-      s_.analyses.push_back({spec, *settings, spec->Make(*settings)});
+      s_.analyses.push_back({spec, *settings, spec->Make(*settings, *s_.problem)});
     } catch (const SettingError& e) {
       auto w = where.find(e.setting());
       r_.Error(w != where.end() ? w->second : t.source(), what + ": " + e.what());
@@ -200,14 +200,30 @@ bool StudyBuilder::ReadProblem() {
   if (!problem_table_) return false;
   auto kind = r_.String(*problem_table_, "kind", "[problem]", true);
   if (!kind) return false;
-  s_.problem = FindProblem(*kind);
-  if (!s_.problem) {
+  const ProblemKind* problem_kind = FindProblem(*kind);
+  if (!problem_kind) {
     std::vector<std::string> kinds;
     for (const auto& p : ProblemRegistry()) kinds.push_back(p.kind);
     r_.Error(problem_table_->get("kind")->source(),
              "unknown problem kind '" + *kind + "'; valid choices: " + Join(kinds));
     return false;
   }
+  Shape shape;
+  bool shaped = true;
+  for (const ShapeKey& key : problem_kind->shape_keys) {
+    if (!problem_table_->contains(key.name)) {
+      r_.Error(problem_table_->source(), "[problem]: " + problem_kind->kind + " needs '" + key.name + "' (" +
+                                             key.description + ", a whole number from " + std::to_string(key.lower) +
+                                             " to " + std::to_string(key.upper) + ")");
+      shaped = false;
+    } else if (auto v = r_.Integer(*problem_table_, key.name, "[problem]", key.lower, key.upper)) {
+      shape.emplace(key.name, static_cast<int>(*v));
+    } else {
+      shaped = false;
+    }
+  }
+  if (!shaped) return false;
+  s_.problem = problem_kind->MakeProblem(shape);
   s_.parameters.assign(s_.problem->parameters.size(), std::nan(""));
   return true;
 }
@@ -315,7 +331,7 @@ void StudyBuilder::ReadFixedParameters() {
   for (const auto& [key_ptr, node_ptr] : InFileOrder(*problem_table_)) {
     const toml::key& key = *key_ptr;
     const toml::node& node = *node_ptr;
-    if (key.str() == "kind") continue;
+    if (key.str() == "kind" || s_.problem->shape.contains(key.str())) continue;
     const std::string written(key.str());
     Unit unit;
     const int idx = Parameter(written, key.source(), &unit);
@@ -493,10 +509,10 @@ std::optional<int> StudyBuilder::Use(const toml::table& t, const std::string& wh
   auto name = r_.String(t, "evaluator", what, true);
   if (!name) return std::nullopt;
   const EvaluatorSpec* spec = FindEvaluator(*name);
-  if (!spec || spec->problem_kind != s_.problem->kind) {
+  if (!spec || !spec->Evaluates(s_.problem->kind)) {
     std::vector<std::string> valid;
     for (const auto& e : EvaluatorRegistry()) {
-      if (e.problem_kind == s_.problem->kind) valid.push_back(e.name);
+      if (e.Evaluates(s_.problem->kind)) valid.push_back(e.name);
     }
     r_.Error(t.get("evaluator")->source(), "unknown evaluator '" + *name + "' for problem " +
                                                s_.problem->kind + "; valid choices: " + Join(valid));
@@ -510,7 +526,7 @@ std::optional<int> StudyBuilder::Use(const toml::table& t, const std::string& wh
     if (s_.evaluators[i].spec == spec && s_.evaluators[i].settings == settings) return static_cast<int>(i);
   }
   try {
-    s_.evaluators.push_back({spec, settings, spec->Make(settings)});
+    s_.evaluators.push_back({spec, settings, spec->Make(settings, *s_.problem)});
   } catch (const SettingError& e) {
     auto w = where.find(e.setting());
     r_.Error(w != where.end() ? w->second : t.source(), what + ": " + e.what());

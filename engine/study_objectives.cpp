@@ -188,11 +188,11 @@ std::optional<Metric> StudyBuilder::MetricByLabel(const std::string& label, cons
   }
   if (uses.empty()) {
     const EvaluatorSpec* spec = FindEvaluator(ev_name);
-    if (!spec || spec->problem_kind != s_.problem->kind) {
+    if (!spec || !spec->Evaluates(s_.problem->kind)) {
       r_.Error(at, "metric '" + label + "': unknown evaluator '" + ev_name + "' for problem " + s_.problem->kind);
       return std::nullopt;
     }
-    s_.evaluators.push_back({spec, spec->Defaults(), spec->Make(spec->Defaults())});
+    s_.evaluators.push_back({spec, spec->Defaults(), spec->Make(spec->Defaults(), *s_.problem)});
     uses.push_back(static_cast<int>(s_.evaluators.size() - 1));
   }
   const Evaluator& e = *s_.evaluators[uses[0]].evaluator;

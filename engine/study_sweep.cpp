@@ -88,13 +88,31 @@ void CheckSolverAxis(Reader& r, const toml::table& root, const toml::source_regi
   if (!axis.values.empty()) axis.probe = axis.values.front();  // its range is checked as the solver reads it
 }
 
+// The kind [problem] names, or null.
+const ProblemKind* KindOf(const toml::table& root) {
+  const toml::table* problem = root.get_as<toml::table>("problem");
+  const toml::node* kind = problem ? problem->get("kind") : nullptr;
+  return kind && kind->is_string() ? FindProblem(*kind->value<std::string>()) : nullptr;
+}
+
 // What `axis.key` names, checked here, at the [sweep] line, rather than once per study.
 void CheckSweptKey(Reader& r, const toml::table& root, const toml::source_region& at, SweepAxis& axis) {
   if (axis.key.rfind("solver.", 0) == 0) return CheckSolverAxis(r, root, at, axis);
+  const ProblemKind* problem_kind = KindOf(root);
+  if (!problem_kind) return;  // the study's own checks say what is wrong with [problem]
   const toml::table* problem = root.get_as<toml::table>("problem");
-  const toml::node* kind = problem ? problem->get("kind") : nullptr;
-  const ProblemSpec* spec = kind && kind->is_string() ? FindProblem(*kind->value<std::string>()) : nullptr;
-  if (!spec) return;  // the study's own checks say what is wrong with [problem]
+  Shape shape;
+  for (const ShapeKey& k : problem_kind->shape_keys) {
+    const toml::node* n = problem->get(k.name);
+    if (!n || !n->is_integer()) return;  // said at [problem]
+    shape.emplace(k.name, static_cast<int>(std::clamp<std::int64_t>(*n->value<std::int64_t>(), INT32_MIN, INT32_MAX)));
+  }
+  std::shared_ptr<const ProblemSpec> spec;
+  try {
+    spec = problem_kind->MakeProblem(shape);
+  } catch (const std::invalid_argument&) {
+    return;  // said at [problem]
+  }
   if (const int idx = spec->IndexOf(SplitUnitName(axis.key).base); idx >= 0) {
     return CheckParameterAxis(r, at, *spec, idx, axis);
   }
@@ -117,6 +135,15 @@ SweepAxis ReadAxis(Reader& r, const toml::table& root, const std::string& key, c
   const std::string what = "[sweep] " + key;
   SweepAxis axis;
   axis.key = key;
+  if (const ProblemKind* kind = KindOf(root)) {
+    for (const ShapeKey& k : kind->shape_keys) {
+      if (k.name == key) {
+        r.Error(key_at, what + ": '" + key + "' shapes the problem's parameter list and cannot be swept; write one "
+                                             "study per value");
+        return axis;
+      }
+    }
+  }
   const toml::table* problem = root.get_as<toml::table>("problem");
   if (problem && problem->contains(key)) {
     r.Error(key_at, what + ": '" + key + "' is also set in [problem]; a swept parameter takes its values from [sweep] only");

@@ -1,5 +1,7 @@
 #include "evaluators/analysis.hpp"
 
+#include <algorithm>
+
 #include "evaluators/cable_robot/cable_analyses.hpp"
 #include "evaluators/exoskeleton/arm_analyses.hpp"
 
@@ -7,9 +9,20 @@ namespace rehabopt {
 
 Settings AnalysisSpec::Defaults() const { return DefaultSettings(settings); }
 
-std::unique_ptr<Analysis> AnalysisSpec::Make(const Settings& values) const {
+bool AnalysisSpec::Analyses(std::string_view kind) const {
+  return std::find(problem_kinds.begin(), problem_kinds.end(), kind) != problem_kinds.end();
+}
+
+std::unique_ptr<Analysis> AnalysisSpec::Make(const Settings& values, const ProblemSpec& problem) const {
+  if (!Analyses(problem.kind)) {
+    throw std::invalid_argument(name + " analyses " + KindsText(problem_kinds) + ", not " + problem.kind);
+  }
   CheckSettings(settings, values);
-  return factory(values);
+  return factory(values, problem);
+}
+
+std::unique_ptr<Analysis> AnalysisSpec::Make(const Settings& values) const {
+  return Make(values, *FixedProblem(problem_kinds.front()));
 }
 
 const std::vector<AnalysisSpec>& AnalysisRegistry() {

@@ -38,12 +38,17 @@ inline constexpr double kMaxTableRows = 1e6;
 struct AnalysisSpec {
   std::string name;
   std::string description;
-  std::string problem_kind;
+  std::vector<std::string> problem_kinds;  // the problem kinds it analyses
   std::vector<SettingSpec> settings;
-  std::function<std::unique_ptr<Analysis>(const Settings&)> factory;  // from checked settings
+  // The analysis of a problem (one of problem_kinds), from checked settings.
+  std::function<std::unique_ptr<Analysis>(const Settings&, const ProblemSpec&)> factory;
 
+  bool Analyses(std::string_view kind) const;
   Settings Defaults() const;
-  std::unique_ptr<Analysis> Make(const Settings& settings) const;  // CheckSettings, then the factory
+  // CheckSettings, then the factory; throws std::invalid_argument for a problem of another kind.
+  std::unique_ptr<Analysis> Make(const Settings& settings, const ProblemSpec& problem) const;
+  // For the first of problem_kinds, which must have no shape keys (FixedProblem).
+  std::unique_ptr<Analysis> Make(const Settings& settings) const;
 };
 
 const std::vector<AnalysisSpec>& AnalysisRegistry();

@@ -165,9 +165,29 @@ Settings DefaultSettings(const std::vector<SettingSpec>& specs) {
 
 Settings EvaluatorSpec::Defaults() const { return DefaultSettings(settings); }
 
-std::unique_ptr<Evaluator> EvaluatorSpec::Make(const Settings& values) const {
+bool EvaluatorSpec::Evaluates(std::string_view kind) const {
+  return std::find(problem_kinds.begin(), problem_kinds.end(), kind) != problem_kinds.end();
+}
+
+std::unique_ptr<Evaluator> EvaluatorSpec::Make(const Settings& values, const ProblemSpec& problem) const {
+  if (!Evaluates(problem.kind)) {
+    throw std::invalid_argument(name + " evaluates " + KindsText(problem_kinds) + ", not " + problem.kind);
+  }
   CheckSettings(settings, values);
-  return factory(values);
+  return factory(values, problem);
+}
+
+std::unique_ptr<Evaluator> EvaluatorSpec::Make(const Settings& values) const {
+  return Make(values, *FixedProblem(problem_kinds.front()));
+}
+
+std::string KindsText(const std::vector<std::string>& kinds) {
+  std::string text;
+  for (std::size_t i = 0; i < kinds.size(); ++i) {
+    if (i > 0) text += i + 1 == kinds.size() ? " or " : ", ";
+    text += kinds[i];
+  }
+  return text;
 }
 
 const std::vector<EvaluatorSpec>& EvaluatorRegistry() {

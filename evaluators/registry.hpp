@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "evaluators/evaluator.hpp"
+#include "problems/registry.hpp"
 
 namespace rehabopt {
 
@@ -99,16 +100,24 @@ long long WholeValue(const Settings& s, const std::string& name);
 struct EvaluatorSpec {
   std::string name;
   std::string description;
-  std::string problem_kind;  // the ProblemSpec kind it evaluates
+  std::vector<std::string> problem_kinds;  // the problem kinds it evaluates
   std::vector<SettingSpec> settings;
-  // Builds the evaluator from checked settings (every declared one, defaults filled in).
-  std::function<std::unique_ptr<Evaluator>(const Settings&)> factory;
+  // Builds the evaluator of a problem (one of problem_kinds) from checked settings (every
+  // declared one, defaults filled in).
+  std::function<std::unique_ptr<Evaluator>(const Settings&, const ProblemSpec&)> factory;
   bool monte_carlo = false;  // its settings include MonteCarloSettings
 
+  bool Evaluates(std::string_view kind) const;
   Settings Defaults() const;
-  // CheckSettings, then the factory (which checks what depends on several settings).
+  // CheckSettings, then the factory (which checks what depends on several settings); throws
+  // std::invalid_argument for a problem of another kind.
+  std::unique_ptr<Evaluator> Make(const Settings& settings, const ProblemSpec& problem) const;
+  // For the first of problem_kinds, which must have no shape keys (FixedProblem).
   std::unique_ptr<Evaluator> Make(const Settings& settings) const;
 };
+
+// "a, b or c": the kinds of an evaluator or analysis, as `list` and errors show them.
+std::string KindsText(const std::vector<std::string>& kinds);
 
 const std::vector<EvaluatorSpec>& EvaluatorRegistry();
 const EvaluatorSpec* FindEvaluator(std::string_view name);

@@ -16,6 +16,7 @@
 #include "ipopt_small_qp.hpp"
 #include "problems/cable_robot/capacity_hyperplanes.hpp"
 #include "problems/cable_robot/planar_cable_robot.hpp"
+#include "problems/cable_robot/gait.hpp"
 #include "problems/cable_robot/tension.hpp"
 #include "problems/cable_robot/tension_lp.hpp"
 #include "problems/cable_robot/tension_qp.hpp"
@@ -107,30 +108,46 @@ TEST(CableRobot, MinimumNormTensionsBalanceTheWrenchWithinTheLimits) {
   EXPECT_LT(feasible, 200);  // both outcomes exercised
 }
 
+// The paper's 4 cables (closed form) and 5- and 6-cable layouts (capacity hyperplanes)
+// against Ipopt's LP, 200 poses each.
 TEST(CableRobot, WrenchClosureAgreesWithAnIndependentLp) {
-  const CableRobotModel m = Paper();
-  CableRobotData d(m);
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-1, 1);
-  int closed = 0;
-  for (int trial = 0; trial < 200; ++trial) {
-    ASSERT_TRUE(InverseKinematics(m, d, {0.9 * u(rng), 0.9 * u(rng), 60 * kDeg * u(rng)}));
-    // LP: T >= 1 with S T = 0 exists iff a strictly positive null vector does.
-    SmallQp lp;
-    lp.h = Eigen::VectorXd::Zero(4);
-    lp.c = Eigen::VectorXd::Ones(4);
-    lp.C = d.structure;
-    lp.cl = lp.cu = Eigen::VectorXd::Zero(3);
-    lp.xl = Eigen::VectorXd::Ones(4);
-    lp.xu = Eigen::VectorXd::Constant(4, 1e6);
-    lp.x0 = Eigen::VectorXd::Constant(4, 2.0);
-    const SmallQpResult r = SolveSmallQp(lp);
-    const bool lp_closed = r.solved && (d.structure * r.x).norm() < 1e-7;
-    EXPECT_EQ(WrenchClosure(m, d), lp_closed) << trial;
-    closed += lp_closed;
+  std::vector<CableRobotModel> layouts{Paper()};
+  for (int cables : {5, 6}) {
+    Eigen::Matrix2Xd a(2, cables), p(2, cables);
+    for (int i = 0; i < cables; ++i) {
+      const double phi = 2 * std::numbers::pi * (i + 0.2 * u(rng)) / cables;
+      const double psi = phi + 0.4 * u(rng);
+      a.col(i) << std::cos(phi), std::sin(phi);
+      p.col(i) << 0.2 * std::cos(psi), 0.2 * std::sin(psi);
+    }
+    layouts.push_back(CableRobotModel::Make(a, p, 10, 500));
   }
-  EXPECT_GT(closed, 10);
-  EXPECT_LT(closed, 190);
+  for (const CableRobotModel& m : layouts) {
+    CableRobotData d(m);
+    const int n = m.num_cables();
+    int closed = 0;
+    for (int trial = 0; trial < 200; ++trial) {
+      const double reach = n == 4 ? 0.9 : 0.5, turn = n == 4 ? 60 * kDeg : 25 * kDeg;
+      if (!InverseKinematics(m, d, {reach * u(rng), reach * u(rng), turn * u(rng)})) continue;
+      // LP: T >= 1 with S T = 0 exists iff a strictly positive null vector does.
+      SmallQp lp;
+      lp.h = Eigen::VectorXd::Zero(n);
+      lp.c = Eigen::VectorXd::Ones(n);
+      lp.C = d.structure;
+      lp.cl = lp.cu = Eigen::VectorXd::Zero(3);
+      lp.xl = Eigen::VectorXd::Ones(n);
+      lp.xu = Eigen::VectorXd::Constant(n, 1e6);
+      lp.x0 = Eigen::VectorXd::Constant(n, 2.0);
+      const SmallQpResult r = SolveSmallQp(lp);
+      const bool lp_closed = r.solved && (d.structure * r.x).norm() < 1e-7;
+      EXPECT_EQ(WrenchClosure(m, d), lp_closed) << n << " cables, trial " << trial;
+      closed += lp_closed;
+    }
+    EXPECT_GT(closed, 10) << n << " cables";
+    EXPECT_LT(closed, 190) << n << " cables";
+  }
 }
 
 TEST(CableRobot, MoreCablesThanDegreesOfFreedomUseTheQp) {
@@ -222,6 +239,10 @@ TEST(CableRobot, TheTensionLpAndQpAgreeWithIpopt) {
       const SmallQpResult ipopt_margin = SolveSmallQp(TensionMarginLp(d.structure, w, m.t_min, m.t_max));
       ASSERT_TRUE(ipopt_margin.solved) << ipopt_margin.message;
       EXPECT_NEAR(r.margin, ipopt_margin.x[n], 1e-6 * m.t_max) << cables << " cables, trial " << trial;
+      // The same margin from the capacity hyperplanes, without an LP.
+      const std::optional<double> hyperplanes = SmallestTensionMargin(m, d, {w});
+      ASSERT_TRUE(hyperplanes);
+      EXPECT_NEAR(*hyperplanes, ipopt_margin.x[n], 1e-6 * m.t_max) << cables << " cables, trial " << trial;
       if (!r.feasible()) {
         ++infeasible;
         continue;
@@ -270,6 +291,52 @@ TEST(CableRobot, TheActiveSetQpEndsAtTheKktPoint) {
     const Eigen::VectorXd t = r.tensions + null * Eigen::Vector3d(50 * u(rng), 50 * u(rng), 50 * u(rng));
     if (t.minCoeff() >= 10 && t.maxCoeff() <= 500) {
       EXPECT_GE(t.norm(), r.tensions.norm() - 1e-9);
+    }
+  }
+}
+
+// DistributeTensions at the current pose against Ipopt's margin LP and minimum-norm QP, for
+// `first` and 39 random wrenches.
+void ExpectIpoptsTensions(const CableRobotModel& m, const CableRobotData& d, const Eigen::Vector3d& first) {
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int solved = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const Eigen::Vector3d w = trial == 0 ? first : Eigen::Vector3d(30 * u(rng), 30 * u(rng), 3 * u(rng));
+    const TensionResult r = DistributeTensions(m, d, w);
+    ASSERT_TRUE(r.feasible()) << trial << ": " << r.message;
+    const SmallQpResult ipopt_margin = SolveSmallQp(TensionMarginLp(d.structure, w, m.t_min, m.t_max));
+    const SmallQpResult ipopt_t = SolveSmallQp(MinimumNormQp(d.structure, w, m.t_min, m.t_max, ipopt_margin.x.head(5)));
+    ASSERT_TRUE(ipopt_t.solved) << ipopt_t.message;
+    EXPECT_LT((r.tensions - ipopt_t.x).cwiseAbs().maxCoeff(), 1e-6 * m.t_max) << trial;
+    EXPECT_LT((d.structure * r.tensions - w).cwiseAbs().maxCoeff(), 1e-9);
+    ++solved;
+  }
+  EXPECT_EQ(solved, 40);
+}
+
+// Symmetric layouts with dependent columns at the home pose: cables 1 and 2 pulling along
+// one line in opposite directions (a design cable_planar_5.toml's COBYLA run met), or
+// together along cable 5. The QP must not take a cable that its step does not move into
+// the working set, which would leave free cables of rank 2. Against Ipopt, for wrenches
+// around the gait's (zero at t = 0 and 1 s).
+TEST(CableRobot, TheActiveSetQpHandlesDependentColumns) {
+  for (const double rear_y : {-0.25, -0.4}) {
+    Eigen::Matrix2Xd a(2, 5), p(2, 5);
+    a << -0.55, 0.55, 0.4, -0.4, 0.0, rear_y, rear_y, 0.55, 0.55, -0.4;
+    p << -0.1, 0.1, 0.1, -0.1, 0.0, -0.25, -0.25, 0.25, 0.25, -0.25;
+    const CableRobotModel m = CableRobotModel::Make(a, p, 10, 500);
+    CableRobotData d(m);
+    ASSERT_TRUE(InverseKinematics(m, d, Eigen::Vector3d::Zero()));
+    Eigen::Matrix3d dependent;
+    dependent << d.structure.col(0), d.structure.col(1), d.structure.col(4);
+    ASSERT_LT(std::abs(dependent.determinant()), 1e-15);
+    ExpectIpoptsTensions(m, d, Eigen::Vector3d::Zero());
+    for (const double t : {0.0, 1.0}) {  // the gait's poses and wrenches there: zero to round-off
+      const GaitState g = PaperGait(t);
+      ASSERT_TRUE(InverseKinematics(m, d, g.pose));
+      ExpectIpoptsTensions(m, d, 1.5 * Eigen::Vector3d(15 * g.acceleration.x(), 15 * g.acceleration.y(),
+                                                       0.5 * g.acceleration.z()));
     }
   }
 }
@@ -611,18 +678,47 @@ TEST(CableLanes, ChunkedSamplingEqualsBlockBySampleOrder) {
 
 // The declared parameters [a, b, e, f, t_min, t_max] are the rectangle's, in that order.
 TEST(CableRobot, EachParameterSetsTheDimensionOfItsName) {
-  const auto& specs = RectangleParameters();
+  const PlanarLayout rectangle = PlanarLayout::Rectangle();
   std::vector<std::string> names;
-  for (const auto& s : specs) names.push_back(s.name);
+  for (const auto& s : rectangle.Parameters()) names.push_back(s.name);
   EXPECT_EQ(names, (std::vector<std::string>{"a", "b", "e", "f", "t_min", "t_max"}));
-  const CableRobotModel m = RectangleFrom(std::vector<double>{1.1, 0.9, 0.2, 0.3, 5.0, 400.0});
+  const CableRobotModel m = rectangle.RobotFrom(std::vector<double>{1.1, 0.9, 0.2, 0.3, 5.0, 400.0});
   EXPECT_EQ(m.anchors(0, 2), 1.1);
   EXPECT_EQ(m.anchors(1, 2), 0.9);
   EXPECT_EQ(m.attachments(0, 2), 0.2);
   EXPECT_EQ(m.attachments(1, 2), 0.3);
   EXPECT_EQ(m.t_min, 5.0);
   EXPECT_EQ(m.t_max, 400.0);
-  EXPECT_THROW(RectangleFrom(std::vector<double>{1.0, 1.0}), std::invalid_argument);
+  EXPECT_THROW(rectangle.RobotFrom(std::vector<double>{1.0, 1.0}), std::invalid_argument);
+}
+
+// Any layout: cable i's anchor and attachment coordinates, then the tension limits; the
+// rectangle written coordinate by coordinate is the same robot as the rectangle.
+TEST(CableRobot, GeneralLayoutParametersAreEachCablesCoordinates) {
+  const PlanarLayout three = PlanarLayout::General(3);
+  std::vector<std::string> names;
+  for (const auto& s : three.Parameters()) names.push_back(s.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"anchor_1_x", "anchor_1_y", "attachment_1_x", "attachment_1_y",
+                                             "anchor_2_x", "anchor_2_y", "attachment_2_x", "attachment_2_y",
+                                             "anchor_3_x", "anchor_3_y", "attachment_3_x", "attachment_3_y", "t_min",
+                                             "t_max"}));
+  const CableRobotModel rect = PlanarLayout::Rectangle().RobotFrom(std::vector<double>{1.1, 0.9, 0.2, 0.3, 5.0, 400.0});
+  std::vector<double> p;
+  for (int i = 0; i < 4; ++i) {
+    p.insert(p.end(), {rect.anchors(0, i), rect.anchors(1, i), rect.attachments(0, i), rect.attachments(1, i)});
+  }
+  p.insert(p.end(), {5.0, 400.0});
+  const CableRobotModel general = PlanarLayout::General(4).RobotFrom(p);
+  EXPECT_EQ(general.anchors, rect.anchors);
+  EXPECT_EQ(general.attachments, rect.attachments);
+  EXPECT_EQ(general.hull, rect.hull);
+  EXPECT_EQ(general.home_side, rect.home_side);
+  EXPECT_EQ(general.t_max, 400.0);
+  EXPECT_THROW(PlanarLayout::General(4).RobotFrom(std::vector<double>(14, 0.0)), std::invalid_argument);
+  EXPECT_THROW(PlanarLayout::General(2), std::invalid_argument);
+  EXPECT_THROW(PlanarLayout::General(PlanarLayout::kMaxCables + 1), std::invalid_argument);
+  p[4] = p[0], p[5] = p[1];  // anchor 2 on anchor 1
+  EXPECT_THROW(PlanarLayout::General(4).RobotFrom(p), std::invalid_argument);
 }
 
 }  // namespace

@@ -30,11 +30,11 @@ std::string DegName(double theta) {
 
 class Gait final : public Analysis {
  public:
-  explicit Gait(const Settings& s)
-      : mass_(s.at("mass")[0]), inertia_(s.at("inertia")[0]), samples_(static_cast<int>(WholeValue(s, "samples"))) {}
+  Gait(const Settings& s, const ProblemSpec& problem)
+      : layout_(PlanarLayoutOf(problem)), mass_(s.at("mass")[0]), inertia_(s.at("inertia")[0]), samples_(static_cast<int>(WholeValue(s, "samples"))) {}
 
   AnalysisOutput Run(std::span<const double> p) const override {
-    const CableRobotModel m = RectangleFrom(p);
+    const CableRobotModel m = layout_.RobotFrom(p);
     const int n = m.num_cables();
     CableRobotData d(m);
     AnalysisTable table{"gait", {"t_s", "x_mm", "y_mm", "theta_deg"}, {}};
@@ -80,14 +80,15 @@ class Gait final : public Analysis {
   }
 
  private:
+  PlanarLayout layout_;
   double mass_, inertia_;
   int samples_;
 };
 
 class Workspace final : public Analysis {
  public:
-  explicit Workspace(const Settings& s)
-      : slices_(s.at("slices")),
+  Workspace(const Settings& s, const ProblemSpec& problem)
+      : layout_(PlanarLayoutOf(problem)), slices_(s.at("slices")),
         total_(s.at("total_theta")),
         steps_(static_cast<int>(WholeValue(s, "theta_steps"))),
         samples_(WholeValue(s, "samples")),
@@ -104,7 +105,7 @@ class Workspace final : public Analysis {
   }
 
   AnalysisOutput Run(std::span<const double> p) const override {
-    const CableRobotModel m = RectangleFrom(p);
+    const CableRobotModel m = layout_.RobotFrom(p);
     AnalysisOutput out;
     for (std::size_t k = 0; k < slices_.size(); ++k) {
       Sample(m, "slice_" + DegName(slices_[k]) + "deg", {slices_[k]}, seed_ + k, out);
@@ -183,6 +184,7 @@ class Workspace final : public Analysis {
     out.tables.push_back(std::move(boundaries));
   }
 
+  PlanarLayout layout_;
   std::vector<double> slices_, total_;
   int steps_;
   long long samples_;
@@ -194,13 +196,13 @@ class Workspace final : public Analysis {
 
 class OrientationRange final : public Analysis {
  public:
-  explicit OrientationRange(const Settings& s)
-      : nodes_(static_cast<int>(WholeValue(s, "nodes"))), step_(s.at("theta_step")[0]), limit_(s.at("theta_limit")[0]) {
+  OrientationRange(const Settings& s, const ProblemSpec& problem)
+      : layout_(PlanarLayoutOf(problem)), nodes_(static_cast<int>(WholeValue(s, "nodes"))), step_(s.at("theta_step")[0]), limit_(s.at("theta_limit")[0]) {
     if (!(limit_ >= step_)) throw SettingError("theta_limit", "theta_limit must be >= theta_step");
   }
 
   AnalysisOutput Run(std::span<const double> p) const override {
-    const CableRobotModel m = RectangleFrom(p);
+    const CableRobotModel m = layout_.RobotFrom(p);
     CableRobotData d(m);
     const Eigen::Vector2d lo = m.hull.rowwise().minCoeff(), hi = m.hull.rowwise().maxCoeff();
     AnalysisTable table{"orientation_range",
@@ -240,6 +242,7 @@ class OrientationRange final : public Analysis {
     return r;
   }
 
+  PlanarLayout layout_;
   int nodes_;
   double step_, limit_;
 };
@@ -249,17 +252,17 @@ class OrientationRange final : public Analysis {
 AnalysisSpec GaitAnalysisSpec() {
   return {"cable_robot.gait",
           "cable lengths, speeds, accelerations and tensions along the gait of Eq. 12 (Fig. 6)",
-          "cable_robot.planar_rectangle",
+          PlanarProblemKinds(),
           {NumberSetting("mass", Quantity::kMass, 15.0, "effective pelvis mass (assumption)", 0),
            NumberSetting("inertia", Quantity::kInertia, 0.5, "pelvis moment of inertia about the vertical (assumption)", 0),
            CountSetting("samples", 400, 2, "time steps over one period (2 s), each a row", kMaxTableRows)},
-          [](const Settings& s) { return std::make_unique<Gait>(s); }};
+          [](const Settings& s, const ProblemSpec& p) { return std::make_unique<Gait>(s, p); }};
 }
 
 AnalysisSpec WorkspaceAnalysisSpec() {
   return {"cable_robot.workspace",
           "Monte-Carlo workspace slices and the total-orientation workspace (Fig. 5)",
-          "cable_robot.planar_rectangle",
+          PlanarProblemKinds(),
           {ListSetting("slices", Quantity::kAngle, {0.0, 5 * kDeg, 15 * kDeg}, "constant orientations"),
            IntervalSetting("total_theta", Quantity::kAngle, -5 * kDeg, 5 * kDeg, "range for the total-orientation workspace"),
            CountSetting("theta_steps", 11, 1, "orientations checked across total_theta", 1000),
@@ -271,18 +274,18 @@ AnalysisSpec WorkspaceAnalysisSpec() {
            IntervalSetting("region_x", Quantity::kLength, -12.5 * kMm, 12.5 * kMm,
                            "required region in x, drawn on the plots (the paper's ~25 mm square)"),
            IntervalSetting("region_y", Quantity::kLength, -12.5 * kMm, 12.5 * kMm, "required region in y, drawn")},
-          [](const Settings& s) { return std::make_unique<Workspace>(s); }};
+          [](const Settings& s, const ProblemSpec& p) { return std::make_unique<Workspace>(s, p); }};
 }
 
 AnalysisSpec OrientationRangeAnalysisSpec() {
   return {"cable_robot.orientation_range",
           "largest and smallest orientation at each point of a grid over the frame (Fig. 4)",
-          "cable_robot.planar_rectangle",
+          PlanarProblemKinds(),
           {CountSetting("nodes", 41, 2, "grid nodes per axis (nodes^2 points, each a row)", 1000),
            NumberSetting("theta_step", Quantity::kAngle, 0.5 * kDeg, "orientation step of the scan", 0.01 * kDeg),
            NumberSetting("theta_limit", Quantity::kAngle, 45 * kDeg, "largest |orientation| scanned (>= theta_step)",
                          0.01 * kDeg, 180 * kDeg)},
-          [](const Settings& s) { return std::make_unique<OrientationRange>(s); }};
+          [](const Settings& s, const ProblemSpec& p) { return std::make_unique<OrientationRange>(s, p); }};
 }
 
 }  // namespace rehabopt::cable_robot

@@ -27,42 +27,42 @@ EvalStatus PoseMargin(const CableRobotModel& m, CableRobotData& d, const Eigen::
   if (!PlacePlatform(m, d, pose)) {
     return EvalStatus::Failure("the platform leaves the frame at pose " + PoseText(pose));
   }
-  for (const Eigen::Vector3d& w : wrenches) {
-    const TensionResult t = DistributeTensions(m, d, w);
-    if (t.status == TensionResult::Status::kSingular) {
-      return EvalStatus::Failure("singular structure matrix at pose " + PoseText(pose));
-    }
-    margin = std::min(margin, t.margin);
-  }
+  const std::optional<double> smallest = SmallestTensionMargin(m, d, wrenches);
+  if (!smallest) return EvalStatus::Failure("singular structure matrix at pose " + PoseText(pose));
+  margin = std::min(margin, *smallest);
   return EvalStatus::Ok();
 }
 
 // The base of every cable evaluator: the robot from the parameters, failures as status.
 class CableEvaluator : public Evaluator {
  public:
-  using Evaluator::Evaluator;
+  CableEvaluator(std::string name, const ProblemSpec& problem, std::vector<OutputSpec> outputs)
+      : Evaluator(std::move(name), static_cast<int>(problem.parameters.size()), std::move(outputs), true),
+        layout_(PlanarLayoutOf(problem)) {}
 
  protected:
   EvalStatus DoEval(std::span<const double> p, std::span<double> out) const final {
     CableRobotModel model;
     try {
-      model = RectangleFrom(p);
+      model = layout_.RobotFrom(p);
     } catch (const std::invalid_argument& e) {
       return EvalStatus::Failure(name() + ": " + e.what());
     }
     return Compute(model, out);
   }
   virtual EvalStatus Compute(const CableRobotModel& model, std::span<double> out) const = 0;
+
+ private:
+  PlanarLayout layout_;
 };
 
 class Geometry final : public CableEvaluator {
  public:
-  Geometry()
-      : CableEvaluator("cable_geometry", 6,
+  explicit Geometry(const ProblemSpec& problem)
+      : CableEvaluator("cable_geometry", problem,
                        {{"footprint", Quantity::kArea, "area of the frame (the anchors' convex hull)"},
                         {"width", Quantity::kLength, "frame extent in x"},
-                        {"depth", Quantity::kLength, "frame extent in y"}},
-                       true) {}
+                        {"depth", Quantity::kLength, "frame extent in y"}}) {}
 
  protected:
   EvalStatus Compute(const CableRobotModel& m, std::span<double> out) const override {
@@ -114,12 +114,11 @@ std::vector<SettingSpec> RegionSettings() {
 
 class TensionFeasibility final : public CableEvaluator {
  public:
-  explicit TensionFeasibility(const Settings& s)
-      : CableEvaluator("tension_feasibility", 6,
+  TensionFeasibility(const Settings& s, const ProblemSpec& problem)
+      : CableEvaluator("tension_feasibility", problem,
                        {{"margin", Quantity::kForce, "smallest tension margin, region and gait (negative: infeasible)"},
                         {"region_margin", Quantity::kForce, "smallest margin over the region grid under the load box"},
-                        {"gait_margin", Quantity::kForce, "smallest margin along the gait"}},
-                       true),
+                        {"gait_margin", Quantity::kForce, "smallest margin along the gait"}}),
         loads_(s) {
     const int nodes = static_cast<int>(WholeValue(s, "region_nodes"));
     for (double x : Linspace(s.at("region_x")[0], s.at("region_x")[1], nodes)) {
@@ -153,11 +152,10 @@ class TensionFeasibility final : public CableEvaluator {
 
 class Coverage final : public CableEvaluator {
  public:
-  explicit Coverage(const Settings& s)
-      : CableEvaluator("cable_workspace_coverage", 6,
+  Coverage(const Settings& s, const ProblemSpec& problem)
+      : CableEvaluator("cable_workspace_coverage", problem,
                        {{"fraction", Quantity::kDimensionless, "share of the required region that is wrench-feasible"},
-                        {"standard_error", Quantity::kDimensionless, "Monte-Carlo standard error of fraction"}},
-                       true),
+                        {"standard_error", Quantity::kDimensionless, "Monte-Carlo standard error of fraction"}}),
         corners_(LoadCorners(s.at("load"), s.at("load_moment")[0])),
         x_(s.at("region_x")),
         y_(s.at("region_y")),
@@ -186,8 +184,8 @@ class Coverage final : public CableEvaluator {
 
 class WorkspaceArea final : public CableEvaluator {
  public:
-  explicit WorkspaceArea(const Settings& s)
-      : CableEvaluator("workspace_area", 6,
+  WorkspaceArea(const Settings& s, const ProblemSpec& problem)
+      : CableEvaluator("workspace_area", problem,
                        {{"paper_area", Quantity::kArea, "the paper's controllable workspace (section 2.2)"},
                         {"closure_area", Quantity::kArea, "wrench-closure workspace"},
                         {"feasible_area", Quantity::kArea, "wrench-feasible workspace under the load box"},
@@ -195,8 +193,7 @@ class WorkspaceArea final : public CableEvaluator {
                         {"paper_area_se", Quantity::kArea, "standard error of paper_area"},
                         {"closure_area_se", Quantity::kArea, "standard error of closure_area"},
                         {"feasible_area_se", Quantity::kArea, "standard error of feasible_area"},
-                        {"disagreement_area_se", Quantity::kArea, "standard error of disagreement_area"}},
-                       true),
+                        {"disagreement_area_se", Quantity::kArea, "standard error of disagreement_area"}}),
         corners_(LoadCorners(s.at("load"), s.at("load_moment")[0])),
         thetas_(Linspace(s.at("theta")[0], s.at("theta")[1], static_cast<int>(WholeValue(s, "theta_steps")))),
         samples_(WholeValue(s, "samples")),
@@ -227,13 +224,12 @@ class WorkspaceArea final : public CableEvaluator {
 
 class GaitRates final : public CableEvaluator {
  public:
-  explicit GaitRates(const Settings& s)
-      : CableEvaluator("gait_cable_rates", 6,
+  GaitRates(const Settings& s, const ProblemSpec& problem)
+      : CableEvaluator("gait_cable_rates", problem,
                        {{"peak_speed", Quantity::kSpeed, "largest |cable speed| along the gait"},
                         {"peak_acceleration", Quantity::kAcceleration, "largest |cable acceleration| along the gait"},
                         {"peak_tension", Quantity::kForce, "largest minimum-norm tension along the gait"},
-                        {"lowest_tension", Quantity::kForce, "smallest minimum-norm tension along the gait"}},
-                       true),
+                        {"lowest_tension", Quantity::kForce, "smallest minimum-norm tension along the gait"}}),
         loads_(s) {}
 
  protected:
@@ -251,6 +247,9 @@ class GaitRates final : public CableEvaluator {
       amax = std::max(amax, a.cwiseAbs().maxCoeff());
       const TensionResult t = DistributeTensions(m, d, loads_.GaitWrench(g));
       if (t.status == TensionResult::Status::kSingular) return EvalStatus::Failure("singular structure matrix on the gait");
+      if (t.tensions.size() == 0) {  // a tension solver that failed: nothing to report at this pose
+        return EvalStatus::Failure("no tensions at gait pose " + PoseText(g.pose) + ": " + t.message);
+      }
       tmax = std::max(tmax, t.tensions.maxCoeff());
       tmin = std::min(tmin, t.tensions.minCoeff());
     }
@@ -264,6 +263,8 @@ class GaitRates final : public CableEvaluator {
 
 }  // namespace
 
+std::vector<std::string> PlanarProblemKinds() { return {"cable_robot.planar_rectangle", "cable_robot.planar"}; }
+
 std::vector<Eigen::Vector3d> LoadCorners(const std::vector<double>& load, double moment) {
   std::vector<Eigen::Vector3d> corners;
   for (double sx : {-1.0, 1.0}) {
@@ -275,47 +276,47 @@ std::vector<Eigen::Vector3d> LoadCorners(const std::vector<double>& load, double
 }
 
 EvaluatorSpec CableGeometrySpec() {
-  return {"cable_geometry", "frame footprint, width and depth", "cable_robot.planar_rectangle", {},
-          [](const Settings&) { return std::make_unique<Geometry>(); }};
+  return {"cable_geometry", "frame footprint, width and depth", PlanarProblemKinds(), {},
+          [](const Settings&, const ProblemSpec& p) { return std::make_unique<Geometry>(p); }};
 }
 
 EvaluatorSpec TensionFeasibilitySpec() {
   return {"tension_feasibility",
           "smallest tension margin over the required region (grid, load box) and along the gait (Eq. 12)",
-          "cable_robot.planar_rectangle",
+          PlanarProblemKinds(),
           JoinSettings(JoinSettings(RegionSettings(), {CountSetting("region_nodes", 5, 1, "grid nodes per region axis (nodes^3 poses)", 100)}),
                LoadSettings()),
-          [](const Settings& s) { return std::make_unique<TensionFeasibility>(s); }};
+          [](const Settings& s, const ProblemSpec& p) { return std::make_unique<TensionFeasibility>(s, p); }};
 }
 
 EvaluatorSpec CableWorkspaceCoverageSpec() {
   return {"cable_workspace_coverage",
           "Monte-Carlo share of the required region that is wrench-feasible (common random numbers)",
-          "cable_robot.planar_rectangle",
+          PlanarProblemKinds(),
           JoinSettings(JoinSettings(RegionSettings(),
                                     {NumbersSetting("load", Quantity::kForce, {20.0, 20.0}, "external load box +-Fx, +-Fy", 0),
                                      NumberSetting("load_moment", Quantity::kTorque, 2.0, "external moment +-Mz", 0)}),
                        MonteCarloSettings(4096, "Monte-Carlo samples")),
-          [](const Settings& s) { return std::make_unique<Coverage>(s); }, /*monte_carlo=*/true};
+          [](const Settings& s, const ProblemSpec& p) { return std::make_unique<Coverage>(s, p); }, /*monte_carlo=*/true};
 }
 
 EvaluatorSpec WorkspaceAreaSpec() {
   return {"workspace_area",
           "Monte-Carlo areas of the paper's, the wrench-closure and the wrench-feasible workspace",
-          "cable_robot.planar_rectangle",
+          PlanarProblemKinds(),
           JoinSettings(
               {IntervalSetting("theta", Quantity::kAngle, 0.0, 0.0, "orientations every point must pass [lower, upper]"),
                CountSetting("theta_steps", 1, 1, "orientations checked across the range", 1000),
                NumbersSetting("load", Quantity::kForce, {20.0, 20.0}, "external load box +-Fx, +-Fy (feasible workspace)", 0),
                NumberSetting("load_moment", Quantity::kTorque, 2.0, "external moment +-Mz", 0)},
               MonteCarloSettings(4000, "Monte-Carlo samples (standard error ~1 % of the frame)")),
-          [](const Settings& s) { return std::make_unique<WorkspaceArea>(s); }, /*monte_carlo=*/true};
+          [](const Settings& s, const ProblemSpec& p) { return std::make_unique<WorkspaceArea>(s, p); }, /*monte_carlo=*/true};
 }
 
 EvaluatorSpec GaitCableRatesSpec() {
   return {"gait_cable_rates", "peak cable speed, acceleration and tensions along the gait (Eq. 12)",
-          "cable_robot.planar_rectangle", LoadSettings(),
-          [](const Settings& s) { return std::make_unique<GaitRates>(s); }};
+          PlanarProblemKinds(), LoadSettings(),
+          [](const Settings& s, const ProblemSpec& p) { return std::make_unique<GaitRates>(s, p); }};
 }
 
 }  // namespace rehabopt::cable_robot

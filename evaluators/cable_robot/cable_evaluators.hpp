@@ -1,6 +1,7 @@
 #pragma once
-// Evaluators of the planar cable robot (problem "cable_robot.planar_rectangle",
-// parameters [a, b, e, f, t_min, t_max]). Wrenches are what the cables must apply to the
+// Evaluators of planar cable robots: the paper's rectangle ("cable_robot.planar_rectangle")
+// and any layout ("cable_robot.planar"), the robot built from the parameters by the
+// problem's PlanarLayout. Wrenches are what the cables must apply to the
 // platform: an external load box (+-Fx, +-Fy, +-Mz, its 8 corners, which suffice since
 // the feasible wrenches form a convex set) and, along the gait of Eq. 12, the pelvis's
 // inertial wrench (m a_x, m a_y, I epsilon) times a load factor.
@@ -8,6 +9,9 @@
 #include "problems/cable_robot/planar_cable_robot.hpp"
 
 namespace rehabopt::cable_robot {
+
+// The problem kinds the planar evaluators and analyses take.
+std::vector<std::string> PlanarProblemKinds();
 
 // The 8 corners of the load box (Fx, Fy, Mz) = (+-load[0], +-load[1], +-moment).
 std::vector<Eigen::Vector3d> LoadCorners(const std::vector<double>& load, double moment);

@@ -416,30 +416,30 @@ HandleBox HandleWorkspaceBox(const ArmDimensions& dims, long long samples, std::
 AnalysisSpec ArmWorkspaceAnalysisSpec() {
   return {"exoskeleton.workspace",
           "Monte-Carlo workspace of the handle, joints uniform in Table 3's mechanism ranges (Fig. 9)",
-          "exoskeleton.arm",
+          {"exoskeleton.arm"},
           {CountSetting("samples", 20000, 1, "samples (the paper's 20,000), each a row of its table", kMaxTableRows),
            SeedSetting("seed of the samples")},
-          [](const Settings& s) { return std::make_unique<Workspace>(s); }};
+          [](const Settings& s, const ProblemSpec&) { return std::make_unique<Workspace>(s); }};
 }
 
 AnalysisSpec MobilityAnalysisSpec() {
   return {"exoskeleton.mobility",
           "passive DOF each human-machine closed chain needs (Hunt's formula, Eqs. 1-2)",
-          "exoskeleton.arm",
+          {"exoskeleton.arm"},
           {CountSetting("shoulder_mobility", 4, 0, "F_s: DOF the shoulder loop must keep", 1000),
            CountSetting("shoulder_known_dof", 8, 0, "f_k of the shoulder loop", 1000),
            CountSetting("shoulder_loops", 1, 0, "independent loops of the shoulder chain", 1000),
            CountSetting("system_mobility", 7, 0, "F_w: DOF the whole system must keep", 1000),
            CountSetting("system_known_dof", 15, 0, "f_k of the whole system", 1000),
            CountSetting("system_loops", 2, 0, "independent loops of the whole system", 1000)},
-          [](const Settings& s) { return std::make_unique<Mobility>(s); }};
+          [](const Settings& s, const ProblemSpec&) { return std::make_unique<Mobility>(s); }};
 }
 
 AnalysisSpec ShoulderChainAnalysisSpec() {
   return {"exoskeleton.shoulder_chain",
           "human-machine shoulder closed chain (Table 1, Eqs. 3-8): closed form vs Eq. 7 and Ceres, Eq. 8 checked, "
           "passive-slider strokes",
-          "exoskeleton.arm",
+          {"exoskeleton.arm"},
           {NumberSetting("cuff", Quantity::kLength, 0.15, "Table 1's l5: GH centre to the upper-arm cuff (assumption)",
                          1e-3),
            NumberSetting("girdle_elevation_start", Quantity::kAngle, 30 * kDeg,
@@ -456,14 +456,14 @@ AnalysisSpec ShoulderChainAnalysisSpec() {
            CountSetting("ceres_every", 7, 1, "check every n-th solvable pose with Ceres"),
            NumberSetting("stroke_limit", Quantity::kAngle, 60 * kDeg,
                          "elevation up to which the *_to_limit strokes are taken")},
-          [](const Settings& s) { return std::make_unique<ShoulderChainAnalysis>(s); }};
+          [](const Settings& s, const ProblemSpec&) { return std::make_unique<ShoulderChainAnalysis>(s); }};
 }
 
 AnalysisSpec ShoulderWorkspaceAnalysisSpec() {
   return {"exoskeleton.shoulder_workspace",
           "the shoulder's workspace with orthogonal and with offset GH axes (Fig. 6): elbow positions, how much lies in "
           "front of the body, how much near a singularity",
-          "exoskeleton.arm",
+          {"exoskeleton.arm"},
           {CountSetting("samples", 20000, 1, "samples per mechanism (the paper's 20,000), each a row", kMaxTableRows),
            SeedSetting("seed of the samples"),
            IntervalSetting("abduction", Quantity::kAngle, -30 * kDeg, 120 * kDeg, "Table 3 mechanism range"),
@@ -471,7 +471,7 @@ AnalysisSpec ShoulderWorkspaceAnalysisSpec() {
            IntervalSetting("rotation", Quantity::kAngle, -60 * kDeg, 75 * kDeg, "Table 3 mechanism range"),
            NumberSetting("near_singular", Quantity::kDimensionless, 0.1,
                          "|det J| below which a posture counts as near singular", 0, 1)},
-          [](const Settings& s) { return std::make_unique<ShoulderWorkspace>(s); }};
+          [](const Settings& s, const ProblemSpec&) { return std::make_unique<ShoulderWorkspace>(s); }};
 }
 
 AnalysisSpec ArmTrajectoryAnalysisSpec() {
@@ -479,13 +479,13 @@ AnalysisSpec ArmTrajectoryAnalysisSpec() {
   // the end angles, printed theta4 before theta3, assigned by name.
   return {"exoskeleton.trajectory",
           "quintic joint trajectories between two D-H postures, at rest at both ends (Fig. 10)",
-          "exoskeleton.arm",
+          {"exoskeleton.arm"},
           {NumbersSetting("start", Quantity::kAngle, {0, 112 * kDeg, -139 * kDeg, 0, 0, 0, 0}, "D-H angles at t = 0 (7)"),
            NumbersSetting("end", Quantity::kAngle, {15 * kDeg, 158 * kDeg, -83 * kDeg, 0, 45 * kDeg, 30 * kDeg, 0},
                           "D-H angles at the end (7)"),
            NumberSetting("duration", Quantity::kTime, 5.0, "time to the end posture (> 0)", 0),
            CountSetting("samples", 500, 2, "time steps, each a row", kMaxTableRows)},
-          [](const Settings& s) { return std::make_unique<Trajectory>(s); }};
+          [](const Settings& s, const ProblemSpec&) { return std::make_unique<Trajectory>(s); }};
 }
 
 }  // namespace rehabopt::exoskeleton

@@ -70,13 +70,13 @@ EvaluatorSpec WorkspaceCoverageSpec() {
                                   -40 * kDeg, 20 * kDeg};
   return {"workspace_coverage",
           "share of target arm postures reached within the mechanism ranges with enough manipulability",
-          "exoskeleton.arm",
+          {"exoskeleton.arm"},
           JoinSettings({NumbersSetting("targets", Quantity::kAngle, human,
                                        "[lower, upper] per joint, 7 pairs (default: Table 3's human limits)"),
                         NumberSetting("min_manipulability", Quantity::kDimensionless, 0.01,
                                       "threshold on sqrt(det(J J^T)), linear rows / (l6 + l7)", 0.0)},
                        MonteCarloSettings(4096, "Monte-Carlo samples")),
-          [](const Settings& s) {
+          [](const Settings& s, const ProblemSpec&) {
             const auto& t = s.at("targets");
             for (int j = 0; j < 7; ++j) {
               if (!(t[2 * j] <= t[2 * j + 1])) throw SettingError("targets", "targets must be 7 [lower, upper] pairs");

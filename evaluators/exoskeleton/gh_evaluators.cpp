@@ -186,21 +186,21 @@ class SingularFlexionAngle final : public GhEvaluator {
 EvaluatorSpec ManipulabilitySpec() {
   return {"manipulability",
           "GH-joint manipulability: mu_max (Eq. 13), min and mean |det J| over a flexion interval",
-          "exoskeleton.gh_joint",
+          {"exoskeleton.gh_joint"},
           {IntervalSetting("flexion", Quantity::kAngle, 0.0, 135.0 * kDeg,
                            "flexion interval [lower, upper] for min/mean |det J|")},
-          [](const Settings& s) { return std::make_unique<Manipulability>(s); }};
+          [](const Settings& s, const ProblemSpec&) { return std::make_unique<Manipulability>(s); }};
 }
 
 EvaluatorSpec SingularFlexionAngleSpec() {
   return {"singular_flexion_angle",
           "GH-joint singular flexion angle (Eq. 13) and its distance from the motion range",
-          "exoskeleton.gh_joint",
+          {"exoskeleton.gh_joint"},
           {IntervalSetting("search", Quantity::kAngle, 90.0 * kDeg, 180.0 * kDeg,
                            "interval [lower, upper] searched for the singular flexion angle"),
            IntervalSetting("motion_range", Quantity::kAngle, 0.0, 135.0 * kDeg,
                            "required flexion range [lower, upper] that should stay free of singularities")},
-          [](const Settings& s) { return std::make_unique<SingularFlexionAngle>(s); }};
+          [](const Settings& s, const ProblemSpec&) { return std::make_unique<SingularFlexionAngle>(s); }};
 }
 
 }  // namespace rehabopt::exoskeleton

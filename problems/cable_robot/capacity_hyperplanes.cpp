@@ -41,17 +41,21 @@ CapacityHyperplanes CapacityHyperplanesOf(const Eigen::MatrixXd& s, double t_min
     }
   }
   h.normals.resize(n, static_cast<Eigen::Index>(normals.size()));
-  h.reach.resize(static_cast<Eigen::Index>(normals.size()));
-  for (std::size_t k = 0; k < normals.size(); ++k) {
-    h.normals.col(static_cast<Eigen::Index>(k)) = normals[k];
-    h.reach[static_cast<Eigen::Index>(k)] = half_range * (normals[k].transpose() * s).cwiseAbs().sum();
-  }
+  for (std::size_t k = 0; k < normals.size(); ++k) h.normals.col(static_cast<Eigen::Index>(k)) = normals[k];
+  h.spread = (h.normals.transpose() * s).cwiseAbs().rowwise().sum();
+  h.reach = half_range * h.spread;
+  h.half_range = half_range;
   return h;
 }
 
 double CapacityMargin(const CapacityHyperplanes& h, const Eigen::VectorXd& w) {
   if (!h.full_rank) return -INFINITY;
   return (h.reach - (h.normals.transpose() * (w - h.centre)).cwiseAbs()).minCoeff();
+}
+
+double TensionMargin(const CapacityHyperplanes& h, const Eigen::VectorXd& w) {
+  if (!h.full_rank) return -INFINITY;
+  return h.half_range - ((h.normals.transpose() * (w - h.centre)).cwiseAbs().array() / h.spread.array()).maxCoeff();
 }
 
 double CapacityMarginOfBox(const CapacityHyperplanes& h, const Eigen::VectorXd& centre, const Eigen::VectorXd& half) {

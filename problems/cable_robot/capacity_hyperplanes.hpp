@@ -13,8 +13,10 @@ namespace rehabopt::cable_robot {
 struct CapacityHyperplanes {
   bool full_rank = false;   // S has rank n (else the set is flat: no full wrench is feasible)
   Eigen::MatrixXd normals;  // n x K unit normals
-  Eigen::VectorXd reach;    // K: the zonotope's half-width along each normal
+  Eigen::VectorXd spread;   // K: sum_i |c.s_i| along each normal c
+  Eigen::VectorXd reach;    // K: the zonotope's half-width along each normal, spread (t_max - t_min) / 2
   Eigen::VectorXd centre;   // S t_mid
+  double half_range = 0;    // (t_max - t_min) / 2
 };
 
 CapacityHyperplanes CapacityHyperplanesOf(const Eigen::MatrixXd& structure, double t_min, double t_max);
@@ -22,6 +24,13 @@ CapacityHyperplanes CapacityHyperplanesOf(const Eigen::MatrixXd& structure, doub
 // min over the facets of reach - |c.(w - centre)|: >= 0 iff some tensions within the limits
 // balance w (in N along the worst facet's normal; -infinity when S lacks rank n).
 double CapacityMargin(const CapacityHyperplanes& h, const Eigen::VectorXd& wrench);
+
+// The tension margin of w, the margin LP's optimum (tension_lp.hpp) without an LP: the
+// largest s such that tensions within [t_min + s, t_max - s] balance w. Those wrenches are
+// the zonotope with half-range (t_max - t_min) / 2 - s and the same facets, so
+//   s = min over the facets of (t_max - t_min) / 2 - |c.(w - centre)| / spread_c
+// (N; -infinity when S lacks rank n).
+double TensionMargin(const CapacityHyperplanes& h, const Eigen::VectorXd& wrench);
 
 // The same for every wrench of the box centre +- half (component-wise) at once, from the
 // box's support function: >= 0 iff every wrench of the box is feasible.

@@ -10,20 +10,54 @@
 
 namespace rehabopt::cable_robot {
 
-const std::vector<ParameterSpec>& RectangleParameters() {
-  static const std::vector<ParameterSpec> list{{"a", Quantity::kLength, 1e-3, 10.0, "half width of the anchor rectangle (x)"},
-      {"b", Quantity::kLength, 1e-3, 10.0, "half depth of the anchor rectangle (y)"},
-      {"e", Quantity::kLength, 0.0, 2.0, "half width of the platform attachments (x)"},
-      {"f", Quantity::kLength, 0.0, 2.0, "half depth of the platform attachments (y)"},
-      {"t_min", Quantity::kForce, 0.0, 1e5, "smallest allowed cable tension"},
-      {"t_max", Quantity::kForce, 0.0, 1e5, "largest allowed cable tension"}};
+PlanarLayout PlanarLayout::General(int cables) {
+  if (cables < kMinCables || cables > kMaxCables) {
+    throw std::invalid_argument("cables must be a whole number from " + std::to_string(kMinCables) + " to " +
+                                std::to_string(kMaxCables) + ", got " + std::to_string(cables));
+  }
+  return {false, cables};
+}
+
+std::vector<ParameterSpec> PlanarLayout::Parameters() const {
+  // A frame of up to 10 m either way; attachments within 2 m of the platform centre.
+  std::vector<ParameterSpec> list;
+  if (rectangle) {
+    list = {{"a", Quantity::kLength, 1e-3, 10.0, "half width of the anchor rectangle (x)"},
+            {"b", Quantity::kLength, 1e-3, 10.0, "half depth of the anchor rectangle (y)"},
+            {"e", Quantity::kLength, 0.0, 2.0, "half width of the platform attachments (x)"},
+            {"f", Quantity::kLength, 0.0, 2.0, "half depth of the platform attachments (y)"}};
+  } else {
+    for (int i = 1; i <= cables; ++i) {
+      const std::string n = std::to_string(i);
+      for (const char* axis : {"x", "y"}) {
+        list.push_back({"anchor_" + n + "_" + axis, Quantity::kLength, -10.0, 10.0,
+                        "frame anchor of cable " + n + ", " + axis + " (frame coordinates)"});
+      }
+      for (const char* axis : {"x", "y"}) {
+        list.push_back({"attachment_" + n + "_" + axis, Quantity::kLength, -2.0, 2.0,
+                        "platform attachment of cable " + n + ", " + axis + " (platform coordinates)"});
+      }
+    }
+  }
+  list.push_back({"t_min", Quantity::kForce, 0.0, 1e5, "smallest allowed cable tension"});
+  list.push_back({"t_max", Quantity::kForce, 0.0, 1e5, "largest allowed cable tension"});
   return list;
 }
 
-CableRobotModel RectangleFrom(std::span<const double> p) {
-  CheckParameterCount(p, RectangleParameters().size(), "cable_robot.planar_rectangle");
-  return CableRobotModel::Rectangle(p[0], p[1], p[2], p[3], p[4], p[5]);
+CableRobotModel PlanarLayout::RobotFrom(std::span<const double> p) const {
+  if (rectangle) {
+    CheckParameterCount(p, 6, "cable_robot.planar_rectangle");
+    return CableRobotModel::Rectangle(p[0], p[1], p[2], p[3], p[4], p[5]);
+  }
+  CheckParameterCount(p, 4 * static_cast<std::size_t>(cables) + 2, "cable_robot.planar");
+  Eigen::Matrix2Xd anchors(2, cables), attachments(2, cables);
+  for (int i = 0; i < cables; ++i) {
+    anchors.col(i) << p[4 * i], p[4 * i + 1];
+    attachments.col(i) << p[4 * i + 2], p[4 * i + 3];
+  }
+  return CableRobotModel::Make(std::move(anchors), std::move(attachments), p[4 * cables], p[4 * cables + 1]);
 }
+
 namespace {
 
 double Cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }

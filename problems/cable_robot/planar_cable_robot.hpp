@@ -34,10 +34,25 @@ struct CableRobotModel {
   static CableRobotModel Rectangle(double a, double b, double e, double f, double t_min, double t_max);
 };
 
-// cable_robot.planar_rectangle's parameters [a, b, e, f, t_min, t_max], and the robot of a
-// parameter vector in their order (CableRobotModel::Rectangle; throws for an invalid one).
-const std::vector<ParameterSpec>& RectangleParameters();
-CableRobotModel RectangleFrom(std::span<const double> params);
+// How a planar problem's parameter vector describes its robot, and its parameter list in
+// that order:
+// - the paper's rectangle (cable_robot.planar_rectangle): [a, b, e, f, t_min, t_max];
+// - any layout (cable_robot.planar) of `cables` cables: anchor_i_x, anchor_i_y,
+//   attachment_i_x, attachment_i_y for i = 1 .. cables, then t_min, t_max (common limits).
+// RobotFrom throws std::invalid_argument for a vector of the wrong length or an invalid robot.
+struct PlanarLayout {
+  static constexpr int kMinCables = 3;
+  static constexpr int kMaxCables = 64;  // far above any published planar robot; bounds the parameter list
+
+  bool rectangle = true;
+  int cables = 4;
+
+  static PlanarLayout Rectangle() { return {true, 4}; }
+  static PlanarLayout General(int cables);  // throws outside [kMinCables, kMaxCables]
+
+  std::vector<ParameterSpec> Parameters() const;
+  CableRobotModel RobotFrom(std::span<const double> params) const;
+};
 
 struct CableRobotData {
   explicit CableRobotData(const CableRobotModel& model);

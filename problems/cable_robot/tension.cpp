@@ -167,6 +167,23 @@ TensionResult DistributeTensions(const CableRobotModel& model, const CableRobotD
   return GeneralCables(model, data.structure, w);
 }
 
+std::optional<double> SmallestTensionMargin(const CableRobotModel& model, const CableRobotData& data,
+                                            const std::vector<Eigen::Vector3d>& wrenches) {
+  double margin = INFINITY;
+  if (model.num_cables() > 4) {
+    const CapacityHyperplanes h = CapacityHyperplanesOf(data.structure, model.t_min, model.t_max);
+    if (!h.full_rank) return std::nullopt;
+    for (const Eigen::Vector3d& w : wrenches) margin = std::min(margin, TensionMargin(h, w));
+    return margin;
+  }
+  for (const Eigen::Vector3d& w : wrenches) {
+    const TensionResult t = DistributeTensions(model, data, w);
+    if (t.status == TensionResult::Status::kSingular) return std::nullopt;
+    margin = std::min(margin, t.margin);
+  }
+  return margin;
+}
+
 bool AllTensionsFeasible(const CableRobotModel& model, const CableRobotData& data,
                          const std::vector<Eigen::Vector3d>& wrenches) {
   if (model.num_cables() > 4) {
@@ -210,13 +227,14 @@ bool WrenchClosure(const CableRobotModel& model, const CableRobotData& data) {
     formulas::NullVector(s.data(), n);
     return formulas::Closure(n);
   }
-  // Scale-free: S T = 0 with every T_i >= 1 exists iff a strictly positive null vector does.
-  // The cap 1000 keeps the LP well scaled; it misses only null vectors whose largest
-  // component exceeds 1000 times the smallest, poses a hair's breadth from losing closure.
+  // Scale-free: S T = 0 with every T_i in [1, 1000] exists iff a strictly positive null
+  // vector does, short of those whose largest component exceeds 1000 times the smallest
+  // (poses a hair's breadth from losing closure). Decided by the capacity hyperplanes of
+  // those limits (no LP): the zero wrench is inside their zonotope.
   Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(data.structure);
   if (svd.singularValues()[2] < 1e-12 * std::max(1.0, svd.singularValues()[0])) return false;  // rank < 3
-  const MarginLpResult lp = SolveMarginLp(data.structure, Eigen::Vector3d::Zero(), 1.0, 1e3);
-  return lp.solved && lp.margin >= -1e-9 * (1.0 + 1e3);
+  const CapacityHyperplanes h = CapacityHyperplanesOf(data.structure, 1.0, 1e3);
+  return TensionMargin(h, Eigen::Vector3d::Zero()) >= -1e-9 * (1.0 + 1e3);
 }
 
 }  // namespace rehabopt::cable_robot

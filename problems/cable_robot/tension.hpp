@@ -4,6 +4,7 @@
 // one-dimensional null space; for more cables the margin by an LP (tension_lp.hpp) and the
 // tensions by an active-set QP (tension_qp.hpp).
 #include <array>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,13 @@ struct TensionResult {
 
 // After InverseKinematics. `wrench` (Fx, Fy, Mz) is what the cables must apply, N and N m.
 TensionResult DistributeTensions(const CableRobotModel& model, const CableRobotData& data, const Eigen::Vector3d& wrench);
+
+// The smallest DistributeTensions(...).margin over the wrenches at this pose, without the
+// tensions; nullopt when the structure matrix is singular here. Above 4 cables from the
+// capacity hyperplanes (TensionMargin: the margin LP's optimum, exactly, without an LP; the
+// hyperplanes made once for the list); otherwise by DistributeTensions.
+std::optional<double> SmallestTensionMargin(const CableRobotModel& model, const CableRobotData& data,
+                                            const std::vector<Eigen::Vector3d>& wrenches);
 
 // The tensions TensionsFeasible accepts: [t_min, t_max] widened by 1e-12 (1 + t_max).
 std::array<double, 2> FeasibleTensionRange(const CableRobotModel& model);

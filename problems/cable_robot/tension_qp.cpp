@@ -50,16 +50,20 @@ MinimumNormResult MinimumNormTensions(const Eigen::MatrixXd& s, const Eigen::Vec
       at[leave] = 0;
       continue;
     }
-    // Towards the face's minimiser, as far as the limits allow.
+    // Towards the face's minimiser, as far as the limits allow. A cable blocks only when the
+    // step moves it by more than round-off: the step lies in the null space of S and of the
+    // working set, so a cable whose step is round-off is one that the null space does not
+    // move (e.g. three cables of a symmetric layout with dependent columns); taking it into
+    // the working set would leave free cables of rank < n. Round-off past a limit is clipped.
     double alpha = 1.0;
     Eigen::Index block = -1;
     int side = 0;
     for (Eigen::Index i = 0; i < m; ++i) {
-      if (at[i] != 0) continue;
+      if (at[i] != 0 || std::abs(step[i]) <= tol) continue;
       if (step[i] < 0 && (t_min - t[i]) / step[i] < alpha) alpha = (t_min - t[i]) / step[i], block = i, side = -1;
       if (step[i] > 0 && (t_max - t[i]) / step[i] < alpha) alpha = (t_max - t[i]) / step[i], block = i, side = 1;
     }
-    t += std::max(alpha, 0.0) * step;
+    t = (t + std::max(alpha, 0.0) * step).cwiseMax(t_min).cwiseMin(t_max);
     if (block >= 0) at[block] = side, t[block] = side < 0 ? t_min : t_max;
   }
   r.message = "the active-set method did not end in " + std::to_string(max_iterations) + " steps";

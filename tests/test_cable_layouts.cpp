@@ -1,0 +1,252 @@
+// Planar cable robots of any layout (cable_robot.planar): the rectangle written coordinate
+// by coordinate gives every evaluator's and analysis's numbers bit for bit; a 5-cable
+// robot's tension margin against Ipopt's LP at each pose; the study file's shape key.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "engine/study.hpp"
+#include "evaluators/analysis.hpp"
+#include "evaluators/registry.hpp"
+#include "ipopt_small_qp.hpp"
+#include "problems/cable_robot/gait.hpp"
+#include "study_text.hpp"
+
+namespace rehabopt {
+namespace {
+using cable_robot::CableRobotModel;
+using study_text::Errors;
+using study_text::ExpectError;
+using study_text::Replace;
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+std::shared_ptr<const ProblemSpec> Planar(int cables) {
+  return FindProblem("cable_robot.planar")->MakeProblem({{"cables", cables}});
+}
+
+// The general parameter vector of a robot: each cable's anchor and attachment, then the limits.
+std::vector<double> GeneralParameters(const CableRobotModel& m) {
+  std::vector<double> p;
+  for (int i = 0; i < m.num_cables(); ++i) {
+    p.insert(p.end(), {m.anchors(0, i), m.anchors(1, i), m.attachments(0, i), m.attachments(1, i)});
+  }
+  p.insert(p.end(), {m.t_min, m.t_max});
+  return p;
+}
+
+// The paper's robot (b = 1000 mm; cable_paper.toml) and a smaller, shifted one.
+const std::vector<std::vector<double>> kRectangles{{1.0, 1.0, 0.1, 0.25, 10.0, 500.0}, {0.6, 0.45, 0.05, 0.2, 10.0, 500.0}};
+
+TEST(CableLayouts, TheRectangleAsAGeneralLayoutGivesEveryEvaluatorsNumbers) {
+  const auto rectangle = FixedProblem("cable_robot.planar_rectangle");
+  const auto general = Planar(4);
+  int compared = 0;
+  for (const EvaluatorSpec& spec : EvaluatorRegistry()) {
+    if (!spec.Evaluates("cable_robot.planar_rectangle")) continue;
+    ASSERT_TRUE(spec.Evaluates("cable_robot.planar")) << spec.name;
+    Settings s = spec.Defaults();
+    if (s.count("samples")) s["samples"] = {2000};
+    const auto a = spec.Make(s, *rectangle), b = spec.Make(s, *general);
+    EXPECT_EQ(b->num_parameters(), 18);
+    for (const auto& p : kRectangles) {
+      const std::vector<double> q = GeneralParameters(cable_robot::PlanarLayout::Rectangle().RobotFrom(p));
+      std::vector<double> out_a(a->num_outputs()), out_b(b->num_outputs());
+      ASSERT_TRUE(a->Eval(p, out_a).ok()) << spec.name;
+      ASSERT_TRUE(b->Eval(q, out_b).ok()) << spec.name;
+      EXPECT_EQ(out_a, out_b) << spec.name;
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 10);  // 5 evaluators, 2 robots
+}
+
+// Equal rows, a NaN (a point outside a workspace) equal to a NaN.
+bool SameRows(const std::vector<std::vector<double>>& a, const std::vector<std::vector<double>>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a[i].size() != b[i].size()) return false;
+    for (std::size_t j = 0; j < a[i].size(); ++j) {
+      if (!(a[i][j] == b[i][j] || (std::isnan(a[i][j]) && std::isnan(b[i][j])))) return false;
+    }
+  }
+  return true;
+}
+
+TEST(CableLayouts, TheRectangleAsAGeneralLayoutGivesEveryAnalysissNumbers) {
+  const auto rectangle = FixedProblem("cable_robot.planar_rectangle");
+  const auto general = Planar(4);
+  int compared = 0;
+  for (const AnalysisSpec& spec : AnalysisRegistry()) {
+    if (!spec.Analyses("cable_robot.planar_rectangle")) continue;
+    Settings s = spec.Defaults();
+    if (s.count("samples") && spec.name == "cable_robot.workspace") s["samples"] = {1000};
+    if (s.count("nodes")) s["nodes"] = {9};
+    const auto p = kRectangles[0];
+    const AnalysisOutput a = spec.Make(s, *rectangle)->Run(p);
+    const AnalysisOutput b =
+        spec.Make(s, *general)->Run(GeneralParameters(cable_robot::PlanarLayout::Rectangle().RobotFrom(p)));
+    EXPECT_EQ(a.values, b.values) << spec.name;
+    ASSERT_EQ(a.tables.size(), b.tables.size()) << spec.name;
+    for (std::size_t t = 0; t < a.tables.size(); ++t) {
+      EXPECT_EQ(a.tables[t].columns, b.tables[t].columns) << spec.name;
+      EXPECT_TRUE(SameRows(a.tables[t].rows, b.tables[t].rows)) << spec.name << " table " << a.tables[t].name;
+    }
+    ++compared;
+  }
+  EXPECT_EQ(compared, 3);
+}
+
+// A pentagon frame (radius 1 m) and harness (radius 0.15 m, each point turned by 25 deg,
+// in turn either way, so that the cables' moments about the centre have both signs).
+CableRobotModel Pentagon() {
+  Eigen::Matrix2Xd a(2, 5), p(2, 5);
+  for (int i = 0; i < 5; ++i) {
+    const double phi = 2 * std::numbers::pi * i / 5 + std::numbers::pi / 2;
+    a.col(i) << std::cos(phi), std::sin(phi);
+    const double turn = (i % 2 == 0 ? 25 : -25) * kDeg;
+    p.col(i) << 0.15 * std::cos(phi + turn), 0.15 * std::sin(phi + turn);
+  }
+  return CableRobotModel::Make(a, p, 10.0, 500.0);
+}
+
+// tension_feasibility of 5 cables (GLPK's LP inside) against the margin LP solved by Ipopt,
+// pose by pose: the region grid under the load box's corners, and the gait's wrenches.
+TEST(CableLayouts, FiveCableTensionMarginIsIpoptsLpAtEveryPose) {
+  const CableRobotModel robot = Pentagon();
+  const EvaluatorSpec* spec = FindEvaluator("tension_feasibility");
+  Settings s = spec->Defaults();
+  s["region_x"] = {-0.05, 0.05};
+  s["region_y"] = {-0.04, 0.06};
+  s["region_theta"] = {-5 * kDeg, 5 * kDeg};
+  s["region_nodes"] = {3};
+  s["load"] = {60.0, 40.0};
+  s["load_moment"] = {2.0};
+  s["gait_samples"] = {20};
+  const auto e = spec->Make(s, *Planar(5));
+  std::vector<double> out(3);
+  ASSERT_TRUE(e->Eval(GeneralParameters(robot), out).ok());
+
+  cable_robot::CableRobotData d(robot);
+  auto margin = [&](const Eigen::Vector3d& pose, const Eigen::Vector3d& w) {
+    EXPECT_TRUE(cable_robot::InverseKinematics(robot, d, pose));
+    const cable_robot::SmallQpResult r =
+        cable_robot::SolveSmallQp(cable_robot::TensionMarginLp(d.structure, w, robot.t_min, robot.t_max));
+    EXPECT_TRUE(r.solved) << r.message;
+    return r.x[5];
+  };
+  double region = INFINITY, gait = INFINITY;
+  for (double x : {-0.05, 0.0, 0.05}) {
+    for (double y : {-0.04, 0.01, 0.06}) {
+      for (double t : {-5 * kDeg, 0.0, 5 * kDeg}) {
+        for (double fx : {-60.0, 60.0}) {
+          for (double fy : {-40.0, 40.0}) {
+            for (double mz : {-2.0, 2.0}) region = std::min(region, margin({x, y, t}, {fx, fy, mz}));
+          }
+        }
+      }
+    }
+  }
+  for (int k = 0; k < 20; ++k) {
+    const cable_robot::GaitState g = cable_robot::PaperGait(cable_robot::kPaperGaitPeriod * k / 20);
+    const Eigen::Vector3d w = 1.5 * Eigen::Vector3d(15.0 * g.acceleration.x(), 15.0 * g.acceleration.y(),
+                                                    0.5 * g.acceleration.z());
+    gait = std::min(gait, margin(g.pose, w));
+  }
+  // Ipopt stops at its tolerance (1e-8 relative to the problem's scale): well inside 1e-4 N.
+  EXPECT_NEAR(out[1], region, 1e-4);
+  EXPECT_NEAR(out[2], gait, 1e-4);
+  EXPECT_EQ(out[0], std::min(out[1], out[2]));
+  EXPECT_GT(region, 10.0);  // feasible with room to spare: the margins compared are not at a limit
+  EXPECT_GT(gait, 10.0);
+}
+
+const std::string kFiveCables = R"([study]
+name = "five"
+
+[problem]
+kind = "cable_robot.planar"
+cables = 5
+t_min_N = 10.0
+t_max_N = 500.0
+anchor_1_x_mm = 0.0
+anchor_1_y_mm = 1000.0
+anchor_2_x_mm = -951.0
+anchor_2_y_mm = 309.0
+anchor_3_x_mm = -588.0
+anchor_3_y_mm = -809.0
+anchor_4_x_mm = "-anchor_3_x_mm"
+anchor_4_y_mm = "anchor_3_y_mm"
+anchor_5_x_mm = "-anchor_2_x_mm"
+anchor_5_y_mm = "anchor_2_y_mm"
+attachment_1_x_mm = 0.0
+attachment_1_y_mm = 150.0
+attachment_2_x_mm = -143.0
+attachment_2_y_mm = 46.0
+attachment_3_x_mm = -88.0
+attachment_3_y_mm = -121.0
+attachment_4_x_mm = 88.0
+attachment_4_y_mm = -121.0
+attachment_5_x_mm = 143.0
+attachment_5_y_mm = 46.0
+
+[[design]]
+name = "anchor_1_y_mm"
+lower = 500.0
+upper = 1500.0
+
+[objective]
+evaluator = "cable_geometry"
+output = "footprint_m2"
+sense = "minimize"
+
+[solver]
+backend = "nlopt:LN_COBYLA"
+)";
+
+TEST(CableLayouts, AStudyGivesTheLayoutCableByCable) {
+  const std::string text = Replace(kFiveCables, "anchor_1_y_mm = 1000.0\n", "");
+  const Study s = ParseStudy(text, "s.toml");
+  ASSERT_EQ(s.problem->kind, "cable_robot.planar");
+  EXPECT_EQ(s.problem->shape.at("cables"), 5);
+  EXPECT_EQ(s.problem->parameters.size(), 22u);
+  std::vector<double> p;
+  ASSERT_EQ(ParametersAt(s, std::vector<double>{1.2}, p), "");
+  EXPECT_DOUBLE_EQ(p[s.problem->IndexOf("anchor_1_y")], 1.2);
+  EXPECT_DOUBLE_EQ(p[s.problem->IndexOf("anchor_4_x")], 0.588);
+  EXPECT_DOUBLE_EQ(p[s.problem->IndexOf("anchor_5_x")], 0.951);
+  // The shape key stays in the resolved study, as written.
+  EXPECT_EQ(s.resolved["problem"]["cables"].value<std::int64_t>(), 5);
+}
+
+TEST(CableLayouts, TheShapeKeyIsCheckedWhereItIsWritten) {
+  const std::string text = Replace(kFiveCables, "anchor_1_y_mm = 1000.0\n", "");
+  ExpectError(Replace(text, "cables = 5", "cables = 2"), "6", {"cables", "[3, 64]", "got 2"});
+  ExpectError(Replace(text, "cables = 5", "cables = 5.5"), "6", {"cables", "integer"});
+  ExpectError(Replace(text, "cables = 5\n", ""), "4", {"cable_robot.planar needs 'cables'", "3 to 64"});
+  // A coordinate of a cable the layout does not have.
+  ExpectError(Replace(text, "t_min_N = 10.0", "t_min_N = 10.0\nanchor_6_x_mm = 1.0"), "8",
+              {"'anchor_6_x_mm' is not a parameter of cable_robot.planar", "anchor_5_y_mm"});
+  // Every coordinate must be given: with 6 cables, cable 6's are missing.
+  const auto errors = Errors(Replace(text, "cables = 5", "cables = 6"));
+  ASSERT_FALSE(errors.empty());
+  EXPECT_NE(errors[0].find("anchor_6_x"), std::string::npos) << errors[0];
+  // The shape cannot be swept: a sweep would change the parameter list under the design.
+  ExpectError(text + "\n[sweep]\ncables = [4, 5]\n", "43", {"'cables' shapes the problem", "cannot be swept"});
+  // An invalid layout at the design's start: anchor 1 on anchor 2.
+  ExpectError(Replace(Replace(text, "anchor_2_x_mm = -951.0", "anchor_2_x_mm = 0.0"), "anchor_2_y_mm = 309.0",
+                      "anchor_2_y_mm = 1000.0"),
+              "4", {"at the design's initial point", "coincide"});
+}
+
+TEST(CableLayouts, EvaluatorsOfOtherProblemsAreRefused) {
+  ExpectError(Replace(Replace(kFiveCables, "anchor_1_y_mm = 1000.0\n", ""), "evaluator = \"cable_geometry\"", "evaluator = \"manipulability\""), "35",
+              {"unknown evaluator 'manipulability' for problem cable_robot.planar", "tension_feasibility"});
+  EXPECT_THROW(FindEvaluator("manipulability")->Make(FindEvaluator("manipulability")->Defaults(), *Planar(5)),
+               std::invalid_argument);
+  // A shaped kind has no default problem.
+  EXPECT_THROW(FixedProblem("cable_robot.planar"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace rehabopt
