@@ -397,6 +397,21 @@ void BM_CableWrenchBox_lp_per_corner(benchmark::State& state) {
 }
 BENCHMARK(BM_CableWrenchBox_lp_per_corner)->Arg(5)->Arg(8)->Unit(benchmark::kMicrosecond);
 
+// The same smallest margin over the box's 8 corners (what tension_feasibility needs at each
+// pose) from the capacity hyperplanes, without an LP: the peer is lp_per_corner above.
+void BM_CableTensionMargin_hyperplanes(benchmark::State& state) {
+  const RingAtPose ring(static_cast<int>(state.range(0)));
+  const Eigen::Vector3d centre(50, -30, 3), half(60, 60, 6);
+  std::vector<Eigen::Vector3d> corners;
+  for (int k = 0; k < 8; ++k) {
+    corners.push_back(centre + Eigen::Vector3d((k & 1 ? 1 : -1) * half[0], (k & 2 ? 1 : -1) * half[1],
+                                               (k & 4 ? 1 : -1) * half[2]));
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(*cable_robot::SmallestTensionMargin(ring.model, ring.data, corners));
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_CableTensionMargin_hyperplanes)->Arg(5)->Arg(8)->Unit(benchmark::kMicrosecond);
+
 // Whole studies: the wall time of each shipped study (every point of a sweep, one after
 // the other), records and reports included, with every core. Registered at start-up from
 // the studies/ folder; `--benchmark_filter=Study/` runs only these.

@@ -67,6 +67,7 @@ void List() {
     std::cout << "  " << e.name << "  (problem " << KindsText(e.problem_kinds) << ")\n    " << e.description << '\n';
     ListSettings(e.settings);
     const auto instance = e.Make(e.Defaults());
+    std::cout << "    thread safety: " << ThreadSafetyName(instance->thread_safety()) << '\n';
     for (const auto& o : instance->outputs()) {
       std::cout << "    output  " << Spelled(o.name, o.quantity) << "  " << o.description << '\n';
     }

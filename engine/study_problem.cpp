@@ -4,17 +4,38 @@
 #include <chrono>
 #include <cmath>
 
+#include <tbb/enumerable_thread_specific.h>
+
 #include "engine/record.hpp"
 
 namespace rehabopt {
+
+struct StudyProblem::ThreadInstances {
+  // Per thread, one slot per evaluator of the study; filled for the kPerInstance ones.
+  tbb::enumerable_thread_specific<std::vector<std::unique_ptr<Evaluator>>> of_thread;
+};
 
 StudyProblem::StudyProblem(const Study& study, EvaluationRecord* record) : study_(study), record_(record) {
   for (const EvaluatorUse& u : study.evaluators) {
     offsets_.push_back(num_outputs_);
     num_outputs_ += u.evaluator->num_outputs();
-    thread_safe_ = thread_safe_ && u.evaluator->thread_safe();
+    const ThreadSafety ts = u.evaluator->thread_safety();
+    thread_safe_ = thread_safe_ && ts != ThreadSafety::kNone;
+    if (ts == ThreadSafety::kPerInstance && !instances_) instances_ = std::make_unique<ThreadInstances>();
     has_gradient_ = has_gradient_ && u.evaluator->has_gradient();
   }
+}
+
+StudyProblem::~StudyProblem() = default;
+
+const Evaluator& StudyProblem::EvaluatorOf(std::size_t k) const {
+  const EvaluatorUse& u = study_.evaluators[k];
+  if (u.evaluator->thread_safety() != ThreadSafety::kPerInstance) return *u.evaluator;
+  std::vector<std::unique_ptr<Evaluator>>& mine = instances_->of_thread.local();
+  if (mine.empty()) mine.resize(study_.evaluators.size());
+  // The settings were checked when the study was loaded: the factory makes the same evaluator.
+  if (!mine[k]) mine[k] = u.spec->Make(u.settings, *study_.problem);
+  return *mine[k];
 }
 
 std::vector<std::string> StudyProblem::variable_names() const {
@@ -81,7 +102,7 @@ void StudyProblem::Run(std::span<const double> x, PointValue& value, Eigen::Matr
     }
   }
   for (std::size_t k = 0; k < study_.evaluators.size(); ++k) {
-    const Evaluator& e = *study_.evaluators[k].evaluator;
+    const Evaluator& e = EvaluatorOf(k);
     std::span<double> out(value.outputs.data() + offsets_[k], e.num_outputs());
     EvalStatus status;
     if (jacobian) {

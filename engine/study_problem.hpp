@@ -2,6 +2,8 @@
 // A study as the solvers see it: design variables -> problem parameters -> evaluators ->
 // objective, constraints, and every metric of the record (PointValue::outputs, in the
 // order of Study::metrics, SI).
+#include <memory>
+
 #include "engine/study.hpp"
 #include "solvers/problem.hpp"
 
@@ -14,6 +16,7 @@ class StudyProblem final : public OptimizationProblem {
   // With a record, every computed evaluation is stored in it and finished ones are served
   // from it instead of being computed again.
   explicit StudyProblem(const Study& study, EvaluationRecord* record = nullptr);
+  ~StudyProblem() override;
 
   std::vector<std::string> variable_names() const override;
   Eigen::VectorXd lower() const override;
@@ -35,13 +38,19 @@ class StudyProblem final : public OptimizationProblem {
  private:
   // Runs every evaluator; fills value (and the output Jacobian w.r.t. x when asked).
   void Run(std::span<const double> x, PointValue& value, Eigen::MatrixXd* jacobian) const;
+  // Evaluator k as this thread uses it: the study's own instance, or for a kPerInstance
+  // evaluator this thread's instance (made on first use).
+  const Evaluator& EvaluatorOf(std::size_t k) const;
+
+  struct ThreadInstances;  // the kPerInstance evaluators' instances, per thread
 
   const Study& study_;
   EvaluationRecord* record_;
   std::vector<int> offsets_;  // first output of each evaluator in PointValue::outputs
   int num_outputs_ = 0;
-  bool thread_safe_ = true;
+  bool thread_safe_ = true;  // no evaluator is ThreadSafety::kNone
   bool has_gradient_ = true;
+  std::unique_ptr<ThreadInstances> instances_;  // null when no evaluator is kPerInstance
 };
 
 }  // namespace rehabopt

@@ -13,12 +13,21 @@ void CheckSize(const std::string& who, const char* what, std::size_t expected, s
 }
 }  // namespace
 
+const char* ThreadSafetyName(ThreadSafety t) {
+  switch (t) {
+    case ThreadSafety::kNone: return "none";
+    case ThreadSafety::kPerInstance: return "per instance";
+    case ThreadSafety::kFull: return "full";
+  }
+  return "none";
+}
+
 Evaluator::Evaluator(std::string name, int num_parameters, std::vector<OutputSpec> outputs,
-                     bool thread_safe)
+                     ThreadSafety thread_safety)
     : name_(std::move(name)),
       num_parameters_(num_parameters),
       outputs_(std::move(outputs)),
-      thread_safe_(thread_safe) {}
+      thread_safety_(thread_safety) {}
 
 int Evaluator::OutputIndex(std::string_view output_name) const {
   for (std::size_t i = 0; i < outputs_.size(); ++i) {

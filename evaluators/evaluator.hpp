@@ -28,9 +28,20 @@ struct OutputSpec {
   std::string description;
 };
 
+// What an evaluator allows of concurrent calls (pagmo's thread_safety, with one value more),
+// declared by each evaluator and honoured by the engine:
+//   kFull         Eval may run on one instance from many threads at once;
+//   kPerInstance  instances are independent, but each serves one call at a time: every
+//                 worker thread gets its own instance, from the evaluator's factory;
+//   kNone         one call at a time in the whole process (a library with global state):
+//                 the study is evaluated serially.
+enum class ThreadSafety { kNone, kPerInstance, kFull };
+// "none", "per instance", "full"
+const char* ThreadSafetyName(ThreadSafety t);
+
 class Evaluator {
  public:
-  Evaluator(std::string name, int num_parameters, std::vector<OutputSpec> outputs, bool thread_safe);
+  Evaluator(std::string name, int num_parameters, std::vector<OutputSpec> outputs, ThreadSafety thread_safety);
   virtual ~Evaluator() = default;
   Evaluator(const Evaluator&) = delete;
   Evaluator& operator=(const Evaluator&) = delete;
@@ -40,8 +51,7 @@ class Evaluator {
   int num_outputs() const { return static_cast<int>(outputs_.size()); }
   const std::vector<OutputSpec>& outputs() const { return outputs_; }
   int OutputIndex(std::string_view output_name) const;  // -1 if unknown
-  // True when Eval may be called concurrently on one instance.
-  bool thread_safe() const { return thread_safe_; }
+  ThreadSafety thread_safety() const { return thread_safety_; }
   virtual bool has_gradient() const { return false; }
 
   // Checks sizes (programmer error: throws std::invalid_argument "expected N, got M"),
@@ -64,7 +74,7 @@ class Evaluator {
   std::string name_;
   int num_parameters_;
   std::vector<OutputSpec> outputs_;
-  bool thread_safe_;
+  ThreadSafety thread_safety_;
 };
 
 }  // namespace rehabopt

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "cli_fixture.hpp"
+#include "evaluators/registry.hpp"
 
 #include <sys/wait.h>
 
@@ -232,6 +233,13 @@ TEST_F(Cli, CheckAndListAndHelp) {
   EXPECT_GT(parameters, 10u);
   EXPECT_EQ(parameters, ranges);
   EXPECT_NE(list.out.find("whole number, default 20000, range 1 to 1000000"), std::string::npos);
+  // Shape keys, and each evaluator's declared thread safety.
+  EXPECT_NE(list.out.find("cables = 3 to 64  the number of cables (required)"), std::string::npos);
+  EXPECT_NE(list.out.find("parameters (for cables = 3):"), std::string::npos);
+  std::size_t declared = 0;
+  std::istringstream again(list.out);
+  for (std::string line; std::getline(again, line);) declared += line == "    thread safety: full";
+  EXPECT_EQ(declared, rehabopt::EvaluatorRegistry().size());
   for (const char* sub : {"", "run ", "check ", "list "}) {
     const Result help = Run(std::string(sub) + "--help");
     EXPECT_EQ(help.exit_code, 0) << sub;

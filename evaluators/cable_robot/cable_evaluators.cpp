@@ -37,7 +37,8 @@ EvalStatus PoseMargin(const CableRobotModel& m, CableRobotData& d, const Eigen::
 class CableEvaluator : public Evaluator {
  public:
   CableEvaluator(std::string name, const ProblemSpec& problem, std::vector<OutputSpec> outputs)
-      : Evaluator(std::move(name), static_cast<int>(problem.parameters.size()), std::move(outputs), true),
+      : Evaluator(std::move(name), static_cast<int>(problem.parameters.size()), std::move(outputs),
+                  ThreadSafety::kFull),
         layout_(PlanarLayoutOf(problem)) {}
 
  protected:

@@ -17,7 +17,7 @@ class WorkspaceCoverage final : public Evaluator {
                   {{"fraction", Quantity::kDimensionless, "share of target postures reached with enough manipulability"},
                    {"standard_error", Quantity::kDimensionless, "Monte-Carlo standard error of fraction"},
                    {"range_fraction", Quantity::kDimensionless, "share of target postures inside the mechanism ranges"}},
-                  true),
+                  ThreadSafety::kFull),
         targets_(s.at("targets")),
         threshold_(s.at("min_manipulability")[0]),
         samples_(WholeValue(s, "samples")),

@@ -69,7 +69,7 @@ class Manipulability final : public GhEvaluator {
                     "smallest |det J| over the flexion interval"},
                    {"mean_abs_det", Quantity::kDimensionless,
                     "mean |det J| over the flexion interval"}},
-                  true),
+                  ThreadSafety::kFull),
         lo_(s.at("flexion")[0]),
         hi_(s.at("flexion")[1]) {}
 
@@ -127,7 +127,7 @@ class SingularFlexionAngle final : public GhEvaluator {
                     "(negative: inside it)"},
                    {"count_in_motion_range", Quantity::kDimensionless,
                     "number of singular flexion angles inside the motion range"}},
-                  true),
+                  ThreadSafety::kFull),
         search_lo_(s.at("search")[0]),
         search_hi_(s.at("search")[1]),
         range_lo_(s.at("motion_range")[0]),
