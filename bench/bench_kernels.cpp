@@ -26,6 +26,7 @@
 #include "evaluators/registry.hpp"
 #include "problems/cable_robot/four_cable_lanes.hpp"
 #include "problems/cable_robot/capacity_hyperplanes.hpp"
+#include "problems/cable_robot/spatial_cable_robot.hpp"
 #include "problems/cable_robot/tension.hpp"
 #include "problems/cable_robot/tension_lp.hpp"
 #include "ipopt_small_qp.hpp"  // tests/: the peer
@@ -411,6 +412,89 @@ void BM_CableTensionMargin_hyperplanes(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_CableTensionMargin_hyperplanes)->Arg(5)->Arg(8)->Unit(benchmark::kMicrosecond);
+
+// Spatial robots: 8 cables from the corners of a 1.2 x 1.0 x 1.4 m box to a pelvis harness
+// (cable_spatial_pelvis.toml's start), at a pose inside the gait envelope.
+cable_robot::SpatialCableRobot SpatialBox() {
+  Eigen::Matrix3Xd a(3, 8), b(3, 8);
+  int i = 0;
+  for (double z : {0.8, -0.6}) {
+    for (auto [sx, sy] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
+      a.col(i) << 0.6 * sx, 0.5 * sy, z;
+      b.col(i) << 0.18 * sx, 0.12 * sy, z > 0 ? 0.05 : -0.05;
+      ++i;
+    }
+  }
+  return cable_robot::SpatialCableRobot::Make(a, b, 10, 500);
+}
+
+struct SpatialAtPose {
+  SpatialAtPose() : robot(SpatialBox()), data(robot) {
+    cable_robot::InverseKinematics(robot, data, {0.01, -0.02, 0.015}, cable_robot::RollPitchYaw(0.03, -0.02, 0.05));
+    centre << 0, 0, 150, 0, 0, 0;
+    half << 50, 50, 50, 5, 5, 5;
+  }
+  cable_robot::SpatialCableRobot robot;
+  cable_robot::SpatialCableData data;
+  cable_robot::Wrench6 centre, half;
+};
+
+void BM_SpatialInverseKinematics(benchmark::State& state) {
+  SpatialAtPose s;
+  const Eigen::Matrix3d r = cable_robot::RollPitchYaw(0.03, -0.02, 0.05);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(cable_robot::InverseKinematics(s.robot, s.data, {0.01, -0.02, 0.015}, r));
+  }
+}
+BENCHMARK(BM_SpatialInverseKinematics);
+
+// The wrench box at one pose: capacity hyperplanes (C(8, 5) = 56 normals), against the peer,
+// the margin LP (GLPK) at each of the box's 64 corners.
+void BM_SpatialWrenchBox_hyperplanes(benchmark::State& state) {
+  const SpatialAtPose s;
+  for (auto _ : state) benchmark::DoNotOptimize(cable_robot::WrenchBoxFeasible(s.robot, s.data, s.centre, s.half));
+}
+BENCHMARK(BM_SpatialWrenchBox_hyperplanes)->Unit(benchmark::kMicrosecond);
+
+void BM_SpatialWrenchBox_lp_per_corner(benchmark::State& state) {
+  const SpatialAtPose s;
+  for (auto _ : state) {
+    double worst = INFINITY;
+    for (int corner = 0; corner < 64; ++corner) {
+      cable_robot::Wrench6 w = s.centre;
+      for (int k = 0; k < 6; ++k) w[k] += (corner >> k & 1 ? 1 : -1) * s.half[k];
+      worst = std::min(worst, cable_robot::SolveMarginLp(s.data.structure, w, s.robot.t_min, s.robot.t_max).margin);
+    }
+    benchmark::DoNotOptimize(worst);
+  }
+}
+BENCHMARK(BM_SpatialWrenchBox_lp_per_corner)->Unit(benchmark::kMicrosecond);
+
+// The spatial_workspace evaluator: range(0) poses of the gait envelope, range(1) threads.
+void BM_SpatialWorkspaceMonteCarlo(benchmark::State& state) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, state.range(1));
+  const EvaluatorSpec* spec = FindEvaluator("spatial_workspace");
+  Settings s = spec->Defaults();
+  s["samples"] = {static_cast<double>(state.range(0))};
+  s["load_centre"] = {0.0, 0.0, 150.0};
+  s["load"] = {50.0, 50.0, 50.0};
+  s["load_moment"] = {5.0, 5.0, 5.0};
+  const auto e = spec->Make(s, *FindProblem("cable_robot.spatial")->MakeProblem({{"cables", 8}}));
+  const auto robot = SpatialBox();
+  std::vector<double> p;
+  for (int i = 0; i < 8; ++i) {
+    p.insert(p.end(), {robot.anchors(0, i), robot.anchors(1, i), robot.anchors(2, i), robot.attachments(0, i),
+                       robot.attachments(1, i), robot.attachments(2, i)});
+  }
+  p.insert(p.end(), {robot.t_min, robot.t_max});
+  std::vector<double> out(2);
+  for (auto _ : state) {
+    if (!e->Eval(p, out).ok()) state.SkipWithError("evaluation failed");
+    benchmark::DoNotOptimize(out[0]);
+  }
+  state.SetItemsProcessed(state.iterations() * state.range(0));
+}
+BENCHMARK(BM_SpatialWorkspaceMonteCarlo)->ArgsProduct({{100000}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Whole studies: the wall time of each shipped study (every point of a sweep, one after
 // the other), records and reports included, with every core. Registered at start-up from

@@ -22,7 +22,7 @@ std::unique_ptr<Analysis> AnalysisSpec::Make(const Settings& values, const Probl
 }
 
 std::unique_ptr<Analysis> AnalysisSpec::Make(const Settings& values) const {
-  return Make(values, *FixedProblem(problem_kinds.front()));
+  return Make(values, *SmallestProblem(problem_kinds.front()));
 }
 
 const std::vector<AnalysisSpec>& AnalysisRegistry() {

@@ -47,7 +47,7 @@ struct AnalysisSpec {
   Settings Defaults() const;
   // CheckSettings, then the factory; throws std::invalid_argument for a problem of another kind.
   std::unique_ptr<Analysis> Make(const Settings& settings, const ProblemSpec& problem) const;
-  // For the first of problem_kinds, which must have no shape keys (FixedProblem).
+  // For the first of problem_kinds at its smallest shape (SmallestProblem).
   std::unique_ptr<Analysis> Make(const Settings& settings) const;
 };
 

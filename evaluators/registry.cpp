@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "evaluators/cable_robot/cable_evaluators.hpp"
+#include "evaluators/cable_robot/spatial_evaluators.hpp"
 #include "evaluators/exoskeleton/arm_evaluators.hpp"
 #include "evaluators/exoskeleton/gh_evaluators.hpp"
 
@@ -16,6 +17,7 @@ double SettingLimit(Quantity q) {
     case Quantity::kAngle: return 4 * 3.14159265358979323846;  // two turns either way
     case Quantity::kLength: return 100.0;
     case Quantity::kArea: return 1e4;
+    case Quantity::kVolume: return 1e6;
     case Quantity::kForce: return 1e6;
     case Quantity::kTorque: return 1e5;
     case Quantity::kMass: return 1e4;
@@ -178,7 +180,7 @@ std::unique_ptr<Evaluator> EvaluatorSpec::Make(const Settings& values, const Pro
 }
 
 std::unique_ptr<Evaluator> EvaluatorSpec::Make(const Settings& values) const {
-  return Make(values, *FixedProblem(problem_kinds.front()));
+  return Make(values, *SmallestProblem(problem_kinds.front()));
 }
 
 std::string KindsText(const std::vector<std::string>& kinds) {
@@ -200,6 +202,8 @@ const std::vector<EvaluatorSpec>& EvaluatorRegistry() {
       cable_robot::CableWorkspaceCoverageSpec(),
       cable_robot::WorkspaceAreaSpec(),
       cable_robot::GaitCableRatesSpec(),
+      cable_robot::SpatialFrameSpec(),
+      cable_robot::SpatialWorkspaceSpec(),
   };
   return registry;
 }

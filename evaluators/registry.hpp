@@ -112,7 +112,7 @@ struct EvaluatorSpec {
   // CheckSettings, then the factory (which checks what depends on several settings); throws
   // std::invalid_argument for a problem of another kind.
   std::unique_ptr<Evaluator> Make(const Settings& settings, const ProblemSpec& problem) const;
-  // For the first of problem_kinds, which must have no shape keys (FixedProblem).
+  // For the first of problem_kinds at its smallest shape (SmallestProblem).
   std::unique_ptr<Evaluator> Make(const Settings& settings) const;
 };
 

@@ -8,6 +8,7 @@ add_library(rehabopt_problems
   exoskeleton/arm.cpp
   exoskeleton/shoulder_chain.cpp
   cable_robot/planar_cable_robot.cpp
+  cable_robot/spatial_cable_robot.cpp
   cable_robot/tension.cpp
   cable_robot/tension_lp.cpp
   cable_robot/tension_qp.cpp

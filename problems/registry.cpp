@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "problems/cable_robot/spatial_cable_robot.hpp"
 #include "problems/exoskeleton/arm.hpp"
 #include "problems/exoskeleton/gh_joint.hpp"
 
@@ -9,16 +10,23 @@ namespace rehabopt {
 namespace {
 constexpr const char* kRectangle = "cable_robot.planar_rectangle";
 constexpr const char* kPlanar = "cable_robot.planar";
+constexpr const char* kSpatial = "cable_robot.spatial";
+
+// A problem's check from the function that builds its robot (and throws for an invalid one).
+template <typename Build>
+std::function<std::string(const std::vector<double>&)> CheckBy(Build build) {
+  return [build](const std::vector<double>& p) -> std::string {
+    try {
+      build(p);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+}
 
 ProblemSpec PlanarProblem(const char* kind, Shape shape, const cable_robot::PlanarLayout& layout) {
-  return {kind, std::move(shape), layout.Parameters(), [layout](const std::vector<double>& p) -> std::string {
-            try {
-              layout.RobotFrom(p);
-            } catch (const std::invalid_argument& e) {
-              return e.what();
-            }
-            return "";
-          }};
+  return {kind, std::move(shape), layout.Parameters(), CheckBy([layout](const std::vector<double>& p) { layout.RobotFrom(p); })};
 }
 }  // namespace
 
@@ -76,6 +84,17 @@ const std::vector<ProblemKind>& ProblemRegistry() {
        "attachment_i_y), in platform coordinates; common tension limits",
        {{"cables", PlanarLayout::kMinCables, PlanarLayout::kMaxCables, "the number of cables"}},
        [](const Shape& shape) { return PlanarProblem(kPlanar, shape, PlanarLayout::General(shape.at("cables"))); }},
+      {kSpatial,
+       "Spatial 6-DOF cable robot of any layout: cable i (1 .. cables) runs from the frame anchor "
+       "(anchor_i_x, _y, _z) to the platform attachment (attachment_i_x, _y, _z), in platform "
+       "coordinates; common tension limits; orientation as roll, pitch, yaw about the frame's x, y, z",
+       {{"cables", cable_robot::SpatialCableRobot::kMinCables, cable_robot::SpatialCableRobot::kMaxCables,
+         "the number of cables (7 at least: 6 DOF pulled both ways)"}},
+       [](const Shape& shape) {
+         const int cables = shape.at("cables");
+         return ProblemSpec{kSpatial, shape, cable_robot::SpatialParameters(cables),
+                            CheckBy([cables](const std::vector<double>& p) { cable_robot::SpatialRobotFrom(cables, p); })};
+       }},
   };
   return registry;
 }
@@ -87,17 +106,21 @@ const ProblemKind* FindProblem(std::string_view kind) {
   return nullptr;
 }
 
-std::shared_ptr<const ProblemSpec> FixedProblem(std::string_view kind) {
+std::shared_ptr<const ProblemSpec> SmallestProblem(std::string_view kind) {
   const ProblemKind* k = FindProblem(kind);
   if (!k) throw std::invalid_argument("unknown problem kind '" + std::string(kind) + "'");
-  if (!k->shape_keys.empty()) throw std::invalid_argument(k->kind + " needs its shape (" + k->shape_keys[0].name + ")");
-  return k->MakeProblem({});
+  return k->MakeProblem(k->SmallestShape());
 }
 
 cable_robot::PlanarLayout PlanarLayoutOf(const ProblemSpec& problem) {
   if (problem.kind == kRectangle) return cable_robot::PlanarLayout::Rectangle();
   if (problem.kind == kPlanar) return cable_robot::PlanarLayout::General(problem.shape.at("cables"));
   throw std::invalid_argument(problem.kind + " is not a planar cable robot");
+}
+
+int SpatialCablesOf(const ProblemSpec& problem) {
+  if (problem.kind != kSpatial) throw std::invalid_argument(problem.kind + " is not a spatial cable robot");
+  return problem.shape.at("cables");
 }
 
 }  // namespace rehabopt

@@ -52,12 +52,15 @@ struct ProblemKind {
 
 const std::vector<ProblemKind>& ProblemRegistry();
 const ProblemKind* FindProblem(std::string_view kind);
-// The problem of a kind without shape keys; throws std::invalid_argument for an unknown or
-// shaped kind.
-std::shared_ptr<const ProblemSpec> FixedProblem(std::string_view kind);
+// The problem of a kind at its smallest shape (the only one of a kind without shape keys);
+// throws std::invalid_argument for an unknown kind.
+std::shared_ptr<const ProblemSpec> SmallestProblem(std::string_view kind);
 
 // How the parameter vector of a planar cable-robot problem describes its robot; throws
 // std::invalid_argument for a problem of another kind.
 cable_robot::PlanarLayout PlanarLayoutOf(const ProblemSpec& problem);
+// The cables of a cable_robot.spatial problem (its parameters: SpatialParameters); throws
+// std::invalid_argument for a problem of another kind.
+int SpatialCablesOf(const ProblemSpec& problem);
 
 }  // namespace rehabopt

@@ -39,7 +39,7 @@ std::vector<double> GeneralParameters(const CableRobotModel& m) {
 const std::vector<std::vector<double>> kRectangles{{1.0, 1.0, 0.1, 0.25, 10.0, 500.0}, {0.6, 0.45, 0.05, 0.2, 10.0, 500.0}};
 
 TEST(CableLayouts, TheRectangleAsAGeneralLayoutGivesEveryEvaluatorsNumbers) {
-  const auto rectangle = FixedProblem("cable_robot.planar_rectangle");
+  const auto rectangle = SmallestProblem("cable_robot.planar_rectangle");
   const auto general = Planar(4);
   int compared = 0;
   for (const EvaluatorSpec& spec : EvaluatorRegistry()) {
@@ -74,7 +74,7 @@ bool SameRows(const std::vector<std::vector<double>>& a, const std::vector<std::
 }
 
 TEST(CableLayouts, TheRectangleAsAGeneralLayoutGivesEveryAnalysissNumbers) {
-  const auto rectangle = FixedProblem("cable_robot.planar_rectangle");
+  const auto rectangle = SmallestProblem("cable_robot.planar_rectangle");
   const auto general = Planar(4);
   int compared = 0;
   for (const AnalysisSpec& spec : AnalysisRegistry()) {
@@ -244,8 +244,9 @@ TEST(CableLayouts, EvaluatorsOfOtherProblemsAreRefused) {
               {"unknown evaluator 'manipulability' for problem cable_robot.planar", "tension_feasibility"});
   EXPECT_THROW(FindEvaluator("manipulability")->Make(FindEvaluator("manipulability")->Defaults(), *Planar(5)),
                std::invalid_argument);
-  // A shaped kind has no default problem.
-  EXPECT_THROW(FixedProblem("cable_robot.planar"), std::invalid_argument);
+  // A shaped kind's smallest problem: 3 cables.
+  EXPECT_EQ(SmallestProblem("cable_robot.planar")->parameters.size(), 14u);
+  EXPECT_THROW(SmallestProblem("cable_robot.nothing"), std::invalid_argument);
 }
 
 }  // namespace

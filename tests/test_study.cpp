@@ -422,7 +422,7 @@ TEST(TypedSettings, DefaultsFitTheirDeclarationsAndMakeRefusesWhatDoesNot) {
     EXPECT_EQ(e.monte_carlo, has("samples") && has("seed")) << e.name;
     monte_carlo += e.monte_carlo;
   }
-  EXPECT_EQ(monte_carlo, 3);  // workspace_coverage, cable_workspace_coverage, workspace_area
+  EXPECT_EQ(monte_carlo, 4);  // workspace_coverage, cable_workspace_coverage, workspace_area, spatial_workspace
   for (const AnalysisSpec& a : AnalysisRegistry()) check(a.settings, a.name);
   EXPECT_GT(settings, 60);
   const EvaluatorSpec* coverage = FindEvaluator("cable_workspace_coverage");
@@ -480,7 +480,7 @@ TEST(Study, DocumentedExamplesLoad) {
       EXPECT_EQ(studies[0].derived->derived().size(), 3u);  // b, f, t_max
     }
   }
-  EXPECT_EQ(examples, 5);
+  EXPECT_EQ(examples, 6);
   EXPECT_EQ(kinds.size(), ProblemRegistry().size()) << "one example per problem";
 }
 TEST(Study, FailurePolicies) {

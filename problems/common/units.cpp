@@ -6,13 +6,14 @@
 namespace rehabopt {
 namespace {
 // The first unit of each quantity is the one reports use.
-constexpr std::array<Unit, 19> kUnits{{
+constexpr std::array<Unit, 20> kUnits{{
     {"deg", Quantity::kAngle, std::numbers::pi / 180.0},
     {"rad", Quantity::kAngle, 1.0},
     {"mm", Quantity::kLength, 1e-3},
     {"m", Quantity::kLength, 1.0},
     {"m2", Quantity::kArea, 1.0},
     {"mm2", Quantity::kArea, 1e-6},
+    {"m3", Quantity::kVolume, 1.0},
     {"N", Quantity::kForce, 1.0},
     {"N_m", Quantity::kTorque, 1.0},
     {"kg", Quantity::kMass, 1.0},
@@ -36,6 +37,7 @@ std::string_view QuantityName(Quantity q) {
     case Quantity::kAngle: return "angle";
     case Quantity::kLength: return "length";
     case Quantity::kArea: return "area";
+    case Quantity::kVolume: return "volume";
     case Quantity::kForce: return "force";
     case Quantity::kTorque: return "torque";
     case Quantity::kMass: return "mass";

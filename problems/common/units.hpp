@@ -12,6 +12,7 @@ enum class Quantity {
   kAngle,
   kLength,
   kArea,
+  kVolume,
   kForce,
   kTorque,
   kMass,

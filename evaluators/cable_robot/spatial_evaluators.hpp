@@ -1,0 +1,19 @@
+#pragma once
+// Evaluators of spatial cable robots (problem "cable_robot.spatial"). Wrenches are what the
+// cables must apply to the platform (force, moment about its reference point): a box
+// centre +- half, e.g. body-weight support plus what walking adds. Poses: position and
+// roll, pitch, yaw (spatial_cable_robot.hpp).
+#include "evaluators/registry.hpp"
+
+namespace rehabopt::cable_robot {
+
+// `spatial_frame`: the frame's extent (the anchors' bounding box): volume, width (x),
+// depth (y), height (z).
+EvaluatorSpec SpatialFrameSpec();
+// `spatial_workspace`: the Monte-Carlo share of a box of poses (x, y, z, roll, pitch, yaw)
+// at which every wrench of the load box is balanced within the tension limits, exactly
+// per pose by the capacity hyperplanes; common random numbers, deterministic for any
+// thread count.
+EvaluatorSpec SpatialWorkspaceSpec();
+
+}  // namespace rehabopt::cable_robot

@@ -1,0 +1,71 @@
+#pragma once
+// Spatial (6-DOF) cable-driven parallel robot: a platform with pose (position p, rotation R)
+// pulled by m >= 7 cables from frame anchors A_i to platform attachments B_i (platform
+// coordinates). The conventions of the planar robot, in 3-D: L_i = A_i - (p + R B_i) points
+// from the platform to the frame, u_i = L_i / l_i, r_i = R B_i, and the structure matrix
+// (6 x m) has columns [u_i; r_i x u_i], so that S T = w balances the wrench (force, moment
+// about p) the cables must apply. Orientation in the study and the evaluators: fixed-axis
+// roll, pitch, yaw (about x, then y, then z of the frame), R = Rz(yaw) Ry(pitch) Rx(roll).
+// Model/Data split: the model is immutable, Data is per-thread scratch.
+#include <Eigen/Core>
+#include <span>
+#include <vector>
+
+#include "problems/common/parameters.hpp"
+
+namespace rehabopt::cable_robot {
+
+struct SpatialCableRobot {
+  // 6 DOF need n + 1 = 7 cables to be fully constrained by positive tensions (wrench
+  // closure); fewer hold a platform only with gravity's help, which is not modelled. The
+  // upper bound keeps the capacity hyperplanes, C(m, 5) per pose, at most 792.
+  static constexpr int kMinCables = 7;
+  static constexpr int kMaxCables = 12;
+
+  Eigen::Matrix3Xd anchors;      // A_i in the frame, one column per cable
+  Eigen::Matrix3Xd attachments;  // B_i in the platform frame
+  double t_min = 0.0;            // N
+  double t_max = 0.0;            // N
+
+  int num_cables() const { return static_cast<int>(anchors.cols()); }
+
+  // Checks the layout; throws std::invalid_argument naming what is wrong: a cable count out
+  // of [kMinCables, kMaxCables] (with why), unequal counts, non-finite coordinates,
+  // coincident anchors, anchors in one plane (no frame around the platform), bad limits.
+  static SpatialCableRobot Make(Eigen::Matrix3Xd anchors, Eigen::Matrix3Xd attachments, double t_min, double t_max);
+};
+
+// cable_robot.spatial's parameters for `cables` cables: anchor_i_x/_y/_z, attachment_i_x/_y/_z
+// (i = 1 .. cables), then t_min, t_max; and the robot of a parameter vector in that order
+// (throws std::invalid_argument for the wrong length or an invalid robot).
+std::vector<ParameterSpec> SpatialParameters(int cables);
+SpatialCableRobot SpatialRobotFrom(int cables, std::span<const double> params);
+
+// R = Rz(yaw) Ry(pitch) Rx(roll).
+Eigen::Matrix3d RollPitchYaw(double roll, double pitch, double yaw);
+
+struct SpatialCableData {
+  explicit SpatialCableData(const SpatialCableRobot& robot);
+  Eigen::Matrix3Xd r;          // R B_i
+  Eigen::Matrix3Xd u;          // unit vectors to the anchors
+  Eigen::VectorXd length;      // l_i
+  Eigen::Matrix<double, 6, Eigen::Dynamic> structure;  // S (6 x m)
+};
+
+// The cables and the structure matrix at pose (p, R). False when a cable has zero length.
+bool InverseKinematics(const SpatialCableRobot& robot, SpatialCableData& data, const Eigen::Vector3d& position,
+                       const Eigen::Matrix3d& rotation);
+
+// Cable speeds for the platform twist (v of p, angular velocity omega, both in the frame),
+// after InverseKinematics: l'_i = -u_i . (v + omega x r_i), i.e. -S^T [v; omega].
+Eigen::VectorXd CableSpeeds(const SpatialCableData& data, const Eigen::Vector3d& v, const Eigen::Vector3d& omega);
+
+using Wrench6 = Eigen::Matrix<double, 6, 1>;  // force, then moment about the platform's point
+
+// Every wrench of the box centre +- half (component-wise) is balanced by tensions within
+// [t_min, t_max] (widened by 1e-12 (1 + t_max), as the planar tests): exact, by the capacity
+// hyperplanes of S (C(m, 5) of them), after InverseKinematics.
+bool WrenchBoxFeasible(const SpatialCableRobot& robot, const SpatialCableData& data, const Wrench6& centre,
+                       const Wrench6& half);
+
+}  // namespace rehabopt::cable_robot

@@ -1,0 +1,227 @@
+// Spatial (6-DOF) cable robots: inverse kinematics at hand-computed poses, the structure
+// matrix as each cable's force and moment, cable speeds against finite differences, the
+// wrench-box test against GLPK's LP at the box's 64 corners, the workspace evaluator against
+// an LP classification of the same samples and across thread counts, the study file.
+#include <gtest/gtest.h>
+
+#include <tbb/global_control.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "engine/study.hpp"
+#include "evaluators/monte_carlo.hpp"
+#include "evaluators/registry.hpp"
+#include "problems/cable_robot/spatial_cable_robot.hpp"
+#include "problems/cable_robot/tension_lp.hpp"
+#include "study_text.hpp"
+
+namespace rehabopt::cable_robot {
+namespace {
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// 8 cables from the corners of a 1.2 x 1.0 x 1.4 m box to a 0.36 x 0.24 x 0.1 m harness:
+// upper anchors to upper attachments, lower to lower (cable_spatial_pelvis.toml's start).
+SpatialCableRobot Box() {
+  Eigen::Matrix3Xd a(3, 8), b(3, 8);
+  int i = 0;
+  for (double z : {0.8, -0.6}) {
+    for (auto [sx, sy] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
+      a.col(i) << 0.6 * sx, 0.5 * sy, z;
+      b.col(i) << 0.18 * sx, 0.12 * sy, z > 0 ? 0.05 : -0.05;
+      ++i;
+    }
+  }
+  return SpatialCableRobot::Make(a, b, 10, 500);
+}
+
+TEST(SpatialCableRobot, InverseKinematicsAtHandComputedPoses) {
+  const SpatialCableRobot robot = Box();
+  SpatialCableData d(robot);
+  ASSERT_TRUE(InverseKinematics(robot, d, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity()));
+  // Cable 1: (-0.6, -0.5, 0.8) - (-0.18, -0.12, 0.05) = (-0.42, -0.38, 0.75).
+  EXPECT_NEAR(d.length[0], std::sqrt(0.42 * 0.42 + 0.38 * 0.38 + 0.75 * 0.75), 1e-15);
+  // Yaw by 90 deg and a shift: attachment 1 goes to (0.12, -0.18, 0.05) + (0.1, 0, -0.2).
+  ASSERT_TRUE(InverseKinematics(robot, d, {0.1, 0.0, -0.2}, RollPitchYaw(0, 0, 90 * kDeg)));
+  const Eigen::Vector3d cable = Eigen::Vector3d(-0.6, -0.5, 0.8) - Eigen::Vector3d(0.22, -0.18, -0.15);
+  EXPECT_NEAR(d.length[0], cable.norm(), 1e-14);
+  EXPECT_LT((d.u.col(0) - cable.normalized()).norm(), 1e-14);
+  // Each column is the cable's unit force and its moment about the platform's point.
+  EXPECT_LT((d.structure.col(0).tail<3>() - Eigen::Vector3d(0.12, -0.18, 0.05).cross(cable.normalized())).norm(), 1e-14);
+  // Roll by 90 deg turns y into z; pitch by 90 deg turns z into x; yaw is applied last.
+  EXPECT_LT((RollPitchYaw(90 * kDeg, 0, 0) * Eigen::Vector3d::UnitY() - Eigen::Vector3d::UnitZ()).norm(), 1e-15);
+  EXPECT_LT((RollPitchYaw(0, 90 * kDeg, 0) * Eigen::Vector3d::UnitZ() - Eigen::Vector3d::UnitX()).norm(), 1e-15);
+  EXPECT_LT((RollPitchYaw(90 * kDeg, 0, 90 * kDeg) * Eigen::Vector3d::UnitY() - Eigen::Vector3d::UnitZ()).norm(),
+            1e-15);
+}
+
+// l'_i = -S^T [v; omega] against central differences of the lengths along
+// p(h) = p + v h, R(h) = exp(omega h) R.
+TEST(SpatialCableRobot, CableSpeedsMatchFiniteDifferences) {
+  const SpatialCableRobot robot = Box();
+  SpatialCableData d(robot), dp(robot), dm(robot);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int trial = 0; trial < 50; ++trial) {
+    const Eigen::Vector3d p(0.1 * u(rng), 0.1 * u(rng), 0.1 * u(rng)), v(u(rng), u(rng), u(rng)), w(u(rng), u(rng), u(rng));
+    const Eigen::Matrix3d r = RollPitchYaw(0.3 * u(rng), 0.3 * u(rng), 0.3 * u(rng));
+    ASSERT_TRUE(InverseKinematics(robot, d, p, r));
+    const double h = 1e-6;
+    auto turned = [&](double t) { return Eigen::Matrix3d(Eigen::AngleAxisd(w.norm() * t, w.normalized()) * r); };
+    ASSERT_TRUE(InverseKinematics(robot, dp, p + v * h, turned(h)));
+    ASSERT_TRUE(InverseKinematics(robot, dm, p - v * h, turned(-h)));
+    const Eigen::VectorXd fd = (dp.length - dm.length) / (2 * h);
+    EXPECT_LT((CableSpeeds(d, v, w) - fd).cwiseAbs().maxCoeff(), 1e-8) << trial;
+  }
+}
+
+// Hyperplane shifting in 6-D against the LP (GLPK) at each of the box's 64 corners, on the
+// box robot and random 8- and 10-cable layouts (mostly without wrench closure), 40 random
+// poses each. Cases within 1e-6 t_max of the boundary are left out.
+TEST(SpatialCableRobot, WrenchBoxFeasibilityAgreesWithTheLpAtEveryCorner) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int compared = 0, feasible = 0;
+  for (int layout = 0; layout < 11; ++layout) {
+    const int m = layout % 2 ? 10 : 8;
+    Eigen::Matrix3Xd a(3, m), b(3, m);
+    for (int i = 0; i < m && layout > 0; ++i) {
+      a.col(i) << u(rng), u(rng), u(rng);
+      a.col(i) = a.col(i).normalized();
+      b.col(i) << u(rng), u(rng), u(rng);
+      b.col(i) = 0.2 * (a.col(i) + 0.8 * b.col(i).normalized()).normalized();  // off radial: moments both ways
+    }
+    const SpatialCableRobot robot = layout == 0 ? Box() : SpatialCableRobot::Make(a, b, 10, 500);
+    SpatialCableData d(robot);
+    for (int trial = 0; trial < 40; ++trial) {
+      ASSERT_TRUE(InverseKinematics(robot, d, {0.1 * u(rng), 0.1 * u(rng), 0.1 * u(rng)},
+                                    RollPitchYaw(0.2 * u(rng), 0.2 * u(rng), 0.2 * u(rng))));
+      Wrench6 centre, half;
+      for (int k = 0; k < 6; ++k) centre[k] = (k < 3 ? 10 : 0.5) * u(rng), half[k] = (k < 3 ? 5 : 0.25) * (1 + u(rng));
+      double worst = INFINITY;
+      for (int corner = 0; corner < 64; ++corner) {
+        Wrench6 w = centre;
+        for (int k = 0; k < 6; ++k) w[k] += (corner >> k & 1 ? 1 : -1) * half[k];
+        const MarginLpResult lp = SolveMarginLp(d.structure, w, robot.t_min, robot.t_max);
+        ASSERT_TRUE(lp.solved) << lp.message;
+        worst = std::min(worst, lp.margin);
+      }
+      if (std::abs(worst) < 1e-6 * robot.t_max) continue;
+      EXPECT_EQ(WrenchBoxFeasible(robot, d, centre, half), worst > 0) << layout << ", " << trial << ": " << worst;
+      ++compared;
+      feasible += worst > 0;
+    }
+  }
+  EXPECT_GT(compared, 350);
+  EXPECT_GT(feasible, 40);
+  EXPECT_LT(feasible, compared - 40);
+}
+
+TEST(SpatialCableRobot, BadLayoutsAreRejectedWithTheReason) {
+  const SpatialCableRobot box = Box();
+  auto why = [](const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b) -> std::string {
+    try {
+      SpatialCableRobot::Make(a, b, 10, 500);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(why(box.anchors.leftCols(6), box.attachments.leftCols(6)).find("at least 7 cables"), std::string::npos);
+  Eigen::Matrix3Xd flat = box.anchors;
+  flat.row(2).setZero();
+  flat.rightCols(4).row(0) *= 0.5;  // the lower posts moved in: 8 distinct anchors, all at z = 0
+  EXPECT_NE(why(flat, box.attachments).find("one plane"), std::string::npos);
+  Eigen::Matrix3Xd same = box.anchors;
+  same.col(3) = same.col(0);
+  EXPECT_NE(why(same, box.attachments).find("anchors 1 and 4 coincide"), std::string::npos);
+}
+
+std::vector<double> Parameters(const SpatialCableRobot& robot) {
+  std::vector<double> p;
+  for (int i = 0; i < robot.num_cables(); ++i) {
+    p.insert(p.end(), {robot.anchors(0, i), robot.anchors(1, i), robot.anchors(2, i), robot.attachments(0, i),
+                       robot.attachments(1, i), robot.attachments(2, i)});
+  }
+  p.insert(p.end(), {robot.t_min, robot.t_max});
+  return p;
+}
+
+// The evaluator's fraction against the same samples classified by the LP at the 64 corners
+// (the sampler's draws re-made here: 6 per sample, x y z roll pitch yaw, from StreamAt), and
+// the same counts on 1 and 2 threads.
+TEST(SpatialCableRobot, WorkspaceFractionIsTheLpsOnTheSameSamples) {
+  const SpatialCableRobot robot = Box();
+  const EvaluatorSpec* spec = FindEvaluator("spatial_workspace");
+  Settings s = spec->Defaults();
+  s["samples"] = {300};
+  s["load_centre"] = {0.0, 0.0, 150.0};
+  s["load"] = {50.0, 50.0, 50.0};
+  s["load_moment"] = {5.0, 5.0, 5.0};
+  s["region_x"] = s["region_y"] = s["region_z"] = {-0.1, 0.1};
+  const auto problem = FindProblem("cable_robot.spatial")->MakeProblem({{"cables", 8}});
+  std::vector<double> one(2), two(2);
+  {
+    Settings more = s;
+    more["samples"] = {20000};  // many chunks, for the threads to share
+    const auto many = spec->Make(more, *problem);
+    const tbb::global_control c1(tbb::global_control::max_allowed_parallelism, 1);
+    ASSERT_TRUE(many->Eval(Parameters(robot), one).ok());
+    const tbb::global_control c2(tbb::global_control::max_allowed_parallelism, 2);
+    ASSERT_TRUE(many->Eval(Parameters(robot), two).ok());
+    EXPECT_EQ(one, two);
+  }
+  ASSERT_TRUE(spec->Make(s, *problem)->Eval(Parameters(robot), one).ok());
+  SpatialCableData d(robot);
+  int hits = 0;
+  for (long long i = 0; i < 300; ++i) {
+    CounterRng rng = StreamAt(1, i, 6);
+    const double x = rng.Uniform(-0.1, 0.1), y = rng.Uniform(-0.1, 0.1), z = rng.Uniform(-0.1, 0.1);
+    const double roll = rng.Uniform(-5 * kDeg, 5 * kDeg), pitch = rng.Uniform(-5 * kDeg, 5 * kDeg),
+                 yaw = rng.Uniform(-5 * kDeg, 5 * kDeg);
+    ASSERT_TRUE(InverseKinematics(robot, d, {x, y, z}, RollPitchYaw(roll, pitch, yaw)));
+    double worst = INFINITY;
+    for (int corner = 0; corner < 64; ++corner) {
+      Wrench6 w;
+      w << 0, 0, 150, 0, 0, 0;
+      for (int k = 0; k < 6; ++k) w[k] += (corner >> k & 1 ? 1 : -1) * (k < 3 ? 50.0 : 5.0);
+      worst = std::min(worst, SolveMarginLp(d.structure, w, robot.t_min, robot.t_max).margin);
+    }
+    hits += worst >= 0;
+  }
+  EXPECT_DOUBLE_EQ(one[0], hits / 300.0);
+  EXPECT_GT(hits, 30);
+  EXPECT_LT(hits, 270);  // both outcomes: the region is larger than the workspace
+}
+
+TEST(SpatialCableRobot, AStudyStatesTheCableCountAndEveryCoordinate) {
+  std::string text = "[study]\nname = \"s\"\n\n[problem]\nkind = \"cable_robot.spatial\"\ncables = 8\nt_min_N = 10.0\n"
+                     "t_max_N = 500.0\n";
+  const SpatialCableRobot robot = Box();
+  const char* axes[] = {"x", "y", "z"};
+  for (int i = 0; i < 8; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      if (i == 0 && k == 2) continue;  // anchor_1_z: the design variable
+      text += "anchor_" + std::to_string(i + 1) + "_" + axes[k] + "_mm = " + std::to_string(1000 * robot.anchors(k, i)) + "\n";
+    }
+    for (int k = 0; k < 3; ++k) {
+      text += "attachment_" + std::to_string(i + 1) + "_" + axes[k] + "_mm = " +
+              std::to_string(1000 * robot.attachments(k, i)) + "\n";
+    }
+  }
+  text += "\n[[design]]\nname = \"anchor_1_z_mm\"\nlower = 500.0\nupper = 1500.0\n\n[objective]\nevaluator = "
+          "\"spatial_frame\"\noutput = \"volume_m3\"\nsense = \"minimize\"\n\n[solver]\nbackend = \"nlopt:LN_COBYLA\"\n";
+  const Study s = ParseStudy(text, "s.toml");
+  EXPECT_EQ(s.problem->parameters.size(), 50u);
+  std::vector<double> p;
+  ASSERT_EQ(ParametersAt(s, std::vector<double>{0.8}, p), "");
+  const std::vector<double> expected = Parameters(robot);
+  ASSERT_EQ(p.size(), expected.size());
+  for (std::size_t i = 0; i < p.size(); ++i) EXPECT_NEAR(p[i], expected[i], 1e-12) << i;
+  study_text::ExpectError(study_text::Replace(text, "cables = 8", "cables = 6"), "6", {"cables", "[7, 12]", "got 6"});
+}
+
+}  // namespace
+}  // namespace rehabopt::cable_robot
