@@ -5,12 +5,16 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
+
+#include <Eigen/Geometry>
 
 #include "engine/study.hpp"
 #include "evaluators/analysis.hpp"
 #include "evaluators/registry.hpp"
 #include "ipopt_small_qp.hpp"
 #include "problems/cable_robot/gait.hpp"
+#include "problems/cable_robot/tension.hpp"
 #include "study_text.hpp"
 
 namespace rehabopt {
@@ -159,6 +163,43 @@ TEST(CableLayouts, FiveCableTensionMarginIsIpoptsLpAtEveryPose) {
   EXPECT_EQ(out[0], std::min(out[1], out[2]));
   EXPECT_GT(region, 10.0);  // feasible with room to spare: the margins compared are not at a limit
   EXPECT_GT(gait, 10.0);
+}
+
+// The robot's numbers do not depend on how its cables are numbered, nor (the frame turned
+// with it) on the direction it faces: tension_feasibility of the pentagon with its cables
+// in another order, and its smallest margin at poses and wrenches turned with the layout.
+TEST(CableLayouts, NumbersDoNotDependOnCableOrderOrTheLayoutsDirection) {
+  const CableRobotModel robot = Pentagon();
+  const EvaluatorSpec* spec = FindEvaluator("tension_feasibility");
+  Settings s = spec->Defaults();
+  s["region_nodes"] = {3};
+  s["gait_samples"] = {40};
+  const auto e = spec->Make(s, *Planar(5));
+  std::vector<double> out(3), relabelled(3);
+  ASSERT_TRUE(e->Eval(GeneralParameters(robot), out).ok());
+  const int order[] = {3, 0, 4, 2, 1};
+  Eigen::Matrix2Xd a(2, 5), p(2, 5);
+  for (int i = 0; i < 5; ++i) a.col(i) = robot.anchors.col(order[i]), p.col(i) = robot.attachments.col(order[i]);
+  ASSERT_TRUE(e->Eval(GeneralParameters(CableRobotModel::Make(a, p, 10, 500)), relabelled).ok());
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(relabelled[k], out[k], 1e-9 * 500) << k;
+
+  const double phi = 0.7;
+  const Eigen::Matrix2d turn = Eigen::Rotation2Dd(phi).toRotationMatrix();
+  const CableRobotModel turned = CableRobotModel::Make(turn * robot.anchors, turn * robot.attachments, 10, 500);
+  cable_robot::CableRobotData d(robot), dt(turned);
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int trial = 0; trial < 50; ++trial) {
+    const Eigen::Vector2d xy(0.1 * u(rng), 0.1 * u(rng)), f(60 * u(rng), 60 * u(rng));
+    const double theta = 0.2 * u(rng), moment = 5 * u(rng);
+    ASSERT_TRUE(cable_robot::InverseKinematics(robot, d, {xy.x(), xy.y(), theta}));
+    const Eigen::Vector2d txy = turn * xy, tf = turn * f;
+    ASSERT_TRUE(cable_robot::InverseKinematics(turned, dt, {txy.x(), txy.y(), theta}));
+    const auto m = cable_robot::SmallestTensionMargin(robot, d, {{f.x(), f.y(), moment}});
+    const auto mt = cable_robot::SmallestTensionMargin(turned, dt, {{tf.x(), tf.y(), moment}});
+    ASSERT_TRUE(m && mt);
+    EXPECT_NEAR(*mt, *m, 1e-9 * 500) << trial;
+  }
 }
 
 const std::string kFiveCables = R"([study]

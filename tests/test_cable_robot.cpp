@@ -443,8 +443,9 @@ TEST(CableRobot, CapacityHyperplanesOfFourCablesMatchTheClosedForm) {
 }
 
 TEST(CableRobot, BadLayoutsAreRejectedWithTheReason) {
-  Eigen::Matrix2Xd a(2, 4), p = Eigen::Matrix2Xd::Zero(2, 4);
+  Eigen::Matrix2Xd a(2, 4);
   a << -1, 1, 1, -1, -1, -1, 1, 1;
+  const Eigen::Matrix2Xd p = 0.1 * a;
   auto expect = [&](const Eigen::Matrix2Xd& anchors, const Eigen::Matrix2Xd& att, double lo, double hi, const std::string& text) {
     try {
       CableRobotModel::Make(anchors, att, lo, hi);
@@ -463,6 +464,7 @@ TEST(CableRobot, BadLayoutsAreRejectedWithTheReason) {
   expect(a.leftCols(2), p.leftCols(2), 0, 1, "at least 3 cables");
   expect(a, p.leftCols(3), 0, 1, "one attachment point per cable");
   expect(a, p, std::nan(""), 1, "t_min");
+  expect(a, Eigen::Matrix2Xd::Constant(2, 4, 0.05), 0, 1, "the attachments coincide");
   // A pose with an attachment outside the frame, and a cable of zero length.
   const CableRobotModel m = Paper();
   CableRobotData d(m);
@@ -719,6 +721,13 @@ TEST(CableRobot, GeneralLayoutParametersAreEachCablesCoordinates) {
   EXPECT_THROW(PlanarLayout::General(PlanarLayout::kMaxCables + 1), std::invalid_argument);
   p[4] = p[0], p[5] = p[1];  // anchor 2 on anchor 1
   EXPECT_THROW(PlanarLayout::General(4).RobotFrom(p), std::invalid_argument);
+  // A point platform (e = f = 0): no moment at any pose.
+  try {
+    PlanarLayout::Rectangle().RobotFrom(std::vector<double>{1.0, 1.0, 0.0, 0.0, 10.0, 500.0});
+    ADD_FAILURE() << "a point platform was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("the attachments coincide"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

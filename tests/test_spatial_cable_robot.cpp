@@ -137,6 +137,10 @@ TEST(SpatialCableRobot, BadLayoutsAreRejectedWithTheReason) {
   Eigen::Matrix3Xd same = box.anchors;
   same.col(3) = same.col(0);
   EXPECT_NE(why(same, box.attachments).find("anchors 1 and 4 coincide"), std::string::npos);
+  // Attachments on one line (here the z axis): the platform turns freely about it.
+  Eigen::Matrix3Xd line = Eigen::Matrix3Xd::Zero(3, 8);
+  line.row(2) = box.attachments.row(2);
+  EXPECT_NE(why(box.anchors, line).find("lie on one line"), std::string::npos);
 }
 
 std::vector<double> Parameters(const SpatialCableRobot& robot) {

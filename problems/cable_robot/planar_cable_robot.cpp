@@ -109,6 +109,12 @@ CableRobotModel CableRobotModel::Make(Eigen::Matrix2Xd anchors, Eigen::Matrix2Xd
       }
     }
   }
+  // A platform whose attachments all coincide is a point: no cable has a moment about it at
+  // any pose, so S has rank 2 everywhere.
+  if ((attachments.colwise() - attachments.col(0)).cwiseAbs().maxCoeff() < 1e-9) {
+    throw std::invalid_argument("the attachments coincide: the cables cannot turn the platform at any pose (the "
+                                "structure matrix has rank 2 everywhere)");
+  }
   CableRobotModel model;
   model.hull = ConvexHull(anchors);
   if (model.hull.cols() < 3) throw std::invalid_argument("the anchors are collinear: the frame encloses no area");

@@ -28,7 +28,7 @@ struct CableRobotModel {
 
   // Checks the layout; throws std::invalid_argument naming what is wrong: fewer than 3
   // cables, unequal counts, non-finite coordinates, coincident or collinear anchors,
-  // t_min < 0 or t_min > t_max.
+  // attachments that all coincide (S rank-deficient at every pose), t_min < 0 or t_min > t_max.
   static CableRobotModel Make(Eigen::Matrix2Xd anchors, Eigen::Matrix2Xd attachments, double t_min, double t_max);
   // The paper's rectangle: A = (-a,-b), (a,-b), (a,b), (-a,b); P = (-e,-f), (e,-f), (e,f), (-e,f).
   static CableRobotModel Rectangle(double a, double b, double e, double f, double t_min, double t_max);

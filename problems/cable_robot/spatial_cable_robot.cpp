@@ -39,6 +39,12 @@ SpatialCableRobot SpatialCableRobot::Make(Eigen::Matrix3Xd anchors, Eigen::Matri
     throw std::invalid_argument("the anchors lie in one plane: no frame around the platform can pull it both ways "
                                 "across that plane");
   }
+  // Attachments on one line leave the platform free to turn about it at every pose (S has
+  // rank 5 or less everywhere).
+  if (Eigen::FullPivLU<Eigen::Matrix3Xd>(attachments.colwise() - attachments.col(0)).rank() < 2) {
+    throw std::invalid_argument("the attachments lie on one line: the cables cannot turn the platform about it at any "
+                                "pose (the structure matrix has rank 5 or less everywhere)");
+  }
   SpatialCableRobot robot;
   robot.anchors = std::move(anchors);
   robot.attachments = std::move(attachments);

@@ -31,7 +31,8 @@ struct SpatialCableRobot {
 
   // Checks the layout; throws std::invalid_argument naming what is wrong: a cable count out
   // of [kMinCables, kMaxCables] (with why), unequal counts, non-finite coordinates,
-  // coincident anchors, anchors in one plane (no frame around the platform), bad limits.
+  // coincident anchors, anchors in one plane (no frame around the platform), attachments on
+  // one line (S rank-deficient at every pose), bad limits.
   static SpatialCableRobot Make(Eigen::Matrix3Xd anchors, Eigen::Matrix3Xd attachments, double t_min, double t_max);
 };
 
