@@ -119,6 +119,40 @@ TEST(SpatialCableRobot, WrenchBoxFeasibilityAgreesWithTheLpAtEveryCorner) {
   EXPECT_LT(feasible, compared - 40);
 }
 
+// And single wrenches (boxes of no width) at 10,000 random poses of the box robot and of
+// random 8-cable layouts: the hyperplanes' verdict against one LP each.
+TEST(SpatialCableRobot, WrenchFeasibilityAgreesWithTheLpAtTenThousandPoses) {
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int compared = 0, feasible = 0;
+  for (int layout = 0; layout < 10; ++layout) {
+    Eigen::Matrix3Xd a(3, 8), b(3, 8);
+    for (int i = 0; i < 8 && layout > 0; ++i) {
+      a.col(i) << u(rng), u(rng), u(rng);
+      b.col(i) << u(rng), u(rng), u(rng);
+      a.col(i) = a.col(i).normalized();
+      b.col(i) = 0.2 * (a.col(i) + 0.8 * b.col(i).normalized()).normalized();
+    }
+    const SpatialCableRobot robot = layout == 0 ? Box() : SpatialCableRobot::Make(a, b, 10, 500);
+    SpatialCableData d(robot);
+    for (int trial = 0; trial < 1000; ++trial) {
+      ASSERT_TRUE(InverseKinematics(robot, d, {0.1 * u(rng), 0.1 * u(rng), 0.1 * u(rng)},
+                                    RollPitchYaw(0.2 * u(rng), 0.2 * u(rng), 0.2 * u(rng))));
+      Wrench6 w;
+      for (int k = 0; k < 6; ++k) w[k] = (k < 3 ? 30 : 2) * u(rng) + (k == 2 ? 100 : 0);
+      const MarginLpResult lp = SolveMarginLp(d.structure, w, robot.t_min, robot.t_max);
+      ASSERT_TRUE(lp.solved) << lp.message;
+      if (std::abs(lp.margin) < 1e-6 * robot.t_max) continue;
+      EXPECT_EQ(WrenchBoxFeasible(robot, d, w, Wrench6::Zero()), lp.margin > 0) << layout << ", " << trial;
+      ++compared;
+      feasible += lp.margin > 0;
+    }
+  }
+  EXPECT_GT(compared, 9900);
+  EXPECT_GT(feasible, 300);  // both outcomes (most random layouts lack wrench closure)
+  EXPECT_LT(feasible, compared - 1000);
+}
+
 TEST(SpatialCableRobot, BadLayoutsAreRejectedWithTheReason) {
   const SpatialCableRobot box = Box();
   auto why = [](const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b) -> std::string {
