@@ -62,4 +62,5 @@ set_tests_properties(Install.AnOutOfTreeProgramUsesTheInstalledPackage PROPERTIE
 add_test(NAME Reports.RenderInHeadlessChromium
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/reports_in_browser.sh ${PROJECT_SOURCE_DIR} $<TARGET_FILE:rehabopt>
                  ${CMAKE_CURRENT_BINARY_DIR}/reports)
-set_tests_properties(Reports.RenderInHeadlessChromium PROPERTIES TIMEOUT 900)
+# Every shipped study, run and rendered: about 11 minutes under ASan on 2 cores.
+set_tests_properties(Reports.RenderInHeadlessChromium PROPERTIES TIMEOUT 1800)
