@@ -1,5 +1,6 @@
 #include "problems/cable_robot/planar_cable_robot.hpp"
 
+#include "problems/cable_robot/cable_checks.hpp"
 #include "problems/cable_robot/four_cable_math.hpp"
 #include "problems/common/fast_sincos.hpp"
 
@@ -62,10 +63,6 @@ namespace {
 
 double Cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
 
-std::string Point(const Eigen::Vector2d& p) {
-  return "(" + std::to_string(p.x()) + ", " + std::to_string(p.y()) + ") m";
-}
-
 // Andrew's monotone chain; counter-clockwise, no collinear points.
 Eigen::Matrix2Xd ConvexHull(const Eigen::Matrix2Xd& pts) {
   std::vector<Eigen::Vector2d> p(pts.cols());
@@ -96,19 +93,7 @@ CableRobotModel CableRobotModel::Make(Eigen::Matrix2Xd anchors, Eigen::Matrix2Xd
     throw std::invalid_argument("expected one attachment point per cable (" + std::to_string(m) + "), got " +
                                 std::to_string(attachments.cols()));
   }
-  if (!anchors.allFinite() || !attachments.allFinite()) throw std::invalid_argument("cable points must be finite numbers");
-  if (!(std::isfinite(t_min) && std::isfinite(t_max) && t_min >= 0 && t_min <= t_max && t_max > 0)) {
-    throw std::invalid_argument("tension limits must satisfy 0 <= t_min <= t_max, t_max > 0, got t_min = " +
-                                std::to_string(t_min) + " N, t_max = " + std::to_string(t_max) + " N");
-  }
-  for (int i = 0; i < m; ++i) {
-    for (int j = i + 1; j < m; ++j) {
-      if ((anchors.col(i) - anchors.col(j)).norm() < 1e-9) {
-        throw std::invalid_argument("anchors " + std::to_string(i + 1) + " and " + std::to_string(j + 1) +
-                                    " coincide at " + Point(anchors.col(i)));
-      }
-    }
-  }
+  CheckCablePoints(anchors, attachments, t_min, t_max);
   // A platform whose attachments all coincide is a point: no cable has a moment about it at
   // any pose, so S has rank 2 everywhere.
   if ((attachments.colwise() - attachments.col(0)).cwiseAbs().maxCoeff() < 1e-9) {

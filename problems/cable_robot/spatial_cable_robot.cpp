@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "problems/cable_robot/cable_checks.hpp"
 #include "problems/cable_robot/capacity_hyperplanes.hpp"
 
 namespace rehabopt::cable_robot {
@@ -22,18 +23,7 @@ SpatialCableRobot SpatialCableRobot::Make(Eigen::Matrix3Xd anchors, Eigen::Matri
     throw std::invalid_argument(std::to_string(m) + " anchors but " + std::to_string(attachments.cols()) +
                                 " attachments");
   }
-  if (!anchors.allFinite() || !attachments.allFinite()) throw std::invalid_argument("a coordinate is not finite");
-  if (!(std::isfinite(t_min) && std::isfinite(t_max) && t_min >= 0 && t_min <= t_max && t_max > 0)) {
-    throw std::invalid_argument("tension limits must satisfy 0 <= t_min <= t_max, t_max > 0, got t_min = " +
-                                std::to_string(t_min) + " N, t_max = " + std::to_string(t_max) + " N");
-  }
-  for (int i = 0; i < m; ++i) {
-    for (int j = i + 1; j < m; ++j) {
-      if ((anchors.col(i) - anchors.col(j)).norm() < 1e-9) {
-        throw std::invalid_argument("anchors " + std::to_string(i + 1) + " and " + std::to_string(j + 1) + " coincide");
-      }
-    }
-  }
+  CheckCablePoints(anchors, attachments, t_min, t_max);
   const Eigen::Matrix3Xd spread = anchors.colwise() - anchors.col(0);
   if (Eigen::FullPivLU<Eigen::Matrix3Xd>(spread).rank() < 3) {
     throw std::invalid_argument("the anchors lie in one plane: no frame around the platform can pull it both ways "
