@@ -30,6 +30,7 @@
 #include "problems/cable_robot/tension.hpp"
 #include "problems/cable_robot/tension_lp.hpp"
 #include "ipopt_small_qp.hpp"  // tests/: the peer
+#include "spatial_box.hpp"     // tests/: the spatial robot
 #include "problems/exoskeleton/arm.hpp"
 #include "problems/exoskeleton/gh_joint.hpp"
 
@@ -413,20 +414,8 @@ void BM_CableTensionMargin_hyperplanes(benchmark::State& state) {
 }
 BENCHMARK(BM_CableTensionMargin_hyperplanes)->Arg(5)->Arg(8)->Unit(benchmark::kMicrosecond);
 
-// Spatial robots: 8 cables from the corners of a 1.2 x 1.0 x 1.4 m box to a pelvis harness
-// (cable_spatial_pelvis.toml's start), at a pose inside the gait envelope.
-cable_robot::SpatialCableRobot SpatialBox() {
-  Eigen::Matrix3Xd a(3, 8), b(3, 8);
-  int i = 0;
-  for (double z : {0.8, -0.6}) {
-    for (auto [sx, sy] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
-      a.col(i) << 0.6 * sx, 0.5 * sy, z;
-      b.col(i) << 0.18 * sx, 0.12 * sy, z > 0 ? 0.05 : -0.05;
-      ++i;
-    }
-  }
-  return cable_robot::SpatialCableRobot::Make(a, b, 10, 500);
-}
+// Spatial robots: tests/spatial_box.hpp's 8-cable robot, at a pose inside the gait envelope.
+using cable_robot::SpatialBox;
 
 struct SpatialAtPose {
   SpatialAtPose() : robot(SpatialBox()), data(robot) {
@@ -480,13 +469,7 @@ void BM_SpatialWorkspaceMonteCarlo(benchmark::State& state) {
   s["load"] = {50.0, 50.0, 50.0};
   s["load_moment"] = {5.0, 5.0, 5.0};
   const auto e = spec->Make(s, *FindProblem("cable_robot.spatial")->MakeProblem({{"cables", 8}}));
-  const auto robot = SpatialBox();
-  std::vector<double> p;
-  for (int i = 0; i < 8; ++i) {
-    p.insert(p.end(), {robot.anchors(0, i), robot.anchors(1, i), robot.anchors(2, i), robot.attachments(0, i),
-                       robot.attachments(1, i), robot.attachments(2, i)});
-  }
-  p.insert(p.end(), {robot.t_min, robot.t_max});
+  const std::vector<double> p = cable_robot::SpatialParameterVector(SpatialBox());
   std::vector<double> out(2);
   for (auto _ : state) {
     if (!e->Eval(p, out).ok()) state.SkipWithError("evaluation failed");

@@ -16,26 +16,14 @@
 #include "evaluators/registry.hpp"
 #include "problems/cable_robot/spatial_cable_robot.hpp"
 #include "problems/cable_robot/tension_lp.hpp"
+#include "spatial_box.hpp"
 #include "study_text.hpp"
 
 namespace rehabopt::cable_robot {
 namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-// 8 cables from the corners of a 1.2 x 1.0 x 1.4 m box to a 0.36 x 0.24 x 0.1 m harness:
-// upper anchors to upper attachments, lower to lower (cable_spatial_pelvis.toml's start).
-SpatialCableRobot Box() {
-  Eigen::Matrix3Xd a(3, 8), b(3, 8);
-  int i = 0;
-  for (double z : {0.8, -0.6}) {
-    for (auto [sx, sy] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
-      a.col(i) << 0.6 * sx, 0.5 * sy, z;
-      b.col(i) << 0.18 * sx, 0.12 * sy, z > 0 ? 0.05 : -0.05;
-      ++i;
-    }
-  }
-  return SpatialCableRobot::Make(a, b, 10, 500);
-}
+SpatialCableRobot Box() { return SpatialBox(); }
 
 TEST(SpatialCableRobot, InverseKinematicsAtHandComputedPoses) {
   const SpatialCableRobot robot = Box();
@@ -177,15 +165,7 @@ TEST(SpatialCableRobot, BadLayoutsAreRejectedWithTheReason) {
   EXPECT_NE(why(box.anchors, line).find("lie on one line"), std::string::npos);
 }
 
-std::vector<double> Parameters(const SpatialCableRobot& robot) {
-  std::vector<double> p;
-  for (int i = 0; i < robot.num_cables(); ++i) {
-    p.insert(p.end(), {robot.anchors(0, i), robot.anchors(1, i), robot.anchors(2, i), robot.attachments(0, i),
-                       robot.attachments(1, i), robot.attachments(2, i)});
-  }
-  p.insert(p.end(), {robot.t_min, robot.t_max});
-  return p;
-}
+std::vector<double> Parameters(const SpatialCableRobot& robot) { return SpatialParameterVector(robot); }
 
 // The evaluator's fraction against the same samples classified by the LP at the 64 corners
 // (the sampler's draws re-made here: 6 per sample, x y z roll pitch yaw, from StreamAt), and
