@@ -437,7 +437,7 @@ void BM_SpatialInverseKinematics(benchmark::State& state) {
 }
 BENCHMARK(BM_SpatialInverseKinematics);
 
-// The wrench box at one pose: capacity hyperplanes (C(8, 5) = 56 normals), against the peer,
+// The wrench box at one pose: capacity hyperplanes (C(8, 5) = 56, in the null space of S), against the peer,
 // the margin LP (GLPK) at each of the box's 64 corners.
 void BM_SpatialWrenchBox_hyperplanes(benchmark::State& state) {
   const SpatialAtPose s;

@@ -2,6 +2,7 @@
 // matrix as each cable's force and moment, cable speeds against finite differences, the
 // wrench-box test against GLPK's LP at the box's 64 corners, the workspace evaluator against
 // an LP classification of the same samples and across thread counts, the study file.
+#include <array>
 #include <gtest/gtest.h>
 
 #include <tbb/global_control.h>
@@ -66,14 +67,15 @@ TEST(SpatialCableRobot, CableSpeedsMatchFiniteDifferences) {
 }
 
 // Hyperplane shifting in 6-D against the LP (GLPK) at each of the box's 64 corners, on the
-// box robot and random 8- and 10-cable layouts (mostly without wrench closure), 40 random
-// poses each. Cases within 1e-6 t_max of the boundary are left out.
+// box robot and random 7-, 8-, 10- and 12-cable layouts (null spaces of 1, 2, 4 and 6
+// dimensions; mostly without wrench closure), 40 random poses each. Cases within 1e-6 t_max
+// of the boundary are left out.
 TEST(SpatialCableRobot, WrenchBoxFeasibilityAgreesWithTheLpAtEveryCorner) {
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> u(-1, 1);
   int compared = 0, feasible = 0;
-  for (int layout = 0; layout < 11; ++layout) {
-    const int m = layout % 2 ? 10 : 8;
+  for (int layout = 0; layout < 13; ++layout) {
+    const int m = std::array{8, 7, 10, 12}[layout % 4];
     Eigen::Matrix3Xd a(3, m), b(3, m);
     for (int i = 0; i < m && layout > 0; ++i) {
       a.col(i) << u(rng), u(rng), u(rng);
@@ -102,7 +104,7 @@ TEST(SpatialCableRobot, WrenchBoxFeasibilityAgreesWithTheLpAtEveryCorner) {
       feasible += worst > 0;
     }
   }
-  EXPECT_GT(compared, 350);
+  EXPECT_GT(compared, 450);
   EXPECT_GT(feasible, 40);
   EXPECT_LT(feasible, compared - 40);
 }

@@ -1,12 +1,12 @@
 #include "problems/cable_robot/spatial_cable_robot.hpp"
 
 #include <Eigen/Dense>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
 #include "problems/cable_robot/cable_checks.hpp"
-#include "problems/cable_robot/capacity_hyperplanes.hpp"
 
 namespace rehabopt::cable_robot {
 
@@ -101,27 +101,114 @@ Eigen::VectorXd CableSpeeds(const SpatialCableData& d, const Eigen::Vector3d& v,
   return -(d.structure.transpose() * twist);
 }
 
+namespace {
+
+// WrenchBoxFeasible for M cables, every size fixed at compile time (no allocation, unrolled).
+//
+// With S' = Q1 R (QR of the m x 6 transpose), S+ = Q1 R^-T gives the tensions S+ w that
+// balance w with least norm, and the null space of S, spanned by the columns of some N, gives
+// all others: S+ w + N lambda. Some lie within the limits iff (Farkas)
+//   |y.(S+ w - t_mid)| <= (t_max - t_min) / 2 |y|_1   for every y in the row space of S,
+// and it suffices to check the y of smallest support, the circuits: a y in the row space
+// is orthogonal to N, so on any m - 5 cables J it is the generalised cross product of the
+// rows N_J (the cofactors of the (m - 6) x (m - 6) minors); C(m, m - 5) = C(m, 5) subsets,
+// one per capacity hyperplane of capacity_hyperplanes.hpp, at a 2 x 2 determinant each for
+// m = 8 instead of a 5 x 6 null space. Subsets whose rows are dependent give y = 0 and are
+// skipped: their circuits are smaller and appear in other subsets. Over the box centre +-
+// half the left side is largest at |y.a| + sum_k |y.(S+ e_k)| half_k, a = S+ (centre - S t_mid).
+template <int M>
+bool WrenchBoxFeasibleOf(const SpatialCableRobot& robot, const SpatialCableData& d, const Wrench6& centre,
+                         const Wrench6& half) {
+  constexpr int kNull = M - 6;
+  const double mid = 0.5 * (robot.t_min + robot.t_max), half_range = 0.5 * (robot.t_max - robot.t_min);
+  const double reach = half_range + 1e-12 * (1.0 + robot.t_max);
+  // Q1 R = S' by modified Gram-Schmidt (Q1 orthonormal to round-off times S's condition
+  // number). Eigen's HouseholderQR is exact too, but its blocked code costs 4x at this size.
+  Eigen::Matrix<double, M, 6> q = d.structure.transpose();
+  Eigen::Matrix<double, 6, 6> r = Eigen::Matrix<double, 6, 6>::Zero();
+  for (int j = 0; j < 6; ++j) {
+    const double length = q.col(j).norm();
+    for (int i = 0; i < j; ++i) {
+      r(i, j) = q.col(i).dot(q.col(j));
+      q.col(j) -= r(i, j) * q.col(i);
+    }
+    r(j, j) = q.col(j).norm();
+    if (!(r(j, j) > 1e-10 * length)) return false;  // S lacks rank 6: no box of wrenches is feasible
+    q.col(j) /= r(j, j);
+  }
+  // Row i of `box`: a_i, then the half-widths' reach on cable i, (S+)_ik half_k, with
+  // S+ = Q1 R^-T: forward substitution with R' on all columns at once, then Q1.
+  Eigen::Matrix<double, 6, 7, Eigen::RowMajor> x;
+  x.col(0) = centre - mid * d.structure.rowwise().sum();
+  x.template rightCols<6>() = half.cwiseAbs().asDiagonal();
+  for (int i = 0; i < 6; ++i) {
+    for (int k = 0; k < i; ++k) x.row(i) -= r(k, i) * x.row(k);
+    x.row(i) /= r(i, i);
+  }
+  Eigen::Matrix<double, M, 7, Eigen::RowMajor> box;
+  for (int i = 0; i < M; ++i) {
+    box.row(i) = q(i, 0) * x.row(0);
+    for (int k = 1; k < 6; ++k) box.row(i) += q(i, k) * x.row(k);
+  }
+  // Sufficient first, and cheap: S+ w itself within the limits over the whole box.
+  if ((box.cwiseAbs().rowwise().sum().array() <= reach).all()) return true;
+  // An orthonormal basis of the null space from the projector I - Q1 Q1', by pivoted
+  // Cholesky (its eigenvalues are 0 and 1, so its pivots are far from round-off).
+  Eigen::Matrix<double, M, M> projector = Eigen::Matrix<double, M, M>::Identity() - q.lazyProduct(q.transpose());
+  Eigen::Matrix<double, M, kNull> null;
+  for (int k = 0; k < kNull; ++k) {
+    int j;
+    if (!(projector.diagonal().maxCoeff(&j) > 0.5 / M)) return false;  // rank 6 was checked: unreachable
+    null.col(k) = projector.col(j) / std::sqrt(projector(j, j));
+    projector -= null.col(k).lazyProduct(null.col(k).transpose());
+  }
+  std::array<int, kNull + 1> pick;
+  for (int k = 0; k <= kNull; ++k) pick[k] = k;
+  while (true) {
+    Eigen::Matrix<double, kNull + 1, 1> y;
+    if constexpr (kNull == 1) {
+      y << null(pick[1], 0), -null(pick[0], 0);
+    } else if constexpr (kNull == 2) {
+      const auto cross = [&](int a, int b) { return null(a, 0) * null(b, 1) - null(a, 1) * null(b, 0); };
+      y << cross(pick[1], pick[2]), -cross(pick[0], pick[2]), cross(pick[0], pick[1]);
+    } else {
+      for (int j = 0; j <= kNull; ++j) {
+        Eigen::Matrix<double, kNull, kNull> minor;
+        for (int k = 0, row = 0; k <= kNull; ++k) {
+          if (k != j) minor.row(row++) = null.row(pick[k]);
+        }
+        y[j] = (j % 2 ? -1.0 : 1.0) * minor.determinant();
+      }
+    }
+    const double norm = y.cwiseAbs().sum();
+    if (norm > 1e-12) {
+      Eigen::Matrix<double, 1, 7> along = y[0] * box.row(pick[0]);
+      for (int j = 1; j <= kNull; ++j) along += y[j] * box.row(pick[j]);
+      if (along.cwiseAbs().sum() > reach * norm) return false;
+    }
+    // The next (m - 5)-subset of the m cables, in lexicographic order.
+    int k = kNull;
+    while (k >= 0 && pick[k] == M - 1 - kNull + k) --k;
+    if (k < 0) return true;
+    ++pick[k];
+    for (int j = k + 1; j <= kNull; ++j) pick[j] = pick[j - 1] + 1;
+  }
+}
+
+}  // namespace
+
 bool WrenchBoxFeasible(const SpatialCableRobot& robot, const SpatialCableData& d, const Wrench6& centre,
                        const Wrench6& half) {
-  const double tol = 1e-12 * (1.0 + robot.t_max);
-  // First a sufficient test, cheap: the tensions nearest to the limits' middle t_mid that
-  // balance w, T(w) = t_mid + S+ (w - S t_mid) with S+ = S' (S S')^-1, are affine in w; when
-  // they stay within the limits over the whole box, every wrench of it is feasible. Where
-  // they do not (near the workspace's boundary), the exact test decides. Fixed-size storage
-  // for up to kMaxCables columns: no allocation.
-  using Columns = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, SpatialCableRobot::kMaxCables>;
-  const Columns s = d.structure;
-  const Eigen::LLT<Eigen::Matrix<double, 6, 6>> sst(s * s.transpose());
-  if (sst.info() == Eigen::Success) {
-    const double mid = 0.5 * (robot.t_min + robot.t_max), half_range = 0.5 * (robot.t_max - robot.t_min);
-    const Columns x = sst.solve(s);  // (S S')^-1 S: its transpose is S+
-    const Wrench6 rhs = centre - mid * s.rowwise().sum();
-    const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, SpatialCableRobot::kMaxCables, 1> deviation =
-        (x.transpose() * rhs).cwiseAbs() + x.transpose().cwiseAbs() * half.cwiseAbs();
-    if (deviation.maxCoeff() <= half_range) return true;
+  static_assert(SpatialCableRobot::kMinCables == 7 && SpatialCableRobot::kMaxCables == 12);
+  switch (robot.num_cables()) {
+    case 7: return WrenchBoxFeasibleOf<7>(robot, d, centre, half);
+    case 8: return WrenchBoxFeasibleOf<8>(robot, d, centre, half);
+    case 9: return WrenchBoxFeasibleOf<9>(robot, d, centre, half);
+    case 10: return WrenchBoxFeasibleOf<10>(robot, d, centre, half);
+    case 11: return WrenchBoxFeasibleOf<11>(robot, d, centre, half);
+    case 12: return WrenchBoxFeasibleOf<12>(robot, d, centre, half);
   }
-  const CapacityHyperplanes h = CapacityHyperplanesOf(d.structure, robot.t_min - tol, robot.t_max + tol);
-  return CapacityMarginOfBox(h, centre, half) >= 0;
+  throw std::logic_error("WrenchBoxFeasible: " + std::to_string(robot.num_cables()) + " cables");
 }
 
 }  // namespace rehabopt::cable_robot

@@ -64,8 +64,9 @@ Eigen::VectorXd CableSpeeds(const SpatialCableData& data, const Eigen::Vector3d&
 using Wrench6 = Eigen::Matrix<double, 6, 1>;  // force, then moment about the platform's point
 
 // Every wrench of the box centre +- half (component-wise) is balanced by tensions within
-// [t_min, t_max] (widened by 1e-12 (1 + t_max), as the planar tests): exact, by the capacity
-// hyperplanes of S (C(m, 5) of them), after InverseKinematics.
+// [t_min, t_max] (widened by 1e-12 (1 + t_max), as the planar tests): exact, after
+// InverseKinematics. The capacity hyperplanes' test (C(m, 5) of them), computed in the null
+// space of S: the same verdict at a fraction of the cost (spatial_cable_robot.cpp).
 bool WrenchBoxFeasible(const SpatialCableRobot& robot, const SpatialCableData& data, const Wrench6& centre,
                        const Wrench6& half);
 
