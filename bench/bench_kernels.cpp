@@ -459,6 +459,31 @@ void BM_SpatialWrenchBox_lp_per_corner(benchmark::State& state) {
 }
 BENCHMARK(BM_SpatialWrenchBox_lp_per_corner)->Unit(benchmark::kMicrosecond);
 
+// The tensions at one pose for the centre of the load box: the margin LP (GLPK) and the
+// minimum-norm QP (active set), on 1 and 2 threads at once; the peer, Ipopt on both.
+void BM_SpatialTensionLpQp(benchmark::State& state) {
+  const SpatialAtPose s;
+  const Eigen::MatrixXd structure = s.data.structure;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(cable_robot::DistributeTensions(structure, s.centre, s.robot.t_min, s.robot.t_max).margin);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_SpatialTensionLpQp)->Threads(1)->Threads(2)->UseRealTime()->Unit(benchmark::kMicrosecond);
+
+void BM_SpatialTensionLpQp_ipopt(benchmark::State& state) {
+  const SpatialAtPose s;
+  const Eigen::MatrixXd structure = s.data.structure;
+  const cable_robot::SmallQp lp = cable_robot::TensionMarginLp(structure, s.centre, s.robot.t_min, s.robot.t_max);
+  for (auto _ : state) {
+    const cable_robot::SmallQpResult margin = cable_robot::SolveSmallQp(lp);
+    const auto qp = cable_robot::MinimumNormQp(structure, s.centre, s.robot.t_min, s.robot.t_max, margin.x.head(8));
+    benchmark::DoNotOptimize(cable_robot::SolveSmallQp(qp).x[0]);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_SpatialTensionLpQp_ipopt)->UseRealTime()->Unit(benchmark::kMicrosecond);
+
 // The spatial_workspace evaluator: range(0) poses of the gait envelope, range(1) threads.
 void BM_SpatialWorkspaceMonteCarlo(benchmark::State& state) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, state.range(1));

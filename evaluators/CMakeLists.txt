@@ -5,6 +5,7 @@ add_library(rehabopt_evaluators
   exoskeleton/arm_analyses.cpp
   exoskeleton/arm_evaluators.cpp
   cable_robot/cable_evaluators.cpp
+  cable_robot/spatial_analyses.cpp
   cable_robot/spatial_evaluators.cpp
   cable_robot/cable_analyses.cpp
   cable_robot/workspace_tests.cpp

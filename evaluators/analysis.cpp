@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "evaluators/cable_robot/cable_analyses.hpp"
+#include "evaluators/cable_robot/spatial_analyses.hpp"
 #include "evaluators/exoskeleton/arm_analyses.hpp"
 
 namespace rehabopt {
@@ -35,6 +36,8 @@ const std::vector<AnalysisSpec>& AnalysisRegistry() {
       cable_robot::GaitAnalysisSpec(),
       cable_robot::WorkspaceAnalysisSpec(),
       cable_robot::OrientationRangeAnalysisSpec(),
+      cable_robot::SpatialWorkspaceAnalysisSpec(),
+      cable_robot::SpatialGaitAnalysisSpec(),
   };
   return registry;
 }

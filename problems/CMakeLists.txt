@@ -9,7 +9,9 @@ add_library(rehabopt_problems
   exoskeleton/shoulder_chain.cpp
   cable_robot/planar_cable_robot.cpp
   cable_robot/spatial_cable_robot.cpp
+  cable_robot/spatial_gait.cpp
   cable_robot/tension.cpp
+  cable_robot/tension_distribution.cpp
   cable_robot/tension_lp.cpp
   cable_robot/tension_qp.cpp
   cable_robot/capacity_hyperplanes.cpp

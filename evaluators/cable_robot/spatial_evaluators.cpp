@@ -60,16 +60,13 @@ class Workspace final : public SpatialEvaluator {
                          {{"fraction", Quantity::kDimensionless, "share of the pose box that is wrench-feasible"},
                           {"standard_error", Quantity::kDimensionless, "Monte-Carlo standard error of fraction"}}),
         samples_(WholeValue(s, "samples")),
-        seed_(static_cast<std::uint64_t>(WholeValue(s, "seed"))) {
+        seed_(static_cast<std::uint64_t>(WholeValue(s, "seed"))),
+        load_(SpatialLoadOf(s)) {
     int k = 0;
     for (const char* axis : {"region_x", "region_y", "region_z", "region_roll", "region_pitch", "region_yaw"}) {
       lo_[k] = s.at(axis)[0], hi_[k] = s.at(axis)[1];
       ++k;
     }
-    centre_ << s.at("load_centre")[0], s.at("load_centre")[1], s.at("load_centre")[2], s.at("load_centre_moment")[0],
-        s.at("load_centre_moment")[1], s.at("load_centre_moment")[2];
-    half_ << s.at("load")[0], s.at("load")[1], s.at("load")[2], s.at("load_moment")[0], s.at("load_moment")[1],
-        s.at("load_moment")[2];
   }
 
  protected:
@@ -80,7 +77,7 @@ class Workspace final : public SpatialEvaluator {
         double q[6];
         for (int k = 0; k < 6; ++k) q[k] = rng.Uniform(lo_[k], hi_[k]);
         const bool placed = InverseKinematics(robot, d, {q[0], q[1], q[2]}, RollPitchYaw(q[3], q[4], q[5]));
-        events[i] = placed && WrenchBoxFeasible(robot, d, centre_, half_) ? 1u : 0u;
+        events[i] = placed && WrenchBoxFeasible(robot, d, load_.centre, load_.half) ? 1u : 0u;
       }
     });
     out[0] = c.Fraction(0);
@@ -91,8 +88,8 @@ class Workspace final : public SpatialEvaluator {
  private:
   long long samples_;
   std::uint64_t seed_;
+  WrenchBox load_;
   double lo_[6], hi_[6];
-  Wrench6 centre_, half_;
 };
 
 }  // namespace
@@ -113,15 +110,26 @@ EvaluatorSpec SpatialWorkspaceSpec() {
                IntervalSetting("region_z", Quantity::kLength, -25 * kMm, 25 * kMm, "required positions in z"),
                IntervalSetting("region_roll", Quantity::kAngle, -5 * kDeg, 5 * kDeg, "required roll (about x)"),
                IntervalSetting("region_pitch", Quantity::kAngle, -5 * kDeg, 5 * kDeg, "required pitch (about y)"),
-               IntervalSetting("region_yaw", Quantity::kAngle, -5 * kDeg, 5 * kDeg, "required yaw (about z)"),
-               NumbersSetting("load_centre", Quantity::kForce, {0.0, 0.0, 0.0},
-                              "centre of the force box the cables apply (e.g. body-weight support along +z)"),
-               NumbersSetting("load_centre_moment", Quantity::kTorque, {0.0, 0.0, 0.0}, "centre of the moment box"),
-               NumbersSetting("load", Quantity::kForce, {20.0, 20.0, 20.0}, "force box half-widths +-Fx, +-Fy, +-Fz", 0),
-               NumbersSetting("load_moment", Quantity::kTorque, {2.0, 2.0, 2.0}, "moment box half-widths +-Mx, +-My, +-Mz",
-                              0)},
-              MonteCarloSettings(4096, "Monte-Carlo samples of the pose box")),
+               IntervalSetting("region_yaw", Quantity::kAngle, -5 * kDeg, 5 * kDeg, "required yaw (about z)")},
+              JoinSettings(SpatialLoadSettings(), MonteCarloSettings(4096, "Monte-Carlo samples of the pose box"))),
           [](const Settings& s, const ProblemSpec& p) { return std::make_unique<Workspace>(s, p); }, /*monte_carlo=*/true};
+}
+
+std::vector<SettingSpec> SpatialLoadSettings() {
+  return {NumbersSetting("load_centre", Quantity::kForce, {0.0, 0.0, 0.0},
+                         "centre of the force box the cables apply (e.g. body-weight support along +z)"),
+          NumbersSetting("load_centre_moment", Quantity::kTorque, {0.0, 0.0, 0.0}, "centre of the moment box"),
+          NumbersSetting("load", Quantity::kForce, {20.0, 20.0, 20.0}, "force box half-widths +-Fx, +-Fy, +-Fz", 0),
+          NumbersSetting("load_moment", Quantity::kTorque, {2.0, 2.0, 2.0}, "moment box half-widths +-Mx, +-My, +-Mz", 0)};
+}
+
+WrenchBox SpatialLoadOf(const Settings& s) {
+  WrenchBox box;
+  for (int k = 0; k < 3; ++k) {
+    box.centre[k] = s.at("load_centre")[k], box.centre[3 + k] = s.at("load_centre_moment")[k];
+    box.half[k] = s.at("load")[k], box.half[3 + k] = s.at("load_moment")[k];
+  }
+  return box;
 }
 
 }  // namespace rehabopt::cable_robot

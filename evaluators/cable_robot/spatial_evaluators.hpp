@@ -4,6 +4,7 @@
 // centre +- half, e.g. body-weight support plus what walking adds. Poses: position and
 // roll, pitch, yaw (spatial_cable_robot.hpp).
 #include "evaluators/registry.hpp"
+#include "problems/cable_robot/spatial_cable_robot.hpp"
 
 namespace rehabopt::cable_robot {
 
@@ -15,5 +16,13 @@ EvaluatorSpec SpatialFrameSpec();
 // per pose by the capacity hyperplanes; common random numbers, deterministic for any
 // thread count.
 EvaluatorSpec SpatialWorkspaceSpec();
+
+// The load box's settings, shared by the spatial evaluators and analyses (load_centre,
+// load_centre_moment, load, load_moment), and the box they set.
+std::vector<SettingSpec> SpatialLoadSettings();
+struct WrenchBox {
+  Wrench6 centre, half;
+};
+WrenchBox SpatialLoadOf(const Settings& s);
 
 }  // namespace rehabopt::cable_robot

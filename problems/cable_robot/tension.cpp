@@ -8,8 +8,6 @@
 #include <stdexcept>
 
 #include "problems/cable_robot/capacity_hyperplanes.hpp"
-#include "problems/cable_robot/tension_lp.hpp"
-#include "problems/cable_robot/tension_qp.hpp"
 
 namespace rehabopt::cable_robot {
 namespace {
@@ -106,39 +104,6 @@ TensionResult OneDimensionalNullSpace(const CableRobotModel& model, const Eigen:
   return r;
 }
 
-// m > n + 1: the margin by an LP (GLPK), then the minimum-norm tensions by an exact
-// active-set QP from the LP's tensions. Both are safe from many threads at once.
-TensionResult GeneralCables(const CableRobotModel& model, const Eigen::Matrix3Xd& s, const Eigen::Vector3d& w) {
-  TensionResult r;
-  Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(s);
-  if (svd.singularValues()[2] < 1e-12 * std::max(1.0, svd.singularValues()[0])) {
-    r.message = "the structure matrix has rank < 3 at this pose (singular)";
-    return r;
-  }
-  const MarginLpResult margin = SolveMarginLp(s, w, model.t_min, model.t_max);
-  if (!margin.solved) {
-    r.status = Status::kInfeasible;
-    r.message = "the margin LP did not solve (" + margin.message + ")";
-    return r;
-  }
-  r.margin = margin.margin;
-  if (r.margin < -1e-9 * (1.0 + model.t_max)) {
-    r.status = Status::kInfeasible;
-    r.tensions = margin.tensions;
-    r.message = "no tensions within [t_min, t_max] balance the wrench (short by " + std::to_string(-r.margin) + " N)";
-    return r;
-  }
-  const MinimumNormResult t = MinimumNormTensions(s, w, model.t_min, model.t_max, margin.tensions);
-  if (!t.solved) {
-    r.status = Status::kInfeasible;
-    r.message = "the tension QP did not solve (" + t.message + ")";
-    return r;
-  }
-  r.status = Status::kFeasible;
-  r.tensions = t.tensions;
-  return r;
-}
-
 }  // namespace
 
 Eigen::Vector4d NullVector(const Eigen::Matrix<double, 3, 4>& s) {
@@ -164,7 +129,7 @@ TensionResult DistributeTensions(const CableRobotModel& model, const CableRobotD
     return r;
   }
   if (m == 4) return OneDimensionalNullSpace(model, data.structure.leftCols<4>(), w);
-  return GeneralCables(model, data.structure, w);
+  return DistributeTensions(Eigen::MatrixXd(data.structure), w, model.t_min, model.t_max);
 }
 
 std::optional<double> SmallestTensionMargin(const CableRobotModel& model, const CableRobotData& data,

@@ -1,28 +1,16 @@
 #pragma once
 // Tension distribution for S T = w with t_min <= T <= t_max (paper Eq. 2: T = pinv(S) w +
 // T_null). For m = n + 1 cables (the paper's 4 cables, 3 DOF) in closed form along the
-// one-dimensional null space; for more cables the margin by an LP (tension_lp.hpp) and the
-// tensions by an active-set QP (tension_qp.hpp).
+// one-dimensional null space; for more cables as for any robot (tension_distribution.hpp).
 #include <array>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "problems/cable_robot/planar_cable_robot.hpp"
+#include "problems/cable_robot/tension_distribution.hpp"
 
 namespace rehabopt::cable_robot {
-
-struct TensionResult {
-  enum class Status { kFeasible, kInfeasible, kSingular };
-  Status status = Status::kSingular;
-  Eigen::VectorXd tensions;  // N; the minimum-norm tensions within the limits when feasible
-  // The largest achievable min_i min(T_i - t_min, t_max - T_i): how far the best tensions
-  // stay from both limits. Negative: no tensions within the limits balance w.
-  double margin = -INFINITY;
-  std::string message;
-
-  bool feasible() const { return status == Status::kFeasible; }
-};
 
 // After InverseKinematics. `wrench` (Fx, Fy, Mz) is what the cables must apply, N and N m.
 TensionResult DistributeTensions(const CableRobotModel& model, const CableRobotData& data, const Eigen::Vector3d& wrench);

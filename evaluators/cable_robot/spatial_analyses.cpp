@@ -1,0 +1,230 @@
+#include "evaluators/cable_robot/spatial_analyses.hpp"
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "evaluators/cable_robot/spatial_evaluators.hpp"
+#include "evaluators/monte_carlo.hpp"
+#include "problems/cable_robot/spatial_cable_robot.hpp"
+#include "problems/cable_robot/spatial_gait.hpp"
+#include "problems/cable_robot/tension_distribution.hpp"
+
+namespace rehabopt::cable_robot {
+namespace {
+constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr double kMm = 1e-3;
+// The most pose checks one workspace analysis may make (samples x orientations): about a
+// minute on one core at 1 us each.
+constexpr double kMaxPoseChecks = 1e8;
+
+std::vector<double> Grid(const std::vector<double>& interval, int steps) {
+  if (steps == 1) return {0.5 * (interval[0] + interval[1])};
+  std::vector<double> g(steps);
+  for (int k = 0; k < steps; ++k) g[k] = interval[0] + (interval[1] - interval[0]) * k / (steps - 1);
+  return g;
+}
+
+class Workspace final : public Analysis {
+ public:
+  Workspace(const Settings& s, const ProblemSpec& problem)
+      : cables_(SpatialCablesOf(problem)),
+        samples_(WholeValue(s, "samples")),
+        seed_(static_cast<std::uint64_t>(WholeValue(s, "seed"))),
+        load_(SpatialLoadOf(s)) {
+    const std::vector<double>& o = s.at("orientation");
+    constant_ = RollPitchYaw(o[0], o[1], o[2]);
+    const int steps = static_cast<int>(WholeValue(s, "orientation_steps"));
+    for (double roll : Grid(s.at("total_roll"), steps)) {
+      for (double pitch : Grid(s.at("total_pitch"), steps)) {
+        for (double yaw : Grid(s.at("total_yaw"), steps)) total_.push_back(RollPitchYaw(roll, pitch, yaw));
+      }
+    }
+    // Both workspaces tabulate their positions; every sample is checked at 1 + steps^3
+    // orientations at most.
+    if (2.0 * static_cast<double>(samples_) > kMaxTableRows) {
+      throw SettingError("samples", "samples must be at most " + std::to_string(long(kMaxTableRows / 2)) +
+                                        " (two tables of a row per sample), got " + std::to_string(samples_));
+    }
+    const double checks = static_cast<double>(samples_) * static_cast<double>(1 + total_.size());
+    if (checks > kMaxPoseChecks) {
+      throw SettingError("samples", "samples x (1 + orientation_steps^3) must be at most 10^8 pose checks, got " +
+                                        std::to_string(samples_) + " x " + std::to_string(1 + total_.size()));
+    }
+  }
+
+  AnalysisOutput Run(std::span<const double> p) const override {
+    const SpatialCableRobot robot = SpatialRobotFrom(cables_, p);
+    const Eigen::Vector3d lo = robot.anchors.rowwise().minCoeff(), hi = robot.anchors.rowwise().maxCoeff();
+    std::vector<Eigen::Vector3d> position(samples_);
+    std::vector<unsigned char> inside(samples_);  // bit 0: constant orientation, bit 1: every orientation
+    ForEachRange(samples_, seed_, 3, [&](long long first, long long last, CounterRng& rng) {
+      SpatialCableData d(robot);
+      auto feasible = [&](const Eigen::Vector3d& x, const Eigen::Matrix3d& r) {
+        return InverseKinematics(robot, d, x, r) && WrenchBoxFeasible(robot, d, load_.centre, load_.half);
+      };
+      for (long long i = first; i < last; ++i) {
+        Eigen::Vector3d x;
+        for (int k = 0; k < 3; ++k) x[k] = rng.Uniform(lo[k], hi[k]);
+        position[i] = x;
+        bool every = true;
+        for (const Eigen::Matrix3d& r : total_) {
+          if (!(every = feasible(x, r))) break;
+        }
+        inside[i] = static_cast<unsigned char>((feasible(x, constant_) ? 1 : 0) | (every ? 2 : 0));
+      }
+    });
+    AnalysisOutput out;
+    const double box = (hi - lo).prod();
+    out.values.emplace_back("frame_box_volume_m3", box);
+    const char* names[2] = {"constant_orientation", "total_orientation"};
+    for (int w = 0; w < 2; ++w) {
+      AnalysisTable table{names[w], {"x_mm", "y_mm", "z_mm"}, {}};
+      long long hits = 0;
+      for (long long i = 0; i < samples_; ++i) {
+        if (!(inside[i] >> w & 1)) continue;
+        ++hits;
+        table.rows.push_back({position[i].x() / kMm, position[i].y() / kMm, position[i].z() / kMm});
+      }
+      const double f = static_cast<double>(hits) / samples_;
+      out.values.emplace_back(std::string(names[w]) + "_volume_m3", box * f);
+      out.values.emplace_back(std::string(names[w]) + "_volume_se_m3", box * std::sqrt(f * (1 - f) / samples_));
+      out.tables.push_back(std::move(table));
+    }
+    return out;
+  }
+
+ private:
+  int cables_;
+  long long samples_;
+  std::uint64_t seed_;
+  WrenchBox load_;
+  Eigen::Matrix3d constant_;
+  std::vector<Eigen::Matrix3d> total_;
+};
+
+std::string Cable(const char* what, int i, const char* unit) {
+  return std::string(what) + std::to_string(i + 1) + "_" + unit;
+}
+
+class Gait final : public Analysis {
+ public:
+  Gait(const Settings& s, const ProblemSpec& problem)
+      : cables_(SpatialCablesOf(problem)),
+        mass_(s.at("mass")[0]),
+        samples_(static_cast<int>(WholeValue(s, "samples"))) {
+    gait_.amplitude << s.at("amplitude")[0], s.at("amplitude")[1], s.at("amplitude")[2];
+    gait_.angle_amplitude << s.at("angle_amplitude")[0], s.at("angle_amplitude")[1], s.at("angle_amplitude")[2];
+    gait_.period = s.at("period")[0];
+    inertia_ = Eigen::Vector3d(s.at("inertia")[0], s.at("inertia")[1], s.at("inertia")[2]).asDiagonal();
+    gravity_ << s.at("gravity")[0], s.at("gravity")[1], s.at("gravity")[2];
+    support_ << s.at("support")[0], s.at("support")[1], s.at("support")[2];
+  }
+
+  AnalysisOutput Run(std::span<const double> p) const override {
+    const SpatialCableRobot robot = SpatialRobotFrom(cables_, p);
+    const int m = robot.num_cables();
+    SpatialCableData d(robot);
+    AnalysisTable pelvis{"pelvis", {"t_s", "pelvis_x_mm", "pelvis_y_mm", "pelvis_z_mm", "roll_deg", "pitch_deg", "yaw_deg"}, {}};
+    AnalysisTable cables{"cables", {"t_s"}, {}};
+    for (const char* what : {"l", "v", "T"}) {
+      for (int i = 0; i < m; ++i) cables.columns.push_back(Cable(what, i, *what == 'l' ? "mm" : *what == 'v' ? "mm_s" : "N"));
+    }
+    cables.columns.push_back("margin_N");
+    Eigen::VectorXd vmax = Eigen::VectorXd::Zero(m);
+    double tmax = 0, tmin = INFINITY, margin = INFINITY;
+    int infeasible = 0;
+    for (int k = 0; k <= samples_; ++k) {
+      const double t = gait_.period * k / samples_;
+      const SpatialGaitState g = gait_.At(t);
+      if (!InverseKinematics(robot, d, g.position, g.rotation)) {
+        throw std::invalid_argument("a cable has zero length along the gait at t = " + std::to_string(t) + " s");
+      }
+      const Eigen::VectorXd v = CableSpeeds(d, g.velocity, g.omega);
+      // What the cables apply: the platform's weight and inertial force, the support force,
+      // and the moment that turns it (about its reference point, taken as its centre of mass).
+      const Eigen::Matrix3d inertia = g.rotation * inertia_ * g.rotation.transpose();
+      Wrench6 w;
+      w << mass_ * (g.acceleration - gravity_) + support_, inertia * g.alpha + g.omega.cross(inertia * g.omega);
+      const TensionResult tr = DistributeTensions(Eigen::MatrixXd(d.structure), w, robot.t_min, robot.t_max);
+      pelvis.rows.push_back({t, g.position.x() / kMm, g.position.y() / kMm, g.position.z() / kMm, g.angles[0] / kDeg,
+                             g.angles[1] / kDeg, g.angles[2] / kDeg});
+      std::vector<double> row{t};
+      for (int i = 0; i < m; ++i) row.push_back(d.length[i] / kMm);
+      for (int i = 0; i < m; ++i) row.push_back(v[i] / kMm);
+      for (int i = 0; i < m; ++i) row.push_back(tr.feasible() ? tr.tensions[i] : std::nan(""));
+      row.push_back(tr.margin);
+      cables.rows.push_back(std::move(row));
+      vmax = vmax.cwiseMax(v.cwiseAbs());
+      if (tr.feasible()) {
+        tmax = std::max(tmax, tr.tensions.maxCoeff()), tmin = std::min(tmin, tr.tensions.minCoeff());
+      } else {
+        ++infeasible;
+      }
+      margin = std::min(margin, tr.margin);
+    }
+    AnalysisOutput out;
+    for (int i = 0; i < m; ++i) out.values.emplace_back(Cable("peak_speed_cable", i, "mm_s"), vmax[i] / kMm);
+    out.values.emplace_back("peak_speed_mm_s", vmax.maxCoeff() / kMm);
+    const bool none = infeasible == samples_ + 1;  // no step had feasible tensions
+    out.values.emplace_back("peak_tension_N", none ? NAN : tmax);
+    out.values.emplace_back("lowest_tension_N", none ? NAN : tmin);
+    out.values.emplace_back("tension_margin_N", margin);
+    out.values.emplace_back("infeasible_steps", infeasible);
+    out.tables.push_back(std::move(pelvis));
+    out.tables.push_back(std::move(cables));
+    return out;
+  }
+
+ private:
+  int cables_;
+  SpatialGait gait_;
+  double mass_;
+  Eigen::Matrix3d inertia_;
+  Eigen::Vector3d gravity_, support_;
+  int samples_;
+};
+
+}  // namespace
+
+AnalysisSpec SpatialWorkspaceAnalysisSpec() {
+  return {"cable_robot.spatial_workspace",
+          "Monte-Carlo constant-orientation and total-orientation workspaces over the frame, with volumes",
+          {"cable_robot.spatial"},
+          JoinSettings(
+              {NumbersSetting("orientation", Quantity::kAngle, {0.0, 0.0, 0.0},
+                              "roll, pitch, yaw of the constant-orientation workspace"),
+               IntervalSetting("total_roll", Quantity::kAngle, -5 * kDeg, 5 * kDeg,
+                               "roll range of the total-orientation workspace"),
+               IntervalSetting("total_pitch", Quantity::kAngle, -5 * kDeg, 5 * kDeg, "its pitch range"),
+               IntervalSetting("total_yaw", Quantity::kAngle, -5 * kDeg, 5 * kDeg, "its yaw range"),
+               CountSetting("orientation_steps", 3, 1,
+                            "grid steps per angle across the ranges (corners included from 2; 1: the middle)", 21),
+               CountSetting("samples", 20000, 1, "positions sampled over the anchors' bounding box, each a row",
+                            kMaxTableRows / 2),
+               SeedSetting("seed of the samples")},
+              SpatialLoadSettings()),
+          [](const Settings& s, const ProblemSpec& p) { return std::make_unique<Workspace>(s, p); }};
+}
+
+AnalysisSpec SpatialGaitAnalysisSpec() {
+  return {"cable_robot.spatial_gait",
+          "cable lengths, speeds and tensions along a 3-D gait-scale pelvis motion (Eq. 12 extended; an assumption)",
+          {"cable_robot.spatial"},
+          {NumbersSetting("amplitude", Quantity::kLength, {25 * kMm, 25 * kMm, 25 * kMm},
+                          "amplitudes of x (lateral), y (forward), z (vertical)", 0, 0.5),
+           NumbersSetting("angle_amplitude", Quantity::kAngle, {5 * kDeg, 5 * kDeg, 5 * kDeg},
+                          "amplitudes of roll, pitch, yaw", 0, 45 * kDeg),
+           NumberSetting("period", Quantity::kTime, 2.0, "one stride (Eq. 12: 2 s)", 0.1, 100),
+           NumberSetting("mass", Quantity::kMass, 15.0, "platform (pelvis and harness) mass (assumption)", 0, 1000),
+           NumbersSetting("inertia", Quantity::kInertia, {0.2, 0.2, 0.5},
+                          "principal moments of inertia about the platform's x, y, z (assumption)", 0, 100),
+           NumbersSetting("gravity", Quantity::kAcceleration, {0.0, 0.0, -9.81}, "gravity in the frame (z up)"),
+           NumbersSetting("support", Quantity::kForce, {0.0, 0.0, 0.0},
+                          "a constant force the cables apply besides the platform's weight (e.g. body-weight support)"),
+           CountSetting("samples", 200, 2, "time steps over one stride, each a row", kMaxTableRows)},
+          [](const Settings& s, const ProblemSpec& p) { return std::make_unique<Gait>(s, p); }};
+}
+
+}  // namespace rehabopt::cable_robot
