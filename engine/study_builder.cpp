@@ -1,7 +1,9 @@
 #include "engine/study_builder.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <optional>
 
 #include "engine/derived_parameters.hpp"
 
@@ -228,13 +230,58 @@ bool StudyBuilder::ReadProblem() {
   return true;
 }
 
+namespace {
+
+// A parameter name with a number between underscores, "anchor_6_x": its text before the
+// number, the number, and its text after (nullopt for a name without one).
+struct NumberedName {
+  std::string head, tail;
+  long number;
+};
+std::optional<NumberedName> Numbered(const std::string& name) {
+  for (std::size_t i = 0; i < name.size(); ++i) {
+    if (name[i] != '_' || i + 1 >= name.size() || !std::isdigit(static_cast<unsigned char>(name[i + 1]))) continue;
+    std::size_t end = i + 1;
+    while (end < name.size() && std::isdigit(static_cast<unsigned char>(name[end]))) ++end;
+    if (end - i > 9 || (end < name.size() && name[end] != '_')) continue;
+    return NumberedName{name.substr(0, i + 1), name.substr(end), std::stol(name.substr(i + 1, end - i - 1))};
+  }
+  return std::nullopt;
+}
+
+// Why a numbered name is not a parameter of a shaped problem, e.g. "with cables = 5,
+// anchor_<i>_x runs from i = 1 to 5" for anchor_6_x; "" when no parameter is numbered so.
+std::string NumberedHint(const ProblemSpec& problem, const std::string& base) {
+  const auto wanted = Numbered(base);
+  if (!wanted || problem.shape.empty()) return "";
+  long lo = 0, hi = -1;
+  for (const ParameterSpec& p : problem.parameters) {
+    const auto n = Numbered(p.name);
+    if (!n || n->head != wanted->head || n->tail != wanted->tail) continue;
+    lo = hi < lo ? n->number : std::min(lo, n->number);
+    hi = std::max(hi, n->number);
+  }
+  if (hi < lo) return "";
+  std::string shape;
+  for (const auto& [key, value] : problem.shape) shape += (shape.empty() ? "" : ", ") + key + " = " + std::to_string(value);
+  return "with " + shape + ", " + wanted->head + "<i>" + wanted->tail + " runs from i = " + std::to_string(lo) +
+         " to " + std::to_string(hi);
+}
+
+}  // namespace
+
 int StudyBuilder::Parameter(const std::string& written, const toml::source_region& at, Unit* unit) {
   const UnitName un = SplitUnitName(written);
   const int idx = s_.problem->IndexOf(un.base);
   if (idx < 0) {
+    const std::string head = "'" + written + "' is not a parameter of " + s_.problem->kind;
+    if (const std::string hint = NumberedHint(*s_.problem, un.base); !hint.empty()) {
+      r_.Error(at, head + ": " + hint + " (`rehabopt list` shows every parameter)");
+      return -1;
+    }
     std::vector<std::string> valid;
     for (const auto& p : s_.problem->parameters) valid.push_back(AcceptedSpellings(p.name, p.quantity));
-    r_.Error(at, "'" + written + "' is not a parameter of " + s_.problem->kind + "; valid: " + Join(valid));
+    r_.Error(at, head + "; valid: " + Join(valid));
     return -1;
   }
   const ParameterSpec& p = s_.problem->parameters[idx];

@@ -267,7 +267,11 @@ TEST(CableLayouts, TheShapeKeyIsCheckedWhereItIsWritten) {
   ExpectError(Replace(text, "cables = 5\n", ""), "4", {"cable_robot.planar needs 'cables'", "3 to 64"});
   // A coordinate of a cable the layout does not have.
   ExpectError(Replace(text, "t_min_N = 10.0", "t_min_N = 10.0\nanchor_6_x_mm = 1.0"), "8",
-              {"'anchor_6_x_mm' is not a parameter of cable_robot.planar", "anchor_5_y_mm"});
+              {"'anchor_6_x_mm' is not a parameter of cable_robot.planar", "with cables = 5",
+               "anchor_<i>_x runs from i = 1 to 5"});
+  // A misspelt coordinate still gets the list of every parameter.
+  ExpectError(Replace(text, "t_min_N = 10.0", "t_min_N = 10.0\nanchor_1_w_mm = 1.0"), "8",
+              {"'anchor_1_w_mm' is not a parameter of cable_robot.planar; valid:", "anchor_5_y_mm"});
   // Every coordinate must be given: with 6 cables, cable 6's are missing.
   const auto errors = Errors(Replace(text, "cables = 5", "cables = 6"));
   ASSERT_FALSE(errors.empty());
