@@ -27,5 +27,5 @@ if(REHABOPT_WITH_CERES)
   target_compile_definitions(rehabopt_problems PRIVATE REHABOPT_HAVE_CERES=1)
 endif()
 # std::sqrt without errno: the only difference is that a negative argument does not set
-# errno; it lets the lane loops of the 4-cable kernel vectorise.
-set_source_files_properties(cable_robot/four_cable_lanes.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# errno; it lets the lane loops of the 4-cable and the spatial kernels vectorise.
+set_source_files_properties(cable_robot/four_cable_lanes.cpp cable_robot/spatial_cable_robot.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)

@@ -143,6 +143,69 @@ TEST(SpatialCableRobot, WrenchFeasibilityAgreesWithTheLpAtTenThousandPoses) {
   EXPECT_LT(feasible, compared - 1000);
 }
 
+// RollPitchYaw (FastSinCos) is the product of Eigen's rotations about z, y and x.
+TEST(SpatialCableRobot, RollPitchYawIsTheProductOfTheThreeRotations) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-4, 4);
+  for (int trial = 0; trial < 1000; ++trial) {
+    const double roll = u(rng), pitch = u(rng), yaw = u(rng);
+    const Eigen::Matrix3d r = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                               Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
+                                  .toRotationMatrix();
+    EXPECT_LT((RollPitchYaw(roll, pitch, yaw) - r).cwiseAbs().maxCoeff(), 4e-15) << trial;  // a few ulps
+  }
+}
+
+// The lanes kernel gives the one-pose functions' verdicts, bit for bit, on 7-, 8-, 10- and
+// 12-cable layouts at random poses (inside and outside the workspace, and a cable of zero
+// length), for full and partial batches.
+TEST(SpatialCableRobot, LanesGiveTheOnePoseVerdicts) {
+  std::mt19937 rng(41);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int feasible = 0, infeasible = 0;
+  for (int layout = 0; layout < 8; ++layout) {
+    const int m = std::array{8, 7, 10, 12}[layout % 4];
+    Eigen::Matrix3Xd a(3, m), b(3, m);
+    for (int i = 0; i < m && layout > 0; ++i) {
+      a.col(i) << u(rng), u(rng), u(rng);
+      a.col(i) = a.col(i).normalized();
+      b.col(i) << u(rng), u(rng), u(rng);
+      b.col(i) = 0.2 * (a.col(i) + 0.8 * b.col(i).normalized()).normalized();
+    }
+    const SpatialCableRobot robot = layout == 0 ? Box() : SpatialCableRobot::Make(a, b, 10, 500);
+    Wrench6 centre, half;
+    centre << 0, 0, 100, 0, 0, 0;
+    half << 20, 20, 20, 2, 2, 2;
+    const SpatialLanes lanes(robot, centre, half);
+    SpatialCableData d(robot);
+    for (int batch = 0; batch < 60; ++batch) {
+      SpatialLanes::Poses pose;
+      for (int l = 0; l < SpatialLanes::kLanes; ++l) {
+        for (int k = 0; k < 6; ++k) pose[k][l] = (k < 3 ? 0.15 : 0.3) * u(rng);
+      }
+      if (batch == 0) {  // the platform's attachment 1 on anchor 1: a cable of zero length
+        for (int k = 0; k < 3; ++k) pose[k][0] = robot.anchors(k, 0) - robot.attachments(k, 0), pose[3 + k][0] = 0;
+      }
+      const int count = batch % 5 == 4 ? 3 : SpatialLanes::kLanes;
+      std::array<bool, SpatialLanes::kLanes> verdict;
+      lanes.Test(pose, count, verdict);
+      for (int l = 0; l < count; ++l) {
+        const bool placed = InverseKinematics(robot, d, {pose[0][l], pose[1][l], pose[2][l]},
+                                              RollPitchYaw(pose[3][l], pose[4][l], pose[5][l]));
+        if (batch == 0 && l == 0) {
+          EXPECT_FALSE(placed);
+        }
+        const bool one = placed && WrenchBoxFeasible(robot, d, centre, half);
+        EXPECT_EQ(verdict[l], one) << layout << ", " << batch << ", " << l;
+        (one ? feasible : infeasible) += 1;
+      }
+    }
+  }
+  EXPECT_GT(feasible, 200);
+  EXPECT_GT(infeasible, 200);
+}
+
 TEST(SpatialCableRobot, BadLayoutsAreRejectedWithTheReason) {
   const SpatialCableRobot box = Box();
   auto why = [](const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b) -> std::string {

@@ -1,5 +1,7 @@
 #include "evaluators/cable_robot/spatial_evaluators.hpp"
 
+#include <algorithm>
+#include <array>
 #include <numbers>
 #include <stdexcept>
 
@@ -71,13 +73,19 @@ class Workspace final : public SpatialEvaluator {
 
  protected:
   EvalStatus Compute(const SpatialCableRobot& robot, std::span<double> out) const override {
+    const SpatialLanes lanes(robot, load_.centre, load_.half);
+    constexpr int kLanes = SpatialLanes::kLanes;
     const EventCounts c = CountEventsInRanges(samples_, seed_, 6, [&](CounterRng& rng, long long n, unsigned* events) {
-      SpatialCableData d(robot);
-      for (long long i = 0; i < n; ++i) {
-        double q[6];
-        for (int k = 0; k < 6; ++k) q[k] = rng.Uniform(lo_[k], hi_[k]);
-        const bool placed = InverseKinematics(robot, d, {q[0], q[1], q[2]}, RollPitchYaw(q[3], q[4], q[5]));
-        events[i] = placed && WrenchBoxFeasible(robot, d, load_.centre, load_.half) ? 1u : 0u;
+      // kLanes samples at a time, each drawing its 6 coordinates in turn (as one at a time would).
+      SpatialLanes::Poses pose{};
+      std::array<bool, kLanes> feasible;
+      for (long long first = 0; first < n; first += kLanes) {
+        const int count = static_cast<int>(std::min<long long>(kLanes, n - first));
+        for (int l = 0; l < count; ++l) {
+          for (int k = 0; k < 6; ++k) pose[k][l] = rng.Uniform(lo_[k], hi_[k]);
+        }
+        lanes.Test(pose, count, feasible);
+        for (int l = 0; l < count; ++l) events[first + l] = feasible[l] ? 1u : 0u;
       }
     });
     out[0] = c.Fraction(0);

@@ -7,6 +7,8 @@
 #include <string>
 
 #include "problems/cable_robot/cable_checks.hpp"
+#include "problems/common/avx2_clone.hpp"
+#include "problems/common/fast_sincos.hpp"
 
 namespace rehabopt::cable_robot {
 
@@ -72,42 +74,133 @@ SpatialCableRobot SpatialRobotFrom(int cables, std::span<const double> p) {
   return SpatialCableRobot::Make(std::move(anchors), std::move(attachments), p[6 * cables], p[6 * cables + 1]);
 }
 
-Eigen::Matrix3d RollPitchYaw(double roll, double pitch, double yaw) {
-  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
-      .toRotationMatrix();
-}
-
-SpatialCableData::SpatialCableData(const SpatialCableRobot& robot)
-    : r(3, robot.num_cables()), u(3, robot.num_cables()), length(robot.num_cables()), structure(6, robot.num_cables()) {}
-
-bool InverseKinematics(const SpatialCableRobot& robot, SpatialCableData& d, const Eigen::Vector3d& position,
-                       const Eigen::Matrix3d& rotation) {
-  d.r.noalias() = rotation * robot.attachments;
-  bool ok = true;
-  for (int i = 0; i < robot.num_cables(); ++i) {
-    const Eigen::Vector3d cable = robot.anchors.col(i) - position - d.r.col(i);
-    d.length[i] = cable.norm();
-    ok &= d.length[i] > 1e-12;
-    d.u.col(i) = cable / d.length[i];
-    d.structure.col(i) << d.u.col(i), d.r.col(i).cross(d.u.col(i));
-  }
-  return ok;
-}
-
-Eigen::VectorXd CableSpeeds(const SpatialCableData& d, const Eigen::Vector3d& v, const Eigen::Vector3d& omega) {
-  Eigen::Matrix<double, 6, 1> twist;
-  twist << v, omega;
-  return -(d.structure.transpose() * twist);
-}
-
 namespace {
+constexpr int kLanes = SpatialLanes::kLanes;
+constexpr int kMax = SpatialCableRobot::kMaxCables;
 
-// WrenchBoxFeasible for M cables, every size fixed at compile time (no allocation, unrolled).
+// The arithmetic the one-pose functions and SpatialLanes share, written once on plain
+// doubles so that a loop over poses compiles to vector instructions with the same results.
+
+// R = Rz(yaw) Ry(pitch) Rx(roll), row-major.
+inline void Rotation(double roll, double pitch, double yaw, double* r) {
+  double sr, cr, sp, cp, sy, cy;
+  FastSinCos(roll, sr, cr);
+  FastSinCos(pitch, sp, cp);
+  FastSinCos(yaw, sy, cy);
+  r[0] = cy * cp, r[1] = cy * sp * sr - sy * cr, r[2] = cy * sp * cr + sy * sr;
+  r[3] = sy * cp, r[4] = sy * sp * sr + cy * cr, r[5] = sy * sp * cr - cy * sr;
+  r[6] = -sp, r[7] = cp * sr, r[8] = cp * cr;
+}
+
+// Cable i at pose (p, R): r = R b, its length, and its column [u; r x u] of S. False for a
+// cable of zero length.
+inline bool Cable(const double* rot, const double* p, const double* a, const double* b, double* r, double& length,
+                  double* column) {
+  double cable[3];
+  for (int k = 0; k < 3; ++k) {
+    r[k] = rot[3 * k] * b[0] + rot[3 * k + 1] * b[1] + rot[3 * k + 2] * b[2];
+    cable[k] = a[k] - p[k] - r[k];
+  }
+  length = std::sqrt(cable[0] * cable[0] + cable[1] * cable[1] + cable[2] * cable[2]);
+  const double inverse = 1.0 / length;
+  for (int k = 0; k < 3; ++k) column[k] = cable[k] * inverse;
+  column[3] = r[1] * column[2] - r[2] * column[1];
+  column[4] = r[2] * column[0] - r[0] * column[2];
+  column[5] = r[0] * column[1] - r[1] * column[0];
+  return length > 1e-12;
+}
+
+// Per lane: S' = Q1 R by modified Gram-Schmidt, and `box` (row i: a_i, then (S+)_ik half_k;
+// S+ = Q1 R^-T, a = S+ (centre - S t_mid)); `sufficient` when S+ w stays within the limits
+// over the whole box, `full_rank` unless a column of S' is dependent on those before it.
+struct Factor {
+  double q[6][kMax][kLanes];
+  double box[kMax][7][kLanes];
+  bool full_rank[kLanes], sufficient[kLanes];
+};
+
+REHABOPT_AVX2_CLONE
+void FactorLanes(int m, const double (&s)[6][kMax][kLanes], const double* centre, const double* half, double mid,
+                 double reach, Factor& f) {
+  double r[6][6][kLanes], rank[kLanes];
+  for (int l = 0; l < kLanes; ++l) rank[l] = 1;
+  for (int j = 0; j < 6; ++j) {
+    for (int i = 0; i < m; ++i) {
+      for (int l = 0; l < kLanes; ++l) f.q[j][i][l] = s[j][i][l];
+    }
+  }
+  for (int j = 0; j < 6; ++j) {
+    double length[kLanes] = {}, norm[kLanes] = {}, inverse[kLanes];
+    for (int i = 0; i < m; ++i) {
+      for (int l = 0; l < kLanes; ++l) length[l] += f.q[j][i][l] * f.q[j][i][l];
+    }
+    for (int k = 0; k < j; ++k) {
+      double dot[kLanes] = {};
+      for (int i = 0; i < m; ++i) {
+        for (int l = 0; l < kLanes; ++l) dot[l] += f.q[k][i][l] * f.q[j][i][l];
+      }
+      for (int i = 0; i < m; ++i) {
+        for (int l = 0; l < kLanes; ++l) f.q[j][i][l] -= dot[l] * f.q[k][i][l];
+      }
+      for (int l = 0; l < kLanes; ++l) r[k][j][l] = dot[l];
+    }
+    for (int i = 0; i < m; ++i) {
+      for (int l = 0; l < kLanes; ++l) norm[l] += f.q[j][i][l] * f.q[j][i][l];
+    }
+    for (int l = 0; l < kLanes; ++l) {
+      const double n = std::sqrt(norm[l]);
+      const bool independent = n > 1e-10 * std::sqrt(length[l]);
+      rank[l] = independent ? rank[l] : 0.0;
+      r[j][j][l] = independent ? n : 1.0;  // 1: the lane's result is void, keep it finite
+      inverse[l] = 1.0 / r[j][j][l];
+    }
+    for (int i = 0; i < m; ++i) {
+      for (int l = 0; l < kLanes; ++l) f.q[j][i][l] *= inverse[l];
+    }
+  }
+  // x = R^-T [centre - S t_mid, diag |half|] by forward substitution; box = Q1 x.
+  double x[6][7][kLanes];
+  for (int k = 0; k < 6; ++k) {
+    for (int l = 0; l < kLanes; ++l) {
+      double sum = 0;
+      for (int i = 0; i < m; ++i) sum += s[k][i][l];
+      x[k][0][l] = centre[k] - mid * sum;
+    }
+    for (int c = 0; c < 6; ++c) {
+      for (int l = 0; l < kLanes; ++l) x[k][1 + c][l] = c == k ? std::abs(half[c]) : 0.0;
+    }
+  }
+  for (int i = 0; i < 6; ++i) {
+    for (int k = 0; k < i; ++k) {
+      for (int c = 0; c < 7; ++c) {
+        for (int l = 0; l < kLanes; ++l) x[i][c][l] -= r[k][i][l] * x[k][c][l];
+      }
+    }
+    for (int c = 0; c < 7; ++c) {
+      for (int l = 0; l < kLanes; ++l) x[i][c][l] /= r[i][i][l];
+    }
+  }
+  double worst[kLanes] = {};
+  for (int i = 0; i < m; ++i) {
+    double row[kLanes] = {};
+    for (int c = 0; c < 7; ++c) {
+      for (int l = 0; l < kLanes; ++l) {
+        double b = 0;
+        for (int k = 0; k < 6; ++k) b += f.q[k][i][l] * x[k][c][l];
+        f.box[i][c][l] = b;
+        row[l] += std::abs(b);
+      }
+    }
+    for (int l = 0; l < kLanes; ++l) worst[l] = std::max(worst[l], row[l]);
+  }
+  for (int l = 0; l < kLanes; ++l) f.full_rank[l] = rank[l] != 0, f.sufficient[l] = rank[l] != 0 && worst[l] <= reach;
+}
+
+// The exact test at one lane that the sufficient test left open (full rank), for M cables.
 //
-// With S' = Q1 R (QR of the m x 6 transpose), S+ = Q1 R^-T gives the tensions S+ w that
-// balance w with least norm, and the null space of S, spanned by the columns of some N, gives
-// all others: S+ w + N lambda. Some lie within the limits iff (Farkas)
+// With S' = Q1 R, S+ = Q1 R^-T gives the tensions S+ w that balance w with least norm, and
+// the null space of S, spanned by the columns of some N, gives all others: S+ w + N lambda.
+// Some lie within the limits iff (Farkas)
 //   |y.(S+ w - t_mid)| <= (t_max - t_min) / 2 |y|_1   for every y in the row space of S,
 // and it suffices to check the y of smallest support, the circuits: a y in the row space
 // is orthogonal to N, so on any m - 5 cables J it is the generalised cross product of the
@@ -115,43 +208,16 @@ namespace {
 // one per capacity hyperplane of capacity_hyperplanes.hpp, at a 2 x 2 determinant each for
 // m = 8 instead of a 5 x 6 null space. Subsets whose rows are dependent give y = 0 and are
 // skipped: their circuits are smaller and appear in other subsets. Over the box centre +-
-// half the left side is largest at |y.a| + sum_k |y.(S+ e_k)| half_k, a = S+ (centre - S t_mid).
+// half the left side is largest at |y.a| + sum_k |y.(S+ e_k)| half_k.
 template <int M>
-bool WrenchBoxFeasibleOf(const SpatialCableRobot& robot, const SpatialCableData& d, const Wrench6& centre,
-                         const Wrench6& half) {
+[[gnu::always_inline]] inline bool CircuitsHold(const Factor& f, int lane, double reach) {
   constexpr int kNull = M - 6;
-  const double mid = 0.5 * (robot.t_min + robot.t_max), half_range = 0.5 * (robot.t_max - robot.t_min);
-  const double reach = half_range + 1e-12 * (1.0 + robot.t_max);
-  // Q1 R = S' by modified Gram-Schmidt (Q1 orthonormal to round-off times S's condition
-  // number). Eigen's HouseholderQR is exact too, but its blocked code costs 4x at this size.
-  Eigen::Matrix<double, M, 6> q = d.structure.transpose();
-  Eigen::Matrix<double, 6, 6> r = Eigen::Matrix<double, 6, 6>::Zero();
-  for (int j = 0; j < 6; ++j) {
-    const double length = q.col(j).norm();
-    for (int i = 0; i < j; ++i) {
-      r(i, j) = q.col(i).dot(q.col(j));
-      q.col(j) -= r(i, j) * q.col(i);
-    }
-    r(j, j) = q.col(j).norm();
-    if (!(r(j, j) > 1e-10 * length)) return false;  // S lacks rank 6: no box of wrenches is feasible
-    q.col(j) /= r(j, j);
-  }
-  // Row i of `box`: a_i, then the half-widths' reach on cable i, (S+)_ik half_k, with
-  // S+ = Q1 R^-T: forward substitution with R' on all columns at once, then Q1.
-  Eigen::Matrix<double, 6, 7, Eigen::RowMajor> x;
-  x.col(0) = centre - mid * d.structure.rowwise().sum();
-  x.template rightCols<6>() = half.cwiseAbs().asDiagonal();
-  for (int i = 0; i < 6; ++i) {
-    for (int k = 0; k < i; ++k) x.row(i) -= r(k, i) * x.row(k);
-    x.row(i) /= r(i, i);
-  }
+  Eigen::Matrix<double, M, 6> q;
   Eigen::Matrix<double, M, 7, Eigen::RowMajor> box;
   for (int i = 0; i < M; ++i) {
-    box.row(i) = q(i, 0) * x.row(0);
-    for (int k = 1; k < 6; ++k) box.row(i) += q(i, k) * x.row(k);
+    for (int k = 0; k < 6; ++k) q(i, k) = f.q[k][i][lane];
+    for (int c = 0; c < 7; ++c) box(i, c) = f.box[i][c][lane];
   }
-  // Sufficient first, and cheap: S+ w itself within the limits over the whole box.
-  if ((box.cwiseAbs().rowwise().sum().array() <= reach).all()) return true;
   // An orthonormal basis of the null space from the projector I - Q1 Q1', by pivoted
   // Cholesky (its eigenvalues are 0 and 1, so its pivots are far from round-off).
   Eigen::Matrix<double, M, M> projector = Eigen::Matrix<double, M, M>::Identity() - q.lazyProduct(q.transpose());
@@ -162,15 +228,36 @@ bool WrenchBoxFeasibleOf(const SpatialCableRobot& robot, const SpatialCableData&
     null.col(k) = projector.col(j) / std::sqrt(projector(j, j));
     projector -= null.col(k).lazyProduct(null.col(k).transpose());
   }
+  // Whether the circuit y on cables `pick` holds.
+  const auto holds = [&](const auto& pick, const auto& y) {
+    const double norm = y.cwiseAbs().sum();
+    if (!(norm > 1e-12)) return true;
+    Eigen::Matrix<double, 1, 7> along = y[0] * box.row(pick[0]);
+    for (int j = 1; j <= kNull; ++j) along += y[j] * box.row(pick[j]);
+    return along.cwiseAbs().sum() <= reach * norm;
+  };
+  if constexpr (kNull == 2) {
+    // 8 cables, the common case: the 2 x 2 determinants of every pair of rows once, then the
+    // triples in three plain loops.
+    double cross[M][M];
+    for (int a = 0; a < M; ++a) {
+      for (int b = a + 1; b < M; ++b) cross[a][b] = null(a, 0) * null(b, 1) - null(a, 1) * null(b, 0);
+    }
+    for (int i = 0; i < M; ++i) {
+      for (int j = i + 1; j < M; ++j) {
+        for (int k = j + 1; k < M; ++k) {
+          if (!holds(std::array{i, j, k}, Eigen::Vector3d(cross[j][k], -cross[i][k], cross[i][j]))) return false;
+        }
+      }
+    }
+    return true;
+  }
   std::array<int, kNull + 1> pick;
   for (int k = 0; k <= kNull; ++k) pick[k] = k;
   while (true) {
     Eigen::Matrix<double, kNull + 1, 1> y;
     if constexpr (kNull == 1) {
       y << null(pick[1], 0), -null(pick[0], 0);
-    } else if constexpr (kNull == 2) {
-      const auto cross = [&](int a, int b) { return null(a, 0) * null(b, 1) - null(a, 1) * null(b, 0); };
-      y << cross(pick[1], pick[2]), -cross(pick[0], pick[2]), cross(pick[0], pick[1]);
     } else {
       for (int j = 0; j <= kNull; ++j) {
         Eigen::Matrix<double, kNull, kNull> minor;
@@ -180,12 +267,7 @@ bool WrenchBoxFeasibleOf(const SpatialCableRobot& robot, const SpatialCableData&
         y[j] = (j % 2 ? -1.0 : 1.0) * minor.determinant();
       }
     }
-    const double norm = y.cwiseAbs().sum();
-    if (norm > 1e-12) {
-      Eigen::Matrix<double, 1, 7> along = y[0] * box.row(pick[0]);
-      for (int j = 1; j <= kNull; ++j) along += y[j] * box.row(pick[j]);
-      if (along.cwiseAbs().sum() > reach * norm) return false;
-    }
+    if (!holds(pick, y)) return false;
     // The next (m - 5)-subset of the m cables, in lexicographic order.
     int k = kNull;
     while (k >= 0 && pick[k] == M - 1 - kNull + k) --k;
@@ -195,20 +277,112 @@ bool WrenchBoxFeasibleOf(const SpatialCableRobot& robot, const SpatialCableData&
   }
 }
 
+// CircuitsHold for the robot's cable count (inlined here, so that it has an AVX2 copy too).
+REHABOPT_AVX2_CLONE
+bool CircuitsHoldFor(int m, const Factor& f, int lane, double reach) {
+  static_assert(SpatialCableRobot::kMinCables == 7 && SpatialCableRobot::kMaxCables == 12);
+  switch (m) {
+    case 7: return CircuitsHold<7>(f, lane, reach);
+    case 8: return CircuitsHold<8>(f, lane, reach);
+    case 9: return CircuitsHold<9>(f, lane, reach);
+    case 10: return CircuitsHold<10>(f, lane, reach);
+    case 11: return CircuitsHold<11>(f, lane, reach);
+    case 12: return CircuitsHold<12>(f, lane, reach);
+  }
+  throw std::logic_error("WrenchBoxFeasible: " + std::to_string(m) + " cables");
+}
+
+// The verdicts of the lanes whose structure matrices `s` holds (the first `count`).
+void BoxVerdicts(const SpatialCableRobot& robot, const double (&s)[6][kMax][kLanes], int count, const Wrench6& centre,
+                 const Wrench6& half, bool* feasible) {
+  const double mid = 0.5 * (robot.t_min + robot.t_max), half_range = 0.5 * (robot.t_max - robot.t_min);
+  const double reach = half_range + 1e-12 * (1.0 + robot.t_max);
+  Factor f;
+  FactorLanes(robot.num_cables(), s, centre.data(), half.data(), mid, reach, f);
+  for (int l = 0; l < count; ++l) {
+    if (!f.full_rank[l] || f.sufficient[l]) {
+      feasible[l] = f.sufficient[l];  // S lacks rank 6: no box of wrenches is feasible
+      continue;
+    }
+    feasible[l] = CircuitsHoldFor(robot.num_cables(), f, l, reach);
+  }
+}
+
 }  // namespace
+
+Eigen::Matrix3d RollPitchYaw(double roll, double pitch, double yaw) {
+  double r[9];
+  Rotation(roll, pitch, yaw, r);
+  Eigen::Matrix3d m;
+  m << r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8];
+  return m;
+}
+
+SpatialCableData::SpatialCableData(const SpatialCableRobot& robot)
+    : r(3, robot.num_cables()), u(3, robot.num_cables()), length(robot.num_cables()), structure(6, robot.num_cables()) {}
+
+bool InverseKinematics(const SpatialCableRobot& robot, SpatialCableData& d, const Eigen::Vector3d& position,
+                       const Eigen::Matrix3d& rotation) {
+  const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> rot = rotation;
+  bool ok = true;
+  for (int i = 0; i < robot.num_cables(); ++i) {
+    ok &= Cable(rot.data(), position.data(), robot.anchors.col(i).data(), robot.attachments.col(i).data(),
+                d.r.col(i).data(), d.length[i], d.structure.col(i).data());
+    d.u.col(i) = d.structure.col(i).head<3>();
+  }
+  return ok;
+}
+
+Eigen::VectorXd CableSpeeds(const SpatialCableData& d, const Eigen::Vector3d& v, const Eigen::Vector3d& omega) {
+  Eigen::Matrix<double, 6, 1> twist;
+  twist << v, omega;
+  return -(d.structure.transpose() * twist);
+}
 
 bool WrenchBoxFeasible(const SpatialCableRobot& robot, const SpatialCableData& d, const Wrench6& centre,
                        const Wrench6& half) {
-  static_assert(SpatialCableRobot::kMinCables == 7 && SpatialCableRobot::kMaxCables == 12);
-  switch (robot.num_cables()) {
-    case 7: return WrenchBoxFeasibleOf<7>(robot, d, centre, half);
-    case 8: return WrenchBoxFeasibleOf<8>(robot, d, centre, half);
-    case 9: return WrenchBoxFeasibleOf<9>(robot, d, centre, half);
-    case 10: return WrenchBoxFeasibleOf<10>(robot, d, centre, half);
-    case 11: return WrenchBoxFeasibleOf<11>(robot, d, centre, half);
-    case 12: return WrenchBoxFeasibleOf<12>(robot, d, centre, half);
+  double s[6][kMax][kLanes];  // every lane the same matrix: the other lanes' results go unused
+  for (int k = 0; k < 6; ++k) {
+    for (int i = 0; i < robot.num_cables(); ++i) {
+      for (int l = 0; l < kLanes; ++l) s[k][i][l] = d.structure(k, i);
+    }
   }
-  throw std::logic_error("WrenchBoxFeasible: " + std::to_string(robot.num_cables()) + " cables");
+  bool feasible;
+  BoxVerdicts(robot, s, 1, centre, half, &feasible);
+  return feasible;
+}
+
+SpatialLanes::SpatialLanes(const SpatialCableRobot& robot, const Wrench6& centre, const Wrench6& half)
+    : robot_(robot), centre_(centre), half_(half) {}
+
+REHABOPT_AVX2_CLONE
+void SpatialLanes::Test(const Poses& pose, int count, std::array<bool, kLanes>& feasible) const {
+  const int m = robot_.num_cables();
+  double a[3][kMax], b[3][kMax];  // local copies: the outputs cannot alias them, so the loops vectorise
+  for (int i = 0; i < m; ++i) {
+    for (int k = 0; k < 3; ++k) a[k][i] = robot_.anchors(k, i), b[k][i] = robot_.attachments(k, i);
+  }
+  double rot[9][kLanes], s[6][kMax][kLanes];
+  bool placed[kLanes];
+  for (int l = 0; l < kLanes; ++l) {
+    double r[9];
+    Rotation(pose[3][l], pose[4][l], pose[5][l], r);
+    for (int k = 0; k < 9; ++k) rot[k][l] = r[k];
+    placed[l] = true;
+  }
+  for (int i = 0; i < m; ++i) {
+    const double ai[3] = {a[0][i], a[1][i], a[2][i]}, bi[3] = {b[0][i], b[1][i], b[2][i]};
+    for (int l = 0; l < kLanes; ++l) {
+      double rl[9], r[3], length, column[6];
+      for (int k = 0; k < 9; ++k) rl[k] = rot[k][l];
+      const double p[3] = {pose[0][l], pose[1][l], pose[2][l]};
+      placed[l] &= Cable(rl, p, ai, bi, r, length, column);
+      for (int k = 0; k < 6; ++k) s[k][i][l] = column[k];
+    }
+  }
+  bool box[kLanes];
+  BoxVerdicts(robot_, s, count, centre_, half_, box);
+  for (int l = 0; l < count; ++l) feasible[l] = placed[l] && box[l];
 }
 
 }  // namespace rehabopt::cable_robot

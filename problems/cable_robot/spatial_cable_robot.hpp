@@ -8,6 +8,7 @@
 // roll, pitch, yaw (about x, then y, then z of the frame), R = Rz(yaw) Ry(pitch) Rx(roll).
 // Model/Data split: the model is immutable, Data is per-thread scratch.
 #include <Eigen/Core>
+#include <array>
 #include <span>
 #include <vector>
 
@@ -42,7 +43,7 @@ struct SpatialCableRobot {
 std::vector<ParameterSpec> SpatialParameters(int cables);
 SpatialCableRobot SpatialRobotFrom(int cables, std::span<const double> params);
 
-// R = Rz(yaw) Ry(pitch) Rx(roll).
+// R = Rz(yaw) Ry(pitch) Rx(roll) (sines and cosines by FastSinCos, to about 1 ulp).
 Eigen::Matrix3d RollPitchYaw(double roll, double pitch, double yaw);
 
 struct SpatialCableData {
@@ -69,5 +70,27 @@ using Wrench6 = Eigen::Matrix<double, 6, 1>;  // force, then moment about the pl
 // space of S: the same verdict at a fraction of the cost (spatial_cable_robot.cpp).
 bool WrenchBoxFeasible(const SpatialCableRobot& robot, const SpatialCableData& data, const Wrench6& centre,
                        const Wrench6& half);
+
+// InverseKinematics and WrenchBoxFeasible at kLanes poses at once, for the Monte-Carlo
+// kernels: the kinematics, the QR of S' and the sufficient test run on all lanes in vector
+// instructions (an AVX2 copy is picked at load time where the CPU has it), and the lanes
+// that test leaves open go through the exact test one by one. The one-pose functions run
+// the same arithmetic (the same inline formulas, the same lane kernel), so the verdicts are
+// theirs, bit for bit (tested).
+class SpatialLanes {
+ public:
+  static constexpr int kLanes = 8;
+  using Poses = std::array<std::array<double, kLanes>, 6>;  // x, y, z (m), roll, pitch, yaw (rad)
+
+  // Keeps a reference to the robot.
+  SpatialLanes(const SpatialCableRobot& robot, const Wrench6& centre, const Wrench6& half);
+  // feasible[l], for the first `count` lanes: InverseKinematics at pose l at
+  // RollPitchYaw(roll, pitch, yaw) succeeds and WrenchBoxFeasible holds there.
+  void Test(const Poses& pose, int count, std::array<bool, kLanes>& feasible) const;
+
+ private:
+  const SpatialCableRobot& robot_;
+  Wrench6 centre_, half_;
+};
 
 }  // namespace rehabopt::cable_robot
