@@ -11,6 +11,7 @@ namespace {
 constexpr const char* kRectangle = "cable_robot.planar_rectangle";
 constexpr const char* kPlanar = "cable_robot.planar";
 constexpr const char* kSpatial = "cable_robot.spatial";
+constexpr const char* kSuspended = "cable_robot.spatial_suspended";
 
 // A problem's check from the function that builds its robot (and throws for an invalid one).
 template <typename Build>
@@ -27,6 +28,12 @@ std::function<std::string(const std::vector<double>&)> CheckBy(Build build) {
 
 ProblemSpec PlanarProblem(const char* kind, Shape shape, const cable_robot::PlanarLayout& layout) {
   return {kind, std::move(shape), layout.Parameters(), CheckBy([layout](const std::vector<double>& p) { layout.RobotFrom(p); })};
+}
+
+ProblemSpec SpatialProblem(const char* kind, const Shape& shape) {
+  const cable_robot::SpatialShape spatial = SpatialShapeOf(ProblemSpec{kind, shape, {}, nullptr});
+  return ProblemSpec{kind, shape, cable_robot::SpatialParameters(spatial.cables),
+                     CheckBy([spatial](const std::vector<double>& p) { cable_robot::SpatialRobotFrom(spatial, p); })};
 }
 }  // namespace
 
@@ -90,11 +97,14 @@ const std::vector<ProblemKind>& ProblemRegistry() {
        "coordinates; common tension limits; orientation as roll, pitch, yaw about the frame's x, y, z",
        {{"cables", cable_robot::SpatialCableRobot::kMinCables, cable_robot::SpatialCableRobot::kMaxCables,
          "the number of cables (7 at least: 6 DOF pulled both ways)"}},
-       [](const Shape& shape) {
-         const int cables = shape.at("cables");
-         return ProblemSpec{kSpatial, shape, cable_robot::SpatialParameters(cables),
-                            CheckBy([cables](const std::vector<double>& p) { cable_robot::SpatialRobotFrom(cables, p); })};
-       }},
+       [](const Shape& shape) { return SpatialProblem(kSpatial, shape); }},
+      {kSuspended,
+       "Spatial 6-DOF cable robot held up by gravity: as cable_robot.spatial, but 6 cables suffice "
+       "and the anchors may lie in one plane (a ceiling); the cables need only balance the "
+       "required wrenches (whose centre must carry the platform's weight), not pull both ways",
+       {{"cables", cable_robot::SpatialCableRobot::kMinSuspendedCables, cable_robot::SpatialCableRobot::kMaxCables,
+         "the number of cables (6 at least: one per DOF)"}},
+       [](const Shape& shape) { return SpatialProblem(kSuspended, shape); }},
   };
   return registry;
 }
@@ -118,9 +128,11 @@ cable_robot::PlanarLayout PlanarLayoutOf(const ProblemSpec& problem) {
   throw std::invalid_argument(problem.kind + " is not a planar cable robot");
 }
 
-int SpatialCablesOf(const ProblemSpec& problem) {
-  if (problem.kind != kSpatial) throw std::invalid_argument(problem.kind + " is not a spatial cable robot");
-  return problem.shape.at("cables");
+cable_robot::SpatialShape SpatialShapeOf(const ProblemSpec& problem) {
+  using cable_robot::Suspension;
+  if (problem.kind == kSpatial) return {problem.shape.at("cables"), Suspension::kFullyConstrained};
+  if (problem.kind == kSuspended) return {problem.shape.at("cables"), Suspension::kSuspended};
+  throw std::invalid_argument(problem.kind + " is not a spatial cable robot");
 }
 
 }  // namespace rehabopt

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "problems/cable_robot/planar_cable_robot.hpp"
+#include "problems/cable_robot/spatial_cable_robot.hpp"
 #include "problems/common/parameters.hpp"
 
 namespace rehabopt {
@@ -59,8 +60,9 @@ std::shared_ptr<const ProblemSpec> SmallestProblem(std::string_view kind);
 // How the parameter vector of a planar cable-robot problem describes its robot; throws
 // std::invalid_argument for a problem of another kind.
 cable_robot::PlanarLayout PlanarLayoutOf(const ProblemSpec& problem);
-// The cables of a cable_robot.spatial problem (its parameters: SpatialParameters); throws
+// The shape of a spatial cable-robot problem (cable_robot.spatial or
+// cable_robot.spatial_suspended; its parameters: SpatialParameters); throws
 // std::invalid_argument for a problem of another kind.
-int SpatialCablesOf(const ProblemSpec& problem);
+cable_robot::SpatialShape SpatialShapeOf(const ProblemSpec& problem);
 
 }  // namespace rehabopt

@@ -210,6 +210,36 @@ TEST(SpatialWorkspaceAnalysis, VolumesAreTheGeneralTestsOnTheSameSamples) {
   EXPECT_GT(constant, total);  // one orientation holds more than all eight
 }
 
+// A suspended robot's anchors in one plane have no extent across it to sample by default:
+// an error that says which region to set; with the region set, it runs.
+TEST(SpatialWorkspaceAnalysis, AFlatFrameNeedsItsRegion) {
+  Eigen::Matrix3Xd a(3, 6), b(3, 6);
+  for (int i = 0; i < 6; ++i) {
+    const double phi = 2 * std::numbers::pi * i / 6, psi = phi + (i % 2 ? 40 : -40) * kDeg;
+    a.col(i) << 0.8 * std::cos(phi), 0.8 * std::sin(phi), 1.2;
+    b.col(i) << 0.2 * std::cos(psi), 0.2 * std::sin(psi), 0.0;
+  }
+  const SpatialCableRobot robot = SpatialCableRobot::Make(a, b, 5, 500, Suspension::kSuspended);
+  const AnalysisSpec* spec = FindAnalysis("cable_robot.spatial_workspace");
+  const auto problem = FindProblem("cable_robot.spatial_suspended")->MakeProblem({{"cables", 6}});
+  Settings s = spec->Defaults();
+  s["samples"] = {2000};
+  s["orientation_steps"] = {1};
+  s["load_centre"] = {0.0, 0.0, 294.0};
+  try {
+    spec->Make(s, *problem)->Run(SpatialParameterVector(robot));
+    FAIL() << "ran";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("no extent along z"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("region_z_mm"), std::string::npos) << e.what();
+  }
+  s["region_z"] = {-0.6, 1.0};
+  const AnalysisOutput out = spec->Make(s, *problem)->Run(SpatialParameterVector(robot));
+  // x: the hexagon's 1.6 m, y: 1.6 m sin 60 deg, z: the region's 1.6 m.
+  EXPECT_DOUBLE_EQ(Value(out, "sampled_box_volume_m3"), 1.6 * 1.6 * 1.6 * std::sqrt(3) / 2);
+  EXPECT_GT(Value(out, "constant_orientation_volume_m3"), 0);
+}
+
 TEST(SpatialWorkspaceAnalysis, TooManyPoseChecksAreRefused) {
   try {
     Make("cable_robot.spatial_workspace", {{"samples", {400000}}, {"orientation_steps", {21}}});

@@ -232,19 +232,33 @@ TEST(SpatialCableRobot, BadLayoutsAreRejectedWithTheReason) {
 
 std::vector<double> Parameters(const SpatialCableRobot& robot) { return SpatialParameterVector(robot); }
 
+// A suspended robot: 6 cables from a hexagon of ceiling anchors 1 m above the platform's
+// home to a hexagon of attachments turned by 40 deg (a RoboCrane-like layout), or 8 from an
+// octagon; its load box's centre carries a 30 kg platform.
+SpatialCableRobot Suspended(int m) {
+  Eigen::Matrix3Xd a(3, m), b(3, m);
+  for (int i = 0; i < m; ++i) {
+    const double phi = 2 * std::numbers::pi * i / m, psi = phi + (i % 2 ? 40 : -40) * kDeg;
+    a.col(i) << 0.8 * std::cos(phi), 0.8 * std::sin(phi), 1.0;
+    b.col(i) << 0.2 * std::cos(psi), 0.2 * std::sin(psi), 0.0;
+  }
+  return SpatialCableRobot::Make(a, b, 5, 500, Suspension::kSuspended);
+}
+
 // The evaluator's fraction against the same samples classified by the LP at the 64 corners
 // (the sampler's draws re-made here: 6 per sample, x y z roll pitch yaw, from StreamAt), and
-// the same counts on 1 and 2 threads.
-TEST(SpatialCableRobot, WorkspaceFractionIsTheLpsOnTheSameSamples) {
-  const SpatialCableRobot robot = Box();
+// the same counts on 1 and 2 threads; for the box robot under a 150 N support and for the
+// suspended 6- and 8-cable robots under their weight.
+void ExpectTheLpsFraction(const SpatialCableRobot& robot, const char* kind, const Wrench6& centre, const Wrench6& half) {
   const EvaluatorSpec* spec = FindEvaluator("spatial_workspace");
   Settings s = spec->Defaults();
   s["samples"] = {300};
-  s["load_centre"] = {0.0, 0.0, 150.0};
-  s["load"] = {50.0, 50.0, 50.0};
-  s["load_moment"] = {5.0, 5.0, 5.0};
+  s["load_centre"] = {centre[0], centre[1], centre[2]};
+  s["load_centre_moment"] = {centre[3], centre[4], centre[5]};
+  s["load"] = {half[0], half[1], half[2]};
+  s["load_moment"] = {half[3], half[4], half[5]};
   s["region_x"] = s["region_y"] = s["region_z"] = {-0.1, 0.1};
-  const auto problem = FindProblem("cable_robot.spatial")->MakeProblem({{"cables", 8}});
+  const auto problem = FindProblem(kind)->MakeProblem({{"cables", robot.num_cables()}});
   std::vector<double> one(2), two(2);
   {
     Settings more = s;
@@ -267,16 +281,67 @@ TEST(SpatialCableRobot, WorkspaceFractionIsTheLpsOnTheSameSamples) {
     ASSERT_TRUE(InverseKinematics(robot, d, {x, y, z}, RollPitchYaw(roll, pitch, yaw)));
     double worst = INFINITY;
     for (int corner = 0; corner < 64; ++corner) {
-      Wrench6 w;
-      w << 0, 0, 150, 0, 0, 0;
-      for (int k = 0; k < 6; ++k) w[k] += (corner >> k & 1 ? 1 : -1) * (k < 3 ? 50.0 : 5.0);
+      Wrench6 w = centre;
+      for (int k = 0; k < 6; ++k) w[k] += (corner >> k & 1 ? 1 : -1) * half[k];
       worst = std::min(worst, SolveMarginLp(d.structure, w, robot.t_min, robot.t_max).margin);
     }
     hits += worst >= 0;
   }
-  EXPECT_DOUBLE_EQ(one[0], hits / 300.0);
-  EXPECT_GT(hits, 30);
-  EXPECT_LT(hits, 270);  // both outcomes: the region is larger than the workspace
+  EXPECT_DOUBLE_EQ(one[0], hits / 300.0) << kind;
+  EXPECT_GT(hits, 30) << kind << ", " << robot.num_cables() << " cables";
+  EXPECT_LT(hits, 270) << kind << ", " << robot.num_cables() << " cables";  // both outcomes: the region is larger than the workspace
+}
+
+TEST(SpatialCableRobot, WorkspaceFractionIsTheLpsOnTheSameSamples) {
+  Wrench6 centre, half;
+  centre << 0, 0, 150, 0, 0, 0;
+  half << 50, 50, 50, 5, 5, 5;
+  ExpectTheLpsFraction(Box(), "cable_robot.spatial", centre, half);
+  centre << 0, 0, 30 * 9.81, 0, 0, 0;
+  half << 20, 20, 20, 2, 2, 2;
+  ExpectTheLpsFraction(Suspended(6), "cable_robot.spatial_suspended", centre, half);
+  half << 30, 30, 30, 3, 3, 3;  // 8 cables hold more
+  ExpectTheLpsFraction(Suspended(8), "cable_robot.spatial_suspended", centre, half);
+}
+
+// What a suspended robot may be that a fully constrained one may not: 6 cables, anchors in
+// one plane; and what it may not be either.
+TEST(SpatialCableRobot, SuspendedRobotsTakeSixCablesAndCeilingAnchors) {
+  const SpatialCableRobot six = Suspended(6);
+  auto why = [](const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b, Suspension s) -> std::string {
+    try {
+      SpatialCableRobot::Make(a, b, 5, 500, s);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_EQ(why(six.anchors, six.attachments, Suspension::kSuspended), "");
+  EXPECT_NE(why(six.anchors, six.attachments, Suspension::kFullyConstrained).find("cable_robot.spatial_suspended"),
+            std::string::npos);
+  const SpatialCableRobot eight = Suspended(8);
+  EXPECT_NE(why(eight.anchors, eight.attachments, Suspension::kFullyConstrained).find("one plane"), std::string::npos);
+  EXPECT_NE(why(six.anchors.leftCols(5), six.attachments.leftCols(5), Suspension::kSuspended).find("6 to 12 cables"),
+            std::string::npos);
+  // With 6 cables the tensions are unique: feasible iff S^-1 w is within the limits.
+  SpatialCableData d(six);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int feasible = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    ASSERT_TRUE(InverseKinematics(six, d, {0.2 * u(rng), 0.2 * u(rng), 0.2 * u(rng)},
+                                  RollPitchYaw(0.2 * u(rng), 0.2 * u(rng), 0.2 * u(rng))));
+    Wrench6 w;
+    w << 20 * u(rng), 20 * u(rng), 300 + 50 * u(rng), 2 * u(rng), 2 * u(rng), 2 * u(rng);
+    const Eigen::Matrix<double, 6, 6> s = d.structure;
+    const Eigen::Matrix<double, 6, 1> t = s.partialPivLu().solve(w);
+    const double margin = std::min(t.minCoeff() - six.t_min, six.t_max - t.maxCoeff());
+    if (std::abs(margin) < 1e-6) continue;
+    EXPECT_EQ(WrenchBoxFeasible(six, d, w, Wrench6::Zero()), margin > 0) << trial;
+    feasible += margin > 0;
+  }
+  EXPECT_GT(feasible, 20);
+  EXPECT_LT(feasible, 180);
 }
 
 TEST(SpatialCableRobot, AStudyStatesTheCableCountAndEveryCoordinate) {

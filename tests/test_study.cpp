@@ -480,7 +480,7 @@ TEST(Study, DocumentedExamplesLoad) {
       EXPECT_EQ(studies[0].derived->derived().size(), 3u);  // b, f, t_max
     }
   }
-  EXPECT_EQ(examples, 6);
+  EXPECT_EQ(examples, 7);
   EXPECT_EQ(kinds.size(), ProblemRegistry().size()) << "one example per problem";
 }
 TEST(Study, FailurePolicies) {

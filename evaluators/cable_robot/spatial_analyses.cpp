@@ -29,10 +29,11 @@ std::vector<double> Grid(const std::vector<double>& interval, int steps) {
 class Workspace final : public Analysis {
  public:
   Workspace(const Settings& s, const ProblemSpec& problem)
-      : cables_(SpatialCablesOf(problem)),
+      : shape_(SpatialShapeOf(problem)),
         samples_(WholeValue(s, "samples")),
         seed_(static_cast<std::uint64_t>(WholeValue(s, "seed"))),
-        load_(SpatialLoadOf(s)) {
+        load_(SpatialLoadOf(s)),
+        region_{s.at("region_x"), s.at("region_y"), s.at("region_z")} {
     const std::vector<double>& o = s.at("orientation");
     constant_ = RollPitchYaw(o[0], o[1], o[2]);
     const int steps = static_cast<int>(WholeValue(s, "orientation_steps"));
@@ -55,8 +56,16 @@ class Workspace final : public Analysis {
   }
 
   AnalysisOutput Run(std::span<const double> p) const override {
-    const SpatialCableRobot robot = SpatialRobotFrom(cables_, p);
-    const Eigen::Vector3d lo = robot.anchors.rowwise().minCoeff(), hi = robot.anchors.rowwise().maxCoeff();
+    const SpatialCableRobot robot = SpatialRobotFrom(shape_, p);
+    Eigen::Vector3d lo = robot.anchors.rowwise().minCoeff(), hi = robot.anchors.rowwise().maxCoeff();
+    for (int k = 0; k < 3; ++k) {
+      if (region_[k][0] != 0 || region_[k][1] != 0) {
+        lo[k] = region_[k][0], hi[k] = region_[k][1];
+      } else if (!(hi[k] > lo[k])) {
+        throw std::invalid_argument(std::string("the anchors have no extent along ") + "xyz"[k] +
+                                    " (they lie in one plane): set region_" + "xyz"[k] + "_mm to the positions to sample");
+      }
+    }
     std::vector<Eigen::Vector3d> position(samples_);
     std::vector<unsigned char> inside(samples_);  // bit 0: constant orientation, bit 1: every orientation
     ForEachRange(samples_, seed_, 3, [&](long long first, long long last, CounterRng& rng) {
@@ -77,7 +86,7 @@ class Workspace final : public Analysis {
     });
     AnalysisOutput out;
     const double box = (hi - lo).prod();
-    out.values.emplace_back("frame_box_volume_m3", box);
+    out.values.emplace_back("sampled_box_volume_m3", box);
     const char* names[2] = {"constant_orientation", "total_orientation"};
     for (int w = 0; w < 2; ++w) {
       AnalysisTable table{names[w], {"x_mm", "y_mm", "z_mm"}, {}};
@@ -96,10 +105,11 @@ class Workspace final : public Analysis {
   }
 
  private:
-  int cables_;
+  SpatialShape shape_;
   long long samples_;
   std::uint64_t seed_;
   WrenchBox load_;
+  std::vector<double> region_[3];  // [0, 0]: the anchors' extent
   Eigen::Matrix3d constant_;
   std::vector<Eigen::Matrix3d> total_;
 };
@@ -111,7 +121,7 @@ std::string Cable(const char* what, int i, const char* unit) {
 class Gait final : public Analysis {
  public:
   Gait(const Settings& s, const ProblemSpec& problem)
-      : cables_(SpatialCablesOf(problem)),
+      : shape_(SpatialShapeOf(problem)),
         mass_(s.at("mass")[0]),
         samples_(static_cast<int>(WholeValue(s, "samples"))) {
     gait_.amplitude << s.at("amplitude")[0], s.at("amplitude")[1], s.at("amplitude")[2];
@@ -123,7 +133,7 @@ class Gait final : public Analysis {
   }
 
   AnalysisOutput Run(std::span<const double> p) const override {
-    const SpatialCableRobot robot = SpatialRobotFrom(cables_, p);
+    const SpatialCableRobot robot = SpatialRobotFrom(shape_, p);
     const int m = robot.num_cables();
     SpatialCableData d(robot);
     AnalysisTable pelvis{"pelvis", {"t_s", "pelvis_x_mm", "pelvis_y_mm", "pelvis_z_mm", "roll_deg", "pitch_deg", "yaw_deg"}, {}};
@@ -178,7 +188,7 @@ class Gait final : public Analysis {
   }
 
  private:
-  int cables_;
+  SpatialShape shape_;
   SpatialGait gait_;
   double mass_;
   Eigen::Matrix3d inertia_;
@@ -190,10 +200,14 @@ class Gait final : public Analysis {
 
 AnalysisSpec SpatialWorkspaceAnalysisSpec() {
   return {"cable_robot.spatial_workspace",
-          "Monte-Carlo constant-orientation and total-orientation workspaces over the frame, with volumes",
-          {"cable_robot.spatial"},
+          "Monte-Carlo constant-orientation and total-orientation workspaces over a box of positions, with volumes",
+          SpatialProblemKinds(),
           JoinSettings(
-              {NumbersSetting("orientation", Quantity::kAngle, {0.0, 0.0, 0.0},
+              {IntervalSetting("region_x", Quantity::kLength, 0, 0,
+                               "positions sampled in x; [0, 0]: the anchors' extent (their bounding box)"),
+               IntervalSetting("region_y", Quantity::kLength, 0, 0, "positions sampled in y; [0, 0]: the anchors' extent"),
+               IntervalSetting("region_z", Quantity::kLength, 0, 0, "positions sampled in z; [0, 0]: the anchors' extent"),
+               NumbersSetting("orientation", Quantity::kAngle, {0.0, 0.0, 0.0},
                               "roll, pitch, yaw of the constant-orientation workspace"),
                IntervalSetting("total_roll", Quantity::kAngle, -5 * kDeg, 5 * kDeg,
                                "roll range of the total-orientation workspace"),
@@ -201,7 +215,7 @@ AnalysisSpec SpatialWorkspaceAnalysisSpec() {
                IntervalSetting("total_yaw", Quantity::kAngle, -5 * kDeg, 5 * kDeg, "its yaw range"),
                CountSetting("orientation_steps", 3, 1,
                             "grid steps per angle across the ranges (corners included from 2; 1: the middle)", 21),
-               CountSetting("samples", 20000, 1, "positions sampled over the anchors' bounding box, each a row",
+               CountSetting("samples", 20000, 1, "positions sampled over the region, each a row",
                             kMaxTableRows / 2),
                SeedSetting("seed of the samples")},
               SpatialLoadSettings()),
@@ -211,7 +225,7 @@ AnalysisSpec SpatialWorkspaceAnalysisSpec() {
 AnalysisSpec SpatialGaitAnalysisSpec() {
   return {"cable_robot.spatial_gait",
           "cable lengths, speeds and tensions along a 3-D gait-scale pelvis motion (Eq. 12 extended; an assumption)",
-          {"cable_robot.spatial"},
+          SpatialProblemKinds(),
           {NumbersSetting("amplitude", Quantity::kLength, {25 * kMm, 25 * kMm, 25 * kMm},
                           "amplitudes of x (lateral), y (forward), z (vertical)", 0, 0.5),
            NumbersSetting("angle_amplitude", Quantity::kAngle, {5 * kDeg, 5 * kDeg, 5 * kDeg},

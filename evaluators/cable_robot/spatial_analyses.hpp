@@ -4,8 +4,8 @@
 
 namespace rehabopt::cable_robot {
 
-// `cable_robot.spatial_workspace`: Monte-Carlo positions over the frame (the anchors'
-// bounding box) at which every wrench of the load box is feasible, at one constant
+// `cable_robot.spatial_workspace`: Monte-Carlo positions over a box (by default the
+// anchors' bounding box) at which every wrench of the load box is feasible, at one constant
 // orientation and at every orientation of a grid over an orientation box (the
 // total-orientation workspace); their volumes with standard errors, and the positions
 // inside each as tables (plotted as three projections).

@@ -19,13 +19,13 @@ class SpatialEvaluator : public Evaluator {
   SpatialEvaluator(std::string name, const ProblemSpec& problem, std::vector<OutputSpec> outputs)
       : Evaluator(std::move(name), static_cast<int>(problem.parameters.size()), std::move(outputs),
                   ThreadSafety::kFull),
-        cables_(SpatialCablesOf(problem)) {}
+        shape_(SpatialShapeOf(problem)) {}
 
  protected:
   EvalStatus DoEval(std::span<const double> p, std::span<double> out) const final {
     SpatialCableRobot robot;
     try {
-      robot = SpatialRobotFrom(cables_, p);
+      robot = SpatialRobotFrom(shape_, p);
     } catch (const std::invalid_argument& e) {
       return EvalStatus::Failure(name() + ": " + e.what());
     }
@@ -34,7 +34,7 @@ class SpatialEvaluator : public Evaluator {
   virtual EvalStatus Compute(const SpatialCableRobot& robot, std::span<double> out) const = 0;
 
  private:
-  int cables_;
+  SpatialShape shape_;
 };
 
 class Frame final : public SpatialEvaluator {
@@ -102,8 +102,10 @@ class Workspace final : public SpatialEvaluator {
 
 }  // namespace
 
+std::vector<std::string> SpatialProblemKinds() { return {"cable_robot.spatial", "cable_robot.spatial_suspended"}; }
+
 EvaluatorSpec SpatialFrameSpec() {
-  return {"spatial_frame", "frame volume, width, depth and height (the anchors' bounding box)", {"cable_robot.spatial"}, {},
+  return {"spatial_frame", "frame volume, width, depth and height (the anchors' bounding box)", SpatialProblemKinds(), {},
           [](const Settings&, const ProblemSpec& p) { return std::make_unique<Frame>(p); }};
 }
 
@@ -111,7 +113,7 @@ EvaluatorSpec SpatialWorkspaceSpec() {
   return {"spatial_workspace",
           "Monte-Carlo share of a pose box that is wrench-feasible under a load box (capacity hyperplanes, common random "
           "numbers)",
-          {"cable_robot.spatial"},
+          SpatialProblemKinds(),
           JoinSettings(
               {IntervalSetting("region_x", Quantity::kLength, -25 * kMm, 25 * kMm, "required positions in x"),
                IntervalSetting("region_y", Quantity::kLength, -25 * kMm, 25 * kMm, "required positions in y"),

@@ -8,6 +8,10 @@
 
 namespace rehabopt::cable_robot {
 
+// The problem kinds the spatial evaluators and analyses take (cable_robot.spatial and
+// cable_robot.spatial_suspended).
+std::vector<std::string> SpatialProblemKinds();
+
 // `spatial_frame`: the frame's extent (the anchors' bounding box): volume, width (x),
 // depth (y), height (z).
 EvaluatorSpec SpatialFrameSpec();

@@ -13,13 +13,18 @@
 namespace rehabopt::cable_robot {
 
 SpatialCableRobot SpatialCableRobot::Make(Eigen::Matrix3Xd anchors, Eigen::Matrix3Xd attachments, double t_min,
-                                          double t_max) {
+                                          double t_max, Suspension suspension) {
   const int m = static_cast<int>(anchors.cols());
-  if (m < kMinCables || m > kMaxCables) {
-    throw std::invalid_argument("a spatial cable robot needs " + std::to_string(kMinCables) + " to " +
-                                std::to_string(kMaxCables) + " cables, got " + std::to_string(m) +
-                                " (6 DOF need at least 7 cables pulling for full constraint; a platform held by "
-                                "fewer under gravity is not modelled)");
+  const bool suspended = suspension == Suspension::kSuspended;
+  const int least = suspended ? kMinSuspendedCables : kMinCables;
+  if (m < least || m > kMaxCables) {
+    throw std::invalid_argument(
+        std::string(suspended ? "a suspended" : "a fully constrained") + " spatial cable robot needs " +
+        std::to_string(least) + " to " + std::to_string(kMaxCables) + " cables, got " + std::to_string(m) +
+        (suspended ? " (with fewer than 6 the cables do not fix the pose: gravity's equilibrium would, which is not "
+                     "modelled)"
+                   : " (6 DOF need at least 7 cables pulling for full constraint; a platform that gravity holds "
+                     "on 6 is the kind cable_robot.spatial_suspended)"));
   }
   if (attachments.cols() != m) {
     throw std::invalid_argument(std::to_string(m) + " anchors but " + std::to_string(attachments.cols()) +
@@ -27,9 +32,10 @@ SpatialCableRobot SpatialCableRobot::Make(Eigen::Matrix3Xd anchors, Eigen::Matri
   }
   CheckCablePoints(anchors, attachments, t_min, t_max);
   const Eigen::Matrix3Xd spread = anchors.colwise() - anchors.col(0);
-  if (Eigen::FullPivLU<Eigen::Matrix3Xd>(spread).rank() < 3) {
+  if (!suspended && Eigen::FullPivLU<Eigen::Matrix3Xd>(spread).rank() < 3) {
     throw std::invalid_argument("the anchors lie in one plane: no frame around the platform can pull it both ways "
-                                "across that plane");
+                                "across that plane (a robot that gravity holds under a ceiling is the kind "
+                                "cable_robot.spatial_suspended)");
   }
   // Attachments on one line leave the platform free to turn about it at every pose (S has
   // rank 5 or less everywhere).
@@ -64,14 +70,16 @@ std::vector<ParameterSpec> SpatialParameters(int cables) {
   return list;
 }
 
-SpatialCableRobot SpatialRobotFrom(int cables, std::span<const double> p) {
+SpatialCableRobot SpatialRobotFrom(const SpatialShape& shape, std::span<const double> p) {
+  const int cables = shape.cables;
   CheckParameterCount(p, 6 * static_cast<std::size_t>(cables) + 2, "cable_robot.spatial");
   Eigen::Matrix3Xd anchors(3, cables), attachments(3, cables);
   for (int i = 0; i < cables; ++i) {
     anchors.col(i) << p[6 * i], p[6 * i + 1], p[6 * i + 2];
     attachments.col(i) << p[6 * i + 3], p[6 * i + 4], p[6 * i + 5];
   }
-  return SpatialCableRobot::Make(std::move(anchors), std::move(attachments), p[6 * cables], p[6 * cables + 1]);
+  return SpatialCableRobot::Make(std::move(anchors), std::move(attachments), p[6 * cables], p[6 * cables + 1],
+                                 shape.suspension);
 }
 
 namespace {
@@ -280,8 +288,9 @@ template <int M>
 // CircuitsHold for the robot's cable count (inlined here, so that it has an AVX2 copy too).
 REHABOPT_AVX2_CLONE
 bool CircuitsHoldFor(int m, const Factor& f, int lane, double reach) {
-  static_assert(SpatialCableRobot::kMinCables == 7 && SpatialCableRobot::kMaxCables == 12);
+  static_assert(SpatialCableRobot::kMinSuspendedCables == 6 && SpatialCableRobot::kMaxCables == 12);
   switch (m) {
+    case 6: return false;  // S is square: its tensions S^-1 w are the only ones, the sufficient test was exact
     case 7: return CircuitsHold<7>(f, lane, reach);
     case 8: return CircuitsHold<8>(f, lane, reach);
     case 9: return CircuitsHold<9>(f, lane, reach);

@@ -16,11 +16,16 @@
 
 namespace rehabopt::cable_robot {
 
+// How a robot keeps its cables taut: fully constrained (wrench closure: some cable pulls
+// back against every other, so m >= n + 1 = 7 and the anchors surround the platform), or
+// suspended (gravity does, through the required wrenches: 6 cables suffice and the anchors
+// may lie in one plane, e.g. a ceiling).
+enum class Suspension { kFullyConstrained, kSuspended };
+
 struct SpatialCableRobot {
-  // 6 DOF need n + 1 = 7 cables to be fully constrained by positive tensions (wrench
-  // closure); fewer hold a platform only with gravity's help, which is not modelled. The
-  // upper bound keeps the capacity hyperplanes, C(m, 5) per pose, at most 792.
-  static constexpr int kMinCables = 7;
+  // The upper bound keeps the capacity hyperplanes, C(m, 5) per pose, at most 792.
+  static constexpr int kMinCables = 7;           // fully constrained
+  static constexpr int kMinSuspendedCables = 6;  // suspended: fewer leave the pose to equilibrium, not modelled
   static constexpr int kMaxCables = 12;
 
   Eigen::Matrix3Xd anchors;      // A_i in the frame, one column per cable
@@ -31,17 +36,24 @@ struct SpatialCableRobot {
   int num_cables() const { return static_cast<int>(anchors.cols()); }
 
   // Checks the layout; throws std::invalid_argument naming what is wrong: a cable count out
-  // of [kMinCables, kMaxCables] (with why), unequal counts, non-finite coordinates,
-  // coincident anchors, anchors in one plane (no frame around the platform), attachments on
-  // one line (S rank-deficient at every pose), bad limits.
-  static SpatialCableRobot Make(Eigen::Matrix3Xd anchors, Eigen::Matrix3Xd attachments, double t_min, double t_max);
+  // of range (with why), unequal counts, non-finite coordinates, coincident anchors, anchors
+  // in one plane (fully constrained only: no frame around the platform), attachments on one
+  // line (S rank-deficient at every pose), bad limits.
+  static SpatialCableRobot Make(Eigen::Matrix3Xd anchors, Eigen::Matrix3Xd attachments, double t_min, double t_max,
+                                Suspension suspension = Suspension::kFullyConstrained);
 };
 
-// cable_robot.spatial's parameters for `cables` cables: anchor_i_x/_y/_z, attachment_i_x/_y/_z
-// (i = 1 .. cables), then t_min, t_max; and the robot of a parameter vector in that order
-// (throws std::invalid_argument for the wrong length or an invalid robot).
+// A spatial problem's shape: its cable count and how it is held.
+struct SpatialShape {
+  int cables = SpatialCableRobot::kMinCables;
+  Suspension suspension = Suspension::kFullyConstrained;
+};
+
+// The parameters of a spatial robot with `cables` cables: anchor_i_x/_y/_z,
+// attachment_i_x/_y/_z (i = 1 .. cables), then t_min, t_max; and the robot of a parameter
+// vector in that order (throws std::invalid_argument for the wrong length or an invalid robot).
 std::vector<ParameterSpec> SpatialParameters(int cables);
-SpatialCableRobot SpatialRobotFrom(int cables, std::span<const double> params);
+SpatialCableRobot SpatialRobotFrom(const SpatialShape& shape, std::span<const double> params);
 
 // R = Rz(yaw) Ry(pitch) Rx(roll) (sines and cosines by FastSinCos, to about 1 ulp).
 Eigen::Matrix3d RollPitchYaw(double roll, double pitch, double yaw);
