@@ -1,6 +1,8 @@
 #include "evaluators/cable_robot/spatial_analyses.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -35,11 +37,11 @@ class Workspace final : public Analysis {
         load_(SpatialLoadOf(s)),
         region_{s.at("region_x"), s.at("region_y"), s.at("region_z")} {
     const std::vector<double>& o = s.at("orientation");
-    constant_ = RollPitchYaw(o[0], o[1], o[2]);
+    orientations_.push_back({o[0], o[1], o[2]});
     const int steps = static_cast<int>(WholeValue(s, "orientation_steps"));
     for (double roll : Grid(s.at("total_roll"), steps)) {
       for (double pitch : Grid(s.at("total_pitch"), steps)) {
-        for (double yaw : Grid(s.at("total_yaw"), steps)) total_.push_back(RollPitchYaw(roll, pitch, yaw));
+        for (double yaw : Grid(s.at("total_yaw"), steps)) orientations_.push_back({roll, pitch, yaw});
       }
     }
     // Both workspaces tabulate their positions; every sample is checked at 1 + steps^3
@@ -48,10 +50,10 @@ class Workspace final : public Analysis {
       throw SettingError("samples", "samples must be at most " + std::to_string(long(kMaxTableRows / 2)) +
                                         " (two tables of a row per sample), got " + std::to_string(samples_));
     }
-    const double checks = static_cast<double>(samples_) * static_cast<double>(1 + total_.size());
+    const double checks = static_cast<double>(samples_) * static_cast<double>(orientations_.size());
     if (checks > kMaxPoseChecks) {
       throw SettingError("samples", "samples x (1 + orientation_steps^3) must be at most 10^8 pose checks, got " +
-                                        std::to_string(samples_) + " x " + std::to_string(1 + total_.size()));
+                                        std::to_string(samples_) + " x " + std::to_string(orientations_.size()));
     }
   }
 
@@ -68,20 +70,33 @@ class Workspace final : public Analysis {
     }
     std::vector<Eigen::Vector3d> position(samples_);
     std::vector<unsigned char> inside(samples_);  // bit 0: constant orientation, bit 1: every orientation
+    // Each position at its orientations, kLanes at a time: the constant one first, then the
+    // grid's until one fails.
+    const SpatialLanes lanes(robot, load_.centre, load_.half);
+    constexpr int kLanes = SpatialLanes::kLanes;
     ForEachRange(samples_, seed_, 3, [&](long long first, long long last, CounterRng& rng) {
-      SpatialCableData d(robot);
-      auto feasible = [&](const Eigen::Vector3d& x, const Eigen::Matrix3d& r) {
-        return InverseKinematics(robot, d, x, r) && WrenchBoxFeasible(robot, d, load_.centre, load_.half);
-      };
+      SpatialLanes::Poses pose{};  // lanes past `count` are computed too: keep them defined
+      std::array<bool, kLanes> feasible;
       for (long long i = first; i < last; ++i) {
         Eigen::Vector3d x;
         for (int k = 0; k < 3; ++k) x[k] = rng.Uniform(lo[k], hi[k]);
         position[i] = x;
-        bool every = true;
-        for (const Eigen::Matrix3d& r : total_) {
-          if (!(every = feasible(x, r))) break;
+        bool constant = false, every = true;
+        for (std::size_t start = 0; start < orientations_.size() && every; start += kLanes) {
+          const int count = static_cast<int>(std::min<std::size_t>(kLanes, orientations_.size() - start));
+          for (int l = 0; l < count; ++l) {
+            for (int k = 0; k < 3; ++k) pose[k][l] = x[k], pose[3 + k][l] = orientations_[start + l][k];
+          }
+          lanes.Test(pose, count, feasible);
+          for (int l = 0; l < count; ++l) {
+            if (start + l == 0) {
+              constant = feasible[l];
+            } else {
+              every = every && feasible[l];
+            }
+          }
         }
-        inside[i] = static_cast<unsigned char>((feasible(x, constant_) ? 1 : 0) | (every ? 2 : 0));
+        inside[i] = static_cast<unsigned char>((constant ? 1 : 0) | (every ? 2 : 0));
       }
     });
     AnalysisOutput out;
@@ -110,8 +125,8 @@ class Workspace final : public Analysis {
   std::uint64_t seed_;
   WrenchBox load_;
   std::vector<double> region_[3];  // [0, 0]: the anchors' extent
-  Eigen::Matrix3d constant_;
-  std::vector<Eigen::Matrix3d> total_;
+  // Roll, pitch, yaw: the constant-orientation workspace's, then the total one's grid.
+  std::vector<std::array<double, 3>> orientations_;
 };
 
 std::string Cable(const char* what, int i, const char* unit) {
