@@ -66,6 +66,21 @@ TEST(SpatialCableRobot, CableSpeedsMatchFiniteDifferences) {
   }
 }
 
+// A random layout of m cables: anchors on the unit sphere, attachments 0.2 m out, each
+// turned off the radial direction so that the cables apply moments both ways (most such
+// layouts lack wrench closure at most poses).
+SpatialCableRobot RandomLayout(std::mt19937& rng, int m) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  Eigen::Matrix3Xd a(3, m), b(3, m);
+  for (int i = 0; i < m; ++i) {
+    a.col(i) << u(rng), u(rng), u(rng);
+    b.col(i) << u(rng), u(rng), u(rng);
+    a.col(i) = a.col(i).normalized();
+    b.col(i) = 0.2 * (a.col(i) + 0.8 * b.col(i).normalized()).normalized();
+  }
+  return SpatialCableRobot::Make(a, b, 10, 500);
+}
+
 // Hyperplane shifting in 6-D against the LP (GLPK) at each of the box's 64 corners, on the
 // box robot and random 7-, 8-, 10- and 12-cable layouts (null spaces of 1, 2, 4 and 6
 // dimensions; mostly without wrench closure), 40 random poses each. Cases within 1e-6 t_max
@@ -76,14 +91,7 @@ TEST(SpatialCableRobot, WrenchBoxFeasibilityAgreesWithTheLpAtEveryCorner) {
   int compared = 0, feasible = 0;
   for (int layout = 0; layout < 13; ++layout) {
     const int m = std::array{8, 7, 10, 12}[layout % 4];
-    Eigen::Matrix3Xd a(3, m), b(3, m);
-    for (int i = 0; i < m && layout > 0; ++i) {
-      a.col(i) << u(rng), u(rng), u(rng);
-      a.col(i) = a.col(i).normalized();
-      b.col(i) << u(rng), u(rng), u(rng);
-      b.col(i) = 0.2 * (a.col(i) + 0.8 * b.col(i).normalized()).normalized();  // off radial: moments both ways
-    }
-    const SpatialCableRobot robot = layout == 0 ? Box() : SpatialCableRobot::Make(a, b, 10, 500);
+    const SpatialCableRobot robot = layout == 0 ? Box() : RandomLayout(rng, m);
     SpatialCableData d(robot);
     for (int trial = 0; trial < 40; ++trial) {
       ASSERT_TRUE(InverseKinematics(robot, d, {0.1 * u(rng), 0.1 * u(rng), 0.1 * u(rng)},
@@ -116,14 +124,7 @@ TEST(SpatialCableRobot, WrenchFeasibilityAgreesWithTheLpAtTenThousandPoses) {
   std::uniform_real_distribution<double> u(-1, 1);
   int compared = 0, feasible = 0;
   for (int layout = 0; layout < 10; ++layout) {
-    Eigen::Matrix3Xd a(3, 8), b(3, 8);
-    for (int i = 0; i < 8 && layout > 0; ++i) {
-      a.col(i) << u(rng), u(rng), u(rng);
-      b.col(i) << u(rng), u(rng), u(rng);
-      a.col(i) = a.col(i).normalized();
-      b.col(i) = 0.2 * (a.col(i) + 0.8 * b.col(i).normalized()).normalized();
-    }
-    const SpatialCableRobot robot = layout == 0 ? Box() : SpatialCableRobot::Make(a, b, 10, 500);
+    const SpatialCableRobot robot = layout == 0 ? Box() : RandomLayout(rng, 8);
     SpatialCableData d(robot);
     for (int trial = 0; trial < 1000; ++trial) {
       ASSERT_TRUE(InverseKinematics(robot, d, {0.1 * u(rng), 0.1 * u(rng), 0.1 * u(rng)},
@@ -166,14 +167,7 @@ TEST(SpatialCableRobot, LanesGiveTheOnePoseVerdicts) {
   int feasible = 0, infeasible = 0;
   for (int layout = 0; layout < 8; ++layout) {
     const int m = std::array{8, 7, 10, 12}[layout % 4];
-    Eigen::Matrix3Xd a(3, m), b(3, m);
-    for (int i = 0; i < m && layout > 0; ++i) {
-      a.col(i) << u(rng), u(rng), u(rng);
-      a.col(i) = a.col(i).normalized();
-      b.col(i) << u(rng), u(rng), u(rng);
-      b.col(i) = 0.2 * (a.col(i) + 0.8 * b.col(i).normalized()).normalized();
-    }
-    const SpatialCableRobot robot = layout == 0 ? Box() : SpatialCableRobot::Make(a, b, 10, 500);
+    const SpatialCableRobot robot = layout == 0 ? Box() : RandomLayout(rng, m);
     Wrench6 centre, half;
     centre << 0, 0, 100, 0, 0, 0;
     half << 20, 20, 20, 2, 2, 2;
