@@ -28,6 +28,9 @@ struct DerivedParameter {
     double to_si;
   };
   std::vector<Input> inputs;
+  // Not written by the study: a parameter left to its default (ParameterSpec::default_from),
+  // derived as a copy of another. Not recorded or summarised (its source is).
+  bool by_default = false;
 };
 
 // What parsing an expression found: the names it uses, or why it does not parse, with the

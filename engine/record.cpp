@@ -71,7 +71,9 @@ std::vector<std::string> ValueColumns(const Study& s) {
   std::vector<std::string> c;
   for (const auto& d : s.design) c.push_back(d.name);
   if (s.derived) {
-    for (const auto& d : s.derived->derived()) c.push_back(d.key);
+    for (const auto& d : s.derived->derived()) {
+      if (!d.by_default) c.push_back(d.key);
+    }
   }
   c.push_back("objective:" + s.objective.label);
   for (const auto& m : s.metrics) c.push_back(m.label);
@@ -107,7 +109,9 @@ std::vector<double> ColumnValues(const Study& s, const StudyProblem& p, std::spa
   if (s.derived) {
     std::vector<double> params;
     const bool derived_ok = ParametersAt(s, x, params).empty();
-    for (const auto& d : s.derived->derived()) c.push_back(derived_ok ? params[d.parameter] / d.unit.to_si : NAN);
+    for (const auto& d : s.derived->derived()) {
+      if (!d.by_default) c.push_back(derived_ok ? params[d.parameter] / d.unit.to_si : NAN);
+    }
   }
   const bool ok = v.status.ok();
   c.push_back(ok ? v.objective / s.objective.unit.to_si : NAN);
@@ -157,7 +161,9 @@ std::string EvaluationSettingsKey(const Study& s) {
     os << "parameter " << s.problem->parameters[i].name << ' ' << (design ? "design" : Hex(s.parameters[i])) << '\n';
   }
   if (s.derived) {
-    for (const auto& d : s.derived->derived()) os << "derived " << d.key << " = " << d.expression << '\n';
+    for (const auto& d : s.derived->derived()) {
+      if (!d.by_default) os << "derived " << d.key << " = " << d.expression << '\n';
+    }
   }
   for (const auto& d : s.design) os << "design " << d.name << '\n';
   for (const EvaluatorUse& e : s.evaluators) {

@@ -79,8 +79,10 @@ json PointJson(const Study& s, const StudyProblem& p, const std::string& label, 
     std::vector<double> params;
     const bool ok = ParametersAt(s, x, params).empty();
     json d = json::object();
-    for (const auto& dp : s.derived->derived()) d[dp.key] = ok ? json(params[dp.parameter] / dp.unit.to_si) : json(nullptr);
-    j["derived"] = d;
+    for (const auto& dp : s.derived->derived()) {
+      if (!dp.by_default) d[dp.key] = ok ? json(params[dp.parameter] / dp.unit.to_si) : json(nullptr);
+    }
+    if (!d.empty()) j["derived"] = d;
   }
   if (!v.status.ok()) {
     j["message"] = v.status.message;
@@ -369,8 +371,10 @@ json StudyHeaderJson(const Study& study, int threads, const std::string& started
   summary["design_variables"] = vars;
   if (study.derived) {
     json derived = json::array();
-    for (const auto& d : study.derived->derived()) derived.push_back({{"name", d.key}, {"expression", d.expression}});
-    summary["derived_parameters"] = derived;
+    for (const auto& d : study.derived->derived()) {
+      if (!d.by_default) derived.push_back({{"name", d.key}, {"expression", d.expression}});
+    }
+    if (!derived.empty()) summary["derived_parameters"] = derived;
   }
   if (!study.swept.empty()) {
     json sweep = json::object();

@@ -81,6 +81,11 @@ void StudyBuilder::ReadAnalyses() {
   }
 }
 
+toml::source_region StudyBuilder::KeySource(const std::string& key) const {
+  const toml::node* node = problem_table_->get(key);
+  return node ? node->source() : problem_table_->source();  // a default: [problem] itself
+}
+
 void StudyBuilder::CheckRobot() {
   if (design_failed_) return;
   std::vector<double> p = s_.parameters;
@@ -94,8 +99,7 @@ void StudyBuilder::CheckRobot() {
     int failed = -1;
     if (const std::string why = s_.derived->Evaluate(p, &failed); !why.empty()) {
       const DerivedParameter& d = s_.derived->derived()[failed];
-      r_.Error(problem_table_->get(d.key)->source(),
-               "[problem] " + why + (s_.design.empty() ? "" : " (at the design's initial point)"));
+      r_.Error(KeySource(d.key), "[problem] " + why + (s_.design.empty() ? "" : " (at the design's initial point)"));
       return;
     }
   }
@@ -411,6 +415,18 @@ void StudyBuilder::ReadFixedParameters() {
     s_.parameters[idx] = *v * unit.to_si;
   }
   for (const auto& d : s_.design) fixed[d.parameter] = true;
+  // A parameter left out that has a default takes its source's value, as an expression.
+  for (std::size_t i = 0; i < fixed.size(); ++i) {
+    const ParameterSpec& p = s_.problem->parameters[i];
+    if (fixed[i] || p.default_from.empty()) continue;
+    const ParameterSpec& from = s_.problem->parameters[s_.problem->IndexOf(p.default_from)];
+    const Unit unit = DisplayUnit(p.quantity);
+    DerivedParameter d{WithUnit(p.name, unit), static_cast<int>(i), unit, p.lower, p.upper,
+                       WithUnit(from.name, DisplayUnit(from.quantity)), {}};
+    d.by_default = true;
+    derived.push_back(std::move(d));
+    fixed[i] = true;
+  }
   // A broken [[design]] entry already has its error; "no value" would only repeat it.
   for (std::size_t i = 0; i < fixed.size() && !design_failed_; ++i) {
     const ParameterSpec& p = s_.problem->parameters[i];
@@ -441,7 +457,8 @@ void StudyBuilder::ReadDerived(std::vector<DerivedParameter> derived) {
   bool ok = true;
   std::vector<DerivedParameter> parsed_fine;
   for (DerivedParameter& d : derived) {
-    const toml::node& node = *problem_table_->get(d.key);
+    const toml::node* written = problem_table_->get(d.key);
+    const toml::node& node = written ? *written : static_cast<const toml::node&>(*problem_table_);
     // The file position of the expression's character `at` (after the opening quote).
     auto at = [&](int position) {
       toml::source_region r = node.source();
@@ -489,8 +506,7 @@ void StudyBuilder::ReadDerived(std::vector<DerivedParameter> derived) {
   // Every cycle among the others is said, also when another expression has an error.
   for (std::string cycle; !(cycle = SortByDependency(parsed_fine)).empty();) {
     const std::string first = cycle.substr(0, cycle.find(' '));
-    r_.Error(problem_table_->get(first)->source(),
-             "[problem] derived parameters refer to themselves: " + cycle + "; give one of them a number");
+    r_.Error(KeySource(first), "[problem] derived parameters refer to themselves: " + cycle + "; give one of them a number");
     ok = false;
     std::erase_if(parsed_fine, [&](const DerivedParameter& d) {
       return (" " + cycle + " ").find(" " + d.key + " ") != std::string::npos;

@@ -99,6 +99,8 @@ class StudyBuilder {
 
   // The problem's own check of the robot, at the fixed values and the design's start.
   void CheckRobot();
+  // Where [problem] writes `key`; [problem] itself for a parameter left to its default.
+  toml::source_region KeySource(const std::string& key) const;
 
   void ReadStudyTable();
 

@@ -88,13 +88,13 @@ const std::vector<ProblemKind>& ProblemRegistry() {
       {kPlanar,
        "Planar 3-DOF cable robot of any layout: cable i (1 .. cables) runs from the frame "
        "anchor (anchor_i_x, anchor_i_y) to the platform attachment (attachment_i_x, "
-       "attachment_i_y), in platform coordinates; common tension limits",
+       "attachment_i_y), in platform coordinates; tension limits common or per cable (t_min_i, t_max_i)",
        {{"cables", PlanarLayout::kMinCables, PlanarLayout::kMaxCables, "the number of cables"}},
        [](const Shape& shape) { return PlanarProblem(kPlanar, shape, PlanarLayout::General(shape.at("cables"))); }},
       {kSpatial,
        "Spatial 6-DOF cable robot of any layout: cable i (1 .. cables) runs from the frame anchor "
        "(anchor_i_x, _y, _z) to the platform attachment (attachment_i_x, _y, _z), in platform "
-       "coordinates; common tension limits; orientation as roll, pitch, yaw about the frame's x, y, z",
+       "coordinates; tension limits common or per cable; orientation as roll, pitch, yaw about the frame's x, y, z",
        {{"cables", cable_robot::SpatialCableRobot::kMinCables, cable_robot::SpatialCableRobot::kMaxCables,
          "the number of cables (7 at least: 6 DOF pulled both ways)"}},
        [](const Shape& shape) { return SpatialProblem(kSpatial, shape); }},

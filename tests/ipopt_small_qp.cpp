@@ -113,7 +113,8 @@ SmallQpResult SolveSmallQp(const SmallQp& qp) {
   return result;
 }
 
-SmallQp TensionMarginLp(const Eigen::MatrixXd& s, const Eigen::VectorXd& w, double t_min, double t_max) {
+SmallQp TensionMarginLp(const Eigen::MatrixXd& s, const Eigen::VectorXd& w, const Eigen::VectorXd& t_min,
+                        const Eigen::VectorXd& t_max) {
   const auto n = static_cast<int>(s.rows()), m = static_cast<int>(s.cols());
   SmallQp lp;
   lp.h = Eigen::VectorXd::Zero(m + 1);
@@ -124,27 +125,28 @@ SmallQp TensionMarginLp(const Eigen::MatrixXd& s, const Eigen::VectorXd& w, doub
   lp.cl.resize(n + 2 * m), lp.cu.resize(n + 2 * m);
   lp.cl.head(n) = w, lp.cu.head(n) = w;
   for (int i = 0; i < m; ++i) {
-    lp.C(n + i, i) = 1, lp.C(n + i, m) = -1, lp.cl[n + i] = t_min, lp.cu[n + i] = INFINITY;
-    lp.C(n + m + i, i) = 1, lp.C(n + m + i, m) = 1, lp.cl[n + m + i] = -INFINITY, lp.cu[n + m + i] = t_max;
+    lp.C(n + i, i) = 1, lp.C(n + i, m) = -1, lp.cl[n + i] = t_min[i], lp.cu[n + i] = INFINITY;
+    lp.C(n + m + i, i) = 1, lp.C(n + m + i, m) = 1, lp.cl[n + m + i] = -INFINITY, lp.cu[n + m + i] = t_max[i];
   }
   lp.xl = Eigen::VectorXd::Constant(m + 1, -INFINITY);
   lp.xu = Eigen::VectorXd::Constant(m + 1, INFINITY);
-  lp.xu[m] = 0.5 * (t_max - t_min);
-  lp.x0 = Eigen::VectorXd::Constant(m + 1, 0.5 * (t_min + t_max));
+  lp.xu[m] = 0.5 * (t_max - t_min).minCoeff();
+  lp.x0.resize(m + 1);
+  lp.x0.head(m) = 0.5 * (t_min + t_max);
   lp.x0[m] = 0.0;
   return lp;
 }
 
-SmallQp MinimumNormQp(const Eigen::MatrixXd& s, const Eigen::VectorXd& w, double t_min, double t_max,
-                      const Eigen::VectorXd& start) {
+SmallQp MinimumNormQp(const Eigen::MatrixXd& s, const Eigen::VectorXd& w, const Eigen::VectorXd& t_min,
+                      const Eigen::VectorXd& t_max, const Eigen::VectorXd& start) {
   const auto m = s.cols();
   SmallQp qp;
   qp.h = Eigen::VectorXd::Ones(m);
   qp.c = Eigen::VectorXd::Zero(m);
   qp.C = s;
   qp.cl = w, qp.cu = w;
-  qp.xl = Eigen::VectorXd::Constant(m, t_min);
-  qp.xu = Eigen::VectorXd::Constant(m, t_max);
+  qp.xl = t_min;
+  qp.xu = t_max;
   qp.x0 = start;
   return qp;
 }

@@ -25,10 +25,20 @@ struct SmallQpResult {
 SmallQpResult SolveSmallQp(const SmallQp& qp);
 
 // The tension problems of a structure matrix S (n x m) and wrench w, as Ipopt takes them:
-// the margin LP (x = [T; s]: max s, S T = w, t_min + s <= T_i <= t_max - s) and the
-// minimum-norm QP (min |T|^2, S T = w, t_min <= T <= t_max) from `start`.
-SmallQp TensionMarginLp(const Eigen::MatrixXd& s, const Eigen::VectorXd& w, double t_min, double t_max);
-SmallQp MinimumNormQp(const Eigen::MatrixXd& s, const Eigen::VectorXd& w, double t_min, double t_max,
-                      const Eigen::VectorXd& start);
+// the margin LP (x = [T; s]: max s, S T = w, t_min_i + s <= T_i <= t_max_i - s) and the
+// minimum-norm QP (min |T|^2, S T = w, t_min_i <= T_i <= t_max_i) from `start`; each cable's
+// limits, or common ones.
+SmallQp TensionMarginLp(const Eigen::MatrixXd& s, const Eigen::VectorXd& w, const Eigen::VectorXd& t_min,
+                        const Eigen::VectorXd& t_max);
+SmallQp MinimumNormQp(const Eigen::MatrixXd& s, const Eigen::VectorXd& w, const Eigen::VectorXd& t_min,
+                      const Eigen::VectorXd& t_max, const Eigen::VectorXd& start);
+inline SmallQp TensionMarginLp(const Eigen::MatrixXd& s, const Eigen::VectorXd& w, double t_min, double t_max) {
+  return TensionMarginLp(s, w, Eigen::VectorXd::Constant(s.cols(), t_min), Eigen::VectorXd::Constant(s.cols(), t_max));
+}
+inline SmallQp MinimumNormQp(const Eigen::MatrixXd& s, const Eigen::VectorXd& w, double t_min, double t_max,
+                             const Eigen::VectorXd& start) {
+  return MinimumNormQp(s, w, Eigen::VectorXd::Constant(s.cols(), t_min), Eigen::VectorXd::Constant(s.cols(), t_max),
+                       start);
+}
 
 }  // namespace rehabopt::cable_robot

@@ -2,7 +2,8 @@
 // The spatial robot the tests and the benchmarks share: 8 cables from the corners of a
 // 1.2 x 1.0 x 1.4 m box to a 0.36 x 0.24 x 0.1 m harness, upper anchors to upper
 // attachments, lower to lower (cable_spatial_pelvis.toml's reference), and the parameter
-// vector of a spatial robot in cable_robot.spatial's order.
+// vector of a spatial robot in cable_robot.spatial's order (the common limits, then each
+// cable's).
 #include <utility>
 #include <vector>
 
@@ -30,6 +31,7 @@ inline std::vector<double> SpatialParameterVector(const SpatialCableRobot& robot
                        robot.attachments(1, i), robot.attachments(2, i)});
   }
   p.insert(p.end(), {robot.t_min, robot.t_max});
+  for (int i = 0; i < robot.num_cables(); ++i) p.insert(p.end(), {robot.t_lower[i], robot.t_upper[i]});
   return p;
 }
 

@@ -3,6 +3,7 @@
 // robot's tension margin against Ipopt's LP at each pose; the study file's shape key.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -29,13 +30,15 @@ std::shared_ptr<const ProblemSpec> Planar(int cables) {
   return FindProblem("cable_robot.planar")->MakeProblem({{"cables", cables}});
 }
 
-// The general parameter vector of a robot: each cable's anchor and attachment, then the limits.
+// The general parameter vector of a robot: each cable's anchor and attachment, then the
+// common limits, then each cable's.
 std::vector<double> GeneralParameters(const CableRobotModel& m) {
   std::vector<double> p;
   for (int i = 0; i < m.num_cables(); ++i) {
     p.insert(p.end(), {m.anchors(0, i), m.anchors(1, i), m.attachments(0, i), m.attachments(1, i)});
   }
   p.insert(p.end(), {m.t_min, m.t_max});
+  for (int i = 0; i < m.num_cables(); ++i) p.insert(p.end(), {m.t_lower[i], m.t_upper[i]});
   return p;
 }
 
@@ -52,7 +55,7 @@ TEST(CableLayouts, TheRectangleAsAGeneralLayoutGivesEveryEvaluatorsNumbers) {
     Settings s = spec.Defaults();
     if (s.count("samples")) s["samples"] = {2000};
     const auto a = spec.Make(s, *rectangle), b = spec.Make(s, *general);
-    EXPECT_EQ(b->num_parameters(), 18);
+    EXPECT_EQ(b->num_parameters(), 26);  // 4 x 4 coordinates, 2 common limits, 4 x 2 per-cable ones
     for (const auto& p : kRectangles) {
       const std::vector<double> q = GeneralParameters(cable_robot::PlanarLayout::Rectangle().RobotFrom(p));
       std::vector<double> out_a(a->num_outputs()), out_b(b->num_outputs());
@@ -112,6 +115,59 @@ CableRobotModel Pentagon() {
     p.col(i) << 0.15 * std::cos(phi + turn), 0.15 * std::sin(phi + turn);
   }
   return CableRobotModel::Make(a, p, 10.0, 500.0);
+}
+
+// Each cable's own limits, for 4 cables (the closed forms along the null vector) and 5 (the
+// capacity hyperplanes, GLPK's LP and the active-set QP), against Ipopt's LP and QP with
+// those bounds at random poses and wrenches: the margin, the feasibility verdict, the
+// minimum-norm tensions, and the capacity hyperplanes' closed-form margin.
+TEST(CableLayouts, PerCableLimitsAreIpoptsLpAndQp) {
+  const CableRobotModel pentagon = Pentagon();
+  const CableRobotModel robots[] = {
+      CableRobotModel::Make(pentagon.anchors.leftCols(4), pentagon.attachments.leftCols(4), 10, 500,
+                            Eigen::Vector4d(10, 40, 5, 20), Eigen::Vector4d(500, 250, 400, 300)),
+      CableRobotModel::Make(pentagon.anchors, pentagon.attachments, 10, 500,
+                            (Eigen::VectorXd(5) << 10, 40, 5, 20, 60).finished(),
+                            (Eigen::VectorXd(5) << 500, 250, 400, 300, 450).finished())};
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (const CableRobotModel& m : robots) {
+    const int n = m.num_cables();
+    cable_robot::CableRobotData d(m);
+    int feasible = 0, compared = 0, at_own_limit = 0;
+    for (int trial = 0; trial < 120; ++trial) {
+      ASSERT_TRUE(cable_robot::InverseKinematics(m, d, {0.2 * u(rng), 0.2 * u(rng), 10 * kDeg * u(rng)}));
+      const Eigen::Vector3d w(300 * u(rng), 300 * u(rng), 30 * u(rng));
+      const Eigen::MatrixXd s = d.structure;
+      const cable_robot::SmallQpResult lp =
+          cable_robot::SolveSmallQp(cable_robot::TensionMarginLp(s, w, m.t_lower, m.t_upper));
+      ASSERT_TRUE(lp.solved) << lp.message;
+      const double margin = lp.x[n];
+      const cable_robot::TensionResult r = cable_robot::DistributeTensions(m, d, w);
+      EXPECT_NEAR(r.margin, margin, 1e-6 * m.t_max) << n << ", " << trial;
+      if (n > 4) EXPECT_NEAR(*cable_robot::SmallestTensionMargin(m, d, {w}), margin, 1e-6 * m.t_max) << trial;
+      if (std::abs(margin) < 1e-6 * m.t_max) continue;
+      ++compared;
+      EXPECT_EQ(cable_robot::TensionsFeasible(m, d, w), margin > 0) << n << ", " << trial;
+      EXPECT_EQ(r.feasible(), margin > 0) << n << ", " << trial;
+      if (!r.feasible()) continue;
+      ++feasible;
+      const cable_robot::SmallQpResult qp =
+          cable_robot::SolveSmallQp(cable_robot::MinimumNormQp(s, w, m.t_lower, m.t_upper, lp.x.head(n)));
+      ASSERT_TRUE(qp.solved) << qp.message;
+      EXPECT_LT((r.tensions - qp.x).cwiseAbs().maxCoeff(), 1e-6 * m.t_max) << n << ", " << trial;
+      EXPECT_LT((s * r.tensions - w).cwiseAbs().maxCoeff(), 1e-9);
+      EXPECT_TRUE(((r.tensions - m.t_lower).array() >= -1e-9).all() && ((m.t_upper - r.tensions).array() >= -1e-9).all());
+      // A cable at a limit of its own, not the common one: the per-cable limits at work.
+      for (int i = 0; i < n; ++i) {
+        at_own_limit += (m.t_lower[i] != m.t_min && std::abs(r.tensions[i] - m.t_lower[i]) < 1e-6) ||
+                        (m.t_upper[i] != m.t_max && std::abs(r.tensions[i] - m.t_upper[i]) < 1e-6);
+      }
+    }
+    EXPECT_GT(feasible, 20) << n;
+    EXPECT_LT(feasible, compared - 20) << n;
+    EXPECT_GT(at_own_limit, 5) << n;
+  }
 }
 
 // tension_feasibility of 5 cables (GLPK's LP inside) against the margin LP solved by Ipopt,
@@ -250,7 +306,7 @@ TEST(CableLayouts, AStudyGivesTheLayoutCableByCable) {
   const Study s = ParseStudy(text, "s.toml");
   ASSERT_EQ(s.problem->kind, "cable_robot.planar");
   EXPECT_EQ(s.problem->shape.at("cables"), 5);
-  EXPECT_EQ(s.problem->parameters.size(), 22u);
+  EXPECT_EQ(s.problem->parameters.size(), 32u);
   std::vector<double> p;
   ASSERT_EQ(ParametersAt(s, std::vector<double>{1.2}, p), "");
   EXPECT_DOUBLE_EQ(p[s.problem->IndexOf("anchor_1_y")], 1.2);
@@ -284,13 +340,37 @@ TEST(CableLayouts, TheShapeKeyIsCheckedWhereItIsWritten) {
               "4", {"at the design's initial point", "coincide"});
 }
 
+// In a study, each cable's limits default to the common ones; one given overrides it, and
+// a bad one is an error at its line that names the cable.
+TEST(CableLayouts, AStudySetsACablesOwnLimits) {
+  const std::string text = Replace(kFiveCables, "anchor_1_y_mm = 1000.0\n", "");
+  const Study common = ParseStudy(text, "s.toml");
+  std::vector<double> p;
+  ASSERT_EQ(ParametersAt(common, std::vector<double>{1.0}, p), "");
+  EXPECT_EQ(p[common.problem->IndexOf("t_max_3")], p[common.problem->IndexOf("t_max")]);
+  EXPECT_EQ(p[common.problem->IndexOf("t_min_5")], p[common.problem->IndexOf("t_min")]);
+  const Study own = ParseStudy(Replace(text, "t_min_N = 10.0", "t_min_N = 10.0\nt_max_3_N = 250.0"), "s.toml");
+  ASSERT_EQ(ParametersAt(own, std::vector<double>{1.0}, p), "");
+  EXPECT_EQ(p[own.problem->IndexOf("t_max_3")], 250.0);
+  EXPECT_EQ(p[own.problem->IndexOf("t_max_2")], p[own.problem->IndexOf("t_max")]);
+  // The defaults are derived parameters marked as such (the record and summary leave them out).
+  auto defaults = [](const Study& s) {
+    return std::count_if(s.derived->derived().begin(), s.derived->derived().end(),
+                         [](const DerivedParameter& d) { return d.by_default; });
+  };
+  EXPECT_EQ(defaults(common), 10);  // 5 cables x 2
+  EXPECT_EQ(defaults(own), 9);
+  ExpectError(Replace(text, "t_min_N = 10.0", "t_min_N = 10.0\nt_min_4_N = 600.0"), "4",
+              {"cable 4's tension limits", "got t_min = 600"});
+}
+
 TEST(CableLayouts, EvaluatorsOfOtherProblemsAreRefused) {
   ExpectError(Replace(Replace(kFiveCables, "anchor_1_y_mm = 1000.0\n", ""), "evaluator = \"cable_geometry\"", "evaluator = \"manipulability\""), "35",
               {"unknown evaluator 'manipulability' for problem cable_robot.planar", "tension_feasibility"});
   EXPECT_THROW(FindEvaluator("manipulability")->Make(FindEvaluator("manipulability")->Defaults(), *Planar(5)),
                std::invalid_argument);
   // A shaped kind's smallest problem: 3 cables.
-  EXPECT_EQ(SmallestProblem("cable_robot.planar")->parameters.size(), 14u);
+  EXPECT_EQ(SmallestProblem("cable_robot.planar")->parameters.size(), 20u);
   EXPECT_THROW(SmallestProblem("cable_robot.nothing"), std::invalid_argument);
 }
 

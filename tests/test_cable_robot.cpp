@@ -581,8 +581,11 @@ TEST(CableLanes, SameVerdictsAsOnePoseAtATime) {
   tri_p << -0.1, 0.1, 0.05, -0.05, -0.1, -0.1, 0.15, 0.12;
   odd_a << -1.2, 0.9, 1.1, -0.7, -0.9, -1.1, 0.8, 1.0;
   odd_p << -0.12, 0.1, 0.09, -0.1, -0.2, -0.25, 0.2, 0.25;
+  // The last with each cable's own limits.
   const CableRobotModel models[] = {CableRobotModel::Rectangle(1, 1, 0.1, 0.25, 10, 500),
-                                    CableRobotModel::Make(tri_a, tri_p, 5, 300), CableRobotModel::Make(odd_a, odd_p, 10, 500)};
+                                    CableRobotModel::Make(tri_a, tri_p, 5, 300), CableRobotModel::Make(odd_a, odd_p, 10, 500),
+                                    CableRobotModel::Make(odd_a, odd_p, 10, 500, Eigen::Vector4d(10, 40, 5, 20),
+                                                          Eigen::Vector4d(500, 250, 400, 300))};
   ASSERT_EQ(models[1].hull_lines.cols(), 3);
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-1.25, 1.25), angle(-0.6, 0.6), load(-60, 60);
@@ -694,8 +697,9 @@ TEST(CableRobot, EachParameterSetsTheDimensionOfItsName) {
   EXPECT_THROW(rectangle.RobotFrom(std::vector<double>{1.0, 1.0}), std::invalid_argument);
 }
 
-// Any layout: cable i's anchor and attachment coordinates, then the tension limits; the
-// rectangle written coordinate by coordinate is the same robot as the rectangle.
+// Any layout: cable i's anchor and attachment coordinates, then the common tension limits,
+// then each cable's; the rectangle written coordinate by coordinate is the same robot as
+// the rectangle.
 TEST(CableRobot, GeneralLayoutParametersAreEachCablesCoordinates) {
   const PlanarLayout three = PlanarLayout::General(3);
   std::vector<std::string> names;
@@ -703,20 +707,26 @@ TEST(CableRobot, GeneralLayoutParametersAreEachCablesCoordinates) {
   EXPECT_EQ(names, (std::vector<std::string>{"anchor_1_x", "anchor_1_y", "attachment_1_x", "attachment_1_y",
                                              "anchor_2_x", "anchor_2_y", "attachment_2_x", "attachment_2_y",
                                              "anchor_3_x", "anchor_3_y", "attachment_3_x", "attachment_3_y", "t_min",
-                                             "t_max"}));
+                                             "t_max", "t_min_1", "t_max_1", "t_min_2", "t_max_2", "t_min_3",
+                                             "t_max_3"}));
+  // A study may leave each cable's limits out: they take the common ones.
+  EXPECT_EQ(three.Parameters()[14].default_from, "t_min");
+  EXPECT_EQ(three.Parameters()[15].default_from, "t_max");
   const CableRobotModel rect = PlanarLayout::Rectangle().RobotFrom(std::vector<double>{1.1, 0.9, 0.2, 0.3, 5.0, 400.0});
   std::vector<double> p;
   for (int i = 0; i < 4; ++i) {
     p.insert(p.end(), {rect.anchors(0, i), rect.anchors(1, i), rect.attachments(0, i), rect.attachments(1, i)});
   }
   p.insert(p.end(), {5.0, 400.0});
+  for (int i = 0; i < 4; ++i) p.insert(p.end(), {5.0, 400.0});
   const CableRobotModel general = PlanarLayout::General(4).RobotFrom(p);
   EXPECT_EQ(general.anchors, rect.anchors);
   EXPECT_EQ(general.attachments, rect.attachments);
   EXPECT_EQ(general.hull, rect.hull);
   EXPECT_EQ(general.home_side, rect.home_side);
   EXPECT_EQ(general.t_max, 400.0);
-  EXPECT_THROW(PlanarLayout::General(4).RobotFrom(std::vector<double>(14, 0.0)), std::invalid_argument);
+  EXPECT_EQ(general.t_upper, rect.t_upper);
+  EXPECT_THROW(PlanarLayout::General(4).RobotFrom(std::vector<double>(18, 0.0)), std::invalid_argument);
   EXPECT_THROW(PlanarLayout::General(2), std::invalid_argument);
   EXPECT_THROW(PlanarLayout::General(PlanarLayout::kMaxCables + 1), std::invalid_argument);
   p[4] = p[0], p[5] = p[1];  // anchor 2 on anchor 1

@@ -81,17 +81,27 @@ SpatialCableRobot RandomLayout(std::mt19937& rng, int m) {
   return SpatialCableRobot::Make(a, b, 10, 500);
 }
 
+// The same with each cable's own limits, from [5, 30] to [250, 500] N.
+SpatialCableRobot WithOwnLimits(const SpatialCableRobot& robot, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(0, 1);
+  Eigen::VectorXd lower(robot.num_cables()), upper(robot.num_cables());
+  for (int i = 0; i < robot.num_cables(); ++i) lower[i] = 5 + 25 * u(rng), upper[i] = 250 + 250 * u(rng);
+  return SpatialCableRobot::Make(robot.anchors, robot.attachments, robot.t_min, robot.t_max,
+                                 Suspension::kFullyConstrained, lower, upper);
+}
+
 // Hyperplane shifting in 6-D against the LP (GLPK) at each of the box's 64 corners, on the
 // box robot and random 7-, 8-, 10- and 12-cable layouts (null spaces of 1, 2, 4 and 6
-// dimensions; mostly without wrench closure), 40 random poses each. Cases within 1e-6 t_max
-// of the boundary are left out.
+// dimensions; mostly without wrench closure; every third with each cable's own limits),
+// 40 random poses each. Cases within 1e-6 t_max of the boundary are left out.
 TEST(SpatialCableRobot, WrenchBoxFeasibilityAgreesWithTheLpAtEveryCorner) {
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> u(-1, 1);
   int compared = 0, feasible = 0;
   for (int layout = 0; layout < 13; ++layout) {
     const int m = std::array{8, 7, 10, 12}[layout % 4];
-    const SpatialCableRobot robot = layout == 0 ? Box() : RandomLayout(rng, m);
+    const SpatialCableRobot common = layout == 0 ? Box() : RandomLayout(rng, m);
+    const SpatialCableRobot robot = layout % 3 == 2 ? WithOwnLimits(common, rng) : common;
     SpatialCableData d(robot);
     for (int trial = 0; trial < 40; ++trial) {
       ASSERT_TRUE(InverseKinematics(robot, d, {0.1 * u(rng), 0.1 * u(rng), 0.1 * u(rng)},
@@ -102,7 +112,7 @@ TEST(SpatialCableRobot, WrenchBoxFeasibilityAgreesWithTheLpAtEveryCorner) {
       for (int corner = 0; corner < 64; ++corner) {
         Wrench6 w = centre;
         for (int k = 0; k < 6; ++k) w[k] += (corner >> k & 1 ? 1 : -1) * half[k];
-        const MarginLpResult lp = SolveMarginLp(d.structure, w, robot.t_min, robot.t_max);
+        const MarginLpResult lp = SolveMarginLp(d.structure, w, robot.t_lower, robot.t_upper);
         ASSERT_TRUE(lp.solved) << lp.message;
         worst = std::min(worst, lp.margin);
       }
@@ -356,7 +366,7 @@ TEST(SpatialCableRobot, AStudyStatesTheCableCountAndEveryCoordinate) {
   text += "\n[[design]]\nname = \"anchor_1_z_mm\"\nlower = 500.0\nupper = 1500.0\n\n[objective]\nevaluator = "
           "\"spatial_frame\"\noutput = \"volume_m3\"\nsense = \"minimize\"\n\n[solver]\nbackend = \"nlopt:LN_COBYLA\"\n";
   const Study s = ParseStudy(text, "s.toml");
-  EXPECT_EQ(s.problem->parameters.size(), 50u);
+  EXPECT_EQ(s.problem->parameters.size(), 66u);  // 8 x 6 coordinates, 2 common limits, 8 x 2 per-cable ones (defaults)
   std::vector<double> p;
   ASSERT_EQ(ParametersAt(s, std::vector<double>{0.8}, p), "");
   const std::vector<double> expected = Parameters(robot);

@@ -172,7 +172,7 @@ class Gait final : public Analysis {
       const Eigen::Matrix3d inertia = g.rotation * inertia_ * g.rotation.transpose();
       Wrench6 w;
       w << mass_ * (g.acceleration - gravity_) + support_, inertia * g.alpha + g.omega.cross(inertia * g.omega);
-      const TensionResult tr = DistributeTensions(Eigen::MatrixXd(d.structure), w, robot.t_min, robot.t_max);
+      const TensionResult tr = DistributeTensions(Eigen::MatrixXd(d.structure), w, robot.t_lower, robot.t_upper);
       pelvis.rows.push_back({t, g.position.x() / kMm, g.position.y() / kMm, g.position.z() / kMm, g.angles[0] / kDeg,
                              g.angles[1] / kDeg, g.angles[2] / kDeg});
       std::vector<double> row{t};

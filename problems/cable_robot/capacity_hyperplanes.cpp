@@ -1,16 +1,18 @@
 #include "problems/cable_robot/capacity_hyperplanes.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
 namespace rehabopt::cable_robot {
 
-CapacityHyperplanes CapacityHyperplanesOf(const Eigen::MatrixXd& s, double t_min, double t_max) {
+CapacityHyperplanes CapacityHyperplanesOf(const Eigen::MatrixXd& s, const Eigen::VectorXd& t_min,
+                                          const Eigen::VectorXd& t_max) {
   const Eigen::Index n = s.rows(), m = s.cols();
   CapacityHyperplanes h;
-  h.centre = s * Eigen::VectorXd::Constant(m, 0.5 * (t_min + t_max));
-  const double half_range = 0.5 * (t_max - t_min);
+  h.centre = s * (0.5 * (t_min + t_max));
+  const Eigen::VectorXd half_range = 0.5 * (t_max - t_min);
   const double scale = s.cwiseAbs().maxCoeff();
   if (m < n || Eigen::FullPivLU<Eigen::MatrixXd>(s).rank() < n) return h;
   h.full_rank = true;
@@ -42,9 +44,10 @@ CapacityHyperplanes CapacityHyperplanesOf(const Eigen::MatrixXd& s, double t_min
   }
   h.normals.resize(n, static_cast<Eigen::Index>(normals.size()));
   for (std::size_t k = 0; k < normals.size(); ++k) h.normals.col(static_cast<Eigen::Index>(k)) = normals[k];
-  h.spread = (h.normals.transpose() * s).cwiseAbs().rowwise().sum();
-  h.reach = half_range * h.spread;
-  h.half_range = half_range;
+  const Eigen::MatrixXd along = (h.normals.transpose() * s).cwiseAbs();  // |c.s_i|
+  h.spread = along.rowwise().sum();
+  h.reach = along * half_range;
+  h.half_range = half_range.minCoeff();
   return h;
 }
 
@@ -55,7 +58,8 @@ double CapacityMargin(const CapacityHyperplanes& h, const Eigen::VectorXd& w) {
 
 double TensionMargin(const CapacityHyperplanes& h, const Eigen::VectorXd& w) {
   if (!h.full_rank) return -INFINITY;
-  return h.half_range - ((h.normals.transpose() * (w - h.centre)).cwiseAbs().array() / h.spread.array()).maxCoeff();
+  const Eigen::ArrayXd along = (h.normals.transpose() * (w - h.centre)).cwiseAbs().array();
+  return std::min(h.half_range, ((h.reach.array() - along) / h.spread.array()).minCoeff());
 }
 
 double CapacityMarginOfBox(const CapacityHyperplanes& h, const Eigen::VectorXd& centre, const Eigen::VectorXd& half) {

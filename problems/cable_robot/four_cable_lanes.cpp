@@ -20,7 +20,7 @@ FourCableLanes::FourCableLanes(const CableRobotModel& m) {
   }
   for (int i = 0; i < 4; ++i) home_positive_[i] = m.home_side[i] > 0;
   const auto range = FeasibleTensionRange(m);
-  lo_ = range[0], hi_ = range[1];
+  for (int i = 0; i < 4; ++i) lo_[i] = range.first[i], hi_[i] = range.second[i];
 }
 
 REHABOPT_AVX2_CLONE
@@ -54,7 +54,8 @@ void FourCableLanes::Test(const Lanes& x, const Lanes& y, const Lanes& theta,
     v.feasible[l] = 1;
   }
   for (const Eigen::Vector3d& w3 : wrenches) {
-    const double w[3] = {w3.x(), w3.y(), w3.z()}, lo = lo_, hi = hi_;
+    const double w[3] = {w3.x(), w3.y(), w3.z()}, lo[4] = {lo_[0], lo_[1], lo_[2], lo_[3]},
+                 hi[4] = {hi_[0], hi_[1], hi_[2], hi_[3]};
     for (int l = 0; l < kLanes; ++l) {
       double sl[12], nl[4];
       for (int j = 0; j < 12; ++j) sl[j] = s[j][l];

@@ -37,7 +37,7 @@ class FourCableLanes {
   double attachments_[8], anchors_[8];
   double edges_[12];  // 4 frame edges (nx, ny, c); a 3-edge frame gets one that always holds
   bool home_positive_[4];
-  double lo_, hi_;    // the tension limits widened by the tolerance of TensionsFeasible
+  double lo_[4], hi_[4];  // each cable's tension limits widened by the tolerance of TensionsFeasible
 };
 
 }  // namespace rehabopt::cable_robot

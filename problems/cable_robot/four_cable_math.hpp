@@ -65,11 +65,11 @@ inline bool Closure(const double* n) {
   return (positive == 4) | (negative == 4);
 }
 
-// Tensions T = t0 + lambda n within [lo, hi] balance w, for some lambda: t0 by Cramer's rule
+// Tensions T = t0 + lambda n within [lo_i, hi_i] balance w, for some lambda: t0 by Cramer's rule
 // on the best-conditioned 3 x 3 minor (without the column of the largest |n_k|, whose
 // determinant is n_k up to sign), then the lambda interval the limits allow is not empty.
 // Branch-free: the minor's columns are picked with selects.
-inline bool Feasible(const double* s, const double* n, const double* w, double lo, double hi) {
+inline bool Feasible(const double* s, const double* n, const double* w, const double* lo, const double* hi) {
   const double a0 = std::abs(n[0]), a1 = std::abs(n[1]), a2 = std::abs(n[2]), a3 = std::abs(n[3]);
   int k = 0;  // the first index of the largest |n_i|
   double best = a0;
@@ -94,9 +94,9 @@ inline bool Feasible(const double* s, const double* n, const double* w, double l
   bool ok = SquaredNorm(n) >= 1e-24;
   for (int i = 0; i < 4; ++i) {
     const bool zero = n[i] == 0.0;
-    ok &= !zero | !((t0[i] < lo) | (t0[i] > hi));
+    ok &= !zero | !((t0[i] < lo[i]) | (t0[i] > hi[i]));
     const double inv = 1.0 / n[i];
-    const double l1 = (lo - t0[i]) * inv, l2 = (hi - t0[i]) * inv;
+    const double l1 = (lo[i] - t0[i]) * inv, l2 = (hi[i] - t0[i]) * inv;
     const double mn = l2 < l1 ? l2 : l1, mx = l1 < l2 ? l2 : l1;  // std::min, std::max
     from = zero ? from : (from < mn ? mn : from);
     to = zero ? to : (mx < to ? mx : to);

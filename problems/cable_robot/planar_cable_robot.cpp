@@ -42,6 +42,7 @@ std::vector<ParameterSpec> PlanarLayout::Parameters() const {
   }
   list.push_back({"t_min", Quantity::kForce, 0.0, 1e5, "smallest allowed cable tension"});
   list.push_back({"t_max", Quantity::kForce, 0.0, 1e5, "largest allowed cable tension"});
+  if (!rectangle) AppendCableTensionLimits(cables, list);
   return list;
 }
 
@@ -50,13 +51,16 @@ CableRobotModel PlanarLayout::RobotFrom(std::span<const double> p) const {
     CheckParameterCount(p, 6, "cable_robot.planar_rectangle");
     return CableRobotModel::Rectangle(p[0], p[1], p[2], p[3], p[4], p[5]);
   }
-  CheckParameterCount(p, 4 * static_cast<std::size_t>(cables) + 2, "cable_robot.planar");
+  CheckParameterCount(p, 6 * static_cast<std::size_t>(cables) + 2, "cable_robot.planar");
   Eigen::Matrix2Xd anchors(2, cables), attachments(2, cables);
+  Eigen::VectorXd lower(cables), upper(cables);
   for (int i = 0; i < cables; ++i) {
     anchors.col(i) << p[4 * i], p[4 * i + 1];
     attachments.col(i) << p[4 * i + 2], p[4 * i + 3];
+    lower[i] = p[4 * cables + 2 + 2 * i], upper[i] = p[4 * cables + 3 + 2 * i];
   }
-  return CableRobotModel::Make(std::move(anchors), std::move(attachments), p[4 * cables], p[4 * cables + 1]);
+  return CableRobotModel::Make(std::move(anchors), std::move(attachments), p[4 * cables], p[4 * cables + 1],
+                               std::move(lower), std::move(upper));
 }
 
 namespace {
@@ -86,14 +90,15 @@ Eigen::Matrix2Xd ConvexHull(const Eigen::Matrix2Xd& pts) {
 }  // namespace
 
 CableRobotModel CableRobotModel::Make(Eigen::Matrix2Xd anchors, Eigen::Matrix2Xd attachments, double t_min,
-                                      double t_max) {
+                                      double t_max, Eigen::VectorXd t_lower, Eigen::VectorXd t_upper) {
   const int m = static_cast<int>(anchors.cols());
   if (m < 3) throw std::invalid_argument("a planar cable robot needs at least 3 cables, got " + std::to_string(m));
   if (attachments.cols() != m) {
     throw std::invalid_argument("expected one attachment point per cable (" + std::to_string(m) + "), got " +
                                 std::to_string(attachments.cols()));
   }
-  CheckCablePoints(anchors, attachments, t_min, t_max);
+  CheckCablePoints(anchors, attachments);
+  CableTensionLimits(m, t_min, t_max, t_lower, t_upper);
   // A platform whose attachments all coincide is a point: no cable has a moment about it at
   // any pose, so S has rank 2 everywhere.
   if ((attachments.colwise() - attachments.col(0)).cwiseAbs().maxCoeff() < 1e-9) {
@@ -114,6 +119,8 @@ CableRobotModel CableRobotModel::Make(Eigen::Matrix2Xd anchors, Eigen::Matrix2Xd
   model.attachments = std::move(attachments);
   model.t_min = t_min;
   model.t_max = t_max;
+  model.t_lower = std::move(t_lower);
+  model.t_upper = std::move(t_upper);
   CableRobotData home(model);
   if (!InverseKinematics(model, home, Eigen::Vector3d::Zero())) {
     throw std::invalid_argument("a cable has zero length at the home pose (0, 0, 0)");

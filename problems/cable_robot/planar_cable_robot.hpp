@@ -18,8 +18,10 @@ namespace rehabopt::cable_robot {
 struct CableRobotModel {
   Eigen::Matrix2Xd anchors;      // A_i in the frame, one column per cable (m)
   Eigen::Matrix2Xd attachments;  // P_i in the platform frame
-  double t_min = 0.0;            // N
+  double t_min = 0.0;            // N: the common limits ...
   double t_max = 0.0;            // N
+  Eigen::VectorXd t_lower;       // N: ... and each cable's, the common ones unless set per cable
+  Eigen::VectorXd t_upper;
   Eigen::Matrix2Xd hull;         // the anchors' convex hull, counter-clockwise: the frame
   Eigen::Matrix3Xd hull_lines;   // its edges as (nx, ny, c): inside when nx x + ny y > c
   Eigen::VectorXd home_side;     // sign of r_i x u_i at pose (0, 0, 0), for PaperControllable
@@ -28,8 +30,10 @@ struct CableRobotModel {
 
   // Checks the layout; throws std::invalid_argument naming what is wrong: fewer than 3
   // cables, unequal counts, non-finite coordinates, coincident or collinear anchors,
-  // attachments that all coincide (S rank-deficient at every pose), t_min < 0 or t_min > t_max.
-  static CableRobotModel Make(Eigen::Matrix2Xd anchors, Eigen::Matrix2Xd attachments, double t_min, double t_max);
+  // attachments that all coincide (S rank-deficient at every pose), t_min < 0 or t_min > t_max
+  // (common or a cable's). Empty t_lower / t_upper: the common limits for every cable.
+  static CableRobotModel Make(Eigen::Matrix2Xd anchors, Eigen::Matrix2Xd attachments, double t_min, double t_max,
+                              Eigen::VectorXd t_lower = {}, Eigen::VectorXd t_upper = {});
   // The paper's rectangle: A = (-a,-b), (a,-b), (a,b), (-a,b); P = (-e,-f), (e,-f), (e,f), (-e,f).
   static CableRobotModel Rectangle(double a, double b, double e, double f, double t_min, double t_max);
 };
@@ -38,7 +42,8 @@ struct CableRobotModel {
 // that order:
 // - the paper's rectangle (cable_robot.planar_rectangle): [a, b, e, f, t_min, t_max];
 // - any layout (cable_robot.planar) of `cables` cables: anchor_i_x, anchor_i_y,
-//   attachment_i_x, attachment_i_y for i = 1 .. cables, then t_min, t_max (common limits).
+//   attachment_i_x, attachment_i_y for i = 1 .. cables, then t_min, t_max (common limits),
+//   then t_min_i, t_max_i for each cable (each the common one unless a study sets it).
 // RobotFrom throws std::invalid_argument for a vector of the wrong length or an invalid robot.
 struct PlanarLayout {
   static constexpr int kMinCables = 3;

@@ -13,7 +13,8 @@
 namespace rehabopt::cable_robot {
 
 SpatialCableRobot SpatialCableRobot::Make(Eigen::Matrix3Xd anchors, Eigen::Matrix3Xd attachments, double t_min,
-                                          double t_max, Suspension suspension) {
+                                          double t_max, Suspension suspension, Eigen::VectorXd t_lower,
+                                          Eigen::VectorXd t_upper) {
   const int m = static_cast<int>(anchors.cols());
   const bool suspended = suspension == Suspension::kSuspended;
   const int least = suspended ? kMinSuspendedCables : kMinCables;
@@ -30,7 +31,8 @@ SpatialCableRobot SpatialCableRobot::Make(Eigen::Matrix3Xd anchors, Eigen::Matri
     throw std::invalid_argument(std::to_string(m) + " anchors but " + std::to_string(attachments.cols()) +
                                 " attachments");
   }
-  CheckCablePoints(anchors, attachments, t_min, t_max);
+  CheckCablePoints(anchors, attachments);
+  CableTensionLimits(m, t_min, t_max, t_lower, t_upper);
   const Eigen::Matrix3Xd spread = anchors.colwise() - anchors.col(0);
   if (!suspended && Eigen::FullPivLU<Eigen::Matrix3Xd>(spread).rank() < 3) {
     throw std::invalid_argument("the anchors lie in one plane: no frame around the platform can pull it both ways "
@@ -48,6 +50,8 @@ SpatialCableRobot SpatialCableRobot::Make(Eigen::Matrix3Xd anchors, Eigen::Matri
   robot.attachments = std::move(attachments);
   robot.t_min = t_min;
   robot.t_max = t_max;
+  robot.t_lower = std::move(t_lower);
+  robot.t_upper = std::move(t_upper);
   return robot;
 }
 
@@ -67,19 +71,22 @@ std::vector<ParameterSpec> SpatialParameters(int cables) {
   }
   list.push_back({"t_min", Quantity::kForce, 0.0, 1e5, "smallest allowed cable tension"});
   list.push_back({"t_max", Quantity::kForce, 0.0, 1e5, "largest allowed cable tension"});
+  AppendCableTensionLimits(cables, list);
   return list;
 }
 
 SpatialCableRobot SpatialRobotFrom(const SpatialShape& shape, std::span<const double> p) {
   const int cables = shape.cables;
-  CheckParameterCount(p, 6 * static_cast<std::size_t>(cables) + 2, "cable_robot.spatial");
+  CheckParameterCount(p, 8 * static_cast<std::size_t>(cables) + 2, "cable_robot.spatial");
   Eigen::Matrix3Xd anchors(3, cables), attachments(3, cables);
+  Eigen::VectorXd lower(cables), upper(cables);
   for (int i = 0; i < cables; ++i) {
     anchors.col(i) << p[6 * i], p[6 * i + 1], p[6 * i + 2];
     attachments.col(i) << p[6 * i + 3], p[6 * i + 4], p[6 * i + 5];
+    lower[i] = p[6 * cables + 2 + 2 * i], upper[i] = p[6 * cables + 3 + 2 * i];
   }
   return SpatialCableRobot::Make(std::move(anchors), std::move(attachments), p[6 * cables], p[6 * cables + 1],
-                                 shape.suspension);
+                                 shape.suspension, std::move(lower), std::move(upper));
 }
 
 namespace {
@@ -128,8 +135,8 @@ struct Factor {
 };
 
 REHABOPT_AVX2_CLONE
-void FactorLanes(int m, const double (&s)[6][kMax][kLanes], const double* centre, const double* half, double mid,
-                 double reach, Factor& f) {
+void FactorLanes(int m, const double (&s)[6][kMax][kLanes], const double* centre, const double* half, const double* mid,
+                 const double* reach, Factor& f) {
   double r[6][6][kLanes], rank[kLanes];
   for (int l = 0; l < kLanes; ++l) rank[l] = 1;
   for (int j = 0; j < 6; ++j) {
@@ -171,8 +178,8 @@ void FactorLanes(int m, const double (&s)[6][kMax][kLanes], const double* centre
   for (int k = 0; k < 6; ++k) {
     for (int l = 0; l < kLanes; ++l) {
       double sum = 0;
-      for (int i = 0; i < m; ++i) sum += s[k][i][l];
-      x[k][0][l] = centre[k] - mid * sum;
+      for (int i = 0; i < m; ++i) sum += s[k][i][l] * mid[i];
+      x[k][0][l] = centre[k] - sum;
     }
     for (int c = 0; c < 6; ++c) {
       for (int l = 0; l < kLanes; ++l) x[k][1 + c][l] = c == k ? std::abs(half[c]) : 0.0;
@@ -188,7 +195,8 @@ void FactorLanes(int m, const double (&s)[6][kMax][kLanes], const double* centre
       for (int l = 0; l < kLanes; ++l) x[i][c][l] /= r[i][i][l];
     }
   }
-  double worst[kLanes] = {};
+  double worst[kLanes];  // the largest excess of a cable's reach over its half-range
+  for (int l = 0; l < kLanes; ++l) worst[l] = -INFINITY;
   for (int i = 0; i < m; ++i) {
     double row[kLanes] = {};
     for (int c = 0; c < 7; ++c) {
@@ -199,9 +207,9 @@ void FactorLanes(int m, const double (&s)[6][kMax][kLanes], const double* centre
         row[l] += std::abs(b);
       }
     }
-    for (int l = 0; l < kLanes; ++l) worst[l] = std::max(worst[l], row[l]);
+    for (int l = 0; l < kLanes; ++l) worst[l] = std::max(worst[l], row[l] - reach[i]);
   }
-  for (int l = 0; l < kLanes; ++l) f.full_rank[l] = rank[l] != 0, f.sufficient[l] = rank[l] != 0 && worst[l] <= reach;
+  for (int l = 0; l < kLanes; ++l) f.full_rank[l] = rank[l] != 0, f.sufficient[l] = rank[l] != 0 && worst[l] <= 0;
 }
 
 // The exact test at one lane that the sufficient test left open (full rank), for M cables.
@@ -209,7 +217,7 @@ void FactorLanes(int m, const double (&s)[6][kMax][kLanes], const double* centre
 // With S' = Q1 R, S+ = Q1 R^-T gives the tensions S+ w that balance w with least norm, and
 // the null space of S, spanned by the columns of some N, gives all others: S+ w + N lambda.
 // Some lie within the limits iff (Farkas)
-//   |y.(S+ w - t_mid)| <= (t_max - t_min) / 2 |y|_1   for every y in the row space of S,
+//   |y.(S+ w - t_mid)| <= sum_i |y_i| (t_max_i - t_min_i) / 2   for every y in the row space of S,
 // and it suffices to check the y of smallest support, the circuits: a y in the row space
 // is orthogonal to N, so on any m - 5 cables J it is the generalised cross product of the
 // rows N_J (the cofactors of the (m - 6) x (m - 6) minors); C(m, m - 5) = C(m, 5) subsets,
@@ -218,7 +226,7 @@ void FactorLanes(int m, const double (&s)[6][kMax][kLanes], const double* centre
 // skipped: their circuits are smaller and appear in other subsets. Over the box centre +-
 // half the left side is largest at |y.a| + sum_k |y.(S+ e_k)| half_k.
 template <int M>
-[[gnu::always_inline]] inline bool CircuitsHold(const Factor& f, int lane, double reach) {
+[[gnu::always_inline]] inline bool CircuitsHold(const Factor& f, int lane, const double* reach) {
   constexpr int kNull = M - 6;
   Eigen::Matrix<double, M, 6> q;
   Eigen::Matrix<double, M, 7, Eigen::RowMajor> box;
@@ -236,13 +244,14 @@ template <int M>
     null.col(k) = projector.col(j) / std::sqrt(projector(j, j));
     projector -= null.col(k).lazyProduct(null.col(k).transpose());
   }
-  // Whether the circuit y on cables `pick` holds.
+  // Whether the circuit y on cables `pick` holds (each cable's half-range weighs its |y_j|).
   const auto holds = [&](const auto& pick, const auto& y) {
     const double norm = y.cwiseAbs().sum();
     if (!(norm > 1e-12)) return true;
     Eigen::Matrix<double, 1, 7> along = y[0] * box.row(pick[0]);
-    for (int j = 1; j <= kNull; ++j) along += y[j] * box.row(pick[j]);
-    return along.cwiseAbs().sum() <= reach * norm;
+    double bound = std::abs(y[0]) * reach[pick[0]];
+    for (int j = 1; j <= kNull; ++j) along += y[j] * box.row(pick[j]), bound += std::abs(y[j]) * reach[pick[j]];
+    return along.cwiseAbs().sum() <= bound;
   };
   if constexpr (kNull == 2) {
     // 8 cables, the common case: the 2 x 2 determinants of every pair of rows once, then the
@@ -287,7 +296,7 @@ template <int M>
 
 // CircuitsHold for the robot's cable count (inlined here, so that it has an AVX2 copy too).
 REHABOPT_AVX2_CLONE
-bool CircuitsHoldFor(int m, const Factor& f, int lane, double reach) {
+bool CircuitsHoldFor(int m, const Factor& f, int lane, const double* reach) {
   static_assert(SpatialCableRobot::kMinSuspendedCables == 6 && SpatialCableRobot::kMaxCables == 12);
   switch (m) {
     case 6: return false;  // S is square: its tensions S^-1 w are the only ones, the sufficient test was exact
@@ -304,8 +313,12 @@ bool CircuitsHoldFor(int m, const Factor& f, int lane, double reach) {
 // The verdicts of the lanes whose structure matrices `s` holds (the first `count`).
 void BoxVerdicts(const SpatialCableRobot& robot, const double (&s)[6][kMax][kLanes], int count, const Wrench6& centre,
                  const Wrench6& half, bool* feasible) {
-  const double mid = 0.5 * (robot.t_min + robot.t_max), half_range = 0.5 * (robot.t_max - robot.t_min);
-  const double reach = half_range + 1e-12 * (1.0 + robot.t_max);
+  // Each cable's middle and half-range, widened by the tolerance.
+  double mid[kMax], reach[kMax];
+  const double tol = 1e-12 * (1.0 + robot.t_upper.maxCoeff());
+  for (int i = 0; i < robot.num_cables(); ++i) {
+    mid[i] = 0.5 * (robot.t_lower[i] + robot.t_upper[i]), reach[i] = 0.5 * (robot.t_upper[i] - robot.t_lower[i]) + tol;
+  }
   Factor f;
   FactorLanes(robot.num_cables(), s, centre.data(), half.data(), mid, reach, f);
   for (int l = 0; l < count; ++l) {

@@ -30,8 +30,10 @@ struct SpatialCableRobot {
 
   Eigen::Matrix3Xd anchors;      // A_i in the frame, one column per cable
   Eigen::Matrix3Xd attachments;  // B_i in the platform frame
-  double t_min = 0.0;            // N
+  double t_min = 0.0;            // N: the common limits ...
   double t_max = 0.0;            // N
+  Eigen::VectorXd t_lower;       // N: ... and each cable's, the common ones unless set per cable
+  Eigen::VectorXd t_upper;
 
   int num_cables() const { return static_cast<int>(anchors.cols()); }
 
@@ -39,8 +41,10 @@ struct SpatialCableRobot {
   // of range (with why), unequal counts, non-finite coordinates, coincident anchors, anchors
   // in one plane (fully constrained only: no frame around the platform), attachments on one
   // line (S rank-deficient at every pose), bad limits.
+  // Empty t_lower / t_upper: the common limits for every cable.
   static SpatialCableRobot Make(Eigen::Matrix3Xd anchors, Eigen::Matrix3Xd attachments, double t_min, double t_max,
-                                Suspension suspension = Suspension::kFullyConstrained);
+                                Suspension suspension = Suspension::kFullyConstrained, Eigen::VectorXd t_lower = {},
+                                Eigen::VectorXd t_upper = {});
 };
 
 // A spatial problem's shape: its cable count and how it is held.
@@ -50,7 +54,8 @@ struct SpatialShape {
 };
 
 // The parameters of a spatial robot with `cables` cables: anchor_i_x/_y/_z,
-// attachment_i_x/_y/_z (i = 1 .. cables), then t_min, t_max; and the robot of a parameter
+// attachment_i_x/_y/_z (i = 1 .. cables), then t_min, t_max, then each cable's t_min_i,
+// t_max_i (the common ones unless a study sets them); and the robot of a parameter
 // vector in that order (throws std::invalid_argument for the wrong length or an invalid robot).
 std::vector<ParameterSpec> SpatialParameters(int cables);
 SpatialCableRobot SpatialRobotFrom(const SpatialShape& shape, std::span<const double> params);
@@ -77,7 +82,7 @@ Eigen::VectorXd CableSpeeds(const SpatialCableData& data, const Eigen::Vector3d&
 using Wrench6 = Eigen::Matrix<double, 6, 1>;  // force, then moment about the platform's point
 
 // Every wrench of the box centre +- half (component-wise) is balanced by tensions within
-// [t_min, t_max] (widened by 1e-12 (1 + t_max), as the planar tests): exact, after
+// each cable's [t_min_i, t_max_i] (widened by 1e-12 (1 + max t_max_i), as the planar tests): exact, after
 // InverseKinematics. The capacity hyperplanes' test (C(m, 5) of them), computed in the null
 // space of S: the same verdict at a fraction of the cost (spatial_cable_robot.cpp).
 bool WrenchBoxFeasible(const SpatialCableRobot& robot, const SpatialCableData& data, const Wrench6& centre,

@@ -30,11 +30,11 @@ NullSpaceMargin Margin4(const CableRobotModel& model, const Eigen::Matrix<double
   r.t0 = s.transpose() * (s * s.transpose()).ldlt().solve(w);
   const Eigen::Vector4d& n = r.n;
   const Eigen::Vector4d& t0 = r.t0;
-  // The lines of the margin: (t0_i - t_min) + n_i lambda and (t_max - t0_i) - n_i lambda.
+  // The lines of the margin: (t0_i - t_min_i) + n_i lambda and (t_max_i - t0_i) - n_i lambda.
   std::array<double, 8> a, b;
   for (int i = 0; i < 4; ++i) {
-    a[2 * i] = t0[i] - model.t_min, b[2 * i] = n[i];
-    a[2 * i + 1] = model.t_max - t0[i], b[2 * i + 1] = -n[i];
+    a[2 * i] = t0[i] - model.t_lower[i], b[2 * i] = n[i];
+    a[2 * i + 1] = model.t_upper[i] - t0[i], b[2 * i + 1] = -n[i];
   }
   auto margin_at = [&](double lambda) {
     double m = INFINITY;
@@ -54,7 +54,7 @@ NullSpaceMargin Margin4(const CableRobotModel& model, const Eigen::Matrix<double
   return r;
 }
 
-double Tolerance(const CableRobotModel& model) { return 1e-12 * (1.0 + model.t_max); }
+double Tolerance(const CableRobotModel& model) { return 1e-12 * (1.0 + model.t_upper.maxCoeff()); }
 
 bool Feasible4(const CableRobotModel& model, const NullSpaceMargin& m) {
   return !m.singular && m.margin >= -Tolerance(model);
@@ -64,15 +64,15 @@ bool Feasible4(const CableRobotModel& model, const NullSpaceMargin& m) {
 // [lo, hi] (empty when lo > hi); nothing when a cable the null space does not move is out.
 std::optional<std::array<double, 2>> LambdaInterval(const CableRobotModel& model, const Eigen::Vector4d& t0,
                                                     const Eigen::Vector4d& n) {
-  const double lo_t = model.t_min - Tolerance(model), hi_t = model.t_max + Tolerance(model);
+  const auto [lo_t, hi_t] = FeasibleTensionRange(model);
   std::array<double, 2> r{-INFINITY, INFINITY};
   for (int i = 0; i < 4; ++i) {
     if (n[i] == 0.0) {
-      if (t0[i] < lo_t || t0[i] > hi_t) return std::nullopt;
+      if (t0[i] < lo_t[i] || t0[i] > hi_t[i]) return std::nullopt;
       continue;
     }
     const double inv = 1.0 / n[i];
-    const double l1 = (lo_t - t0[i]) * inv, l2 = (hi_t - t0[i]) * inv;
+    const double l1 = (lo_t[i] - t0[i]) * inv, l2 = (hi_t[i] - t0[i]) * inv;
     r[0] = std::max(r[0], std::min(l1, l2));
     r[1] = std::min(r[1], std::max(l1, l2));
   }
@@ -123,20 +123,20 @@ TensionResult DistributeTensions(const CableRobotModel& model, const CableRobotD
       return r;
     }
     r.tensions = lu.solve(w);
-    r.margin = std::min((r.tensions.array() - model.t_min).minCoeff(), (model.t_max - r.tensions.array()).minCoeff());
+    r.margin = std::min((r.tensions - model.t_lower).minCoeff(), (model.t_upper - r.tensions).minCoeff());
     r.status = r.margin >= 0 ? Status::kFeasible : Status::kInfeasible;
     if (!r.feasible()) r.message = "the unique tensions leave [t_min, t_max]";
     return r;
   }
   if (m == 4) return OneDimensionalNullSpace(model, data.structure.leftCols<4>(), w);
-  return DistributeTensions(Eigen::MatrixXd(data.structure), w, model.t_min, model.t_max);
+  return DistributeTensions(Eigen::MatrixXd(data.structure), w, model.t_lower, model.t_upper);
 }
 
 std::optional<double> SmallestTensionMargin(const CableRobotModel& model, const CableRobotData& data,
                                             const std::vector<Eigen::Vector3d>& wrenches) {
   double margin = INFINITY;
   if (model.num_cables() > 4) {
-    const CapacityHyperplanes h = CapacityHyperplanesOf(data.structure, model.t_min, model.t_max);
+    const CapacityHyperplanes h = CapacityHyperplanesOf(data.structure, model.t_lower, model.t_upper);
     if (!h.full_rank) return std::nullopt;
     for (const Eigen::Vector3d& w : wrenches) margin = std::min(margin, TensionMargin(h, w));
     return margin;
@@ -176,11 +176,12 @@ bool TensionsFeasible(const CableRobotModel& model, const CableRobotData& data, 
   double n[4];
   formulas::NullVector(s.data(), n);
   const auto [lo, hi] = FeasibleTensionRange(model);
-  return formulas::Feasible(s.data(), n, w.data(), lo, hi);
+  return formulas::Feasible(s.data(), n, w.data(), lo.data(), hi.data());
 }
 
-std::array<double, 2> FeasibleTensionRange(const CableRobotModel& model) {
-  return {model.t_min - Tolerance(model), model.t_max + Tolerance(model)};
+std::pair<Eigen::VectorXd, Eigen::VectorXd> FeasibleTensionRange(const CableRobotModel& model) {
+  const double tol = Tolerance(model);
+  return {model.t_lower.array() - tol, model.t_upper.array() + tol};
 }
 
 bool WrenchClosure(const CableRobotModel& model, const CableRobotData& data) {

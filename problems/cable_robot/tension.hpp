@@ -5,6 +5,7 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "problems/cable_robot/planar_cable_robot.hpp"
@@ -22,8 +23,9 @@ TensionResult DistributeTensions(const CableRobotModel& model, const CableRobotD
 std::optional<double> SmallestTensionMargin(const CableRobotModel& model, const CableRobotData& data,
                                             const std::vector<Eigen::Vector3d>& wrenches);
 
-// The tensions TensionsFeasible accepts: [t_min, t_max] widened by 1e-12 (1 + t_max).
-std::array<double, 2> FeasibleTensionRange(const CableRobotModel& model);
+// The tensions TensionsFeasible accepts, per cable: [t_min_i, t_max_i] widened by
+// 1e-12 (1 + the largest t_max_i).
+std::pair<Eigen::VectorXd, Eigen::VectorXd> FeasibleTensionRange(const CableRobotModel& model);
 
 // DistributeTensions(...).feasible(), without building the result: allocation-free for 4
 // cables; above, exact by the capacity hyperplanes (capacity_hyperplanes.hpp) of the limits

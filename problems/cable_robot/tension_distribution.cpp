@@ -8,7 +8,8 @@
 
 namespace rehabopt::cable_robot {
 
-TensionResult DistributeTensions(const Eigen::MatrixXd& s, const Eigen::VectorXd& w, double t_min, double t_max) {
+TensionResult DistributeTensions(const Eigen::MatrixXd& s, const Eigen::VectorXd& w, const Eigen::VectorXd& t_min,
+                                 const Eigen::VectorXd& t_max) {
   using Status = TensionResult::Status;
   TensionResult r;
   const Eigen::Index n = s.rows();
@@ -24,7 +25,7 @@ TensionResult DistributeTensions(const Eigen::MatrixXd& s, const Eigen::VectorXd
     return r;
   }
   r.margin = margin.margin;
-  if (r.margin < -1e-9 * (1.0 + t_max)) {
+  if (r.margin < -1e-9 * (1.0 + t_max.maxCoeff())) {
     r.status = Status::kInfeasible;
     r.tensions = margin.tensions;
     r.message = "no tensions within [t_min, t_max] balance the wrench (short by " + std::to_string(-r.margin) + " N)";

@@ -1,7 +1,7 @@
 #pragma once
 // Tension distribution of any cable robot, planar or spatial: for a structure matrix S
 // (n x m, m >= n) and a wrench w, the margin by an LP (tension_lp.hpp, GLPK) and the
-// minimum-norm tensions within [t_min, t_max] by an exact active-set QP (tension_qp.hpp)
+// minimum-norm tensions within each cable's limits by an exact active-set QP (tension_qp.hpp)
 // from the LP's tensions. Both are safe from many threads at once.
 #include <Eigen/Core>
 #include <cmath>
@@ -21,7 +21,14 @@ struct TensionResult {
   bool feasible() const { return status == Status::kFeasible; }
 };
 
-TensionResult DistributeTensions(const Eigen::MatrixXd& structure, const Eigen::VectorXd& wrench, double t_min,
-                                 double t_max);
+// Each cable i within [t_min_i, t_max_i].
+TensionResult DistributeTensions(const Eigen::MatrixXd& structure, const Eigen::VectorXd& wrench,
+                                 const Eigen::VectorXd& t_min, const Eigen::VectorXd& t_max);
+// With the same limits for every cable.
+inline TensionResult DistributeTensions(const Eigen::MatrixXd& structure, const Eigen::VectorXd& wrench, double t_min,
+                                        double t_max) {
+  const Eigen::Index m = structure.cols();
+  return DistributeTensions(structure, wrench, Eigen::VectorXd::Constant(m, t_min), Eigen::VectorXd::Constant(m, t_max));
+}
 
 }  // namespace rehabopt::cable_robot

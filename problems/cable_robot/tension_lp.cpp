@@ -21,7 +21,8 @@ struct ThreadEnvironment {
 };
 }  // namespace
 
-MarginLpResult SolveMarginLp(const Eigen::MatrixXd& s, const Eigen::VectorXd& w, double t_min, double t_max) {
+MarginLpResult SolveMarginLp(const Eigen::MatrixXd& s, const Eigen::VectorXd& w, const Eigen::VectorXd& t_min,
+                             const Eigen::VectorXd& t_max) {
   static std::mutex one_at_a_time;  // only for a GLPK without thread-local storage
   std::unique_lock lock(one_at_a_time, std::defer_lock);
   if (GlpkIsThreadLocal()) {
@@ -37,7 +38,7 @@ MarginLpResult SolveMarginLp(const Eigen::MatrixXd& s, const Eigen::VectorXd& w,
   glp_set_obj_dir(p, GLP_MAX);
   glp_add_cols(p, m + 1);  // T_1..T_m, then s
   for (int j = 1; j <= m; ++j) glp_set_col_bnds(p, j, GLP_FR, 0.0, 0.0);
-  glp_set_col_bnds(p, m + 1, GLP_UP, 0.0, 0.5 * (t_max - t_min));
+  glp_set_col_bnds(p, m + 1, GLP_UP, 0.0, 0.5 * (t_max - t_min).minCoeff());
   glp_set_obj_coef(p, m + 1, 1.0);
   glp_add_rows(p, n + 2 * m);
   // GLPK's triplets are 1-based; entry 0 is unused.
@@ -51,9 +52,9 @@ MarginLpResult SolveMarginLp(const Eigen::MatrixXd& s, const Eigen::VectorXd& w,
     }
   }
   for (int i = 1; i <= m; ++i) {
-    glp_set_row_bnds(p, n + i, GLP_LO, t_min, 0.0);  // T_i - s >= t_min
+    glp_set_row_bnds(p, n + i, GLP_LO, t_min[i - 1], 0.0);  // T_i - s >= t_min_i
     add(n + i, i, 1.0), add(n + i, m + 1, -1.0);
-    glp_set_row_bnds(p, n + m + i, GLP_UP, 0.0, t_max);  // T_i + s <= t_max
+    glp_set_row_bnds(p, n + m + i, GLP_UP, 0.0, t_max[i - 1]);  // T_i + s <= t_max_i
     add(n + m + i, i, 1.0), add(n + m + i, m + 1, 1.0);
   }
   glp_load_matrix(p, static_cast<int>(ia.size()) - 1, ia.data(), ja.data(), ar.data());

@@ -7,10 +7,10 @@
 
 namespace rehabopt::cable_robot {
 
-MinimumNormResult MinimumNormTensions(const Eigen::MatrixXd& s, const Eigen::VectorXd& w, double t_min, double t_max,
-                                      const Eigen::VectorXd& start) {
+MinimumNormResult MinimumNormTensions(const Eigen::MatrixXd& s, const Eigen::VectorXd& w, const Eigen::VectorXd& t_min,
+                                      const Eigen::VectorXd& t_max, const Eigen::VectorXd& start) {
   const Eigen::Index n = s.rows(), m = s.cols();
-  const double tol = 1e-11 * (1.0 + std::max(std::abs(t_min), std::abs(t_max)));
+  const double tol = 1e-11 * (1.0 + std::max(t_min.cwiseAbs().maxCoeff(), t_max.cwiseAbs().maxCoeff()));
   MinimumNormResult r;
   Eigen::VectorXd t = start.cwiseMax(t_min).cwiseMin(t_max);
   std::vector<int> at(m, 0);  // the working set: 0 free, -1 at t_min, +1 at t_max
@@ -60,11 +60,11 @@ MinimumNormResult MinimumNormTensions(const Eigen::MatrixXd& s, const Eigen::Vec
     int side = 0;
     for (Eigen::Index i = 0; i < m; ++i) {
       if (at[i] != 0 || std::abs(step[i]) <= tol) continue;
-      if (step[i] < 0 && (t_min - t[i]) / step[i] < alpha) alpha = (t_min - t[i]) / step[i], block = i, side = -1;
-      if (step[i] > 0 && (t_max - t[i]) / step[i] < alpha) alpha = (t_max - t[i]) / step[i], block = i, side = 1;
+      if (step[i] < 0 && (t_min[i] - t[i]) / step[i] < alpha) alpha = (t_min[i] - t[i]) / step[i], block = i, side = -1;
+      if (step[i] > 0 && (t_max[i] - t[i]) / step[i] < alpha) alpha = (t_max[i] - t[i]) / step[i], block = i, side = 1;
     }
     t = (t + std::max(alpha, 0.0) * step).cwiseMax(t_min).cwiseMin(t_max);
-    if (block >= 0) at[block] = side, t[block] = side < 0 ? t_min : t_max;
+    if (block >= 0) at[block] = side, t[block] = side < 0 ? t_min[block] : t_max[block];
   }
   r.message = "the active-set method did not end in " + std::to_string(max_iterations) + " steps";
   return r;

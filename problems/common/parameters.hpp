@@ -16,6 +16,9 @@ struct ParameterSpec {
   double lower;  // physically meaningful range, SI
   double upper;
   std::string description;
+  // A parameter a study may leave out: it then takes this parameter's value (a cable's
+  // tension limit, the common one). Empty: the study must give it.
+  std::string default_from = {};
 };
 
 // A parameter vector must have the model's length: "expected 6 parameters, got 4".
