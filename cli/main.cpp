@@ -186,7 +186,7 @@ int main(int argc, char** argv) {
       if (cl.batch_seed->count() > 0) cl.batch_options.seed = ParseSeed(cl.seed_text);
       cl.batch_options.executable = std::filesystem::read_symlink("/proc/self/exe");
       const BatchOutcome outcome = RunBatch(cl.batch_options);
-      std::cout << (cl.format == "json" ? outcome.manifest.dump(2) + "\n" : BatchTable(outcome.manifest, false));
+      std::cout << (cl.format == "json" ? ToJson(outcome.manifest).dump(2) + "\n" : BatchTable(outcome.manifest, false));
       std::cerr << "batch folder: " << outcome.dir.string() << '\n';
       if (outcome.exit_code == kExitInterrupted) {
         std::cerr << "interrupted: continue with\n  rehabopt batch --resume " << outcome.dir.string() << '\n';
@@ -250,14 +250,14 @@ int main(int argc, char** argv) {
     InstallInterruptHandler();
     const StudyOutcome outcome = RunStudy(std::move(study), cl.run_options);
     if (cl.format == "json") {
-      std::cout << outcome.summary.dump(2) << '\n';
+      std::cout << ToJson(outcome.summary).dump(2) << '\n';
     } else {
       std::cout << SummaryText(outcome.summary);
     }
     std::cout.flush();
     std::cerr << "results written to " << outcome.results_dir.string() << '\n';
-    if (cl.run_options.resume && outcome.exit_code != kExitInterrupted && outcome.summary.contains("record") &&
-        outcome.summary["record"]["computed"] == 0) {
+    if (cl.run_options.resume && outcome.exit_code != kExitInterrupted && outcome.summary.record &&
+        outcome.summary.record->computed == 0) {
       std::cerr << "the run was already complete: every evaluation was served from its record, none computed\n";
     }
     if (outcome.exit_code == kExitInterrupted) {

@@ -19,6 +19,7 @@ add_library(rehabopt_engine
   pareto.cpp
   run.cpp
   run_analyses.cpp
+  run_summary.cpp
   summary.cpp)
 add_library(rehabopt::engine ALIAS rehabopt_engine)
 target_link_libraries(rehabopt_engine

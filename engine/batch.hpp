@@ -11,13 +11,50 @@
 // by Ctrl-C or killed continues with `rehabopt batch --resume <batch folder>`.
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "engine/run_summary.hpp"
+
 namespace rehabopt {
+
+// What batch.json keeps of a finished entry's summary: the comparison's columns.
+struct BatchResult {
+  SummaryGoal objective;
+  std::map<std::string, SweptValue> sweep;
+  std::int64_t evaluations = 0;        // of all its runs
+  std::optional<SummaryPoint> best;    // the best feasible point, not the reference
+  std::optional<SummaryPoint> reference;
+  bool operator==(const BatchResult&) const = default;
+};
+
+struct BatchEntry {
+  std::string file;      // the study file, absolute
+  int sweep_point = -1;  // its [sweep] point, or -1
+  std::string name;
+  std::string results_dir;         // absolute
+  std::optional<int> exit_code;    // none: not run yet; negative: killed by that signal
+  std::optional<double> wall_time_s;
+  std::optional<BatchResult> result;  // once it wrote its summary
+  // Ended with an outcome (not a stop or a crash): a resume does not rerun it.
+  bool Finished() const;
+  bool operator==(const BatchEntry&) const = default;
+};
+
+// batch.json.
+struct BatchManifest {
+  std::string created_utc;
+  std::vector<BatchEntry> entries;
+  int jobs = 0, threads_per_study = 0, cores = 0;
+  bool operator==(const BatchManifest&) const = default;
+};
+nlohmann::json ToJson(const BatchManifest& m);
+// Throws RecordError naming `where` and the key that is missing or wrong.
+BatchManifest BatchManifestFromJson(const nlohmann::json& j, const std::string& where);
 
 struct BatchOptions {
   std::vector<std::filesystem::path> studies;  // study files; each may sweep
@@ -31,7 +68,7 @@ struct BatchOptions {
 
 struct BatchOutcome {
   std::filesystem::path dir;
-  nlohmann::json manifest;
+  BatchManifest manifest;
   int exit_code = 0;
 };
 
@@ -39,6 +76,6 @@ struct BatchOutcome {
 BatchOutcome RunBatch(const BatchOptions& options);
 
 // The comparison of the entries' optima, as a terminal table or Markdown.
-std::string BatchTable(const nlohmann::json& manifest, bool markdown);
+std::string BatchTable(const BatchManifest& manifest, bool markdown);
 
 }  // namespace rehabopt

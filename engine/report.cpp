@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 
+#include "engine/batch.hpp"
 #include "engine/files.hpp"
 #include "engine/report_parts.hpp"
 #include "engine/report_plots.hpp"
@@ -76,14 +77,14 @@ double MainEffectPValue(std::vector<std::pair<double, double>> xf) {
 
 void NoEffectWarnings(Html& h, const StudyResults& s) {
   const int probe = s.Col("finite_difference_probe"), status = s.Col("status"), run = s.Col("run");
-  const int obj = s.Col("objective:" + s.summary["objective"]["metric"].get<std::string>());
+  const int obj = s.Col("objective:" + s.summary.objective.metric);
   if (obj < 0 || probe < 0 || status < 0 || run < 0) return;
-  const bool constrained = !s.summary["constraints"].empty();
-  for (std::size_t r = 0; r < s.summary["runs"].size(); ++r) {
-    const std::string backend = s.summary["runs"][r]["backend"];
+  const bool constrained = !s.summary.constraints.empty();
+  for (std::size_t r = 0; r < s.summary.runs.size(); ++r) {
+    const std::string& backend = s.summary.runs[r].backend;
     if (!IsSamplingBackend(backend)) continue;
-    for (const json& d : s.summary["design_variables"]) {
-      const std::string name = d["name"];
+    for (const SummaryDesignVariable& d : s.summary.design_variables) {
+      const std::string& name = d.name;
       const int x = s.Col(name);
       std::vector<std::pair<double, double>> xf;
       for (const auto& row : s.history.rows) {
@@ -107,31 +108,30 @@ void NoEffectWarnings(Html& h, const StudyResults& s) {
 }
 
 void Header(Html& h, const StudyResults& s) {
-  const json& st = s.summary["study"];
-  h.Tag("h2", st["name"].get<std::string>(), "id=\"" + Escape(StudyId(s)) + "\"");
-  if (!st.value("description", std::string()).empty()) h.Tag("p", st["description"].get<std::string>());
-  std::vector<std::vector<std::string>> rows{{"problem", st["problem"]}};
-  rows.push_back({"study file", st["file"]});
+  const SummaryStudy& st = s.summary.study;
+  h.Tag("h2", st.name, "id=\"" + Escape(StudyId(s)) + "\"");
+  if (!st.description.empty()) h.Tag("p", st.description);
+  std::vector<std::vector<std::string>> rows{{"problem", st.problem}};
+  rows.push_back({"study file", st.file});
   rows.push_back({"results folder", s.dir.string()});
-  rows.push_back({"rehabopt", st["rehabopt_version"]});
-  rows.push_back({"seed", CellText(st["seed"])});
-  rows.push_back({"threads", CellText(st["threads"])});
-  rows.push_back({"started (UTC)", st["started_utc"]});
-  if (s.summary.contains("record")) {
-    const json& r = s.summary["record"];
+  rows.push_back({"rehabopt", st.rehabopt_version});
+  rows.push_back({"seed", std::to_string(st.seed)});
+  rows.push_back({"threads", std::to_string(st.threads)});
+  rows.push_back({"started (UTC)", st.started_utc});
+  if (const auto& r = s.summary.record) {
     rows.push_back({"evaluations computed / served from the record",
-                    CellText(r["computed"]) + " / " + CellText(r["served_from_record"])});
+                    std::to_string(r->computed) + " / " + std::to_string(r->served_from_record)});
   }
-  if (s.summary.value("interrupted", false)) rows.push_back({"status", "interrupted: resume it to finish"});
+  if (s.summary.interrupted) rows.push_back({"status", "interrupted: resume it to finish"});
   h.Table(rows, "kv");
-  if (s.summary["runs"].empty()) return;
+  if (s.summary.runs.empty()) return;
   std::vector<std::vector<std::string>> runs{
       {"back-end", "termination", "message", "evaluations", "failed", "wall time (s)", "best objective", "feasible"}};
-  for (const json& r : s.summary["runs"]) {
-    const json best = r.value("best", json::object());
-    runs.push_back({r["backend"], r["termination_text"], r["message"], CellText(r["evaluations"]),
-                    CellText(r["failed_evaluations"]), CellText(r["wall_time_s"]), CellText(best.value("objective", json())),
-                    CellText(best.value("feasible", json()))});
+  for (const SummaryRun& r : s.summary.runs) {
+    const bool ok = r.best && r.best->ok;
+    runs.push_back({r.backend, r.termination_text, r.message, std::to_string(r.evaluations),
+                    std::to_string(r.failed_evaluations), CellText(r.wall_time_s), ok ? CellText(r.best->objective) : "-",
+                    r.best ? YesNo(r.best->feasible) : "-"});
   }
   h.Tag("h3", "Runs");
   h.Table(runs);
@@ -140,25 +140,25 @@ void Header(Html& h, const StudyResults& s) {
 
 // Where each reported point lies within each design variable's bounds.
 void DesignAgainstBounds(Html& h, const StudyResults& s) {
-  const json& vars = s.summary["design_variables"];
-  if (vars.empty() || s.summary["points"].empty()) return;
+  const auto& vars = s.summary.design_variables;
+  if (vars.empty() || s.summary.points.empty()) return;
   h.Tag("h3", "Design variables against their bounds");
   h.Raw("<table class=\"bounds\"><tr><th>variable</th><th>lower</th><th>upper</th>");
-  for (const json& p : s.summary["points"]) h.Raw("<th>" + Escape(p["label"]) + "</th>");
+  for (const SummaryPoint& p : s.summary.points) h.Raw("<th>" + Escape(p.label) + "</th>");
   h.Raw("</tr>\n");
-  for (const json& d : vars) {
-    const std::string name = d["name"];
-    const double lo = d["lower"], hi = d["upper"];
-    h.Raw("<tr><td>" + Escape(WithUnit(name)) + "</td><td>" + CellText(lo) + "</td><td>" + CellText(hi) + "</td>");
-    for (const json& p : s.summary["points"]) {
-      const double v = p["design"].value(name, NAN);
+  for (const SummaryDesignVariable& d : vars) {
+    const std::string& name = d.name;
+    const double lo = d.lower, hi = d.upper;
+    h.Raw("<tr><td>" + Escape(WithUnitSymbol(name)) + "</td><td>" + CellText(lo) + "</td><td>" + CellText(hi) + "</td>");
+    for (const SummaryPoint& p : s.summary.points) {
+      const double v = ValueOr(p.design, name);
       const double share = hi > lo ? std::clamp((v - lo) / (hi - lo), 0.0, 1.0) : 0.5;
       const bool at_bound = hi > lo && (share < 1e-6 || share > 1 - 1e-6);
       char bar[400];
       std::snprintf(bar, sizeof bar,
                     "<svg width=\"90\" height=\"10\"><rect x=\"0\" y=\"3\" width=\"90\" height=\"4\" fill=\"#ddd\"/>"
                     "<rect x=\"%.1f\" y=\"0\" width=\"3\" height=\"10\" fill=\"%s\"/></svg>",
-                    share * 87, p.value("reference", false) ? kReference : kOptimum);
+                    share * 87, p.reference ? kReference : kOptimum);
       h.Raw("<td>" + CellText(v) + (at_bound ? " (at bound)" : "") + "<br>" + bar + "</td>");
     }
     h.Raw("</tr>\n");
@@ -168,44 +168,39 @@ void DesignAgainstBounds(Html& h, const StudyResults& s) {
 
 std::vector<std::vector<std::string>> PointTable(const StudyResults& s) {
   std::vector<std::vector<std::string>> rows{{"quantity"}};
-  const json& points = s.summary["points"];
-  for (const json& p : points) rows[0].push_back(p["label"]);
+  const auto& points = s.summary.points;
+  for (const SummaryPoint& p : points) rows[0].push_back(p.label);
   auto add = [&](const std::string& name, auto cell) {
     std::vector<std::string> row{name};
-    for (const json& p : points) row.push_back(cell(p));
+    for (const SummaryPoint& p : points) row.push_back(cell(p));
     rows.push_back(row);
   };
-  for (const json& d : s.summary["design_variables"]) {
-    const std::string n = d["name"];
-    add(WithUnit(n), [&](const json& p) { return CellText(p["design"].value(n, json())); });
+  for (const SummaryDesignVariable& d : s.summary.design_variables) {
+    add(WithUnitSymbol(d.name), [&](const SummaryPoint& p) { return CellText(ValueOr(p.design, d.name)); });
   }
-  for (const json& d : s.summary.value("derived_parameters", json::array())) {
-    const std::string n = d["name"];
-    add(WithUnit(n) + " = " + d["expression"].get<std::string>(),
-        [&](const json& p) { return CellText(p.value("derived", json::object()).value(n, json())); });
+  for (const SummaryDerived& d : s.summary.derived_parameters) {
+    add(WithUnitSymbol(d.name) + " = " + d.expression, [&](const SummaryPoint& p) { return CellText(ValueOr(p.derived, d.name)); });
   }
-  add("objective: " + s.summary["objective"]["sense"].get<std::string>() + " " +
-          WithUnit(s.summary["objective"]["metric"]),
-      [](const json& p) { return CellText(p.value("objective", json())); });
-  add("feasible", [](const json& p) { return CellText(p.value("feasible", json())); });
-  for (std::size_t i = 0; i < s.summary["constraints"].size(); ++i) {
-    const json& c = s.summary["constraints"][i];
-    add("constraint " + WithUnit(c["metric"]) + " in [" + CellText(c["lower"]) + ", " + CellText(c["upper"]) + "]",
-        [&](const json& p) {
-          if (!p.contains("constraints")) return std::string("-");
-          const json& pc = p["constraints"][i];
-          return CellText(pc["value"]) + (pc["satisfied"].get<bool>() ? "" : " (violated)");
+  add("objective: " + s.summary.objective.sense() + " " + WithUnitSymbol(s.summary.objective.metric),
+      [](const SummaryPoint& p) { return CellText(p.objective); });
+  add("feasible", [](const SummaryPoint& p) { return YesNo(p.feasible); });
+  for (std::size_t i = 0; i < s.summary.constraints.size(); ++i) {
+    const SummaryBounds& c = s.summary.constraints[i];
+    add("constraint " + WithUnitSymbol(c.metric) + " in [" + CellText(c.lower) + ", " + CellText(c.upper) + "]",
+        [&](const SummaryPoint& p) {
+          if (i >= p.constraints.size()) return std::string("-");
+          const SummaryConstraintValue& pc = p.constraints[i];
+          return CellText(pc.value) + (pc.satisfied ? "" : " (violated)");
         });
   }
   std::set<std::string> metrics;  // standard errors go with their estimates
-  for (const json& p : points) {
-    const json m = p.value("metrics", json::object());  // items() must not outlive its json
-    for (const auto& [k, v] : m.items()) {
-      if (!IsStandardError(k, m)) metrics.insert(k);
+  for (const SummaryPoint& p : points) {
+    for (const auto& [k, v] : p.metrics) {
+      if (!IsStandardError(k, p.metrics)) metrics.insert(k);
     }
   }
   for (const auto& m : metrics) {
-    add(WithUnit(m), [&](const json& p) { return MetricCell(p.value("metrics", json::object()), m); });
+    add(WithUnitSymbol(m), [&](const SummaryPoint& p) { return MetricCell(p.metrics, m); });
   }
   return rows;
 }
@@ -216,21 +211,15 @@ std::pair<std::vector<std::vector<std::string>>, std::vector<std::vector<std::st
     const std::vector<StudyResults>& studies) {
   struct Column {
     std::string title;
-    const json* point;
+    const SummaryPoint* point;
     const StudyResults* study;
   };
   std::vector<Column> cols;
   for (const StudyResults& s : studies) {
-    const bool maximize = s.summary["objective"]["sense"] == "maximize";
-    const json* best = nullptr;
-    for (const json& p : s.summary["points"]) {
-      if (p.value("reference", false) || !p.value("feasible", false)) continue;
-      if (!best || (maximize ? p["objective"] > (*best)["objective"] : p["objective"] < (*best)["objective"])) best = &p;
-    }
-    const std::string name = s.summary["study"]["name"];
-    if (best) cols.push_back({name + ": " + (*best)["label"].get<std::string>(), best, &s});
-    for (const json& p : s.summary["points"]) {
-      if (p.value("reference", false)) cols.push_back({name + ": " + p["label"].get<std::string>(), &p, &s});
+    const std::string& name = s.summary.study.name;
+    if (const SummaryPoint* best = s.summary.BestFeasible()) cols.push_back({name + ": " + best->label, best, &s});
+    for (const SummaryPoint& p : s.summary.points) {
+      if (p.reference) cols.push_back({name + ": " + p.label, &p, &s});
     }
   }
   std::vector<std::vector<std::string>> shared{{"quantity"}}, rest{{"quantity"}};
@@ -240,12 +229,11 @@ std::pair<std::vector<std::vector<std::string>>, std::vector<std::vector<std::st
   std::vector<std::string> design, metrics;
   std::set<std::string> seen;
   for (const auto& c : cols) {
-    for (const auto& [k, v] : (*c.point)["design"].items()) {
+    for (const auto& [k, v] : c.point->design) {
       if (seen.insert("d:" + k).second) design.push_back(k);
     }
-    const json m = c.point->value("metrics", json::object());
-    for (const auto& [k, v] : m.items()) {
-      if (!IsStandardError(k, m) && seen.insert("m:" + k).second) metrics.push_back(k);
+    for (const auto& [k, v] : c.point->metrics) {
+      if (!IsStandardError(k, c.point->metrics) && seen.insert("m:" + k).second) metrics.push_back(k);
     }
   }
   auto add = [&](const std::string& label, auto has, auto cell) {
@@ -259,17 +247,17 @@ std::pair<std::vector<std::vector<std::string>>, std::vector<std::vector<std::st
     rows.push_back({row, present});
   };
   for (const auto& d : design) {
-    add(WithUnit(d), [&](const Column& c) { return (*c.point)["design"].contains(d); },
-        [&](const Column& c) { return CellText((*c.point)["design"][d]); });
+    add(WithUnitSymbol(d), [&](const Column& c) { return c.point->design.count(d) > 0; },
+        [&](const Column& c) { return CellText(c.point->design.at(d)); });
   }
   add("objective", [](const Column&) { return true; }, [](const Column& c) {
-    return CellText(c.point->value("objective", json())) + " (" + c.study->summary["objective"]["sense"].get<std::string>() +
-           " " + c.study->summary["objective"]["metric"].get<std::string>() + ")";
+    const SummaryGoal& goal = c.study->summary.objective;
+    return CellText(c.point->objective) + " (" + goal.sense() + " " + goal.metric + ")";
   });
-  add("feasible", [](const Column&) { return true; }, [](const Column& c) { return CellText(c.point->value("feasible", json())); });
+  add("feasible", [](const Column&) { return true; }, [](const Column& c) { return YesNo(c.point->feasible); });
   for (const auto& m : metrics) {
-    add(WithUnit(m), [&](const Column& c) { return c.point->value("metrics", json::object()).contains(m); },
-        [&](const Column& c) { return MetricCell((*c.point)["metrics"], m); });
+    add(WithUnitSymbol(m), [&](const Column& c) { return c.point->metrics.count(m) > 0; },
+        [&](const Column& c) { return MetricCell(c.point->metrics, m); });
   }
   for (auto& [row, present] : rows) (present == cols.size() ? shared : rest).push_back(row);
   return {shared, rest};
@@ -284,10 +272,10 @@ struct SweepGroup {
 std::vector<SweepGroup> SweepGroups(const std::vector<StudyResults>& studies) {
   std::vector<SweepGroup> groups;
   for (const StudyResults& s : studies) {
-    const json& st = s.summary["study"];
+    const SummaryStudy& st = s.summary.study;
     // One swept number: a value on an axis (a swept load box is a table of studies only).
-    if (!st.contains("sweep") || st["sweep"].size() != 1 || !st["sweep"].begin()->is_number()) continue;
-    const std::string name = st["name"], base = name.substr(0, name.find('.')), key = st["sweep"].begin().key();
+    if (st.sweep.size() != 1 || st.sweep.begin()->second.values.size() != 1) continue;
+    const std::string base = st.name.substr(0, st.name.find('.')), key = st.sweep.begin()->first;
     auto it = std::find_if(groups.begin(), groups.end(), [&](const SweepGroup& g) { return g.base == base && g.key == key; });
     if (it == groups.end()) it = groups.insert(groups.end(), {base, key, {}});
     it->studies.push_back(&s);
@@ -300,10 +288,10 @@ std::vector<SweepGroup> SweepGroups(const std::vector<StudyResults>& studies) {
 // optimum's design variables, the objective and every metric plotted against it.
 void SweepSection(Html& h, std::ostringstream& md, const SweepGroup& g) {
   h.Tag("h2", "Sweep of " + g.base + " over " + g.key);
-  std::vector<std::vector<std::string>> rows{{WithUnit(g.key), "best", "objective", "reference objective"}};
+  std::vector<std::vector<std::string>> rows{{WithUnitSymbol(g.key), "best", "objective", "reference objective"}};
   std::vector<std::string> design;
-  for (const json& d : g.studies.front()->summary["design_variables"]) design.push_back(d["name"]);
-  for (const auto& d : design) rows[0].push_back(WithUnit(d));
+  for (const SummaryDesignVariable& d : g.studies.front()->summary.design_variables) design.push_back(d.name);
+  for (const auto& d : design) rows[0].push_back(WithUnitSymbol(d));
   std::map<std::string, std::pair<Points, std::vector<double>>> series;  // label -> points and errors
   std::vector<std::string> order;
   auto point = [&](const std::string& label, double x, double y, double se) {
@@ -312,31 +300,20 @@ void SweepSection(Html& h, std::ostringstream& md, const SweepGroup& g) {
     series[label].second.push_back(se);
   };
   for (const StudyResults* s : g.studies) {
-    const double x = s->summary["study"]["sweep"][g.key];
-    const json* best = nullptr;
-    const json* reference = nullptr;
-    const bool maximize = s->summary["objective"]["sense"] == "maximize";
-    for (const json& p : s->summary["points"]) {
-      if (p.value("reference", false)) {
-        reference = &p;
-      } else if (p.value("feasible", false) &&
-                 (!best || (maximize ? p["objective"] > (*best)["objective"] : p["objective"] < (*best)["objective"]))) {
-        best = &p;
-      }
-    }
-    std::vector<std::string> row{CellText(x), best ? (*best)["label"].get<std::string>() : "-",
-                                 best ? CellText((*best)["objective"]) : "-",
-                                 reference ? CellText(reference->value("objective", json())) : "-"};
-    for (const auto& d : design) row.push_back(best ? CellText((*best)["design"].value(d, json())) : "-");
+    const double x = s->summary.study.sweep.at(g.key).values.at(0);
+    const SummaryPoint* best = s->summary.BestFeasible();
+    const SummaryPoint* reference = s->summary.Reference();
+    std::vector<std::string> row{CellText(x), best ? best->label : "-", best ? CellText(best->objective) : "-",
+                                 reference ? CellText(reference->objective) : "-"};
+    for (const auto& d : design) row.push_back(best ? CellText(ValueOr(best->design, d)) : "-");
     rows.push_back(row);
-    const std::string objective = s->summary["objective"]["metric"];
-    for (const auto& [which, p] : {std::pair<std::string, const json*>{"optimum", best}, {"reference", reference}}) {
+    const std::string& objective = s->summary.objective.metric;
+    for (const auto& [which, p] : {std::pair<std::string, const SummaryPoint*>{"optimum", best}, {"reference", reference}}) {
       if (!p) continue;
-      const json metrics = p->value("metrics", json::object());
-      const std::string se = StandardErrorKey(objective, metrics);
-      point("objective: " + which, x, p->value("objective", NAN), se.empty() ? NAN : metrics[se].get<double>());
+      const std::string se = StandardErrorKey(objective, p->metrics);
+      point("objective: " + which, x, p->objective, se.empty() ? NAN : p->metrics.at(se));
       if (which == "optimum") {
-        for (const auto& d : design) point("design: " + d, x, (*p)["design"].value(d, NAN), NAN);
+        for (const auto& d : design) point("design: " + d, x, ValueOr(p->design, d), NAN);
       }
     }
   }
@@ -346,7 +323,7 @@ void SweepSection(Html& h, std::ostringstream& md, const SweepGroup& g) {
   md << "## Sweep of " << g.base << " over " << g.key << "\n\n" << RenderTable(rows, true) << '\n';
   // One plot for the objective (optimum and reference, with standard errors when
   // Monte-Carlo), one for the optimum's design variables.
-  const std::string objective = g.studies.front()->summary["objective"]["metric"];
+  const std::string objective = g.studies.front()->summary.objective.metric;
   SvgPlot obj("Objective against " + Label(g.key), Label(g.key), Label(objective), 440, 300);
   SvgPlot dv("The optimum's design against " + Label(g.key), Label(g.key), "design variable", 440, 300);
   std::size_t k = 0;
@@ -398,10 +375,9 @@ std::vector<fs::path> Expand(const std::vector<fs::path>& dirs) {
       out.push_back(d);
       continue;
     }
-    const json manifest = ReadJsonFile(d / "batch.json");
-    for (const json& e : manifest.value("entries", json::array())) {
-      const fs::path results = e.value("results_dir", std::string());
-      if (fs::exists(results / "summary.json")) out.push_back(results);
+    const BatchManifest manifest = BatchManifestFromJson(ReadJsonFile(d / "batch.json"), (d / "batch.json").string());
+    for (const BatchEntry& e : manifest.entries) {
+      if (fs::exists(fs::path(e.results_dir) / "summary.json")) out.push_back(e.results_dir);
     }
   }
   return out;
@@ -416,12 +392,12 @@ Report MakeReport(const std::vector<fs::path>& requested) {
   for (const auto& d : dirs) studies.push_back(Load(d));
   Html h;
   std::string title = "rehabopt report";
-  if (studies.size() == 1) title += ": " + studies[0].summary["study"]["name"].get<std::string>();
+  if (studies.size() == 1) title += ": " + studies[0].summary.study.name;
   h.Raw("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + Escape(title) +
         "</title>\n<style>" + kStyle + "</style></head>\n<body>\n");
   h.Tag("h1", title);
   h.Raw("<nav>");
-  for (const auto& s : studies) h.Raw("<a href=\"#" + Escape(StudyId(s)) + "\">" + Escape(s.summary["study"]["name"]) + "</a>");
+  for (const auto& s : studies) h.Raw("<a href=\"#" + Escape(StudyId(s)) + "\">" + Escape(s.summary.study.name) + "</a>");
   h.Raw("</nav>\n");
   std::ostringstream md;
   md << "# " << title << "\n\n";
@@ -447,7 +423,7 @@ Report MakeReport(const std::vector<fs::path>& requested) {
   for (const auto& s : studies) {
     Header(h, s);
     DesignAgainstBounds(h, s);
-    if (!s.summary["points"].empty()) {
+    if (!s.summary.points.empty()) {
       h.Tag("h3", "Designs compared");
       h.Table(PointTable(s));
     }

@@ -9,25 +9,10 @@
 
 namespace rehabopt::report {
 
-std::string WithUnit(const std::string& name) {
-  static const std::pair<const char*, const char*> units[] = {
-      {"_deg_s2", "deg/s²"}, {"_deg_s", "deg/s"}, {"_deg", "deg"},   {"_rad", "rad"},     {"_mm_s2", "mm/s²"},
-      {"_mm_s", "mm/s"},     {"_mm2", "mm²"},     {"_mm", "mm"},     {"_m_s2", "m/s²"},   {"_m_s", "m/s"},
-      {"_m2", "m²"},         {"_m", "m"},         {"_N_m", "N·m"},   {"_N", "N"},         {"_kg_m2", "kg·m²"},
-      {"_kg", "kg"},         {"_s", "s"}};
-  for (const auto& [suffix, unit] : units) {
-    const std::string s(suffix);
-    if (name.size() > s.size() && name.compare(name.size() - s.size(), s.size(), s) == 0) {
-      return name.substr(0, name.size() - s.size()) + " (" + unit + ")";
-    }
-  }
-  return name;
-}
-
 std::string Label(const std::string& key) {
   const std::string plain = key.rfind("objective:", 0) == 0 ? key.substr(10) : key;
   const auto dot = plain.find('.');
-  std::string text = WithUnit(dot == std::string::npos ? plain : plain.substr(dot + 1));
+  std::string text = WithUnitSymbol(dot == std::string::npos ? plain : plain.substr(dot + 1));
   const std::size_t unit = std::min(text.find(" ("), text.size());
   std::replace(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(unit), '_', ' ');
   return dot == std::string::npos ? text : text + " [" + plain.substr(0, dot) + "]";
@@ -68,36 +53,41 @@ StudyResults Load(const fs::path& dir) {
                            ? "the run did not finish: continue it with `rehabopt run --resume " + dir.string() + "`"
                            : "not a results folder"));
   }
-  r.summary = ReadJsonFile(file);
+  r.summary = ReadRunSummary(file);
   // The plots show at most kMaxCloudPoints of a cloud: a big history is read thinned.
   if (fs::exists(dir / EvaluationRecord::kFileName)) r.history = ReadRecord(dir, "history", kMaxHistoryRows);
   return r;
 }
 
-std::string StudyId(const StudyResults& s) { return "study-" + s.summary["study"]["name"].get<std::string>(); }
+std::string StudyId(const StudyResults& s) { return "study-" + s.summary.study.name; }
 
-std::string StandardErrorKey(const std::string& metric, const json& metrics) {
-  const std::string base = WithUnit(metric);  // "e.closure_area (m²)"
+std::string StandardErrorKey(const std::string& metric, const NamedValues& metrics) {
+  const std::string base = WithUnitSymbol(metric);  // "e.closure_area (m²)"
   const std::size_t unit_at = base.find(" (");
   const std::size_t stem = unit_at == std::string::npos ? metric.size() : unit_at;
   const std::string with_se = metric.substr(0, stem) + "_se" + metric.substr(stem);
-  if (metrics.contains(with_se)) return with_se;
+  if (metrics.count(with_se)) return with_se;
   const auto dot = metric.find('.');
   if (dot != std::string::npos && metric.substr(dot + 1) == "fraction") {
     const std::string se = metric.substr(0, dot) + ".standard_error";
-    if (metrics.contains(se)) return se;
+    if (metrics.count(se)) return se;
   }
   return "";
 }
 
-std::string MetricCell(const json& metrics, const std::string& metric) {
-  const json v = metrics.value(metric, json());
+std::string MetricCell(const NamedValues& metrics, const std::string& metric) {
+  const double v = ValueOr(metrics, metric);
   const std::string se = StandardErrorKey(metric, metrics);
-  return se.empty() || !v.is_number() ? CellText(v) : CellText(v) + " ± " + CellText(metrics[se]);
+  return se.empty() || std::isnan(v) ? CellText(v) : CellText(v) + " ± " + CellText(metrics.at(se));
 }
 
-bool IsStandardError(const std::string& metric, const json& metrics) {
-  for (const auto& [k, v] : metrics.items()) {
+double ValueOr(const NamedValues& values, const std::string& name, double none) {
+  const auto it = values.find(name);
+  return it == values.end() ? none : it->second;
+}
+
+bool IsStandardError(const std::string& metric, const NamedValues& metrics) {
+  for (const auto& [k, v] : metrics) {
     if (k != metric && StandardErrorKey(k, metrics) == metric) return true;
   }
   return false;
@@ -105,10 +95,9 @@ bool IsStandardError(const std::string& metric, const json& metrics) {
 
 std::string RunColour(std::size_t k) { return kPalette[k % std::size(kPalette)]; }
 
-int RunOfPoint(const StudyResults& s, const json& point) {
-  const std::string label = point.value("label", std::string());
-  for (std::size_t k = 0; k < s.summary["runs"].size(); ++k) {
-    if (s.summary["runs"][k]["backend"].get<std::string>() + " best" == label) return static_cast<int>(k);
+int RunOfPoint(const StudyResults& s, const SummaryPoint& point) {
+  for (std::size_t k = 0; k < s.summary.runs.size(); ++k) {
+    if (s.summary.runs[k].backend + " best" == point.label) return static_cast<int>(k);
   }
   return -1;
 }

@@ -12,7 +12,9 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/record.hpp"
+#include "engine/run_summary.hpp"
 #include "engine/svg_plot.hpp"
+#include "problems/common/units.hpp"
 
 namespace rehabopt::report {
 using nlohmann::json;
@@ -30,8 +32,6 @@ inline constexpr const char* kPalette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d6
 inline constexpr std::size_t kMaxCloudPoints = 4000;  // per plot: keeps the page light
 inline constexpr std::int64_t kMaxHistoryRows = 200000;  // read of a record's history, thinned above
 
-// "alpha_deg" -> "alpha (deg)", "workspace_area.closure_area_m2" -> "workspace_area.closure_area (m²)".
-std::string WithUnit(const std::string& name);
 // An axis label from a key: "manipulability.min_abs_det" -> "min abs det [manipulability]",
 // "workspace_area.closure_area_m2" -> "closure area (m²) [workspace_area]", "alpha_deg" -> "alpha (deg)".
 std::string Label(const std::string& key);
@@ -81,7 +81,7 @@ class Html {
 // One results folder: its summary and, when it evaluated designs, its record's history.
 struct StudyResults {
   fs::path dir;
-  json summary;
+  RunSummary summary;
   RecordTable history;
   int Col(const std::string& name) const {
     const auto it = std::find(history.columns.begin(), history.columns.end(), name);
@@ -99,15 +99,17 @@ std::string StudyId(const StudyResults& s);
 // The key of a metric's Monte-Carlo standard error among `metrics`, or "": the
 // "<name>_se<unit>" sibling (closure_area_se_m2 of closure_area_m2), or the evaluator's
 // "standard_error" for its "fraction".
-std::string StandardErrorKey(const std::string& metric, const json& metrics);
-// A metric's cell: its value, with "± SE" when it is a Monte-Carlo estimate.
-std::string MetricCell(const json& metrics, const std::string& metric);
+std::string StandardErrorKey(const std::string& metric, const NamedValues& metrics);
+// A metric's cell: its value, with "± SE" when it is a Monte-Carlo estimate; "-" without one.
+std::string MetricCell(const NamedValues& metrics, const std::string& metric);
 // Metrics that are another's standard error: shown with it, not on their own row.
-bool IsStandardError(const std::string& metric, const json& metrics);
+bool IsStandardError(const std::string& metric, const NamedValues& metrics);
+// A named value, or NaN when there is none.
+double ValueOr(const NamedValues& values, const std::string& name, double none = NAN);
 
 // The colour of run k in every plot of a study: its history panel, its best on the maps.
 std::string RunColour(std::size_t k);
 // The run whose best a reported point is ("<backend> best", in run order), or -1.
-int RunOfPoint(const StudyResults& s, const json& point);
+int RunOfPoint(const StudyResults& s, const SummaryPoint& point);
 
 }  // namespace rehabopt::report

@@ -56,7 +56,7 @@ void AnalysisPlots(Html& h, const fs::path& dir, const std::string& file, const 
     const std::pair<int, int> views[] = {{x, y}, {x, z}, {y, z}};
     for (const auto& [a, b] : views) {
       SvgPlot plot(title + ": " + t.columns[b].substr(0, 1) + " against " + t.columns[a].substr(0, 1),
-                   WithUnit(t.columns[a]), WithUnit(t.columns[b]), 420, 380);
+                   WithUnitSymbol(t.columns[a]), WithUnitSymbol(t.columns[b]), 420, 380);
       plot.EqualAspect();
       if (groups.size() > 1) {
         std::size_t k = 0;
@@ -115,12 +115,11 @@ std::string SliceTitle(const std::string& table) {
 // workspace (the paper's region exactly, the others as the contour of their tests), the
 // frame and the required region, on equal axes; with several designs, their wrench-feasible
 // workspaces and frames on the same axes.
-void CableWorkspacePlots(Html& h, const StudyResults& s, const std::vector<const json*>& entries) {
+void CableWorkspacePlots(Html& h, const StudyResults& s, const std::vector<const SummaryAnalysis*>& entries) {
   static const char* kWorkspaces[] = {"paper", "closure", "feasible"};
   static const char* kNames[] = {"the paper's test", "wrench closure", "wrench feasible"};
-  auto table_file = [](const json& entry, const std::string& suffix) {
-    for (const json& f : entry["files"]) {
-      const std::string name = f;
+  auto table_file = [](const SummaryAnalysis& entry, const std::string& suffix) {
+    for (const std::string& name : entry.files) {
       if (name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) return name;
     }
     return std::string();
@@ -132,8 +131,7 @@ void CableWorkspacePlots(Html& h, const StudyResults& s, const std::vector<const
   };
   // The slices, from the first design's files: "<...>_<slice>_boundaries.csv".
   std::vector<std::string> slices;
-  for (const json& f : (*entries.front())["files"]) {
-    const std::string name = f;
+  for (const std::string& name : entries.front()->files) {
     const std::string tail = "_boundaries.csv";
     if (name.size() <= tail.size() || name.compare(name.size() - tail.size(), tail.size(), tail) != 0) continue;
     const std::string stem = name.substr(0, name.size() - tail.size());
@@ -142,8 +140,8 @@ void CableWorkspacePlots(Html& h, const StudyResults& s, const std::vector<const
   }
   std::map<std::string, std::vector<std::pair<std::string, Points>>> overlay;  // slice -> (design, feasible boundary)
   std::vector<std::pair<std::string, Points>> frames;
-  for (const json* e : entries) {
-    const std::string at = (*e)["at"];
+  for (const SummaryAnalysis* e : entries) {
+    const std::string& at = e->at;
     const Csv frame = ReadCsv(s.dir / table_file(*e, "_frame.csv"));
     const Csv region = ReadCsv(s.dir / table_file(*e, "_required_region.csv"));
     frames.push_back({at, closed(frame)});
@@ -182,7 +180,7 @@ void CableWorkspacePlots(Html& h, const StudyResults& s, const std::vector<const
     SvgPlot plot("Wrench-feasible workspace at " + SliceTitle(slice) + ": every design", "x (mm)", "y (mm)", 460, 440);
     plot.EqualAspect();
     for (std::size_t k = 0; k < entries.size(); ++k) {
-      const std::string colour = k == 0 && s.summary.contains("points") ? kReference : kPalette[k % std::size(kPalette)];
+      const std::string colour = k == 0 && s.summary.Reference() ? kReference : kPalette[k % std::size(kPalette)];
       plot.Add("", frames[k].second, {Marker::kNone, colour, 1, 0.8, true, 0.6});
       plot.Add(overlay[slice][k].first + ": workspace and frame", overlay[slice][k].second, {Marker::kNone, colour, 1, 1.8});
     }
@@ -192,9 +190,9 @@ void CableWorkspacePlots(Html& h, const StudyResults& s, const std::vector<const
 
 // The record's column of the objective's Monte-Carlo standard error, or -1.
 int ObjectiveErrorColumn(const StudyResults& s) {
-  json columns = json::object();
-  for (const auto& c : s.history.columns) columns[c] = true;
-  const std::string key = StandardErrorKey(s.summary["objective"]["metric"], columns);
+  NamedValues columns;
+  for (const auto& c : s.history.columns) columns[c] = 0;
+  const std::string key = StandardErrorKey(s.summary.objective.metric, columns);
   return key.empty() ? -1 : s.Col(key);
 }
 
@@ -205,10 +203,10 @@ int ObjectiveErrorColumn(const StudyResults& s) {
 void HistoryPlots(Html& h, const StudyResults& s) {
   const int run = s.Col("run"), probe = s.Col("finite_difference_probe"), idx = s.Col("index"),
             feas = s.Col("feasible"), backend = s.Col("backend");
-  const std::string objective = "objective:" + s.summary["objective"]["metric"].get<std::string>();
+  const std::string objective = "objective:" + s.summary.objective.metric;
   const int obj = s.Col(objective);
   if (run < 0 || obj < 0 || s.history.rows.empty()) return;
-  const bool maximize = s.summary["objective"]["sense"] == "maximize";
+  const bool maximize = s.summary.objective.maximize;
   const int se = ObjectiveErrorColumn(s);
   struct Run {
     std::string backend;
@@ -265,12 +263,12 @@ void HistoryPlots(Html& h, const StudyResults& s) {
 // objective along the one variable: feasible, infeasible and failed evaluations, the optimum
 // of each run and the reference.
 void DesignMaps(Html& h, const StudyResults& s) {
-  const json& vars = s.summary["design_variables"];
+  const auto& vars = s.summary.design_variables;
   const int feas = s.Col("feasible"), status = s.Col("status"), probe = s.Col("finite_difference_probe");
   if (vars.empty() || vars.size() > 4 || feas < 0 || s.history.rows.empty()) return;
   std::vector<std::string> names;
-  for (const json& d : vars) names.push_back(d["name"]);
-  const std::string objective = "objective:" + s.summary["objective"]["metric"].get<std::string>();
+  for (const SummaryDesignVariable& d : vars) names.push_back(d.name);
+  const std::string objective = "objective:" + s.summary.objective.metric;
   const int obj = s.Col(objective), se = ObjectiveErrorColumn(s);
   auto plot_pair = [&](const std::string& xn, const std::string& yn, bool y_is_objective) {
     const int xc = s.Col(xn), yc = s.Col(y_is_objective ? objective : yn);
@@ -310,19 +308,19 @@ void DesignMaps(Html& h, const StudyResults& s) {
                        Label(objective));
     }
     if (!failed.empty()) plot.Add("evaluation failed", failed, {Marker::kCross, kFailed, 3, 0, false, 0.9});
-    for (const json& p : s.summary["points"]) {
-      const bool ref = p.value("reference", false);
-      const double x = p["design"].value(xn, NAN);
-      const double y = y_is_objective ? p.value("objective", NAN) : p["design"].value(yn, NAN);
+    for (const SummaryPoint& p : s.summary.points) {
+      const bool ref = p.reference;
+      const double x = ValueOr(p.design, xn);
+      const double y = y_is_objective ? p.objective : ValueOr(p.design, yn);
       const int k = RunOfPoint(s, p);
       const std::string colour = ref ? kReference : k >= 0 ? RunColour(static_cast<std::size_t>(k)) : kOptimum;
-      plot.Add(p["label"], {{x, y}}, {ref ? Marker::kDiamond : Marker::kStar, colour, ref ? 7.0 : 9.0});
+      plot.Add(p.label, {{x, y}}, {ref ? Marker::kDiamond : Marker::kStar, colour, ref ? 7.0 : 9.0});
     }
     // The bounds, and 3 % beyond them so that an optimum on a bound stays visible.
-    for (const json& d : vars) {
-      const double lo = d["lower"], hi = d["upper"], pad = 0.03 * (hi - lo);
-      if (d["name"] == xn) plot.XRange(lo - pad, hi + pad);
-      if (!y_is_objective && d["name"] == yn) plot.YRange(lo - pad, hi + pad);
+    for (const SummaryDesignVariable& d : vars) {
+      const double lo = d.lower, hi = d.upper, pad = 0.03 * (hi - lo);
+      if (d.name == xn) plot.XRange(lo - pad, hi + pad);
+      if (!y_is_objective && d.name == yn) plot.YRange(lo - pad, hi + pad);
     }
     h.Figure(plot, y_is_objective ? "The objective at every evaluated design; stars: each run's best (in its "
                                     "history's colour), diamond: the reference."
@@ -341,63 +339,60 @@ void DesignMaps(Html& h, const StudyResults& s) {
 
 // The first two objectives: every feasible evaluation, the infeasible ones, the front.
 void ParetoPlot(Html& h, const StudyResults& s) {
-  if (!s.summary.contains("pareto")) return;
-  const json& p = s.summary["pareto"];
-  if (p["objectives"].size() < 2) return;
-  const std::string a = p["objectives"][0]["metric"], b = p["objectives"][1]["metric"];
+  if (!s.summary.pareto) return;
+  const ParetoSummary& p = *s.summary.pareto;
+  if (p.objectives.size() < 2) return;
+  const std::string a = p.objectives[0].metric, b = p.objectives[1].metric;
   const int ca = s.Col(a), cb = s.Col(b), feas = s.Col("feasible"), status = s.Col("status");
-  SvgPlot plot("Pareto front", WithUnit(a) + " (" + p["objectives"][0]["sense"].get<std::string>() + ")",
-               WithUnit(b) + " (" + p["objectives"][1]["sense"].get<std::string>() + ")");
+  SvgPlot plot("Pareto front", WithUnitSymbol(a) + " (" + p.objectives[0].sense() + ")",
+               WithUnitSymbol(b) + " (" + p.objectives[1].sense() + ")");
   Points feasible, infeasible;
   for (const auto& row : s.history.rows) {
     if (row[status] != "ok") continue;
     (row[feas].get<int>() != 0 ? feasible : infeasible).push_back({s.Value(row, ca), s.Value(row, cb)});
   }
   Points front;
-  for (const json& m : p["front"]) front.push_back({m["objectives"][a], m["objectives"][b]});
+  for (const FrontMember& m : p.front) front.push_back({ValueOr(m.objectives, a), ValueOr(m.objectives, b)});
   plot.Add("infeasible", Thin(infeasible, kMaxCloudPoints), {Marker::kCross, kInfeasible, 2, 0, false, 0.5});
   plot.Add("feasible, dominated", Thin(feasible, kMaxCloudPoints), {Marker::kDot, "#9ecae1", 2, 0, false, 0.7});
   plot.Add("Pareto front (" + std::to_string(front.size()) + " designs)", front, {Marker::kDot, kFailed, 2.6, 1.2});
-  for (const json& pt : s.summary["points"]) {
-    if (!pt.value("reference", false) || !pt.contains("metrics")) continue;
-    plot.Add(pt["label"], {{pt["metrics"].value(a, NAN), pt["metrics"].value(b, NAN)}},
-             {Marker::kDiamond, kReference, 7});
+  for (const SummaryPoint& pt : s.summary.points) {
+    if (!pt.reference || !pt.ok) continue;
+    plot.Add(pt.label, {{ValueOr(pt.metrics, a), ValueOr(pt.metrics, b)}}, {Marker::kDiamond, kReference, 7});
   }
   h.Figure(plot, "Every evaluation in the space of the first two objectives: the front (non-dominated feasible "
                  "designs) joined, dominated feasible designs light, infeasible ones as crosses.");
 }
 
 void Analyses(Html& h, const StudyResults& s) {
-  if (!s.summary.contains("analyses")) return;
+  if (s.summary.analyses.empty()) return;
   h.Tag("h3", "Analyses");
   // The entries of one analysis (one per design it ran at), in order.
-  std::vector<std::pair<std::string, std::vector<const json*>>> groups;
-  for (const json& a : s.summary["analyses"]) {
-    const std::string name = a.value("name", a["kind"].get<std::string>());
-    if (groups.empty() || groups.back().first != name) groups.push_back({name, {}});
+  std::vector<std::pair<std::string, std::vector<const SummaryAnalysis*>>> groups;
+  for (const SummaryAnalysis& a : s.summary.analyses) {
+    if (groups.empty() || groups.back().first != a.name) groups.push_back({a.name, {}});
     groups.back().second.push_back(&a);
   }
   for (const auto& [name, entries] : groups) {
-    const std::string kind = (*entries.front())["kind"];
-    std::vector<const json*> done;
-    for (const json* a : entries) {
-      h.Tag("h4", name + " at " + (*a)["at"].get<std::string>());
+    const std::string& kind = entries.front()->kind;
+    std::vector<const SummaryAnalysis*> done;
+    for (const SummaryAnalysis* a : entries) {
+      h.Tag("h4", name + " at " + a->at);
       if (const AnalysisSpec* spec = FindAnalysis(kind)) h.Tag("p", spec->description, "class=\"note\"");
-      if (a->contains("error")) {
-        h.Tag("p", "failed: " + (*a)["error"].get<std::string>(), "class=\"error\"");
+      if (a->error) {
+        h.Tag("p", "failed: " + *a->error, "class=\"error\"");
         continue;
       }
       std::vector<std::vector<std::string>> rows;
-      const json& values = (*a)["values"];  // standard errors go with their estimates
-      for (const auto& [k, v] : values.items()) {
-        if (!IsStandardError(k, values)) rows.push_back({WithUnit(k), MetricCell(values, k)});
+      for (const auto& [k, v] : a->values) {  // standard errors go with their estimates
+        if (!IsStandardError(k, a->values)) rows.push_back({WithUnitSymbol(k), MetricCell(a->values, k)});
       }
       if (!rows.empty()) h.Table(rows, "kv");
       if (kind == "cable_robot.workspace") {
         done.push_back(a);
         continue;
       }
-      for (const json& f : (*a)["files"]) AnalysisPlots(h, s.dir, f, kind);
+      for (const std::string& f : a->files) AnalysisPlots(h, s.dir, f, kind);
     }
     if (!done.empty()) CableWorkspacePlots(h, s, done);
   }

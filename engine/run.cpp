@@ -26,7 +26,6 @@
 
 namespace rehabopt {
 namespace {
-using nlohmann::json;
 
 std::string HostName() {
   char buf[256] = {};
@@ -65,55 +64,48 @@ std::filesystem::path RunDirectory(const Study& study, const RunOptions& options
   return options.results_dir;
 }
 
-json DesignJson(const Study& s, const std::vector<double>& x) {
-  json d = json::object();
+NamedValues DesignValues(const Study& s, const std::vector<double>& x) {
+  NamedValues d;
   for (std::size_t i = 0; i < s.design.size(); ++i) d[s.design[i].name] = x[i] / s.design[i].unit.to_si;
   return d;
 }
 
 // `tolerance`: the run's constraint tolerance, so that "satisfied" agrees with "feasible".
-json PointJson(const Study& s, const StudyProblem& p, const std::string& label, const std::vector<double>& x,
-               const PointValue& v, double violation, bool feasible, double tolerance) {
-  json j{{"label", label}, {"design", DesignJson(s, x)}, {"status", v.status.ok() ? "ok" : "failed"}};
+SummaryPoint MakePoint(const Study& s, const StudyProblem& p, const std::string& label, const std::vector<double>& x,
+                       const PointValue& v, double violation, bool feasible, double tolerance) {
+  SummaryPoint point;
+  point.label = label;
+  point.design = DesignValues(s, x);
+  point.ok = v.status.ok();
   if (s.derived) {
     std::vector<double> params;
     const bool ok = ParametersAt(s, x, params).empty();
-    json d = json::object();
     for (const auto& dp : s.derived->derived()) {
-      if (!dp.by_default) d[dp.key] = ok ? json(params[dp.parameter] / dp.unit.to_si) : json(nullptr);
+      if (!dp.by_default) point.derived[dp.key] = ok ? params[dp.parameter] / dp.unit.to_si : NAN;
     }
-    if (!d.empty()) j["derived"] = d;
   }
-  if (!v.status.ok()) {
-    j["message"] = v.status.message;
-    j["feasible"] = false;
-    return j;
+  if (!point.ok) {
+    point.message = v.status.message;
+    return point;
   }
-  j["objective"] = v.objective / s.objective.unit.to_si;
-  j["feasible"] = feasible;
-  j["violation"] = violation;
-  json cons = json::array();
+  point.objective = v.objective / s.objective.unit.to_si;
+  point.feasible = feasible;
+  point.violation = violation;
   for (std::size_t i = 0; i < s.constraints.size(); ++i) {
     const Constraint& c = s.constraints[i];
     const double u = c.metric.unit.to_si;
     const double g = v.constraints[i];
-    json cj{{"metric", c.metric.label}, {"value", g / u}};
-    cj["lower"] = std::isfinite(c.lower) ? json(c.lower / u) : json(nullptr);
-    cj["upper"] = std::isfinite(c.upper) ? json(c.upper / u) : json(nullptr);
-    cj["satisfied"] = g >= c.lower - tolerance && g <= c.upper + tolerance;
-    cons.push_back(cj);
+    point.constraints.push_back(
+        {c.metric.label, g / u, c.lower / u, c.upper / u, g >= c.lower - tolerance && g <= c.upper + tolerance});
   }
-  j["constraints"] = cons;
-  json metrics = json::object();
-  for (const Metric& m : s.metrics) metrics[m.label] = v.outputs[p.OutputIndex(m)] / m.unit.to_si;
-  j["metrics"] = metrics;
-  return j;
+  for (const Metric& m : s.metrics) point.metrics[m.label] = v.outputs[p.OutputIndex(m)] / m.unit.to_si;
+  return point;
 }
 
 // Over the grid: how many nodes are feasible, the measure of the region they cover (the
 // trapezoid rule, with the uncertainty of its boundary cells) and the extent of each design
 // variable over them (the paper's Fig. 5 region). The measure needs the whole grid.
-json FeasibleRegionJson(const Study& s, const SolverRun& run, const SolveResult& r) {
+FeasibleRegion FeasibleRegionOf(const Study& s, const SolverRun& run, const SolveResult& r) {
   int feasible = 0;
   std::vector<double> lo(s.design.size(), INFINITY), hi(s.design.size(), -INFINITY);
   std::vector<char> inside;
@@ -128,32 +120,28 @@ json FeasibleRegionJson(const Study& s, const SolverRun& run, const SolveResult&
   }
   std::vector<std::vector<double>> axes;
   std::size_t nodes = 1;
-  std::string unit;
-  json cell = json::object(), extents = json::object();
+  FeasibleRegion region;
   for (const DesignVariable& d : s.design) {
     axes.push_back(GridAxisFor(d, run));
     nodes *= axes.back().size();
     for (double& v : axes.back()) v /= d.unit.to_si;  // the measure in the study's units
     if (axes.back().size() > 1) {
-      if (!unit.empty()) unit += '*';
-      unit += d.unit.suffix.empty() ? std::string_view("1") : d.unit.suffix;
-      cell[d.name] = axes.back()[1] - axes.back()[0];
+      if (!region.measure_unit.empty()) region.measure_unit += '*';
+      region.measure_unit += d.unit.suffix.empty() ? std::string_view("1") : d.unit.suffix;
+      region.cell[d.name] = axes.back()[1] - axes.back()[0];
     }
   }
   for (std::size_t i = 0; feasible > 0 && i < s.design.size(); ++i) {
-    extents[s.design[i].name] = {lo[i] / s.design[i].unit.to_si, hi[i] / s.design[i].unit.to_si};
+    region.extents[s.design[i].name] = {lo[i] / s.design[i].unit.to_si, hi[i] / s.design[i].unit.to_si};
   }
   const int total = static_cast<int>(r.history.size());
-  json region{{"nodes", total},
-              {"feasible_nodes", feasible},
-              {"feasible_fraction", total ? static_cast<double>(feasible) / total : 0.0},
-              {"measure_unit", unit},
-              {"cell", cell},
-              {"extents", extents}};
+  region.nodes = total;
+  region.feasible_nodes = feasible;
+  region.feasible_fraction = total ? static_cast<double>(feasible) / total : 0.0;
   if (inside.size() == nodes) {
     const GridMeasure m = MeasureOnGrid(axes, inside);
-    region["feasible_measure"] = m.measure;
-    region["feasible_measure_uncertainty"] = m.uncertainty;
+    region.measure = m.measure;
+    region.measure_uncertainty = m.uncertainty;
   }
   return region;
 }
@@ -225,50 +213,46 @@ struct Collected {
   bool any_feasible = false;
 };
 
-json MultiStartJson(const Study& study, const StudyProblem& problem, const SolverRun& run, const SolveResult& r,
-                    json& rj) {
-  json optima = json::array();
+void AddMultiStart(const Study& study, const StudyProblem& problem, const SolverRun& run, const SolveResult& r,
+                   SummaryRun& out) {
+  out.multistart = true;
   for (const auto& o : r.optima) {
     const Evaluation& e = r.history[o.best_index];
-    json oj = PointJson(study, problem, "optimum", e.x, e.value, e.violation, e.feasible, run.options.constraint_tolerance);
-    oj["starts"] = o.starts.size();
-    optima.push_back(oj);
+    SummaryPoint& p = out.distinct_optima.emplace_back(
+        MakePoint(study, problem, "optimum", e.x, e.value, e.violation, e.feasible, run.options.constraint_tolerance));
+    p.starts = static_cast<int>(o.starts.size());
   }
-  json starts = json::array();
   for (const auto& lr : r.local_runs) {
-    json sj{{"start", DesignJson(study, lr.start)}, {"termination", TerminationName(lr.termination)},
-            {"evaluations", lr.evaluations}};
+    MultiStartStart& s = out.starts.emplace_back(
+        MultiStartStart{DesignValues(study, lr.start), std::string(TerminationName(lr.termination)), lr.evaluations, {}, {}});
     if (lr.best_index >= 0) {
-      sj["objective"] = r.history[lr.best_index].value.objective / study.objective.unit.to_si;
-      sj["feasible"] = r.history[lr.best_index].feasible;
+      s.objective = r.history[lr.best_index].value.objective / study.objective.unit.to_si;
+      s.feasible = r.history[lr.best_index].feasible;
     }
-    starts.push_back(sj);
   }
-  rj["distinct_optima"] = optima;
-  rj["starts"] = starts;
-  return rj;
 }
 
 // One run's summary entry; its evaluations go into `c` for the comparisons.
-json RunJson(const Study& study, const StudyProblem& problem, const SolverRun& run, const std::string& label,
-             const SolveResult& r, Collected& c) {
-  json rj{{"backend", label},
-          {"termination", TerminationName(r.termination)},
-          {"termination_text", TerminationText(r.termination)},
-          {"message", r.message},
-          {"evaluations", r.num_evaluations},
-          {"failed_evaluations", std::count_if(r.history.begin(), r.history.end(),
-                                               [](const Evaluation& e) { return !e.value.status.ok(); })},
-          {"wall_time_s", r.wall_seconds}};
+SummaryRun MakeRun(const Study& study, const StudyProblem& problem, const SolverRun& run, const std::string& label,
+                   const SolveResult& r, Collected& c) {
+  SummaryRun rj;
+  rj.backend = label;
+  rj.termination = std::string(TerminationName(r.termination));
+  rj.termination_text = std::string(TerminationText(r.termination));
+  rj.message = r.message;
+  rj.evaluations = r.num_evaluations;
+  rj.failed_evaluations =
+      std::count_if(r.history.begin(), r.history.end(), [](const Evaluation& e) { return !e.value.status.ok(); });
+  rj.wall_time_s = r.wall_seconds;
   if (r.has_best()) {
     const Evaluation& b = r.best();
-    rj["best"] = PointJson(study, problem, label + " best", b.x, b.value, b.violation, b.feasible,
-                           run.options.constraint_tolerance);
+    rj.best = MakePoint(study, problem, label + " best", b.x, b.value, b.violation, b.feasible,
+                        run.options.constraint_tolerance);
     c.any_feasible = c.any_feasible || b.feasible;
     if (b.feasible) c.feasible_bests.push_back({label + " best", b.x, b.value});
   }
-  if (run.sampler == Sampler::kGrid && !run.multistart()) rj["feasible_region"] = FeasibleRegionJson(study, run, r);
-  if (run.multistart()) MultiStartJson(study, problem, run, r, rj);
+  if (run.sampler == Sampler::kGrid && !run.multistart()) rj.feasible_region = FeasibleRegionOf(study, run, r);
+  if (run.multistart()) AddMultiStart(study, problem, run, r, rj);
   c.any_failure = c.any_failure || IsFailure(r.termination);
   std::vector<std::size_t> mine;
   for (const Evaluation& e : r.history) {
@@ -279,12 +263,15 @@ json RunJson(const Study& study, const StudyProblem& problem, const SolverRun& r
       c.front_pool.push_back({label, e.x, e.value});
     }
   }
-  if (!study.objectives.empty()) rj["pareto_front_size"] = FrontOf(study, problem, c.front_pool, mine).size();
+  if (!study.objectives.empty()) {
+    rj.pareto_front_size = static_cast<std::int64_t>(FrontOf(study, problem, c.front_pool, mine).size());
+  }
   return rj;
 }
 
 // The reference design evaluated, and whether (and by what) it is dominated.
-json ReferenceJson(const Study& study, const StudyProblem& problem, const Collected& c, PointValue& v, json& dominance) {
+SummaryPoint MakeReference(const Study& study, const StudyProblem& problem, const Collected& c, PointValue& v,
+                           std::optional<ReferenceDominance>& dominance) {
   const ReferencePoint& ref = *study.reference;
   problem.Evaluate(ref.x, v);
   double violation = 0.0;
@@ -294,105 +281,81 @@ json ReferenceJson(const Study& study, const StudyProblem& problem, const Collec
   }
   const double tolerance = study.solvers.front().options.constraint_tolerance;
   const bool feasible = v.status.ok() && violation <= tolerance;
-  json rp = PointJson(study, problem, ref.label, ref.x, v, violation, feasible, tolerance);
-  rp["reference"] = true;
+  SummaryPoint rp = MakePoint(study, problem, ref.label, ref.x, v, violation, feasible, tolerance);
+  rp.reference = true;
   if (!study.dominance.empty() && v.status.ok()) {
-    json metrics = json::array();
-    for (const auto& [m, maximize] : study.dominance) {
-      metrics.push_back({{"metric", m.label}, {"sense", maximize ? "maximize" : "minimize"}});
-    }
-    int count = 0;
-    for (const PointValue& cand : c.candidates) count += DominatesInMetrics(study, problem, cand, v) ? 1 : 0;
-    json by = json::array();
+    ReferenceDominance& d = dominance.emplace();
+    d.reference = ref.label;
+    for (const auto& [m, maximize] : study.dominance) d.metrics.push_back({m.label, maximize});
+    for (const PointValue& cand : c.candidates) d.dominating_evaluations += DominatesInMetrics(study, problem, cand, v) ? 1 : 0;
     for (const auto& best : c.feasible_bests) {
-      if (DominatesInMetrics(study, problem, best.value, v)) by.push_back(best.label);
+      if (DominatesInMetrics(study, problem, best.value, v)) d.dominated_by_reported_points.push_back(best.label);
     }
-    dominance = {{"reference", ref.label},
-                 {"metrics", metrics},
-                 {"dominated", count > 0},
-                 {"dominating_evaluations", count},
-                 {"feasible_evaluations", c.candidates.size()},
-                 {"dominated_by_reported_points", by}};
+    d.dominated = d.dominating_evaluations > 0;
+    d.feasible_evaluations = static_cast<std::int64_t>(c.candidates.size());
   }
   return rp;
 }
 
 // The Pareto front over every run's feasible evaluations, along the first objective.
-json ParetoJson(const Study& study, const StudyProblem& problem, const Collected& c, const PointValue* reference,
-                json& dominance) {
+ParetoSummary MakePareto(const Study& study, const StudyProblem& problem, const Collected& c, const PointValue* reference,
+                         std::optional<ReferenceDominance>& dominance) {
   std::vector<std::size_t> all(c.front_pool.size());
   std::iota(all.begin(), all.end(), std::size_t{0});
   const std::vector<std::size_t> front = FrontOf(study, problem, c.front_pool, all);
-  json objectives = json::array();
-  for (const auto& [m, maximize] : study.objectives) {
-    objectives.push_back({{"metric", m.label}, {"sense", maximize ? "maximize" : "minimize"}});
-  }
-  json members = json::array();
+  ParetoSummary p;
+  p.method = study.pareto.method == ParetoSettings::Method::kWeightedSum ? "weighted_sum" : "epsilon_constraint";
+  p.points = study.pareto.points;
+  for (const auto& [m, maximize] : study.objectives) p.objectives.push_back({m.label, maximize});
+  p.feasible_evaluations = static_cast<std::int64_t>(c.front_pool.size());
   for (std::size_t i : front) {
     const FrontCandidate& fc = c.front_pool[i];
-    json values = json::object();
-    for (const auto& [m, maximize] : study.objectives) values[m.label] = fc.value.outputs[problem.OutputIndex(m)] / m.unit.to_si;
-    members.push_back({{"run", fc.run}, {"design", DesignJson(study, fc.x)}, {"objectives", values}});
+    FrontMember& member = p.front.emplace_back(FrontMember{fc.run, DesignValues(study, fc.x), {}});
+    for (const auto& [m, maximize] : study.objectives) {
+      member.objectives[m.label] = fc.value.outputs[problem.OutputIndex(m)] / m.unit.to_si;
+    }
   }
   const std::string first = study.objectives[0].first.label;
   const bool first_max = study.objectives[0].second;
-  std::stable_sort(members.begin(), members.end(), [&](const json& a, const json& b) {
-    const double va = a["objectives"][first], vb = b["objectives"][first];
+  std::stable_sort(p.front.begin(), p.front.end(), [&](const FrontMember& a, const FrontMember& b) {
+    const double va = a.objectives.at(first), vb = b.objectives.at(first);
     return first_max ? va > vb : va < vb;
   });
-  if (reference && dominance.is_object()) {
+  if (reference && dominance) {
     // Which members of the front beat the reference in every objective at once.
     const std::vector<double> fr = MinimisedObjectives(study, problem, *reference);
-    json by = json::array();
+    auto& by = dominance->dominating_front_points.emplace();
     for (std::size_t i : front) {
       if (Dominates(MinimisedObjectives(study, problem, c.front_pool[i].value), fr)) {
-        by.push_back({{"run", c.front_pool[i].run}, {"design", DesignJson(study, c.front_pool[i].x)}});
+        by.push_back({c.front_pool[i].run, DesignValues(study, c.front_pool[i].x), {}});
       }
     }
-    dominance["dominating_front_points"] = by;
   }
-  return {{"method", study.pareto.method == ParetoSettings::Method::kWeightedSum ? "weighted_sum" : "epsilon_constraint"},
-          {"points", study.pareto.points},
-          {"objectives", objectives},
-          {"feasible_evaluations", c.front_pool.size()},
-          {"front", members}};
+  return p;
 }
 
-json StudyHeaderJson(const Study& study, int threads, const std::string& started, const std::filesystem::path& dir) {
-  json summary{{"study",
-                {{"name", study.name}, {"description", study.description}, {"file", study.file},
-                 {"problem", study.problem->kind}, {"seed", study.seed}, {"threads", threads},
-                 {"rehabopt_version", kVersion}, {"started_utc", started}, {"results_dir", dir.string()}}}};
-  json vars = json::array();
+RunSummary SummaryHeader(const Study& study, int threads, const std::string& started, const std::filesystem::path& dir) {
+  RunSummary s;
+  s.study = {study.name, study.description, study.file, study.problem->kind, study.seed, threads, kVersion, started,
+             dir.string(), {}, false};
+  for (const auto& [key, value, whole] : study.swept) s.study.sweep[key] = {value, whole};
   for (const auto& d : study.design) {
-    vars.push_back({{"name", d.name}, {"lower", d.lower / d.unit.to_si}, {"upper", d.upper / d.unit.to_si},
-                    {"initial", d.initial / d.unit.to_si}});
+    s.design_variables.push_back({d.name, d.lower / d.unit.to_si, d.upper / d.unit.to_si, d.initial / d.unit.to_si});
   }
-  summary["design_variables"] = vars;
   if (study.derived) {
-    json derived = json::array();
     for (const auto& d : study.derived->derived()) {
-      if (!d.by_default) derived.push_back({{"name", d.key}, {"expression", d.expression}});
+      if (!d.by_default) s.derived_parameters.push_back({d.key, d.expression});
     }
-    if (!derived.empty()) summary["derived_parameters"] = derived;
   }
-  if (!study.swept.empty()) {
-    json sweep = json::object();
-    for (const auto& [key, value, whole] : study.swept) {
-      sweep[key] = whole ? json(static_cast<std::int64_t>(value[0])) : value.size() == 1 ? json(value[0]) : json(value);
-    }
-    summary["study"]["sweep"] = sweep;
-  }
-  summary["objective"] = {{"metric", study.objective.label}, {"sense", study.maximize ? "maximize" : "minimize"}};
-  json cons = json::array();
+  s.objective = {study.objective.label, study.maximize};
   for (const auto& con : study.constraints) {
     const double u = con.metric.unit.to_si;
-    cons.push_back({{"metric", con.metric.label},
-                    {"lower", std::isfinite(con.lower) ? json(con.lower / u) : json(nullptr)},
-                    {"upper", std::isfinite(con.upper) ? json(con.upper / u) : json(nullptr)}});
+    s.constraints.push_back({con.metric.label, con.lower / u, con.upper / u});
   }
-  summary["constraints"] = cons;
-  return summary;
+  for (const Metric& m : study.metrics) {
+    s.metrics.push_back({m.label, std::string(QuantityName(m.unit.quantity)), std::string(m.unit.suffix)});
+  }
+  return s;
 }
 
 // How many evaluations a run makes (sampling), or its budget (optimisers; 0: none).
@@ -459,7 +422,8 @@ StudyOutcome RunInFolder(Study& study, const RunOptions& options, const std::fil
   const StudyProblem problem(study, record ? &*record : nullptr);
 
   Collected collected;
-  json runs = json::array(), points = json::array();
+  std::vector<SummaryRun> runs;
+  std::vector<SummaryPoint> points;
   bool interrupted = false;
   for (std::size_t k = 0; k < study.solvers.size() && !interrupted; ++k) {
     const SolverRun& run = study.solvers[k];
@@ -482,35 +446,32 @@ StudyOutcome RunInFolder(Study& study, const RunOptions& options, const std::fil
                                               [&] { return MakeRunSolver(study, problem, run); }, write)
                                 : solver->Solve(problem, run.options, write);
     record->Flush();
-    runs.push_back(RunJson(study, problem, run, label, r, collected));
-    if (runs.back().contains("best")) points.push_back(runs.back()["best"]);
+    runs.push_back(MakeRun(study, problem, run, label, r, collected));
+    if (runs.back().best) points.push_back(*runs.back().best);
     interrupted = r.termination == Termination::kInterrupted;
   }
 
-  json summary = StudyHeaderJson(study, threads, started, outcome.results_dir);
-  if (options.resume) summary["study"]["resumed"] = true;
-  summary["runs"] = runs;
+  RunSummary summary = SummaryHeader(study, threads, started, outcome.results_dir);
+  summary.study.resumed = options.resume;
+  summary.runs = std::move(runs);
   if (record) {
-    summary["record"] = {{"file", EvaluationRecord::kFileName},
-                         {"computed", record->computed()},
-                         {"served_from_record", record->served()}};
     record->Flush();
     const std::int64_t rows = HistoryRows(outcome.results_dir);
-    summary["record"]["history_rows"] = rows;
-    summary["record"]["csv"] = rows <= kMaxCsvRows ? json("evaluations.csv") : json(nullptr);
+    summary.record = SummaryRecord{EvaluationRecord::kFileName, record->computed(), record->served(), rows,
+                                   rows <= kMaxCsvRows ? std::optional<std::string>("evaluations.csv") : std::nullopt};
   }
   std::optional<PointValue> reference_value;
-  json dominance;
+  std::optional<ReferenceDominance> dominance;
   if (study.reference && !interrupted) {
     PointValue v;
-    points.push_back(ReferenceJson(study, problem, collected, v, dominance));
+    points.push_back(MakeReference(study, problem, collected, v, dominance));
     if (v.status.ok()) reference_value = v;
   }
-  summary["points"] = points;
+  summary.points = std::move(points);
   if (!study.objectives.empty()) {
-    summary["pareto"] = ParetoJson(study, problem, collected, reference_value ? &*reference_value : nullptr, dominance);
+    summary.pareto = MakePareto(study, problem, collected, reference_value ? &*reference_value : nullptr, dominance);
   }
-  if (dominance.is_object()) summary["reference_dominance"] = dominance;
+  summary.reference_dominance = dominance;
   bool analysis_failed = false;
   if (!interrupted) {
     std::vector<AnalysedDesign> at;  // the fixed robot, or the reference and each run's best feasible design
@@ -520,24 +481,23 @@ StudyOutcome RunInFolder(Study& study, const RunOptions& options, const std::fil
       if (study.reference) at.push_back({study.reference->label, study.reference->x});
       for (const auto& best : collected.feasible_bests) at.push_back({best.label, best.x});
     }
-    const json analyses = AnalysesJson(study, outcome.results_dir, at, analysis_failed);
-    if (!analyses.empty()) summary["analyses"] = analyses;
+    summary.analyses = RunAnalyses(study, outcome.results_dir, at, analysis_failed);
   }
   // A Ctrl-C during the analyses (or between runs) ends the run as interrupted too.
   interrupted = interrupted || InterruptRequested();
-  if (interrupted) summary["interrupted"] = true;
+  summary.interrupted = interrupted;
 
   const bool failed = collected.any_failure || analysis_failed;
   outcome.exit_code = interrupted ? kExitInterrupted
                       : failed    ? kExitSolverFailed
                                   : (collected.any_feasible || study.solvers.empty() ? kExitOk : kExitNoFeasible);
-  summary["exit_code"] = outcome.exit_code;
-  outcome.summary = summary;
-  WriteAtomically(outcome.results_dir / "summary.json", summary.dump(2) + "\n");
+  summary.exit_code = outcome.exit_code;
+  WriteAtomically(outcome.results_dir / "summary.json", ToJson(summary).dump(2) + "\n");
   WriteAtomically(outcome.results_dir / "summary.md", SummaryMarkdown(summary));
-  if (record && summary["record"]["csv"].is_string()) {
+  if (summary.record && summary.record->csv) {
     WriteAtomically(outcome.results_dir / "evaluations.csv", RecordCsv(ReadRecord(outcome.results_dir)));
   }
+  outcome.summary = std::move(summary);
   // summary.md is the Markdown of this run; the report is its page.
   WriteReport({outcome.results_dir}, outcome.results_dir / "report.html", false);
   return outcome;

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/progress.hpp"
+#include "engine/run_summary.hpp"
 #include "engine/study.hpp"
 
 namespace rehabopt {
@@ -40,17 +41,22 @@ struct RunOptions {
 
 struct StudyOutcome {
   std::filesystem::path results_dir;
-  nlohmann::json summary;
+  RunSummary summary;  // as summary.json has it
   int exit_code = kExitOk;
 };
 
 StudyOutcome RunStudy(Study study, const RunOptions& options);
 
-// The summary as a terminal table and as Markdown, both rendered from summary.json.
-std::string SummaryText(const nlohmann::json& summary);
-std::string SummaryMarkdown(const nlohmann::json& summary);
-// A summary value as a table cell: 6 significant digits, yes/no, "-" for none.
-std::string CellText(const nlohmann::json& v);
+// The summary as a terminal table and as Markdown.
+std::string SummaryText(const RunSummary& summary);
+std::string SummaryMarkdown(const RunSummary& summary);
+// A value as a table cell: 6 significant digits, yes/no, "-" for none (NaN, null).
+std::string CellText(double v);
+std::string CellText(const std::optional<double>& v);
+std::string CellText(const nlohmann::json& v);  // a record's cell, a swept value
+std::string CellText(bool) = delete;  // YesNo
+std::string YesNo(bool b);
+std::string CellText(const SweptValue& v);
 // Rows of cells as an aligned text table or a Markdown table; the first row is the header.
 // A text table wider than kTextTableWidth columns is printed in parts that fit.
 inline constexpr std::size_t kTextTableWidth = 120;

@@ -10,8 +10,6 @@
 namespace rehabopt {
 namespace {
 
-using json = nlohmann::json;
-
 // A label as a file-name part: letters, digits and '_' only.
 std::string Slug(const std::string& s) {
   std::string out;
@@ -33,40 +31,36 @@ std::string TableCsv(const AnalysisTable& t) {
 
 }  // namespace
 
-json AnalysesJson(const Study& study, const std::filesystem::path& dir, const std::vector<AnalysedDesign>& analysed,
-                  bool& any_failure) {
-  json analyses = json::array();
+std::vector<SummaryAnalysis> RunAnalyses(const Study& study, const std::filesystem::path& dir,
+                                         const std::vector<AnalysedDesign>& analysed, bool& any_failure) {
+  std::vector<SummaryAnalysis> analyses;
   std::map<std::string, int> uses;  // of each kind so far: the second is "<kind>#2", its files "<kind>_2_..."
   for (const AnalysisUse& use : study.analyses) {
     if (InterruptRequested()) break;  // the analyses left are for a rerun
     const int use_number = ++uses[use.spec->name];
     const std::string name = use_number == 1 ? use.spec->name : use.spec->name + "#" + std::to_string(use_number);
     for (const auto& [at, x] : analysed) {
-      json aj{{"kind", use.spec->name}, {"name", name}, {"at", at}};
+      SummaryAnalysis& a = analyses.emplace_back(SummaryAnalysis{use.spec->name, name, at, {}, {}, {}});
       std::vector<double> params;
       if (const std::string why = ParametersAt(study, x, params); !why.empty()) {
-        aj["error"] = why;
+        a.error = why;
         any_failure = true;
-        analyses.push_back(aj);
         continue;
       }
       try {
         const AnalysisOutput result = use.analysis->Run(params);
-        json values = json::object();
-        for (const auto& [name, v] : result.values) values[name] = std::isfinite(v) ? json(v) : json(nullptr);
-        json files = json::array();
+        for (const auto& [value_name, v] : result.values) a.values[value_name] = v;
         for (const AnalysisTable& table : result.tables) {
           const std::string file = "analysis_" + Slug(name) + "_" + Slug(at) + "_" + table.name + ".csv";
           WriteAtomically(dir / file, TableCsv(table));
-          files.push_back(file);
+          a.files.push_back(file);
         }
-        aj["values"] = values;
-        aj["files"] = files;
       } catch (const std::exception& e) {
-        aj["error"] = e.what();
+        a.values.clear();
+        a.files.clear();
+        a.error = e.what();
         any_failure = true;
       }
-      analyses.push_back(aj);
     }
   }
   return analyses;

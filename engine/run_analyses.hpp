@@ -5,8 +5,7 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
+#include "engine/run_summary.hpp"
 #include "engine/study.hpp"
 
 namespace rehabopt {
@@ -16,8 +15,9 @@ struct AnalysedDesign {
   std::vector<double> x;  // SI, one per design variable (empty for an analysis study)
 };
 
-// Every analysis at every design of `at`; a failure is an "error" entry and sets `any_failure`.
-nlohmann::json AnalysesJson(const Study& study, const std::filesystem::path& dir, const std::vector<AnalysedDesign>& at,
-                            bool& any_failure);
+// Every analysis at every design of `at`; a failure is an entry with its error and sets
+// `any_failure`.
+std::vector<SummaryAnalysis> RunAnalyses(const Study& study, const std::filesystem::path& dir,
+                                         const std::vector<AnalysedDesign>& at, bool& any_failure);
 
 }  // namespace rehabopt

@@ -1,4 +1,5 @@
 // Renders summary.json for people: a terminal table (rehabopt run) and summary.md.
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
@@ -6,11 +7,10 @@
 
 namespace rehabopt {
 namespace {
-using nlohmann::json;
 using Rows = std::vector<std::vector<std::string>>;
 
 
-std::string Bounds(const json& lo, const json& hi) {
+std::string Bounds(double lo, double hi) {
   std::string s(1, '[');
   s += CellText(lo);
   s += ", ";
@@ -19,112 +19,112 @@ std::string Bounds(const json& lo, const json& hi) {
   return s;
 }
 
-Rows RunRows(const json& s) {
+Rows RunRows(const RunSummary& s) {
   Rows rows{{"back-end", "termination", "evaluations", "wall time (s)", "best objective", "violation", "feasible"}};
-  for (const json& r : s["runs"]) {
-    const json best = r.value("best", json::object());
-    rows.push_back({r["backend"].get<std::string>(), r["termination"].get<std::string>(), CellText(r["evaluations"]),
-                    CellText(r["wall_time_s"]), best.contains("objective") ? CellText(best["objective"]) : "-",
-                    best.contains("violation") ? CellText(best["violation"]) : "-",
-                    best.contains("feasible") ? CellText(best["feasible"]) : "-"});
+  for (const SummaryRun& r : s.runs) {
+    const bool ok = r.best && r.best->ok;
+    rows.push_back({r.backend, r.termination, CellText(static_cast<double>(r.evaluations)), CellText(r.wall_time_s),
+                    ok ? CellText(r.best->objective) : "-", ok ? CellText(r.best->violation) : "-",
+                    r.best ? YesNo(r.best->feasible) : "-"});
   }
   return rows;
 }
 
 // One column per reported point: design, objective, constraints, every metric.
-Rows PointRows(const json& s) {
+Rows PointRows(const RunSummary& s) {
   Rows rows{{"quantity"}};
-  for (const json& p : s["points"]) rows[0].push_back(p["label"].get<std::string>());
+  for (const SummaryPoint& p : s.points) rows[0].push_back(p.label);
   auto add = [&](const std::string& name, auto cell) {
     std::vector<std::string> row{name};
-    for (const json& p : s["points"]) row.push_back(cell(p));
+    for (const SummaryPoint& p : s.points) row.push_back(cell(p));
     rows.push_back(row);
   };
-  for (const json& d : s["design_variables"]) {
-    const std::string n = d["name"];
-    add(n + " " + Bounds(d["lower"], d["upper"]), [&](const json& p) { return CellText(p["design"][n]); });
+  auto value = [](const NamedValues& v, const std::string& name) {
+    const auto it = v.find(name);
+    return it == v.end() ? std::string("-") : CellText(it->second);
+  };
+  for (const SummaryDesignVariable& d : s.design_variables) {
+    add(d.name + " " + Bounds(d.lower, d.upper), [&](const SummaryPoint& p) { return value(p.design, d.name); });
   }
-  for (const json& d : s.value("derived_parameters", json::array())) {
-    const std::string n = d["name"];
-    add(n + " = " + d["expression"].get<std::string>(),
-        [&](const json& p) { return CellText(p.value("derived", json::object()).value(n, json())); });
+  for (const SummaryDerived& d : s.derived_parameters) {
+    add(d.name + " = " + d.expression, [&](const SummaryPoint& p) { return value(p.derived, d.name); });
   }
-  add("objective: " + s["objective"]["sense"].get<std::string>() + " " + s["objective"]["metric"].get<std::string>(),
-      [](const json& p) { return p.contains("objective") ? CellText(p["objective"]) : "-"; });
-  for (std::size_t i = 0; i < s["constraints"].size(); ++i) {
-    const json& c = s["constraints"][i];
-    add("constraint: " + c["metric"].get<std::string>() + " in " + Bounds(c["lower"], c["upper"]),
-        [&](const json& p) {
-          if (!p.contains("constraints")) return std::string("-");
-          const json& pc = p["constraints"][i];
-          return CellText(pc["value"]) + (pc["satisfied"].get<bool>() ? "" : " (violated)");
-        });
+  add("objective: " + std::string(s.objective.maximize ? "maximize " : "minimize ") + s.objective.metric,
+      [](const SummaryPoint& p) { return p.ok ? CellText(p.objective) : "-"; });
+  for (std::size_t i = 0; i < s.constraints.size(); ++i) {
+    const SummaryBounds& c = s.constraints[i];
+    add("constraint: " + c.metric + " in " + Bounds(c.lower, c.upper), [&](const SummaryPoint& p) {
+      if (i >= p.constraints.size()) return std::string("-");
+      const SummaryConstraintValue& pc = p.constraints[i];
+      return CellText(pc.value) + (pc.satisfied ? "" : " (violated)");
+    });
   }
-  add("feasible", [](const json& p) { return CellText(p["feasible"]); });
-  if (!s["points"].empty() && s["points"][0].contains("metrics")) {
-    for (const auto& item : s["points"][0]["metrics"].items()) {
-      const std::string& name = item.key();
-      add(name, [&](const json& p) { return p.contains("metrics") ? CellText(p["metrics"][name]) : "-"; });
+  add("feasible", [](const SummaryPoint& p) { return YesNo(p.feasible); });
+  if (!s.points.empty() && s.points[0].ok) {
+    for (const auto& [name, v] : s.points[0].metrics) {
+      add(name, [&](const SummaryPoint& p) { return p.ok ? value(p.metrics, name) : "-"; });
     }
   }
   return rows;
 }
 
-std::vector<std::string> Notes(const json& s) {
+std::string DesignText(const NamedValues& design) {
+  std::string text;
+  for (const auto& [name, v] : design) text += ", " + name + " " + CellText(v);
+  return text;
+}
+
+std::vector<std::string> Notes(const RunSummary& s) {
   std::vector<std::string> notes;
-  for (const json& r : s["runs"]) {
-    std::string line = r["backend"].get<std::string>() + ": " + r["termination_text"].get<std::string>();
-    if (!r["message"].get<std::string>().empty()) line += " (" + r["message"].get<std::string>() + ")";
-    if (r["failed_evaluations"].get<int>() > 0) {
-      line += "; " + CellText(r["failed_evaluations"]) + " evaluations failed and count as infeasible (see the record: rehabopt export)";
+  for (const SummaryRun& r : s.runs) {
+    std::string line = r.backend + ": " + r.termination_text;
+    if (!r.message.empty()) line += " (" + r.message + ")";
+    if (r.failed_evaluations > 0) {
+      line += "; " + std::to_string(r.failed_evaluations) +
+              " evaluations failed and count as infeasible (see the record: rehabopt export)";
     }
     notes.push_back(line);
-    if (r.contains("distinct_optima")) {
-      const json& optima = r["distinct_optima"];
-      std::string line = r["backend"].get<std::string>() + ": " + CellText(r["starts"].size()) + " starts reached " +
-                         CellText(optima.size()) + " distinct optima";
-      for (std::size_t i = 0; i < optima.size() && i < 5; ++i) {
-        const json& o = optima[i];
+    if (r.multistart) {
+      std::string line = r.backend + ": " + std::to_string(r.starts.size()) + " starts reached " +
+                         std::to_string(r.distinct_optima.size()) + " distinct optima";
+      for (std::size_t i = 0; i < r.distinct_optima.size() && i < 5; ++i) {
+        const SummaryPoint& o = r.distinct_optima[i];
         line += i == 0 ? ": " : "; ";
-        line += "objective " + (o.contains("objective") ? CellText(o["objective"]) : std::string("-")) + " (" +
-                CellText(o["starts"]) + " starts";
-        for (const auto& [name, v] : o["design"].items()) line += ", " + name + " " + CellText(v);
-        line += ")";
+        line += "objective " + (o.ok ? CellText(o.objective) : std::string("-")) + " (" +
+                std::to_string(o.starts.value_or(0)) + " starts" + DesignText(o.design) + ")";
       }
       notes.push_back(line);
     }
-    if (r.contains("feasible_region")) {
-      const json& f = r["feasible_region"];
-      std::string region = "grid feasible region: " + CellText(f["feasible_nodes"]) + " of " + CellText(f["nodes"]) +
-                           " nodes (" + CellText(f["feasible_fraction"].get<double>() * 100) + " %)";
-      if (f.contains("feasible_measure") && !f["measure_unit"].get<std::string>().empty()) {
+    if (const auto& f = r.feasible_region) {
+      std::string region = "grid feasible region: " + std::to_string(f->feasible_nodes) + " of " +
+                           std::to_string(f->nodes) + " nodes (" + CellText(f->feasible_fraction * 100) + " %)";
+      if (f->measure && !f->measure_unit.empty()) {
         std::string cells;
-        for (const auto& [name, step] : f["cell"].items()) cells += (cells.empty() ? "" : " x ") + CellText(step);
-        region += ", " + CellText(f["feasible_measure"]) + " +- " + CellText(f["feasible_measure_uncertainty"]) + " " +
-                  f["measure_unit"].get<std::string>() + " (trapezoid rule on cells of " + cells + ")";
+        for (const auto& [name, step] : f->cell) cells += (cells.empty() ? "" : " x ") + CellText(step);
+        region += ", " + CellText(*f->measure) + " +- " + CellText(f->measure_uncertainty) + " " + f->measure_unit +
+                  " (trapezoid rule on cells of " + cells + ")";
       }
-      for (const auto& [name, ext] : f["extents"].items()) region += "; " + name + " " + Bounds(ext[0], ext[1]);
+      for (const auto& [name, ext] : f->extents) region += "; " + name + " " + Bounds(ext.first, ext.second);
       notes.push_back(region);
     }
   }
-  if (s.contains("reference_dominance")) {
-    const json& d = s["reference_dominance"];
+  if (const auto& d = s.reference_dominance) {
     std::string metrics;
-    for (const json& m : d["metrics"]) {
-      metrics += (metrics.empty() ? "" : ", ") + m["sense"].get<std::string>() + " " + m["metric"].get<std::string>();
+    for (const SummaryGoal& m : d->metrics) {
+      metrics += (metrics.empty() ? "" : ", ") + std::string(m.maximize ? "maximize " : "minimize ") + m.metric;
     }
-    std::string line = "reference '" + d["reference"].get<std::string>() + "' ";
-    if (d["dominated"].get<bool>()) {
-      line += "is dominated (" + metrics + ") by " + CellText(d["dominating_evaluations"]) + " of " +
-              CellText(d["feasible_evaluations"]) + " feasible evaluated designs";
+    std::string line = "reference '" + d->reference + "' ";
+    if (d->dominated) {
+      line += "is dominated (" + metrics + ") by " + std::to_string(d->dominating_evaluations) + " of " +
+              std::to_string(d->feasible_evaluations) + " feasible evaluated designs";
       std::string by;
-      for (const json& b : d["dominated_by_reported_points"]) by += (by.empty() ? "" : ", ") + b.get<std::string>();
+      for (const std::string& b : d->dominated_by_reported_points) by += (by.empty() ? "" : ", ") + b;
       if (!by.empty()) line += ", among them " + by;
-      if (d.contains("dominating_front_points")) {
-        line += "; " + CellText(d["dominating_front_points"].size()) + " members of the Pareto front dominate it";
+      if (d->dominating_front_points) {
+        line += "; " + std::to_string(d->dominating_front_points->size()) + " members of the Pareto front dominate it";
       }
     } else {
-      line += "is not dominated (" + metrics + ") by any of " + CellText(d["feasible_evaluations"]) +
+      line += "is not dominated (" + metrics + ") by any of " + std::to_string(d->feasible_evaluations) +
               " feasible evaluated designs";
     }
     notes.push_back(line);
@@ -133,39 +133,42 @@ std::vector<std::string> Notes(const json& s) {
 }
 
 // Multi-objective studies: the front along its first objective (at most `limit` rows).
-Rows FrontRows(const json& s, std::size_t limit) {
+Rows FrontRows(const RunSummary& s, std::size_t limit) {
+  if (!s.pareto) return {};
   Rows rows{{"run"}};
-  if (!s.contains("pareto")) return {};
-  const json& p = s["pareto"];
-  for (const json& d : s["design_variables"]) rows[0].push_back(d["name"].get<std::string>());
-  for (const json& o : p["objectives"]) rows[0].push_back(o["sense"].get<std::string>() + " " + o["metric"].get<std::string>());
-  const json& front = p["front"];
+  const ParetoSummary& p = *s.pareto;
+  for (const SummaryDesignVariable& d : s.design_variables) rows[0].push_back(d.name);
+  for (const SummaryGoal& o : p.objectives) rows[0].push_back((o.maximize ? "maximize " : "minimize ") + o.metric);
+  const auto& front = p.front;
+  auto value = [](const NamedValues& v, const std::string& name) {
+    const auto it = v.find(name);
+    return it == v.end() ? std::string("-") : CellText(it->second);
+  };
   for (std::size_t i = 0; i < front.size(); ++i) {
     // Evenly spread rows when the front is long.
     const std::size_t k = front.size() <= limit ? i : i * (front.size() - 1) / (limit - 1);
     if (front.size() > limit && i >= limit) break;
-    const json& m = front[k];
-    std::vector<std::string> row{m["run"].get<std::string>()};
-    for (const json& d : s["design_variables"]) row.push_back(CellText(m["design"][d["name"].get<std::string>()]));
-    for (const json& o : p["objectives"]) row.push_back(CellText(m["objectives"][o["metric"].get<std::string>()]));
+    const FrontMember& m = front[k];
+    std::vector<std::string> row{m.run};
+    for (const SummaryDesignVariable& d : s.design_variables) row.push_back(value(m.design, d.name));
+    for (const SummaryGoal& o : p.objectives) row.push_back(value(m.objectives, o.metric));
     rows.push_back(row);
   }
   return rows;
 }
 
 // One table per analysis: its values at each design it ran at.
-std::vector<std::pair<std::string, Rows>> AnalysisTables(const json& s) {
+std::vector<std::pair<std::string, Rows>> AnalysisTables(const RunSummary& s) {
   std::vector<std::pair<std::string, Rows>> out;
-  if (!s.contains("analyses")) return out;
-  for (const json& a : s["analyses"]) {
-    std::string title = a.value("name", a["kind"].get<std::string>()) + " at " + a["at"].get<std::string>();
+  for (const SummaryAnalysis& a : s.analyses) {
+    std::string title = a.name + " at " + a.at;
     Rows rows{{"value", ""}};
-    if (a.contains("error")) {
-      rows.push_back({"error", a["error"].get<std::string>()});
+    if (a.error) {
+      rows.push_back({"error", *a.error});
     } else {
-      for (const auto& [name, v] : a["values"].items()) rows.push_back({name, CellText(v)});
+      for (const auto& [name, v] : a.values) rows.push_back({name, CellText(v)});
       std::string files;
-      for (const json& f : a["files"]) files += (files.empty() ? "" : ", ") + f.get<std::string>();
+      for (const std::string& f : a.files) files += (files.empty() ? "" : ", ") + f;
       if (!files.empty()) title += " (tables: " + files + ")";
     }
     out.emplace_back(title, rows);
@@ -173,18 +176,36 @@ std::vector<std::pair<std::string, Rows>> AnalysisTables(const json& s) {
   return out;
 }
 
-std::string FrontHeading(const json& s) {
-  const json& p = s["pareto"];
-  return "Pareto front: " + CellText(p["front"].size()) + " non-dominated of " + CellText(p["feasible_evaluations"]) +
-         " feasible evaluations (" + p["method"].get<std::string>() + ", " + CellText(p["points"]) +
-         " points per objective axis; every member in summary.json)";
+std::string FrontHeading(const RunSummary& s) {
+  const ParetoSummary& p = *s.pareto;
+  return "Pareto front: " + std::to_string(p.front.size()) + " non-dominated of " +
+         std::to_string(p.feasible_evaluations) + " feasible evaluations (" + p.method + ", " +
+         std::to_string(p.points) + " points per objective axis; every member in summary.json)";
 }
 
 }  // namespace
 
+std::string CellText(double v) {
+  if (!std::isfinite(v)) return "-";  // none, or an open bound
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+std::string CellText(const std::optional<double>& v) { return v ? CellText(*v) : "-"; }
+
+std::string YesNo(bool b) { return b ? "yes" : "no"; }
+
+std::string CellText(const SweptValue& v) {
+  if (v.values.size() == 1) return CellText(v.values[0]);
+  std::string all;
+  for (const double x : v.values) all += (all.empty() ? "" : ", ") + CellText(x);
+  return "[" + all + "]";
+}
+
 std::string CellText(const nlohmann::json& v) {
   if (v.is_null()) return "-";
-  if (v.is_boolean()) return v.get<bool>() ? "yes" : "no";
+  if (v.is_boolean()) return YesNo(v.get<bool>());
   if (v.is_string()) return v.get<std::string>();
   if (v.is_array()) {  // a swept load box, [100, 150]
     std::string all;
@@ -195,9 +216,7 @@ std::string CellText(const nlohmann::json& v) {
     return "[" + all + "]";
   }
   if (!v.is_number()) return v.dump();
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v.get<double>());
-  return buf;
+  return CellText(v.get<double>());
 }
 
 namespace {
@@ -259,33 +278,31 @@ std::string RenderTable(const std::vector<std::vector<std::string>>& rows, bool 
   return os.str();
 }
 
-std::string SummaryText(const json& s) {
+std::string SummaryText(const RunSummary& s) {
   std::ostringstream os;
-  const json& st = s["study"];
-  os << "study " << st["name"].get<std::string>() << ": " << st["description"].get<std::string>() << "\n"
-     << "problem " << st["problem"].get<std::string>() << ", seed " << CellText(st["seed"]) << ", threads "
-     << CellText(st["threads"]) << ", results in " << st["results_dir"].get<std::string>() << "\n\n";
-  if (!s["runs"].empty()) os << RenderTable(RunRows(s), false) << '\n' << RenderTable(PointRows(s), false) << '\n';
+  const SummaryStudy& st = s.study;
+  os << "study " << st.name << ": " << st.description << "\n"
+     << "problem " << st.problem << ", seed " << st.seed << ", threads " << st.threads << ", results in "
+     << st.results_dir << "\n\n";
+  if (!s.runs.empty()) os << RenderTable(RunRows(s), false) << '\n' << RenderTable(PointRows(s), false) << '\n';
   for (const auto& [title, rows] : AnalysisTables(s)) os << title << "\n" << RenderTable(rows, false) << '\n';
-  if (s.contains("pareto")) os << FrontHeading(s) << "\n" << RenderTable(FrontRows(s, 15), false) << '\n';
+  if (s.pareto) os << FrontHeading(s) << "\n" << RenderTable(FrontRows(s, 15), false) << '\n';
   for (const auto& n : Notes(s)) os << "- " << n << '\n';
   return os.str();
 }
 
-std::string SummaryMarkdown(const json& s) {
+std::string SummaryMarkdown(const RunSummary& s) {
   std::ostringstream os;
-  const json& st = s["study"];
-  os << "# " << st["name"].get<std::string>() << "\n\n"
-     << st["description"].get<std::string>() << "\n\n"
-     << "Problem `" << st["problem"].get<std::string>() << "`, study file `" << st["file"].get<std::string>()
-     << "`, seed " << CellText(st["seed"]) << ", " << CellText(st["threads"]) << " threads, rehabopt "
-     << st["rehabopt_version"].get<std::string>() << ", started " << st["started_utc"].get<std::string>()
-     << ".\n\n";
-  if (!s["runs"].empty()) {
+  const SummaryStudy& st = s.study;
+  os << "# " << st.name << "\n\n"
+     << st.description << "\n\n"
+     << "Problem `" << st.problem << "`, study file `" << st.file << "`, seed " << st.seed << ", " << st.threads
+     << " threads, rehabopt " << st.rehabopt_version << ", started " << st.started_utc << ".\n\n";
+  if (!s.runs.empty()) {
     os << "## Runs\n\n" << RenderTable(RunRows(s), true) << "\n## Designs compared\n\n" << RenderTable(PointRows(s), true) << '\n';
   }
   for (const auto& [title, rows] : AnalysisTables(s)) os << "## " << title << "\n\n" << RenderTable(rows, true) << '\n';
-  if (s.contains("pareto")) os << "## " << FrontHeading(s) << "\n\n" << RenderTable(FrontRows(s, 40), true) << '\n';
+  if (s.pareto) os << "## " << FrontHeading(s) << "\n\n" << RenderTable(FrontRows(s, 40), true) << '\n';
   os << "## Notes\n\n";
   for (const auto& n : Notes(s)) os << "- " << n << '\n';
   return os.str();

@@ -39,6 +39,7 @@ add_dependencies(test_batch rehabopt)
 rehabopt_test(test_reliability test_reliability.cpp)
 add_dependencies(test_reliability rehabopt)
 rehabopt_test(test_doc_claims test_doc_claims.cpp)
+rehabopt_test(test_run_summary test_run_summary.cpp)
 add_dependencies(test_doc_claims rehabopt)
 rehabopt_test(test_report test_report.cpp)
 add_dependencies(test_report rehabopt)
@@ -60,9 +61,12 @@ add_test(NAME Install.AnOutOfTreeProgramUsesTheInstalledPackage
                  ${CMAKE_CURRENT_BINARY_DIR}/install)
 set_tests_properties(Install.AnOutOfTreeProgramUsesTheInstalledPackage PROPERTIES TIMEOUT 900 LABELS second-build)
 
-# Every shipped study's report, rendered by headless Chromium (scripts/check_report.sh).
+# Every shipped study's report, rendered by headless Chromium (scripts/check_report.sh), and
+# its summary read back as written (summary_round_trip).
+add_executable(summary_round_trip summary_round_trip.cpp)
+target_link_libraries(summary_round_trip PRIVATE rehabopt::engine rehabopt_warnings)
 add_test(NAME Reports.RenderInHeadlessChromium
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/reports_in_browser.sh ${PROJECT_SOURCE_DIR} $<TARGET_FILE:rehabopt>
-                 ${CMAKE_CURRENT_BINARY_DIR}/reports)
+                 ${CMAKE_CURRENT_BINARY_DIR}/reports $<TARGET_FILE:summary_round_trip>)
 # Every shipped study, run and rendered: about 11 minutes under ASan on 2 cores.
 set_tests_properties(Reports.RenderInHeadlessChromium PROPERTIES TIMEOUT 1800)

@@ -4,11 +4,14 @@
 # height checked against the page's); no file outside the output directory changed. Also a
 # report that compares several studies, and the check itself failing on a blank page and on
 # a script error.
-# Usage: reports_in_browser.sh SOURCE_DIR CLI WORK_DIR
+# Every results folder's summary.json (and a batch's batch.json) must also read back as
+# written (ROUND_TRIP: tests/summary_round_trip.cpp).
+# Usage: reports_in_browser.sh SOURCE_DIR CLI WORK_DIR ROUND_TRIP
 set -euo pipefail
 src=$1
 cli=$2
 work=$3
+round_trip=$4
 rm -rf "$work"
 mkdir -p "$work"
 check=$src/scripts/check_report.sh
@@ -36,6 +39,7 @@ for study in "$src"/studies/*.toml; do
     [[ -n $batch_report ]] || fail "$name: the batch wrote no report.html"
     "$check" "$batch_report" "$work/shots/$name-batch.png" || fail "$name: the batch report did not render"
     grep -q 'Optimal geometries compared with the published ones' "$batch_report" || fail "$name: no comparison in the batch report"
+    "$round_trip" "$(dirname "$batch_report")" || fail "$name: batch.json does not read back as written"
   else
     "$cli" run "$study" --output-dir "$work/results" --progress off >"$work/$name.out" 2>"$work/$name.err" ||
       fail "$name: run failed ($(tail -1 "$work/$name.err"))"
@@ -44,6 +48,7 @@ for study in "$src"/studies/*.toml; do
   for dir in $dirs; do
     [[ -f $dir/report.html ]] || fail "$name: the run wrote no report.html in $dir"
     "$check" "$dir/report.html" "$work/shots/$(basename "$(dirname "$dir")")-$(basename "$dir").png" || fail "$name: report did not render"
+    "$round_trip" "$dir" || fail "$name: summary.json does not read back as written"
   done
 done
 

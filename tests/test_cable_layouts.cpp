@@ -145,7 +145,9 @@ TEST(CableLayouts, PerCableLimitsAreIpoptsLpAndQp) {
       const double margin = lp.x[n];
       const cable_robot::TensionResult r = cable_robot::DistributeTensions(m, d, w);
       EXPECT_NEAR(r.margin, margin, 1e-6 * m.t_max) << n << ", " << trial;
-      if (n > 4) EXPECT_NEAR(*cable_robot::SmallestTensionMargin(m, d, {w}), margin, 1e-6 * m.t_max) << trial;
+      if (n > 4) {
+        EXPECT_NEAR(*cable_robot::SmallestTensionMargin(m, d, {w}), margin, 1e-6 * m.t_max) << trial;
+      }
       if (std::abs(margin) < 1e-6 * m.t_max) continue;
       ++compared;
       EXPECT_EQ(cable_robot::TensionsFeasible(m, d, w), margin > 0) << n << ", " << trial;

@@ -6,6 +6,7 @@
 #include <tbb/parallel_for.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <regex>
@@ -160,16 +161,13 @@ TEST(DerivedParameters, AreRecordedAndSummarised) {
     EXPECT_NEAR(row[col("cable_geometry.footprint_m2")].get<double>(), 4 * a * a, 1e-12);
   }
   // The summary: the expressions, and each reported design's derived values.
-  const nlohmann::json& s = outcome.summary;
-  ASSERT_EQ(s["derived_parameters"].size(), 3u);
-  for (const auto& d : s["derived_parameters"]) {
-    if (d["name"] == "b_mm") {
-      EXPECT_EQ(d["expression"], "a_m * 1000");
-    }
-  }
-  for (const auto& point : s["points"]) {
-    EXPECT_DOUBLE_EQ(point["derived"]["b_mm"].get<double>(), point["design"]["a_mm"].get<double>());
-  }
+  const RunSummary& s = outcome.summary;
+  ASSERT_EQ(s.derived_parameters.size(), 3u);
+  EXPECT_TRUE(std::any_of(s.derived_parameters.begin(), s.derived_parameters.end(), [](const SummaryDerived& d) {
+    return d.name == "b_mm" && d.expression == "a_m * 1000";
+  }));
+  ASSERT_FALSE(s.points.empty());
+  for (const SummaryPoint& point : s.points) EXPECT_DOUBLE_EQ(point.derived.at("b_mm"), point.design.at("a_mm"));
   EXPECT_NE(SummaryText(s).find("b_mm = a_m * 1000"), std::string::npos) << SummaryText(s);
   std::filesystem::remove_all(dir);
 }

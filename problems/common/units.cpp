@@ -7,28 +7,28 @@ namespace rehabopt {
 namespace {
 // The first unit of each quantity is the one reports use.
 constexpr std::array<Unit, 20> kUnits{{
-    {"deg", Quantity::kAngle, std::numbers::pi / 180.0},
-    {"rad", Quantity::kAngle, 1.0},
-    {"mm", Quantity::kLength, 1e-3},
-    {"m", Quantity::kLength, 1.0},
-    {"m2", Quantity::kArea, 1.0},
-    {"mm2", Quantity::kArea, 1e-6},
-    {"m3", Quantity::kVolume, 1.0},
-    {"N", Quantity::kForce, 1.0},
-    {"N_m", Quantity::kTorque, 1.0},
-    {"kg", Quantity::kMass, 1.0},
-    {"kg_m2", Quantity::kInertia, 1.0},
-    {"mm_s", Quantity::kSpeed, 1e-3},
-    {"m_s", Quantity::kSpeed, 1.0},
-    {"mm_s2", Quantity::kAcceleration, 1e-3},
-    {"m_s2", Quantity::kAcceleration, 1.0},
-    {"deg_s", Quantity::kAngularSpeed, std::numbers::pi / 180.0},
-    {"rad_s", Quantity::kAngularSpeed, 1.0},
-    {"deg_s2", Quantity::kAngularAcceleration, std::numbers::pi / 180.0},
-    {"rad_s2", Quantity::kAngularAcceleration, 1.0},
-    {"s", Quantity::kTime, 1.0},
+    {"deg", Quantity::kAngle, std::numbers::pi / 180.0, "deg"},
+    {"rad", Quantity::kAngle, 1.0, "rad"},
+    {"mm", Quantity::kLength, 1e-3, "mm"},
+    {"m", Quantity::kLength, 1.0, "m"},
+    {"m2", Quantity::kArea, 1.0, "m²"},
+    {"mm2", Quantity::kArea, 1e-6, "mm²"},
+    {"m3", Quantity::kVolume, 1.0, "m³"},
+    {"N", Quantity::kForce, 1.0, "N"},
+    {"N_m", Quantity::kTorque, 1.0, "N·m"},
+    {"kg", Quantity::kMass, 1.0, "kg"},
+    {"kg_m2", Quantity::kInertia, 1.0, "kg·m²"},
+    {"mm_s", Quantity::kSpeed, 1e-3, "mm/s"},
+    {"m_s", Quantity::kSpeed, 1.0, "m/s"},
+    {"mm_s2", Quantity::kAcceleration, 1e-3, "mm/s²"},
+    {"m_s2", Quantity::kAcceleration, 1.0, "m/s²"},
+    {"deg_s", Quantity::kAngularSpeed, std::numbers::pi / 180.0, "deg/s"},
+    {"rad_s", Quantity::kAngularSpeed, 1.0, "rad/s"},
+    {"deg_s2", Quantity::kAngularAcceleration, std::numbers::pi / 180.0, "deg/s²"},
+    {"rad_s2", Quantity::kAngularAcceleration, 1.0, "rad/s²"},
+    {"s", Quantity::kTime, 1.0, "s"},
 }};
-constexpr Unit kNone{"", Quantity::kDimensionless, 1.0};
+constexpr Unit kNone{"", Quantity::kDimensionless, 1.0, ""};
 }  // namespace
 
 std::string_view QuantityName(Quantity q) {
@@ -79,6 +79,12 @@ std::string WithUnit(std::string_view base, const Unit& unit) {
     out += unit.suffix;
   }
   return out;
+}
+
+std::string WithUnitSymbol(std::string_view name) {
+  const UnitName split = SplitUnitName(name);
+  if (split.unit.suffix.empty()) return std::string(name);
+  return split.base + " (" + std::string(split.unit.symbol) + ")";
 }
 
 std::string AcceptedSpellings(std::string_view base, Quantity q) {

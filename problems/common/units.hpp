@@ -30,6 +30,7 @@ struct Unit {
   std::string_view suffix;  // "deg", "mm", "N", "mm_s", ...; empty for dimensionless
   Quantity quantity;
   double to_si;  // SI value = value * to_si
+  std::string_view symbol;  // as reports print it: "mm/s²", "N·m"
 };
 
 // A name split into its base and its unit suffix ("alpha_deg" -> "alpha", deg). A name
@@ -45,6 +46,10 @@ Unit DisplayUnit(Quantity q);
 
 // The name of `base` written in `unit` ("alpha" + deg -> "alpha_deg").
 std::string WithUnit(std::string_view base, const Unit& unit);
+
+// "alpha_deg" -> "alpha (deg)", "workspace_area.closure_area_m2" -> "workspace_area.closure_area (m²)";
+// a name without a unit as it is.
+std::string WithUnitSymbol(std::string_view name);
 
 // Every spelling a quantity accepts, for error messages ("alpha_deg or alpha_rad").
 std::string AcceptedSpellings(std::string_view base, Quantity q);

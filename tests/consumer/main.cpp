@@ -11,12 +11,12 @@
 #include "engine/version.hpp"
 
 namespace {
-void PrintBest(const nlohmann::json& summary) {
-  for (const auto& run : summary["runs"]) {
-    std::cout << run["backend"].get<std::string>() << ":";
-    for (const auto& [name, value] : run["best"]["design"].items()) {
+void PrintBest(const rehabopt::RunSummary& summary) {
+  for (const auto& run : summary.runs) {
+    std::cout << run.backend << ":";
+    for (const auto& [name, value] : run.best ? run.best->design : rehabopt::NamedValues{}) {
       char text[64];
-      std::snprintf(text, sizeof text, "%.4f", value.get<double>());
+      std::snprintf(text, sizeof text, "%.4f", value);
       std::cout << " " << name << "=" << text;
     }
     std::cout << '\n';
@@ -32,8 +32,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (argc == 3 && first == "--summary") {
-    std::ifstream in(argv[2]);
-    PrintBest(nlohmann::json::parse(in));
+    PrintBest(rehabopt::ReadRunSummary(argv[2]));
     return 0;
   }
   if (argc != 3) {

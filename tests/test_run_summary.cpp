@@ -1,0 +1,236 @@
+// The typed run summary (engine/run_summary.hpp): what a run builds is what summary.json
+// holds, read back without loss (every optional part used by one run or another), the
+// Markdown rendered from the read-back value is the run's summary.md, and a damaged
+// summary is refused with its file and key. tests/summary_round_trip.cpp checks the same
+// on every shipped study (in Reports.RenderInHeadlessChromium).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "engine/batch.hpp"
+#include "engine/files.hpp"
+#include "engine/run.hpp"
+#include "engine/study.hpp"
+
+namespace rehabopt {
+namespace {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// A grid (its feasible region), a multi-start (distinct optima and starts), a derived
+// parameter, the reference with its dominance and an analysis at every reported design.
+constexpr const char* kEveryPart = R"([study]
+name = "every_part"
+seed = 3
+[problem]
+kind = "cable_robot.planar_rectangle"
+t_min_N = 10.0
+t_max_N = 500.0
+e_mm = 100.0
+f_mm = "2.5 * e_mm"
+[[design]]
+name = "a_mm"
+lower = 600.0
+upper = 1200.0
+initial = 1000.0
+grid_step = 200.0
+[[design]]
+name = "b_mm"
+lower = 600.0
+upper = 1200.0
+initial = 1000.0
+grid_step = 200.0
+[objective]
+evaluator = "cable_geometry"
+output = "footprint_m2"
+sense = "minimize"
+[[constraint]]
+evaluator = "tension_feasibility"
+output = "margin_N"
+lower = 60.0
+region_nodes = 3
+[[solver]]
+backend = "grid"
+[[solver]]
+backend = "multistart"
+local = "nlopt:LN_COBYLA"
+starts = "sobol"
+samples = 3
+max_evaluations = 600
+[reference]
+label = "paper"
+a_mm = 1000.0
+b_mm = 1000.0
+[comparison]
+minimize = ["cable_geometry.footprint_m2"]
+maximize = ["tension_feasibility.margin_N"]
+[[analysis]]
+kind = "cable_robot.orientation_range"
+)";
+
+// Two objectives: the Pareto front and the front members that dominate the reference.
+constexpr const char* kTwoObjectives = R"([study]
+name = "two_objectives"
+[problem]
+kind = "cable_robot.planar_rectangle"
+t_min_N = 10.0
+t_max_N = 500.0
+b_mm = "a_mm"
+e_mm = 100.0
+f_mm = 250.0
+[[design]]
+name = "a_mm"
+lower = 600.0
+upper = 1200.0
+grid_step = 100.0
+[[objective]]
+evaluator = "cable_geometry"
+output = "footprint_m2"
+sense = "minimize"
+[[objective]]
+evaluator = "tension_feasibility"
+output = "margin_N"
+sense = "maximize"
+region_nodes = 3
+[[solver]]
+backend = "grid"
+[reference]
+label = "paper"
+a_mm = 1000.0
+[comparison]
+minimize = ["cable_geometry.footprint_m2"]
+)";
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class RunSummaryTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("rehabopt_summary_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  StudyOutcome Run(const char* text, const std::string& name) {
+    RunOptions options;
+    options.results_dir = dir_ / name;
+    options.threads = 2;
+    return RunStudy(ParseStudy(text, name + ".toml"), options);
+  }
+  fs::path dir_;
+};
+
+// The run's value, its file and the value read back from the file agree.
+void ExpectRoundTrip(const StudyOutcome& outcome) {
+  const fs::path file = outcome.results_dir / "summary.json";
+  const json written = ReadJsonFile(file);
+  EXPECT_EQ(ToJson(outcome.summary), written);
+  const RunSummary read = ReadRunSummary(file);
+  EXPECT_EQ(ToJson(read), written);
+  EXPECT_EQ(SummaryMarkdown(read), Slurp(outcome.results_dir / "summary.md"));
+  EXPECT_EQ(SummaryText(read), SummaryText(outcome.summary));
+}
+
+TEST_F(RunSummaryTest, EveryPartOfARunReadsBackAsWritten) {
+  const StudyOutcome outcome = Run(kEveryPart, "every_part");
+  ASSERT_EQ(outcome.exit_code, kExitOk) << SummaryText(outcome.summary);
+  const RunSummary& s = outcome.summary;
+  // The parts this study must have, so that the round trip covers them.
+  ASSERT_EQ(s.runs.size(), 2u);
+  ASSERT_TRUE(s.runs[0].feasible_region);
+  EXPECT_EQ(s.runs[0].feasible_region->nodes, 16);  // 4 x 4 grid
+  ASSERT_TRUE(s.runs[0].feasible_region->measure);
+  EXPECT_TRUE(s.runs[1].multistart);
+  EXPECT_EQ(s.runs[1].starts.size(), 3u);
+  EXPECT_FALSE(s.runs[1].distinct_optima.empty());
+  ASSERT_EQ(s.derived_parameters.size(), 1u);
+  EXPECT_EQ(s.derived_parameters[0].expression, "2.5 * e_mm");
+  ASSERT_NE(s.Reference(), nullptr);
+  EXPECT_DOUBLE_EQ(s.Reference()->derived.at("f_mm"), 250.0);
+  ASSERT_TRUE(s.reference_dominance);
+  EXPECT_EQ(s.reference_dominance->metrics.size(), 2u);
+  ASSERT_TRUE(s.record);
+  EXPECT_EQ(s.analyses.size(), 3u);  // the reference and both runs' bests
+  // Each metric with its quantity and the unit its name ends in.
+  bool margin = false;
+  for (const SummaryMetric& m : s.metrics) {
+    if (m.name == "tension_feasibility.margin_N") margin = m.quantity == "force" && m.unit == "N";
+  }
+  EXPECT_TRUE(margin);
+  ExpectRoundTrip(outcome);
+}
+
+TEST_F(RunSummaryTest, AParetoStudyReadsBackAsWritten) {
+  const StudyOutcome outcome = Run(kTwoObjectives, "two_objectives");
+  ASSERT_EQ(outcome.exit_code, kExitOk) << SummaryText(outcome.summary);
+  ASSERT_TRUE(outcome.summary.pareto);
+  EXPECT_FALSE(outcome.summary.pareto->front.empty());
+  EXPECT_TRUE(outcome.summary.runs[0].pareto_front_size);
+  ASSERT_TRUE(outcome.summary.reference_dominance);
+  EXPECT_TRUE(outcome.summary.reference_dominance->dominating_front_points);
+  ExpectRoundTrip(outcome);
+}
+
+TEST_F(RunSummaryTest, ADamagedSummaryNamesItsFileAndKey) {
+  const StudyOutcome outcome = Run(kTwoObjectives, "damaged");
+  const json written = ToJson(outcome.summary);
+  auto error = [](const json& j) {
+    try {
+      RunSummaryFromJson(j, "x/summary.json");
+    } catch (const RecordError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  json missing = written;
+  missing["runs"][0].erase("evaluations");
+  EXPECT_EQ(error(missing).rfind("x/summary.json: 'runs/0/evaluations' is missing", 0), 0u) << error(missing);
+  json wrong = written;
+  wrong["points"][0]["design"]["a_mm"] = "wide";
+  EXPECT_EQ(error(wrong).rfind("x/summary.json: 'points/0/design/a_mm' is not a number", 0), 0u) << error(wrong);
+  json sense = written;
+  sense["objective"]["sense"] = "maximise";
+  EXPECT_NE(error(sense).find("'objective/sense' is 'maximise', not maximize or minimize"), std::string::npos);
+  EXPECT_NE(error(json::array()).find("'/' is not an object"), std::string::npos);
+}
+
+TEST(BatchManifest, ReadsBackAsWritten) {
+  BatchManifest m;
+  m.created_utc = "20261218T000000Z";
+  m.jobs = 2;
+  m.threads_per_study = 1;
+  m.cores = 2;
+  m.entries.push_back({"/s/a.toml", -1, "a", "/r/a/1", 0, 1.5, {}});
+  m.entries.push_back({"/s/b.toml", 1, "b.x-2", "/r/b/1", {}, {}, {}});
+  BatchResult& r = m.entries[0].result.emplace();
+  r.objective = {"cable_geometry.footprint_m2", false};
+  r.sweep["b_mm"] = {{800.0}, false};
+  r.sweep["solver.samples"] = {{64.0}, true};
+  r.sweep["load_N"] = {{50.0, 100.0}, false};
+  r.evaluations = 12;
+  SummaryPoint best;
+  best.label = "grid best";
+  best.design["a_mm"] = 800;
+  best.objective = 0.5;
+  best.violation = 0;
+  best.feasible = true;
+  best.metrics["cable_geometry.footprint_m2"] = 0.5;
+  r.best = best;
+  const json j = ToJson(m);
+  EXPECT_EQ(BatchManifestFromJson(j, "batch.json"), m);
+  EXPECT_EQ(j["entries"][0]["result"]["sweep"]["solver.samples"], 64);
+  EXPECT_EQ(BatchTable(BatchManifestFromJson(j, "batch.json"), true), BatchTable(m, true));
+  json bad = j;
+  bad["entries"][1].erase("results_dir");
+  EXPECT_THROW(BatchManifestFromJson(bad, "batch.json"), RecordError);
+}
+
+}  // namespace
+}  // namespace rehabopt
