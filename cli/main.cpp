@@ -26,6 +26,11 @@ int ReportStudyError(const StudyError& e) {
   return e.only_unavailable_backends() ? kExitUnavailable : kExitBadInput;
 }
 
+// What a study file says in an outdated way (it still runs).
+void PrintWarnings(const Study& s) {
+  for (const auto& w : s.warnings) std::cerr << "warning: " << w << '\n';
+}
+
 std::string Spelled(const std::string& base, Quantity q) { return AcceptedSpellings(base, q); }
 
 // A number in a unit, as a study would write it.
@@ -91,6 +96,7 @@ int Check(const std::vector<std::string>& files, bool resolved) {
   for (const std::string& file : files) {
     try {
       const std::vector<Study> studies = LoadStudies(file);
+      PrintWarnings(studies.front());
       if (resolved) {
         for (const Study& s : studies) std::cout << "# " << file << ": study " << s.name << "\n" << ResolvedText(s.resolved) << "\n\n";
         continue;
@@ -247,6 +253,7 @@ int main(int argc, char** argv) {
       study = std::move(studies[cl.sweep_point < 0 ? 0 : cl.sweep_point]);
       cl.run_options.results_dir = cl.results_dir;
     }
+    PrintWarnings(study);
     InstallInterruptHandler();
     const StudyOutcome outcome = RunStudy(std::move(study), cl.run_options);
     if (cl.format == "json") {

@@ -221,6 +221,7 @@ BatchOutcome RunBatch(const BatchOptions& o) {
     for (const fs::path& file : o.studies) {
       try {
         const std::vector<Study> studies = LoadStudies(file);
+        for (const auto& w : studies.front().warnings) std::cerr << "warning: " << w << '\n';
         for (std::size_t k = 0; k < studies.size(); ++k) {
           const std::string& name = studies[k].name;
           if (folders.count(name)) {

@@ -184,8 +184,8 @@ std::unique_ptr<PointSet> MakePoints(const Study& study, const StudyProblem& pro
       for (const auto& d : study.design) axes.push_back(GridAxisFor(d, run));
       return GridPoints(std::move(axes));
     }
-    case Sampler::kLhs: return LatinHypercube(problem.lower(), problem.upper(), run.samples, run.options.seed);
-    case Sampler::kSobol: return Sobol(problem.lower(), problem.upper(), run.samples, run.options.seed, run.scramble);
+    case Sampler::kLhs: return LatinHypercube(problem.lower(), problem.upper(), run.designs, run.options.seed);
+    case Sampler::kSobol: return Sobol(problem.lower(), problem.upper(), run.designs, run.options.seed, run.scramble);
     case Sampler::kPoints: break;
   }
   return ListPoints(run.points);
@@ -366,7 +366,7 @@ std::pair<long long, bool> ExpectedEvaluations(const Study& study, const SolverR
     for (const auto& d : study.design) n *= static_cast<long long>(GridAxisFor(d, run).size());
     return {n, true};
   }
-  if (run.sampler == Sampler::kLhs || run.sampler == Sampler::kSobol) return {run.samples, true};
+  if (run.sampler == Sampler::kLhs || run.sampler == Sampler::kSobol) return {run.designs, true};
   if (run.sampler == Sampler::kPoints) return {run.points.rows(), true};
   return {run.options.max_evaluations, false};
 }

@@ -162,6 +162,7 @@ std::vector<Study> ParseStudies(std::string_view text, const std::string& file_n
     if (!base.empty()) study->insert_or_assign("name", base + suffix);
     Reader r(file_name);
     Study s = Build(r, root, file_name);
+    s.warnings.insert(s.warnings.begin(), reader.warnings().begin(), reader.warnings().end());  // the [sweep]'s own
     for (std::size_t i = 0; i < axes.size(); ++i) s.swept.push_back({axes[i].key, axes[i].values[at[i]], axes[i].whole});
     for (const auto& issue : r.issues()) {
       if (seen.insert(issue).second) issues.push_back(issue + " (in study " + base + suffix + ")");

@@ -83,7 +83,7 @@ struct SolverRun {
   std::string backend;
   SolverOptions options;
   int grid_points = 11;  // per variable without grid_step (grid, and grid starts)
-  int samples = 64;      // lhs, sobol, and the number of multi-start starts
+  int designs = 64;      // drawn by lhs and sobol; the number of multi-start starts
   bool scramble = true;  // sobol: digital shift drawn from the seed
   Eigen::MatrixXd points;  // points: the designs of points_file (SI), one per row
   // The points it evaluates: a sampling back-end's, or a multi-start's starts (none for an
@@ -135,7 +135,7 @@ struct Study {
   // Every metric of every evaluator in use: the columns of the record.
   std::vector<Metric> metrics;
   toml::table resolved;  // the study as read, with every default filled in
-  // A study of a [sweep]: each swept key as written (b_mm, load_N, solver.samples) and
+  // A study of a [sweep]: each swept key as written (b_mm, load_N, solver.designs) and
   // this study's value as written (one number, or a setting's numbers); study.resolved.toml
   // keeps them in [run] sweep, so a resumed run knows them.
   struct Swept {
@@ -144,6 +144,9 @@ struct Study {
     bool whole = false;  // an integer setting of the solver
   };
   std::vector<Swept> swept;
+  // What the file says in a way that still works but should change (an old key name), each
+  // as "file:line:column: message"; the commands print them.
+  std::vector<std::string> warnings;
 };
 
 // What a study file may hold (docs/study-format.md, "Limits"): anything that grows with

@@ -14,6 +14,7 @@ Study Build(Reader& reader, const toml::table& root, const std::string& file_nam
   s.file = file_name;
   s.resolved = root;
   StudyBuilder(reader, root, s).Build();
+  s.warnings = reader.warnings();
   return s;
 }
 

@@ -62,7 +62,7 @@ struct SolverNumberKey {
 inline constexpr SolverNumberKey kSolverNumberKeys[] = {
     {"xtol_rel", false},       {"ftol_rel", false},           {"ftol_abs", false},        {"max_evaluations", true},
     {"max_time_s", false},     {"constraint_tolerance", false}, {"failure_penalty", false}, {"evaluation_retries", true},
-    {"grid_points", true},     {"samples", true},             {"merge_tolerance", false}};
+    {"grid_points", true},     {"designs", true},             {"merge_tolerance", false}};
 
 // The [solver] table, or each [[solver]] table, of a study.
 template <typename Root>

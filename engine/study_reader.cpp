@@ -14,13 +14,24 @@ std::string Join(const std::vector<std::string>& items) {
   return s;
 }
 
-void Reader::Error(const toml::source_region& at, const std::string& message, bool unavailable) {
-  if (unavailable) ++unavailable_;
+namespace {
+std::string At(const std::string& file, const toml::source_region& at, const std::string& message) {
   std::ostringstream os;
-  os << file_;
+  os << file;
   if (at.begin.line > 0) os << ':' << at.begin.line << ':' << at.begin.column;  // 0: a value rehabopt set
   os << ": " << message;
-  issues_.push_back(os.str());
+  return os.str();
+}
+}  // namespace
+
+void Reader::Error(const toml::source_region& at, const std::string& message, bool unavailable) {
+  if (unavailable) ++unavailable_;
+  issues_.push_back(At(file_, at, message));
+}
+
+void Reader::Warning(const toml::source_region& at, const std::string& message) {
+  std::string w = At(file_, at, message);
+  if (std::find(warnings_.begin(), warnings_.end(), w) == warnings_.end()) warnings_.push_back(std::move(w));
 }
 
 void Reader::CheckKeys(const toml::table& t, const std::string& what, const std::vector<std::string>& allowed) {

@@ -25,9 +25,12 @@ class Reader {
   explicit Reader(std::string file) : file_(std::move(file)) {}
 
   std::vector<std::string>& issues() { return issues_; }
+  const std::vector<std::string>& warnings() const { return warnings_; }
   int unavailable() const { return unavailable_; }
 
   void Error(const toml::source_region& at, const std::string& message, bool unavailable = false);
+  // What the file may say but should not (an old name): reported, and the study still runs.
+  void Warning(const toml::source_region& at, const std::string& message);
 
   // Every key of `t` must be in `allowed`; `what` names the table in messages.
   void CheckKeys(const toml::table& t, const std::string& what, const std::vector<std::string>& allowed);
@@ -56,7 +59,7 @@ class Reader {
 
  private:
   std::string file_;
-  std::vector<std::string> issues_;
+  std::vector<std::string> issues_, warnings_;
   int unavailable_ = 0;  // issues that only name a back-end this build lacks
 };
 

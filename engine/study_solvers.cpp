@@ -18,7 +18,8 @@ void StudyBuilder::ReadSolvers() {
     r_.CheckKeys(t, what, {"backend", "xtol_rel", "ftol_rel", "ftol_abs", "max_evaluations", "max_time_s",
                            "constraint_tolerance", "finite_difference", "grid_points", "on_evaluation_failure",
                            "failure_penalty", "evaluation_retries",
-                           "options", "samples", "scramble", "points_file", "local", "starts", "merge_tolerance"});
+                           "options", "designs", "samples", "scramble", "points_file", "local", "starts",
+                           "merge_tolerance"});
     SolverRun run;
     auto backend = r_.String(t, "backend", what, true);
     if (!backend) continue;
@@ -63,7 +64,20 @@ void StudyBuilder::ReadSolvers() {
     ReadBackendOptions(t, what, run);
     run.grid_points =
         static_cast<int>(r_.Integer(t, "grid_points", what, 2, StudyLimits::kEvaluations).value_or(run.grid_points));
-    run.samples = static_cast<int>(r_.Integer(t, "samples", what, 1, StudyLimits::kEvaluations).value_or(run.samples));
+    // `designs` was `samples`, which is also the evaluators' Monte-Carlo setting: the old
+    // name still works, with a warning.
+    const char* designs_key = "designs";
+    if (const auto old = t.find("samples"); old != t.end()) {
+      if (t.contains("designs")) {
+        r_.Error(old->first.source(), what + ": 'samples' is the old name of 'designs'; give designs only");
+      } else {
+        designs_key = "samples";
+        r_.Warning(old->first.source(), what + ": 'samples' is now 'designs' (how many designs the sampler draws, or the "
+                                         "starts of a multi-start; 'samples' is the evaluators' Monte-Carlo setting): "
+                                         "rename it");
+      }
+    }
+    run.designs = static_cast<int>(r_.Integer(t, designs_key, what, 1, StudyLimits::kEvaluations).value_or(run.designs));
     if (const toml::node* n = t.get("scramble")) {
       if (n->is_boolean()) {
         run.scramble = *n->value<bool>();
@@ -102,8 +116,9 @@ void StudyBuilder::ReadSolvers() {
       // Absolute in the resolved study, which is read from the results folder on resume.
       if (points_path) rt->insert_or_assign("points_file", std::filesystem::absolute(*points_path).lexically_normal().string());
       if (run.sampler == Sampler::kGrid) rt->insert_or_assign("grid_points", static_cast<std::int64_t>(run.grid_points));
+      rt->erase("samples");  // written under its name, designs
       if (run.sampler == Sampler::kLhs || run.sampler == Sampler::kSobol || run.multistart()) {
-        rt->insert_or_assign("samples", static_cast<std::int64_t>(run.samples));
+        rt->insert_or_assign("designs", static_cast<std::int64_t>(run.designs));
       }
       if (run.sampler == Sampler::kSobol) rt->insert_or_assign("scramble", run.scramble);
       if (run.multistart()) {
@@ -240,7 +255,7 @@ void StudyBuilder::CheckBackend(const SolverRun& run, const toml::table& t, cons
     }
   }
   const long long points = run.sampler == Sampler::kPoints                                     ? run.points.rows()
-                           : run.sampler == Sampler::kLhs || run.sampler == Sampler::kSobol ? run.samples
+                           : run.sampler == Sampler::kLhs || run.sampler == Sampler::kSobol ? run.designs
                                                                                               : 0;
   if (points > budget) {
     r_.Error(at, what + ": " + std::to_string(points) + (multistart ? " starts" : " points") + " are more than " +

@@ -62,6 +62,11 @@ void CheckSettingAxis(Reader& r, const toml::table& root, const toml::source_reg
 
 // A number of every [solver] table.
 void CheckSolverAxis(Reader& r, const toml::table& root, const toml::source_region& at, SweepAxis& axis) {
+  if (axis.key == "solver.samples") {  // the old name of designs, as in [solver]
+    r.Warning(at, "[sweep.solver]: 'samples' is now 'designs' (the evaluators' Monte-Carlo setting is 'samples'): "
+                  "rename it");
+    axis.key = "solver.designs";
+  }
   const std::string name = axis.key.substr(std::strlen("solver."));
   const auto* key = std::find_if(std::begin(kSolverNumberKeys), std::end(kSolverNumberKeys),
                                  [&](const SolverNumberKey& k) { return name == k.name; });
@@ -72,9 +77,11 @@ void CheckSolverAxis(Reader& r, const toml::table& root, const toml::source_regi
     return;
   }
   for (const toml::table* t : SolverTables(root)) {
-    if (t->contains(name)) {
-      r.Error(t->get(name)->source(), "[sweep]: '" + axis.key + "' is also set here; a swept solver setting takes its "
-                                                                "values from [sweep] only");
+    for (const std::string& set : {name, std::string(name == "designs" ? "samples" : "")}) {
+      if (!set.empty() && t->contains(set)) {
+        r.Error(t->get(set)->source(), "[sweep]: '" + axis.key + "' is also set here; a swept solver setting takes its "
+                                                                 "values from [sweep] only");
+      }
     }
   }
   for (const auto& value : axis.values) {

@@ -2,7 +2,7 @@
 // [sweep]: one study per combination of swept values. A key is a [problem] parameter, a
 // setting of an evaluator or analysis the study uses (one number, or an array for a
 // setting of several: load_N = [[100.0, 100.0], [150.0, 150.0]]), or under [sweep.solver]
-// a number of every [solver] table (solver.xtol_rel, solver.samples). Internal to engine/study*.
+// a number of every [solver] table (solver.xtol_rel, solver.designs). Internal to engine/study*.
 #include <optional>
 #include <string>
 #include <vector>

@@ -9,6 +9,7 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -188,7 +189,9 @@ TEST_F(Cli, EveryShippedStudyChecksAndTheExoskeletonOnesRun) {
   for (const auto& f : fs::directory_iterator(std::string(REHABOPT_SOURCE_DIR) + "/studies")) {
     if (f.path().extension() != ".toml") continue;
     ++studies;
-    EXPECT_EQ(Run("check " + f.path().string()).exit_code, 0) << f.path();
+    const Result r = Run("check " + f.path().string());
+    EXPECT_EQ(r.exit_code, 0) << f.path();
+    EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;  // no outdated key
   }
   EXPECT_GE(studies, 8);
   for (const char* study : {"exo_workspace.toml", "exo_trajectory.toml"}) {
@@ -252,6 +255,22 @@ TEST_F(Cli, CheckAndListAndHelp) {
 
 // `check` takes several files and reports each (a bad one does not hide the others' verdicts);
 // --resolved prints the study as it would run, which loads again as a study.
+// A solver's old key `samples` (now `designs`) still runs, with a warning at its line.
+TEST_F(Cli, AnOutdatedKeyIsAWarningAtItsLine) {
+  const std::string text = rehabopt_test::Slurp(Study("cable_planar_4.toml"));
+  const auto at = text.find("designs = 8");
+  ASSERT_NE(at, std::string::npos);
+  const int line = static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n')) + 1;
+  const std::string old = Write("old.toml", std::string(text).replace(at, 7, "samples"));
+  const Result r = Run("check " + old);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: " + old + ":" + std::to_string(line) + ":1: [[solver]] #2: 'samples' is now 'designs'"),
+            std::string::npos)
+      << r.err;
+  const Result resolved = Run("check --resolved " + old);
+  EXPECT_NE(resolved.out.find("designs = 8\n"), std::string::npos);
+}
+
 TEST_F(Cli, CheckTakesSeveralFilesAndPrintsTheResolvedStudy) {
   const std::string bad = Write("bad.toml", "[study]\nname = \"x\"\n[problem]\nkind = \"nope\"\n");
   const Result r = Run("check " + Study("exo_gh_paper.toml") + " " + bad + " " + Study("cable_paper.toml"));

@@ -475,7 +475,7 @@ TEST_F(HostileStudy, CountsAreRangeCheckedBeforeTheyAreNarrowed) {
   Refused(With(grid, "max_evaluations = 300", "grid_points = 4294967299"), {"'grid_points'", "[2, 1000000]"});
   Refused(With(kCable, "max_evaluations = 300", "max_evaluations = 4294967306"), {"'max_evaluations'", "[0, 1000000]"});
   const std::string sobol = With(kCable, "backend = \"nlopt:LN_COBYLA\"", "backend = \"sobol\"");
-  Refused(With(sobol, "max_evaluations = 300", "samples = 4294967301"), {"'samples'", "[1, 1000000]"});
+  Refused(With(sobol, "max_evaluations = 300", "designs = 4294967301"), {"'designs'", "[1, 1000000]"});
   Refused(With(kCable, "max_evaluations = 300", "max_evaluations = 300\nevaluation_retries = 1000"), {"[0, 100]"});
   // A grid of 10^9 nodes with "no limit", and one finer than any budget.
   Refused(With(grid, "max_evaluations = 300", "max_evaluations = 0\ngrid_points = 31623"),
@@ -484,7 +484,7 @@ TEST_F(HostileStudy, CountsAreRangeCheckedBeforeTheyAreNarrowed) {
           {"nodes, more than max_evaluations = 2000"});
   // What the run would refuse, check refuses: more starts or points than evaluations.
   const std::string multistart = With(kCable, "backend = \"nlopt:LN_COBYLA\"",
-                                      "backend = \"multistart\"\nlocal = \"nlopt:LN_COBYLA\"\nsamples = 400");
+                                      "backend = \"multistart\"\nlocal = \"nlopt:LN_COBYLA\"\ndesigns = 400");
   Refused(multistart, {"400 starts are more than max_evaluations = 300"});
   Write("points.csv", "a_mm,b_mm\n500,500\n600,600\n700,700\n");
   const std::string points = With(kCable, "backend = \"nlopt:LN_COBYLA\"", "backend = \"points\"\npoints_file = \"points.csv\"");

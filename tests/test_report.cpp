@@ -68,7 +68,7 @@ output = "footprint_m2"
 sense = "minimize"
 [[solver]]
 backend = "sobol"
-samples = 64
+designs = 64
 )";
 
 TEST_F(Report, EachRunHasItsHistoryPanelAndItsBestInItsColour) {

@@ -58,7 +58,7 @@ backend = "grid"
 backend = "multistart"
 local = "nlopt:LN_COBYLA"
 starts = "sobol"
-samples = 3
+designs = 3
 max_evaluations = 600
 [reference]
 label = "paper"
@@ -212,7 +212,7 @@ TEST(BatchManifest, ReadsBackAsWritten) {
   BatchResult& r = m.entries[0].result.emplace();
   r.objective = {"cable_geometry.footprint_m2", false};
   r.sweep["b_mm"] = {{800.0}, false};
-  r.sweep["solver.samples"] = {{64.0}, true};
+  r.sweep["solver.designs"] = {{64.0}, true};
   r.sweep["load_N"] = {{50.0, 100.0}, false};
   r.evaluations = 12;
   SummaryPoint best;
@@ -225,7 +225,7 @@ TEST(BatchManifest, ReadsBackAsWritten) {
   r.best = best;
   const json j = ToJson(m);
   EXPECT_EQ(BatchManifestFromJson(j, "batch.json"), m);
-  EXPECT_EQ(j["entries"][0]["result"]["sweep"]["solver.samples"], 64);
+  EXPECT_EQ(j["entries"][0]["result"]["sweep"]["solver.designs"], 64);
   EXPECT_EQ(BatchTable(BatchManifestFromJson(j, "batch.json"), true), BatchTable(m, true));
   json bad = j;
   bad["entries"][1].erase("results_dir");

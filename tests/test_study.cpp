@@ -279,14 +279,15 @@ TEST(Study, SamplingAndMultiStartSettings) {
   const auto with = [&](const std::string& solver) {
     return Replace(kValid, "backend = \"nlopt:LN_COBYLA\"", solver);
   };
-  const Study s = ParseStudy(with("backend = \"multistart\"\nlocal = \"nlopt:LN_COBYLA\"\nstarts = \"lhs\"\nsamples = 8"), "s.toml");
+  const Study s = ParseStudy(with("backend = \"multistart\"\nlocal = \"nlopt:LN_COBYLA\"\nstarts = \"lhs\"\ndesigns = 8"), "s.toml");
   EXPECT_EQ(s.solvers[0].local, "nlopt:LN_COBYLA");
-  EXPECT_EQ(s.solvers[0].samples, 8);
+  EXPECT_EQ(s.solvers[0].designs, 8);
+  EXPECT_TRUE(s.warnings.empty());
   EXPECT_EQ(s.resolved["solver"]["merge_tolerance"].value<double>(), 1e-4);
   ExpectError(with("backend = \"multistart\""), 31, {"multistart needs local"});
   ExpectError(with("backend = \"multistart\"\nlocal = \"nlopt:LN_BOBYQA\""), 31, {"back-end 'nlopt:LN_BOBYQA' cannot handle inequality"});
   ExpectError(with("backend = \"multistart\"\nlocal = \"ipopt\"\nstarts = \"random\""), 33, {"starts must be"});
-  ExpectError(with("backend = \"sobol\"\nsamples = 0"), 32, {"'samples'", "must be in [1, 1000000], got 0"});
+  ExpectError(with("backend = \"sobol\"\ndesigns = 0"), 32, {"'designs'", "must be in [1, 1000000], got 0"});
   ExpectError(with("backend = \"sobol\"\nscramble = 1"), 32, {"scramble must be true or false"});
   ExpectError(with("backend = \"points\""), 31, {"needs points_file"});
   ExpectError(with("backend = \"points\"\npoints_file = \"missing.csv\""), 32, {"missing.csv does not exist"});
@@ -575,22 +576,22 @@ backend = "nlopt:LN_COBYLA"
 
 // [sweep.solver]: a number of every [solver] table, checked at its line.
 TEST(Study, SweepsOverSolverSettings) {
-  const std::string text = Replace(Replace(kValid, "[objective]", "[sweep.solver]\nxtol_rel = [1e-4, 1e-6]\nsamples = [8, 16]\n\n[objective]"),
+  const std::string text = Replace(Replace(kValid, "[objective]", "[sweep.solver]\nxtol_rel = [1e-4, 1e-6]\ndesigns = [8, 16]\n\n[objective]"),
                                    "[solver]\nbackend = \"nlopt:LN_COBYLA\"",
                                    "[[solver]]\nbackend = \"nlopt:LN_COBYLA\"\n[[solver]]\nbackend = \"lhs\"");
   const std::vector<Study> studies = ParseStudies(text, "s.toml");
   ASSERT_EQ(studies.size(), 4u);
-  EXPECT_EQ(studies[1].name, "t.solver.xtol_rel-0.0001.solver.samples-16");
+  EXPECT_EQ(studies[1].name, "t.solver.xtol_rel-0.0001.solver.designs-16");
   for (const Study& s : studies) {
     ASSERT_EQ(s.solvers.size(), 2u);
     for (const SolverRun& run : s.solvers) {  // every [[solver]] table gets the value
       EXPECT_EQ(run.options.xtol_rel, s.swept.at(0).value.at(0));
-      EXPECT_EQ(run.samples, s.swept.at(1).value.at(0));
+      EXPECT_EQ(run.designs, s.swept.at(1).value.at(0));
     }
   }
-  EXPECT_EQ(studies[3].solvers[1].samples, 16);
+  EXPECT_EQ(studies[3].solvers[1].designs, 16);
   // What the solver reads, as integers where it takes them.
-  EXPECT_NE(ResolvedText(studies[0].resolved).find("samples = 8\n"), std::string::npos);
+  EXPECT_NE(ResolvedText(studies[0].resolved).find("designs = 8\n"), std::string::npos);
   auto errors = [&](const std::string& from, const std::string& to) {
     try {
       ParseStudies(Replace(text, from, to), "s.toml");
@@ -601,15 +602,44 @@ TEST(Study, SweepsOverSolverSettings) {
     }
     return std::string("no error");
   };
-  EXPECT_NE(errors("samples = [8, 16]", "sample = [8, 16]").find("'sample' is not a number of [solver]; valid: xtol_rel"),
+  EXPECT_NE(errors("designs = [8, 16]", "design = [8, 16]").find("'design' is not a number of [solver]; valid: xtol_rel"),
             std::string::npos);
-  EXPECT_NE(errors("samples = [8, 16]", "samples = [8, 16.5]").find("'solver.samples': each value is one whole number"),
+  EXPECT_NE(errors("designs = [8, 16]", "designs = [8, 16.5]").find("'solver.designs': each value is one whole number"),
             std::string::npos);
   EXPECT_NE(errors("backend = \"lhs\"", "backend = \"lhs\"\nxtol_rel = 1e-3").find("'solver.xtol_rel' is also set here"),
             std::string::npos);
   // A value the solver refuses is said as the solver reads it, naming the study.
-  EXPECT_NE(errors("samples = [8, 16]", "samples = [0, 16]").find("(in study t.solver.xtol_rel-0.0001.solver.samples-0)"),
+  EXPECT_NE(errors("designs = [8, 16]", "designs = [0, 16]").find("(in study t.solver.xtol_rel-0.0001.solver.designs-0)"),
             std::string::npos);
+  EXPECT_NE(errors("backend = \"lhs\"", "backend = \"lhs\"\nsamples = 4").find("'solver.designs' is also set here"),
+            std::string::npos);
+}
+
+// A solver's `designs` was called `samples`, the name of the evaluators' Monte-Carlo
+// setting: the old name still works, with a warning at its line, and the resolved study
+// writes the new one.
+TEST(Study, ASolversOldNameSamplesWorksWithAWarning) {
+  const std::string sobol = Replace(kValid, "backend = \"nlopt:LN_COBYLA\"", "backend = \"sobol\"\nsamples = 16");
+  const Study s = ParseStudy(sobol, "s.toml");
+  EXPECT_EQ(s.solvers[0].designs, 16);
+  ASSERT_EQ(s.warnings.size(), 1u);
+  EXPECT_TRUE(std::regex_search(s.warnings[0], std::regex("^s\\.toml:32:1: \\[solver\\]: 'samples' is now 'designs'")))
+      << s.warnings[0];
+  const std::string resolved = ResolvedText(s.resolved);
+  EXPECT_NE(resolved.find("designs = 16\n"), std::string::npos) << resolved;
+  EXPECT_EQ(resolved.find("samples"), std::string::npos) << resolved;
+  EXPECT_TRUE(ParseStudy(resolved, "r.toml").warnings.empty());
+  ExpectError(Replace(sobol, "samples = 16", "samples = 16\ndesigns = 16"), 32, {"'samples' is the old name of 'designs'"});
+  // In [sweep.solver] too.
+  const std::vector<Study> swept = ParseStudies(
+      Replace(Replace(kValid, "backend = \"nlopt:LN_COBYLA\"", "backend = \"lhs\""), "[objective]",
+              "[sweep.solver]\nsamples = [4, 8]\n\n[objective]"),
+      "s.toml");
+  ASSERT_EQ(swept.size(), 2u);
+  EXPECT_EQ(swept[1].name, "t.solver.designs-8");
+  EXPECT_EQ(swept[1].solvers[0].designs, 8);
+  ASSERT_EQ(swept[1].warnings.size(), 1u);
+  EXPECT_NE(swept[1].warnings[0].find("[sweep.solver]: 'samples' is now 'designs'"), std::string::npos);
 }
 
 // [sweep] expands one file into one study per combination of the swept values.
