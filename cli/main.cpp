@@ -64,7 +64,10 @@ void List() {
       const Unit u = DisplayUnit(par.quantity);
       std::cout << "      " << Spelled(par.name, par.quantity) << "  " << par.description << "\n          physical range ["
                 << InUnit(par.lower, u) << ", " << InUnit(par.upper, u) << "]"
-                << (u.suffix.empty() ? "" : " " + std::string(u.suffix)) << '\n';
+                << (u.suffix.empty() ? "" : " " + std::string(u.suffix));
+      if (par.default_value) std::cout << ", default " << InUnit(*par.default_value, u);
+      if (!par.default_from.empty()) std::cout << ", default: " << WithUnit(par.default_from, u) << "'s value";
+      std::cout << '\n';
     }
   }
   std::cout << "evaluators:\n";

@@ -416,10 +416,21 @@ void StudyBuilder::ReadFixedParameters() {
     s_.parameters[idx] = *v * unit.to_si;
   }
   for (const auto& d : s_.design) fixed[d.parameter] = true;
-  // A parameter left out that has a default takes its source's value, as an expression.
+  // A parameter left out that has a default takes its source's value, as an expression, or
+  // its default value, written into the resolved study in its display unit.
   for (std::size_t i = 0; i < fixed.size(); ++i) {
     const ParameterSpec& p = s_.problem->parameters[i];
-    if (fixed[i] || p.default_from.empty()) continue;
+    if (fixed[i]) continue;
+    if (p.default_value) {
+      const Unit unit = DisplayUnit(p.quantity);
+      s_.parameters[i] = *p.default_value;
+      if (toml::table* rp = Resolved().get_as<toml::table>("problem")) {
+        rp->insert_or_assign(WithUnit(p.name, unit), std::stod(Num15(*p.default_value / unit.to_si)));
+      }
+      fixed[i] = true;
+      continue;
+    }
+    if (p.default_from.empty()) continue;
     const ParameterSpec& from = s_.problem->parameters[s_.problem->IndexOf(p.default_from)];
     const Unit unit = DisplayUnit(p.quantity);
     DerivedParameter d{WithUnit(p.name, unit), static_cast<int>(i), unit, p.lower, p.upper,

@@ -77,9 +77,13 @@ const std::vector<ProblemKind>& ProblemRegistry() {
        [](const Shape&) { return ProblemSpec{"exoskeleton.gh_joint", {}, exoskeleton::GhJointParameters(), nullptr}; }},
       {"exoskeleton.arm",
        "The whole 7-DOF exoskeleton of paper 000 (Table 2, Eqs. 14-18): D-H chain with the "
-       "parallelogram of Eq. 15; the GH offset is Table 2's (alpha, beta) = (30, 45) deg",
+       "parallelogram of Eq. 15; the GH offset is Table 2's (alpha, beta) = (30, 45) deg; each "
+       "joint's mechanism stops (<joint>_lower, <joint>_upper) default to Table 3",
        {},
-       [](const Shape&) { return ProblemSpec{"exoskeleton.arm", {}, exoskeleton::ArmParameters(), nullptr}; }},
+       [](const Shape&) {
+         return ProblemSpec{"exoskeleton.arm", {}, exoskeleton::ArmParameters(),
+                            CheckBy([](const std::vector<double>& p) { exoskeleton::ArmFrom(p); })};
+       }},
       {kRectangle,
        "Planar 3-DOF pelvis robot with 4 cables (paper 001): anchors (+-a, +-b), platform "
        "attachments (+-e, +-f), tension limits",

@@ -13,6 +13,7 @@
 #include <random>
 #include <tuple>
 
+#include "engine/study.hpp"
 #include "evaluators/analysis.hpp"
 #include "evaluators/exoskeleton/arm_analyses.hpp"
 #include "evaluators/monte_carlo.hpp"
@@ -176,14 +177,33 @@ TEST(Arm, EachParameterSetsTheDimensionOfItsName) {
   std::vector<double> p(specs.size());
   for (std::size_t i = 0; i < p.size(); ++i) p[i] = 0.01 * static_cast<double>(i + 1);
   const ArmDimensions d = ArmFrom(p);
-  const std::map<std::string, double> field{
+  std::map<std::string, double> field{
       {"base_height", d.base_height}, {"shoulder_offset", d.shoulder_offset}, {"clavicle", d.clavicle},
       {"link_angle", d.link_angle},   {"gh_height", d.gh_height},             {"upper_arm", d.upper_arm},
       {"forearm", d.forearm},         {"elbow_offset", d.elbow_offset},       {"forearm_slider", d.forearm_slider},
       {"handle", d.handle}};
+  for (int j = 0; j < kArmJoints; ++j) {
+    const std::string joint = ArmJointTable()[j].name;
+    field[joint + "_lower"] = d.stop_lower[j];
+    field[joint + "_upper"] = d.stop_upper[j];
+    // The stops default to Table 3's mechanism column.
+    EXPECT_EQ(specs[10 + 2 * j].default_value, ArmJointTable()[j].lower) << joint;
+    EXPECT_EQ(specs[11 + 2 * j].default_value, ArmJointTable()[j].upper) << joint;
+  }
   ASSERT_EQ(field.size(), specs.size());
   for (std::size_t i = 0; i < specs.size(); ++i) EXPECT_EQ(field.at(specs[i].name), p[i]) << specs[i].name;
   EXPECT_THROW(ArmFrom(std::vector<double>(3, 0.1)), std::invalid_argument);
+  // A lower stop above the upper one is no mechanism.
+  std::vector<double> crossed = p;
+  std::swap(crossed[12], crossed[13]);  // shoulder_abduction
+  try {
+    ArmFrom(crossed);
+    ADD_FAILURE() << "crossed stops accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("shoulder_abduction_lower_deg = 8.02141 is above shoulder_abduction_upper_deg"),
+              std::string::npos)
+        << e.what();
+  }
   const std::vector<double> gh{0.1, 0.2};
   EXPECT_EQ(GhOffsetFrom(gh).alpha, 0.1);
   EXPECT_EQ(GhOffsetFrom(gh).beta, 0.2);
@@ -200,7 +220,13 @@ namespace rehabopt::exoskeleton {
 namespace {
 
 // The study files' dimensions (exo_workspace.toml), SI, in the problem's parameter order.
-const std::vector<double> kStudyArm{0.0, 0.15, 0.15, 0.0, 0.0, 0.3215, 0.2435, 0.05, 0.0, 0.08};  // upper arm 321.5 mm
+// Ten dimensions, then every parameter's default (the joint stops: Table 3's).
+std::vector<double> WithDefaultStops(std::vector<double> p) {
+  for (std::size_t i = p.size(); i < ArmParameters().size(); ++i) p.push_back(ArmParameters()[i].default_value.value());
+  return p;
+}
+const std::vector<double> kStudyArm =
+    WithDefaultStops({0.0, 0.15, 0.15, 0.0, 0.0, 0.3215, 0.2435, 0.05, 0.0, 0.08});  // upper arm 321.5 mm
 
 AnalysisOutput RunArm(const std::string& kind, Settings overrides = {}) {
   const AnalysisSpec* spec = FindAnalysis(kind);
@@ -458,6 +484,64 @@ TEST(ArmEvaluators, WorkspaceCoverageMatchesTheRangeOverlapAndIsDeterministic) {
   ASSERT_TRUE(spec->Make(s)->Eval(kStudyArm, strict).ok());
   EXPECT_LE(strict[0], out[0]);
   EXPECT_EQ(strict[2], out[2]);
+  // The stops are the design's: at the targets' own ranges every target is inside them;
+  // halving the elbow's stroke (0..65 of the human -5..145 deg) halves the share.
+  std::vector<double> human = kStudyArm, half_elbow = kStudyArm;
+  for (int j = 0; j < kArmJoints; ++j) {
+    human[10 + 2 * j] = s.at("targets")[2 * j];
+    human[11 + 2 * j] = s.at("targets")[2 * j + 1];
+  }
+  half_elbow[19] = 65 * kDeg;  // elbow_flexion_upper
+  std::vector<double> all(3), half(3);
+  ASSERT_TRUE(e->Eval(human, all).ok());
+  ASSERT_TRUE(e->Eval(half_elbow, half).ok());
+  EXPECT_EQ(all[2], 1.0);
+  EXPECT_NEAR(half[2], overlap / 2, 4 * std::sqrt(overlap / 2 * (1 - overlap / 2) / 40000));
+  EXPECT_LE(half[2], out[2]);  // the same samples, a smaller box
+}
+
+// A study sets a joint's stops in [problem], or leaves them to Table 3 (written into the
+// resolved study); crossed stops are an error at [problem] naming the joint.
+TEST(ArmStudy, JointStopsAreParametersWithTable3Defaults) {
+  const std::string text = R"([study]
+name = "stops"
+[problem]
+kind = "exoskeleton.arm"
+base_height_mm = 0.0
+shoulder_offset_mm = 150.0
+clavicle_mm = 150.0
+link_angle_deg = 90.0
+gh_height_mm = 0.0
+upper_arm_mm = 321.5
+forearm_mm = 243.5
+elbow_offset_mm = 50.0
+forearm_slider_mm = 0.0
+handle_mm = -80.0
+elbow_flexion_upper_deg = 100.0
+[[analysis]]
+kind = "exoskeleton.workspace"
+samples = 100
+)";
+  const Study s = ParseStudy(text, "s.toml");
+  const ProblemSpec& spec = *s.problem;
+  EXPECT_NEAR(s.parameters[spec.IndexOf("elbow_flexion_upper")], 100 * kDeg, 1e-15);
+  EXPECT_EQ(s.parameters[spec.IndexOf("shoulder_flexion_lower")], -45 * kDeg);
+  const std::string resolved = ResolvedText(s.resolved);
+  EXPECT_NE(resolved.find("shoulder_flexion_lower_deg = -45.0\n"), std::string::npos) << resolved;
+  EXPECT_NE(resolved.find("girdle_protraction_lower_deg = -30.0\n"), std::string::npos) << resolved;
+  EXPECT_NE(resolved.find("elbow_flexion_upper_deg = 100.0\n"), std::string::npos) << resolved;
+  EXPECT_EQ(ParseStudy(resolved, "r.toml").parameters, s.parameters);  // the resolved study runs the same arm
+  try {
+    ParseStudy(std::string(text).replace(text.find("elbow_flexion_upper_deg = 100.0"), 31,
+                                         "elbow_flexion_upper_deg = -10.0"),
+               "s.toml");
+    ADD_FAILURE() << "crossed stops accepted";
+  } catch (const StudyError& e) {
+    ASSERT_EQ(e.issues().size(), 1u);
+    EXPECT_NE(e.issues()[0].find("s.toml:3:1: "), std::string::npos) << e.issues()[0];
+    EXPECT_NE(e.issues()[0].find("elbow_flexion_lower_deg = 0 is above elbow_flexion_upper_deg = -10"), std::string::npos)
+        << e.issues()[0];
+  }
 }
 
 }  // namespace

@@ -99,8 +99,8 @@ class Trajectory final : public Analysis {
         q[i] = st[i].position;
         vmax[i] = std::max(vmax[i], std::abs(st[i].velocity));
         amax[i] = std::max(amax[i], std::abs(st[i].acceleration));
-        const AnatomicalJoint& j = ArmJointTable()[i];
-        in_range = in_range && q[i] - j.zero >= j.lower - 1e-9 && q[i] - j.zero <= j.upper + 1e-9;
+        const double a = q[i] - ArmJointTable()[i].zero;
+        in_range = in_range && a >= dims.stop_lower[i] - 1e-9 && a <= dims.stop_upper[i] + 1e-9;
       }
       for (int i = 0; i < kArmJoints; ++i) row.push_back(st[i].position / kDeg);
       for (int i = 0; i < kArmJoints; ++i) row.push_back(st[i].velocity / kDeg);
@@ -355,8 +355,7 @@ class HandleSampler {
  public:
   explicit HandleSampler(const ArmDimensions& dims) : fk_(dims) {
     for (int j = 0; j < kArmJoints; ++j) {
-      const AnatomicalJoint& a = ArmJointTable()[j];
-      lo_[j] = a.zero + a.lower, width_[j] = a.upper - a.lower;
+      lo_[j] = ArmJointTable()[j].zero + dims.stop_lower[j], width_[j] = dims.stop_upper[j] - dims.stop_lower[j];
     }
   }
   static constexpr int kDraws = kArmJoints;  // random numbers per sample

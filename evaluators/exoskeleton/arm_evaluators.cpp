@@ -13,7 +13,7 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 class WorkspaceCoverage final : public Evaluator {
  public:
   explicit WorkspaceCoverage(const Settings& s)
-      : Evaluator("workspace_coverage", 10,
+      : Evaluator("workspace_coverage", static_cast<int>(ArmParameters().size()),
                   {{"fraction", Quantity::kDimensionless, "share of target postures reached with enough manipulability"},
                    {"standard_error", Quantity::kDimensionless, "Monte-Carlo standard error of fraction"},
                    {"range_fraction", Quantity::kDimensionless, "share of target postures inside the mechanism ranges"}},
@@ -34,9 +34,8 @@ class WorkspaceCoverage final : public Evaluator {
       bool inside = true;
       for (int j = 0; j < kArmJoints; ++j) {
         const double a = rng.Uniform(targets_[2 * j], targets_[2 * j + 1]);
-        const AnatomicalJoint& joint = ArmJointTable()[j];
-        inside = inside && a >= joint.lower && a <= joint.upper;
-        q[j] = joint.zero + a;
+        inside = inside && a >= dims.stop_lower[j] && a <= dims.stop_upper[j];
+        q[j] = ArmJointTable()[j].zero + a;
       }
       if (!inside) return 0u;
       ArmForwardKinematics(dims, q, pose);

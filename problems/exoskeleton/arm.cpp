@@ -2,7 +2,10 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
+#include <stdexcept>
+#include <string>
 
 #include "problems/common/avx2_clone.hpp"
 #include "problems/common/dh.hpp"
@@ -24,19 +27,45 @@ const std::vector<ParameterSpec>& ArmParameters() {
       {"handle", Quantity::kLength, -0.5, 0.5,
        "d3: wrist centre to the handle frame 11 along z10 (negative: towards the hand, as rows 5 and 8 go down "
        "the arm with negative d)"}};
-  return list;
+  static const std::vector<ParameterSpec> with_stops = [] {
+    std::vector<ParameterSpec> all = list;
+    for (const AnatomicalJoint& j : ArmJointTable()) {
+      for (const bool upper : {false, true}) {
+        ParameterSpec stop{std::string(j.name) + (upper ? "_upper" : "_lower"), Quantity::kAngle, -pi, pi,
+                           std::string("the ") + (upper ? "upper" : "lower") + " stop of " + j.name +
+                               " (anatomical angle; Table 3's by default)"};
+        stop.default_value = upper ? j.upper : j.lower;
+        all.push_back(std::move(stop));
+      }
+    }
+    return all;
+  }();
+  return with_stops;
 }
+
+namespace {
+constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr std::size_t kFirstStop = 10;  // the stops follow the ten dimensions, lower then upper per joint
+}  // namespace
 
 ArmDimensions ArmFrom(std::span<const double> p) {
   CheckParameterCount(p, ArmParameters().size(), "exoskeleton.arm");
   ArmDimensions d;
   d.base_height = p[0], d.shoulder_offset = p[1], d.clavicle = p[2], d.link_angle = p[3], d.gh_height = p[4];
   d.upper_arm = p[5], d.forearm = p[6], d.elbow_offset = p[7], d.forearm_slider = p[8], d.handle = p[9];
+  for (int j = 0; j < kArmJoints; ++j) {
+    d.stop_lower[j] = p[kFirstStop + 2 * j];
+    d.stop_upper[j] = p[kFirstStop + 2 * j + 1];
+    if (!(d.stop_lower[j] <= d.stop_upper[j])) {
+      const std::string name = ArmJointTable()[j].name;
+      char text[160];
+      std::snprintf(text, sizeof text, "_lower_deg = %g is above %s_upper_deg = %g", d.stop_lower[j] / kDeg,
+                    name.c_str(), d.stop_upper[j] / kDeg);
+      throw std::invalid_argument("exoskeleton.arm: " + name + text + ": a joint's lower stop must not exceed its upper one");
+    }
+  }
   return d;
 }
-namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
-}  // namespace
 
 const std::array<AnatomicalJoint, kArmJoints>& ArmJointTable() {
   // Zeros: theta0 = [0, 28 pi / 45, -139 pi / 180, 0, 0, 0] (section 3.3). Ranges: Table 3's
@@ -53,6 +82,12 @@ const std::array<AnatomicalJoint, kArmJoints>& ArmJointTable() {
       {"wrist_abduction", 0.0, -40 * kDeg, 20 * kDeg},
   }};
   return table;
+}
+
+std::array<double, kArmJoints> Table3Stops(bool upper) {
+  std::array<double, kArmJoints> stops;
+  for (int j = 0; j < kArmJoints; ++j) stops[j] = upper ? ArmJointTable()[j].upper : ArmJointTable()[j].lower;
+  return stops;
 }
 
 void ArmForwardKinematics(const ArmDimensions& d, const ArmJoints& q, ArmPose& pose) {

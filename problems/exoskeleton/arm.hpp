@@ -17,6 +17,9 @@ namespace rehabopt::exoskeleton {
 inline constexpr int kArmJoints = 7;
 using ArmJoints = std::array<double, kArmJoints>;
 
+// Table 3's mechanism range of each joint (ArmJointTable's lower or upper ends).
+std::array<double, kArmJoints> Table3Stops(bool upper);
+
 struct ArmDimensions {  // SI
   double base_height = 0.0;      // l1 + d1: row 1's d
   double shoulder_offset = 0.0;  // 0.5 l3 + l5: row 1's a
@@ -28,9 +31,13 @@ struct ArmDimensions {  // SI
   double elbow_offset = 0.0;     // l9
   double forearm_slider = 0.0;   // d2 (a passive slider, locked in the analysis)
   double handle = 0.0;           // d3: wrist centre to the handle frame 11
+  // Each joint's mechanism stops, as anatomical angles (ArmJointTable's order): a designer's
+  // choice, Table 3's mechanism column by default. lower <= upper.
+  std::array<double, kArmJoints> stop_lower = Table3Stops(false), stop_upper = Table3Stops(true);
 };
 
-// exoskeleton.arm's parameters, and the arm of a parameter vector in their order.
+// exoskeleton.arm's parameters, and the arm of a parameter vector in their order (throws
+// std::invalid_argument for a joint whose lower stop is above its upper one).
 const std::vector<ParameterSpec>& ArmParameters();
 ArmDimensions ArmFrom(std::span<const double> params);
 
@@ -92,7 +99,7 @@ ArmDexterity Dexterity(const Eigen::Matrix<double, 6, kArmJoints>& jacobian);
 struct AnatomicalJoint {
   const char* name;
   double zero;            // D-H angle at anatomical zero, rad
-  double lower, upper;    // mechanism range (Table 3), anatomical, rad
+  double lower, upper;    // mechanism range (Table 3), anatomical, rad: the stops' defaults
 };
 const std::array<AnatomicalJoint, kArmJoints>& ArmJointTable();
 
