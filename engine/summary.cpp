@@ -61,7 +61,8 @@ Rows PointRows(const RunSummary& s) {
   }
   add("feasible", [](const SummaryPoint& p) { return YesNo(p.feasible); });
   if (!s.points.empty() && s.points[0].ok) {
-    for (const auto& [name, v] : s.points[0].metrics) {
+    for (const auto& metric : s.points[0].metrics) {
+      const std::string& name = metric.first;  // a structured binding cannot be captured (clang 14)
       add(name, [&](const SummaryPoint& p) { return p.ok ? value(p.metrics, name) : "-"; });
     }
   }
