@@ -61,7 +61,7 @@ ArmDimensions ArmFrom(std::span<const double> p) {
       char text[160];
       std::snprintf(text, sizeof text, "_lower_deg = %g is above %s_upper_deg = %g", d.stop_lower[j] / kDeg,
                     name.c_str(), d.stop_upper[j] / kDeg);
-      throw std::invalid_argument("exoskeleton.arm: " + name + text + ": a joint's lower stop must not exceed its upper one");
+      throw std::invalid_argument(name + text + ": a joint's lower stop must not exceed its upper one");
     }
   }
   return d;
