@@ -32,6 +32,7 @@
 #include "ipopt_small_qp.hpp"  // tests/: the peer
 #include "spatial_box.hpp"     // tests/: the spatial robot
 #include "problems/exoskeleton/arm.hpp"
+#include "problems/exoskeleton/arm_follower.hpp"
 #include "problems/exoskeleton/gh_joint.hpp"
 
 namespace {
@@ -50,10 +51,11 @@ ArmDimensions StudyArm() {
 std::vector<ArmJoints> RandomPostures(int n) {
   std::mt19937 rng(1);
   std::vector<ArmJoints> out(n);
+  const ArmJoints zero = ArmJointZeros(StudyArm());
   for (auto& q : out) {
     for (int j = 0; j < kArmJoints; ++j) {
       std::uniform_real_distribution<double> u(ArmJointTable()[j].lower, ArmJointTable()[j].upper);
-      q[j] = ArmJointTable()[j].zero + u(rng);
+      q[j] = zero[j] + u(rng);
     }
   }
   return out;
@@ -67,8 +69,9 @@ KDL::Chain KdlArm(const ArmDimensions& d, double theta2) {
   c.addSegment(Segment(Joint(Joint::None), Frame::DH(d.shoulder_offset, -90 * kDeg, d.base_height, 0)));
   const double u = d.link_angle + theta2;
   c.addSegment(Segment(Joint(Joint::None), Frame(Vector(-d.clavicle * std::cos(u), -d.clavicle * std::sin(u), d.gh_height))));
-  c.addSegment(Segment(Joint(Joint::None), Frame::DH(0, 135 * kDeg, 0, -60 * kDeg)));
-  c.addSegment(Segment(Joint(Joint::RotZ), Frame::DH(0, 69 * kDeg, 0, 0)));
+  const GhRows gh = GhRowsFor(d.gh_alpha, d.gh_beta);
+  c.addSegment(Segment(Joint(Joint::None), Frame::DH(0, gh.row2_twist, 0, gh.row2_theta)));
+  c.addSegment(Segment(Joint(Joint::RotZ), Frame::DH(0, gh.row3_twist, 0, 0)));
   c.addSegment(Segment(Joint(Joint::RotZ), Frame::DH(0, -90 * kDeg, 0, 0)));
   c.addSegment(Segment(Joint(Joint::RotZ), Frame::DH(0, 90 * kDeg, -d.upper_arm, 0)));
   c.addSegment(Segment(Joint(Joint::RotZ), Frame::DH(0, -90 * kDeg, d.elbow_offset, 0)));
@@ -199,6 +202,40 @@ void BM_GhDeterminant(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_GhDeterminant);
+
+// The GH joint's closed-form follower at the paper's offset, for upper-arm orientations
+// spread over the sphere (both branches' arithmetic is the same; one is timed).
+void BM_FollowHumerus(benchmark::State& state) {
+  const GhRows rows = GhRowsFor(30 * kDeg, 45 * kDeg);
+  std::mt19937 rng(2);
+  std::normal_distribution<double> n;
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> arms(1024);
+  for (auto& [h, e] : arms) {
+    const Eigen::Matrix3d r = Eigen::Quaterniond(n(rng), n(rng), n(rng), n(rng)).normalized().toRotationMatrix();
+    h = r.col(2), e = r.col(0);
+  }
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto& [h, e] = arms[i++ & 1023];
+    benchmark::DoNotOptimize(FollowHumerus(rows, h, e, +1));
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_FollowHumerus);
+
+// The same by least squares with Ceres from 0.2 rad off the closed form: the check's cost.
+void BM_FollowHumerusNumerically(benchmark::State& state) {
+  const GhRows rows = GhRowsFor(30 * kDeg, 45 * kDeg);
+  const Eigen::Vector3d h = Eigen::Vector3d(0.3, -0.4, 0.8).normalized();
+  const Eigen::Vector3d e = h.cross(Eigen::Vector3d::UnitX()).normalized();
+  const GhSolution closed = FollowHumerus(rows, h, e, +1);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(FollowHumerusNumerically(
+        rows, h, e, {closed.theta[0] + 0.2, closed.theta[1] - 0.2, closed.theta[2] + 0.2}));
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_FollowHumerusNumerically)->Unit(benchmark::kMicrosecond);
 
 // Monte-Carlo workspace, samples per second: range(0) samples, range(1) threads.
 void BM_ArmWorkspaceMonteCarlo(benchmark::State& state) {

@@ -18,10 +18,12 @@
 #include "evaluators/exoskeleton/arm_analyses.hpp"
 #include "evaluators/monte_carlo.hpp"
 #include "evaluators/registry.hpp"
+#include "problems/common/dh.hpp"
 #include "problems/common/fast_sincos.hpp"
 #include "problems/common/mobility.hpp"
 #include "problems/common/quintic.hpp"
 #include "problems/exoskeleton/arm.hpp"
+#include "problems/exoskeleton/arm_follower.hpp"
 #include "problems/exoskeleton/gh_joint.hpp"
 #include "problems/exoskeleton/shoulder_chain.hpp"
 
@@ -86,28 +88,139 @@ TEST(Arm, KeepsItsLinkLengthsAndTheParallelogramOnlyTranslates) {
   }
 }
 
-// The GH joint inside the chain: its three axes give det = -sin(69 deg) sin(theta4), so
-// mu_max = sin 69 deg against issue 2's 0.9354 for (30, 45) deg (Table 2 rounds the 69.3 deg
-// between axes 1 and 2), and the singularity sits at D-H theta4 = 0, i.e. 139 deg of
-// flexion from the start posture theta0 -- the paper's 139 deg.
+// The GH joint of issue 2 inside the chain: det[z2 z3 z4] = -sin t sin theta4 with t row 3's
+// twist, so mu_max = sin t = sqrt(1 - sin^2 a cos^2 b), issue 2's amplitude exactly (0.9354 at
+// (30, 45) deg; Table 2's rounded 69 deg gives 0.9336). Singular at D-H theta4 = 0 and 180 deg:
+// 139.1 deg of flexion from the hanging arm (the paper's 139 deg, beyond the mechanism's
+// 120) and 40.9 deg of extension, inside Table 3's -45 deg.
 TEST(Arm, ContainsTheOffsetGhJoint) {
   std::mt19937 rng(3);
-  const ArmDimensions d = SomeDimensions();
+  ArmDimensions d = SomeDimensions();
   ArmPose pose;
   for (int trial = 0; trial < 50; ++trial) {
+    std::uniform_real_distribution<double> u(-1.5, 1.5);
+    d.gh_alpha = 2 * u(rng), d.gh_beta = u(rng);
+    const double twist = GhRowsFor(d.gh_alpha, d.gh_beta).row3_twist;
     const ArmJoints q = Random(rng);
     ArmForwardKinematics(d, q, pose);
     Eigen::Matrix3d gh;
     gh << pose.axes[1], pose.axes[2], pose.axes[3];
-    EXPECT_NEAR(gh.determinant(), -std::sin(69 * kDeg) * std::sin(q[2]), 1e-12) << trial;
+    EXPECT_NEAR(gh.determinant(), -std::sin(twist) * std::sin(q[2]), 1e-12) << trial;
+    const double amplitude = GhFlexionDeterminant(GhJointModel::WithOffsetAxis1(d.gh_alpha, d.gh_beta)).Amplitude();
+    EXPECT_NEAR(std::sin(twist), amplitude, 1e-12) << trial;
   }
-  const double mu_gh = GhFlexionDeterminant(GhJointModel::WithOffsetAxis1(30 * kDeg, 45 * kDeg)).Amplitude();
-  EXPECT_NEAR(std::sin(69 * kDeg), mu_gh, 0.002);
-  // The angle between GH axes 1 and 2 of issue 2's model: acos(sin a cos b).
-  EXPECT_NEAR(std::acos(std::sin(30 * kDeg) * std::cos(45 * kDeg)) / kDeg, 69.3, 0.05);
-  const AnatomicalJoint& flexion = ArmJointTable()[2];
-  EXPECT_NEAR((0.0 - flexion.zero) / kDeg, 139.0, 1e-12);
-  EXPECT_GT((0.0 - flexion.zero), flexion.upper);  // beyond the mechanism's 120 deg: no singularity in range
+  d = SomeDimensions();
+  const double exact = GhRowsFor(d.gh_alpha, d.gh_beta).row3_twist;
+  EXPECT_NEAR(exact / kDeg - 69.0, 0.2952, 5e-5);  // Table 2's rounding
+  EXPECT_NEAR(std::sin(69 * kDeg), 0.9336, 5e-5);
+  EXPECT_NEAR(std::sin(exact), 0.9354, 5e-5);
+  const double zero = ArmJointZeros(d)[2];
+  const double flexion = ArmJointTable()[2].upper, extension = ArmJointTable()[2].lower;
+  EXPECT_NEAR(-zero / kDeg, 139.1, 0.05);
+  EXPECT_GT(-zero, flexion);                                 // beyond the mechanism's 120 deg
+  EXPECT_NEAR((-std::numbers::pi - zero) / kDeg, -40.9, 0.05);  // and inside its -45 deg
+  EXPECT_GT(-std::numbers::pi - zero, extension);
+}
+
+// Row 2 and row 3 from (alpha, beta): (30, 45) deg gives Table 2's printed rows but for row
+// 3's 69 deg (69.295 deg exactly), and the printed chain is this one with that twist; the
+// difference in the handle is at most the 0.295 deg turn at the GH centre times the reach.
+// (0, 0) gives Table 1's orthogonal rows (-90, 90, 90 deg).
+TEST(Arm, GhRowsFollowFromTheAxisOffset) {
+  const GhRows paper = GhRowsFor(30 * kDeg, 45 * kDeg);
+  EXPECT_NEAR(paper.row2_theta / kDeg, -60.0, 1e-12);
+  EXPECT_NEAR(paper.row2_twist / kDeg, 135.0, 1e-12);
+  EXPECT_NEAR(paper.row3_twist, std::acos(std::sin(30 * kDeg) * std::cos(45 * kDeg)), 1e-15);
+  const GhRows orthogonal = GhRowsFor(0, 0);
+  EXPECT_NEAR(orthogonal.row2_theta / kDeg, -90.0, 1e-12);
+  EXPECT_NEAR(orthogonal.row2_twist / kDeg, 90.0, 1e-12);
+  EXPECT_NEAR(orthogonal.row3_twist / kDeg, 90.0, 1e-12);
+  // Row 2 turns frame 1's z onto issue 2's axis 1 for any offset.
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> u(-1.5, 1.5);
+  for (int trial = 0; trial < 20; ++trial) {
+    const double a = 2 * u(rng), b = u(rng);
+    const GhFrames f = GhFramesAt(GhRowsFor(a, b), {0, 0, 0});
+    EXPECT_LT((f.axis1 - GhJointModel::WithOffsetAxis1(a, b).axis1).norm(), 1e-15) << trial;
+  }
+  // Table 2 as printed, as an independent D-H product of its rows.
+  const ArmDimensions d = SomeDimensions();
+  auto printed = [&](const ArmJoints& q, double row3_twist) -> Eigen::Vector3d {
+    const Eigen::Isometry3d t = DhTransform({0.0, d.base_height, d.shoulder_offset, -90 * kDeg}, 0.0);
+    Eigen::Isometry3d t2p = t;
+    const double phi = d.link_angle + q[0];
+    t2p.translate(Eigen::Vector3d(-d.clavicle * std::cos(phi), -d.clavicle * std::sin(phi), d.gh_height));
+    return (t2p * DhTransform({-60 * kDeg, 0, 0, 135 * kDeg}, 0) * DhTransform({0, 0, 0, row3_twist}, q[1]) *
+            DhTransform({0, 0, 0, -90 * kDeg}, q[2]) * DhTransform({0, -d.upper_arm, 0, 90 * kDeg}, q[3]) *
+            DhTransform({0, d.elbow_offset, 0, -90 * kDeg}, q[4]) *
+            DhTransform({0, -d.forearm + d.forearm_slider, 0, 90 * kDeg}, 0) *
+            DhTransform({0, -d.elbow_offset, 0, -90 * kDeg}, q[5]) * DhTransform({0, 0, 0, 0}, q[6]) *
+            DhTransform({0, d.handle, 0, 0}, 0))
+        .translation();
+  };
+  const double reach = d.upper_arm + d.forearm + d.elbow_offset + std::abs(d.handle);
+  double largest = 0;
+  ArmPose pose;
+  for (int trial = 0; trial < 200; ++trial) {
+    const ArmJoints q = Random(rng);
+    ArmForwardKinematics(d, q, pose);
+    EXPECT_LT((pose.handle.translation() - printed(q, paper.row3_twist)).norm(), 1e-12) << trial;
+    largest = std::max(largest, (pose.handle.translation() - printed(q, 69 * kDeg)).norm());
+  }
+  EXPECT_LE(largest, reach * (paper.row3_twist - 69 * kDeg));
+  EXPECT_GT(largest, 0.1 * reach * (paper.row3_twist - 69 * kDeg));
+}
+
+// The zero posture for any offset: the arm hangs (elbow below the GH centre, base -y), the
+// elbow axis is lateral (base z), and 90 deg of anatomical flexion from it points the arm
+// forward (+x). At (30, 45) deg it is the paper's theta0 = (112, -139, 0) deg to Table 2's
+// rounding; at (0, 0) the orthogonal chain's theta3 = 90, theta4 = -90 deg (ShoulderWorkspace).
+TEST(Arm, ZeroPostureHangsTheArmForAnyOffset) {
+  ArmDimensions d;
+  d.clavicle = 0.15, d.link_angle = 90 * kDeg, d.shoulder_offset = 0.15, d.upper_arm = 0.3215;
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(-1.5, 1.5);
+  ArmPose pose;
+  for (int trial = 0; trial < 30; ++trial) {
+    d.gh_alpha = 2 * u(rng), d.gh_beta = u(rng);
+    ArmJoints q = ArmJointZeros(d);
+    ArmForwardKinematics(d, q, pose);
+    EXPECT_LT((pose.elbow - pose.gh_centre - Eigen::Vector3d(0, -d.upper_arm, 0)).norm(), 1e-12) << trial;
+    EXPECT_LT((pose.axes[4] - Eigen::Vector3d::UnitZ()).norm(), 1e-12) << trial;
+    // Fig. 4's zero: GH axis 2 parallel to the elbow axis, det = Eq. 11's cos a cos b.
+    EXPECT_LT((pose.axes[2] - Eigen::Vector3d::UnitZ()).norm(), 1e-12) << trial;
+    Eigen::Matrix3d gh;
+    gh << pose.axes[1], pose.axes[2], pose.axes[3];
+    EXPECT_NEAR(gh.determinant(), std::cos(d.gh_alpha) * std::cos(d.gh_beta), 1e-12) << trial;
+  }
+  d.gh_alpha = 30 * kDeg, d.gh_beta = 45 * kDeg;
+  const ArmJoints paper = ArmJointZeros(d);
+  EXPECT_NEAR(paper[1] / kDeg, 112.0, 0.5);
+  EXPECT_NEAR(paper[2] / kDeg, -139.0, 0.5);
+  EXPECT_NEAR(paper[3] / kDeg, 0.0, 0.5);
+  ArmJoints q = paper;
+  q[2] += 90 * kDeg;
+  ArmForwardKinematics(d, q, pose);
+  EXPECT_LT((pose.elbow - pose.gh_centre - Eigen::Vector3d(d.upper_arm, 0, 0)).norm(), 1e-12);
+  d.gh_alpha = 0, d.gh_beta = 0;
+  const ArmJoints orthogonal = ArmJointZeros(d);
+  EXPECT_NEAR(orthogonal[1] / kDeg, 90.0, 1e-9);
+  EXPECT_NEAR(orthogonal[2] / kDeg, -90.0, 1e-9);
+}
+
+// With the zero from (alpha, beta), D-H theta4 = zero + t makes the chain's GH determinant
+// issue 2's Eq. 11 at flexion t: the zero ties the two models together.
+TEST(Arm, ChainDeterminantIsEquationElevenAtTheAnatomicalFlexion) {
+  ArmDimensions d = SomeDimensions();
+  std::mt19937 rng(10);
+  std::uniform_real_distribution<double> u(-1.5, 1.5);
+  for (int trial = 0; trial < 50; ++trial) {
+    d.gh_alpha = 2 * u(rng), d.gh_beta = u(rng);
+    const double t = 2 * u(rng);
+    const double chain = -std::sin(GhRowsFor(d.gh_alpha, d.gh_beta).row3_twist) * std::sin(ArmJointZeros(d)[2] + t);
+    const double eq11 = GhFlexionDeterminant(GhJointModel::WithOffsetAxis1(d.gh_alpha, d.gh_beta)).At(t);
+    EXPECT_NEAR(chain, eq11, 1e-12) << trial;
+  }
 }
 
 TEST(Quintic, BoundaryConditionsAndAnIndependentSolve) {
@@ -181,26 +294,29 @@ TEST(Arm, EachParameterSetsTheDimensionOfItsName) {
       {"base_height", d.base_height}, {"shoulder_offset", d.shoulder_offset}, {"clavicle", d.clavicle},
       {"link_angle", d.link_angle},   {"gh_height", d.gh_height},             {"upper_arm", d.upper_arm},
       {"forearm", d.forearm},         {"elbow_offset", d.elbow_offset},       {"forearm_slider", d.forearm_slider},
-      {"handle", d.handle}};
+      {"handle", d.handle},           {"alpha", d.gh_alpha},                  {"beta", d.gh_beta}};
   for (int j = 0; j < kArmJoints; ++j) {
     const std::string joint = ArmJointTable()[j].name;
     field[joint + "_lower"] = d.stop_lower[j];
     field[joint + "_upper"] = d.stop_upper[j];
     // The stops default to Table 3's mechanism column.
-    EXPECT_EQ(specs[10 + 2 * j].default_value, ArmJointTable()[j].lower) << joint;
-    EXPECT_EQ(specs[11 + 2 * j].default_value, ArmJointTable()[j].upper) << joint;
+    EXPECT_EQ(specs[12 + 2 * j].default_value, ArmJointTable()[j].lower) << joint;
+    EXPECT_EQ(specs[13 + 2 * j].default_value, ArmJointTable()[j].upper) << joint;
   }
+  // (alpha, beta) default to the paper's (30, 45) deg.
+  EXPECT_EQ(specs[10].default_value, 30 * kDeg);
+  EXPECT_EQ(specs[11].default_value, 45 * kDeg);
   ASSERT_EQ(field.size(), specs.size());
   for (std::size_t i = 0; i < specs.size(); ++i) EXPECT_EQ(field.at(specs[i].name), p[i]) << specs[i].name;
   EXPECT_THROW(ArmFrom(std::vector<double>(3, 0.1)), std::invalid_argument);
   // A lower stop above the upper one is no mechanism.
   std::vector<double> crossed = p;
-  std::swap(crossed[12], crossed[13]);  // shoulder_abduction
+  std::swap(crossed[14], crossed[15]);  // shoulder_abduction
   try {
     ArmFrom(crossed);
     ADD_FAILURE() << "crossed stops accepted";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("shoulder_abduction_lower_deg = 8.02141 is above shoulder_abduction_upper_deg"),
+    EXPECT_NE(std::string(e.what()).find("shoulder_abduction_lower_deg = 9.16732 is above shoulder_abduction_upper_deg = 8.59437"),
               std::string::npos)
         << e.what();
   }
@@ -221,12 +337,20 @@ namespace {
 
 // The study files' dimensions (exo_workspace.toml), SI, in the problem's parameter order.
 // Ten dimensions, then every parameter's default (the joint stops: Table 3's).
-std::vector<double> WithDefaultStops(std::vector<double> p) {
+// The dimensions given, (alpha, beta) and the stops at their defaults.
+std::vector<double> WithDefaults(std::vector<double> p) {
   for (std::size_t i = p.size(); i < ArmParameters().size(); ++i) p.push_back(ArmParameters()[i].default_value.value());
   return p;
 }
+std::size_t ArmIndex(const std::string& name) {
+  const auto& specs = ArmParameters();
+  for (std::size_t i = 0; i < specs.size(); ++i) {
+    if (specs[i].name == name) return i;
+  }
+  throw std::invalid_argument("no arm parameter " + name);
+}
 const std::vector<double> kStudyArm =
-    WithDefaultStops({0.0, 0.15, 0.15, 0.0, 0.0, 0.3215, 0.2435, 0.05, 0.0, 0.08});  // upper arm 321.5 mm
+    WithDefaults({0.0, 0.15, 0.15, 0.0, 0.0, 0.3215, 0.2435, 0.05, 0.0, 0.08});  // upper arm 321.5 mm
 
 AnalysisOutput RunArm(const std::string& kind, Settings overrides = {}) {
   const AnalysisSpec* spec = FindAnalysis(kind);
@@ -434,22 +558,6 @@ TEST(ArmAnalyses, ShoulderWorkspaceBeforeAndAfterTheOffset) {
 namespace rehabopt::exoskeleton {
 namespace {
 
-// At theta0 the chain hangs the arm down (-y of the base: up is y by Table 1's 0_sT), and
-// 90 deg of anatomical flexion points it forward (+x); within 2 mm, from Table 2's rounded
-// angles (69 deg for 69.3 deg).
-TEST(Arm, HangsTheArmDownAtTheStartPosture) {
-  ArmDimensions d;
-  d.clavicle = 0.15, d.link_angle = 90 * kDeg, d.shoulder_offset = 0.15, d.upper_arm = 0.3215;
-  ArmJoints q;
-  for (int i = 0; i < kArmJoints; ++i) q[i] = ArmJointTable()[i].zero;
-  ArmPose pose;
-  ArmForwardKinematics(d, q, pose);
-  EXPECT_LT((pose.elbow - pose.gh_centre - Eigen::Vector3d(0, -0.3215, 0)).norm(), 0.002);
-  q[2] += 90 * kDeg;
-  ArmForwardKinematics(d, q, pose);
-  EXPECT_LT((pose.elbow - pose.gh_centre - Eigen::Vector3d(0.3215, 0, 0)).norm(), 0.002);
-}
-
 TEST(ArmAnalyses, WorkspaceIsTheSameWithEightThreads) {
   AnalysisOutput one, eight;
   {
@@ -488,10 +596,10 @@ TEST(ArmEvaluators, WorkspaceCoverageMatchesTheRangeOverlapAndIsDeterministic) {
   // halving the elbow's stroke (0..65 of the human -5..145 deg) halves the share.
   std::vector<double> human = kStudyArm, half_elbow = kStudyArm;
   for (int j = 0; j < kArmJoints; ++j) {
-    human[10 + 2 * j] = s.at("targets")[2 * j];
-    human[11 + 2 * j] = s.at("targets")[2 * j + 1];
+    human[ArmIndex(std::string(ArmJointTable()[j].name) + "_lower")] = s.at("targets")[2 * j];
+    human[ArmIndex(std::string(ArmJointTable()[j].name) + "_upper")] = s.at("targets")[2 * j + 1];
   }
-  half_elbow[19] = 65 * kDeg;  // elbow_flexion_upper
+  half_elbow[ArmIndex("elbow_flexion_upper")] = 65 * kDeg;
   std::vector<double> all(3), half(3);
   ASSERT_TRUE(e->Eval(human, all).ok());
   ASSERT_TRUE(e->Eval(half_elbow, half).ok());
@@ -540,6 +648,47 @@ samples = 100
     ASSERT_EQ(e.issues().size(), 1u);
     EXPECT_NE(e.issues()[0].find("s.toml:3:1: "), std::string::npos) << e.issues()[0];
     EXPECT_NE(e.issues()[0].find("elbow_flexion_lower_deg = 0 is above elbow_flexion_upper_deg = -10"), std::string::npos)
+        << e.issues()[0];
+  }
+}
+
+// The GH offset is a parameter of the whole arm, (30, 45) deg by default (written into the
+// resolved study); an offset that puts axis 1 on axis 2 is an error at [problem].
+TEST(ArmStudy, GhOffsetIsAParameterWithThePapersDefault) {
+  const std::string text = R"([study]
+name = "offset"
+[problem]
+kind = "exoskeleton.arm"
+upper_arm_mm = 321.5
+forearm_mm = 243.5
+base_height_mm = 0.0
+shoulder_offset_mm = 150.0
+clavicle_mm = 150.0
+link_angle_deg = 90.0
+gh_height_mm = 0.0
+elbow_offset_mm = 50.0
+forearm_slider_mm = 0.0
+handle_mm = -80.0
+[[analysis]]
+kind = "exoskeleton.workspace"
+samples = 100
+)";
+  const Study s = ParseStudy(text, "s.toml");
+  const ProblemSpec& spec = *s.problem;
+  EXPECT_NEAR(s.parameters[spec.IndexOf("alpha")], 30 * kDeg, 1e-15);
+  EXPECT_NEAR(s.parameters[spec.IndexOf("beta")], 45 * kDeg, 1e-15);
+  const std::string resolved = ResolvedText(s.resolved);
+  EXPECT_NE(resolved.find("alpha_deg = 30.0\n"), std::string::npos) << resolved;
+  EXPECT_NE(resolved.find("beta_deg = 45.0\n"), std::string::npos) << resolved;
+  const std::string along = std::string(text).replace(text.find("[[analysis]]"), 0, "alpha_deg = 90.0\nbeta_deg = 0.0\n");
+  try {
+    ParseStudy(along, "s.toml");
+    ADD_FAILURE() << "a degenerate GH joint accepted";
+  } catch (const StudyError& e) {
+    ASSERT_EQ(e.issues().size(), 1u);
+    EXPECT_NE(e.issues()[0].find("s.toml:3:1: "), std::string::npos) << e.issues()[0];
+    EXPECT_NE(e.issues()[0].find("alpha = 90 deg, beta = 0 deg put the GH joint's axis 1 along axis 2"),
+              std::string::npos)
         << e.issues()[0];
   }
 }
@@ -613,13 +762,14 @@ TEST(MonteCarlo, ChunkedWorkspaceEqualsBlockBySampleOrder) {
   constexpr long long n = 10000;  // two whole blocks and part of a third
   const std::vector<Eigen::Vector3d> chunked = exoskeleton::SampleHandleWorkspace(d, n, 3);
   const exoskeleton::ArmHandleKinematics fk(d);
+  const exoskeleton::ArmJoints zero = exoskeleton::ArmJointZeros(d);
   for (long long b = 0; b * kMonteCarloBlock < n; ++b) {
     CounterRng rng(3, static_cast<std::uint64_t>(b));
     for (long long i = b * kMonteCarloBlock; i < std::min(n, (b + 1) * kMonteCarloBlock); ++i) {
       exoskeleton::ArmJoints q;
       for (int j = 0; j < exoskeleton::kArmJoints; ++j) {
         const exoskeleton::AnatomicalJoint& a = exoskeleton::ArmJointTable()[j];
-        q[j] = (a.zero + a.lower) + (a.upper - a.lower) * rng.Uniform();
+        q[j] = (zero[j] + a.lower) + (a.upper - a.lower) * rng.Uniform();
       }
       const Eigen::Vector3d p = fk.HandlePosition(q);
       ASSERT_EQ(chunked[i], p) << i;

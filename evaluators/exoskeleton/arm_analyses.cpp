@@ -16,12 +16,6 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kMm = 1e-3;
 constexpr char kAxes[] = "xyz";
 
-ArmJoints StartPosture() {
-  ArmJoints q;
-  for (int i = 0; i < kArmJoints; ++i) q[i] = ArmJointTable()[i].zero;
-  return q;
-}
-
 class Workspace final : public Analysis {
  public:
   explicit Workspace(const Settings& s)
@@ -31,7 +25,7 @@ class Workspace final : public Analysis {
     const ArmDimensions dims = ArmFrom(p);
     const std::vector<Eigen::Vector3d> handle = SampleHandleWorkspace(dims, samples_, seed_);
     ArmPose start;
-    ArmForwardKinematics(dims, StartPosture(), start);
+    ArmForwardKinematics(dims, ArmJointZeros(dims), start);
     AnalysisTable table{"points", {"x_mm", "y_mm", "z_mm"}, {}};
     Eigen::Vector3d hi = Eigen::Vector3d::Constant(-INFINITY), lo = Eigen::Vector3d::Constant(INFINITY);
     for (long long i = 0; i < samples_; ++i) {
@@ -87,6 +81,7 @@ class Trajectory final : public Analysis {
       table.columns.push_back(c);
     }
     std::array<double, kArmJoints> vmax{}, amax{};
+    const ArmJoints zero = ArmJointZeros(dims);
     bool in_range = true;
     ArmPose pose;
     for (int k = 0; k <= samples_; ++k) {
@@ -99,7 +94,7 @@ class Trajectory final : public Analysis {
         q[i] = st[i].position;
         vmax[i] = std::max(vmax[i], std::abs(st[i].velocity));
         amax[i] = std::max(amax[i], std::abs(st[i].acceleration));
-        const double a = q[i] - ArmJointTable()[i].zero;
+        const double a = q[i] - zero[i];
         in_range = in_range && a >= dims.stop_lower[i] - 1e-9 && a <= dims.stop_upper[i] + 1e-9;
       }
       for (int i = 0; i < kArmJoints; ++i) row.push_back(st[i].position / kDeg);
@@ -264,15 +259,20 @@ class ShoulderWorkspace final : public Analysis {
 
   AnalysisOutput Run(std::span<const double> p) const override {
     const double upper_arm = ArmFrom(p).upper_arm;
+    // Each layout's rows and hanging-arm zero from its axis-1 offset: (0, 0) is Table 1's
+    // orthogonal joint, (30, 45) deg the paper's (GhRowsFor, ArmJointZeros).
     struct Layout {
       const char* name;
-      DhRow fixed;
-      double twist;                // Table's alpha between GH axes 1 and 2
+      GhRows rows;
       std::array<double, 3> zero;  // D-H angles of the hanging arm
     };
-    // The orthogonal zero is the closed chain's solution for the hanging arm (docs/exoskeleton.md).
-    const Layout layouts[2] = {{"orthogonal", {-90 * kDeg, 0, 0, 90 * kDeg}, 90 * kDeg, {90 * kDeg, -90 * kDeg, -90 * kDeg}},
-                               {"offset", {-60 * kDeg, 0, 0, 135 * kDeg}, 69 * kDeg, {112 * kDeg, -139 * kDeg, 0.0}}};
+    auto layout = [](const char* name, double alpha, double beta) {
+      ArmDimensions d;
+      d.gh_alpha = alpha, d.gh_beta = beta;
+      const ArmJoints z = ArmJointZeros(d);
+      return Layout{name, GhRowsFor(alpha, beta), {z[1], z[2], z[3]}};
+    };
+    const Layout layouts[2] = {layout("orthogonal", 0, 0), layout("offset", 30 * kDeg, 45 * kDeg)};
     Eigen::Matrix3d r0s;
     r0s << 0, 0, 1, 1, 0, 0, 0, 1, 0;
     AnalysisOutput out;
@@ -285,10 +285,12 @@ class ShoulderWorkspace final : public Analysis {
         for (int k = 0; k < 3; ++k) q[k] = lay.zero[k] + rng.Uniform(ranges_[k][0], ranges_[k][1]);
         Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
         t.linear() = r0s * DhTransform({0, 0, 0, -90 * kDeg}, 0.0).linear();
-        t = t * DhTransform(lay.fixed, 0.0) * DhTransform({0, 0, 0, lay.twist}, q[0]) *
+        t = t * DhTransform({lay.rows.row2_theta, 0, 0, lay.rows.row2_twist}, 0.0) *
+            DhTransform({0, 0, 0, lay.rows.row3_twist}, q[0]) *
             DhTransform({0, 0, 0, -90 * kDeg}, q[1]) * DhTransform({0, -upper_arm, 0, 0}, q[2]);
         // The GH joint's det: -sin(twist) sin(theta4), as for the whole chain.
-        pts[i] = {t.translation().x(), t.translation().y(), t.translation().z(), std::abs(std::sin(lay.twist) * std::sin(q[1]))};
+        pts[i] = {t.translation().x(), t.translation().y(), t.translation().z(),
+                  std::abs(std::sin(lay.rows.row3_twist) * std::sin(q[1]))};
       });
       long long front = 0, near = 0;
       double forward = 0;
@@ -354,8 +356,9 @@ namespace {
 class HandleSampler {
  public:
   explicit HandleSampler(const ArmDimensions& dims) : fk_(dims) {
+    const ArmJoints zero = ArmJointZeros(dims);
     for (int j = 0; j < kArmJoints; ++j) {
-      lo_[j] = ArmJointTable()[j].zero + dims.stop_lower[j], width_[j] = dims.stop_upper[j] - dims.stop_lower[j];
+      lo_[j] = zero[j] + dims.stop_lower[j], width_[j] = dims.stop_upper[j] - dims.stop_lower[j];
     }
   }
   static constexpr int kDraws = kArmJoints;  // random numbers per sample

@@ -27,6 +27,7 @@ class WorkspaceCoverage final : public Evaluator {
   EvalStatus DoEval(std::span<const double> p, std::span<double> out) const override {
     const ArmDimensions dims = ArmFrom(p);
     const double length = dims.upper_arm + dims.forearm;
+    const ArmJoints zero = ArmJointZeros(dims);
     // Every sample draws its 7 joints, inside the ranges or not: a fixed count, so the
     // samples go to the threads in chunks (the same numbers as block by block).
     auto classify = [&](CounterRng& rng, ArmPose& pose) -> unsigned {
@@ -35,7 +36,7 @@ class WorkspaceCoverage final : public Evaluator {
       for (int j = 0; j < kArmJoints; ++j) {
         const double a = rng.Uniform(targets_[2 * j], targets_[2 * j + 1]);
         inside = inside && a >= dims.stop_lower[j] && a <= dims.stop_upper[j];
-        q[j] = ArmJointTable()[j].zero + a;
+        q[j] = zero[j] + a;
       }
       if (!inside) return 0u;
       ArmForwardKinematics(dims, q, pose);

@@ -1,6 +1,7 @@
 #include "problems/exoskeleton/arm.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -10,6 +11,7 @@
 #include "problems/common/avx2_clone.hpp"
 #include "problems/common/dh.hpp"
 #include "problems/common/fast_sincos.hpp"
+#include "problems/exoskeleton/arm_follower.hpp"
 
 namespace rehabopt::exoskeleton {
 
@@ -26,9 +28,13 @@ const std::vector<ParameterSpec>& ArmParameters() {
       {"forearm_slider", Quantity::kLength, -0.5, 0.5, "d2, a passive slider, locked"},
       {"handle", Quantity::kLength, -0.5, 0.5,
        "d3: wrist centre to the handle frame 11 along z10 (negative: towards the hand, as rows 5 and 8 go down "
-       "the arm with negative d)"}};
+       "the arm with negative d)"},
+      {"alpha", Quantity::kAngle, -pi, pi, "azimuth of the GH joint's axis-1 offset (Fig. 4b): sets Table 2's rows 2 and 3"},
+      {"beta", Quantity::kAngle, -pi / 2, pi / 2, "elevation of the GH joint's axis-1 offset (Fig. 4b)"}};
   static const std::vector<ParameterSpec> with_stops = [] {
     std::vector<ParameterSpec> all = list;
+    all[10].default_value = ArmDimensions{}.gh_alpha;
+    all[11].default_value = ArmDimensions{}.gh_beta;
     for (const AnatomicalJoint& j : ArmJointTable()) {
       for (const bool upper : {false, true}) {
         ParameterSpec stop{std::string(j.name) + (upper ? "_upper" : "_lower"), Quantity::kAngle, -pi, pi,
@@ -45,7 +51,7 @@ const std::vector<ParameterSpec>& ArmParameters() {
 
 namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
-constexpr std::size_t kFirstStop = 10;  // the stops follow the ten dimensions, lower then upper per joint
+constexpr std::size_t kFirstStop = 12;  // the stops follow the dimensions and (alpha, beta), lower then upper per joint
 }  // namespace
 
 ArmDimensions ArmFrom(std::span<const double> p) {
@@ -53,6 +59,15 @@ ArmDimensions ArmFrom(std::span<const double> p) {
   ArmDimensions d;
   d.base_height = p[0], d.shoulder_offset = p[1], d.clavicle = p[2], d.link_angle = p[3], d.gh_height = p[4];
   d.upper_arm = p[5], d.forearm = p[6], d.elbow_offset = p[7], d.forearm_slider = p[8], d.handle = p[9];
+  d.gh_alpha = p[10], d.gh_beta = p[11];
+  if (std::abs(std::sin(GhRowsFor(d.gh_alpha, d.gh_beta).row3_twist)) < 1e-9) {
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "alpha = %g deg, beta = %g deg put the GH joint's axis 1 along axis 2 (sin alpha cos beta = +-1): "
+                  "the joint loses a degree of freedom",
+                  d.gh_alpha / kDeg, d.gh_beta / kDeg);
+    throw std::invalid_argument(text);
+  }
   for (int j = 0; j < kArmJoints; ++j) {
     d.stop_lower[j] = p[kFirstStop + 2 * j];
     d.stop_upper[j] = p[kFirstStop + 2 * j + 1];
@@ -68,20 +83,35 @@ ArmDimensions ArmFrom(std::span<const double> p) {
 }
 
 const std::array<AnatomicalJoint, kArmJoints>& ArmJointTable() {
-  // Zeros: theta0 = [0, 28 pi / 45, -139 pi / 180, 0, 0, 0] (section 3.3). Ranges: Table 3's
-  // mechanism column, assigned by the motion each joint drives. The wrist's two joints take
-  // flexion/extension then adduction/abduction: the trajectory end (theta6 = 30 deg) lies in
-  // the flexion range (-40..40) and outside the abduction range (-40..20).
+  // Table 3's mechanism column, assigned by the motion each joint drives. The wrist's two
+  // joints take flexion/extension then adduction/abduction: the trajectory end (theta6 =
+  // 30 deg) lies in the flexion range (-40..40) and outside the abduction range (-40..20).
   static const std::array<AnatomicalJoint, kArmJoints> table{{
-      {"girdle_protraction", 0.0, -30 * kDeg, 15 * kDeg},
-      {"shoulder_abduction", 112 * kDeg, -30 * kDeg, 120 * kDeg},
-      {"shoulder_flexion", -139 * kDeg, -45 * kDeg, 120 * kDeg},
-      {"shoulder_rotation", 0.0, -60 * kDeg, 75 * kDeg},
-      {"elbow_flexion", 0.0, 0.0, 130 * kDeg},
-      {"wrist_flexion", 0.0, -40 * kDeg, 40 * kDeg},
-      {"wrist_abduction", 0.0, -40 * kDeg, 20 * kDeg},
+      {"girdle_protraction", -30 * kDeg, 15 * kDeg},
+      {"shoulder_abduction", -30 * kDeg, 120 * kDeg},
+      {"shoulder_flexion", -45 * kDeg, 120 * kDeg},
+      {"shoulder_rotation", -60 * kDeg, 75 * kDeg},
+      {"elbow_flexion", 0.0, 130 * kDeg},
+      {"wrist_flexion", -40 * kDeg, 40 * kDeg},
+      {"wrist_abduction", -40 * kDeg, 20 * kDeg},
   }};
   return table;
+}
+
+GhRows GhRowsFor(double alpha, double beta) {
+  return {alpha - 90 * kDeg, 90 * kDeg + beta, std::acos(std::clamp(std::sin(alpha) * std::cos(beta), -1.0, 1.0))};
+}
+
+int GhAssemblyBranch(const ArmDimensions& d) {
+  return std::cos(d.gh_alpha) * std::cos(d.gh_beta) >= 0 ? +1 : -1;
+}
+
+ArmJoints ArmJointZeros(const ArmDimensions& d) {
+  // Fig. 4's zero: the humerus up frame 1's z, the elbow axis along its -y (axis 2's).
+  const GhSolution gh = FollowHumerus(GhRowsFor(d.gh_alpha, d.gh_beta), Eigen::Vector3d::UnitZ(),
+                                      -Eigen::Vector3d::UnitY(), GhAssemblyBranch(d));
+  // Always within reach: |z2 . z| = |sin beta| <= sqrt(1 - sin^2 a cos^2 b) = sin(row 3's twist).
+  return {0.0, gh.theta[0], gh.theta[1], gh.theta[2], 0.0, 0.0, 0.0};
 }
 
 std::array<double, kArmJoints> Table3Stops(bool upper) {
@@ -98,8 +128,9 @@ void ArmForwardKinematics(const ArmDimensions& d, const ArmJoints& q, ArmPose& p
   t2p.translate(Eigen::Vector3d(-d.clavicle * std::cos(phi), -d.clavicle * std::sin(phi), d.gh_height));
   pose.parallelogram_rate = t1.linear() * Eigen::Vector3d(d.clavicle * std::sin(phi), -d.clavicle * std::cos(phi), 0.0);
 
-  const Eigen::Isometry3d t2 = t2p * DhTransform({-60 * kDeg, 0, 0, 135 * kDeg}, 0.0);
-  const Eigen::Isometry3d t3 = t2 * DhTransform({0, 0, 0, 69 * kDeg}, q[1]);
+  const GhRows gh = GhRowsFor(d.gh_alpha, d.gh_beta);
+  const Eigen::Isometry3d t2 = t2p * DhTransform({gh.row2_theta, 0, 0, gh.row2_twist}, 0.0);
+  const Eigen::Isometry3d t3 = t2 * DhTransform({0, 0, 0, gh.row3_twist}, q[1]);
   const Eigen::Isometry3d t4 = t3 * DhTransform({0, 0, 0, -90 * kDeg}, q[2]);
   const Eigen::Isometry3d t5 = t4 * DhTransform({0, -d.upper_arm, 0, 90 * kDeg}, q[3]);
   const Eigen::Isometry3d t7 = t5 * DhTransform({0, d.elbow_offset, 0, -90 * kDeg}, q[4]);
@@ -129,11 +160,12 @@ inline void ApplyRow(double d, double a, double ca, double sa, double ct, double
 ArmHandleKinematics::ArmHandleKinematics(const ArmDimensions& d) : dims_(d) {
   auto row = [](double dd, double a, double alpha) { return Row{dd, a, std::cos(alpha), std::sin(alpha)}; };
   // Table 2 rows in chain order: 1, 2, 3, 4, 5, 7, 8, 9, 10, 11 (row 2' is the parallelogram).
-  rows_ = {row(d.base_height, d.shoulder_offset, -90 * kDeg), row(0, 0, 135 * kDeg), row(0, 0, 69 * kDeg),
+  const GhRows gh = GhRowsFor(d.gh_alpha, d.gh_beta);
+  rows_ = {row(d.base_height, d.shoulder_offset, -90 * kDeg), row(0, 0, gh.row2_twist), row(0, 0, gh.row3_twist),
            row(0, 0, -90 * kDeg),         row(-d.upper_arm, 0, 90 * kDeg), row(d.elbow_offset, 0, -90 * kDeg),
            row(-d.forearm + d.forearm_slider, 0, 90 * kDeg), row(-d.elbow_offset, 0, -90 * kDeg), row(0, 0, 0),
            row(d.handle, 0, 0)};
-  fixed_theta_cos_sin_ = {std::cos(-60 * kDeg), std::sin(-60 * kDeg)};
+  fixed_theta_cos_sin_ = {std::cos(gh.row2_theta), std::sin(gh.row2_theta)};
 }
 
 Eigen::Vector3d ArmHandleKinematics::HandlePosition(const ArmJoints& q) const {

@@ -7,6 +7,7 @@
 // l9 out and back. Every length the paper does not print is an assumption of the study file.
 #include <Eigen/Geometry>
 #include <array>
+#include <numbers>
 #include <span>
 #include <vector>
 
@@ -31,10 +32,23 @@ struct ArmDimensions {  // SI
   double elbow_offset = 0.0;     // l9
   double forearm_slider = 0.0;   // d2 (a passive slider, locked in the analysis)
   double handle = 0.0;           // d3: wrist centre to the handle frame 11
+  // The GH joint's axis-1 offset (Fig. 4b), which sets Table 2's rows 2 and 3 (GhRowsFor);
+  // the paper's choice by default.
+  double gh_alpha = std::numbers::pi / 6, gh_beta = std::numbers::pi / 4;
   // Each joint's mechanism stops, as anatomical angles (ArmJointTable's order): a designer's
   // choice, Table 3's mechanism column by default. lower <= upper.
   std::array<double, kArmJoints> stop_lower = Table3Stops(false), stop_upper = Table3Stops(true);
 };
+
+// Table 2's fixed rows of the GH joint from its axis-1 offset (alpha, beta) of Fig. 4b, with
+// frame 1 as Fig. 4's frame: row 2 (theta = alpha - 90 deg, twist = 90 deg + beta) turns z2
+// onto axis 1, -(cos a cos b, sin a cos b, sin b); row 3's twist is the angle between axes 1
+// and 2, acos(sin a cos b). (30, 45) deg gives row 2's printed -60 and 135 deg exactly and
+// 69.295 deg where Table 2 prints 69. Row 4's -90 deg (axes 2 and 3 orthogonal) is fixed.
+struct GhRows {
+  double row2_theta, row2_twist, row3_twist;  // rad
+};
+GhRows GhRowsFor(double alpha, double beta);
 
 // exoskeleton.arm's parameters, and the arm of a parameter vector in their order (throws
 // std::invalid_argument for a joint whose lower stop is above its upper one).
@@ -79,7 +93,7 @@ class ArmHandleKinematics {
   };
   ArmDimensions dims_;
   std::array<Row, 10> rows_;  // Table 2 rows 1, 2, 3, 4, 5, 7, 8, 9, 10, 11
-  std::array<double, 2> fixed_theta_cos_sin_;  // row 2's constant -60 deg
+  std::array<double, 2> fixed_theta_cos_sin_;  // row 2's constant theta (-60 deg in Table 2)
 };
 
 // Geometric Jacobian of the handle frame (rows: linear velocity, then angular velocity).
@@ -92,15 +106,25 @@ struct ArmDexterity {
 };
 ArmDexterity Dexterity(const Eigen::Matrix<double, 6, kArmJoints>& jacobian);
 
-// The mapping between anatomical angles and D-H angles: D-H = anatomical + zero, where
-// `zero` is the D-H posture of the paper's trajectory start theta0 (section 3.3, the arm
-// hanging, palm facing the body; Table 3's measurement posture). theta0 lists six values
-// for seven joints: the wrist's last one is taken as 0.
+// The active joints by the motion each drives, with Table 3's mechanism range.
 struct AnatomicalJoint {
   const char* name;
-  double zero;            // D-H angle at anatomical zero, rad
   double lower, upper;    // mechanism range (Table 3), anatomical, rad: the stops' defaults
 };
 const std::array<AnatomicalJoint, kArmJoints>& ArmJointTable();
+
+// The mapping between anatomical and D-H angles: D-H = anatomical + zero, the zero being the
+// D-H posture with the arm hanging, palm towards the body (Table 3's measurement posture).
+// There the GH axes are Fig. 4's zero configuration (axis 2 along frame 1's -y, axis 3 along
+// its z, up the arm) and the elbow axis is parallel to axis 2: the paper's trajectory start
+// theta0 = (0, 112, -139, 0, 0, 0) deg is that posture to Table 2's rounding (section 3.3;
+// theta0 lists six values for seven joints, the wrist's last taken as 0). theta3, theta4,
+// theta5 come from FollowHumerus on the assembly branch, the others are 0.
+ArmJoints ArmJointZeros(const ArmDimensions& dims);
+
+// The GH joint's branch (FollowHumerus) that the mechanism is assembled in: the one of the
+// zero posture, where det[z2 z3 z4] is Eq. 11's cos a cos b (axis 2 along -y). +1 for the
+// paper's design, where theta0 has det = 0.612; +1 also where the zero is singular.
+int GhAssemblyBranch(const ArmDimensions& dims);
 
 }  // namespace rehabopt::exoskeleton
