@@ -48,6 +48,15 @@ ArmDimensions StudyArm() {
   return d;
 }
 
+// The same as exoskeleton.arm's parameter vector, every other parameter at its default.
+std::vector<double> StudyArmParameters() {
+  const ArmDimensions d = StudyArm();
+  std::vector<double> p{d.base_height, d.shoulder_offset, d.clavicle, d.link_angle, d.gh_height,
+                        d.upper_arm,   d.forearm,         d.elbow_offset, d.forearm_slider, d.handle};
+  for (std::size_t i = p.size(); i < ArmParameters().size(); ++i) p.push_back(*ArmParameters()[i].default_value);
+  return p;
+}
+
 std::vector<ArmJoints> RandomPostures(int n) {
   std::mt19937 rng(1);
   std::vector<ArmJoints> out(n);
@@ -203,10 +212,11 @@ void BM_GhDeterminant(benchmark::State& state) {
 }
 BENCHMARK(BM_GhDeterminant);
 
-// The GH joint's closed-form follower at the paper's offset, for upper-arm orientations
-// spread over the sphere (both branches' arithmetic is the same; one is timed).
+// The GH joint's closed-form follower at the paper's offset (the design's constants made
+// once), for upper-arm orientations spread over the sphere (both branches' arithmetic is
+// the same; one is timed).
 void BM_FollowHumerus(benchmark::State& state) {
-  const GhRows rows = GhRowsFor(30 * kDeg, 45 * kDeg);
+  const GhJointSolver solver(GhRowsFor(30 * kDeg, 45 * kDeg));
   std::mt19937 rng(2);
   std::normal_distribution<double> n;
   std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> arms(1024);
@@ -217,7 +227,7 @@ void BM_FollowHumerus(benchmark::State& state) {
   std::size_t i = 0;
   for (auto _ : state) {
     const auto& [h, e] = arms[i++ & 1023];
-    benchmark::DoNotOptimize(FollowHumerus(rows, h, e, +1));
+    benchmark::DoNotOptimize(solver.Solve(h, e, +1));
   }
   state.SetItemsProcessed(state.iterations());
 }
@@ -256,9 +266,7 @@ void BM_WorkspaceCoverageEvaluation(benchmark::State& state) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, state.range(0));
   const EvaluatorSpec* spec = FindEvaluator("workspace_coverage");
   const auto evaluator = spec->Make(spec->Defaults());
-  const ArmDimensions d = StudyArm();
-  const std::vector<double> p{d.base_height, d.shoulder_offset, d.clavicle, d.link_angle, d.gh_height,
-                              d.upper_arm,   d.forearm,         d.elbow_offset, d.forearm_slider, d.handle};
+  const std::vector<double> p = StudyArmParameters();
   std::vector<double> out(evaluator->num_outputs());
   for (auto _ : state) {
     if (!evaluator->Eval(p, out).ok()) state.SkipWithError("evaluation failed");
@@ -267,6 +275,41 @@ void BM_WorkspaceCoverageEvaluation(benchmark::State& state) {
   state.counters["fraction"] = out[0];
 }
 BENCHMARK(BM_WorkspaceCoverageEvaluation)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The whole-arm follower for one human posture (GH closed form, girdle and sliders, elbow),
+// over postures spread as compatibility's default targets draw them.
+void BM_ArmFollower(benchmark::State& state) {
+  const ArmFollower follower(StudyArm(), GirdleRhythm{});
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<ArmPosture> postures(1024);
+  for (auto& a : postures) {
+    a = {u(rng) * 90 * kDeg, u(rng) * 180 * kDeg, (u(rng) * 170 - 90) * kDeg, (u(rng) * 150 - 5) * kDeg};
+  }
+  std::size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(follower.Follow(postures[i++ & 1023]));
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ArmFollower)->Threads(1)->Threads(2)->UseRealTime();
+
+// One `compatibility` evaluation at its defaults but 10^6 postures: every check, the
+// counts, the smooth mean; postures per second on 1 and 2 threads.
+void BM_CompatibilityEvaluation(benchmark::State& state) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, state.range(0));
+  const EvaluatorSpec* spec = FindEvaluator("compatibility");
+  Settings s = spec->Defaults();
+  s["samples"] = {1e6};
+  const auto evaluator = spec->Make(s);
+  const std::vector<double> p = StudyArmParameters();
+  std::vector<double> out(evaluator->num_outputs());
+  for (auto _ : state) {
+    if (!evaluator->Eval(p, out).ok()) state.SkipWithError("evaluation failed");
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetItemsProcessed(state.iterations() * 1000000);
+  state.counters["fraction"] = out[0];
+}
+BENCHMARK(BM_CompatibilityEvaluation)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The paper's cable robot, per pose.
 cable_robot::CableRobotModel PaperCable() { return cable_robot::CableRobotModel::Rectangle(1, 1, 0.1, 0.25, 10, 500); }

@@ -4,6 +4,7 @@ add_library(rehabopt_evaluators
   exoskeleton/gh_evaluators.cpp
   exoskeleton/arm_analyses.cpp
   exoskeleton/arm_evaluators.cpp
+  exoskeleton/compatibility.cpp
   cable_robot/cable_evaluators.cpp
   cable_robot/spatial_analyses.cpp
   cable_robot/spatial_evaluators.cpp

@@ -7,6 +7,7 @@
 #include "evaluators/cable_robot/cable_evaluators.hpp"
 #include "evaluators/cable_robot/spatial_evaluators.hpp"
 #include "evaluators/exoskeleton/arm_evaluators.hpp"
+#include "evaluators/exoskeleton/compatibility.hpp"
 #include "evaluators/exoskeleton/gh_evaluators.hpp"
 
 namespace rehabopt {
@@ -197,6 +198,7 @@ const std::vector<EvaluatorSpec>& EvaluatorRegistry() {
       exoskeleton::ManipulabilitySpec(),
       exoskeleton::SingularFlexionAngleSpec(),
       exoskeleton::WorkspaceCoverageSpec(),
+      exoskeleton::CompatibilitySpec(),
       cable_robot::CableGeometrySpec(),
       cable_robot::TensionFeasibilitySpec(),
       cable_robot::CableWorkspaceCoverageSpec(),

@@ -303,6 +303,8 @@ TEST(Arm, EachParameterSetsTheDimensionOfItsName) {
     EXPECT_EQ(specs[12 + 2 * j].default_value, ArmJointTable()[j].lower) << joint;
     EXPECT_EQ(specs[13 + 2 * j].default_value, ArmJointTable()[j].upper) << joint;
   }
+  field["p1_lower"] = d.p1_lower, field["p1_upper"] = d.p1_upper;
+  field["p2_lower"] = d.p2_lower, field["p2_upper"] = d.p2_upper;
   // (alpha, beta) default to the paper's (30, 45) deg.
   EXPECT_EQ(specs[10].default_value, 30 * kDeg);
   EXPECT_EQ(specs[11].default_value, 45 * kDeg);
@@ -320,6 +322,15 @@ TEST(Arm, EachParameterSetsTheDimensionOfItsName) {
               std::string::npos)
         << e.what();
   }
+  // So is a slider whose least travel is above its most.
+  std::vector<double> slider = p;
+  std::swap(slider[26], slider[27]);  // p1
+  try {
+    ArmFrom(slider);
+    ADD_FAILURE() << "crossed strokes accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("p1_lower_mm = 280 is above p1_upper_mm = 270"), std::string::npos) << e.what();
+  }
   const std::vector<double> gh{0.1, 0.2};
   EXPECT_EQ(GhOffsetFrom(gh).alpha, 0.1);
   EXPECT_EQ(GhOffsetFrom(gh).beta, 0.2);
@@ -335,9 +346,8 @@ TEST(Arm, EachParameterSetsTheDimensionOfItsName) {
 namespace rehabopt::exoskeleton {
 namespace {
 
-// The study files' dimensions (exo_workspace.toml), SI, in the problem's parameter order.
-// Ten dimensions, then every parameter's default (the joint stops: Table 3's).
-// The dimensions given, (alpha, beta) and the stops at their defaults.
+// The study files' dimensions (exo_workspace.toml), SI, in the problem's parameter order:
+// the ten given, every other parameter at its default ((alpha, beta), Table 3's stops, the strokes).
 std::vector<double> WithDefaults(std::vector<double> p) {
   for (std::size_t i = p.size(); i < ArmParameters().size(); ++i) p.push_back(ArmParameters()[i].default_value.value());
   return p;

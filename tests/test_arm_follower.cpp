@@ -9,6 +9,7 @@
 
 #include "problems/exoskeleton/arm.hpp"
 #include "problems/exoskeleton/arm_follower.hpp"
+#include "problems/exoskeleton/shoulder_chain.hpp"
 
 namespace rehabopt::exoskeleton {
 namespace {
@@ -91,6 +92,96 @@ TEST(ArmFollower, ClosedFormAgreesWithCeres) {
     ++compared;
   }
   EXPECT_GT(compared, 40);
+}
+
+}  // namespace
+}  // namespace rehabopt::exoskeleton
+
+namespace rehabopt::exoskeleton {
+namespace {
+
+ArmDimensions StudyArm() {
+  ArmDimensions d;
+  d.shoulder_offset = 0.15, d.clavicle = 0.15, d.link_angle = std::numbers::pi / 2, d.upper_arm = 0.3215;
+  d.forearm = 0.2435, d.elbow_offset = 0.05, d.handle = -0.08;
+  return d;
+}
+
+Eigen::Vector3d BaseFromFrame0(const Eigen::Vector3d& v) { return {v.y(), v.z(), v.x()}; }  // (lateral, anterior, up)
+
+// The follower's configuration put into the whole chain's forward kinematics (P1's travel
+// added to row 1's d) gives the human's upper-arm cuff frame: the humerus axis and the elbow
+// axis of the ISB posture, and a GH centre that moved as the human's did less d2 along the
+// humerus (the cuff slider P2), to 1e-12; at random offsets and physiological postures.
+TEST(ArmFollower, PostureFollowedPutsTheCuffOnTheHumans) {
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> u(0, 1);
+  const GirdleRhythm rhythm;
+  int checked = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    ArmDimensions d = StudyArm();
+    d.gh_alpha = (u(rng) - 0.5) * 3, d.gh_beta = (u(rng) - 0.5) * 3;
+    const ArmFollower follower(d, rhythm);
+    ArmPosture a;
+    a.plane_of_elevation = (u(rng) - 0.2) * 2, a.elevation = u(rng) * 1.4;
+    a.axial_rotation = (u(rng) - 0.5) * 2.5, a.elbow_flexion = u(rng) * 2.4;
+    const PostureFollow f = follower.Follow(a);
+    if (!f.reachable || f.open) continue;
+    ++checked;
+    const Eigen::Matrix3d h = (Eigen::AngleAxisd(a.plane_of_elevation, Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(-a.elevation, Eigen::Vector3d::UnitX()) *
+                               Eigen::AngleAxisd(a.axial_rotation, Eigen::Vector3d::UnitY()))
+                                  .toRotationMatrix();
+    ArmDimensions moved = d;
+    moved.base_height += f.p1;
+    ArmPose pose, rest;
+    ArmForwardKinematics(moved, f.q, pose);
+    ArmForwardKinematics(d, ArmJointZeros(d), rest);
+    EXPECT_LT((pose.axes[3] - h.col(1)).norm(), 1e-12) << trial;
+    EXPECT_LT((pose.axes[4] - h.col(2)).norm(), 1e-12) << trial;
+    const ShoulderChain chain{d.clavicle, d.link_angle, 0.0, rhythm};
+    const Eigen::Vector3d human_moved = BaseFromFrame0(HumanGhCentre(chain, a.elevation) - HumanGhCentre(chain, 0.0));
+    EXPECT_LT((pose.gh_centre - rest.gh_centre - (human_moved - f.p2 * h.col(1))).norm(), 1e-12) << trial;
+    // The GH centre stays at its height; the elbow flexion turns the forearm about the humerus's z.
+    EXPECT_NEAR(pose.gh_centre.y(), rest.gh_centre.y(), 1e-12);
+    const Eigen::Vector3d forearm = (pose.wrist - pose.elbow).normalized();
+    const Eigen::Vector3d human_forearm =
+        h * Eigen::AngleAxisd(a.elbow_flexion, Eigen::Vector3d::UnitZ()).toRotationMatrix() * -Eigen::Vector3d::UnitY();
+    EXPECT_LT((forearm - human_forearm).norm(), 1e-12) << trial;
+  }
+  EXPECT_GT(checked, 200);
+}
+
+// At rest the follower returns the zero posture with the sliders at rest. The paper's design
+// is singular with the arm extended 40.9 deg in the sagittal plane (D-H theta4 = -180 deg,
+// which alone swings the arm in that plane): there the follower's distance to the singular
+// cone and its determinant vanish; elsewhere in the plane the cone is no farther than along it.
+TEST(ArmFollower, RestIsTheZeroPostureAndTheExtensionSingularityIsWhereTheAnalysisSaysIt) {
+  const ArmDimensions d = StudyArm();
+  const ArmFollower follower(d, GirdleRhythm{});
+  const PostureFollow rest = follower.Follow({});
+  ASSERT_TRUE(rest.reachable && !rest.open);
+  const ArmJoints zero = ArmJointZeros(d);
+  for (int j = 0; j < kArmJoints; ++j) EXPECT_NEAR(std::remainder(rest.q[j] - zero[j], 2 * std::numbers::pi), 0, 1e-12) << j;
+  EXPECT_NEAR(rest.p1, 0, 1e-15);
+  EXPECT_NEAR(rest.p2, 0, 1e-15);
+  const double singular = -std::numbers::pi - zero[2];  // D-H theta4 = -180 deg, anatomical
+  EXPECT_NEAR(-singular * 180 / std::numbers::pi, 40.89, 0.005);
+  for (double e : {30.0, 38.0, -singular * 180 / std::numbers::pi, 44.0}) {
+    ArmPosture a;
+    a.plane_of_elevation = -std::numbers::pi / 2, a.elevation = e * std::numbers::pi / 180;  // extension
+    const PostureFollow f = follower.Follow(a);
+    ASSERT_TRUE(f.reachable) << e;
+    EXPECT_LE(f.singularity_distance, std::abs(-singular - a.elevation) + 1e-12) << e;
+    if (std::abs(-singular - a.elevation) < 1e-12) {
+      EXPECT_LT(f.singularity_distance, 1e-7);
+      EXPECT_LT(std::abs(f.gh_determinant), 1e-7);
+    } else {
+      EXPECT_GT(f.singularity_distance, 0.001) << e;
+    }
+    EXPECT_NEAR(std::abs(f.gh_determinant),
+                std::abs(std::sin(GhRowsFor(d.gh_alpha, d.gh_beta).row3_twist) * std::sin(f.q[2])), 1e-12);
+  }
 }
 
 }  // namespace

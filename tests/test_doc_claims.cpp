@@ -52,8 +52,13 @@ TEST_F(DocClaims, EveryQuotedNumberIsWhatTheShippedRunPrints) {
     EXPECT_NE(doc.find(c.text), std::string::npos) << "the doc no longer says: " << c.text;
     EXPECT_NE(c.text.find(c.value), std::string::npos) << "the quoted text does not hold " << c.value;
     if (!summaries.count(c.study)) {
-      const fs::path dir = dir_ / c.study;
-      ASSERT_EQ(Exit("run " + Study(c.study + ".toml") + " --progress off --results-dir " + dir.string()), 0) << LastErr();
+      // "study#K": point K of the study's [sweep].
+      const std::size_t hash = c.study.find('#');
+      const std::string file = c.study.substr(0, hash);
+      const std::string point = hash == std::string::npos ? "" : " --sweep-point " + c.study.substr(hash + 1);
+      const fs::path dir = dir_ / (file + (hash == std::string::npos ? "" : "." + c.study.substr(hash + 1)));
+      ASSERT_EQ(Exit("run " + Study(file + ".toml") + point + " --progress off --results-dir " + dir.string()), 0)
+          << LastErr();
       summaries[c.study] = json::parse(rehabopt_test::Slurp(dir / "summary.json"));
     }
     const json& s = summaries[c.study];

@@ -7,6 +7,7 @@
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 
 #include "problems/common/avx2_clone.hpp"
 #include "problems/common/dh.hpp"
@@ -44,6 +45,17 @@ const std::vector<ParameterSpec>& ArmParameters() {
         all.push_back(std::move(stop));
       }
     }
+    const ArmDimensions defaults;
+    for (const auto& [name, what, value] :
+         {std::tuple{"p1_lower", "P1's (lateral slider's) travel from rest, least", defaults.p1_lower},
+          std::tuple{"p1_upper", "P1's travel from rest, most", defaults.p1_upper},
+          std::tuple{"p2_lower", "P2's (upper-arm cuff slider's) travel from rest, least", defaults.p2_lower},
+          std::tuple{"p2_upper", "P2's travel from rest, most", defaults.p2_upper}}) {
+      ParameterSpec stroke{name, Quantity::kLength, -0.5, 0.5,
+                           std::string(what) + " (the paper prints none: +-50 mm by default)"};
+      stroke.default_value = value;
+      all.push_back(std::move(stroke));
+    }
     return all;
   }();
   return with_stops;
@@ -52,6 +64,7 @@ const std::vector<ParameterSpec>& ArmParameters() {
 namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr std::size_t kFirstStop = 12;  // the stops follow the dimensions and (alpha, beta), lower then upper per joint
+constexpr std::size_t kFirstStroke = kFirstStop + 2 * kArmJoints;  // then P1's and P2's travel
 }  // namespace
 
 ArmDimensions ArmFrom(std::span<const double> p) {
@@ -77,6 +90,16 @@ ArmDimensions ArmFrom(std::span<const double> p) {
       std::snprintf(text, sizeof text, "_lower_deg = %g is above %s_upper_deg = %g", d.stop_lower[j] / kDeg,
                     name.c_str(), d.stop_upper[j] / kDeg);
       throw std::invalid_argument(name + text + ": a joint's lower stop must not exceed its upper one");
+    }
+  }
+  d.p1_lower = p[kFirstStroke], d.p1_upper = p[kFirstStroke + 1];
+  d.p2_lower = p[kFirstStroke + 2], d.p2_upper = p[kFirstStroke + 3];
+  for (const auto& [slider, lower, upper] : {std::tuple{"p1", d.p1_lower, d.p1_upper}, std::tuple{"p2", d.p2_lower, d.p2_upper}}) {
+    if (!(lower <= upper)) {
+      char text[200];
+      std::snprintf(text, sizeof text, "%s_lower_mm = %g is above %s_upper_mm = %g: a slider's lower travel must not exceed its upper one",
+                    slider, lower * 1e3, slider, upper * 1e3);
+      throw std::invalid_argument(text);
     }
   }
   return d;

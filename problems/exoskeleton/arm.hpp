@@ -38,6 +38,11 @@ struct ArmDimensions {  // SI
   // Each joint's mechanism stops, as anatomical angles (ArmJointTable's order): a designer's
   // choice, Table 3's mechanism column by default. lower <= upper.
   std::array<double, kArmJoints> stop_lower = Table3Stops(false), stop_upper = Table3Stops(true);
+  // The passive sliders' travel from their rest position (the arm hanging): P1 (lateral,
+  // in row 1's d) and P2 (the upper-arm cuff, along the humerus). The paper prints no
+  // strokes; +-50 mm by default covers the 40 and 48 mm that 60 deg of elevation needs
+  // (exoskeleton.shoulder_chain). lower <= upper.
+  double p1_lower = -0.05, p1_upper = 0.05, p2_lower = -0.05, p2_upper = 0.05;
 };
 
 // Table 2's fixed rows of the GH joint from its axis-1 offset (alpha, beta) of Fig. 4b, with
@@ -51,7 +56,8 @@ struct GhRows {
 GhRows GhRowsFor(double alpha, double beta);
 
 // exoskeleton.arm's parameters, and the arm of a parameter vector in their order (throws
-// std::invalid_argument for a joint whose lower stop is above its upper one).
+// std::invalid_argument for a joint or slider whose lower limit is above its upper one, or
+// an offset that puts GH axis 1 on axis 2).
 const std::vector<ParameterSpec>& ArmParameters();
 ArmDimensions ArmFrom(std::span<const double> params);
 

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "problems/exoskeleton/arm.hpp"
+#include "problems/exoskeleton/shoulder_chain.hpp"
 
 namespace rehabopt::exoskeleton {
 
@@ -33,10 +34,72 @@ struct GhSolution {
 GhSolution FollowHumerus(const GhRows& rows, const Eigen::Vector3d& humerus, const Eigen::Vector3d& elbow_axis,
                          int branch);
 
+// The same with the design's constants (frame 2, axis 1, row 3's twist) computed once: what
+// FollowHumerus and the posture follower call. The angles' sines and cosines come from the
+// axes themselves, so the only transcendental calls are the three atan2.
+class GhJointSolver {
+ public:
+  explicit GhJointSolver(const GhRows& rows);
+  GhSolution Solve(const Eigen::Vector3d& humerus, const Eigen::Vector3d& elbow_axis, int branch) const;
+  const Eigen::Vector3d& axis1() const { return axis1_; }
+  double twist() const { return rows_.row3_twist; }
+
+ private:
+  GhRows rows_;
+  Eigen::Matrix3d frame2_t_;  // frame 2's axes in frame 1, transposed
+  Eigen::Vector3d axis1_;
+  double sin_t_, cos_t_;
+};
+
 // The same three angles by least squares on the chain's frames (Ceres, from `start`): an
 // independent check of the closed form. ok when the axes match to 1e-9. Throws
 // std::runtime_error in a build without Ceres.
 GhSolution FollowHumerusNumerically(const GhRows& rows, const Eigen::Vector3d& humerus,
                                     const Eigen::Vector3d& elbow_axis, const std::array<double, 3>& start);
+
+// A human arm posture, ISB angles (Wu et al. 2005, humerus Y-X-Y) for a right arm, in the
+// base frame's axes (x anterior, y up, z lateral: the thorax axes of the ISB): the humerus
+// is turned by Ry(plane_of_elevation) Rx(-elevation) Ry(axial_rotation) from the hanging
+// arm (plane 0: abduction in the frontal plane, 90 deg: flexion; axial rotation > 0:
+// internal), the forearm by elbow_flexion about the humerus's lateral axis.
+struct ArmPosture {
+  double plane_of_elevation = 0, elevation = 0, axial_rotation = 0, elbow_flexion = 0;  // rad
+};
+
+// The joints the follower sets, in ArmJointTable's order: the girdle, the GH joint's three
+// and the elbow (the wrist's two are not followed: docs/exoskeleton.md, "Following a human").
+inline constexpr int kFollowedJoints = 5;
+
+// The exoskeleton's configuration for one posture, on the mechanism's assembly branch.
+struct PostureFollow {
+  bool reachable = false;  // the humerus is outside the GH joint's dead cone around axis 1
+  const char* open = nullptr;  // why the girdle chain does not close (SolveGirdleSliders), or null
+  ArmJoints q{};           // D-H angles; the wrist's at their zero
+  std::array<double, kFollowedJoints> anatomical{};  // q - zero, in (-pi, pi]
+  double p1 = 0, p2 = 0;   // the sliders' travel from rest (m)
+  double gh_determinant = 0;  // det[z2 z3 z4]: the GH joint's |det J| with the branch's sign
+  // The angle from the humerus to the nearest direction where the GH joint is singular
+  // (the cone at 90 deg -+ t around axis 1); the humerus is in reach inside it.
+  double singularity_distance = 0;  // rad
+};
+
+// Follows human postures with one design: the GH joint in closed form (FollowHumerus), the
+// girdle's motion (the shoulder rhythm moves the human GH centre) taken up by the
+// parallelogram, P1 and P2 (SolveGirdleSliders, the closed form of Eqs. 3-8), the elbow
+// one to one (D-H theta7 = elbow flexion: +90 deg points the forearm forward, tested).
+class ArmFollower {
+ public:
+  ArmFollower(const ArmDimensions& dims, const GirdleRhythm& rhythm);
+  PostureFollow Follow(const ArmPosture& posture) const;
+  const ArmDimensions& dims() const { return dims_; }
+
+ private:
+  ArmDimensions dims_;
+  ShoulderChain girdle_;
+  GhJointSolver gh_;
+  ArmJoints zero_;
+  int branch_;
+  double folded_twist_;  // row 3's twist folded into [0, 90] deg: the singular cone's half-angle from 90 deg
+};
 
 }  // namespace rehabopt::exoskeleton

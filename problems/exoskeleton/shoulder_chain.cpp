@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "problems/common/dh.hpp"
+#include "problems/common/fast_sincos.hpp"
 
 #if REHABOPT_HAVE_CERES
 #include <ceres/ceres.h>
@@ -42,7 +43,11 @@ Eigen::Isometry3d ExoFrame5(const ShoulderChain& c, const ChainUnknowns& x) {
 }  // namespace
 
 Eigen::Vector3d HumanGhCentre(const ShoulderChain& c, double phi) {
-  return c.clavicle * (Rz(c.rhythm.Protraction(phi)) * Ry(-c.rhythm.Elevation(phi)) * Eigen::Vector3d::UnitX());
+  // Rz(p) Ry(-e) x = (cos p cos e, sin p cos e, sin e).
+  double sp, cp, se, ce;
+  FastSinCos(c.rhythm.Protraction(phi), sp, cp);
+  FastSinCos(c.rhythm.Elevation(phi), se, ce);
+  return c.clavicle * Eigen::Vector3d(cp * ce, sp * ce, se);
 }
 
 Eigen::Matrix<double, 6, 1> ShoulderChainResiduals(const ShoulderChain& c, const HumanPose& h, const ChainUnknowns& x) {
@@ -72,28 +77,45 @@ ChainSolution SolveShoulderChain(const ShoulderChain& c, const HumanPose& h, dou
   s.x.theta3 = std::atan2(m(1, 2), m(0, 2));
   s.x.theta5 = std::atan2(m(2, 1), -m(2, 0));
   // Position: GH_exo = GH_h - d2 z_h (the cuff frames coincide, Eq. 7).
-  const Eigen::Vector3d gh = HumanGhCentre(c, h.phi);
-  const Eigen::Vector3d z = HumerusRotation(h).col(2);
-  if (std::abs(z.z()) < 1e-6) {
-    s.why = "the upper arm is horizontal: slider P2 cannot take up the GH centre's vertical motion";
+  const GirdleSliders g = SolveGirdleSliders(c, h.phi, HumerusRotation(h).col(2), theta2_near);
+  if (g.why) {
+    s.why = g.why;
     return s;
   }
-  s.x.d2 = gh.z() / z.z();  // the exoskeleton's GH centre stays in the horizontal plane z = 0
-  const Eigen::Vector3d target = gh - s.x.d2 * z;
+  s.x.theta2 = g.theta2, s.x.d1 = g.d1, s.x.d2 = g.d2;
+  s.ok = true;
+  return s;
+}
+
+GirdleSliders SolveGirdleSliders(const ShoulderChain& c, double phi, const Eigen::Vector3d& z, double theta2_near) {
+  GirdleSliders g;
+  const Eigen::Vector3d gh = HumanGhCentre(c, phi);
+  if (std::abs(z.z()) < 1e-6) {
+    g.why = "the upper arm is horizontal: slider P2 cannot take up the GH centre's vertical motion";
+    return g;
+  }
+  g.d2 = gh.z() / z.z();  // the exoskeleton's GH centre stays in the horizontal plane z = 0
+  const Eigen::Vector3d target = gh - g.d2 * z;
   // R01 (-l cos u, -l sin u, 0) = (l sin u, -l cos u, 0): the y equation gives cos u.
   const double cu = -target.y() / c.clavicle;
-  if (std::abs(cu) > 1.0) {
-    s.why = "the parallelogram cannot reach the GH centre's anterior position";
-    return s;
+  if (!(std::abs(cu) <= 1.0)) {
+    g.why = "the parallelogram cannot reach the GH centre's anterior position";
+    return g;
   }
   // The two branches u = +-acos(cu); keep the one whose theta2 is nearer theta2_near.
   const double u1 = std::acos(cu), u2 = -u1;
   const double t2a = u1 - c.link_angle, t2b = u2 - c.link_angle;
-  auto dist = [&](double t) { return std::abs(std::remainder(t - theta2_near, 2 * kPi)); };
-  s.x.theta2 = dist(t2a) <= dist(t2b) ? t2a : t2b;
-  s.x.d1 = target.x() - c.clavicle * std::sin(c.link_angle + s.x.theta2);
-  s.ok = true;
-  return s;
+  // |t - near| modulo 2 pi; the difference is within +-4 pi (each angle within +-2 pi).
+  auto dist = [&](double t) {
+    double d = std::fmod(t - theta2_near, 2 * kPi);  // in (-2 pi, 2 pi)
+    d = std::abs(d);
+    return d > kPi ? 2 * kPi - d : d;
+  };
+  const bool first = dist(t2a) <= dist(t2b);
+  g.theta2 = first ? t2a : t2b;
+  // sin(g + theta2) = sin(+-acos cu) = +-sqrt(1 - cu^2).
+  g.d1 = target.x() - c.clavicle * (first ? 1.0 : -1.0) * std::sqrt(1.0 - cu * cu);
+  return g;
 }
 
 #if REHABOPT_HAVE_CERES

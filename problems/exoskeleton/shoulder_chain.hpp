@@ -59,6 +59,18 @@ struct ChainSolution {
   ChainUnknowns x{};
 };
 
+// The position half of the closed form, which does not depend on the GH joint's axes: the
+// exoskeleton's GH centre stays in the horizontal plane of frame 0 and on the humerus line
+// (GH_exo = GH_h - d2 z_h, z_h the humerus axis up the arm in frame 0), so d2 is the human
+// GH centre's rise over z_h's vertical component, then the parallelogram (theta2, the
+// branch nearer theta2_near) and P1 (d1) take up the rest. `why` is null when it closes.
+struct GirdleSliders {
+  const char* why = nullptr;
+  double theta2 = 0, d1 = 0, d2 = 0;
+};
+GirdleSliders SolveGirdleSliders(const ShoulderChain& chain, double phi, const Eigen::Vector3d& humerus_z,
+                                 double theta2_near = 0.0);
+
 // The closed form: the GH angles from the humerus orientation with atan2 (the branch with
 // theta4 in [-pi, 0], the sign Eq. 8 prints), then d2, theta2 and d1 from the position
 // equations. Fails where the cuff slider cannot take up the GH centre's rise (cos phi ~ 0:
