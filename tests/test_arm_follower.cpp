@@ -186,3 +186,22 @@ TEST(ArmFollower, RestIsTheZeroPostureAndTheExtensionSingularityIsWhereTheAnalys
 
 }  // namespace
 }  // namespace rehabopt::exoskeleton
+
+namespace rehabopt::exoskeleton {
+namespace {
+// Without a clavicle link the human GH centre does not move, so nothing is left for the
+// sliders and the parallelogram: the chain closes at every posture off the horizontal arm.
+TEST(ArmFollower, WithoutAClavicleTheGirdleChainClosesWithTheSlidersAtRest) {
+  ArmDimensions d;
+  d.upper_arm = 0.3;
+  const ArmFollower follower(d, GirdleRhythm{});
+  for (double elevation : {0.0, 0.5, 1.2, 2.0, 3.0}) {
+    const PostureFollow f = follower.Follow({0.7, elevation, 0.2, 0.4});
+    EXPECT_EQ(f.open, nullptr) << elevation;
+    EXPECT_EQ(f.p1, 0.0);
+    EXPECT_EQ(f.p2, 0.0);
+    EXPECT_EQ(f.anatomical[0], 0.0);
+  }
+}
+}  // namespace
+}  // namespace rehabopt::exoskeleton

@@ -160,16 +160,18 @@ EvaluatorSpec CompatibilitySpec() {
           "with a smooth companion, the nearest singularity and what stops the rest",
           {"exoskeleton.arm"},
           JoinSettings(
+              // Each range within the anatomical limits (Table 3's human column where it has one).
               {IntervalSetting("plane_of_elevation", Quantity::kAngle, 0.0, 90 * kDeg,
-                               "ISB plane of elevation of the targets (Table 3's abduction plane 0 to its flexion plane 90 deg)",
-                               -180 * kDeg, 180 * kDeg),
+                               "ISB plane of elevation of the targets (Table 3's abduction plane 0 to its flexion plane 90 "
+                               "deg; -90 deg is extension, 180 deg across the body)",
+                               -90 * kDeg, 180 * kDeg),
                IntervalSetting("elevation", Quantity::kAngle, 0.0, 180 * kDeg,
                                "ISB humeral elevation of the targets (Table 3's human limit: 180 deg)", 0.0, 180 * kDeg),
                IntervalSetting("axial_rotation", Quantity::kAngle, -90 * kDeg, 80 * kDeg,
-                               "ISB axial rotation of the targets, internal > 0 (Table 3's human limits)", -180 * kDeg,
-                               180 * kDeg),
+                               "ISB axial rotation of the targets, internal > 0 (Table 3's human limits)", -90 * kDeg,
+                               80 * kDeg),
                IntervalSetting("elbow_flexion", Quantity::kAngle, -5 * kDeg, 145 * kDeg,
-                               "elbow flexion of the targets (Table 3's human limits)", -180 * kDeg, 180 * kDeg),
+                               "elbow flexion of the targets (Table 3's human limits)", -5 * kDeg, 145 * kDeg),
                NumberSetting("min_gh_determinant", Quantity::kDimensionless, 0.1,
                              "a posture with the GH joint's |det J| below this counts as singular", 0.0, 1.0),
                NumberSetting("smooth_angle", Quantity::kAngle, 5 * kDeg, "sigmoid width of the angular margins (smooth)",

@@ -96,6 +96,10 @@ GirdleSliders SolveGirdleSliders(const ShoulderChain& c, double phi, const Eigen
   }
   g.d2 = gh.z() / z.z();  // the exoskeleton's GH centre stays in the horizontal plane z = 0
   const Eigen::Vector3d target = gh - g.d2 * z;
+  if (c.clavicle == 0.0 && target.y() == 0.0) {  // no link and nothing to take up: any theta2
+    g.theta2 = theta2_near, g.d1 = target.x();
+    return g;
+  }
   // R01 (-l cos u, -l sin u, 0) = (l sin u, -l cos u, 0): the y equation gives cos u.
   const double cu = -target.y() / c.clavicle;
   if (!(std::abs(cu) <= 1.0)) {
@@ -105,11 +109,13 @@ GirdleSliders SolveGirdleSliders(const ShoulderChain& c, double phi, const Eigen
   // The two branches u = +-acos(cu); keep the one whose theta2 is nearer theta2_near.
   const double u1 = std::acos(cu), u2 = -u1;
   const double t2a = u1 - c.link_angle, t2b = u2 - c.link_angle;
-  // |t - near| modulo 2 pi; the difference is within +-4 pi (each angle within +-2 pi).
+  // |t - near| modulo 2 pi, in [0, pi]; a few steps for the angles met here (each within
+  // a turn or two), no library call.
   auto dist = [&](double t) {
-    double d = std::fmod(t - theta2_near, 2 * kPi);  // in (-2 pi, 2 pi)
-    d = std::abs(d);
-    return d > kPi ? 2 * kPi - d : d;
+    double d = std::abs(t - theta2_near);
+    if (d > 8 * kPi) d = std::fmod(d, 2 * kPi);  // a far-off theta2_near: bound the loop
+    while (d > kPi) d = std::abs(d - 2 * kPi);
+    return d;
   };
   const bool first = dist(t2a) <= dist(t2b);
   g.theta2 = first ? t2a : t2b;
