@@ -269,11 +269,11 @@ SummaryRun MakeRun(const Study& study, const StudyProblem& problem, const Solver
   return rj;
 }
 
-// The reference design evaluated, and whether (and by what) it is dominated.
-SummaryPoint MakeReference(const Study& study, const StudyProblem& problem, const Collected& c, PointValue& v,
-                           std::optional<ReferenceDominance>& dominance) {
-  const ReferencePoint& ref = *study.reference;
-  problem.Evaluate(ref.x, v);
+// A design evaluated outside the runs (the reference, a verification), with its feasibility
+// at the first run's constraint tolerance.
+SummaryPoint EvaluatePoint(const Study& study, const StudyProblem& problem, const std::string& label,
+                           const std::vector<double>& x, PointValue& v) {
+  problem.Evaluate(x, v);
   double violation = 0.0;
   for (std::size_t i = 0; v.status.ok() && i < study.constraints.size(); ++i) {
     violation += std::max(0.0, study.constraints[i].lower - v.constraints[i]) +
@@ -281,7 +281,14 @@ SummaryPoint MakeReference(const Study& study, const StudyProblem& problem, cons
   }
   const double tolerance = study.solvers.front().options.constraint_tolerance;
   const bool feasible = v.status.ok() && violation <= tolerance;
-  SummaryPoint rp = MakePoint(study, problem, ref.label, ref.x, v, violation, feasible, tolerance);
+  return MakePoint(study, problem, label, x, v, violation, feasible, tolerance);
+}
+
+// The reference design evaluated, and whether (and by what) it is dominated.
+SummaryPoint MakeReference(const Study& study, const StudyProblem& problem, const Collected& c, PointValue& v,
+                           std::optional<ReferenceDominance>& dominance) {
+  const ReferencePoint& ref = *study.reference;
+  SummaryPoint rp = EvaluatePoint(study, problem, ref.label, ref.x, v);
   rp.reference = true;
   if (!study.dominance.empty() && v.status.ok()) {
     ReferenceDominance& d = dominance.emplace();
@@ -466,6 +473,21 @@ StudyOutcome RunInFolder(Study& study, const RunOptions& options, const std::fil
     PointValue v;
     points.push_back(MakeReference(study, problem, collected, v, dominance));
     if (v.status.ok()) reference_value = v;
+  }
+  if (study.verification && !interrupted) {
+    // Each run's best feasible design and the reference again, on other and more samples.
+    const Study check = VerificationStudy(study);
+    const StudyProblem check_problem(check);
+    const std::string suffix = " at " + std::to_string(study.verification->samples_factor) + "x samples";
+    auto verify = [&](const std::string& label, const std::vector<double>& x, bool reference) {
+      PointValue v;
+      SummaryPoint p = EvaluatePoint(check, check_problem, label + suffix, x, v);
+      p.reference = reference;
+      p.samples_factor = study.verification->samples_factor;
+      points.push_back(std::move(p));
+    };
+    for (const auto& best : collected.feasible_bests) verify(best.label, best.x, false);
+    if (study.reference) verify(study.reference->label, study.reference->x, true);
   }
   summary.points = std::move(points);
   if (!study.objectives.empty()) {

@@ -105,6 +105,7 @@ SummaryPoint ReadSummaryPoint(const JsonNode& n) {
   }
   if (n.Has("reference")) p.reference = n["reference"].Bool();
   if (n.Has("starts")) p.starts = static_cast<int>(n["starts"].Int());
+  if (n.Has("samples_factor")) p.samples_factor = static_cast<int>(n["samples_factor"].Int());
   return p;
 }
 
@@ -175,7 +176,7 @@ SummaryStudy ReadStudy(const JsonNode& n) {
 const SummaryPoint* RunSummary::BestFeasible() const {
   const SummaryPoint* best = nullptr;
   for (const SummaryPoint& p : points) {
-    if (p.reference || !p.feasible) continue;
+    if (p.reference || !p.feasible || p.samples_factor) continue;  // the search's own estimates only
     if (!best || (objective.maximize ? p.objective > best->objective : p.objective < best->objective)) best = &p;
   }
   return best;
@@ -183,7 +184,7 @@ const SummaryPoint* RunSummary::BestFeasible() const {
 
 const SummaryPoint* RunSummary::Reference() const {
   for (const SummaryPoint& p : points) {
-    if (p.reference) return &p;
+    if (p.reference && !p.samples_factor) return &p;
   }
   return nullptr;
 }
@@ -204,6 +205,7 @@ json ToJson(const SummaryPoint& p) {
   }
   if (p.reference) j["reference"] = true;
   if (p.starts) j["starts"] = *p.starts;
+  if (p.samples_factor) j["samples_factor"] = *p.samples_factor;
   return j;
 }
 

@@ -60,6 +60,8 @@ struct SummaryPoint {
   NamedValues metrics;
   bool reference = false;
   std::optional<int> starts;  // a distinct optimum: how many starts reached it
+  // A [verification] point: evaluated with the Monte-Carlo samples multiplied by this.
+  std::optional<int> samples_factor;
   bool operator==(const SummaryPoint&) const = default;
 };
 
@@ -179,7 +181,7 @@ struct RunSummary {
   std::vector<SummaryMetric> metrics;
   std::vector<SummaryRun> runs;
   std::optional<SummaryRecord> record;  // none: an analysis study evaluates no designs
-  std::vector<SummaryPoint> points;     // each run's best, then the reference
+  std::vector<SummaryPoint> points;     // each run's best, the reference, then their [verification] evaluations
   std::optional<ParetoSummary> pareto;
   std::optional<ReferenceDominance> reference_dominance;
   std::vector<SummaryAnalysis> analyses;
@@ -187,9 +189,9 @@ struct RunSummary {
   int exit_code = 0;
   bool operator==(const RunSummary&) const = default;
 
-  // The best feasible point that is not the reference, or none.
+  // The best feasible point of the runs (not the reference, not a verification), or none.
   const SummaryPoint* BestFeasible() const;
-  const SummaryPoint* Reference() const;
+  const SummaryPoint* Reference() const;  // as the search evaluated it
 };
 
 class JsonNode;  // engine/json_reader.hpp

@@ -15,6 +15,18 @@
 
 namespace rehabopt {
 
+Study VerificationStudy(const Study& study) {
+  Study check = study;
+  if (!study.verification) return check;
+  for (EvaluatorUse& use : check.evaluators) {
+    if (!use.spec->monte_carlo) continue;
+    use.settings["samples"][0] *= study.verification->samples_factor;
+    use.settings["seed"][0] += static_cast<double>(study.verification->seed_offset);
+    use.evaluator = use.spec->Make(use.settings, *study.problem);
+  }
+  return check;
+}
+
 std::vector<double> GridAxisFor(const DesignVariable& d, const SolverRun& run) {
   if (!(d.upper > d.lower)) return {d.lower};
   return GridAxis(d.lower, d.upper, d.grid_step.value_or((d.upper - d.lower) / (run.grid_points - 1)));

@@ -108,6 +108,14 @@ struct AnalysisUse {
   std::shared_ptr<const Analysis> analysis;
 };
 
+// [verification]: each run's best feasible design and the reference evaluated again with
+// every Monte-Carlo evaluator's samples multiplied by samples_factor and its seed moved by
+// seed_offset: an estimate independent of the samples the search was run on, and finer.
+struct Verification {
+  int samples_factor = 10;
+  std::int64_t seed_offset = 1;
+};
+
 struct Study {
   std::string file;
   std::string name;
@@ -132,6 +140,7 @@ struct Study {
   // Metrics in which a design must be at least as good to dominate the reference.
   std::vector<std::pair<Metric, bool /*maximize*/>> dominance;
   std::vector<AnalysisUse> analyses;
+  std::optional<Verification> verification;
   // Every metric of every evaluator in use: the columns of the record.
   std::vector<Metric> metrics;
   toml::table resolved;  // the study as read, with every default filled in
@@ -169,6 +178,11 @@ struct StudyLimits {
 // x in the design slots, the derived ones evaluated. Returns "" or why not (a derived value
 // not finite or outside its range).
 std::string ParametersAt(const Study& study, std::span<const double> x, std::vector<double>& params);
+
+// The study with every Monte-Carlo evaluator's samples multiplied and seed moved as its
+// [verification] says (the loader has checked that the products stay within the settings'
+// ranges).
+Study VerificationStudy(const Study& study);
 
 // The grid nodes of one design variable for a grid run (SI).
 std::vector<double> GridAxisFor(const DesignVariable& d, const SolverRun& run);

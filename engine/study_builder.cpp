@@ -21,7 +21,7 @@ Study Build(Reader& reader, const toml::table& root, const std::string& file_nam
 void StudyBuilder::Build() {
   r_.CheckKeys(root_, "the study file",
                {"study", "problem", "design", "objective", "residual", "constraint", "solver", "reference",
-                "comparison", "pareto", "analysis", "run"});
+                "comparison", "pareto", "analysis", "verification", "run"});
   // [run] is what rehabopt writes into study.resolved.toml about a run (version, host,
   // threads); it does not change the study, so a resolved file loads as it is.
   ReadStudyTable();
@@ -30,7 +30,8 @@ void StudyBuilder::Build() {
   ReadAnalyses();
   if (!root_.get("design") && !s_.analyses.empty()) {
     // An analysis study: the robot of [problem], analysed; nothing to optimise.
-    for (const char* key : {"objective", "residual", "constraint", "solver", "reference", "comparison", "pareto"}) {
+    for (const char* key :
+         {"objective", "residual", "constraint", "solver", "reference", "comparison", "pareto", "verification"}) {
       if (const toml::node* n = root_.get(key)) {
         r_.Error(n->source(), std::string("'") + key + "' needs design variables: a study without [[design]] only "
                                                        "runs its [[analysis]] tables");
@@ -49,6 +50,7 @@ void StudyBuilder::Build() {
   ReadReference();
   ReadComparison();
   CollectMetrics();
+  ReadVerification();
 }
 
 void StudyBuilder::ReadAnalyses() {

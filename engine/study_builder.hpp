@@ -181,6 +181,10 @@ class StudyBuilder {
 
   void ReadComparison();
 
+  // [verification]: samples_factor and seed_offset, checked against every Monte-Carlo
+  // evaluator in use (the multiplied samples and moved seeds within their settings' ranges).
+  void ReadVerification();
+
   void CollectMetrics();
 
   toml::table& Resolved(const std::string& table) { return *s_.resolved.get_as<toml::table>(table); }

@@ -236,6 +236,43 @@ void StudyBuilder::ReadComparison() {
   }
 }
 
+void StudyBuilder::ReadVerification() {
+  const toml::table* t = r_.Table(root_, "verification", false);
+  if (!t) return;
+  r_.CheckKeys(*t, "[verification]", {"samples_factor", "seed_offset"});
+  Verification v;
+  if (auto f = r_.Integer(*t, "samples_factor", "[verification]", 2, 1000)) v.samples_factor = static_cast<int>(*f);
+  if (auto o = r_.Integer(*t, "seed_offset", "[verification]", 1, static_cast<std::int64_t>(kMaxSeedSetting))) {
+    v.seed_offset = *o;
+  }
+  toml::table& resolved = Resolved("verification");
+  resolved.insert_or_assign("samples_factor", static_cast<std::int64_t>(v.samples_factor));
+  resolved.insert_or_assign("seed_offset", v.seed_offset);
+  auto at = [&](const char* key) { return t->get(key) ? t->get(key)->source() : t->source(); };
+  bool any = false;
+  for (std::size_t i = 0; i < s_.evaluators.size(); ++i) {
+    const EvaluatorUse& use = s_.evaluators[i];
+    if (!use.spec->monte_carlo) continue;
+    any = true;
+    const double samples = use.settings.at("samples")[0] * v.samples_factor;
+    const double seed = use.settings.at("seed")[0] + static_cast<double>(v.seed_offset);
+    if (samples > kMaxCountSetting) {
+      r_.Error(at("samples_factor"), "[verification] samples_factor = " + std::to_string(v.samples_factor) + " asks " +
+                                Prefix(static_cast<int>(i)) + " for " + Num(samples) + " samples, above the " +
+                                Num(kMaxCountSetting) + " a Monte-Carlo evaluator may draw");
+    }
+    if (seed > kMaxSeedSetting) {
+      r_.Error(at("seed_offset"), "[verification] seed_offset = " + std::to_string(v.seed_offset) + " moves the seed of " +
+                                Prefix(static_cast<int>(i)) + " past " + Num(kMaxSeedSetting));
+    }
+  }
+  if (!any) {
+    r_.Error(t->source(), "[verification] re-evaluates with more Monte-Carlo samples, and no evaluator of this study "
+                          "is a Monte-Carlo one");
+  }
+  s_.verification = v;
+}
+
 void StudyBuilder::CollectMetrics() {
   for (std::size_t i = 0; i < s_.evaluators.size(); ++i) {
     const Evaluator& e = *s_.evaluators[i].evaluator;

@@ -7,13 +7,16 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <cmath>
 #include <fstream>
+#include <numbers>
 #include <sstream>
 
 #include "engine/batch.hpp"
 #include "engine/files.hpp"
 #include "engine/run.hpp"
 #include "engine/study.hpp"
+#include "evaluators/registry.hpp"
 
 namespace rehabopt {
 namespace {
@@ -164,6 +167,75 @@ TEST_F(RunSummaryTest, EveryPartOfARunReadsBackAsWritten) {
     if (m.name == "tension_feasibility.margin_N") margin = m.quantity == "force" && m.unit == "N";
   }
   EXPECT_TRUE(margin);
+  ExpectRoundTrip(outcome);
+}
+
+// [verification]: each run's best and the reference again with the Monte-Carlo samples
+// multiplied and the seed moved: the same numbers as the evaluator made directly with those
+// settings at those designs; the best and the reference of the summary stay the search's.
+TEST_F(RunSummaryTest, AVerificationEvaluatesTheBestAndTheReferenceAgainOnMoreSamples) {
+  const char* text = R"([study]
+name = "verified"
+[problem]
+kind = "exoskeleton.arm"
+base_height_mm = 0.0
+shoulder_offset_mm = 150.0
+clavicle_mm = 150.0
+link_angle_deg = 90.0
+gh_height_mm = 0.0
+upper_arm_mm = 321.5
+forearm_mm = 243.5
+elbow_offset_mm = 50.0
+forearm_slider_mm = 0.0
+handle_mm = -80.0
+[[design]]
+name = "alpha_deg"
+lower = 0.0
+upper = 30.0
+grid_step = 30.0
+[objective]
+evaluator = "compatibility"
+output = "fraction"
+sense = "maximize"
+samples = 2000
+seed = 4
+[solver]
+backend = "grid"
+[reference]
+label = "paper"
+alpha_deg = 30.0
+[verification]
+samples_factor = 3
+seed_offset = 5
+)";
+  const StudyOutcome outcome = Run(text, "verified");
+  ASSERT_EQ(outcome.exit_code, kExitOk) << SummaryText(outcome.summary);
+  const RunSummary& s = outcome.summary;
+  ASSERT_EQ(s.points.size(), 4u);  // grid best, reference, then both again
+  EXPECT_EQ(s.points[2].label, "grid best at 3x samples");
+  EXPECT_EQ(s.points[3].label, "paper at 3x samples");
+  EXPECT_EQ(s.points[2].samples_factor, 3);
+  EXPECT_TRUE(s.points[3].reference);
+  EXPECT_EQ(s.BestFeasible(), &s.points[0]);
+  EXPECT_EQ(s.Reference(), &s.points[1]);
+  const EvaluatorSpec* spec = FindEvaluator("compatibility");
+  Settings settings = spec->Defaults();
+  settings["samples"] = {6000};
+  settings["seed"] = {9};
+  const auto direct = spec->Make(settings);
+  const Study study = ParseStudy(text, "verified.toml");
+  for (std::size_t k : {std::size_t{2}, std::size_t{3}}) {
+    std::vector<double> params;
+    const double alpha = s.points[k].design.at("alpha_deg") * std::numbers::pi / 180;
+    ASSERT_EQ(ParametersAt(study, std::vector<double>{alpha}, params), "");
+    std::vector<double> out(direct->num_outputs());
+    ASSERT_TRUE(direct->Eval(params, out).ok());
+    EXPECT_DOUBLE_EQ(s.points[k].metrics.at("compatibility.fraction"), out[0]) << k;
+    EXPECT_DOUBLE_EQ(s.points[k].metrics.at("compatibility.standard_error"), out[1]) << k;
+    EXPECT_NEAR(out[1], std::sqrt(out[0] * (1 - out[0]) / 6000), 1e-15);
+  }
+  // Other samples than the search's: the same design gives another estimate.
+  EXPECT_NE(s.points[3].metrics.at("compatibility.fraction"), s.points[1].metrics.at("compatibility.fraction"));
   ExpectRoundTrip(outcome);
 }
 

@@ -726,3 +726,81 @@ backend = "nlopt:LN_COBYLA"
 
 }  // namespace
 }  // namespace rehabopt
+
+namespace rehabopt {
+namespace {
+using study_text::ExpectError;
+using study_text::Replace;
+
+const std::string kMonteCarlo = R"([study]
+name = "mc"
+[problem]
+kind = "exoskeleton.arm"
+base_height_mm = 0.0
+shoulder_offset_mm = 150.0
+clavicle_mm = 150.0
+link_angle_deg = 90.0
+gh_height_mm = 0.0
+upper_arm_mm = 321.5
+forearm_mm = 243.5
+elbow_offset_mm = 50.0
+forearm_slider_mm = 0.0
+handle_mm = -80.0
+[[design]]
+name = "alpha_deg"
+lower = 0.0
+upper = 30.0
+[objective]
+evaluator = "compatibility"
+output = "fraction"
+sense = "maximize"
+samples = 200000
+[solver]
+backend = "grid"
+[verification]
+samples_factor = 10
+)";
+
+// [verification] is read with its defaults written out, and refused where it cannot work:
+// a factor out of 2..1000, samples beyond what a Monte-Carlo evaluator may draw, an unknown
+// key, a study without a Monte-Carlo evaluator.
+TEST(Study, VerificationIsCheckedAtItsLines) {
+  const Study s = ParseStudy(kMonteCarlo, "s.toml");
+  ASSERT_TRUE(s.verification);
+  EXPECT_EQ(s.verification->samples_factor, 10);
+  EXPECT_EQ(s.verification->seed_offset, 1);
+  EXPECT_NE(ResolvedText(s.resolved).find("[verification]\nsamples_factor = 10\nseed_offset = 1\n"), std::string::npos)
+      << ResolvedText(s.resolved);
+  const Study check = VerificationStudy(s);
+  EXPECT_EQ(check.evaluators[0].settings.at("samples")[0], 2e6);
+  EXPECT_EQ(check.evaluators[0].settings.at("seed")[0], 2.0);
+  ExpectError(Replace(kMonteCarlo, "samples_factor = 10", "samples_factor = 1"), 27, {"samples_factor", "2", "1000"});
+  ExpectError(Replace(kMonteCarlo, "samples_factor = 10", "samples_factor = 1000"), 27,
+              {"asks compatibility for 200000000 samples", "100000000"});
+  ExpectError(Replace(kMonteCarlo, "samples_factor = 10", "samples_factor = 10\nseeds = 2"), 28,
+              {"unknown key 'seeds'"});
+  const std::string gh = R"([study]
+name = "gh"
+[problem]
+kind = "exoskeleton.gh_joint"
+[[design]]
+name = "alpha_deg"
+lower = 0.0
+upper = 90.0
+[[design]]
+name = "beta_deg"
+lower = 0.0
+upper = 90.0
+[objective]
+evaluator = "manipulability"
+output = "mu_max"
+sense = "maximize"
+[solver]
+backend = "grid"
+[verification]
+)";
+  ExpectError(gh, 19, {"no evaluator of this study is a Monte-Carlo one"});
+}
+
+}  // namespace
+}  // namespace rehabopt
