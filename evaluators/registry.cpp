@@ -199,6 +199,7 @@ const std::vector<EvaluatorSpec>& EvaluatorRegistry() {
       exoskeleton::SingularFlexionAngleSpec(),
       exoskeleton::WorkspaceCoverageSpec(),
       exoskeleton::CompatibilitySpec(),
+      exoskeleton::MechanismSizeSpec(),
       cable_robot::CableGeometrySpec(),
       cable_robot::TensionFeasibilitySpec(),
       cable_robot::CableWorkspaceCoverageSpec(),

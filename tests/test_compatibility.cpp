@@ -147,5 +147,19 @@ TEST(Compatibility, TheOffsetMovesTheSingularPosturesAsTheAnalysisSays) {
   EXPECT_GT(o_back[Output("fraction")], p_back[Output("fraction")]);
 }
 
+// mechanism_size: the sliders' travel and the joints' strokes, summed (Table 3's mechanism
+// column: 45 + 150 + 165 + 135 + 130 + 80 + 60 = 765 deg).
+TEST(MechanismSize, SumsTheTravelAndTheStrokes) {
+  const EvaluatorSpec* spec = FindEvaluator("mechanism_size");
+  ASSERT_NE(spec, nullptr);
+  std::vector<double> p = StudyArm();
+  p[Index("p1_lower")] = -0.02, p[Index("p1_upper")] = 0.07, p[Index("p2_lower")] = -0.01, p[Index("p2_upper")] = 0.1;
+  const auto e = spec->Make(spec->Defaults());
+  std::vector<double> out(e->num_outputs());
+  ASSERT_TRUE(e->Eval(p, out).ok());
+  EXPECT_NEAR(out[0], 0.09 + 0.11, 1e-15);
+  EXPECT_NEAR(out[1] / kDeg, 765.0, 1e-9);
+}
+
 }  // namespace
 }  // namespace rehabopt::exoskeleton

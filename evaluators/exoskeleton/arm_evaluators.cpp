@@ -61,7 +61,34 @@ class WorkspaceCoverage final : public Evaluator {
   std::uint64_t seed_;
 };
 
+// What the designer pays for in a mechanism: the sliders' travel and the joints' strokes.
+class MechanismSize final : public Evaluator {
+ public:
+  MechanismSize()
+      : Evaluator("mechanism_size", static_cast<int>(ArmParameters().size()),
+                  {{"slider_travel", Quantity::kLength, "P1's travel plus P2's (upper minus lower limit)"},
+                   {"stop_range", Quantity::kAngle, "the seven joints' strokes (upper minus lower stop), summed"}},
+                  ThreadSafety::kFull) {}
+
+ protected:
+  EvalStatus DoEval(std::span<const double> p, std::span<double> out) const override {
+    const ArmDimensions d = ArmFrom(p);
+    out[0] = (d.p1_upper - d.p1_lower) + (d.p2_upper - d.p2_lower);
+    out[1] = 0;
+    for (int j = 0; j < kArmJoints; ++j) out[1] += d.stop_upper[j] - d.stop_lower[j];
+    return EvalStatus::Ok();
+  }
+};
+
 }  // namespace
+
+EvaluatorSpec MechanismSizeSpec() {
+  return {"mechanism_size",
+          "the sliders' total travel and the joints' total stroke: what a wider range of motion costs",
+          {"exoskeleton.arm"},
+          {},
+          [](const Settings&, const ProblemSpec&) { return std::make_unique<MechanismSize>(); }};
+}
 
 EvaluatorSpec WorkspaceCoverageSpec() {
   // Table 3's human limits, in the joint order of ArmJointTable (forearm pronation has no joint).

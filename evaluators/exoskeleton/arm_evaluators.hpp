@@ -11,4 +11,8 @@ namespace rehabopt::exoskeleton {
 // samples (common random numbers): a deterministic function of the design.
 EvaluatorSpec WorkspaceCoverageSpec();
 
+// `mechanism_size`: the passive sliders' total travel and the joints' total stroke, the
+// sizes a designer trades against compatibility (exo_compat_pareto.toml).
+EvaluatorSpec MechanismSizeSpec();
+
 }  // namespace rehabopt::exoskeleton
