@@ -92,7 +92,9 @@ install(TARGETS ${rehabopt_libraries} EXPORT rehabopt-targets
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/rehabopt)
 install(TARGETS rehabopt RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 foreach(layer problems evaluators solvers engine)
-  install(DIRECTORY ${layer}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/rehabopt/${layer} FILES_MATCHING PATTERN "*.hpp")
+  # ceres_check.hpp is the library's own (it needs Ceres' headers, a private dependency).
+  install(DIRECTORY ${layer}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/rehabopt/${layer} FILES_MATCHING PATTERN "*.hpp"
+          PATTERN "ceres_check.hpp" EXCLUDE)
 endforeach()
 install(FILES ${PROJECT_BINARY_DIR}/generated/engine/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/rehabopt/engine)
 set(rehabopt_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/rehabopt)

@@ -9,7 +9,7 @@
 #include "problems/common/fast_sincos.hpp"
 
 #if REHABOPT_HAVE_CERES
-#include <ceres/ceres.h>
+#include "problems/common/ceres_check.hpp"
 #endif
 
 namespace rehabopt::exoskeleton {
@@ -140,15 +140,8 @@ GhSolution FollowHumerusNumerically(const GhRows& rows, const Eigen::Vector3d& h
   problem.AddResidualBlock(new ceres::NumericDiffCostFunction<AxisResiduals, ceres::CENTRAL, 6, 3>(
                                new AxisResiduals{rows, h, e}),
                            nullptr, x.data());
-  ceres::Solver::Options options;
-  options.logging_type = ceres::SILENT;
-  options.linear_solver_type = ceres::DENSE_QR;
-  options.function_tolerance = 1e-16;
-  options.gradient_tolerance = 1e-16;
-  options.parameter_tolerance = 1e-14;
-  options.max_num_iterations = 200;
   ceres::Solver::Summary summary;
-  ceres::Solve(options, &problem, &summary);
+  ceres::Solve(TightCeresOptions(), &problem, &summary);
   GhSolution s;
   for (int i = 0; i < 3; ++i) s.theta[i] = std::remainder(x[i], 2 * std::numbers::pi);
   const GhFrames f = GhFramesAt(rows, s.theta);

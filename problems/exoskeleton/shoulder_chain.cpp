@@ -8,7 +8,7 @@
 #include "problems/common/fast_sincos.hpp"
 
 #if REHABOPT_HAVE_CERES
-#include <ceres/ceres.h>
+#include "problems/common/ceres_check.hpp"
 #endif
 #include <stdexcept>
 
@@ -142,15 +142,8 @@ ChainSolution SolveShoulderChainNumerically(const ShoulderChain& c, const HumanP
   ceres::Problem problem;
   problem.AddResidualBlock(
       new ceres::NumericDiffCostFunction<Eq7Residuals, ceres::CENTRAL, 6, 6>(new Eq7Residuals{c, h}), nullptr, x.data());
-  ceres::Solver::Options options;
-  options.logging_type = ceres::SILENT;
-  options.linear_solver_type = ceres::DENSE_QR;
-  options.function_tolerance = 1e-16;
-  options.gradient_tolerance = 1e-16;
-  options.parameter_tolerance = 1e-14;
-  options.max_num_iterations = 200;
   ceres::Solver::Summary summary;
-  ceres::Solve(options, &problem, &summary);
+  ceres::Solve(TightCeresOptions(), &problem, &summary);
   ChainSolution s;
   s.x = {x[0], x[1], x[2], x[3], x[4], x[5]};
   s.ok = summary.IsSolutionUsable() && ShoulderChainResiduals(c, h, s.x).norm() < 1e-9;
