@@ -12,6 +12,22 @@
 
 namespace rehabopt::study_text {
 
+// The [problem] table of exo_workspace.toml's arm (exoskeleton.arm), every dimension given,
+// for study texts to put after their [study] table.
+inline const std::string kArmProblem = R"([problem]
+kind = "exoskeleton.arm"
+base_height_mm = 0.0
+shoulder_offset_mm = 150.0
+clavicle_mm = 150.0
+link_angle_deg = 90.0
+gh_height_mm = 0.0
+upper_arm_mm = 321.5
+forearm_mm = 243.5
+elbow_offset_mm = 50.0
+forearm_slider_mm = 0.0
+handle_mm = -80.0
+)";
+
 // The error messages of a study text (as file "s.toml", one study), or an empty list when it loads.
 inline std::vector<std::string> Errors(const std::string& text) {
   try {

@@ -26,6 +26,7 @@
 #include "problems/exoskeleton/arm_follower.hpp"
 #include "problems/exoskeleton/gh_joint.hpp"
 #include "problems/exoskeleton/shoulder_chain.hpp"
+#include "study_text.hpp"
 
 namespace rehabopt::exoskeleton {
 namespace {
@@ -353,11 +354,9 @@ std::vector<double> WithDefaults(std::vector<double> p) {
   return p;
 }
 std::size_t ArmIndex(const std::string& name) {
-  const auto& specs = ArmParameters();
-  for (std::size_t i = 0; i < specs.size(); ++i) {
-    if (specs[i].name == name) return i;
-  }
-  throw std::invalid_argument("no arm parameter " + name);
+  const int i = SmallestProblem("exoskeleton.arm")->IndexOf(name);
+  if (i < 0) throw std::invalid_argument("no arm parameter " + name);
+  return static_cast<std::size_t>(i);
 }
 const std::vector<double> kStudyArm =
     WithDefaults({0.0, 0.15, 0.15, 0.0, 0.0, 0.3215, 0.2435, 0.05, 0.0, 0.08});  // upper arm 321.5 mm
@@ -621,21 +620,7 @@ TEST(ArmEvaluators, WorkspaceCoverageMatchesTheRangeOverlapAndIsDeterministic) {
 // A study sets a joint's stops in [problem], or leaves them to Table 3 (written into the
 // resolved study); crossed stops are an error at [problem] naming the joint.
 TEST(ArmStudy, JointStopsAreParametersWithTable3Defaults) {
-  const std::string text = R"([study]
-name = "stops"
-[problem]
-kind = "exoskeleton.arm"
-base_height_mm = 0.0
-shoulder_offset_mm = 150.0
-clavicle_mm = 150.0
-link_angle_deg = 90.0
-gh_height_mm = 0.0
-upper_arm_mm = 321.5
-forearm_mm = 243.5
-elbow_offset_mm = 50.0
-forearm_slider_mm = 0.0
-handle_mm = -80.0
-elbow_flexion_upper_deg = 100.0
+  const std::string text = "[study]\nname = \"stops\"\n" + study_text::kArmProblem + R"(elbow_flexion_upper_deg = 100.0
 [[analysis]]
 kind = "exoskeleton.workspace"
 samples = 100
@@ -665,21 +650,7 @@ samples = 100
 // The GH offset is a parameter of the whole arm, (30, 45) deg by default (written into the
 // resolved study); an offset that puts axis 1 on axis 2 is an error at [problem].
 TEST(ArmStudy, GhOffsetIsAParameterWithThePapersDefault) {
-  const std::string text = R"([study]
-name = "offset"
-[problem]
-kind = "exoskeleton.arm"
-upper_arm_mm = 321.5
-forearm_mm = 243.5
-base_height_mm = 0.0
-shoulder_offset_mm = 150.0
-clavicle_mm = 150.0
-link_angle_deg = 90.0
-gh_height_mm = 0.0
-elbow_offset_mm = 50.0
-forearm_slider_mm = 0.0
-handle_mm = -80.0
-[[analysis]]
+  const std::string text = "[study]\nname = \"offset\"\n" + study_text::kArmProblem + R"([[analysis]]
 kind = "exoskeleton.workspace"
 samples = 100
 )";

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "evaluators/registry.hpp"
+#include "problems/registry.hpp"
 #include "problems/exoskeleton/arm.hpp"
 #include "problems/exoskeleton/arm_follower.hpp"
 
@@ -18,11 +19,9 @@ namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
 
 std::size_t Index(const std::string& name) {
-  const auto& specs = ArmParameters();
-  for (std::size_t i = 0; i < specs.size(); ++i) {
-    if (specs[i].name == name) return i;
-  }
-  throw std::invalid_argument(name);
+  const int i = SmallestProblem("exoskeleton.arm")->IndexOf(name);
+  if (i < 0) throw std::invalid_argument("no arm parameter " + name);
+  return static_cast<std::size_t>(i);
 }
 
 // exo_workspace.toml's arm, every other parameter at its default.

@@ -17,6 +17,7 @@
 #include "engine/run.hpp"
 #include "engine/study.hpp"
 #include "evaluators/registry.hpp"
+#include "study_text.hpp"
 
 namespace rehabopt {
 namespace {
@@ -174,21 +175,7 @@ TEST_F(RunSummaryTest, EveryPartOfARunReadsBackAsWritten) {
 // multiplied and the seed moved: the same numbers as the evaluator made directly with those
 // settings at those designs; the best and the reference of the summary stay the search's.
 TEST_F(RunSummaryTest, AVerificationEvaluatesTheBestAndTheReferenceAgainOnMoreSamples) {
-  const char* text = R"([study]
-name = "verified"
-[problem]
-kind = "exoskeleton.arm"
-base_height_mm = 0.0
-shoulder_offset_mm = 150.0
-clavicle_mm = 150.0
-link_angle_deg = 90.0
-gh_height_mm = 0.0
-upper_arm_mm = 321.5
-forearm_mm = 243.5
-elbow_offset_mm = 50.0
-forearm_slider_mm = 0.0
-handle_mm = -80.0
-[[design]]
+  const std::string text = "[study]\nname = \"verified\"\n" + study_text::kArmProblem + R"([[design]]
 name = "alpha_deg"
 lower = 0.0
 upper = 30.0
@@ -208,7 +195,7 @@ alpha_deg = 30.0
 samples_factor = 3
 seed_offset = 5
 )";
-  const StudyOutcome outcome = Run(text, "verified");
+  const StudyOutcome outcome = Run(text.c_str(), "verified");
   ASSERT_EQ(outcome.exit_code, kExitOk) << SummaryText(outcome.summary);
   const RunSummary& s = outcome.summary;
   ASSERT_EQ(s.points.size(), 4u);  // grid best, reference, then both again

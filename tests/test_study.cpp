@@ -732,21 +732,7 @@ namespace {
 using study_text::ExpectError;
 using study_text::Replace;
 
-const std::string kMonteCarlo = R"([study]
-name = "mc"
-[problem]
-kind = "exoskeleton.arm"
-base_height_mm = 0.0
-shoulder_offset_mm = 150.0
-clavicle_mm = 150.0
-link_angle_deg = 90.0
-gh_height_mm = 0.0
-upper_arm_mm = 321.5
-forearm_mm = 243.5
-elbow_offset_mm = 50.0
-forearm_slider_mm = 0.0
-handle_mm = -80.0
-[[design]]
+const std::string kMonteCarlo = "[study]\nname = \"mc\"\n" + study_text::kArmProblem + R"([[design]]
 name = "alpha_deg"
 lower = 0.0
 upper = 30.0
