@@ -266,6 +266,21 @@ void StudyBuilder::ReadVerification() {
                                 Prefix(static_cast<int>(i)) + " past " + Num(kMaxSeedSetting));
     }
   }
+  // The file's own evaluator names decide, so that a setting error in an evaluator's table
+  // (which leaves it unbuilt) is not reported a second time as "no Monte-Carlo evaluator".
+  // (Read without the Reader: a table of the wrong type has been reported where it is read.)
+  auto monte_carlo = [](const toml::table* e) {
+    const toml::node* name = e ? e->get("evaluator") : nullptr;
+    const EvaluatorSpec* spec = name && name->is_string() ? FindEvaluator(*name->value<std::string>()) : nullptr;
+    return spec && spec->monte_carlo;
+  };
+  for (const char* key : {"objective", "constraint", "residual"}) {
+    const toml::node* n = root_.get(key);
+    if (n && n->is_table()) any = any || monte_carlo(n->as_table());
+    if (n && n->is_array()) {
+      for (const toml::node& e : *n->as_array()) any = any || monte_carlo(e.as_table());
+    }
+  }
   if (!any) {
     r_.Error(t->source(), "[verification] re-evaluates with more Monte-Carlo samples, and no evaluator of this study "
                           "is a Monte-Carlo one");

@@ -763,6 +763,8 @@ TEST(Study, VerificationIsCheckedAtItsLines) {
   ExpectError(Replace(kMonteCarlo, "samples_factor = 10", "samples_factor = 1"), 27, {"samples_factor", "2", "1000"});
   ExpectError(Replace(kMonteCarlo, "samples_factor = 10", "samples_factor = 1000"), 27,
               {"asks compatibility for 200000000 samples", "100000000"});
+  // A bad setting of the Monte-Carlo evaluator is one error, at its line, not also "no Monte-Carlo evaluator".
+  ExpectError(Replace(kMonteCarlo, "samples = 200000", "samples = 0"), 23, {"samples must be a whole number"});
   ExpectError(Replace(kMonteCarlo, "samples_factor = 10", "samples_factor = 10\nseeds = 2"), 28,
               {"unknown key 'seeds'"});
   const std::string gh = R"([study]
