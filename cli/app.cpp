@@ -101,6 +101,8 @@ CommandLine::CommandLine() {
   run->add_option("--format", format, "Summary on stdout: table or json")
       ->check(CLI::IsMember({"table", "json"}))
       ->capture_default_str();
+  // Given by `batch` to the runs it starts: they stop (recording) if the batch dies.
+  run->add_option("--stop-with-parent", stop_with_parent, "Stop like Ctrl-C when process PID ends")->group("");
 
   check = app.add_subcommand("check", "Validate study files without running them: every error of each file at once");
   check->add_option("STUDY", check_paths, "Study files (TOML)")->required();
@@ -115,7 +117,12 @@ CommandLine::CommandLine() {
   batch->add_option("STUDY", batch_studies, "Study files (TOML)");
   batch->add_option("--jobs", batch_options.jobs, "Studies at once (default: min(studies, cores))")
       ->check(thread_range);
-  batch->add_option("--threads", batch_options.threads, "Worker threads per study (default: cores / jobs)")
+  jobs_per_rank = batch->add_option("--jobs-per-rank", batch_options.jobs_per_rank,
+                                    "Under mpirun: studies at once per MPI rank (default: 1)")
+                      ->check(thread_range);
+  batch->add_option("--threads", batch_options.threads,
+                    "Worker threads per study (default: cores / jobs; under mpirun, a host's cores / (its ranks x "
+                    "jobs per rank))")
       ->check(thread_range);
   batch->add_option("--output-dir", output_dir, "Folder that receives each <study>/<run-id>/ and batch/<id>/")
       ->capture_default_str();

@@ -28,6 +28,7 @@ struct CommandLine {
   int sweep_point = -1;
   CLI::Option* resume = nullptr;
   CLI::Option* run_seed = nullptr;
+  int stop_with_parent = 0;  // a pid
   // shared by run and batch
   std::string output_dir = "results", format = "table";
   std::string seed_text;  // checked by the seed validator, read by ParseSeed
@@ -39,6 +40,7 @@ struct CommandLine {
   std::string batch_resume;
   std::vector<std::string> batch_studies;
   CLI::Option* batch_seed = nullptr;
+  CLI::Option* jobs_per_rank = nullptr;
   // report
   std::vector<std::string> report_dirs;
   std::string report_output;

@@ -7,10 +7,12 @@
 #include <fstream>
 #include <iostream>
 #include <sstream>
+#include <sys/prctl.h>
 #include <unistd.h>
 
 #include "cli/app.hpp"
 #include "engine/batch.hpp"
+#include "engine/mpi_ranks.hpp"
 #include "engine/record.hpp"
 #include "engine/report.hpp"
 #include "engine/run.hpp"
@@ -137,6 +139,38 @@ void InstallInterruptHandler() {
   sigaction(SIGTERM, &sa, nullptr);
 }
 
+// A run that `batch` started stops as if interrupted when the batch process ends (killed
+// with it, or its MPI rank lost): SIGHUP, whose handler never escalates to an abort.
+extern "C" void OnParentGone(int) { RequestInterrupt(); }
+
+void StopWithParent(int parent) {
+  struct sigaction sa {};
+  sa.sa_handler = OnParentGone;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGHUP, &sa, nullptr);
+  prctl(PR_SET_PDEATHSIG, SIGHUP);
+  if (getppid() != parent) RequestInterrupt();  // gone before the line above
+}
+
+// MPI for a batch started by mpirun; none for a local batch. The options that only mean
+// something under mpirun are refused without it, and a build without MPI says how to get it.
+std::optional<MpiRanks> StartBatchRanks(const CommandLine& cl) {
+  const int launched = LaunchedRanks();
+  if (launched == 0) {
+    if (cl.jobs_per_rank->count() > 0) {
+      throw CLI::ValidationError("--jobs-per-rank", MpiBuiltIn() ? "is for a batch under mpirun (mpirun -n N rehabopt "
+                                                                   "batch ...); a local batch takes --jobs"
+                                                                 : HowToEnableMpi());
+    }
+    return std::nullopt;
+  }
+  if (!MpiBuiltIn()) throw MpiUnavailableError("started by mpirun, but " + std::string(HowToEnableMpi()));
+  if (cl.batch_options.jobs > 0) {
+    throw CLI::ValidationError("--jobs", "under mpirun, give the studies at once per rank: --jobs-per-rank");
+  }
+  return std::optional<MpiRanks>(std::in_place);
+}
+
 // The newest results folder of a study (folder names are UTC time stamps).
 std::filesystem::path LatestRun(const std::filesystem::path& output_dir, const std::string& study) {
   std::filesystem::path latest;
@@ -194,7 +228,17 @@ int main(int argc, char** argv) {
       cl.batch_options.output_dir = cl.output_dir;
       if (cl.batch_seed->count() > 0) cl.batch_options.seed = ParseSeed(cl.seed_text);
       cl.batch_options.executable = std::filesystem::read_symlink("/proc/self/exe");
-      const BatchOutcome outcome = RunBatch(cl.batch_options);
+      std::optional<MpiRanks> ranks = StartBatchRanks(cl);
+      if (ranks && ranks->rank() > 0) {
+        try {
+          RunBatchRank(cl.batch_options, *ranks);
+        } catch (const std::exception& e) {  // end the whole job rather than leave rank 0 waiting
+          std::cerr << "error: rank " << ranks->rank() << ": " << e.what() << '\n';
+          ranks->Abort(kExitInternal);
+        }
+        return kExitOk;
+      }
+      const BatchOutcome outcome = RunBatch(cl.batch_options, ranks ? &*ranks : nullptr);
       std::cout << (cl.format == "json" ? ToJson(outcome.manifest).dump(2) + "\n" : BatchTable(outcome.manifest, false));
       std::cerr << "batch folder: " << outcome.dir.string() << '\n';
       if (outcome.exit_code == kExitInterrupted) {
@@ -222,6 +266,12 @@ int main(int argc, char** argv) {
         if (!(out << text) || !out.flush()) throw RecordError("cannot write " + cl.export_output);
       }
       return kExitOk;
+    }
+    if (LaunchedRanks() > 1) {
+      throw CLI::ValidationError("run", "started by mpirun with " + std::to_string(LaunchedRanks()) +
+                                            " ranks, but one study is not split across ranks yet: each rank would run "
+                                            "all of it; hand studies and sweep points to ranks with `mpirun -n N "
+                                            "rehabopt batch STUDY...`");
     }
     cl.run_options.output_dir = cl.output_dir;
     cl.run_options.progress = ProgressMode(cl.progress);
@@ -258,6 +308,7 @@ int main(int argc, char** argv) {
     }
     PrintWarnings(study);
     InstallInterruptHandler();
+    if (cl.stop_with_parent > 0) StopWithParent(cl.stop_with_parent);
     const StudyOutcome outcome = RunStudy(std::move(study), cl.run_options);
     if (cl.format == "json") {
       std::cout << ToJson(outcome.summary).dump(2) << '\n';
@@ -283,6 +334,9 @@ int main(int argc, char** argv) {
   } catch (const RecordError& e) {
     std::cerr << "error: " << e.what() << '\n';
     return kExitBadInput;
+  } catch (const MpiUnavailableError& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return kExitUnavailable;
   } catch (const WriteError& e) {
     std::cerr << "error: " << e.what() << '\n';
     return kExitInternal;

@@ -13,6 +13,8 @@ add_library(rehabopt_engine
   files.cpp
   record.cpp
   batch.cpp
+  batch_slots.cpp
+  mpi_ranks.cpp
   report.cpp
   report_parts.cpp
   report_plots.cpp
@@ -27,5 +29,9 @@ add_library(rehabopt::engine ALIAS rehabopt_engine)
 target_link_libraries(rehabopt_engine
   PUBLIC rehabopt::solvers tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json SQLite::SQLite3
   PRIVATE TBB::tbb muparser::muparser $<BUILD_INTERFACE:rehabopt_warnings>)
+if(REHABOPT_WITH_MPI)
+  target_link_libraries(rehabopt_engine PRIVATE MPI::MPI_CXX)
+  set_source_files_properties(mpi_ranks.cpp PROPERTIES COMPILE_DEFINITIONS REHABOPT_HAVE_MPI=1)
+endif()
 configure_file(version.hpp.in ${PROJECT_BINARY_DIR}/generated/engine/version.hpp @ONLY)
 target_include_directories(rehabopt_engine PUBLIC $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>)

@@ -1,10 +1,6 @@
 #include "engine/batch.hpp"
 
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
@@ -15,6 +11,7 @@
 #include <set>
 #include <thread>
 
+#include "engine/batch_slots.hpp"
 #include "engine/files.hpp"
 #include "engine/json_reader.hpp"
 #include "engine/record.hpp"
@@ -22,8 +19,6 @@
 #include "engine/run.hpp"
 #include "engine/study.hpp"
 #include "solvers/solver.hpp"
-
-extern char** environ;
 
 namespace rehabopt {
 namespace {
@@ -41,44 +36,6 @@ std::string Outcome(int code) {
     case kExitInterrupted: return "interrupted";
     default: return code < 0 ? "killed by signal " + std::to_string(-code) + " (resumable)" : "exit code " + std::to_string(code);
   }
-}
-
-// Launches one entry's run; its stdout and stderr go to the log. Its own process group:
-// a Ctrl-C at the terminal reaches the batch, which passes it on exactly once.
-pid_t Launch(const BatchOptions& o, const BatchEntry& entry, int threads, const fs::path& log) {
-  std::vector<std::string> args{o.executable.string(), "run"};
-  const fs::path results = entry.results_dir;
-  if (fs::exists(results / EvaluationRecord::kFileName)) {
-    args.insert(args.end(), {"--resume", results.string()});
-  } else {
-    // Started but nothing recorded: start again in the same (emptied) folder.
-    std::error_code ec;
-    for (const auto& file : fs::directory_iterator(results, ec)) {
-      if (file.path().filename() != FolderLock::kFileName) fs::remove_all(file.path(), ec);
-    }
-    args.insert(args.end(), {entry.file, "--results-dir", results.string()});
-    if (entry.sweep_point >= 0) args.insert(args.end(), {"--sweep-point", std::to_string(entry.sweep_point)});
-    if (o.seed) args.insert(args.end(), {"--seed", std::to_string(*o.seed)});
-  }
-  args.insert(args.end(), {"--threads", std::to_string(threads), "--progress", "lines", "--format", "json"});
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  posix_spawnattr_t attr;
-  posix_spawnattr_init(&attr);
-  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
-  posix_spawnattr_setpgroup(&attr, 0);
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, argv[0], &actions, &attr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  posix_spawnattr_destroy(&attr);
-  if (rc != 0) throw std::runtime_error("cannot start " + o.executable.string() + ": " + std::strerror(rc));
-  return pid;
 }
 
 void Summarise(BatchEntry& entry) {
@@ -104,6 +61,64 @@ void Write(const fs::path& dir, const BatchManifest& m) { WriteAtomically(dir / 
 // SIGINT/SIGTERM: stop starting studies, pass the stop on to the running ones.
 extern "C" void OnBatchInterrupt(int) { RequestInterrupt(); }
 
+// OnBatchInterrupt for as long as the batch runs.
+class InterruptHandlers {
+ public:
+  InterruptHandlers() {
+    struct sigaction sa {};
+    sa.sa_handler = OnBatchInterrupt;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~InterruptHandlers() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  InterruptHandlers(const InterruptHandlers&) = delete;
+  InterruptHandlers& operator=(const InterruptHandlers&) = delete;
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
+// Studies at once per process: a local batch fills the cores; under mpirun each rank
+// runs one unless told otherwise (the ranks are the parallelism).
+int JobsPerRank(const BatchOptions& o, int entries, int cores, bool under_mpi) {
+  if (under_mpi) return o.jobs_per_rank > 0 ? o.jobs_per_rank : 1;
+  return o.jobs > 0 ? o.jobs : std::max(1, std::min(entries, cores));
+}
+
+// Worker threads per study: the host's cores shared among its ranks' jobs.
+int ThreadsPerStudy(const BatchOptions& o, int jobs, int cores, int ranks_on_host) {
+  return o.threads > 0 ? o.threads : std::max(1, cores / (jobs * ranks_on_host));
+}
+
+// How the batch shares the machine (or each host of a cluster): jobs x threads, printed
+// at the start so that an oversubscription is seen before it costs.
+void DescribeShares(const std::vector<RankShare>& shares, bool under_mpi) {
+  const auto threads = [](int t) { return std::to_string(t) + " thread" + (t == 1 ? "" : "s"); };
+  if (!under_mpi) {
+    const RankShare& s = shares.front();
+    std::cerr << ", " << s.slots << " at a time x " << threads(s.threads) << " each = " << s.slots * s.threads
+              << " of " << s.cores << " cores"
+              << (s.slots * s.threads > s.cores ? " (oversubscribed: expect each study to run slower)" : "") << '\n';
+    return;
+  }
+  std::cerr << " over " << shares.size() << " MPI ranks\n";
+  std::map<std::string, std::vector<const RankShare*>> by_host;
+  for (const RankShare& s : shares) by_host[s.host].push_back(&s);
+  for (const auto& [host, on_host] : by_host) {
+    int used = 0;
+    for (const RankShare* s : on_host) used += s->slots * s->threads;
+    const RankShare& first = *on_host.front();
+    std::cerr << "  " << host << ": " << on_host.size() << " rank" << (on_host.size() == 1 ? "" : "s") << " x "
+              << first.slots << " at a time x " << threads(first.threads) << " each = " << used << " of "
+              << first.cores << " cores"
+              << (used > first.cores ? " (oversubscribed: expect each study to run slower)" : "") << '\n';
+  }
+}
+
 }  // namespace
 
 bool BatchEntry::Finished() const {
@@ -116,6 +131,8 @@ json ToJson(const BatchManifest& m) {
     json ej{{"file", e.file}, {"sweep_point", e.sweep_point}, {"name", e.name}, {"results_dir", e.results_dir}};
     if (e.exit_code) ej["exit_code"] = *e.exit_code;
     if (e.wall_time_s) ej["wall_time_s"] = *e.wall_time_s;
+    if (e.host) ej["host"] = *e.host;
+    if (e.rank) ej["rank"] = *e.rank;
     if (const auto& r = e.result) {
       json rj{{"objective", ToJson(r->objective)}, {"evaluations", r->evaluations}};
       if (!r->sweep.empty()) rj["sweep"] = ToJson(r->sweep);
@@ -126,7 +143,7 @@ json ToJson(const BatchManifest& m) {
     entries.push_back(ej);
   }
   return {{"created_utc", m.created_utc}, {"entries", entries}, {"jobs", m.jobs},
-          {"threads_per_study", m.threads_per_study}, {"cores", m.cores}};
+          {"threads_per_study", m.threads_per_study}, {"cores", m.cores}, {"ranks", m.ranks}};
 }
 
 BatchManifest BatchManifestFromJson(const json& j, const std::string& where) {
@@ -135,9 +152,11 @@ BatchManifest BatchManifestFromJson(const json& j, const std::string& where) {
   m.created_utc = n["created_utc"].Str();
   m.entries = n["entries"].Map([](const JsonNode& e) {
     BatchEntry out{e["file"].Str(), static_cast<int>(e["sweep_point"].Int()), e["name"].Str(), e["results_dir"].Str(),
-                   {}, {}, {}};
+                   {}, {}, {}, {}, {}};
     if (e.Has("exit_code")) out.exit_code = static_cast<int>(e["exit_code"].Int());
     if (e.Has("wall_time_s")) out.wall_time_s = e["wall_time_s"].Num();
+    if (e.Has("host")) out.host = e["host"].Str();
+    if (e.Has("rank")) out.rank = static_cast<int>(e["rank"].Int());
     if (e.Has("result")) {
       const JsonNode r = e["result"];
       BatchResult& br = out.result.emplace();
@@ -152,6 +171,7 @@ BatchManifest BatchManifestFromJson(const json& j, const std::string& where) {
   if (n.Has("jobs")) m.jobs = static_cast<int>(n["jobs"].Int());
   if (n.Has("threads_per_study")) m.threads_per_study = static_cast<int>(n["threads_per_study"].Int());
   if (n.Has("cores")) m.cores = static_cast<int>(n["cores"].Int());
+  if (n.Has("ranks")) m.ranks = static_cast<int>(n["ranks"].Int());
   return m;
 }
 
@@ -202,10 +222,11 @@ std::string BatchTable(const BatchManifest& manifest, bool markdown) {
   return RenderTable(rows, markdown);
 }
 
-BatchOutcome RunBatch(const BatchOptions& o) {
+BatchOutcome RunBatch(const BatchOptions& o, MpiRanks* ranks) {
   BatchOutcome out;
   BatchManifest& m = out.manifest;
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const StopOtherRanks stop_other_ranks(ranks);
   std::optional<FolderLock> lock;  // one batch process per batch folder
   if (!o.resume.empty()) {
     out.dir = o.resume;
@@ -231,7 +252,7 @@ BatchOutcome RunBatch(const BatchOptions& o) {
           }
           folders[name] = file;
           entries.push_back({fs::absolute(file).string(), studies.size() > 1 ? static_cast<int>(k) : -1, name, "",
-                             {}, {}, {}});
+                             {}, {}, {}, {}, {}});
         }
       } catch (const StudyError& e) {
         issues.insert(issues.end(), e.issues().begin(), e.issues().end());
@@ -248,61 +269,52 @@ BatchOutcome RunBatch(const BatchOptions& o) {
   }
   std::vector<BatchEntry>& entries = m.entries;
   const int n = static_cast<int>(entries.size());
-  const int jobs = o.jobs > 0 ? o.jobs : std::max(1, std::min(n, cores));
-  const int threads = o.threads > 0 ? o.threads : std::max(1, cores / jobs);
+  const int ranks_on_host = ranks ? ranks->ranks_on_host() : 1;
+  const int jobs = JobsPerRank(o, n, cores, ranks != nullptr);
+  LocalSlots local({o.executable, o.seed, ThreadsPerStudy(o, jobs, cores, ranks_on_host)}, jobs, 0,
+                   ranks ? ranks->host() : "");
+  const InterruptHandlers handlers;
+  BatchSlots slots(local, ranks);
   m.jobs = jobs;
-  m.threads_per_study = threads;
+  m.threads_per_study = local.settings().threads;
   m.cores = cores;
+  m.ranks = ranks ? ranks->size() : 1;
   Write(out.dir, m);
 
   int to_run = 0;
   for (const BatchEntry& e : entries) to_run += e.Finished() ? 0 : 1;
-  std::cerr << "batch " << out.dir.string() << ": " << n << " studies (" << n - to_run << " already finished), "
-            << jobs << " at a time x " << threads << " thread" << (threads == 1 ? "" : "s") << " each = "
-            << jobs * threads << " of " << cores << " cores"
-            << (jobs * threads > cores ? " (oversubscribed: expect each study to run slower)" : "") << '\n';
+  std::cerr << "batch " << out.dir.string() << ": " << n << " studies (" << n - to_run << " already finished)";
+  DescribeShares(slots.shares(), ranks != nullptr);
 
-  struct sigaction sa {}, old_int {}, old_term {};
-  sa.sa_handler = OnBatchInterrupt;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, &old_int);
-  sigaction(SIGTERM, &sa, &old_term);
-
-  std::map<pid_t, int> running;  // pid -> entry
-  std::map<int, std::chrono::steady_clock::time_point> started;
   bool forwarded = false;
   int next = 0, done = n - to_run;
   for (;;) {
-    while (!InterruptRequested() && static_cast<int>(running.size()) < jobs && next < n) {
+    while (!InterruptRequested() && slots.HasFree() && next < n) {
       const int k = next++;
       if (entries[k].Finished()) continue;
       const fs::path log = out.dir / "logs" / (std::to_string(k) + "-" + entries[k].name + ".log");
-      running[Launch(o, entries[k], threads, log)] = k;
-      started[k] = std::chrono::steady_clock::now();
+      slots.Start({k, entries[k].file, entries[k].sweep_point, entries[k].results_dir, log.string()});
     }
-    if (running.empty()) break;
+    if (slots.Idle()) break;
     if (InterruptRequested() && !forwarded) {
-      for (const auto& [pid, k] : running) kill(pid, SIGINT);
+      slots.Interrupt();
       forwarded = true;
       std::cerr << "batch: stopping; the running studies record what they finished\n";
     }
-    int status = 0;
-    const pid_t pid = waitpid(-1, &status, 0);
-    if (pid < 0) continue;  // EINTR: a signal arrived; pass it on above
-    const auto it = running.find(pid);
-    if (it == running.end()) continue;
-    const int k = it->second;
-    running.erase(it);
-    BatchEntry& e = entries[k];
-    e.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
-    e.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started[k]).count();
-    Summarise(e);
-    Write(out.dir, m);
-    std::cerr << "[" << ++done << "/" << n << "] " << e.name << ": " << Outcome(*e.exit_code) << " ("
-              << CellText(*e.wall_time_s) << " s)\n";
+    for (const EntryEnd& end : slots.Wait()) {
+      BatchEntry& e = entries[end.k];
+      e.exit_code = end.exit_code;
+      e.wall_time_s = end.wall_time_s;
+      if (ranks) {
+        e.host = end.host;
+        e.rank = end.rank;
+      }
+      Summarise(e);
+      Write(out.dir, m);
+      std::cerr << "[" << ++done << "/" << n << "] " << e.name << ": " << Outcome(*e.exit_code) << " ("
+                << CellText(*e.wall_time_s) << " s" << (ranks ? ", rank " + std::to_string(end.rank) : "") << ")\n";
+    }
   }
-  sigaction(SIGINT, &old_int, nullptr);
-  sigaction(SIGTERM, &old_term, nullptr);
 
   WriteAtomically(out.dir / "batch.md", "# Batch " + out.dir.filename().string() + "\n\n" + BatchTable(m, true));
   bool any_finished = false;
@@ -324,6 +336,15 @@ BatchOutcome RunBatch(const BatchOptions& o) {
                   : infeasible ? kExitNoFeasible
                                : kExitOk;
   return out;
+}
+
+void RunBatchRank(const BatchOptions& o, MpiRanks& ranks) {
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int jobs = JobsPerRank(o, 0, cores, true);
+  LocalSlots local({o.executable, o.seed, ThreadsPerStudy(o, jobs, cores, ranks.ranks_on_host())}, jobs, ranks.rank(),
+                   ranks.host());
+  const InterruptHandlers handlers;
+  RunBatchWorker(ranks, local, cores);
 }
 
 }  // namespace rehabopt

@@ -18,6 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/mpi_ranks.hpp"
 #include "engine/run_summary.hpp"
 
 namespace rehabopt {
@@ -39,6 +40,8 @@ struct BatchEntry {
   std::string results_dir;         // absolute
   std::optional<int> exit_code;    // none: not run yet; negative: killed by that signal
   std::optional<double> wall_time_s;
+  std::optional<std::string> host;  // where it ran (under mpirun: with its rank)
+  std::optional<int> rank;
   std::optional<BatchResult> result;  // once it wrote its summary
   // Ended with an outcome (not a stop or a crash): a resume does not rerun it.
   bool Finished() const;
@@ -49,7 +52,8 @@ struct BatchEntry {
 struct BatchManifest {
   std::string created_utc;
   std::vector<BatchEntry> entries;
-  int jobs = 0, threads_per_study = 0, cores = 0;
+  int jobs = 0, threads_per_study = 0, cores = 0;  // jobs and cores per rank under mpirun
+  int ranks = 1;
   bool operator==(const BatchManifest&) const = default;
 };
 nlohmann::json ToJson(const BatchManifest& m);
@@ -61,7 +65,8 @@ struct BatchOptions {
   std::filesystem::path output_dir = "results";
   std::filesystem::path resume;  // a batch folder to continue instead
   int jobs = 0;     // studies at once; 0: min(studies, cores)
-  int threads = 0;  // worker threads per study; 0: cores / jobs (at least 1)
+  int jobs_per_rank = 0;  // under mpirun: studies at once per rank; 0: one
+  int threads = 0;  // worker threads per study; 0: cores / jobs (at least 1), per host under mpirun
   std::optional<std::uint64_t> seed;
   std::filesystem::path executable;  // the rehabopt binary that runs each study
 };
@@ -72,8 +77,11 @@ struct BatchOutcome {
   int exit_code = 0;
 };
 
-// Throws StudyError before starting anything when a study file is bad.
-BatchOutcome RunBatch(const BatchOptions& options);
+// Throws StudyError before starting anything when a study file is bad. Under mpirun, rank 0
+// runs this with `ranks` (it coordinates and runs its own share) and every other rank
+// RunBatchRank.
+BatchOutcome RunBatch(const BatchOptions& options, MpiRanks* ranks = nullptr);
+void RunBatchRank(const BatchOptions& options, MpiRanks& ranks);
 
 // The comparison of the entries' optima, as a terminal table or Markdown.
 std::string BatchTable(const BatchManifest& manifest, bool markdown);

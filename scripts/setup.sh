@@ -12,6 +12,7 @@ cd "$(dirname "$0")/.."
 packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libnlopt-cxx-dev coinor-libipopt-dev libceres-dev libtbb-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libboost-dev libsqlite3-dev libmuparser-dev libglpk-dev
+  libopenmpi-dev openmpi-bin
   libgtest-dev libbenchmark-dev liborocos-kdl-dev
 )
 # The tests also open every report in a real browser (scripts/check_report.sh), render the

@@ -10,8 +10,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
+
+#include "engine/record.hpp"
 
 namespace rehabopt_test {
 namespace fs = std::filesystem;
@@ -39,6 +42,23 @@ inline int CountRows(const fs::path& results, const char* table) {
   return n;
 }
 
+// A table of the record without what legitimately differs between runs: wall times, row ids.
+inline nlohmann::json ComparableRecord(const fs::path& results, const std::string& table) {
+  nlohmann::json rows = rehabopt::RecordJson(rehabopt::ReadRecord(results, table));
+  for (nlohmann::json& r : rows) {
+    r.erase("wall_time_s");
+    r.erase("id");
+  }
+  return rows;
+}
+
+// Each run's best point of a summary: back-end, design and objective.
+inline nlohmann::json Optima(const nlohmann::json& summary) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& r : summary["runs"]) out.push_back({r["backend"], r["best"]["design"], r["best"]["objective"]});
+  return out;
+}
+
 struct Result {
   int exit_code;
   std::string out;  // stdout
@@ -57,7 +77,9 @@ class CliTest : public ::testing::Test {
 
   // `rehabopt ARGS` through the shell, to its end.
   Result Run(const std::string& args) {
-    const std::string cmd = std::string(REHABOPT_CLI) + " " + args + " >" + (dir_ / "out").string() + " 2>" +
+    std::string cmd;
+    for (const std::string& word : launcher_) cmd += word + " ";
+    cmd += std::string(REHABOPT_CLI) + " " + args + " >" + (dir_ / "out").string() + " 2>" +
                             (dir_ / "err").string();
     const int status = std::system(cmd.c_str());
     return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(dir_ / "out"), Slurp(dir_ / "err")};
@@ -73,10 +95,11 @@ class CliTest : public ::testing::Test {
       const std::string err = (dir_ / "err").string();
       if (!freopen("/dev/null", "w", stdout) || !freopen(err.c_str(), "w", stderr)) _exit(126);
       args.insert(args.begin(), REHABOPT_CLI);
+      args.insert(args.begin(), launcher_.begin(), launcher_.end());
       std::vector<char*> argv;
       for (auto& a : args) argv.push_back(a.data());
       argv.push_back(nullptr);
-      execv(REHABOPT_CLI, argv.data());
+      execv(args[0].c_str(), argv.data());
       _exit(127);
     }
     return pid;
@@ -90,6 +113,7 @@ class CliTest : public ::testing::Test {
   fs::path results() const { return dir_ / "results"; }
 
   fs::path dir_;
+  std::vector<std::string> launcher_;  // words before the executable (mpirun and its options)
 };
 
 }  // namespace rehabopt_test

@@ -39,13 +39,6 @@ class Batch : public rehabopt_test::CliTest {
   }
 };
 
-// Each run's best point: design and objective.
-json Optima(const json& summary) {
-  json out = json::array();
-  for (const json& r : summary["runs"]) out.push_back({r["backend"], r["best"]["design"], r["best"]["objective"]});
-  return out;
-}
-
 TEST_F(Batch, TwoJobsGiveTheOptimaOfRunningOneByOne) {
   const std::string sweep = Study("cable_attachment_sweep.toml"), target = Study("exo_gh_target.toml");
   ASSERT_EQ(Exit("batch " + sweep + " " + target + " --jobs 2 --threads 1 --output-dir " + (dir_ / "batch").string()),
@@ -69,7 +62,7 @@ TEST_F(Batch, TwoJobsGiveTheOptimaOfRunningOneByOne) {
         << LastErr();
     const json single = json::parse(LastOut());
     EXPECT_EQ(single["study"]["name"], e["name"]);
-    EXPECT_EQ(Optima(single), Optima(batched)) << e["name"];
+    EXPECT_EQ(rehabopt_test::Optima(single), rehabopt_test::Optima(batched)) << e["name"];
   }
   // The batch's report (the studies side by side), also made from the batch folder on demand.
   EXPECT_TRUE(fs::exists(folder / "report.html"));

@@ -55,8 +55,9 @@ TEST_F(DocClaims, EveryQuotedNumberIsWhatTheShippedRunPrints) {
       // "study#K": point K of the study's [sweep].
       const std::size_t hash = c.study.find('#');
       const std::string file = c.study.substr(0, hash);
-      const std::string point = hash == std::string::npos ? "" : " --sweep-point " + c.study.substr(hash + 1);
-      const fs::path dir = dir_ / (file + (hash == std::string::npos ? "" : "." + c.study.substr(hash + 1)));
+      const std::string k = hash == std::string::npos ? "" : c.study.substr(hash + 1);
+      const std::string point = k.empty() ? "" : " --sweep-point " + k;
+      const fs::path dir = dir_ / (k.empty() ? file : file + '.' + k);
       ASSERT_EQ(Exit("run " + Study(file + ".toml") + point + " --progress off --results-dir " + dir.string()), 0)
           << LastErr();
       summaries[c.study] = json::parse(rehabopt_test::Slurp(dir / "summary.json"));

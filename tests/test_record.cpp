@@ -78,16 +78,6 @@ class Record : public rehabopt_test::CliTest {
     return status;
   }
 
-  // The record without what legitimately differs between runs: wall times.
-  static json Comparable(const fs::path& results, const std::string& table) {
-    json rows = RecordJson(ReadRecord(results, table));
-    for (json& r : rows) {
-      r.erase("wall_time_s");
-      r.erase("id");
-    }
-    return rows;
-  }
-
   std::string study_;
 };
 
@@ -111,8 +101,8 @@ TEST_F(Record, KilledRunResumesToTheUninterruptedRecord) {
   EXPECT_EQ(summary["record"]["computed"].get<int>() + kept, whole_summary["record"]["computed"].get<int>());
   // The same history (every solver run, in order, served evaluations included) and the
   // same evaluations, computed in the same order, as the run that was never stopped.
-  EXPECT_EQ(Comparable(killed, "history"), Comparable(whole, "history"));
-  EXPECT_EQ(Comparable(killed, "evaluations"), Comparable(whole, "evaluations"));
+  EXPECT_EQ(rehabopt_test::ComparableRecord(killed, "history"), rehabopt_test::ComparableRecord(whole, "history"));
+  EXPECT_EQ(rehabopt_test::ComparableRecord(killed, "evaluations"), rehabopt_test::ComparableRecord(whole, "evaluations"));
   for (std::size_t k = 0; k < 2; ++k) {
     EXPECT_EQ(summary["runs"][k]["best"]["design"], whole_summary["runs"][k]["best"]["design"]);
     EXPECT_EQ(summary["runs"][k]["evaluations"], whole_summary["runs"][k]["evaluations"]);

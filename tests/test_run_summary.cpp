@@ -266,8 +266,9 @@ TEST(BatchManifest, ReadsBackAsWritten) {
   m.jobs = 2;
   m.threads_per_study = 1;
   m.cores = 2;
-  m.entries.push_back({"/s/a.toml", -1, "a", "/r/a/1", 0, 1.5, {}});
-  m.entries.push_back({"/s/b.toml", 1, "b.x-2", "/r/b/1", {}, {}, {}});
+  m.ranks = 3;
+  m.entries.push_back({"/s/a.toml", -1, "a", "/r/a/1", 0, 1.5, "node-1", 2, {}});
+  m.entries.push_back({"/s/b.toml", 1, "b.x-2", "/r/b/1", {}, {}, {}, {}, {}});
   BatchResult& r = m.entries[0].result.emplace();
   r.objective = {"cable_geometry.footprint_m2", false};
   r.sweep["b_mm"] = {{800.0}, false};

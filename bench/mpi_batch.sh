@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# Wall time of a batch handed out to MPI ranks against the same batch run locally, and the
+# coordinator's cost per dispatched study. A CLI timing, not a unit test: run it on a quiet
+# machine and compare the ratios of one run.
+#   bench/mpi_batch.sh [BUILD_DIR]      (default: build)
+# Part 1: a sweep of 8 grid studies of ~1 s each (cable workspace, one thread per study) on
+#         1, 2 and 4 ranks. On a 2-core machine 4 ranks are oversubscribed: expect no gain.
+# Part 2: 40 studies of a few milliseconds: (mpirun -n 2 wall - local --jobs 2 wall) / 40 is
+#         what the coordinator adds per study beyond starting its process.
+set -euo pipefail
+build=${1:-build}
+cli=$(realpath "$build/cli/rehabopt")
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+mpi=(mpirun --oversubscribe)
+[[ $(id -u) -eq 0 ]] && mpi+=(--allow-run-as-root)
+
+study() {  # study NAME POINTS SAMPLES STEP_MM
+  local points
+  points=$(seq -s ', ' 90 1 $((90 + $2 - 1)))
+  cat >"$work/$1.toml" <<TOML
+[study]
+name = "$1"
+[problem]
+kind = "cable_robot.planar_rectangle"
+a_mm = 1000.0
+f_mm = 250.0
+t_min_N = 10.0
+t_max_N = 500.0
+[sweep]
+e_mm = [$points]
+[[design]]
+name = "b_mm"
+lower = 500.0
+upper = 1500.0
+grid_step = $4
+[objective]
+evaluator = "workspace_area"
+output = "closure_area_m2"
+sense = "maximize"
+samples = $3
+[[solver]]
+backend = "grid"
+TOML
+}
+seconds() {  # seconds COMMAND...: wall time of the command, its output dropped
+  local start end
+  start=$(date +%s.%N)
+  "$@" >/dev/null 2>"$work/err" || { cat "$work/err" >&2; exit 1; }
+  end=$(date +%s.%N)
+  echo "$end - $start" | bc
+}
+
+study grid 8 200000 25.0
+echo "8 grid studies, 1 thread each:"
+local1=$(seconds "$cli" batch "$work/grid.toml" --jobs 1 --threads 1 --output-dir "$work/r")
+echo "  local --jobs 1: $local1 s"
+for n in 1 2 4; do
+  t=$(seconds "${mpi[@]}" -n "$n" "$cli" batch "$work/grid.toml" --threads 1 --output-dir "$work/r")
+  echo "  mpirun -n $n:   $t s (speed-up $(echo "scale=2; $local1 / $t" | bc) over local --jobs 1)"
+done
+
+study tiny 40 1000 500.0
+local2=$(seconds "$cli" batch "$work/tiny.toml" --jobs 2 --threads 1 --output-dir "$work/r")
+mpi2=$(seconds "${mpi[@]}" -n 2 "$cli" batch "$work/tiny.toml" --threads 1 --output-dir "$work/r")
+echo "40 studies of a few ms: local --jobs 2 $local2 s, mpirun -n 2 $mpi2 s:"
+echo "  $(echo "scale=1; ($mpi2 - $local2) * 1000 / 40" | bc) ms per study added by MPI (mpirun's start-up included)"

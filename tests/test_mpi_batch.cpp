@@ -1,0 +1,204 @@
+// `mpirun ... rehabopt batch`: the ranks give the optima and records of a local batch; a
+// rank killed mid-run leaves a batch that `--resume` completes to the records of an
+// uninterrupted run; a bad study file ends every rank with the error; the options that
+// need mpirun say so without it.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string>
+#include <thread>
+
+#include "cli_fixture.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+json ReadJson(const fs::path& p) {
+  std::ifstream in(p);
+  return json::parse(in);
+}
+
+class MpiBatch : public rehabopt_test::CliTest {
+ protected:
+  // Runs rehabopt under `mpirun -n ranks` (oversubscribed: more ranks than this machine's
+  // cores), as root where the tests run as root.
+  void UnderMpirun(int ranks) {
+    launcher_ = {REHABOPT_MPIEXEC, "--oversubscribe", "-n", std::to_string(ranks), "-x",
+                 "LSAN_OPTIONS=suppressions=" + std::string(REHABOPT_SOURCE_DIR) + "/tests/lsan_mpi.supp"};
+    if (geteuid() == 0) launcher_.insert(launcher_.begin() + 1, "--allow-run-as-root");
+  }
+  void Locally() { launcher_.clear(); }
+
+  fs::path BatchFolder() const {
+    const std::string err = LastErr();
+    const auto at = err.find("batch folder: ");
+    if (at == std::string::npos) return {};
+    return err.substr(at + 14, err.find('\n', at) - at - 14);
+  }
+  // Each entry's name -> its results folder, from a batch's manifest.
+  static std::map<std::string, fs::path> Folders(const json& manifest) {
+    std::map<std::string, fs::path> out;
+    for (const json& e : manifest["entries"]) out[e["name"]] = e["results_dir"].get<std::string>();
+    return out;
+  }
+};
+
+TEST_F(MpiBatch, ThreeRanksGiveTheOptimaAndRecordsOfALocalBatch) {
+  const std::string args = Study("cable_attachment_sweep.toml") + " " + Study("exo_gh_target.toml") + " " +
+                           Study("exo_gh_paper.toml") + " --threads 1 --format json";
+  UnderMpirun(3);
+  ASSERT_EQ(Exit("batch " + args + " --output-dir " + (dir_ / "mpi").string()), 0) << LastErr();
+  EXPECT_NE(LastErr().find("over 3 MPI ranks"), std::string::npos) << LastErr();
+  EXPECT_NE(LastErr().find("3 ranks x 1 at a time x 1 thread each = 3 of"), std::string::npos) << LastErr();
+  const json mpi = ReadJson(BatchFolder() / "batch.json");
+  EXPECT_EQ(json::parse(LastOut()), mpi);  // --format json prints the manifest, once
+  EXPECT_TRUE(fs::exists(BatchFolder() / "report.html"));
+  Locally();
+  ASSERT_EQ(Exit("batch " + args + " --jobs 2 --output-dir " + (dir_ / "local").string()), 0) << LastErr();
+  const json local = ReadJson(BatchFolder() / "batch.json");
+
+  EXPECT_EQ(mpi["ranks"], 3);
+  EXPECT_EQ(local["ranks"], 1);
+  ASSERT_EQ(mpi["entries"].size(), 5u);
+  std::set<int> ranks_used;
+  for (const json& e : mpi["entries"]) {
+    EXPECT_EQ(e["exit_code"], 0) << e.dump();
+    ASSERT_TRUE(e.contains("rank") && e.contains("host")) << e.dump();
+    ranks_used.insert(e["rank"].get<int>());
+  }
+  EXPECT_EQ(ranks_used, (std::set<int>{0, 1, 2}));  // five entries: each rank took at least one
+  const auto local_folders = Folders(local);
+  for (const auto& [name, folder] : Folders(mpi)) {
+    ASSERT_TRUE(local_folders.count(name)) << name;
+    const fs::path other = local_folders.at(name);
+    EXPECT_EQ(rehabopt_test::Optima(ReadJson(folder / "summary.json")),
+              rehabopt_test::Optima(ReadJson(other / "summary.json")))
+        << name;
+    for (const char* table : {"history", "evaluations"}) {
+      EXPECT_EQ(rehabopt_test::ComparableRecord(folder, table), rehabopt_test::ComparableRecord(other, table))
+          << name << " " << table;
+    }
+  }
+}
+
+// Three slow studies, one per rank; rank 1 is killed while all three run. mpirun ends the
+// job; the manifest keeps what finished; a local `batch --resume` completes the rest, and
+// every record equals that of the same study run without a stop.
+TEST_F(MpiBatch, AKilledRankEndsTheBatchAndResumeGivesTheUninterruptedRecords) {
+  const std::string study = Write("slow.toml", R"([study]
+name = "slow"
+[problem]
+kind = "cable_robot.planar_rectangle"
+a_mm = 1000.0
+f_mm = 250.0
+t_min_N = 10.0
+t_max_N = 500.0
+[sweep]
+e_mm = [90.0, 100.0, 110.0]
+[[design]]
+name = "b_mm"
+lower = 500.0
+upper = 1500.0
+grid_step = 25.0
+[objective]
+evaluator = "workspace_area"
+output = "closure_area_m2"
+sense = "maximize"
+samples = 400000
+[[solver]]
+backend = "grid"
+)");
+  const fs::path results = dir_ / "results";
+  UnderMpirun(3);
+  const pid_t mpirun = Spawn({"batch", study, "--threads", "1", "--output-dir", results.string()});
+  // Every point has a record (each rank runs one), then rank 1's process is killed.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  auto all_recording = [&] {
+    int recording = 0;
+    for (const char* point : {"slow.e_mm-90", "slow.e_mm-100", "slow.e_mm-110"}) {
+      if (!fs::exists(results / point)) return false;
+      for (const auto& d : fs::directory_iterator(results / point)) {
+        recording += rehabopt_test::CountRows(d.path(), "evaluations") > 0 ? 1 : 0;
+      }
+    }
+    return recording == 3;
+  };
+  while (!all_recording() && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(all_recording()) << LastErr();
+  pid_t rank1 = 0;
+  for (const auto& p : fs::directory_iterator("/proc")) {
+    std::ifstream env(p.path() / "environ");
+    const std::string text((std::istreambuf_iterator<char>(env)), {});
+    std::ifstream cmd(p.path() / "cmdline");
+    const std::string line((std::istreambuf_iterator<char>(cmd)), {});
+    if (text.find(std::string("OMPI_COMM_WORLD_RANK=1") + '\0') != std::string::npos &&
+        line.find(study) != std::string::npos && line.find(std::string("batch") + '\0') != std::string::npos) {
+      rank1 = std::stoi(p.path().filename().string());
+    }
+  }
+  ASSERT_GT(rank1, 0) << "rank 1 not found";
+  kill(rank1, SIGKILL);
+  int status = 0;
+  waitpid(mpirun, &status, 0);
+  EXPECT_FALSE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "mpirun must report the lost rank";
+  const fs::path folder = results / "batch" / fs::directory_iterator(results / "batch")->path().filename();
+  const json killed = ReadJson(folder / "batch.json");
+  ASSERT_EQ(killed["entries"].size(), 3u);
+  int unfinished = 0;
+  for (const json& e : killed["entries"]) unfinished += e.contains("exit_code") && e["exit_code"] == 0 ? 0 : 1;
+  EXPECT_GE(unfinished, 1);  // rank 1's study at least
+
+  Locally();
+  // The killed rank's study stops within a second of losing its parent (then its folder is
+  // free again); the resume waits for nothing else.
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  ASSERT_EQ(Exit("batch --resume " + folder.string() + " --threads 1"), 0) << LastErr();
+  const json resumed = ReadJson(folder / "batch.json");
+  for (const json& e : resumed["entries"]) {
+    EXPECT_EQ(e["exit_code"], 0) << e.dump();
+    const fs::path whole = dir_ / ("whole-" + std::to_string(e["sweep_point"].get<int>()));
+    ASSERT_EQ(Exit("run " + study + " --sweep-point " + std::to_string(e["sweep_point"].get<int>()) +
+                   " --threads 1 --progress off --results-dir " + whole.string()),
+              0)
+        << LastErr();
+    const fs::path batched = e["results_dir"].get<std::string>();
+    for (const char* table : {"history", "evaluations"}) {
+      EXPECT_EQ(rehabopt_test::ComparableRecord(batched, table), rehabopt_test::ComparableRecord(whole, table))
+          << e["name"] << " " << table;
+    }
+  }
+}
+
+TEST_F(MpiBatch, ABadStudyFileEndsEveryRankWithTheError) {
+  const std::string bad = Write("bad.toml", "[study]\nname = \"bad\"\n[problem]\nkind = \"no_such_problem\"\n");
+  UnderMpirun(3);
+  const auto result = Run("batch " + bad + " " + Study("exo_gh_paper.toml") + " --output-dir " + results().string());
+  EXPECT_EQ(result.exit_code, 2) << result.err;
+  EXPECT_NE(result.err.find(bad + ":4:"), std::string::npos) << result.err;
+  EXPECT_FALSE(fs::exists(results())) << "nothing is written before every file is good";
+}
+
+TEST_F(MpiBatch, WhatNeedsMpirunSaysSoWithoutIt) {
+  EXPECT_EQ(Exit("batch " + Study("exo_gh_paper.toml") + " --jobs-per-rank 2 --output-dir " + results().string()), 2);
+  EXPECT_NE(LastErr().find("--jobs-per-rank: is for a batch under mpirun"), std::string::npos) << LastErr();
+  UnderMpirun(2);
+  EXPECT_NE(Exit("run " + Study("exo_gh_paper.toml") + " --output-dir " + results().string()), 0);
+  EXPECT_NE(LastErr().find("one study is not split across ranks yet"), std::string::npos) << LastErr();
+  EXPECT_NE(Exit("batch " + Study("exo_gh_paper.toml") + " --jobs 2 --output-dir " + results().string()), 0);
+  EXPECT_NE(LastErr().find("--jobs-per-rank"), std::string::npos) << LastErr();
+  EXPECT_FALSE(fs::exists(results()));
+}
+
+}  // namespace
