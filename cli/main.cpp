@@ -7,11 +7,13 @@
 #include <fstream>
 #include <iostream>
 #include <sstream>
+#include <thread>
 #include <sys/prctl.h>
 #include <unistd.h>
 
 #include "cli/app.hpp"
 #include "engine/batch.hpp"
+#include "engine/evaluation_ranks.hpp"
 #include "engine/mpi_ranks.hpp"
 #include "engine/record.hpp"
 #include "engine/report.hpp"
@@ -267,11 +269,31 @@ int main(int argc, char** argv) {
       }
       return kExitOk;
     }
+    // Under mpirun, rank 0 runs the study and the other ranks compute its points.
+    std::optional<MpiRanks> ranks;
+    std::optional<EvaluationRanks> spread;
     if (LaunchedRanks() > 1) {
-      throw CLI::ValidationError("run", "started by mpirun with " + std::to_string(LaunchedRanks()) +
-                                            " ranks, but one study is not split across ranks yet: each rank would run "
-                                            "all of it; hand studies and sweep points to ranks with `mpirun -n N "
-                                            "rehabopt batch STUDY...`");
+      if (!MpiBuiltIn()) throw MpiUnavailableError("started by mpirun, but " + std::string(HowToEnableMpi()));
+      ranks.emplace();
+      const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+      if (cl.run_options.threads == 0 && !cl.resume->count()) {
+        cl.run_options.threads = std::max(1, cores / ranks->ranks_on_host());
+      }
+      if (ranks->rank() > 0) {
+        InstallInterruptHandler();
+        try {
+          ServeStudyEvaluations(*ranks, cl.run_options.threads > 0 ? cl.run_options.threads
+                                                                   : std::max(1, cores / ranks->ranks_on_host()));
+        } catch (const std::exception& e) {  // end the whole job rather than leave rank 0 waiting
+          std::cerr << "error: rank " << ranks->rank() << ": " << e.what() << '\n';
+          ranks->Abort(kExitInternal);
+        }
+        return kExitOk;
+      }
+      spread.emplace(*ranks);
+      cl.run_options.ranks = &*spread;
+      std::cerr << "run: the sampling back-ends' points over " << ranks->size() << " MPI ranks ("
+                << ranks->ranks_on_host() << " on " << ranks->host() << ", " << cores << " cores)\n";
     }
     cl.run_options.output_dir = cl.output_dir;
     cl.run_options.progress = ProgressMode(cl.progress);

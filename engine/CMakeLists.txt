@@ -14,6 +14,7 @@ add_library(rehabopt_engine
   record.cpp
   batch.cpp
   batch_slots.cpp
+  evaluation_ranks.cpp
   mpi_ranks.cpp
   report.cpp
   report_parts.cpp

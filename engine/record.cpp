@@ -378,6 +378,14 @@ bool EvaluationRecord::Find(std::span<const double> x, PointValue& value) const 
   return true;
 }
 
+bool EvaluationRecord::Has(std::span<const double> x) const {
+  std::lock_guard lock(mutex_);
+  const std::string key = KeyOf(x);
+  if (values_.count(key)) return true;
+  const auto it = previous_.find(key);
+  return it != previous_.end() && !it->second.front().gradient;
+}
+
 bool EvaluationRecord::FindWithJacobian(std::span<const double> x, PointValue& value, Eigen::MatrixXd& jacobian) const {
   std::lock_guard lock(mutex_);
   Previous p;

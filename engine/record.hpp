@@ -63,6 +63,8 @@ class EvaluationRecord {
   // session of this run recorded (successes and failures, in the order they were made), so
   // that a resumed run repeats the uninterrupted run's requests row for row.
   bool Find(std::span<const double> x, PointValue& value) const;
+  // Whether Find(x) would serve x, without serving it.
+  bool Has(std::span<const double> x) const;
   // The same for an evaluation with the outputs' Jacobian (num_outputs x design variables).
   bool FindWithJacobian(std::span<const double> x, PointValue& value, Eigen::MatrixXd& jacobian) const;
   // Records one computed evaluation (thread-safe), with its Jacobian when it has one.

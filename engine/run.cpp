@@ -11,6 +11,7 @@
 #include <sstream>
 #include <thread>
 
+#include "engine/evaluation_ranks.hpp"
 #include "engine/files.hpp"
 #include "engine/pareto.hpp"
 #include "engine/progress.hpp"
@@ -421,12 +422,13 @@ StudyOutcome RunInFolder(Study& study, const RunOptions& options, const std::fil
 
   std::optional<EvaluationRecord> record;  // an analysis study evaluates no designs
   if (!study.solvers.empty()) record.emplace(outcome.results_dir, study, resolved_text, options.resume);
+  if (options.ranks) options.ranks->Announce(resolved_file, EvaluationSettingsKey(study));
   struct CountOnExit {
     const std::optional<EvaluationRecord>& record;
     int& count;
     ~CountOnExit() { count = record ? record->computed() : 0; }
   } count_on_exit{record, recorded};
-  const StudyProblem problem(study, record ? &*record : nullptr);
+  const StudyProblem problem(study, record ? &*record : nullptr, options.ranks);
 
   Collected collected;
   std::vector<SummaryRun> runs;
@@ -526,6 +528,24 @@ StudyOutcome RunInFolder(Study& study, const RunOptions& options, const std::fil
 }
 
 }  // namespace
+
+void ServeStudyEvaluations(MpiRanks& ranks, int threads) {
+  const tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, threads);
+  struct Loaded {
+    Study study;
+    std::unique_ptr<StudyProblem> problem;
+  };
+  ServeEvaluations(ranks, [](const std::filesystem::path& resolved, const std::string& key) {
+    auto loaded = std::make_shared<Loaded>();
+    loaded->study = LoadStudy(resolved);
+    if (EvaluationSettingsKey(loaded->study) != key) {
+      throw RecordError(resolved.string() + ": read on this rank, it does not give rank 0's evaluations (another "
+                                            "version of rehabopt, or files that differ between hosts)");
+    }
+    loaded->problem = std::make_unique<StudyProblem>(loaded->study);
+    return std::shared_ptr<const OptimizationProblem>(loaded, loaded->problem.get());
+  });
+}
 
 StudyOutcome RunStudy(Study study, const RunOptions& options) {
   if (options.seed && options.resume && *options.seed != study.seed) {

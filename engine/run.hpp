@@ -14,6 +14,9 @@
 
 namespace rehabopt {
 
+class EvaluationRanks;
+class MpiRanks;
+
 // Fixed exit codes of `rehabopt` (README, "Exit codes").
 enum ExitCode : int {
   kExitOk = 0,
@@ -37,6 +40,8 @@ struct RunOptions {
   Progress::Mode progress = Progress::Mode::kOff;
   std::optional<std::uint64_t> seed;  // overrides [study] seed
   int threads = 0;                    // 0: all cores
+  // Under mpirun: the other ranks that compute the sampling back-ends' points.
+  EvaluationRanks* ranks = nullptr;
 };
 
 struct StudyOutcome {
@@ -46,6 +51,10 @@ struct StudyOutcome {
 };
 
 StudyOutcome RunStudy(Study study, const RunOptions& options);
+
+// Rank > 0 of `mpirun -n N rehabopt run STUDY`: computes the points rank 0 hands out, on
+// the study rank 0 announces (its study.resolved.toml), until rank 0's run ends.
+void ServeStudyEvaluations(MpiRanks& ranks, int threads);
 
 // The summary as a terminal table and as Markdown.
 std::string SummaryText(const RunSummary& summary);

@@ -3,9 +3,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <mutex>
+#include <string>
+#include <unordered_map>
 
 #include <tbb/enumerable_thread_specific.h>
 
+#include "engine/evaluation_ranks.hpp"
 #include "engine/record.hpp"
 
 namespace rehabopt {
@@ -15,7 +19,30 @@ struct StudyProblem::ThreadInstances {
   tbb::enumerable_thread_specific<std::vector<std::unique_ptr<Evaluator>>> of_thread;
 };
 
-StudyProblem::StudyProblem(const Study& study, EvaluationRecord* record) : study_(study), record_(record) {
+struct StudyProblem::Prefetched {
+  struct Value {
+    PointValue value;
+    double seconds;
+  };
+  std::mutex mutex;
+  std::unordered_map<std::string, Value> of_point;  // key: the bytes of x
+
+  static std::string Key(std::span<const double> x) {
+    return {reinterpret_cast<const char*>(x.data()), x.size() * sizeof(double)};
+  }
+  bool Take(std::span<const double> x, Value& out) {
+    std::lock_guard lock(mutex);
+    const auto it = of_point.find(Key(x));
+    if (it == of_point.end()) return false;
+    out = std::move(it->second);
+    of_point.erase(it);
+    return true;
+  }
+};
+
+StudyProblem::StudyProblem(const Study& study, EvaluationRecord* record, EvaluationRanks* ranks)
+    : study_(study), record_(record), ranks_(ranks) {
+  if (ranks_ && ranks_->size() > 1) prefetched_ = std::make_unique<Prefetched>();
   for (const EvaluatorUse& u : study.evaluators) {
     offsets_.push_back(num_outputs_);
     num_outputs_ += u.evaluator->num_outputs();
@@ -143,8 +170,32 @@ double SecondsSince(std::chrono::steady_clock::time_point t0) {
 }
 }  // namespace
 
+void StudyProblem::Prefetch(const std::vector<Eigen::VectorXd>& xs) const {
+  if (!prefetched_) return;
+  std::vector<Eigen::VectorXd> to_compute;  // what the record does not serve
+  for (const Eigen::VectorXd& x : xs) {
+    if (!(record_ && record_->Has(std::span<const double>(x.data(), static_cast<std::size_t>(x.size()))))) {
+      to_compute.push_back(x);
+    }
+  }
+  const SpreadValues spread = ranks_->Evaluate(
+      to_compute, [this](std::span<const double> x, PointValue& v) { Run(x, v, nullptr); }, thread_safe_);
+  std::lock_guard lock(prefetched_->mutex);
+  prefetched_->of_point.clear();  // what an interrupted batch left
+  for (std::size_t i = 0; i < to_compute.size(); ++i) {
+    if (!spread.done[i]) continue;
+    const std::span<const double> x(to_compute[i].data(), static_cast<std::size_t>(to_compute[i].size()));
+    prefetched_->of_point[Prefetched::Key(x)] = {spread.values[i], spread.seconds[i]};
+  }
+}
+
 void StudyProblem::Evaluate(std::span<const double> x, PointValue& value) const {
   if (record_ && record_->Find(x, value)) return;
+  if (Prefetched::Value p; prefetched_ && prefetched_->Take(x, p)) {
+    value = std::move(p.value);
+    if (record_) record_->Store(*this, x, value, p.seconds);
+    return;
+  }
   const auto t0 = std::chrono::steady_clock::now();
   Run(x, value, nullptr);
   if (record_) record_->Store(*this, x, value, SecondsSince(t0));

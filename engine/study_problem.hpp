@@ -10,12 +10,14 @@
 namespace rehabopt {
 
 class EvaluationRecord;
+class EvaluationRanks;
 
 class StudyProblem final : public OptimizationProblem {
  public:
   // With a record, every computed evaluation is stored in it and finished ones are served
-  // from it instead of being computed again.
-  explicit StudyProblem(const Study& study, EvaluationRecord* record = nullptr);
+  // from it instead of being computed again. With ranks (under mpirun), the points of a
+  // batch are computed over every rank (Prefetch) before they are asked for one by one.
+  explicit StudyProblem(const Study& study, EvaluationRecord* record = nullptr, EvaluationRanks* ranks = nullptr);
   ~StudyProblem() override;
 
   std::vector<std::string> variable_names() const override;
@@ -31,6 +33,7 @@ class StudyProblem final : public OptimizationProblem {
   void Evaluate(std::span<const double> x, PointValue& value) const override;
   int num_residuals() const override { return static_cast<int>(study_.residuals.size()); }
   void EvaluateWithGradient(std::span<const double> x, PointValue& value, PointDerivatives& d) const override;
+  void Prefetch(const std::vector<Eigen::VectorXd>& xs) const override;
 
   // Index of a metric in PointValue::outputs.
   int OutputIndex(const Metric& m) const { return offsets_[m.evaluator] + m.output; }
@@ -51,6 +54,9 @@ class StudyProblem final : public OptimizationProblem {
   bool thread_safe_ = true;  // no evaluator is ThreadSafety::kNone
   bool has_gradient_ = true;
   std::unique_ptr<ThreadInstances> instances_;  // null when no evaluator is kPerInstance
+  EvaluationRanks* ranks_;
+  struct Prefetched;  // values computed by Prefetch, until Evaluate takes them
+  std::unique_ptr<Prefetched> prefetched_;
 };
 
 }  // namespace rehabopt

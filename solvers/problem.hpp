@@ -57,6 +57,10 @@ class OptimizationProblem {
   virtual void Evaluate(std::span<const double> x, PointValue& value) const = 0;
   // Also the derivatives (sized by the caller). Only when has_gradient().
   virtual void EvaluateWithGradient(std::span<const double> x, PointValue& value, PointDerivatives& d) const;
+  // Told the points of a batch before they are evaluated one by one: a problem that can
+  // compute many points elsewhere (other MPI ranks) does so here, and Evaluate then gives
+  // those values.
+  virtual void Prefetch(const std::vector<Eigen::VectorXd>& /*xs*/) const {}
 };
 
 }  // namespace rehabopt

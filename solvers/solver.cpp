@@ -235,6 +235,7 @@ const Evaluation& EvaluationContext::EvaluateWithGradient(std::span<const double
 }
 
 void EvaluationContext::EvaluateBatch(const std::vector<Eigen::VectorXd>& xs) {
+  problem_.Prefetch(xs);
   const std::size_t n = xs.size();
   std::vector<Evaluation> drafts(n);
   std::vector<std::exception_ptr> errors(n);

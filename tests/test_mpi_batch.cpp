@@ -194,11 +194,98 @@ TEST_F(MpiBatch, WhatNeedsMpirunSaysSoWithoutIt) {
   EXPECT_EQ(Exit("batch " + Study("exo_gh_paper.toml") + " --jobs-per-rank 2 --output-dir " + results().string()), 2);
   EXPECT_NE(LastErr().find("--jobs-per-rank: is for a batch under mpirun"), std::string::npos) << LastErr();
   UnderMpirun(2);
-  EXPECT_NE(Exit("run " + Study("exo_gh_paper.toml") + " --output-dir " + results().string()), 0);
-  EXPECT_NE(LastErr().find("one study is not split across ranks yet"), std::string::npos) << LastErr();
   EXPECT_NE(Exit("batch " + Study("exo_gh_paper.toml") + " --jobs 2 --output-dir " + results().string()), 0);
   EXPECT_NE(LastErr().find("--jobs-per-rank"), std::string::npos) << LastErr();
   EXPECT_FALSE(fs::exists(results()));
+}
+
+// A grid and an LHS sample of a Monte-Carlo objective: under mpirun their points are
+// computed on every rank. The record is the record of one rank, value for value.
+constexpr const char* kSampledStudy = R"([study]
+name = "sampled"
+[problem]
+kind = "cable_robot.planar_rectangle"
+a_mm = 1000.0
+e_mm = 100.0
+f_mm = 250.0
+t_min_N = 10.0
+t_max_N = 500.0
+[[design]]
+name = "b_mm"
+lower = 500.0
+upper = 1500.0
+grid_step = 10.0
+[objective]
+evaluator = "workspace_area"
+output = "closure_area_m2"
+sense = "maximize"
+samples = 100000
+[[solver]]
+backend = "grid"
+[[solver]]
+backend = "lhs"
+designs = 40
+)";
+
+TEST_F(MpiBatch, ARunOnThreeRanksRecordsWhatOneRankRecords) {
+  const std::string study = Write("sampled.toml", kSampledStudy);
+  const fs::path one = dir_ / "one", three = dir_ / "three";
+  ASSERT_EQ(Exit("run " + study + " --threads 1 --progress off --format json --results-dir " + one.string()), 0)
+      << LastErr();
+  const json single = json::parse(LastOut());
+  UnderMpirun(3);
+  ASSERT_EQ(Exit("run " + study + " --threads 1 --progress off --format json --results-dir " + three.string()), 0)
+      << LastErr();
+  EXPECT_NE(LastErr().find("points over 3 MPI ranks"), std::string::npos) << LastErr();
+  const json spread = json::parse(LastOut());
+  EXPECT_EQ(rehabopt_test::Optima(spread), rehabopt_test::Optima(single));
+  EXPECT_EQ(spread["record"]["computed"], 141);
+  for (const char* table : {"history", "evaluations"}) {
+    EXPECT_EQ(rehabopt_test::ComparableRecord(three, table), rehabopt_test::ComparableRecord(one, table)) << table;
+  }
+  // Back-ends that do not sample run on rank 0 alone, with the same result.
+  const std::string target = Study("exo_gh_target.toml");
+  ASSERT_EQ(Exit("run " + target + " --progress off --format json --results-dir " + (dir_ / "t3").string()), 0)
+      << LastErr();
+  const json target_spread = json::parse(LastOut());
+  Locally();
+  ASSERT_EQ(Exit("run " + target + " --progress off --format json --results-dir " + (dir_ / "t1").string()), 0)
+      << LastErr();
+  EXPECT_EQ(rehabopt_test::Optima(target_spread), rehabopt_test::Optima(json::parse(LastOut())));
+}
+
+// Ctrl-C at mpirun stops every rank; the run resumes under mpirun to the record of a run
+// that was never stopped.
+TEST_F(MpiBatch, AnInterruptedRunOnThreeRanksResumesToTheUninterruptedRecord) {
+  const std::string study = Write("sampled.toml", std::string(kSampledStudy) + "[[solver]]\nbackend = \"sobol\"\n"
+                                                                             "designs = 64\n");
+  const fs::path whole = dir_ / "whole", stopped = dir_ / "stopped";
+  ASSERT_EQ(Exit("run " + study + " --threads 1 --progress off --results-dir " + whole.string()), 0) << LastErr();
+  UnderMpirun(3);
+  const pid_t mpirun = Spawn({"run", study, "--threads", "1", "--progress", "off", "--results-dir", stopped.string()});
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (rehabopt_test::CountRows(stopped, "evaluations") < 1 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  kill(mpirun, SIGINT);
+  int status = 0;
+  waitpid(mpirun, &status, 0);
+  const int kept = rehabopt_test::CountRows(stopped, "evaluations");
+  EXPECT_GE(kept, 1);
+  EXPECT_LT(kept, 205) << "the run ended before it was stopped";
+  ASSERT_EQ(Exit("run --resume " + stopped.string() + " --progress off"), 0) << LastErr();
+  for (const char* table : {"history", "evaluations"}) {
+    const json resumed = rehabopt_test::ComparableRecord(stopped, table), uninterrupted =
+                                                                              rehabopt_test::ComparableRecord(whole, table);
+    if (std::string(table) == "history") {
+      EXPECT_EQ(resumed, uninterrupted);
+    } else {  // the same evaluations; the order in which they finished is the resume's
+      std::multiset<std::string> a, b;
+      for (const json& r : resumed) a.insert(r.dump());
+      for (const json& r : uninterrupted) b.insert(r.dump());
+      EXPECT_EQ(a, b);
+    }
+  }
 }
 
 }  // namespace
