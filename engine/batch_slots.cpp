@@ -9,7 +9,6 @@
 #include <cstring>
 #include <fstream>
 #include <string_view>
-#include <ctime>
 #include <stdexcept>
 #include <thread>
 
@@ -26,13 +25,6 @@ namespace rehabopt {
 namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
-
-// A pause between looks at the children and the messages: short against any study, and
-// interrupted at once by a signal.
-void Pause() {
-  const timespec pause{0, 5'000'000};
-  nanosleep(&pause, nullptr);
-}
 
 // This process's environment without the MPI launcher's variables: a study's run is a
 // plain local run, not a member of the batch's MPI job.
@@ -163,7 +155,7 @@ BatchSlots::BatchSlots(LocalSlots& local, MpiRanks* ranks) : local_(local), rank
       ++told;
     } else {
       if (InterruptRequested()) break;
-      Pause();
+      PauseBetweenPolls();
     }
   }
 }
@@ -217,7 +209,7 @@ std::vector<EntryEnd> BatchSlots::Wait() {
       --running_[m->from];
     }
     if (!ended.empty() || Idle() || InterruptRequested() != interrupted) return ended;
-    Pause();
+    PauseBetweenPolls();
   }
 }
 
@@ -246,7 +238,7 @@ void RunBatchWorker(MpiRanks& ranks, LocalSlots& local, int cores) {
         stop = true;
       }
     }
-    if (!busy) Pause();
+    if (!busy) PauseBetweenPolls();
   }
 }
 

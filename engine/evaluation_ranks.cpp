@@ -7,7 +7,6 @@
 #include <chrono>
 #include <cstdint>
 #include <cstring>
-#include <ctime>
 #include <optional>
 #include <stdexcept>
 #include <thread>
@@ -18,11 +17,6 @@ namespace rehabopt {
 namespace {
 
 enum RunTag : int { kTagStudy = 11, kTagPoints, kTagValues, kTagInterruptRun, kTagEndRun };
-
-void Pause() {
-  const timespec pause{0, 2'000'000};
-  nanosleep(&pause, nullptr);
-}
 
 // Points and values as bytes: exact doubles (NaN and infinities included), no text.
 class Bytes {
@@ -216,7 +210,7 @@ SpreadValues EvaluationRanks::Evaluate(const std::vector<Eigen::VectorXd>& xs, c
     }
     const bool waiting = std::any_of(outstanding.begin(), outstanding.end(), [](const auto& c) { return c.has_value(); });
     if (!waiting && (next.load() >= chunks || InterruptRequested())) break;
-    if (!busy) Pause();
+    if (!busy) PauseBetweenPolls();
   }
   local.join();
   return out;
@@ -266,7 +260,7 @@ void ServeEvaluations(MpiRanks& ranks, const ProblemLoader& load) {
         end = true;
       }
     }
-    if (!busy) Pause();
+    if (!busy) PauseBetweenPolls();
   }
 }
 

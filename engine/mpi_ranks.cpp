@@ -1,6 +1,7 @@
 #include "engine/mpi_ranks.hpp"
 
 #include <cstdlib>
+#include <ctime>
 #include <limits>
 
 #if REHABOPT_HAVE_MPI
@@ -18,6 +19,11 @@ int LaunchedRanks() {
     }
   }
   return 0;
+}
+
+void PauseBetweenPolls() {
+  const timespec pause{0, 2'000'000};
+  nanosleep(&pause, nullptr);
 }
 
 const char* HowToEnableMpi() {

@@ -20,6 +20,9 @@ class MpiUnavailableError : public std::runtime_error {
 int LaunchedRanks();
 
 bool MpiBuiltIn();
+
+// A pause between two looks for messages (or ended children): 2 ms, cut short by a signal.
+void PauseBetweenPolls();
 // What to do to get MPI, for error messages.
 const char* HowToEnableMpi();
 

@@ -87,6 +87,13 @@ class CliTest : public ::testing::Test {
   int Exit(const std::string& args) { return Run(args).exit_code; }
   std::string LastOut() const { return Slurp(dir_ / "out"); }
   std::string LastErr() const { return Slurp(dir_ / "err"); }
+  // The batch folder that the last `batch` named on stderr.
+  fs::path BatchFolder() const {
+    const std::string err = LastErr();
+    const auto at = err.find("batch folder: ");
+    if (at == std::string::npos) return {};
+    return err.substr(at + 14, err.find('\n', at) - at - 14);
+  }
 
   // `rehabopt ARGS...` started in the background (stdout dropped, stderr to LastErr()).
   pid_t Spawn(std::vector<std::string> args) {

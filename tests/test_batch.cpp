@@ -17,27 +17,14 @@
 #include <thread>
 
 #include "cli_fixture.hpp"
+#include "engine/files.hpp"
 #include "engine/run.hpp"
 
 namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-json ReadJson(const fs::path& p) {
-  std::ifstream in(p);
-  return json::parse(in);
-}
-
-class Batch : public rehabopt_test::CliTest {
- protected:
-  // The batch folder named on stderr.
-  fs::path BatchFolder() const {
-    const std::string err = LastErr();
-    const auto at = err.find("batch folder: ");
-    if (at == std::string::npos) return {};
-    return err.substr(at + 14, err.find('\n', at) - at - 14);
-  }
-};
+using Batch = rehabopt_test::CliTest;
 
 TEST_F(Batch, TwoJobsGiveTheOptimaOfRunningOneByOne) {
   const std::string sweep = Study("cable_attachment_sweep.toml"), target = Study("exo_gh_target.toml");
@@ -45,7 +32,7 @@ TEST_F(Batch, TwoJobsGiveTheOptimaOfRunningOneByOne) {
             0)
       << LastErr();
   const fs::path folder = BatchFolder();
-  const json manifest = ReadJson(folder / "batch.json");
+  const json manifest = rehabopt::ReadJsonFile(folder / "batch.json");
   ASSERT_EQ(manifest["entries"].size(), 4u);  // three frame heights and the GH study
   EXPECT_EQ(manifest["jobs"], 2);
   EXPECT_EQ(manifest["threads_per_study"], 1);
@@ -53,7 +40,7 @@ TEST_F(Batch, TwoJobsGiveTheOptimaOfRunningOneByOne) {
   for (const json& e : manifest["entries"]) {
     EXPECT_EQ(e["exit_code"], 0) << e.dump();
     EXPECT_NE(table.find(e["name"].get<std::string>()), std::string::npos) << table;
-    const json batched = ReadJson(fs::path(e["results_dir"].get<std::string>()) / "summary.json");
+    const json batched = rehabopt::ReadJsonFile(fs::path(e["results_dir"].get<std::string>()) / "summary.json");
     const int point = e["sweep_point"];
     const std::string file = e["file"];
     ASSERT_EQ(Exit("run " + file + (point >= 0 ? " --sweep-point " + std::to_string(point) : "") +
@@ -76,7 +63,7 @@ TEST_F(Batch, TwoJobsGiveTheOptimaOfRunningOneByOne) {
   for (std::string line; std::getline(lines, line);) EXPECT_LE(line.size(), 120u) << line;
   // --format json prints the manifest; resuming a finished batch recomputes nothing.
   ASSERT_EQ(Exit("batch --resume " + folder.string() + " --format json"), 0) << LastErr();
-  EXPECT_EQ(json::parse(LastOut()), ReadJson(folder / "batch.json"));
+  EXPECT_EQ(json::parse(LastOut()), rehabopt::ReadJsonFile(folder / "batch.json"));
 }
 
 // A [sweep] over an evaluator setting (the load moment the frame must balance) runs in
@@ -120,7 +107,7 @@ max_evaluations = 300
   std::vector<double> footprints;
   for (const json& e : manifest["entries"]) {
     const fs::path results = e["results_dir"].get<std::string>();
-    const json s = ReadJson(results / "summary.json");
+    const json s = rehabopt::ReadJsonFile(results / "summary.json");
     const double moment = s["study"]["sweep"]["load_moment_N_m"];
     const std::string resolved = rehabopt_test::Slurp(results / "study.resolved.toml");
     char line[64];
@@ -171,13 +158,13 @@ backend = "grid"
   const std::string table = LastOut();
   EXPECT_NE(table.find("swept load_N"), std::string::npos) << table;
   EXPECT_NE(table.find("[150, 100]"), std::string::npos) << table;
-  const json manifest = ReadJson(BatchFolder() / "batch.json");
+  const json manifest = rehabopt::ReadJsonFile(BatchFolder() / "batch.json");
   ASSERT_EQ(manifest["entries"].size(), 4u);
   EXPECT_EQ(manifest["entries"][1]["name"], "box_sweep.load_N-50_50.solver.grid_points-3");
   for (const json& e : manifest["entries"]) {
     ASSERT_EQ(e["exit_code"], 0) << e.dump();
     const fs::path results = e["results_dir"].get<std::string>();
-    const json s = ReadJson(results / "summary.json");
+    const json s = rehabopt::ReadJsonFile(results / "summary.json");
     const json& sweep = s["study"]["sweep"];
     const int points = sweep["solver.grid_points"];
     EXPECT_EQ(s["runs"][0]["evaluations"], points * points);  // two design variables
@@ -283,7 +270,7 @@ max_evaluations = 40
   EXPECT_EQ(WEXITSTATUS(status), 130) << LastErr();
   const fs::path folder = BatchFolder();
   EXPECT_NE(LastErr().find("rehabopt batch --resume " + folder.string()), std::string::npos) << LastErr();
-  json manifest = ReadJson(folder / "batch.json");
+  json manifest = rehabopt::ReadJsonFile(folder / "batch.json");
   ASSERT_EQ(manifest["entries"].size(), 3u);
   EXPECT_EQ(manifest["entries"][0]["exit_code"], 0);
   EXPECT_EQ(manifest["entries"][1]["exit_code"], 130);  // stopped cleanly, its record kept
@@ -292,12 +279,12 @@ max_evaluations = 40
                                                  "summary.json");
 
   ASSERT_EQ(Exit("batch --resume " + folder.string()), 0) << LastErr();
-  manifest = ReadJson(folder / "batch.json");
+  manifest = rehabopt::ReadJsonFile(folder / "batch.json");
   for (const json& e : manifest["entries"]) EXPECT_EQ(e["exit_code"], 0) << e.dump();
   // The finished study was not run again; the stopped one continued from its record.
   EXPECT_EQ(fs::last_write_time(fs::path(manifest["entries"][0]["results_dir"].get<std::string>()) / "summary.json"),
             first_summary);
-  const json resumed = ReadJson(fs::path(manifest["entries"][1]["results_dir"].get<std::string>()) / "summary.json");
+  const json resumed = rehabopt::ReadJsonFile(fs::path(manifest["entries"][1]["results_dir"].get<std::string>()) / "summary.json");
   EXPECT_GT(resumed["record"]["served_from_record"].get<int>(), 0);
   EXPECT_EQ(resumed["runs"][0]["evaluations"], 21);
 }

@@ -18,33 +18,23 @@
 #include <thread>
 
 #include "cli_fixture.hpp"
+#include "engine/files.hpp"
 
 namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-json ReadJson(const fs::path& p) {
-  std::ifstream in(p);
-  return json::parse(in);
-}
 
 class MpiBatch : public rehabopt_test::CliTest {
  protected:
   // Runs rehabopt under `mpirun -n ranks` (oversubscribed: more ranks than this machine's
   // cores), as root where the tests run as root.
   void UnderMpirun(int ranks) {
-    launcher_ = {REHABOPT_MPIEXEC, "--oversubscribe", "-n", std::to_string(ranks), "-x",
+    launcher_ = {REHABOPT_MPIEXEC, "--oversubscribe", "--bind-to", "none", "-n", std::to_string(ranks), "-x",
                  "LSAN_OPTIONS=suppressions=" + std::string(REHABOPT_SOURCE_DIR) + "/tests/lsan_mpi.supp"};
     if (geteuid() == 0) launcher_.insert(launcher_.begin() + 1, "--allow-run-as-root");
   }
   void Locally() { launcher_.clear(); }
 
-  fs::path BatchFolder() const {
-    const std::string err = LastErr();
-    const auto at = err.find("batch folder: ");
-    if (at == std::string::npos) return {};
-    return err.substr(at + 14, err.find('\n', at) - at - 14);
-  }
   // Each entry's name -> its results folder, from a batch's manifest.
   static std::map<std::string, fs::path> Folders(const json& manifest) {
     std::map<std::string, fs::path> out;
@@ -60,12 +50,12 @@ TEST_F(MpiBatch, ThreeRanksGiveTheOptimaAndRecordsOfALocalBatch) {
   ASSERT_EQ(Exit("batch " + args + " --output-dir " + (dir_ / "mpi").string()), 0) << LastErr();
   EXPECT_NE(LastErr().find("over 3 MPI ranks"), std::string::npos) << LastErr();
   EXPECT_NE(LastErr().find("3 ranks x 1 at a time x 1 thread each = 3 of"), std::string::npos) << LastErr();
-  const json mpi = ReadJson(BatchFolder() / "batch.json");
+  const json mpi = rehabopt::ReadJsonFile(BatchFolder() / "batch.json");
   EXPECT_EQ(json::parse(LastOut()), mpi);  // --format json prints the manifest, once
   EXPECT_TRUE(fs::exists(BatchFolder() / "report.html"));
   Locally();
   ASSERT_EQ(Exit("batch " + args + " --jobs 2 --output-dir " + (dir_ / "local").string()), 0) << LastErr();
-  const json local = ReadJson(BatchFolder() / "batch.json");
+  const json local = rehabopt::ReadJsonFile(BatchFolder() / "batch.json");
 
   EXPECT_EQ(mpi["ranks"], 3);
   EXPECT_EQ(local["ranks"], 1);
@@ -81,8 +71,8 @@ TEST_F(MpiBatch, ThreeRanksGiveTheOptimaAndRecordsOfALocalBatch) {
   for (const auto& [name, folder] : Folders(mpi)) {
     ASSERT_TRUE(local_folders.count(name)) << name;
     const fs::path other = local_folders.at(name);
-    EXPECT_EQ(rehabopt_test::Optima(ReadJson(folder / "summary.json")),
-              rehabopt_test::Optima(ReadJson(other / "summary.json")))
+    EXPECT_EQ(rehabopt_test::Optima(rehabopt::ReadJsonFile(folder / "summary.json")),
+              rehabopt_test::Optima(rehabopt::ReadJsonFile(other / "summary.json")))
         << name;
     for (const char* table : {"history", "evaluations"}) {
       EXPECT_EQ(rehabopt_test::ComparableRecord(folder, table), rehabopt_test::ComparableRecord(other, table))
@@ -154,7 +144,7 @@ backend = "grid"
   waitpid(mpirun, &status, 0);
   EXPECT_FALSE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "mpirun must report the lost rank";
   const fs::path folder = results / "batch" / fs::directory_iterator(results / "batch")->path().filename();
-  const json killed = ReadJson(folder / "batch.json");
+  const json killed = rehabopt::ReadJsonFile(folder / "batch.json");
   ASSERT_EQ(killed["entries"].size(), 3u);
   int unfinished = 0;
   for (const json& e : killed["entries"]) unfinished += e.contains("exit_code") && e["exit_code"] == 0 ? 0 : 1;
@@ -165,7 +155,7 @@ backend = "grid"
   // free again); the resume waits for nothing else.
   std::this_thread::sleep_for(std::chrono::seconds(2));
   ASSERT_EQ(Exit("batch --resume " + folder.string() + " --threads 1"), 0) << LastErr();
-  const json resumed = ReadJson(folder / "batch.json");
+  const json resumed = rehabopt::ReadJsonFile(folder / "batch.json");
   for (const json& e : resumed["entries"]) {
     EXPECT_EQ(e["exit_code"], 0) << e.dump();
     const fs::path whole = dir_ / ("whole-" + std::to_string(e["sweep_point"].get<int>()));

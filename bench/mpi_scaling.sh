@@ -1,23 +1,29 @@
 #!/usr/bin/env bash
-# Wall time of a batch handed out to MPI ranks against the same batch run locally, and the
-# coordinator's cost per dispatched study. A CLI timing, not a unit test: run it on a quiet
-# machine and compare the ratios of one run.
-#   bench/mpi_batch.sh [BUILD_DIR]      (default: build)
-# Part 1: a sweep of 8 grid studies of ~1 s each (cable workspace, one thread per study) on
-#         1, 2 and 4 ranks. On a 2-core machine 4 ranks are oversubscribed: expect no gain.
-# Part 2: 40 studies of a few milliseconds: (mpirun -n 2 wall - local --jobs 2 wall) / 40 is
+# Strong scaling under MPI: one grid study's points over 1, 2 and 4 ranks (`run`), a batch
+# handed out to ranks against the same batch run locally (`batch`), and the coordinator's
+# cost per dispatched study. A CLI timing, not a unit test: run it on a quiet machine and
+# compare the ratios of one run.
+#   bench/mpi_scaling.sh [BUILD_DIR]      (default: build)
+# Part 1: one study, a 101-node grid of a 400,000-sample workspace area (one thread per
+#         rank), on 1 rank (no mpirun), 2 and 4 ranks.
+# Part 2: a sweep of 8 grid studies (one thread each) on 1, 2 and 4 ranks.
+#         On a 2-core machine 4 ranks are oversubscribed: expect no gain beyond 2.
+# Part 3: 40 studies of a few milliseconds: (mpirun -n 2 wall - local --jobs 2 wall) / 40 is
 #         what the coordinator adds per study beyond starting its process.
 set -euo pipefail
 build=${1:-build}
 cli=$(realpath "$build/cli/rehabopt")
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-mpi=(mpirun --oversubscribe)
+mpi=(mpirun --oversubscribe --bind-to none)
 [[ $(id -u) -eq 0 ]] && mpi+=(--allow-run-as-root)
 
-study() {  # study NAME POINTS SAMPLES STEP_MM
-  local points
-  points=$(seq -s ', ' 90 1 $((90 + $2 - 1)))
+study() {  # study NAME POINTS SAMPLES STEP_MM   (POINTS 0: no [sweep])
+  local e="e_mm = 100.0"
+  if (($2 > 0)); then
+    e="[sweep]
+e_mm = [$(seq -s ', ' 90 1 $((90 + $2 - 1)))]"
+  fi
   cat >"$work/$1.toml" <<TOML
 [study]
 name = "$1"
@@ -27,8 +33,7 @@ a_mm = 1000.0
 f_mm = 250.0
 t_min_N = 10.0
 t_max_N = 500.0
-[sweep]
-e_mm = [$points]
+$e
 [[design]]
 name = "b_mm"
 lower = 500.0
@@ -50,6 +55,15 @@ seconds() {  # seconds COMMAND...: wall time of the command, its output dropped
   end=$(date +%s.%N)
   echo "$end - $start" | bc
 }
+
+study one 0 400000 10.0
+echo "one study, 101 grid points of 400,000 samples, 1 thread per rank:"
+single=$(seconds "$cli" run "$work/one.toml" --threads 1 --progress off --output-dir "$work/r")
+echo "  1 rank:         $single s"
+for n in 2 4; do
+  t=$(seconds "${mpi[@]}" -n "$n" "$cli" run "$work/one.toml" --threads 1 --progress off --output-dir "$work/r")
+  echo "  mpirun -n $n:   $t s (speed-up $(echo "scale=2; $single / $t" | bc))"
+done
 
 study grid 8 200000 25.0
 echo "8 grid studies, 1 thread each:"
