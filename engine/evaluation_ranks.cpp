@@ -67,6 +67,7 @@ class Bytes {
   }
   void Take(void* p, std::size_t n) {
     if (n > data_.size() - at_) throw std::runtime_error("bad message");
+    if (n == 0) return;  // an empty vector's data() may be null, which memcpy must not get
     std::memcpy(p, data_.data() + at_, n);
     at_ += n;
   }

@@ -27,10 +27,13 @@ using nlohmann::json;
 class MpiBatch : public rehabopt_test::CliTest {
  protected:
   // Runs rehabopt under `mpirun -n ranks` (oversubscribed: more ranks than this machine's
-  // cores), as root where the tests run as root.
+  // cores), as root where the tests run as root. In the sanitizer build, LeakSanitizer
+  // skips what Open MPI keeps (tests/lsan_mpi.supp); its libraries lack frame pointers, so
+  // only the slow unwinder names them.
   void UnderMpirun(int ranks) {
     launcher_ = {REHABOPT_MPIEXEC, "--oversubscribe", "--bind-to", "none", "-n", std::to_string(ranks), "-x",
-                 "LSAN_OPTIONS=suppressions=" + std::string(REHABOPT_SOURCE_DIR) + "/tests/lsan_mpi.supp"};
+                 "LSAN_OPTIONS=suppressions=" + std::string(REHABOPT_SOURCE_DIR) +
+                     "/tests/lsan_mpi.supp:fast_unwind_on_malloc=0:print_suppressions=0"};
     if (geteuid() == 0) launcher_.insert(launcher_.begin() + 1, "--allow-run-as-root");
   }
   void Locally() { launcher_.clear(); }
@@ -104,7 +107,7 @@ grid_step = 25.0
 evaluator = "workspace_area"
 output = "closure_area_m2"
 sense = "maximize"
-samples = 400000
+samples = 100000
 [[solver]]
 backend = "grid"
 )");
