@@ -69,6 +69,7 @@ study grid 8 200000 25.0
 echo "8 grid studies, 1 thread each:"
 local1=$(seconds "$cli" batch "$work/grid.toml" --jobs 1 --threads 1 --output-dir "$work/r")
 echo "  local --jobs 1: $local1 s"
+echo "  local --jobs 2: $(seconds "$cli" batch "$work/grid.toml" --jobs 2 --threads 1 --output-dir "$work/r") s"
 for n in 1 2 4; do
   t=$(seconds "${mpi[@]}" -n "$n" "$cli" batch "$work/grid.toml" --threads 1 --output-dir "$work/r")
   echo "  mpirun -n $n:   $t s (speed-up $(echo "scale=2; $local1 / $t" | bc) over local --jobs 1)"
