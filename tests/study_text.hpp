@@ -54,6 +54,32 @@ sense = "maximize"
 backend = "grid"
 )";
 
+// A grid over the cable robot's frame height b (500…1500 mm, every `grid_step_mm`) for its
+// Monte-Carlo wrench-closure area: about 5 ms of work per 100,000 samples per node, so
+// that runs can be stopped mid-way. `e_mm` is the [problem]'s e line, or a [sweep] table
+// over e; `solvers` are the [[solver]] tables.
+inline std::string CableAreaGrid(const std::string& name, const std::string& e_mm, double grid_step_mm, int samples,
+                                 const std::string& solvers = "[[solver]]\nbackend = \"grid\"\n") {
+  return "[study]\nname = \"" + name + R"("
+[problem]
+kind = "cable_robot.planar_rectangle"
+a_mm = 1000.0
+f_mm = 250.0
+t_min_N = 10.0
+t_max_N = 500.0
+)" + e_mm + R"(
+[[design]]
+name = "b_mm"
+lower = 500.0
+upper = 1500.0
+grid_step = )" + std::to_string(grid_step_mm) + R"(
+[objective]
+evaluator = "workspace_area"
+output = "closure_area_m2"
+sense = "maximize"
+samples = )" + std::to_string(samples) + "\n" + solvers;
+}
+
 // The error messages of a study text (as file "s.toml", one study), or an empty list when it loads.
 inline std::vector<std::string> Errors(const std::string& text) {
   try {

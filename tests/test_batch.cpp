@@ -19,6 +19,7 @@
 #include "cli_fixture.hpp"
 #include "engine/files.hpp"
 #include "engine/run.hpp"
+#include "study_text.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -222,32 +223,9 @@ TEST_F(Batch, ABadStudyFileStopsTheBatchBeforeAnythingRuns) {
 // A sweep of three slow studies (each ~0.5 s), stopped with Ctrl-C during the second.
 TEST_F(Batch, InterruptedBatchResumesWhereItStopped) {
   const fs::path study = dir_ / "slow.toml";
-  std::ofstream(study) << R"([study]
-name = "slow"
-[problem]
-kind = "cable_robot.planar_rectangle"
-a_mm = 1000.0
-f_mm = 250.0
-t_min_N = 10.0
-t_max_N = 500.0
-[sweep]
-e_mm = [90.0, 100.0, 110.0]
-[[design]]
-name = "b_mm"
-lower = 500.0
-upper = 1500.0
-grid_step = 50.0
-[objective]
-evaluator = "workspace_area"
-output = "closure_area_m2"
-sense = "maximize"
-samples = 200000
-[[solver]]
-backend = "grid"
-[[solver]]
-backend = "nlopt:LN_COBYLA"
-max_evaluations = 40
-)";
+  std::ofstream(study) << rehabopt::study_text::CableAreaGrid(
+      "slow", "[sweep]\ne_mm = [90.0, 100.0, 110.0]", 50.0, 200000,
+      "[[solver]]\nbackend = \"grid\"\n[[solver]]\nbackend = \"nlopt:LN_COBYLA\"\nmax_evaluations = 40\n");
   const fs::path results = dir_ / "results";
   const pid_t pid = Spawn({"batch", study.string(), "--jobs", "1", "--threads", "1", "--output-dir", results.string()});
   // Wait until the second study has a record, then press Ctrl-C.

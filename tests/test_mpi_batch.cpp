@@ -19,6 +19,7 @@
 
 #include "cli_fixture.hpp"
 #include "engine/files.hpp"
+#include "study_text.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -88,29 +89,9 @@ TEST_F(MpiBatch, ThreeRanksGiveTheOptimaAndRecordsOfALocalBatch) {
 // job; the manifest keeps what finished; a local `batch --resume` completes the rest, and
 // every record equals that of the same study run without a stop.
 TEST_F(MpiBatch, AKilledRankEndsTheBatchAndResumeGivesTheUninterruptedRecords) {
-  const std::string study = Write("slow.toml", R"([study]
-name = "slow"
-[problem]
-kind = "cable_robot.planar_rectangle"
-a_mm = 1000.0
-f_mm = 250.0
-t_min_N = 10.0
-t_max_N = 500.0
-[sweep]
-e_mm = [90.0, 100.0, 110.0]
-[[design]]
-name = "b_mm"
-lower = 500.0
-upper = 1500.0
-grid_step = 25.0
-[objective]
-evaluator = "workspace_area"
-output = "closure_area_m2"
-sense = "maximize"
-samples = 100000
-[[solver]]
-backend = "grid"
-)");
+  const std::string study =
+      Write("slow.toml", rehabopt::study_text::CableAreaGrid("slow", "[sweep]\ne_mm = [90.0, 100.0, 110.0]", 25.0, 100000));
+
   const fs::path results = dir_ / "results";
   UnderMpirun(3);
   const pid_t mpirun = Spawn({"batch", study, "--threads", "1", "--output-dir", results.string()});
@@ -194,31 +175,8 @@ TEST_F(MpiBatch, WhatNeedsMpirunSaysSoWithoutIt) {
 
 // A grid and an LHS sample of a Monte-Carlo objective: under mpirun their points are
 // computed on every rank. The record is the record of one rank, value for value.
-constexpr const char* kSampledStudy = R"([study]
-name = "sampled"
-[problem]
-kind = "cable_robot.planar_rectangle"
-a_mm = 1000.0
-e_mm = 100.0
-f_mm = 250.0
-t_min_N = 10.0
-t_max_N = 500.0
-[[design]]
-name = "b_mm"
-lower = 500.0
-upper = 1500.0
-grid_step = 10.0
-[objective]
-evaluator = "workspace_area"
-output = "closure_area_m2"
-sense = "maximize"
-samples = 100000
-[[solver]]
-backend = "grid"
-[[solver]]
-backend = "lhs"
-designs = 40
-)";
+const std::string kSampledStudy = rehabopt::study_text::CableAreaGrid(
+    "sampled", "e_mm = 100.0", 10.0, 100000, "[[solver]]\nbackend = \"grid\"\n[[solver]]\nbackend = \"lhs\"\ndesigns = 40\n");
 
 TEST_F(MpiBatch, ARunOnThreeRanksRecordsWhatOneRankRecords) {
   const std::string study = Write("sampled.toml", kSampledStudy);
@@ -250,7 +208,7 @@ TEST_F(MpiBatch, ARunOnThreeRanksRecordsWhatOneRankRecords) {
 // Ctrl-C at mpirun stops every rank; the run resumes under mpirun to the record of a run
 // that was never stopped.
 TEST_F(MpiBatch, AnInterruptedRunOnThreeRanksResumesToTheUninterruptedRecord) {
-  const std::string study = Write("sampled.toml", std::string(kSampledStudy) + "[[solver]]\nbackend = \"sobol\"\n"
+  const std::string study = Write("sampled.toml", kSampledStudy + "[[solver]]\nbackend = \"sobol\"\n"
                                                                              "designs = 64\n");
   const fs::path whole = dir_ / "whole", stopped = dir_ / "stopped";
   ASSERT_EQ(Exit("run " + study + " --threads 1 --progress off --results-dir " + whole.string()), 0) << LastErr();

@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "cli_fixture.hpp"
+#include "study_text.hpp"
 #include "engine/record.hpp"
 
 namespace rehabopt {
@@ -62,39 +63,7 @@ on_evaluation_failure = "skip"
 )";
 
 // A slow study: a cable robot's 400,000-sample workspace per evaluation (about 20 ms).
-constexpr const char* kSlow = R"([study]
-name = "slow"
-[problem]
-kind = "cable_robot.planar_rectangle"
-a_mm = 1000.0
-e_mm = 100.0
-f_mm = 250.0
-t_min_N = 10.0
-t_max_N = 500.0
-[[design]]
-name = "b_mm"
-lower = 500.0
-upper = 1500.0
-grid_step = 10.0
-[objective]
-evaluator = "workspace_area"
-output = "closure_area_m2"
-sense = "maximize"
-samples = 400000
-[solver]
-backend = "grid"
-)";
-
-
-// The evaluations table without what differs between runs of one study: wall times, ids.
-json Evaluations(const fs::path& results) {
-  json rows = RecordJson(ReadRecord(results, "evaluations"));
-  for (json& r : rows) {
-    r.erase("wall_time_s");
-    r.erase("id");
-  }
-  return rows;
-}
+const std::string kSlow = rehabopt::study_text::CableAreaGrid("slow", "e_mm = 100.0", 10.0, 400000);
 
 class Reliability : public rehabopt_test::CliTest {
  protected:
@@ -117,7 +86,7 @@ class Reliability : public rehabopt_test::CliTest {
 TEST_F(Reliability, KilledAndResumedRunLeavesTheUninterruptedEvaluationsRowForRow) {
   const fs::path whole = dir_ / "whole", killed = dir_ / "killed";
   ASSERT_EQ(Exit("run " + study_ + " --threads 1 --progress off --results-dir " + whole.string()), 0) << LastErr();
-  const json expected = Evaluations(whole);
+  const json expected = rehabopt_test::ComparableRecord(whole, "evaluations");
   int gradient_rows = 0, failed_rows = 0, failed_at = -1;
   for (std::size_t i = 0; i < expected.size(); ++i) {
     gradient_rows += expected[i]["gradient"].get<int>();
@@ -139,7 +108,7 @@ TEST_F(Reliability, KilledAndResumedRunLeavesTheUninterruptedEvaluationsRowForRo
   ASSERT_LT(kept, static_cast<int>(expected.size()));
 
   ASSERT_EQ(Exit("run --resume " + killed.string() + " --progress off --format json"), 0) << LastErr();
-  EXPECT_EQ(Evaluations(killed), expected);
+  EXPECT_EQ(rehabopt_test::ComparableRecord(killed, "evaluations"), expected);
   const json summary = json::parse(LastOut());
   EXPECT_EQ(summary["study"]["threads"], 1);  // the run's --threads, kept by the resume
   EXPECT_GE(summary["record"]["served_from_record"].get<int>(), kept);
@@ -148,7 +117,7 @@ TEST_F(Reliability, KilledAndResumedRunLeavesTheUninterruptedEvaluationsRowForRo
   ASSERT_EQ(Exit("run --resume " + killed.string() + " --progress off --format json"), 0) << LastErr();
   EXPECT_EQ(json::parse(LastOut())["record"]["computed"], 0);
   EXPECT_NE(LastErr().find("the run was already complete"), std::string::npos) << LastErr();
-  EXPECT_EQ(Evaluations(killed), expected);
+  EXPECT_EQ(rehabopt_test::ComparableRecord(killed, "evaluations"), expected);
 }
 
 TEST_F(Reliability, AFullDiskEndsTheRunWithExitOneAndTheRecordResumes) {
@@ -172,7 +141,7 @@ TEST_F(Reliability, AFullDiskEndsTheRunWithExitOneAndTheRecordResumes) {
   }
   // Space again: the resume completes the record to the uninterrupted one.
   ASSERT_EQ(Exit("run --resume " + full.string() + " --progress off"), 0) << LastErr();
-  EXPECT_EQ(Evaluations(full), Evaluations(whole));
+  EXPECT_EQ(rehabopt_test::ComparableRecord(full, "evaluations"), rehabopt_test::ComparableRecord(whole, "evaluations"));
 }
 
 TEST_F(Reliability, AnUnwritableResultsFolderExitsOneAndLeavesNothing) {
@@ -256,8 +225,8 @@ TEST_F(Reliability, ADamagedRecordOrAnEditedResolvedStudyIsRefusedOnResume) {
 // A batch child killed by a signal is a failure of the batch (exit 1, "killed by signal 9"),
 // not an interruption; batch --resume completes it from its record.
 TEST_F(Reliability, ABatchChildKilledByASignalIsAFailureAndResumes) {
-  const std::string slow = Write("slow.toml", std::string(kSlow).replace(std::string(kSlow).find("grid_step = 10.0"), 16,
-                                                                        "grid_step = 50.0"));
+  const std::string slow =
+      Write("slow.toml", rehabopt::study_text::CableAreaGrid("slow", "e_mm = 100.0", 50.0, 400000));
   const pid_t batch = Spawn({"batch", slow, "--jobs", "1", "--threads", "1", "--output-dir", results().string()});
   pid_t child = 0;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
