@@ -7,7 +7,6 @@
 #include <fstream>
 #include <iostream>
 #include <sstream>
-#include <thread>
 #include <sys/prctl.h>
 #include <unistd.h>
 
@@ -275,7 +274,7 @@ int main(int argc, char** argv) {
     if (LaunchedRanks() > 1) {
       if (!MpiBuiltIn()) throw MpiUnavailableError("started by mpirun, but " + std::string(HowToEnableMpi()));
       ranks.emplace();
-      const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+      const int cores = HardwareCores();
       if (cl.run_options.threads == 0 && !cl.resume->count()) {
         cl.run_options.threads = std::max(1, cores / ranks->ranks_on_host());
       }

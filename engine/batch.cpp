@@ -9,7 +9,6 @@
 #include <map>
 #include <optional>
 #include <set>
-#include <thread>
 
 #include "engine/batch_slots.hpp"
 #include "engine/files.hpp"
@@ -225,7 +224,7 @@ std::string BatchTable(const BatchManifest& manifest, bool markdown) {
 BatchOutcome RunBatch(const BatchOptions& o, MpiRanks* ranks) {
   BatchOutcome out;
   BatchManifest& m = out.manifest;
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int cores = HardwareCores();
   const StopOtherRanks stop_other_ranks(ranks);
   std::optional<FolderLock> lock;  // one batch process per batch folder
   if (!o.resume.empty()) {
@@ -339,12 +338,12 @@ BatchOutcome RunBatch(const BatchOptions& o, MpiRanks* ranks) {
 }
 
 void RunBatchRank(const BatchOptions& o, MpiRanks& ranks) {
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int cores = HardwareCores();
   const int jobs = JobsPerRank(o, 0, cores, true);
   LocalSlots local({o.executable, o.seed, ThreadsPerStudy(o, jobs, cores, ranks.ranks_on_host())}, jobs, ranks.rank(),
                    ranks.host());
   const InterruptHandlers handlers;
-  RunBatchWorker(ranks, local, cores);
+  RunBatchWorker(ranks, local);
 }
 
 }  // namespace rehabopt

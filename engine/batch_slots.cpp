@@ -10,7 +10,6 @@
 #include <fstream>
 #include <string_view>
 #include <stdexcept>
-#include <thread>
 
 #include <nlohmann/json.hpp>
 
@@ -100,14 +99,14 @@ RankShare ShareFromJson(const json& j) {
   return {j.at("rank"), j.at("host"), j.at("slots"), j.at("threads"), j.at("cores"), j.at("ranks_on_host")};
 }
 
-RankShare ShareOf(const LocalSlots& local, int rank, const std::string& host, int cores, int ranks_on_host) {
-  return {rank, host, local.Free() + local.Running(), local.settings().threads, cores, ranks_on_host};
-}
-
 }  // namespace
 
 LocalSlots::LocalSlots(LaunchSettings settings, int slots, int rank, std::string host)
     : settings_(std::move(settings)), slots_(slots), rank_(rank), host_(std::move(host)) {}
+
+RankShare LocalSlots::Share(int ranks_on_host) const {
+  return {rank_, host_, slots_, settings_.threads, HardwareCores(), ranks_on_host};
+}
 
 void LocalSlots::Start(const EntryJob& job) {
   try {
@@ -142,16 +141,13 @@ void LocalSlots::Interrupt() {
 
 BatchSlots::BatchSlots(LocalSlots& local, MpiRanks* ranks) : local_(local), ranks_(ranks) {
   const int size = ranks ? ranks->size() : 1;
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  shares_.push_back(ShareOf(local, 0, ranks ? ranks->host() : "", cores, ranks ? ranks->ranks_on_host() : 1));
-  free_.assign(size, 0);
+  shares_.push_back(local.Share(ranks ? ranks->ranks_on_host() : 1));
   running_.assign(size, 0);
   shares_.resize(size);
   for (int told = 1; told < size;) {  // every rank says what it brings before anything starts
     if (const auto m = ranks->Poll()) {
       if (m->tag != kTagShare) continue;
       shares_[m->from] = ShareFromJson(json::parse(m->text));
-      free_[m->from] = shares_[m->from].slots;
       ++told;
     } else {
       if (InterruptRequested()) break;
@@ -170,18 +166,17 @@ StopOtherRanks::~StopOtherRanks() {
 
 bool BatchSlots::HasFree() const {
   if (local_.Free() > 0) return true;
-  for (std::size_t r = 1; r < free_.size(); ++r) {
-    if (free_[r] > 0) return true;
+  for (std::size_t r = 1; r < shares_.size(); ++r) {
+    if (Free(r) > 0) return true;
   }
   return false;
 }
 
 void BatchSlots::Start(const EntryJob& job) {
   if (local_.Free() > 0) return local_.Start(job);
-  for (std::size_t r = 1; r < free_.size(); ++r) {
-    if (free_[r] == 0) continue;
+  for (std::size_t r = 1; r < shares_.size(); ++r) {
+    if (Free(r) == 0) continue;
     ranks_->Send(static_cast<int>(r), kTagJob, ToJson(job).dump());
-    --free_[r];
     ++running_[r];
     return;
   }
@@ -205,7 +200,6 @@ std::vector<EntryEnd> BatchSlots::Wait() {
       if (!m) break;
       if (m->tag != kTagEnd) continue;
       ended.push_back(EndFromJson(json::parse(m->text)));
-      ++free_[m->from];
       --running_[m->from];
     }
     if (!ended.empty() || Idle() || InterruptRequested() != interrupted) return ended;
@@ -218,8 +212,8 @@ void BatchSlots::Interrupt() {
   for (int r = 1; ranks_ && r < ranks_->size(); ++r) ranks_->Send(r, kTagInterrupt, "");
 }
 
-void RunBatchWorker(MpiRanks& ranks, LocalSlots& local, int cores) {
-  ranks.Send(0, kTagShare, ToJson(ShareOf(local, ranks.rank(), ranks.host(), cores, ranks.ranks_on_host())).dump());
+void RunBatchWorker(MpiRanks& ranks, LocalSlots& local) {
+  ranks.Send(0, kTagShare, ToJson(local.Share(ranks.ranks_on_host())).dump());
   bool stop = false;
   while (!stop || local.Running() > 0) {
     bool busy = false;

@@ -42,6 +42,13 @@ struct LaunchSettings {
   int threads = 1;  // worker threads per study
 };
 
+// What a rank tells the coordinator when it starts: its share of the machine.
+struct RankShare {
+  int rank = 0;
+  std::string host;
+  int slots = 0, threads = 0, cores = 0, ranks_on_host = 1;
+};
+
 // The entries this process runs itself, `slots` at a time.
 class LocalSlots {
  public:
@@ -49,6 +56,7 @@ class LocalSlots {
   int Free() const { return slots_ - Running(); }
   int Running() const { return static_cast<int>(running_.size() + not_started_.size()); }
   const LaunchSettings& settings() const { return settings_; }
+  RankShare Share(int ranks_on_host) const;  // what these slots bring to a batch
   void Start(const EntryJob& job);  // an entry that cannot be started ends at once, failed
   std::vector<EntryEnd> Reap();  // the children that have ended, without waiting
   void Interrupt();              // Ctrl-C to each running child, once
@@ -66,12 +74,6 @@ class LocalSlots {
   bool interrupted_ = false;
 };
 
-// What a rank tells the coordinator when it starts: its share of the machine.
-struct RankShare {
-  int rank = 0;
-  std::string host;
-  int slots = 0, threads = 0, cores = 0, ranks_on_host = 1;
-};
 
 // The coordinator's slots: its own, and with MPI every other rank's.
 class BatchSlots {
@@ -93,7 +95,8 @@ class BatchSlots {
   LocalSlots& local_;
   MpiRanks* ranks_;
   std::vector<RankShare> shares_;
-  std::vector<int> free_, running_;  // per rank > 0
+  std::vector<int> running_;  // entries running on each rank > 0
+  int Free(std::size_t rank) const { return shares_[rank].slots - running_[rank]; }
 };
 
 // Tells the other ranks that the batch is over, however it ended (an error in a study
@@ -110,7 +113,7 @@ class StopOtherRanks {
 };
 
 // Rank > 0 of `mpirun ... rehabopt batch`: runs what rank 0 sends until it says stop.
-void RunBatchWorker(MpiRanks& ranks, LocalSlots& local, int cores);
+void RunBatchWorker(MpiRanks& ranks, LocalSlots& local);
 
 // The message tags between the coordinator and the other ranks.
 enum BatchTag : int { kTagShare = 1, kTagJob, kTagEnd, kTagInterrupt, kTagStop };

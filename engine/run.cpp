@@ -529,6 +529,8 @@ StudyOutcome RunInFolder(Study& study, const RunOptions& options, const std::fil
 
 }  // namespace
 
+int HardwareCores() { return static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
+
 void ServeStudyEvaluations(MpiRanks& ranks, int threads) {
   const tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, threads);
   struct Loaded {
@@ -559,7 +561,7 @@ StudyOutcome RunStudy(Study study, const RunOptions& options) {
     study.resolved.get_as<toml::table>("study")->insert_or_assign("seed", static_cast<std::int64_t>(*options.seed));
   }
   // A resume keeps the run's threads unless told otherwise (results do not depend on them).
-  int threads = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  int threads = options.threads > 0 ? options.threads : HardwareCores();
   if (options.resume && options.threads == 0) {
     const auto recorded = study.resolved["run"]["threads"].value<std::int64_t>();
     if (recorded && *recorded >= 1 && *recorded <= kMaxThreads) threads = static_cast<int>(*recorded);

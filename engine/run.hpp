@@ -28,6 +28,9 @@ enum ExitCode : int {
   kExitInterrupted = 130,   // stopped by Ctrl-C (128 + SIGINT); resume with --resume
 };
 
+// This machine's hardware threads (at least 1): what `--threads` and `--jobs` default from.
+int HardwareCores();
+
 // The most worker threads a run (or a batch's jobs x threads) may ask for.
 inline constexpr int kMaxThreads = 256;
 
