@@ -268,7 +268,8 @@ int main(int argc, char** argv) {
       }
       return kExitOk;
     }
-    // Under mpirun, rank 0 runs the study and the other ranks compute its points.
+    // Under mpirun, rank 0 runs the study and the other ranks compute its sampled points and
+    // share its Monte-Carlo samples.
     std::optional<MpiRanks> ranks;
     std::optional<EvaluationRanks> spread;
     if (LaunchedRanks() > 1) {
@@ -291,7 +292,7 @@ int main(int argc, char** argv) {
       }
       spread.emplace(*ranks);
       cl.run_options.ranks = &*spread;
-      std::cerr << "run: the sampling back-ends' points over " << ranks->size() << " MPI ranks ("
+      std::cerr << "run: sampled points and Monte-Carlo samples over " << ranks->size() << " MPI ranks ("
                 << ranks->ranks_on_host() << " on " << ranks->host() << ", " << cores << " cores)\n";
     }
     cl.run_options.output_dir = cl.output_dir;
@@ -338,6 +339,10 @@ int main(int argc, char** argv) {
     }
     std::cout.flush();
     std::cerr << "results written to " << outcome.results_dir.string() << '\n';
+    if (spread) {
+      std::cerr << "over " << spread->size() << " MPI ranks: " << spread->points_spread() << " sampled points spread, "
+                << spread->evaluated_together() << " designs evaluated together (their Monte-Carlo samples shared)\n";
+    }
     if (cl.run_options.resume && outcome.exit_code != kExitInterrupted && outcome.summary.record &&
         outcome.summary.record->computed == 0) {
       std::cerr << "the run was already complete: every evaluation was served from its record, none computed\n";

@@ -11,12 +11,19 @@
 #include <stdexcept>
 #include <thread>
 
+#include "evaluators/monte_carlo.hpp"
 #include "solvers/solver.hpp"
 
 namespace rehabopt {
 namespace {
 
-enum RunTag : int { kTagStudy = 11, kTagPoints, kTagValues, kTagInterruptRun, kTagEndRun };
+enum RunTag : int {
+  kTagStudy = 11, kTagPoints, kTagValues, kTagInterruptRun, kTagEndRun,
+  // A design evaluated together: rank 0 sends it, each rank its share of every Monte-Carlo
+  // sum, rank 0 the whole sum back; rank 0 says when its evaluation is over, and a rank when
+  // its own is.
+  kTagTogether, kTagPieces, kTagPiecesAll, kTagTogetherOver, kTagTogetherDone
+};
 
 // Points and values as bytes: exact doubles (NaN and infinities included), no text.
 class Bytes {
@@ -35,6 +42,14 @@ class Bytes {
     Put(static_cast<std::int64_t>(s.size()));
     data_.insert(data_.end(), s.begin(), s.end());
   }
+  void Put(const EventCounts& c) {
+    Put(static_cast<std::int64_t>(c.samples));
+    for (long long h : c.hits) Put(static_cast<std::int64_t>(h));
+  }
+  void PutBytes(const char* p, std::size_t n) {
+    Put(static_cast<std::int64_t>(n));
+    Raw(p, n);
+  }
 
   std::int64_t Int() { return Read<std::int64_t>(); }
   double Double() { return Read<double>(); }
@@ -47,6 +62,17 @@ class Bytes {
     std::string s(Count(1), '\0');
     Take(s.data(), s.size());
     return s;
+  }
+  EventCounts Counts() {
+    EventCounts c;
+    c.samples = Int();
+    for (long long& h : c.hits) h = Int();
+    return c;
+  }
+  // Exactly n bytes into p.
+  void TakeBytes(char* p, std::size_t n) {
+    if (Count(1) != n) throw std::runtime_error("bad message");
+    Take(p, n);
   }
 
  private:
@@ -129,7 +155,255 @@ std::string ValuesMessage(const Chunk& c, const SpreadValues& v) {
   return b.data();
 }
 
+// Rank r's share of pieces [0, pieces) begins here; ranks share them in rank order.
+long long ShareStart(long long pieces, int r, int ranks) { return pieces * r / ranks; }
+
+// No sharing while a share is computed: a design that TBB runs on this thread as it waits
+// inside the share (another task of an outer loop) is evaluated here, whole.
+class WithoutSharing {
+ public:
+  WithoutSharing() : saved_(ThreadPieceSharing()) { ThreadPieceSharing() = nullptr; }
+  ~WithoutSharing() { ThreadPieceSharing() = saved_; }
+  WithoutSharing(const WithoutSharing&) = delete;
+  WithoutSharing& operator=(const WithoutSharing&) = delete;
+
+ private:
+  PieceSharing* saved_;
+};
+
+// Thrown out of an evaluation together that cannot finish. Not a std::exception, so that
+// nothing on the way takes it for a failed evaluation.
+struct Abandoned {};
+
+Bytes Header(std::int64_t together, std::int64_t call) {
+  Bytes b;
+  b.Put(together);
+  b.Put(call);
+  return b;
+}
+
+// Rank 0's side of a design evaluated together: its own share, then the others'.
+class LeadSharing final : public PieceSharing {
+ public:
+  LeadSharing(MpiRanks& ranks, std::int64_t together)
+      : ranks_(ranks), together_(together), in_(static_cast<std::size_t>(ranks.size()), 1) {
+    in_[0] = 0;
+  }
+  bool abandoned() const { return abandoned_; }
+
+  EventCounts Count(long long pieces, const CountPieces& count) override {
+    const std::int64_t call = Begin();
+    const int n = ranks_.size();
+    EventCounts total = Local(count, 0, ShareStart(pieces, 1, n));
+    Collect(call, [&](int r, Bytes* share) {
+      const EventCounts c = share ? share->Counts() : Local(count, ShareStart(pieces, r, n), ShareStart(pieces, r + 1, n));
+      total.samples += c.samples;
+      for (int e = 0; e < 8; ++e) total.hits[e] += c.hits[e];
+    });
+    Bytes all = Header(together_, call);
+    all.Put(total);
+    SendToThoseIn(all);
+    return total;
+  }
+
+  void Gather(long long pieces, std::size_t piece_bytes, const FillPieces& fill, char* all) override {
+    const std::int64_t call = Begin();
+    const int n = ranks_.size();
+    auto at = [&](int r) { return all + ShareStart(pieces, r, n) * static_cast<long long>(piece_bytes); };
+    auto fill_here = [&](int r) {
+      WithoutSharing local;
+      fill(ShareStart(pieces, r, n), ShareStart(pieces, r + 1, n), at(r));
+    };
+    fill_here(0);
+    Collect(call, [&](int r, Bytes* share) {
+      if (share) {
+        share->TakeBytes(at(r), static_cast<std::size_t>(at(r + 1) - at(r)));
+      } else {
+        fill_here(r);
+      }
+    });
+    Bytes whole = Header(together_, call);
+    whole.PutBytes(all, static_cast<std::size_t>(pieces) * piece_bytes);
+    SendToThoseIn(whole);
+  }
+
+ private:
+  std::int64_t Begin() {
+    if (abandoned_) throw Abandoned{};
+    return next_call_++;
+  }
+  static EventCounts Local(const CountPieces& count, long long first, long long last) {
+    WithoutSharing local;
+    return count(first, last);
+  }
+  // Waits for the share of `call` of every rank still in: take(r, share) for each, and
+  // take(r, nullptr) for a rank whose evaluation ended without it (its share is then
+  // computed here). An interrupt abandons the evaluation.
+  template <class Take>
+  void Collect(std::int64_t call, Take take) {
+    std::vector<char> owed = in_;
+    while (std::find(owed.begin(), owed.end(), 1) != owed.end()) {
+      if (InterruptRequested()) {
+        abandoned_ = true;
+        throw Abandoned{};
+      }
+      const auto m = ranks_.Poll();
+      if (!m) {
+        PauseBetweenPolls();
+        continue;
+      }
+      if (m->tag != kTagPieces && m->tag != kTagTogetherDone) continue;  // late replies of earlier work
+      Bytes b(m->text);
+      if (b.Int() != together_) continue;
+      const auto r = static_cast<std::size_t>(m->from);
+      if (m->tag == kTagTogetherDone) {
+        in_[r] = 0;
+        if (owed[r]) owed[r] = 0, take(m->from, nullptr);
+      } else if (b.Int() == call && owed[r]) {
+        owed[r] = 0;
+        take(m->from, &b);
+      }
+    }
+  }
+  void SendToThoseIn(const Bytes& b) {
+    for (int r = 1; r < ranks_.size(); ++r) {
+      if (in_[static_cast<std::size_t>(r)]) ranks_.Send(r, kTagPiecesAll, b.data());
+    }
+  }
+
+  MpiRanks& ranks_;
+  std::int64_t together_;
+  std::int64_t next_call_ = 0;
+  std::vector<char> in_;  // the ranks still evaluating this design
+  bool abandoned_ = false;
+};
+
+// A rank > 0's side: its share of each sum, then the whole from rank 0.
+class FollowSharing final : public PieceSharing {
+ public:
+  FollowSharing(MpiRanks& ranks, std::int64_t together, bool& end) : ranks_(ranks), together_(together), end_(end) {}
+
+  EventCounts Count(long long pieces, const CountPieces& count) override {
+    const std::int64_t call = next_call_++;
+    Bytes share = Header(together_, call);
+    {
+      WithoutSharing local;
+      share.Put(count(ShareStart(pieces, ranks_.rank(), ranks_.size()), ShareStart(pieces, ranks_.rank() + 1, ranks_.size())));
+    }
+    ranks_.Send(0, kTagPieces, share.data());
+    return Whole(call).Counts();
+  }
+
+  void Gather(long long pieces, std::size_t piece_bytes, const FillPieces& fill, char* all) override {
+    const std::int64_t call = next_call_++;
+    const long long first = ShareStart(pieces, ranks_.rank(), ranks_.size());
+    const long long last = ShareStart(pieces, ranks_.rank() + 1, ranks_.size());
+    char* mine = all + first * static_cast<long long>(piece_bytes);
+    {
+      WithoutSharing local;
+      fill(first, last, mine);
+    }
+    Bytes share = Header(together_, call);
+    share.PutBytes(mine, static_cast<std::size_t>(last - first) * piece_bytes);
+    ranks_.Send(0, kTagPieces, share.data());
+    Whole(call).TakeBytes(all, static_cast<std::size_t>(pieces) * piece_bytes);
+  }
+
+ private:
+  // Rank 0's whole result of `call`; abandoned when rank 0's evaluation is over first.
+  Bytes Whole(std::int64_t call) {
+    for (;;) {
+      const auto m = ranks_.Poll();
+      if (!m) {
+        PauseBetweenPolls();
+        continue;
+      }
+      if (m->tag == kTagInterruptRun) RequestInterrupt();
+      if (m->tag == kTagEndRun) end_ = true;
+      if (m->tag == kTagEndRun) throw Abandoned{};
+      if (m->tag != kTagPiecesAll && m->tag != kTagTogetherOver) continue;
+      Bytes b(m->text);
+      if (b.Int() != together_) continue;
+      if (m->tag == kTagTogetherOver) throw Abandoned{};
+      if (b.Int() == call) return b;
+    }
+  }
+
+  MpiRanks& ranks_;
+  std::int64_t together_;
+  std::int64_t next_call_ = 0;
+  bool& end_;
+};
+
+// A rank > 0 evaluates rank 0's design `message` with its shares; its value is rank 0's.
+void FollowTogether(MpiRanks& ranks, const OptimizationProblem* problem, const std::string& message, bool& end) {
+  Bytes b(message);
+  const std::int64_t together = b.Int();
+  const bool with_jacobian = b.Int() != 0;
+  const std::vector<double> x = b.Doubles();
+  if (problem && static_cast<int>(x.size()) == problem->num_variables()) {
+    FollowSharing sharing(ranks, together, end);
+    ThreadPieceSharing() = &sharing;
+    try {
+      PointValue value;
+      if (with_jacobian) {
+        PointDerivatives d;
+        d.Resize(problem->num_variables(), problem->num_constraints(), problem->num_residuals());
+        problem->EvaluateWithGradient(x, value, d);
+      } else {
+        problem->Evaluate(x, value);
+      }
+    } catch (...) {  // rank 0 computes what this rank did not send
+    }
+    ThreadPieceSharing() = nullptr;
+  }
+  Bytes done;
+  done.Put(together);
+  ranks.Send(0, kTagTogetherDone, done.data());
+}
+
 }  // namespace
+
+EvaluationRanks::EvaluationRanks(MpiRanks& ranks) : ranks_(ranks), mpi_thread_(std::this_thread::get_id()) {}
+
+bool EvaluationRanks::CanEvaluateTogether() const {
+  return ranks_.size() > 1 && !together_ && std::this_thread::get_id() == mpi_thread_;
+}
+
+bool EvaluationRanks::EvaluateTogether(std::span<const double> x, bool with_jacobian,
+                                       const std::function<void()>& evaluate) {
+  if (InterruptRequested()) return false;
+  const std::int64_t together = next_together_++;
+  Bytes b;
+  b.Put(together);
+  b.Put(static_cast<std::int64_t>(with_jacobian));
+  b.Put(std::vector<double>(x.begin(), x.end()));
+  for (int r = 1; r < ranks_.size(); ++r) ranks_.Send(r, kTagTogether, b.data());
+  LeadSharing sharing(ranks_, together);
+  struct Installed {  // until the evaluation ends, however it ends
+    EvaluationRanks& ranks;
+    std::int64_t together;
+    Installed(EvaluationRanks& r, LeadSharing& s, std::int64_t t) : ranks(r), together(t) {
+      ranks.together_ = true;
+      ThreadPieceSharing() = &s;
+    }
+    ~Installed() {
+      ThreadPieceSharing() = nullptr;
+      ranks.together_ = false;
+      Bytes over;
+      over.Put(together);
+      for (int r = 1; r < ranks.ranks_.size(); ++r) ranks.ranks_.Send(r, kTagTogetherOver, over.data());
+    }
+  } installed(*this, sharing, together);
+  try {
+    evaluate();
+  } catch (const Abandoned&) {
+    return false;
+  }
+  if (sharing.abandoned()) return false;
+  ++evaluated_together_;
+  return true;
+}
 
 EvaluationRanks::~EvaluationRanks() {
   for (int r = 1; r < ranks_.size(); ++r) ranks_.Send(r, kTagEndRun, "");
@@ -214,6 +488,7 @@ SpreadValues EvaluationRanks::Evaluate(const std::vector<Eigen::VectorXd>& xs, c
     if (!busy) PauseBetweenPolls();
   }
   local.join();
+  points_spread_ += std::count(out.done.begin(), out.done.end(), 1);
   return out;
 }
 
@@ -255,6 +530,13 @@ void ServeEvaluations(MpiRanks& ranks, const ProblemLoader& load) {
               problem->thread_safe(), values);
           finished = true;
         });
+      } else if (m->tag == kTagTogether) {
+        if (computing) {  // a chunk of an interrupted batch: finish it first
+          computing->join();
+          computing.reset();
+          ranks.Send(0, kTagValues, ValuesMessage(chunk, values));
+        }
+        FollowTogether(ranks, problem.get(), m->text, end);
       } else if (m->tag == kTagInterruptRun) {
         RequestInterrupt();
       } else if (m->tag == kTagEndRun) {

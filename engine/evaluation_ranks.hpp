@@ -7,12 +7,18 @@
 // checked), and send the values back. A point's value does not depend on where it was
 // computed (its Monte-Carlo samples follow from the design and the seed), so the record
 // is the record of a run on one rank.
+//
+// A design evaluated on its own (what optimisers ask for, one point at a time) is
+// evaluated by every rank together: each of its Monte-Carlo sums (evaluators/monte_carlo.hpp)
+// is cut into one contiguous share of pieces per rank, and rank 0 puts the shares
+// together in piece order, so the values are those of one rank, bit for bit.
 #include <Eigen/Core>
 #include <filesystem>
 #include <functional>
 #include <memory>
 #include <span>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "engine/mpi_ranks.hpp"
@@ -29,7 +35,7 @@ struct SpreadValues {
 
 class EvaluationRanks {  // rank 0's side
  public:
-  explicit EvaluationRanks(MpiRanks& ranks) : ranks_(ranks) {}
+  explicit EvaluationRanks(MpiRanks& ranks);  // on the thread that makes the MPI calls
   ~EvaluationRanks();  // tells the other ranks that the run is over
   EvaluationRanks(const EvaluationRanks&) = delete;
   EvaluationRanks& operator=(const EvaluationRanks&) = delete;
@@ -42,9 +48,25 @@ class EvaluationRanks {  // rank 0's side
   // ranks on theirs.
   SpreadValues Evaluate(const std::vector<Eigen::VectorXd>& xs, const Compute& compute, bool concurrent);
 
+  // True on the thread that makes the MPI calls, when it is not inside EvaluateTogether.
+  bool CanEvaluateTogether() const;
+  // One design evaluated by every rank: `evaluate` runs here with the Monte-Carlo sums
+  // shared (evaluators/monte_carlo.hpp), the other ranks evaluate x (with its Jacobian
+  // when `with_jacobian`) for their shares. False when an interrupt came before the other
+  // ranks' shares did: what `evaluate` gave is then incomplete and must not be kept.
+  bool EvaluateTogether(std::span<const double> x, bool with_jacobian, const std::function<void()>& evaluate);
+
+  // What was distributed so far: points of batches, and designs evaluated together.
+  long long points_spread() const { return points_spread_; }
+  long long evaluated_together() const { return evaluated_together_; }
+
  private:
   MpiRanks& ranks_;
+  std::thread::id mpi_thread_;
+  bool together_ = false;  // inside EvaluateTogether
   long long next_batch_ = 0;  // replies of an earlier, interrupted batch are told apart
+  long long next_together_ = 0;
+  long long points_spread_ = 0, evaluated_together_ = 0;
 };
 
 // What a rank > 0 evaluates: the problem of a resolved study, or an error when the file

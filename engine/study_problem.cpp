@@ -50,6 +50,7 @@ StudyProblem::StudyProblem(const Study& study, EvaluationRecord* record, Evaluat
     thread_safe_ = thread_safe_ && ts != ThreadSafety::kNone;
     if (ts == ThreadSafety::kPerInstance && !instances_) instances_ = std::make_unique<ThreadInstances>();
     has_gradient_ = has_gradient_ && u.evaluator->has_gradient();
+    monte_carlo_ = monte_carlo_ || u.spec->monte_carlo;
   }
 }
 
@@ -178,6 +179,8 @@ void StudyProblem::Prefetch(const std::vector<Eigen::VectorXd>& xs) const {
       to_compute.push_back(x);
     }
   }
+  // Fewer points than two per rank: each is evaluated by every rank together instead.
+  if (to_compute.size() < 2 * static_cast<std::size_t>(ranks_->size())) return;
   const SpreadValues spread = ranks_->Evaluate(
       to_compute, [this](std::span<const double> x, PointValue& v) { Run(x, v, nullptr); }, thread_safe_);
   std::lock_guard lock(prefetched_->mutex);
@@ -197,8 +200,20 @@ void StudyProblem::Evaluate(std::span<const double> x, PointValue& value) const 
     return;
   }
   const auto t0 = std::chrono::steady_clock::now();
-  Run(x, value, nullptr);
-  if (record_) record_->Store(*this, x, value, SecondsSince(t0));
+  if (RunHereOrTogether(x, value, nullptr) && record_) record_->Store(*this, x, value, SecondsSince(t0));
+}
+
+bool StudyProblem::RunHereOrTogether(std::span<const double> x, PointValue& value, Eigen::MatrixXd* jacobian) const {
+  // Only Monte-Carlo sums are shared: any other evaluation is done here alone.
+  if (!(monte_carlo_ && ranks_ && ranks_->CanEvaluateTogether())) {
+    Run(x, value, jacobian);
+    return true;
+  }
+  if (ranks_->EvaluateTogether(x, jacobian != nullptr, [&] { Run(x, value, jacobian); })) return true;
+  value = PointValue{};
+  value.status = EvalStatus::Failure("interrupted before every rank's share of the Monte-Carlo samples had come "
+                                     "(not recorded: a resumed run computes it)");
+  return false;
 }
 
 void StudyProblem::EvaluateWithGradient(std::span<const double> x, PointValue& value, PointDerivatives& d) const {
@@ -206,8 +221,7 @@ void StudyProblem::EvaluateWithGradient(std::span<const double> x, PointValue& v
   Eigen::MatrixXd jac;
   if (!(record_ && record_->FindWithJacobian(x, value, jac))) {
     const auto t0 = std::chrono::steady_clock::now();
-    Run(x, value, &jac);
-    if (record_) record_->Store(*this, x, value, SecondsSince(t0), &jac);
+    if (RunHereOrTogether(x, value, &jac) && record_) record_->Store(*this, x, value, SecondsSince(t0), &jac);
   }
   if (!value.status.ok()) return;
   for (std::size_t i = 0; i < study_.constraints.size(); ++i) {

@@ -16,7 +16,9 @@ class StudyProblem final : public OptimizationProblem {
  public:
   // With a record, every computed evaluation is stored in it and finished ones are served
   // from it instead of being computed again. With ranks (under mpirun), the points of a
-  // batch are computed over every rank (Prefetch) before they are asked for one by one.
+  // batch are computed over every rank (Prefetch) before they are asked for one by one,
+  // and a design evaluated on its own is evaluated by all of them together, each its
+  // share of the Monte-Carlo samples.
   explicit StudyProblem(const Study& study, EvaluationRecord* record = nullptr, EvaluationRanks* ranks = nullptr);
   ~StudyProblem() override;
 
@@ -41,6 +43,9 @@ class StudyProblem final : public OptimizationProblem {
  private:
   // Runs every evaluator; fills value (and the output Jacobian w.r.t. x when asked).
   void Run(std::span<const double> x, PointValue& value, Eigen::MatrixXd* jacobian) const;
+  // Run, by every rank together when it can be (EvaluationRanks::EvaluateTogether). False
+  // when an interrupt left the value incomplete: it is then a failure, not to be recorded.
+  bool RunHereOrTogether(std::span<const double> x, PointValue& value, Eigen::MatrixXd* jacobian) const;
   // Evaluator k as this thread uses it: the study's own instance, or for a kPerInstance
   // evaluator this thread's instance (made on first use).
   const Evaluator& EvaluatorOf(std::size_t k) const;
@@ -53,6 +58,7 @@ class StudyProblem final : public OptimizationProblem {
   int num_outputs_ = 0;
   bool thread_safe_ = true;  // no evaluator is ThreadSafety::kNone
   bool has_gradient_ = true;
+  bool monte_carlo_ = false;  // some evaluator sums Monte-Carlo samples
   std::unique_ptr<ThreadInstances> instances_;  // null when no evaluator is kPerInstance
   EvaluationRanks* ranks_;
   struct Prefetched;  // values computed by Prefetch, until Evaluate takes them

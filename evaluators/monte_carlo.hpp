@@ -9,6 +9,10 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <functional>
+#include <type_traits>
+#include <vector>
 
 namespace rehabopt {
 
@@ -76,6 +80,30 @@ void ForEachRange(long long samples, std::uint64_t seed, int draws_per_sample, R
   });
 }
 
+// Where the pieces (chunks or blocks) of one Monte-Carlo sum are computed. Normally all
+// here. Under `mpirun ... rehabopt run` the engine installs a PieceSharing on the thread of
+// one design's evaluation (engine/evaluation_ranks.hpp): each rank computes a contiguous
+// share of the pieces, and every rank gets the whole result, so the result does not depend
+// on the ranks. A sum must be called from the thread its evaluator's Eval runs on, not from
+// inside the evaluator's own parallel loops.
+class PieceSharing {
+ public:
+  virtual ~PieceSharing() = default;
+  using CountPieces = std::function<EventCounts(long long first, long long last)>;
+  // The counts of pieces [0, pieces), count(first, last) giving those of [first, last).
+  virtual EventCounts Count(long long pieces, const CountPieces& count) = 0;
+  using FillPieces = std::function<void(long long first, long long last, char* out)>;
+  // Every piece's `piece_bytes` of results in `all` (pieces * piece_bytes), in piece order;
+  // fill(first, last, out) writes those of [first, last) from `out`.
+  virtual void Gather(long long pieces, std::size_t piece_bytes, const FillPieces& fill, char* all) = 0;
+};
+
+// The sharing installed on this thread, or null.
+inline PieceSharing*& ThreadPieceSharing() {
+  thread_local PieceSharing* sharing = nullptr;
+  return sharing;
+}
+
 // classify_range(rng, n, events) sets events[0..n) for n consecutive samples, drawing them
 // from rng in sample order (kernels that take several samples per call); draws_per_sample
 // as for ForEachRange.
@@ -84,26 +112,59 @@ EventCounts CountEventsInRanges(long long samples, std::uint64_t seed, int draws
                                 ClassifyRange classify_range) {
   const long long size = draws_per_sample > 0 ? kMonteCarloChunk : kMonteCarloBlock;
   const long long pieces = (samples + size - 1) / size;
-  return tbb::parallel_reduce(
-      tbb::blocked_range<long long>(0, pieces), EventCounts{},
-      [&](const tbb::blocked_range<long long>& r, EventCounts acc) {
-        std::array<unsigned, kMonteCarloBlock> events;
-        for (long long c = r.begin(); c != r.end(); ++c) {
-          CounterRng rng = StreamAt(seed, c * size, draws_per_sample);
-          const long long n = std::min(size, samples - c * size);
-          classify_range(rng, n, events.data());
-          for (long long i = 0; i < n; ++i) {
-            for (int e = 0; e < 8; ++e) acc.hits[e] += (events[i] >> e) & 1u;
+  auto count = [&](long long first, long long last) {
+    return tbb::parallel_reduce(
+        tbb::blocked_range<long long>(first, last), EventCounts{},
+        [&](const tbb::blocked_range<long long>& r, EventCounts acc) {
+          std::array<unsigned, kMonteCarloBlock> events;
+          for (long long c = r.begin(); c != r.end(); ++c) {
+            CounterRng rng = StreamAt(seed, c * size, draws_per_sample);
+            const long long n = std::min(size, samples - c * size);
+            classify_range(rng, n, events.data());
+            for (long long i = 0; i < n; ++i) {
+              for (int e = 0; e < 8; ++e) acc.hits[e] += (events[i] >> e) & 1u;
+            }
+            acc.samples += n;
           }
-          acc.samples += n;
-        }
-        return acc;
-      },
-      [](EventCounts a, const EventCounts& b) {  // integer sums: exact in any order
-        a.samples += b.samples;
-        for (int e = 0; e < 8; ++e) a.hits[e] += b.hits[e];
-        return a;
-      });
+          return acc;
+        },
+        [](EventCounts a, const EventCounts& b) {  // integer sums: exact in any order
+          a.samples += b.samples;
+          for (int e = 0; e < 8; ++e) a.hits[e] += b.hits[e];
+          return a;
+        });
+  };
+  if (PieceSharing* sharing = ThreadPieceSharing()) return sharing->Count(pieces, count);
+  return count(0, pieces);
+}
+
+// One result per chunk of kMonteCarloChunk samples over [0, samples), in chunk order:
+// range(first, last, rng, result) for the samples [first, last) of one chunk, rng at
+// `first`. Summing the results in their order gives a total that is the same for any
+// number of threads or ranks.
+template <typename Result, typename Range>
+std::vector<Result> ChunkResults(long long samples, std::uint64_t seed, int draws_per_sample, Range range) {
+  static_assert(std::is_trivially_copyable_v<Result>, "chunk results travel between ranks as bytes");
+  const long long pieces = (samples + kMonteCarloChunk - 1) / kMonteCarloChunk;
+  std::vector<Result> results(static_cast<std::size_t>(pieces));
+  auto fill = [&](long long first, long long last, Result* out) {
+    tbb::parallel_for(tbb::blocked_range<long long>(first, last), [&](const tbb::blocked_range<long long>& r) {
+      for (long long c = r.begin(); c != r.end(); ++c) {
+        CounterRng rng = StreamAt(seed, c * kMonteCarloChunk, draws_per_sample);
+        range(c * kMonteCarloChunk, std::min(samples, (c + 1) * kMonteCarloChunk), rng, out[c - first]);
+      }
+    });
+  };
+  if (PieceSharing* sharing = ThreadPieceSharing()) {
+    sharing->Gather(pieces, sizeof(Result), [&](long long first, long long last, char* out) {
+      std::vector<Result> mine(static_cast<std::size_t>(last - first));
+      fill(first, last, mine.data());
+      if (!mine.empty()) std::memcpy(out, mine.data(), mine.size() * sizeof(Result));
+    }, reinterpret_cast<char*>(results.data()));
+  } else {
+    fill(0, pieces, results.data());
+  }
+  return results;
 }
 
 // classify(rng, scratch) -> bit mask of the events of one sample. make_scratch() builds

@@ -152,7 +152,8 @@ const Evaluation& EvaluationContext::Record(Evaluation e) {
       }
     }
     if (better) best_index_ = rec.index;
-  } else if (!stop_ && options_.on_failure == SolverOptions::OnFailure::kAbort) {
+  } else if (!stop_ && options_.on_failure == SolverOptions::OnFailure::kAbort && !InterruptRequested()) {
+    // (a failure after an interrupt, e.g. an evaluation cut short by it, ends the run as interrupted)
     stop_ = Termination::kEvaluationFailed;
     stop_message_ = rec.value.status.message;
   }

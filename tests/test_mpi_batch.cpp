@@ -39,6 +39,22 @@ class MpiBatch : public rehabopt_test::CliTest {
   }
   void Locally() { launcher_.clear(); }
 
+  // The process of `rank` of a job whose command line holds `command` and `study`; 0 when
+  // there is none.
+  static pid_t RankProcess(int rank, const std::string& command, const std::string& study) {
+    for (const auto& p : fs::directory_iterator("/proc")) {
+      std::ifstream env(p.path() / "environ");
+      const std::string text((std::istreambuf_iterator<char>(env)), {});
+      std::ifstream cmd(p.path() / "cmdline");
+      const std::string line((std::istreambuf_iterator<char>(cmd)), {});
+      if (text.find("OMPI_COMM_WORLD_RANK=" + std::to_string(rank) + '\0') != std::string::npos &&
+          line.find(study) != std::string::npos && line.find(command + '\0') != std::string::npos) {
+        return std::stoi(p.path().filename().string());
+      }
+    }
+    return 0;
+  }
+
   // Each entry's name -> its results folder, from a batch's manifest.
   static std::map<std::string, fs::path> Folders(const json& manifest) {
     std::map<std::string, fs::path> out;
@@ -111,17 +127,7 @@ TEST_F(MpiBatch, AKilledRankEndsTheBatchAndResumeGivesTheUninterruptedRecords) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   ASSERT_TRUE(all_recording()) << LastErr();
-  pid_t rank1 = 0;
-  for (const auto& p : fs::directory_iterator("/proc")) {
-    std::ifstream env(p.path() / "environ");
-    const std::string text((std::istreambuf_iterator<char>(env)), {});
-    std::ifstream cmd(p.path() / "cmdline");
-    const std::string line((std::istreambuf_iterator<char>(cmd)), {});
-    if (text.find(std::string("OMPI_COMM_WORLD_RANK=1") + '\0') != std::string::npos &&
-        line.find(study) != std::string::npos && line.find(std::string("batch") + '\0') != std::string::npos) {
-      rank1 = std::stoi(p.path().filename().string());
-    }
-  }
+  const pid_t rank1 = RankProcess(1, "batch", study);
   ASSERT_GT(rank1, 0) << "rank 1 not found";
   kill(rank1, SIGKILL);
   int status = 0;
@@ -187,14 +193,15 @@ TEST_F(MpiBatch, ARunOnThreeRanksRecordsWhatOneRankRecords) {
   UnderMpirun(3);
   ASSERT_EQ(Exit("run " + study + " --threads 1 --progress off --format json --results-dir " + three.string()), 0)
       << LastErr();
-  EXPECT_NE(LastErr().find("points over 3 MPI ranks"), std::string::npos) << LastErr();
+  EXPECT_NE(LastErr().find("samples over 3 MPI ranks"), std::string::npos) << LastErr();
+  EXPECT_NE(LastErr().find("141 sampled points spread"), std::string::npos) << LastErr();
   const json spread = json::parse(LastOut());
   EXPECT_EQ(rehabopt_test::Optima(spread), rehabopt_test::Optima(single));
   EXPECT_EQ(spread["record"]["computed"], 141);
   for (const char* table : {"history", "evaluations"}) {
     EXPECT_EQ(rehabopt_test::ComparableRecord(three, table), rehabopt_test::ComparableRecord(one, table)) << table;
   }
-  // Back-ends that do not sample run on rank 0 alone, with the same result.
+  // A study without Monte-Carlo evaluators and an optimiser: on rank 0 alone, with the same result.
   const std::string target = Study("exo_gh_target.toml");
   ASSERT_EQ(Exit("run " + target + " --progress off --format json --results-dir " + (dir_ / "t3").string()), 0)
       << LastErr();
@@ -236,6 +243,78 @@ TEST_F(MpiBatch, AnInterruptedRunOnThreeRanksResumesToTheUninterruptedRecord) {
       for (const json& r : uninterrupted) b.insert(r.dump());
       EXPECT_EQ(a, b);
     }
+  }
+}
+
+// An optimiser's designs, one at a time: every rank computes its share of each Monte-Carlo
+// sum and rank 0 puts the shares together in their order, so the record is that of one
+// rank on any number of threads, bit for bit. Both kinds of sum: event counts
+// (workspace_area) and chunk tallies that hold floating-point sums (compatibility, over a
+// population of people).
+const std::string kCobylaStudy = rehabopt::study_text::CableAreaGrid(
+    "cobyla", "e_mm = 100.0", 10.0, 100000, "[[solver]]\nbackend = \"nlopt:LN_COBYLA\"\nmax_evaluations = 12\n");
+
+TEST_F(MpiBatch, MonteCarloSamplesSharedByThreeRanksGiveTheValuesOfOneRank) {
+  fs::create_directories(dir_ / "populations");
+  fs::copy_file(Study("populations/gbt10000_1988.csv"), dir_ / "populations/gbt10000_1988.csv");
+  const std::string people = Write("people.toml", "[study]\nname = \"people\"\n" + rehabopt::study_text::kArmProblem + R"(
+[[design]]
+name = "upper_arm_adjustment_mm"
+lower = 0.0
+upper = 60.0
+initial = 30.0
+[objective]
+evaluator = "compatibility"
+output = "worst_smooth"
+sense = "maximize"
+samples = 3000
+population_file = "populations/gbt10000_1988.csv"
+[[solver]]
+backend = "nlopt:LN_COBYLA"
+max_evaluations = 6
+)");
+  for (const auto& [study, evaluations] : {std::pair{Write("cobyla.toml", kCobylaStudy), 12}, std::pair{people, 6}}) {
+    const fs::path one = dir_ / (fs::path(study).stem().string() + "-1"), three = dir_ / (fs::path(study).stem().string() + "-3");
+    Locally();
+    ASSERT_EQ(Exit("run " + study + " --threads 2 --progress off --results-dir " + one.string()), 0) << LastErr();
+    UnderMpirun(3);
+    ASSERT_EQ(Exit("run " + study + " --threads 1 --progress off --results-dir " + three.string()), 0) << LastErr();
+    EXPECT_NE(LastErr().find(std::to_string(evaluations) + " designs evaluated together"), std::string::npos) << LastErr();
+    for (const char* table : {"history", "evaluations"}) {
+      const json shared = rehabopt_test::ComparableRecord(three, table);
+      EXPECT_EQ(shared.size(), static_cast<std::size_t>(evaluations)) << table;
+      EXPECT_EQ(shared, rehabopt_test::ComparableRecord(one, table)) << study << " " << table;
+    }
+  }
+}
+
+// Rank 1 killed while the ranks share an evaluation: rank 0 drops that evaluation unrecorded
+// and ends the run as interrupted; a resume on one rank gives the uninterrupted record.
+TEST_F(MpiBatch, ARankKilledInASharedEvaluationLeavesARecordThatResumesToTheUninterruptedOne) {
+  const std::string study = Write("cobyla.toml", rehabopt::study_text::Replace(
+      rehabopt::study_text::Replace(kCobylaStudy, "samples = 100000", "samples = 400000"), "max_evaluations = 12",
+      "max_evaluations = 40"));
+  const fs::path whole = dir_ / "whole", killed = dir_ / "killed";
+  ASSERT_EQ(Exit("run " + study + " --threads 2 --progress off --results-dir " + whole.string()), 0) << LastErr();
+  UnderMpirun(3);
+  const pid_t mpirun = Spawn({"run", study, "--threads", "1", "--progress", "off", "--results-dir", killed.string()});
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (rehabopt_test::CountRows(killed, "evaluations") < 3 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  const pid_t rank1 = RankProcess(1, "run", study);
+  ASSERT_GT(rank1, 0) << "rank 1 not found";
+  kill(rank1, SIGKILL);
+  int status = 0;
+  waitpid(mpirun, &status, 0);
+  EXPECT_FALSE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "mpirun must report the lost rank";
+  const int kept = rehabopt_test::CountRows(killed, "evaluations");
+  EXPECT_GE(kept, 3);
+  EXPECT_LT(kept, 40) << "the run ended before the rank was killed";
+  Locally();
+  ASSERT_EQ(Exit("run --resume " + killed.string() + " --threads 1 --progress off"), 0) << LastErr();
+  for (const char* table : {"history", "evaluations"}) {
+    EXPECT_EQ(rehabopt_test::ComparableRecord(killed, table), rehabopt_test::ComparableRecord(whole, table)) << table;
   }
 }
 

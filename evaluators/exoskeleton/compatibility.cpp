@@ -105,12 +105,10 @@ class Compatibility final : public Evaluator {
     // Targets from the study: each one a posture or a path, checked in chunks of the
     // Monte-Carlo size (the random numbers unused); else postures drawn over the ranges.
     const long long n_targets = targets_ ? static_cast<long long>(targets_->size()) : samples_;
-    const long long pieces = (n_targets + kMonteCarloChunk - 1) / kMonteCarloChunk;
-    std::vector<Tally> tallies(static_cast<std::size_t>(pieces));
-    ForEachRange(n_targets, seed_, kDraws, [&](long long first, long long last, CounterRng& rng) {
-      Tally& t = tallies[static_cast<std::size_t>(first / kMonteCarloChunk)];
-      for (long long i = first; i < last; ++i) t.Add(targets_ ? Target(follower, static_cast<std::size_t>(i)) : Draw(follower, rng));
-    });
+    const std::vector<Tally> tallies =
+        ChunkResults<Tally>(n_targets, seed_, kDraws, [&](long long first, long long last, CounterRng& rng, Tally& t) {
+          for (long long i = first; i < last; ++i) t.Add(targets_ ? Target(follower, static_cast<std::size_t>(i)) : Draw(follower, rng));
+        });
     Tally all;
     for (const Tally& t : tallies) all.Add(t);  // in chunk order
     const double n = static_cast<double>(all.samples);
