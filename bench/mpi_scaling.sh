@@ -1,14 +1,16 @@
 #!/usr/bin/env bash
-# Strong scaling under MPI: one grid study's points over 1, 2 and 4 ranks (`run`), a batch
-# handed out to ranks against the same batch run locally (`batch`), and the coordinator's
-# cost per dispatched study. A CLI timing, not a unit test: run it on a quiet machine and
+# Strong scaling under MPI: one grid study's points over 1, 2 and 4 ranks (`run`), one
+# Monte-Carlo evaluation's samples over them, a batch handed out to ranks against the same
+# batch run locally (`batch`), and the coordinator's cost per dispatched study. A CLI timing, not a unit test: run it on a quiet machine and
 # compare the ratios of one run.
 #   bench/mpi_scaling.sh [BUILD_DIR]      (default: build)
 # Part 1: one study, a 101-node grid of a 400,000-sample workspace area (one thread per
 #         rank), on 1 rank (no mpirun), 2 and 4 ranks.
-# Part 2: a sweep of 8 grid studies (one thread each) on 1, 2 and 4 ranks.
+# Part 2: one evaluation of 10^8 samples (an optimiser's first design, 1 thread per rank):
+#         every rank computes its share of the samples.
+# Part 3: a sweep of 8 grid studies (one thread each) on 1, 2 and 4 ranks.
 #         On a 2-core machine 4 ranks are oversubscribed: expect no gain beyond 2.
-# Part 3: 40 studies of a few milliseconds: (mpirun -n 2 wall - local --jobs 2 wall) / 40 is
+# Part 4: 40 studies of a few milliseconds: (mpirun -n 2 wall - local --jobs 2 wall) / 40 is
 #         what the coordinator adds per study beyond starting its process.
 set -euo pipefail
 build=${1:-build}
@@ -18,8 +20,8 @@ trap 'rm -rf "$work"' EXIT
 mpi=(mpirun --oversubscribe --bind-to none)
 [[ $(id -u) -eq 0 ]] && mpi+=(--allow-run-as-root)
 
-study() {  # study NAME POINTS SAMPLES STEP_MM   (POINTS 0: no [sweep])
-  local e="e_mm = 100.0"
+study() {  # study NAME POINTS SAMPLES STEP_MM [SOLVER]   (POINTS 0: no [sweep])
+  local e="e_mm = 100.0" solver=${5:-'backend = "grid"'}
   if (($2 > 0)); then
     e="[sweep]
 e_mm = [$(seq -s ', ' 90 1 $((90 + $2 - 1)))]"
@@ -45,7 +47,7 @@ output = "closure_area_m2"
 sense = "maximize"
 samples = $3
 [[solver]]
-backend = "grid"
+$solver
 TOML
 }
 seconds() {  # seconds COMMAND...: wall time of the command, its output dropped
@@ -62,6 +64,16 @@ single=$(seconds "$cli" run "$work/one.toml" --threads 1 --progress off --output
 echo "  1 rank:         $single s"
 for n in 2 4; do
   t=$(seconds "${mpi[@]}" -n "$n" "$cli" run "$work/one.toml" --threads 1 --progress off --output-dir "$work/r")
+  echo "  mpirun -n $n:   $t s (speed-up $(echo "scale=2; $single / $t" | bc))"
+done
+
+study mc 0 100000000 10.0 'backend = "nlopt:LN_COBYLA"
+max_evaluations = 1'
+echo "one evaluation of 10^8 samples, 1 thread per rank:"
+single=$(seconds "$cli" run "$work/mc.toml" --threads 1 --progress off --output-dir "$work/r")
+echo "  1 rank:         $single s"
+for n in 2 4; do
+  t=$(seconds "${mpi[@]}" -n "$n" "$cli" run "$work/mc.toml" --threads 1 --progress off --output-dir "$work/r")
   echo "  mpirun -n $n:   $t s (speed-up $(echo "scale=2; $single / $t" | bc))"
 done
 

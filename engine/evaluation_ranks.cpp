@@ -335,12 +335,17 @@ class FollowSharing final : public PieceSharing {
   bool& end_;
 };
 
+using Problems = std::vector<std::shared_ptr<const OptimizationProblem>>;
+
 // A rank > 0 evaluates rank 0's design `message` with its shares; its value is rank 0's.
-void FollowTogether(MpiRanks& ranks, const OptimizationProblem* problem, const std::string& message, bool& end) {
+void FollowTogether(MpiRanks& ranks, const Problems& problems, const std::string& message, bool& end) {
   Bytes b(message);
   const std::int64_t together = b.Int();
+  const std::int64_t which = b.Int();
   const bool with_jacobian = b.Int() != 0;
   const std::vector<double> x = b.Doubles();
+  const OptimizationProblem* problem =
+      which >= 0 && static_cast<std::size_t>(which) < problems.size() ? problems[static_cast<std::size_t>(which)].get() : nullptr;
   if (problem && static_cast<int>(x.size()) == problem->num_variables()) {
     FollowSharing sharing(ranks, together, end);
     ThreadPieceSharing() = &sharing;
@@ -366,16 +371,17 @@ void FollowTogether(MpiRanks& ranks, const OptimizationProblem* problem, const s
 
 EvaluationRanks::EvaluationRanks(MpiRanks& ranks) : ranks_(ranks), mpi_thread_(std::this_thread::get_id()) {}
 
-bool EvaluationRanks::CanEvaluateTogether() const {
+bool EvaluationRanks::Available() const {
   return ranks_.size() > 1 && !together_ && std::this_thread::get_id() == mpi_thread_;
 }
 
-bool EvaluationRanks::EvaluateTogether(std::span<const double> x, bool with_jacobian,
+bool EvaluationRanks::EvaluateTogether(SharedProblem problem, std::span<const double> x, bool with_jacobian,
                                        const std::function<void()>& evaluate) {
   if (InterruptRequested()) return false;
   const std::int64_t together = next_together_++;
   Bytes b;
   b.Put(together);
+  b.Put(static_cast<std::int64_t>(problem));
   b.Put(static_cast<std::int64_t>(with_jacobian));
   b.Put(std::vector<double>(x.begin(), x.end()));
   for (int r = 1; r < ranks_.size(); ++r) ranks_.Send(r, kTagTogether, b.data());
@@ -493,7 +499,8 @@ SpreadValues EvaluationRanks::Evaluate(const std::vector<Eigen::VectorXd>& xs, c
 }
 
 void ServeEvaluations(MpiRanks& ranks, const ProblemLoader& load) {
-  std::shared_ptr<const OptimizationProblem> problem;
+  Problems problems;
+  const OptimizationProblem* problem = nullptr;  // the study's own
   std::optional<std::thread> computing;
   std::atomic<bool> finished{false};
   Chunk chunk;
@@ -513,7 +520,8 @@ void ServeEvaluations(MpiRanks& ranks, const ProblemLoader& load) {
       if (m->tag == kTagStudy) {
         Bytes b(m->text);
         const std::string key = b.Text();
-        problem = load(b.Text(), key);
+        problems = load(b.Text(), key);
+        problem = problems.empty() ? nullptr : problems[0].get();
       } else if (m->tag == kTagPoints && problem && !computing) {
         Bytes b(m->text);
         chunk = {b.Int(), b.Int(), b.Int()};
@@ -536,7 +544,7 @@ void ServeEvaluations(MpiRanks& ranks, const ProblemLoader& load) {
           computing.reset();
           ranks.Send(0, kTagValues, ValuesMessage(chunk, values));
         }
-        FollowTogether(ranks, problem.get(), m->text, end);
+        FollowTogether(ranks, problems, m->text, end);
       } else if (m->tag == kTagInterruptRun) {
         RequestInterrupt();
       } else if (m->tag == kTagEndRun) {

@@ -33,6 +33,10 @@ struct SpreadValues {
   std::vector<char> done;       // 0: left undone by an interrupt
 };
 
+// The problems the other ranks build from the resolved study, for rank 0 to evaluate
+// designs of together: the study's own, and that of its [verification] (more samples).
+enum class SharedProblem : int { kStudy = 0, kVerification = 1 };
+
 class EvaluationRanks {  // rank 0's side
  public:
   explicit EvaluationRanks(MpiRanks& ranks);  // on the thread that makes the MPI calls
@@ -48,13 +52,15 @@ class EvaluationRanks {  // rank 0's side
   // ranks on theirs.
   SpreadValues Evaluate(const std::vector<Eigen::VectorXd>& xs, const Compute& compute, bool concurrent);
 
-  // True on the thread that makes the MPI calls, when it is not inside EvaluateTogether.
-  bool CanEvaluateTogether() const;
+  // True on the thread that makes the MPI calls, when it is not inside EvaluateTogether:
+  // only then may Evaluate or EvaluateTogether be called (other threads evaluate alone).
+  bool Available() const;
   // One design evaluated by every rank: `evaluate` runs here with the Monte-Carlo sums
-  // shared (evaluators/monte_carlo.hpp), the other ranks evaluate x (with its Jacobian
-  // when `with_jacobian`) for their shares. False when an interrupt came before the other
-  // ranks' shares did: what `evaluate` gave is then incomplete and must not be kept.
-  bool EvaluateTogether(std::span<const double> x, bool with_jacobian, const std::function<void()>& evaluate);
+  // shared (evaluators/monte_carlo.hpp), the other ranks evaluate x on `problem` (with its
+  // Jacobian when `with_jacobian`) for their shares. False when an interrupt came before
+  // the other ranks' shares did: what `evaluate` gave is then incomplete and must not be kept.
+  bool EvaluateTogether(SharedProblem problem, std::span<const double> x, bool with_jacobian,
+                        const std::function<void()>& evaluate);
 
   // What was distributed so far: points of batches, and designs evaluated together.
   long long points_spread() const { return points_spread_; }
@@ -69,10 +75,11 @@ class EvaluationRanks {  // rank 0's side
   long long points_spread_ = 0, evaluated_together_ = 0;
 };
 
-// What a rank > 0 evaluates: the problem of a resolved study, or an error when the file
-// does not give the key rank 0 announced.
-using ProblemLoader =
-    std::function<std::shared_ptr<const OptimizationProblem>(const std::filesystem::path& resolved, const std::string& key)>;
+// What a rank > 0 evaluates: the problems of a resolved study, indexed by SharedProblem
+// (null for one the study does not have), or an error when the file does not give the
+// key rank 0 announced.
+using ProblemLoader = std::function<std::vector<std::shared_ptr<const OptimizationProblem>>(
+    const std::filesystem::path& resolved, const std::string& key)>;
 
 // Rank > 0 of `mpirun ... rehabopt run`: evaluates what rank 0 sends until it says stop.
 void ServeEvaluations(MpiRanks& ranks, const ProblemLoader& load);

@@ -479,7 +479,7 @@ StudyOutcome RunInFolder(Study& study, const RunOptions& options, const std::fil
   if (study.verification && !interrupted) {
     // Each run's best feasible design and the reference again, on other and more samples.
     const Study check = VerificationStudy(study);
-    const StudyProblem check_problem(check);
+    const StudyProblem check_problem(check, nullptr, options.ranks, SharedProblem::kVerification);
     const std::string suffix = " at " + std::to_string(study.verification->samples_factor) + "x samples";
     auto verify = [&](const std::string& label, const std::vector<double>& x, bool reference) {
       PointValue v;
@@ -534,8 +534,8 @@ int HardwareCores() { return static_cast<int>(std::max(1u, std::thread::hardware
 void ServeStudyEvaluations(MpiRanks& ranks, int threads) {
   const tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, threads);
   struct Loaded {
-    Study study;
-    std::unique_ptr<StudyProblem> problem;
+    Study study, check;
+    std::unique_ptr<StudyProblem> problem, check_problem;
   };
   ServeEvaluations(ranks, [](const std::filesystem::path& resolved, const std::string& key) {
     auto loaded = std::make_shared<Loaded>();
@@ -545,7 +545,13 @@ void ServeStudyEvaluations(MpiRanks& ranks, int threads) {
                                             "version of rehabopt, or files that differ between hosts)");
     }
     loaded->problem = std::make_unique<StudyProblem>(loaded->study);
-    return std::shared_ptr<const OptimizationProblem>(loaded, loaded->problem.get());
+    std::vector<std::shared_ptr<const OptimizationProblem>> problems{{loaded, loaded->problem.get()}, nullptr};
+    if (loaded->study.verification) {
+      loaded->check = VerificationStudy(loaded->study);
+      loaded->check_problem = std::make_unique<StudyProblem>(loaded->check);
+      problems[static_cast<int>(SharedProblem::kVerification)] = {loaded, loaded->check_problem.get()};
+    }
+    return problems;
   });
 }
 

@@ -40,8 +40,8 @@ struct StudyProblem::Prefetched {
   }
 };
 
-StudyProblem::StudyProblem(const Study& study, EvaluationRecord* record, EvaluationRanks* ranks)
-    : study_(study), record_(record), ranks_(ranks) {
+StudyProblem::StudyProblem(const Study& study, EvaluationRecord* record, EvaluationRanks* ranks, SharedProblem shared)
+    : study_(study), record_(record), ranks_(ranks), shared_(shared) {
   if (ranks_ && ranks_->size() > 1) prefetched_ = std::make_unique<Prefetched>();
   for (const EvaluatorUse& u : study.evaluators) {
     offsets_.push_back(num_outputs_);
@@ -172,7 +172,7 @@ double SecondsSince(std::chrono::steady_clock::time_point t0) {
 }  // namespace
 
 void StudyProblem::Prefetch(const std::vector<Eigen::VectorXd>& xs) const {
-  if (!prefetched_) return;
+  if (!(prefetched_ && ranks_->Available())) return;
   std::vector<Eigen::VectorXd> to_compute;  // what the record does not serve
   for (const Eigen::VectorXd& x : xs) {
     if (!(record_ && record_->Has(std::span<const double>(x.data(), static_cast<std::size_t>(x.size()))))) {
@@ -205,11 +205,11 @@ void StudyProblem::Evaluate(std::span<const double> x, PointValue& value) const 
 
 bool StudyProblem::RunHereOrTogether(std::span<const double> x, PointValue& value, Eigen::MatrixXd* jacobian) const {
   // Only Monte-Carlo sums are shared: any other evaluation is done here alone.
-  if (!(monte_carlo_ && ranks_ && ranks_->CanEvaluateTogether())) {
+  if (!(monte_carlo_ && ranks_ && ranks_->Available())) {
     Run(x, value, jacobian);
     return true;
   }
-  if (ranks_->EvaluateTogether(x, jacobian != nullptr, [&] { Run(x, value, jacobian); })) return true;
+  if (ranks_->EvaluateTogether(shared_, x, jacobian != nullptr, [&] { Run(x, value, jacobian); })) return true;
   value = PointValue{};
   value.status = EvalStatus::Failure("interrupted before every rank's share of the Monte-Carlo samples had come "
                                      "(not recorded: a resumed run computes it)");

@@ -4,13 +4,13 @@
 // order of Study::metrics, SI).
 #include <memory>
 
+#include "engine/evaluation_ranks.hpp"
 #include "engine/study.hpp"
 #include "solvers/problem.hpp"
 
 namespace rehabopt {
 
 class EvaluationRecord;
-class EvaluationRanks;
 
 class StudyProblem final : public OptimizationProblem {
  public:
@@ -19,7 +19,9 @@ class StudyProblem final : public OptimizationProblem {
   // batch are computed over every rank (Prefetch) before they are asked for one by one,
   // and a design evaluated on its own is evaluated by all of them together, each its
   // share of the Monte-Carlo samples.
-  explicit StudyProblem(const Study& study, EvaluationRecord* record = nullptr, EvaluationRanks* ranks = nullptr);
+  // `shared`: which of the problems the other ranks hold this one is.
+  explicit StudyProblem(const Study& study, EvaluationRecord* record = nullptr, EvaluationRanks* ranks = nullptr,
+                        SharedProblem shared = SharedProblem::kStudy);
   ~StudyProblem() override;
 
   std::vector<std::string> variable_names() const override;
@@ -61,6 +63,7 @@ class StudyProblem final : public OptimizationProblem {
   bool monte_carlo_ = false;  // some evaluator sums Monte-Carlo samples
   std::unique_ptr<ThreadInstances> instances_;  // null when no evaluator is kPerInstance
   EvaluationRanks* ranks_;
+  SharedProblem shared_;
   struct Prefetched;  // values computed by Prefetch, until Evaluate takes them
   std::unique_ptr<Prefetched> prefetched_;
 };

@@ -16,6 +16,7 @@
 #include <set>
 #include <string>
 #include <thread>
+#include <tuple>
 
 #include "cli_fixture.hpp"
 #include "engine/files.hpp"
@@ -216,7 +217,7 @@ TEST_F(MpiBatch, ARunOnThreeRanksRecordsWhatOneRankRecords) {
 // that was never stopped.
 TEST_F(MpiBatch, AnInterruptedRunOnThreeRanksResumesToTheUninterruptedRecord) {
   const std::string study = Write("sampled.toml", kSampledStudy + "[[solver]]\nbackend = \"sobol\"\n"
-                                                                             "designs = 64\n");
+                                                                             "designs = 256\n");
   const fs::path whole = dir_ / "whole", stopped = dir_ / "stopped";
   ASSERT_EQ(Exit("run " + study + " --threads 1 --progress off --results-dir " + whole.string()), 0) << LastErr();
   UnderMpirun(3);
@@ -230,7 +231,7 @@ TEST_F(MpiBatch, AnInterruptedRunOnThreeRanksResumesToTheUninterruptedRecord) {
   waitpid(mpirun, &status, 0);
   const int kept = rehabopt_test::CountRows(stopped, "evaluations");
   EXPECT_GE(kept, 1);
-  EXPECT_LT(kept, 205) << "the run ended before it was stopped";
+  EXPECT_LT(kept, 397) << "the run ended before it was stopped";
   ASSERT_EQ(Exit("run --resume " + stopped.string() + " --progress off"), 0) << LastErr();
   for (const char* table : {"history", "evaluations"}) {
     const json resumed = rehabopt_test::ComparableRecord(stopped, table), uninterrupted =
@@ -273,13 +274,19 @@ population_file = "populations/gbt10000_1988.csv"
 backend = "nlopt:LN_COBYLA"
 max_evaluations = 6
 )");
-  for (const auto& [study, evaluations] : {std::pair{Write("cobyla.toml", kCobylaStudy), 12}, std::pair{people, 6}}) {
+  // The cable study's best is checked on 10x the samples ([verification]), together too.
+  const std::string cable = Write("cobyla.toml", kCobylaStudy + "[verification]\nsamples_factor = 10\n");
+  for (const auto& [study, evaluations, together] : {std::tuple{cable, 12, 13}, std::tuple{people, 6, 6}}) {
     const fs::path one = dir_ / (fs::path(study).stem().string() + "-1"), three = dir_ / (fs::path(study).stem().string() + "-3");
+    const std::string options = " --progress off --format json --results-dir ";
     Locally();
-    ASSERT_EQ(Exit("run " + study + " --threads 2 --progress off --results-dir " + one.string()), 0) << LastErr();
+    ASSERT_EQ(Exit("run " + study + " --threads 2" + options + one.string()), 0) << LastErr();
+    const json single = json::parse(LastOut());
+    ASSERT_EQ(single["points"].size(), together == evaluations ? 1u : 2u);
     UnderMpirun(3);
-    ASSERT_EQ(Exit("run " + study + " --threads 1 --progress off --results-dir " + three.string()), 0) << LastErr();
-    EXPECT_NE(LastErr().find(std::to_string(evaluations) + " designs evaluated together"), std::string::npos) << LastErr();
+    ASSERT_EQ(Exit("run " + study + " --threads 1" + options + three.string()), 0) << LastErr();
+    EXPECT_NE(LastErr().find(std::to_string(together) + " designs evaluated together"), std::string::npos) << LastErr();
+    EXPECT_EQ(json::parse(LastOut())["points"], single["points"]);  // the optimum, and its check at 10x samples
     for (const char* table : {"history", "evaluations"}) {
       const json shared = rehabopt_test::ComparableRecord(three, table);
       EXPECT_EQ(shared.size(), static_cast<std::size_t>(evaluations)) << table;
