@@ -58,24 +58,24 @@ seconds() {  # seconds COMMAND...: wall time of the command, its output dropped
   echo "$end - $start" | bc
 }
 
+one_study_scaling() {  # one_study_scaling NAME: `run` of NAME.toml on 1 rank (no mpirun), 2 and 4
+  local single t
+  single=$(seconds "$cli" run "$work/$1.toml" --threads 1 --progress off --output-dir "$work/r")
+  echo "  1 rank:         $single s"
+  for n in 2 4; do
+    t=$(seconds "${mpi[@]}" -n "$n" "$cli" run "$work/$1.toml" --threads 1 --progress off --output-dir "$work/r")
+    echo "  mpirun -n $n:   $t s (speed-up $(echo "scale=2; $single / $t" | bc))"
+  done
+}
+
 study one 0 400000 10.0
 echo "one study, 101 grid points of 400,000 samples, 1 thread per rank:"
-single=$(seconds "$cli" run "$work/one.toml" --threads 1 --progress off --output-dir "$work/r")
-echo "  1 rank:         $single s"
-for n in 2 4; do
-  t=$(seconds "${mpi[@]}" -n "$n" "$cli" run "$work/one.toml" --threads 1 --progress off --output-dir "$work/r")
-  echo "  mpirun -n $n:   $t s (speed-up $(echo "scale=2; $single / $t" | bc))"
-done
+one_study_scaling one
 
 study mc 0 100000000 10.0 'backend = "nlopt:LN_COBYLA"
 max_evaluations = 1'
 echo "one evaluation of 10^8 samples, 1 thread per rank:"
-single=$(seconds "$cli" run "$work/mc.toml" --threads 1 --progress off --output-dir "$work/r")
-echo "  1 rank:         $single s"
-for n in 2 4; do
-  t=$(seconds "${mpi[@]}" -n "$n" "$cli" run "$work/mc.toml" --threads 1 --progress off --output-dir "$work/r")
-  echo "  mpirun -n $n:   $t s (speed-up $(echo "scale=2; $single / $t" | bc))"
-done
+one_study_scaling mc
 
 study grid 8 200000 25.0
 echo "8 grid studies, 1 thread each:"
