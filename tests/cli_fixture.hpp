@@ -7,11 +7,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "engine/record.hpp"
@@ -40,6 +42,14 @@ inline int CountRows(const fs::path& results, const char* table) {
   }
   sqlite3_close(db);
   return n;
+}
+
+// Waits (at most 60 s) until a running study has recorded `rows` evaluations.
+inline void WaitForRows(const fs::path& results, int rows) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (CountRows(results, "evaluations") < rows && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
 }
 
 // A table of the record without what legitimately differs between runs: wall times, row ids.

@@ -222,10 +222,7 @@ TEST_F(MpiBatch, AnInterruptedRunOnThreeRanksResumesToTheUninterruptedRecord) {
   ASSERT_EQ(Exit("run " + study + " --threads 1 --progress off --results-dir " + whole.string()), 0) << LastErr();
   UnderMpirun(3);
   const pid_t mpirun = Spawn({"run", study, "--threads", "1", "--progress", "off", "--results-dir", stopped.string()});
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (rehabopt_test::CountRows(stopped, "evaluations") < 1 && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
+  rehabopt_test::WaitForRows(stopped, 1);
   kill(mpirun, SIGINT);
   int status = 0;
   waitpid(mpirun, &status, 0);
@@ -305,10 +302,7 @@ TEST_F(MpiBatch, ARankKilledInASharedEvaluationLeavesARecordThatResumesToTheUnin
   ASSERT_EQ(Exit("run " + study + " --threads 2 --progress off --results-dir " + whole.string()), 0) << LastErr();
   UnderMpirun(3);
   const pid_t mpirun = Spawn({"run", study, "--threads", "1", "--progress", "off", "--results-dir", killed.string()});
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (rehabopt_test::CountRows(killed, "evaluations") < 3 && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
+  rehabopt_test::WaitForRows(killed, 3);
   const pid_t rank1 = RankProcess(1, "run", study);
   ASSERT_GT(rank1, 0) << "rank 1 not found";
   kill(rank1, SIGKILL);

@@ -67,11 +67,7 @@ class Record : public rehabopt_test::CliTest {
   // recorded, and returns the exit status.
   int RunAndStop(const fs::path& results, int signal, int rows) {
     const pid_t pid = Spawn({"run", study_, "--threads", "1", "--progress", "off", "--results-dir", results.string()});
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-    while (rehabopt_test::CountRows(results, "evaluations") < rows &&
-           std::chrono::steady_clock::now() < deadline) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
+    rehabopt_test::WaitForRows(results, rows);
     kill(pid, signal);
     int status = 0;
     waitpid(pid, &status, 0);

@@ -73,12 +73,6 @@ class Reliability : public rehabopt_test::CliTest {
   }
 
   // Waits (at most 60 s) until the record under `results` has `rows` evaluations.
-  static void WaitForRows(const fs::path& results, int rows) {
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-    while (rehabopt_test::CountRows(results, "evaluations") < rows && std::chrono::steady_clock::now() < deadline) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
-  }
 
   std::string study_;
 };
@@ -98,7 +92,7 @@ TEST_F(Reliability, KilledAndResumedRunLeavesTheUninterruptedEvaluationsRowForRo
 
   // Killed after the gradient rows and the failure: both must be served again, not recomputed.
   const pid_t pid = Spawn({"run", study_, "--threads", "1", "--progress", "off", "--results-dir", killed.string()});
-  WaitForRows(killed, failed_at + 50);
+  rehabopt_test::WaitForRows(killed, failed_at + 50);
   kill(pid, SIGKILL);
   int status = 0;
   waitpid(pid, &status, 0);
@@ -160,7 +154,7 @@ TEST_F(Reliability, AResultsFolderIsOwnedByOneProcessAtATime) {
   const std::string slow = Write("slow.toml", kSlow);
   const fs::path results = dir_ / "r";
   const pid_t pid = Spawn({"run", slow, "--threads", "1", "--progress", "off", "--results-dir", results.string()});
-  WaitForRows(results, 2);
+  rehabopt_test::WaitForRows(results, 2);
   // A resume (or a second run into the folder) while the first still runs is refused.
   const rehabopt_test::Result second = Run("run --resume " + results.string() + " --progress off");
   EXPECT_EQ(second.exit_code, 2);
@@ -238,7 +232,7 @@ TEST_F(Reliability, ABatchChildKilledByASignalIsAFailureAndResumes) {
   ASSERT_GT(child, 0);
   fs::path run_dir;
   for (const auto& d : fs::directory_iterator(results() / "slow")) run_dir = d.path();
-  WaitForRows(run_dir, 3);
+  rehabopt_test::WaitForRows(run_dir, 3);
   kill(child, SIGKILL);
   int status = 0;
   waitpid(batch, &status, 0);
@@ -263,7 +257,7 @@ TEST_F(Reliability, CtrlCStopsAParetoSweepBetweenSubproblems) {
   const fs::path results = dir_ / "pareto";
   const pid_t pid = Spawn({"run", Write("pareto.toml", pareto), "--threads", "1", "--progress", "off", "--results-dir",
                            results.string()});
-  WaitForRows(results, 200);
+  rehabopt_test::WaitForRows(results, 200);
   kill(pid, SIGINT);
   const auto sent = std::chrono::steady_clock::now();
   int status = 0;
