@@ -56,6 +56,17 @@ class MpiBatch : public rehabopt_test::CliTest {
     return 0;
   }
 
+  // Kills rank 1 of the job that `mpirun` runs (`command` on `study`) and waits for mpirun,
+  // which must report the lost rank.
+  static void KillRankOne(pid_t mpirun, const std::string& command, const std::string& study) {
+    const pid_t rank1 = RankProcess(1, command, study);
+    ASSERT_GT(rank1, 0) << "rank 1 not found";
+    kill(rank1, SIGKILL);
+    int status = 0;
+    waitpid(mpirun, &status, 0);
+    EXPECT_FALSE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "mpirun must report the lost rank";
+  }
+
   // Each entry's name -> its results folder, from a batch's manifest.
   static std::map<std::string, fs::path> Folders(const json& manifest) {
     std::map<std::string, fs::path> out;
@@ -128,12 +139,7 @@ TEST_F(MpiBatch, AKilledRankEndsTheBatchAndResumeGivesTheUninterruptedRecords) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   ASSERT_TRUE(all_recording()) << LastErr();
-  const pid_t rank1 = RankProcess(1, "batch", study);
-  ASSERT_GT(rank1, 0) << "rank 1 not found";
-  kill(rank1, SIGKILL);
-  int status = 0;
-  waitpid(mpirun, &status, 0);
-  EXPECT_FALSE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "mpirun must report the lost rank";
+  ASSERT_NO_FATAL_FAILURE(KillRankOne(mpirun, "batch", study));
   const fs::path folder = results / "batch" / fs::directory_iterator(results / "batch")->path().filename();
   const json killed = rehabopt::ReadJsonFile(folder / "batch.json");
   ASSERT_EQ(killed["entries"].size(), 3u);
@@ -303,12 +309,7 @@ TEST_F(MpiBatch, ARankKilledInASharedEvaluationLeavesARecordThatResumesToTheUnin
   UnderMpirun(3);
   const pid_t mpirun = Spawn({"run", study, "--threads", "1", "--progress", "off", "--results-dir", killed.string()});
   rehabopt_test::WaitForRows(killed, 3);
-  const pid_t rank1 = RankProcess(1, "run", study);
-  ASSERT_GT(rank1, 0) << "rank 1 not found";
-  kill(rank1, SIGKILL);
-  int status = 0;
-  waitpid(mpirun, &status, 0);
-  EXPECT_FALSE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "mpirun must report the lost rank";
+  ASSERT_NO_FATAL_FAILURE(KillRankOne(mpirun, "run", study));
   const int kept = rehabopt_test::CountRows(killed, "evaluations");
   EXPECT_GE(kept, 3);
   EXPECT_LT(kept, 40) << "the run ended before the rank was killed";
