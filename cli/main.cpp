@@ -292,7 +292,7 @@ int main(int argc, char** argv) {
       }
       spread.emplace(*ranks);
       cl.run_options.ranks = &*spread;
-      std::cerr << "run: sampled points and Monte-Carlo samples over " << ranks->size() << " MPI ranks ("
+      std::cerr << "run: sampled points, multi-start starts and Monte-Carlo samples over " << ranks->size() << " MPI ranks ("
                 << ranks->ranks_on_host() << " on " << ranks->host() << ", " << cores << " cores)\n";
     }
     cl.run_options.output_dir = cl.output_dir;
@@ -341,6 +341,7 @@ int main(int argc, char** argv) {
     std::cerr << "results written to " << outcome.results_dir.string() << '\n';
     if (spread) {
       std::cerr << "over " << spread->size() << " MPI ranks: " << spread->points_spread() << " sampled points spread, "
+                << spread->starts_handed_out() << " multi-start starts solved on other ranks, "
                 << spread->evaluated_together() << " designs evaluated together (their Monte-Carlo samples shared)\n";
     }
     if (cl.run_options.resume && outcome.exit_code != kExitInterrupted && outcome.summary.record &&

@@ -15,6 +15,8 @@ add_library(rehabopt_engine
   batch.cpp
   batch_slots.cpp
   evaluation_ranks.cpp
+  start_ranks.cpp
+  rank_messages.cpp
   mpi_ranks.cpp
   report.cpp
   report_parts.cpp

@@ -11,95 +11,12 @@
 #include <stdexcept>
 #include <thread>
 
+#include "engine/rank_messages.hpp"
 #include "evaluators/monte_carlo.hpp"
 #include "solvers/solver.hpp"
 
 namespace rehabopt {
 namespace {
-
-enum RunTag : int {
-  kTagStudy = 11, kTagPoints, kTagValues, kTagInterruptRun, kTagEndRun,
-  // A design evaluated together: rank 0 sends it, each rank its share of every Monte-Carlo
-  // sum, rank 0 the whole sum back; rank 0 says when its evaluation is over, and a rank when
-  // its own is.
-  kTagTogether, kTagPieces, kTagPiecesAll, kTagTogetherOver, kTagTogetherDone
-};
-
-// Points and values as bytes: exact doubles (NaN and infinities included), no text.
-class Bytes {
- public:
-  Bytes() = default;
-  explicit Bytes(const std::string& data) : data_(data.begin(), data.end()) {}
-  std::string data() const { return {data_.begin(), data_.end()}; }
-
-  void Put(std::int64_t v) { Raw(&v, sizeof v); }
-  void Put(double v) { Raw(&v, sizeof v); }
-  void Put(const std::vector<double>& v) {
-    Put(static_cast<std::int64_t>(v.size()));
-    Raw(v.data(), v.size() * sizeof(double));
-  }
-  void Put(const std::string& s) {
-    Put(static_cast<std::int64_t>(s.size()));
-    data_.insert(data_.end(), s.begin(), s.end());
-  }
-  void Put(const EventCounts& c) {
-    Put(static_cast<std::int64_t>(c.samples));
-    for (long long h : c.hits) Put(static_cast<std::int64_t>(h));
-  }
-  void PutBytes(const char* p, std::size_t n) {
-    Put(static_cast<std::int64_t>(n));
-    Raw(p, n);
-  }
-
-  std::int64_t Int() { return Read<std::int64_t>(); }
-  double Double() { return Read<double>(); }
-  std::vector<double> Doubles() {
-    std::vector<double> v(Count(sizeof(double)));
-    Take(v.data(), v.size() * sizeof(double));
-    return v;
-  }
-  std::string Text() {
-    std::string s(Count(1), '\0');
-    Take(s.data(), s.size());
-    return s;
-  }
-  EventCounts Counts() {
-    EventCounts c;
-    c.samples = Int();
-    for (long long& h : c.hits) h = Int();
-    return c;
-  }
-  // Exactly n bytes into p.
-  void TakeBytes(char* p, std::size_t n) {
-    if (Count(1) != n) throw std::runtime_error("bad message");
-    Take(p, n);
-  }
-
- private:
-  void Raw(const void* p, std::size_t n) {
-    const auto* bytes = static_cast<const char*>(p);
-    data_.insert(data_.end(), bytes, bytes + n);
-  }
-  template <class T>
-  T Read() {
-    T v{};
-    Take(&v, sizeof v);
-    return v;
-  }
-  std::size_t Count(std::size_t element) {
-    const std::int64_t n = Int();
-    if (n < 0 || static_cast<std::size_t>(n) > (data_.size() - at_) / element) throw std::runtime_error("bad message");
-    return static_cast<std::size_t>(n);
-  }
-  void Take(void* p, std::size_t n) {
-    if (n > data_.size() - at_) throw std::runtime_error("bad message");
-    if (n == 0) return;  // an empty vector's data() may be null, which memcpy must not get
-    std::memcpy(p, data_.data() + at_, n);
-    at_ += n;
-  }
-  std::vector<char> data_;
-  std::size_t at_ = 0;
-};
 
 // One chunk of a batch: points [first, first + count).
 struct Chunk {
@@ -499,7 +416,7 @@ SpreadValues EvaluationRanks::Evaluate(const std::vector<Eigen::VectorXd>& xs, c
 }
 
 void ServeEvaluations(MpiRanks& ranks, const ProblemLoader& load) {
-  Problems problems;
+  RankStudy study;
   const OptimizationProblem* problem = nullptr;  // the study's own
   std::optional<std::thread> computing;
   std::atomic<bool> finished{false};
@@ -520,8 +437,8 @@ void ServeEvaluations(MpiRanks& ranks, const ProblemLoader& load) {
       if (m->tag == kTagStudy) {
         Bytes b(m->text);
         const std::string key = b.Text();
-        problems = load(b.Text(), key);
-        problem = problems.empty() ? nullptr : problems[0].get();
+        study = load(b.Text(), key);
+        problem = study.problems.empty() ? nullptr : study.problems[0].get();
       } else if (m->tag == kTagPoints && problem && !computing) {
         Bytes b(m->text);
         chunk = {b.Int(), b.Int(), b.Int()};
@@ -538,13 +455,15 @@ void ServeEvaluations(MpiRanks& ranks, const ProblemLoader& load) {
               problem->thread_safe(), values);
           finished = true;
         });
-      } else if (m->tag == kTagTogether) {
+      } else if (m->tag == kTagTogether || m->tag == kTagStart) {
         if (computing) {  // a chunk of an interrupted batch: finish it first
           computing->join();
           computing.reset();
           ranks.Send(0, kTagValues, ValuesMessage(chunk, values));
         }
-        FollowTogether(ranks, problems, m->text, end);
+        // A start with no study to solve it on fails here, and rank 0 solves it.
+        if (m->tag == kTagTogether) FollowTogether(ranks, study.problems, m->text, end);
+        if (m->tag == kTagStart) FollowStart(ranks, study.solve_start, m->text, end);
       } else if (m->tag == kTagInterruptRun) {
         RequestInterrupt();
       } else if (m->tag == kTagEndRun) {

@@ -12,6 +12,9 @@
 // evaluated by every rank together: each of its Monte-Carlo sums (evaluators/monte_carlo.hpp)
 // is cut into one contiguous share of pieces per rank, and rank 0 puts the shares
 // together in piece order, so the values are those of one rank, bit for bit.
+//
+// The starts of a multi-start are handed out to the ranks instead, when there are at
+// least as many starts as ranks (start_ranks.hpp).
 #include <Eigen/Core>
 #include <filesystem>
 #include <functional>
@@ -22,6 +25,7 @@
 #include <vector>
 
 #include "engine/mpi_ranks.hpp"
+#include "engine/start_ranks.hpp"
 #include "solvers/problem.hpp"
 
 namespace rehabopt {
@@ -62,9 +66,17 @@ class EvaluationRanks {  // rank 0's side
   bool EvaluateTogether(SharedProblem problem, std::span<const double> x, bool with_jacobian,
                         const std::function<void()>& evaluate);
 
-  // What was distributed so far: points of batches, and designs evaluated together.
+  // The starts of the multi-start run `run` (its [[solver]] index) over the ranks, the
+  // other ranks' evaluations kept in `record`.
+  std::unique_ptr<StartRunner> Starts(int run, EvaluationStore& record, const StudyProblem& problem) {
+    return std::make_unique<StartsOverRanks>(ranks_, run, record, problem, starts_handed_out_);
+  }
+
+  // What was distributed so far: points of batches, designs evaluated together, and
+  // multi-start starts solved on other ranks.
   long long points_spread() const { return points_spread_; }
   long long evaluated_together() const { return evaluated_together_; }
+  long long starts_handed_out() const { return starts_handed_out_; }
 
  private:
   MpiRanks& ranks_;
@@ -72,14 +84,17 @@ class EvaluationRanks {  // rank 0's side
   bool together_ = false;  // inside EvaluateTogether
   long long next_batch_ = 0;  // replies of an earlier, interrupted batch are told apart
   long long next_together_ = 0;
-  long long points_spread_ = 0, evaluated_together_ = 0;
+  long long points_spread_ = 0, evaluated_together_ = 0, starts_handed_out_ = 0;
 };
 
 // What a rank > 0 evaluates: the problems of a resolved study, indexed by SharedProblem
-// (null for one the study does not have), or an error when the file does not give the
-// key rank 0 announced.
-using ProblemLoader = std::function<std::vector<std::shared_ptr<const OptimizationProblem>>(
-    const std::filesystem::path& resolved, const std::string& key)>;
+// (null for one the study does not have), and how it solves a multi-start's start.
+struct RankStudy {
+  std::vector<std::shared_ptr<const OptimizationProblem>> problems;
+  StartSolve solve_start;
+};
+// Loads it, or throws when the file does not give the key rank 0 announced.
+using ProblemLoader = std::function<RankStudy(const std::filesystem::path& resolved, const std::string& key)>;
 
 // Rank > 0 of `mpirun ... rehabopt run`: evaluates what rank 0 sends until it says stop.
 void ServeEvaluations(MpiRanks& ranks, const ProblemLoader& load);

@@ -29,20 +29,19 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "engine/evaluation_store.hpp"
 #include "engine/files.hpp"
 #include "engine/study.hpp"
 #include "solvers/solver.hpp"
 
 namespace rehabopt {
 
-class StudyProblem;
-
 // Every value a design's evaluation depends on besides the design: problem kind and fixed
 // parameters, evaluators with their settings, and which metrics are objective, constraints,
 // residuals and record columns. Evaluations with equal keys and equal designs are equal.
 std::string EvaluationSettingsKey(const Study& study);
 
-class EvaluationRecord {
+class EvaluationRecord final : public EvaluationStore {
  public:
   // Creates dir/record.sqlite for a new run, keeping `resolved_text` (the run's
   // study.resolved.toml) in it; or with `resume` opens the one there, checks that it is a
@@ -62,14 +61,14 @@ class EvaluationRecord {
   // as an optimiser asking twice gets it), or the next evaluation of x that an earlier
   // session of this run recorded (successes and failures, in the order they were made), so
   // that a resumed run repeats the uninterrupted run's requests row for row.
-  bool Find(std::span<const double> x, PointValue& value) const;
+  bool Find(std::span<const double> x, PointValue& value) const override;
   // Whether Find(x) would serve x, without serving it.
-  bool Has(std::span<const double> x) const;
+  bool Has(std::span<const double> x) const override;
   // The same for an evaluation with the outputs' Jacobian (num_outputs x design variables).
-  bool FindWithJacobian(std::span<const double> x, PointValue& value, Eigen::MatrixXd& jacobian) const;
+  bool FindWithJacobian(std::span<const double> x, PointValue& value, Eigen::MatrixXd& jacobian) const override;
   // Records one computed evaluation (thread-safe), with its Jacobian when it has one.
   void Store(const StudyProblem& problem, std::span<const double> x, const PointValue& value, double wall_seconds,
-             const Eigen::MatrixXd* jacobian = nullptr);
+             const Eigen::MatrixXd* jacobian = nullptr) override;
 
   // The solver run that following evaluations belong to (0-based [[solver]] index).
   void BeginRun(int run) { run_.store(run); }

@@ -192,10 +192,16 @@ std::unique_ptr<PointSet> MakePoints(const Study& study, const StudyProblem& pro
   return ListPoints(run.points);
 }
 
-std::unique_ptr<Solver> MakeRunSolver(const Study& study, const StudyProblem& problem, const SolverRun& run) {
-  if (run.multistart()) {
-    return std::make_unique<MultiStartSolver>(MakeSolver(run.local), MakePoints(study, problem, run), run.merge_tolerance);
-  }
+// `starts`: where a multi-start may solve its starts besides here (other MPI ranks).
+std::unique_ptr<MultiStartSolver> MakeMultiStart(const Study& study, const StudyProblem& problem, const SolverRun& run,
+                                                 StartRunner* starts = nullptr) {
+  return std::make_unique<MultiStartSolver>(MakeSolver(run.local), MakePoints(study, problem, run), run.merge_tolerance,
+                                            starts);
+}
+
+std::unique_ptr<Solver> MakeRunSolver(const Study& study, const StudyProblem& problem, const SolverRun& run,
+                                      StartRunner* starts = nullptr) {
+  if (run.multistart()) return MakeMultiStart(study, problem, run, starts);
   if (run.sampler) return std::make_unique<SamplingSolver>(run.backend, MakePoints(study, problem, run));
   return MakeSolver(run.backend);
 }
@@ -436,9 +442,15 @@ StudyOutcome RunInFolder(Study& study, const RunOptions& options, const std::fil
   bool interrupted = false;
   for (std::size_t k = 0; k < study.solvers.size() && !interrupted; ++k) {
     const SolverRun& run = study.solvers[k];
-    const std::unique_ptr<Solver> solver = MakeRunSolver(study, problem, run);
     // Optimisers sweep the front of a multi-objective study; sampling back-ends just sample.
     const bool sweep = !study.objectives.empty() && !IsSamplingBackend(run.backend);
+    // Under mpirun, a multi-start's starts go to the ranks (not a sweep's: its problems are
+    // the front's, which the other ranks do not build).
+    const std::unique_ptr<StartRunner> starts =
+        options.ranks && run.multistart() && !sweep
+            ? options.ranks->Starts(static_cast<int>(k), *record, problem)
+            : nullptr;
+    const std::unique_ptr<Solver> solver = MakeRunSolver(study, problem, run, starts.get());
     const std::string label =  // "grid", "nlopt:LN_COBYLA", "multistart:ipopt", "weighted_sum:ipopt", ...
         (sweep ? std::string(study.pareto.method == ParetoSettings::Method::kWeightedSum ? "weighted_sum:"
                                                                                          : "epsilon_constraint:")
@@ -545,13 +557,23 @@ void ServeStudyEvaluations(MpiRanks& ranks, int threads) {
                                             "version of rehabopt, or files that differ between hosts)");
     }
     loaded->problem = std::make_unique<StudyProblem>(loaded->study);
-    std::vector<std::shared_ptr<const OptimizationProblem>> problems{{loaded, loaded->problem.get()}, nullptr};
+    RankStudy out;
+    out.problems = {{loaded, loaded->problem.get()}, nullptr};
     if (loaded->study.verification) {
       loaded->check = VerificationStudy(loaded->study);
       loaded->check_problem = std::make_unique<StudyProblem>(loaded->check);
-      problems[static_cast<int>(SharedProblem::kVerification)] = {loaded, loaded->check_problem.get()};
+      out.problems[static_cast<int>(SharedProblem::kVerification)] = {loaded, loaded->check_problem.get()};
     }
-    return problems;
+    out.solve_start = [loaded](int run, int start, EvaluationStore& store) {
+      const Study& study = loaded->study;
+      if (run < 0 || static_cast<std::size_t>(run) >= study.solvers.size() || !study.solvers[run].multistart()) {
+        throw InvalidProblemError("rank 0 handed out a start of run " + std::to_string(run) +
+                                  ", which is not a multi-start run of this study");
+      }
+      const StudyProblem problem(study, &store);
+      return MakeMultiStart(study, problem, study.solvers[run])->SolveStart(problem, study.solvers[run].options, start);
+    };
+    return out;
   });
 }
 

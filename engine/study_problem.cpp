@@ -10,7 +10,6 @@
 #include <tbb/enumerable_thread_specific.h>
 
 #include "engine/evaluation_ranks.hpp"
-#include "engine/record.hpp"
 
 namespace rehabopt {
 
@@ -40,7 +39,7 @@ struct StudyProblem::Prefetched {
   }
 };
 
-StudyProblem::StudyProblem(const Study& study, EvaluationRecord* record, EvaluationRanks* ranks, SharedProblem shared)
+StudyProblem::StudyProblem(const Study& study, EvaluationStore* record, EvaluationRanks* ranks, SharedProblem shared)
     : study_(study), record_(record), ranks_(ranks), shared_(shared) {
   if (ranks_ && ranks_->size() > 1) prefetched_ = std::make_unique<Prefetched>();
   for (const EvaluatorUse& u : study.evaluators) {

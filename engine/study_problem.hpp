@@ -5,12 +5,11 @@
 #include <memory>
 
 #include "engine/evaluation_ranks.hpp"
+#include "engine/evaluation_store.hpp"
 #include "engine/study.hpp"
 #include "solvers/problem.hpp"
 
 namespace rehabopt {
-
-class EvaluationRecord;
 
 class StudyProblem final : public OptimizationProblem {
  public:
@@ -20,7 +19,7 @@ class StudyProblem final : public OptimizationProblem {
   // and a design evaluated on its own is evaluated by all of them together, each its
   // share of the Monte-Carlo samples.
   // `shared`: which of the problems the other ranks hold this one is.
-  explicit StudyProblem(const Study& study, EvaluationRecord* record = nullptr, EvaluationRanks* ranks = nullptr,
+  explicit StudyProblem(const Study& study, EvaluationStore* record = nullptr, EvaluationRanks* ranks = nullptr,
                         SharedProblem shared = SharedProblem::kStudy);
   ~StudyProblem() override;
 
@@ -55,7 +54,7 @@ class StudyProblem final : public OptimizationProblem {
   struct ThreadInstances;  // the kPerInstance evaluators' instances, per thread
 
   const Study& study_;
-  EvaluationRecord* record_;
+  EvaluationStore* record_;
   std::vector<int> offsets_;  // first output of each evaluator in PointValue::outputs
   int num_outputs_ = 0;
   bool thread_safe_ = true;  // no evaluator is ThreadSafety::kNone

@@ -48,20 +48,31 @@ void MultiStartSolver::Validate(const OptimizationProblem& problem, const Solver
   }
 }
 
+SolveResult MultiStartSolver::SolveStart(const OptimizationProblem& problem, const SolverOptions& options,
+                                         int start) const {
+  if (start < 0 || start >= num_starts()) {
+    throw InvalidProblemError(name() + ": no start " + std::to_string(start) + " (it has " +
+                              std::to_string(num_starts()) + ")");
+  }
+  SolverOptions local_options = options;
+  if (local_options.max_evaluations > 0) local_options.max_evaluations /= num_starts();
+  Eigen::VectorXd x0(problem.num_variables());
+  starts_->Point(start, x0);
+  return local_->Solve(StartedAt(problem, std::move(x0)), local_options);
+}
+
 SolveResult MultiStartSolver::DoSolve(EvaluationContext& context) const {
   const OptimizationProblem& p = context.problem();
   const auto n = static_cast<std::size_t>(starts_->size());
-  SolverOptions local_options = context.options();
-  if (local_options.max_evaluations > 0) local_options.max_evaluations /= static_cast<int>(n);
-
   std::vector<SolveResult> runs(n);
   std::vector<Eigen::VectorXd> x0(n, Eigen::VectorXd(p.num_variables()));
   for (std::size_t i = 0; i < n; ++i) starts_->Point(static_cast<long long>(i), x0[i]);
-  auto solve = [&](std::size_t i) { runs[i] = local_->Solve(StartedAt(p, x0[i]), local_options); };
-  if (p.thread_safe() && local_->capabilities().reentrant) {
-    tbb::parallel_for(std::size_t{0}, n, solve);
-  } else {
-    for (std::size_t i = 0; i < n; ++i) solve(i);
+  auto solve = [&](int i) { return SolveStart(p, context.options(), i); };
+  const bool elsewhere = runner_ && runner_->SolveStarts(runs, solve);
+  if (!elsewhere && p.thread_safe() && local_->capabilities().reentrant) {
+    tbb::parallel_for(0, static_cast<int>(n), [&](int i) { runs[i] = solve(i); });
+  } else if (!elsewhere) {
+    for (std::size_t i = 0; i < n; ++i) runs[i] = solve(static_cast<int>(i));
   }
 
   std::vector<SolveResult::LocalRun> local_runs;

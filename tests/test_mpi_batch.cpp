@@ -320,4 +320,78 @@ TEST_F(MpiBatch, ARankKilledInASharedEvaluationLeavesARecordThatResumesToTheUnin
   }
 }
 
+// A multi-start of `starts` Sobol starts (COBYLA) on the cable robot's workspace area.
+std::string MultiStartStudy(int starts, int samples, int max_evaluations) {
+  return rehabopt::study_text::CableAreaGrid("starts", "e_mm = 100.0", 10.0, samples,
+                                             "[[solver]]\nbackend = \"multistart\"\nlocal = \"nlopt:LN_COBYLA\"\n"
+                                             "starts = \"sobol\"\ndesigns = " + std::to_string(starts) +
+                                                 "\nmax_evaluations = " + std::to_string(max_evaluations) + "\n");
+}
+
+// The distinct rows of a record's table. Starts solved at once (threads or ranks) may each
+// compute a design that both reach, where one after the other the second is served: the
+// rows repeat, with equal values.
+std::set<std::string> DistinctRows(const fs::path& results, const std::string& table) {
+  std::set<std::string> rows;
+  for (const json& r : rehabopt_test::ComparableRecord(results, table)) rows.insert(r.dump());
+  return rows;
+}
+
+// The starts go to the ranks when there are at least as many as ranks; with fewer, each
+// design of the starts is evaluated by the ranks together. Either way: one rank's record.
+TEST_F(MpiBatch, MultiStartStartsHandedToThreeRanksGiveTheRecordOfOneRank) {
+  for (const auto& [starts, handed_out] : {std::pair{6, true}, std::pair{2, false}}) {
+    const std::string study = Write("starts" + std::to_string(starts) + ".toml", MultiStartStudy(starts, 100000, 36));
+    const fs::path one = dir_ / ("one" + std::to_string(starts)), three = dir_ / ("three" + std::to_string(starts));
+    const std::string options = " --progress off --format json --results-dir ";
+    Locally();
+    ASSERT_EQ(Exit("run " + study + " --threads 2" + options + one.string()), 0) << LastErr();
+    const json single = json::parse(LastOut());
+    UnderMpirun(3);
+    ASSERT_EQ(Exit("run " + study + " --threads 1" + options + three.string()), 0) << LastErr();
+    const json shared = json::parse(LastOut());
+    // Rank 0 hands one start to each other rank at once: both solve at least one.
+    const std::size_t at = LastErr().find(" multi-start starts solved on other ranks");
+    ASSERT_NE(at, std::string::npos) << LastErr();
+    const int solved_elsewhere = std::stoi(LastErr().substr(LastErr().rfind(' ', at - 1) + 1));
+    EXPECT_EQ(solved_elsewhere >= 2, handed_out) << LastErr();
+    EXPECT_EQ(solved_elsewhere == 0, !handed_out) << LastErr();
+    EXPECT_EQ(LastErr().find(" 0 designs evaluated together") != std::string::npos, handed_out) << LastErr();
+    EXPECT_EQ(shared["points"], single["points"]);
+    EXPECT_EQ(shared["runs"][0]["starts"], single["runs"][0]["starts"]);
+    EXPECT_EQ(rehabopt_test::ComparableRecord(three, "history"), rehabopt_test::ComparableRecord(one, "history"));
+    EXPECT_EQ(rehabopt_test::CountRows(three, "history"), 36);
+    EXPECT_EQ(DistinctRows(three, "evaluations"), DistinctRows(one, "evaluations"));
+  }
+}
+
+// Rank 1 killed while the ranks solve starts: what had finished is in the record, and a
+// resume under mpirun (the other ranks asking rank 0's record) completes it to the record
+// of an uninterrupted run.
+TEST_F(MpiBatch, ARankKilledWhileSolvingStartsLeavesARecordThatAResumeUnderMpirunCompletes) {
+  const std::string study = Write("starts.toml", MultiStartStudy(6, 1000000, 60));
+  const fs::path whole = dir_ / "whole", killed = dir_ / "killed";
+  ASSERT_EQ(Exit("run " + study + " --threads 2 --progress off --format json --results-dir " + whole.string()), 0)
+      << LastErr();
+  const json uninterrupted = json::parse(LastOut());
+  UnderMpirun(3);
+  const pid_t mpirun = Spawn({"run", study, "--threads", "1", "--progress", "off", "--results-dir", killed.string()});
+  rehabopt_test::WaitForRows(killed, 8);
+  ASSERT_NO_FATAL_FAILURE(KillRankOne(mpirun, "run", study));
+  const int kept = rehabopt_test::CountRows(killed, "evaluations");
+  EXPECT_GE(kept, 8);
+  EXPECT_LT(kept, 40) << "the run ended before the rank was killed";
+  std::set<double> recorded;  // the designs the killed run computed
+  for (const json& r : rehabopt_test::ComparableRecord(killed, "evaluations")) recorded.insert(r["b_mm"].get<double>());
+  ASSERT_EQ(Exit("run --resume " + killed.string() + " --threads 1 --progress off --format json"), 0) << LastErr();
+  EXPECT_EQ(json::parse(LastOut())["points"], uninterrupted["points"]);
+  // Served again, wherever their start was solved this time: none computed twice.
+  const json rows = rehabopt_test::ComparableRecord(killed, "evaluations");
+  for (std::size_t i = static_cast<std::size_t>(kept); i < rows.size(); ++i) {
+    EXPECT_EQ(recorded.count(rows[i]["b_mm"].get<double>()), 0u) << rows[i].dump();
+  }
+  EXPECT_EQ(rehabopt_test::ComparableRecord(killed, "history"), rehabopt_test::ComparableRecord(whole, "history"));
+  EXPECT_EQ(DistinctRows(killed, "evaluations"), DistinctRows(whole, "evaluations"));
+}
+
 }  // namespace
