@@ -8,6 +8,9 @@
 #         rank), on 1 rank (no mpirun), 2 and 4 ranks.
 # Part 2: one evaluation of 10^8 samples (an optimiser's first design, 1 thread per rank):
 #         every rank computes its share of the samples.
+# Part 2b: a multi-start of 8 COBYLA starts on a 10^6-sample workspace area, then the same
+#         on 1,000 samples: the ranks take starts; the second shows what asking rank 0's
+#         record before each evaluation costs.
 # Part 3: a sweep of 8 grid studies (one thread each) on 1, 2 and 4 ranks.
 #         On a 2-core machine 4 ranks are oversubscribed: expect no gain beyond 2.
 # Part 4: 40 studies of a few milliseconds: (mpirun -n 2 wall - local --jobs 2 wall) / 40 is
@@ -76,6 +79,16 @@ study mc 0 100000000 10.0 'backend = "nlopt:LN_COBYLA"
 max_evaluations = 1'
 echo "one evaluation of 10^8 samples, 1 thread per rank:"
 one_study_scaling mc
+
+for samples in 1000000 1000; do
+  study "starts$samples" 0 "$samples" 10.0 'backend = "multistart"
+local = "nlopt:LN_COBYLA"
+starts = "sobol"
+designs = 8
+max_evaluations = 80'
+  echo "a multi-start of 8 starts, $samples samples per evaluation, 1 thread per rank:"
+  one_study_scaling "starts$samples"
+done
 
 study grid 8 200000 25.0
 echo "8 grid studies, 1 thread each:"

@@ -25,6 +25,7 @@ add_library(rehabopt_engine
   progress.cpp
   pareto.cpp
   run.cpp
+  run_solvers.cpp
   run_analyses.cpp
   run_summary.cpp
   summary.cpp)

@@ -17,11 +17,11 @@
 #include "engine/progress.hpp"
 #include "engine/record.hpp"
 #include "engine/run_analyses.hpp"
+#include "engine/run_solvers.hpp"
 #include "engine/report.hpp"
 #include "engine/study_problem.hpp"
 #include "engine/version.hpp"
 #include "solvers/pareto.hpp"
-#include "solvers/multistart.hpp"
 #include "solvers/registry.hpp"
 
 
@@ -175,35 +175,6 @@ bool DominatesInMetrics(const Study& s, const StudyProblem& p, const PointValue&
     if (gain > tol) strictly = true;
   }
   return strictly;
-}
-
-// The points of a sampling back-end, or the starts of a multi-start run.
-std::unique_ptr<PointSet> MakePoints(const Study& study, const StudyProblem& problem, const SolverRun& run) {
-  switch (*run.sampler) {
-    case Sampler::kGrid: {
-      std::vector<std::vector<double>> axes;
-      for (const auto& d : study.design) axes.push_back(GridAxisFor(d, run));
-      return GridPoints(std::move(axes));
-    }
-    case Sampler::kLhs: return LatinHypercube(problem.lower(), problem.upper(), run.designs, run.options.seed);
-    case Sampler::kSobol: return Sobol(problem.lower(), problem.upper(), run.designs, run.options.seed, run.scramble);
-    case Sampler::kPoints: break;
-  }
-  return ListPoints(run.points);
-}
-
-// `starts`: where a multi-start may solve its starts besides here (other MPI ranks).
-std::unique_ptr<MultiStartSolver> MakeMultiStart(const Study& study, const StudyProblem& problem, const SolverRun& run,
-                                                 StartRunner* starts = nullptr) {
-  return std::make_unique<MultiStartSolver>(MakeSolver(run.local), MakePoints(study, problem, run), run.merge_tolerance,
-                                            starts);
-}
-
-std::unique_ptr<Solver> MakeRunSolver(const Study& study, const StudyProblem& problem, const SolverRun& run,
-                                      StartRunner* starts = nullptr) {
-  if (run.multistart()) return MakeMultiStart(study, problem, run, starts);
-  if (run.sampler) return std::make_unique<SamplingSolver>(run.backend, MakePoints(study, problem, run));
-  return MakeSolver(run.backend);
 }
 
 // What the runs leave for the summary's comparisons.

@@ -19,7 +19,7 @@ namespace {
 constexpr std::chrono::milliseconds kGraceAfterInterrupt{200};
 // Between two looks for a message while starts are out: a rank > 0 waits for rank 0's
 // answer before each evaluation, so both look often.
-constexpr std::chrono::microseconds kShortPause{50};
+constexpr std::chrono::microseconds kShortPause{500};
 
 std::string KeyOf(std::span<const double> x) {
   return {reinterpret_cast<const char*>(x.data()), x.size() * sizeof(double)};
