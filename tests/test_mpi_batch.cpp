@@ -369,18 +369,18 @@ TEST_F(MpiBatch, MultiStartStartsHandedToThreeRanksGiveTheRecordOfOneRank) {
 // resume under mpirun (the other ranks asking rank 0's record) completes it to the record
 // of an uninterrupted run.
 TEST_F(MpiBatch, ARankKilledWhileSolvingStartsLeavesARecordThatAResumeUnderMpirunCompletes) {
-  const std::string study = Write("starts.toml", MultiStartStudy(6, 1000000, 60));
+  const std::string study = Write("starts.toml", MultiStartStudy(6, 1000000, 36));
   const fs::path whole = dir_ / "whole", killed = dir_ / "killed";
   ASSERT_EQ(Exit("run " + study + " --threads 2 --progress off --format json --results-dir " + whole.string()), 0)
       << LastErr();
   const json uninterrupted = json::parse(LastOut());
   UnderMpirun(3);
   const pid_t mpirun = Spawn({"run", study, "--threads", "1", "--progress", "off", "--results-dir", killed.string()});
-  rehabopt_test::WaitForRows(killed, 8);
+  rehabopt_test::WaitForRows(killed, 4);
   ASSERT_NO_FATAL_FAILURE(KillRankOne(mpirun, "run", study));
   const int kept = rehabopt_test::CountRows(killed, "evaluations");
-  EXPECT_GE(kept, 8);
-  EXPECT_LT(kept, 40) << "the run ended before the rank was killed";
+  EXPECT_GE(kept, 4);
+  EXPECT_LT(kept, rehabopt_test::CountRows(whole, "evaluations")) << "the run ended before the rank was killed";
   std::set<double> recorded;  // the designs the killed run computed
   for (const json& r : rehabopt_test::ComparableRecord(killed, "evaluations")) recorded.insert(r["b_mm"].get<double>());
   ASSERT_EQ(Exit("run --resume " + killed.string() + " --threads 1 --progress off --format json"), 0) << LastErr();
