@@ -89,6 +89,28 @@ TEST(Arm, KeepsItsLinkLengthsAndTheParallelogramOnlyTranslates) {
   }
 }
 
+// Table 2's rows 7 and 8 turn by -90 deg and back about the same x: Rz(theta7) Rx(-90)
+// Rz(0) Rx(90) = Rz(theta7). So theta9 turns about the elbow's axis at every posture, and
+// the hand (theta7 + theta9, theta10) has two rotations relative to the upper arm where the
+// human forearm and wrist have three: why the wrist is not followed (docs/exoskeleton.md).
+TEST(Arm, TheFirstWristJointTurnsAboutTheElbowAxisAtEveryPosture) {
+  std::mt19937 rng(5);
+  const ArmDimensions d = SomeDimensions();
+  ArmPose pose, shifted;
+  for (int trial = 0; trial < 50; ++trial) {
+    const ArmJoints q = Random(rng);
+    ArmForwardKinematics(d, q, pose);
+    EXPECT_LT(pose.axes[4].cross(pose.axes[5]).norm(), 1e-12);
+    ArmJoints q2 = q;
+    q2[4] += 0.3, q2[5] -= 0.3;  // elbow one way, the first wrist joint back: the hand turns as before
+    ArmForwardKinematics(d, q2, shifted);
+    EXPECT_LT((shifted.handle.linear() - pose.handle.linear()).norm(), 1e-12);
+    Eigen::Matrix3d rotations;  // the elbow's and the wrist's axes: rank 2
+    for (int j = 0; j < 3; ++j) rotations.col(j) = pose.axes[4 + j];
+    EXPECT_EQ(Eigen::FullPivLU<Eigen::Matrix3d>(rotations).setThreshold(1e-9).rank(), 2);
+  }
+}
+
 // The GH joint of issue 2 inside the chain: det[z2 z3 z4] = -sin t sin theta4 with t row 3's
 // twist, so mu_max = sin t = sqrt(1 - sin^2 a cos^2 b), issue 2's amplitude exactly (0.9354 at
 // (30, 45) deg; Table 2's rounded 69 deg gives 0.9336). Singular at D-H theta4 = 0 and 180 deg:
