@@ -289,7 +289,8 @@ void FollowTogether(MpiRanks& ranks, const Problems& problems, const std::string
 EvaluationRanks::EvaluationRanks(MpiRanks& ranks) : ranks_(ranks), mpi_thread_(std::this_thread::get_id()) {}
 
 bool EvaluationRanks::Available() const {
-  return ranks_.size() > 1 && !together_ && std::this_thread::get_id() == mpi_thread_;
+  // The thread first: together_ is this thread's to read.
+  return std::this_thread::get_id() == mpi_thread_ && ranks_.size() > 1 && !together_;
 }
 
 bool EvaluationRanks::EvaluateTogether(SharedProblem problem, std::span<const double> x, bool with_jacobian,

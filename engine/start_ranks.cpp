@@ -224,7 +224,7 @@ bool StartsOverRanks::SolveStarts(std::vector<SolveResult>& runs, const std::fun
         if (interrupted_at && std::chrono::steady_clock::now() - *interrupted_at > kGraceAfterInterrupt) break;
         if (!busy) std::this_thread::sleep_for(kShortPause);
       }
-    } catch (...) {  // the record cannot be written
+    } catch (...) {  // the record cannot be written, or a message is not what its tag says
       stop = true;
       error = std::current_exception();
     }

@@ -1,6 +1,7 @@
 #pragma once
 // Multi-start: one local solve from each point of a PointSet (Sobol, LHS, grid, list),
-// run concurrently (TBB) when the problem and the local back-end allow it. Every start's
+// run concurrently (TBB) when the problem and the local back-end allow it, or handed to a
+// StartRunner (other processes) when one is given and takes them. Every start's
 // record is kept, in start order, so the result does not depend on the thread count; the
 // starts' optima are merged when they lie within `merge_tolerance` of each other (as a
 // fraction of each variable's range). max_evaluations is shared equally by the starts.
