@@ -394,4 +394,28 @@ TEST_F(MpiBatch, ARankKilledWhileSolvingStartsLeavesARecordThatAResumeUnderMpiru
   EXPECT_EQ(DistinctRows(killed, "evaluations"), DistinctRows(whole, "evaluations"));
 }
 
+// exo_gh_optimal's problem with an SLSQP multi-start (analytic gradients): the starts'
+// Jacobians go to rank 0's record with their values, and a resume under mpirun serves every
+// evaluation back from it, gradients included, computing none.
+TEST_F(MpiBatch, AMultiStartWithGradientsResumedUnderMpirunIsServedWholeFromTheRecord) {
+  const std::string shipped = rehabopt_test::Slurp(Study("exo_gh_optimal.toml"));
+  const std::string study = Write("slsqp.toml", shipped.substr(0, shipped.find("[[solver]]")) +
+                                                    "[[solver]]\nbackend = \"multistart\"\nlocal = \"nlopt:LD_SLSQP\"\n"
+                                                    "starts = \"sobol\"\ndesigns = 16\nmax_evaluations = 1600\n");
+  const fs::path one = dir_ / "one", three = dir_ / "three";
+  const std::string options = " --progress off --format json";
+  ASSERT_EQ(Exit("run " + study + " --threads 2" + options + " --results-dir " + one.string()), 0) << LastErr();
+  const json single = json::parse(LastOut());
+  UnderMpirun(3);
+  ASSERT_EQ(Exit("run " + study + " --threads 1" + options + " --results-dir " + three.string()), 0) << LastErr();
+  ASSERT_EQ(Exit("run --resume " + three.string() + " --threads 1" + options), 0) << LastErr();
+  const json resumed = json::parse(LastOut());
+  EXPECT_EQ(resumed["record"]["computed"], 0);
+  EXPECT_EQ(resumed["points"], single["points"]);
+  EXPECT_EQ(rehabopt_test::ComparableRecord(three, "history"), rehabopt_test::ComparableRecord(one, "history"));
+  int gradients = 0;
+  for (const json& r : rehabopt_test::ComparableRecord(three, "evaluations")) gradients += r["gradient"].get<int>();
+  EXPECT_GT(gradients, 16);
+}
+
 }  // namespace
