@@ -105,17 +105,17 @@ class Statement {
 // when the evaluation failed) the objective and every metric.
 std::vector<double> ColumnValues(const Study& s, const StudyProblem& p, std::span<const double> x, const PointValue& v) {
   std::vector<double> c;
-  for (std::size_t i = 0; i < s.design.size(); ++i) c.push_back(x[i] / s.design[i].unit.to_si);
+  for (std::size_t i = 0; i < s.design.size(); ++i) c.push_back(FromSi(x[i], s.design[i].unit));
   if (s.derived) {
     std::vector<double> params;
     const bool derived_ok = ParametersAt(s, x, params).empty();
     for (const auto& d : s.derived->derived()) {
-      if (!d.by_default) c.push_back(derived_ok ? params[d.parameter] / d.unit.to_si : NAN);
+      if (!d.by_default) c.push_back(derived_ok ? FromSi(params[d.parameter], d.unit) : NAN);
     }
   }
   const bool ok = v.status.ok();
-  c.push_back(ok ? v.objective / s.objective.unit.to_si : NAN);
-  for (const Metric& m : s.metrics) c.push_back(ok ? v.outputs[p.OutputIndex(m)] / m.unit.to_si : NAN);
+  c.push_back(ok ? FromSi(v.objective, s.objective.unit) : NAN);
+  for (const Metric& m : s.metrics) c.push_back(ok ? FromSi(v.outputs[p.OutputIndex(m)], m.unit) : NAN);
   return c;
 }
 

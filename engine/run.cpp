@@ -67,7 +67,7 @@ std::filesystem::path RunDirectory(const Study& study, const RunOptions& options
 
 NamedValues DesignValues(const Study& s, const std::vector<double>& x) {
   NamedValues d;
-  for (std::size_t i = 0; i < s.design.size(); ++i) d[s.design[i].name] = x[i] / s.design[i].unit.to_si;
+  for (std::size_t i = 0; i < s.design.size(); ++i) d[s.design[i].name] = FromSi(x[i], s.design[i].unit);
   return d;
 }
 
@@ -82,24 +82,24 @@ SummaryPoint MakePoint(const Study& s, const StudyProblem& p, const std::string&
     std::vector<double> params;
     const bool ok = ParametersAt(s, x, params).empty();
     for (const auto& dp : s.derived->derived()) {
-      if (!dp.by_default) point.derived[dp.key] = ok ? params[dp.parameter] / dp.unit.to_si : NAN;
+      if (!dp.by_default) point.derived[dp.key] = ok ? FromSi(params[dp.parameter], dp.unit) : NAN;
     }
   }
   if (!point.ok) {
     point.message = v.status.message;
     return point;
   }
-  point.objective = v.objective / s.objective.unit.to_si;
+  point.objective = FromSi(v.objective, s.objective.unit);
   point.feasible = feasible;
   point.violation = violation;
   for (std::size_t i = 0; i < s.constraints.size(); ++i) {
     const Constraint& c = s.constraints[i];
-    const double u = c.metric.unit.to_si;
+    const Unit& u = c.metric.unit;
     const double g = v.constraints[i];
-    point.constraints.push_back(
-        {c.metric.label, g / u, c.lower / u, c.upper / u, g >= c.lower - tolerance && g <= c.upper + tolerance});
+    point.constraints.push_back({c.metric.label, FromSi(g, u), FromSi(c.lower, u), FromSi(c.upper, u),
+                                 g >= c.lower - tolerance && g <= c.upper + tolerance});
   }
-  for (const Metric& m : s.metrics) point.metrics[m.label] = v.outputs[p.OutputIndex(m)] / m.unit.to_si;
+  for (const Metric& m : s.metrics) point.metrics[m.label] = FromSi(v.outputs[p.OutputIndex(m)], m.unit);
   return point;
 }
 
@@ -125,7 +125,7 @@ FeasibleRegion FeasibleRegionOf(const Study& s, const SolverRun& run, const Solv
   for (const DesignVariable& d : s.design) {
     axes.push_back(GridAxisFor(d, run));
     nodes *= axes.back().size();
-    for (double& v : axes.back()) v /= d.unit.to_si;  // the measure in the study's units
+    for (double& v : axes.back()) v = FromSi(v, d.unit);  // the measure in the study's units
     if (axes.back().size() > 1) {
       if (!region.measure_unit.empty()) region.measure_unit += '*';
       region.measure_unit += d.unit.suffix.empty() ? std::string_view("1") : d.unit.suffix;
@@ -133,7 +133,7 @@ FeasibleRegion FeasibleRegionOf(const Study& s, const SolverRun& run, const Solv
     }
   }
   for (std::size_t i = 0; feasible > 0 && i < s.design.size(); ++i) {
-    region.extents[s.design[i].name] = {lo[i] / s.design[i].unit.to_si, hi[i] / s.design[i].unit.to_si};
+    region.extents[s.design[i].name] = {FromSi(lo[i], s.design[i].unit), FromSi(hi[i], s.design[i].unit)};
   }
   const int total = static_cast<int>(r.history.size());
   region.nodes = total;
@@ -204,7 +204,7 @@ void AddMultiStart(const Study& study, const StudyProblem& problem, const Solver
     MultiStartStart& s = out.starts.emplace_back(
         MultiStartStart{DesignValues(study, lr.start), std::string(TerminationName(lr.termination)), lr.evaluations, {}, {}});
     if (lr.best_index >= 0) {
-      s.objective = r.history[lr.best_index].value.objective / study.objective.unit.to_si;
+      s.objective = FromSi(r.history[lr.best_index].value.objective, study.objective.unit);
       s.feasible = r.history[lr.best_index].feasible;
     }
   }
@@ -297,7 +297,7 @@ ParetoSummary MakePareto(const Study& study, const StudyProblem& problem, const 
     const FrontCandidate& fc = c.front_pool[i];
     FrontMember& member = p.front.emplace_back(FrontMember{fc.run, DesignValues(study, fc.x), {}});
     for (const auto& [m, maximize] : study.objectives) {
-      member.objectives[m.label] = fc.value.outputs[problem.OutputIndex(m)] / m.unit.to_si;
+      member.objectives[m.label] = FromSi(fc.value.outputs[problem.OutputIndex(m)], m.unit);
     }
   }
   const std::string first = study.objectives[0].first.label;
@@ -325,7 +325,7 @@ RunSummary SummaryHeader(const Study& study, int threads, const std::string& sta
              dir.string(), {}, false};
   for (const auto& [key, value, whole] : study.swept) s.study.sweep[key] = {value, whole};
   for (const auto& d : study.design) {
-    s.design_variables.push_back({d.name, d.lower / d.unit.to_si, d.upper / d.unit.to_si, d.initial / d.unit.to_si});
+    s.design_variables.push_back({d.name, FromSi(d.lower, d.unit), FromSi(d.upper, d.unit), FromSi(d.initial, d.unit)});
   }
   if (study.derived) {
     for (const auto& d : study.derived->derived()) {
@@ -334,8 +334,7 @@ RunSummary SummaryHeader(const Study& study, int threads, const std::string& sta
   }
   s.objective = {study.objective.label, study.maximize};
   for (const auto& con : study.constraints) {
-    const double u = con.metric.unit.to_si;
-    s.constraints.push_back({con.metric.label, con.lower / u, con.upper / u});
+    s.constraints.push_back({con.metric.label, FromSi(con.lower, con.metric.unit), FromSi(con.upper, con.metric.unit)});
   }
   for (const Metric& m : study.metrics) {
     s.metrics.push_back({m.label, std::string(QuantityName(m.unit.quantity)), std::string(m.unit.suffix)});

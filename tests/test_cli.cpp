@@ -39,6 +39,9 @@ TEST_F(Cli, PaperStudyReproducesThePaper) {
   const json s = json::parse(r.out);
   // The paper's choice, Section 2.2: mu = 0.935, theta2* = 139 deg.
   const json& paper = Point(s, "paper (30, 45) deg");
+  // The design as the study writes it, not its round trip through radians (29.999999999999996).
+  EXPECT_EQ(paper["design"]["alpha_deg"].get<double>(), 30.0);
+  EXPECT_EQ(s["design_variables"][0]["initial"].get<double>(), 30.0);
   EXPECT_NEAR(paper["metrics"]["manipulability.mu_max"].get<double>(), 0.935, 0.001);
   EXPECT_NEAR(paper["metrics"]["singular_flexion_angle.angle_deg"].get<double>(), 139.0, 0.5);
   EXPECT_TRUE(paper["feasible"].get<bool>());

@@ -7,11 +7,13 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <random>
 #include <regex>
 #include <set>
 #include <sstream>
 
 #include "engine/study.hpp"
+#include "problems/common/units.hpp"
 #include "evaluators/analysis.hpp"
 #include "evaluators/registry.hpp"
 #include "study_text.hpp"
@@ -102,6 +104,32 @@ TEST(Study, SensesInEitherSpelling) {
   EXPECT_TRUE(ParseStudy(Replace(kValid, "sense = \"maximize\"", "sense = \"maximise\""), "s.toml").maximize);
   EXPECT_FALSE(ParseStudy(Replace(kValid, "sense = \"maximize\"", "sense = \"minimise\""), "s.toml").maximize);
   EXPECT_FALSE(ParseStudy(Replace(kValid, "sense = \"maximize\"", "sense = \"minimize\""), "s.toml").maximize);
+}
+
+// What rehabopt writes in a study's units is the number the user wrote: 30 deg, stored as
+// 30 * pi/180, comes back as 30 (the quotient is 29.999999999999996), and so does every
+// 0.5-deg grid node and every length written to a tenth of a mm. A computed value shows
+// fewer digits only when they convert back to exactly its SI value; else it is the quotient.
+TEST(Units, ValuesComeBackAsTheUserWroteThem) {
+  const Unit deg = SplitUnitName("alpha_deg").unit, mm = SplitUnitName("a_mm").unit, m = SplitUnitName("a_m").unit;
+  EXPECT_NE(30.0 * deg.to_si / deg.to_si, 30.0);  // what there is to mend
+  for (int k = 0; k <= 720; ++k) {
+    EXPECT_EQ(FromSi(0.5 * k * deg.to_si, deg), 0.5 * k) << 0.5 * k;
+    EXPECT_EQ(FromSi(k / 10.0 * mm.to_si, mm), k / 10.0) << k / 10.0;  // k / 10.0: the double "31.7" reads as
+  }
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-4, 4);
+  for (int k = 0; k < 10000; ++k) {
+    const double si = u(rng), quotient = si / deg.to_si;
+    if (quotient * deg.to_si == si) {
+      EXPECT_EQ(FromSi(si, deg) * deg.to_si, si) << si;
+    } else {
+      EXPECT_EQ(FromSi(si, deg), quotient) << si;
+    }
+    EXPECT_EQ(FromSi(si, m), si);
+  }
+  EXPECT_EQ(FromSi(INFINITY, deg), INFINITY);
+  EXPECT_TRUE(std::isnan(FromSi(NAN, mm)));
 }
 
 // Every shipped study, written as its resolved text and read again, is the same study:

@@ -1,6 +1,9 @@
 #include "problems/common/units.hpp"
 
 #include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <numbers>
 
 namespace rehabopt {
@@ -96,6 +99,15 @@ std::string AcceptedSpellings(std::string_view base, Quantity q) {
     out += WithUnit(base, u);
   }
   return out;
+}
+
+double FromSi(double si, const Unit& unit) {
+  const double quotient = si / unit.to_si;
+  if (unit.to_si == 1.0 || !std::isfinite(quotient)) return quotient;
+  char text[32];
+  std::snprintf(text, sizeof text, "%.15g", quotient);
+  const double shorter = std::strtod(text, nullptr);
+  return shorter * unit.to_si == si ? shorter : quotient;
 }
 
 }  // namespace rehabopt

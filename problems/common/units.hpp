@@ -41,6 +41,12 @@ struct UnitName {
 };
 UnitName SplitUnitName(std::string_view name);
 
+// An SI value in `unit`, for what rehabopt writes: the decimal of at most 15 significant
+// digits that converts back (value * to_si) to exactly `si` when there is one, else the
+// quotient itself. So a design the user wrote as 30 deg shows as 30, not as the quotient
+// 29.999999999999996, and a computed value keeps every digit it has.
+double FromSi(double si, const Unit& unit);
+
 // The unit reports use for a quantity (deg, mm, m2, N, N_m, kg, kg_m2, mm_s, mm_s2, ...).
 Unit DisplayUnit(Quantity q);
 
