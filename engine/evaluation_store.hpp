@@ -5,12 +5,18 @@
 #include <Eigen/Core>
 
 #include <span>
+#include <string>
 
 #include "solvers/problem.hpp"
 
 namespace rehabopt {
 
 class StudyProblem;
+
+// A design as a key of the stores' maps: the bytes of its doubles (equal designs, equal keys).
+inline std::string DesignKey(std::span<const double> x) {
+  return {reinterpret_cast<const char*>(x.data()), x.size() * sizeof(double)};
+}
 
 class EvaluationStore {
  public:

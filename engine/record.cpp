@@ -36,10 +36,6 @@ std::string Quoted(const std::string& identifier) {
   return q + "\"";
 }
 
-std::string KeyOf(std::span<const double> x) {
-  return std::string(reinterpret_cast<const char*>(x.data()), x.size() * sizeof(double));
-}
-
 // A PointValue's numbers as one blob: objective, then each vector as its size and entries.
 std::vector<double> Pack(const PointValue& v) {
   std::vector<double> b{v.objective};
@@ -355,19 +351,19 @@ int EvaluationRecord::cached() const {
 }
 
 bool EvaluationRecord::TakePrevious(std::span<const double> x, bool gradient, Previous& out) const {
-  const auto it = previous_.find(KeyOf(x));
+  const auto it = previous_.find(DesignKey(x));
   if (it == previous_.end() || it->second.front().gradient != gradient) return false;
   out = std::move(it->second.front());
   it->second.pop_front();
   if (it->second.empty()) previous_.erase(it);
-  if (out.value.status.ok()) values_.emplace(KeyOf(x), out.value);
+  if (out.value.status.ok()) values_.emplace(DesignKey(x), out.value);
   served_.fetch_add(1);
   return true;
 }
 
 bool EvaluationRecord::Find(std::span<const double> x, PointValue& value) const {
   std::lock_guard lock(mutex_);
-  if (const auto it = values_.find(KeyOf(x)); it != values_.end()) {
+  if (const auto it = values_.find(DesignKey(x)); it != values_.end()) {
     value = it->second;
     served_.fetch_add(1);
     return true;
@@ -380,7 +376,7 @@ bool EvaluationRecord::Find(std::span<const double> x, PointValue& value) const 
 
 bool EvaluationRecord::Has(std::span<const double> x) const {
   std::lock_guard lock(mutex_);
-  const std::string key = KeyOf(x);
+  const std::string key = DesignKey(x);
   if (values_.count(key)) return true;
   const auto it = previous_.find(key);
   return it != previous_.end() && !it->second.front().gradient;
@@ -423,7 +419,7 @@ void EvaluationRecord::Store(const StudyProblem& problem, std::span<const double
   BindColumns(st, 12, columns);
   errno = 0;
   if (sqlite3_step(st) != SQLITE_DONE) Fail("cannot store an evaluation", errno);
-  if (ok) values_.emplace(KeyOf(x), value);
+  if (ok) values_.emplace(DesignKey(x), value);
   computed_.fetch_add(1);
 }
 

@@ -21,10 +21,6 @@ constexpr std::chrono::milliseconds kGraceAfterInterrupt{200};
 // answer before each evaluation, so both look often.
 constexpr std::chrono::microseconds kShortPause{500};
 
-std::string KeyOf(std::span<const double> x) {
-  return {reinterpret_cast<const char*>(x.data()), x.size() * sizeof(double)};
-}
-
 // A rank > 0's record: rank 0's, through messages, asked before each evaluation (it has
 // what the other starts computed, and in a resumed run what earlier sessions did). Only the
 // MPI thread sends; an evaluation stored from another thread waits for the next one it
@@ -38,7 +34,7 @@ class RankZeroRecord final : public EvaluationStore {
     {
       std::lock_guard lock(mutex_);
       // What this start computed before, as the record serves a repeated design.
-      if (const auto it = values_.find(KeyOf(x)); it != values_.end()) {
+      if (const auto it = values_.find(DesignKey(x)); it != values_.end()) {
         value = it->second;
         return true;
       }
@@ -47,7 +43,7 @@ class RankZeroRecord final : public EvaluationStore {
   }
   bool Has(std::span<const double> x) const override {
     std::lock_guard lock(mutex_);
-    return values_.count(KeyOf(x)) > 0;
+    return values_.count(DesignKey(x)) > 0;
   }
   bool FindWithJacobian(std::span<const double> x, PointValue& value, Eigen::MatrixXd& jacobian) const override {
     return Ask(x, &jacobian, value);
@@ -63,7 +59,7 @@ class RankZeroRecord final : public EvaluationStore {
     if (jacobian) b.Put(*jacobian);
     {
       std::lock_guard lock(mutex_);
-      if (value.status.ok()) values_[KeyOf(x)] = value;
+      if (value.status.ok()) values_[DesignKey(x)] = value;
       unsent_.push_back(b.data());
     }
     Flush();

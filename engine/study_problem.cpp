@@ -24,14 +24,11 @@ struct StudyProblem::Prefetched {
     double seconds;
   };
   std::mutex mutex;
-  std::unordered_map<std::string, Value> of_point;  // key: the bytes of x
+  std::unordered_map<std::string, Value> of_point;  // by DesignKey
 
-  static std::string Key(std::span<const double> x) {
-    return {reinterpret_cast<const char*>(x.data()), x.size() * sizeof(double)};
-  }
   bool Take(std::span<const double> x, Value& out) {
     std::lock_guard lock(mutex);
-    const auto it = of_point.find(Key(x));
+    const auto it = of_point.find(DesignKey(x));
     if (it == of_point.end()) return false;
     out = std::move(it->second);
     of_point.erase(it);
@@ -187,7 +184,7 @@ void StudyProblem::Prefetch(const std::vector<Eigen::VectorXd>& xs) const {
   for (std::size_t i = 0; i < to_compute.size(); ++i) {
     if (!spread.done[i]) continue;
     const std::span<const double> x(to_compute[i].data(), static_cast<std::size_t>(to_compute[i].size()));
-    prefetched_->of_point[Prefetched::Key(x)] = {spread.values[i], spread.seconds[i]};
+    prefetched_->of_point[DesignKey(x)] = {spread.values[i], spread.seconds[i]};
   }
 }
 
