@@ -67,6 +67,17 @@ class MpiBatch : public rehabopt_test::CliTest {
     EXPECT_FALSE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "mpirun must report the lost rank";
   }
 
+  // Runs `study` under mpirun -n 3 (1 thread per rank) into `folder`, kills rank 1 once the
+  // record holds `rows` evaluations, and says how many it kept.
+  void RunKillingRankOne(const std::string& study, const fs::path& folder, int rows, int& kept) {
+    UnderMpirun(3);
+    const pid_t mpirun = Spawn({"run", study, "--threads", "1", "--progress", "off", "--results-dir", folder.string()});
+    rehabopt_test::WaitForRows(folder, rows);
+    ASSERT_NO_FATAL_FAILURE(KillRankOne(mpirun, "run", study));
+    kept = rehabopt_test::CountRows(folder, "evaluations");
+    EXPECT_GE(kept, rows);
+  }
+
   // Each entry's name -> its results folder, from a batch's manifest.
   static std::map<std::string, fs::path> Folders(const json& manifest) {
     std::map<std::string, fs::path> out;
@@ -306,12 +317,8 @@ TEST_F(MpiBatch, ARankKilledInASharedEvaluationLeavesARecordThatResumesToTheUnin
       "max_evaluations = 40"));
   const fs::path whole = dir_ / "whole", killed = dir_ / "killed";
   ASSERT_EQ(Exit("run " + study + " --threads 2 --progress off --results-dir " + whole.string()), 0) << LastErr();
-  UnderMpirun(3);
-  const pid_t mpirun = Spawn({"run", study, "--threads", "1", "--progress", "off", "--results-dir", killed.string()});
-  rehabopt_test::WaitForRows(killed, 3);
-  ASSERT_NO_FATAL_FAILURE(KillRankOne(mpirun, "run", study));
-  const int kept = rehabopt_test::CountRows(killed, "evaluations");
-  EXPECT_GE(kept, 3);
+  int kept = 0;
+  ASSERT_NO_FATAL_FAILURE(RunKillingRankOne(study, killed, 3, kept));
   EXPECT_LT(kept, 40) << "the run ended before the rank was killed";
   Locally();
   ASSERT_EQ(Exit("run --resume " + killed.string() + " --threads 1 --progress off"), 0) << LastErr();
@@ -374,12 +381,8 @@ TEST_F(MpiBatch, ARankKilledWhileSolvingStartsLeavesARecordThatAResumeUnderMpiru
   ASSERT_EQ(Exit("run " + study + " --threads 2 --progress off --format json --results-dir " + whole.string()), 0)
       << LastErr();
   const json uninterrupted = json::parse(LastOut());
-  UnderMpirun(3);
-  const pid_t mpirun = Spawn({"run", study, "--threads", "1", "--progress", "off", "--results-dir", killed.string()});
-  rehabopt_test::WaitForRows(killed, 4);
-  ASSERT_NO_FATAL_FAILURE(KillRankOne(mpirun, "run", study));
-  const int kept = rehabopt_test::CountRows(killed, "evaluations");
-  EXPECT_GE(kept, 4);
+  int kept = 0;
+  ASSERT_NO_FATAL_FAILURE(RunKillingRankOne(study, killed, 4, kept));
   EXPECT_LT(kept, rehabopt_test::CountRows(whole, "evaluations")) << "the run ended before the rank was killed";
   std::set<double> recorded;  // the designs the killed run computed
   for (const json& r : rehabopt_test::ComparableRecord(killed, "evaluations")) recorded.insert(r["b_mm"].get<double>());
