@@ -104,7 +104,7 @@ int Check(const std::vector<std::string>& files, bool resolved) {
       const std::vector<Study> studies = LoadStudies(file);
       PrintWarnings(studies.front());
       if (resolved) {
-        for (const Study& s : studies) std::cout << "# " << file << ": study " << s.name << "\n" << ResolvedText(s.resolved) << "\n\n";
+        for (const Study& s : studies) std::cout << "# " << file << ": study " << s.name << "\n" << SpecText(s.resolved) << "\n\n";
         continue;
       }
       const Study& s = studies.front();

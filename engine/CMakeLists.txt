@@ -7,7 +7,8 @@ add_library(rehabopt_engine
   study_settings.cpp
   study_sweep.cpp
   csv_table.cpp
-  toml_writer.cpp
+  study_spec.cpp
+  study_spec_reader.cpp
   derived_parameters.cpp
   study_problem.cpp
   files.cpp
@@ -31,8 +32,8 @@ add_library(rehabopt_engine
   summary.cpp)
 add_library(rehabopt::engine ALIAS rehabopt_engine)
 target_link_libraries(rehabopt_engine
-  PUBLIC rehabopt::solvers tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json SQLite::SQLite3
-  PRIVATE TBB::tbb muparser::muparser $<BUILD_INTERFACE:rehabopt_warnings>)
+  PUBLIC rehabopt::solvers nlohmann_json::nlohmann_json SQLite::SQLite3
+  PRIVATE TBB::tbb muparser::muparser tomlplusplus::tomlplusplus $<BUILD_INTERFACE:rehabopt_warnings>)
 if(REHABOPT_WITH_MPI)
   target_link_libraries(rehabopt_engine PRIVATE MPI::MPI_CXX)
   set_source_files_properties(mpi_ranks.cpp PROPERTIES COMPILE_DEFINITIONS REHABOPT_HAVE_MPI=1)

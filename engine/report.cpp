@@ -286,7 +286,7 @@ std::vector<SweepGroup> SweepGroups(const std::vector<StudyResults>& studies) {
 
 // A sweep: the swept value as a column, each study's optimum and reference beside it; the
 // optimum's design variables, the objective and every metric plotted against it.
-void SweepSection(Html& h, std::ostringstream& md, const SweepGroup& g) {
+void SweepGroupSection(Html& h, std::ostringstream& md, const SweepGroup& g) {
   h.Tag("h2", "Sweep of " + g.base + " over " + g.key);
   std::vector<std::vector<std::string>> rows{{WithUnitSymbol(g.key), "best", "objective", "reference objective"}};
   std::vector<std::string> design;
@@ -419,7 +419,7 @@ Report MakeReport(const std::vector<fs::path>& requested) {
       md << "### Quantities only some of the studies have\n\n" << RenderTable(rest, true) << '\n';
     }
   }
-  for (const SweepGroup& g : SweepGroups(studies)) SweepSection(h, md, g);
+  for (const SweepGroup& g : SweepGroups(studies)) SweepGroupSection(h, md, g);
   for (const auto& s : studies) {
     Header(h, s);
     DesignAgainstBounds(h, s);

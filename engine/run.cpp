@@ -369,29 +369,20 @@ StudyOutcome RunInFolder(Study& study, const RunOptions& options, const std::fil
     std::ifstream in(resolved_file, std::ios::binary);
     resolved_text.assign(std::istreambuf_iterator<char>(in), {});
   } else {
-    toml::table run_info{{"rehabopt_version", kVersion}, {"started_utc", started},
-                         {"threads", threads}, {"host", HostName()},
-                         {"hardware_threads", static_cast<std::int64_t>(std::thread::hardware_concurrency())}};
-    if (!study.swept.empty()) {
-      toml::table sweep;
-      for (const auto& [key, value, whole] : study.swept) {
-        toml::array numbers;
-        for (double v : value) numbers.push_back(v);
-        if (whole) {
-          sweep.insert_or_assign(key, static_cast<std::int64_t>(value[0]));
-        } else if (value.size() == 1) {
-          sweep.insert_or_assign(key, value[0]);
-        } else {
-          sweep.insert_or_assign(key, numbers);
-        }
-      }
-      run_info.insert_or_assign("sweep", sweep);
+    RunSection& run = study.resolved.run.emplace();
+    run.rehabopt_version = Written<std::string>{kVersion, {}};
+    run.started_utc = Written<std::string>{started, {}};
+    run.threads = Written<std::int64_t>{threads, {}};
+    run.host = Written<std::string>{HostName(), {}};
+    run.hardware_threads = Written<std::int64_t>{static_cast<std::int64_t>(std::thread::hardware_concurrency()), {}};
+    for (const auto& [key, value, whole] : study.swept) {
+      run.sweep.push_back({key, {}, whole ? SpecValue::Integer(static_cast<std::int64_t>(value[0]))
+                                          : SpecValue::Numbers(value, value.size() != 1)});
     }
-    study.resolved.insert_or_assign("run", run_info);
     std::ostringstream os;
     os << "# Resolved by rehabopt " << kVersion << " from " << study.file
        << ": every default filled in; [run] says where and how it ran.\n"
-       << ResolvedText(study.resolved) << '\n';
+       << SpecText(study.resolved) << '\n';
     resolved_text = os.str();
     WriteAtomically(resolved_file, resolved_text);
   }
@@ -556,13 +547,13 @@ StudyOutcome RunStudy(Study study, const RunOptions& options) {
   if (options.seed) {
     study.seed = *options.seed;
     for (SolverRun& r : study.solvers) r.options.seed = *options.seed;
-    study.resolved.get_as<toml::table>("study")->insert_or_assign("seed", static_cast<std::int64_t>(*options.seed));
+    if (study.resolved.study) study.resolved.study->seed->value = static_cast<std::int64_t>(*options.seed);
   }
   // A resume keeps the run's threads unless told otherwise (results do not depend on them).
   int threads = options.threads > 0 ? options.threads : HardwareCores();
   if (options.resume && options.threads == 0) {
-    const auto recorded = study.resolved["run"]["threads"].value<std::int64_t>();
-    if (recorded && *recorded >= 1 && *recorded <= kMaxThreads) threads = static_cast<int>(*recorded);
+    const auto& recorded = study.resolved.run ? study.resolved.run->threads : std::nullopt;
+    if (recorded && recorded->value >= 1 && recorded->value <= kMaxThreads) threads = static_cast<int>(recorded->value);
   }
   tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, threads);
 

@@ -48,11 +48,7 @@ StudyError::StudyError(std::vector<std::string> issues, int unavailable_backends
       issues_(std::move(issues)),
       unavailable_backends_(unavailable_backends) {}
 
-namespace {
-
 using namespace study_loading;
-
-}  // namespace
 
 Eigen::MatrixXd ParsePointsCsv(std::string_view text, const std::vector<DesignVariable>& design,
                                const std::string& file_name) {
@@ -77,30 +73,29 @@ std::vector<Study> ParseStudies(std::string_view text, const std::string& file_n
   }
   CheckTomlShape(text, file_name);
   Reader reader(file_name);
-  toml::table root;
-  try {
-    root = toml::parse(text, file_name);
-  } catch (const toml::parse_error& e) {
-    reader.Error(e.source(), std::string("malformed TOML: ") + std::string(e.description()));
-    throw StudyError(reader.issues());
-  }
-  const std::vector<SweepAxis> axes = ReadSweep(reader, root);
-  if (!reader.issues().empty()) {
-    // Every error of the file at once: the rest of the study too, checked at valid values.
-    root.erase("sweep");
+  std::optional<StudySpec> spec = ReadStudySpec(reader, text, file_name);
+  if (!spec) throw StudyError(reader.issues());
+  const std::vector<std::string> spec_issues = reader.issues();
+  reader.issues().clear();
+  const std::vector<SweepAxis> axes = ReadSweep(reader, *spec);
+  if (!reader.issues().empty() || !spec_issues.empty()) {
+    // Every error of the file at once: the [sweep]'s first, then the rest of the study's,
+    // checked at valid values of the sweep.
+    StudySpec probed = *spec;
     for (const SweepAxis& a : axes) {
-      if (a.probe) PutSweptValue(root, a, *a.probe);
+      if (a.probe) PutSweptValue(probed, a, *a.probe);
     }
     std::vector<std::string> issues = reader.issues();
+    issues.insert(issues.end(), spec_issues.begin(), spec_issues.end());
     Reader rest(file_name);
-    Build(rest, root, file_name);
+    Build(rest, probed, file_name);
     for (const auto& issue : rest.issues()) {
       if (std::find(issues.begin(), issues.end(), issue) == issues.end()) issues.push_back(issue);
     }
-    throw StudyError(issues, 0);
+    throw StudyError(issues, rest.unavailable());
   }
   if (axes.empty()) {
-    Study s = Build(reader, root, file_name);
+    Study s = Build(reader, *spec, file_name);
     if (!reader.issues().empty()) throw StudyError(reader.issues(), reader.unavailable());
     return {std::move(s)};
   }
@@ -111,21 +106,17 @@ std::vector<Study> ParseStudies(std::string_view text, const std::string& file_n
   std::set<std::string> seen;
   std::vector<std::string> issues;
   int unavailable = 0;
-  // The values go into the parsed document itself, not a copy: toml++ copies drop the
-  // source positions that every error message gives.
-  root.erase("sweep");
-  toml::table* study = root.get_as<toml::table>("study");
-  const toml::node* name_node = study ? study->get("name") : nullptr;
-  const std::string base = name_node && name_node->is_string() ? *name_node->value<std::string>() : "";
+  const std::string base = spec->study && spec->study->name ? spec->study->name->value : "";
   for (bool more = true; more;) {
+    StudySpec one = *spec;
     std::string suffix;
     for (std::size_t i = 0; i < axes.size(); ++i) {
-      PutSweptValue(root, axes[i], axes[i].values[at[i]]);
+      PutSweptValue(one, axes[i], axes[i].values[at[i]]);
       suffix += "." + axes[i].key + "-" + SweepName(axes[i].values[at[i]]);
     }
-    if (!base.empty()) study->insert_or_assign("name", base + suffix);
+    if (!base.empty()) one.study->name->value = base + suffix;
     Reader r(file_name);
-    Study s = Build(r, root, file_name);
+    Study s = Build(r, one, file_name);
     s.warnings.insert(s.warnings.begin(), reader.warnings().begin(), reader.warnings().end());  // the [sweep]'s own
     for (std::size_t i = 0; i < axes.size(); ++i) s.swept.push_back({axes[i].key, axes[i].values[at[i]], axes[i].whole});
     for (const auto& issue : r.issues()) {

@@ -11,9 +11,8 @@
 #include <string>
 #include <vector>
 
-#include <toml++/toml.h>
-
 #include "engine/derived_parameters.hpp"
+#include "engine/study_spec.hpp"
 #include "evaluators/analysis.hpp"
 #include "evaluators/registry.hpp"
 #include "problems/registry.hpp"
@@ -143,7 +142,7 @@ struct Study {
   std::optional<Verification> verification;
   // Every metric of every evaluator in use: the columns of the record.
   std::vector<Metric> metrics;
-  toml::table resolved;  // the study as read, with every default filled in
+  StudySpec resolved;  // the study as the file says it, with every default filled in
   // A study of a [sweep]: each swept key as written (b_mm, load_N, solver.designs) and
   // this study's value as written (one number, or a setting's numbers); study.resolved.toml
   // keeps them in [run] sweep, so a resumed run knows them.
@@ -192,11 +191,6 @@ std::vector<double> GridAxisFor(const DesignVariable& d, const SolverRun& run);
 // bounds; at most StudyLimits::kEvaluations. std::invalid_argument names the line.
 Eigen::MatrixXd ParsePointsCsv(std::string_view text, const std::vector<DesignVariable>& design,
                                const std::string& file_name);
-
-// The resolved study as TOML text (engine/toml_writer.cpp): its keys in the order of the
-// file they came from, those rehabopt added after them; every number in its shortest form
-// that reads back as the same double (0.85, not 0.84999999999999998).
-std::string ResolvedText(const toml::table& resolved);
 
 // The studies of a file: one, or with a [sweep] one per combination of the swept values
 // (the last key varying fastest), each named "<name>.<key>-<value>".

@@ -9,32 +9,38 @@
 
 namespace rehabopt::study_loading {
 
-Study Build(Reader& reader, const toml::table& root, const std::string& file_name) {
+Study Build(Reader& reader, const StudySpec& spec, const std::string& file_name) {
   Study s;
   s.file = file_name;
-  s.resolved = root;
-  StudyBuilder(reader, root, s).Build();
+  s.resolved = spec;
+  s.resolved.sweep.reset();  // a study of a [sweep] is one of its values
+  StudyBuilder(reader, spec, s).Build();
   s.warnings = reader.warnings();
   return s;
 }
 
 void StudyBuilder::Build() {
-  r_.CheckKeys(root_, "the study file",
-               {"study", "problem", "design", "objective", "residual", "constraint", "solver", "reference",
-                "comparison", "pareto", "analysis", "verification", "run"});
   // [run] is what rehabopt writes into study.resolved.toml about a run (version, host,
   // threads); it does not change the study, so a resolved file loads as it is.
   ReadStudyTable();
   ReadSweptValues();
   if (!ReadProblem()) return;  // the rest depends on the problem kind
   ReadAnalyses();
-  if (!root_.get("design") && !s_.analyses.empty()) {
+  if (spec_.design.empty() && !s_.analyses.empty()) {
     // An analysis study: the robot of [problem], analysed; nothing to optimise.
-    for (const char* key :
-         {"objective", "residual", "constraint", "solver", "reference", "comparison", "pareto", "verification"}) {
-      if (const toml::node* n = root_.get(key)) {
-        r_.Error(n->source(), std::string("'") + key + "' needs design variables: a study without [[design]] only "
-                                                       "runs its [[analysis]] tables");
+    const std::pair<const char*, std::optional<Where>> others[] = {
+        {"objective", spec_.objective.empty() ? std::nullopt : std::optional(spec_.objective.at)},
+        {"residual", spec_.residual.empty() ? std::nullopt : std::optional(spec_.residual.at)},
+        {"constraint", spec_.constraint.empty() ? std::nullopt : std::optional(spec_.constraint.at)},
+        {"solver", spec_.solver.empty() ? std::nullopt : std::optional(spec_.solver.at)},
+        {"reference", spec_.reference ? std::optional(spec_.reference->at) : std::nullopt},
+        {"comparison", spec_.comparison ? std::optional(spec_.comparison->at) : std::nullopt},
+        {"pareto", spec_.pareto ? std::optional(spec_.pareto->at) : std::nullopt},
+        {"verification", spec_.verification ? std::optional(spec_.verification->at) : std::nullopt}};
+    for (const auto& [key, at] : others) {
+      if (at) {
+        r_.Error(*at, std::string("'") + key + "' needs design variables: a study without [[design]] only runs its "
+                                               "[[analysis]] tables");
       }
     }
     ReadFixedParameters();
@@ -54,39 +60,37 @@ void StudyBuilder::Build() {
 }
 
 void StudyBuilder::ReadAnalyses() {
-  const auto tables = r_.Tables(root_, "analysis");
-  toml::node* rnode = Resolved().get("analysis");
-  for (std::size_t k = 0; k < tables.size(); ++k) {
-    const toml::table& t = *tables[k];
+  for (std::size_t k = 0; k < spec_.analysis.items.size(); ++k) {
+    const AnalysisSection& t = spec_.analysis.items[k];
     const std::string what = "[[analysis]] #" + std::to_string(k + 1);
-    auto kind = r_.String(t, "kind", what, true);
-    if (!kind) continue;
-    const AnalysisSpec* spec = FindAnalysis(*kind);
+    if (!t.kind) continue;
+    const std::string& kind = t.kind->value;
+    const AnalysisSpec* spec = FindAnalysis(kind);
     if (!spec || !spec->Analyses(s_.problem->kind)) {
       std::vector<std::string> valid;
       for (const auto& a : AnalysisRegistry()) {
         if (a.Analyses(s_.problem->kind)) valid.push_back(a.name);
       }
-      r_.Error(t.get("kind")->source(), "unknown analysis '" + *kind + "' for problem " + s_.problem->kind +
+      r_.Error(t.kind->at, "unknown analysis '" + kind + "' for problem " + s_.problem->kind +
                                             "; valid choices: " + (valid.empty() ? std::string("none") : Join(valid)));
       continue;
     }
-    toml::table* rt = rnode->is_table() ? rnode->as_table() : (*rnode->as_array())[k].as_table();
-    std::map<std::string, toml::source_region> where;
-    auto settings = ReadSettings(t, what, {"kind"}, spec->settings, "analysis " + spec->name, rt, where);
+    std::map<std::string, Where> where;
+    auto settings = ReadSettings(t.settings, what, {"kind"}, spec->settings, "analysis " + spec->name,
+                                 &Resolved().analysis.items[k].settings, where);
     if (!settings) continue;
     try {
       s_.analyses.push_back({spec, *settings, spec->Make(*settings, *s_.problem)});
     } catch (const SettingError& e) {
       auto w = where.find(e.setting());
-      r_.Error(w != where.end() ? w->second : t.source(), what + ": " + e.what());
+      r_.Error(w != where.end() ? w->second : t.at, what + ": " + e.what());
     }
   }
 }
 
-toml::source_region StudyBuilder::KeySource(const std::string& key) const {
-  const toml::node* node = problem_table_->get(key);
-  return node ? node->source() : problem_table_->source();  // a default: [problem] itself
+Where StudyBuilder::KeySource(const std::string& key) const {
+  const SpecEntry* e = FindEntry(spec_.problem->values, key);
+  return e ? e->value.at : spec_.problem->at;  // a default: [problem] itself
 }
 
 void StudyBuilder::CheckRobot() {
@@ -111,121 +115,94 @@ void StudyBuilder::CheckRobot() {
   }
   if (!s_.problem->check) return;
   if (const std::string why = s_.problem->check(p); !why.empty()) {
-    r_.Error(problem_table_->source(), s_.problem->kind + (s_.design.empty() ? "" : " at the design's initial point") +
+    r_.Error(spec_.problem->at, s_.problem->kind + (s_.design.empty() ? "" : " at the design's initial point") +
                                            ": " + why);
   }
 }
 
 void StudyBuilder::ReadStudyTable() {
-  const toml::table* t = r_.Table(root_, "study", true);
-  if (!t) return;
-  r_.CheckKeys(*t, "[study]", {"name", "description", "seed"});
-  if (auto name = r_.String(*t, "name", "[study]", true)) {
+  if (!spec_.study) return;
+  const StudySection& t = *spec_.study;
+  if (t.name) {
+    const std::string& name = t.name->value;
     // It names a folder: no '.' or '..', no hidden folder, no separator, a length a file
     // system takes.
-    const bool ok = !name->empty() && name->front() != '.' && name->size() <= StudyLimits::kNameLength &&
-                    std::all_of(name->begin(), name->end(), [](char c) {
+    const bool ok = !name.empty() && name.front() != '.' && name.size() <= StudyLimits::kNameLength &&
+                    std::all_of(name.begin(), name.end(), [](char c) {
                       return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
                     });
     if (!ok) {
-      r_.Error(t->get("name")->source(), "[study] name must be 1 to " + std::to_string(StudyLimits::kNameLength) +
-                                             " letters, digits, '_', '-' or '.', not starting with '.' (it names the "
-                                             "results folder), got '" + name->substr(0, 80) +
-                                             (name->size() > 80 ? "...' (" + std::to_string(name->size()) + " characters)" : "'"));
+      r_.Error(t.name->at, "[study] name must be 1 to " + std::to_string(StudyLimits::kNameLength) +
+                               " letters, digits, '_', '-' or '.', not starting with '.' (it names the results "
+                               "folder), got '" + name.substr(0, 80) +
+                               (name.size() > 80 ? "...' (" + std::to_string(name.size()) + " characters)" : "'"));
     }
-    s_.name = *name;
+    s_.name = name;
   }
-  s_.description = r_.String(*t, "description", "[study]", false).value_or("");
-  if (auto seed = r_.Integer(*t, "seed", "[study]", 0, std::numeric_limits<std::int64_t>::max())) s_.seed = static_cast<std::uint64_t>(*seed);
-  Resolved("study").insert_or_assign("seed", static_cast<std::int64_t>(s_.seed));
-}
-
-std::vector<std::pair<const toml::key*, const toml::node*>> InFileOrder(const toml::table& t) {
-  std::vector<std::pair<const toml::key*, const toml::node*>> entries;
-  for (auto&& [key, node] : t) entries.emplace_back(&key, &node);
-  std::stable_sort(entries.begin(), entries.end(), [](const auto& x, const auto& y) {
-    const auto& a = x.first->source().begin;
-    const auto& b = y.first->source().begin;
-    return std::pair(a.line, a.column) < std::pair(b.line, b.column);
-  });
-  return entries;
-}
-
-std::optional<std::vector<double>> NumbersOf(const toml::node& node) {
-  if (node.is_number()) return std::vector<double>{*node.value<double>()};
-  const toml::array* a = node.as_array();
-  if (!a || a->empty()) return std::nullopt;
-  std::vector<double> out;
-  for (const toml::node& e : *a) {
-    if (!e.is_number()) return std::nullopt;
-    out.push_back(*e.value<double>());
-  }
-  return out;
+  s_.description = t.description ? t.description->value : "";
+  if (t.seed) s_.seed = static_cast<std::uint64_t>(t.seed->value);
+  Resolved().study->seed = Written<std::int64_t>{static_cast<std::int64_t>(s_.seed), t.seed ? t.seed->at : Where{}};
 }
 
 void StudyBuilder::ReadSweptValues() {
-  const toml::table* run = root_.get_as<toml::table>("run");
-  const toml::table* sweep = run ? run->get_as<toml::table>("sweep") : nullptr;
-  if (!sweep) return;
-  for (auto&& [key, node] : *sweep) {
-    const std::string k(key.str());
-    const auto v = NumbersOf(node);
+  if (!spec_.run) return;
+  for (const SpecEntry& e : spec_.run->sweep) {
+    const std::string& k = e.key;
+    const auto v = NumbersOf(e.value);
     if (!v) {
-      r_.Error(node.source(), "[run] sweep: '" + k + "' must be a number or an array of numbers");
+      r_.Error(e.value.at, "[run] sweep: '" + k + "' must be a number or an array of numbers");
       continue;
     }
-    const toml::table* problem = root_.get_as<toml::table>("problem");
-    std::vector<const toml::table*> tables;
-    std::string inner = k;  // the key inside those tables
+    // Each table the key sets has this value.
+    std::vector<std::optional<std::vector<double>>> set;
     if (k.rfind("solver.", 0) == 0) {
-      tables = SolverTables(root_);
-      inner = k.substr(7);
-    } else if (problem && problem->contains(k)) {
-      tables.push_back(problem);
+      const SolverNumberKey* key = FindSolverNumber(k.substr(7));
+      for (const SolverSection& t : spec_.solver.items) {
+        const auto x = key ? SolverNumber(t, *key) : std::nullopt;
+        set.push_back(x ? std::optional(std::vector<double>{*x}) : std::nullopt);
+      }
+    } else if (const SpecEntry* p = spec_.problem ? FindEntry(spec_.problem->values, k) : nullptr) {
+      set.push_back(NumbersOf(p->value));
     } else {
-      tables = SettingTables(root_, k, nullptr);
+      for (const std::vector<SpecEntry>* t : SettingTables(spec_, k, nullptr)) {
+        const SpecEntry* s = FindEntry(*t, k);
+        set.push_back(s ? NumbersOf(s->value) : std::nullopt);
+      }
     }
-    const bool set = !tables.empty() && std::all_of(tables.begin(), tables.end(), [&](const toml::table* t) {
-      const toml::node* n = t->get(inner);
-      return n && NumbersOf(*n) == v;
-    });
-    if (!set) {
+    if (set.empty() || !std::all_of(set.begin(), set.end(), [&](const auto& x) { return x == v; })) {
       std::string shown;
       for (double x : *v) {
         if (!shown.empty()) shown += ", ";
         shown += Num(x);
       }
       if (v->size() > 1) shown = "[" + shown + "]";
-      r_.Error(node.source(), "[run] sweep: '" + k + "' = " + shown + " is not what this study sets ([run] is written "
-                                                                      "by rehabopt, from a [sweep])");
+      r_.Error(e.value.at, "[run] sweep: '" + k + "' = " + shown + " is not what this study sets ([run] is written "
+                                                                   "by rehabopt, from a [sweep])");
       continue;
     }
-    s_.swept.push_back({k, *v, node.is_integer()});
+    s_.swept.push_back({k, *v, e.value.type == SpecValue::Type::kInteger});
   }
 }
 
 bool StudyBuilder::ReadProblem() {
-  problem_table_ = r_.Table(root_, "problem", true);
-  if (!problem_table_) return false;
-  auto kind = r_.String(*problem_table_, "kind", "[problem]", true);
-  if (!kind) return false;
-  const ProblemKind* problem_kind = FindProblem(*kind);
+  if (!spec_.problem || !spec_.problem->kind) return false;
+  const ProblemSection& t = *spec_.problem;
+  const ProblemKind* problem_kind = FindProblem(t.kind->value);
   if (!problem_kind) {
     std::vector<std::string> kinds;
     for (const auto& p : ProblemRegistry()) kinds.push_back(p.kind);
-    r_.Error(problem_table_->get("kind")->source(),
-             "unknown problem kind '" + *kind + "'; valid choices: " + Join(kinds));
+    r_.Error(t.kind->at, "unknown problem kind '" + t.kind->value + "'; valid choices: " + Join(kinds));
     return false;
   }
   Shape shape;
   bool shaped = true;
   for (const ShapeKey& key : problem_kind->shape_keys) {
-    if (!problem_table_->contains(key.name)) {
-      r_.Error(problem_table_->source(), "[problem]: " + problem_kind->kind + " needs '" + key.name + "' (" +
-                                             key.description + ", a whole number from " + std::to_string(key.lower) +
-                                             " to " + std::to_string(key.upper) + ")");
+    const SpecEntry* e = FindEntry(t.values, key.name);
+    if (!e) {
+      r_.Error(t.at, "[problem]: " + problem_kind->kind + " needs '" + key.name + "' (" + key.description +
+                         ", a whole number from " + std::to_string(key.lower) + " to " + std::to_string(key.upper) + ")");
       shaped = false;
-    } else if (auto v = r_.Integer(*problem_table_, key.name, "[problem]", key.lower, key.upper)) {
+    } else if (auto v = r_.Integer(e->value, key.name, "[problem]", key.lower, key.upper)) {
       shape.emplace(key.name, static_cast<int>(*v));
     } else {
       shaped = false;
@@ -277,7 +254,7 @@ std::string NumberedHint(const ProblemSpec& problem, const std::string& base) {
 
 }  // namespace
 
-int StudyBuilder::Parameter(const std::string& written, const toml::source_region& at, Unit* unit) {
+int StudyBuilder::Parameter(const std::string& written, const Where& at, Unit* unit) {
   const UnitName un = SplitUnitName(written);
   const int idx = s_.problem->IndexOf(un.base);
   if (idx < 0) {
@@ -301,8 +278,8 @@ int StudyBuilder::Parameter(const std::string& written, const toml::source_regio
   return idx;
 }
 
-bool StudyBuilder::InPhysicalRange(int idx, double si, const toml::source_region& at, const std::string& written,
-                     const Unit& unit) {
+bool StudyBuilder::InPhysicalRange(int idx, double si, const Where& at, const std::string& written,
+                                   const Unit& unit) {
   const ParameterSpec& p = s_.problem->parameters[idx];
   if (si < p.lower - 1e-12 || si > p.upper + 1e-12) {
     r_.Error(at, "'" + written + "' = " + Num(si / unit.to_si) + " is outside the range of " + p.name +
@@ -313,67 +290,60 @@ bool StudyBuilder::InPhysicalRange(int idx, double si, const toml::source_region
 }
 
 void StudyBuilder::ReadDesign() {
-  const std::vector<const toml::table*> tables = r_.Tables(root_, "design");
-  if (tables.empty()) {
-    r_.Error(root_.source(), "missing [[design]]: a study needs at least one design variable (or, to analyse a fixed "
-                             "robot, [[analysis]] tables instead)");
+  if (spec_.design.empty()) {
+    r_.Error(spec_.at, "missing [[design]]: a study needs at least one design variable (or, to analyse a fixed "
+                       "robot, [[analysis]] tables instead)");
   }
-  toml::array* resolved = Resolved().get_as<toml::array>("design");
-  for (std::size_t k = 0; k < tables.size(); ++k) {
-    auto v = ReadDesignEntry(*tables[k], "[[design]] #" + std::to_string(k + 1));
+  for (std::size_t k = 0; k < spec_.design.items.size(); ++k) {
+    const DesignSection& t = spec_.design.items[k];
+    auto v = ReadDesignEntry(t, "[[design]] #" + std::to_string(k + 1));
     if (!v) {
       design_failed_ = true;
       continue;
     }
-    if (resolved && k < resolved->size() && !tables[k]->contains("initial")) {
+    if (!t.initial) {
       // The midpoint, from the bounds as written (no SI round trip); a written initial stays.
-      const double lower = tables[k]->get("lower")->value<double>().value_or(0.0);
-      const double upper = tables[k]->get("upper")->value<double>().value_or(0.0);
-      (*resolved)[k].as_table()->insert_or_assign("initial", 0.5 * (lower + upper));
+      Resolved().design.items[k].initial = Written<double>{0.5 * (t.lower->value + t.upper->value), {}};
     }
     s_.design.push_back(*v);
   }
 }
 
-std::optional<DesignVariable> StudyBuilder::ReadDesignEntry(const toml::table& t, const std::string& what) {
-  r_.CheckKeys(t, what, {"name", "lower", "upper", "initial", "grid_step"});
-  auto name = r_.String(t, "name", what, true);
-  auto lo = r_.Number(t, "lower", what, true);
-  auto hi = r_.Number(t, "upper", what, true);
-  auto init = r_.Number(t, "initial", what, false);
-  auto step = r_.Number(t, "grid_step", what, false);
-  if (!name) return std::nullopt;
+std::optional<DesignVariable> StudyBuilder::ReadDesignEntry(const DesignSection& t, const std::string& what) {
+  if (!t.name) return std::nullopt;
+  const std::string& name = t.name->value;
   DesignVariable v;
-  v.name = *name;
-  v.parameter = Parameter(*name, t.get("name")->source(), &v.unit);
-  if (v.parameter < 0 || !lo || !hi) return std::nullopt;
+  v.name = name;
+  v.parameter = Parameter(name, t.name->at, &v.unit);
+  if (v.parameter < 0 || !t.lower || !t.upper) return std::nullopt;
   for (const auto& d : s_.design) {
     if (d.parameter == v.parameter) {
-      r_.Error(t.get("name")->source(), "parameter of '" + *name + "' is already a design variable ('" + d.name + "')");
+      r_.Error(t.name->at, "parameter of '" + name + "' is already a design variable ('" + d.name + "')");
       return std::nullopt;
     }
   }
-  if (*lo > *hi) {
-    r_.Error(t.get("lower")->source(), what + " '" + *name + "': lower = " + Num(*lo) + " > upper = " + Num(*hi));
+  const double lo = t.lower->value, hi = t.upper->value;
+  if (lo > hi) {
+    r_.Error(t.lower->at, what + " '" + name + "': lower = " + Num(lo) + " > upper = " + Num(hi));
     return std::nullopt;
   }
-  if (init && (*init < *lo || *init > *hi)) {
-    r_.Error(t.get("initial")->source(), what + " '" + *name + "': initial = " + Num(*init) +
-                                             " is outside [" + Num(*lo) + ", " + Num(*hi) + "]");
+  if (t.initial && (t.initial->value < lo || t.initial->value > hi)) {
+    r_.Error(t.initial->at, what + " '" + name + "': initial = " + Num(t.initial->value) + " is outside [" + Num(lo) +
+                                ", " + Num(hi) + "]");
     return std::nullopt;
   }
-  if (step && !(*step > 0)) {
-    r_.Error(t.get("grid_step")->source(), what + " '" + *name + "': grid_step must be > 0, got " + Num(*step));
+  if (t.grid_step && !(t.grid_step->value > 0)) {
+    r_.Error(t.grid_step->at, what + " '" + name + "': grid_step must be > 0, got " + Num(t.grid_step->value));
     return std::nullopt;
   }
   const double u = v.unit.to_si;
-  if (!InPhysicalRange(v.parameter, *lo * u, t.get("lower")->source(), *name, v.unit) ||
-      !InPhysicalRange(v.parameter, *hi * u, t.get("upper")->source(), *name, v.unit)) {
+  if (!InPhysicalRange(v.parameter, lo * u, t.lower->at, name, v.unit) ||
+      !InPhysicalRange(v.parameter, hi * u, t.upper->at, name, v.unit)) {
     return std::nullopt;
   }
-  v.lower = *lo * u, v.upper = *hi * u;
-  v.initial = init.value_or(0.5 * (*lo + *hi)) * u;
-  if (step) v.grid_step = *step * u;
+  v.lower = lo * u, v.upper = hi * u;
+  v.initial = (t.initial ? t.initial->value : 0.5 * (lo + hi)) * u;
+  if (t.grid_step) v.grid_step = t.grid_step->value * u;
   return v;
 }
 
@@ -382,16 +352,15 @@ void StudyBuilder::ReadFixedParameters() {
   std::vector<std::string> written_as(s_.parameters.size());
   std::vector<DerivedParameter> derived;
   // In the order of the file, so that "given twice" is said of the second.
-  for (const auto& [key_ptr, node_ptr] : InFileOrder(*problem_table_)) {
-    const toml::key& key = *key_ptr;
-    const toml::node& node = *node_ptr;
-    if (key.str() == "kind" || s_.problem->shape.contains(key.str())) continue;
-    const std::string written(key.str());
+  for (const SpecEntry& e : spec_.problem->values) {
+    if (s_.problem->shape.contains(e.key)) continue;
+    const std::string& written = e.key;
+    const SpecValue& node = e.value;
     Unit unit;
-    const int idx = Parameter(written, key.source(), &unit);
+    const int idx = Parameter(written, e.key_at, &unit);
     if (idx < 0) continue;
     if (!written_as[idx].empty()) {
-      r_.Error(key.source(), "'" + written + "': parameter '" + s_.problem->parameters[idx].name +
+      r_.Error(e.key_at, "'" + written + "': parameter '" + s_.problem->parameters[idx].name +
                                  "' is already given as '" + written_as[idx] + "'");
       continue;
     }
@@ -399,22 +368,22 @@ void StudyBuilder::ReadFixedParameters() {
     fixed[idx] = true;  // given: what is wrong with its value is said at it, not as "no value"
     for (const auto& d : s_.design) {
       if (d.parameter == idx) {
-        r_.Error(key.source(), "'" + written + "' is fixed in [problem] and also a design variable ('" + d.name + "')");
+        r_.Error(e.key_at, "'" + written + "' is fixed in [problem] and also a design variable ('" + d.name + "')");
       }
     }
-    if (node.is_string()) {
+    if (node.type == SpecValue::Type::kString) {
       const ParameterSpec& p = s_.problem->parameters[idx];
-      derived.push_back({written, idx, unit, p.lower, p.upper, std::string(*node.value<std::string_view>()), {}});
+      derived.push_back({written, idx, unit, p.lower, p.upper, node.text, {}});
       continue;
     }
     if (!node.is_number()) {
-      r_.Error(node.source(), "key '" + written + "' in [problem] must be a number, or an expression of other "
+      r_.Error(node.at, "key '" + written + "' in [problem] must be a number, or an expression of other "
                                                   "parameters in quotes (\"1.5 * a_mm\")");
       continue;
     }
-    auto v = r_.NumberNode(node, written, "[problem]");
+    auto v = r_.Number(node, written, "[problem]");
     if (!v) continue;
-    if (!InPhysicalRange(idx, *v * unit.to_si, node.source(), written, unit)) continue;
+    if (!InPhysicalRange(idx, *v * unit.to_si, node.at, written, unit)) continue;
     s_.parameters[idx] = *v * unit.to_si;
   }
   for (const auto& d : s_.design) fixed[d.parameter] = true;
@@ -426,9 +395,8 @@ void StudyBuilder::ReadFixedParameters() {
     if (p.default_value) {
       const Unit unit = DisplayUnit(p.quantity);
       s_.parameters[i] = *p.default_value;
-      if (toml::table* rp = Resolved().get_as<toml::table>("problem")) {
-        rp->insert_or_assign(WithUnit(p.name, unit), std::stod(Num15(*p.default_value / unit.to_si)));
-      }
+      SetEntry(Resolved().problem->values, WithUnit(p.name, unit),
+               SpecValue::Float(std::stod(Num15(*p.default_value / unit.to_si))));
       fixed[i] = true;
       continue;
     }
@@ -445,7 +413,7 @@ void StudyBuilder::ReadFixedParameters() {
   for (std::size_t i = 0; i < fixed.size() && !design_failed_; ++i) {
     const ParameterSpec& p = s_.problem->parameters[i];
     if (!fixed[i]) {
-      r_.Error(problem_table_->source(), "parameter '" + p.name + "' has no value: add " +
+      r_.Error(spec_.problem->at, "parameter '" + p.name + "' has no value: add " +
                                              AcceptedSpellings(p.name, p.quantity) +
                                              " to [problem], or a [[design]] entry for it");
     }
@@ -471,16 +439,15 @@ void StudyBuilder::ReadDerived(std::vector<DerivedParameter> derived) {
   bool ok = true;
   std::vector<DerivedParameter> parsed_fine;
   for (DerivedParameter& d : derived) {
-    const toml::node* written = problem_table_->get(d.key);
-    const toml::node& node = written ? *written : static_cast<const toml::node&>(*problem_table_);
+    const SpecEntry* written = FindEntry(spec_.problem->values, d.key);
     // The file position of the expression's character `at` (after the opening quote).
     auto at = [&](int position) {
-      toml::source_region r = node.source();
+      Where r = written ? written->value.at : spec_.problem->at;
       // Counted on one line, after the opening quote ('...' or "..."; not a multi-line string).
-      if (position >= 0 && r.begin.line == r.end.line) {
+      if (position >= 0 && written && d.expression.find('\n') == std::string::npos) {
         // muParser may point one past the end: at most the closing quote.
         const auto within = std::min<std::size_t>(static_cast<std::size_t>(position), d.expression.size());
-        r.begin.column += static_cast<toml::source_index>(within + 1);
+        r.column += static_cast<std::uint32_t>(within + 1);
       }
       return r;
     };

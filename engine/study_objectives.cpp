@@ -4,16 +4,16 @@
 
 namespace rehabopt::study_loading {
 
-std::optional<Metric> StudyBuilder::Output(int evaluator, const toml::table& t, const std::string& what) {
-  auto written = r_.String(t, "output", what, true);
-  if (!written) return std::nullopt;
+std::optional<Metric> StudyBuilder::Output(int evaluator, const EvaluatorSection& t) {
+  if (!t.output) return std::nullopt;
+  const std::string* written = &t.output->value;
   const Evaluator& e = *s_.evaluators[evaluator].evaluator;
   const UnitName un = SplitUnitName(*written);
   const int idx = e.OutputIndex(un.base);
   std::vector<std::string> valid;
   for (const auto& o : e.outputs()) valid.push_back(AcceptedSpellings(o.name, o.quantity));
   if (idx < 0 || e.outputs()[idx].quantity != un.unit.quantity) {
-    r_.Error(t.get("output")->source(), "evaluator " + e.name() + " has no output '" + *written +
+    r_.Error(t.output->at, "evaluator " + e.name() + " has no output '" + *written +
                                             "'; valid outputs: " + Join(valid));
     return std::nullopt;
   }
@@ -28,68 +28,65 @@ std::string StudyBuilder::Prefix(int evaluator) const {
 }
 
 void StudyBuilder::ReadObjective() {
-  if (root_.get("residual")) {
-    if (const toml::node* o = root_.get("objective")) {
-      r_.Error(o->source(), "give either [objective] or [[residual]] tables (least squares), not both");
+  if (!spec_.residual.empty()) {
+    if (!spec_.objective.empty()) {
+      r_.Error(spec_.objective.at, "give either [objective] or [[residual]] tables (least squares), not both");
     }
     ReadResiduals();
     return;
   }
-  const auto tables = r_.Tables(root_, "objective");
+  const auto& tables = spec_.objective.items;
   if (tables.empty()) {
-    if (!root_.get("objective")) r_.Error(root_.source(), "missing table [objective] (or [[residual]] tables)");
+    r_.Error(spec_.at, "missing table [objective] (or [[residual]] tables)");
     return;
   }
-  toml::node* rnode = Resolved().get("objective");
   for (std::size_t k = 0; k < tables.size(); ++k) {
     const std::string what = tables.size() == 1 ? "[objective]" : "[[objective]] #" + std::to_string(k + 1);
-    toml::table* rt = rnode->is_table() ? rnode->as_table() : (*rnode->as_array())[k].as_table();
-    if (auto o = ReadObjectiveTable(*tables[k], what, rt)) s_.objectives.push_back(*o);
+    if (auto o = ReadObjectiveTable(tables[k], what, &Resolved().objective.items[k].settings)) s_.objectives.push_back(*o);
   }
   if (!s_.objectives.empty()) s_.objective = s_.objectives[0].first, s_.maximize = s_.objectives[0].second;
   if (s_.objectives.size() == 1) s_.objectives.clear();  // single objective
   ReadPareto(tables.size());
 }
 
-std::optional<std::pair<Metric, bool>> StudyBuilder::ReadObjectiveTable(const toml::table& t, const std::string& what,
-                                                          toml::table* resolved) {
+std::optional<std::pair<Metric, bool>> StudyBuilder::ReadObjectiveTable(const ObjectiveSection& t, const std::string& what,
+                                                                        std::vector<SpecEntry>* resolved) {
   auto ev = Use(t, what, {"evaluator", "output", "sense"}, resolved);
-  auto sense = r_.String(t, "sense", what, true);
   // Both spellings, as users write them.
-  const bool maximize = sense && (*sense == "maximize" || *sense == "maximise");
-  if (sense && !maximize && *sense != "minimize" && *sense != "minimise") {
-    r_.Error(t.get("sense")->source(), what + " sense must be \"minimize\" or \"maximize\" (or \"minimise\", "
-                                              "\"maximise\"), got \"" + *sense + "\"");
+  const std::string sense = t.sense ? t.sense->value : "";
+  const bool maximize = sense == "maximize" || sense == "maximise";
+  if (t.sense && !maximize && sense != "minimize" && sense != "minimise") {
+    r_.Error(t.sense->at, what + " sense must be \"minimize\" or \"maximize\" (or \"minimise\", \"maximise\"), got \"" +
+                              sense + "\"");
     return std::nullopt;
   }
-  if (!ev || !sense) return std::nullopt;
-  auto m = Output(*ev, t, what);
+  if (!ev || !t.sense) return std::nullopt;
+  auto m = Output(*ev, t);
   if (!m) return std::nullopt;
   return std::make_pair(*m, maximize);
 }
 
 void StudyBuilder::ReadPareto(std::size_t num_objectives) {
-  const toml::table* t = r_.Table(root_, "pareto", false);
-  if (!t) {
+  if (!spec_.pareto) {
     if (num_objectives >= 2) {
-      Resolved().insert_or_assign("pareto", toml::table{{"method", "weighted_sum"}, {"points", s_.pareto.points}});
+      ParetoSection& p = Resolved().pareto.emplace();
+      p.method = Written<std::string>{"weighted_sum", {}};
+      p.points = Written<std::int64_t>{s_.pareto.points, {}};
     }
     return;
   }
+  const ParetoSection& t = *spec_.pareto;
   if (num_objectives < 2) {
-    r_.Error(t->source(), "[pareto] needs two or more [[objective]] tables");
+    r_.Error(t.at, "[pareto] needs two or more [[objective]] tables");
     return;
   }
-  r_.CheckKeys(*t, "[pareto]", {"method", "points"});
-  const std::string method = r_.String(*t, "method", "[pareto]", false).value_or("weighted_sum");
+  const std::string method = t.method ? t.method->value : "weighted_sum";
   if (method == "epsilon_constraint") {
     s_.pareto.method = ParetoSettings::Method::kEpsilonConstraint;
   } else if (method != "weighted_sum") {
-    r_.Error(t->get("method")->source(), "[pareto] method must be \"weighted_sum\" or \"epsilon_constraint\", got \"" +
-                                             method + "\"");
+    r_.Error(t.method->at, "[pareto] method must be \"weighted_sum\" or \"epsilon_constraint\", got \"" + method + "\"");
   }
-  s_.pareto.points =
-      static_cast<int>(r_.Integer(*t, "points", "[pareto]", 2, StudyLimits::kParetoPoints).value_or(s_.pareto.points));
+  if (t.points) s_.pareto.points = static_cast<int>(t.points->value);
   // Sub-problems: weighted sums C(points + k - 2, k - 1), epsilon levels points^(k - 1).
   const auto k = static_cast<long long>(num_objectives);
   long long subproblems = 1;
@@ -99,79 +96,82 @@ void StudyBuilder::ReadPareto(std::size_t num_objectives) {
                       : subproblems * s_.pareto.points;
   }
   if (subproblems > StudyLimits::kParetoSubproblems) {
-    r_.Error(t->get("points") ? t->get("points")->source() : t->source(),
+    r_.Error(t.points ? t.points->at : t.at,
              "[pareto]: " + std::to_string(num_objectives) + " objectives with points = " +
                  std::to_string(s_.pareto.points) + " make more than " +
                  std::to_string(StudyLimits::kParetoSubproblems) + " sub-problems; use fewer points");
   }
-  Resolved("pareto").insert_or_assign("method", method);
-  Resolved("pareto").insert_or_assign("points", s_.pareto.points);
+  ParetoSection& resolved = *Resolved().pareto;
+  resolved.method = Written<std::string>{method, t.method ? t.method->at : Where{}};
+  resolved.points = Written<std::int64_t>{s_.pareto.points, t.points ? t.points->at : Where{}};
 }
 
 void StudyBuilder::ReadResiduals() {
   s_.objective = Metric{-1, -1, "sum_of_squares", DisplayUnit(Quantity::kDimensionless)};
   s_.maximize = false;
-  const auto tables = r_.Tables(root_, "residual");
-  toml::array* resolved = Resolved().get_as<toml::array>("residual");
-  for (std::size_t k = 0; k < tables.size(); ++k) {
-    const toml::table& t = *tables[k];
+  for (std::size_t k = 0; k < spec_.residual.items.size(); ++k) {
+    const ResidualSection& t = spec_.residual.items[k];
     const std::string what = "[[residual]] #" + std::to_string(k + 1);
-    toml::table* rt = resolved && k < resolved->size() ? (*resolved)[k].as_table() : nullptr;
-    auto ev = Use(t, what, {"evaluator", "output", "target", "scale"}, rt);
-    auto target = r_.Number(t, "target", what, true);
-    auto scale = r_.Number(t, "scale", what, false);
-    if (scale && !(*scale > 0)) {
-      r_.Error(t.get("scale")->source(), what + ": scale must be > 0, got " + Num(*scale));
+    ResidualSection& rt = Resolved().residual.items[k];
+    auto ev = Use(t, what, {"evaluator", "output", "target", "scale"}, &rt.settings);
+    if (t.scale && !(t.scale->value > 0)) {
+      r_.Error(t.scale->at, what + ": scale must be > 0, got " + Num(t.scale->value));
       continue;
     }
-    if (!ev || !target) continue;
-    auto m = Output(*ev, t, what);
+    if (!ev || !t.target) continue;
+    auto m = Output(*ev, t);
     if (!m) continue;
-    if (rt && !scale) rt->insert_or_assign("scale", 1.0);
-    s_.residuals.push_back({*m, *target * m->unit.to_si, scale.value_or(1.0) * m->unit.to_si});
+    if (!t.scale) rt.scale = Written<double>{1.0, {}};
+    s_.residuals.push_back({*m, t.target->value * m->unit.to_si, (t.scale ? t.scale->value : 1.0) * m->unit.to_si});
   }
 }
 
 void StudyBuilder::ReadConstraints() {
-  const auto tables = r_.Tables(root_, "constraint");
-  toml::array* resolved = Resolved().get_as<toml::array>("constraint");
-  for (std::size_t k = 0; k < tables.size(); ++k) {
-    const toml::table& t = *tables[k];
+  for (std::size_t k = 0; k < spec_.constraint.items.size(); ++k) {
+    const ConstraintSection& t = spec_.constraint.items[k];
     const std::string what = "[[constraint]] #" + std::to_string(k + 1);
-    toml::table* rt = resolved && k < resolved->size() ? (*resolved)[k].as_table() : nullptr;
-    auto ev = Use(t, what, {"evaluator", "output", "lower", "upper"}, rt);
-    auto lo = r_.Number(t, "lower", what, false);
-    auto hi = r_.Number(t, "upper", what, false);
-    if (!lo && !hi) r_.Error(t.source(), what + " needs 'lower', 'upper' or both");
-    if (lo && hi && *lo > *hi) {
-      r_.Error(t.get("lower")->source(), what + ": lower = " + Num(*lo) + " > upper = " + Num(*hi));
+    auto ev = Use(t, what, {"evaluator", "output", "lower", "upper"}, &Resolved().constraint.items[k].settings);
+    const auto& lo = t.lower;
+    const auto& hi = t.upper;
+    if (!lo && !hi) r_.Error(t.at, what + " needs 'lower', 'upper' or both");
+    if (lo && hi && lo->value > hi->value) {
+      r_.Error(lo->at, what + ": lower = " + Num(lo->value) + " > upper = " + Num(hi->value));
       continue;
     }
     if (!ev) continue;
-    auto m = Output(*ev, t, what);
+    auto m = Output(*ev, t);
     if (!m || (!lo && !hi)) continue;
-    s_.constraints.push_back({*m, lo ? *lo * m->unit.to_si : -kInf, hi ? *hi * m->unit.to_si : kInf});
+    s_.constraints.push_back({*m, lo ? lo->value * m->unit.to_si : -kInf, hi ? hi->value * m->unit.to_si : kInf});
   }
 }
 
 void StudyBuilder::ReadReference() {
-  const toml::table* t = r_.Table(root_, "reference", false);
-  if (!t) return;
+  if (!spec_.reference) return;
+  const ReferenceSection& t = *spec_.reference;
   ReferencePoint ref;
-  ref.label = r_.String(*t, "label", "[reference]", false).value_or("reference");
+  ref.label = t.label ? t.label->value : "reference";
   std::vector<std::string> allowed{"label"};
   for (const auto& d : s_.design) allowed.push_back(d.name);
-  r_.CheckKeys(*t, "[reference]", allowed);
+  for (const SpecEntry& e : t.values) {
+    if (std::find(allowed.begin(), allowed.end(), e.key) == allowed.end()) {
+      r_.Error(e.key_at, "unknown key '" + e.key + "' in [reference]; valid keys: " + Join(allowed));
+    }
+  }
   for (const auto& d : s_.design) {
-    auto v = r_.Number(*t, d.name, "[reference]", true);
+    const SpecEntry* e = FindEntry(t.values, d.name);
+    if (!e) {
+      r_.Error(t.at, "missing key '" + d.name + "' in [reference]");
+      return;
+    }
+    auto v = r_.Number(e->value, d.name, "[reference]");
     if (!v) return;
-    if (!InPhysicalRange(d.parameter, *v * d.unit.to_si, t->get(d.name)->source(), d.name, d.unit)) return;
+    if (!InPhysicalRange(d.parameter, *v * d.unit.to_si, e->value.at, d.name, d.unit)) return;
     ref.x.push_back(*v * d.unit.to_si);
   }
   s_.reference = ref;
 }
 
-std::optional<Metric> StudyBuilder::MetricByLabel(const std::string& label, const toml::source_region& at) {
+std::optional<Metric> StudyBuilder::MetricByLabel(const std::string& label, const Where& at) {
   const auto dot = label.find('.');
   if (dot == std::string::npos) {
     r_.Error(at, "metric '" + label + "' must be written evaluator.output, e.g. manipulability.mu_max");
@@ -208,47 +208,32 @@ std::optional<Metric> StudyBuilder::MetricByLabel(const std::string& label, cons
 }
 
 void StudyBuilder::ReadComparison() {
-  const toml::table* t = r_.Table(root_, "comparison", false);
-  if (!t) {
+  if (!spec_.comparison) {
     // A multi-objective study compares the reference in its own objectives.
     if (s_.reference) s_.dominance = s_.objectives;
     return;
   }
-  r_.CheckKeys(*t, "[comparison]", {"maximize", "minimize", "maximise", "minimise"});
-  if (!s_.reference) r_.Error(t->source(), "[comparison] compares designs with the [reference] design: add [reference]");
-  for (const char* key : {"maximize", "minimize", "maximise", "minimise"}) {
-    const toml::node* n = t->get(key);
-    if (!n) continue;
-    const toml::array* a = n->as_array();
-    if (!a) {
-      r_.Error(n->source(), std::string("[comparison] ") + key + " must be an array of metric names");
-      continue;
-    }
-    for (const toml::node& e : *a) {
-      if (!e.is_string()) {
-        r_.Error(e.source(), std::string("[comparison] ") + key + " entries must be strings like \"manipulability.mu_max\"");
-        continue;
-      }
-      if (auto m = MetricByLabel(std::string(*e.value<std::string_view>()), e.source())) {
-        s_.dominance.emplace_back(*m, std::string(key).rfind("maxim", 0) == 0);
-      }
+  if (!s_.reference) {
+    r_.Error(spec_.comparison->at, "[comparison] compares designs with the [reference] design: add [reference]");
+  }
+  for (const ComparisonSection::List& list : spec_.comparison->lists) {
+    for (const Written<std::string>& label : list.metrics) {
+      if (auto m = MetricByLabel(label.value, label.at)) s_.dominance.emplace_back(*m, list.key.rfind("maxim", 0) == 0);
     }
   }
 }
 
 void StudyBuilder::ReadVerification() {
-  const toml::table* t = r_.Table(root_, "verification", false);
-  if (!t) return;
-  r_.CheckKeys(*t, "[verification]", {"samples_factor", "seed_offset"});
+  if (!spec_.verification) return;
+  const VerificationSection& t = *spec_.verification;
   Verification v;
-  if (auto f = r_.Integer(*t, "samples_factor", "[verification]", 2, 1000)) v.samples_factor = static_cast<int>(*f);
-  if (auto o = r_.Integer(*t, "seed_offset", "[verification]", 1, static_cast<std::int64_t>(kMaxSeedSetting))) {
-    v.seed_offset = *o;
-  }
-  toml::table& resolved = Resolved("verification");
-  resolved.insert_or_assign("samples_factor", static_cast<std::int64_t>(v.samples_factor));
-  resolved.insert_or_assign("seed_offset", v.seed_offset);
-  auto at = [&](const char* key) { return t->get(key) ? t->get(key)->source() : t->source(); };
+  if (t.samples_factor) v.samples_factor = static_cast<int>(t.samples_factor->value);
+  if (t.seed_offset) v.seed_offset = t.seed_offset->value;
+  VerificationSection& resolved = *Resolved().verification;
+  resolved.samples_factor = Written<std::int64_t>{v.samples_factor, t.samples_factor ? t.samples_factor->at : Where{}};
+  resolved.seed_offset = Written<std::int64_t>{v.seed_offset, t.seed_offset ? t.seed_offset->at : Where{}};
+  const Where samples_at = t.samples_factor ? t.samples_factor->at : t.at;
+  const Where seed_at = t.seed_offset ? t.seed_offset->at : t.at;
   bool any = false;
   for (std::size_t i = 0; i < s_.evaluators.size(); ++i) {
     const EvaluatorUse& use = s_.evaluators[i];
@@ -257,33 +242,28 @@ void StudyBuilder::ReadVerification() {
     const double samples = use.settings.at("samples")[0] * v.samples_factor;
     const double seed = use.settings.at("seed")[0] + static_cast<double>(v.seed_offset);
     if (samples > kMaxCountSetting) {
-      r_.Error(at("samples_factor"), "[verification] samples_factor = " + std::to_string(v.samples_factor) + " asks " +
-                                Prefix(static_cast<int>(i)) + " for " + Num(samples) + " samples, above the " +
-                                Num(kMaxCountSetting) + " a Monte-Carlo evaluator may draw");
+      r_.Error(samples_at, "[verification] samples_factor = " + std::to_string(v.samples_factor) + " asks " +
+                               Prefix(static_cast<int>(i)) + " for " + Num(samples) + " samples, above the " +
+                               Num(kMaxCountSetting) + " a Monte-Carlo evaluator may draw");
     }
     if (seed > kMaxSeedSetting) {
-      r_.Error(at("seed_offset"), "[verification] seed_offset = " + std::to_string(v.seed_offset) + " moves the seed of " +
-                                Prefix(static_cast<int>(i)) + " past " + Num(kMaxSeedSetting));
+      r_.Error(seed_at, "[verification] seed_offset = " + std::to_string(v.seed_offset) + " moves the seed of " +
+                            Prefix(static_cast<int>(i)) + " past " + Num(kMaxSeedSetting));
     }
   }
   // The file's own evaluator names decide, so that a setting error in an evaluator's table
   // (which leaves it unbuilt) is not reported a second time as "no Monte-Carlo evaluator".
-  // (Read without the Reader: a table of the wrong type has been reported where it is read.)
-  auto monte_carlo = [](const toml::table* e) {
-    const toml::node* name = e ? e->get("evaluator") : nullptr;
-    const EvaluatorSpec* spec = name && name->is_string() ? FindEvaluator(*name->value<std::string>()) : nullptr;
-    return spec && spec->monte_carlo;
-  };
-  for (const char* key : {"objective", "constraint", "residual"}) {
-    const toml::node* n = root_.get(key);
-    if (n && n->is_table()) any = any || monte_carlo(n->as_table());
-    if (n && n->is_array()) {
-      for (const toml::node& e : *n->as_array()) any = any || monte_carlo(e.as_table());
+  auto monte_carlo = [&](const auto& tables) {
+    for (const auto& e : tables.items) {
+      const EvaluatorSpec* spec = e.evaluator ? FindEvaluator(e.evaluator->value) : nullptr;
+      if (spec && spec->monte_carlo) return true;
     }
-  }
+    return false;
+  };
+  any = any || monte_carlo(spec_.objective) || monte_carlo(spec_.constraint) || monte_carlo(spec_.residual);
   if (!any) {
-    r_.Error(t->source(), "[verification] re-evaluates with more Monte-Carlo samples, and no evaluator of this study "
-                          "is a Monte-Carlo one");
+    r_.Error(t.at, "[verification] re-evaluates with more Monte-Carlo samples, and no evaluator of this study is a "
+                   "Monte-Carlo one");
   }
   s_.verification = v;
 }

@@ -15,135 +15,81 @@ std::string Join(const std::vector<std::string>& items) {
 }
 
 namespace {
-std::string At(const std::string& file, const toml::source_region& at, const std::string& message) {
+std::string At(const std::string& file, const Where& at, const std::string& message) {
   std::ostringstream os;
   os << file;
-  if (at.begin.line > 0) os << ':' << at.begin.line << ':' << at.begin.column;  // 0: a value rehabopt set
+  if (at.in_file()) os << ':' << at.line << ':' << at.column;
   os << ": " << message;
   return os.str();
 }
 }  // namespace
 
-void Reader::Error(const toml::source_region& at, const std::string& message, bool unavailable) {
+void Reader::Error(const Where& at, const std::string& message, bool unavailable) {
   if (unavailable) ++unavailable_;
   issues_.push_back(At(file_, at, message));
 }
 
-void Reader::Warning(const toml::source_region& at, const std::string& message) {
+void Reader::Warning(const Where& at, const std::string& message) {
   std::string w = At(file_, at, message);
   if (std::find(warnings_.begin(), warnings_.end(), w) == warnings_.end()) warnings_.push_back(std::move(w));
 }
 
-void Reader::CheckKeys(const toml::table& t, const std::string& what, const std::vector<std::string>& allowed) {
-  for (auto&& [key, node] : t) {
-    if (std::find(allowed.begin(), allowed.end(), key.str()) == allowed.end()) {
-      Error(key.source(), "unknown key '" + std::string(key.str()) + "' in " + what +
-                              "; valid keys: " + Join(allowed));
-    }
+std::optional<double> Reader::Number(const SpecValue& v, const std::string& key, const std::string& what) {
+  if (!v.is_number()) {
+    Error(v.at, "key '" + key + "' in " + what + " must be a number");
+    return std::nullopt;
   }
+  if (!std::isfinite(v.number)) {
+    Error(v.at, "key '" + key + "' in " + what + " must be a finite number, got " + Num(v.number));
+    return std::nullopt;
+  }
+  return v.number;
 }
 
-const toml::table* Reader::Table(const toml::table& root, const std::string& key, bool required) {
-  const toml::node* n = root.get(key);
-  if (!n) {
-    if (required) Error(root.source(), "missing table [" + key + "]");
-    return nullptr;
+std::optional<std::int64_t> Reader::Integer(const SpecValue& v, const std::string& key, const std::string& what,
+                                            std::int64_t min_value, std::int64_t max_value) {
+  if (v.type != SpecValue::Type::kInteger) {
+    Error(v.at, "key '" + key + "' in " + what + " must be an integer");
+    return std::nullopt;
   }
-  if (!n->is_table()) {
-    Error(n->source(), "'" + key + "' must be a table [" + key + "]");
-    return nullptr;
+  if (v.integer < min_value || v.integer > max_value) {
+    Error(v.at, "key '" + key + "' in " + what + " must be in [" + std::to_string(min_value) + ", " +
+                    std::to_string(max_value) + "], got " + std::to_string(v.integer));
+    return std::nullopt;
   }
-  return n->as_table();
+  return v.integer;
 }
 
-std::vector<const toml::table*> Reader::Tables(const toml::table& root, const std::string& key) {
-  std::vector<const toml::table*> out;
-  const toml::node* n = root.get(key);
-  if (!n) return out;
-  if (n->is_table()) {
-    out.push_back(n->as_table());
-  } else if (n->is_array_of_tables()) {
-    for (const toml::node& e : *n->as_array()) out.push_back(e.as_table());
-  } else {
-    Error(n->source(), "'" + key + "' must be a table [" + key + "] or tables [[" + key + "]]");
+std::optional<std::vector<double>> Reader::Numbers(const SpecValue& v, const std::string& key, const std::string& what,
+                                                   std::size_t size) {
+  if (size <= 1 && v.is_number()) {
+    auto x = Number(v, key, what);
+    if (!x) return std::nullopt;
+    return std::vector<double>{*x};
+  }
+  if (v.type != SpecValue::Type::kArray || (size > 0 && v.items.size() != size) || (size == 0 && v.items.empty())) {
+    Error(v.at, "key '" + key + "' in " + what + " must be " +
+                    (size == 1   ? std::string("a number")
+                     : size == 0 ? std::string("a number or an array of numbers")
+                                 : "an array of " + std::to_string(size) + " numbers"));
+    return std::nullopt;
+  }
+  std::vector<double> out;
+  for (const SpecValue& e : v.items) {
+    auto x = Number(e, key, what);
+    if (!x) return std::nullopt;
+    out.push_back(*x);
   }
   return out;
 }
 
-std::optional<std::string> Reader::String(const toml::table& t, const std::string& key, const std::string& what,
-                                  bool required) {
-  const toml::node* n = t.get(key);
-  if (!n) {
-    if (required) Error(t.source(), "missing key '" + key + "' in " + what);
-    return std::nullopt;
-  }
-  if (!n->is_string()) {
-    Error(n->source(), "key '" + key + "' in " + what + " must be a string");
-    return std::nullopt;
-  }
-  return std::string(*n->value<std::string_view>());
-}
-
-std::optional<double> Reader::NumberNode(const toml::node& n, const std::string& key, const std::string& what) {
-  if (!n.is_number()) {
-    Error(n.source(), "key '" + key + "' in " + what + " must be a number");
-    return std::nullopt;
-  }
-  const double v = *n.value<double>();
-  if (!std::isfinite(v)) {
-    Error(n.source(), "key '" + key + "' in " + what + " must be a finite number, got " + Num(v));
-    return std::nullopt;
-  }
-  return v;
-}
-
-std::optional<double> Reader::Number(const toml::table& t, const std::string& key, const std::string& what,
-                             bool required) {
-  const toml::node* n = t.get(key);
-  if (!n) {
-    if (required) Error(t.source(), "missing key '" + key + "' in " + what);
-    return std::nullopt;
-  }
-  return NumberNode(*n, key, what);
-}
-
-std::optional<std::int64_t> Reader::Integer(const toml::table& t, const std::string& key, const std::string& what,
-                                    std::int64_t min_value, std::int64_t max_value) {
-  const toml::node* n = t.get(key);
-  if (!n) return std::nullopt;
-  if (!n->is_integer()) {
-    Error(n->source(), "key '" + key + "' in " + what + " must be an integer");
-    return std::nullopt;
-  }
-  const std::int64_t v = *n->value<std::int64_t>();
-  if (v < min_value || v > max_value) {
-    Error(n->source(), "key '" + key + "' in " + what + " must be in [" + std::to_string(min_value) + ", " +
-                           std::to_string(max_value) + "], got " + std::to_string(v));
-    return std::nullopt;
-  }
-  return v;
-}
-
-std::optional<std::vector<double>> Reader::Numbers(const toml::node& n, const std::string& key,
-                                           const std::string& what, std::size_t size) {
+std::optional<std::vector<double>> NumbersOf(const SpecValue& v) {
+  if (v.is_number()) return std::vector<double>{v.number};
+  if (v.type != SpecValue::Type::kArray || v.items.empty()) return std::nullopt;
   std::vector<double> out;
-  if (size <= 1 && n.is_number()) {
-    auto v = NumberNode(n, key, what);
-    if (!v) return std::nullopt;
-    return std::vector<double>{*v};
-  }
-  const toml::array* a = n.as_array();
-  if (!a || (size > 0 && a->size() != size) || (size == 0 && a->empty())) {
-    Error(n.source(), "key '" + key + "' in " + what + " must be " +
-                          (size == 1   ? std::string("a number")
-                           : size == 0 ? std::string("a number or an array of numbers")
-                                       : "an array of " + std::to_string(size) + " numbers"));
-    return std::nullopt;
-  }
-  for (const toml::node& e : *a) {
-    auto v = NumberNode(e, key, what);
-    if (!v) return std::nullopt;
-    out.push_back(*v);
+  for (const SpecValue& e : v.items) {
+    if (!e.is_number()) return std::nullopt;
+    out.push_back(e.number);
   }
   return out;
 }
@@ -214,12 +160,6 @@ void CheckTomlShape(std::string_view text, const std::string& file) {
     }
     if (c != ' ' && c != '\t') line_start = false;
   }
-}
-
-toml::array ToArray(const std::vector<double>& v) {
-  toml::array a;
-  for (double x : v) a.push_back(x);
-  return a;
 }
 
 }  // namespace rehabopt::study_loading

@@ -9,23 +9,27 @@
 // settings from their CSV files, and the evaluator built.
 namespace rehabopt::study_loading {
 
-std::optional<std::vector<double>> StudyBuilder::ReadTableSetting(const SettingSpec& spec, const toml::table& t,
-                                                                  const std::string& key, const std::string& what,
-                                                                  toml::table* resolved) {
-  auto file = r_.String(t, key, what, true);
-  if (!file) return std::nullopt;
-  const toml::source_region& at = t.get(key)->source();
-  const std::filesystem::path path = std::filesystem::path(s_.file).parent_path() / *file;
+std::optional<std::vector<double>> StudyBuilder::ReadTableSetting(const SettingSpec& spec, const SpecEntry& entry,
+                                                                  const std::string& what,
+                                                                  std::vector<SpecEntry>* resolved) {
+  const std::string& key = entry.key;
+  const Where& at = entry.value.at;
+  if (entry.value.type != SpecValue::Type::kString) {
+    r_.Error(at, "key '" + key + "' in " + what + " must be a string");
+    return std::nullopt;
+  }
+  const std::string& file = entry.value.text;
+  const std::filesystem::path path = std::filesystem::path(s_.file).parent_path() / file;
   std::string why;
   const std::optional<std::string> text = ReadBoundedFile(path, kMaxTableFileBytes, why);
   if (!text) {
-    r_.Error(at, key + " '" + *file + "': " + why);
+    r_.Error(at, key + " '" + file + "': " + why);
     return std::nullopt;
   }
   try {
     std::vector<double> values = ParseCsvTable(*text, spec.columns, kMaxTableSettingRows, path.string());
     // Absolute in the resolved study, which is read from the results folder on resume.
-    if (resolved) resolved->insert_or_assign(key, std::filesystem::absolute(path).lexically_normal().string());
+    if (resolved) SetEntry(*resolved, key, SpecValue::String(std::filesystem::absolute(path).lexically_normal().string()));
     return values;
   } catch (const std::invalid_argument& e) {
     r_.Error(at, key + ": " + e.what());
@@ -33,32 +37,33 @@ std::optional<std::vector<double>> StudyBuilder::ReadTableSetting(const SettingS
   }
 }
 
-std::optional<Settings> StudyBuilder::ReadSettings(const toml::table& t, const std::string& what,
-                                     const std::vector<std::string>& own_keys, const std::vector<SettingSpec>& specs,
-                                     const std::string& owner, toml::table* resolved,
-                                     std::map<std::string, toml::source_region>& where) {
+std::optional<Settings> StudyBuilder::ReadSettings(const std::vector<SpecEntry>& given, const std::string& what,
+                                                   const std::vector<std::string>& own_keys,
+                                                   const std::vector<SettingSpec>& specs, const std::string& owner,
+                                                   std::vector<SpecEntry>* resolved, std::map<std::string, Where>& where) {
   Settings settings = DefaultSettings(specs);
   std::vector<std::string> allowed = own_keys;
   for (const SettingSpec& ss : specs) allowed.push_back(AcceptedSpellings(ss.name, ss.quantity));
   bool ok = true;
-  for (auto&& [key, node] : t) {
-    const std::string k(key.str());
-    if (std::find(own_keys.begin(), own_keys.end(), k) != own_keys.end()) continue;
+  // Checked in the order of the file: its first unknown key is said first.
+  for (const SpecEntry& entry : given) {
+    const std::string& k = entry.key;
+    const SpecValue& node = entry.value;
     const UnitName un = SplitUnitName(k);
     const auto it = std::find_if(specs.begin(), specs.end(), [&](const SettingSpec& ss) { return ss.name == un.base; });
     if (it == specs.end() || it->quantity != un.unit.quantity) {
-      r_.Error(key.source(), "unknown key '" + k + "' in " + what + " (" + owner + "); valid keys: " + Join(allowed));
+      r_.Error(entry.key_at, "unknown key '" + k + "' in " + what + " (" + owner + "); valid keys: " + Join(allowed));
       ok = false;
       continue;
     }
     if (it->type == SettingType::kTable) {
-      auto values = ReadTableSetting(*it, t, k, what, resolved);
+      auto values = ReadTableSetting(*it, entry, what, resolved);
       if (!values) {
         ok = false;
         continue;
       }
       settings[it->name] = std::move(*values);
-      where[it->name] = node.source();
+      where[it->name] = node.at;
       continue;
     }
     // Any length for a list; SettingProblem says what a list may hold.
@@ -69,12 +74,12 @@ std::optional<Settings> StudyBuilder::ReadSettings(const toml::table& t, const s
     }
     for (double& v : *values) v *= un.unit.to_si;
     if (const std::string why = SettingProblem(*it, *values, un.unit); !why.empty()) {
-      r_.Error(node.source(), "key '" + k + "' in " + what + " (" + owner + "): " + why);
+      r_.Error(node.at, "key '" + k + "' in " + what + " (" + owner + "): " + why);
       ok = false;
       continue;
     }
     settings[it->name] = *values;
-    where[it->name] = node.source();
+    where[it->name] = node.at;
   }
   if (!ok) return std::nullopt;
   for (const SettingSpec& ss : specs) {
@@ -83,34 +88,30 @@ std::optional<Settings> StudyBuilder::ReadSettings(const toml::table& t, const s
     std::vector<double> shown;
     // A default from SI, in the display unit to 15 digits: -30 deg, not -29.999999999999996.
     for (double v : ss.default_value) shown.push_back(std::stod(Num15(v / u.to_si)));
-    if (ss.type == SettingType::kWhole) {
-      resolved->insert_or_assign(WithUnit(ss.name, u), static_cast<std::int64_t>(shown[0]));
-    } else if (shown.size() == 1 && ss.type != SettingType::kList) {
-      resolved->insert_or_assign(WithUnit(ss.name, u), shown[0]);
-    } else {
-      resolved->insert_or_assign(WithUnit(ss.name, u), ToArray(shown));
-    }
+    SetEntry(*resolved, WithUnit(ss.name, u),
+             ss.type == SettingType::kWhole ? SpecValue::Integer(static_cast<std::int64_t>(shown[0]))
+                                            : SpecValue::Numbers(shown, shown.size() != 1 || ss.type == SettingType::kList));
   }
   return settings;
 }
 
 // The evaluator named in `t`, shared with earlier uses of the same settings.
-std::optional<int> StudyBuilder::Use(const toml::table& t, const std::string& what, const std::vector<std::string>& own_keys,
-                       toml::table* resolved) {
-  auto name = r_.String(t, "evaluator", what, true);
-  if (!name) return std::nullopt;
-  const EvaluatorSpec* spec = FindEvaluator(*name);
+std::optional<int> StudyBuilder::Use(const EvaluatorSection& t, const std::string& what,
+                                     const std::vector<std::string>& own_keys, std::vector<SpecEntry>* resolved) {
+  if (!t.evaluator) return std::nullopt;
+  const std::string& name = t.evaluator->value;
+  const EvaluatorSpec* spec = FindEvaluator(name);
   if (!spec || !spec->Evaluates(s_.problem->kind)) {
     std::vector<std::string> valid;
     for (const auto& e : EvaluatorRegistry()) {
       if (e.Evaluates(s_.problem->kind)) valid.push_back(e.name);
     }
-    r_.Error(t.get("evaluator")->source(), "unknown evaluator '" + *name + "' for problem " +
+    r_.Error(t.evaluator->at, "unknown evaluator '" + name + "' for problem " +
                                                s_.problem->kind + "; valid choices: " + Join(valid));
     return std::nullopt;
   }
-  std::map<std::string, toml::source_region> where;
-  auto read = ReadSettings(t, what, own_keys, spec->settings, "evaluator " + spec->name, resolved, where);
+  std::map<std::string, Where> where;
+  auto read = ReadSettings(t.settings, what, own_keys, spec->settings, "evaluator " + spec->name, resolved, where);
   if (!read) return std::nullopt;
   const Settings& settings = *read;
   for (std::size_t i = 0; i < s_.evaluators.size(); ++i) {
@@ -120,7 +121,7 @@ std::optional<int> StudyBuilder::Use(const toml::table& t, const std::string& wh
     s_.evaluators.push_back({spec, settings, spec->Make(settings, *s_.problem)});
   } catch (const SettingError& e) {
     auto w = where.find(e.setting());
-    r_.Error(w != where.end() ? w->second : t.source(), what + ": " + e.what());
+    r_.Error(w != where.end() ? w->second : t.at, what + ": " + e.what());
     return std::nullopt;
   }
   return static_cast<int>(s_.evaluators.size() - 1);

@@ -9,7 +9,7 @@ namespace rehabopt::study_loading {
 namespace {
 
 // A problem parameter, in its unit and physical range.
-void CheckParameterAxis(Reader& r, const toml::source_region& at, const ProblemSpec& spec, int idx, SweepAxis& axis) {
+void CheckParameterAxis(Reader& r, const Where& at, const ProblemSpec& spec, int idx, SweepAxis& axis) {
   const UnitName un = SplitUnitName(axis.key);
   const ParameterSpec& p = spec.parameters[idx];
   if (un.unit.quantity != p.quantity) {
@@ -34,11 +34,11 @@ void CheckParameterAxis(Reader& r, const toml::source_region& at, const ProblemS
 }
 
 // A setting of the evaluators or analyses that declare it, within its declared range.
-void CheckSettingAxis(Reader& r, const toml::table& root, const toml::source_region& at, const SettingSpec& setting,
+void CheckSettingAxis(Reader& r, const StudySpec& spec, const Where& at, const SettingSpec& setting,
                       SweepAxis& axis) {
-  for (const toml::table* t : SettingTables(root, axis.key, nullptr)) {
-    if (t->contains(axis.key)) {
-      r.Error(t->get(axis.key)->source(), "[sweep]: '" + axis.key + "' is also set here; a swept setting takes its "
+  for (const std::vector<SpecEntry>* t : SettingTables(spec, axis.key, nullptr)) {
+    if (const SpecEntry* e = FindEntry(*t, axis.key)) {
+      r.Error(e->value.at, "[sweep]: '" + axis.key + "' is also set here; a swept setting takes its "
                                                                     "values from [sweep] only");
     }
   }
@@ -61,119 +61,129 @@ void CheckSettingAxis(Reader& r, const toml::table& root, const toml::source_reg
 }
 
 // A number of every [solver] table.
-void CheckSolverAxis(Reader& r, const toml::table& root, const toml::source_region& at, SweepAxis& axis) {
+void CheckSolverAxis(Reader& r, const StudySpec& spec, const Where& at, SweepAxis& axis) {
   if (axis.key == "solver.samples") {  // the old name of designs, as in [solver]
     r.Warning(at, "[sweep.solver]: 'samples' is now 'designs' (the evaluators' Monte-Carlo setting is 'samples'): "
                   "rename it");
     axis.key = "solver.designs";
   }
   const std::string name = axis.key.substr(std::strlen("solver."));
-  const auto* key = std::find_if(std::begin(kSolverNumberKeys), std::end(kSolverNumberKeys),
-                                 [&](const SolverNumberKey& k) { return name == k.name; });
-  if (key == std::end(kSolverNumberKeys)) {
+  const SolverNumberKey* key = FindSolverNumber(name);
+  if (!key) {
     std::vector<std::string> valid;
     for (const SolverNumberKey& k : kSolverNumberKeys) valid.push_back(k.name);
     r.Error(at, "[sweep.solver]: '" + name + "' is not a number of [solver]; valid: " + Join(valid));
     return;
   }
-  for (const toml::table* t : SolverTables(root)) {
-    for (const std::string& set : {name, std::string(name == "designs" ? "samples" : "")}) {
-      if (!set.empty() && t->contains(set)) {
-        r.Error(t->get(set)->source(), "[sweep]: '" + axis.key + "' is also set here; a swept solver setting takes its "
-                                                                 "values from [sweep] only");
-      }
+  for (const SolverSection& t : spec.solver.items) {
+    const bool set = key->real ? (t.*key->real).has_value() : (t.*key->whole).has_value();
+    const std::optional<Where> at_set = key->real    ? (set ? std::optional((t.*key->real)->at) : std::nullopt)
+                                        : set         ? std::optional((t.*key->whole)->at)
+                                        : name == "designs" && t.samples ? std::optional(t.samples->at)
+                                                                          : std::nullopt;
+    if (at_set) {
+      r.Error(*at_set, "[sweep]: '" + axis.key + "' is also set here; a swept solver setting takes its values from "
+                                                 "[sweep] only");
     }
   }
+  const bool whole = key->whole != nullptr;
   for (const auto& value : axis.values) {
-    if (value.size() != 1 || (key->whole && (value[0] != std::floor(value[0]) || std::abs(value[0]) > 1e15))) {
-      r.Error(at, "[sweep]: '" + axis.key + "': each value is one " + (key->whole ? "whole number" : "number"));
+    if (value.size() != 1 || (whole && (value[0] != std::floor(value[0]) || std::abs(value[0]) > 1e15))) {
+      r.Error(at, "[sweep]: '" + axis.key + "': each value is one " + (whole ? "whole number" : "number"));
       return;
     }
   }
   axis.target = SweepAxis::Target::kSolver;
-  axis.whole = key->whole;
+  axis.whole = whole;
   if (!axis.values.empty()) axis.probe = axis.values.front();  // its range is checked as the solver reads it
 }
 
 // The kind [problem] names, or null.
-const ProblemKind* KindOf(const toml::table& root) {
-  const toml::table* problem = root.get_as<toml::table>("problem");
-  const toml::node* kind = problem ? problem->get("kind") : nullptr;
-  return kind && kind->is_string() ? FindProblem(*kind->value<std::string>()) : nullptr;
+const ProblemKind* KindOf(const StudySpec& spec) {
+  return spec.problem && spec.problem->kind ? FindProblem(spec.problem->kind->value) : nullptr;
 }
 
 // What `axis.key` names, checked here, at the [sweep] line, rather than once per study.
-void CheckSweptKey(Reader& r, const toml::table& root, const toml::source_region& at, SweepAxis& axis) {
-  if (axis.key.rfind("solver.", 0) == 0) return CheckSolverAxis(r, root, at, axis);
-  const ProblemKind* problem_kind = KindOf(root);
+void CheckSweptKey(Reader& r, const StudySpec& spec, const Where& at, SweepAxis& axis) {
+  if (axis.key.rfind("solver.", 0) == 0) return CheckSolverAxis(r, spec, at, axis);
+  const ProblemKind* problem_kind = KindOf(spec);
   if (!problem_kind) return;  // the study's own checks say what is wrong with [problem]
-  const toml::table* problem = root.get_as<toml::table>("problem");
   Shape shape;
   for (const ShapeKey& k : problem_kind->shape_keys) {
-    const toml::node* n = problem->get(k.name);
-    if (!n || !n->is_integer()) return;  // said at [problem]
-    shape.emplace(k.name, static_cast<int>(std::clamp<std::int64_t>(*n->value<std::int64_t>(), INT32_MIN, INT32_MAX)));
+    const SpecEntry* e = FindEntry(spec.problem->values, k.name);
+    if (!e || e->value.type != SpecValue::Type::kInteger) return;  // said at [problem]
+    shape.emplace(k.name, static_cast<int>(std::clamp<std::int64_t>(e->value.integer, INT32_MIN, INT32_MAX)));
   }
-  std::shared_ptr<const ProblemSpec> spec;
+  std::shared_ptr<const ProblemSpec> problem;
   try {
-    spec = problem_kind->MakeProblem(shape);
+    problem = problem_kind->MakeProblem(shape);
   } catch (const std::invalid_argument&) {
     return;  // said at [problem]
   }
-  if (const int idx = spec->IndexOf(SplitUnitName(axis.key).base); idx >= 0) {
-    return CheckParameterAxis(r, at, *spec, idx, axis);
+  if (const int idx = problem->IndexOf(SplitUnitName(axis.key).base); idx >= 0) {
+    return CheckParameterAxis(r, at, *problem, idx, axis);
   }
   const SettingSpec* setting = nullptr;
-  if (SettingTables(root, axis.key, &setting).empty()) {
+  if (SettingTables(spec, axis.key, &setting).empty()) {
     std::vector<std::string> valid;
-    for (const auto& p : spec->parameters) valid.push_back(AcceptedSpellings(p.name, p.quantity));
-    r.Error(at, "[sweep]: '" + axis.key + "' is neither a parameter of " + spec->kind +
+    for (const auto& p : problem->parameters) valid.push_back(AcceptedSpellings(p.name, p.quantity));
+    r.Error(at, "[sweep]: '" + axis.key + "' is neither a parameter of " + problem->kind +
                     " nor a setting of an evaluator or analysis this study uses (solver settings go in "
                     "[sweep.solver]); parameters: " + Join(valid));
     return;
   }
-  CheckSettingAxis(r, root, at, *setting, axis);
+  CheckSettingAxis(r, spec, at, *setting, axis);
 }
 
 // The values of one swept key: a list (of numbers, or of arrays for a setting of several
 // numbers) or a range {from, to, step} of numbers.
-SweepAxis ReadAxis(Reader& r, const toml::table& root, const std::string& key, const toml::source_region& key_at,
-                   const toml::node& node) {
+SweepAxis ReadAxis(Reader& r, const StudySpec& spec, const SpecEntry& entry) {
+  const std::string& key = entry.key;
+  const SpecValue& node = entry.value;
   const std::string what = "[sweep] " + key;
   SweepAxis axis;
   axis.key = key;
-  if (const ProblemKind* kind = KindOf(root)) {
+  if (const ProblemKind* kind = KindOf(spec)) {
     for (const ShapeKey& k : kind->shape_keys) {
       if (k.name == key) {
-        r.Error(key_at, what + ": '" + key + "' shapes the problem's parameter list and cannot be swept; write one "
-                                             "study per value");
+        r.Error(entry.key_at, what + ": '" + key + "' shapes the problem's parameter list and cannot be swept; write "
+                                                   "one study per value");
         return axis;
       }
     }
   }
-  const toml::table* problem = root.get_as<toml::table>("problem");
-  if (problem && problem->contains(key)) {
-    r.Error(key_at, what + ": '" + key + "' is also set in [problem]; a swept parameter takes its values from [sweep] only");
+  if (spec.problem && FindEntry(spec.problem->values, key)) {
+    r.Error(entry.key_at,
+            what + ": '" + key + "' is also set in [problem]; a swept parameter takes its values from [sweep] only");
   }
-  if (const toml::array* list = node.as_array()) {
-    for (const toml::node& v : *list) {
-      if (v.is_array()) {
+  if (node.type == SpecValue::Type::kArray) {
+    for (const SpecValue& v : node.items) {
+      if (v.type == SpecValue::Type::kArray) {
         if (auto x = r.Numbers(v, key, "[sweep]", 0)) axis.values.push_back(*x);
-      } else if (auto x = r.NumberNode(v, key, "[sweep]")) {
+      } else if (auto x = r.Number(v, key, "[sweep]")) {
         axis.values.push_back({*x});
       }
     }
-    if (list->empty()) r.Error(node.source(), what + ": the list of values is empty");
-  } else if (const toml::table* range = node.as_table()) {
-    r.CheckKeys(*range, what, {"from", "to", "step"});
-    const auto from = r.Number(*range, "from", what, true), to = r.Number(*range, "to", what, true),
-               step = r.Number(*range, "step", what, true);
+    if (node.items.empty()) r.Error(node.at, what + ": the list of values is empty");
+  } else if (node.type == SpecValue::Type::kTable) {
+    std::optional<double> from, to, step;
+    for (const SpecEntry& e : node.entries) {
+      std::optional<double>* field = e.key == "from" ? &from : e.key == "to" ? &to : e.key == "step" ? &step : nullptr;
+      if (!field) {
+        r.Error(e.key_at, "unknown key '" + e.key + "' in " + what + "; valid keys: from, to, step");
+      } else if (!(*field = r.Number(e.value, e.key, what))) {
+        *field = std::nullopt;
+      }
+    }
+    for (const char* k : {"from", "to", "step"}) {
+      if (!FindEntry(node.entries, k)) r.Error(node.at, "missing key '" + std::string(k) + "' in " + what);
+    }
     if (from && to && step) {
       if (!(*step > 0) || *to < *from) {
-        r.Error(node.source(), what + ": needs from <= to and step > 0, got from = " + Num(*from) + ", to = " + Num(*to) +
-                                   ", step = " + Num(*step));
+        r.Error(node.at, what + ": needs from <= to and step > 0, got from = " + Num(*from) + ", to = " + Num(*to) +
+                             ", step = " + Num(*step));
       } else if ((*to - *from) / *step > 10000) {
-        r.Error(node.source(), what + ": more than 10000 values; use a larger step");
+        r.Error(node.at, what + ": more than 10000 values; use a larger step");
       } else {
         // The end is included when the steps reach it (to within rounding).
         for (long long i = 0; *from + static_cast<double>(i) * *step <= *to + 1e-9 * *step; ++i) {
@@ -182,60 +192,44 @@ SweepAxis ReadAxis(Reader& r, const toml::table& root, const std::string& key, c
       }
     }
   } else {
-    r.Error(node.source(), what + " must be a list of values [v1, v2, ...] or a range {from = ..., to = ..., step = ...}");
+    r.Error(node.at, what + " must be a list of values [v1, v2, ...] or a range {from = ..., to = ..., step = ...}");
   }
-  CheckSweptKey(r, root, key_at, axis);
+  CheckSweptKey(r, spec, entry.key_at, axis);
   return axis;
 }
 
 }  // namespace
 
-std::vector<SweepAxis> ReadSweep(Reader& r, const toml::table& root) {
+std::vector<SweepAxis> ReadSweep(Reader& r, const StudySpec& spec) {
   std::vector<SweepAxis> axes;
-  const toml::table* sweep = r.Table(root, "sweep", false);
-  if (!sweep) return axes;
-  // In the order of the file: the last key varies fastest.
-  for (const auto& [key, node] : InFileOrder(*sweep)) {
-    const std::string k(key->str());
-    if (k == "solver" && node->is_table() && !node->as_table()->contains("from")) {
-      for (const auto& [solver_key, values] : InFileOrder(*node->as_table())) {
-        axes.push_back(ReadAxis(r, root, "solver." + std::string(solver_key->str()), solver_key->source(), *values));
-      }
-    } else {
-      axes.push_back(ReadAxis(r, root, k, key->source(), *node));
-    }
-  }
-  if (axes.empty()) r.Error(sweep->source(), "[sweep] is empty: name a [problem] parameter or a setting, and its values");
+  if (!spec.sweep) return axes;
+  for (const SpecEntry& e : spec.sweep->keys) axes.push_back(ReadAxis(r, spec, e));
+  if (axes.empty()) r.Error(spec.sweep->at, "[sweep] is empty: name a [problem] parameter or a setting, and its values");
   long long combinations = 1;  // saturated: five keys of 10,000 values must not wrap around
   for (const SweepAxis& a : axes) {
     combinations = std::min<long long>(StudyLimits::kStudies + 1,
                                        combinations * static_cast<long long>(std::max<std::size_t>(1, a.values.size())));
   }
   if (combinations > StudyLimits::kStudies) {
-    r.Error(sweep->source(), "[sweep] makes more than " + std::to_string(StudyLimits::kStudies) + " studies");
+    r.Error(spec.sweep->at, "[sweep] makes more than " + std::to_string(StudyLimits::kStudies) + " studies");
   }
   return axes;
 }
 
-void PutSweptValue(toml::table& root, const SweepAxis& axis, const std::vector<double>& value) {
-  auto put = [&](toml::table& t, const std::string& key) {
-    if (axis.whole) {
-      t.insert_or_assign(key, static_cast<std::int64_t>(value[0]));
-    } else if (value.size() == 1) {
-      t.insert_or_assign(key, value[0]);
-    } else {
-      t.insert_or_assign(key, ToArray(value));
-    }
-  };
+void PutSweptValue(StudySpec& spec, const SweepAxis& axis, const std::vector<double>& value) {
+  const SpecValue v = axis.whole ? SpecValue::Integer(static_cast<std::int64_t>(value[0]))
+                                 : SpecValue::Numbers(value, value.size() != 1);
   switch (axis.target) {
     case SweepAxis::Target::kParameter:
-      if (toml::table* problem = root.get_as<toml::table>("problem")) put(*problem, axis.key);
+      if (spec.problem) SetEntry(spec.problem->values, axis.key, v);
       break;
     case SweepAxis::Target::kSetting:
-      for (toml::table* t : SettingTables(root, axis.key, nullptr)) put(*t, axis.key);
+      for (std::vector<SpecEntry>* t : SettingTables(spec, axis.key, nullptr)) SetEntry(*t, axis.key, v);
       break;
     case SweepAxis::Target::kSolver:
-      for (toml::table* t : SolverTables(root)) put(*t, axis.key.substr(std::strlen("solver.")));
+      if (const SolverNumberKey* key = FindSolverNumber(axis.key.substr(std::strlen("solver.")))) {
+        for (SolverSection& t : spec.solver.items) SetSolverNumber(t, *key, value[0]);
+      }
       break;
   }
 }

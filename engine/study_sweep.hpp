@@ -22,10 +22,10 @@ struct SweepAxis {
 };
 
 // The axes of the file's [sweep], every problem of it reported at its line.
-std::vector<SweepAxis> ReadSweep(Reader& r, const toml::table& root);
+std::vector<SweepAxis> ReadSweep(Reader& r, const StudySpec& spec);
 
-// Puts `value` of `axis` into the tables of `root` it sweeps.
-void PutSweptValue(toml::table& root, const SweepAxis& axis, const std::vector<double>& value);
+// Puts `value` of `axis` into the tables of `spec` it sweeps.
+void PutSweptValue(StudySpec& spec, const SweepAxis& axis, const std::vector<double>& value);
 
 // "100", "100_150": a value as the studies' names write it.
 std::string SweepName(const std::vector<double>& value);

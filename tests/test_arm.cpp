@@ -652,7 +652,7 @@ samples = 100
   const ProblemSpec& spec = *s.problem;
   EXPECT_NEAR(s.parameters[spec.IndexOf("elbow_flexion_upper")], 100 * kDeg, 1e-15);
   EXPECT_EQ(s.parameters[spec.IndexOf("shoulder_flexion_lower")], -45 * kDeg);
-  const std::string resolved = ResolvedText(s.resolved);
+  const std::string resolved = SpecText(s.resolved);
   EXPECT_NE(resolved.find("shoulder_flexion_lower_deg = -45.0\n"), std::string::npos) << resolved;
   EXPECT_NE(resolved.find("girdle_protraction_lower_deg = -30.0\n"), std::string::npos) << resolved;
   EXPECT_NE(resolved.find("elbow_flexion_upper_deg = 100.0\n"), std::string::npos) << resolved;
@@ -681,7 +681,7 @@ samples = 100
   const ProblemSpec& spec = *s.problem;
   EXPECT_NEAR(s.parameters[spec.IndexOf("alpha")], 30 * kDeg, 1e-15);
   EXPECT_NEAR(s.parameters[spec.IndexOf("beta")], 45 * kDeg, 1e-15);
-  const std::string resolved = ResolvedText(s.resolved);
+  const std::string resolved = SpecText(s.resolved);
   EXPECT_NE(resolved.find("alpha_deg = 30.0\n"), std::string::npos) << resolved;
   EXPECT_NE(resolved.find("beta_deg = 45.0\n"), std::string::npos) << resolved;
   const std::string along = std::string(text).replace(text.find("[[analysis]]"), 0, "alpha_deg = 90.0\nbeta_deg = 0.0\n");

@@ -315,7 +315,7 @@ TEST(CableLayouts, AStudyGivesTheLayoutCableByCable) {
   EXPECT_DOUBLE_EQ(p[s.problem->IndexOf("anchor_4_x")], 0.588);
   EXPECT_DOUBLE_EQ(p[s.problem->IndexOf("anchor_5_x")], 0.951);
   // The shape key stays in the resolved study, as written.
-  EXPECT_EQ(s.resolved["problem"]["cables"].value<std::int64_t>(), 5);
+  EXPECT_EQ(FindEntry(s.resolved.problem->values, "cables")->value.integer, 5);
 }
 
 TEST(CableLayouts, TheShapeKeyIsCheckedWhereItIsWritten) {

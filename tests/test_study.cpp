@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <numbers>
 #include <random>
 #include <regex>
@@ -13,6 +14,7 @@
 #include <sstream>
 
 #include "engine/study.hpp"
+#include "engine/study_reader.hpp"
 #include "problems/common/units.hpp"
 #include "evaluators/analysis.hpp"
 #include "evaluators/registry.hpp"
@@ -73,8 +75,8 @@ TEST(Study, ValidFileLoadsInSI) {
   ASSERT_EQ(s.evaluators.size(), 2u);
   EXPECT_EQ(s.evaluators[0].settings.at("flexion"), (std::vector<double>{0.0, 135 * kDeg}));  // default
   // Defaults appear in the resolved study.
-  EXPECT_EQ(s.resolved["objective"]["flexion_deg"][1].value<double>(), 135.0);
-  EXPECT_EQ(s.resolved["solver"]["xtol_rel"].value<double>(), 1e-8);
+  EXPECT_EQ(FindEntry(s.resolved.objective.items[0].settings, "flexion_deg")->value.items[1].number, 135.0);
+  EXPECT_EQ(s.resolved.solver.items[0].xtol_rel->value, 1e-8);
 }
 
 TEST(Study, ShippedStudiesLoad) {
@@ -140,7 +142,7 @@ TEST(Study, ResolvedStudiesReadBackToTheSameStudy) {
   for (const auto& entry : std::filesystem::directory_iterator(std::string(REHABOPT_SOURCE_DIR) + "/studies")) {
     if (entry.path().extension() != ".toml") continue;  // studies/targets: their CSV inputs
     for (const Study& s : LoadStudies(entry.path())) {
-      const std::string text = ResolvedText(s.resolved);
+      const std::string text = SpecText(s.resolved);
       EXPECT_FALSE(std::regex_search(text, std::regex("[0-9]\\.[0-9]{12,}"))) << s.name << ": a long number in\n" << text;
       const Study again = ParseStudy(text, "resolved.toml");
       EXPECT_EQ(again.name, s.name);
@@ -178,11 +180,95 @@ TEST(Study, ResolvedStudiesReadBackToTheSameStudy) {
         EXPECT_EQ(again.solvers[k].options.max_evaluations, s.solvers[k].options.max_evaluations) << s.name;
         EXPECT_EQ(again.solvers[k].options.xtol_rel, s.solvers[k].options.xtol_rel) << s.name;
       }
-      EXPECT_EQ(ResolvedText(again.resolved), text) << s.name;  // and writes the same text again
+      EXPECT_EQ(SpecText(again.resolved), text) << s.name;  // and writes the same text again
+      EXPECT_TRUE(again.resolved == s.resolved) << s.name;   // the same specification
     }
   }
   const Study target = LoadStudy(std::string(REHABOPT_SOURCE_DIR) + "/studies/exo_gh_target.toml");
-  EXPECT_NE(ResolvedText(target.resolved).find("initial = 30.0\n"), std::string::npos);
+  EXPECT_NE(SpecText(target.resolved).find("initial = 30.0\n"), std::string::npos);
+}
+
+// The specification is what the file writes, in its units, each value where it stands;
+// the builder's defaults go into the resolved copy only, with no position.
+TEST(Study, TheSpecificationHoldsTheFilesOwnValuesWhereTheyStand) {
+  const std::string text =
+      "[study]\nname = \"s\"\n\n[problem]\nkind = \"exoskeleton.gh_joint\"\n"
+      "[[design]]\nname = \"alpha_deg\"\nlower = 0.0\nupper = 60.0\n"
+      "[[design]]\nname = \"beta_deg\"\nlower = 10.0\nupper = 80.0\ninitial = 45.0\n"
+      "[objective]\nevaluator = \"manipulability\"\noutput = \"mu_max\"\nsense = \"maximise\"\n"
+      "[solver]\nbackend = \"nlopt:GN_ISRES\"\noptions = { population = 12 }\n";
+  study_loading::Reader reader("s.toml");
+  const std::optional<StudySpec> spec = study_loading::ReadStudySpec(reader, text, "s.toml");
+  ASSERT_TRUE(spec && reader.issues().empty()) << (reader.issues().empty() ? "" : reader.issues()[0]);
+  ASSERT_EQ(spec->design.items.size(), 2u);
+  const DesignSection& beta = spec->design.items[1];
+  EXPECT_EQ(beta.name->value, "beta_deg");
+  EXPECT_EQ(beta.initial->value, 45.0);  // degrees, as written
+  EXPECT_EQ(beta.initial->at.line, 14u);
+  EXPECT_EQ(beta.initial->at.column, 11u);
+  EXPECT_FALSE(spec->design.items[0].initial);  // not written: not in the specification
+  EXPECT_TRUE(spec->problem->values.empty());
+  EXPECT_EQ(spec->objective.items[0].sense->value, "maximise");
+  ASSERT_EQ(spec->solver.items[0].options.size(), 1u);
+  EXPECT_EQ(spec->solver.items[0].options[0].value.type, SpecValue::Type::kInteger);
+  EXPECT_EQ(spec->solver.items[0].options[0].value.integer, 12);
+  EXPECT_FALSE(spec->solver.items[0].xtol_rel);
+
+  const Study s = ParseStudy(text, "s.toml");
+  EXPECT_EQ(s.design[1].initial, 45.0 * kDeg);  // SI in the study
+  EXPECT_TRUE(s.maximize);
+  const StudySpec& resolved = s.resolved;
+  ASSERT_TRUE(resolved.design.items[0].initial);
+  EXPECT_EQ(resolved.design.items[0].initial->value, 30.0);  // the midpoint, in degrees
+  EXPECT_FALSE(resolved.design.items[0].initial->at.in_file());
+  EXPECT_EQ(resolved.solver.items[0].xtol_rel->value, 1e-8);
+  EXPECT_EQ(resolved.design.items[1], beta);
+  EXPECT_FALSE(resolved == *spec);  // the defaults
+  // Written and read again: the same specification, defaults and all.
+  study_loading::Reader again_reader("again.toml");
+  const std::optional<StudySpec> again = study_loading::ReadStudySpec(again_reader, SpecText(resolved), "again.toml");
+  ASSERT_TRUE(again && again_reader.issues().empty());
+  EXPECT_TRUE(*again == resolved);
+}
+
+// Every shipped study file, read, written and read again, is the same specification, and
+// the text written holds each number the file writes (key = number) as the same number.
+TEST(Study, EveryShippedFileReadWrittenAndReadAgainIsTheSameSpecification) {
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(REHABOPT_SOURCE_DIR) + "/studies")) {
+    if (entry.path().extension() != ".toml") continue;
+    std::ifstream in(entry.path());
+    const std::string text((std::istreambuf_iterator<char>(in)), {});
+    study_loading::Reader reader(entry.path().string()), again_reader("again.toml");
+    const std::optional<StudySpec> spec = study_loading::ReadStudySpec(reader, text, entry.path().string());
+    ASSERT_TRUE(spec && reader.issues().empty()) << entry.path();
+    const std::string written = SpecText(*spec);
+    const std::optional<StudySpec> again = study_loading::ReadStudySpec(again_reader, written, "again.toml");
+    ASSERT_TRUE(again && again_reader.issues().empty()) << entry.path() << "\n" << written;
+    EXPECT_TRUE(*again == *spec) << entry.path() << "\n" << written;
+    EXPECT_EQ(SpecText(*again), written) << entry.path();
+    const std::regex number_line("^([A-Za-z_0-9]+) = ([-+]?[0-9][-+0-9.eE_]*)$");
+    std::multimap<std::string, double> out;
+    std::istringstream w(written);
+    for (std::string line; std::getline(w, line);) {
+      std::smatch m;
+      if (std::regex_match(line, m, number_line)) out.emplace(m[1], std::stod(m[2]));
+    }
+    std::istringstream t(text);
+    int numbers = 0;
+    for (std::string line; std::getline(t, line);) {
+      std::smatch m;
+      if (!std::regex_match(line, m, number_line) || m[2].str().find('_') != std::string::npos) continue;
+      ++numbers;
+      const double v = std::stod(m[2]);
+      const auto [lo, hi] = out.equal_range(m[1]);
+      EXPECT_TRUE(std::any_of(lo, hi, [&](const auto& kv) { return kv.second == v; }))
+          << entry.path() << ": " << line << " is not in the written text";
+    }
+    EXPECT_GT(numbers, 3) << entry.path();
+    ++files;
+  }
+  EXPECT_GE(files, 15);
 }
 
 // The resolved text keeps the user's order of tables and keys, adds the defaults after the
@@ -192,7 +278,7 @@ TEST(Study, ResolvedTextKeepsTheFilesOrder) {
                                    "[[design]]\nname = \"beta_deg\"\nlower = 0.0\nupper = 90.0",
                                    "[[design]]\nupper = 90.0\nname = \"beta_deg\"\nlower = 0.0");
   const Study s = ParseStudy(text, "s.toml");
-  const std::string resolved = ResolvedText(s.resolved);
+  const std::string resolved = SpecText(s.resolved);
   auto at = [&](const std::string& part) {
     const auto p = resolved.find(part);
     EXPECT_NE(p, std::string::npos) << part << " not in\n" << resolved;
@@ -211,7 +297,7 @@ TEST(Study, ResolvedTextKeepsTheFilesOrder) {
   const Study again = ParseStudy(resolved, "resolved.toml");
   EXPECT_EQ(again.description, s.description);
   EXPECT_EQ(s.description, "a \"quoted\" \\ path, \u00b0");
-  EXPECT_EQ(ResolvedText(again.resolved), resolved);
+  EXPECT_EQ(SpecText(again.resolved), resolved);
 }
 
 // One pass: a back-end that cannot handle the study's constraint is reported together with
@@ -312,7 +398,7 @@ TEST(Study, SamplingAndMultiStartSettings) {
   EXPECT_EQ(s.solvers[0].local, "nlopt:LN_COBYLA");
   EXPECT_EQ(s.solvers[0].designs, 8);
   EXPECT_TRUE(s.warnings.empty());
-  EXPECT_EQ(s.resolved["solver"]["merge_tolerance"].value<double>(), 1e-4);
+  EXPECT_EQ(s.resolved.solver.items[0].merge_tolerance->value, 1e-4);
   ExpectError(with("backend = \"multistart\""), 31, {"multistart needs local"});
   ExpectError(with("backend = \"multistart\"\nlocal = \"nlopt:LN_BOBYQA\""), 31, {"back-end 'nlopt:LN_BOBYQA' cannot handle inequality"});
   ExpectError(with("backend = \"multistart\"\nlocal = \"ipopt\"\nstarts = \"random\""), 33, {"starts must be"});
@@ -333,9 +419,9 @@ TEST(Study, PointsFileIsReadInTheStudyUnits) {
   EXPECT_DOUBLE_EQ(s.solvers[0].points(0, 0), 30 * kDeg);  // alpha, whatever the column order
   EXPECT_DOUBLE_EQ(s.solvers[0].points(1, 1), 10 * kDeg);
   // The resolved study names the file absolutely: it still loads from the results folder.
-  EXPECT_EQ(s.resolved["solver"]["points_file"].value<std::string>(), (dir / "p.csv").string());
+  EXPECT_EQ(s.resolved.solver.items[0].points_file->value, (dir / "p.csv").string());
   std::ostringstream resolved;
-  resolved << s.resolved;
+  resolved << SpecText(s.resolved);
   std::filesystem::create_directories(dir / "results");
   EXPECT_EQ(ParseStudy(resolved.str(), (dir / "results" / "study.resolved.toml").string()).solvers[0].points,
             s.solvers[0].points);
@@ -376,7 +462,7 @@ TEST(Study, SeveralObjectivesMakeAParetoStudy) {
   EXPECT_EQ(s.objectives[1].first.label, "singular_flexion_angle.margin_deg");
   EXPECT_EQ(s.dominance.size(), 2u);  // the reference is compared in the objectives
   EXPECT_EQ(s.pareto.points, 11);
-  EXPECT_EQ(s.resolved["pareto"]["method"].value<std::string>(), "weighted_sum");
+  EXPECT_EQ(s.resolved.pareto->method->value, "weighted_sum");
   const Study e = ParseStudy(text + "\n[pareto]\nmethod = \"epsilon_constraint\"\npoints = 5\n", "s.toml");
   EXPECT_EQ(e.pareto.method, ParetoSettings::Method::kEpsilonConstraint);
   EXPECT_EQ(e.pareto.points, 5);
@@ -521,8 +607,8 @@ TEST(Study, FailurePolicies) {
   EXPECT_EQ(s.solvers[0].options.on_failure, SolverOptions::OnFailure::kPenalty);
   EXPECT_DOUBLE_EQ(s.solvers[0].options.failure_penalty, -1.0);  // min_abs_det is dimensionless
   EXPECT_EQ(s.solvers[0].options.evaluation_retries, 2);
-  EXPECT_EQ(s.resolved["solver"]["on_evaluation_failure"].value<std::string>(), "penalty");
-  EXPECT_EQ(s.resolved["solver"]["evaluation_retries"].value<std::int64_t>(), 2);
+  EXPECT_EQ(s.resolved.solver.items[0].on_evaluation_failure->value, "penalty");
+  EXPECT_EQ(s.resolved.solver.items[0].evaluation_retries->value, 2);
   ExpectError(Replace(kValid, cobyla, cobyla + "\non_evaluation_failure = \"penalty\""), 32, {"needs failure_penalty"});
   ExpectError(Replace(kValid, cobyla, cobyla + "\nfailure_penalty = 1.0"), 32,
               {"failure_penalty needs on_evaluation_failure = \"penalty\""});
@@ -620,7 +706,7 @@ TEST(Study, SweepsOverSolverSettings) {
   }
   EXPECT_EQ(studies[3].solvers[1].designs, 16);
   // What the solver reads, as integers where it takes them.
-  EXPECT_NE(ResolvedText(studies[0].resolved).find("designs = 8\n"), std::string::npos);
+  EXPECT_NE(SpecText(studies[0].resolved).find("designs = 8\n"), std::string::npos);
   auto errors = [&](const std::string& from, const std::string& to) {
     try {
       ParseStudies(Replace(text, from, to), "s.toml");
@@ -654,7 +740,7 @@ TEST(Study, ASolversOldNameSamplesWorksWithAWarning) {
   ASSERT_EQ(s.warnings.size(), 1u);
   EXPECT_TRUE(std::regex_search(s.warnings[0], std::regex("^s\\.toml:32:1: \\[solver\\]: 'samples' is now 'designs'")))
       << s.warnings[0];
-  const std::string resolved = ResolvedText(s.resolved);
+  const std::string resolved = SpecText(s.resolved);
   EXPECT_NE(resolved.find("designs = 16\n"), std::string::npos) << resolved;
   EXPECT_EQ(resolved.find("samples"), std::string::npos) << resolved;
   EXPECT_TRUE(ParseStudy(resolved, "r.toml").warnings.empty());
@@ -703,9 +789,9 @@ backend = "nlopt:LN_COBYLA"
   EXPECT_DOUBLE_EQ(studies[4].parameters[p.IndexOf("b")], 1.0);
   EXPECT_DOUBLE_EQ(studies[4].parameters[p.IndexOf("f")], 0.2);
   // Each resolved study is a plain study: the values in [problem], no [sweep].
-  EXPECT_FALSE(studies[4].resolved.contains("sweep"));
-  EXPECT_EQ(studies[4].resolved["problem"]["f_mm"].value<double>(), 200.0);
-  EXPECT_EQ(studies[4].resolved["study"]["name"].value<std::string>(), "c.b_mm-1000.f_mm-200");
+  EXPECT_FALSE(studies[4].resolved.sweep);
+  EXPECT_EQ(FindEntry(studies[4].resolved.problem->values, "f_mm")->value.number, 200.0);
+  EXPECT_EQ(studies[4].resolved.study->name->value, "c.b_mm-1000.f_mm-200");
   // One study only where one is expected: the error says how to run a sweep.
   try {
     ParseStudy(cable, "s.toml");
@@ -784,8 +870,8 @@ TEST(Study, VerificationIsCheckedAtItsLines) {
   ASSERT_TRUE(s.verification);
   EXPECT_EQ(s.verification->samples_factor, 10);
   EXPECT_EQ(s.verification->seed_offset, 1);
-  EXPECT_NE(ResolvedText(s.resolved).find("[verification]\nsamples_factor = 10\nseed_offset = 1\n"), std::string::npos)
-      << ResolvedText(s.resolved);
+  EXPECT_NE(SpecText(s.resolved).find("[verification]\nsamples_factor = 10\nseed_offset = 1\n"), std::string::npos)
+      << SpecText(s.resolved);
   const Study check = VerificationStudy(s);
   EXPECT_EQ(check.evaluators[0].settings.at("samples")[0], 2e6);
   EXPECT_EQ(check.evaluators[0].settings.at("seed")[0], 2.0);
@@ -816,7 +902,7 @@ TEST(Study, TargetsFileIsReadFromItsCsv) {
   const std::vector<double>& got = s.evaluators[0].settings.at("targets_file");
   ASSERT_EQ(got.size(), expected.size());
   for (std::size_t i = 0; i < got.size(); ++i) EXPECT_NEAR(got[i], expected[i], 1e-15) << i;
-  EXPECT_EQ(s.resolved["objective"]["targets_file"].value<std::string>(), (dir / "t.csv").string());
+  EXPECT_EQ(FindEntry(s.resolved.objective.items[0].settings, "targets_file")->value.text, (dir / "t.csv").string());
   // The error of the study `with` naming `file` instead of its own `own` file.
   auto error_of = [&](const std::string& with, const std::string& own, const std::string& file) {
     try {
