@@ -149,7 +149,7 @@ std::string Text(const SpecValue& v) {
       return out + "]";
     }
     case SpecValue::Type::kTable: return InlineTable(v.entries);
-    case SpecValue::Type::kOther: break;  // dates and times: the reader keeps none
+    case SpecValue::Type::kOther: break;  // a date or time, which no valid study holds
   }
   return "\"\"";
 }

@@ -387,7 +387,7 @@ class SpecReader {
         run.hardware_threads = whole();
       } else if (e.key == "sweep" && v.type == SpecValue::Type::kTable) {
         run.sweep = v.entries;
-      } else {
+      } else if (v.type != SpecValue::Type::kOther) {  // a date or time: dropped
         run.other.push_back(std::move(e));
       }
     }
