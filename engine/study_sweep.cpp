@@ -76,14 +76,13 @@ void CheckSolverAxis(Reader& r, const StudySpec& spec, const Where& at, SweepAxi
     return;
   }
   for (const SolverSection& t : spec.solver.items) {
-    const bool set = key->real ? (t.*key->real).has_value() : (t.*key->whole).has_value();
-    const std::optional<Where> at_set = key->real    ? (set ? std::optional((t.*key->real)->at) : std::nullopt)
-                                        : set         ? std::optional((t.*key->whole)->at)
-                                        : name == "designs" && t.samples ? std::optional(t.samples->at)
-                                                                          : std::nullopt;
-    if (at_set) {
-      r.Error(*at_set, "[sweep]: '" + axis.key + "' is also set here; a swept solver setting takes its values from "
-                                                 "[sweep] only");
+    std::vector<Where> set;  // designs also under its old name
+    if (key->real && t.*key->real) set.push_back((t.*key->real)->at);
+    if (key->whole && t.*key->whole) set.push_back((t.*key->whole)->at);
+    if (name == "designs" && t.samples) set.push_back(t.samples->at);
+    for (const Where& w : set) {
+      r.Error(w, "[sweep]: '" + axis.key + "' is also set here; a swept solver setting takes its values from [sweep] "
+                 "only");
     }
   }
   const bool whole = key->whole != nullptr;
