@@ -55,16 +55,14 @@ void StudyBuilder::ReadSolvers() {
     o.xtol_rel = Or(t.xtol_rel, o.xtol_rel);
     o.ftol_rel = Or(t.ftol_rel, o.ftol_rel);
     o.ftol_abs = Or(t.ftol_abs, o.ftol_abs);
-    // A count in [lo, hi], or `fallback` (when not given, or out of range: said here).
+    // A count in [lo, hi], or `fallback` (when not given, or out of range: said by the Reader).
     auto count = [&](const std::optional<Written<std::int64_t>>& field, const char* key, std::int64_t lo,
                      std::int64_t hi, int fallback) {
       if (!field) return fallback;
-      if (field->value < lo || field->value > hi) {
-        r_.Error(field->at, "key '" + std::string(key) + "' in " + what + " must be in [" + std::to_string(lo) + ", " +
-                                std::to_string(hi) + "], got " + std::to_string(field->value));
-        return fallback;
-      }
-      return static_cast<int>(field->value);
+      SpecValue v = SpecValue::Integer(field->value);
+      v.at = field->at;
+      const auto n = r_.Integer(v, key, what, lo, hi);
+      return n ? static_cast<int>(*n) : fallback;
     };
     o.max_evaluations = count(t.max_evaluations, "max_evaluations", 0, StudyLimits::kEvaluations, o.max_evaluations);
     o.max_time_seconds = Or(t.max_time_s, o.max_time_seconds);

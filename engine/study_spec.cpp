@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <utility>
 
 namespace rehabopt {
 
@@ -61,8 +62,7 @@ const SpecEntry* FindEntry(const std::vector<SpecEntry>& entries, const std::str
 }
 
 SpecEntry* FindEntry(std::vector<SpecEntry>& entries, const std::string& key) {
-  const auto it = std::find_if(entries.begin(), entries.end(), [&](const SpecEntry& e) { return e.key == key; });
-  return it == entries.end() ? nullptr : &*it;
+  return const_cast<SpecEntry*>(FindEntry(std::as_const(entries), key));
 }
 
 void SetEntry(std::vector<SpecEntry>& entries, const std::string& key, SpecValue value) {

@@ -201,41 +201,41 @@ class SpecReader {
     }
   }
 
-  // The keys every evaluator table has; the others are the evaluator's settings, which
-  // the builder checks against its declarations.
-  template <typename T>
-  void ReadEvaluatorTable(const toml::table& t, const std::string& what, std::vector<std::string> own, T& out) {
-    out.at = WhereOf(t.source());
-    out.evaluator = String(t, "evaluator", what, true);
-    out.output = String(t, "output", what, true);
-    own.insert(own.end(), {"evaluator", "output"});
-    out.settings = EntriesOf(t, own);
+  // Each [[name]] table (or [name]) that names an evaluator: evaluator and output, the keys
+  // `own` reads, and the others as the evaluator's settings, which the builder checks
+  // against its declarations. `single`: a lone table is "[name]", not "[[name]] #1".
+  template <typename T, typename Own>
+  void ReadEvaluatorTables(const std::string& name, SpecTables<T>& out, bool single,
+                           std::vector<std::string> own_keys, Own own) {
+    own_keys.insert(own_keys.end(), {"evaluator", "output"});
+    const auto tables = Tables(name, out);
+    for (std::size_t k = 0; k < tables.size(); ++k) {
+      const toml::table& t = *tables[k];
+      const std::string what = single && tables.size() == 1 ? "[" + name + "]" : "[[" + name + "]] #" + std::to_string(k + 1);
+      T& item = out.items.emplace_back();
+      item.at = WhereOf(t.source());
+      item.evaluator = String(t, "evaluator", what, true);
+      item.output = String(t, "output", what, true);
+      item.settings = EntriesOf(t, own_keys);
+      own(t, what, item);
+    }
   }
 
   void ReadEvaluatorTables() {
-    const auto objectives = Tables("objective", spec_.objective);
-    for (std::size_t k = 0; k < objectives.size(); ++k) {
-      const std::string what = objectives.size() == 1 ? "[objective]" : "[[objective]] #" + std::to_string(k + 1);
-      ObjectiveSection& o = spec_.objective.items.emplace_back();
-      ReadEvaluatorTable(*objectives[k], what, {"sense"}, o);
-      o.sense = String(*objectives[k], "sense", what, true);
-    }
-    const auto residuals = Tables("residual", spec_.residual);
-    for (std::size_t k = 0; k < residuals.size(); ++k) {
-      const std::string what = "[[residual]] #" + std::to_string(k + 1);
-      ResidualSection& res = spec_.residual.items.emplace_back();
-      ReadEvaluatorTable(*residuals[k], what, {"target", "scale"}, res);
-      res.target = Number(*residuals[k], "target", what, true);
-      res.scale = Number(*residuals[k], "scale", what, false);
-    }
-    const auto constraints = Tables("constraint", spec_.constraint);
-    for (std::size_t k = 0; k < constraints.size(); ++k) {
-      const std::string what = "[[constraint]] #" + std::to_string(k + 1);
-      ConstraintSection& c = spec_.constraint.items.emplace_back();
-      ReadEvaluatorTable(*constraints[k], what, {"lower", "upper"}, c);
-      c.lower = Number(*constraints[k], "lower", what, false);
-      c.upper = Number(*constraints[k], "upper", what, false);
-    }
+    ReadEvaluatorTables("objective", spec_.objective, true, {"sense"},
+                        [&](const toml::table& t, const std::string& what, ObjectiveSection& o) {
+                          o.sense = String(t, "sense", what, true);
+                        });
+    ReadEvaluatorTables("residual", spec_.residual, false, {"target", "scale"},
+                        [&](const toml::table& t, const std::string& what, ResidualSection& r) {
+                          r.target = Number(t, "target", what, true);
+                          r.scale = Number(t, "scale", what, false);
+                        });
+    ReadEvaluatorTables("constraint", spec_.constraint, false, {"lower", "upper"},
+                        [&](const toml::table& t, const std::string& what, ConstraintSection& c) {
+                          c.lower = Number(t, "lower", what, false);
+                          c.upper = Number(t, "upper", what, false);
+                        });
     const auto analyses = Tables("analysis", spec_.analysis);
     for (std::size_t k = 0; k < analyses.size(); ++k) {
       AnalysisSection& a = spec_.analysis.items.emplace_back();
