@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cassert>
 #include <functional>
+#include <iterator>
+#include <map>
 #include <numeric>
 
 namespace rehabopt {
@@ -17,19 +19,53 @@ bool Dominates(const std::vector<double>& a, const std::vector<double>& b) {
   return better;
 }
 
-std::vector<int> NonDominated(const std::vector<std::vector<double>>& f, const std::vector<bool>& feasible) {
+namespace {
+
+// Lexicographic order: a point can only be dominated by (or equal to) one before it.
+std::vector<int> LexicographicOrder(const std::vector<std::vector<double>>& f, const std::vector<bool>& feasible) {
   std::vector<int> order;
   for (int i = 0; i < static_cast<int>(f.size()); ++i) {
     if (feasible[i]) order.push_back(i);
   }
-  // Lexicographic order: a point can only be dominated by one before it.
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return f[a] < f[b]; });
+  return order;
+}
+
+// Two or three objectives, O(N log N): in lexicographic order, a point is dominated by or
+// equal to an earlier one exactly when an earlier point is no worse in the remaining one or
+// two objectives. Those earlier points are kept as a staircase: their minima in (f1, f2),
+// f1 ascending with f2 descending (for two objectives f2 is 0 throughout).
+std::vector<int> FrontBySweep(const std::vector<std::vector<double>>& f, const std::vector<int>& order) {
+  const bool three = f[order.front()].size() == 3;
+  std::map<double, double> stair;  // f1 -> the least f2 of the points with that f1 or less
   std::vector<int> front;
   for (int i : order) {
-    const bool dominated_or_equal = std::any_of(front.begin(), front.end(), [&](int j) {
-      return f[j] == f[i] || Dominates(f[j], f[i]);
-    });
-    if (!dominated_or_equal) front.push_back(i);
+    const double a = f[i][1], b = three ? f[i][2] : 0.0;
+    auto next = stair.upper_bound(a);  // the first step beyond a
+    if (next != stair.begin() && std::prev(next)->second <= b) continue;  // covered: dominated or equal
+    front.push_back(i);
+    // The new step hides the steps at or beyond a that are no lower.
+    auto it = stair.lower_bound(a);
+    while (it != stair.end() && it->second >= b) it = stair.erase(it);
+    stair[a] = b;
+  }
+  return front;
+}
+
+}  // namespace
+
+std::vector<int> NonDominated(const std::vector<std::vector<double>>& f, const std::vector<bool>& feasible) {
+  const std::vector<int> order = LexicographicOrder(f, feasible);
+  std::vector<int> front;
+  if (!order.empty() && (f[order.front()].size() == 2 || f[order.front()].size() == 3)) {
+    front = FrontBySweep(f, order);
+  } else {
+    for (int i : order) {
+      const bool dominated_or_equal = std::any_of(front.begin(), front.end(), [&](int j) {
+        return f[j] == f[i] || Dominates(f[j], f[i]);
+      });
+      if (!dominated_or_equal) front.push_back(i);
+    }
   }
   std::sort(front.begin(), front.end());
   return front;

@@ -9,7 +9,8 @@ namespace rehabopt {
 bool Dominates(const std::vector<double>& a, const std::vector<double>& b);
 
 // Indices (ascending) of the feasible points that no other feasible point dominates; of
-// equal points the first is kept. Sorted sweep: O(N log N + N F) for a front of size F.
+// equal points the first is kept. O(N log N) for two or three objectives (a sorted sweep
+// with a staircase), O(N log N + N F) for more, with a front of size F.
 std::vector<int> NonDominated(const std::vector<std::vector<double>>& objectives, const std::vector<bool>& feasible);
 
 // Every weight vector with `objectives` components in {0, 1/d, ..., 1} summing to 1
