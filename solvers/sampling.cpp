@@ -62,7 +62,9 @@ double GridAxisSize(double lo, double hi, double step) {
     throw InvalidProblemError("grid axis needs finite bounds lo <= hi");
   }
   const double count = std::floor((hi - lo) / step + 1e-9);
-  const bool upper_added = hi - std::min(lo + count * step, hi) > 1e-9 * step;
+  // The upper bound is a node of its own unless the last step lands on it (to round-off
+  // relative to the smaller of step and width: a step wider than the axis still ends at hi).
+  const bool upper_added = hi - std::min(lo + count * step, hi) > 1e-9 * std::min(step, hi - lo);
   return count + 1.0 + (upper_added ? 1.0 : 0.0);
 }
 

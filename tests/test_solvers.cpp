@@ -294,6 +294,11 @@ TEST(Solvers, GridAxisIncludesBothBoundsAndRejectsBadSteps) {
   EXPECT_EQ(GridAxis(0, 90, 1).size(), 91u);
   const auto a = GridAxis(0, 1, 0.3);
   EXPECT_EQ(a, (std::vector<double>{0, 0.3, 0.6, 0.8999999999999999, 1}));
+  // A step wider than the axis: the lower and the upper bound (the upper bound is always a node).
+  EXPECT_EQ(GridAxis(0, 1.5707963267948966, 1e12), (std::vector<double>{0, 1.5707963267948966}));
+  EXPECT_EQ(GridAxis(0, 1, 1.0 + 1e-12), (std::vector<double>{0, 1}));
+  EXPECT_EQ(GridAxis(2, 2, 1e12), (std::vector<double>{2}));
+  EXPECT_EQ(GridAxis(0, 1, 1), (std::vector<double>{0, 1}));
   EXPECT_THROW(GridAxis(0, 1, 0), InvalidProblemError);
   EXPECT_THROW(GridAxis(0, 1, -0.1), InvalidProblemError);
   EXPECT_THROW(GridAxis(0, 1, std::nan("")), InvalidProblemError);
