@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 namespace rehabopt::study_loading {
@@ -193,6 +194,14 @@ SweepAxis ReadAxis(Reader& r, const StudySpec& spec, const SpecEntry& entry) {
   } else {
     r.Error(node.at, what + " must be a list of values [v1, v2, ...] or a range {from = ..., to = ..., step = ...}");
   }
+  // Two studies of one value would be one study twice, under one name.
+  for (std::size_t i = 0; i < axis.values.size(); ++i) {
+    if (std::find(axis.values.begin(), axis.values.begin() + static_cast<std::ptrdiff_t>(i), axis.values[i]) !=
+        axis.values.begin() + static_cast<std::ptrdiff_t>(i)) {
+      r.Error(node.at, what + ": the value " + SweepName(axis.values[i]) + " is listed twice");
+      break;
+    }
+  }
   CheckSweptKey(r, spec, entry.key_at, axis);
   return axis;
 }
@@ -236,10 +245,21 @@ void PutSweptValue(StudySpec& spec, const SweepAxis& axis, const std::vector<dou
 std::string SweepName(const std::vector<double>& value) {
   std::string name;
   for (double v : value) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%g", v);
     if (!name.empty()) name += '_';
-    name += buf;
+    char buf[40];
+    if (v == std::floor(v) && std::abs(v) < 1e15) {  // whole numbers in full: 1000000, not 1e+06
+      std::snprintf(buf, sizeof buf, "%.0f", v);
+      name += buf;
+      continue;
+    }
+    // The fewest significant digits that read back as v: distinct values, distinct names.
+    for (int digits = 6; digits <= 17; ++digits) {
+      std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+      if (std::strtod(buf, nullptr) == v) break;
+    }
+    for (const char* c = buf; *c; ++c) {
+      if (*c != '+') name += *c;  // 1e+20 as 1e20: a name's characters only
+    }
   }
   return name;
 }

@@ -27,7 +27,8 @@ std::vector<SweepAxis> ReadSweep(Reader& r, const StudySpec& spec);
 // Puts `value` of `axis` into the tables of `spec` it sweeps.
 void PutSweptValue(StudySpec& spec, const SweepAxis& axis, const std::vector<double>& value);
 
-// "100", "100_150": a value as the studies' names write it.
+// "100", "100_150", "800.0001", "1e-07": a value as the studies' names write it, whole
+// numbers in full and the rest in the shortest text that reads back as the value.
 std::string SweepName(const std::vector<double>& value);
 
 }  // namespace rehabopt::study_loading
