@@ -69,7 +69,7 @@ const std::vector<ExitCodeText>& ExitCodeTexts() {
       {kExitUnavailable, "back-end not built in"},
       {kExitSolverFailed, "solver or evaluation failed"},
       {kExitNoFeasible, "no feasible design found"},
-      {kExitInterrupted, "interrupted (resume with --resume)"}};
+      {kExitInterrupted, "interrupted by Ctrl-C (resume with --resume); 143 by SIGTERM, 129 by SIGHUP"}};
   return texts;
 }
 
@@ -81,13 +81,15 @@ CommandLine::CommandLine() {
 
   run = app.add_subcommand("run", "Run a study, print its summary and write its results folder");
   run->add_option("STUDY", study_path, "Study file (TOML); optional with --resume DIR");
-  run->add_option("--output-dir", output_dir, "Folder that receives <study>/<run-id>/")->capture_default_str();
+  run_output_dir = run->add_option("--output-dir", output_dir, "Folder that receives <study>/<run-id>/ (with a bare "
+                                                              "--resume: where to look for the newest run)")
+                       ->capture_default_str();
   resume = run->add_option("--resume", resume_dir,
                            "Continue an interrupted run in its results folder DIR (bare: the newest run of STUDY "
                            "under --output-dir); finished evaluations are served from its record")
                ->expected(0, 1);
-  run->add_option("--sweep-point", sweep_point, "Run point K (0-based) of the study's [sweep] alone")
-      ->check(CLI::NonNegativeNumber);
+  run_sweep_point = run->add_option("--sweep-point", sweep_point, "Run point K (0-based) of the study's [sweep] alone")
+                        ->check(CLI::NonNegativeNumber);
   run->add_option("--results-dir", results_dir, "Write into exactly this folder (new or empty) instead of "
                                                 "<output-dir>/<study>/<run-id>/");
   run->add_option("--progress", progress, "Progress on stderr: auto (a bar on a terminal, lines every 10 s "
@@ -124,8 +126,8 @@ CommandLine::CommandLine() {
                     "Worker threads per study (default: cores / jobs; under mpirun, a host's cores / (its ranks x "
                     "jobs per rank))")
       ->check(thread_range);
-  batch->add_option("--output-dir", output_dir, "Folder that receives each <study>/<run-id>/ and batch/<id>/")
-      ->capture_default_str();
+  batch_output_dir = batch->add_option("--output-dir", output_dir, "Folder that receives the batch folder batch/<id>/")
+                         ->capture_default_str();
   batch_seed = batch->add_option("--seed", seed_text, "Random seed for every study, 0 to 2^63-1 (overrides [study] "
                                                       "seed)")
                    ->check(SeedValidator());

@@ -28,6 +28,8 @@ struct CommandLine {
   int sweep_point = -1;
   CLI::Option* resume = nullptr;
   CLI::Option* run_seed = nullptr;
+  CLI::Option* run_output_dir = nullptr;
+  CLI::Option* run_sweep_point = nullptr;
   int stop_with_parent = 0;  // a pid
   // shared by run and batch
   std::string output_dir = "results", format = "table";
@@ -40,6 +42,7 @@ struct CommandLine {
   std::string batch_resume;
   std::vector<std::string> batch_studies;
   CLI::Option* batch_seed = nullptr;
+  CLI::Option* batch_output_dir = nullptr;
   CLI::Option* jobs_per_rank = nullptr;
   // report
   std::vector<std::string> report_dirs;

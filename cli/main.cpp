@@ -120,29 +120,30 @@ int Check(const std::vector<std::string>& files, bool resolved) {
   return code;
 }
 
-// The first Ctrl-C (or SIGTERM) asks the solvers to stop after their current evaluations,
-// so that everything is recorded; a second one ends the process at once.
-extern "C" void OnInterrupt(int) {
-  RequestInterrupt();
+// The first Ctrl-C (or SIGTERM from a scheduler, or SIGHUP from a closed terminal) asks the
+// solvers to stop after their current evaluations, so that everything is recorded, and the
+// run ends with 128 + that signal; a second one ends the process at once.
+constexpr int kStopSignals[] = {SIGINT, SIGTERM, SIGHUP};
+
+extern "C" void OnInterrupt(int signal) {
+  RequestInterrupt(signal);
   static const char note[] = "\nrehabopt: stopping after the current evaluations (Ctrl-C again to abort)\n";
   [[maybe_unused]] const auto n = write(STDERR_FILENO, note, sizeof note - 1);
   struct sigaction dfl {};
   dfl.sa_handler = SIG_DFL;
-  sigaction(SIGINT, &dfl, nullptr);
-  sigaction(SIGTERM, &dfl, nullptr);
+  for (const int s : kStopSignals) sigaction(s, &dfl, nullptr);
 }
 
 void InstallInterruptHandler() {
   struct sigaction sa {};
   sa.sa_handler = OnInterrupt;
   sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
+  for (const int s : kStopSignals) sigaction(s, &sa, nullptr);
 }
 
 // A run that `batch` started stops as if interrupted when the batch process ends (killed
 // with it, or its MPI rank lost): SIGHUP, whose handler never escalates to an abort.
-extern "C" void OnParentGone(int) { RequestInterrupt(); }
+extern "C" void OnParentGone(int signal) { RequestInterrupt(signal); }
 
 void StopWithParent(int parent) {
   struct sigaction sa {};
@@ -185,6 +186,21 @@ std::filesystem::path LatestRun(const std::filesystem::path& output_dir, const s
   return latest;
 }
 
+// The study of STUDY that `run` runs: the file's, or its [sweep] point --sweep-point.
+Study StudyToRun(const CommandLine& cl) {
+  std::vector<Study> studies = LoadStudies(cl.study_path);
+  if (cl.sweep_point >= static_cast<int>(studies.size())) {
+    throw CLI::ValidationError("--sweep-point", std::to_string(cl.sweep_point) + " is not a point of " + cl.study_path +
+                                                    ", which makes " + std::to_string(studies.size()) + " studies");
+  }
+  if (cl.sweep_point < 0 && studies.size() > 1) {
+    throw StudyError({cl.study_path + ": its [sweep] makes " + std::to_string(studies.size()) +
+                      " studies; run them with `rehabopt batch " + cl.study_path +
+                      "`, or one with --sweep-point K (0 to " + std::to_string(studies.size() - 1) + ")"});
+  }
+  return std::move(studies[cl.sweep_point < 0 ? 0 : cl.sweep_point]);
+}
+
 Progress::Mode ProgressMode(const std::string& name) {
   if (name == "bar") return Progress::Mode::kTerminal;
   if (name == "lines") return Progress::Mode::kLines;
@@ -224,6 +240,9 @@ int main(int argc, char** argv) {
       if (cl.batch_resume.empty() == cl.batch_studies.empty()) {
         throw CLI::ValidationError("batch", "give study files, or --resume BATCH_DIR (not both)");
       }
+      if (!cl.batch_resume.empty() && cl.batch_output_dir->count() > 0) {
+        throw CLI::ValidationError("--output-dir", "cannot be combined with --resume: the batch stays in its folder");
+      }
       for (const auto& f : cl.batch_studies) cl.batch_options.studies.emplace_back(f);
       cl.batch_options.resume = cl.batch_resume;
       cl.batch_options.output_dir = cl.output_dir;
@@ -242,7 +261,7 @@ int main(int argc, char** argv) {
       const BatchOutcome outcome = RunBatch(cl.batch_options, ranks ? &*ranks : nullptr);
       std::cout << (cl.format == "json" ? ToJson(outcome.manifest).dump(2) + "\n" : BatchTable(outcome.manifest, false));
       std::cerr << "batch folder: " << outcome.dir.string() << '\n';
-      if (outcome.exit_code == kExitInterrupted) {
+      if (IsInterruptedExit(outcome.exit_code)) {
         std::cerr << "interrupted: continue with\n  rehabopt batch --resume " << outcome.dir.string() << '\n';
       }
       return outcome.exit_code;
@@ -252,19 +271,20 @@ int main(int argc, char** argv) {
       const std::filesystem::path html = !cl.report_output.empty() ? std::filesystem::path(cl.report_output)
                                          : dirs.size() == 1     ? dirs[0] / "report.html"
                                                                 : std::filesystem::path("report.html");
+      CheckOutputFile(html, {"report.html"});
       WriteReport(dirs, html);
       std::cerr << "report written to " << html.string() << " and " << std::filesystem::path(html).replace_extension(".md").string()
                 << '\n';
       return kExitOk;
     }
     if (cl.export_cmd->parsed()) {
-      const RecordTable table = ReadRecord(cl.export_dir, cl.export_table);
-      const std::string text = cl.export_format == "csv" ? RecordCsv(table) : RecordJson(table).dump(2) + "\n";
+      const RecordFormat format = cl.export_format == "csv" ? RecordFormat::kCsv : RecordFormat::kJson;
       if (cl.export_output.empty()) {
-        std::cout << text;
+        StreamRecord(cl.export_dir, cl.export_table, format, [](std::string_view text) { std::cout << text; });
+        if (!std::cout.flush()) throw WriteError("stdout: cannot write the export");
       } else {
-        std::ofstream out(cl.export_output, std::ios::binary);
-        if (!(out << text) || !out.flush()) throw RecordError("cannot write " + cl.export_output);
+        CheckOutputFile(cl.export_output);
+        WriteRecordFile(cl.export_dir, cl.export_table, format, cl.export_output);
       }
       return kExitOk;
     }
@@ -304,28 +324,32 @@ int main(int argc, char** argv) {
       if (cl.resume_dir.empty() && cl.study_path.empty()) {
         throw CLI::ValidationError("--resume", "give the results folder (--resume DIR) or the study file");
       }
+      // A resume continues the run in DIR as it was resolved: what would say otherwise is refused.
+      if (!cl.resume_dir.empty()) {
+        if (!cl.study_path.empty()) {
+          throw CLI::ValidationError("--resume", cl.resume_dir + " is resumed from its own study.resolved.toml; drop " +
+                                                     cl.study_path + " (or give it alone, with a bare --resume, for "
+                                                     "its newest run)");
+        }
+        for (const CLI::Option* o : {cl.run_output_dir, cl.run_sweep_point}) {
+          if (o->count() > 0) {
+            throw CLI::ValidationError(o->get_name(), "cannot be combined with --resume DIR: the run stays in DIR as "
+                                                      "it was");
+          }
+        }
+      }
       cl.run_options.resume = true;
       if (!cl.resume_dir.empty() && !std::filesystem::is_directory(cl.resume_dir)) {
         throw RecordError(cl.resume_dir + ": no such results folder to resume");
       }
-      cl.run_options.results_dir =
-          cl.resume_dir.empty() ? LatestRun(cl.output_dir, LoadStudy(cl.study_path).name) : std::filesystem::path(cl.resume_dir);
+      cl.run_options.results_dir = cl.resume_dir.empty() ? LatestRun(cl.output_dir, StudyToRun(cl).name)
+                                                         : std::filesystem::path(cl.resume_dir);
       // The run continues exactly as it was resolved, whatever the study file says now.
       study = LoadStudy(cl.run_options.results_dir / "study.resolved.toml");
       std::cerr << "resuming " << cl.run_options.results_dir.string() << '\n';
     } else {
       if (cl.study_path.empty()) throw CLI::RequiredError("STUDY");
-      std::vector<Study> studies = LoadStudies(cl.study_path);
-      if (cl.sweep_point >= static_cast<int>(studies.size())) {
-        throw CLI::ValidationError("--sweep-point", std::to_string(cl.sweep_point) + " is not a point of " + cl.study_path +
-                                                        ", which makes " + std::to_string(studies.size()) + " studies");
-      }
-      if (cl.sweep_point < 0 && studies.size() > 1) {
-        throw StudyError({cl.study_path + ": its [sweep] makes " + std::to_string(studies.size()) +
-                          " studies; run them with `rehabopt batch " + cl.study_path +
-                          "`, or one with --sweep-point K (0 to " + std::to_string(studies.size() - 1) + ")"});
-      }
-      study = std::move(studies[cl.sweep_point < 0 ? 0 : cl.sweep_point]);
+      study = StudyToRun(cl);
       cl.run_options.results_dir = cl.results_dir;
     }
     PrintWarnings(study);
@@ -344,11 +368,11 @@ int main(int argc, char** argv) {
                 << spread->starts_handed_out() << " multi-start starts solved on other ranks, "
                 << spread->evaluated_together() << " designs evaluated together (their Monte-Carlo samples shared)\n";
     }
-    if (cl.run_options.resume && outcome.exit_code != kExitInterrupted && outcome.summary.record &&
+    if (cl.run_options.resume && !IsInterruptedExit(outcome.exit_code) && outcome.summary.record &&
         outcome.summary.record->computed == 0) {
       std::cerr << "the run was already complete: every evaluation was served from its record, none computed\n";
     }
-    if (outcome.exit_code == kExitInterrupted) {
+    if (IsInterruptedExit(outcome.exit_code)) {
       std::cerr << "interrupted: every finished evaluation is in the record; continue with\n  rehabopt run --resume "
                 << outcome.results_dir.string() << '\n';
     }

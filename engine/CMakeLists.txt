@@ -13,6 +13,7 @@ add_library(rehabopt_engine
   study_problem.cpp
   files.cpp
   record.cpp
+  record_table.cpp
   batch.cpp
   batch_slots.cpp
   evaluation_ranks.cpp

@@ -11,6 +11,7 @@
 #include <set>
 
 #include "engine/batch_slots.hpp"
+#include "engine/csv_table.hpp"
 #include "engine/files.hpp"
 #include "engine/json_reader.hpp"
 #include "engine/record.hpp"
@@ -32,13 +33,15 @@ std::string Outcome(int code) {
     case kExitUnavailable: return "back-end unavailable";
     case kExitSolverFailed: return "solver or evaluation failed";
     case kExitNoFeasible: return "no feasible design";
-    case kExitInterrupted: return "interrupted";
+    case 128 + SIGINT: return "interrupted";
+    case 128 + SIGTERM: return "stopped by SIGTERM";
+    case 128 + SIGHUP: return "stopped by SIGHUP";
     default: return code < 0 ? "killed by signal " + std::to_string(-code) + " (resumable)" : "exit code " + std::to_string(code);
   }
 }
 
-void Summarise(BatchEntry& entry) {
-  const fs::path file = fs::path(entry.results_dir) / "summary.json";
+void Summarise(const fs::path& batch_dir, BatchEntry& entry) {
+  const fs::path file = EntryFolder(batch_dir, entry) / "summary.json";
   if (!fs::exists(file)) return;
   RunSummary s;
   try {
@@ -57,8 +60,8 @@ void Summarise(BatchEntry& entry) {
 
 void Write(const fs::path& dir, const BatchManifest& m) { WriteAtomically(dir / "batch.json", ToJson(m).dump(2) + "\n"); }
 
-// SIGINT/SIGTERM: stop starting studies, pass the stop on to the running ones.
-extern "C" void OnBatchInterrupt(int) { RequestInterrupt(); }
+// SIGINT, SIGTERM, SIGHUP: stop starting studies, pass the stop on to the running ones.
+extern "C" void OnBatchInterrupt(int signal) { RequestInterrupt(signal); }
 
 // OnBatchInterrupt for as long as the batch runs.
 class InterruptHandlers {
@@ -67,18 +70,17 @@ class InterruptHandlers {
     struct sigaction sa {};
     sa.sa_handler = OnBatchInterrupt;
     sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, &old_int_);
-    sigaction(SIGTERM, &sa, &old_term_);
+    for (int k = 0; k < 3; ++k) sigaction(kSignals[k], &sa, &old_[k]);
   }
   ~InterruptHandlers() {
-    sigaction(SIGINT, &old_int_, nullptr);
-    sigaction(SIGTERM, &old_term_, nullptr);
+    for (int k = 0; k < 3; ++k) sigaction(kSignals[k], &old_[k], nullptr);
   }
   InterruptHandlers(const InterruptHandlers&) = delete;
   InterruptHandlers& operator=(const InterruptHandlers&) = delete;
 
  private:
-  struct sigaction old_int_ {}, old_term_ {};
+  static constexpr int kSignals[3] = {SIGINT, SIGTERM, SIGHUP};
+  struct sigaction old_[3] {};
 };
 
 // Studies at once per process: a local batch fills the cores; under mpirun each rank
@@ -118,7 +120,45 @@ void DescribeShares(const std::vector<RankShare>& shares, bool under_mpi) {
   }
 }
 
+// A study file's fingerprint and those of the files its study reads.
+std::map<std::string, std::string> InputsOf(const fs::path& file, const Study& study) {
+  std::map<std::string, std::string> inputs;
+  std::string why;
+  if (const auto text = ReadBoundedFile(file, StudyLimits::kFileBytes, why)) {
+    inputs[fs::absolute(file).lexically_normal().string()] = ContentFingerprint(*text);
+  }
+  for (const Study::InputFile& f : study.inputs) inputs[f.path] = f.fingerprint;
+  return inputs;
+}
+
+// Before a resume runs anything: the inputs of every entry still to run are those the batch read.
+void CheckInputsUnchanged(const BatchManifest& m, const fs::path& manifest_file) {
+  for (const BatchEntry& e : m.entries) {
+    if (e.Finished()) continue;
+    for (const auto& [path, fingerprint] : e.inputs) {
+      std::string why;
+      const auto text = ReadBoundedFile(path, std::max<std::uintmax_t>(StudyLimits::kFileBytes,
+                                                                       StudyLimits::kPointsFileBytes), why);
+      if (!text || ContentFingerprint(*text) != fingerprint) {
+        throw RecordError(path + (text ? " changed" : " is gone (" + why + ")") + " since the batch " +
+                          manifest_file.parent_path().string() + " started, and study '" + e.name +
+                          "' still has to run: restore the file, or start a new batch");
+      }
+    }
+  }
+}
+
+// A name the batch made a folder of: a study name (no separator, not '.', '..' or hidden).
+bool IsEntryName(const std::string& name) {
+  return !name.empty() && name.front() != '.' && name.size() <= static_cast<std::size_t>(StudyLimits::kNameLength) &&
+         std::all_of(name.begin(), name.end(), [](char c) {
+           return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
+         });
+}
+
 }  // namespace
+
+fs::path EntryFolder(const fs::path& batch_dir, const BatchEntry& e) { return batch_dir / e.results_dir; }
 
 bool BatchEntry::Finished() const {
   return exit_code && (*exit_code == kExitOk || *exit_code == kExitSolverFailed || *exit_code == kExitNoFeasible);
@@ -127,7 +167,8 @@ bool BatchEntry::Finished() const {
 json ToJson(const BatchManifest& m) {
   json entries = json::array();
   for (const BatchEntry& e : m.entries) {
-    json ej{{"file", e.file}, {"sweep_point", e.sweep_point}, {"name", e.name}, {"results_dir", e.results_dir}};
+    json ej{{"file", e.file}, {"sweep_point", e.sweep_point}, {"name", e.name}, {"results_dir", e.results_dir},
+            {"inputs", e.inputs}};
     if (e.exit_code) ej["exit_code"] = *e.exit_code;
     if (e.wall_time_s) ej["wall_time_s"] = *e.wall_time_s;
     if (e.host) ej["host"] = *e.host;
@@ -141,17 +182,28 @@ json ToJson(const BatchManifest& m) {
     }
     entries.push_back(ej);
   }
-  return {{"created_utc", m.created_utc}, {"entries", entries}, {"jobs", m.jobs},
-          {"threads_per_study", m.threads_per_study}, {"cores", m.cores}, {"ranks", m.ranks}};
+  json out{{"created_utc", m.created_utc}, {"entries", entries}, {"jobs", m.jobs},
+           {"threads_per_study", m.threads_per_study}, {"cores", m.cores}, {"ranks", m.ranks}};
+  if (m.seed) out["seed"] = *m.seed;
+  return out;
 }
 
 BatchManifest BatchManifestFromJson(const json& j, const std::string& where) {
   const JsonNode n(j, "", where);
   BatchManifest m;
   m.created_utc = n["created_utc"].Str();
-  m.entries = n["entries"].Map([](const JsonNode& e) {
+  m.entries = n["entries"].Map([&where](const JsonNode& e) {
     BatchEntry out{e["file"].Str(), static_cast<int>(e["sweep_point"].Int()), e["name"].Str(), e["results_dir"].Str(),
-                   {}, {}, {}, {}, {}};
+                   {}, {}, {}, {}, {}, {}};
+    // Only folders the batch itself makes: a manifest can point nowhere else.
+    if (!IsEntryName(out.name) || out.results_dir != std::string(kBatchRunsFolder) + "/" + out.name) {
+      throw RecordError(where + ": entry '" + out.name.substr(0, 80) + "' has results_dir '" +
+                        out.results_dir.substr(0, 200) + "'; a batch keeps each study's results in " +
+                        kBatchRunsFolder + "/<study name> of its own folder");
+    }
+    if (e.Has("inputs")) {
+      for (const auto& [path, fingerprint] : e["inputs"].Entries()) out.inputs[path] = fingerprint.Str();
+    }
     if (e.Has("exit_code")) out.exit_code = static_cast<int>(e["exit_code"].Int());
     if (e.Has("wall_time_s")) out.wall_time_s = e["wall_time_s"].Num();
     if (e.Has("host")) out.host = e["host"].Str();
@@ -171,6 +223,7 @@ BatchManifest BatchManifestFromJson(const json& j, const std::string& where) {
   if (n.Has("threads_per_study")) m.threads_per_study = static_cast<int>(n["threads_per_study"].Int());
   if (n.Has("cores")) m.cores = static_cast<int>(n["cores"].Int());
   if (n.Has("ranks")) m.ranks = static_cast<int>(n["ranks"].Int());
+  if (n.Has("seed")) m.seed = static_cast<std::uint64_t>(n["seed"].Int());
   return m;
 }
 
@@ -229,8 +282,22 @@ BatchOutcome RunBatch(const BatchOptions& o, MpiRanks* ranks) {
   std::optional<FolderLock> lock;  // one batch process per batch folder
   if (!o.resume.empty()) {
     out.dir = o.resume;
+    const fs::path manifest = out.dir / "batch.json";
+    // Checked before the folder is locked (a folder that is not a batch is left as it was),
+    // and read again under the lock.
+    if (!fs::is_regular_file(manifest)) {
+      throw RecordError(out.dir.string() + (fs::is_directory(out.dir) ? ": not a batch folder (no batch.json)"
+                                                                      : ": no such batch folder to resume"));
+    }
+    BatchManifestFromJson(ReadJsonFile(manifest), manifest.string());
     lock.emplace(out.dir);
-    m = BatchManifestFromJson(ReadJsonFile(out.dir / "batch.json"), (out.dir / "batch.json").string());
+    m = BatchManifestFromJson(ReadJsonFile(manifest), manifest.string());
+    if (o.seed && o.seed != m.seed) {
+      throw RecordError("--seed " + std::to_string(*o.seed) + " contradicts the batch being resumed, which runs " +
+                        (m.seed ? "with --seed " + std::to_string(*m.seed) : std::string("with each study's own seed")) +
+                        ": leave --seed out");
+    }
+    CheckInputsUnchanged(m, manifest);
   } else {
     if (o.studies.empty()) throw RecordError("batch: no study files");
     // Every file is checked before anything runs.
@@ -250,8 +317,9 @@ BatchOutcome RunBatch(const BatchOptions& o, MpiRanks* ranks) {
             continue;
           }
           folders[name] = file;
-          entries.push_back({fs::absolute(file).string(), studies.size() > 1 ? static_cast<int>(k) : -1, name, "",
-                             {}, {}, {}, {}, {}});
+          entries.push_back({fs::absolute(file).string(), studies.size() > 1 ? static_cast<int>(k) : -1, name,
+                             std::string(kBatchRunsFolder) + "/" + name, InputsOf(file, studies[k]), {}, {}, {}, {},
+                             {}});
         }
       } catch (const StudyError& e) {
         issues.insert(issues.end(), e.issues().begin(), e.issues().end());
@@ -259,19 +327,20 @@ BatchOutcome RunBatch(const BatchOptions& o, MpiRanks* ranks) {
     }
     if (!issues.empty()) throw StudyError(issues);
     // Created exclusively, so that batches started together never share a folder.
-    out.dir = CreateNewFolder(o.output_dir / "batch", stamp);
+    out.dir = CreateNewFolder(o.output_dir / kBatchFolder, stamp);
     lock.emplace(out.dir);
     CreateNewFolder(out.dir, "logs");
-    for (BatchEntry& e : entries) e.results_dir = fs::absolute(CreateNewFolder(o.output_dir / e.name, stamp)).string();
+    CreateNewFolder(out.dir, kBatchRunsFolder);
+    for (BatchEntry& e : entries) CreateNewFolder(out.dir / kBatchRunsFolder, e.name);
     m.created_utc = stamp;
     m.entries = std::move(entries);
+    m.seed = o.seed;
   }
   std::vector<BatchEntry>& entries = m.entries;
   const int n = static_cast<int>(entries.size());
   const int ranks_on_host = ranks ? ranks->ranks_on_host() : 1;
   const int jobs = JobsPerRank(o, n, cores, ranks != nullptr);
-  LocalSlots local({o.executable, o.seed, ThreadsPerStudy(o, jobs, cores, ranks_on_host)}, jobs, 0,
-                   ranks ? ranks->host() : "");
+  LocalSlots local({o.executable, ThreadsPerStudy(o, jobs, cores, ranks_on_host)}, jobs, 0, ranks ? ranks->host() : "");
   const InterruptHandlers handlers;
   BatchSlots slots(local, ranks);
   m.jobs = jobs;
@@ -292,7 +361,8 @@ BatchOutcome RunBatch(const BatchOptions& o, MpiRanks* ranks) {
       const int k = next++;
       if (entries[k].Finished()) continue;
       const fs::path log = out.dir / "logs" / (std::to_string(k) + "-" + entries[k].name + ".log");
-      slots.Start({k, entries[k].file, entries[k].sweep_point, entries[k].results_dir, log.string()});
+      slots.Start({k, entries[k].file, entries[k].sweep_point, fs::absolute(EntryFolder(out.dir, entries[k])).string(),
+                   log.string(), m.seed});
     }
     if (slots.Idle()) break;
     if (InterruptRequested() && !forwarded) {
@@ -308,7 +378,7 @@ BatchOutcome RunBatch(const BatchOptions& o, MpiRanks* ranks) {
         e.host = end.host;
         e.rank = end.rank;
       }
-      Summarise(e);
+      Summarise(out.dir, e);
       Write(out.dir, m);
       std::cerr << "[" << ++done << "/" << n << "] " << e.name << ": " << Outcome(*e.exit_code) << " ("
                 << CellText(*e.wall_time_s) << " s" << (ranks ? ", rank " + std::to_string(end.rank) : "") << ")\n";
@@ -317,18 +387,18 @@ BatchOutcome RunBatch(const BatchOptions& o, MpiRanks* ranks) {
 
   WriteAtomically(out.dir / "batch.md", "# Batch " + out.dir.filename().string() + "\n\n" + BatchTable(m, true));
   bool any_finished = false;
-  for (const BatchEntry& e : entries) any_finished = any_finished || fs::exists(fs::path(e.results_dir) / "summary.json");
+  for (const BatchEntry& e : entries) any_finished = any_finished || fs::exists(EntryFolder(out.dir, e) / "summary.json");
   if (any_finished) WriteReport({out.dir}, out.dir / "report.html", false);  // the studies side by side
   bool interrupted = false, internal = false, failed = false, infeasible = false, bad = false;
   for (const BatchEntry& e : entries) {
     const int code = e.exit_code.value_or(kExitInterrupted);
-    interrupted = interrupted || code == kExitInterrupted;
+    interrupted = interrupted || IsInterruptedExit(code);
     internal = internal || code == kExitInternal || code < 0;  // killed by a signal: a failure, resumable
     bad = bad || code == kExitBadInput || code == kExitUnavailable;
     failed = failed || code == kExitSolverFailed;
     infeasible = infeasible || code == kExitNoFeasible;
   }
-  out.exit_code = interrupted ? kExitInterrupted
+  out.exit_code = interrupted ? InterruptedExitCode()
                   : internal  ? kExitInternal
                   : bad       ? kExitBadInput
                   : failed    ? kExitSolverFailed
@@ -340,7 +410,7 @@ BatchOutcome RunBatch(const BatchOptions& o, MpiRanks* ranks) {
 void RunBatchRank(const BatchOptions& o, MpiRanks& ranks) {
   const int cores = HardwareCores();
   const int jobs = JobsPerRank(o, 0, cores, true);
-  LocalSlots local({o.executable, o.seed, ThreadsPerStudy(o, jobs, cores, ranks.ranks_on_host())}, jobs, ranks.rank(),
+  LocalSlots local({o.executable, ThreadsPerStudy(o, jobs, cores, ranks.ranks_on_host())}, jobs, ranks.rank(),
                    ranks.host());
   const InterruptHandlers handlers;
   RunBatchWorker(ranks, local);

@@ -6,9 +6,11 @@
 // handling stay those of a single run, and one study crashing cannot take the others down.
 //
 // The batch folder (<output-dir>/batch/<time stamp>/) holds batch.json (the manifest: each
-// entry's study, results folder and exit code, rewritten as entries finish), batch.md (the
-// table comparing the optima) and logs/ (each run's stdout and stderr). A batch stopped
-// by Ctrl-C or killed continues with `rehabopt batch --resume <batch folder>`.
+// entry's study, results folder and exit code, rewritten as entries finish), runs/ (each
+// entry's results folder, runs/<study>/), batch.md (the table comparing the optima) and
+// logs/ (each run's stdout and stderr). A batch stopped by Ctrl-C or killed continues with
+// `rehabopt batch --resume <batch folder>`, which trusts no path of the manifest: every
+// folder it writes is the batch folder's own.
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -37,7 +39,10 @@ struct BatchEntry {
   std::string file;      // the study file, absolute
   int sweep_point = -1;  // its [sweep] point, or -1
   std::string name;
-  std::string results_dir;         // absolute
+  std::string results_dir;         // relative to the batch folder: runs/<name> (EntryFolder)
+  // The study file's fingerprint and those of the files it reads (path -> fingerprint),
+  // as the batch read them: a resume refuses to run an entry whose inputs changed.
+  std::map<std::string, std::string> inputs;
   std::optional<int> exit_code;    // none: not run yet; negative: killed by that signal
   std::optional<double> wall_time_s;
   std::optional<std::string> host;  // where it ran (under mpirun: with its rank)
@@ -54,8 +59,12 @@ struct BatchManifest {
   std::vector<BatchEntry> entries;
   int jobs = 0, threads_per_study = 0, cores = 0;  // jobs and cores per rank under mpirun
   int ranks = 1;
+  std::optional<std::uint64_t> seed;  // --seed: every entry runs with it, also after a resume
   bool operator==(const BatchManifest&) const = default;
 };
+// The folder a batch's runs go in, and an entry's results folder in its batch folder.
+inline constexpr const char* kBatchRunsFolder = "runs";
+std::filesystem::path EntryFolder(const std::filesystem::path& batch_dir, const BatchEntry& e);
 nlohmann::json ToJson(const BatchManifest& m);
 // Throws RecordError naming `where` and the key that is missing or wrong.
 BatchManifest BatchManifestFromJson(const nlohmann::json& j, const std::string& where);

@@ -54,7 +54,7 @@ pid_t Launch(const LaunchSettings& s, const EntryJob& job) {
     }
     args.insert(args.end(), {job.file, "--results-dir", results.string()});
     if (job.sweep_point >= 0) args.insert(args.end(), {"--sweep-point", std::to_string(job.sweep_point)});
-    if (s.seed) args.insert(args.end(), {"--seed", std::to_string(*s.seed)});
+    if (job.seed) args.insert(args.end(), {"--seed", std::to_string(*job.seed)});
   }
   args.insert(args.end(), {"--threads", std::to_string(s.threads), "--progress", "lines", "--format", "json",
                            "--stop-with-parent", std::to_string(getpid())});
@@ -80,10 +80,14 @@ pid_t Launch(const LaunchSettings& s, const EntryJob& job) {
 }
 
 json ToJson(const EntryJob& j) {
-  return {{"k", j.k}, {"file", j.file}, {"sweep_point", j.sweep_point}, {"results_dir", j.results_dir}, {"log", j.log}};
+  json out{{"k", j.k}, {"file", j.file}, {"sweep_point", j.sweep_point}, {"results_dir", j.results_dir}, {"log", j.log}};
+  if (j.seed) out["seed"] = *j.seed;
+  return out;
 }
 EntryJob JobFromJson(const json& j) {
-  return {j.at("k"), j.at("file"), j.at("sweep_point"), j.at("results_dir"), j.at("log")};
+  EntryJob job{j.at("k"), j.at("file"), j.at("sweep_point"), j.at("results_dir"), j.at("log"), std::nullopt};
+  if (j.contains("seed")) job.seed = j.at("seed").get<std::uint64_t>();
+  return job;
 }
 json ToJson(const EntryEnd& e) {
   return {{"k", e.k}, {"exit_code", e.exit_code}, {"wall_time_s", e.wall_time_s}, {"rank", e.rank}, {"host", e.host}};

@@ -22,8 +22,9 @@ struct EntryJob {
   int k = 0;  // the entry's index in the manifest
   std::string file;
   int sweep_point = -1;
-  std::string results_dir;
+  std::string results_dir;  // absolute
   std::string log;
+  std::optional<std::uint64_t> seed;  // the batch's --seed, which the run is started with
 };
 
 // How one entry ended, and where it ran.
@@ -38,7 +39,6 @@ struct EntryEnd {
 // How this process starts its children.
 struct LaunchSettings {
   std::filesystem::path executable;  // the rehabopt binary
-  std::optional<std::uint64_t> seed;
   int threads = 1;  // worker threads per study
 };
 

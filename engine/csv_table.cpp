@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -46,6 +47,14 @@ std::optional<std::string> ReadBoundedFile(const std::filesystem::path& path, st
     return std::nullopt;
   }
   return text.str();
+}
+
+std::string ContentFingerprint(std::string_view text) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (const char c : text) h = (h ^ static_cast<unsigned char>(c)) * 0x100000001b3ULL;
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%zu:%016llx", text.size(), static_cast<unsigned long long>(h));
+  return buf;
 }
 
 std::vector<double> ParseCsvTable(std::string_view text, std::span<const CsvColumn> columns, std::size_t max_rows,

@@ -20,6 +20,10 @@ namespace rehabopt {
 // exist, is not a regular file (a FIFO, /dev/zero), is larger, or cannot be read.
 std::optional<std::string> ReadBoundedFile(const std::filesystem::path& path, std::uintmax_t max_bytes, std::string& why);
 
+// A fingerprint of a file's contents (its size and 64-bit FNV-1a hash, "bytes:hash"): it
+// tells an edited input from the one a run read, not a forger from a friend.
+std::string ContentFingerprint(std::string_view text);
+
 // A column: a header cell `<name>_<unit of its quantity>` (or `<name>` for a dimensionless
 // one) is the column, in that unit (evaluators/registry.hpp).
 using CsvColumn = TableColumn;

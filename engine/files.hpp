@@ -2,8 +2,10 @@
 // The files of results and batch folders: written whole or not at all, read with errors
 // that name the file.
 #include <filesystem>
+#include <initializer_list>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 #include <nlohmann/json.hpp>
 
@@ -32,9 +34,35 @@ class WriteError : public FatalEvaluationError {
 // The current UTC time in strftime's `format`.
 std::string UtcNow(const char* format);
 
-// Written next to the target and renamed over it, so a reader never sees half a file; on
-// failure nothing is left behind but the old file, and WriteError says why.
+// A file written next to its target (a new file of a unique name) and renamed over it by
+// Commit, so a reader never sees half a file; without Commit, or on a failure, nothing is
+// left behind but the old file, and WriteError says why. Only a new file or an existing
+// regular file is written: any other target (a device, a FIFO, a folder, a symbolic link)
+// is a WriteError, and stays as it was.
+class AtomicFile {
+ public:
+  explicit AtomicFile(std::filesystem::path path);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+  void Write(std::string_view text);
+  void Commit();
+
+ private:
+  [[noreturn]] void Fail(int error_number);
+  std::filesystem::path path_, tmp_;
+  int fd_ = -1;
+};
 void WriteAtomically(const std::filesystem::path& path, const std::string& content);
+
+// Why `path` cannot be written as a file (it exists and is not a regular file), or "".
+std::string NotAFileToWrite(const std::filesystem::path& path);
+
+// An output file the command line names (export --output, report --output), refused with a
+// RecordError before anything is written: one that is not a new or a regular file, or one
+// inside a results or batch folder (with a record, a resolved study or a batch manifest),
+// whose files are rehabopt's own, unless its name is one of `allowed` directly in it.
+void CheckOutputFile(const std::filesystem::path& output, std::initializer_list<std::string_view> allowed = {});
 
 // A new folder parent/<stamp> (or <stamp>-2, -3, ...), created exclusively: two processes
 // started in the same second never get the same one. WriteError when it cannot be made.

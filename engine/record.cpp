@@ -5,8 +5,10 @@
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <set>
 #include <sstream>
 
+#include "engine/sqlite_statement.hpp"
 #include "engine/study_problem.hpp"
 
 namespace rehabopt {
@@ -76,27 +78,6 @@ std::vector<std::string> ValueColumns(const Study& s) {
   return c;
 }
 
-class Statement {
- public:
-  Statement(sqlite3* db, const std::string& sql) {
-    if (sqlite3_prepare_v2(db, sql.c_str(), -1, &stmt_, nullptr) != SQLITE_OK) {
-      throw RecordError(std::string("record: ") + sqlite3_errmsg(db) + " in: " + sql);
-    }
-  }
-  ~Statement() { sqlite3_finalize(stmt_); }
-  Statement(const Statement&) = delete;
-  Statement& operator=(const Statement&) = delete;
-  sqlite3_stmt* get() const { return stmt_; }
-  sqlite3_stmt* release() {
-    sqlite3_stmt* s = stmt_;
-    stmt_ = nullptr;
-    return s;
-  }
-
- private:
-  sqlite3_stmt* stmt_ = nullptr;
-};
-
 // The shared value columns in study units: the design, the derived parameters, then (NaN
 // when the evaluation failed) the objective and every metric.
 std::vector<double> ColumnValues(const Study& s, const StudyProblem& p, std::span<const double> x, const PointValue& v) {
@@ -138,6 +119,38 @@ std::string FirstDifference(const std::string& now, const std::string& was) {
              "\", the run wrote \"" + (hb ? lb : std::string("(end of file)")) + "\"";
     }
   }
+}
+
+// The study's input files as the record keeps them: "fingerprint path" lines, by path.
+std::string InputFilesText(const std::vector<Study::InputFile>& inputs) {
+  std::set<std::string> lines;
+  for (const Study::InputFile& f : inputs) lines.insert(f.fingerprint + " " + f.path);
+  std::string text;
+  for (const std::string& l : lines) text += l + "\n";
+  return text;
+}
+
+// "FILE" for the first input file whose line differs between two InputFilesText texts.
+std::string ChangedInput(const std::string& was, const std::string& now) {
+  const auto by_path = [](const std::string& text) {  // path -> fingerprint
+    std::map<std::string, std::string> out;
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) {
+      const auto space = line.find(' ');
+      if (space != std::string::npos) out[line.substr(space + 1)] = line.substr(0, space);
+    }
+    return out;
+  };
+  const std::map<std::string, std::string> before = by_path(was), after = by_path(now);
+  for (const auto& [path, fingerprint] : before) {
+    const auto it = after.find(path);
+    if (it == after.end()) return "the input file " + path + " (no longer read by the study)";
+    if (it->second != fingerprint) return "the input file " + path;
+  }
+  for (const auto& [path, fingerprint] : after) {
+    if (!before.count(path)) return "the input file " + path + " (not read by the run)";
+  }
+  return "an input file";
 }
 
 std::string Placeholders(std::size_t n) {
@@ -229,7 +242,8 @@ EvaluationRecord::EvaluationRecord(const std::filesystem::path& dir, const Study
     } else {
       Statement meta(db_, "INSERT INTO meta VALUES (?, ?)");
       for (const auto& [k, v] : {std::pair<std::string, std::string>{"schema_version", std::to_string(kSchemaVersion)},
-                                 {"study_resolved_toml", resolved_text}}) {
+                                 {"study_resolved_toml", resolved_text},
+                                 {"input_files", InputFilesText(study.inputs)}}) {
         sqlite3_reset(meta.get());
         sqlite3_bind_text(meta.get(), 1, k.c_str(), -1, SQLITE_TRANSIENT);
         sqlite3_bind_text(meta.get(), 2, v.c_str(), -1, SQLITE_TRANSIENT);
@@ -278,6 +292,16 @@ void EvaluationRecord::CheckResumable(const std::string& resolved_text) {
     throw RecordError((file_.parent_path() / "study.resolved.toml").string() +
                       " was changed after the run started (" + FirstDifference(resolved_text, meta["study_resolved_toml"]) +
                       "): restore it, or start a new run from a study file");
+  }
+  // The files the study reads, as they are now (read again when the resolved study was
+  // loaded), against what the run read (records of versions before 0.1's input check have none).
+  if (const auto recorded = meta.find("input_files"); recorded != meta.end()) {
+    const std::string now = InputFilesText(study_.inputs);
+    if (recorded->second != now) {
+      throw RecordError(ChangedInput(recorded->second, now) +
+                        " changed after the run started: its evaluations would not be those of this run; restore "
+                        "the file, or start a new run from the study file");
+    }
   }
 }
 
@@ -469,130 +493,6 @@ void EvaluationRecord::FlushLocked() {
   }
   Exec("COMMIT");
   pending_.clear();
-}
-
-namespace {
-// The record of a results folder, opened to read.
-sqlite3* OpenToRead(const std::filesystem::path& results_dir) {
-  const std::filesystem::path file = results_dir / EvaluationRecord::kFileName;
-  if (!std::filesystem::exists(file)) throw RecordError(file.string() + ": no record here (not a results folder?)");
-  sqlite3* db = nullptr;
-  if (sqlite3_open_v2(file.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
-    const std::string why = db ? sqlite3_errmsg(db) : "out of memory";
-    sqlite3_close(db);
-    throw RecordError(file.string() + ": cannot open: " + why);
-  }
-  return db;
-}
-
-std::int64_t CountRows(sqlite3* db, const std::string& table, const std::filesystem::path& file) {
-  Statement q(db, "SELECT count(*) FROM " + table);
-  if (sqlite3_step(q.get()) != SQLITE_ROW) throw RecordError(file.string() + ": " + sqlite3_errmsg(db));
-  return sqlite3_column_int64(q.get(), 0);
-}
-}  // namespace
-
-std::int64_t HistoryRows(const std::filesystem::path& results_dir) {
-  sqlite3* db = OpenToRead(results_dir);
-  try {
-    const std::int64_t n = CountRows(db, "history", results_dir / EvaluationRecord::kFileName);
-    sqlite3_close(db);
-    return n;
-  } catch (...) {
-    sqlite3_close(db);
-    throw;
-  }
-}
-
-RecordTable ReadRecord(const std::filesystem::path& results_dir, const std::string& table, std::int64_t max_rows) {
-  if (table != "history" && table != "evaluations") {
-    throw RecordError("record table must be \"history\" or \"evaluations\", got \"" + table + "\"");
-  }
-  const std::filesystem::path file = results_dir / EvaluationRecord::kFileName;
-  sqlite3* db = OpenToRead(results_dir);
-  RecordTable t;
-  try {
-    t.total_rows = CountRows(db, table, file);
-    if (max_rows > 0 && t.total_rows > max_rows) t.stride = (t.total_rows + max_rows - 1) / max_rows;
-    const std::string order = table == "history" ? "run, \"index\"" : "id";
-    // Thinned: the row numbers of the ordered table, every stride-th.
-    Statement q(db, t.stride == 1 ? "SELECT * FROM " + table + " ORDER BY " + order
-                                  : "SELECT * FROM (SELECT *, row_number() OVER (ORDER BY " + order +
-                                        ") AS row_number_ FROM " + table + ") WHERE (row_number_ - 1) % " +
-                                        std::to_string(t.stride) + " = 0 ORDER BY " + order);
-    const int n = sqlite3_column_count(q.get());
-    std::vector<int> shown;  // the blobs (exact SI copies for the cache) are not for tables
-    for (int i = 0; i < n; ++i) {
-      const std::string name = sqlite3_column_name(q.get(), i);
-      if (name == "x" || name == "value" || name == "jacobian" || name == "row_number_") continue;
-      shown.push_back(i);
-      t.columns.push_back(name);
-    }
-    int rc;
-    while ((rc = sqlite3_step(q.get())) == SQLITE_ROW) {
-      std::vector<nlohmann::json> row;
-      for (int i : shown) {
-        switch (sqlite3_column_type(q.get(), i)) {
-          case SQLITE_INTEGER: row.emplace_back(sqlite3_column_int64(q.get(), i)); break;
-          case SQLITE_FLOAT: row.emplace_back(sqlite3_column_double(q.get(), i)); break;
-          case SQLITE_TEXT: row.emplace_back(reinterpret_cast<const char*>(sqlite3_column_text(q.get(), i))); break;
-          default: row.emplace_back(nullptr);
-        }
-      }
-      t.rows.push_back(std::move(row));
-    }
-    if (rc != SQLITE_DONE) throw RecordError(file.string() + ": " + sqlite3_errmsg(db));
-  } catch (...) {
-    sqlite3_close(db);
-    throw;
-  }
-  sqlite3_close(db);
-  return t;
-}
-
-namespace {
-std::string CsvCell(const std::string& s);
-std::string CsvCell(const nlohmann::json& v) {
-  if (v.is_null()) return "";
-  if (v.is_number_float()) {
-    char buf[32];
-    const auto r = std::to_chars(buf, buf + sizeof buf, v.get<double>());  // shortest exact form
-    return std::string(buf, r.ptr);
-  }
-  if (v.is_number()) return v.dump();
-  return CsvCell(v.get<std::string>());
-}
-
-std::string CsvCell(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return q + "\"";
-}
-}  // namespace
-
-std::string RecordCsv(const RecordTable& t) {
-  std::string out;
-  auto line = [&](const auto& cells) {
-    for (std::size_t i = 0; i < cells.size(); ++i) {
-      if (i) out += ',';
-      out += CsvCell(cells[i]);
-    }
-    out += '\n';
-  };
-  line(t.columns);
-  for (const auto& row : t.rows) line(row);
-  return out;
-}
-
-nlohmann::json RecordJson(const RecordTable& t) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (const auto& row : t.rows) {
-    nlohmann::json r = nlohmann::json::object();
-    for (std::size_t i = 0; i < row.size(); ++i) r[t.columns[i]] = row[i];
-    rows.push_back(std::move(r));
-  }
-  return rows;
 }
 
 }  // namespace rehabopt

@@ -20,9 +20,11 @@
 #include <deque>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <mutex>
 #include <span>
 #include <string>
+#include <string_view>
 #include <unordered_map>
 #include <vector>
 
@@ -124,7 +126,8 @@ class EvaluationRecord final : public EvaluationStore {
   std::atomic<int> computed_{0};
 };
 
-// The record of a results folder as a table: its `history` (what every solver run
+// The record of a results folder (engine/record_table.cpp), opened read-only: a regular file
+// only, and a finished record on a read-only mount as immutable. As a table: its `history` (what every solver run
 // evaluated, in order) or its `evaluations` (what was computed, in the order it finished).
 // With `max_rows` (> 0) a larger table is read thinned: every stride-th row, in order.
 struct RecordTable {
@@ -140,7 +143,14 @@ RecordTable ReadRecord(const std::filesystem::path& results_dir, const std::stri
 inline constexpr std::int64_t kMaxCsvRows = 100000;
 // The number of rows of a results folder's history.
 std::int64_t HistoryRows(const std::filesystem::path& results_dir);
-std::string RecordCsv(const RecordTable& t);
 nlohmann::json RecordJson(const RecordTable& t);  // an array of objects, one per row
+// A table of the record written row by row, in bounded memory, as CSV (a header line, then
+// the cells in their shortest exact form) or JSON (an array of objects, one per row), in
+// chunks handed to `sink`; or into a file, written whole or not at all (AtomicFile).
+enum class RecordFormat { kCsv, kJson };
+void StreamRecord(const std::filesystem::path& results_dir, const std::string& table, RecordFormat format,
+                  const std::function<void(std::string_view)>& sink);
+void WriteRecordFile(const std::filesystem::path& results_dir, const std::string& table, RecordFormat format,
+                     const std::filesystem::path& output);
 
 }  // namespace rehabopt

@@ -377,7 +377,7 @@ std::vector<fs::path> Expand(const std::vector<fs::path>& dirs) {
     }
     const BatchManifest manifest = BatchManifestFromJson(ReadJsonFile(d / "batch.json"), (d / "batch.json").string());
     for (const BatchEntry& e : manifest.entries) {
-      if (fs::exists(fs::path(e.results_dir) / "summary.json")) out.push_back(e.results_dir);
+      if (fs::exists(EntryFolder(d, e) / "summary.json")) out.push_back(EntryFolder(d, e));
     }
   }
   return out;

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -43,6 +44,12 @@ std::filesystem::path RunDirectory(const Study& study, const RunOptions& options
   if (options.resume) {
     if (!fs::is_directory(options.results_dir, ec)) {
       throw RecordError(options.results_dir.string() + ": no such results folder to resume");
+    }
+    // Checked before the folder is locked: a folder that cannot be resumed is left as it was.
+    const fs::path record = options.results_dir / EvaluationRecord::kFileName;
+    if (!study.solvers.empty() && !fs::is_regular_file(record, ec)) {
+      throw RecordError(record.string() + (fs::exists(record, ec) ? " is not a regular file" : " does not exist") +
+                        ": not a results folder of a run that can be resumed");
     }
     lock.emplace(options.results_dir);
     return options.results_dir;
@@ -355,6 +362,38 @@ std::pair<long long, bool> ExpectedEvaluations(const Study& study, const SolverR
   return {run.options.max_evaluations, false};
 }
 
+// The files a finished (or stopped) run leaves beside its record: evaluations.csv first, so
+// that the summary names it only once it is there; then summary.json, summary.md and the
+// report (its page, which reads summary.json). When one cannot be written, summary.json
+// says so (exit code 1, as the process ends) before the WriteError goes on.
+void WriteOutputs(const std::filesystem::path& dir, RunSummary& summary) {
+  const auto write_summary = [&] { WriteAtomically(dir / "summary.json", ToJson(summary).dump(2) + "\n"); };
+  const auto say_failed = [&] {
+    summary.exit_code = kExitInternal;
+    try {
+      write_summary();
+    } catch (const WriteError&) {  // the disk is full: the first error is the one to report
+    }
+  };
+  if (summary.record && summary.record->csv) {
+    try {
+      WriteRecordFile(dir, "history", RecordFormat::kCsv, dir / *summary.record->csv);
+    } catch (const WriteError&) {
+      summary.record->csv.reset();
+      say_failed();
+      throw;
+    }
+  }
+  try {
+    write_summary();
+    WriteAtomically(dir / "summary.md", SummaryMarkdown(summary));
+    WriteReport({dir}, dir / "report.html", false);
+  } catch (const WriteError&) {
+    say_failed();
+    throw;
+  }
+}
+
 // The run itself, in its folder; `recorded`: the evaluations the record got, also when a
 // WriteError ends the run.
 StudyOutcome RunInFolder(Study& study, const RunOptions& options, const std::filesystem::path& dir, int threads,
@@ -485,22 +524,21 @@ StudyOutcome RunInFolder(Study& study, const RunOptions& options, const std::fil
   summary.interrupted = interrupted;
 
   const bool failed = collected.any_failure || analysis_failed;
-  outcome.exit_code = interrupted ? kExitInterrupted
+  outcome.exit_code = interrupted ? InterruptedExitCode()
                       : failed    ? kExitSolverFailed
                                   : (collected.any_feasible || study.solvers.empty() ? kExitOk : kExitNoFeasible);
   summary.exit_code = outcome.exit_code;
-  WriteAtomically(outcome.results_dir / "summary.json", ToJson(summary).dump(2) + "\n");
-  WriteAtomically(outcome.results_dir / "summary.md", SummaryMarkdown(summary));
-  if (summary.record && summary.record->csv) {
-    WriteAtomically(outcome.results_dir / "evaluations.csv", RecordCsv(ReadRecord(outcome.results_dir)));
-  }
+  WriteOutputs(outcome.results_dir, summary);
   outcome.summary = std::move(summary);
-  // summary.md is the Markdown of this run; the report is its page.
-  WriteReport({outcome.results_dir}, outcome.results_dir / "report.html", false);
   return outcome;
 }
 
 }  // namespace
+
+int InterruptedExitCode() { return 128 + (InterruptSignal() > 0 ? InterruptSignal() : SIGINT); }
+bool IsInterruptedExit(int code) {
+  return code == 128 + SIGINT || code == 128 + SIGTERM || code == 128 + SIGHUP;
+}
 
 int HardwareCores() { return static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
 

@@ -27,6 +27,10 @@ enum ExitCode : int {
   kExitNoFeasible = 5,      // the runs finished but none found a feasible design
   kExitInterrupted = 130,   // stopped by Ctrl-C (128 + SIGINT); resume with --resume
 };
+// How a stopped run or batch ends: 128 + the signal that stopped it (130 for Ctrl-C, 143 for
+// SIGTERM, 129 for SIGHUP; 130 when no signal did, e.g. another MPI rank's stop).
+int InterruptedExitCode();
+bool IsInterruptedExit(int code);
 
 // This machine's hardware threads (at least 1): what `--threads` and `--jobs` default from.
 int HardwareCores();

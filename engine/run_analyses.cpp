@@ -55,6 +55,9 @@ std::vector<SummaryAnalysis> RunAnalyses(const Study& study, const std::filesyst
           WriteAtomically(dir / file, TableCsv(table));
           a.files.push_back(file);
         }
+      } catch (const EvaluationInterrupted&) {  // cut short: left for a rerun, like those not started
+        analyses.pop_back();
+        return analyses;
       } catch (const std::exception& e) {
         a.values.clear();
         a.files.clear();

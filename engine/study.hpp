@@ -152,10 +152,22 @@ struct Study {
     bool whole = false;  // an integer setting of the solver
   };
   std::vector<Swept> swept;
+  // The files the study reads besides itself (points, targets, population, trajectory
+  // tables), absolute, with the fingerprint of the contents it read: a resume refuses to go
+  // on when one has changed.
+  struct InputFile {
+    std::string path;
+    std::string fingerprint;
+    bool operator==(const InputFile&) const = default;
+  };
+  std::vector<InputFile> inputs;
   // What the file says in a way that still works but should change (an old key name), each
   // as "file:line:column: message"; the commands print them.
   std::vector<std::string> warnings;
 };
+
+// The folder of <output-dir> that holds batch folders (batch/<id>/): no study may be named so.
+inline constexpr const char* kBatchFolder = "batch";
 
 // What a study file may hold (docs/study-format.md, "Limits"): anything that grows with
 // the input is bounded, and checked at load, before anything runs.

@@ -131,6 +131,10 @@ void StudyBuilder::ReadStudyTable() {
                     std::all_of(name.begin(), name.end(), [](char c) {
                       return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
                     });
+    if (ok && name == kBatchFolder) {
+      r_.Error(t.name->at, std::string("[study] name '") + kBatchFolder + "' is taken: <output-dir>/" + kBatchFolder +
+                               "/ holds the batch folders; choose another name");
+    }
     if (!ok) {
       r_.Error(t.name->at, "[study] name must be 1 to " + std::to_string(StudyLimits::kNameLength) +
                                " letters, digits, '_', '-' or '.', not starting with '.' (it names the results "

@@ -153,7 +153,15 @@ class StudyBuilder {
 
   // `points_file`: `file` as written, `path` relative to the study file's folder. A regular
   // file of bounded size, read whole, then parsed.
-  void ReadPointsFile(const std::string& file, const std::filesystem::path& path, const Where& at, SolverRun& run);
+  // A file the study names (relative to the study file), read whole within `max_bytes` and
+  // noted in Study::inputs with its fingerprint; nullopt after reporting why at `at`.
+  struct InputText {
+    std::filesystem::path path;  // absolute
+    std::string text;
+  };
+  std::optional<InputText> ReadInputFile(const std::string& file, const std::string& key, const Where& at,
+                                         std::uintmax_t max_bytes);
+  void ReadPoints(const InputText& input, const Where& at, SolverRun& run);
 
   // The problem's shape as the file states it: each [[constraint]] table an equality when
   // its lower and upper are the same number, an inequality otherwise.

@@ -92,6 +92,21 @@ Eigen::VectorXd StudyProblem::constraint_upper() const {
   return v;
 }
 
+namespace {
+// One evaluator at `params`, with its share of the Jacobian d outputs / dx when asked.
+EvalStatus EvaluateOne(const Evaluator& e, const std::vector<double>& params, std::span<double> out,
+                       Eigen::MatrixXd* jacobian, const Eigen::MatrixXd& dparams_dx, int offset) {
+  if (!jacobian) return e.Eval(params, out);
+  Eigen::MatrixXd dparams(e.num_outputs(), e.num_parameters());
+  const EvalStatus status = e.EvalWithGradient(params, out, dparams);
+  // Only the parameters that move with x: an infinite derivative in a fixed one stays out.
+  for (Eigen::Index p = 0; p < dparams_dx.rows(); ++p) {
+    if (!dparams_dx.row(p).isZero(0.0)) jacobian->middleRows(offset, e.num_outputs()) += dparams.col(p) * dparams_dx.row(p);
+  }
+  return status;
+}
+}  // namespace
+
 void StudyProblem::Run(std::span<const double> x, PointValue& value, Eigen::MatrixXd* jacobian) const {
   value.outputs.assign(num_outputs_, 0.0);
   std::vector<double> params;
@@ -128,18 +143,10 @@ void StudyProblem::Run(std::span<const double> x, PointValue& value, Eigen::Matr
   for (std::size_t k = 0; k < study_.evaluators.size(); ++k) {
     const Evaluator& e = EvaluatorOf(k);
     std::span<double> out(value.outputs.data() + offsets_[k], e.num_outputs());
-    EvalStatus status;
-    if (jacobian) {
-      Eigen::MatrixXd dparams(e.num_outputs(), e.num_parameters());
-      status = e.EvalWithGradient(params, out, dparams);
-      // Only the parameters that move with x: an infinite derivative in a fixed one stays out.
-      for (Eigen::Index p = 0; p < dparams_dx.rows(); ++p) {
-        if (!dparams_dx.row(p).isZero(0.0)) {
-          jacobian->middleRows(offsets_[k], e.num_outputs()) += dparams.col(p) * dparams_dx.row(p);
-        }
-      }
-    } else {
-      status = e.Eval(params, out);
+    EvalStatus status = EvalStatus::Interrupted();
+    try {
+      status = EvaluateOne(e, params, out, jacobian, dparams_dx, offsets_[k]);
+    } catch (const EvaluationInterrupted&) {  // a Monte-Carlo sum cut short: no value
     }
     if (!status.ok()) {
       value.status = status;
@@ -182,7 +189,7 @@ void StudyProblem::Prefetch(const std::vector<Eigen::VectorXd>& xs) const {
   std::lock_guard lock(prefetched_->mutex);
   prefetched_->of_point.clear();  // what an interrupted batch left
   for (std::size_t i = 0; i < to_compute.size(); ++i) {
-    if (!spread.done[i]) continue;
+    if (!spread.done[i] || spread.values[i].status.interrupted()) continue;
     const std::span<const double> x(to_compute[i].data(), static_cast<std::size_t>(to_compute[i].size()));
     prefetched_->of_point[DesignKey(x)] = {spread.values[i], spread.seconds[i]};
   }
@@ -203,9 +210,11 @@ bool StudyProblem::RunHereOrTogether(std::span<const double> x, PointValue& valu
   // Only Monte-Carlo sums are shared: any other evaluation is done here alone.
   if (!(monte_carlo_ && ranks_ && ranks_->Available())) {
     Run(x, value, jacobian);
-    return true;
+    return !value.status.interrupted();
   }
-  if (ranks_->EvaluateTogether(shared_, x, jacobian != nullptr, [&] { Run(x, value, jacobian); })) return true;
+  if (ranks_->EvaluateTogether(shared_, x, jacobian != nullptr, [&] { Run(x, value, jacobian); })) {
+    return !value.status.interrupted();
+  }
   value = PointValue{};
   value.status = EvalStatus::Failure("interrupted before every rank's share of the Monte-Carlo samples had come "
                                      "(not recorded: a resumed run computes it)");

@@ -19,17 +19,12 @@ std::optional<std::vector<double>> StudyBuilder::ReadTableSetting(const SettingS
     return std::nullopt;
   }
   const std::string& file = entry.value.text;
-  const std::filesystem::path path = std::filesystem::path(s_.file).parent_path() / file;
-  std::string why;
-  const std::optional<std::string> text = ReadBoundedFile(path, kMaxTableFileBytes, why);
-  if (!text) {
-    r_.Error(at, key + " '" + file + "': " + why);
-    return std::nullopt;
-  }
+  const std::optional<InputText> input = ReadInputFile(file, key, at, kMaxTableFileBytes);
+  if (!input) return std::nullopt;
   try {
-    std::vector<double> values = ParseCsvTable(*text, spec.columns, kMaxTableSettingRows, path.string());
+    std::vector<double> values = ParseCsvTable(input->text, spec.columns, kMaxTableSettingRows, input->path.string());
     // Absolute in the resolved study, which is read from the results folder on resume.
-    if (resolved) SetEntry(*resolved, key, SpecValue::String(std::filesystem::absolute(path).lexically_normal().string()));
+    if (resolved) SetEntry(*resolved, key, SpecValue::String(input->path.string()));
     return values;
   } catch (const std::invalid_argument& e) {
     r_.Error(at, key + ": " + e.what());

@@ -117,8 +117,10 @@ void StudyBuilder::ReadSolvers() {
     run.merge_tolerance = Or(t.merge_tolerance, run.merge_tolerance);
     std::optional<std::filesystem::path> points_path;
     if (t.points_file) {
-      points_path = std::filesystem::path(s_.file).parent_path() / t.points_file->value;
-      ReadPointsFile(t.points_file->value, *points_path, t.points_file->at, run);
+      if (auto input = ReadInputFile(t.points_file->value, "points_file", t.points_file->at, StudyLimits::kPointsFileBytes)) {
+        ReadPoints(*input, t.points_file->at, run);
+        points_path = input->path;
+      }
     }
     o.seed = s_.seed;
     std::string why;
@@ -141,7 +143,7 @@ void StudyBuilder::ReadSolvers() {
     rt.finite_difference = Filled<std::string>(
         t.finite_difference, o.finite_difference == SolverOptions::FiniteDifference::kForward ? "forward" : "central");
     // Absolute in the resolved study, which is read from the results folder on resume.
-    if (points_path) rt.points_file = Filled(t.points_file, std::filesystem::absolute(*points_path).lexically_normal().string());
+    if (points_path) rt.points_file = Filled(t.points_file, points_path->string());
     if (run.sampler == Sampler::kGrid) rt.grid_points = Filled<std::int64_t>(t.grid_points, run.grid_points);
     rt.samples.reset();  // written under its name, designs
     if (run.sampler == Sampler::kLhs || run.sampler == Sampler::kSobol || run.multistart()) {
@@ -156,16 +158,32 @@ void StudyBuilder::ReadSolvers() {
   }
 }
 
-void StudyBuilder::ReadPointsFile(const std::string& file, const std::filesystem::path& path, const Where& at,
-                                  SolverRun& run) {
-  std::string why;
-  const std::optional<std::string> text = ReadBoundedFile(path, StudyLimits::kPointsFileBytes, why);
-  if (!text) {
-    r_.Error(at, "points_file '" + file + "': " + why);
-    return;
+std::optional<StudyBuilder::InputText> StudyBuilder::ReadInputFile(const std::string& file, const std::string& key,
+                                                                   const Where& at, std::uintmax_t max_bytes) {
+  if (file.empty()) {
+    r_.Error(at, key + " must name a file (relative to the study file), got \"\"");
+    return std::nullopt;
   }
+  std::filesystem::path path = std::filesystem::path(s_.file).parent_path() / file;
+  std::string why;
+  std::optional<std::string> text = ReadBoundedFile(path, max_bytes, why);
+  if (!text) {
+    r_.Error(at, key + " '" + file + "': " + why);
+    return std::nullopt;
+  }
+  std::error_code ec;
+  path = std::filesystem::absolute(path, ec).lexically_normal();
+  if (ec) {
+    r_.Error(at, key + " '" + file + "': " + ec.message());
+    return std::nullopt;
+  }
+  s_.inputs.push_back({path.string(), ContentFingerprint(*text)});
+  return InputText{path, std::move(*text)};
+}
+
+void StudyBuilder::ReadPoints(const InputText& input, const Where& at, SolverRun& run) {
   try {
-    run.points = ParsePointsCsv(*text, s_.design, path.string());
+    run.points = ParsePointsCsv(input.text, s_.design, input.path.string());
   } catch (const std::invalid_argument& e) {
     r_.Error(at, e.what());
   }

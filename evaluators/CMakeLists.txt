@@ -1,5 +1,6 @@
 add_library(rehabopt_evaluators
   evaluator.cpp
+  interrupt.cpp
   registry.cpp
   exoskeleton/gh_evaluators.cpp
   exoskeleton/arm_analyses.cpp

@@ -13,13 +13,18 @@
 namespace rehabopt {
 
 struct EvalStatus {
-  enum class Code { kOk, kNumericalFailure };
+  // kInterrupted: cut short by an interrupt (evaluators/interrupt.hpp), no value, never recorded.
+  enum class Code { kOk, kNumericalFailure, kInterrupted };
   Code code = Code::kOk;
   std::string message;
 
   bool ok() const { return code == Code::kOk; }
+  bool interrupted() const { return code == Code::kInterrupted; }
   static EvalStatus Ok() { return {}; }
   static EvalStatus Failure(std::string why) { return {Code::kNumericalFailure, std::move(why)}; }
+  static EvalStatus Interrupted() {
+    return {Code::kInterrupted, "interrupted before it finished (not recorded: a resumed run computes it)"};
+  }
 };
 
 struct OutputSpec {

@@ -7,12 +7,15 @@
 #include <tbb/parallel_reduce.h>
 
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <functional>
 #include <type_traits>
 #include <vector>
+
+#include "evaluators/interrupt.hpp"
 
 namespace rehabopt {
 
@@ -65,21 +68,6 @@ inline CounterRng StreamAt(std::uint64_t seed, long long sample, int draws_per_s
   return rng;
 }
 
-// Calls range(first, last, rng) over [0, samples) in parallel, rng at sample `first`.
-// draws_per_sample > 0: every sample draws exactly that many numbers, and the ranges are
-// chunks; 0: the count varies, and the ranges are whole blocks.
-template <typename Range>
-void ForEachRange(long long samples, std::uint64_t seed, int draws_per_sample, Range range) {
-  const long long size = draws_per_sample > 0 ? kMonteCarloChunk : kMonteCarloBlock;
-  const long long pieces = (samples + size - 1) / size;
-  tbb::parallel_for(tbb::blocked_range<long long>(0, pieces), [&](const tbb::blocked_range<long long>& r) {
-    for (long long c = r.begin(); c != r.end(); ++c) {
-      CounterRng rng = StreamAt(seed, c * size, draws_per_sample);
-      range(c * size, std::min(samples, (c + 1) * size), rng);
-    }
-  });
-}
-
 // Where the pieces (chunks or blocks) of one Monte-Carlo sum are computed. Normally all
 // here. Under `mpirun ... rehabopt run` the engine installs a PieceSharing on the thread of
 // one design's evaluation (engine/evaluation_ranks.hpp): each rank computes a contiguous
@@ -104,6 +92,44 @@ inline PieceSharing*& ThreadPieceSharing() {
   return sharing;
 }
 
+// A stop between the pieces of a sum: once RequestInterrupt is seen, the pieces left are
+// skipped and Finish() throws EvaluationInterrupted, so that a stop waits for one piece per
+// thread, not for the whole sum. A sum shared by MPI ranks is not cut short here: the ranks
+// stop it together (engine/evaluation_ranks).
+class PieceStop {
+ public:
+  explicit PieceStop(bool shared) : watch_(!shared) {}
+  bool Skip() {
+    if (watch_ && !cut_.load(std::memory_order_relaxed) && InterruptRequested()) cut_.store(true);
+    return cut_.load(std::memory_order_relaxed);
+  }
+  // Also when every piece had started before the request: a kernel may end its piece early.
+  void Finish() const {
+    if (watch_ && InterruptRequested()) throw EvaluationInterrupted{};
+  }
+
+ private:
+  bool watch_;
+  std::atomic<bool> cut_{false};
+};
+
+// Calls range(first, last, rng) over [0, samples) in parallel, rng at sample `first`.
+// draws_per_sample > 0: every sample draws exactly that many numbers, and the ranges are
+// chunks; 0: the count varies, and the ranges are whole blocks. Cut short by an interrupt.
+template <typename Range>
+void ForEachRange(long long samples, std::uint64_t seed, int draws_per_sample, Range range) {
+  const long long size = draws_per_sample > 0 ? kMonteCarloChunk : kMonteCarloBlock;
+  const long long pieces = (samples + size - 1) / size;
+  PieceStop stop(ThreadPieceSharing() != nullptr);
+  tbb::parallel_for(tbb::blocked_range<long long>(0, pieces), [&](const tbb::blocked_range<long long>& r) {
+    for (long long c = r.begin(); c != r.end() && !stop.Skip(); ++c) {
+      CounterRng rng = StreamAt(seed, c * size, draws_per_sample);
+      range(c * size, std::min(samples, (c + 1) * size), rng);
+    }
+  });
+  stop.Finish();
+}
+
 // classify_range(rng, n, events) sets events[0..n) for n consecutive samples, drawing them
 // from rng in sample order (kernels that take several samples per call); draws_per_sample
 // as for ForEachRange.
@@ -112,12 +138,14 @@ EventCounts CountEventsInRanges(long long samples, std::uint64_t seed, int draws
                                 ClassifyRange classify_range) {
   const long long size = draws_per_sample > 0 ? kMonteCarloChunk : kMonteCarloBlock;
   const long long pieces = (samples + size - 1) / size;
+  PieceSharing* const sharing = ThreadPieceSharing();
+  PieceStop stop(sharing != nullptr);
   auto count = [&](long long first, long long last) {
     return tbb::parallel_reduce(
         tbb::blocked_range<long long>(first, last), EventCounts{},
         [&](const tbb::blocked_range<long long>& r, EventCounts acc) {
           std::array<unsigned, kMonteCarloBlock> events;
-          for (long long c = r.begin(); c != r.end(); ++c) {
+          for (long long c = r.begin(); c != r.end() && !stop.Skip(); ++c) {
             CounterRng rng = StreamAt(seed, c * size, draws_per_sample);
             const long long n = std::min(size, samples - c * size);
             classify_range(rng, n, events.data());
@@ -134,8 +162,10 @@ EventCounts CountEventsInRanges(long long samples, std::uint64_t seed, int draws
           return a;
         });
   };
-  if (PieceSharing* sharing = ThreadPieceSharing()) return sharing->Count(pieces, count);
-  return count(0, pieces);
+  if (sharing) return sharing->Count(pieces, count);
+  const EventCounts counts = count(0, pieces);
+  stop.Finish();
+  return counts;
 }
 
 // One result per chunk of kMonteCarloChunk samples over [0, samples), in chunk order:
@@ -147,15 +177,17 @@ std::vector<Result> ChunkResults(long long samples, std::uint64_t seed, int draw
   static_assert(std::is_trivially_copyable_v<Result>, "chunk results travel between ranks as bytes");
   const long long pieces = (samples + kMonteCarloChunk - 1) / kMonteCarloChunk;
   std::vector<Result> results(static_cast<std::size_t>(pieces));
+  PieceSharing* const sharing = ThreadPieceSharing();
+  PieceStop stop(sharing != nullptr);
   auto fill = [&](long long first, long long last, Result* out) {
     tbb::parallel_for(tbb::blocked_range<long long>(first, last), [&](const tbb::blocked_range<long long>& r) {
-      for (long long c = r.begin(); c != r.end(); ++c) {
+      for (long long c = r.begin(); c != r.end() && !stop.Skip(); ++c) {
         CounterRng rng = StreamAt(seed, c * kMonteCarloChunk, draws_per_sample);
         range(c * kMonteCarloChunk, std::min(samples, (c + 1) * kMonteCarloChunk), rng, out[c - first]);
       }
     });
   };
-  if (PieceSharing* sharing = ThreadPieceSharing()) {
+  if (sharing) {
     sharing->Gather(pieces, sizeof(Result), [&](long long first, long long last, char* out) {
       std::vector<Result> mine(static_cast<std::size_t>(last - first));
       fill(first, last, mine.data());
@@ -163,6 +195,7 @@ std::vector<Result> ChunkResults(long long samples, std::uint64_t seed, int draw
     }, reinterpret_cast<char*>(results.data()));
   } else {
     fill(0, pieces, results.data());
+    stop.Finish();
   }
   return results;
 }

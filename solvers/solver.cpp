@@ -13,15 +13,6 @@ void OptimizationProblem::EvaluateWithGradient(std::span<const double>, PointVal
   throw std::logic_error("OptimizationProblem: has_gradient() is true but EvaluateWithGradient is missing");
 }
 
-namespace {
-std::atomic<bool> interrupt_requested{false};
-static_assert(std::atomic<bool>::is_always_lock_free, "RequestInterrupt must be async-signal-safe");
-}  // namespace
-
-void RequestInterrupt() noexcept { interrupt_requested.store(true); }
-void ClearInterrupt() noexcept { interrupt_requested.store(false); }
-bool InterruptRequested() noexcept { return interrupt_requested.load(); }
-
 bool SolverOptions::IsValid(std::string* why) const {
   auto fail = [&](const std::string& m) {
     if (why) *why = m;

@@ -15,6 +15,7 @@
 #include <variant>
 #include <vector>
 
+#include "evaluators/interrupt.hpp"
 #include "solvers/problem.hpp"
 
 namespace rehabopt {
@@ -143,11 +144,8 @@ std::vector<std::string> ExplainUnsupported(const SolverCapabilities& caps, cons
 
 using EvaluationObserver = std::function<void(const Evaluation&)>;
 
-// Asks every running solve to stop after its current evaluation (async-signal-safe: a
-// SIGINT handler may call it). Runs end with Termination::kInterrupted.
-void RequestInterrupt() noexcept;
-void ClearInterrupt() noexcept;
-bool InterruptRequested() noexcept;
+// RequestInterrupt (evaluators/interrupt.hpp) asks every running solve to stop after its
+// current evaluation: runs end with Termination::kInterrupted.
 
 // Evaluates points for a back-end and keeps the record: history, best point, budget,
 // the first failure. Back-ends call Evaluate / EvaluateBatch and check stop().

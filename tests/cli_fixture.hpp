@@ -62,6 +62,11 @@ inline nlohmann::json ComparableRecord(const fs::path& results, const std::strin
   return rows;
 }
 
+// A batch entry's results folder: batch.json's results_dir is relative to the batch folder.
+inline fs::path EntryDir(const fs::path& batch, const nlohmann::json& entry) {
+  return batch / entry["results_dir"].get<std::string>();
+}
+
 // Each run's best point of a summary: back-end, design and objective.
 inline nlohmann::json Optima(const nlohmann::json& summary) {
   nlohmann::json out = nlohmann::json::array();

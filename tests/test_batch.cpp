@@ -41,7 +41,7 @@ TEST_F(Batch, TwoJobsGiveTheOptimaOfRunningOneByOne) {
   for (const json& e : manifest["entries"]) {
     EXPECT_EQ(e["exit_code"], 0) << e.dump();
     EXPECT_NE(table.find(e["name"].get<std::string>()), std::string::npos) << table;
-    const json batched = rehabopt::ReadJsonFile(fs::path(e["results_dir"].get<std::string>()) / "summary.json");
+    const json batched = rehabopt::ReadJsonFile(rehabopt_test::EntryDir(folder, e) / "summary.json");
     const int point = e["sweep_point"];
     const std::string file = e["file"];
     ASSERT_EQ(Exit("run " + file + (point >= 0 ? " --sweep-point " + std::to_string(point) : "") +
@@ -107,7 +107,7 @@ max_evaluations = 300
   ASSERT_EQ(manifest["entries"].size(), 3u);
   std::vector<double> footprints;
   for (const json& e : manifest["entries"]) {
-    const fs::path results = e["results_dir"].get<std::string>();
+    const fs::path results = rehabopt_test::EntryDir(BatchFolder(), e);
     const json s = rehabopt::ReadJsonFile(results / "summary.json");
     const double moment = s["study"]["sweep"]["load_moment_N_m"];
     const std::string resolved = rehabopt_test::Slurp(results / "study.resolved.toml");
@@ -164,7 +164,7 @@ backend = "grid"
   EXPECT_EQ(manifest["entries"][1]["name"], "box_sweep.load_N-50_50.solver.grid_points-3");
   for (const json& e : manifest["entries"]) {
     ASSERT_EQ(e["exit_code"], 0) << e.dump();
-    const fs::path results = e["results_dir"].get<std::string>();
+    const fs::path results = rehabopt_test::EntryDir(BatchFolder(), e);
     const json s = rehabopt::ReadJsonFile(results / "summary.json");
     const json& sweep = s["study"]["sweep"];
     const int points = sweep["solver.grid_points"];
@@ -231,9 +231,9 @@ TEST_F(Batch, InterruptedBatchResumesWhereItStopped) {
   // Wait until the second study has a record, then press Ctrl-C.
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   auto second_started = [&] {
-    if (!fs::exists(results / "slow.e_mm-100")) return false;
-    for (const auto& d : fs::directory_iterator(results / "slow.e_mm-100")) {
-      if (fs::exists(d.path() / "record.sqlite")) return true;
+    if (!fs::exists(results / "batch")) return false;
+    for (const auto& d : fs::directory_iterator(results / "batch")) {
+      if (fs::exists(d.path() / "runs" / "slow.e_mm-100" / "record.sqlite")) return true;
     }
     return false;
   };
@@ -253,16 +253,16 @@ TEST_F(Batch, InterruptedBatchResumesWhereItStopped) {
   EXPECT_EQ(manifest["entries"][0]["exit_code"], 0);
   EXPECT_EQ(manifest["entries"][1]["exit_code"], 130);  // stopped cleanly, its record kept
   EXPECT_FALSE(manifest["entries"][2].contains("exit_code"));  // never started
-  const auto first_summary = fs::last_write_time(fs::path(manifest["entries"][0]["results_dir"].get<std::string>()) /
+  const auto first_summary = fs::last_write_time(rehabopt_test::EntryDir(folder, manifest["entries"][0]) /
                                                  "summary.json");
 
   ASSERT_EQ(Exit("batch --resume " + folder.string()), 0) << LastErr();
   manifest = rehabopt::ReadJsonFile(folder / "batch.json");
   for (const json& e : manifest["entries"]) EXPECT_EQ(e["exit_code"], 0) << e.dump();
   // The finished study was not run again; the stopped one continued from its record.
-  EXPECT_EQ(fs::last_write_time(fs::path(manifest["entries"][0]["results_dir"].get<std::string>()) / "summary.json"),
+  EXPECT_EQ(fs::last_write_time(rehabopt_test::EntryDir(folder, manifest["entries"][0]) / "summary.json"),
             first_summary);
-  const json resumed = rehabopt::ReadJsonFile(fs::path(manifest["entries"][1]["results_dir"].get<std::string>()) / "summary.json");
+  const json resumed = rehabopt::ReadJsonFile(rehabopt_test::EntryDir(folder, manifest["entries"][1]) / "summary.json");
   EXPECT_GT(resumed["record"]["served_from_record"].get<int>(), 0);
   EXPECT_EQ(resumed["runs"][0]["evaluations"], 21);
 }

@@ -79,9 +79,9 @@ class MpiBatch : public rehabopt_test::CliTest {
   }
 
   // Each entry's name -> its results folder, from a batch's manifest.
-  static std::map<std::string, fs::path> Folders(const json& manifest) {
+  static std::map<std::string, fs::path> Folders(const fs::path& batch, const json& manifest) {
     std::map<std::string, fs::path> out;
-    for (const json& e : manifest["entries"]) out[e["name"]] = e["results_dir"].get<std::string>();
+    for (const json& e : manifest["entries"]) out[e["name"]] = rehabopt_test::EntryDir(batch, e);
     return out;
   }
 };
@@ -93,12 +93,14 @@ TEST_F(MpiBatch, ThreeRanksGiveTheOptimaAndRecordsOfALocalBatch) {
   ASSERT_EQ(Exit("batch " + args + " --output-dir " + (dir_ / "mpi").string()), 0) << LastErr();
   EXPECT_NE(LastErr().find("over 3 MPI ranks"), std::string::npos) << LastErr();
   EXPECT_NE(LastErr().find("3 ranks x 1 at a time x 1 thread each = 3 of"), std::string::npos) << LastErr();
-  const json mpi = rehabopt::ReadJsonFile(BatchFolder() / "batch.json");
+  const fs::path mpi_folder = BatchFolder();
+  const json mpi = rehabopt::ReadJsonFile(mpi_folder / "batch.json");
   EXPECT_EQ(json::parse(LastOut()), mpi);  // --format json prints the manifest, once
   EXPECT_TRUE(fs::exists(BatchFolder() / "report.html"));
   Locally();
   ASSERT_EQ(Exit("batch " + args + " --jobs 2 --output-dir " + (dir_ / "local").string()), 0) << LastErr();
-  const json local = rehabopt::ReadJsonFile(BatchFolder() / "batch.json");
+  const fs::path local_folder = BatchFolder();
+  const json local = rehabopt::ReadJsonFile(local_folder / "batch.json");
 
   EXPECT_EQ(mpi["ranks"], 3);
   EXPECT_EQ(local["ranks"], 1);
@@ -110,8 +112,8 @@ TEST_F(MpiBatch, ThreeRanksGiveTheOptimaAndRecordsOfALocalBatch) {
     ranks_used.insert(e["rank"].get<int>());
   }
   EXPECT_EQ(ranks_used, (std::set<int>{0, 1, 2}));  // five entries: each rank took at least one
-  const auto local_folders = Folders(local);
-  for (const auto& [name, folder] : Folders(mpi)) {
+  const auto local_folders = Folders(local_folder, local);
+  for (const auto& [name, folder] : Folders(mpi_folder, mpi)) {
     ASSERT_TRUE(local_folders.count(name)) << name;
     const fs::path other = local_folders.at(name);
     EXPECT_EQ(rehabopt_test::Optima(rehabopt::ReadJsonFile(folder / "summary.json")),
@@ -138,10 +140,10 @@ TEST_F(MpiBatch, AKilledRankEndsTheBatchAndResumeGivesTheUninterruptedRecords) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
   auto all_recording = [&] {
     int recording = 0;
-    for (const char* point : {"slow.e_mm-90", "slow.e_mm-100", "slow.e_mm-110"}) {
-      if (!fs::exists(results / point)) return false;
-      for (const auto& d : fs::directory_iterator(results / point)) {
-        recording += rehabopt_test::CountRows(d.path(), "evaluations") > 0 ? 1 : 0;
+    if (!fs::exists(results / "batch")) return false;
+    for (const auto& batch : fs::directory_iterator(results / "batch")) {
+      for (const char* point : {"slow.e_mm-90", "slow.e_mm-100", "slow.e_mm-110"}) {
+        recording += rehabopt_test::CountRows(batch.path() / "runs" / point, "evaluations") > 0 ? 1 : 0;
       }
     }
     return recording == 3;
@@ -171,7 +173,7 @@ TEST_F(MpiBatch, AKilledRankEndsTheBatchAndResumeGivesTheUninterruptedRecords) {
                    " --threads 1 --progress off --results-dir " + whole.string()),
               0)
         << LastErr();
-    const fs::path batched = e["results_dir"].get<std::string>();
+    const fs::path batched = rehabopt_test::EntryDir(folder, e);
     for (const char* table : {"history", "evaluations"}) {
       EXPECT_EQ(rehabopt_test::ComparableRecord(batched, table), rehabopt_test::ComparableRecord(whole, table))
           << e["name"] << " " << table;

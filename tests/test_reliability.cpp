@@ -230,8 +230,9 @@ TEST_F(Reliability, ABatchChildKilledByASignalIsAFailureAndResumes) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   ASSERT_GT(child, 0);
-  fs::path run_dir;
-  for (const auto& d : fs::directory_iterator(results() / "slow")) run_dir = d.path();
+  fs::path batch_dir;
+  for (const auto& d : fs::directory_iterator(results() / "batch")) batch_dir = d.path();
+  const fs::path run_dir = batch_dir / "runs" / "slow";
   rehabopt_test::WaitForRows(run_dir, 3);
   kill(child, SIGKILL);
   int status = 0;
@@ -239,8 +240,6 @@ TEST_F(Reliability, ABatchChildKilledByASignalIsAFailureAndResumes) {
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 1);
   EXPECT_NE(LastErr().find("killed by signal 9"), std::string::npos) << LastErr();
-  fs::path batch_dir;
-  for (const auto& d : fs::directory_iterator(results() / "batch")) batch_dir = d.path();
   EXPECT_EQ(Exit("batch --resume " + batch_dir.string()), 0) << LastErr();
   EXPECT_TRUE(fs::exists(run_dir / "summary.json"));
 }
@@ -286,12 +285,12 @@ TEST_F(Reliability, BatchesStartedTogetherGetTheirOwnFolders) {
   ASSERT_TRUE(WIFEXITED(sa) && WIFEXITED(sb));
   EXPECT_EQ(WEXITSTATUS(sa), 0);
   EXPECT_EQ(WEXITSTATUS(sb), 0);
-  std::set<std::string> batches, runs;
+  std::set<std::string> batches;
   for (const auto& e : fs::directory_iterator(results() / "batch")) batches.insert(e.path().string());
-  for (const auto& e : fs::directory_iterator(results() / "reliability")) runs.insert(e.path().string());
   EXPECT_EQ(batches.size(), 2u);
-  EXPECT_EQ(runs.size(), 2u);
-  for (const std::string& run : runs) EXPECT_TRUE(fs::exists(fs::path(run) / "summary.json")) << run;
+  for (const std::string& b : batches) {
+    EXPECT_TRUE(fs::exists(fs::path(b) / "runs" / "reliability" / "summary.json")) << b;
+  }
 }
 
 }  // namespace

@@ -142,7 +142,7 @@ TEST_F(Report, ASweepIsShownAgainstItsValueAndAResumeKeepsIt) {
   // The sweep table: one row per swept value, each with its study's optimum.
   const json manifest = json::parse(Slurp(batch / "batch.json"));
   for (const json& e : manifest["entries"]) {
-    const json s = json::parse(Slurp(fs::path(e["results_dir"].get<std::string>()) / "summary.json"));
+    const json s = json::parse(Slurp(rehabopt_test::EntryDir(batch, e) / "summary.json"));
     const double b = s["study"]["sweep"]["b_mm"];
     char row[64];
     std::snprintf(row, sizeof row, "<tr><td>%g</td>", b);

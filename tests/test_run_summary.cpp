@@ -267,8 +267,9 @@ TEST(BatchManifest, ReadsBackAsWritten) {
   m.threads_per_study = 1;
   m.cores = 2;
   m.ranks = 3;
-  m.entries.push_back({"/s/a.toml", -1, "a", "/r/a/1", 0, 1.5, "node-1", 2, {}});
-  m.entries.push_back({"/s/b.toml", 1, "b.x-2", "/r/b/1", {}, {}, {}, {}, {}});
+  m.seed = 9223372036854775807ULL;
+  m.entries.push_back({"/s/a.toml", -1, "a", "runs/a", {{"/s/a.toml", "12:00000000deadbeef"}}, 0, 1.5, "node-1", 2, {}});
+  m.entries.push_back({"/s/b.toml", 1, "b.x-2", "runs/b.x-2", {}, {}, {}, {}, {}, {}});
   BatchResult& r = m.entries[0].result.emplace();
   r.objective = {"cable_geometry.footprint_m2", false};
   r.sweep["b_mm"] = {{800.0}, false};
@@ -290,6 +291,14 @@ TEST(BatchManifest, ReadsBackAsWritten) {
   json bad = j;
   bad["entries"][1].erase("results_dir");
   EXPECT_THROW(BatchManifestFromJson(bad, "batch.json"), RecordError);
+  // A resume trusts no path of a manifest: results folders are runs/<name> of the batch folder.
+  for (const auto& [name, dir] : std::vector<std::pair<std::string, std::string>>{
+           {"a", "/etc"}, {"a", "runs/../../a"}, {"a", "runs/b"}, {"..", "runs/.."}, {"x/y", "runs/x/y"}, {"", "runs/"}}) {
+    json hostile = j;
+    hostile["entries"][0]["name"] = name;
+    hostile["entries"][0]["results_dir"] = dir;
+    EXPECT_THROW(BatchManifestFromJson(hostile, "batch.json"), RecordError) << name << " " << dir;
+  }
 }
 
 }  // namespace

@@ -134,7 +134,7 @@ class Workspace final : public Analysis {
     std::vector<unsigned> events(samples_);
     const WorkspaceSampler sampler(m);
     ForEachRange(samples_, seed, WorkspaceSampler::kClassifyDraws, [&](long long first, long long last, CounterRng& rng) {
-      sampler.ClassifyBlock(rng, last - first, lo, hi, thetas, corners_, events.data() + first, xy.data() + first);
+      sampler.ClassifyBlock(rng, last - first, lo, hi, thetas, corners_, events.data() + first, xy.data() + first, true);
     });
     AnalysisTable table{name, {"x_mm", "y_mm", "paper", "closure", "feasible"}, {}};
     std::array<long long, 6> hits{};  // paper, closure, feasible, disagree; then each way round
@@ -210,6 +210,7 @@ class OrientationRange final : public Analysis {
                         {}};
     AnalysisOutput out;
     for (int i = 0; i < nodes_; ++i) {
+      if (InterruptRequested()) throw EvaluationInterrupted{};  // a stop within a column of nodes
       for (int j = 0; j < nodes_; ++j) {
         // Node centres of an nodes x nodes grid over the frame, so the centre (0, 0) is a node for odd counts.
         const double x = lo.x() + (hi.x() - lo.x()) * (i + 0.5) / nodes_;

@@ -30,11 +30,12 @@ WorkspaceSampler::WorkspaceSampler(const CableRobotModel& m) : model_(m) {
 
 void WorkspaceSampler::ClassifyBlock(CounterRng& rng, long long n, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi,
                                      const std::vector<double>& thetas, const std::vector<Eigen::Vector3d>& wrenches,
-                                     unsigned* events, std::array<double, 2>* xy) const {
+                                     unsigned* events, std::array<double, 2>* xy, bool stop_on_interrupt) const {
   constexpr int kLanes = FourCableLanes::kLanes;
   if (!lanes_) {
     CableRobotData d(model_);
     for (long long i = 0; i < n; ++i) {
+      if (stop_on_interrupt && InterruptRequested()) return;  // a sample of many cables takes milliseconds
       const double x = rng.Uniform(lo.x(), hi.x());
       const double y = rng.Uniform(lo.y(), hi.y());
       if (xy) xy[i] = {x, y};

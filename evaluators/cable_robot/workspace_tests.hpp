@@ -37,10 +37,11 @@ class WorkspaceSampler {
   static constexpr int kClassifyDraws = 2, kFeasibleDraws = 3;
 
   // ClassifyPoint's events of n points uniform in [lo, hi] (x and y); their coordinates
-  // into xy when it is given.
+  // into xy when it is given. `stop_on_interrupt`: a block of a sum that an interrupt drops
+  // anyway (ForEachRange's, never one shared by MPI ranks) ends at the next sample.
   void ClassifyBlock(CounterRng& rng, long long n, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi,
                      const std::vector<double>& thetas, const std::vector<Eigen::Vector3d>& wrenches,
-                     unsigned* events, std::array<double, 2>* xy = nullptr) const;
+                     unsigned* events, std::array<double, 2>* xy = nullptr, bool stop_on_interrupt = false) const;
   // WrenchFeasible (as event bit 0) of n poses uniform in the box x_range x y_range x theta_range.
   void FeasibleBlock(CounterRng& rng, long long n, const std::array<double, 2>& x_range,
                      const std::array<double, 2>& y_range, const std::array<double, 2>& theta_range,
