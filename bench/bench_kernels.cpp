@@ -34,6 +34,7 @@
 #include "problems/exoskeleton/arm.hpp"
 #include "problems/exoskeleton/arm_follower.hpp"
 #include "problems/exoskeleton/gh_joint.hpp"
+#include "solvers/pareto.hpp"
 
 namespace {
 using namespace rehabopt;
@@ -599,6 +600,33 @@ void BM_Study(benchmark::State& state, const std::filesystem::path& file) {
   }
   std::filesystem::remove_all(out);
 }
+
+// The non-dominated filter of a multi-objective run's end, on range(0) feasible points of
+// which about half lie on the front (its worst case was N x F comparisons): range(1)
+// objectives. The fitted complexity says how it grows.
+void BM_ParetoFront(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0)), k = static_cast<int>(state.range(1));
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<std::vector<double>> f(n, std::vector<double>(k));
+  for (auto& p : f) {
+    double rest = 1.0;
+    for (int j = 0; j + 1 < k; ++j) rest -= (p[j] = u(rng) * rest);
+    p[k - 1] = rest + (u(rng) < 0.5 ? 0.0 : 0.1 * u(rng));  // on the simplex, or behind it
+  }
+  const std::vector<bool> feasible(n, true);
+  for (auto _ : state) benchmark::DoNotOptimize(NonDominated(f, feasible).size());
+  state.SetComplexityN(n);
+  state.SetItemsProcessed(state.iterations() * n);
+}
+BENCHMARK(BM_ParetoFront)  // one family per objective count: one fitted complexity each
+    ->ArgsProduct({benchmark::CreateRange(1 << 12, 1 << 17, 4), {2}})
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity();
+BENCHMARK(BM_ParetoFront)
+    ->ArgsProduct({benchmark::CreateRange(1 << 12, 1 << 17, 4), {3}})
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity();
 
 void RegisterStudies() {
   std::vector<std::filesystem::path> files;
