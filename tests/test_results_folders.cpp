@@ -44,34 +44,18 @@ constexpr bool kAddressSanitizer = false;
 const std::string kSeededSweep = study_text::CableAreaGrid("seeded", "[sweep]\ne_mm = [90.0, 100.0, 110.0]", 100.0, 20000);
 
 // The GH joint on a points file: its designs come from the file.
-const std::string kOnPoints = R"([study]
-name = "on_points"
-[problem]
-kind = "exoskeleton.gh_joint"
-[[design]]
-name = "alpha_deg"
-lower = 0.0
-upper = 90.0
-[[design]]
-name = "beta_deg"
-lower = 0.0
-upper = 90.0
-[objective]
-evaluator = "manipulability"
-output = "mu_max"
-sense = "maximize"
-[solver]
-backend = "points"
-points_file = "points.csv"
-)";
+std::string OnPoints() {
+  return study_text::Replace(study_text::kGhGrid, "backend = \"grid\"\n",
+                             "backend = \"points\"\npoints_file = \"points.csv\"\n");
+}
 
 class ResultsFolders : public rehabopt_test::CliTest {
  protected:
-  // A finished run of kOnPoints in dir_/run, on four designs.
+  // A finished run of OnPoints() in dir_/run, on four designs.
   fs::path PointsRun() {
     Write("points.csv", "alpha_deg,beta_deg\n10,20\n20,30\n30,45\n40,50\n");
     const fs::path run = dir_ / "run";
-    EXPECT_EQ(Exit("run " + Write("points.toml", kOnPoints) + " --progress off --results-dir " + run.string()), 0)
+    EXPECT_EQ(Exit("run " + Write("points.toml", OnPoints()) + " --progress off --results-dir " + run.string()), 0)
         << LastErr();
     return run;
   }
@@ -352,10 +336,10 @@ TEST_F(ResultsFolders, ExportStreamsALargeRecordInBoundedMemory) {
 }
 
 TEST_F(ResultsFolders, AnEmptyFileNameIsAStudyError) {
-  std::string text = kOnPoints;
+  std::string text = OnPoints();
   text.replace(text.find("\"points.csv\""), 12, "\"\"");
   EXPECT_EQ(Exit("check " + Write("empty.toml", text)), 2);
-  EXPECT_NE(LastErr().find("empty.toml:19:15: points_file must name a file (relative to the study file), got \"\""),
+  EXPECT_NE(LastErr().find("empty.toml:24:15: points_file must name a file (relative to the study file), got \"\""),
             std::string::npos)
       << LastErr();
 }

@@ -38,6 +38,18 @@ class Stops : public rehabopt_test::CliTest {
     waitpid(pid, &status, 0);
     return {status, std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count()};
   }
+  // `rehabopt run STUDY` into `results` on `threads` threads, stopped with Ctrl-C 1.5 s after
+  // it started (once its folder has `file`): the exit code, and the seconds the stop took.
+  std::pair<int, double> StopMidway(const std::string& study, const fs::path& results, const char* file,
+                                    const char* threads) {
+    const pid_t pid = Spawn({"run", study, "--threads", threads, "--progress", "off", "--results-dir", results.string()});
+    const auto started = std::chrono::steady_clock::now();
+    const auto [status, seconds] = StopWhen(pid, SIGINT, [&] {
+      return fs::exists(results / file) && std::chrono::steady_clock::now() - started > std::chrono::milliseconds(1500);
+    });
+    EXPECT_TRUE(WIFEXITED(status));
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, seconds};
+  }
 };
 
 // A grid of 21 nodes of 400,000 samples each (about 20 ms a node).
@@ -68,14 +80,8 @@ TEST_F(Stops, SigtermAndSighupStopARunAsCtrlCDoesWithTheirOwnExitCodes) {
 TEST_F(Stops, AMonteCarloEvaluationStopsBetweenItsChunks) {
   const std::string study = Write("big.toml", study_text::CableAreaGrid("big", "e_mm = 100.0", 500.0, 100000000));
   const fs::path results = dir_ / "big";
-  const pid_t pid = Spawn({"run", study, "--threads", "1", "--progress", "off", "--results-dir", results.string()});
-  const auto started = std::chrono::steady_clock::now();
-  const auto [status, seconds] = StopWhen(pid, SIGINT, [&] {
-    return fs::exists(results / "record.sqlite") &&
-           std::chrono::steady_clock::now() - started > std::chrono::milliseconds(1500);
-  });
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 130) << rehabopt_test::Slurp(dir_ / "err");
+  const auto [code, seconds] = StopMidway(study, results, "record.sqlite", "1");
+  EXPECT_EQ(code, 130) << rehabopt_test::Slurp(dir_ / "err");
   EXPECT_LT(seconds, 5.0);
   // Finished evaluations only: each has its 10^8 samples (none was cut short and kept).
   for (const json& row : rehabopt_test::ComparableRecord(results, "evaluations")) {
@@ -100,14 +106,8 @@ TEST_F(Stops, AManyCableWorkspaceAnalysisStopsOnCtrlC) {
   const std::string study = Write("many.toml", "[study]\nname = \"many\"\n" + problem +
                                                    "[[analysis]]\nkind = \"cable_robot.workspace\"\nsamples = 200000\n");
   const fs::path results = dir_ / "many";
-  const pid_t pid = Spawn({"run", study, "--threads", "2", "--progress", "off", "--results-dir", results.string()});
-  const auto started = std::chrono::steady_clock::now();
-  const auto [status, seconds] = StopWhen(pid, SIGINT, [&] {
-    return fs::exists(results / "study.resolved.toml") &&
-           std::chrono::steady_clock::now() - started > std::chrono::milliseconds(1500);
-  });
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 130) << rehabopt_test::Slurp(dir_ / "err");
+  const auto [code, seconds] = StopMidway(study, results, "study.resolved.toml", "2");
+  EXPECT_EQ(code, 130) << rehabopt_test::Slurp(dir_ / "err");
   EXPECT_LT(seconds, 5.0);
   const json summary = ReadJsonFile(results / "summary.json");
   EXPECT_EQ(summary["interrupted"], true);
