@@ -170,7 +170,7 @@ std::exception_ptr EvaluationContext::EvaluateWithRetries(const std::function<vo
       v.status = EvalStatus::Failure("unknown exception");
       error = std::current_exception();
     }
-    if (v.status.ok() || attempts > options_.evaluation_retries) break;
+    if (v.status.ok() || v.status.interrupted() || attempts > options_.evaluation_retries) break;
   }
   if (attempts > 1 && !v.status.ok()) v.status.message += " (failed " + std::to_string(attempts) + " attempts)";
   // Under skip and penalty an exception is a failed evaluation like any other: recorded, not thrown.
@@ -240,6 +240,7 @@ void EvaluationContext::EvaluateBatch(const std::vector<Eigen::VectorXd>& xs) {
     PointValue v;
     int attempts = 1;
     errors[i] = EvaluateWithRetries([&](PointValue& out) { problem_.Evaluate(x, out); }, v, attempts);
+    if (v.status.interrupted()) done[i] = 0;  // cut short: left for a resumed run, like those not started
     drafts[i] = Draft(x, std::move(v), Seconds(t0), false);
     drafts[i].attempts = attempts;
   };
