@@ -148,14 +148,6 @@ void CheckInputsUnchanged(const BatchManifest& m, const fs::path& manifest_file)
   }
 }
 
-// A name the batch made a folder of: a study name (no separator, not '.', '..' or hidden).
-bool IsEntryName(const std::string& name) {
-  return !name.empty() && name.front() != '.' && name.size() <= static_cast<std::size_t>(StudyLimits::kNameLength) &&
-         std::all_of(name.begin(), name.end(), [](char c) {
-           return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
-         });
-}
-
 }  // namespace
 
 fs::path EntryFolder(const fs::path& batch_dir, const BatchEntry& e) { return batch_dir / e.results_dir; }
@@ -196,7 +188,7 @@ BatchManifest BatchManifestFromJson(const json& j, const std::string& where) {
     BatchEntry out{e["file"].Str(), static_cast<int>(e["sweep_point"].Int()), e["name"].Str(), e["results_dir"].Str(),
                    {}, {}, {}, {}, {}, {}};
     // Only folders the batch itself makes: a manifest can point nowhere else.
-    if (!IsEntryName(out.name) || out.results_dir != std::string(kBatchRunsFolder) + "/" + out.name) {
+    if (!IsFolderName(out.name) || out.results_dir != std::string(kBatchRunsFolder) + "/" + out.name) {
       throw RecordError(where + ": entry '" + out.name.substr(0, 80) + "' has results_dir '" +
                         out.results_dir.substr(0, 200) + "'; a batch keeps each study's results in " +
                         kBatchRunsFolder + "/<study name> of its own folder");

@@ -28,6 +28,13 @@ Study VerificationStudy(const Study& study) {
   return check;
 }
 
+bool IsFolderName(const std::string& name) {
+  return !name.empty() && name.front() != '.' && name.size() <= static_cast<std::size_t>(StudyLimits::kNameLength) &&
+         std::all_of(name.begin(), name.end(), [](char c) {
+           return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
+         });
+}
+
 std::vector<double> GridAxisFor(const DesignVariable& d, const SolverRun& run) {
   if (!(d.upper > d.lower)) return {d.lower};
   return GridAxis(d.lower, d.upper, d.grid_step.value_or((d.upper - d.lower) / (run.grid_points - 1)));

@@ -198,6 +198,10 @@ Study VerificationStudy(const Study& study);
 // The grid nodes of one design variable for a grid run (SI).
 std::vector<double> GridAxisFor(const DesignVariable& d, const SolverRun& run);
 
+// A name that can name a results folder: 1 to kNameLength letters, digits, '_', '-' or '.',
+// not starting with '.' (so not '.', '..' or hidden), without a separator.
+bool IsFolderName(const std::string& name);
+
 // The designs of a points file (SI, one row each): CSV whose header names every design
 // variable as the study writes it, one design per line in those units, each within its
 // bounds; at most StudyLimits::kEvaluations. std::invalid_argument names the line.

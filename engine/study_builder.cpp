@@ -125,12 +125,7 @@ void StudyBuilder::ReadStudyTable() {
   const StudySection& t = *spec_.study;
   if (t.name) {
     const std::string& name = t.name->value;
-    // It names a folder: no '.' or '..', no hidden folder, no separator, a length a file
-    // system takes.
-    const bool ok = !name.empty() && name.front() != '.' && name.size() <= StudyLimits::kNameLength &&
-                    std::all_of(name.begin(), name.end(), [](char c) {
-                      return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
-                    });
+    const bool ok = IsFolderName(name);
     if (ok && name == kBatchFolder) {
       r_.Error(t.name->at, std::string("[study] name '") + kBatchFolder + "' is taken: <output-dir>/" + kBatchFolder +
                                "/ holds the batch folders; choose another name");
