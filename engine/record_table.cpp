@@ -2,8 +2,10 @@
 // row by row as CSV or JSON in bounded memory (`rehabopt export`, evaluations.csv).
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cstdio>
+#include <optional>
 
 #include "engine/record.hpp"
 #include "engine/sqlite_statement.hpp"
@@ -144,18 +146,32 @@ void CsvLine(const Cells& cells, std::string& out) {
   out += '\n';
 }
 
-// One row as `rehabopt export --format json` has always written it: an object of the
-// array that nlohmann's dump(2) writes, keys in name order.
-void JsonRow(const std::vector<std::string>& columns, const std::vector<nlohmann::json>& cells, bool first,
-             std::string& out) {
-  nlohmann::json r = nlohmann::json::object();
-  for (std::size_t i = 0; i < cells.size(); ++i) r[columns[i]] = cells[i];
-  out += first ? "\n  " : ",\n  ";
-  for (const char c : r.dump(2)) {
-    out += c;
-    if (c == '\n') out += "  ";
+// The rows as `rehabopt export --format json` has always written them: the array that
+// nlohmann's dump(2) writes of objects whose keys are in name order, written a row at a
+// time from the cells (no object built per row).
+class JsonRows {
+ public:
+  explicit JsonRows(const std::vector<std::string>& columns) {
+    for (std::size_t i = 0; i < columns.size(); ++i) order_.push_back(i);
+    std::sort(order_.begin(), order_.end(), [&](std::size_t a, std::size_t b) { return columns[a] < columns[b]; });
+    for (std::size_t i : order_) keys_.push_back("    " + nlohmann::json(columns[i]).dump() + ": ");
   }
-}
+  void Row(const std::vector<nlohmann::json>& cells, std::string& out) {
+    out += rows_++ ? ",\n  {\n" : "\n  {\n";
+    for (std::size_t k = 0; k < order_.size(); ++k) {
+      out += keys_[k];
+      out += cells[order_[k]].dump();
+      out += k + 1 < order_.size() ? ",\n" : "\n";
+    }
+    out += "  }";
+  }
+  std::string End() const { return rows_ ? "\n]\n" : "]\n"; }
+
+ private:
+  std::vector<std::size_t> order_;
+  std::vector<std::string> keys_;  // quoted and indented
+  std::int64_t rows_ = 0;
+};
 
 }  // namespace
 
@@ -181,28 +197,29 @@ void StreamRecord(const std::filesystem::path& results_dir, const std::string& t
   const ReadOnlyRecord record(results_dir);
   constexpr std::size_t kChunk = 1 << 20;  // what is held before it goes to the sink
   std::string out;
-  std::vector<std::string> names;
-  bool first = true;
+  std::optional<JsonRows> json;
   ForEachRow(
       record, table, 1,
       [&](const std::vector<std::string>& columns) {
-        names = columns;
-        if (format == RecordFormat::kCsv) CsvLine(columns, out);
-        if (format == RecordFormat::kJson) out = "[";
+        if (format == RecordFormat::kCsv) {
+          CsvLine(columns, out);
+        } else {
+          json.emplace(columns);
+          out = "[";
+        }
       },
       [&](const std::vector<nlohmann::json>& cells) {
-        if (format == RecordFormat::kCsv) {
-          CsvLine(cells, out);
+        if (json) {
+          json->Row(cells, out);
         } else {
-          JsonRow(names, cells, first, out);
+          CsvLine(cells, out);
         }
-        first = false;
         if (out.size() >= kChunk) {
           sink(out);
           out.clear();
         }
       });
-  if (format == RecordFormat::kJson) out += first ? "]\n" : "\n]\n";
+  if (json) out += json->End();
   sink(out);
 }
 

@@ -39,9 +39,11 @@ constexpr bool kAddressSanitizer = true;
 constexpr bool kAddressSanitizer = false;
 #endif
 
-// A grid over b whose workspace estimate depends on the seed (the Monte-Carlo samples), as a
+// A stochastic search over b (ISRES: the designs it evaluates depend on the seed), as a
 // [sweep] of three studies: about 0.2 s each.
-const std::string kSeededSweep = study_text::CableAreaGrid("seeded", "[sweep]\ne_mm = [90.0, 100.0, 110.0]", 100.0, 20000);
+const std::string kSeededSweep = study_text::CableAreaGrid(
+    "seeded", "[sweep]\ne_mm = [90.0, 100.0, 110.0]", 100.0, 20000,
+    "[[solver]]\nbackend = \"nlopt:GN_ISRES\"\nmax_evaluations = 20\n");
 
 // The GH joint on a points file: its designs come from the file.
 std::string OnPoints() {
@@ -84,7 +86,8 @@ class ResultsFolders : public rehabopt_test::CliTest {
   // Each entry's evaluations, without wall times, by name.
   static std::map<std::string, json> Records(const fs::path& batch) {
     std::map<std::string, json> out;
-    for (const json& e : ReadJsonFile(batch / "batch.json")["entries"]) {
+    const json manifest = ReadJsonFile(batch / "batch.json");
+    for (const json& e : manifest["entries"]) {
       out[e["name"]] = rehabopt_test::ComparableRecord(rehabopt_test::EntryDir(batch, e), "evaluations");
     }
     return out;
@@ -95,11 +98,19 @@ TEST_F(ResultsFolders, ABatchResumeKeepsTheBatchSeedAndEqualsTheUninterruptedBat
   const std::string study = Write("seeded.toml", kSeededSweep);
   ASSERT_EQ(Exit("batch " + study + " --jobs 1 --threads 1 --seed 7 --output-dir " + (dir_ / "whole").string()), 0)
       << LastErr();
-  const std::map<std::string, json> whole = Records(BatchFolder());
+  const fs::path whole_batch = BatchFolder();
+  const std::map<std::string, json> whole = Records(whole_batch);
+  ASSERT_EQ(whole.size(), 3u);
   for (const auto& [name, rows] : whole) {
-    ASSERT_FALSE(rows.empty()) << name;
-    EXPECT_EQ(rows[0]["mc_seed"], 7) << name;
+    EXPECT_FALSE(rows.empty()) << name;
+    const std::string resolved = Slurp(whole_batch / "runs" / name / "study.resolved.toml");
+    EXPECT_NE(resolved.find("[study]\nname = \"" + name + "\"\nseed = 7\n"), std::string::npos)
+        << resolved.substr(0, 200);
   }
+  // The seed matters: the study's own seed makes other designs.
+  ASSERT_EQ(Exit("run " + study + " --sweep-point 0 --threads 1 --progress off --results-dir " + (dir_ / "own").string()),
+            0);
+  EXPECT_NE(rehabopt_test::ComparableRecord(dir_ / "own", "evaluations"), whole.at("seeded.e_mm-90"));
 
   const fs::path batch = StopBatchDuringFirstStudy(dir_ / "stopped", {"--seed", "7"});
   const json stopped = ReadJsonFile(batch / "batch.json");

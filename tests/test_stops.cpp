@@ -52,18 +52,19 @@ class Stops : public rehabopt_test::CliTest {
   }
 };
 
-// A grid of 21 nodes of 400,000 samples each (about 20 ms a node).
-const std::string kSlow = study_text::CableAreaGrid("slow", "e_mm = 100.0", 50.0, 400000);
+// The GH joint's 91 x 91 grid: 8,281 quick evaluations, each a row of the record.
+const std::string kGrid = study_text::Replace(study_text::kGhGrid, "backend = \"grid\"\n",
+                                              "backend = \"grid\"\ngrid_points = 91\nmax_evaluations = 10000\n");
 
 TEST_F(Stops, SigtermAndSighupStopARunAsCtrlCDoesWithTheirOwnExitCodes) {
-  const std::string study = Write("slow.toml", kSlow);
+  const std::string study = Write("grid.toml", kGrid);
   const fs::path whole = dir_ / "whole";
   ASSERT_EQ(Exit("run " + study + " --threads 1 --progress off --results-dir " + whole.string()), 0) << LastErr();
   for (const auto& [signal, code] : {std::pair{SIGTERM, 143}, std::pair{SIGHUP, 129}}) {
     const fs::path results = dir_ / ("stopped-" + std::to_string(signal));
     const pid_t pid = Spawn({"run", study, "--threads", "1", "--progress", "off", "--results-dir", results.string()});
     const auto [status, seconds] =
-        StopWhen(pid, signal, [&] { return rehabopt_test::CountRows(results, "evaluations") >= 3; });
+        StopWhen(pid, signal, [&] { return rehabopt_test::CountRows(results, "evaluations") >= 100; });
     ASSERT_TRUE(WIFEXITED(status)) << "signal " << signal;
     EXPECT_EQ(WEXITSTATUS(status), code) << rehabopt_test::Slurp(dir_ / "err");
     EXPECT_LT(seconds, 5.0);  // "within a second" on an idle machine; generous for a shared one
