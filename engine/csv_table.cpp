@@ -62,6 +62,10 @@ std::vector<double> ParseCsvTable(std::string_view text, std::span<const CsvColu
   auto fail = [&](std::size_t line, const std::string& what) {
     throw std::invalid_argument(file_name + ":" + std::to_string(line) + ": " + what);
   };
+  // A spreadsheet's UTF-8 export may begin with a byte-order mark: it is not part of the
+  // first header cell. UTF-16 text would be read as garbage cells, so it is refused.
+  if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);
+  if (text.starts_with("\xFF\xFE") || text.starts_with("\xFE\xFF")) fail(1, "UTF-16 text: save the file as UTF-8");
   std::size_t line_no = 0, header_line = 0;
   // Each column's cell index and unit, once the header is read.
   struct Found {

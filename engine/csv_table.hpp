@@ -29,7 +29,8 @@ std::string ContentFingerprint(std::string_view text);
 using CsvColumn = TableColumn;
 
 // The rows of a CSV text in `columns`' order, SI, row-major (rows() = values.size() /
-// columns.size()). Lines starting with '#' and empty lines are skipped; the first other
+// columns.size()). A leading UTF-8 byte-order mark is skipped, UTF-16 text refused. Lines
+// starting with '#' and empty lines are skipped; the first other
 // line is the header; extra columns are ignored. std::invalid_argument names file:line and
 // the column as the header writes it: a missing column, a cell that is not a finite number
 // within its column's range, more than `max_rows` rows, or none.

@@ -99,6 +99,15 @@ TEST(ArmTargets, ThePaperMechanismsMotionGivesBackItsJointTrajectory) {
     EXPECT_NEAR(motion[i].elbow_flexion,
                 QuinticSegment({kPaperTrajectoryStart[4], 0, 0}, {kPaperTrajectoryEnd[4], 0, 0}, 1.0).At(t).position, 1e-15);
   }
+  // Where it ends, as docs/exoskeleton.md says: 81 deg of elevation in the plane 49 deg, 19.8
+  // deg of external rotation (ISB's third angle, 68.4 deg, is not the clinical rotation), 45
+  // deg of elbow flexion.
+  const ArmPosture& end = motion.back();
+  EXPECT_NEAR(end.elevation / kDeg, 81, 0.5);
+  EXPECT_NEAR(end.plane_of_elevation / kDeg, 49, 0.5);
+  EXPECT_NEAR(end.axial_rotation / kDeg, -19.8, 0.05);
+  EXPECT_NEAR((end.axial_rotation - end.plane_of_elevation) / kDeg, -68.4, 0.05);  // ISB's third angle, > 0 internal
+  EXPECT_NEAR(end.elbow_flexion / kDeg, 45, 1e-9);
   EXPECT_THROW(PaperMechanismMotion(kPaperTrajectoryStart, kPaperTrajectoryEnd, 1), std::invalid_argument);
 }
 

@@ -903,6 +903,17 @@ TEST(Study, TargetsFileIsReadFromItsCsv) {
   ASSERT_EQ(got.size(), expected.size());
   for (std::size_t i = 0; i < got.size(); ++i) EXPECT_NEAR(got[i], expected[i], 1e-15) << i;
   EXPECT_EQ(FindEntry(s.resolved.objective.items[0].settings, "targets_file")->value.text, (dir / "t.csv").string());
+  // A spreadsheet's UTF-8 byte-order mark before the first header cell (`path` here) leaves
+  // that column read, not lost: two one-row paths of id 3 and 4.
+  std::ofstream(dir / "bom.csv") << "\xEF\xBB\xBFpath,elbow_flexion_rad,elevation_deg,plane_of_elevation_deg,axial_rotation_deg\n"
+                                    "3,0.5,90,45,0\n4,0,10,0,-20\n";
+  const Study with_bom = ParseStudy(Replace(text, "t.csv", "bom.csv"), (dir / "s.toml").string());
+  const std::vector<double>& bom = with_bom.evaluators[0].settings.at("targets_file");
+  ASSERT_EQ(bom.size(), expected.size());
+  EXPECT_EQ(bom[0], 3);
+  EXPECT_EQ(bom[5], 4);
+  for (std::size_t i : {1, 2, 3, 4, 6, 7, 8, 9}) EXPECT_NEAR(bom[i], expected[i], 1e-15) << i;
+  std::ofstream(dir / "utf16.csv", std::ios::binary).write("\xFF\xFEp\0", 4);  // "p" in UTF-16LE
   // The error of the study `with` naming `file` instead of its own `own` file.
   auto error_of = [&](const std::string& with, const std::string& own, const std::string& file) {
     try {
@@ -920,6 +931,7 @@ TEST(Study, TargetsFileIsReadFromItsCsv) {
   EXPECT_NE(error("short.csv").find(":1: no column plane_of_elevation_deg or plane_of_elevation_rad"), std::string::npos)
       << error("short.csv");
   EXPECT_NE(error("missing.csv").find("missing.csv does not exist"), std::string::npos) << error("missing.csv");
+  EXPECT_NE(error("utf16.csv").find("utf16.csv:1: UTF-16 text: save the file as UTF-8"), std::string::npos) << error("utf16.csv");
   EXPECT_NE(error("/dev/zero").find("/dev/zero is not a regular file"), std::string::npos) << error("/dev/zero");
   // A population with a negative length, or without a required column, is refused the same way.
   std::ofstream(dir / "people.csv") << "upper_arm_mm,forearm_mm\n300,220\n-290,210\n";

@@ -75,9 +75,10 @@ class Compatibility final : public Evaluator {
          "(0 also when there are none)"},
         {"unreachable", Quantity::kDimensionless, "share of postures whose humerus is in the GH joint's dead cone around axis 1"},
         {"chain_open", Quantity::kDimensionless, "share where the girdle chain does not close (P2 horizontal, parallelogram short)"},
-        {"singular", Quantity::kDimensionless, "share of the reachable postures with |det J_GH| below min_gh_determinant"},
+        {"singular", Quantity::kDimensionless,
+         "share of all postures whose humerus is in the GH joint's reach with |det J_GH| below min_gh_determinant"},
         {"low_manipulability", Quantity::kDimensionless,
-         "share of the reachable postures whose whole-arm manipulability is below min_manipulability (0 unchecked)"}};
+         "share of all postures whose humerus is in reach with whole-arm manipulability below min_manipulability (0 unchecked)"}};
     for (const AnatomicalJoint& j : std::span(ArmJointTable()).first(kFollowedJoints)) {
       o.push_back({std::string("beyond_") + j.name, Quantity::kDimensionless,
                    std::string("share of the postures it can follow that need ") + j.name + " beyond its stops"});
