@@ -17,6 +17,8 @@ rehabopt_test(test_arm_follower test_arm_follower.cpp)
 rehabopt_test(test_arm_targets test_arm_targets.cpp)
 rehabopt_test(test_compatibility test_compatibility.cpp)
 target_link_libraries(test_compatibility PRIVATE TBB::tbb)
+rehabopt_test(test_connected_postures test_connected_postures.cpp)
+target_link_libraries(test_connected_postures PRIVATE TBB::tbb)
 # Ipopt as the independent solver of the tension LP and QP (the oracle of two tests).
 add_library(rehabopt_ipopt_oracle STATIC ipopt_small_qp.cpp)
 target_link_libraries(rehabopt_ipopt_oracle PUBLIC PkgConfig::Ipopt Eigen3::Eigen PRIVATE rehabopt_warnings)

@@ -223,5 +223,63 @@ TEST(ArmFollower, WithoutAClavicleTheGirdleChainClosesWithTheSlidersAtRest) {
     EXPECT_EQ(f.anatomical[0], 0.0);
   }
 }
+// The singular set's nearest approach to a range of directions, exact, against a scan of
+// the range every 0.5 deg (each direction's own distance, from the follower): the scan is
+// never nearer, and at most a grid cell's diagonal farther; the direction given is as far
+// from the set as said (on it, where the set crosses the range). The paper's design keeps
+// 7.2 deg from the 0-120 deg set; exo_compat_optimal's unconstrained multi-start best, at
+// the offset (0, 20.2) deg, touches it at 90 + 20.2 deg of elevation in the flexion plane.
+TEST(ArmFollower, TheSingularSetsNearestApproachToARangeIsExact) {
+  constexpr double kDeg = std::numbers::pi / 180;
+  struct Case {
+    double alpha, beta, p0, p1, e0, e1;  // deg
+  };
+  std::vector<Case> cases{{30, 45, 0, 90, 0, 120}, {0, 20.1562, 0, 90, 0, 120}};
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> offset(0, 90), plane(-90, 180), elevation(0, 180);
+  for (int i = 0; i < 10; ++i) {
+    const double pa = plane(rng), pb = plane(rng), ea = elevation(rng), eb = elevation(rng);
+    cases.push_back({offset(rng), offset(rng), std::min(pa, pb), std::max(pa, pb), std::min(ea, eb), std::max(ea, eb)});
+  }
+  int crossing = 0, clear = 0;
+  for (const Case& c : cases) {
+    SCOPED_TRACE(testing::Message() << c.alpha << " " << c.beta << " planes " << c.p0 << " " << c.p1 << " elevations " << c.e0
+                                    << " " << c.e1);
+    ArmDimensions d;
+    d.gh_alpha = c.alpha * kDeg, d.gh_beta = c.beta * kDeg;
+    const ArmFollower follower(d, GirdleRhythm{});
+    const SingularSetApproach near = follower.NearestSingularDirection({c.p0 * kDeg, c.p1 * kDeg}, {c.e0 * kDeg, c.e1 * kDeg});
+    double scanned = INFINITY;
+    const int np = static_cast<int>(std::ceil((c.p1 - c.p0) / 0.5)), ne = static_cast<int>(std::ceil((c.e1 - c.e0) / 0.5));
+    for (int i = 0; i <= np; ++i) {
+      for (int j = 0; j <= ne; ++j) {
+        const double p = (c.p0 + (c.p1 - c.p0) * i / std::max(np, 1)) * kDeg, e = (c.e0 + (c.e1 - c.e0) * j / std::max(ne, 1)) * kDeg;
+        scanned = std::min(scanned, follower.Follow({p, e, 0, 0}).singularity_distance);
+      }
+    }
+    EXPECT_LE(near.distance, scanned + 1e-12);
+    EXPECT_LE(scanned, near.distance + 0.71 * kDeg);
+    EXPECT_GE(near.plane_of_elevation, c.p0 * kDeg - 1e-12);
+    EXPECT_LE(near.plane_of_elevation, c.p1 * kDeg + 1e-12);
+    EXPECT_GE(near.elevation, c.e0 * kDeg - 1e-12);
+    EXPECT_LE(near.elevation, c.e1 * kDeg + 1e-12);
+    EXPECT_NEAR(follower.Follow({near.plane_of_elevation, near.elevation, 0, 0}).singularity_distance, near.distance, 1e-9);
+    (near.distance == 0 ? crossing : clear) += 1;
+  }
+  EXPECT_GE(crossing, 3);
+  EXPECT_GE(clear, 3);
+  ArmDimensions paper;
+  const SingularSetApproach p = ArmFollower(paper, GirdleRhythm{}).NearestSingularDirection({0, 90 * kDeg}, {0, 120 * kDeg});
+  EXPECT_NEAR(p.distance / kDeg, 7.18, 0.005);
+  EXPECT_NEAR(p.plane_of_elevation / kDeg, 90, 1e-9);  // the range's corner nearest its singularity at 139 deg of flexion
+  EXPECT_NEAR(p.elevation / kDeg, 120, 1e-9);
+  ArmDimensions optimum;
+  optimum.gh_alpha = 0, optimum.gh_beta = 20.1562 * kDeg;
+  const SingularSetApproach o = ArmFollower(optimum, GirdleRhythm{}).NearestSingularDirection({0, 90 * kDeg}, {0, 120 * kDeg});
+  EXPECT_LT(o.distance, 1e-6);  // touches the flexion plane at 90 deg + beta
+  EXPECT_NEAR(o.plane_of_elevation / kDeg, 90, 1e-6);
+  EXPECT_NEAR(o.elevation / kDeg, 110.1562, 1e-3);
+}
+
 }  // namespace
 }  // namespace rehabopt::exoskeleton

@@ -18,6 +18,7 @@
 #include "problems/registry.hpp"
 #include "problems/exoskeleton/arm.hpp"
 #include "problems/exoskeleton/arm_follower.hpp"
+#include "problems/exoskeleton/arm_targets.hpp"
 
 namespace rehabopt::exoskeleton {
 namespace {
@@ -258,6 +259,110 @@ TEST(Compatibility, APathCountsOnlyIfEveryPostureAlongItIsFollowed) {
   EXPECT_EQ(Eval(s, paper)[Output("fraction")], 1.0);
 }
 
+// Issue 31: a posture counts only if the mechanism can move to it from the hanging arm
+// through followed postures. On one arc from the hanging arm (one plane of elevation, the
+// rotation and the elbow fixed), whatever lies past the first posture the design does not
+// follow -- the singular band at the paper's 139.1 deg of flexion and 40.9 deg of
+// extension, the orthogonal joint's near 90 deg of flexion -- is cut off, though it is
+// followed on its own. The oracle walks the arc at 0.01 deg with the follower; the grid
+// (0.5 deg) may blur the cut by a cell.
+TEST(Compatibility, BeyondTheFirstUnfollowedPostureFromHomeNothingIsFollowed) {
+  struct Arc {
+    double alpha, beta, plane, top;  // deg
+  };
+  double cut_off = 0;
+  for (const Arc& arc : {Arc{30, 45, 90, 180}, Arc{30, 45, -90, 90}, Arc{0, 0, 90, 180}}) {
+    SCOPED_TRACE(testing::Message() << "(" << arc.alpha << ", " << arc.beta << ") in the plane " << arc.plane);
+    Settings s = FindEvaluator("compatibility")->Defaults();
+    s["samples"] = {100000};
+    s["girdle_elevation_slope"] = {0.0};
+    s["protraction_slope"] = {0.0};
+    s["plane_of_elevation"] = {arc.plane * kDeg, arc.plane * kDeg};
+    s["elevation"] = {0, arc.top * kDeg};
+    s["axial_rotation"] = {0, 0};
+    s["elbow_flexion"] = {0, 0};
+    std::vector<double> p = Unlimited(StudyArm());
+    p[Index("alpha")] = arc.alpha * kDeg, p[Index("beta")] = arc.beta * kDeg;
+    const ArmFollower follower(ArmFrom(p), GirdleRhythm{0, 0, 0, 0});
+    double first_cut = INFINITY, followed = 0;
+    const int steps = static_cast<int>(arc.top * 100);
+    for (int i = 0; i <= steps; ++i) {
+      const double e = arc.top * kDeg * i / steps;
+      const PostureFollow f = follower.Follow({arc.plane * kDeg, e, 0, 0});
+      const bool ok = f.reachable && !f.open && std::abs(f.gh_determinant) >= 0.1;
+      if (!ok) first_cut = std::min(first_cut, e);
+      followed += ok;
+    }
+    ASSERT_TRUE(std::isfinite(first_cut));
+    const double along = first_cut / (arc.top * kDeg), on_their_own = followed / (steps + 1);
+    const std::vector<double> alone = Eval(s, p);
+    s["reach_step"] = {0.5 * kDeg};
+    const std::vector<double> reached = Eval(s, p);
+    const double se = 4 * std::sqrt(0.25 / 100000), cell = 0.5 / arc.top;
+    EXPECT_NEAR(alone[Output("fraction")], on_their_own, se);
+    EXPECT_EQ(alone[Output("disconnected")], 0.0);
+    EXPECT_NEAR(reached[Output("fraction")], along, se + cell);
+    EXPECT_NEAR(reached[Output("disconnected")], alone[Output("fraction")] - reached[Output("fraction")], 1e-12);
+    cut_off = std::max(cut_off, reached[Output("disconnected")]);
+  }
+  EXPECT_GT(cut_off, 0.1);  // some arc goes on past its cut
+}
+
+// near_singular and singular_set_distance against an independent look at the singular
+// set: the two circles of humerus directions at 90 deg -+ t from GH axis 1 (t: row 3's
+// twist), sampled every 0.05 deg, and each direction's least angle to them.
+TEST(Compatibility, NearSingularIsTheShareWithinTheMarginOfTheSingularSet) {
+  Settings s = FindEvaluator("compatibility")->Defaults();
+  s["samples"] = {4096};
+  s["singular_margin"] = {10 * kDeg};
+  s["plane_of_elevation"] = {-90 * kDeg, 180 * kDeg};
+  const std::vector<double> p = StudyArm();
+  const std::vector<double> out = Eval(s, p);
+  const ArmDimensions d = ArmFrom(p);
+  const GhJointSolver gh(GhRowsFor(d.gh_alpha, d.gh_beta));
+  const Eigen::Vector3d a1 = gh.axis1(), u = a1.unitOrthogonal(), v = a1.cross(u);
+  std::vector<Eigen::Vector3d> circle;
+  for (const double polar : {std::numbers::pi / 2 - gh.twist(), std::numbers::pi / 2 + gh.twist()}) {
+    for (int k = 0; k < 7200; ++k) {
+      const double psi = 2 * std::numbers::pi * k / 7200;
+      circle.push_back(std::cos(polar) * a1 + std::sin(polar) * (std::cos(psi) * u + std::sin(psi) * v));
+    }
+  }
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> plane(-90 * kDeg, 180 * kDeg), elevation(0, 180 * kDeg);
+  auto distance = [&](const ArmPosture& a) {
+    Eigen::Vector3d up, axis;
+    HumerusAxes(a, up, axis);
+    const Eigen::Vector3d h(up.x(), -up.z(), up.y());  // frame 1: (x, y, z)_1 = (x, -z, y)_base
+    double least = INFINITY;
+    for (const Eigen::Vector3d& c : circle) least = std::min(least, std::acos(std::clamp(c.dot(h), -1.0, 1.0)));
+    return least;
+  };
+  const int n = 4000;
+  int near = 0;
+  for (int i = 0; i < n; ++i) near += distance({plane(rng), elevation(rng), 0, 0}) < 10 * kDeg;
+  const double expected = static_cast<double>(near) / n;
+  EXPECT_GT(expected, 0.05);
+  EXPECT_NEAR(out[Output("near_singular")], expected, 4 * std::sqrt(expected * (1 - expected) * (1.0 / n + 1.0 / 4096)));
+  s["singular_margin"] = {0.0};
+  EXPECT_EQ(Eval(s, p)[Output("near_singular")], 0.0);
+  // Over given targets the least angle is exact, and so is where it is: 40 lone postures.
+  std::vector<double> rows;
+  double least = INFINITY;
+  std::array<double, 2> at{};
+  for (int i = 0; i < 40; ++i) {
+    const ArmPosture a{plane(rng), elevation(rng), 0, 0};
+    rows.insert(rows.end(), {-1, a.plane_of_elevation, a.elevation, 0, 0});
+    const double d = distance(a);
+    if (d < least) least = d, at = {a.plane_of_elevation, a.elevation};
+  }
+  s["targets_file"] = rows;
+  const std::vector<double> targets = Eval(s, p);
+  EXPECT_NEAR(targets[Output("singular_set_distance")], least, 1e-3 * kDeg);
+  EXPECT_EQ(targets[Output("singular_set_plane_of_elevation")], at[0]);
+  EXPECT_EQ(targets[Output("singular_set_elevation")], at[1]);
+}
+
 TEST(Compatibility, BadTargetSetsAreRefusedNamingTheSetting) {
   const EvaluatorSpec* spec = FindEvaluator("compatibility");
   Settings s = spec->Defaults();
@@ -277,6 +382,26 @@ TEST(Compatibility, BadTargetSetsAreRefusedNamingTheSetting) {
   s = spec->Defaults();
   s["trajectory_samples"] = {1};
   EXPECT_THROW(spec->Make(s), SettingError);
+  // A reach grid finer than 0.5 deg, or of more nodes than a design's evaluation can afford
+  // (the elbow gridded too once the manipulability couples it), is refused at reach_step.
+  auto reach_error = [&](double step, double min_manipulability) {
+    Settings r = spec->Defaults();
+    r["reach_step"] = {step * kDeg};
+    r["min_manipulability"] = {min_manipulability};
+    try {
+      spec->Make(r);
+    } catch (const SettingError& e) {
+      EXPECT_EQ(e.setting(), "reach_step");
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(reach_error(0.1, 0).find("reach_step must be 0 (no check) or at least 0.5 deg"), std::string::npos);
+  EXPECT_EQ(reach_error(1, 0), "no error");  // 91 x 181 x 171 nodes
+  EXPECT_NE(reach_error(1, 0.01).find("the reach grid has 4.253e+08 nodes at reach_step 1 deg, more than 5000000"),
+            std::string::npos)
+      << reach_error(1, 0.01);
+  EXPECT_EQ(reach_error(10, 0.01), "no error");
 }
 
 // A population: a person the links cannot fit scores 0, the mean and the worst say so and
@@ -299,6 +424,9 @@ TEST(Compatibility, APopulationIsFittedByTheAdjustableLinks) {
   EXPECT_NEAR(two[Output("needed_upper_arm_adjustment")], 0.05, 1e-15);
   EXPECT_NEAR(two[Output("needed_forearm_adjustment")], 0.02, 1e-15);
   EXPECT_EQ(two[Output("beyond_p2")], alone[Output("beyond_p2")]);  // the breakdown of those who fit
+  for (const char* where : {"singular_set_distance", "singular_set_plane_of_elevation", "singular_set_elevation"}) {
+    EXPECT_EQ(two[Output(where)], alone[Output(where)]) << where;  // the GH axes are everyone's
+  }
   // 20 mm beyond the upper arm's adjustment, 30 mm within the forearm's: sigmoid(-4) sigmoid(6) of the smooth.
   EXPECT_NEAR(two[Output("worst_smooth")], alone[Output("smooth")] / (1 + std::exp(4.0)) / (1 + std::exp(-6.0)), 1e-12);
   EXPECT_LT(two[Output("smooth")], alone[Output("smooth")]);

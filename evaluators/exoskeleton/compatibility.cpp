@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <numbers>
 #include <optional>
@@ -10,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "evaluators/exoskeleton/connected_postures.hpp"
 #include "evaluators/monte_carlo.hpp"
 #include "problems/exoskeleton/arm.hpp"
 #include "problems/exoskeleton/arm_follower.hpp"
@@ -20,34 +22,50 @@ namespace rehabopt::exoskeleton {
 namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr int kDraws = 4;  // plane of elevation, elevation, axial rotation, elbow flexion
+// The reach grid's finest step and most nodes (5 M nodes: about a second of a design's
+// evaluation on two cores).
+constexpr double kMinReachStep = 0.5 * kDeg;
+constexpr double kMaxReachNodes = 5e6;
 const char* const kPostureAngles[kDraws] = {"plane_of_elevation", "elevation", "axial_rotation", "elbow_flexion"};
 
 // What one chunk of targets gave; chunks are summed in their order, so the smooth sum is
 // the same for any thread count.
 struct Tally {
-  long long samples = 0, followed = 0, unreachable = 0, open = 0, singular = 0, dull = 0, p1 = 0, p2 = 0;
+  long long samples = 0, followed = 0, unreachable = 0, open = 0, singular = 0, dull = 0, disconnected = 0, near = 0;
+  long long p1 = 0, p2 = 0;
   std::array<long long, kFollowedJoints> beyond{};
   double smooth = 0;
   double nearest_singularity = INFINITY;
+  double singular_set_distance = INFINITY;
+  std::array<double, 2> singular_set_at{NAN, NAN};
 
-  void Add(const PostureOutcome& o) {
+  void Add(const PostureOutcome& o, double singular_margin) {
+    Nearest(o.singular_set_distance, o.singular_set_at);
     ++samples, followed += o.followed, unreachable += o.unreachable, open += o.open, singular += o.singular, dull += o.dull;
+    disconnected += o.disconnected, near += o.singular_set_distance < singular_margin;
     p1 += o.p1, p2 += o.p2, smooth += o.smooth;
     for (int j = 0; j < kFollowedJoints; ++j) beyond[j] += o.beyond[j];
     nearest_singularity = std::min(nearest_singularity, o.nearest_singularity);
   }
+  // The first of equal distances, in the postures' order: the same for any thread count.
+  void Nearest(double distance, const std::array<double, 2>& at) {
+    if (distance < singular_set_distance) singular_set_distance = distance, singular_set_at = at;
+  }
   void Add(const Tally& t) {
+    Nearest(t.singular_set_distance, t.singular_set_at);
     samples += t.samples, followed += t.followed, unreachable += t.unreachable, open += t.open, singular += t.singular;
-    dull += t.dull;
+    dull += t.dull, disconnected += t.disconnected, near += t.near;
     p1 += t.p1, p2 += t.p2, smooth += t.smooth;
     for (int j = 0; j < kFollowedJoints; ++j) beyond[j] += t.beyond[j];
     nearest_singularity = std::min(nearest_singularity, t.nearest_singularity);
   }
 };
 
-// worst_fraction, worst_smooth, worst_person, fitting, needed_upper_arm_adjustment,
-// needed_forearm_adjustment: after the shares.
-constexpr std::size_t kPopulationOutputs = 6;
+// The outputs: fraction, standard_error, smooth, singularity_distance, then the singular
+// set's place (the same for every person: the clavicle moves no GH axis), then the shares
+// averaged over the people who fit, then worst_fraction, worst_smooth, worst_person,
+// fitting, needed_upper_arm_adjustment and needed_forearm_adjustment.
+constexpr std::size_t kSingularSetOutputs = 3, kFirstShare = 4 + kSingularSetOutputs, kPopulationOutputs = 6;
 
 class Compatibility final : public Evaluator {
  public:
@@ -58,8 +76,10 @@ class Compatibility final : public Evaluator {
         width_length_(s.at("smooth_length")[0]),
         samples_(WholeValue(s, "samples")),
         seed_(static_cast<std::uint64_t>(WholeValue(s, "seed"))),
-        targets_(ReadTargetSet(s)) {
+        targets_(ReadTargetSet(s)),
+        singular_margin_(s.at("singular_margin")[0]) {
     for (int k = 0; k < kDraws; ++k) ranges_[k] = {s.at(kPostureAngles[k])[0], s.at(kPostureAngles[k])[1]};
+    ReadReachGrid(s.at("reach_step")[0]);
     const std::vector<double>& rows = s.at("population_file");
     for (std::size_t r = 0; r + 2 < rows.size(); r += 3) people_.push_back({rows[r], rows[r + 1], rows[r + 2]});
   }
@@ -73,12 +93,23 @@ class Compatibility final : public Evaluator {
         {"singularity_distance", Quantity::kAngle,
          "smallest angle from the humerus to a GH singular direction over the postures within every stop and stroke "
          "(0 also when there are none)"},
+        {"singular_set_distance", Quantity::kAngle,
+         "smallest angle from the humerus of any target, in reach or not, to a GH singular direction: how far the "
+         "singular set keeps from the targets (0 where it crosses them; exact over the ranges' directions)"},
+        {"singular_set_plane_of_elevation", Quantity::kAngle,
+         "plane of elevation of the target direction nearest the singular set (on it, where it crosses the ranges)"},
+        {"singular_set_elevation", Quantity::kAngle, "elevation of that direction"},
         {"unreachable", Quantity::kDimensionless, "share of postures whose humerus is in the GH joint's dead cone around axis 1"},
         {"chain_open", Quantity::kDimensionless, "share where the girdle chain does not close (P2 horizontal, parallelogram short)"},
         {"singular", Quantity::kDimensionless,
          "share of all postures whose humerus is in the GH joint's reach with |det J_GH| below min_gh_determinant"},
         {"low_manipulability", Quantity::kDimensionless,
-         "share of all postures whose humerus is in reach with whole-arm manipulability below min_manipulability (0 unchecked)"}};
+         "share of all postures whose humerus is in reach with whole-arm manipulability below min_manipulability (0 unchecked)"},
+        {"disconnected", Quantity::kDimensionless,
+         "share of postures followed on their own that the mechanism cannot move to from the hanging arm through followed "
+         "postures (reach_step > 0; else 0)"},
+        {"near_singular", Quantity::kDimensionless,
+         "share of postures whose humerus is within singular_margin of a GH singular direction, in reach or not"}};
     for (const AnatomicalJoint& j : std::span(ArmJointTable()).first(kFollowedJoints)) {
       o.push_back({std::string("beyond_") + j.name, Quantity::kDimensionless,
                    std::string("share of the postures it can follow that need ") + j.name + " beyond its stops"});
@@ -103,25 +134,47 @@ class Compatibility final : public Evaluator {
   // population_file share the target postures (common random numbers).
   std::vector<double> Shares(const ArmDimensions& dims, double clavicle) const {
     const ArmFollower follower(dims, rhythm_, clavicle);
+    std::optional<ConnectedPostures> reach;
+    if (reach_grid_) {
+      PostureGrid grid = *reach_grid_;
+      if (grid.elbow_node) {  // inside the elbow's stops, where its range allows
+        const double lo = std::max(ranges_[3][0], dims.stop_lower[4]), hi = std::min(ranges_[3][1], dims.stop_upper[4]);
+        grid.elbow_node = lo <= hi ? 0.5 * (lo + hi) : ranges_[3][0];
+      }
+      reach.emplace(grid, [&](const ArmPosture& a) { return ClassifyPosture(limits_, follower, a).followed; });
+    }
+    const ConnectedPostures* const connected = reach ? &*reach : nullptr;
     // Targets from the study: each one a posture or a path, checked in chunks of the
     // Monte-Carlo size (the random numbers unused); else postures drawn over the ranges.
     const long long n_targets = targets_ ? static_cast<long long>(targets_->size()) : samples_;
     const std::vector<Tally> tallies =
         ChunkResults<Tally>(n_targets, seed_, kDraws, [&](long long first, long long last, CounterRng& rng, Tally& t) {
-          for (long long i = first; i < last; ++i) t.Add(targets_ ? Target(follower, static_cast<std::size_t>(i)) : Draw(follower, rng));
+          for (long long i = first; i < last; ++i) {
+            t.Add(targets_ ? Target(follower, connected, static_cast<std::size_t>(i)) : Draw(follower, connected, rng),
+                  singular_margin_);
+          }
         });
     Tally all;
     for (const Tally& t : tallies) all.Add(t);  // in chunk order
+    if (!targets_) {  // over the ranges, exactly: not the nearest of the drawn postures
+      const SingularSetApproach near = follower.NearestSingularDirection(ranges_[0], ranges_[1]);
+      all.singular_set_distance = near.distance, all.singular_set_at = {near.plane_of_elevation, near.elevation};
+    }
     const double n = static_cast<double>(all.samples);
     const double fraction = all.followed / n;
     std::vector<double> out{fraction,
                             targets_ ? 0.0 : std::sqrt(fraction * (1 - fraction) / n),  // a given set is the whole population
                             all.smooth / n,
                             std::isfinite(all.nearest_singularity) ? all.nearest_singularity : 0.0,
+                            all.singular_set_distance,
+                            all.singular_set_at[0],
+                            all.singular_set_at[1],
                             all.unreachable / n,
                             all.open / n,
                             all.singular / n,
-                            all.dull / n};
+                            all.dull / n,
+                            all.disconnected / n,
+                            all.near / n};
     for (int j = 0; j < kFollowedJoints; ++j) out.push_back(all.beyond[j] / n);
     out.push_back(all.p1 / n);
     out.push_back(all.p2 / n);
@@ -163,33 +216,67 @@ class Compatibility final : public Evaluator {
       ++fitting;
       out[1] += s[1];  // a bound: the standard error of a mean is at most the mean of theirs
       nearest = std::min(nearest, s[3]);
-      for (std::size_t i = 4; i < shares; ++i) out[i] += s[i];
+      for (std::size_t i = kFirstShare; i < shares; ++i) out[i] += s[i];
     }
     const double n = static_cast<double>(people_.size());
     out[0] /= n, out[1] /= n, out[2] /= n;
     out[3] = std::isfinite(nearest) ? nearest : 0.0;
-    for (std::size_t i = 4; i < shares; ++i) out[i] = fitting > 0 ? out[i] / fitting : 0.0;
+    std::copy_n(by_clavicle.begin()->second.begin() + 4, kSingularSetOutputs, out.begin() + 4);
+    for (std::size_t i = kFirstShare; i < shares; ++i) out[i] = fitting > 0 ? out[i] / fitting : 0.0;
     out[shares] = worst, out[shares + 1] = worst_smooth, out[shares + 2] = worst_person, out[shares + 3] = fitting / n;
     out[shares + 4] = needed_upper, out[shares + 5] = needed_forearm;
     return EvalStatus::Ok();
   }
 
  private:
-  PostureOutcome Draw(const ArmFollower& follower, CounterRng& rng) const {
+  // A posture's outcome, not followed when the mechanism cannot move to it from home.
+  PostureOutcome Classify(const ArmFollower& follower, const ConnectedPostures* connected, const ArmPosture& a) const {
+    PostureOutcome o = ClassifyPosture(limits_, follower, a);
+    if (connected && o.followed && !connected->Reaches(a)) o.followed = false, o.disconnected = true;
+    return o;
+  }
+
+  PostureOutcome Draw(const ArmFollower& follower, const ConnectedPostures* connected, CounterRng& rng) const {
     ArmPosture a;
     a.plane_of_elevation = rng.Uniform(ranges_[0][0], ranges_[0][1]);
     a.elevation = rng.Uniform(ranges_[1][0], ranges_[1][1]);
     a.axial_rotation = rng.Uniform(ranges_[2][0], ranges_[2][1]);
     a.elbow_flexion = rng.Uniform(ranges_[3][0], ranges_[3][1]);
-    return ClassifyPosture(limits_, follower, a);
+    return Classify(follower, connected, a);
   }
 
-  PostureOutcome Target(const ArmFollower& follower, std::size_t k) const {
+  PostureOutcome Target(const ArmFollower& follower, const ConnectedPostures* connected, std::size_t k) const {
     PostureOutcome o;
     for (std::size_t i = targets_->starts[k]; i < targets_->starts[k + 1]; ++i) {
-      o.And(ClassifyPosture(limits_, follower, targets_->postures[i]));
+      o.And(Classify(follower, connected, targets_->postures[i]));
     }
     return o;
+  }
+
+  // The reach grid of reach_step (none for 0): over the ranges, the hanging arm and every
+  // target posture, so that a motion from home may leave the ranges through followed
+  // postures; the elbow one node unless the manipulability couples it to the shoulder.
+  void ReadReachGrid(double step) {
+    if (step == 0) return;
+    if (step < kMinReachStep) {
+      throw SettingError("reach_step", "reach_step must be 0 (no check) or at least 0.5 deg, got " +
+                                           std::to_string(step / kDeg) + " deg");
+    }
+    PostureGrid grid{ranges_, step, std::nullopt};
+    auto include = [&](const ArmPosture& a) {
+      const double x[kDraws] = {a.plane_of_elevation, a.elevation, a.axial_rotation, a.elbow_flexion};
+      for (int k = 0; k < kDraws; ++k) grid.ranges[k] = {std::min(grid.ranges[k][0], x[k]), std::max(grid.ranges[k][1], x[k])};
+    };
+    include({std::clamp(0.0, ranges_[0][0], ranges_[0][1]), 0, 0, 0});  // hanging, every plane is the same posture
+    if (targets_) std::for_each(targets_->postures.begin(), targets_->postures.end(), include);
+    if (limits_.min_manipulability == 0) grid.elbow_node = 0.0;  // placed within the stops per design
+    if (grid.NodeCount() > kMaxReachNodes) {
+      char text[200];
+      std::snprintf(text, sizeof text, "the reach grid has %.4g nodes at reach_step %g deg, more than %.0f; make it larger",
+                    grid.NodeCount(), step / kDeg, kMaxReachNodes);
+      throw SettingError("reach_step", text);
+    }
+    reach_grid_ = grid;
   }
 
   FollowLimits limits_;
@@ -198,7 +285,9 @@ class Compatibility final : public Evaluator {
   long long samples_;
   std::uint64_t seed_;
   std::optional<TargetSet> targets_;
+  double singular_margin_;
   std::array<std::array<double, 2>, kDraws> ranges_;
+  std::optional<PostureGrid> reach_grid_;
   struct Person {
     double upper_arm, forearm, clavicle;  // m; clavicle 0: the design's
   };
@@ -232,7 +321,14 @@ EvaluatorSpec CompatibilitySpec() {
                              {"clavicle", Quantity::kLength, 0.05, 0.3, 0.0}},
                             "people to fit, one per row: upper-arm and forearm lengths (the links fit a person within "
                             "their adjustment of upper_arm and forearm), and optionally the clavicle (SC joint to GH "
-                            "centre; none: the design's), which scales the GH centre's motion (docs/exoskeleton.md)")},
+                            "centre; none: the design's), which scales the GH centre's motion (docs/exoskeleton.md)"),
+               NumberSetting("reach_step", Quantity::kAngle, 0.0,
+                             "> 0: a posture counts as followed only if the mechanism can move to it from the hanging arm "
+                             "through followed postures, judged on a grid of this step over the ranges (docs/exoskeleton.md)",
+                             0.0, 45 * kDeg),
+               NumberSetting("singular_margin", Quantity::kAngle, 10 * kDeg,
+                             "near_singular counts the postures whose humerus is within this angle of the GH singular set",
+                             0.0, 90 * kDeg)},
               JoinSettings(TargetSettings(), JoinSettings(LimitSettings(), JoinSettings(RhythmSettings(),
               MonteCarloSettings(4096, "target postures, drawn uniformly over the ranges (unused with targets_file or trajectory_samples)"))))),
           [](const Settings& s, const ProblemSpec&) { return std::make_unique<Compatibility>(s); },

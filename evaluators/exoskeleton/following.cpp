@@ -23,10 +23,11 @@ ArmJoints ToJoints(const std::vector<double>& v) {
 
 void PostureOutcome::And(const PostureOutcome& o) {
   followed &= o.followed, unreachable |= o.unreachable, open |= o.open, singular |= o.singular, dull |= o.dull;
-  p1 |= o.p1, p2 |= o.p2;
+  p1 |= o.p1, p2 |= o.p2, disconnected |= o.disconnected;
   for (int j = 0; j < kFollowedJoints; ++j) beyond[j] = beyond[j] || o.beyond[j];
   smooth = std::min(smooth, o.smooth);
   nearest_singularity = std::min(nearest_singularity, o.nearest_singularity);
+  if (o.singular_set_distance < singular_set_distance) singular_set_distance = o.singular_set_distance, singular_set_at = o.singular_set_at;
 }
 
 PostureOutcome ClassifyPosture(const FollowLimits& l, const ArmFollower& follower, const ArmPosture& a) {
@@ -65,6 +66,8 @@ PostureOutcome ClassifyPosture(const FollowLimits& l, const ArmFollower& followe
     if (m2 < 0) o.p2 = true, inside = false;
     o.smooth *= Sigmoid(m1 / l.width_length) * Sigmoid(m2 / l.width_length);
   }
+  o.singular_set_distance = f.singularity_distance;
+  o.singular_set_at = {a.plane_of_elevation, a.elevation};
   if (inside) o.nearest_singularity = f.singularity_distance;
   o.followed = inside && !o.singular && !o.dull;
   return o;

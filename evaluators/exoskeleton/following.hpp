@@ -22,6 +22,11 @@ struct PostureOutcome {
   std::array<bool, kFollowedJoints> beyond{};
   double smooth = 1;
   double nearest_singularity = INFINITY;  // over the postures within every stop and stroke
+  // The humerus's least angle to the GH singular set over all the postures, in reach or
+  // not, and the plane of elevation and elevation of the posture where it is least.
+  double singular_set_distance = INFINITY;
+  std::array<double, 2> singular_set_at{NAN, NAN};
+  bool disconnected = false;  // followed alone, but not reached from the hanging arm (ConnectedPostures)
 
   // A path is what all its postures are: followed only if each is, stopped by what stops any.
   void And(const PostureOutcome& o);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <vector>
 
 #include "problems/common/fast_sincos.hpp"
 
@@ -127,6 +128,80 @@ PostureFollow ArmFollower::Follow(const ArmPosture& a) const {
   const double k = std::clamp(gh_.axis1().dot(up1), -1.0, 1.0);
   f.singularity_distance = std::abs(folded_twist_ - std::abs(std::asin(k)));
   return f;
+}
+
+SingularSetApproach ArmFollower::NearestSingularDirection(const std::array<double, 2>& planes,
+                                                           const std::array<double, 2>& elevations) const {
+  constexpr double kPi = std::numbers::pi;
+  // Axis 1 in the base frame ((x, y, z)_base = (x, z, -y)_1); the humerus direction of
+  // (p, e) is (-sin e sin p, cos e, -sin e cos p), so its cosine to axis 1 is
+  // c(p, e) = -sin e (a_x sin p + a_z cos p) + a_y cos e.
+  const Eigen::Vector3d a(gh_.axis1().x(), gh_.axis1().z(), -gh_.axis1().y());
+  auto cosine = [&](double p, double e) {
+    return std::clamp(-std::sin(e) * (a.x() * std::sin(p) + a.z() * std::cos(p)) + a.y() * std::cos(e), -1.0, 1.0);
+  };
+  // The angle of |asin c| from the folded twist: the distance to the singular set.
+  auto distance = [&](double c) { return std::abs(folded_twist_ - std::abs(std::asin(c))); };
+  std::vector<std::array<double, 2>> candidates;
+  auto add_plane = [&](double p) {  // p and its turns within the planes
+    for (int k = -2; k <= 2; ++k) {
+      const double q = p + 2 * kPi * k;
+      if (q >= planes[0] && q <= planes[1]) candidates.push_back({q, NAN});
+    }
+  };
+  for (const double p : planes) {
+    for (const double e : elevations) candidates.push_back({p, e});
+    // Along the edge at plane p, c = A sin e + B cos e is stationary where tan e = A / B.
+    const double A = -(a.x() * std::sin(p) + a.z() * std::cos(p)), B = a.y();
+    for (int k = -1; k <= 2; ++k) {
+      const double e = std::atan2(A, B) + kPi * k;
+      if (e >= elevations[0] && e <= elevations[1]) candidates.push_back({p, e});
+    }
+  }
+  // Along an edge at elevation e, c is stationary where a_x cos p = a_z sin p.
+  const std::size_t before = candidates.size();
+  add_plane(std::atan2(a.x(), a.z()));
+  add_plane(std::atan2(a.x(), a.z()) + kPi);
+  for (std::size_t i = before, end = candidates.size(); i < end; ++i) {
+    candidates[i][1] = elevations[0];
+    candidates.push_back({candidates[i][0], elevations[1]});
+  }
+  // +-axis 1 itself, if the range holds it: c = +-1 there.
+  for (const double sign : {1.0, -1.0}) {
+    const double e = std::acos(std::clamp(sign * a.y(), -1.0, 1.0));
+    if (e < elevations[0] || e > elevations[1]) continue;
+    const std::size_t first = candidates.size();
+    add_plane(std::atan2(-sign * a.x(), -sign * a.z()));
+    for (std::size_t i = first; i < candidates.size(); ++i) candidates[i][1] = e;
+  }
+  std::array<double, 2> low = candidates[0], high = candidates[0];
+  double c_low = cosine(low[0], low[1]), c_high = c_low;
+  for (const auto& x : candidates) {
+    const double c = cosine(x[0], x[1]);
+    if (c < c_low) c_low = c, low = x;
+    if (c > c_high) c_high = c, high = x;
+  }
+  // |asin c| takes every value between its least (0 if c changes sign) and its largest.
+  const double g_high = std::max(std::abs(std::asin(c_low)), std::abs(std::asin(c_high)));
+  const double g_low = c_low <= 0 && c_high >= 0 ? 0.0 : std::min(std::abs(std::asin(c_low)), std::abs(std::asin(c_high)));
+  SingularSetApproach out;
+  if (folded_twist_ > g_high || folded_twist_ < g_low) {
+    const std::array<double, 2>& at = distance(c_low) < distance(c_high) ? low : high;
+    out.distance = std::min(distance(c_low), distance(c_high));
+    out.plane_of_elevation = at[0], out.elevation = at[1];
+    return out;
+  }
+  // It crosses: along the segment from the least to the largest cosine, c passes +-sin t;
+  // bisect on the side that does (the range is a box, so the segment lies in it).
+  const double s = std::sin(folded_twist_);
+  const double target = c_high >= s ? s : -s;
+  std::array<double, 2> from = low, to = high;  // c(from) < target <= c(to)
+  if (cosine(from[0], from[1]) >= target) return {0, from[0], from[1]};
+  for (int i = 0; i < 60; ++i) {
+    const std::array<double, 2> mid{0.5 * (from[0] + to[0]), 0.5 * (from[1] + to[1])};
+    (cosine(mid[0], mid[1]) < target ? from : to) = mid;
+  }
+  return {0, to[0], to[1]};
 }
 
 #if REHABOPT_HAVE_CERES

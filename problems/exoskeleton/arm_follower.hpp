@@ -98,10 +98,22 @@ struct PostureFollow {
 // default; a person's own `human_clavicle` scales the GH centre's motion, which the sliders
 // take up, the mechanism fitted so that both GH centres and the sliders' rest coincide
 // with the arm hanging.
+// Where the GH joint's singular set (the humerus directions at 90 deg -+ t from axis 1,
+// t row 3's twist) comes nearest to a range of humerus directions.
+struct SingularSetApproach {
+  double distance = 0;  // rad; 0 where the set crosses the range
+  double plane_of_elevation = 0, elevation = 0;  // a direction of the range where it is nearest (on it, if it crosses)
+};
+
 class ArmFollower {
  public:
   ArmFollower(const ArmDimensions& dims, const GirdleRhythm& rhythm, double human_clavicle = NAN);
   PostureFollow Follow(const ArmPosture& posture) const;
+  // Over the humerus directions of the planes of elevation `planes` and the elevations
+  // `elevations` (any axial rotation: the set is one of directions), exact: the cosine to
+  // axis 1 takes every value between its extremes on the range, which lie at its corners,
+  // on its edges' stationary points or at +-axis 1 itself.
+  SingularSetApproach NearestSingularDirection(const std::array<double, 2>& planes, const std::array<double, 2>& elevations) const;
   const ArmDimensions& dims() const { return dims_; }
 
  private:
