@@ -259,8 +259,9 @@ class Compatibility final : public Evaluator {
   void ReadReachGrid(double step) {
     if (step == 0) return;
     if (step < kMinReachStep) {
-      throw SettingError("reach_step", "reach_step must be 0 (no check) or at least 0.5 deg, got " +
-                                           std::to_string(step / kDeg) + " deg");
+      char text[120];
+      std::snprintf(text, sizeof text, "reach_step must be 0 (no check) or at least 0.5 deg, got %g deg", step / kDeg);
+      throw SettingError("reach_step", text);
     }
     PostureGrid grid{ranges_, step, std::nullopt};
     auto include = [&](const ArmPosture& a) {
