@@ -261,17 +261,18 @@ TEST(Compatibility, APathCountsOnlyIfEveryPostureAlongItIsFollowed) {
 
 // Issue 31: a posture counts only if the mechanism can move to it from the hanging arm
 // through followed postures. On one arc from the hanging arm (one plane of elevation, the
-// rotation and the elbow fixed), whatever lies past the first posture the design does not
-// follow -- the singular band at the paper's 139.1 deg of flexion and 40.9 deg of
-// extension, the orthogonal joint's near 90 deg of flexion -- is cut off, though it is
-// followed on its own. The oracle walks the arc at 0.01 deg with the follower; the grid
-// (0.5 deg) may blur the cut by a cell.
+// rotation and the elbow fixed, the girdle still), whatever lies past the first posture the
+// design does not follow -- the singular band that begins at 133.0 deg on the way to the
+// paper's singularity at 139.1 deg of flexion, at 34.8 deg before its 40.9 deg of
+// extension, at 84.3 deg before the orthogonal joint's 90 deg of flexion -- is cut off,
+// though it is followed on its own. The oracle walks the arc at 0.01 deg with the follower;
+// the grid (0.5 deg) may blur the cut by a cell.
 TEST(Compatibility, BeyondTheFirstUnfollowedPostureFromHomeNothingIsFollowed) {
   struct Arc {
-    double alpha, beta, plane, top;  // deg
+    double alpha, beta, plane, top, cut;  // deg
   };
   double cut_off = 0;
-  for (const Arc& arc : {Arc{30, 45, 90, 180}, Arc{30, 45, -90, 90}, Arc{0, 0, 90, 180}}) {
+  for (const Arc& arc : {Arc{30, 45, 90, 180, 132.97}, Arc{30, 45, -90, 90, 34.76}, Arc{0, 0, 90, 180, 84.27}}) {
     SCOPED_TRACE(testing::Message() << "(" << arc.alpha << ", " << arc.beta << ") in the plane " << arc.plane);
     Settings s = FindEvaluator("compatibility")->Defaults();
     s["samples"] = {100000};
@@ -294,6 +295,7 @@ TEST(Compatibility, BeyondTheFirstUnfollowedPostureFromHomeNothingIsFollowed) {
       followed += ok;
     }
     ASSERT_TRUE(std::isfinite(first_cut));
+    EXPECT_NEAR(first_cut / kDeg, arc.cut, 0.01);  // the |det J_GH| < 0.1 band begins
     const double along = first_cut / (arc.top * kDeg), on_their_own = followed / (steps + 1);
     const std::vector<double> alone = Eval(s, p);
     s["reach_step"] = {0.5 * kDeg};
@@ -505,6 +507,40 @@ TEST(FollowTargets, EachTargetsFirstStopIsTheFirstPostureOutsideTheLimits) {
   EXPECT_TRUE(std::isnan(t.rows[1][column("first_stop_elevation_deg")]));
   // Without targets the analysis has nothing to do: said at its settings.
   EXPECT_THROW(spec->Make(spec->Defaults()), SettingError);
+}
+
+// With reach_step, the analysis cuts off what the evaluator cuts off: lone postures along
+// the flexion arc (so the reach grid is that arc) past the paper's singular band, which
+// begins at 133.0 deg, are followed on their own but not reached from the hanging arm.
+TEST(FollowTargets, PosturesPastTheFirstStopFromHomeAreDisconnected) {
+  const AnalysisSpec* spec = FindAnalysis("exoskeleton.follow_targets");
+  Settings s = spec->Defaults();
+  s["girdle_elevation_slope"] = {0.0};
+  s["protraction_slope"] = {0.0};
+  std::vector<double> rows;
+  for (int e = 0; e <= 180; e += 2) rows.insert(rows.end(), {-1, 90 * kDeg, e * kDeg, 0, 0});
+  s["targets_file"] = rows;
+  s["reach_step"] = {0.5 * kDeg};
+  const std::vector<double> p = Unlimited(StudyArm());
+  const AnalysisTable t = spec->Make(s)->Run(p).tables.at(0);
+  std::size_t followed = 0, disconnected = 0, first_disconnected = 0;
+  for (std::size_t c = 0; c < t.columns.size(); ++c) {
+    if (t.columns[c] == "followed") followed = c;
+    if (t.columns[c] == "disconnected") disconnected = c;
+  }
+  ASSERT_GT(disconnected, 0u);
+  double n_followed = 0, n_disconnected = 0;
+  for (std::size_t k = 0; k < t.rows.size(); ++k) {
+    n_followed += t.rows[k][followed], n_disconnected += t.rows[k][disconnected];
+    if (t.rows[k][disconnected] == 1 && first_disconnected == 0) first_disconnected = k;
+  }
+  EXPECT_GT(n_disconnected, 10);
+  EXPECT_GT(first_disconnected * 2, 133u);  // past the band, not before it
+  Settings e = FindEvaluator("compatibility")->Defaults();
+  for (const char* key : {"girdle_elevation_slope", "protraction_slope", "targets_file", "reach_step"}) e[key] = s[key];
+  const std::vector<double> out = Eval(e, p);
+  EXPECT_DOUBLE_EQ(out[Output("fraction")] * 91, n_followed);
+  EXPECT_DOUBLE_EQ(out[Output("disconnected")] * 91, n_disconnected);
 }
 
 // mechanism_size: the sliders' travel and the joints' strokes, summed (Table 3's mechanism

@@ -22,10 +22,6 @@ namespace rehabopt::exoskeleton {
 namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr int kDraws = 4;  // plane of elevation, elevation, axial rotation, elbow flexion
-// The reach grid's finest step and most nodes (5 M nodes: about a second of a design's
-// evaluation on two cores).
-constexpr double kMinReachStep = 0.5 * kDeg;
-constexpr double kMaxReachNodes = 5e6;
 const char* const kPostureAngles[kDraws] = {"plane_of_elevation", "elevation", "axial_rotation", "elbow_flexion"};
 
 // What one chunk of targets gave; chunks are summed in their order, so the smooth sum is
@@ -79,7 +75,8 @@ class Compatibility final : public Evaluator {
         targets_(ReadTargetSet(s)),
         singular_margin_(s.at("singular_margin")[0]) {
     for (int k = 0; k < kDraws; ++k) ranges_[k] = {s.at(kPostureAngles[k])[0], s.at(kPostureAngles[k])[1]};
-    ReadReachGrid(s.at("reach_step")[0]);
+    // Given targets, the ranges are unused: the grid covers the targets and home only.
+    reach_grid_ = targets_ ? ReadReachGrid(s, nullptr, &*targets_, limits_) : ReadReachGrid(s, &ranges_, nullptr, limits_);
     const std::vector<double>& rows = s.at("population_file");
     for (std::size_t r = 0; r + 2 < rows.size(); r += 3) people_.push_back({rows[r], rows[r + 1], rows[r + 2]});
   }
@@ -135,14 +132,7 @@ class Compatibility final : public Evaluator {
   std::vector<double> Shares(const ArmDimensions& dims, double clavicle) const {
     const ArmFollower follower(dims, rhythm_, clavicle);
     std::optional<ConnectedPostures> reach;
-    if (reach_grid_) {
-      PostureGrid grid = *reach_grid_;
-      if (grid.elbow_node) {  // inside the elbow's stops, where its range allows
-        const double lo = std::max(ranges_[3][0], dims.stop_lower[4]), hi = std::min(ranges_[3][1], dims.stop_upper[4]);
-        grid.elbow_node = lo <= hi ? 0.5 * (lo + hi) : ranges_[3][0];
-      }
-      reach.emplace(grid, [&](const ArmPosture& a) { return ClassifyPosture(limits_, follower, a).followed; });
-    }
+    if (reach_grid_) reach.emplace(ReachedPostures(*reach_grid_, limits_, follower));
     const ConnectedPostures* const connected = reach ? &*reach : nullptr;
     // Targets from the study: each one a posture or a path, checked in chunks of the
     // Monte-Carlo size (the random numbers unused); else postures drawn over the ranges.
@@ -229,55 +219,21 @@ class Compatibility final : public Evaluator {
   }
 
  private:
-  // A posture's outcome, not followed when the mechanism cannot move to it from home.
-  PostureOutcome Classify(const ArmFollower& follower, const ConnectedPostures* connected, const ArmPosture& a) const {
-    PostureOutcome o = ClassifyPosture(limits_, follower, a);
-    if (connected && o.followed && !connected->Reaches(a)) o.followed = false, o.disconnected = true;
-    return o;
-  }
-
   PostureOutcome Draw(const ArmFollower& follower, const ConnectedPostures* connected, CounterRng& rng) const {
     ArmPosture a;
     a.plane_of_elevation = rng.Uniform(ranges_[0][0], ranges_[0][1]);
     a.elevation = rng.Uniform(ranges_[1][0], ranges_[1][1]);
     a.axial_rotation = rng.Uniform(ranges_[2][0], ranges_[2][1]);
     a.elbow_flexion = rng.Uniform(ranges_[3][0], ranges_[3][1]);
-    return Classify(follower, connected, a);
+    return ClassifyReached(limits_, follower, connected, a);
   }
 
   PostureOutcome Target(const ArmFollower& follower, const ConnectedPostures* connected, std::size_t k) const {
     PostureOutcome o;
     for (std::size_t i = targets_->starts[k]; i < targets_->starts[k + 1]; ++i) {
-      o.And(Classify(follower, connected, targets_->postures[i]));
+      o.And(ClassifyReached(limits_, follower, connected, targets_->postures[i]));
     }
     return o;
-  }
-
-  // The reach grid of reach_step (none for 0): over the ranges, the hanging arm and every
-  // target posture, so that a motion from home may leave the ranges through followed
-  // postures; the elbow one node unless the manipulability couples it to the shoulder.
-  void ReadReachGrid(double step) {
-    if (step == 0) return;
-    if (step < kMinReachStep) {
-      char text[120];
-      std::snprintf(text, sizeof text, "reach_step must be 0 (no check) or at least 0.5 deg, got %g deg", step / kDeg);
-      throw SettingError("reach_step", text);
-    }
-    PostureGrid grid{ranges_, step, std::nullopt};
-    auto include = [&](const ArmPosture& a) {
-      const double x[kDraws] = {a.plane_of_elevation, a.elevation, a.axial_rotation, a.elbow_flexion};
-      for (int k = 0; k < kDraws; ++k) grid.ranges[k] = {std::min(grid.ranges[k][0], x[k]), std::max(grid.ranges[k][1], x[k])};
-    };
-    include({std::clamp(0.0, ranges_[0][0], ranges_[0][1]), 0, 0, 0});  // hanging, every plane is the same posture
-    if (targets_) std::for_each(targets_->postures.begin(), targets_->postures.end(), include);
-    if (limits_.min_manipulability == 0) grid.elbow_node = 0.0;  // placed within the stops per design
-    if (grid.NodeCount() > kMaxReachNodes) {
-      char text[200];
-      std::snprintf(text, sizeof text, "the reach grid has %.4g nodes at reach_step %g deg, more than %.0f; make it larger",
-                    grid.NodeCount(), step / kDeg, kMaxReachNodes);
-      throw SettingError("reach_step", text);
-    }
-    reach_grid_ = grid;
   }
 
   FollowLimits limits_;
@@ -323,10 +279,7 @@ EvaluatorSpec CompatibilitySpec() {
                             "people to fit, one per row: upper-arm and forearm lengths (the links fit a person within "
                             "their adjustment of upper_arm and forearm), and optionally the clavicle (SC joint to GH "
                             "centre; none: the design's), which scales the GH centre's motion (docs/exoskeleton.md)"),
-               NumberSetting("reach_step", Quantity::kAngle, 0.0,
-                             "> 0: a posture counts as followed only if the mechanism can move to it from the hanging arm "
-                             "through followed postures, judged on a grid of this step over the ranges (docs/exoskeleton.md)",
-                             0.0, 45 * kDeg),
+               ReachSetting(),
                NumberSetting("singular_margin", Quantity::kAngle, 10 * kDeg,
                              "near_singular counts the postures whose humerus is within this angle of the GH singular set",
                              0.0, 90 * kDeg)},

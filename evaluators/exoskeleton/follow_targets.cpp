@@ -1,5 +1,6 @@
 // exoskeleton.follow_targets: what the compatibility evaluator counts, target by target.
 #include <cmath>
+#include <optional>
 #include <numbers>
 #include <string>
 
@@ -21,14 +22,17 @@ class FollowTargets final : public Analysis {
       throw SettingError("targets_file", "more targets than an analysis table holds (" + std::to_string(long(kMaxTableRows)) + ")");
     }
     targets_ = std::move(*set);
+    reach_grid_ = ReadReachGrid(s, nullptr, &targets_, limits_);
   }
 
   AnalysisOutput Run(std::span<const double> p) const override {
     const ArmFollower follower(ArmFrom(p), rhythm_);
+    std::optional<ConnectedPostures> reach;
+    if (reach_grid_) reach.emplace(ReachedPostures(*reach_grid_, limits_, follower));
     AnalysisTable table{"targets",
                         {"target", "postures", "followed", "first_stop_posture", "first_stop_plane_of_elevation_deg",
                          "first_stop_elevation_deg", "first_stop_axial_rotation_deg", "first_stop_elbow_flexion_deg",
-                         "unreachable", "chain_open", "singular", "low_manipulability"},
+                         "unreachable", "chain_open", "singular", "low_manipulability", "disconnected"},
                         {}};
     for (const AnatomicalJoint& j : std::span(ArmJointTable()).first(kFollowedJoints)) {
       table.columns.push_back(std::string("beyond_") + j.name);
@@ -43,7 +47,7 @@ class FollowTargets final : public Analysis {
       std::size_t stop = last;
       PostureOutcome at;
       for (std::size_t i = first; i < last && stop == last; ++i) {
-        at = ClassifyPosture(limits_, follower, targets_.postures[i]);
+        at = ClassifyReached(limits_, follower, reach ? &*reach : nullptr, targets_.postures[i]);
         if (!at.followed) stop = i;
       }
       const bool ok = stop == last;
@@ -51,12 +55,12 @@ class FollowTargets final : public Analysis {
       std::vector<double> row{static_cast<double>(k + 1), static_cast<double>(last - first), ok ? 1.0 : 0.0};
       if (ok) {
         row.insert(row.end(), 5, NAN);
-        row.insert(row.end(), 4 + kFollowedJoints + 2, 0.0);
+        row.insert(row.end(), 5 + kFollowedJoints + 2, 0.0);
       } else {
         const ArmPosture& a = targets_.postures[stop];
         row.insert(row.end(), {static_cast<double>(stop - first), a.plane_of_elevation / kDeg, a.elevation / kDeg,
                                a.axial_rotation / kDeg, a.elbow_flexion / kDeg, double(at.unreachable), double(at.open),
-                               double(at.singular), double(at.dull)});
+                               double(at.singular), double(at.dull), double(at.disconnected)});
         for (const bool b : at.beyond) row.push_back(b);
         row.push_back(at.p1);
         row.push_back(at.p2);
@@ -73,6 +77,7 @@ class FollowTargets final : public Analysis {
   FollowLimits limits_;
   GirdleRhythm rhythm_;
   TargetSet targets_;
+  std::optional<PostureGrid> reach_grid_;
 };
 }  // namespace
 
@@ -81,7 +86,7 @@ AnalysisSpec FollowTargetsAnalysisSpec() {
           "each target posture or path of targets_file (and the paper's trajectory) followed by the design, and where and "
           "by what limit it is first stopped (a table; the compatibility evaluator's settings of the same names)",
           {"exoskeleton.arm"},
-          JoinSettings(TargetSettings(), JoinSettings(LimitSettings(), RhythmSettings())),
+          JoinSettings(TargetSettings(), JoinSettings(LimitSettings(), JoinSettings(RhythmSettings(), {ReachSetting()}))),
           [](const Settings& s, const ProblemSpec&) { return std::make_unique<FollowTargets>(s); }};
 }
 

@@ -114,6 +114,73 @@ std::optional<TargetSet> ReadTargetSet(const Settings& s) {
   return set.set();
 }
 
+namespace {
+// The reach grid's finest step and most nodes (5 M nodes: about a second of a design's
+// evaluation on two cores).
+constexpr double kMinReachStep = 0.5 * kDeg;
+constexpr double kMaxReachNodes = 5e6;
+}  // namespace
+
+SettingSpec ReachSetting() {
+  return NumberSetting("reach_step", Quantity::kAngle, 0.0,
+                       "> 0: a posture counts as followed only if the mechanism can move to it from the hanging arm "
+                       "through followed postures, judged on a grid of this step over the ranges (docs/exoskeleton.md)",
+                       0.0, 45 * kDeg);
+}
+
+std::optional<PostureGrid> ReadReachGrid(const Settings& s, const std::array<std::array<double, 2>, 4>* ranges,
+                                         const TargetSet* targets, const FollowLimits& limits) {
+  const double step = s.at("reach_step")[0];
+  if (step == 0) return std::nullopt;
+  if (step < kMinReachStep) {
+    char text[120];
+    std::snprintf(text, sizeof text, "reach_step must be 0 (no check) or at least 0.5 deg, got %g deg", step / kDeg);
+    throw SettingError("reach_step", text);
+  }
+  PostureGrid grid{{}, step, std::nullopt};
+  bool empty = true;
+  auto include = [&](const ArmPosture& a) {
+    const double x[4] = {a.plane_of_elevation, a.elevation, a.axial_rotation, a.elbow_flexion};
+    for (int k = 0; k < 4; ++k) {
+      grid.ranges[k] = empty ? std::array<double, 2>{x[k], x[k]}
+                             : std::array<double, 2>{std::min(grid.ranges[k][0], x[k]), std::max(grid.ranges[k][1], x[k])};
+    }
+    empty = false;
+  };
+  if (ranges) {
+    for (const int end : {0, 1}) include({(*ranges)[0][end], (*ranges)[1][end], (*ranges)[2][end], (*ranges)[3][end]});
+  }
+  if (targets) std::for_each(targets->postures.begin(), targets->postures.end(), include);
+  // The hanging arm: every plane of elevation is the same posture there, so its plane is
+  // taken within the planes already covered.
+  include({empty ? 0.0 : std::clamp(0.0, grid.ranges[0][0], grid.ranges[0][1]), 0, 0, 0});
+  if (limits.min_manipulability == 0) grid.elbow_node = 0.0;  // placed within the stops per design
+  if (grid.NodeCount() > kMaxReachNodes) {
+    char text[200];
+    std::snprintf(text, sizeof text, "the reach grid has %.4g nodes at reach_step %g deg, more than %.0f; make it larger",
+                  grid.NodeCount(), step / kDeg, kMaxReachNodes);
+    throw SettingError("reach_step", text);
+  }
+  return grid;
+}
+
+ConnectedPostures ReachedPostures(const PostureGrid& grid, const FollowLimits& limits, const ArmFollower& follower) {
+  PostureGrid g = grid;
+  if (g.elbow_node) {
+    const ArmDimensions& d = follower.dims();
+    const double lo = std::max(g.ranges[3][0], d.stop_lower[4]), hi = std::min(g.ranges[3][1], d.stop_upper[4]);
+    g.elbow_node = lo <= hi ? 0.5 * (lo + hi) : g.ranges[3][0];
+  }
+  return ConnectedPostures(g, [&](const ArmPosture& a) { return ClassifyPosture(limits, follower, a).followed; });
+}
+
+PostureOutcome ClassifyReached(const FollowLimits& limits, const ArmFollower& follower, const ConnectedPostures* reached,
+                               const ArmPosture& a) {
+  PostureOutcome o = ClassifyPosture(limits, follower, a);
+  if (reached && o.followed && !reached->Reaches(a)) o.followed = false, o.disconnected = true;
+  return o;
+}
+
 FollowLimits ReadLimits(const Settings& s) {
   return {s.at("min_gh_determinant")[0], s.at("min_manipulability")[0], s.at("smooth_angle")[0],
           s.at("smooth_length")[0],       s.at("smooth_determinant")[0], s.at("smooth_manipulability")[0]};

@@ -7,6 +7,7 @@
 #include <optional>
 #include <vector>
 
+#include "evaluators/exoskeleton/connected_postures.hpp"
 #include "evaluators/registry.hpp"
 #include "problems/exoskeleton/arm_follower.hpp"
 #include "problems/exoskeleton/arm_targets.hpp"
@@ -46,6 +47,26 @@ PostureOutcome ClassifyPosture(const FollowLimits& limits, const ArmFollower& fo
 std::vector<SettingSpec> TargetSettings();
 std::vector<SettingSpec> LimitSettings();
 std::vector<SettingSpec> RhythmSettings();
+
+// reach_step: postures count only if reached from the hanging arm (ConnectedPostures).
+SettingSpec ReachSetting();
+
+// The reach grid of reach_step (none for 0; SettingError for a step below 0.5 deg or a grid
+// over 5,000,000 nodes): over `ranges` (if any), widened to the hanging arm and to every
+// posture of `targets` (if any), so that a motion from home may leave the ranges through
+// followed postures; the elbow one node unless the manipulability couples it to the
+// shoulder.
+std::optional<PostureGrid> ReadReachGrid(const Settings& s, const std::array<std::array<double, 2>, 4>* ranges,
+                                         const TargetSet* targets, const FollowLimits& limits);
+
+// The postures one design reaches on that grid, its elbow node inside the design's elbow
+// stops where the grid's elbow range allows.
+ConnectedPostures ReachedPostures(const PostureGrid& grid, const FollowLimits& limits, const ArmFollower& follower);
+
+// ClassifyPosture, not followed (and `disconnected`) where the design cannot move to it from
+// home; `reached` null: no such check.
+PostureOutcome ClassifyReached(const FollowLimits& limits, const ArmFollower& follower, const ConnectedPostures* reached,
+                               const ArmPosture& a);
 
 FollowLimits ReadLimits(const Settings& s);
 GirdleRhythm ReadRhythm(const Settings& s);

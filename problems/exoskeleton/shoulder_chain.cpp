@@ -90,11 +90,14 @@ ChainSolution SolveShoulderChain(const ShoulderChain& c, const HumanPose& h, dou
 GirdleSliders SolveGirdleSliders(const ShoulderChain& c, const Eigen::Vector3d& gh, const Eigen::Vector3d& z,
                                  double theta2_near) {
   GirdleSliders g;
-  if (std::abs(z.z()) < 1e-6) {
+  // The exoskeleton's GH centre stays in the horizontal plane z = 0: P2 takes up the
+  // person's rise along the humerus, which it cannot do with the arm horizontal -- unless
+  // there is no rise to take up (the girdle still, or below the rhythm's start).
+  if (std::abs(z.z()) < 1e-6 && gh.z() != 0.0) {
     g.why = "the upper arm is horizontal: slider P2 cannot take up the GH centre's vertical motion";
     return g;
   }
-  g.d2 = gh.z() / z.z();  // the exoskeleton's GH centre stays in the horizontal plane z = 0
+  g.d2 = gh.z() == 0.0 ? 0.0 : gh.z() / z.z();
   const Eigen::Vector3d target = gh - g.d2 * z;
   if (c.clavicle == 0.0 && target.y() == 0.0) {  // no link and nothing to take up: any theta2
     g.theta2 = theta2_near, g.d1 = target.x();
