@@ -312,6 +312,25 @@ void BM_CompatibilityEvaluation(benchmark::State& state) {
 }
 BENCHMARK(BM_CompatibilityEvaluation)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The reach check's cost (issue 31): a 4096-posture evaluation over exo_compat_optimal's
+// targets (elevation 0-120 deg) without it (0) and with reach_step 10 and 5 deg (grids of
+// 10 x 13 x 18 and 19 x 25 x 35 nodes), on 2 threads: the differences are the grids'.
+void BM_CompatibilityReachGrid(benchmark::State& state) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
+  const EvaluatorSpec* spec = FindEvaluator("compatibility");
+  Settings s = spec->Defaults();
+  s["elevation"] = {0.0, 120 * std::numbers::pi / 180};
+  s["reach_step"] = {static_cast<double>(state.range(0)) * std::numbers::pi / 180};
+  const auto evaluator = spec->Make(s);
+  const std::vector<double> p = StudyArmParameters();
+  std::vector<double> out(evaluator->num_outputs());
+  for (auto _ : state) {
+    if (!evaluator->Eval(p, out).ok()) state.SkipWithError("evaluation failed");
+    benchmark::DoNotOptimize(out.data());
+  }
+}
+BENCHMARK(BM_CompatibilityReachGrid)->Arg(0)->Arg(10)->Arg(5)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 // The paper's cable robot, per pose.
 cable_robot::CableRobotModel PaperCable() { return cable_robot::CableRobotModel::Rectangle(1, 1, 0.1, 0.25, 10, 500); }
 
