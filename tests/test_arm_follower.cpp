@@ -228,7 +228,8 @@ TEST(ArmFollower, WithoutAClavicleTheGirdleChainClosesWithTheSlidersAtRest) {
 // never nearer, and at most a grid cell's diagonal farther; the direction given is as far
 // from the set as said (on it, where the set crosses the range). The paper's design keeps
 // 7.2 deg from the 0-120 deg set; exo_compat_optimal's unconstrained multi-start best, at
-// the offset (0, 20.2) deg, touches it at 90 + 20.2 deg of elevation in the flexion plane.
+// the offset (0, 20.2) deg, has it on the range: with alpha = 0 the set is the two
+// directions +-axis 1, one at 90 + 20.2 deg of elevation in the flexion plane.
 TEST(ArmFollower, TheSingularSetsNearestApproachToARangeIsExact) {
   constexpr double kDeg = std::numbers::pi / 180;
   struct Case {
@@ -276,7 +277,7 @@ TEST(ArmFollower, TheSingularSetsNearestApproachToARangeIsExact) {
   ArmDimensions optimum;
   optimum.gh_alpha = 0, optimum.gh_beta = 20.1562 * kDeg;
   const SingularSetApproach o = ArmFollower(optimum, GirdleRhythm{}).NearestSingularDirection({0, 90 * kDeg}, {0, 120 * kDeg});
-  EXPECT_LT(o.distance, 1e-6);  // touches the flexion plane at 90 deg + beta
+  EXPECT_LT(o.distance, 1e-6);  // alpha = 0: the singular set is +-axis 1, here 90 deg + beta of flexion
   EXPECT_NEAR(o.plane_of_elevation / kDeg, 90, 1e-6);
   EXPECT_NEAR(o.elevation / kDeg, 110.1562, 1e-3);
 }
