@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <numbers>
 #include <random>
 #include <stdexcept>
@@ -293,13 +294,12 @@ void BM_ArmFollower(benchmark::State& state) {
 }
 BENCHMARK(BM_ArmFollower)->Threads(1)->Threads(2)->UseRealTime();
 
-// One `compatibility` evaluation at its defaults but 10^6 postures: every check, the
-// counts, the smooth mean; postures per second on 1 and 2 threads.
-void BM_CompatibilityEvaluation(benchmark::State& state) {
-  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, state.range(0));
+// Times `compatibility` evaluations of the study arm with `changes` to its default settings;
+// the last evaluation's outputs.
+std::vector<double> TimeCompatibility(benchmark::State& state, const std::map<std::string, std::vector<double>>& changes) {
   const EvaluatorSpec* spec = FindEvaluator("compatibility");
   Settings s = spec->Defaults();
-  s["samples"] = {1e6};
+  for (const auto& [key, value] : changes) s[key] = value;
   const auto evaluator = spec->Make(s);
   const std::vector<double> p = StudyArmParameters();
   std::vector<double> out(evaluator->num_outputs());
@@ -307,6 +307,14 @@ void BM_CompatibilityEvaluation(benchmark::State& state) {
     if (!evaluator->Eval(p, out).ok()) state.SkipWithError("evaluation failed");
     benchmark::DoNotOptimize(out.data());
   }
+  return out;
+}
+
+// One `compatibility` evaluation at its defaults but 10^6 postures: every check, the
+// counts, the smooth mean; postures per second on 1 and 2 threads.
+void BM_CompatibilityEvaluation(benchmark::State& state) {
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, state.range(0));
+  const std::vector<double> out = TimeCompatibility(state, {{"samples", {1e6}}});
   state.SetItemsProcessed(state.iterations() * 1000000);
   state.counters["fraction"] = out[0];
 }
@@ -317,17 +325,8 @@ BENCHMARK(BM_CompatibilityEvaluation)->Arg(1)->Arg(2)->Unit(benchmark::kMillisec
 // 10 x 13 x 18 and 19 x 25 x 35 nodes), on 2 threads: the differences are the grids'.
 void BM_CompatibilityReachGrid(benchmark::State& state) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
-  const EvaluatorSpec* spec = FindEvaluator("compatibility");
-  Settings s = spec->Defaults();
-  s["elevation"] = {0.0, 120 * std::numbers::pi / 180};
-  s["reach_step"] = {static_cast<double>(state.range(0)) * std::numbers::pi / 180};
-  const auto evaluator = spec->Make(s);
-  const std::vector<double> p = StudyArmParameters();
-  std::vector<double> out(evaluator->num_outputs());
-  for (auto _ : state) {
-    if (!evaluator->Eval(p, out).ok()) state.SkipWithError("evaluation failed");
-    benchmark::DoNotOptimize(out.data());
-  }
+  constexpr double kDeg = std::numbers::pi / 180;
+  TimeCompatibility(state, {{"elevation", {0.0, 120 * kDeg}}, {"reach_step", {static_cast<double>(state.range(0)) * kDeg}}});
 }
 BENCHMARK(BM_CompatibilityReachGrid)->Arg(0)->Arg(10)->Arg(5)->Unit(benchmark::kMillisecond)->UseRealTime();
 
