@@ -61,6 +61,17 @@ std::optional<Settings> StudyBuilder::ReadSettings(const std::vector<SpecEntry>&
       where[it->name] = node.at;
       continue;
     }
+    if (it->type == SettingType::kChoice) {
+      const auto word = std::find(it->choices.begin(), it->choices.end(), node.text);
+      if (node.type != SpecValue::Type::kString || word == it->choices.end()) {
+        r_.Error(node.at, "key '" + k + "' in " + what + " (" + owner + ") must be one of " + ChoicesText(*it));
+        ok = false;
+        continue;
+      }
+      settings[it->name] = {static_cast<double>(word - it->choices.begin())};
+      where[it->name] = node.at;
+      continue;
+    }
     // Any length for a list; SettingProblem says what a list may hold.
     auto values = r_.Numbers(node, k, what, it->type == SettingType::kList ? 0 : it->default_value.size());
     if (!values) {
@@ -79,6 +90,10 @@ std::optional<Settings> StudyBuilder::ReadSettings(const std::vector<SpecEntry>&
   if (!ok) return std::nullopt;
   for (const SettingSpec& ss : specs) {
     if (where.count(ss.name) || !resolved || ss.type == SettingType::kTable) continue;  // no file: no key
+    if (ss.type == SettingType::kChoice) {
+      SetEntry(*resolved, ss.name, SpecValue::String(ss.choices[static_cast<std::size_t>(ss.default_value[0])]));
+      continue;
+    }
     const Unit u = DisplayUnit(ss.quantity);
     std::vector<double> shown;
     // A default from SI, in the display unit to 15 digits: -30 deg, not -29.999999999999996.

@@ -43,6 +43,10 @@ void CheckSettingAxis(Reader& r, const StudySpec& spec, const Where& at, const S
                                                                     "values from [sweep] only");
     }
   }
+  if (setting.type == SettingType::kChoice) {
+    r.Error(at, "[sweep]: '" + axis.key + "' is a choice (" + ChoicesText(setting) + "): a sweep sets numbers only");
+    return;
+  }
   const Unit unit = SplitUnitName(axis.key).unit;
   for (const auto& value : axis.values) {
     std::vector<double> si = value;

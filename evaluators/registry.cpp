@@ -51,30 +51,30 @@ std::string UnitText(const Unit& u) {
 
 SettingSpec NumberSetting(std::string name, Quantity q, double value, std::string description, double lower,
                           double upper) {
-  return {std::move(name), q, {value}, std::move(description), SettingType::kNumber, lower, upper, {}};
+  return {std::move(name), q, {value}, std::move(description), SettingType::kNumber, lower, upper, {}, {}};
 }
 
 SettingSpec CountSetting(std::string name, double value, double lower, std::string description, double upper) {
-  return {std::move(name), Quantity::kDimensionless, {value}, std::move(description), SettingType::kWhole, lower, upper, {}};
+  return {std::move(name), Quantity::kDimensionless, {value}, std::move(description), SettingType::kWhole, lower, upper, {}, {}};
 }
 
 SettingSpec SeedSetting(std::string description) {
-  return {"seed", Quantity::kDimensionless, {1}, std::move(description), SettingType::kWhole, 0, kMaxSeedSetting, {}};
+  return {"seed", Quantity::kDimensionless, {1}, std::move(description), SettingType::kWhole, 0, kMaxSeedSetting, {}, {}};
 }
 
 SettingSpec IntervalSetting(std::string name, Quantity q, double lower_value, double upper_value, std::string description,
                             double lower, double upper) {
-  return {std::move(name), q, {lower_value, upper_value}, std::move(description), SettingType::kInterval, lower, upper, {}};
+  return {std::move(name), q, {lower_value, upper_value}, std::move(description), SettingType::kInterval, lower, upper, {}, {}};
 }
 
 SettingSpec NumbersSetting(std::string name, Quantity q, std::vector<double> values, std::string description,
                            double lower, double upper) {
-  return {std::move(name), q, std::move(values), std::move(description), SettingType::kNumbers, lower, upper, {}};
+  return {std::move(name), q, std::move(values), std::move(description), SettingType::kNumbers, lower, upper, {}, {}};
 }
 
 SettingSpec ListSetting(std::string name, Quantity q, std::vector<double> values, std::string description, double lower,
                         double upper) {
-  return {std::move(name), q, std::move(values), std::move(description), SettingType::kList, lower, upper, {}};
+  return {std::move(name), q, std::move(values), std::move(description), SettingType::kList, lower, upper, {}, {}};
 }
 
 std::vector<SettingSpec> MonteCarloSettings(double samples, std::string samples_description) {
@@ -83,14 +83,28 @@ std::vector<SettingSpec> MonteCarloSettings(double samples, std::string samples_
 }
 
 SettingSpec TableSetting(std::string name, std::vector<TableColumn> columns, std::string description) {
-  SettingSpec spec{std::move(name), Quantity::kDimensionless, {}, std::move(description), SettingType::kTable, -kUnbounded, kUnbounded, {}};
+  SettingSpec spec{std::move(name), Quantity::kDimensionless, {}, std::move(description), SettingType::kTable, -kUnbounded, kUnbounded, {}, {}};
   spec.columns = std::move(columns);
+  return spec;
+}
+
+SettingSpec ChoiceSetting(std::string name, std::vector<std::string> choices, std::size_t default_index,
+                          std::string description) {
+  SettingSpec spec{std::move(name), Quantity::kDimensionless, {static_cast<double>(default_index)}, std::move(description),
+                   SettingType::kChoice, 0, static_cast<double>(choices.size()) - 1, {}, {}};
+  spec.choices = std::move(choices);
   return spec;
 }
 
 std::vector<SettingSpec> JoinSettings(std::vector<SettingSpec> a, const std::vector<SettingSpec>& b) {
   a.insert(a.end(), b.begin(), b.end());
   return a;
+}
+
+std::string ChoicesText(const SettingSpec& spec) {
+  std::string text;
+  for (const std::string& c : spec.choices) text += (text.empty() ? "\"" : ", \"") + c + "\"";
+  return text;
 }
 
 std::string SettingProblem(const SettingSpec& spec, const std::vector<double>& values) {
@@ -105,6 +119,12 @@ std::string SettingProblem(const SettingSpec& spec, const std::vector<double>& v
     case SettingType::kWhole:
       if (values.size() != 1) return n + " must be one number, got " + std::to_string(values.size());
       break;
+    case SettingType::kChoice:
+      if (values.size() != 1 || !(values[0] >= 0 && values[0] < static_cast<double>(spec.choices.size())) ||
+          values[0] != std::floor(values[0])) {
+        return n + " must be one of " + ChoicesText(spec);
+      }
+      return "";
     case SettingType::kInterval:
       if (values.size() != 2) return n + " must be [lower, upper], got " + std::to_string(values.size()) + " numbers";
       break;
@@ -165,6 +185,8 @@ std::string SettingSummary(const SettingSpec& spec) {
   const std::string unit = UnitText(u);
   std::string text;
   switch (spec.type) {
+    case SettingType::kChoice:
+      return "one of " + ChoicesText(spec) + ", default \"" + spec.choices[static_cast<std::size_t>(spec.default_value[0])] + "\"";
     case SettingType::kNumber: text = "number"; break;
     case SettingType::kWhole: text = "whole number"; break;
     case SettingType::kInterval: text = "[lower, upper]"; break;

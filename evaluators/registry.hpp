@@ -31,6 +31,7 @@ enum class SettingType {
   kList,      // 1 to kMaxListSetting numbers
   kTable,     // a CSV file the study names (`<name> = "file.csv"`), read by the loader into rows
               // of the setting's columns: row-major numbers, empty by default (no file)
+  kChoice,    // one word of `choices` (`<name> = "word"`), held as its index
 };
 inline constexpr std::size_t kMaxListSetting = 1000;
 
@@ -55,6 +56,7 @@ struct SettingSpec {
   double lower = -std::numeric_limits<double>::infinity();
   double upper = std::numeric_limits<double>::infinity();
   std::vector<TableColumn> columns;  // kTable: the file's columns, in the order of the values
+  std::vector<std::string> choices;  // kChoice: the words, the value being one's index
 };
 
 // The largest whole number a count setting may be: 10^8 (samples, nodes, steps); seeds go
@@ -73,6 +75,8 @@ SettingSpec IntervalSetting(std::string name, Quantity q, double lower_value, do
 SettingSpec NumbersSetting(std::string name, Quantity q, std::vector<double> values, std::string description,
                            double lower = -kUnbounded, double upper = kUnbounded);
 SettingSpec TableSetting(std::string name, std::vector<TableColumn> columns, std::string description);
+SettingSpec ChoiceSetting(std::string name, std::vector<std::string> choices, std::size_t default_index,
+                          std::string description);
 SettingSpec ListSetting(std::string name, Quantity q, std::vector<double> values, std::string description,
                         double lower = -kUnbounded, double upper = kUnbounded);
 
@@ -110,6 +114,8 @@ Settings DefaultSettings(const std::vector<SettingSpec>& specs);
 void CheckSettings(const std::vector<SettingSpec>& specs, const Settings& settings);
 // The type, unit, default and range, as `rehabopt list` prints them.
 std::string SettingSummary(const SettingSpec& spec);
+// A choice setting's words, quoted: "rigid", "handle".
+std::string ChoicesText(const SettingSpec& spec);
 
 // A whole-number setting (already checked) as an integer.
 long long WholeValue(const Settings& s, const std::string& name);

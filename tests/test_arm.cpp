@@ -329,6 +329,8 @@ TEST(Arm, EachParameterSetsTheDimensionOfItsName) {
   field["p1_lower"] = d.p1_lower, field["p1_upper"] = d.p1_upper;
   field["p2_lower"] = d.p2_lower, field["p2_upper"] = d.p2_upper;
   field["upper_arm_adjustment"] = d.upper_arm_adjustment, field["forearm_adjustment"] = d.forearm_adjustment;
+  field["handle_axis_azimuth"] = d.handle_axis_azimuth, field["handle_axis_elevation"] = d.handle_axis_elevation;
+  field["handle_joint_lower"] = d.handle_joint_lower, field["handle_joint_upper"] = d.handle_joint_upper;
   // (alpha, beta) default to the paper's (30, 45) deg.
   EXPECT_EQ(specs[10].default_value, 30 * kDeg);
   EXPECT_EQ(specs[11].default_value, 45 * kDeg);
@@ -354,6 +356,21 @@ TEST(Arm, EachParameterSetsTheDimensionOfItsName) {
     ADD_FAILURE() << "crossed strokes accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("p1_lower_mm = 280 is above p1_upper_mm = 270"), std::string::npos) << e.what();
+  }
+  // And a handle joint whose range is crossed, or whose axis is in the plane of the wrist's
+  // two (lateral, along the forearm: no anterior component), which adds no rotation.
+  std::vector<double> handle = p;
+  std::swap(handle[34], handle[35]);
+  EXPECT_THROW(ArmFrom(handle), std::invalid_argument);
+  for (const auto& [azimuth, elevation] : {std::pair{90 * kDeg, 0.0}, std::pair{0.0, -90 * kDeg}, std::pair{-90 * kDeg, 30 * kDeg}}) {
+    handle = p;
+    handle[32] = azimuth, handle[33] = elevation;
+    try {
+      ArmFrom(handle);
+      ADD_FAILURE() << "a handle axis in the wrist's plane accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("the hand gains no rotation"), std::string::npos) << e.what();
+    }
   }
   const std::vector<double> gh{0.1, 0.2};
   EXPECT_EQ(GhOffsetFrom(gh).alpha, 0.1);

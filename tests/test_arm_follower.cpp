@@ -13,6 +13,7 @@
 
 namespace rehabopt::exoskeleton {
 namespace {
+constexpr double kDeg = std::numbers::pi / 180;
 
 // A random upper-arm orientation in frame 1: the humerus axis and an elbow axis orthogonal to it.
 // (A unit quaternion of four normal draws is uniform over the rotations.)
@@ -197,7 +198,6 @@ TEST(ArmFollower, APersonsClavicleScalesTheGirdleMotion) {
   const ArmDimensions d = StudyArm();
   const GirdleRhythm rhythm;
   const ArmFollower own(d, rhythm), twice(d, rhythm, 2 * d.clavicle), same(d, rhythm, d.clavicle);
-  constexpr double kDeg = std::numbers::pi / 180;
   for (const double elevation : {45 * kDeg, 55 * kDeg, 65 * kDeg}) {
     const ArmPosture a{45 * kDeg, elevation, 0.0, 0.0};
     const PostureFollow f = own.Follow(a), g = twice.Follow(a);
@@ -280,6 +280,145 @@ TEST(ArmFollower, TheSingularSetsNearestApproachToARangeIsExact) {
   EXPECT_LT(o.distance, 1e-6);  // alpha = 0: the singular set is +-axis 1, here 90 deg + beta of flexion
   EXPECT_NEAR(o.plane_of_elevation / kDeg, 90, 1e-6);
   EXPECT_NEAR(o.elevation / kDeg, 110.1562, 1e-3);
+}
+
+// The wrist and the handle joint (hand_connection = "handle"): at 300 random offsets, handle
+// axes and postures over Table 3's human ranges, the whole chain's hand frame (frame 11 turned
+// by the handle joint) turns from its zero as the human hand does -- the humerus, the elbow's
+// flexion about its lateral axis, then HandRotation -- to 1e-12; the wrist centre stays on
+// the human forearm.
+TEST(ArmFollower, TheWristAndTheHandleJointGiveTheHumanHand) {
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> u(0, 1);
+  const GirdleRhythm rhythm;
+  int checked = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    ArmDimensions d = StudyArm();
+    d.gh_alpha = (u(rng) - 0.5) * 3, d.gh_beta = (u(rng) - 0.5) * 3;
+    d.handle_axis_azimuth = (u(rng) - 0.5) * 2, d.handle_axis_elevation = (u(rng) - 0.5) * 2;
+    const ArmFollower follower(d, rhythm);
+    ArmPosture a;
+    a.plane_of_elevation = (u(rng) - 0.2) * 2, a.elevation = u(rng) * 1.4;
+    a.axial_rotation = (u(rng) - 0.5) * 2.5, a.elbow_flexion = u(rng) * 2.4;
+    a.forearm_rotation = (u(rng) * 160 - 85) * kDeg, a.wrist_flexion = (u(rng) * 155 - 70) * kDeg;
+    a.wrist_deviation = (u(rng) * 60 - 40) * kDeg;
+    const PostureFollow f = follower.Follow(a);
+    if (!f.reachable || f.open || !f.wrist_reachable) continue;
+    ++checked;
+    const Eigen::Matrix3d h = (Eigen::AngleAxisd(a.plane_of_elevation, Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(-a.elevation, Eigen::Vector3d::UnitX()) *
+                               Eigen::AngleAxisd(a.axial_rotation - a.plane_of_elevation, Eigen::Vector3d::UnitY()))
+                                  .toRotationMatrix();
+    const Eigen::Matrix3d human =
+        h * Eigen::AngleAxisd(a.elbow_flexion, Eigen::Vector3d::UnitZ()).toRotationMatrix() * HandRotation(a);
+    const Eigen::Matrix3d mechanism =
+        HandFrame(d, f.q, f.handle) * HandFrame(d, ArmJointZeros(d), 0.0).transpose();
+    EXPECT_LT((mechanism - human).norm(), 1e-12) << trial;
+    EXPECT_EQ(f.anatomical[5], f.q[5]);  // the wrist's zero is 0
+    // The determinant has the zero posture's sign: the follower stays on the assembly branch.
+    EXPECT_GT(f.wrist_determinant * follower.Follow(ArmPosture{}).wrist_determinant, 0) << trial;
+  }
+  EXPECT_GT(checked, 150);
+}
+
+// The closed form against a least-squares solve of the whole chain's hand frame (Ceres,
+// from 0.2 rad off): the same three angles to 1e-9.
+TEST(ArmFollower, TheWristsClosedFormAgreesWithCeres) {
+  std::mt19937 rng(37);
+  std::uniform_real_distribution<double> u(-1, 1);
+  ArmDimensions d = StudyArm();
+  int solved = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    d.handle_axis_azimuth = 0.5 * u(rng), d.handle_axis_elevation = 0.5 * u(rng);
+    ArmPosture a;
+    a.forearm_rotation = 1.2 * u(rng), a.wrist_flexion = 1.0 * u(rng), a.wrist_deviation = 0.5 * u(rng);
+    const PostureFollow f = ArmFollower(d, GirdleRhythm{}).Follow(a);
+    if (!f.wrist_reachable) continue;  // a handle axis tilted towards the forearm's leaves some hands out of reach
+    ++solved;
+    const std::array<double, 3> exact{f.q[5], f.q[6], f.handle};
+    const WristSolution numeric =
+        FollowWristNumerically(d, HandRotation(a), {exact[0] + 0.2, exact[1] - 0.2, exact[2] + 0.2});
+    ASSERT_TRUE(numeric.ok) << trial;
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(numeric.theta[k], exact[k], 1e-9) << trial << " " << k;
+  }
+  EXPECT_GT(solved, 30);
+}
+
+// With the hand strapped rigidly (the handle joint held at 0) the wrist gives two hand
+// rotations: at the palm-to-the-body forearm, deviation (theta9, about the lateral axis) and
+// forearm rotation (theta10, about the forearm's) need no handle turn; flexion, about the
+// anterior axis, is the third rotation, all of it the handle's.
+TEST(ArmFollower, ARigidHandGetsTwoRotationsAndFlexionIsTheThird) {
+  const ArmFollower follower(StudyArm(), GirdleRhythm{});
+  ArmPosture a;
+  a.wrist_deviation = 15 * kDeg;
+  EXPECT_NEAR(follower.Follow(a).handle, 0, 1e-12);
+  EXPECT_NEAR(std::abs(follower.Follow(a).q[5]), 15 * kDeg, 1e-12);
+  a = {};
+  a.forearm_rotation = 40 * kDeg;
+  EXPECT_NEAR(follower.Follow(a).handle, 0, 1e-12);
+  EXPECT_NEAR(std::abs(follower.Follow(a).q[6]), 40 * kDeg, 1e-12);
+  a = {};
+  a.wrist_flexion = 30 * kDeg;
+  const PostureFollow f = follower.Follow(a);
+  EXPECT_NEAR(f.handle, 30 * kDeg, 1e-12);
+  EXPECT_NEAR(f.q[5], 0, 1e-12);
+  EXPECT_NEAR(f.q[6], 0, 1e-12);
+  // Rotated 90 deg, the forearm turns the palm's axis -- the handle's -- onto the lateral
+  // one, theta9's: the wrist is singular there, at either end of the forearm's rotation.
+  a = {};
+  EXPECT_NEAR(std::abs(follower.Follow(a).wrist_determinant), 1, 1e-12);
+  for (const double turn : {90 * kDeg, -90 * kDeg}) {
+    a.forearm_rotation = turn, a.wrist_flexion = 20 * kDeg;
+    EXPECT_NEAR(follower.Follow(a).wrist_determinant, 0, 1e-7);  // the square root of round-off
+  }
+}
+
+// Why the handle joint's axis passes through the wrist centre: whatever the joints, the
+// chain's hand frame 11 stays in the plane through the elbow square to its axis (theta9 is
+// parallel to the elbow, theta10 turns about the hand's own line), so a hand turned about an
+// axis through the grip would carry the wrist out of that plane, where no slider of the
+// chain reaches.
+TEST(ArmFollower, TheHandleFrameStaysInTheElbowsPlane) {
+  std::mt19937 rng(41);
+  std::uniform_real_distribution<double> u(-1.5, 1.5);
+  const ArmDimensions d = StudyArm();
+  for (int trial = 0; trial < 100; ++trial) {
+    ArmJoints q;
+    for (double& x : q) x = u(rng);
+    ArmPose pose;
+    ArmForwardKinematics(d, q, pose);
+    const Eigen::Vector3d elbow_axis = pose.axes[4];
+    EXPECT_NEAR(elbow_axis.dot(pose.handle.translation() - pose.elbow), 0, 1e-12) << trial;
+    EXPECT_NEAR(elbow_axis.dot(pose.wrist - pose.elbow), 0, 1e-12) << trial;
+  }
+}
+
+// WristSolver on its own, at random axes: the angles it gives rebuild the rotation (a product
+// of exponentials) to 1e-12; the zero rotation gives zero angles (its branch is the solver's).
+TEST(ArmFollower, TheWristSolverInvertsAProductOfExponentials) {
+  std::mt19937 rng(43);
+  std::normal_distribution<double> n;
+  std::uniform_real_distribution<double> angle(-1.0, 1.0);
+  int solved = 0;
+  for (int trial = 0; trial < 500; ++trial) {
+    const Eigen::Vector3d a = Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
+    const Eigen::Vector3d b = Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
+    const Eigen::Vector3d c = Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
+    const WristSolver solver(a, b, c);
+    const WristSolution zero = solver.Solve(Eigen::Matrix3d::Identity());
+    ASSERT_TRUE(zero.ok);
+    for (const double t : zero.theta) EXPECT_NEAR(t, 0, 1e-9) << trial;
+    const Eigen::Matrix3d r = (Eigen::AngleAxisd(angle(rng), a) * Eigen::AngleAxisd(angle(rng), b) *
+                               Eigen::AngleAxisd(angle(rng), c)).toRotationMatrix();
+    const WristSolution w = solver.Solve(r);
+    ASSERT_TRUE(w.ok) << trial;  // r is made of the three turns, so some angles give it
+    const Eigen::Matrix3d back = (Eigen::AngleAxisd(w.theta[0], a) * Eigen::AngleAxisd(w.theta[1], b) *
+                                  Eigen::AngleAxisd(w.theta[2], c)).toRotationMatrix();
+    EXPECT_LT((back - r).norm(), 1e-12) << trial;
+    ++solved;
+  }
+  EXPECT_EQ(solved, 500);
 }
 
 }  // namespace

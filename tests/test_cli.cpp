@@ -229,7 +229,8 @@ TEST_F(Cli, CheckAndListAndHelp) {
   std::istringstream lines(list.out);
   for (std::string line; std::getline(lines, line);) {
     settings += line.rfind("    setting ", 0) == 0;
-    summaries += line.find(", default ") != std::string::npos && line.find(" to ") != std::string::npos;
+    summaries += line.find(", default ") != std::string::npos &&
+                 (line.find(" to ") != std::string::npos || line.find(" one of \"") != std::string::npos);
     parameters += line.rfind("      ", 0) == 0 && line.find("physical range") == std::string::npos &&
                   line.rfind("       ", 0) != 0;
     ranges += line.find("physical range [") != std::string::npos;
@@ -239,6 +240,7 @@ TEST_F(Cli, CheckAndListAndHelp) {
   EXPECT_GT(parameters, 10u);
   EXPECT_EQ(parameters, ranges);
   EXPECT_NE(list.out.find("whole number, default 20000, range 1 to 1000000"), std::string::npos);
+  EXPECT_NE(list.out.find("one of \"rigid\", \"handle\", default \"handle\""), std::string::npos);
   // Shape keys, and each evaluator's declared thread safety.
   EXPECT_NE(list.out.find("cables = 3 to 64  the number of cables (required)"), std::string::npos);
   EXPECT_NE(list.out.find("parameters (for cables = 3):"), std::string::npos);

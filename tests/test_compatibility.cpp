@@ -61,6 +61,13 @@ std::vector<double> EvalOnThreads(const Settings& s, const std::vector<double>& 
   return Eval(s, p);
 }
 
+// The evaluator's defaults with the forearm and wrist held neutral: the shoulder's tests.
+Settings ShoulderDefaults() {
+  Settings s = FindEvaluator("compatibility")->Defaults();
+  for (const char* k : {"forearm_rotation", "wrist_flexion", "wrist_deviation"}) s[k] = {0.0, 0.0};
+  return s;
+}
+
 std::size_t Output(const std::string& name) {
   const auto e = FindEvaluator("compatibility")->Make(FindEvaluator("compatibility")->Defaults());
   for (std::size_t i = 0; i < e->outputs().size(); ++i) {
@@ -69,6 +76,7 @@ std::size_t Output(const std::string& name) {
   throw std::invalid_argument(name);
 }
 
+// The whole arm, forearm and wrist drawn over Table 3's human ranges, the hand on its handle.
 TEST(Compatibility, SameNumbersForAnyThreadCountAndAgainstAnIndependentRecount) {
   Settings s = FindEvaluator("compatibility")->Defaults();
   s["samples"] = {20000};
@@ -82,13 +90,16 @@ TEST(Compatibility, SameNumbersForAnyThreadCountAndAgainstAnIndependentRecount) 
   const ArmFollower follower(d, GirdleRhythm{});
   std::mt19937 rng(77);
   std::uniform_real_distribution<double> plane(0, 90 * kDeg), elevation(0, 180 * kDeg), rotation(-90 * kDeg, 80 * kDeg),
-      elbow(-5 * kDeg, 145 * kDeg);
+      elbow(-5 * kDeg, 145 * kDeg), forearm(-85 * kDeg, 75 * kDeg), flexion(-70 * kDeg, 85 * kDeg),
+      deviation(-40 * kDeg, 20 * kDeg);
   const int n = 40000;
   int followed = 0;
   for (int i = 0; i < n; ++i) {
-    const PostureFollow f = follower.Follow({plane(rng), elevation(rng), rotation(rng), elbow(rng)});
-    bool ok = f.reachable && !f.open && std::abs(f.gh_determinant) >= 0.1;
-    for (int j = 0; ok && j < kFollowedJoints; ++j) ok = f.anatomical[j] >= d.stop_lower[j] && f.anatomical[j] <= d.stop_upper[j];
+    const PostureFollow f = follower.Follow(
+        {plane(rng), elevation(rng), rotation(rng), elbow(rng), forearm(rng), flexion(rng), deviation(rng)});
+    bool ok = f.reachable && !f.open && std::abs(f.gh_determinant) >= 0.1 && f.wrist_reachable &&
+              f.handle >= d.handle_joint_lower && f.handle <= d.handle_joint_upper;
+    for (int j = 0; ok && j < kArmJoints; ++j) ok = f.anatomical[j] >= d.stop_lower[j] && f.anatomical[j] <= d.stop_upper[j];
     ok = ok && f.p1 >= d.p1_lower && f.p1 <= d.p1_upper && f.p2 >= d.p2_lower && f.p2 <= d.p2_upper;
     followed += ok;
   }
@@ -103,7 +114,7 @@ TEST(Compatibility, SameNumbersForAnyThreadCountAndAgainstAnIndependentRecount) 
 // The smooth output is a mean of products of sigmoids: it lies in (0, 1) and tends to the
 // share as the widths shrink.
 TEST(Compatibility, SmoothTendsToTheShareAsTheWidthsShrink) {
-  Settings s = FindEvaluator("compatibility")->Defaults();
+  Settings s = ShoulderDefaults();
   s["samples"] = {8192};
   const std::vector<double> p = StudyArm();
   const std::vector<double> wide = Eval(s, p);
@@ -123,7 +134,7 @@ TEST(Compatibility, SmoothTendsToTheShareAsTheWidthsShrink) {
 // out of the way and the girdle still (so that P2 is not asked to take up a rise with the
 // arm horizontal), targets around each place show it the same way.
 TEST(Compatibility, TheOffsetMovesTheSingularPosturesAsTheAnalysisSays) {
-  Settings s = FindEvaluator("compatibility")->Defaults();
+  Settings s = ShoulderDefaults();
   s["samples"] = {8192};
   s["axial_rotation"] = {-10 * kDeg, 10 * kDeg};
   s["elbow_flexion"] = {0, 10 * kDeg};
@@ -150,16 +161,21 @@ TEST(Compatibility, TheOffsetMovesTheSingularPosturesAsTheAnalysisSays) {
 }
 
 // Rows of targets_file: path, plane of elevation, elevation, axial rotation, elbow (rad).
+// targets_file's rows: path and the four shoulder and elbow angles, the forearm and wrist
+// neutral (as a file without their columns gives).
 std::vector<double> Rows(std::initializer_list<std::array<double, 5>> rows) {
   std::vector<double> v;
-  for (const auto& r : rows) v.insert(v.end(), r.begin(), r.end());
+  for (const auto& r : rows) {
+    v.insert(v.end(), r.begin(), r.end());
+    v.insert(v.end(), 3, 0.0);
+  }
   return v;
 }
 
 // Given targets: the share of them followed, against a recount of lone postures with the
 // follower's raw output, exact (no standard error), the same on 1 and 2 threads.
 TEST(Compatibility, GivenPosturesAreCountedExactly) {
-  Settings s = FindEvaluator("compatibility")->Defaults();
+  Settings s = ShoulderDefaults();
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> plane(0, 90 * kDeg), elevation(0, 120 * kDeg), rotation(-90 * kDeg, 80 * kDeg),
       elbow(-5 * kDeg, 145 * kDeg);
@@ -168,7 +184,7 @@ TEST(Compatibility, GivenPosturesAreCountedExactly) {
   for (int i = 0; i < 3000; ++i) {
     postures.push_back({plane(rng), elevation(rng), rotation(rng), elbow(rng)});
     const ArmPosture& a = postures.back();
-    rows.insert(rows.end(), {-1.0, a.plane_of_elevation, a.elevation, a.axial_rotation, a.elbow_flexion});
+    rows.insert(rows.end(), {-1.0, a.plane_of_elevation, a.elevation, a.axial_rotation, a.elbow_flexion, 0, 0, 0});
   }
   s["targets_file"] = rows;
   const std::vector<double> p = StudyArm();
@@ -180,7 +196,7 @@ TEST(Compatibility, GivenPosturesAreCountedExactly) {
   for (const ArmPosture& a : postures) {
     const PostureFollow f = follower.Follow(a);
     bool ok = f.reachable && !f.open && std::abs(f.gh_determinant) >= 0.1;
-    for (int j = 0; ok && j < kFollowedJoints; ++j) ok = f.anatomical[j] >= d.stop_lower[j] && f.anatomical[j] <= d.stop_upper[j];
+    for (int j = 0; ok && j < kArmJoints; ++j) ok = f.anatomical[j] >= d.stop_lower[j] && f.anatomical[j] <= d.stop_upper[j];
     followed += ok && f.p1 >= d.p1_lower && f.p1 <= d.p1_upper && f.p2 >= d.p2_lower && f.p2 <= d.p2_upper;
   }
   EXPECT_EQ(one[Output("fraction")], followed / 3000.0);
@@ -189,11 +205,50 @@ TEST(Compatibility, GivenPosturesAreCountedExactly) {
   EXPECT_LT(followed, 2700);
 }
 
+// The hand connection decides what the wrist follows, at one shoulder posture (30 deg of
+// abduction, elbow at 90 deg) and four hands: deviation alone (theta9) and forearm rotation
+// alone (theta10) need no handle turn; flexion needs a third rotation, which only the handle
+// gives, within its range; 60 deg of pronation takes theta10 beyond Table 3's 20 deg.
+TEST(Compatibility, TheHandConnectionDecidesWhatTheWristFollows) {
+  Settings s = ShoulderDefaults();
+  auto hand = [](double forearm, double flexion, double deviation) {
+    return std::vector<double>{-1, 0, 30 * kDeg, 0, 90 * kDeg, forearm * kDeg, flexion * kDeg, deviation * kDeg};
+  };
+  std::vector<double> rows;
+  for (const auto& r : {hand(0, 0, -30), hand(-30, 0, 0), hand(0, 30, 0), hand(60, 0, 0)}) rows.insert(rows.end(), r.begin(), r.end());
+  s["targets_file"] = rows;
+  std::vector<double> p = StudyArm();
+  const std::vector<double> handle = Eval(s, p);
+  EXPECT_EQ(handle[Output("fraction")], 0.75);
+  EXPECT_EQ(handle[Output("beyond_wrist_abduction")], 0.25);
+  EXPECT_EQ(handle[Output("needs_third_rotation")], 0.0);
+  EXPECT_EQ(handle[Output("beyond_handle_joint")], 0.0);
+  s["hand_connection"] = {0};  // rigid
+  const std::vector<double> rigid = Eval(s, p);
+  EXPECT_EQ(rigid[Output("fraction")], 0.5);
+  EXPECT_EQ(rigid[Output("needs_third_rotation")], 0.25);
+  EXPECT_EQ(rigid[Output("beyond_wrist_abduction")], 0.25);
+  // A handle joint of +-20 deg stops the 30 deg of flexion.
+  s["hand_connection"] = {1};
+  const auto& names = ArmParameters();
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (names[i].name == "handle_joint_lower") p[i] = -20 * kDeg;
+    if (names[i].name == "handle_joint_upper") p[i] = 20 * kDeg;
+  }
+  const std::vector<double> narrow = Eval(s, p);
+  EXPECT_EQ(narrow[Output("fraction")], 0.5);
+  EXPECT_EQ(narrow[Output("beyond_handle_joint")], 0.25);
+  // With the forearm and the wrist neutral nothing of the wrist is checked: the shoulder
+  // posture alone is followed.
+  s["targets_file"] = Rows({{-1, 0, 30 * kDeg, 0, 90 * kDeg}});
+  EXPECT_EQ(Eval(s, p)[Output("fraction")], 1.0);
+}
+
 // With a whole-arm manipulability threshold, a posture otherwise followed counts only if
 // sqrt(det(J J^T)) (linear rows over l6 + l7) reaches it: against a recount with the
 // determinant itself (the evaluator takes singular values), at the recount's median.
 TEST(Compatibility, AWholeArmManipulabilityThresholdIsApplied) {
-  Settings s = FindEvaluator("compatibility")->Defaults();
+  Settings s = ShoulderDefaults();
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> plane(0, 90 * kDeg), elevation(0, 60 * kDeg), rotation(-60 * kDeg, 60 * kDeg),
       elbow(0, 130 * kDeg);
@@ -205,10 +260,10 @@ TEST(Compatibility, AWholeArmManipulabilityThresholdIsApplied) {
   std::vector<std::pair<bool, double>> postures;  // followed without the threshold, manipulability
   for (int i = 0; i < 2000; ++i) {
     const ArmPosture a{plane(rng), elevation(rng), rotation(rng), elbow(rng)};
-    rows.insert(rows.end(), {-1.0, a.plane_of_elevation, a.elevation, a.axial_rotation, a.elbow_flexion});
+    rows.insert(rows.end(), {-1.0, a.plane_of_elevation, a.elevation, a.axial_rotation, a.elbow_flexion, 0, 0, 0});
     const PostureFollow f = follower.Follow(a);
     bool ok = f.reachable && !f.open && std::abs(f.gh_determinant) >= 0.1;
-    for (int j = 0; ok && j < kFollowedJoints; ++j) ok = f.anatomical[j] >= d.stop_lower[j] && f.anatomical[j] <= d.stop_upper[j];
+    for (int j = 0; ok && j < kArmJoints; ++j) ok = f.anatomical[j] >= d.stop_lower[j] && f.anatomical[j] <= d.stop_upper[j];
     ok = ok && f.p1 >= d.p1_lower && f.p1 <= d.p1_upper && f.p2 >= d.p2_lower && f.p2 <= d.p2_upper;
     ArmPose pose;
     ArmForwardKinematics(d, f.q, pose);
@@ -239,7 +294,7 @@ TEST(Compatibility, AWholeArmManipulabilityThresholdIsApplied) {
 // (singular at 90 deg, not on this path) follows it. Stops and strokes out of the way, the
 // girdle still.
 TEST(Compatibility, APathCountsOnlyIfEveryPostureAlongItIsFollowed) {
-  Settings s = FindEvaluator("compatibility")->Defaults();
+  Settings s = ShoulderDefaults();
   s["girdle_elevation_slope"] = {0.0};
   s["protraction_slope"] = {0.0};
   std::vector<double> paper = Unlimited(StudyArm()), orthogonal = paper;
@@ -274,7 +329,7 @@ TEST(Compatibility, BeyondTheFirstUnfollowedPostureFromHomeNothingIsFollowed) {
   double cut_off = 0;
   for (const Arc& arc : {Arc{30, 45, 90, 180, 132.97}, Arc{30, 45, -90, 90, 34.76}, Arc{0, 0, 90, 180, 84.27}}) {
     SCOPED_TRACE(testing::Message() << "(" << arc.alpha << ", " << arc.beta << ") in the plane " << arc.plane);
-    Settings s = FindEvaluator("compatibility")->Defaults();
+    Settings s = ShoulderDefaults();
     s["samples"] = {100000};
     s["girdle_elevation_slope"] = {0.0};
     s["protraction_slope"] = {0.0};
@@ -314,7 +369,7 @@ TEST(Compatibility, BeyondTheFirstUnfollowedPostureFromHomeNothingIsFollowed) {
 // set: the two circles of humerus directions at 90 deg -+ t from GH axis 1 (t: row 3's
 // twist), sampled every 0.05 deg, and each direction's least angle to them.
 TEST(Compatibility, NearSingularIsTheShareWithinTheMarginOfTheSingularSet) {
-  Settings s = FindEvaluator("compatibility")->Defaults();
+  Settings s = ShoulderDefaults();
   s["samples"] = {4096};
   s["singular_margin"] = {10 * kDeg};
   s["plane_of_elevation"] = {-90 * kDeg, 180 * kDeg};
@@ -354,7 +409,7 @@ TEST(Compatibility, NearSingularIsTheShareWithinTheMarginOfTheSingularSet) {
   std::array<double, 2> at{};
   for (int i = 0; i < 40; ++i) {
     const ArmPosture a{plane(rng), elevation(rng), 0, 0};
-    rows.insert(rows.end(), {-1, a.plane_of_elevation, a.elevation, 0, 0});
+    rows.insert(rows.end(), {-1, a.plane_of_elevation, a.elevation, 0, 0, 0, 0, 0});
     const double d = distance(a);
     if (d < least) least = d, at = {a.plane_of_elevation, a.elevation};
   }
@@ -411,7 +466,7 @@ TEST(Compatibility, BadTargetSetsAreRefusedNamingTheSetting) {
 // enter the follower, only the fit); the adjustment every person would need is the largest
 // length difference.
 TEST(Compatibility, APopulationIsFittedByTheAdjustableLinks) {
-  Settings s = FindEvaluator("compatibility")->Defaults();
+  Settings s = ShoulderDefaults();
   s["samples"] = {8192};
   const std::vector<double> p = StudyArm();
   const ArmDimensions d = ArmFrom(p);
@@ -481,7 +536,7 @@ TEST(FollowTargets, EachTargetsFirstStopIsTheFirstPostureOutsideTheLimits) {
     throw std::invalid_argument(name);
   };
   // The evaluator's count of the same targets.
-  Settings e = FindEvaluator("compatibility")->Defaults();
+  Settings e = ShoulderDefaults();
   e["targets_file"] = s["targets_file"];
   const double followed = Eval(e, p)[Output("fraction")] * 3;
   EXPECT_EQ(out.values[1].first, "followed");
@@ -495,7 +550,7 @@ TEST(FollowTargets, EachTargetsFirstStopIsTheFirstPostureOutsideTheLimits) {
   for (int i = 0; i <= 121 && first < 0; ++i) {
     const PostureFollow f = follower.Follow({90 * kDeg, i * kDeg, 0, 0});
     bool ok = f.reachable && !f.open && std::abs(f.gh_determinant) >= 0.1;
-    for (int j = 0; ok && j < kFollowedJoints; ++j) ok = f.anatomical[j] >= d.stop_lower[j] && f.anatomical[j] <= d.stop_upper[j];
+    for (int j = 0; ok && j < kArmJoints; ++j) ok = f.anatomical[j] >= d.stop_lower[j] && f.anatomical[j] <= d.stop_upper[j];
     ok = ok && f.p1 >= d.p1_lower && f.p1 <= d.p1_upper && f.p2 >= d.p2_lower && f.p2 <= d.p2_upper;
     if (!ok) first = i, girdle = f.anatomical[0] < d.stop_lower[0] || f.anatomical[0] > d.stop_upper[0];
   }
@@ -518,7 +573,7 @@ TEST(FollowTargets, PosturesPastTheFirstStopFromHomeAreDisconnected) {
   s["girdle_elevation_slope"] = {0.0};
   s["protraction_slope"] = {0.0};
   std::vector<double> rows;
-  for (int e = 0; e <= 180; e += 2) rows.insert(rows.end(), {-1, 90 * kDeg, e * kDeg, 0, 0});
+  for (int e = 0; e <= 180; e += 2) rows.insert(rows.end(), {-1, 90 * kDeg, e * kDeg, 0, 0, 0, 0, 0});
   s["targets_file"] = rows;
   s["reach_step"] = {0.5 * kDeg};
   const std::vector<double> p = Unlimited(StudyArm());
@@ -536,7 +591,7 @@ TEST(FollowTargets, PosturesPastTheFirstStopFromHomeAreDisconnected) {
   }
   EXPECT_GT(n_disconnected, 10);
   EXPECT_GT(first_disconnected * 2, 133u);  // past the band, not before it
-  Settings e = FindEvaluator("compatibility")->Defaults();
+  Settings e = ShoulderDefaults();
   for (const char* key : {"girdle_elevation_slope", "protraction_slope", "targets_file", "reach_step"}) e[key] = s[key];
   const std::vector<double> out = Eval(e, p);
   EXPECT_DOUBLE_EQ(out[Output("fraction")] * 91, n_followed);

@@ -886,6 +886,21 @@ TEST(Study, VerificationIsCheckedAtItsLines) {
   ExpectError(gh, 24, {"no evaluator of this study is a Monte-Carlo one"});
 }
 
+// A choice setting (compatibility's hand_connection) takes one of its words, held as its
+// index; the resolved study writes the word (the default's too); another word, a number, or
+// a sweep over it is refused at its line, naming the words.
+TEST(Study, AChoiceSettingTakesOneOfItsWords) {
+  const Study s = ParseStudy(kMonteCarlo, "s.toml");
+  EXPECT_EQ(s.evaluators[0].settings.at("hand_connection"), std::vector<double>{1});
+  EXPECT_NE(SpecText(s.resolved).find("hand_connection = \"handle\"\n"), std::string::npos) << SpecText(s.resolved);
+  const std::string rigid = Replace(kMonteCarlo, "samples = 200000", "samples = 200000\nhand_connection = \"rigid\"");
+  EXPECT_EQ(ParseStudy(rigid, "s.toml").evaluators[0].settings.at("hand_connection"), std::vector<double>{0});
+  ExpectError(Replace(rigid, "\"rigid\"", "\"glued\""), 24,
+              {"key 'hand_connection'", "must be one of \"rigid\", \"handle\""});
+  ExpectError(Replace(rigid, "\"rigid\"", "0"), 24, {"must be one of \"rigid\", \"handle\""});
+  ExpectError(kMonteCarlo + "[sweep]\nhand_connection = [0, 1]\n", 29, {"'hand_connection' is a choice"});
+}
+
 // A table setting (compatibility's targets_file) is read from its CSV beside the study in
 // the units its header names, '#' lines skipped, written absolutely into the resolved study,
 // and refused at its key naming file:line and column, or the file, when it cannot be used.
@@ -898,7 +913,8 @@ TEST(Study, TargetsFileIsReadFromItsCsv) {
   std::ofstream(dir / "short.csv") << "elbow_flexion_deg,elevation_deg,axial_rotation_deg\n30,90,0\n";
   const std::string text = Replace(kMonteCarlo, "samples = 200000", "targets_file = \"t.csv\"");
   const Study s = ParseStudy(text, (dir / "s.toml").string());
-  const std::vector<double> expected{-1, 45 * kDeg, 90 * kDeg, 0, 0.5, -1, 0, 10 * kDeg, -20 * kDeg, 0};
+  // Without their columns the forearm and the wrist are neutral.
+  const std::vector<double> expected{-1, 45 * kDeg, 90 * kDeg, 0, 0.5, 0, 0, 0, -1, 0, 10 * kDeg, -20 * kDeg, 0, 0, 0, 0};
   const std::vector<double>& got = s.evaluators[0].settings.at("targets_file");
   ASSERT_EQ(got.size(), expected.size());
   for (std::size_t i = 0; i < got.size(); ++i) EXPECT_NEAR(got[i], expected[i], 1e-15) << i;
@@ -911,8 +927,19 @@ TEST(Study, TargetsFileIsReadFromItsCsv) {
   const std::vector<double>& bom = with_bom.evaluators[0].settings.at("targets_file");
   ASSERT_EQ(bom.size(), expected.size());
   EXPECT_EQ(bom[0], 3);
-  EXPECT_EQ(bom[5], 4);
-  for (std::size_t i : {1, 2, 3, 4, 6, 7, 8, 9}) EXPECT_NEAR(bom[i], expected[i], 1e-15) << i;
+  EXPECT_EQ(bom[8], 4);
+  for (std::size_t i = 1; i < 16; ++i) {
+    if (i != 8) EXPECT_NEAR(bom[i], expected[i], 1e-15) << i;
+  }
+  // The forearm's and the wrist's columns, in any order and unit.
+  std::ofstream(dir / "wrist.csv") << "elbow_flexion_deg,elevation_deg,plane_of_elevation_deg,axial_rotation_deg,"
+                                      "wrist_deviation_deg,forearm_rotation_rad,wrist_flexion_deg\n30,90,0,0,-10,0.5,60\n";
+  const std::vector<double> wrist =
+      ParseStudy(Replace(text, "t.csv", "wrist.csv"), (dir / "s.toml").string()).evaluators[0].settings.at("targets_file");
+  ASSERT_EQ(wrist.size(), 8u);
+  EXPECT_NEAR(wrist[5], 0.5, 1e-15);
+  EXPECT_NEAR(wrist[6], 60 * kDeg, 1e-15);
+  EXPECT_NEAR(wrist[7], -10 * kDeg, 1e-15);
   std::ofstream(dir / "utf16.csv", std::ios::binary).write("\xFF\xFEp\0", 4);  // "p" in UTF-16LE
   // The error of the study `with` naming `file` instead of its own `own` file.
   auto error_of = [&](const std::string& with, const std::string& own, const std::string& file) {

@@ -20,15 +20,19 @@
 namespace rehabopt::exoskeleton {
 namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
-constexpr int kDraws = 4;  // plane of elevation, elevation, axial rotation, elbow flexion
-const char* const kPostureAngles[kDraws] = {"plane_of_elevation", "elevation", "axial_rotation", "elbow_flexion"};
+// Plane of elevation, elevation, axial rotation, elbow flexion, then the forearm's and the
+// wrist's three, drawn only where a range moves them (so that a study of the shoulder alone
+// keeps its random numbers).
+constexpr int kDraws = 7, kShoulderDraws = 4;
+const char* const kPostureAngles[kDraws] = {"plane_of_elevation", "elevation",     "axial_rotation", "elbow_flexion",
+                                            "forearm_rotation",   "wrist_flexion", "wrist_deviation"};
 
 // What one chunk of targets gave; chunks are summed in their order, so the smooth sum is
 // the same for any thread count.
 struct Tally {
   long long samples = 0, followed = 0, unreachable = 0, open = 0, singular = 0, dull = 0, disconnected = 0, near = 0;
-  long long p1 = 0, p2 = 0;
-  std::array<long long, kFollowedJoints> beyond{};
+  long long p1 = 0, p2 = 0, wrist_unreachable = 0, third_rotation = 0, handle = 0;
+  std::array<long long, kArmJoints> beyond{};
   double smooth = 0;
   double nearest_singularity = INFINITY;
   double singular_set_distance = INFINITY;
@@ -39,7 +43,8 @@ struct Tally {
     ++samples, followed += o.followed, unreachable += o.unreachable, open += o.open, singular += o.singular, dull += o.dull;
     disconnected += o.disconnected, near += o.singular_set_distance < singular_margin;
     p1 += o.p1, p2 += o.p2, smooth += o.smooth;
-    for (int j = 0; j < kFollowedJoints; ++j) beyond[j] += o.beyond[j];
+    wrist_unreachable += o.wrist_unreachable, third_rotation += o.third_rotation, handle += o.handle;
+    for (int j = 0; j < kArmJoints; ++j) beyond[j] += o.beyond[j];
     nearest_singularity = std::min(nearest_singularity, o.nearest_singularity);
   }
   // The first of equal distances, in the postures' order: the same for any thread count.
@@ -51,7 +56,8 @@ struct Tally {
     samples += t.samples, followed += t.followed, unreachable += t.unreachable, open += t.open, singular += t.singular;
     dull += t.dull, disconnected += t.disconnected, near += t.near;
     p1 += t.p1, p2 += t.p2, smooth += t.smooth;
-    for (int j = 0; j < kFollowedJoints; ++j) beyond[j] += t.beyond[j];
+    wrist_unreachable += t.wrist_unreachable, third_rotation += t.third_rotation, handle += t.handle;
+    for (int j = 0; j < kArmJoints; ++j) beyond[j] += t.beyond[j];
     nearest_singularity = std::min(nearest_singularity, t.nearest_singularity);
   }
 };
@@ -66,7 +72,6 @@ class Compatibility final : public Evaluator {
  public:
   explicit Compatibility(const Settings& s)
       : Evaluator("compatibility", static_cast<int>(ArmParameters().size()), Outputs(), ThreadSafety::kFull),
-        limits_(ReadLimits(s)),
         rhythm_(ReadRhythm(s)),
         width_length_(s.at("smooth_length")[0]),
         samples_(WholeValue(s, "samples")),
@@ -74,8 +79,12 @@ class Compatibility final : public Evaluator {
         targets_(ReadTargetSet(s)),
         singular_margin_(s.at("singular_margin")[0]) {
     for (int k = 0; k < kDraws; ++k) ranges_[k] = {s.at(kPostureAngles[k])[0], s.at(kPostureAngles[k])[1]};
+    const bool wrist_ranges = std::any_of(ranges_.begin() + kShoulderDraws, ranges_.end(),
+                                          [](const std::array<double, 2>& r) { return r[0] != 0 || r[1] != 0; });
+    limits_ = ReadLimits(s, targets_ ? targets_->MovesWrist() : wrist_ranges);
     // Given targets, the ranges are unused: the grid covers the targets and home only.
-    reach_grid_ = targets_ ? ReadReachGrid(s, nullptr, &*targets_, limits_) : ReadReachGrid(s, &ranges_, nullptr, limits_);
+    const std::array<std::array<double, 2>, 4> shoulder{ranges_[0], ranges_[1], ranges_[2], ranges_[3]};
+    reach_grid_ = targets_ ? ReadReachGrid(s, nullptr, &*targets_, limits_) : ReadReachGrid(s, &shoulder, nullptr, limits_);
     const std::vector<double>& rows = s.at("population_file");
     for (std::size_t r = 0; r + 2 < rows.size(); r += 3) people_.push_back({rows[r], rows[r + 1], rows[r + 2]});
   }
@@ -106,12 +115,18 @@ class Compatibility final : public Evaluator {
          "postures (reach_step > 0; else 0)"},
         {"near_singular", Quantity::kDimensionless,
          "share of postures whose humerus is within singular_margin of a GH singular direction, in reach or not"}};
-    for (const AnatomicalJoint& j : std::span(ArmJointTable()).first(kFollowedJoints)) {
+    for (const AnatomicalJoint& j : ArmJointTable()) {
       o.push_back({std::string("beyond_") + j.name, Quantity::kDimensionless,
                    std::string("share of the postures it can follow that need ") + j.name + " beyond its stops"});
     }
     o.push_back({"beyond_p1", Quantity::kDimensionless, "share that needs slider P1 beyond its travel"});
     o.push_back({"beyond_p2", Quantity::kDimensionless, "share that needs slider P2 beyond its travel"});
+    o.push_back({"wrist_unreachable", Quantity::kDimensionless,
+                 "share whose hand no wrist and handle angles give (a handle axis tilted towards the forearm's)"});
+    o.push_back({"needs_third_rotation", Quantity::kDimensionless,
+                 "hand_connection = \"rigid\": share whose hand needs a third rotation, which the wrist's two joints lack"});
+    o.push_back({"beyond_handle_joint", Quantity::kDimensionless,
+                 "hand_connection = \"handle\": share that needs the handle joint beyond its range"});
     // Over population_file's people (or the design's own arm, one person who fits).
     o.push_back({"worst_fraction", Quantity::kDimensionless, "the least fraction of any person (0 for one the links cannot fit)"});
     o.push_back({"worst_smooth", Quantity::kDimensionless,
@@ -137,7 +152,7 @@ class Compatibility final : public Evaluator {
     // Monte-Carlo size (the random numbers unused); else postures drawn over the ranges.
     const long long n_targets = targets_ ? static_cast<long long>(targets_->size()) : samples_;
     const std::vector<Tally> tallies =
-        ChunkResults<Tally>(n_targets, seed_, kDraws, [&](long long first, long long last, CounterRng& rng, Tally& t) {
+        ChunkResults<Tally>(n_targets, seed_, limits_.wrist ? kDraws : kShoulderDraws, [&](long long first, long long last, CounterRng& rng, Tally& t) {
           for (long long i = first; i < last; ++i) {
             t.Add(targets_ ? Target(follower, connected, static_cast<std::size_t>(i)) : Draw(follower, connected, rng),
                   singular_margin_);
@@ -164,9 +179,12 @@ class Compatibility final : public Evaluator {
                             all.dull / n,
                             all.disconnected / n,
                             all.near / n};
-    for (int j = 0; j < kFollowedJoints; ++j) out.push_back(all.beyond[j] / n);
+    for (int j = 0; j < kArmJoints; ++j) out.push_back(all.beyond[j] / n);
     out.push_back(all.p1 / n);
     out.push_back(all.p2 / n);
+    out.push_back(all.wrist_unreachable / n);
+    out.push_back(all.third_rotation / n);
+    out.push_back(all.handle / n);
     return out;
   }
 
@@ -224,6 +242,11 @@ class Compatibility final : public Evaluator {
     a.elevation = rng.Uniform(ranges_[1][0], ranges_[1][1]);
     a.axial_rotation = rng.Uniform(ranges_[2][0], ranges_[2][1]);
     a.elbow_flexion = rng.Uniform(ranges_[3][0], ranges_[3][1]);
+    if (limits_.wrist) {
+      a.forearm_rotation = rng.Uniform(ranges_[4][0], ranges_[4][1]);
+      a.wrist_flexion = rng.Uniform(ranges_[5][0], ranges_[5][1]);
+      a.wrist_deviation = rng.Uniform(ranges_[6][0], ranges_[6][1]);
+    }
     return ClassifyReached(limits_, follower, connected, a);
   }
 
@@ -271,6 +294,17 @@ EvaluatorSpec CompatibilitySpec() {
                                80 * kDeg),
                IntervalSetting("elbow_flexion", Quantity::kAngle, -5 * kDeg, 145 * kDeg,
                                "elbow flexion of the targets (Table 3's human limits)", -5 * kDeg, 145 * kDeg),
+               IntervalSetting("forearm_rotation", Quantity::kAngle, -85 * kDeg, 75 * kDeg,
+                               "forearm rotation of the targets, pronation > 0 from the palm towards the body (Table 3's "
+                               "human limits); [0, 0] with the wrist's two: the wrist is not checked",
+                               -85 * kDeg, 75 * kDeg),
+               IntervalSetting("wrist_flexion", Quantity::kAngle, -70 * kDeg, 85 * kDeg,
+                               "wrist flexion of the targets, > 0 towards the palm (Table 3's human limits)", -70 * kDeg,
+                               85 * kDeg),
+               IntervalSetting("wrist_deviation", Quantity::kAngle, -40 * kDeg, 20 * kDeg,
+                               "wrist radial deviation of the targets (Table 3's abduction) > 0, ulnar < 0 (Table 3's "
+                               "human limits)",
+                               -40 * kDeg, 20 * kDeg),
                TableSetting("population_file",
                             {{"upper_arm", Quantity::kLength, 0.15, 0.5, std::nullopt},
                              {"forearm", Quantity::kLength, 0.1, 0.4, std::nullopt},

@@ -15,13 +15,14 @@ constexpr int kNamedTargets = 50;  // targets with their own value in the summar
 
 class FollowTargets final : public Analysis {
  public:
-  explicit FollowTargets(const Settings& s) : limits_(ReadLimits(s)), rhythm_(ReadRhythm(s)) {
+  explicit FollowTargets(const Settings& s) : rhythm_(ReadRhythm(s)) {
     auto set = ReadTargetSet(s);
     if (!set) throw SettingError("targets_file", "exoskeleton.follow_targets needs targets_file or trajectory_samples > 0");
     if (static_cast<double>(set->size()) > kMaxTableRows) {
       throw SettingError("targets_file", "more targets than an analysis table holds (" + std::to_string(long(kMaxTableRows)) + ")");
     }
     targets_ = std::move(*set);
+    limits_ = ReadLimits(s, targets_.MovesWrist());
     reach_grid_ = ReadReachGrid(s, nullptr, &targets_, limits_);
   }
 
@@ -32,9 +33,11 @@ class FollowTargets final : public Analysis {
     AnalysisTable table{"targets",
                         {"target", "postures", "followed", "first_stop_posture", "first_stop_plane_of_elevation_deg",
                          "first_stop_elevation_deg", "first_stop_axial_rotation_deg", "first_stop_elbow_flexion_deg",
-                         "unreachable", "chain_open", "singular", "low_manipulability", "disconnected"},
+                         "first_stop_forearm_rotation_deg", "first_stop_wrist_flexion_deg", "first_stop_wrist_deviation_deg",
+                         "unreachable", "chain_open", "singular", "low_manipulability", "disconnected", "wrist_unreachable",
+                         "needs_third_rotation", "beyond_handle_joint"},
                         {}};
-    for (const AnatomicalJoint& j : std::span(ArmJointTable()).first(kFollowedJoints)) {
+    for (const AnatomicalJoint& j : ArmJointTable()) {
       table.columns.push_back(std::string("beyond_") + j.name);
     }
     table.columns.push_back("beyond_p1");
@@ -54,13 +57,15 @@ class FollowTargets final : public Analysis {
       followed += ok;
       std::vector<double> row{static_cast<double>(k + 1), static_cast<double>(last - first), ok ? 1.0 : 0.0};
       if (ok) {
-        row.insert(row.end(), 5, NAN);
-        row.insert(row.end(), 5 + kFollowedJoints + 2, 0.0);
+        row.insert(row.end(), 8, NAN);
+        row.insert(row.end(), 8 + kArmJoints + 2, 0.0);
       } else {
         const ArmPosture& a = targets_.postures[stop];
         row.insert(row.end(), {static_cast<double>(stop - first), a.plane_of_elevation / kDeg, a.elevation / kDeg,
-                               a.axial_rotation / kDeg, a.elbow_flexion / kDeg, double(at.unreachable), double(at.open),
-                               double(at.singular), double(at.dull), double(at.disconnected)});
+                               a.axial_rotation / kDeg, a.elbow_flexion / kDeg, a.forearm_rotation / kDeg,
+                               a.wrist_flexion / kDeg, a.wrist_deviation / kDeg, double(at.unreachable), double(at.open),
+                               double(at.singular), double(at.dull), double(at.disconnected), double(at.wrist_unreachable),
+                               double(at.third_rotation), double(at.handle)});
         for (const bool b : at.beyond) row.push_back(b);
         row.push_back(at.p1);
         row.push_back(at.p2);

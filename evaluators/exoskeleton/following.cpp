@@ -10,7 +10,11 @@
 namespace rehabopt::exoskeleton {
 namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
-constexpr int kTargetColumns = 5;  // path, plane of elevation, elevation, axial rotation, elbow flexion
+// path, plane of elevation, elevation, axial rotation, elbow flexion, forearm rotation, wrist
+// flexion, wrist deviation
+constexpr int kTargetColumns = 8;
+// A rigid hand connection follows a hand rotation whose handle turn is round-off.
+constexpr double kRigidTurn = 1e-9;
 // At most this many postures to check in a target set (paths made dense by path_step).
 constexpr std::size_t kMaxTargetPostures = 10000000;
 
@@ -24,7 +28,8 @@ ArmJoints ToJoints(const std::vector<double>& v) {
 void PostureOutcome::And(const PostureOutcome& o) {
   followed &= o.followed, unreachable |= o.unreachable, open |= o.open, singular |= o.singular, dull |= o.dull;
   p1 |= o.p1, p2 |= o.p2, disconnected |= o.disconnected;
-  for (int j = 0; j < kFollowedJoints; ++j) beyond[j] = beyond[j] || o.beyond[j];
+  wrist_unreachable |= o.wrist_unreachable, third_rotation |= o.third_rotation, handle |= o.handle;
+  for (int j = 0; j < kArmJoints; ++j) beyond[j] = beyond[j] || o.beyond[j];
   smooth = std::min(smooth, o.smooth);
   nearest_singularity = std::min(nearest_singularity, o.nearest_singularity);
   if (o.singular_set_distance < singular_set_distance) singular_set_distance = o.singular_set_distance, singular_set_at = o.singular_set_at;
@@ -52,9 +57,22 @@ PostureOutcome ClassifyPosture(const FollowLimits& l, const ArmFollower& followe
     o.dull = m < l.min_manipulability;
     o.smooth *= Sigmoid((m - l.min_manipulability) / l.width_manipulability);
   }
-  for (int j = 0; j < kFollowedJoints; ++j) {
-    // The girdle's joint is known when the chain closes, the GH joint's when it is in reach.
-    const bool known = j == 0 ? !f.open : (j <= 3 ? f.reachable : true);
+  if (l.wrist) {
+    o.wrist_unreachable = !f.wrist_reachable;
+    if (!f.wrist_reachable) {
+      inside = false, o.smooth = 0;
+    } else if (l.rigid_hand) {  // a need of the target, not of the design: all or nothing
+      if (std::abs(f.handle) > kRigidTurn) o.third_rotation = true, inside = false, o.smooth = 0;
+    } else {
+      const double margin = std::min(f.handle - d.handle_joint_lower, d.handle_joint_upper - f.handle);
+      if (margin < 0) o.handle = true, inside = false;
+      o.smooth *= Sigmoid(margin / l.width_angle);
+    }
+  }
+  for (int j = 0; j < kArmJoints; ++j) {
+    // The girdle's joint is known when the chain closes, the GH joint's when it is in reach,
+    // the wrist's when it is followed and in reach.
+    const bool known = j == 0 ? !f.open : (j <= 3 ? f.reachable : (j == 4 || (l.wrist && f.wrist_reachable)));
     if (!known) continue;
     const double margin = std::min(f.anatomical[j] - d.stop_lower[j], d.stop_upper[j] - f.anatomical[j]);
     if (margin < 0) o.beyond[j] = true, inside = false;
@@ -95,7 +113,7 @@ std::optional<TargetSet> ReadTargetSet(const Settings& s) {
       }
       paths.emplace_back();
     }
-    paths.back().push_back({row[1], row[2], row[3], row[4]});
+    paths.back().push_back({row[1], row[2], row[3], row[4], row[5], row[6], row[7]});
   }
   if (trajectory > 0) {
     paths.push_back(PaperMechanismMotion(ToJoints(s.at("trajectory_start")), ToJoints(s.at("trajectory_end")),
@@ -181,9 +199,10 @@ PostureOutcome ClassifyReached(const FollowLimits& limits, const ArmFollower& fo
   return o;
 }
 
-FollowLimits ReadLimits(const Settings& s) {
+FollowLimits ReadLimits(const Settings& s, bool wrist) {
   return {s.at("min_gh_determinant")[0], s.at("min_manipulability")[0], s.at("smooth_angle")[0],
-          s.at("smooth_length")[0],       s.at("smooth_determinant")[0], s.at("smooth_manipulability")[0]};
+          s.at("smooth_length")[0],       s.at("smooth_determinant")[0], s.at("smooth_manipulability")[0],
+          s.at("hand_connection")[0] == 0 /* "rigid" */, wrist};
 }
 
 GirdleRhythm ReadRhythm(const Settings& s) {
@@ -202,9 +221,12 @@ std::vector<SettingSpec> TargetSettings() {
                     {"plane_of_elevation", Quantity::kAngle, -90 * kDeg, 180 * kDeg, std::nullopt},
                     {"elevation", Quantity::kAngle, 0.0, 180 * kDeg, std::nullopt},
                     {"axial_rotation", Quantity::kAngle, -90 * kDeg, 80 * kDeg, std::nullopt},
-                    {"elbow_flexion", Quantity::kAngle, -5 * kDeg, 145 * kDeg, std::nullopt}},
+                    {"elbow_flexion", Quantity::kAngle, -5 * kDeg, 145 * kDeg, std::nullopt},
+                    {"forearm_rotation", Quantity::kAngle, -85 * kDeg, 75 * kDeg, 0.0},
+                    {"wrist_flexion", Quantity::kAngle, -70 * kDeg, 85 * kDeg, 0.0},
+                    {"wrist_deviation", Quantity::kAngle, -40 * kDeg, 20 * kDeg, 0.0}},
                    "target postures and paths instead of the uniform ranges: one posture per row, ISB angles "
-                   "within the anatomical limits; rows of one path id (consecutive) are one path through those "
+                   "within the anatomical limits (the forearm's and wrist's optional, neutral if absent); rows of one path id (consecutive) are one path through those "
                    "waypoints, path -1 or no path column a posture on its own (docs/exoskeleton.md)"),
       NumberSetting("path_step", Quantity::kAngle, 1 * kDeg,
                     "a path is checked at its waypoints and between them, no angle moving more than this",
@@ -223,6 +245,10 @@ std::vector<SettingSpec> TargetSettings() {
 
 std::vector<SettingSpec> LimitSettings() {
   return {
+      ChoiceSetting("hand_connection", {"rigid", "handle"}, 1,
+                    "how the hand is held at Table 2's frame 11: \"rigid\" (strapped as printed: the wrist's two joints "
+                    "give two hand rotations, and a target needing a third is not followed) or \"handle\" (a passive "
+                    "revolute through the wrist centre, exoskeleton.arm's handle_axis_*: three); docs/exoskeleton.md"),
       NumberSetting("min_gh_determinant", Quantity::kDimensionless, 0.1,
                     "a posture with the GH joint's |det J| below this counts as singular", 0.0, 1.0),
       NumberSetting("min_manipulability", Quantity::kDimensionless, 0.0,

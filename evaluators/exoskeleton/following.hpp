@@ -20,7 +20,10 @@ inline double Sigmoid(double x) { return 1.0 / (1.0 + std::exp(-x)); }
 // What one posture, or one target (a posture or a path), gave.
 struct PostureOutcome {
   bool followed = true, unreachable = false, open = false, singular = false, dull = false, p1 = false, p2 = false;
-  std::array<bool, kFollowedJoints> beyond{};
+  // The wrist (with FollowLimits::wrist): no wrist angles give the hand; a rigid hand
+  // connection would need a third rotation; the handle joint beyond its range.
+  bool wrist_unreachable = false, third_rotation = false, handle = false;
+  std::array<bool, kArmJoints> beyond{};
   double smooth = 1;
   double nearest_singularity = INFINITY;  // over the postures within every stop and stroke
   // The humerus's least angle to the GH singular set over all the postures, in reach or
@@ -37,7 +40,10 @@ struct PostureOutcome {
 struct FollowLimits {
   double min_determinant, min_manipulability;
   double width_angle, width_length, width_determinant, width_manipulability;
+  bool rigid_hand;     // hand_connection = "rigid": the hand fixed to frame 11, no handle joint
+  bool wrist = false;  // the targets move the forearm or the wrist: the wrist's limits are checked
 };
+
 
 // One posture's outcome. A limit is counted for every posture that passes it.
 PostureOutcome ClassifyPosture(const FollowLimits& limits, const ArmFollower& follower, const ArmPosture& a);
@@ -68,7 +74,8 @@ ConnectedPostures ReachedPostures(const PostureGrid& grid, const FollowLimits& l
 PostureOutcome ClassifyReached(const FollowLimits& limits, const ArmFollower& follower, const ConnectedPostures* reached,
                                const ArmPosture& a);
 
-FollowLimits ReadLimits(const Settings& s);
+// The limits' settings; `wrist` as the evaluator's targets say.
+FollowLimits ReadLimits(const Settings& s, bool wrist);
 GirdleRhythm ReadRhythm(const Settings& s);
 // The target set of targets_file and trajectory_samples, none if neither is given; throws
 // SettingError for a path whose rows are not consecutive or a set too large to check.

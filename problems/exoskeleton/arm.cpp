@@ -65,6 +65,17 @@ const std::vector<ParameterSpec>& ArmParameters() {
       adjust.default_value = value;
       all.push_back(std::move(adjust));
     }
+    for (const auto& [name, what, value] :
+         {std::tuple{"handle_axis_azimuth", "the handle joint's axis at the zero posture, turned from anterior (across the palm) towards lateral", defaults.handle_axis_azimuth},
+          std::tuple{"handle_axis_elevation", "the handle joint's axis turned from there towards the forearm (up)", defaults.handle_axis_elevation},
+          std::tuple{"handle_joint_lower", "the handle joint's least turn", defaults.handle_joint_lower},
+          std::tuple{"handle_joint_upper", "the handle joint's most turn", defaults.handle_joint_upper}}) {
+      ParameterSpec handle{name, Quantity::kAngle, -pi, pi,
+                           std::string(what) + " (hand_connection = \"handle\"; the paper has no such joint: across the "
+                                               "palm, +-90 deg by default)"};
+      handle.default_value = value;
+      all.push_back(std::move(handle));
+    }
     return all;
   }();
   return with_stops;
@@ -74,7 +85,13 @@ namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr std::size_t kFirstStop = 12;  // the stops follow the dimensions and (alpha, beta), lower then upper per joint
 constexpr std::size_t kFirstStroke = kFirstStop + 2 * kArmJoints;  // then P1's and P2's travel, the links' adjustment
+constexpr std::size_t kFirstHandle = kFirstStroke + 6;  // then the handle joint's axis and range
 }  // namespace
+
+Eigen::Vector3d HandleAxisAtZero(const ArmDimensions& d) {
+  const double ce = std::cos(d.handle_axis_elevation);
+  return {ce * std::cos(d.handle_axis_azimuth), std::sin(d.handle_axis_elevation), ce * std::sin(d.handle_axis_azimuth)};
+}
 
 ArmDimensions ArmFrom(std::span<const double> p) {
   CheckParameterCount(p, ArmParameters().size(), "exoskeleton.arm");
@@ -111,6 +128,23 @@ ArmDimensions ArmFrom(std::span<const double> p) {
                     slider, lower * 1e3, slider, upper * 1e3);
       throw std::invalid_argument(text);
     }
+  }
+  d.handle_axis_azimuth = p[kFirstHandle], d.handle_axis_elevation = p[kFirstHandle + 1];
+  d.handle_joint_lower = p[kFirstHandle + 2], d.handle_joint_upper = p[kFirstHandle + 3];
+  if (!(d.handle_joint_lower <= d.handle_joint_upper)) {
+    char text[200];
+    std::snprintf(text, sizeof text, "handle_joint_lower_deg = %g is above handle_joint_upper_deg = %g: the handle joint's "
+                  "lower stop must not exceed its upper one", d.handle_joint_lower / kDeg, d.handle_joint_upper / kDeg);
+    throw std::invalid_argument(text);
+  }
+  // At the zero posture theta9 turns about the lateral axis and theta10 about the forearm's
+  // (tested), so the handle adds a rotation only with an anterior component.
+  if (std::abs(HandleAxisAtZero(d).x()) < 1e-6) {
+    char text[240];
+    std::snprintf(text, sizeof text, "handle_axis_azimuth_deg = %g, handle_axis_elevation_deg = %g put the handle joint's "
+                  "axis in the plane of the wrist's two (lateral and along the forearm): the hand gains no rotation",
+                  d.handle_axis_azimuth / kDeg, d.handle_axis_elevation / kDeg);
+    throw std::invalid_argument(text);
   }
   return d;
 }

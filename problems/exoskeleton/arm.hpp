@@ -47,7 +47,18 @@ struct ArmDimensions {  // SI
   // nominal lengths to fit a person (the paper's adjustment joints P_a; it prints no range:
   // +-30 mm by default).
   double upper_arm_adjustment = 0.03, forearm_adjustment = 0.03;
+  // The hand connection's passive revolute (`hand_connection = "handle"` of the following
+  // evaluators; docs/exoskeleton.md, "The hand connection"): its axis through the wrist
+  // centre, at the zero posture turned from anterior (across the palm) towards lateral by the
+  // azimuth and towards the forearm by the elevation, and its range. The paper has no such
+  // joint: across the palm (0, 0) and +-90 deg, beyond the human wrist's -70..85 deg of
+  // flexion, by default. lower <= upper.
+  double handle_axis_azimuth = 0.0, handle_axis_elevation = 0.0;
+  double handle_joint_lower = -std::numbers::pi / 2, handle_joint_upper = std::numbers::pi / 2;
 };
+
+// The handle joint's axis at the zero posture (base frame, unit).
+Eigen::Vector3d HandleAxisAtZero(const ArmDimensions& dims);
 
 // Table 2's fixed rows of the GH joint from its axis-1 offset (alpha, beta) of Fig. 4b, with
 // frame 1 as Fig. 4's frame: row 2 (theta = alpha - 90 deg, twist = 90 deg + beta) turns z2
@@ -61,7 +72,7 @@ GhRows GhRowsFor(double alpha, double beta);
 
 // exoskeleton.arm's parameters, and the arm of a parameter vector in their order (throws
 // std::invalid_argument for a joint or slider whose lower limit is above its upper one, or
-// an offset that puts GH axis 1 on axis 2).
+// an offset that puts GH axis 1 on axis 2, or a handle axis in the plane of the wrist's two).
 const std::vector<ParameterSpec>& ArmParameters();
 ArmDimensions ArmFrom(std::span<const double> params);
 

@@ -80,6 +80,62 @@ GhSolution FollowHumerus(const GhRows& r, const Eigen::Vector3d& h, const Eigen:
   return GhJointSolver(r).Solve(h, e, branch);
 }
 
+Eigen::Matrix3d HandRotation(const ArmPosture& a) {
+  return (Eigen::AngleAxisd(a.forearm_rotation, Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(a.wrist_flexion, Eigen::Vector3d::UnitX()) *
+          Eigen::AngleAxisd(a.wrist_deviation, Eigen::Vector3d::UnitZ()))
+      .toRotationMatrix();
+}
+
+WristSolver::WristSolver(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c)
+    : a_(a.normalized()), b_(b.normalized()), c_(c.normalized()), ab_(a_.cross(b_)), cab_(a_.dot(b_)),
+      ab_norm2_(ab_.squaredNorm()), branch_(c_.dot(ab_) >= 0 ? 1.0 : -1.0) {}
+
+namespace {
+// The angle that turns `from` into `to` about the unit axis `k`, both taken square to it.
+double AngleAbout(const Eigen::Vector3d& k, const Eigen::Vector3d& from, const Eigen::Vector3d& to) {
+  const Eigen::Vector3d f = from - k.dot(from) * k, t = to - k.dot(to) * k;
+  return std::atan2(k.dot(f.cross(t)), f.dot(t));
+}
+}  // namespace
+
+WristSolution WristSolver::Solve(const Eigen::Matrix3d& r) const {
+  WristSolution s;
+  const Eigen::Vector3d q = r * c_;
+  const double u = a_.dot(q), v = b_.dot(c_);
+  const double x = (u - cab_ * v) / ab_norm2_, y = (v - cab_ * u) / ab_norm2_;
+  const double g2 = (1 - x * x - y * y - 2 * x * y * cab_) / ab_norm2_;
+  if (g2 < -1e-12) return s;
+  const double g = branch_ * std::sqrt(std::max(g2, 0.0));
+  const Eigen::Vector3d z = x * a_ + y * b_ + g * ab_;
+  s.theta[1] = AngleAbout(b_, c_, z);
+  s.theta[0] = AngleAbout(a_, z, q);
+  // What is left turns about c: exp(c th) = (exp(a t9) exp(b t10))^T R, seen on a vector
+  // square to c.
+  const Eigen::Matrix3d turned = (Eigen::AngleAxisd(s.theta[0], a_) * Eigen::AngleAxisd(s.theta[1], b_)).toRotationMatrix();
+  const Eigen::Vector3d w = c_.unitOrthogonal();
+  s.theta[2] = AngleAbout(c_, w, turned.transpose() * r * w);
+  s.determinant = g * ab_norm2_;  // det[a, b, z], which the turn about a leaves
+  s.ok = true;
+  return s;
+}
+
+Eigen::Matrix3d HandFrame(const ArmDimensions& dims, const ArmJoints& q, double handle) {
+  ArmPose pose, zero;
+  ArmForwardKinematics(dims, q, pose);
+  ArmForwardKinematics(dims, ArmJointZeros(dims), zero);
+  const Eigen::Vector3d axis = zero.handle.linear().transpose() * HandleAxisAtZero(dims);  // in frame 11
+  return pose.handle.linear() * Eigen::AngleAxisd(handle, axis).toRotationMatrix();
+}
+
+namespace {
+WristSolver WristOf(const ArmDimensions& dims) {
+  ArmPose zero;
+  ArmForwardKinematics(dims, ArmJointZeros(dims), zero);
+  return WristSolver(zero.axes[5], zero.axes[6], HandleAxisAtZero(dims));
+}
+}  // namespace
+
 ArmFollower::ArmFollower(const ArmDimensions& dims, const GirdleRhythm& rhythm, double human_clavicle)
     : dims_(dims),
       girdle_{dims.clavicle, dims.link_angle, 0.0, rhythm},  // the cuff's own position does not enter the girdle
@@ -87,7 +143,9 @@ ArmFollower::ArmFollower(const ArmDimensions& dims, const GirdleRhythm& rhythm, 
       zero_(ArmJointZeros(dims)),
       branch_(GhAssemblyBranch(dims)),
       folded_twist_(std::min(gh_.twist(), std::numbers::pi - gh_.twist())),
-      human_(girdle_) {
+      human_(girdle_),
+      wrist_(WristOf(dims)),
+      wrist_zero_determinant_(wrist_.Solve(Eigen::Matrix3d::Identity()).determinant) {
   if (!std::isnan(human_clavicle)) human_.clavicle = human_clavicle;
 }
 
@@ -115,8 +173,15 @@ PostureFollow ArmFollower::Follow(const ArmPosture& a) const {
   const GirdleSliders g = SolveGirdleSliders(girdle_, gh_centre, Eigen::Vector3d(up.z(), up.x(), up.y()));
   f.open = g.why;
   f.q = {g.theta2, gh.theta[0], gh.theta[1], gh.theta[2], a.elbow_flexion, zero_[5], zero_[6]};
+  f.wrist_determinant = wrist_zero_determinant_;
+  if (a.MovesWrist()) {  // else the hand is at its zero, and so are the wrist and the handle
+    const WristSolution w = wrist_.Solve(HandRotation(a));
+    f.wrist_reachable = w.ok;
+    f.q[5] = zero_[5] + w.theta[0], f.q[6] = zero_[6] + w.theta[1];
+    f.handle = w.theta[2], f.wrist_determinant = w.determinant;
+  }
   constexpr double kPi = std::numbers::pi;
-  for (int j = 0; j < kFollowedJoints; ++j) {
+  for (int j = 0; j < kArmJoints; ++j) {
     double d = f.q[j] - zero_[j];  // both in [-pi, pi] (the elbow's: a target within its bounds)
     d = d > kPi ? d - 2 * kPi : (d <= -kPi ? d + 2 * kPi : d);
     f.anatomical[j] = std::abs(d) <= kPi ? d : std::remainder(d, 2 * kPi);
@@ -233,7 +298,42 @@ GhSolution FollowHumerusNumerically(const GhRows& rows, const Eigen::Vector3d& h
   s.ok = summary.IsSolutionUsable() && (f.humerus - h).norm() < 1e-9 && (f.elbow_axis - e).norm() < 1e-9;
   return s;
 }
+namespace {
+struct HandResiduals {
+  const ArmDimensions& dims;
+  const Eigen::Matrix3d& target;  // the hand frame to reach
+  bool operator()(const double* x, double* res) const {
+    ArmJoints q = ArmJointZeros(dims);
+    q[5] += x[0], q[6] += x[1];
+    const Eigen::Matrix3d h = HandFrame(dims, q, x[2]);
+    for (int i = 0; i < 9; ++i) res[i] = h(i % 3, i / 3) - target(i % 3, i / 3);
+    return true;
+  }
+};
+}  // namespace
+
+WristSolution FollowWristNumerically(const ArmDimensions& dims, const Eigen::Matrix3d& r, const std::array<double, 3>& start) {
+  // At the zero posture the forearm frame is the base frame: the hand frame to reach is
+  // R times the zero posture's.
+  const Eigen::Matrix3d target = r * HandFrame(dims, ArmJointZeros(dims), 0.0);
+  std::array<double, 3> x = start;
+  ceres::Problem problem;
+  problem.AddResidualBlock(new ceres::NumericDiffCostFunction<HandResiduals, ceres::CENTRAL, 9, 3>(
+                               new HandResiduals{dims, target}),
+                           nullptr, x.data());
+  ceres::Solver::Summary summary;
+  ceres::Solve(TightCeresOptions(), &problem, &summary);
+  WristSolution s;
+  for (int i = 0; i < 3; ++i) s.theta[i] = std::remainder(x[i], 2 * std::numbers::pi);
+  ArmJoints q = ArmJointZeros(dims);
+  q[5] += s.theta[0], q[6] += s.theta[1];
+  s.ok = summary.IsSolutionUsable() && (HandFrame(dims, q, s.theta[2]) - target).norm() < 1e-9;
+  return s;
+}
 #else
+WristSolution FollowWristNumerically(const ArmDimensions&, const Eigen::Matrix3d&, const std::array<double, 3>&) {
+  throw std::runtime_error("the numeric wrist solve needs the Ceres build (-DREHABOPT_WITH_CERES=ON)");
+}
 GhSolution FollowHumerusNumerically(const GhRows&, const Eigen::Vector3d&, const Eigen::Vector3d&,
                                     const std::array<double, 3>&) {
   throw std::runtime_error("the numeric GH solve needs the Ceres build (-DREHABOPT_WITH_CERES=ON)");

@@ -67,21 +67,65 @@ GhSolution FollowHumerusNumerically(const GhRows& rows, const Eigen::Vector3d& h
 // Ry(axial_rotation - plane). ISB's angle alone is not a clinical rotation -- a plain
 // swing in the flexion plane has ISB rotation -90 deg -- and this one is: the hanging arm's
 // rotation whatever the plane, ISB's in the frontal plane; Table 3's limits apply to it.
-// The forearm turns by elbow_flexion about the humerus's lateral axis.
+// The forearm turns by elbow_flexion about the humerus's lateral axis, then by
+// forearm_rotation (pronation > 0) about its own long axis; the hand by wrist_flexion
+// (flexion > 0) about the rotated forearm's flexion axis, then by wrist_deviation (radial
+// deviation, Table 3's abduction, > 0) about the floating one (HandRotation). All zero: the
+// arm hanging, palm towards the body (Table 3's measurement posture).
 struct ArmPosture {
   double plane_of_elevation = 0, elevation = 0, axial_rotation = 0, elbow_flexion = 0;  // rad
+  double forearm_rotation = 0, wrist_flexion = 0, wrist_deviation = 0;                  // rad
+  bool MovesWrist() const { return forearm_rotation != 0 || wrist_flexion != 0 || wrist_deviation != 0; }
 };
 
-// The joints the follower sets, in ArmJointTable's order: the girdle, the GH joint's three
-// and the elbow (the wrist's two are not followed: docs/exoskeleton.md, "Following a human").
-inline constexpr int kFollowedJoints = 5;
+// The hand's rotation from its zero relative to the forearm, in the forearm frame that is the
+// base frame at the zero posture (x anterior, y up the forearm, z lateral): Ry(forearm
+// rotation) Rx(wrist flexion) Rz(wrist deviation). With the palm towards the body, pronation
+// turns it backwards, flexion moves the fingers towards it, radial deviation towards the thumb.
+Eigen::Matrix3d HandRotation(const ArmPosture& posture);
+
+// The wrist with the hand connection's joint: three revolutes about unit axes a (theta9), b
+// (theta10) and c (the handle), given at the zero posture in one frame, so that the hand
+// turns by exp(a t9) exp(b t10) exp(c th) (a product of exponentials). For a rotation R:
+// R c = exp(a t9) exp(b t10) c fixes t9 and t10 (two rotations taking c to R c: the
+// intermediate z = exp(b t10) c has a.z = a.Rc, b.z = b.c, |z| = 1, so z = x a + y b +
+// g (a x b) with g = +-sqrt(...): none where the square is negative, one at the wrist's
+// singularity, where g = 0 and a, exp(a t9) b, R c are coplanar), then th from what is left.
+// Of the two, the branch is the one of the zero posture (the sign of c . (a x b)).
+struct WristSolution {
+  bool ok = false;               // false: no wrist angles give R (the handle axis tilted towards b)
+  std::array<double, 3> theta{};  // t9, t10, th (rad, in (-pi, pi])
+  double determinant = 0;        // det[a, exp(a t9) b, R c]: 0 at the wrist's singularity, with the branch's sign
+};
+class WristSolver {
+ public:
+  WristSolver(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c);
+  WristSolution Solve(const Eigen::Matrix3d& r) const;
+
+ private:
+  Eigen::Vector3d a_, b_, c_, ab_;
+  double cab_, ab_norm2_, branch_;
+};
+
+// The handle frame's rotation with the handle joint turned by `handle` about its axis
+// (HandleAxisAtZero, carried into frame 11): the hand's orientation of the whole chain.
+Eigen::Matrix3d HandFrame(const ArmDimensions& dims, const ArmJoints& q, double handle);
+
+// The wrist's three angles for the hand rotation R (HandRotation's) by least squares on the
+// whole chain's hand frame (Ceres, from `start`): an independent check of WristSolver. ok
+// when the frames match to 1e-9. Throws std::runtime_error in a build without Ceres.
+WristSolution FollowWristNumerically(const ArmDimensions& dims, const Eigen::Matrix3d& r, const std::array<double, 3>& start);
 
 // The exoskeleton's configuration for one posture, on the mechanism's assembly branch.
 struct PostureFollow {
   bool reachable = false;  // the humerus is outside the GH joint's dead cone around axis 1
   const char* open = nullptr;  // why the girdle chain does not close (SolveGirdleSliders), or null
-  ArmJoints q{};           // D-H angles; the wrist's at their zero
-  std::array<double, kFollowedJoints> anatomical{};  // q - zero, in (-pi, pi]
+  ArmJoints q{};           // D-H angles
+  std::array<double, kArmJoints> anatomical{};  // q - zero, in (-pi, pi]
+  // The wrist (WristSolver): in reach, the handle joint's turn (which a rigid hand connection
+  // cannot make: docs/exoskeleton.md), the wrist's determinant.
+  bool wrist_reachable = true;
+  double handle = 0, wrist_determinant = 0;
   double p1 = 0, p2 = 0;   // the sliders' travel from rest (m)
   double gh_determinant = 0;  // det[z2 z3 z4]: the GH joint's |det J| with the branch's sign
   // The angle from the humerus to the nearest direction where the GH joint is singular
@@ -92,7 +136,8 @@ struct PostureFollow {
 // Follows human postures with one design: the GH joint in closed form (FollowHumerus), the
 // girdle's motion (the shoulder rhythm moves the human GH centre) taken up by the
 // parallelogram, P1 and P2 (SolveGirdleSliders, the closed form of Eqs. 3-8), the elbow
-// one to one (D-H theta7 = elbow flexion: +90 deg points the forearm forward, tested).
+// one to one (D-H theta7 = elbow flexion: +90 deg points the forearm forward, tested), the
+// wrist and the handle joint for the hand (WristSolver, the wrist centres coinciding).
 //
 // The human's clavicle (SC joint to GH centre) is the exoskeleton's parallelogram link by
 // default; a person's own `human_clavicle` scales the GH centre's motion, which the sliders
@@ -124,6 +169,8 @@ class ArmFollower {
   int branch_;
   double folded_twist_;  // row 3's twist folded into [0, 90] deg: the singular cone's half-angle from 90 deg
   ShoulderChain human_;  // the girdle with the person's clavicle
+  WristSolver wrist_;
+  double wrist_zero_determinant_;  // the wrist's at the zero posture
 };
 
 }  // namespace rehabopt::exoskeleton

@@ -36,7 +36,9 @@ namespace {
 // The pieces a path's leg from a to b is cut into: no angle moves more than step in one.
 double Pieces(const ArmPosture& a, const ArmPosture& b, double step) {
   const double widest = std::max({std::abs(b.plane_of_elevation - a.plane_of_elevation), std::abs(b.elevation - a.elevation),
-                                  std::abs(b.axial_rotation - a.axial_rotation), std::abs(b.elbow_flexion - a.elbow_flexion)});
+                                  std::abs(b.axial_rotation - a.axial_rotation), std::abs(b.elbow_flexion - a.elbow_flexion),
+                                  std::abs(b.forearm_rotation - a.forearm_rotation), std::abs(b.wrist_flexion - a.wrist_flexion),
+                                  std::abs(b.wrist_deviation - a.wrist_deviation)});
   return std::max(1.0, std::ceil(widest / step - 1e-9));  // 10 deg / 1 deg in radians is 10.000000000000002
 }
 }  // namespace
@@ -62,9 +64,11 @@ void TargetSetBuilder::Add(const std::vector<ArmPosture>& waypoints, double step
     const auto n = static_cast<long long>(Pieces(a, b, step));
     for (long long i = 1; i <= n; ++i) {
       const double s = static_cast<double>(i) / static_cast<double>(n);
-      out.push_back({a.plane_of_elevation + s * (b.plane_of_elevation - a.plane_of_elevation),
-                     a.elevation + s * (b.elevation - a.elevation), a.axial_rotation + s * (b.axial_rotation - a.axial_rotation),
-                     a.elbow_flexion + s * (b.elbow_flexion - a.elbow_flexion)});
+      auto at = [s](double from, double to) { return from + s * (to - from); };
+      out.push_back({at(a.plane_of_elevation, b.plane_of_elevation), at(a.elevation, b.elevation),
+                     at(a.axial_rotation, b.axial_rotation), at(a.elbow_flexion, b.elbow_flexion),
+                     at(a.forearm_rotation, b.forearm_rotation), at(a.wrist_flexion, b.wrist_flexion),
+                     at(a.wrist_deviation, b.wrist_deviation)});
     }
   }
   set_.starts.push_back(out.size());

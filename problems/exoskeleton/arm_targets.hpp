@@ -3,6 +3,7 @@
 // orientation, paths of postures checked densely between their waypoints, and the human
 // motion of the paper's 5 s joint trajectory.
 #include <Eigen/Core>
+#include <algorithm>
 #include <cstddef>
 #include <numbers>
 #include <vector>
@@ -29,6 +30,9 @@ struct TargetSet {
   std::vector<ArmPosture> postures;  // every posture to check, each path's in order
   std::vector<std::size_t> starts;   // target k is postures[starts[k], starts[k + 1])
   std::size_t size() const { return starts.size() - 1; }
+  bool MovesWrist() const {
+    return std::any_of(postures.begin(), postures.end(), [](const ArmPosture& a) { return a.MovesWrist(); });
+  }
 };
 class TargetSetBuilder {
  public:
