@@ -278,8 +278,10 @@ void BM_WorkspaceCoverageEvaluation(benchmark::State& state) {
 }
 BENCHMARK(BM_WorkspaceCoverageEvaluation)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// The whole-arm follower for one human posture (GH closed form, girdle and sliders, elbow),
-// over postures spread as compatibility's default targets draw them.
+// The whole-arm follower for one human posture (GH closed form, girdle and sliders, elbow;
+// with Arg 1 the forearm and wrist too: WristSolver), over postures spread as
+// compatibility's default targets draw them (Arg 0: the forearm and wrist neutral, as the
+// shoulder studies hold them).
 void BM_ArmFollower(benchmark::State& state) {
   const ArmFollower follower(StudyArm(), GirdleRhythm{});
   std::mt19937 rng(3);
@@ -287,12 +289,16 @@ void BM_ArmFollower(benchmark::State& state) {
   std::vector<ArmPosture> postures(1024);
   for (auto& a : postures) {
     a = {u(rng) * 90 * kDeg, u(rng) * 180 * kDeg, (u(rng) * 170 - 90) * kDeg, (u(rng) * 150 - 5) * kDeg};
+    if (state.range(0)) {
+      a.forearm_rotation = (u(rng) * 160 - 85) * kDeg, a.wrist_flexion = (u(rng) * 155 - 70) * kDeg;
+      a.wrist_deviation = (u(rng) * 60 - 40) * kDeg;
+    }
   }
   std::size_t i = 0;
   for (auto _ : state) benchmark::DoNotOptimize(follower.Follow(postures[i++ & 1023]));
   state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(BM_ArmFollower)->Threads(1)->Threads(2)->UseRealTime();
+BENCHMARK(BM_ArmFollower)->Arg(0)->Arg(1)->Threads(1)->Threads(2)->UseRealTime();
 
 // Times `compatibility` evaluations of the study arm with `changes` to its default settings;
 // the last evaluation's outputs.
@@ -311,14 +317,20 @@ std::vector<double> TimeCompatibility(benchmark::State& state, const std::map<st
 }
 
 // One `compatibility` evaluation at its defaults but 10^6 postures: every check, the
-// counts, the smooth mean; postures per second on 1 and 2 threads.
+// counts, the smooth mean; postures per second on 1 and 2 threads (first Arg), with the
+// forearm and wrist neutral (second Arg 0, as the shoulder studies hold them) or drawn over
+// Table 3's human ranges (1, the defaults).
 void BM_CompatibilityEvaluation(benchmark::State& state) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, state.range(0));
-  const std::vector<double> out = TimeCompatibility(state, {{"samples", {1e6}}});
+  std::map<std::string, std::vector<double>> changes{{"samples", {1e6}}};
+  if (!state.range(1)) {
+    for (const char* k : {"forearm_rotation", "wrist_flexion", "wrist_deviation"}) changes[k] = {0.0, 0.0};
+  }
+  const std::vector<double> out = TimeCompatibility(state, changes);
   state.SetItemsProcessed(state.iterations() * 1000000);
   state.counters["fraction"] = out[0];
 }
-BENCHMARK(BM_CompatibilityEvaluation)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_CompatibilityEvaluation)->ArgsProduct({{1, 2}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The reach check's cost (issue 31): a 4096-posture evaluation over exo_compat_optimal's
 // targets (elevation 0-120 deg) without it (0) and with reach_step 10 and 5 deg (grids of
@@ -326,7 +338,11 @@ BENCHMARK(BM_CompatibilityEvaluation)->Arg(1)->Arg(2)->Unit(benchmark::kMillisec
 void BM_CompatibilityReachGrid(benchmark::State& state) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, 2);
   constexpr double kDeg = std::numbers::pi / 180;
-  TimeCompatibility(state, {{"elevation", {0.0, 120 * kDeg}}, {"reach_step", {static_cast<double>(state.range(0)) * kDeg}}});
+  TimeCompatibility(state, {{"elevation", {0.0, 120 * kDeg}},
+                            {"reach_step", {static_cast<double>(state.range(0)) * kDeg}},
+                            {"forearm_rotation", {0.0, 0.0}},
+                            {"wrist_flexion", {0.0, 0.0}},
+                            {"wrist_deviation", {0.0, 0.0}}});
 }
 BENCHMARK(BM_CompatibilityReachGrid)->Arg(0)->Arg(10)->Arg(5)->Unit(benchmark::kMillisecond)->UseRealTime();
 
