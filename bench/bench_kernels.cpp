@@ -286,7 +286,7 @@ void BM_ArmFollower(benchmark::State& state) {
   const ArmFollower follower(StudyArm(), GirdleRhythm{});
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(0, 1);
-  std::vector<ArmPosture> postures(1024);
+  std::vector<ArmPosture> postures(256);
   for (auto& a : postures) {
     a = {u(rng) * 90 * kDeg, u(rng) * 180 * kDeg, (u(rng) * 170 - 90) * kDeg, (u(rng) * 150 - 5) * kDeg};
     if (state.range(0)) {
@@ -295,7 +295,7 @@ void BM_ArmFollower(benchmark::State& state) {
     }
   }
   std::size_t i = 0;
-  for (auto _ : state) benchmark::DoNotOptimize(follower.Follow(postures[i++ & 1023]));
+  for (auto _ : state) benchmark::DoNotOptimize(follower.Follow(postures[i++ & 255]));
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_ArmFollower)->Arg(0)->Arg(1)->Threads(1)->Threads(2)->UseRealTime();

@@ -19,6 +19,7 @@
 #include "evaluators/monte_carlo.hpp"
 #include "evaluators/registry.hpp"
 #include "problems/common/dh.hpp"
+#include "problems/common/fast_atan2.hpp"
 #include "problems/common/fast_sincos.hpp"
 #include "problems/common/mobility.hpp"
 #include "problems/common/quintic.hpp"
@@ -773,6 +774,36 @@ TEST(FastSinCos, AgreesWithTheStandardLibrary) {
     EXPECT_NEAR(c, std::cos(x), 2.3e-16);
   }
 }
+// FastAtan2 against the standard library: within 2 ulp of its value over points spread
+// over every direction and many magnitudes, on the reduction's interval ends, on the axes
+// and at the origin.
+TEST(FastAtan2, AgreesWithTheStandardLibrary) {
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> angle(-std::numbers::pi, std::numbers::pi), exponent(-30, 30);
+  auto ulps = [](double got, double want) {
+    return std::abs(got - want) / std::max(std::nextafter(std::abs(want), INFINITY) - std::abs(want), 1e-320);
+  };
+  double worst = 0;
+  for (int k = 0; k < 1000000; ++k) {
+    const double r = std::pow(10.0, exponent(rng)), a = angle(rng);
+    const double y = r * std::sin(a), x = r * std::cos(a);
+    worst = std::max(worst, ulps(FastAtan2(y, x), std::atan2(y, x)));
+  }
+  EXPECT_LE(worst, 2.0);
+  for (const double t : {0.0, 1e-300, 0.4375, std::nextafter(0.4375, 0.0), 0.6875, std::nextafter(0.6875, 0.0), 1.0,
+                         std::nextafter(1.0, 0.0), 0.5, 0.25}) {
+    for (const double sx : {1.0, -1.0}) {
+      for (const double sy : {1.0, -1.0}) {
+        EXPECT_LE(ulps(FastAtan2(sy * t, sx), std::atan2(sy * t, sx)), 2.0) << t << " " << sx << " " << sy;
+        EXPECT_LE(ulps(FastAtan2(sx, sy * t), std::atan2(sx, sy * t)), 2.0) << t << " " << sx << " " << sy;
+      }
+    }
+  }
+  for (const double y : {0.0, -0.0}) {
+    for (const double x : {0.0, -0.0}) EXPECT_EQ(FastAtan2(y, x), std::atan2(y, x)) << y << " " << x;
+  }
+}
+
 // The Monte-Carlo workspace goes to the threads in chunks of 512 samples, each starting its
 // block's stream at its first sample (7 draws per sample): the same handles as drawing each
 // block from its start, one sample after the other, with the one-posture kinematics.

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "problems/common/fast_atan2.hpp"
 #include "problems/common/fast_sincos.hpp"
 
 #if REHABOPT_HAVE_CERES
@@ -81,41 +82,48 @@ GhSolution FollowHumerus(const GhRows& r, const Eigen::Vector3d& h, const Eigen:
 }
 
 Eigen::Matrix3d HandRotation(const ArmPosture& a) {
-  return (Eigen::AngleAxisd(a.forearm_rotation, Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(a.wrist_flexion, Eigen::Vector3d::UnitX()) *
-          Eigen::AngleAxisd(a.wrist_deviation, Eigen::Vector3d::UnitZ()))
-      .toRotationMatrix();
+  // Ry(p) Rx(f) Rz(d) in closed form, one sine and cosine per angle.
+  const double angles[3] = {a.forearm_rotation, a.wrist_flexion, a.wrist_deviation};
+  double sines[3], cosines[3];
+  for (int k = 0; k < 3; ++k) FastSinCos(angles[k], sines[k], cosines[k]);
+  const double sp = sines[0], cp = cosines[0], sf = sines[1], cf = cosines[1], sd = sines[2], cd = cosines[2];
+  const Eigen::Vector3d c0(cp, 0, -sp), c1(sp * sf, cf, cp * sf), c2(sp * cf, -sf, cp * cf);  // Ry(p) Rx(f)
+  Eigen::Matrix3d r;
+  r.col(0) = cd * c0 + sd * c1;
+  r.col(1) = cd * c1 - sd * c0;
+  r.col(2) = c2;
+  return r;
 }
 
 WristSolver::WristSolver(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c)
-    : a_(a.normalized()), b_(b.normalized()), c_(c.normalized()), ab_(a_.cross(b_)), cab_(a_.dot(b_)),
-      ab_norm2_(ab_.squaredNorm()), branch_(c_.dot(ab_) >= 0 ? 1.0 : -1.0) {}
-
-namespace {
-// The angle that turns `from` into `to` about the unit axis `k`, both taken square to it.
-double AngleAbout(const Eigen::Vector3d& k, const Eigen::Vector3d& from, const Eigen::Vector3d& to) {
-  const Eigen::Vector3d f = from - k.dot(from) * k, t = to - k.dot(to) * k;
-  return std::atan2(k.dot(f.cross(t)), f.dot(t));
-}
-}  // namespace
+    : a_(a.normalized()), b_(b.normalized()), c_(c.normalized()), ab_(a_.cross(b_)), bc_cross_(b_.cross(c_)),
+      cab_(a_.dot(b_)), bc_(b_.dot(c_)), inv_ab_norm2_(1 / ab_.squaredNorm()),
+      inv_off_c_(1 / (1 - bc_ * bc_)), w_from_z_(ab_.squaredNorm() / bc_cross_.squaredNorm()),
+      branch_(c_.dot(ab_) >= 0 ? 1.0 : -1.0) {}
 
 WristSolution WristSolver::Solve(const Eigen::Matrix3d& r) const {
   WristSolution s;
-  const Eigen::Vector3d q = r * c_;
-  const double u = a_.dot(q), v = b_.dot(c_);
-  const double x = (u - cab_ * v) / ab_norm2_, y = (v - cab_ * u) / ab_norm2_;
-  const double g2 = (1 - x * x - y * y - 2 * x * y * cab_) / ab_norm2_;
+  const Eigen::Vector3d q = r * c_, m = r.transpose() * a_;
+  const double u = a_.dot(q);  // = c . m
+  const double x = (u - cab_ * bc_) * inv_ab_norm2_, y = (bc_ - cab_ * u) * inv_ab_norm2_;
+  const double g2 = (1 - x * x - y * y - 2 * x * y * cab_) * inv_ab_norm2_;
   if (g2 < -1e-12) return s;
   const double g = branch_ * std::sqrt(std::max(g2, 0.0));
   const Eigen::Vector3d z = x * a_ + y * b_ + g * ab_;
-  s.theta[1] = AngleAbout(b_, c_, z);
-  s.theta[0] = AngleAbout(a_, z, q);
-  // What is left turns about c: exp(c th) = (exp(a t9) exp(b t10))^T R, seen on a vector
-  // square to c.
-  const Eigen::Matrix3d turned = (Eigen::AngleAxisd(s.theta[0], a_) * Eigen::AngleAxisd(s.theta[1], b_)).toRotationMatrix();
-  const Eigen::Vector3d w = c_.unitOrthogonal();
-  s.theta[2] = AngleAbout(c_, w, turned.transpose() * r * w);
-  s.determinant = g * ab_norm2_;  // det[a, b, z], which the turn about a leaves
+  // The same from the hand's side: R^T a = exp(-c th) exp(-b t10) a, so w = exp(-b t10) a
+  // has b.w = a.b, c.w = u and |w| = 1: w = xw b + yw c + gw (b x c), where w . (b x c) =
+  // z . (a x b) (both are det[a, b, z]) gives gw from g. Both intermediates at once keep the
+  // three angles apart.
+  const double xw = (cab_ - bc_ * u) * inv_off_c_, yw = (u - bc_ * cab_) * inv_off_c_;
+  const Eigen::Vector3d w = xw * b_ + yw * c_ + g * w_from_z_ * bc_cross_;
+  // Each angle turns a vector into another about an axis: z into q about a (both have a . q
+  // = u along a), c into z about b (both b . c), m into w about c (both u). Taken square to
+  // the axis k, v and v' of component h along it have sine k . (v x v') and cosine
+  // v . v' - h^2 (times their length squared, which atan2 does not need).
+  const double sines[3] = {a_.dot(z.cross(q)), b_.dot(c_.cross(z)), c_.dot(m.cross(w))};
+  const double cosines[3] = {z.dot(q) - u * u, c_.dot(z) - bc_ * bc_, m.dot(w) - u * u};
+  for (int k = 0; k < 3; ++k) s.theta[k] = FastAtan2(sines[k], cosines[k]);  // t9, t10, th
+  s.determinant = g / inv_ab_norm2_;  // det[a, b, z], which the turn about a leaves
   s.ok = true;
   return s;
 }
@@ -174,14 +182,9 @@ PostureFollow ArmFollower::Follow(const ArmPosture& a) const {
   f.open = g.why;
   f.q = {g.theta2, gh.theta[0], gh.theta[1], gh.theta[2], a.elbow_flexion, zero_[5], zero_[6]};
   f.wrist_determinant = wrist_zero_determinant_;
-  if (a.MovesWrist()) {  // else the hand is at its zero, and so are the wrist and the handle
-    const WristSolution w = wrist_.Solve(HandRotation(a));
-    f.wrist_reachable = w.ok;
-    f.q[5] = zero_[5] + w.theta[0], f.q[6] = zero_[6] + w.theta[1];
-    f.handle = w.theta[2], f.wrist_determinant = w.determinant;
-  }
+  if (a.MovesWrist()) FollowWrist(a, f);  // else the hand is at its zero, and so are the wrist and the handle
   constexpr double kPi = std::numbers::pi;
-  for (int j = 0; j < kArmJoints; ++j) {
+  for (int j = 0; j < 5; ++j) {  // the girdle, the GH joint and the elbow
     double d = f.q[j] - zero_[j];  // both in [-pi, pi] (the elbow's: a target within its bounds)
     d = d > kPi ? d - 2 * kPi : (d <= -kPi ? d + 2 * kPi : d);
     f.anatomical[j] = std::abs(d) <= kPi ? d : std::remainder(d, 2 * kPi);
@@ -193,6 +196,14 @@ PostureFollow ArmFollower::Follow(const ArmPosture& a) const {
   const double k = std::clamp(gh_.axis1().dot(up1), -1.0, 1.0);
   f.singularity_distance = std::abs(folded_twist_ - std::abs(std::asin(k)));
   return f;
+}
+
+void ArmFollower::FollowWrist(const ArmPosture& a, PostureFollow& f) const {
+  const WristSolution w = wrist_.Solve(HandRotation(a));
+  f.wrist_reachable = w.ok;
+  f.q[5] = zero_[5] + w.theta[0], f.q[6] = zero_[6] + w.theta[1];  // the wrist's zero is 0 (ArmJointZeros)
+  f.anatomical[5] = w.theta[0], f.anatomical[6] = w.theta[1];
+  f.handle = w.theta[2], f.wrist_determinant = w.determinant;
 }
 
 SingularSetApproach ArmFollower::NearestSingularDirection(const std::array<double, 2>& planes,

@@ -90,7 +90,7 @@ Eigen::Matrix3d HandRotation(const ArmPosture& posture);
 // R c = exp(a t9) exp(b t10) c fixes t9 and t10 (two rotations taking c to R c: the
 // intermediate z = exp(b t10) c has a.z = a.Rc, b.z = b.c, |z| = 1, so z = x a + y b +
 // g (a x b) with g = +-sqrt(...): none where the square is negative, one at the wrist's
-// singularity, where g = 0 and a, exp(a t9) b, R c are coplanar), then th from what is left.
+// singularity, where g = 0 and a, exp(a t9) b, R c are coplanar); R^T a fixes th alike.
 // Of the two, the branch is the one of the zero posture (the sign of c . (a x b)).
 struct WristSolution {
   bool ok = false;               // false: no wrist angles give R (the handle axis tilted towards b)
@@ -103,8 +103,8 @@ class WristSolver {
   WristSolution Solve(const Eigen::Matrix3d& r) const;
 
  private:
-  Eigen::Vector3d a_, b_, c_, ab_;
-  double cab_, ab_norm2_, branch_;
+  Eigen::Vector3d a_, b_, c_, ab_, bc_cross_;  // a x b, b x c
+  double cab_, bc_, inv_ab_norm2_, inv_off_c_, w_from_z_, branch_;  // 1 / |a x b|^2, 1 / (1 - (b.c)^2), |a x b|^2 / |b x c|^2
 };
 
 // The handle frame's rotation with the handle joint turned by `handle` about its axis
@@ -162,6 +162,9 @@ class ArmFollower {
   const ArmDimensions& dims() const { return dims_; }
 
  private:
+  // Out of line: the shoulder's postures, which leave the hand at its zero, keep Follow's
+  // code as it was before the wrist.
+  [[gnu::noinline]] void FollowWrist(const ArmPosture& a, PostureFollow& f) const;
   ArmDimensions dims_;
   ShoulderChain girdle_;
   GhJointSolver gh_;
