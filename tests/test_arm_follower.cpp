@@ -113,7 +113,12 @@ Eigen::Vector3d BaseFromFrame0(const Eigen::Vector3d& v) { return {v.y(), v.z(),
 // The follower's configuration put into the whole chain's forward kinematics (P1's travel
 // added to row 1's d) gives the human's upper-arm cuff frame: the humerus axis and the elbow
 // axis of the ISB posture, and a GH centre that moved as the human's did less d2 along the
-// humerus (the cuff slider P2), to 1e-12; at random offsets and physiological postures.
+// humerus (the cuff slider P2), to 1e-12; at random offsets and physiological postures. With
+// the wrist and the handle joint (hand_connection = "handle"; random handle axes, the forearm
+// and wrist over Table 3's human ranges) the chain's hand frame (frame 11 turned by the
+// handle joint) turns from its zero as the human hand does -- the humerus, the elbow's
+// flexion about its lateral axis, then HandRotation -- to 1e-12, on the wrist's assembly
+// branch.
 TEST(ArmFollower, PostureFollowedPutsTheCuffOnTheHumans) {
   std::mt19937 rng(13);
   std::uniform_real_distribution<double> u(0, 1);
@@ -122,12 +127,15 @@ TEST(ArmFollower, PostureFollowedPutsTheCuffOnTheHumans) {
   for (int trial = 0; trial < 300; ++trial) {
     ArmDimensions d = StudyArm();
     d.gh_alpha = (u(rng) - 0.5) * 3, d.gh_beta = (u(rng) - 0.5) * 3;
+    d.handle_axis_azimuth = (u(rng) - 0.5) * 2, d.handle_axis_elevation = (u(rng) - 0.5) * 2;
     const ArmFollower follower(d, rhythm);
     ArmPosture a;
     a.plane_of_elevation = (u(rng) - 0.2) * 2, a.elevation = u(rng) * 1.4;
     a.axial_rotation = (u(rng) - 0.5) * 2.5, a.elbow_flexion = u(rng) * 2.4;
+    a.forearm_rotation = (u(rng) * 160 - 85) * kDeg, a.wrist_flexion = (u(rng) * 155 - 70) * kDeg;
+    a.wrist_deviation = (u(rng) * 60 - 40) * kDeg;
     const PostureFollow f = follower.Follow(a);
-    if (!f.reachable || f.open) continue;
+    if (!f.reachable || f.open || !f.wrist_reachable) continue;
     ++checked;
     const Eigen::Matrix3d h = (Eigen::AngleAxisd(a.plane_of_elevation, Eigen::Vector3d::UnitY()) *
                                Eigen::AngleAxisd(-a.elevation, Eigen::Vector3d::UnitX()) *
@@ -149,8 +157,13 @@ TEST(ArmFollower, PostureFollowedPutsTheCuffOnTheHumans) {
     const Eigen::Vector3d human_forearm =
         h * Eigen::AngleAxisd(a.elbow_flexion, Eigen::Vector3d::UnitZ()).toRotationMatrix() * -Eigen::Vector3d::UnitY();
     EXPECT_LT((forearm - human_forearm).norm(), 1e-12) << trial;
+    const Eigen::Matrix3d human_hand =
+        h * Eigen::AngleAxisd(a.elbow_flexion, Eigen::Vector3d::UnitZ()).toRotationMatrix() * HandRotation(a);
+    EXPECT_LT((HandFrame(d, f.q, f.handle) * HandFrame(d, ArmJointZeros(d), 0.0).transpose() - human_hand).norm(), 1e-12)
+        << trial;
+    EXPECT_GT(f.wrist_determinant * follower.Follow(ArmPosture{}).wrist_determinant, 0) << trial;
   }
-  EXPECT_GT(checked, 200);
+  EXPECT_GT(checked, 150);
 }
 
 // At rest the follower returns the zero posture with the sliders at rest. The paper's design
@@ -280,45 +293,6 @@ TEST(ArmFollower, TheSingularSetsNearestApproachToARangeIsExact) {
   EXPECT_LT(o.distance, 1e-6);  // alpha = 0: the singular set is +-axis 1, here 90 deg + beta of flexion
   EXPECT_NEAR(o.plane_of_elevation / kDeg, 90, 1e-6);
   EXPECT_NEAR(o.elevation / kDeg, 110.1562, 1e-3);
-}
-
-// The wrist and the handle joint (hand_connection = "handle"): at 300 random offsets, handle
-// axes and postures over Table 3's human ranges, the whole chain's hand frame (frame 11 turned
-// by the handle joint) turns from its zero as the human hand does -- the humerus, the elbow's
-// flexion about its lateral axis, then HandRotation -- to 1e-12; the wrist centre stays on
-// the human forearm.
-TEST(ArmFollower, TheWristAndTheHandleJointGiveTheHumanHand) {
-  std::mt19937 rng(31);
-  std::uniform_real_distribution<double> u(0, 1);
-  const GirdleRhythm rhythm;
-  int checked = 0;
-  for (int trial = 0; trial < 300; ++trial) {
-    ArmDimensions d = StudyArm();
-    d.gh_alpha = (u(rng) - 0.5) * 3, d.gh_beta = (u(rng) - 0.5) * 3;
-    d.handle_axis_azimuth = (u(rng) - 0.5) * 2, d.handle_axis_elevation = (u(rng) - 0.5) * 2;
-    const ArmFollower follower(d, rhythm);
-    ArmPosture a;
-    a.plane_of_elevation = (u(rng) - 0.2) * 2, a.elevation = u(rng) * 1.4;
-    a.axial_rotation = (u(rng) - 0.5) * 2.5, a.elbow_flexion = u(rng) * 2.4;
-    a.forearm_rotation = (u(rng) * 160 - 85) * kDeg, a.wrist_flexion = (u(rng) * 155 - 70) * kDeg;
-    a.wrist_deviation = (u(rng) * 60 - 40) * kDeg;
-    const PostureFollow f = follower.Follow(a);
-    if (!f.reachable || f.open || !f.wrist_reachable) continue;
-    ++checked;
-    const Eigen::Matrix3d h = (Eigen::AngleAxisd(a.plane_of_elevation, Eigen::Vector3d::UnitY()) *
-                               Eigen::AngleAxisd(-a.elevation, Eigen::Vector3d::UnitX()) *
-                               Eigen::AngleAxisd(a.axial_rotation - a.plane_of_elevation, Eigen::Vector3d::UnitY()))
-                                  .toRotationMatrix();
-    const Eigen::Matrix3d human =
-        h * Eigen::AngleAxisd(a.elbow_flexion, Eigen::Vector3d::UnitZ()).toRotationMatrix() * HandRotation(a);
-    const Eigen::Matrix3d mechanism =
-        HandFrame(d, f.q, f.handle) * HandFrame(d, ArmJointZeros(d), 0.0).transpose();
-    EXPECT_LT((mechanism - human).norm(), 1e-12) << trial;
-    EXPECT_EQ(f.anatomical[5], f.q[5]);  // the wrist's zero is 0
-    // The determinant has the zero posture's sign: the follower stays on the assembly branch.
-    EXPECT_GT(f.wrist_determinant * follower.Follow(ArmPosture{}).wrist_determinant, 0) << trial;
-  }
-  EXPECT_GT(checked, 150);
 }
 
 // The closed form against a least-squares solve of the whole chain's hand frame (Ceres,

@@ -560,6 +560,19 @@ TEST(FollowTargets, EachTargetsFirstStopIsTheFirstPostureOutsideTheLimits) {
   EXPECT_NEAR(t.rows[0][column("first_stop_elevation_deg")], first, 1e-9);
   EXPECT_EQ(t.rows[0][column("beyond_girdle_protraction")], girdle ? 1.0 : 0.0);
   EXPECT_TRUE(std::isnan(t.rows[1][column("first_stop_elevation_deg")]));
+  // A wrist path, 0 to 30 deg of flexion at the elbow's 90 deg, strapped rigidly: stopped at
+  // its first degree, needing the third rotation; on the handle, followed.
+  std::vector<double> flexion = Rows({{3, 0, 30 * kDeg, 0, 90 * kDeg}, {3, 0, 30 * kDeg, 0, 90 * kDeg}});
+  flexion[14] = 30 * kDeg;  // the second row's wrist_flexion
+  s["targets_file"] = flexion;
+  s["hand_connection"] = {0};
+  const AnalysisTable rigid = spec->Make(s)->Run(p).tables[0];
+  EXPECT_EQ(rigid.rows[0][column("followed")], 0.0);
+  EXPECT_EQ(rigid.rows[0][column("first_stop_posture")], 1.0);
+  EXPECT_NEAR(rigid.rows[0][column("first_stop_wrist_flexion_deg")], 1.0, 1e-9);
+  EXPECT_EQ(rigid.rows[0][column("needs_third_rotation")], 1.0);
+  s["hand_connection"] = {1};
+  EXPECT_EQ(spec->Make(s)->Run(p).tables[0].rows[0][column("followed")], 1.0);
   // Without targets the analysis has nothing to do: said at its settings.
   EXPECT_THROW(spec->Make(spec->Defaults()), SettingError);
 }
