@@ -20,13 +20,6 @@
 namespace rehabopt::exoskeleton {
 namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
-// Plane of elevation, elevation, axial rotation, elbow flexion, then the forearm's and the
-// wrist's three, drawn only where a range moves them (so that a study of the shoulder alone
-// keeps its random numbers).
-constexpr int kDraws = 7, kShoulderDraws = 4;
-const char* const kPostureAngles[kDraws] = {"plane_of_elevation", "elevation",     "axial_rotation", "elbow_flexion",
-                                            "forearm_rotation",   "wrist_flexion", "wrist_deviation"};
-
 // What one chunk of targets gave; chunks are summed in their order, so the smooth sum is
 // the same for any thread count.
 struct Tally {
@@ -77,13 +70,11 @@ class Compatibility final : public Evaluator {
         samples_(WholeValue(s, "samples")),
         seed_(static_cast<std::uint64_t>(WholeValue(s, "seed"))),
         targets_(ReadTargetSet(s)),
+        ranges_(ReadRanges(s)),
         singular_margin_(s.at("singular_margin")[0]) {
-    for (int k = 0; k < kDraws; ++k) ranges_[k] = {s.at(kPostureAngles[k])[0], s.at(kPostureAngles[k])[1]};
-    const bool wrist_ranges = std::any_of(ranges_.begin() + kShoulderDraws, ranges_.end(),
-                                          [](const std::array<double, 2>& r) { return r[0] != 0 || r[1] != 0; });
-    limits_ = ReadLimits(s, targets_ ? targets_->MovesWrist() : wrist_ranges);
+    limits_ = ReadLimits(s, targets_ ? targets_->MovesWrist() : ranges_.moves_wrist);
     // Given targets, the ranges are unused: the grid covers the targets and home only.
-    const std::array<std::array<double, 2>, 4> shoulder{ranges_[0], ranges_[1], ranges_[2], ranges_[3]};
+    const std::array<std::array<double, 2>, 4> shoulder = ranges_.Shoulder();
     reach_grid_ = targets_ ? ReadReachGrid(s, nullptr, &*targets_, limits_) : ReadReachGrid(s, &shoulder, nullptr, limits_);
     const std::vector<double>& rows = s.at("population_file");
     for (std::size_t r = 0; r + 2 < rows.size(); r += 3) people_.push_back({rows[r], rows[r + 1], rows[r + 2]});
@@ -152,7 +143,7 @@ class Compatibility final : public Evaluator {
     // Monte-Carlo size (the random numbers unused); else postures drawn over the ranges.
     const long long n_targets = targets_ ? static_cast<long long>(targets_->size()) : samples_;
     const std::vector<Tally> tallies =
-        ChunkResults<Tally>(n_targets, seed_, limits_.wrist ? kDraws : kShoulderDraws, [&](long long first, long long last, CounterRng& rng, Tally& t) {
+        ChunkResults<Tally>(n_targets, seed_, ranges_.Draws(), [&](long long first, long long last, CounterRng& rng, Tally& t) {
           for (long long i = first; i < last; ++i) {
             t.Add(targets_ ? Target(follower, connected, static_cast<std::size_t>(i)) : Draw(follower, connected, rng),
                   singular_margin_);
@@ -161,7 +152,7 @@ class Compatibility final : public Evaluator {
     Tally all;
     for (const Tally& t : tallies) all.Add(t);  // in chunk order
     if (!targets_) {  // over the ranges, exactly: not the nearest of the drawn postures
-      const SingularSetApproach near = follower.NearestSingularDirection(ranges_[0], ranges_[1]);
+      const SingularSetApproach near = follower.NearestSingularDirection(ranges_.ranges[0], ranges_.ranges[1]);
       all.singular_set_distance = near.distance, all.singular_set_at = {near.plane_of_elevation, near.elevation};
     }
     const double n = static_cast<double>(all.samples);
@@ -237,17 +228,7 @@ class Compatibility final : public Evaluator {
 
  private:
   PostureOutcome Draw(const ArmFollower& follower, const ConnectedPostures* connected, CounterRng& rng) const {
-    ArmPosture a;
-    a.plane_of_elevation = rng.Uniform(ranges_[0][0], ranges_[0][1]);
-    a.elevation = rng.Uniform(ranges_[1][0], ranges_[1][1]);
-    a.axial_rotation = rng.Uniform(ranges_[2][0], ranges_[2][1]);
-    a.elbow_flexion = rng.Uniform(ranges_[3][0], ranges_[3][1]);
-    if (limits_.wrist) {
-      a.forearm_rotation = rng.Uniform(ranges_[4][0], ranges_[4][1]);
-      a.wrist_flexion = rng.Uniform(ranges_[5][0], ranges_[5][1]);
-      a.wrist_deviation = rng.Uniform(ranges_[6][0], ranges_[6][1]);
-    }
-    return ClassifyReached(limits_, follower, connected, a);
+    return ClassifyReached(limits_, follower, connected, ranges_.Draw(rng));
   }
 
   PostureOutcome Target(const ArmFollower& follower, const ConnectedPostures* connected, std::size_t k) const {
@@ -264,8 +245,8 @@ class Compatibility final : public Evaluator {
   long long samples_;
   std::uint64_t seed_;
   std::optional<TargetSet> targets_;
+  PostureRanges ranges_;
   double singular_margin_;
-  std::array<std::array<double, 2>, kDraws> ranges_;
   std::optional<PostureGrid> reach_grid_;
   struct Person {
     double upper_arm, forearm, clavicle;  // m; clavicle 0: the design's
@@ -282,29 +263,7 @@ EvaluatorSpec CompatibilitySpec() {
           {"exoskeleton.arm"},
           JoinSettings(
               // Each range within the anatomical limits (Table 3's human column where it has one).
-              {IntervalSetting("plane_of_elevation", Quantity::kAngle, 0.0, 90 * kDeg,
-                               "ISB plane of elevation of the targets (Table 3's abduction plane 0 to its flexion plane 90 "
-                               "deg; -90 deg is extension, 180 deg across the body)",
-                               -90 * kDeg, 180 * kDeg),
-               IntervalSetting("elevation", Quantity::kAngle, 0.0, 180 * kDeg,
-                               "ISB humeral elevation of the targets (Table 3's human limit: 180 deg)", 0.0, 180 * kDeg),
-               IntervalSetting("axial_rotation", Quantity::kAngle, -90 * kDeg, 80 * kDeg,
-                               "axial rotation of the targets, internal > 0, from a plain swing in the plane of elevation "
-                               "(ISB's third angle plus the plane; Table 3's human limits)", -90 * kDeg,
-                               80 * kDeg),
-               IntervalSetting("elbow_flexion", Quantity::kAngle, -5 * kDeg, 145 * kDeg,
-                               "elbow flexion of the targets (Table 3's human limits)", -5 * kDeg, 145 * kDeg),
-               IntervalSetting("forearm_rotation", Quantity::kAngle, -85 * kDeg, 75 * kDeg,
-                               "forearm rotation of the targets, pronation > 0 from the palm towards the body (Table 3's "
-                               "human limits); [0, 0] with the wrist's two: the wrist is not checked",
-                               -85 * kDeg, 75 * kDeg),
-               IntervalSetting("wrist_flexion", Quantity::kAngle, -70 * kDeg, 85 * kDeg,
-                               "wrist flexion of the targets, > 0 towards the palm (Table 3's human limits)", -70 * kDeg,
-                               85 * kDeg),
-               IntervalSetting("wrist_deviation", Quantity::kAngle, -40 * kDeg, 20 * kDeg,
-                               "wrist radial deviation of the targets (Table 3's abduction) > 0, ulnar < 0 (Table 3's "
-                               "human limits)",
-                               -40 * kDeg, 20 * kDeg),
+              JoinSettings(RangeSettings(), {
                TableSetting("population_file",
                             {{"upper_arm", Quantity::kLength, 0.15, 0.5, std::nullopt},
                              {"forearm", Quantity::kLength, 0.1, 0.4, std::nullopt},
@@ -315,7 +274,7 @@ EvaluatorSpec CompatibilitySpec() {
                ReachSetting(),
                NumberSetting("singular_margin", Quantity::kAngle, 10 * kDeg,
                              "near_singular counts the postures whose humerus is within this angle of the GH singular set",
-                             0.0, 90 * kDeg)},
+                             0.0, 90 * kDeg)}),
               JoinSettings(TargetSettings(), JoinSettings(LimitSettings(), JoinSettings(RhythmSettings(),
               MonteCarloSettings(4096, "target postures, drawn uniformly over the ranges (unused with targets_file or trajectory_samples)"))))),
           [](const Settings& s, const ProblemSpec&) { return std::make_unique<Compatibility>(s); },

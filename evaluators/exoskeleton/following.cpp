@@ -214,6 +214,56 @@ GirdleRhythm ReadRhythm(const Settings& s) {
   return r;
 }
 
+ArmPosture PostureRanges::Draw(CounterRng& rng) const {
+  ArmPosture a;
+  a.plane_of_elevation = rng.Uniform(ranges[0][0], ranges[0][1]);
+  a.elevation = rng.Uniform(ranges[1][0], ranges[1][1]);
+  a.axial_rotation = rng.Uniform(ranges[2][0], ranges[2][1]);
+  a.elbow_flexion = rng.Uniform(ranges[3][0], ranges[3][1]);
+  if (moves_wrist) {
+    a.forearm_rotation = rng.Uniform(ranges[4][0], ranges[4][1]);
+    a.wrist_flexion = rng.Uniform(ranges[5][0], ranges[5][1]);
+    a.wrist_deviation = rng.Uniform(ranges[6][0], ranges[6][1]);
+  }
+  return a;
+}
+
+PostureRanges ReadRanges(const Settings& s) {
+  PostureRanges r;
+  const char* const names[7] = {"plane_of_elevation", "elevation",     "axial_rotation", "elbow_flexion",
+                                "forearm_rotation",   "wrist_flexion", "wrist_deviation"};
+  for (int k = 0; k < 7; ++k) r.ranges[k] = {s.at(names[k])[0], s.at(names[k])[1]};
+  r.moves_wrist = std::any_of(r.ranges.begin() + 4, r.ranges.end(), [](const std::array<double, 2>& x) { return x[0] != 0 || x[1] != 0; });
+  return r;
+}
+
+std::vector<SettingSpec> RangeSettings() {
+  // Each range within the anatomical limits (Table 3's human column where it has one).
+  return {IntervalSetting("plane_of_elevation", Quantity::kAngle, 0.0, 90 * kDeg,
+                               "ISB plane of elevation of the targets (Table 3's abduction plane 0 to its flexion plane 90 "
+                               "deg; -90 deg is extension, 180 deg across the body)",
+                               -90 * kDeg, 180 * kDeg),
+               IntervalSetting("elevation", Quantity::kAngle, 0.0, 180 * kDeg,
+                               "ISB humeral elevation of the targets (Table 3's human limit: 180 deg)", 0.0, 180 * kDeg),
+               IntervalSetting("axial_rotation", Quantity::kAngle, -90 * kDeg, 80 * kDeg,
+                               "axial rotation of the targets, internal > 0, from a plain swing in the plane of elevation "
+                               "(ISB's third angle plus the plane; Table 3's human limits)", -90 * kDeg,
+                               80 * kDeg),
+               IntervalSetting("elbow_flexion", Quantity::kAngle, -5 * kDeg, 145 * kDeg,
+                               "elbow flexion of the targets (Table 3's human limits)", -5 * kDeg, 145 * kDeg),
+               IntervalSetting("forearm_rotation", Quantity::kAngle, -85 * kDeg, 75 * kDeg,
+                               "forearm rotation of the targets, pronation > 0 from the palm towards the body (Table 3's "
+                               "human limits); [0, 0] with the wrist's two: the wrist is not checked",
+                               -85 * kDeg, 75 * kDeg),
+               IntervalSetting("wrist_flexion", Quantity::kAngle, -70 * kDeg, 85 * kDeg,
+                               "wrist flexion of the targets, > 0 towards the palm (Table 3's human limits)", -70 * kDeg,
+                               85 * kDeg),
+               IntervalSetting("wrist_deviation", Quantity::kAngle, -40 * kDeg, 20 * kDeg,
+                               "wrist radial deviation of the targets (Table 3's abduction) > 0, ulnar < 0 (Table 3's "
+                               "human limits)",
+                               -40 * kDeg, 20 * kDeg)};
+}
+
 std::vector<SettingSpec> TargetSettings() {
   return {
       TableSetting("targets_file",

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "evaluators/exoskeleton/connected_postures.hpp"
+#include "evaluators/monte_carlo.hpp"
 #include "evaluators/registry.hpp"
 #include "problems/exoskeleton/arm_follower.hpp"
 #include "problems/exoskeleton/arm_targets.hpp"
@@ -47,6 +48,20 @@ struct FollowLimits {
 
 // One posture's outcome. A limit is counted for every posture that passes it.
 PostureOutcome ClassifyPosture(const FollowLimits& limits, const ArmFollower& follower, const ArmPosture& a);
+
+// The uniform ranges the targets are drawn over when no targets are given: the seven
+// posture angles' intervals (ArmPosture's order).
+struct PostureRanges {
+  std::array<std::array<double, 2>, 7> ranges;
+  // Whether a range moves the forearm or the wrist (ReadRanges); else they are not drawn (the
+  // shoulder's four random numbers per posture) and not checked.
+  bool moves_wrist;
+  int Draws() const { return moves_wrist ? 7 : 4; }
+  std::array<std::array<double, 2>, 4> Shoulder() const { return {ranges[0], ranges[1], ranges[2], ranges[3]}; }
+  ArmPosture Draw(CounterRng& rng) const;
+};
+std::vector<SettingSpec> RangeSettings();
+PostureRanges ReadRanges(const Settings& s);
 
 // targets_file, path_step and the trajectory_* settings; the limits' settings; the girdle
 // rhythm's four.
