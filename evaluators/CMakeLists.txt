@@ -6,6 +6,7 @@ add_library(rehabopt_evaluators
   exoskeleton/arm_analyses.cpp
   exoskeleton/arm_evaluators.cpp
   exoskeleton/compatibility.cpp
+  exoskeleton/compatibility_gain.cpp
   exoskeleton/connected_postures.cpp
   exoskeleton/following.cpp
   exoskeleton/follow_targets.cpp

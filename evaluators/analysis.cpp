@@ -32,6 +32,7 @@ const std::vector<AnalysisSpec>& AnalysisRegistry() {
       exoskeleton::ArmTrajectoryAnalysisSpec(),
       exoskeleton::MobilityAnalysisSpec(),
       exoskeleton::FollowTargetsAnalysisSpec(),
+      exoskeleton::CompatibilityGainAnalysisSpec(),
       exoskeleton::ShoulderChainAnalysisSpec(),
       exoskeleton::ShoulderWorkspaceAnalysisSpec(),
       cable_robot::GaitAnalysisSpec(),

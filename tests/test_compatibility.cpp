@@ -517,6 +517,69 @@ TEST(Compatibility, APopulationIsFittedByTheAdjustableLinks) {
 // exoskeleton.follow_targets: target by target, what the evaluator counts, and the first
 // posture along each path that is not followed, found again here with the follower's raw
 // output checked against the limits.
+// exoskeleton.compatibility_gain: each gain is the difference of two compatibility
+// evaluations on the same postures, the paper's design and a variant made here by the
+// parameters' names (exact: common random numbers); its standard error is the spread of the
+// gain over independent seeds; at the paper's design every gain is 0.
+TEST(CompatibilityGain, EachGainIsAPairedDifferenceOfTwoEvaluations) {
+  const AnalysisSpec* spec = FindAnalysis("exoskeleton.compatibility_gain");
+  ASSERT_NE(spec, nullptr);
+  Settings s = spec->Defaults();
+  for (const char* k : {"forearm_rotation", "wrist_flexion", "wrist_deviation"}) s[k] = {0.0, 0.0};
+  s["elevation"] = {0.0, 120 * kDeg};
+  const std::vector<ParameterSpec>& names = ArmParameters();
+  auto set = [&](std::vector<double>& p, const std::string& name, double value) {
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      if (names[i].name == name) p[i] = value;
+    }
+  };
+  const std::vector<double> paper = StudyArm();
+  std::vector<double> design = paper;
+  set(design, "alpha", 0.0), set(design, "beta", 36 * kDeg);
+  set(design, "shoulder_flexion_lower", -30 * kDeg), set(design, "shoulder_flexion_upper", 135 * kDeg);
+  set(design, "p2_lower", -0.01), set(design, "p2_upper", 0.09);
+  const AnalysisOutput out = spec->Make(s)->Run(design);
+  auto value = [&](const AnalysisOutput& o, const std::string& name) {
+    for (const auto& [k, v] : o.values) {
+      if (k == name) return v;
+    }
+    throw std::invalid_argument(name);
+  };
+  Settings e = ShoulderDefaults();
+  e["elevation"] = s["elevation"];
+  e["samples"] = s["samples"];
+  const double base = Eval(e, paper)[Output("fraction")];
+  EXPECT_EQ(value(out, "paper_fraction"), base);
+  std::vector<double> offset = paper, stops = paper, strokes = paper;
+  set(offset, "alpha", 0.0), set(offset, "beta", 36 * kDeg);
+  set(stops, "shoulder_flexion_lower", -30 * kDeg), set(stops, "shoulder_flexion_upper", 135 * kDeg);
+  set(strokes, "p2_lower", -0.01), set(strokes, "p2_upper", 0.09);
+  for (const auto& [name, variant] : {std::pair{"gain_gh_offset", offset}, std::pair{"gain_stops", stops},
+                                      std::pair{"gain_strokes", strokes}, std::pair{"gain", design}}) {
+    EXPECT_NEAR(value(out, name), Eval(e, variant)[Output("fraction")] - base, 1e-15) << name;
+  }
+  EXPECT_NEAR(value(out, "design_fraction"), Eval(e, design)[Output("fraction")], 1e-15);
+  EXPECT_NEAR(value(out, "interaction"),
+              value(out, "gain") - value(out, "gain_gh_offset") - value(out, "gain_stops") - value(out, "gain_strokes"), 1e-15);
+  EXPECT_GT(std::abs(value(out, "gain")), 0.01);  // the test's design does differ
+  // The standard error: against the gain's spread over 12 seeds of 2000 postures each.
+  s["samples"] = {2000};
+  double sum = 0, sum2 = 0, se = 0;
+  for (int seed = 1; seed <= 12; ++seed) {
+    s["seed"] = {static_cast<double>(seed)};
+    const AnalysisOutput o = spec->Make(s)->Run(design);
+    sum += value(o, "gain"), sum2 += value(o, "gain") * value(o, "gain"), se += value(o, "gain_se") / 12;
+  }
+  const double spread = std::sqrt((sum2 - sum * sum / 12) / 11);
+  EXPECT_GT(spread, 0.6 * se);
+  EXPECT_LT(spread, 1.4 * se);
+  // At the paper's design there is nothing to gain.
+  const AnalysisOutput none = spec->Make(s)->Run(paper);
+  for (const char* name : {"gain", "gain_se", "gain_gh_offset", "gain_stops", "gain_strokes", "interaction"}) {
+    EXPECT_EQ(value(none, name), 0.0) << name;
+  }
+}
+
 TEST(FollowTargets, EachTargetsFirstStopIsTheFirstPostureOutsideTheLimits) {
   const AnalysisSpec* spec = FindAnalysis("exoskeleton.follow_targets");
   ASSERT_NE(spec, nullptr);

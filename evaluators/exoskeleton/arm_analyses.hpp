@@ -35,5 +35,6 @@ AnalysisSpec MobilityAnalysisSpec();
 // exoskeleton.follow_targets: each target posture or path of the compatibility settings
 // followed by the design, and what stops it first (evaluators/exoskeleton/follow_targets.cpp).
 AnalysisSpec FollowTargetsAnalysisSpec();
+AnalysisSpec CompatibilityGainAnalysisSpec();
 
 }  // namespace rehabopt::exoskeleton
