@@ -888,7 +888,8 @@ TEST(Study, VerificationIsCheckedAtItsLines) {
 
 // A choice setting (compatibility's hand_connection) takes one of its words, held as its
 // index; the resolved study writes the word (the default's too); another word, a number, or
-// a sweep over it is refused at its line, naming the words.
+// a sweep over it is refused at its line, naming the words. So are wrist ranges beyond the
+// anatomical limits.
 TEST(Study, AChoiceSettingTakesOneOfItsWords) {
   const Study s = ParseStudy(kMonteCarlo, "s.toml");
   EXPECT_EQ(s.evaluators[0].settings.at("hand_connection"), std::vector<double>{1});
@@ -899,6 +900,11 @@ TEST(Study, AChoiceSettingTakesOneOfItsWords) {
               {"key 'hand_connection'", "must be one of \"rigid\", \"handle\""});
   ExpectError(Replace(rigid, "\"rigid\"", "0"), 24, {"must be one of \"rigid\", \"handle\""});
   ExpectError(kMonteCarlo + "[sweep]\nhand_connection = [0, 1]\n", 29, {"'hand_connection' is a choice"});
+  // The forearm's and the wrist's ranges stay within Table 3's human limits.
+  ExpectError(Replace(kMonteCarlo, "samples = 200000", "samples = 200000\nwrist_flexion_deg = [-80.0, 0.0]"), 24,
+              {"wrist_flexion", "[-70, 85]", "-80"});
+  ExpectError(Replace(kMonteCarlo, "samples = 200000", "samples = 200000\nforearm_rotation_deg = [20.0, -20.0]"), 24,
+              {"forearm_rotation", "lower <= upper"});
 }
 
 // A table setting (compatibility's targets_file) is read from its CSV beside the study in
