@@ -790,7 +790,8 @@ TEST(FastAtan2, AgreesWithTheStandardLibrary) {
     worst = std::max(worst, ulps(FastAtan2(y, x), std::atan2(y, x)));
   }
   EXPECT_LE(worst, 2.0);
-  for (const double t : {0.0, 1e-300, 0.4375, std::nextafter(0.4375, 0.0), 0.6875, std::nextafter(0.6875, 0.0), 1.0,
+  const double reduced = 0.41421356237309503;  // tan(pi/8), where the reduction starts
+  for (const double t : {0.0, 1e-300, reduced, std::nextafter(reduced, 0.0), std::nextafter(reduced, 1.0), 1.0,
                          std::nextafter(1.0, 0.0), 0.5, 0.25}) {
     for (const double sx : {1.0, -1.0}) {
       for (const double sy : {1.0, -1.0}) {

@@ -97,31 +97,47 @@ Eigen::Matrix3d HandRotation(const ArmPosture& a) {
 
 WristSolver::WristSolver(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c)
     : a_(a.normalized()), b_(b.normalized()), c_(c.normalized()), ab_(a_.cross(b_)), bc_cross_(b_.cross(c_)),
-      cab_(a_.dot(b_)), bc_(b_.dot(c_)), inv_ab_norm2_(1 / ab_.squaredNorm()),
-      inv_off_c_(1 / (1 - bc_ * bc_)), w_from_z_(ab_.squaredNorm() / bc_cross_.squaredNorm()),
-      branch_(c_.dot(ab_) >= 0 ? 1.0 : -1.0) {}
+      cab_(a_.dot(b_)), bc_(b_.dot(c_)), ac_(a_.dot(c_)), det_(c_.dot(ab_)), ab_bc_(ab_.dot(bc_cross_)),
+      inv_ab_norm2_(1 / ab_.squaredNorm()), inv_off_c_(1 / (1 - bc_ * bc_)),
+      w_from_z_(ab_.squaredNorm() / bc_cross_.squaredNorm()), branch_(det_ >= 0 ? 1.0 : -1.0) {}
 
-WristSolution WristSolver::Solve(const Eigen::Matrix3d& r) const {
+WristSolution WristSolver::Solve(const Eigen::Matrix3d& r) const { return Solve(r * c_, r.transpose() * a_); }
+
+WristSolution WristSolver::Solve(const ArmPosture& hand) const {
+  // HandRotation's R = Ry(p) Rx(f) Rz(d) applied to c and R^T to a, one turn at a time.
+  const double angles[3] = {hand.forearm_rotation, hand.wrist_flexion, hand.wrist_deviation};
+  double sn[3], cs[3];
+  for (int k = 0; k < 3; ++k) FastSinCos(angles[k], sn[k], cs[k]);
+  const double c1 = cs[2] * c_.x() - sn[2] * c_.y(), c2 = sn[2] * c_.x() + cs[2] * c_.y();     // Rz(d) c
+  const double c3 = cs[1] * c2 - sn[1] * c_.z(), c4 = sn[1] * c2 + cs[1] * c_.z();            // Rx(f)
+  const Eigen::Vector3d q(cs[0] * c1 + sn[0] * c4, c3, cs[0] * c4 - sn[0] * c1);             // Ry(p)
+  const double a1 = cs[0] * a_.x() - sn[0] * a_.z(), a2 = sn[0] * a_.x() + cs[0] * a_.z();     // Ry(-p) a
+  const double a3 = cs[1] * a_.y() + sn[1] * a2, a4 = cs[1] * a2 - sn[1] * a_.y();            // Rx(-f)
+  const Eigen::Vector3d m(cs[2] * a1 + sn[2] * a3, cs[2] * a3 - sn[2] * a1, a4);             // Rz(-d)
+  return Solve(q, m);
+}
+
+WristSolution WristSolver::Solve(const Eigen::Vector3d& q, const Eigen::Vector3d& m) const {
   WristSolution s;
-  const Eigen::Vector3d q = r * c_, m = r.transpose() * a_;
   const double u = a_.dot(q);  // = c . m
   const double x = (u - cab_ * bc_) * inv_ab_norm2_, y = (bc_ - cab_ * u) * inv_ab_norm2_;
   const double g2 = (1 - x * x - y * y - 2 * x * y * cab_) * inv_ab_norm2_;
   if (g2 < -1e-12) return s;
   const double g = branch_ * std::sqrt(std::max(g2, 0.0));
-  const Eigen::Vector3d z = x * a_ + y * b_ + g * ab_;
-  // The same from the hand's side: R^T a = exp(-c th) exp(-b t10) a, so w = exp(-b t10) a
-  // has b.w = a.b, c.w = u and |w| = 1: w = xw b + yw c + gw (b x c), where w . (b x c) =
-  // z . (a x b) (both are det[a, b, z]) gives gw from g. Both intermediates at once keep the
-  // three angles apart.
-  const double xw = (cab_ - bc_ * u) * inv_off_c_, yw = (u - bc_ * cab_) * inv_off_c_;
-  const Eigen::Vector3d w = xw * b_ + yw * c_ + g * w_from_z_ * bc_cross_;
+  // z = x a + y b + g (a x b). The same from the hand's side: R^T a = exp(-c th) exp(-b t10) a,
+  // so w = exp(-b t10) a has b.w = a.b, c.w = u and |w| = 1: w = xw b + yw c + gw (b x c),
+  // where w . (b x c) = z . (a x b) (both are det[a, b, z]) gives gw from g. Both
+  // intermediates at once keep the three angles apart.
+  const double xw = (cab_ - bc_ * u) * inv_off_c_, yw = (u - bc_ * cab_) * inv_off_c_, gw = g * w_from_z_;
   // Each angle turns a vector into another about an axis: z into q about a (both have a . q
   // = u along a), c into z about b (both b . c), m into w about c (both u). Taken square to
-  // the axis k, v and v' of component h along it have sine k . (v x v') and cosine
-  // v . v' - h^2 (times their length squared, which atan2 does not need).
-  const double sines[3] = {a_.dot(z.cross(q)), b_.dot(c_.cross(z)), c_.dot(m.cross(w))};
-  const double cosines[3] = {z.dot(q) - u * u, c_.dot(z) - bc_ * bc_, m.dot(w) - u * u};
+  // the axis k, v and v' of component h along it have sine k . (v x v') and cosine v . v' -
+  // h^2 (times their length squared, which atan2 does not need); with z and w written out,
+  // each is a few products of q's and m's components along a, b and the crosses.
+  const double qb = b_.dot(q), qab = ab_.dot(q), mb = b_.dot(m), mbc = bc_cross_.dot(m);
+  const double sines[3] = {y * qab + g * (cab_ * u - qb), x * det_ + g * ab_bc_, xw * mbc + gw * (bc_ * u - mb)};
+  const double cosines[3] = {x * u + y * qb + g * qab - u * u, x * ac_ + y * bc_ + g * det_ - bc_ * bc_,
+                             xw * mb + yw * u + gw * mbc - u * u};
   for (int k = 0; k < 3; ++k) s.theta[k] = FastAtan2(sines[k], cosines[k]);  // t9, t10, th
   s.determinant = g / inv_ab_norm2_;  // det[a, b, z], which the turn about a leaves
   s.ok = true;
@@ -199,7 +215,7 @@ PostureFollow ArmFollower::Follow(const ArmPosture& a) const {
 }
 
 void ArmFollower::FollowWrist(const ArmPosture& a, PostureFollow& f) const {
-  const WristSolution w = wrist_.Solve(HandRotation(a));
+  const WristSolution w = wrist_.Solve(a);
   f.wrist_reachable = w.ok;
   f.q[5] = zero_[5] + w.theta[0], f.q[6] = zero_[6] + w.theta[1];  // the wrist's zero is 0 (ArmJointZeros)
   f.anatomical[5] = w.theta[0], f.anatomical[6] = w.theta[1];

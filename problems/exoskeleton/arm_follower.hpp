@@ -101,10 +101,14 @@ class WristSolver {
  public:
   WristSolver(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c);
   WristSolution Solve(const Eigen::Matrix3d& r) const;
+  // For HandRotation(hand), without making the matrix: what the follower calls.
+  WristSolution Solve(const ArmPosture& hand) const;
 
  private:
+  WristSolution Solve(const Eigen::Vector3d& rc, const Eigen::Vector3d& rta) const;  // R c, R^T a
   Eigen::Vector3d a_, b_, c_, ab_, bc_cross_;  // a x b, b x c
-  double cab_, bc_, inv_ab_norm2_, inv_off_c_, w_from_z_, branch_;  // 1 / |a x b|^2, 1 / (1 - (b.c)^2), |a x b|^2 / |b x c|^2
+  double cab_, bc_, ac_, det_, ab_bc_;  // a.b, b.c, a.c, c.(a x b), (a x b).(b x c)
+  double inv_ab_norm2_, inv_off_c_, w_from_z_, branch_;  // 1 / |a x b|^2, 1 / (1 - (b.c)^2), |a x b|^2 / |b x c|^2
 };
 
 // The handle frame's rotation with the handle joint turned by `handle` about its axis
