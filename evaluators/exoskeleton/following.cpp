@@ -69,10 +69,11 @@ PostureOutcome ClassifyPosture(const FollowLimits& l, const ArmFollower& followe
       o.smooth *= Sigmoid(margin / l.width_angle);
     }
   }
-  for (int j = 0; j < kArmJoints; ++j) {
-    // The girdle's joint is known when the chain closes, the GH joint's when it is in reach,
-    // the wrist's when it is followed and in reach.
-    const bool known = j == 0 ? !f.open : (j <= 3 ? f.reachable : (j == 4 || (l.wrist && f.wrist_reachable)));
+  // The girdle's joint is known when the chain closes, the GH joint's when it is in reach,
+  // the wrist's when it is followed and in reach.
+  const int joints = l.wrist && f.wrist_reachable ? kArmJoints : 5;
+  for (int j = 0; j < joints; ++j) {
+    const bool known = j == 0 ? !f.open : (j <= 3 ? f.reachable : true);
     if (!known) continue;
     const double margin = std::min(f.anatomical[j] - d.stop_lower[j], d.stop_upper[j] - f.anatomical[j]);
     if (margin < 0) o.beyond[j] = true, inside = false;
@@ -212,20 +213,6 @@ GirdleRhythm ReadRhythm(const Settings& s) {
   r.protraction_start = s.at("protraction_start")[0];
   r.protraction_slope = s.at("protraction_slope")[0];
   return r;
-}
-
-ArmPosture PostureRanges::Draw(CounterRng& rng) const {
-  ArmPosture a;
-  a.plane_of_elevation = rng.Uniform(ranges[0][0], ranges[0][1]);
-  a.elevation = rng.Uniform(ranges[1][0], ranges[1][1]);
-  a.axial_rotation = rng.Uniform(ranges[2][0], ranges[2][1]);
-  a.elbow_flexion = rng.Uniform(ranges[3][0], ranges[3][1]);
-  if (moves_wrist) {
-    a.forearm_rotation = rng.Uniform(ranges[4][0], ranges[4][1]);
-    a.wrist_flexion = rng.Uniform(ranges[5][0], ranges[5][1]);
-    a.wrist_deviation = rng.Uniform(ranges[6][0], ranges[6][1]);
-  }
-  return a;
 }
 
 PostureRanges ReadRanges(const Settings& s) {

@@ -58,7 +58,19 @@ struct PostureRanges {
   bool moves_wrist;
   int Draws() const { return moves_wrist ? 7 : 4; }
   std::array<std::array<double, 2>, 4> Shoulder() const { return {ranges[0], ranges[1], ranges[2], ranges[3]}; }
-  ArmPosture Draw(CounterRng& rng) const;
+  ArmPosture Draw(CounterRng& rng) const {  // inline: once per posture in the evaluation's loop
+    ArmPosture a;
+    a.plane_of_elevation = rng.Uniform(ranges[0][0], ranges[0][1]);
+    a.elevation = rng.Uniform(ranges[1][0], ranges[1][1]);
+    a.axial_rotation = rng.Uniform(ranges[2][0], ranges[2][1]);
+    a.elbow_flexion = rng.Uniform(ranges[3][0], ranges[3][1]);
+    if (moves_wrist) {
+      a.forearm_rotation = rng.Uniform(ranges[4][0], ranges[4][1]);
+      a.wrist_flexion = rng.Uniform(ranges[5][0], ranges[5][1]);
+      a.wrist_deviation = rng.Uniform(ranges[6][0], ranges[6][1]);
+    }
+    return a;
+  }
 };
 std::vector<SettingSpec> RangeSettings();
 PostureRanges ReadRanges(const Settings& s);
