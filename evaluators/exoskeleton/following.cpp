@@ -51,7 +51,7 @@ PostureOutcome ClassifyPosture(const FollowLimits& l, const ArmFollower& followe
     o.smooth = 0;  // no travel to measure a margin on
   }
   o.singular = f.reachable && std::abs(f.gh_determinant) < l.min_determinant;
-  if (l.min_manipulability > 0 && f.reachable) {  // the whole arm at the handle, the wrist at its zero
+  if (l.min_manipulability > 0 && f.reachable) {  // the whole arm at the handle, the wrist where the follower put it
     ArmPose pose;
     const double m = ScaledManipulability(d, f.q, pose);
     o.dull = m < l.min_manipulability;
@@ -71,7 +71,7 @@ PostureOutcome ClassifyPosture(const FollowLimits& l, const ArmFollower& followe
   }
   // The girdle's joint is known when the chain closes, the GH joint's when it is in reach,
   // the wrist's when it is followed and in reach.
-  const int joints = l.wrist && f.wrist_reachable ? kArmJoints : 5;
+  const int joints = l.wrist && f.wrist_reachable ? kArmJoints : kShoulderAndElbowJoints;
   for (int j = 0; j < joints; ++j) {
     const bool known = j == 0 ? !f.open : (j <= 3 ? f.reachable : true);
     if (!known) continue;
@@ -227,28 +227,28 @@ PostureRanges ReadRanges(const Settings& s) {
 std::vector<SettingSpec> RangeSettings() {
   // Each range within the anatomical limits (Table 3's human column where it has one).
   return {IntervalSetting("plane_of_elevation", Quantity::kAngle, 0.0, 90 * kDeg,
-                               "ISB plane of elevation of the targets (Table 3's abduction plane 0 to its flexion plane 90 "
-                               "deg; -90 deg is extension, 180 deg across the body)",
-                               -90 * kDeg, 180 * kDeg),
-               IntervalSetting("elevation", Quantity::kAngle, 0.0, 180 * kDeg,
-                               "ISB humeral elevation of the targets (Table 3's human limit: 180 deg)", 0.0, 180 * kDeg),
-               IntervalSetting("axial_rotation", Quantity::kAngle, -90 * kDeg, 80 * kDeg,
-                               "axial rotation of the targets, internal > 0, from a plain swing in the plane of elevation "
-                               "(ISB's third angle plus the plane; Table 3's human limits)", -90 * kDeg,
-                               80 * kDeg),
-               IntervalSetting("elbow_flexion", Quantity::kAngle, -5 * kDeg, 145 * kDeg,
-                               "elbow flexion of the targets (Table 3's human limits)", -5 * kDeg, 145 * kDeg),
-               IntervalSetting("forearm_rotation", Quantity::kAngle, -85 * kDeg, 75 * kDeg,
-                               "forearm rotation of the targets, pronation > 0 from the palm towards the body (Table 3's "
-                               "human limits); [0, 0] with the wrist's two: the wrist is not checked",
-                               -85 * kDeg, 75 * kDeg),
-               IntervalSetting("wrist_flexion", Quantity::kAngle, -70 * kDeg, 85 * kDeg,
-                               "wrist flexion of the targets, > 0 towards the palm (Table 3's human limits)", -70 * kDeg,
-                               85 * kDeg),
-               IntervalSetting("wrist_deviation", Quantity::kAngle, -40 * kDeg, 20 * kDeg,
-                               "wrist radial deviation of the targets (Table 3's abduction) > 0, ulnar < 0 (Table 3's "
-                               "human limits)",
-                               -40 * kDeg, 20 * kDeg)};
+                          "ISB plane of elevation of the targets (Table 3's abduction plane 0 to its flexion plane 90 "
+                          "deg; -90 deg is extension, 180 deg across the body)",
+                          -90 * kDeg, 180 * kDeg),
+          IntervalSetting("elevation", Quantity::kAngle, 0.0, 180 * kDeg,
+                          "ISB humeral elevation of the targets (Table 3's human limit: 180 deg)", 0.0, 180 * kDeg),
+          IntervalSetting("axial_rotation", Quantity::kAngle, -90 * kDeg, 80 * kDeg,
+                          "axial rotation of the targets, internal > 0, from a plain swing in the plane of elevation "
+                          "(ISB's third angle plus the plane; Table 3's human limits)", -90 * kDeg,
+                          80 * kDeg),
+          IntervalSetting("elbow_flexion", Quantity::kAngle, -5 * kDeg, 145 * kDeg,
+                          "elbow flexion of the targets (Table 3's human limits)", -5 * kDeg, 145 * kDeg),
+          IntervalSetting("forearm_rotation", Quantity::kAngle, -85 * kDeg, 75 * kDeg,
+                          "forearm rotation of the targets, pronation > 0 from the palm towards the body (Table 3's "
+                          "human limits); [0, 0] with the wrist's two: the wrist is not checked",
+                          -85 * kDeg, 75 * kDeg),
+          IntervalSetting("wrist_flexion", Quantity::kAngle, -70 * kDeg, 85 * kDeg,
+                          "wrist flexion of the targets, > 0 towards the palm (Table 3's human limits)", -70 * kDeg,
+                          85 * kDeg),
+          IntervalSetting("wrist_deviation", Quantity::kAngle, -40 * kDeg, 20 * kDeg,
+                          "wrist radial deviation of the targets (Table 3's abduction) > 0, ulnar < 0 (Table 3's "
+                          "human limits)",
+                          -40 * kDeg, 20 * kDeg)};
 }
 
 std::vector<SettingSpec> TargetSettings() {
@@ -263,8 +263,8 @@ std::vector<SettingSpec> TargetSettings() {
                     {"wrist_flexion", Quantity::kAngle, -70 * kDeg, 85 * kDeg, 0.0},
                     {"wrist_deviation", Quantity::kAngle, -40 * kDeg, 20 * kDeg, 0.0}},
                    "target postures and paths instead of the uniform ranges: one posture per row, ISB angles "
-                   "within the anatomical limits (the forearm's and wrist's optional, neutral if absent); rows of one path id (consecutive) are one path through those "
-                   "waypoints, path -1 or no path column a posture on its own (docs/exoskeleton.md)"),
+                   "within the anatomical limits (the forearm's and wrist's optional, neutral if absent); rows of "
+                   "one path id (consecutive) are one path through those waypoints, path -1 or no path column a posture on its own (docs/exoskeleton.md)"),
       NumberSetting("path_step", Quantity::kAngle, 1 * kDeg,
                     "a path is checked at its waypoints and between them, no angle moving more than this",
                     0.01 * kDeg, 30 * kDeg),
@@ -290,7 +290,7 @@ std::vector<SettingSpec> LimitSettings() {
                     "a posture with the GH joint's |det J| below this counts as singular", 0.0, 1.0),
       NumberSetting("min_manipulability", Quantity::kDimensionless, 0.0,
                     "> 0: a posture whose whole-arm manipulability at the handle (sqrt(det(J J^T)), linear rows "
-                    "over l6 + l7, the wrist at its zero) is below this is not followed either",
+                    "over l6 + l7, the wrist where the follower puts it) is below this is not followed either",
                     0.0, 10.0),
       NumberSetting("smooth_manipulability", Quantity::kDimensionless, 0.005,
                     "sigmoid width of the manipulability's margin (smooth)", 1e-6, 1.0),

@@ -200,7 +200,7 @@ PostureFollow ArmFollower::Follow(const ArmPosture& a) const {
   f.wrist_determinant = wrist_zero_determinant_;
   if (a.MovesWrist()) FollowWrist(a, f);  // else the hand is at its zero, and so are the wrist and the handle
   constexpr double kPi = std::numbers::pi;
-  for (int j = 0; j < 5; ++j) {  // the girdle, the GH joint and the elbow
+  for (int j = 0; j < kShoulderAndElbowJoints; ++j) {
     double d = f.q[j] - zero_[j];  // both in [-pi, pi] (the elbow's: a target within its bounds)
     d = d > kPi ? d - 2 * kPi : (d <= -kPi ? d + 2 * kPi : d);
     f.anatomical[j] = std::abs(d) <= kPi ? d : std::remainder(d, 2 * kPi);

@@ -78,6 +78,10 @@ struct ArmPosture {
   bool MovesWrist() const { return forearm_rotation != 0 || wrist_flexion != 0 || wrist_deviation != 0; }
 };
 
+// The joints before the wrist: the girdle, the GH joint's three and the elbow (ArmJointTable's
+// first five).
+inline constexpr int kShoulderAndElbowJoints = 5;
+
 // The hand's rotation from its zero relative to the forearm, in the forearm frame that is the
 // base frame at the zero posture (x anterior, y up the forearm, z lateral): Ry(forearm
 // rotation) Rx(wrist flexion) Rz(wrist deviation). With the palm towards the body, pronation
