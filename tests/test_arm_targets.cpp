@@ -76,13 +76,15 @@ TEST(ArmTargets, PathsAreMadeDenseBetweenTheirWaypoints) {
 }
 
 // The human motion of the paper's trajectory, followed by the paper's own design, gives back
-// the trajectory's GH joint angles: the follower's closed form against the quintic. It
-// starts at the hanging arm (theta0 is the zero posture to Table 2's rounding).
+// the trajectory's GH joint angles, and the wrist's: the follower's closed form against the
+// quintic. It starts at the hanging arm (theta0 is the zero posture to Table 2's rounding).
 TEST(ArmTargets, ThePaperMechanismsMotionGivesBackItsJointTrajectory) {
   const std::vector<ArmPosture> motion = PaperMechanismMotion(kPaperTrajectoryStart, kPaperTrajectoryEnd, 101);
   ASSERT_EQ(motion.size(), 101u);
   EXPECT_LT(motion.front().elevation, 0.5 * kDeg);
   ArmDimensions d;  // the paper's offset by default
+  d.upper_arm = 0.3215, d.forearm = 0.2435, d.clavicle = 0.15;
+  const ArmFollower follower(d, GirdleRhythm{});
   const GhJointSolver gh(GhRowsFor(d.gh_alpha, d.gh_beta));
   const int branch = GhAssemblyBranch(d);
   for (std::size_t i = 0; i < motion.size(); ++i) {
@@ -98,6 +100,13 @@ TEST(ArmTargets, ThePaperMechanismsMotionGivesBackItsJointTrajectory) {
     }
     EXPECT_NEAR(motion[i].elbow_flexion,
                 QuinticSegment({kPaperTrajectoryStart[4], 0, 0}, {kPaperTrajectoryEnd[4], 0, 0}, 1.0).At(t).position, 1e-15);
+    // The hand: the follower's wrist gives back theta9 and theta10, the handle joint at rest.
+    const PostureFollow f = follower.Follow(motion[i]);
+    for (const int j : {5, 6}) {
+      const double q = QuinticSegment({kPaperTrajectoryStart[j], 0, 0}, {kPaperTrajectoryEnd[j], 0, 0}, 1.0).At(t).position;
+      EXPECT_NEAR(f.q[j], q, 1e-12) << i << " joint " << j;
+    }
+    EXPECT_NEAR(f.handle, 0, 1e-12) << i;
   }
   // Where it ends, as docs/exoskeleton.md says: 81 deg of elevation in the plane 49 deg, 19.8
   // deg of external rotation (ISB's third angle, 68.4 deg, is not the clinical rotation), 45
@@ -108,7 +117,26 @@ TEST(ArmTargets, ThePaperMechanismsMotionGivesBackItsJointTrajectory) {
   EXPECT_NEAR(end.axial_rotation / kDeg, -19.8, 0.05);
   EXPECT_NEAR((end.axial_rotation - end.plane_of_elevation) / kDeg, -68.4, 0.05);  // ISB's third angle, > 0 internal
   EXPECT_NEAR(end.elbow_flexion / kDeg, 45, 1e-9);
+  // theta9's 30 deg, with the palm towards the body, is 30 deg of radial deviation: beyond
+  // Table 3's human 20 deg (docs/exoskeleton.md, "The hand connection").
+  EXPECT_NEAR(end.wrist_deviation / kDeg, 30, 1e-9);
+  EXPECT_NEAR(end.wrist_flexion, 0, 1e-12);
+  EXPECT_NEAR(end.forearm_rotation, 0, 1e-12);
   EXPECT_THROW(PaperMechanismMotion(kPaperTrajectoryStart, kPaperTrajectoryEnd, 1), std::invalid_argument);
+}
+
+// SetHandAngles inverts HandRotation where the flexion is within +-90 deg.
+TEST(ArmTargets, HandAnglesComeBackFromTheHandsRotation) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int i = 0; i < 1000; ++i) {
+    ArmPosture a, back;
+    a.forearm_rotation = 3 * u(rng), a.wrist_flexion = 1.5 * u(rng), a.wrist_deviation = 3 * u(rng);
+    SetHandAngles(HandRotation(a), back);
+    EXPECT_NEAR(back.forearm_rotation, a.forearm_rotation, 1e-12) << i;
+    EXPECT_NEAR(back.wrist_flexion, a.wrist_flexion, 1e-12) << i;
+    EXPECT_NEAR(back.wrist_deviation, a.wrist_deviation, 1e-12) << i;
+  }
 }
 
 }  // namespace

@@ -95,6 +95,13 @@ Eigen::Matrix3d HandRotation(const ArmPosture& a) {
   return r;
 }
 
+void SetHandAngles(const Eigen::Matrix3d& r, ArmPosture& a) {
+  // Ry(p) Rx(f) Rz(d): column 2 is (sin p cos f, -sin f, cos p cos f), row 1 (cos f sin d, cos f cos d, -sin f).
+  a.wrist_flexion = std::asin(std::clamp(-r(1, 2), -1.0, 1.0));
+  a.forearm_rotation = std::atan2(r(0, 2), r(2, 2));
+  a.wrist_deviation = std::atan2(r(1, 0), r(1, 1));
+}
+
 WristSolver::WristSolver(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c)
     : a_(a.normalized()), b_(b.normalized()), c_(c.normalized()), ab_(a_.cross(b_)), bc_cross_(b_.cross(c_)),
       cab_(a_.dot(b_)), bc_(b_.dot(c_)), ac_(a_.dot(c_)), det_(c_.dot(ab_)), ab_bc_(ab_.dot(bc_cross_)),

@@ -87,6 +87,9 @@ inline constexpr int kShoulderAndElbowJoints = 5;
 // rotation) Rx(wrist flexion) Rz(wrist deviation). With the palm towards the body, pronation
 // turns it backwards, flexion moves the fingers towards it, radial deviation towards the thumb.
 Eigen::Matrix3d HandRotation(const ArmPosture& posture);
+// The inverse: the forearm rotation, wrist flexion and deviation (written into `posture`) of a
+// hand rotation, flexion in [-90, 90] deg, the other two in (-180, 180].
+void SetHandAngles(const Eigen::Matrix3d& hand, ArmPosture& posture);
 
 // The wrist with the hand connection's joint: three revolutes about unit axes a (theta9), b
 // (theta10) and c (the handle), given at the zero posture in one frame, so that the hand

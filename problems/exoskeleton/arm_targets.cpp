@@ -77,6 +77,9 @@ void TargetSetBuilder::Add(const std::vector<ArmPosture>& waypoints, double step
 std::vector<ArmPosture> PaperMechanismMotion(const ArmJoints& start, const ArmJoints& end, int samples) {
   if (samples < 2) throw std::invalid_argument("a motion needs at least 2 samples");
   const GhRows rows = GhRowsFor(std::numbers::pi / 6, std::numbers::pi / 4);
+  // The wrist's axes at the zero posture (the lengths do not turn them), theta9 then theta10.
+  ArmPose zero;
+  ArmForwardKinematics(ArmDimensions{}, ArmJointZeros(ArmDimensions{}), zero);
   std::vector<QuinticSegment> joints;
   for (int j = 0; j < kArmJoints; ++j) joints.emplace_back(QuinticState{start[j], 0, 0}, QuinticState{end[j], 0, 0}, 1.0);
   std::vector<ArmPosture> motion;
@@ -86,6 +89,11 @@ std::vector<ArmPosture> PaperMechanismMotion(const ArmJoints& start, const ArmJo
     // Frame 1 is the base turned by Rx(-90 deg): (x, y, z)_1 = (x, -z, y)_base.
     auto to_base = [](const Eigen::Vector3d& v) { return Eigen::Vector3d(v.x(), v.z(), -v.y()); };
     motion.push_back(PostureOf(to_base(f.humerus), to_base(f.elbow_axis), joints[4].At(t).position));
+    // The hand as the wrist turns it, the handle joint (if any) at rest.
+    const Eigen::Matrix3d hand = (Eigen::AngleAxisd(joints[5].At(t).position, zero.axes[5]) *
+                                  Eigen::AngleAxisd(joints[6].At(t).position, zero.axes[6]))
+                                     .toRotationMatrix();
+    SetHandAngles(hand, motion.back());
   }
   return motion;
 }

@@ -58,8 +58,9 @@ inline constexpr ArmJoints kPaperTrajectoryEnd{15 * kDegree, 158 * kDegree, -83 
 
 // The human motion of a joint trajectory of the paper's mechanism (GH offset 30, 45 deg):
 // at `samples` equal time steps from start to end, the humerus orientation that its GH
-// joints give and the elbow's flexion (D-H theta7 less its zero, 0). The girdle joint is not
-// carried over: the human's girdle follows the rhythm. samples >= 2.
+// joints give, the elbow's flexion (D-H theta7 less its zero, 0) and the hand as theta9 and
+// theta10 turn it (the handle joint at rest: forearm rotation, wrist flexion and deviation).
+// The girdle joint is not carried over: the human's girdle follows the rhythm. samples >= 2.
 std::vector<ArmPosture> PaperMechanismMotion(const ArmJoints& start, const ArmJoints& end, int samples);
 
 }  // namespace rehabopt::exoskeleton
