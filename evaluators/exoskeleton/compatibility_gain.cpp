@@ -98,7 +98,8 @@ class CompatibilityGain final : public Analysis {
     for (const Tally& t : tallies) all.Add(t);  // in chunk order
     const double n = static_cast<double>(all.n);
     AnalysisOutput out;
-    AnalysisTable table{"variants", {"variant", "fraction", "gain", "gain_se"}, {}};
+    // One row per variant; its first three columns say which of the design's groups it takes.
+    AnalysisTable table{"variants", {"design_gh_offset", "design_stops", "design_strokes", "fraction", "gain", "gain_se"}, {}};
     std::array<double, kVariants> gain{};
     for (int k = 0; k < kVariants; ++k) {
       // A paired difference d in {-1, 0, 1}: its mean's variance is (E d^2 - (E d)^2) / (n - 1);
@@ -106,7 +107,8 @@ class CompatibilityGain final : public Analysis {
       gain[k] = (all.followed[k] - all.followed[0]) / n;
       const double mean_square = all.differ[k] / n;
       const double se = targets_ || all.n < 2 ? 0.0 : std::sqrt(std::max(mean_square - gain[k] * gain[k], 0.0) / (n - 1));
-      table.rows.push_back({static_cast<double>(k), all.followed[k] / n, gain[k], se});
+      const auto takes = [k](int group) { return k == kVariants - 1 || k == group + 1 ? 1.0 : 0.0; };
+      table.rows.push_back({takes(0), takes(1), takes(2), all.followed[k] / n, gain[k], se});
       const std::string name = kVariantNames[k];
       if (k == 0) {
         out.values.push_back({"paper_fraction", all.followed[0] / n});
