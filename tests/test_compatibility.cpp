@@ -238,6 +238,14 @@ TEST(Compatibility, TheHandConnectionDecidesWhatTheWristFollows) {
   const std::vector<double> narrow = Eval(s, p);
   EXPECT_EQ(narrow[Output("fraction")], 0.5);
   EXPECT_EQ(narrow[Output("beyond_handle_joint")], 0.25);
+  // Over Table 3's human ranges a rigid hand follows nothing: every drawn hand has some
+  // flexion, which needs the third rotation.
+  Settings ranges = FindEvaluator("compatibility")->Defaults();
+  ranges["samples"] = {2000};
+  ranges["hand_connection"] = {0};
+  const std::vector<double> none = Eval(ranges, StudyArm());
+  EXPECT_EQ(none[Output("fraction")], 0.0);
+  EXPECT_EQ(none[Output("needs_third_rotation")], 1.0);
   // With the forearm and the wrist neutral nothing of the wrist is checked: the shoulder
   // posture alone is followed.
   s["targets_file"] = Rows({{-1, 0, 30 * kDeg, 0, 90 * kDeg}});
