@@ -327,11 +327,11 @@ TEST(ArmFollower, ARigidHandGetsTwoRotationsAndFlexionIsTheThird) {
   ArmPosture a;
   a.wrist_deviation = 15 * kDeg;
   EXPECT_NEAR(follower.Follow(a).handle, 0, 1e-12);
-  EXPECT_NEAR(std::abs(follower.Follow(a).q[5]), 15 * kDeg, 1e-12);
+  EXPECT_NEAR(follower.Follow(a).q[5], 15 * kDeg, 1e-12);  // radial deviation: theta9 > 0
   a = {};
   a.forearm_rotation = 40 * kDeg;
   EXPECT_NEAR(follower.Follow(a).handle, 0, 1e-12);
-  EXPECT_NEAR(std::abs(follower.Follow(a).q[6]), 40 * kDeg, 1e-12);
+  EXPECT_NEAR(follower.Follow(a).q[6], 40 * kDeg, 1e-12);  // pronation: theta10 > 0
   a = {};
   a.wrist_flexion = 30 * kDeg;
   const PostureFollow f = follower.Follow(a);
