@@ -65,17 +65,11 @@ class Compatibility final : public Evaluator {
  public:
   explicit Compatibility(const Settings& s)
       : Evaluator("compatibility", static_cast<int>(ArmParameters().size()), Outputs(), ThreadSafety::kFull),
-        rhythm_(ReadRhythm(s)),
+        f_(ReadFollowingTargets(s)),
         width_length_(s.at("smooth_length")[0]),
         samples_(WholeValue(s, "samples")),
         seed_(static_cast<std::uint64_t>(WholeValue(s, "seed"))),
-        targets_(ReadTargetSet(s)),
-        ranges_(ReadRanges(s)),
         singular_margin_(s.at("singular_margin")[0]) {
-    limits_ = ReadLimits(s, targets_ ? targets_->MovesWrist() : ranges_.moves_wrist);
-    // Given targets, the ranges are unused: the grid covers the targets and home only.
-    const std::array<std::array<double, 2>, 4> shoulder = ranges_.Shoulder();
-    reach_grid_ = targets_ ? ReadReachGrid(s, nullptr, &*targets_, limits_) : ReadReachGrid(s, &shoulder, nullptr, limits_);
     const std::vector<double>& rows = s.at("population_file");
     for (std::size_t r = 0; r + 2 < rows.size(); r += 3) people_.push_back({rows[r], rows[r + 1], rows[r + 2]});
   }
@@ -135,30 +129,30 @@ class Compatibility final : public Evaluator {
   // One person's shares (the outputs fraction ... beyond_p2, in their order); the people of
   // population_file share the target postures (common random numbers).
   std::vector<double> Shares(const ArmDimensions& dims, double clavicle) const {
-    const ArmFollower follower(dims, rhythm_, clavicle);
+    const ArmFollower follower(dims, f_.rhythm, clavicle);
     std::optional<ConnectedPostures> reach;
-    if (reach_grid_) reach.emplace(ReachedPostures(*reach_grid_, limits_, follower));
+    if (f_.reach_grid) reach.emplace(ReachedPostures(*f_.reach_grid, f_.limits, follower));
     const ConnectedPostures* const connected = reach ? &*reach : nullptr;
     // Targets from the study: each one a posture or a path, checked in chunks of the
     // Monte-Carlo size (the random numbers unused); else postures drawn over the ranges.
-    const long long n_targets = targets_ ? static_cast<long long>(targets_->size()) : samples_;
+    const long long n_targets = f_.targets ? static_cast<long long>(f_.targets->size()) : samples_;
     const std::vector<Tally> tallies =
-        ChunkResults<Tally>(n_targets, seed_, ranges_.Draws(), [&](long long first, long long last, CounterRng& rng, Tally& t) {
+        ChunkResults<Tally>(n_targets, seed_, f_.ranges.Draws(), [&](long long first, long long last, CounterRng& rng, Tally& t) {
           for (long long i = first; i < last; ++i) {
-            t.Add(targets_ ? Target(follower, connected, static_cast<std::size_t>(i)) : Draw(follower, connected, rng),
+            t.Add(f_.targets ? Target(follower, connected, static_cast<std::size_t>(i)) : Draw(follower, connected, rng),
                   singular_margin_);
           }
         });
     Tally all;
     for (const Tally& t : tallies) all.Add(t);  // in chunk order
-    if (!targets_) {  // over the ranges, exactly: not the nearest of the drawn postures
-      const SingularSetApproach near = follower.NearestSingularDirection(ranges_.ranges[0], ranges_.ranges[1]);
+    if (!f_.targets) {  // over the ranges, exactly: not the nearest of the drawn postures
+      const SingularSetApproach near = follower.NearestSingularDirection(f_.ranges.ranges[0], f_.ranges.ranges[1]);
       all.singular_set_distance = near.distance, all.singular_set_at = {near.plane_of_elevation, near.elevation};
     }
     const double n = static_cast<double>(all.samples);
     const double fraction = all.followed / n;
     std::vector<double> out{fraction,
-                            targets_ ? 0.0 : std::sqrt(fraction * (1 - fraction) / n),  // a given set is the whole population
+                            f_.targets ? 0.0 : std::sqrt(fraction * (1 - fraction) / n),  // a given set is the whole population
                             all.smooth / n,
                             std::isfinite(all.nearest_singularity) ? all.nearest_singularity : 0.0,
                             all.singular_set_distance,
@@ -228,26 +222,22 @@ class Compatibility final : public Evaluator {
 
  private:
   PostureOutcome Draw(const ArmFollower& follower, const ConnectedPostures* connected, CounterRng& rng) const {
-    return ClassifyReached(limits_, follower, connected, ranges_.Draw(rng));
+    return ClassifyReached(f_.limits, follower, connected, f_.ranges.Draw(rng));
   }
 
   PostureOutcome Target(const ArmFollower& follower, const ConnectedPostures* connected, std::size_t k) const {
     PostureOutcome o;
-    for (std::size_t i = targets_->starts[k]; i < targets_->starts[k + 1]; ++i) {
-      o.And(ClassifyReached(limits_, follower, connected, targets_->postures[i]));
+    for (std::size_t i = f_.targets->starts[k]; i < f_.targets->starts[k + 1]; ++i) {
+      o.And(ClassifyReached(f_.limits, follower, connected, f_.targets->postures[i]));
     }
     return o;
   }
 
-  FollowLimits limits_;
-  GirdleRhythm rhythm_;
+  FollowingTargets f_;
   double width_length_;  // the links' fit margins' sigmoid width, as the sliders'
   long long samples_;
   std::uint64_t seed_;
-  std::optional<TargetSet> targets_;
-  PostureRanges ranges_;
   double singular_margin_;
-  std::optional<PostureGrid> reach_grid_;
   struct Person {
     double upper_arm, forearm, clavicle;  // m; clavicle 0: the design's
   };

@@ -47,15 +47,7 @@ struct Tally {
 class CompatibilityGain final : public Analysis {
  public:
   explicit CompatibilityGain(const Settings& s)
-      : rhythm_(ReadRhythm(s)),
-        samples_(WholeValue(s, "samples")),
-        seed_(static_cast<std::uint64_t>(WholeValue(s, "seed"))),
-        targets_(ReadTargetSet(s)),
-        ranges_(ReadRanges(s)) {
-    limits_ = ReadLimits(s, targets_ ? targets_->MovesWrist() : ranges_.moves_wrist);
-    const std::array<std::array<double, 2>, 4> shoulder = ranges_.Shoulder();
-    reach_grid_ = targets_ ? ReadReachGrid(s, nullptr, &*targets_, limits_) : ReadReachGrid(s, &shoulder, nullptr, limits_);
-  }
+      : f_(ReadFollowingTargets(s)), samples_(WholeValue(s, "samples")), seed_(static_cast<std::uint64_t>(WholeValue(s, "seed"))) {}
 
   AnalysisOutput Run(std::span<const double> p) const override {
     const std::vector<ParameterSpec>& specs = ArmParameters();
@@ -71,24 +63,24 @@ class CompatibilityGain final : public Analysis {
     std::vector<ArmFollower> followers;
     std::vector<std::optional<ConnectedPostures>> reached(kVariants);
     for (int k = 0; k < kVariants; ++k) {
-      followers.emplace_back(ArmFrom(designs[k]), rhythm_);
-      if (reach_grid_) reached[k].emplace(ReachedPostures(*reach_grid_, limits_, followers[k]));
+      followers.emplace_back(ArmFrom(designs[k]), f_.rhythm);
+      if (f_.reach_grid) reached[k].emplace(ReachedPostures(*f_.reach_grid, f_.limits, followers[k]));
     }
     auto followed = [&](int k, const ArmPosture& a) {
-      return ClassifyReached(limits_, followers[k], reached[k] ? &*reached[k] : nullptr, a).followed;
+      return ClassifyReached(f_.limits, followers[k], reached[k] ? &*reached[k] : nullptr, a).followed;
     };
-    const long long n_targets = targets_ ? static_cast<long long>(targets_->size()) : samples_;
+    const long long n_targets = f_.targets ? static_cast<long long>(f_.targets->size()) : samples_;
     const std::vector<Tally> tallies =
-        ChunkResults<Tally>(n_targets, seed_, ranges_.Draws(), [&](long long first, long long last, CounterRng& rng, Tally& t) {
+        ChunkResults<Tally>(n_targets, seed_, f_.ranges.Draws(), [&](long long first, long long last, CounterRng& rng, Tally& t) {
           for (long long i = first; i < last; ++i) {
             std::array<bool, kVariants> o;
-            if (targets_) {  // a path is followed only if each of its postures is
+            if (f_.targets) {  // a path is followed only if each of its postures is
               o.fill(true);
-              for (std::size_t j = targets_->starts[i]; j < targets_->starts[i + 1]; ++j) {
-                for (int k = 0; k < kVariants; ++k) o[k] = o[k] && followed(k, targets_->postures[j]);
+              for (std::size_t j = f_.targets->starts[i]; j < f_.targets->starts[i + 1]; ++j) {
+                for (int k = 0; k < kVariants; ++k) o[k] = o[k] && followed(k, f_.targets->postures[j]);
               }
             } else {
-              const ArmPosture a = ranges_.Draw(rng);
+              const ArmPosture a = f_.ranges.Draw(rng);
               for (int k = 0; k < kVariants; ++k) o[k] = followed(k, a);
             }
             t.Add(o);
@@ -106,7 +98,7 @@ class CompatibilityGain final : public Analysis {
       // a given target set is the whole population (no error).
       gain[k] = (all.followed[k] - all.followed[0]) / n;
       const double mean_square = all.differ[k] / n;
-      const double se = targets_ || all.n < 2 ? 0.0 : std::sqrt(std::max(mean_square - gain[k] * gain[k], 0.0) / (n - 1));
+      const double se = f_.targets || all.n < 2 ? 0.0 : std::sqrt(std::max(mean_square - gain[k] * gain[k], 0.0) / (n - 1));
       const auto takes = [k](int group) { return k == kVariants - 1 || k == group + 1 ? 1.0 : 0.0; };
       table.rows.push_back({takes(0), takes(1), takes(2), all.followed[k] / n, gain[k], se});
       const std::string name = kVariantNames[k];
@@ -127,13 +119,9 @@ class CompatibilityGain final : public Analysis {
   }
 
  private:
-  FollowLimits limits_;
-  GirdleRhythm rhythm_;
+  FollowingTargets f_;
   long long samples_;
   std::uint64_t seed_;
-  std::optional<TargetSet> targets_;
-  PostureRanges ranges_;
-  std::optional<PostureGrid> reach_grid_;
 };
 }  // namespace
 

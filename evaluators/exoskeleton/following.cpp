@@ -224,6 +224,15 @@ PostureRanges ReadRanges(const Settings& s) {
   return r;
 }
 
+FollowingTargets ReadFollowingTargets(const Settings& s) {
+  FollowingTargets f{ReadTargetSet(s), ReadRanges(s), {}, ReadRhythm(s), std::nullopt};
+  f.limits = ReadLimits(s, f.targets ? f.targets->MovesWrist() : f.ranges.moves_wrist);
+  // Given targets, the ranges are unused: the grid covers the targets and home only.
+  const std::array<std::array<double, 2>, 4> shoulder = f.ranges.Shoulder();
+  f.reach_grid = f.targets ? ReadReachGrid(s, nullptr, &*f.targets, f.limits) : ReadReachGrid(s, &shoulder, nullptr, f.limits);
+  return f;
+}
+
 std::vector<SettingSpec> RangeSettings() {
   // Each range within the anatomical limits (Table 3's human column where it has one).
   return {IntervalSetting("plane_of_elevation", Quantity::kAngle, 0.0, 90 * kDeg,

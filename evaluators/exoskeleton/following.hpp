@@ -75,6 +75,20 @@ struct PostureRanges {
 std::vector<SettingSpec> RangeSettings();
 PostureRanges ReadRanges(const Settings& s);
 
+// What `compatibility` and `exoskeleton.compatibility_gain` count over: the given targets
+// (targets_file, trajectory_samples) or else the uniform ranges, the limits (the wrist's
+// checked where the targets move it), the girdle rhythm, and the reach grid over them.
+struct FollowingTargets {
+  std::optional<TargetSet> targets;
+  PostureRanges ranges;  // drawn from where no targets are given
+  FollowLimits limits;
+  GirdleRhythm rhythm;
+  std::optional<PostureGrid> reach_grid;
+};
+// From settings with RangeSettings, TargetSettings, LimitSettings, RhythmSettings and
+// ReachSetting; throws SettingError as ReadTargetSet and ReadReachGrid do.
+FollowingTargets ReadFollowingTargets(const Settings& s);
+
 // targets_file, path_step and the trajectory_* settings; the limits' settings; the girdle
 // rhythm's four.
 std::vector<SettingSpec> TargetSettings();
