@@ -81,11 +81,18 @@ GhSolution FollowHumerus(const GhRows& r, const Eigen::Vector3d& h, const Eigen:
   return GhJointSolver(r).Solve(h, e, branch);
 }
 
-Eigen::Matrix3d HandRotation(const ArmPosture& a) {
-  // Ry(p) Rx(f) Rz(d) in closed form, one sine and cosine per angle.
+namespace {
+// The sines and cosines of the hand's three angles: forearm rotation, wrist flexion, deviation.
+void HandSinCos(const ArmPosture& a, double (&sn)[3], double (&cs)[3]) {
   const double angles[3] = {a.forearm_rotation, a.wrist_flexion, a.wrist_deviation};
+  for (int k = 0; k < 3; ++k) FastSinCos(angles[k], sn[k], cs[k]);
+}
+}  // namespace
+
+Eigen::Matrix3d HandRotation(const ArmPosture& a) {
+  // Ry(p) Rx(f) Rz(d) in closed form.
   double sines[3], cosines[3];
-  for (int k = 0; k < 3; ++k) FastSinCos(angles[k], sines[k], cosines[k]);
+  HandSinCos(a, sines, cosines);
   const double sp = sines[0], cp = cosines[0], sf = sines[1], cf = cosines[1], sd = sines[2], cd = cosines[2];
   const Eigen::Vector3d c0(cp, 0, -sp), c1(sp * sf, cf, cp * sf), c2(sp * cf, -sf, cp * cf);  // Ry(p) Rx(f)
   Eigen::Matrix3d r;
@@ -112,9 +119,8 @@ WristSolution WristSolver::Solve(const Eigen::Matrix3d& r) const { return Solve(
 
 WristSolution WristSolver::Solve(const ArmPosture& hand) const {
   // HandRotation's R = Ry(p) Rx(f) Rz(d) applied to c and R^T to a, one turn at a time.
-  const double angles[3] = {hand.forearm_rotation, hand.wrist_flexion, hand.wrist_deviation};
   double sn[3], cs[3];
-  for (int k = 0; k < 3; ++k) FastSinCos(angles[k], sn[k], cs[k]);
+  HandSinCos(hand, sn, cs);
   const double c1 = cs[2] * c_.x() - sn[2] * c_.y(), c2 = sn[2] * c_.x() + cs[2] * c_.y();     // Rz(d) c
   const double c3 = cs[1] * c2 - sn[1] * c_.z(), c4 = sn[1] * c2 + cs[1] * c_.z();            // Rx(f)
   const Eigen::Vector3d q(cs[0] * c1 + sn[0] * c4, c3, cs[0] * c4 - sn[0] * c1);             // Ry(p)
@@ -175,8 +181,7 @@ ArmFollower::ArmFollower(const ArmDimensions& dims, const GirdleRhythm& rhythm, 
       branch_(GhAssemblyBranch(dims)),
       folded_twist_(std::min(gh_.twist(), std::numbers::pi - gh_.twist())),
       human_(girdle_),
-      wrist_(WristOf(dims)),
-      wrist_zero_determinant_(wrist_.Solve(Eigen::Matrix3d::Identity()).determinant) {
+      wrist_(WristOf(dims)) {
   if (!std::isnan(human_clavicle)) human_.clavicle = human_clavicle;
 }
 
@@ -204,7 +209,7 @@ PostureFollow ArmFollower::Follow(const ArmPosture& a) const {
   const GirdleSliders g = SolveGirdleSliders(girdle_, gh_centre, Eigen::Vector3d(up.z(), up.x(), up.y()));
   f.open = g.why;
   f.q = {g.theta2, gh.theta[0], gh.theta[1], gh.theta[2], a.elbow_flexion, zero_[5], zero_[6]};
-  f.wrist_determinant = wrist_zero_determinant_;
+  f.wrist_determinant = wrist_.ZeroDeterminant();
   if (a.MovesWrist()) FollowWrist(a, f);  // else the hand is at its zero, and so are the wrist and the handle
   constexpr double kPi = std::numbers::pi;
   for (int j = 0; j < kShoulderAndElbowJoints; ++j) {

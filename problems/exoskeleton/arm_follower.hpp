@@ -110,6 +110,8 @@ class WristSolver {
   WristSolution Solve(const Eigen::Matrix3d& r) const;
   // For HandRotation(hand), without making the matrix: what the follower calls.
   WristSolution Solve(const ArmPosture& hand) const;
+  // The determinant at the zero rotation, c . (a x b): its sign names the assembly branch.
+  double ZeroDeterminant() const { return det_; }
 
  private:
   WristSolution Solve(const Eigen::Vector3d& rc, const Eigen::Vector3d& rta) const;  // R c, R^T a
@@ -184,7 +186,6 @@ class ArmFollower {
   double folded_twist_;  // row 3's twist folded into [0, 90] deg: the singular cone's half-angle from 90 deg
   ShoulderChain human_;  // the girdle with the person's clavicle
   WristSolver wrist_;
-  double wrist_zero_determinant_;  // the wrist's at the zero posture
 };
 
 }  // namespace rehabopt::exoskeleton
