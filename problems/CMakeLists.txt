@@ -3,11 +3,13 @@ add_library(rehabopt_problems
   common/dh.cpp
   common/quintic.cpp
   common/mobility.cpp
+  common/capsule.cpp
   registry.cpp
   exoskeleton/gh_joint.cpp
   exoskeleton/arm.cpp
   exoskeleton/arm_follower.cpp
   exoskeleton/arm_targets.cpp
+  exoskeleton/body_clearance.cpp
   exoskeleton/shoulder_chain.cpp
   cable_robot/planar_cable_robot.cpp
   cable_robot/spatial_cable_robot.cpp

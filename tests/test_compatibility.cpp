@@ -19,6 +19,7 @@
 #include "problems/exoskeleton/arm.hpp"
 #include "problems/exoskeleton/arm_follower.hpp"
 #include "problems/exoskeleton/arm_targets.hpp"
+#include "problems/exoskeleton/body_clearance.hpp"
 
 namespace rehabopt::exoskeleton {
 namespace {
@@ -203,6 +204,90 @@ TEST(Compatibility, GivenPosturesAreCountedExactly) {
   EXPECT_EQ(one[Output("standard_error")], 0.0);
   EXPECT_GT(followed, 300);
   EXPECT_LT(followed, 2700);
+}
+
+// clearance = "on": the shares, the least clearance and each link's share against a recount
+// with the follower and the body's capsules (problems/exoskeleton/body_clearance.hpp) on the
+// same given postures, exactly; off, nothing is measured; a larger min_clearance touches
+// more; a person of the population file is sized by their own upper arm and forearm.
+TEST(Compatibility, TheWearersClearanceIsCountedAgainstARecount) {
+  Settings s = ShoulderDefaults();
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> plane(0, 90 * kDeg), elevation(0, 150 * kDeg), rotation(-90 * kDeg, 80 * kDeg),
+      elbow(-5 * kDeg, 145 * kDeg);
+  std::vector<double> rows;
+  std::vector<ArmPosture> postures;
+  for (int i = 0; i < 3000; ++i) {
+    postures.push_back({plane(rng), elevation(rng), rotation(rng), elbow(rng)});
+    const ArmPosture& a = postures.back();
+    rows.insert(rows.end(), {-1.0, a.plane_of_elevation, a.elevation, a.axial_rotation, a.elbow_flexion, 0, 0, 0});
+  }
+  s["targets_file"] = rows;
+  const std::vector<double> p = StudyArm();
+  const std::vector<double> off = Eval(s, p);
+  EXPECT_EQ(off[Output("touching_body")], 0.0);
+  EXPECT_EQ(off[Output("min_clearance")], 0.0);
+  EXPECT_EQ(off[Output("clearance_smooth")], 1.0);
+  s["clearance"] = {1};
+  const std::vector<double> on = EvalOnThreads(s, p, 1);
+  EXPECT_EQ(EvalOnThreads(s, p, 2), on);
+
+  const ArmDimensions d = ArmFrom(p);
+  const ArmFollower follower(d, GirdleRhythm{});
+  const BodyClearance body(follower, ClearanceModel{}, d.upper_arm, d.forearm);
+  int followed = 0, touching = 0;
+  std::array<int, BodyClearance::kLinks> by_link{};
+  double least = INFINITY;
+  for (const ArmPosture& a : postures) {
+    const PostureFollow f = follower.Follow(a);
+    bool ok = f.reachable && !f.open && std::abs(f.gh_determinant) >= 0.1;
+    for (int j = 0; ok && j < kArmJoints; ++j) ok = f.anatomical[j] >= d.stop_lower[j] && f.anatomical[j] <= d.stop_upper[j];
+    ok = ok && f.p1 >= d.p1_lower && f.p1 <= d.p1_upper && f.p2 >= d.p2_lower && f.p2 <= d.p2_upper;
+    if (!f.reachable || f.open) continue;
+    const BodyClearance::Nearest n = body.Clearance(a, f);
+    touching += n.clearance < 0;
+    for (int k = 0; k < BodyClearance::kLinks; ++k) by_link[k] += n.of_link[k] < 0;
+    if (ok) least = std::min(least, n.clearance);
+    followed += ok && n.clearance >= 0;
+  }
+  EXPECT_EQ(on[Output("fraction")], followed / 3000.0);
+  EXPECT_EQ(on[Output("touching_body")], touching / 3000.0);
+  EXPECT_EQ(on[Output("min_clearance")], least);
+  for (int k = 0; k < BodyClearance::kLinks; ++k) {
+    EXPECT_EQ(on[Output(std::string("touching_") + BodyClearance::LinkName(k))], by_link[k] / 3000.0) << k;
+  }
+  EXPECT_GT(touching, 30);  // the test sees both outcomes
+  EXPECT_LT(on[Output("fraction")], off[Output("fraction")]);
+  EXPECT_LT(on[Output("clearance_smooth")], 1.0);
+  EXPECT_LT(on[Output("smooth")], off[Output("smooth")]);
+
+  s["min_clearance"] = {0.02};
+  const std::vector<double> wider = Eval(s, p);
+  EXPECT_GT(wider[Output("touching_body")], on[Output("touching_body")]);
+  EXPECT_LT(wider[Output("fraction")], on[Output("fraction")]);
+
+  // Two people of other sizes: each sized alone, the pair their mean and their least.
+  s["min_clearance"] = {0.0};
+  std::vector<std::vector<double>> single;
+  for (const double upper_arm : {0.30, 0.34}) {
+    s["population_file"] = {upper_arm, d.forearm, 0.0};
+    single.push_back(Eval(s, p));
+  }
+  EXPECT_NE(single[0][Output("touching_body")], single[1][Output("touching_body")]);
+  s["population_file"] = {0.30, d.forearm, 0.0, 0.34, d.forearm, 0.0};
+  const std::vector<double> pair = Eval(s, p);
+  EXPECT_NEAR(pair[Output("touching_body")], 0.5 * (single[0][Output("touching_body")] + single[1][Output("touching_body")]), 1e-15);
+  EXPECT_EQ(pair[Output("min_clearance")], std::min(single[0][Output("min_clearance")], single[1][Output("min_clearance")]));
+
+  // A person too small for the torso's radius is refused when the evaluator is made, by name.
+  s["population_file"] = {0.30, d.forearm, 0.0, 0.16, 0.2, 0.0};
+  try {
+    FindEvaluator("compatibility")->Make(s);
+    ADD_FAILURE() << "a torso wider than the person was accepted";
+  } catch (const SettingError& e) {
+    EXPECT_EQ(e.setting(), "torso_radius");
+    EXPECT_NE(std::string(e.what()).find("population_file, row 2"), std::string::npos) << e.what();
+  }
 }
 
 // The hand connection decides what the wrist follows, at one shoulder posture (30 deg of
@@ -644,6 +729,27 @@ TEST(FollowTargets, EachTargetsFirstStopIsTheFirstPostureOutsideTheLimits) {
   EXPECT_EQ(rigid.rows[0][column("needs_third_rotation")], 1.0);
   s["hand_connection"] = {1};
   EXPECT_EQ(spec->Make(s)->Run(p).tables[0].rows[0][column("followed")], 1.0);
+  // The arm turned in with the elbow at 90 deg, the wearer's clearance checked: stopped where
+  // the forearm link first reaches the torso, the least clearance on the way that of the
+  // postures up to there (recounted with the body's capsules).
+  s["targets_file"] = Rows({{4, 0, 0, 0, 90 * kDeg}, {4, 0, 0, 70 * kDeg, 90 * kDeg}});
+  s["clearance"] = {1};
+  const AnalysisTable turned = spec->Make(s)->Run(p).tables[0];
+  const BodyClearance body(follower, ClearanceModel{}, d.upper_arm, d.forearm);
+  int stop = -1;
+  double least = INFINITY;
+  for (int i = 0; i <= 70 && stop < 0; ++i) {
+    const ArmPosture a{0, 0, i * kDeg, 90 * kDeg};
+    const PostureFollow f = follower.Follow(a);
+    ASSERT_TRUE(f.reachable && !f.open);
+    const double c = body.Clearance(a, f).clearance;
+    least = std::min(least, c);
+    if (c < 0) stop = i;
+  }
+  ASSERT_GT(stop, 0);
+  EXPECT_EQ(turned.rows[0][column("first_stop_posture")], stop);
+  EXPECT_EQ(turned.rows[0][column("touching_body")], 1.0);
+  EXPECT_NEAR(turned.rows[0][column("min_clearance_mm")], least * 1e3, 1e-9);
   // Without targets the analysis has nothing to do: said at its settings.
   EXPECT_THROW(spec->Make(spec->Defaults()), SettingError);
 }

@@ -24,9 +24,10 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 // the same for any thread count.
 struct Tally {
   long long samples = 0, followed = 0, unreachable = 0, open = 0, singular = 0, dull = 0, disconnected = 0, near = 0;
-  long long p1 = 0, p2 = 0, wrist_unreachable = 0, third_rotation = 0, handle = 0;
+  long long p1 = 0, p2 = 0, wrist_unreachable = 0, third_rotation = 0, handle = 0, touching = 0;
   std::array<long long, kArmJoints> beyond{};
-  double smooth = 0;
+  std::array<long long, BodyClearance::kLinks> touching_link{};
+  double smooth = 0, clearance_smooth = 0, clearance = INFINITY;
   double nearest_singularity = INFINITY;
   double singular_set_distance = INFINITY;
   std::array<double, 2> singular_set_at{NAN, NAN};
@@ -37,6 +38,8 @@ struct Tally {
     disconnected += o.disconnected, near += o.singular_set_distance < singular_margin;
     p1 += o.p1, p2 += o.p2, smooth += o.smooth;
     wrist_unreachable += o.wrist_unreachable, third_rotation += o.third_rotation, handle += o.handle;
+    touching += o.touching, clearance_smooth += o.clearance_smooth, clearance = std::min(clearance, o.clearance);
+    for (int k = 0; k < BodyClearance::kLinks; ++k) touching_link[k] += o.touching_link[k];
     for (int j = 0; j < kArmJoints; ++j) beyond[j] += o.beyond[j];
     nearest_singularity = std::min(nearest_singularity, o.nearest_singularity);
   }
@@ -50,16 +53,19 @@ struct Tally {
     dull += t.dull, disconnected += t.disconnected, near += t.near;
     p1 += t.p1, p2 += t.p2, smooth += t.smooth;
     wrist_unreachable += t.wrist_unreachable, third_rotation += t.third_rotation, handle += t.handle;
+    touching += t.touching, clearance_smooth += t.clearance_smooth, clearance = std::min(clearance, t.clearance);
+    for (int k = 0; k < BodyClearance::kLinks; ++k) touching_link[k] += t.touching_link[k];
     for (int j = 0; j < kArmJoints; ++j) beyond[j] += t.beyond[j];
     nearest_singularity = std::min(nearest_singularity, t.nearest_singularity);
   }
 };
 
 // The outputs: fraction, standard_error, smooth, singularity_distance, then the singular
-// set's place (the same for every person: the clavicle moves no GH axis), then the shares
-// averaged over the people who fit, then worst_fraction, worst_smooth, worst_person,
-// fitting, needed_upper_arm_adjustment and needed_forearm_adjustment.
-constexpr std::size_t kSingularSetOutputs = 3, kFirstShare = 4 + kSingularSetOutputs, kPopulationOutputs = 6;
+// set's place (the same for every person: the clavicle moves no GH axis), min_clearance,
+// then the shares averaged over the people who fit, then worst_fraction, worst_smooth,
+// worst_person, fitting, needed_upper_arm_adjustment and needed_forearm_adjustment.
+constexpr std::size_t kSingularSetOutputs = 3, kMinClearance = 4 + kSingularSetOutputs, kFirstShare = kMinClearance + 1;
+constexpr std::size_t kPopulationOutputs = 6;
 
 class Compatibility final : public Evaluator {
  public:
@@ -71,7 +77,16 @@ class Compatibility final : public Evaluator {
         seed_(static_cast<std::uint64_t>(WholeValue(s, "seed"))),
         singular_margin_(s.at("singular_margin")[0]) {
     const std::vector<double>& rows = s.at("population_file");
-    for (std::size_t r = 0; r + 2 < rows.size(); r += 3) people_.push_back({rows[r], rows[r + 1], rows[r + 2]});
+    for (std::size_t r = 0; r + 2 < rows.size(); r += 3) {
+      people_.push_back({rows[r], rows[r + 1], rows[r + 2]});
+      if (!f_.limits.clearance) continue;
+      try {  // a body no person of the file can have
+        BodyClearance::Check(f_.limits.body, rows[r], rows[r + 1]);
+      } catch (const std::invalid_argument& e) {
+        const std::string what = e.what();
+        throw SettingError(what.substr(0, what.find(' ')), what + " (population_file, row " + std::to_string(r / 3 + 1) + ")");
+      }
+    }
   }
 
   static std::vector<OutputSpec> Outputs() {
@@ -89,6 +104,9 @@ class Compatibility final : public Evaluator {
         {"singular_set_plane_of_elevation", Quantity::kAngle,
          "plane of elevation of the target direction nearest the singular set (on it, where it crosses the ranges)"},
         {"singular_set_elevation", Quantity::kAngle, "elevation of that direction"},
+        {"min_clearance", Quantity::kLength,
+         "clearance = \"on\": the least distance from the mechanism to the wearer's body or to itself over the postures "
+         "within every other limit (negative: overlapping; 0 also when off or there are none)"},
         {"unreachable", Quantity::kDimensionless, "share of postures whose humerus is in the GH joint's dead cone around axis 1"},
         {"chain_open", Quantity::kDimensionless, "share where the girdle chain does not close (P2 horizontal, parallelogram short)"},
         {"singular", Quantity::kDimensionless,
@@ -112,6 +130,17 @@ class Compatibility final : public Evaluator {
                  "hand_connection = \"rigid\": share whose hand needs a third rotation, which the wrist's two joints lack"});
     o.push_back({"beyond_handle_joint", Quantity::kDimensionless,
                  "hand_connection = \"handle\": share that needs the handle joint beyond its range"});
+    o.push_back({"touching_body", Quantity::kDimensionless,
+                 "clearance = \"on\": share of the postures whose mechanism comes within min_clearance of the wearer's "
+                 "body or of itself"});
+    o.push_back({"clearance_smooth", Quantity::kDimensionless,
+                 "mean over the postures of a sigmoid of the clearance's margin over smooth_length (1 where it is not "
+                 "measured): a smooth companion of 1 - touching_body"});
+    for (int k = 0; k < BodyClearance::kLinks; ++k) {
+      o.push_back({std::string("touching_") + BodyClearance::LinkName(k), Quantity::kDimensionless,
+                   std::string("share of the postures in which the ") + BodyClearance::LinkName(k) +
+                       " comes within min_clearance of what it may not touch (clearance = \"on\")"});
+    }
     // Over population_file's people (or the design's own arm, one person who fits).
     o.push_back({"worst_fraction", Quantity::kDimensionless, "the least fraction of any person (0 for one the links cannot fit)"});
     o.push_back({"worst_smooth", Quantity::kDimensionless,
@@ -128,10 +157,12 @@ class Compatibility final : public Evaluator {
  protected:
   // One person's shares (the outputs fraction ... beyond_p2, in their order); the people of
   // population_file share the target postures (common random numbers).
-  std::vector<double> Shares(const ArmDimensions& dims, double clavicle) const {
+  std::vector<double> Shares(const ArmDimensions& dims, double clavicle, double upper_arm, double forearm) const {
     const ArmFollower follower(dims, f_.rhythm, clavicle);
+    const std::optional<BodyClearance> wearer = ClearanceFor(f_.limits, follower, upper_arm, forearm);
+    const BodyClearance* const body = Body(wearer);
     std::optional<ConnectedPostures> reach;
-    if (f_.reach_grid) reach.emplace(ReachedPostures(*f_.reach_grid, f_.limits, follower));
+    if (f_.reach_grid) reach.emplace(ReachedPostures(*f_.reach_grid, f_.limits, follower, body));
     const ConnectedPostures* const connected = reach ? &*reach : nullptr;
     // Targets from the study: each one a posture or a path, checked in chunks of the
     // Monte-Carlo size (the random numbers unused); else postures drawn over the ranges.
@@ -139,7 +170,8 @@ class Compatibility final : public Evaluator {
     const std::vector<Tally> tallies =
         ChunkResults<Tally>(n_targets, seed_, f_.ranges.Draws(), [&](long long first, long long last, CounterRng& rng, Tally& t) {
           for (long long i = first; i < last; ++i) {
-            t.Add(f_.targets ? Target(follower, connected, static_cast<std::size_t>(i)) : Draw(follower, connected, rng),
+            t.Add(f_.targets ? Target(follower, connected, body, static_cast<std::size_t>(i))
+                             : ClassifyReached(f_.limits, follower, connected, f_.ranges.Draw(rng), body),
                   singular_margin_);
           }
         });
@@ -158,6 +190,7 @@ class Compatibility final : public Evaluator {
                             all.singular_set_distance,
                             all.singular_set_at[0],
                             all.singular_set_at[1],
+                            std::isfinite(all.clearance) ? all.clearance : 0.0,
                             all.unreachable / n,
                             all.open / n,
                             all.singular / n,
@@ -170,6 +203,9 @@ class Compatibility final : public Evaluator {
     out.push_back(all.wrist_unreachable / n);
     out.push_back(all.third_rotation / n);
     out.push_back(all.handle / n);
+    out.push_back(all.touching / n);
+    out.push_back(all.clearance_smooth / n);
+    for (const long long t : all.touching_link) out.push_back(t / n);
     return out;
   }
 
@@ -177,7 +213,7 @@ class Compatibility final : public Evaluator {
     const ArmDimensions dims = ArmFrom(p);
     const std::size_t shares = out.size() - kPopulationOutputs;
     if (people_.empty()) {  // the design's own arm: one person who fits
-      const std::vector<double> one = Shares(dims, NAN);
+      const std::vector<double> one = Shares(dims, NAN, dims.upper_arm, dims.forearm);
       std::copy(one.begin(), one.end(), out.begin());
       out[shares] = one[0], out[shares + 1] = one[2], out[shares + 2] = 0, out[shares + 3] = 1;
       out[shares + 4] = out[shares + 5] = 0;
@@ -186,13 +222,20 @@ class Compatibility final : public Evaluator {
     // Each person: fitted by the adjustable links or not; the shares of those who are
     // averaged (the nearest singularity: the least), fraction and smooth over everyone.
     std::fill(out.begin(), out.end(), 0.0);
-    std::map<double, std::vector<double>> by_clavicle;  // people of one clavicle are followed alike
-    double worst = INFINITY, worst_smooth = INFINITY, nearest = INFINITY, needed_upper = 0, needed_forearm = 0;
+    // People alike are followed alike: of one clavicle, and with the clearance checked, of
+    // one upper arm and forearm.
+    std::map<std::array<double, 3>, std::vector<double>> alike;
+    double worst = INFINITY, worst_smooth = INFINITY, nearest = INFINITY, least_clearance = INFINITY;
+    double needed_upper = 0, needed_forearm = 0;
     int worst_person = 0, fitting = 0;
     for (std::size_t k = 0; k < people_.size(); ++k) {
       const Person& person = people_[k];
-      auto it = by_clavicle.find(person.clavicle);
-      if (it == by_clavicle.end()) it = by_clavicle.emplace(person.clavicle, Shares(dims, person.clavicle > 0 ? person.clavicle : NAN)).first;
+      const bool sized = f_.limits.clearance;
+      const std::array<double, 3> key{person.clavicle, sized ? person.upper_arm : 0.0, sized ? person.forearm : 0.0};
+      auto it = alike.find(key);
+      if (it == alike.end()) {
+        it = alike.emplace(key, Shares(dims, person.clavicle > 0 ? person.clavicle : NAN, person.upper_arm, person.forearm)).first;
+      }
       const std::vector<double>& s = it->second;
       const double margin_upper = dims.upper_arm_adjustment - std::abs(person.upper_arm - dims.upper_arm);
       const double margin_forearm = dims.forearm_adjustment - std::abs(person.forearm - dims.forearm);
@@ -208,12 +251,14 @@ class Compatibility final : public Evaluator {
       ++fitting;
       out[1] += s[1];  // a bound: the standard error of a mean is at most the mean of theirs
       nearest = std::min(nearest, s[3]);
+      if (f_.limits.clearance) least_clearance = std::min(least_clearance, s[kMinClearance]);
       for (std::size_t i = kFirstShare; i < shares; ++i) out[i] += s[i];
     }
     const double n = static_cast<double>(people_.size());
     out[0] /= n, out[1] /= n, out[2] /= n;
     out[3] = std::isfinite(nearest) ? nearest : 0.0;
-    std::copy_n(by_clavicle.begin()->second.begin() + 4, kSingularSetOutputs, out.begin() + 4);
+    std::copy_n(alike.begin()->second.begin() + 4, kSingularSetOutputs, out.begin() + 4);
+    out[kMinClearance] = std::isfinite(least_clearance) ? least_clearance : 0.0;
     for (std::size_t i = kFirstShare; i < shares; ++i) out[i] = fitting > 0 ? out[i] / fitting : 0.0;
     out[shares] = worst, out[shares + 1] = worst_smooth, out[shares + 2] = worst_person, out[shares + 3] = fitting / n;
     out[shares + 4] = needed_upper, out[shares + 5] = needed_forearm;
@@ -221,14 +266,11 @@ class Compatibility final : public Evaluator {
   }
 
  private:
-  PostureOutcome Draw(const ArmFollower& follower, const ConnectedPostures* connected, CounterRng& rng) const {
-    return ClassifyReached(f_.limits, follower, connected, f_.ranges.Draw(rng));
-  }
-
-  PostureOutcome Target(const ArmFollower& follower, const ConnectedPostures* connected, std::size_t k) const {
+  PostureOutcome Target(const ArmFollower& follower, const ConnectedPostures* connected, const BodyClearance* body,
+                        std::size_t k) const {
     PostureOutcome o;
     for (std::size_t i = f_.targets->starts[k]; i < f_.targets->starts[k + 1]; ++i) {
-      o.And(ClassifyReached(f_.limits, follower, connected, f_.targets->postures[i]));
+      o.And(ClassifyReached(f_.limits, follower, connected, f_.targets->postures[i], body));
     }
     return o;
   }

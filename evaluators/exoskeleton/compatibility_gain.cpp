@@ -61,13 +61,16 @@ class CompatibilityGain final : public Analysis {
       }
     }
     std::vector<ArmFollower> followers;
+    std::vector<std::optional<BodyClearance>> bodies;
     std::vector<std::optional<ConnectedPostures>> reached(kVariants);
     for (int k = 0; k < kVariants; ++k) {
       followers.emplace_back(ArmFrom(designs[k]), f_.rhythm);
-      if (f_.reach_grid) reached[k].emplace(ReachedPostures(*f_.reach_grid, f_.limits, followers[k]));
+      const ArmDimensions& d = followers.back().dims();
+      bodies.push_back(ClearanceFor(f_.limits, followers.back(), d.upper_arm, d.forearm));
+      if (f_.reach_grid) reached[k].emplace(ReachedPostures(*f_.reach_grid, f_.limits, followers[k], Body(bodies[k])));
     }
     auto followed = [&](int k, const ArmPosture& a) {
-      return ClassifyReached(f_.limits, followers[k], reached[k] ? &*reached[k] : nullptr, a).followed;
+      return ClassifyReached(f_.limits, followers[k], reached[k] ? &*reached[k] : nullptr, a, Body(bodies[k])).followed;
     };
     const long long n_targets = f_.targets ? static_cast<long long>(f_.targets->size()) : samples_;
     const std::vector<Tally> tallies =

@@ -1,4 +1,5 @@
 // exoskeleton.follow_targets: what the compatibility evaluator counts, target by target.
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <numbers>
@@ -28,14 +29,15 @@ class FollowTargets final : public Analysis {
 
   AnalysisOutput Run(std::span<const double> p) const override {
     const ArmFollower follower(ArmFrom(p), rhythm_);
+    const std::optional<BodyClearance> wearer = ClearanceFor(limits_, follower, follower.dims().upper_arm, follower.dims().forearm);
     std::optional<ConnectedPostures> reach;
-    if (reach_grid_) reach.emplace(ReachedPostures(*reach_grid_, limits_, follower));
+    if (reach_grid_) reach.emplace(ReachedPostures(*reach_grid_, limits_, follower, Body(wearer)));
     AnalysisTable table{"targets",
                         {"target", "postures", "followed", "first_stop_posture", "first_stop_plane_of_elevation_deg",
                          "first_stop_elevation_deg", "first_stop_axial_rotation_deg", "first_stop_elbow_flexion_deg",
                          "first_stop_forearm_rotation_deg", "first_stop_wrist_flexion_deg", "first_stop_wrist_deviation_deg",
                          "unreachable", "chain_open", "singular", "low_manipulability", "disconnected", "wrist_unreachable",
-                         "needs_third_rotation", "beyond_handle_joint"},
+                         "needs_third_rotation", "beyond_handle_joint", "touching_body", "min_clearance_mm"},
                         {}};
     for (const AnatomicalJoint& j : ArmJointTable()) {
       table.columns.push_back(std::string("beyond_") + j.name);
@@ -49,23 +51,28 @@ class FollowTargets final : public Analysis {
       const std::size_t first = targets_.starts[k], last = targets_.starts[k + 1];
       std::size_t stop = last;
       PostureOutcome at;
+      double clearance = INFINITY;  // up to the first stop
       for (std::size_t i = first; i < last && stop == last; ++i) {
-        at = ClassifyReached(limits_, follower, reach ? &*reach : nullptr, targets_.postures[i]);
+        at = ClassifyReached(limits_, follower, reach ? &*reach : nullptr, targets_.postures[i], Body(wearer));
+        clearance = std::min(clearance, at.clearance);
         if (!at.followed) stop = i;
       }
+      const double clearance_mm = wearer && std::isfinite(clearance) ? clearance * 1e3 : NAN;
       const bool ok = stop == last;
       followed += ok;
       std::vector<double> row{static_cast<double>(k + 1), static_cast<double>(last - first), ok ? 1.0 : 0.0};
       if (ok) {
         row.insert(row.end(), 8, NAN);
-        row.insert(row.end(), 8 + kArmJoints + 2, 0.0);
+        row.insert(row.end(), 9, 0.0);
+        row.push_back(clearance_mm);
+        row.insert(row.end(), kArmJoints + 2, 0.0);
       } else {
         const ArmPosture& a = targets_.postures[stop];
         row.insert(row.end(), {static_cast<double>(stop - first), a.plane_of_elevation / kDeg, a.elevation / kDeg,
                                a.axial_rotation / kDeg, a.elbow_flexion / kDeg, a.forearm_rotation / kDeg,
                                a.wrist_flexion / kDeg, a.wrist_deviation / kDeg, double(at.unreachable), double(at.open),
                                double(at.singular), double(at.dull), double(at.disconnected), double(at.wrist_unreachable),
-                               double(at.third_rotation), double(at.handle)});
+                               double(at.third_rotation), double(at.handle), double(at.touching), clearance_mm});
         for (const bool b : at.beyond) row.push_back(b);
         row.push_back(at.p1);
         row.push_back(at.p2);

@@ -18,6 +18,25 @@ constexpr double kRigidTurn = 1e-9;
 // At most this many postures to check in a target set (paths made dense by path_step).
 constexpr std::size_t kMaxTargetPostures = 10000000;
 
+// The wearer's and the links' sizes, declared once for the settings and their reader.
+struct ClearanceSize {
+  const char* name;
+  double ClearanceModel::*field;
+  double lower, upper;
+  const char* what;
+};
+constexpr ClearanceSize kClearanceSizes[] = {
+    {"torso_radius", &ClearanceModel::torso_radius, 0.02, 0.3, "half the chest's depth: the torso is two upright capsules of it"},
+    {"neck_radius", &ClearanceModel::neck_radius, 0.01, 0.2, "the neck's capsule"},
+    {"head_radius", &ClearanceModel::head_radius, 0.02, 0.2, "the head's capsule, at most half the head's height (0.130 H)"},
+    {"upper_arm_radius", &ClearanceModel::upper_arm_radius, 0.01, 0.1, "the upper arm's capsule, its cuff included"},
+    {"forearm_radius", &ClearanceModel::forearm_radius, 0.01, 0.1, "the forearm's capsule, its cuff included"},
+    {"link_radius", &ClearanceModel::link_radius, 0.001, 0.1, "half the thickness of every link of the mechanism"},
+    {"gh_link_radius", &ClearanceModel::gh_link_radius, 0.03, 0.5,
+     "the radius of the GH joint's two links, arcs round the GH centre"},
+    {"parallelogram_offset", &ClearanceModel::parallelogram_offset, -0.5, 0.5,
+     "how far behind its equivalent link (Table 2's l_sg) the parallelogram's bar runs (negative: in front)"}};
+
 ArmJoints ToJoints(const std::vector<double>& v) {
   ArmJoints q{};
   std::copy_n(v.begin(), kArmJoints, q.begin());
@@ -27,7 +46,9 @@ ArmJoints ToJoints(const std::vector<double>& v) {
 
 void PostureOutcome::And(const PostureOutcome& o) {
   followed &= o.followed, unreachable |= o.unreachable, open |= o.open, singular |= o.singular, dull |= o.dull;
-  p1 |= o.p1, p2 |= o.p2, disconnected |= o.disconnected;
+  p1 |= o.p1, p2 |= o.p2, disconnected |= o.disconnected, touching |= o.touching;
+  clearance = std::min(clearance, o.clearance), clearance_smooth = std::min(clearance_smooth, o.clearance_smooth);
+  for (int k = 0; k < BodyClearance::kLinks; ++k) touching_link[k] = touching_link[k] || o.touching_link[k];
   wrist_unreachable |= o.wrist_unreachable, third_rotation |= o.third_rotation, handle |= o.handle;
   for (int j = 0; j < kArmJoints; ++j) beyond[j] = beyond[j] || o.beyond[j];
   smooth = std::min(smooth, o.smooth);
@@ -35,7 +56,8 @@ void PostureOutcome::And(const PostureOutcome& o) {
   if (o.singular_set_distance < singular_set_distance) singular_set_distance = o.singular_set_distance, singular_set_at = o.singular_set_at;
 }
 
-PostureOutcome ClassifyPosture(const FollowLimits& l, const ArmFollower& follower, const ArmPosture& a) {
+PostureOutcome ClassifyPosture(const FollowLimits& l, const ArmFollower& follower, const ArmPosture& a,
+                               const BodyClearance* body) {
   const PostureFollow f = follower.Follow(a);
   const ArmDimensions& d = follower.dims();
   PostureOutcome o;
@@ -84,6 +106,15 @@ PostureOutcome ClassifyPosture(const FollowLimits& l, const ArmFollower& followe
     if (m1 < 0) o.p1 = true, inside = false;
     if (m2 < 0) o.p2 = true, inside = false;
     o.smooth *= Sigmoid(m1 / l.width_length) * Sigmoid(m2 / l.width_length);
+  }
+  if (l.clearance && f.reachable && !f.open) {  // where the mechanism's configuration is known
+    const BodyClearance::Nearest n = body->Clearance(a, f);
+    const double c = n.clearance, margin = c - l.min_clearance;
+    for (int k = 0; k < BodyClearance::kLinks; ++k) o.touching_link[k] = n.of_link[k] < l.min_clearance;
+    if (inside) o.clearance = c;
+    o.clearance_smooth = Sigmoid(margin / l.width_length);
+    o.smooth *= o.clearance_smooth;
+    if (margin < 0) o.touching = true, inside = false;
   }
   o.singular_set_distance = f.singularity_distance;
   o.singular_set_at = {a.plane_of_elevation, a.elevation};
@@ -183,27 +214,42 @@ std::optional<PostureGrid> ReadReachGrid(const Settings& s, const std::array<std
   return grid;
 }
 
-ConnectedPostures ReachedPostures(const PostureGrid& grid, const FollowLimits& limits, const ArmFollower& follower) {
+ConnectedPostures ReachedPostures(const PostureGrid& grid, const FollowLimits& limits, const ArmFollower& follower,
+                                  const BodyClearance* body) {
   PostureGrid g = grid;
   if (g.elbow_node) {
     const ArmDimensions& d = follower.dims();
     const double lo = std::max(g.ranges[3][0], d.stop_lower[4]), hi = std::min(g.ranges[3][1], d.stop_upper[4]);
     g.elbow_node = lo <= hi ? 0.5 * (lo + hi) : g.ranges[3][0];
   }
-  return ConnectedPostures(g, [&](const ArmPosture& a) { return ClassifyPosture(limits, follower, a).followed; });
+  return ConnectedPostures(g, [&](const ArmPosture& a) { return ClassifyPosture(limits, follower, a, body).followed; });
 }
 
 PostureOutcome ClassifyReached(const FollowLimits& limits, const ArmFollower& follower, const ConnectedPostures* reached,
-                               const ArmPosture& a) {
-  PostureOutcome o = ClassifyPosture(limits, follower, a);
+                               const ArmPosture& a, const BodyClearance* body) {
+  PostureOutcome o = ClassifyPosture(limits, follower, a, body);
   if (reached && o.followed && !reached->Reaches(a)) o.followed = false, o.disconnected = true;
   return o;
 }
 
 FollowLimits ReadLimits(const Settings& s, bool wrist) {
-  return {s.at("min_gh_determinant")[0], s.at("min_manipulability")[0], s.at("smooth_angle")[0],
-          s.at("smooth_length")[0],       s.at("smooth_determinant")[0], s.at("smooth_manipulability")[0],
-          s.at("hand_connection")[0] == 0 /* "rigid" */, wrist};
+  FollowLimits l{s.at("min_gh_determinant")[0], s.at("min_manipulability")[0], s.at("smooth_angle")[0],
+                 s.at("smooth_length")[0],       s.at("smooth_determinant")[0], s.at("smooth_manipulability")[0],
+                 s.at("hand_connection")[0] == 0 /* "rigid" */, wrist};
+  l.clearance = s.at("clearance")[0] == 1 /* "on" */;
+  l.min_clearance = s.at("min_clearance")[0];
+  for (const ClearanceSize& c : kClearanceSizes) l.body.*c.field = s.at(c.name)[0];
+  return l;
+}
+
+std::optional<BodyClearance> ClearanceFor(const FollowLimits& l, const ArmFollower& follower, double upper_arm, double forearm) {
+  if (!l.clearance) return std::nullopt;
+  try {
+    return BodyClearance(follower, l.body, upper_arm, forearm);
+  } catch (const std::invalid_argument& e) {  // it begins with the setting's name
+    const std::string what = e.what();
+    throw SettingError(what.substr(0, what.find(' ')), what);
+  }
 }
 
 GirdleRhythm ReadRhythm(const Settings& s) {
@@ -290,7 +336,7 @@ std::vector<SettingSpec> TargetSettings() {
 }
 
 std::vector<SettingSpec> LimitSettings() {
-  return {
+  std::vector<SettingSpec> l{
       ChoiceSetting("hand_connection", {"rigid", "handle"}, 1,
                     "how the hand is held at Table 2's frame 11: \"rigid\" (strapped as printed: the wrist's two joints "
                     "give two hand rotations, and a target needing a third is not followed) or \"handle\" (a passive "
@@ -309,6 +355,18 @@ std::vector<SettingSpec> LimitSettings() {
                     1e-6, 1.0),
       NumberSetting("smooth_determinant", Quantity::kDimensionless, 0.05,
                     "sigmoid width of the GH determinant's margin (smooth)", 1e-6, 1.0)};
+  const ClearanceModel m;
+  l.push_back(ChoiceSetting("clearance", {"off", "on"}, 0,
+                            "\"on\": a posture is followed only if the mechanism keeps min_clearance from the wearer's "
+                            "torso, neck, head and arm and from itself (capsules; docs/exoskeleton.md, \"Clearance to the "
+                            "wearer's body\")"));
+  l.push_back(NumberSetting("min_clearance", Quantity::kLength, 0.0,
+                            "the least distance a link may keep from the body or another link (clearance = \"on\")", 0.0, 0.2));
+  for (const ClearanceSize& c : kClearanceSizes) {
+    l.push_back(NumberSetting(c.name, Quantity::kLength, m.*c.field,
+                              std::string(c.what) + " (clearance = \"on\"; an assumption)", c.lower, c.upper));
+  }
+  return l;
 }
 
 std::vector<SettingSpec> RhythmSettings() {

@@ -12,6 +12,7 @@
 #include "evaluators/registry.hpp"
 #include "problems/exoskeleton/arm_follower.hpp"
 #include "problems/exoskeleton/arm_targets.hpp"
+#include "problems/exoskeleton/body_clearance.hpp"
 
 namespace rehabopt::exoskeleton {
 
@@ -32,6 +33,12 @@ struct PostureOutcome {
   double singular_set_distance = INFINITY;
   std::array<double, 2> singular_set_at{NAN, NAN};
   bool disconnected = false;  // followed alone, but not reached from the hanging arm (ConnectedPostures)
+  // The wearer's clearance (with FollowLimits::clearance): the mechanism closer than
+  // min_clearance to the body or to itself; the least clearance over the postures within
+  // every other limit; a sigmoid of the clearance's margin (1 where it is not measured).
+  bool touching = false;
+  std::array<bool, BodyClearance::kLinks> touching_link{};  // which links come within it
+  double clearance = INFINITY, clearance_smooth = 1;
 
   // A path is what all its postures are: followed only if each is, stopped by what stops any.
   void And(const PostureOutcome& o);
@@ -43,11 +50,22 @@ struct FollowLimits {
   double width_angle, width_length, width_determinant, width_manipulability;
   bool rigid_hand;     // hand_connection = "rigid": the hand fixed to frame 11, no handle joint
   bool wrist = false;  // the targets move the forearm or the wrist: the wrist's limits are checked
+  bool clearance = false;  // clearance = "on": a posture is followed only with min_clearance to the body
+  double min_clearance = 0;
+  ClearanceModel body{};
 };
 
+// The body a person of these arm lengths wears the design on, where the limits check the
+// clearance (else none); throws SettingError naming the radius a person's segment cannot hold.
+std::optional<BodyClearance> ClearanceFor(const FollowLimits& limits, const ArmFollower& follower, double upper_arm,
+                                          double forearm);
+inline const BodyClearance* Body(const std::optional<BodyClearance>& b) { return b ? &*b : nullptr; }
 
-// One posture's outcome. A limit is counted for every posture that passes it.
-PostureOutcome ClassifyPosture(const FollowLimits& limits, const ArmFollower& follower, const ArmPosture& a);
+
+// One posture's outcome. A limit is counted for every posture that passes it. `body`: the
+// wearer's (ClearanceFor), where the limits check the clearance.
+PostureOutcome ClassifyPosture(const FollowLimits& limits, const ArmFollower& follower, const ArmPosture& a,
+                               const BodyClearance* body = nullptr);
 
 // The uniform ranges the targets are drawn over when no targets are given: the seven
 // posture angles' intervals (ArmPosture's order).
@@ -108,12 +126,13 @@ std::optional<PostureGrid> ReadReachGrid(const Settings& s, const std::array<std
 
 // The postures one design reaches on that grid, its elbow node inside the design's elbow
 // stops where the grid's elbow range allows.
-ConnectedPostures ReachedPostures(const PostureGrid& grid, const FollowLimits& limits, const ArmFollower& follower);
+ConnectedPostures ReachedPostures(const PostureGrid& grid, const FollowLimits& limits, const ArmFollower& follower,
+                                  const BodyClearance* body = nullptr);
 
 // ClassifyPosture, not followed (and `disconnected`) where the design cannot move to it from
 // home; `reached` null: no such check.
 PostureOutcome ClassifyReached(const FollowLimits& limits, const ArmFollower& follower, const ConnectedPostures* reached,
-                               const ArmPosture& a);
+                               const ArmPosture& a, const BodyClearance* body = nullptr);
 
 // The limits' settings; `wrist` as the evaluator's targets say.
 FollowLimits ReadLimits(const Settings& s, bool wrist);

@@ -202,11 +202,7 @@ PostureFollow ArmFollower::Follow(const ArmPosture& a) const {
   f.reachable = gh.ok;
   // Frame 0 of the shoulder chain: x lateral, y anterior, z up.
   // The person's GH centre, moved from the rest position both GH centres share.
-  const Eigen::Vector3d gh_centre =
-      human_.clavicle == girdle_.clavicle
-          ? HumanGhCentre(girdle_, a.elevation)
-          : Eigen::Vector3d(HumanGhCentre(human_, a.elevation) + Eigen::Vector3d(girdle_.clavicle - human_.clavicle, 0, 0));
-  const GirdleSliders g = SolveGirdleSliders(girdle_, gh_centre, Eigen::Vector3d(up.z(), up.x(), up.y()));
+  const GirdleSliders g = SolveGirdleSliders(girdle_, PersonGhCentre(a.elevation), Eigen::Vector3d(up.z(), up.x(), up.y()));
   f.open = g.why;
   f.q = {g.theta2, gh.theta[0], gh.theta[1], gh.theta[2], a.elbow_flexion, zero_[5], zero_[6]};
   f.wrist_determinant = wrist_.ZeroDeterminant();
@@ -224,6 +220,12 @@ PostureFollow ArmFollower::Follow(const ArmPosture& a) const {
   const double k = std::clamp(gh_.axis1().dot(up1), -1.0, 1.0);
   f.singularity_distance = std::abs(folded_twist_ - std::abs(std::asin(k)));
   return f;
+}
+
+Eigen::Vector3d ArmFollower::PersonGhCentre(double elevation) const {
+  return human_.clavicle == girdle_.clavicle
+             ? HumanGhCentre(girdle_, elevation)
+             : Eigen::Vector3d(HumanGhCentre(human_, elevation) + Eigen::Vector3d(girdle_.clavicle - human_.clavicle, 0, 0));
 }
 
 void ArmFollower::FollowWrist(const ArmPosture& a, PostureFollow& f) const {

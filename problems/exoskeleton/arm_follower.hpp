@@ -167,6 +167,10 @@ class ArmFollower {
  public:
   ArmFollower(const ArmDimensions& dims, const GirdleRhythm& rhythm, double human_clavicle = NAN);
   PostureFollow Follow(const ArmPosture& posture) const;
+  // The person's GH centre at a humeral elevation, moved by the girdle rhythm, in the
+  // shoulder chain's frame 0 (x lateral, y anterior, z up), where the rest is (clavicle, 0, 0)
+  // with the design's clavicle.
+  Eigen::Vector3d PersonGhCentre(double elevation) const;
   // Over the humerus directions of the planes of elevation `planes` and the elevations
   // `elevations` (any axial rotation: the set is one of directions), exact: the cosine to
   // axis 1 takes every value between its extremes on the range, which lie at its corners,
