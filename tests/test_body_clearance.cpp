@@ -12,6 +12,7 @@
 #include "problems/common/capsule.hpp"
 #include "problems/exoskeleton/arm.hpp"
 #include "problems/exoskeleton/arm_follower.hpp"
+#include "problems/exoskeleton/arm_targets.hpp"
 #include "problems/exoskeleton/body_clearance.hpp"
 
 namespace rehabopt {
@@ -73,6 +74,20 @@ ArmDimensions StudyArm() {  // exo_compat_paper.toml's dimensions
   d.shoulder_offset = 0.15, d.clavicle = 0.15, d.link_angle = std::numbers::pi / 2, d.upper_arm = 0.3215;
   d.forearm = 0.2435, d.elbow_offset = 0.05, d.handle = -0.08;
   return d;
+}
+
+// The closed form the follower and the clearance share is HumerusAxes's product of rotations.
+TEST(BodyClearance, TheHumerusAxesInClosedFormAreHumerusAxes) {
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(-3, 3);
+  for (int trial = 0; trial < 1000; ++trial) {
+    const ArmPosture a{u(rng), u(rng), u(rng), u(rng)};
+    Eigen::Vector3d up, elbow, up2, elbow2;
+    HumerusAxes(a, up, elbow);
+    HumerusUpAndElbow(a, up2, elbow2);
+    EXPECT_LT((up - up2).norm(), 1e-15) << trial;
+    EXPECT_LT((elbow - elbow2).norm(), 1e-15) << trial;
+  }
 }
 
 // The capsules sit on the chain: the GH links' centre is the forward kinematics' GH centre

@@ -246,7 +246,7 @@ TEST(Compatibility, TheWearersClearanceIsCountedAgainstARecount) {
     if (!f.reachable || f.open) continue;
     const BodyClearance::Nearest n = body.Clearance(a, f);
     touching += n.clearance < 0;
-    for (int k = 0; k < BodyClearance::kLinks; ++k) by_link[k] += n.of_link[k] < 0;
+    for (int k = 0; k < BodyClearance::kLinks; ++k) by_link[k] += n.link_within[k];
     if (ok) least = std::min(least, n.clearance);
     followed += ok && n.clearance >= 0;
   }

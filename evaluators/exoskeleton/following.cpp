@@ -108,9 +108,9 @@ PostureOutcome ClassifyPosture(const FollowLimits& l, const ArmFollower& followe
     o.smooth *= Sigmoid(m1 / l.width_length) * Sigmoid(m2 / l.width_length);
   }
   if (l.clearance && f.reachable && !f.open) {  // where the mechanism's configuration is known
-    const BodyClearance::Nearest n = body->Clearance(a, f);
+    const BodyClearance::Nearest n = body->Clearance(a, f, l.min_clearance);
     const double c = n.clearance, margin = c - l.min_clearance;
-    for (int k = 0; k < BodyClearance::kLinks; ++k) o.touching_link[k] = n.of_link[k] < l.min_clearance;
+    o.touching_link = n.link_within;
     if (inside) o.clearance = c;
     o.clearance_smooth = Sigmoid(margin / l.width_length);
     o.smooth *= o.clearance_smooth;

@@ -187,15 +187,8 @@ ArmFollower::ArmFollower(const ArmDimensions& dims, const GirdleRhythm& rhythm, 
 
 PostureFollow ArmFollower::Follow(const ArmPosture& a) const {
   PostureFollow f;
-  // The humerus frame in the base, Ry(plane) Rx(-elevation) Ry(rotation - plane), in closed form: its
-  // y (up the arm) and z (the elbow's axis) columns (HumerusAxes with one sine and cosine
-  // per angle, tested equal).
-  double sp, cp, se, ce, sr, cr;
-  FastSinCos(a.plane_of_elevation, sp, cp);
-  FastSinCos(a.elevation, se, ce);
-  FastSinCos(a.axial_rotation - a.plane_of_elevation, sr, cr);  // ISB's third angle
-  const Eigen::Vector3d up(-se * sp, ce, -se * cp);
-  const Eigen::Vector3d elbow(cp * sr + sp * ce * cr, se * cr, -sp * sr + cp * ce * cr);
+  Eigen::Vector3d up, elbow;  // the humerus frame's y (up the arm) and z (the elbow's axis) columns
+  HumerusUpAndElbow(a, up, elbow);
   // Frame 1 = the base turned by Rx(-90 deg): (x, y, z)_base = (x, -z, y)_1.
   const Eigen::Vector3d up1(up.x(), -up.z(), up.y()), elbow1(elbow.x(), -elbow.z(), elbow.y());
   const GhSolution gh = gh_.Solve(up1, elbow1, branch_);

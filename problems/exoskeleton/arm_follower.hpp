@@ -7,6 +7,7 @@
 #include <cmath>
 #include <string>
 
+#include "problems/common/fast_sincos.hpp"
 #include "problems/exoskeleton/arm.hpp"
 #include "problems/exoskeleton/shoulder_chain.hpp"
 
@@ -77,6 +78,18 @@ struct ArmPosture {
   double forearm_rotation = 0, wrist_flexion = 0, wrist_deviation = 0;                  // rad
   bool MovesWrist() const { return forearm_rotation != 0 || wrist_flexion != 0 || wrist_deviation != 0; }
 };
+
+// The humerus's axis up the arm and the elbow's axis (base frame) of a posture: HumerusAxes's
+// Ry(plane) Rx(-elevation) Ry(rotation - plane) in closed form, one inline sine and cosine
+// per angle (tested equal), for the loops over many postures.
+inline void HumerusUpAndElbow(const ArmPosture& a, Eigen::Vector3d& up, Eigen::Vector3d& elbow) {
+  double sp, cp, se, ce, sr, cr;
+  FastSinCos(a.plane_of_elevation, sp, cp);
+  FastSinCos(a.elevation, se, ce);
+  FastSinCos(a.axial_rotation - a.plane_of_elevation, sr, cr);  // ISB's third angle
+  up = {-se * sp, ce, -se * cp};
+  elbow = {cp * sr + sp * ce * cr, se * cr, -sp * sr + cp * ce * cr};
+}
 
 // The joints before the wrist: the girdle, the GH joint's three and the elbow (ArmJointTable's
 // first five).

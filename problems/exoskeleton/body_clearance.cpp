@@ -6,7 +6,9 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "problems/exoskeleton/arm_targets.hpp"
+#include <Eigen/Geometry>
+
+#include "problems/common/fast_sincos.hpp"
 
 namespace rehabopt::exoskeleton {
 namespace {
@@ -25,28 +27,17 @@ double LateralSign(const Eigen::Vector3d& axis) {
   return axis.x() <= 0 ? 1.0 : -1.0;
 }
 
-int ChordsFor(double angle, double radius) {
-  const double per_chord = 2 * std::acos(std::max(0.0, 1 - kChordSagitta / radius));
-  return std::clamp(static_cast<int>(std::ceil(angle / per_chord)), 1, 64);
-}
+// A capsule's bounding sphere.
+struct Sphere {
+  Eigen::Vector3d centre;
+  double radius;
+};
+inline Sphere BoundOf(const Capsule& c) { return {0.5 * (c.a + c.b), 0.5 * (c.b - c.a).norm() + c.radius}; }
 
-// The arc of `radius` round `centre` from direction u to v (unit, the shorter way) as chords.
-void ArcChords(const Eigen::Vector3d& centre, const Eigen::Vector3d& u, const Eigen::Vector3d& v, double radius,
-               double thickness, int chords, std::vector<Capsule>& out) {
-  out.clear();
-  const double angle = std::acos(std::clamp(u.dot(v), -1.0, 1.0));
-  const double s = std::sin(angle);
-  auto at = [&](int k) -> Eigen::Vector3d {
-    const double t = static_cast<double>(k) / chords;
-    if (s < 1e-9) return centre + radius * u;
-    return centre + radius * (std::sin((1 - t) * angle) / s * u + std::sin(t * angle) / s * v);
-  };
-  Eigen::Vector3d from = at(0);
-  for (int k = 1; k <= chords; ++k) {
-    const Eigen::Vector3d to = at(k);
-    out.push_back({from, to, thickness});
-    from = to;
-  }
+// Whether two bounding spheres keep their capsules at least `gap` apart (without a root).
+inline bool Apart(const Sphere& x, const Sphere& y, double gap) {
+  const double reach = gap + x.radius + y.radius;
+  return reach <= 0 || (x.centre - y.centre).squaredNorm() >= reach * reach;
 }
 
 void Refuse(const char* setting, double value, const char* why, double limit, double upper_arm) {
@@ -60,16 +51,19 @@ void Refuse(const char* setting, double value, const char* why, double limit, do
 BodyClearance::BodyClearance(const ArmFollower& follower, const ClearanceModel& m, double upper_arm, double forearm)
     : follower_(follower), m_(m), upper_arm_(upper_arm), forearm_(forearm) {
   const ArmDimensions& d = follower.dims();
-  rows_ = GhRowsFor(d.gh_alpha, d.gh_beta);
+  const GhRows rows = GhRowsFor(d.gh_alpha, d.gh_beta);
+  frame2_ = (Eigen::AngleAxisd(rows.row2_theta, Eigen::Vector3d::UnitZ()) *
+             Eigen::AngleAxisd(rows.row2_twist, Eigen::Vector3d::UnitX())).toRotationMatrix();
+  sin_t_ = std::sin(rows.row3_twist), cos_t_ = std::cos(rows.row3_twist);
   const ArmJoints zero = ArmJointZeros(d);
   ArmPose pose;
   ArmForwardKinematics(d, zero, pose);
   gh_rest_ = pose.gh_centre;
   rest_frame0_ = follower.PersonGhCentre(0.0);
-  const GhFrames rest = GhFramesAt(rows_, {zero[1], zero[2], zero[3]});
+  const GhFrames rest = GhFramesAt(rows, {zero[1], zero[2], zero[3]});
   sign1_ = LateralSign(BaseOf(rest.axis1)), sign2_ = LateralSign(BaseOf(rest.axis2));
-  chords12_ = ChordsFor(std::acos(std::clamp(sign1_ * sign2_ * rest.axis1.dot(rest.axis2), -1.0, 1.0)), m.gh_link_radius);
-  chords23_ = ChordsFor(std::numbers::pi / 2, m.gh_link_radius);  // axis 2 is square to the humerus (row 4)
+  arc12_ = WeightsFor(std::acos(std::clamp(sign1_ * sign2_ * rest.axis1.dot(rest.axis2), -1.0, 1.0)), m.gh_link_radius);
+  arc23_ = WeightsFor(std::numbers::pi / 2, m.gh_link_radius);  // axis 2 is square to the humerus (row 4)
 
   Check(m, upper_arm, forearm);
   const double h = upper_arm / kUpperArmOfStature;
@@ -99,42 +93,73 @@ void BodyClearance::Check(const ClearanceModel& m, double upper_arm, double fore
   if (2 * m.head_radius > head) Refuse("head_radius", m.head_radius, "half the head's height (0.065 H)", 0.5 * head, upper_arm);
 }
 
+BodyClearance::ArcWeights BodyClearance::WeightsFor(double angle, double radius) {
+  const double per_chord = 2 * std::acos(std::max(0.0, 1 - kChordSagitta / radius));
+  ArcWeights w;
+  w.chords = std::clamp(static_cast<int>(std::ceil(angle / per_chord)), 1, kMaxChords);
+  const double s = std::sin(angle);
+  for (int k = 0; k <= w.chords; ++k) {
+    const double t = static_cast<double>(k) / w.chords;
+    w.w[k] = s < 1e-9 ? std::array<double, 2>{1.0, 0.0} : std::array<double, 2>{std::sin((1 - t) * angle) / s, std::sin(t * angle) / s};
+  }
+  return w;
+}
+
+void BodyClearance::Arc(const Eigen::Vector3d& centre, const Eigen::Vector3d& u, const Eigen::Vector3d& v,
+                        const ArcWeights& w, LinkCapsules& out) const {
+  const double r = m_.gh_link_radius;
+  Eigen::Vector3d from = centre + r * (w.w[0][0] * u + w.w[0][1] * v);
+  for (int k = 1; k <= w.chords; ++k) {
+    const Eigen::Vector3d to = centre + r * (w.w[k][0] * u + w.w[k][1] * v);
+    out.capsules[k - 1] = {from, to, m_.link_radius};
+    from = to;
+  }
+  out.count = w.chords;
+}
+
 BodyClearance::Scene BodyClearance::Capsules(const ArmPosture& a, const PostureFollow& f) const {
   const ArmDimensions& d = follower_.dims();
   Eigen::Vector3d up, e;
-  HumerusAxes(a, up, e);
+  HumerusUpAndElbow(a, up, e);
   // The person's GH centre, moved from rest by the girdle ((x, y, z)_0 = (z, x, y)_base).
   const Eigen::Vector3d shift0 = follower_.PersonGhCentre(a.elevation) - rest_frame0_;
   const Eigen::Vector3d gh = gh_rest_ + Eigen::Vector3d(shift0.y(), shift0.z(), shift0.x());
   const Eigen::Vector3d elbow = gh - upper_arm_ * up;
-  const Eigen::Vector3d forearm = -std::cos(a.elbow_flexion) * up + std::sin(a.elbow_flexion) * up.cross(e);
-  const Eigen::Vector3d wrist = elbow + forearm_ * forearm;
+  double sf, cf;
+  FastSinCos(a.elbow_flexion, sf, cf);
+  const Eigen::Vector3d wrist = elbow + forearm_ * (sf * up.cross(e) - cf * up);
   Scene s;
   for (int k = 0; k < 4; ++k) s.body[k] = trunk_[k];
   s.body[kUpperArm] = {gh, elbow, m_.upper_arm_radius};
   s.body[kForearm] = {elbow, wrist, m_.forearm_radius};
 
-  // The mechanism's GH centre lies on the humerus, P2 below the person's (SolveGirdleSliders).
+  // The mechanism's GH centre lies on the humerus, P2 below the person's (SolveGirdleSliders);
+  // GH axis 1 is frame 2's z, axis 2 frame 3's (Rz(theta3) Rx(t) of row 3).
   const Eigen::Vector3d centre = gh - f.p2 * up;
-  const GhFrames frames = GhFramesAt(rows_, {f.q[1], f.q[2], f.q[3]});
-  const Eigen::Vector3d u1 = sign1_ * BaseOf(frames.axis1), u2 = sign2_ * BaseOf(frames.axis2);
+  double s3, c3;
+  FastSinCos(f.q[1], s3, c3);
+  const Eigen::Vector3d u1 = sign1_ * BaseOf(frame2_.col(2));
+  const Eigen::Vector3d u2 = sign2_ * BaseOf(frame2_ * Eigen::Vector3d(s3 * sin_t_, -c3 * sin_t_, cos_t_));
   // The parallelogram's equivalent link turns in the horizontal plane about its pivot (Table
   // 2's row 2'); its bar runs parallel to it, behind.
-  const double phi = d.link_angle + f.q[0];
-  const Eigen::Vector3d link(-d.clavicle * std::cos(phi), 0.0, d.clavicle * std::sin(phi));
+  double sp, cp;
+  FastSinCos(d.link_angle + f.q[0], sp, cp);
+  const Eigen::Vector3d link(-d.clavicle * cp, 0.0, d.clavicle * sp);
   const Eigen::Vector3d behind(-m_.parallelogram_offset, 0, 0);
-  s.links[kParallelogram] = {{centre - link + behind, centre + behind, m_.link_radius}};
-  ArcChords(centre, u1, u2, m_.gh_link_radius, m_.link_radius, chords12_, s.links[kGhLink12]);
-  ArcChords(centre, u2, -up, m_.gh_link_radius, m_.link_radius, chords23_, s.links[kGhLink23]);
+  s.links[kParallelogram].capsules[0] = {centre - link + behind, centre + behind, m_.link_radius};
+  s.links[kParallelogram].count = 1;
+  Arc(centre, u1, u2, arc12_, s.links[kGhLink12]);
+  Arc(centre, u2, -up, arc23_, s.links[kGhLink23]);
   // The upper-arm and forearm links beside the arm, l9 out along the elbow's axis (Table 2's
   // rows 7 and 9), the elbow joint on the person's.
   const Eigen::Vector3d out = d.elbow_offset * e;
-  s.links[kUpperArmLink] = {{centre - m_.gh_link_radius * up + out, elbow + out, m_.link_radius}};
-  s.links[kForearmLink] = {{elbow + out, wrist + out, m_.link_radius}};
+  s.links[kUpperArmLink].capsules[0] = {centre - m_.gh_link_radius * up + out, elbow + out, m_.link_radius};
+  s.links[kForearmLink].capsules[0] = {elbow + out, wrist + out, m_.link_radius};
+  s.links[kUpperArmLink].count = s.links[kForearmLink].count = 1;
   return s;
 }
 
-BodyClearance::Nearest BodyClearance::Clearance(const ArmPosture& a, const PostureFollow& f) const {
+BodyClearance::Nearest BodyClearance::Clearance(const ArmPosture& a, const PostureFollow& f, double threshold) const {
   const Scene s = Capsules(a, f);
   // Which body parts each link may not touch: every one but the arm it rides on or ends at.
   static constexpr bool kChecked[kLinks][kBodyParts] = {
@@ -146,23 +171,36 @@ BodyClearance::Nearest BodyClearance::Clearance(const ArmPosture& a, const Postu
   static constexpr int kSelf[][2] = {{kParallelogram, kGhLink23},   {kParallelogram, kUpperArmLink},
                                      {kParallelogram, kForearmLink}, {kGhLink12, kUpperArmLink},
                                      {kGhLink12, kForearmLink},      {kGhLink23, kForearmLink}};
+  std::array<Sphere, kBodyParts> body_bounds;
+  for (int b = 0; b < kBodyParts; ++b) body_bounds[b] = BoundOf(s.body[b]);
+  std::array<std::array<Sphere, kMaxChords>, kLinks> link_bounds;
+  for (int l = 0; l < kLinks; ++l) {
+    for (int k = 0; k < s.links[l].count; ++k) link_bounds[l][k] = BoundOf(s.links[l].capsules[k]);
+  }
   Nearest n;
-  n.of_link.fill(INFINITY);
-  auto take = [&](double x, int body, int link, int other) {
-    n.of_link[link] = std::min(n.of_link[link], x);
-    if (other >= 0) n.of_link[other] = std::min(n.of_link[other], x);
-    if (x < n.clearance) n.clearance = x, n.body = body, n.link = link, n.other_link = other;
+  // A pair is measured unless its bounding spheres keep it from both the least so far and
+  // the threshold: the least and the flags are those of measuring every pair.
+  auto take = [&](const Capsule& x, const Sphere& bx, const Capsule& y, const Sphere& by, int body, int link, int other) {
+    if (Apart(bx, by, std::max(n.clearance, threshold))) return;
+    const double c = rehabopt::Clearance(x, y);
+    if (c < threshold) {
+      n.link_within[link] = true;
+      if (other >= 0) n.link_within[other] = true;
+    }
+    if (c < n.clearance) n.clearance = c, n.body = body, n.link = link, n.other_link = other;
   };
   for (int l = 0; l < kLinks; ++l) {
-    for (const Capsule& c : s.links[l]) {
+    for (int k = 0; k < s.links[l].count; ++k) {
       for (int b = 0; b < kBodyParts; ++b) {
-        if (kChecked[l][b]) take(rehabopt::Clearance(c, s.body[b]), b, l, -1);
+        if (kChecked[l][b]) take(s.links[l].capsules[k], link_bounds[l][k], s.body[b], body_bounds[b], b, l, -1);
       }
     }
   }
   for (const auto& [l1, l2] : kSelf) {
-    for (const Capsule& c1 : s.links[l1]) {
-      for (const Capsule& c2 : s.links[l2]) take(rehabopt::Clearance(c1, c2), -1, l1, l2);
+    for (int i = 0; i < s.links[l1].count; ++i) {
+      for (int j = 0; j < s.links[l2].count; ++j) {
+        take(s.links[l1].capsules[i], link_bounds[l1][i], s.links[l2].capsules[j], link_bounds[l2][j], -1, l1, l2);
+      }
     }
   }
   return n;
