@@ -34,6 +34,7 @@
 #include "spatial_box.hpp"     // tests/: the spatial robot
 #include "problems/exoskeleton/arm.hpp"
 #include "problems/exoskeleton/arm_follower.hpp"
+#include "problems/exoskeleton/body_clearance.hpp"
 #include "problems/exoskeleton/gh_joint.hpp"
 #include "solvers/pareto.hpp"
 
@@ -300,6 +301,30 @@ void BM_ArmFollower(benchmark::State& state) {
 }
 BENCHMARK(BM_ArmFollower)->Arg(0)->Arg(1)->Threads(1)->Threads(2)->UseRealTime();
 
+// The wearer's clearance (issue 31) at one posture: the scene's capsules and the least
+// clearance over the checked pairs, on 256 postures the paper's design follows (reachable,
+// the chain closed) drawn over exo_compat_optimal's targets; against BM_ArmFollower/0, the
+// follower alone, in the same run.
+void BM_BodyClearance(benchmark::State& state) {
+  const ArmFollower follower(StudyArm(), GirdleRhythm{});
+  const BodyClearance body(follower, ClearanceModel{}, follower.dims().upper_arm, follower.dims().forearm);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<std::pair<ArmPosture, PostureFollow>> postures;
+  while (postures.size() < 256) {
+    const ArmPosture a{u(rng) * 90 * kDeg, u(rng) * 120 * kDeg, (u(rng) * 170 - 90) * kDeg, (u(rng) * 150 - 5) * kDeg};
+    const PostureFollow f = follower.Follow(a);
+    if (f.reachable && !f.open) postures.push_back({a, f});
+  }
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto& [a, f] = postures[i++ & 255];
+    benchmark::DoNotOptimize(body.Clearance(a, f));
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_BodyClearance);
+
 // Times `compatibility` evaluations of the study arm with `changes` to its default settings;
 // the last evaluation's outputs.
 std::vector<double> TimeCompatibility(benchmark::State& state, const std::map<std::string, std::vector<double>>& changes) {
@@ -319,18 +344,19 @@ std::vector<double> TimeCompatibility(benchmark::State& state, const std::map<st
 // One `compatibility` evaluation at its defaults but 10^6 postures: every check, the
 // counts, the smooth mean; postures per second on 1 and 2 threads (first Arg), with the
 // forearm and wrist neutral (second Arg 0, as the shoulder studies hold them) or drawn over
-// Table 3's human ranges (1, the defaults).
+// Table 3's human ranges (1, the defaults), or neutral with the wearer's clearance checked (2).
 void BM_CompatibilityEvaluation(benchmark::State& state) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, state.range(0));
   std::map<std::string, std::vector<double>> changes{{"samples", {1e6}}};
-  if (!state.range(1)) {
+  if (state.range(1) != 1) {
     for (const char* k : {"forearm_rotation", "wrist_flexion", "wrist_deviation"}) changes[k] = {0.0, 0.0};
   }
+  if (state.range(1) == 2) changes["clearance"] = {1};
   const std::vector<double> out = TimeCompatibility(state, changes);
   state.SetItemsProcessed(state.iterations() * 1000000);
   state.counters["fraction"] = out[0];
 }
-BENCHMARK(BM_CompatibilityEvaluation)->ArgsProduct({{1, 2}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_CompatibilityEvaluation)->ArgsProduct({{1, 2}, {0, 1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The reach check's cost (issue 31): a 4096-posture evaluation over exo_compat_optimal's
 // targets (elevation 0-120 deg) without it (0) and with reach_step 10 and 5 deg (grids of

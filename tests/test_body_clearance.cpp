@@ -8,6 +8,8 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "problems/common/capsule.hpp"
 #include "problems/exoskeleton/arm.hpp"
@@ -123,6 +125,66 @@ TEST(BodyClearance, TheArmAndTheLinksLieOnTheChain) {
     EXPECT_LT((link.b - arm.b - d.elbow_offset * elbow_axis).norm(), 1e-12) << trial;
   }
   EXPECT_GT(checked, 200);
+}
+
+// The bounding-sphere culling changes nothing: the least clearance and each link's flag equal
+// those of measuring every pair the model checks (its pair list written out again here),
+// bit for bit, at two thresholds, over random postures of two designs.
+TEST(BodyClearance, SkippingPairsChangesNothing) {
+  using B = BodyClearance;
+  std::vector<std::array<int, 3>> pairs;  // body part (or -1), link, other link (or -1)
+  for (int l = 0; l < B::kLinks; ++l) {
+    for (int b = 0; b < B::kBodyParts; ++b) {
+      const bool arm = b == B::kUpperArm || b == B::kForearm;
+      const bool rides = l == B::kUpperArmLink || l == B::kForearmLink;
+      if ((arm && rides) || (l == B::kGhLink23 && b == B::kUpperArm)) continue;
+      pairs.push_back({b, l, -1});
+    }
+  }
+  for (const auto& [l1, l2] : {std::pair{B::kParallelogram, B::kGhLink23}, std::pair{B::kParallelogram, B::kUpperArmLink},
+                               std::pair{B::kParallelogram, B::kForearmLink}, std::pair{B::kGhLink12, B::kUpperArmLink},
+                               std::pair{B::kGhLink12, B::kForearmLink}, std::pair{B::kGhLink23, B::kForearmLink}}) {
+    pairs.push_back({-1, l1, l2});
+  }
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (const double alpha : {30 * kDeg, 0.0}) {
+    ArmDimensions d = StudyArm();
+    d.gh_alpha = alpha;
+    const ArmFollower follower(d, GirdleRhythm{});
+    const BodyClearance body(follower, ClearanceModel{}, d.upper_arm, d.forearm);
+    int touching = 0;
+    for (int trial = 0; trial < 2000; ++trial) {
+      const ArmPosture a{u(rng) * 90 * kDeg, u(rng) * 150 * kDeg, (u(rng) * 170 - 90) * kDeg, u(rng) * 140 * kDeg};
+      const PostureFollow f = follower.Follow(a);
+      if (!f.reachable || f.open) continue;
+      const B::Scene scene = body.Capsules(a, f);
+      for (const double threshold : {0.0, 0.03}) {
+        double least = INFINITY;
+        std::array<bool, B::kLinks> within{};
+        for (const auto& [b, l, other] : pairs) {
+          for (const Capsule& x : scene.links[l]) {
+            if (b >= 0) {
+              const double c = Clearance(x, scene.body[b]);
+              least = std::min(least, c);
+              within[l] = within[l] || c < threshold;
+              continue;
+            }
+            for (const Capsule& y : scene.links[other]) {
+              const double c = Clearance(x, y);
+              least = std::min(least, c);
+              if (c < threshold) within[l] = within[other] = true;
+            }
+          }
+        }
+        const B::Nearest n = body.Clearance(a, f, threshold);
+        EXPECT_EQ(n.clearance, least) << trial;
+        EXPECT_EQ(n.link_within, within) << trial;
+        touching += least < 0;
+      }
+    }
+    EXPECT_GT(touching, 50);  // both outcomes seen
+  }
 }
 
 // Worked by hand for exo_compat_paper's arm (H = 321.5 / 0.186 = 1728.5 mm): with the arm

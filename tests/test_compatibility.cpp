@@ -208,17 +208,19 @@ TEST(Compatibility, GivenPosturesAreCountedExactly) {
 
 // clearance = "on": the shares, the least clearance and each link's share against a recount
 // with the follower and the body's capsules (problems/exoskeleton/body_clearance.hpp) on the
-// same given postures, exactly; off, nothing is measured; a larger min_clearance touches
+// same given postures, exactly, measured at the postures within every other limit; off, nothing is measured; a larger min_clearance touches
 // more; a person of the population file is sized by their own upper arm and forearm.
 TEST(Compatibility, TheWearersClearanceIsCountedAgainstARecount) {
   Settings s = ShoulderDefaults();
   std::mt19937 rng(8);
   std::uniform_real_distribution<double> plane(0, 90 * kDeg), elevation(0, 150 * kDeg), rotation(-90 * kDeg, 80 * kDeg),
-      elbow(-5 * kDeg, 145 * kDeg);
+      elbow(-5 * kDeg, 145 * kDeg), low(0, 30 * kDeg), inward(30 * kDeg, 75 * kDeg), bent(60 * kDeg, 130 * kDeg);
   std::vector<double> rows;
   std::vector<ArmPosture> postures;
   for (int i = 0; i < 3000; ++i) {
-    postures.push_back({plane(rng), elevation(rng), rotation(rng), elbow(rng)});
+    // Every other posture the hand towards the belly, where the forearm link meets the torso.
+    postures.push_back(i % 2 ? ArmPosture{plane(rng), low(rng), inward(rng), bent(rng)}
+                             : ArmPosture{plane(rng), elevation(rng), rotation(rng), elbow(rng)});
     const ArmPosture& a = postures.back();
     rows.insert(rows.end(), {-1.0, a.plane_of_elevation, a.elevation, a.axial_rotation, a.elbow_flexion, 0, 0, 0});
   }
@@ -243,12 +245,12 @@ TEST(Compatibility, TheWearersClearanceIsCountedAgainstARecount) {
     bool ok = f.reachable && !f.open && std::abs(f.gh_determinant) >= 0.1;
     for (int j = 0; ok && j < kArmJoints; ++j) ok = f.anatomical[j] >= d.stop_lower[j] && f.anatomical[j] <= d.stop_upper[j];
     ok = ok && f.p1 >= d.p1_lower && f.p1 <= d.p1_upper && f.p2 >= d.p2_lower && f.p2 <= d.p2_upper;
-    if (!f.reachable || f.open) continue;
+    if (!ok) continue;  // measured only within every other limit
     const BodyClearance::Nearest n = body.Clearance(a, f);
     touching += n.clearance < 0;
     for (int k = 0; k < BodyClearance::kLinks; ++k) by_link[k] += n.link_within[k];
-    if (ok) least = std::min(least, n.clearance);
-    followed += ok && n.clearance >= 0;
+    least = std::min(least, n.clearance);
+    followed += n.clearance >= 0;
   }
   EXPECT_EQ(on[Output("fraction")], followed / 3000.0);
   EXPECT_EQ(on[Output("touching_body")], touching / 3000.0);

@@ -131,15 +131,15 @@ class Compatibility final : public Evaluator {
     o.push_back({"beyond_handle_joint", Quantity::kDimensionless,
                  "hand_connection = \"handle\": share that needs the handle joint beyond its range"});
     o.push_back({"touching_body", Quantity::kDimensionless,
-                 "clearance = \"on\": share of the postures whose mechanism comes within min_clearance of the wearer's "
-                 "body or of itself"});
+                 "clearance = \"on\": share of the postures within every other limit whose mechanism comes within "
+                 "min_clearance of the wearer's body or of itself"});
     o.push_back({"clearance_smooth", Quantity::kDimensionless,
-                 "mean over the postures of a sigmoid of the clearance's margin over smooth_length (1 where it is not "
-                 "measured): a smooth companion of 1 - touching_body"});
+                 "mean over the postures of a sigmoid of the clearance's margin over smooth_length (1 beyond another "
+                 "limit, where it is not measured): a smooth companion of 1 - touching_body"});
     for (int k = 0; k < BodyClearance::kLinks; ++k) {
       o.push_back({std::string("touching_") + BodyClearance::LinkName(k), Quantity::kDimensionless,
-                   std::string("share of the postures in which the ") + BodyClearance::LinkName(k) +
-                       " comes within min_clearance of what it may not touch (clearance = \"on\")"});
+                   std::string("share of the postures within every other limit in which the ") +
+                       BodyClearance::LinkName(k) + " comes within min_clearance of what it may not touch (clearance = \"on\")"});
     }
     // Over population_file's people (or the design's own arm, one person who fits).
     o.push_back({"worst_fraction", Quantity::kDimensionless, "the least fraction of any person (0 for one the links cannot fit)"});

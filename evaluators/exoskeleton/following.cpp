@@ -107,11 +107,14 @@ PostureOutcome ClassifyPosture(const FollowLimits& l, const ArmFollower& followe
     if (m2 < 0) o.p2 = true, inside = false;
     o.smooth *= Sigmoid(m1 / l.width_length) * Sigmoid(m2 / l.width_length);
   }
-  if (l.clearance && f.reachable && !f.open) {  // where the mechanism's configuration is known
+  // The wearer's clearance where the mechanism could otherwise be there: beyond a stroke or
+  // a stop its links' places are not ones it can take (P2 past its travel puts the GH links
+  // down the arm).
+  if (l.clearance && inside) {
     const BodyClearance::Nearest n = body->Clearance(a, f, l.min_clearance);
-    const double c = n.clearance, margin = c - l.min_clearance;
+    const double margin = n.clearance - l.min_clearance;
+    o.clearance = n.clearance;
     o.touching_link = n.link_within;
-    if (inside) o.clearance = c;
     o.clearance_smooth = Sigmoid(margin / l.width_length);
     o.smooth *= o.clearance_smooth;
     if (margin < 0) o.touching = true, inside = false;

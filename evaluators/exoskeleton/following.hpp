@@ -33,9 +33,9 @@ struct PostureOutcome {
   double singular_set_distance = INFINITY;
   std::array<double, 2> singular_set_at{NAN, NAN};
   bool disconnected = false;  // followed alone, but not reached from the hanging arm (ConnectedPostures)
-  // The wearer's clearance (with FollowLimits::clearance): the mechanism closer than
-  // min_clearance to the body or to itself; the least clearance over the postures within
-  // every other limit; a sigmoid of the clearance's margin (1 where it is not measured).
+  // The wearer's clearance (with FollowLimits::clearance), measured at the postures within
+  // every other limit: the mechanism closer than min_clearance to the body or to itself; the
+  // least clearance; a sigmoid of its margin (1 where it is not measured).
   bool touching = false;
   std::array<bool, BodyClearance::kLinks> touching_link{};  // which links come within it
   double clearance = INFINITY, clearance_smooth = 1;
