@@ -52,6 +52,7 @@ void StudyBuilder::Build() {
   CheckRobot();
   ReadObjective();
   ReadConstraints();
+  CheckEvaluatorsAtStart();
   ReadSolvers();
   ReadReference();
   ReadComparison();
@@ -113,10 +114,26 @@ void StudyBuilder::CheckRobot() {
   for (double v : p) {
     if (std::isnan(v)) return;  // a missing parameter is reported already
   }
-  if (!s_.problem->check) return;
-  if (const std::string why = s_.problem->check(p); !why.empty()) {
-    r_.Error(spec_.problem->at, s_.problem->kind + (s_.design.empty() ? "" : " at the design's initial point") +
-                                           ": " + why);
+  if (s_.problem->check) {
+    if (const std::string why = s_.problem->check(p); !why.empty()) {
+      r_.Error(spec_.problem->at, s_.problem->kind + (s_.design.empty() ? "" : " at the design's initial point") +
+                                             ": " + why);
+      return;
+    }
+  }
+  start_ = std::move(p);
+}
+
+void StudyBuilder::CheckEvaluatorsAtStart() {
+  if (!start_) return;
+  for (const auto& [i, src] : evaluator_sources_) {
+    try {
+      s_.evaluators[i].evaluator->CheckDesign(*start_);
+    } catch (const SettingError& e) {
+      const auto w = src.where.find(e.setting());
+      r_.Error(w != src.where.end() ? w->second : src.at,
+               src.what + ": " + e.what() + (s_.design.empty() ? "" : " (at the design's initial point)"));
+    }
   }
 }
 

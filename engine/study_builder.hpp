@@ -86,8 +86,11 @@ class StudyBuilder {
   // [[analysis]]: kind and the analysis's settings.
   void ReadAnalyses();
 
-  // The problem's own check of the robot, at the fixed values and the design's start.
+  // The problem's own check of the robot, at the fixed values and the design's start (kept
+  // in start_ when it passes).
   void CheckRobot();
+  // Each evaluator's CheckDesign at start_, its refusal said at the setting's line.
+  void CheckEvaluatorsAtStart();
   // Where [problem] writes `key`; [problem] itself for a parameter left to its default.
   Where KeySource(const std::string& key) const;
 
@@ -188,6 +191,13 @@ class StudyBuilder {
   Reader& r_;
   const StudySpec& spec_;
   Study& s_;
+  std::optional<std::vector<double>> start_;  // the parameters at the design's start, if the robot passed
+  struct SettingsSource {  // where an evaluator's settings are written
+    std::string what;
+    Where at;
+    std::map<std::string, Where> where;
+  };
+  std::map<std::size_t, SettingsSource> evaluator_sources_;  // by index into Study::evaluators
   bool design_failed_ = false;
 };
 

@@ -129,6 +129,7 @@ std::optional<int> StudyBuilder::Use(const EvaluatorSection& t, const std::strin
   }
   try {
     s_.evaluators.push_back({spec, settings, spec->Make(settings, *s_.problem)});
+    evaluator_sources_[s_.evaluators.size() - 1] = {what, t.at, where};
   } catch (const SettingError& e) {
     auto w = where.find(e.setting());
     r_.Error(w != where.end() ? w->second : t.at, what + ": " + e.what());

@@ -63,6 +63,11 @@ class Evaluator {
   // runs DoEval and turns a non-finite output into a failure status naming the output.
   EvalStatus Eval(std::span<const double> params, std::span<double> outputs) const;
 
+  // Throws SettingError (naming the setting) for a setting that the design `params` cannot
+  // carry -- a size its own dimensions cannot hold. The study loader calls it at the design's
+  // initial point, so that `check` points at the setting's line; nothing by default.
+  virtual void CheckDesign(std::span<const double> /*params*/) const {}
+
   // Outputs and their Jacobian d outputs / d params (num_outputs x num_parameters).
   // Only when has_gradient().
   EvalStatus EvalWithGradient(std::span<const double> params, std::span<double> outputs,

@@ -907,6 +907,16 @@ TEST(Study, AChoiceSettingTakesOneOfItsWords) {
               {"forearm_rotation", "lower <= upper"});
 }
 
+// A body the design's own arm cannot carry (compatibility's clearance: the torso wider than
+// the person's half-breadth) is refused at `check`, at the setting's line, from the
+// evaluator's own CheckDesign at the design's start; a body that fits is accepted.
+TEST(Study, AClearanceTheDesignsArmCannotCarryIsRefusedAtItsLine) {
+  const std::string on = Replace(kMonteCarlo, "samples = 200000", "samples = 200000\nclearance = \"on\"\ntorso_radius_mm = 250.0");
+  ExpectError(on, 25, {"[objective]", "torso_radius = 250 mm", "half-width", "at the design's initial point"});
+  const Study fits = ParseStudy(Replace(on, "250.0", "110.0"), "s.toml");
+  EXPECT_EQ(fits.evaluators[0].settings.at("clearance"), std::vector<double>{1});
+}
+
 // A table setting (compatibility's targets_file) is read from its CSV beside the study in
 // the units its header names, '#' lines skipped, written absolutely into the resolved study,
 // and refused at its key naming file:line and column, or the file, when it cannot be used.

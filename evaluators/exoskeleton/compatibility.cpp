@@ -209,6 +209,19 @@ class Compatibility final : public Evaluator {
     return out;
   }
 
+  // The body's capsules must fit the design's own arm where no population_file gives the
+  // people (theirs are checked with the settings).
+  void CheckDesign(std::span<const double> p) const override {
+    if (!f_.limits.clearance || !people_.empty()) return;
+    ArmDimensions dims;
+    try {
+      dims = ArmFrom(p);
+    } catch (const std::invalid_argument&) {
+      return;  // the problem's own check says why
+    }
+    static_cast<void>(ClearanceFor(f_.limits, ArmFollower(dims, f_.rhythm), dims.upper_arm, dims.forearm));
+  }
+
   EvalStatus DoEval(std::span<const double> p, std::span<double> out) const override {
     const ArmDimensions dims = ArmFrom(p);
     const std::size_t shares = out.size() - kPopulationOutputs;
