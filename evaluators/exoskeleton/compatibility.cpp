@@ -79,13 +79,7 @@ class Compatibility final : public Evaluator {
     const std::vector<double>& rows = s.at("population_file");
     for (std::size_t r = 0; r + 2 < rows.size(); r += 3) {
       people_.push_back({rows[r], rows[r + 1], rows[r + 2]});
-      if (!f_.limits.clearance) continue;
-      try {  // a body no person of the file can have
-        BodyClearance::Check(f_.limits.body, rows[r], rows[r + 1]);
-      } catch (const std::invalid_argument& e) {
-        const std::string what = e.what();
-        throw SettingError(what.substr(0, what.find(' ')), what + " (population_file, row " + std::to_string(r / 3 + 1) + ")");
-      }
+      CheckBodyFits(f_.limits, rows[r], rows[r + 1], " (population_file, row " + std::to_string(r / 3 + 1) + ")");
     }
   }
 
@@ -219,7 +213,7 @@ class Compatibility final : public Evaluator {
     } catch (const std::invalid_argument&) {
       return;  // the problem's own check says why
     }
-    static_cast<void>(ClearanceFor(f_.limits, ArmFollower(dims, f_.rhythm), dims.upper_arm, dims.forearm));
+    CheckBodyFits(f_.limits, dims.upper_arm, dims.forearm);
   }
 
   EvalStatus DoEval(std::span<const double> p, std::span<double> out) const override {

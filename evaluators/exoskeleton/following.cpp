@@ -245,14 +245,20 @@ FollowLimits ReadLimits(const Settings& s, bool wrist) {
   return l;
 }
 
-std::optional<BodyClearance> ClearanceFor(const FollowLimits& l, const ArmFollower& follower, double upper_arm, double forearm) {
-  if (!l.clearance) return std::nullopt;
+void CheckBodyFits(const FollowLimits& l, double upper_arm, double forearm, const std::string& whose) {
+  if (!l.clearance) return;
   try {
-    return BodyClearance(follower, l.body, upper_arm, forearm);
+    BodyClearance::Check(l.body, upper_arm, forearm);
   } catch (const std::invalid_argument& e) {  // it begins with the setting's name
     const std::string what = e.what();
-    throw SettingError(what.substr(0, what.find(' ')), what);
+    throw SettingError(what.substr(0, what.find(' ')), what + whose);
   }
+}
+
+std::optional<BodyClearance> ClearanceFor(const FollowLimits& l, const ArmFollower& follower, double upper_arm, double forearm) {
+  CheckBodyFits(l, upper_arm, forearm);
+  if (!l.clearance) return std::nullopt;
+  return BodyClearance(follower, l.body, upper_arm, forearm);
 }
 
 GirdleRhythm ReadRhythm(const Settings& s) {

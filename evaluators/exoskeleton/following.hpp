@@ -55,8 +55,11 @@ struct FollowLimits {
   ClearanceModel body{};
 };
 
+// Where the limits check the clearance: throws SettingError naming the radius that a person
+// of these arm lengths cannot carry, `whose` (" (population_file, row 2)") after the message.
+void CheckBodyFits(const FollowLimits& limits, double upper_arm, double forearm, const std::string& whose = "");
 // The body a person of these arm lengths wears the design on, where the limits check the
-// clearance (else none); throws SettingError naming the radius a person's segment cannot hold.
+// clearance (else none); throws as CheckBodyFits.
 std::optional<BodyClearance> ClearanceFor(const FollowLimits& limits, const ArmFollower& follower, double upper_arm,
                                           double forearm);
 inline const BodyClearance* Body(const std::optional<BodyClearance>& b) { return b ? &*b : nullptr; }

@@ -40,6 +40,15 @@ inline bool Apart(const Sphere& x, const Sphere& y, double gap) {
   return reach <= 0 || (x.centre - y.centre).squaredNorm() >= reach * reach;
 }
 
+// The body's lengths from the upper arm: the stature and what it gives.
+struct BodyLengths {
+  double stature, torso, head, half_breadth;  // torso: hip to shoulders; half_breadth: GH centre to midline
+};
+BodyLengths LengthsFrom(double upper_arm) {
+  const double h = upper_arm / kUpperArmOfStature;
+  return {h, (kShoulderHeight - kHipHeight) * h, (1 - kChinHeight) * h, 0.5 * kBiacromial * h};
+}
+
 void Refuse(const char* setting, double value, const char* why, double limit, double upper_arm) {
   char text[320];
   std::snprintf(text, sizeof text, "%s = %g mm is more than %s (%g mm for a person whose upper arm is %g mm)", setting,
@@ -66,11 +75,11 @@ BodyClearance::BodyClearance(const ArmFollower& follower, const ClearanceModel& 
   arc23_ = WeightsFor(std::numbers::pi / 2, m.gh_link_radius);  // axis 2 is square to the humerus (row 4)
 
   Check(m, upper_arm, forearm);
-  const double h = upper_arm / kUpperArmOfStature;
-  const double torso = (kShoulderHeight - kHipHeight) * h, head = (1 - kChinHeight) * h;
-  const double x = gh_rest_.x(), top = gh_rest_.y(), midline = gh_rest_.z() - 0.5 * kBiacromial * h;
+  const BodyLengths b = LengthsFrom(upper_arm);
+  const double torso = b.torso, head = b.head;
+  const double x = gh_rest_.x(), top = gh_rest_.y(), midline = gh_rest_.z() - b.half_breadth;
   const double lateral = gh_rest_.z() - m.upper_arm_radius - m.torso_radius, medial = 2 * midline - lateral;
-  const double chin = top + (kChinHeight - kShoulderHeight) * h;
+  const double chin = top + (kChinHeight - kShoulderHeight) * b.stature;
   auto upright = [&](double z, double y0, double y1, double r) {
     return Capsule{{x, y0, z}, {x, y1, z}, r};
   };
@@ -81,9 +90,9 @@ BodyClearance::BodyClearance(const ArmFollower& follower, const ClearanceModel& 
 }
 
 void BodyClearance::Check(const ClearanceModel& m, double upper_arm, double forearm) {
-  const double h = upper_arm / kUpperArmOfStature;
-  const double torso = (kShoulderHeight - kHipHeight) * h, head = (1 - kChinHeight) * h;
-  const double half_width = 0.5 * kBiacromial * h - m.upper_arm_radius;  // the hanging arm against its side
+  const BodyLengths b = LengthsFrom(upper_arm);
+  const double torso = b.torso, head = b.head;
+  const double half_width = b.half_breadth - m.upper_arm_radius;  // the hanging arm against its side
   if (2 * m.upper_arm_radius > upper_arm) Refuse("upper_arm_radius", m.upper_arm_radius, "half the upper arm", 0.5 * upper_arm, upper_arm);
   if (2 * m.forearm_radius > forearm) Refuse("forearm_radius", m.forearm_radius, "half the forearm", 0.5 * forearm, upper_arm);
   if (m.torso_radius > half_width) {
