@@ -609,6 +609,42 @@ TEST(Compatibility, APopulationIsFittedByTheAdjustableLinks) {
   EXPECT_EQ(three[Output("worst_person")], 3.0);  // the longest clavicle: the most girdle motion
 }
 
+// A person's shares depend on the design's link lengths and adjustments only through the
+// fit (smooth also through the fit's margins), so the evaluator keeps them per mechanism and
+// body (KeptShares). Checked against fresh evaluators: two designs that differ only in their
+// links, both fitting everyone, give the same shares with the clearance on; one evaluator
+// asked about designs in turn, one of another GH offset among them, answers each as a fresh
+// one does, bit for bit.
+TEST(Compatibility, APersonsSharesAreKeptPerMechanismAndBody) {
+  Settings s = ShoulderDefaults();
+  s["samples"] = {4096};
+  s["clearance"] = {1};
+  s["population_file"] = {0.30, 0.22, 0.0, 0.34, 0.25, 0.0};
+  const std::vector<double> p = StudyArm();
+  std::vector<double> links = p, offset = p;
+  links[Index("upper_arm")] = 0.31, links[Index("forearm")] = 0.235;
+  links[Index("upper_arm_adjustment")] = 0.05, links[Index("forearm_adjustment")] = 0.04;
+  offset[Index("alpha")] = 10 * kDeg;
+  const std::vector<double> a = Eval(s, p), b = Eval(s, links), c = Eval(s, offset);
+  ASSERT_EQ(a[Output("fitting")], 1.0);
+  ASSERT_EQ(b[Output("fitting")], 1.0);
+  for (const char* name : {"fraction", "min_clearance", "touching_body", "touching_forearm_link", "beyond_p2",
+                           "worst_fraction", "worst_person"}) {
+    EXPECT_EQ(a[Output(name)], b[Output(name)]) << name;
+  }
+  EXPECT_GT(a[Output("touching_body")], 0.0);  // the clearance is counted, for each person
+  EXPECT_NE(a[Output("fraction")], c[Output("fraction")]);
+
+  const auto e = FindEvaluator("compatibility")->Make(s);
+  const std::vector<std::pair<const std::vector<double>*, const std::vector<double>*>> asked{
+      {&p, &a}, {&offset, &c}, {&p, &a}, {&links, &b}};
+  for (const auto& [design, fresh] : asked) {
+    std::vector<double> out(e->outputs().size());
+    ASSERT_TRUE(e->Eval(*design, out).ok());
+    EXPECT_EQ(out, *fresh);
+  }
+}
+
 // exoskeleton.follow_targets: target by target, what the evaluator counts, and the first
 // posture along each path that is not followed, found again here with the follower's raw
 // output checked against the limits.

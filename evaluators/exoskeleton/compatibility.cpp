@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <map>
+#include <mutex>
 #include <numbers>
 #include <optional>
 #include <set>
@@ -80,6 +81,11 @@ class Compatibility final : public Evaluator {
     for (std::size_t r = 0; r + 2 < rows.size(); r += 3) {
       people_.push_back({rows[r], rows[r + 1], rows[r + 2]});
       CheckBodyFits(f_.limits, rows[r], rows[r + 1], " (population_file, row " + std::to_string(r / 3 + 1) + ")");
+    }
+    const std::vector<ParameterSpec>& names = ArmParameters();
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      const std::string& n = names[i].name;
+      if (n == "upper_arm" || n == "forearm" || n == "upper_arm_adjustment" || n == "forearm_adjustment") fit_only_.push_back(i);
     }
   }
 
@@ -203,6 +209,26 @@ class Compatibility final : public Evaluator {
     return out;
   }
 
+  // Shares, kept per mechanism and body: a person's depend on the design's link lengths and
+  // adjustments only through the fit (the follower matches orientations and the body is the
+  // person's; tested), so a study that varies only the links follows each person once. The
+  // same numbers as Shares, bit for bit.
+  std::vector<double> KeptShares(std::span<const double> p, const ArmDimensions& dims, double clavicle, double upper_arm,
+                                 double forearm) const {
+    std::vector<double> key(p.begin(), p.end());
+    for (const std::size_t i : fit_only_) key[i] = 0;
+    key.insert(key.end(), {clavicle, upper_arm, forearm});
+    {
+      const std::lock_guard<std::mutex> lock(kept_mutex_);
+      if (const auto it = kept_.find(key); it != kept_.end()) return it->second;
+    }
+    std::vector<double> shares = Shares(dims, clavicle > 0 ? clavicle : NAN, upper_arm, forearm);
+    const std::lock_guard<std::mutex> lock(kept_mutex_);
+    if (kept_.size() >= kKeptMechanisms) kept_.clear();  // a bound on memory, not a policy: any entry is exact
+    kept_.emplace(std::move(key), shares);
+    return shares;
+  }
+
   // The body's capsules must fit the design's own arm where no population_file gives the
   // people (theirs are checked with the settings).
   void CheckDesign(std::span<const double> p) const override {
@@ -220,7 +246,8 @@ class Compatibility final : public Evaluator {
     const ArmDimensions dims = ArmFrom(p);
     const std::size_t shares = out.size() - kPopulationOutputs;
     if (people_.empty()) {  // the design's own arm: one person who fits
-      const std::vector<double> one = Shares(dims, NAN, dims.upper_arm, dims.forearm);
+      const bool sized = f_.limits.clearance;  // the body is the design's own arm
+      const std::vector<double> one = KeptShares(p, dims, 0.0, sized ? dims.upper_arm : 0.0, sized ? dims.forearm : 0.0);
       std::copy(one.begin(), one.end(), out.begin());
       out[shares] = one[0], out[shares + 1] = one[2], out[shares + 2] = 0, out[shares + 3] = 1;
       out[shares + 4] = out[shares + 5] = 0;
@@ -229,21 +256,18 @@ class Compatibility final : public Evaluator {
     // Each person: fitted by the adjustable links or not; the shares of those who are
     // averaged (the nearest singularity: the least), fraction and smooth over everyone.
     std::fill(out.begin(), out.end(), 0.0);
-    // People alike are followed alike: of one clavicle, and with the clearance checked, of
-    // one upper arm and forearm.
-    std::map<std::array<double, 3>, std::vector<double>> alike;
+    std::vector<double> singular_set;  // the first person's: the GH axes are everyone's
     double worst = INFINITY, worst_smooth = INFINITY, nearest = INFINITY, least_clearance = INFINITY;
     double needed_upper = 0, needed_forearm = 0;
     int worst_person = 0, fitting = 0;
     for (std::size_t k = 0; k < people_.size(); ++k) {
       const Person& person = people_[k];
+      // People alike are followed alike: of one clavicle, and with the clearance checked, of
+      // one upper arm and forearm.
       const bool sized = f_.limits.clearance;
-      const std::array<double, 3> key{person.clavicle, sized ? person.upper_arm : 0.0, sized ? person.forearm : 0.0};
-      auto it = alike.find(key);
-      if (it == alike.end()) {
-        it = alike.emplace(key, Shares(dims, person.clavicle > 0 ? person.clavicle : NAN, person.upper_arm, person.forearm)).first;
-      }
-      const std::vector<double>& s = it->second;
+      const std::vector<double> s =
+          KeptShares(p, dims, person.clavicle, sized ? person.upper_arm : 0.0, sized ? person.forearm : 0.0);
+      if (k == 0) singular_set.assign(s.begin() + 4, s.begin() + 4 + kSingularSetOutputs);
       const double margin_upper = dims.upper_arm_adjustment - std::abs(person.upper_arm - dims.upper_arm);
       const double margin_forearm = dims.forearm_adjustment - std::abs(person.forearm - dims.forearm);
       const bool fits = margin_upper >= 0 && margin_forearm >= 0;
@@ -264,7 +288,7 @@ class Compatibility final : public Evaluator {
     const double n = static_cast<double>(people_.size());
     out[0] /= n, out[1] /= n, out[2] /= n;
     out[3] = std::isfinite(nearest) ? nearest : 0.0;
-    std::copy_n(alike.begin()->second.begin() + 4, kSingularSetOutputs, out.begin() + 4);
+    std::copy(singular_set.begin(), singular_set.end(), out.begin() + 4);
     out[kMinClearance] = std::isfinite(least_clearance) ? least_clearance : 0.0;
     for (std::size_t i = kFirstShare; i < shares; ++i) out[i] = fitting > 0 ? out[i] / fitting : 0.0;
     out[shares] = worst, out[shares + 1] = worst_smooth, out[shares + 2] = worst_person, out[shares + 3] = fitting / n;
@@ -291,6 +315,11 @@ class Compatibility final : public Evaluator {
     double upper_arm, forearm, clavicle;  // m; clavicle 0: the design's
   };
   std::vector<Person> people_;
+  // KeptShares': the parameters that enter only the fit, and the shares already computed.
+  std::vector<std::size_t> fit_only_;
+  static constexpr std::size_t kKeptMechanisms = 4096;
+  mutable std::mutex kept_mutex_;
+  mutable std::map<std::vector<double>, std::vector<double>> kept_;
 };
 
 }  // namespace
