@@ -45,6 +45,7 @@ void StudyBuilder::Build() {
     }
     ReadFixedParameters();
     CheckRobot();
+    CheckSettingsAtStart();
     return;
   }
   ReadDesign();
@@ -52,7 +53,7 @@ void StudyBuilder::Build() {
   CheckRobot();
   ReadObjective();
   ReadConstraints();
-  CheckEvaluatorsAtStart();
+  CheckSettingsAtStart();
   ReadSolvers();
   ReadReference();
   ReadComparison();
@@ -82,6 +83,7 @@ void StudyBuilder::ReadAnalyses() {
     if (!settings) continue;
     try {
       s_.analyses.push_back({spec, *settings, spec->Make(*settings, *s_.problem)});
+      analysis_sources_[s_.analyses.size() - 1] = {what, t.at, where};
     } catch (const SettingError& e) {
       auto w = where.find(e.setting());
       r_.Error(w != where.end() ? w->second : t.at, what + ": " + e.what());
@@ -124,16 +126,22 @@ void StudyBuilder::CheckRobot() {
   start_ = std::move(p);
 }
 
-void StudyBuilder::CheckEvaluatorsAtStart() {
+void StudyBuilder::CheckSettingsAtStart() {
   if (!start_) return;
-  for (const auto& [i, src] : evaluator_sources_) {
+  auto check = [&](const SettingsSource& src, auto&& check_design) {
     try {
-      s_.evaluators[i].evaluator->CheckDesign(*start_);
+      check_design(*start_);
     } catch (const SettingError& e) {
       const auto w = src.where.find(e.setting());
       r_.Error(w != src.where.end() ? w->second : src.at,
                src.what + ": " + e.what() + (s_.design.empty() ? "" : " (at the design's initial point)"));
     }
+  };
+  for (const auto& [i, src] : evaluator_sources_) {
+    check(src, [&](std::span<const double> p) { s_.evaluators[i].evaluator->CheckDesign(p); });
+  }
+  for (const auto& [i, src] : analysis_sources_) {
+    check(src, [&](std::span<const double> p) { s_.analyses[i].analysis->CheckDesign(p); });
   }
 }
 

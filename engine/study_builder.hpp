@@ -89,8 +89,8 @@ class StudyBuilder {
   // The problem's own check of the robot, at the fixed values and the design's start (kept
   // in start_ when it passes).
   void CheckRobot();
-  // Each evaluator's CheckDesign at start_, its refusal said at the setting's line.
-  void CheckEvaluatorsAtStart();
+  // Each evaluator's and analysis's CheckDesign at start_, a refusal said at the setting's line.
+  void CheckSettingsAtStart();
   // Where [problem] writes `key`; [problem] itself for a parameter left to its default.
   Where KeySource(const std::string& key) const;
 
@@ -198,6 +198,7 @@ class StudyBuilder {
     std::map<std::string, Where> where;
   };
   std::map<std::size_t, SettingsSource> evaluator_sources_;  // by index into Study::evaluators
+  std::map<std::size_t, SettingsSource> analysis_sources_;   // by index into Study::analyses
   bool design_failed_ = false;
 };
 

@@ -29,6 +29,9 @@ class Analysis {
   virtual ~Analysis() = default;
   // Throws std::invalid_argument when the parameters describe no valid robot.
   virtual AnalysisOutput Run(std::span<const double> params) const = 0;
+  // As Evaluator::CheckDesign: throws SettingError for a setting the design `params` cannot
+  // carry; the study loader calls it at the design's start. Nothing by default.
+  virtual void CheckDesign(std::span<const double> /*params*/) const {}
 };
 
 // The most rows an analysis may tabulate (a sample or a node each): what it keeps in memory

@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -909,12 +910,20 @@ TEST(Study, AChoiceSettingTakesOneOfItsWords) {
 
 // A body the design's own arm cannot carry (compatibility's clearance: the torso wider than
 // the person's half-breadth) is refused at `check`, at the setting's line, from the
-// evaluator's own CheckDesign at the design's start; a body that fits is accepted.
+// evaluator's own CheckDesign at the design's start; a body that fits is accepted. An
+// analysis's (follow_targets) is refused the same way, in a study with a design and in one
+// that only runs the analysis.
 TEST(Study, AClearanceTheDesignsArmCannotCarryIsRefusedAtItsLine) {
   const std::string on = Replace(kMonteCarlo, "samples = 200000", "samples = 200000\nclearance = \"on\"\ntorso_radius_mm = 250.0");
   ExpectError(on, 25, {"[objective]", "torso_radius = 250 mm", "half-width", "at the design's initial point"});
   const Study fits = ParseStudy(Replace(on, "250.0", "110.0"), "s.toml");
   EXPECT_EQ(fits.evaluators[0].settings.at("clearance"), std::vector<double>{1});
+  const std::string analysis = "[[analysis]]\nkind = \"exoskeleton.follow_targets\"\ntrajectory_samples = 10\n"
+                               "clearance = \"on\"\ntorso_radius_mm = 250.0\n";
+  ExpectError(kMonteCarlo + analysis, 32, {"[[analysis]] #1", "torso_radius = 250 mm", "at the design's initial point"});
+  const std::string alone = "[study]\nname = \"a\"\n" + study_text::kArmProblem + analysis;
+  ExpectError(alone, static_cast<int>(std::count(alone.begin(), alone.end(), '\n')), {"[[analysis]] #1", "torso_radius = 250 mm"});
+  EXPECT_EQ(ParseStudy(Replace(alone, "250.0", "110.0"), "s.toml").analyses.size(), 1u);
 }
 
 // A table setting (compatibility's targets_file) is read from its CSV beside the study in
@@ -945,7 +954,9 @@ TEST(Study, TargetsFileIsReadFromItsCsv) {
   EXPECT_EQ(bom[0], 3);
   EXPECT_EQ(bom[8], 4);
   for (std::size_t i = 1; i < 16; ++i) {
-    if (i != 8) EXPECT_NEAR(bom[i], expected[i], 1e-15) << i;
+    if (i != 8) {
+      EXPECT_NEAR(bom[i], expected[i], 1e-15) << i;
+    }
   }
   // The forearm's and the wrist's columns, in any order and unit.
   std::ofstream(dir / "wrist.csv") << "elbow_flexion_deg,elevation_deg,plane_of_elevation_deg,axial_rotation_deg,"

@@ -232,14 +232,7 @@ class Compatibility final : public Evaluator {
   // The body's capsules must fit the design's own arm where no population_file gives the
   // people (theirs are checked with the settings).
   void CheckDesign(std::span<const double> p) const override {
-    if (!f_.limits.clearance || !people_.empty()) return;
-    ArmDimensions dims;
-    try {
-      dims = ArmFrom(p);
-    } catch (const std::invalid_argument&) {
-      return;  // the problem's own check says why
-    }
-    CheckBodyFits(f_.limits, dims.upper_arm, dims.forearm);
+    if (people_.empty()) CheckDesignsBodyFits(f_.limits, p);
   }
 
   EvalStatus DoEval(std::span<const double> p, std::span<double> out) const override {

@@ -49,6 +49,9 @@ class CompatibilityGain final : public Analysis {
   explicit CompatibilityGain(const Settings& s)
       : f_(ReadFollowingTargets(s)), samples_(WholeValue(s, "samples")), seed_(static_cast<std::uint64_t>(WholeValue(s, "seed"))) {}
 
+  // Every variant keeps the design's arm lengths: its body is theirs.
+  void CheckDesign(std::span<const double> p) const override { CheckDesignsBodyFits(f_.limits, p); }
+
   AnalysisOutput Run(std::span<const double> p) const override {
     const std::vector<ParameterSpec>& specs = ArmParameters();
     std::array<std::vector<double>, kVariants> designs;

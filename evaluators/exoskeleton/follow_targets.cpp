@@ -27,6 +27,8 @@ class FollowTargets final : public Analysis {
     reach_grid_ = ReadReachGrid(s, nullptr, &targets_, limits_);
   }
 
+  void CheckDesign(std::span<const double> p) const override { CheckDesignsBodyFits(limits_, p); }
+
   AnalysisOutput Run(std::span<const double> p) const override {
     const ArmFollower follower(ArmFrom(p), rhythm_);
     const std::optional<BodyClearance> wearer = ClearanceFor(limits_, follower, follower.dims().upper_arm, follower.dims().forearm);

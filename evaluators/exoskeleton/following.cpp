@@ -255,6 +255,17 @@ void CheckBodyFits(const FollowLimits& l, double upper_arm, double forearm, cons
   }
 }
 
+void CheckDesignsBodyFits(const FollowLimits& l, std::span<const double> p) {
+  if (!l.clearance) return;
+  ArmDimensions dims;
+  try {
+    dims = ArmFrom(p);
+  } catch (const std::invalid_argument&) {
+    return;  // the problem's own check says why
+  }
+  CheckBodyFits(l, dims.upper_arm, dims.forearm);
+}
+
 std::optional<BodyClearance> ClearanceFor(const FollowLimits& l, const ArmFollower& follower, double upper_arm, double forearm) {
   CheckBodyFits(l, upper_arm, forearm);
   if (!l.clearance) return std::nullopt;

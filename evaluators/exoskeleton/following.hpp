@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "evaluators/exoskeleton/connected_postures.hpp"
@@ -60,6 +61,9 @@ struct FollowLimits {
 void CheckBodyFits(const FollowLimits& limits, double upper_arm, double forearm, const std::string& whose = "");
 // The body a person of these arm lengths wears the design on, where the limits check the
 // clearance (else none); throws as CheckBodyFits.
+// CheckBodyFits for the design's own arm, from its parameters (an Evaluator's or Analysis's
+// CheckDesign); parameters that make no arm are left to the problem's own check.
+void CheckDesignsBodyFits(const FollowLimits& limits, std::span<const double> params);
 std::optional<BodyClearance> ClearanceFor(const FollowLimits& limits, const ArmFollower& follower, double upper_arm,
                                           double forearm);
 inline const BodyClearance* Body(const std::optional<BodyClearance>& b) { return b ? &*b : nullptr; }
