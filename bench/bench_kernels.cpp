@@ -436,11 +436,10 @@ void BM_CableWrenchFeasibility_lanes(benchmark::State& state) {
 }
 BENCHMARK(BM_CableWrenchFeasibility_lanes);
 
-// Wrench feasibility over the frame, points per second: range(0) points, range(1) threads.
-// The kernel of the cable_workspace_coverage evaluator (WorkspaceSampler::FeasibleBlock).
-void BM_CableFeasibilityMonteCarlo(benchmark::State& state) {
+// Wrench feasibility over the frame of `m`, points per second: range(0) points, range(1)
+// threads. The kernel of the cable_workspace_coverage evaluator (WorkspaceSampler::FeasibleBlock).
+void CableFeasibilityMonteCarlo(benchmark::State& state, const cable_robot::CableRobotModel& m) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, state.range(1));
-  const auto m = PaperCable();
   const cable_robot::WorkspaceSampler sampler(m);
   const std::vector<Eigen::Vector3d> w{{20, 20, 2}};
   for (auto _ : state) {
@@ -452,8 +451,21 @@ void BM_CableFeasibilityMonteCarlo(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * state.range(0));
 }
+void BM_CableFeasibilityMonteCarlo(benchmark::State& state) { CableFeasibilityMonteCarlo(state, PaperCable()); }
 BENCHMARK(BM_CableFeasibilityMonteCarlo)
     ->ArgsProduct({{10000, 100000, 1000000, 10000000}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The same robot with a limit of each cable's own (issue 32: at most 15 % dearer than the
+// common limits, in the same run).
+void BM_CableFeasibilityMonteCarloPerCableLimits(benchmark::State& state) {
+  const auto common = PaperCable();
+  const Eigen::Vector4d lower(10, 12, 14, 16), upper(500, 450, 400, 480);
+  CableFeasibilityMonteCarlo(state, cable_robot::CableRobotModel::Make(common.anchors, common.attachments, 10, 500, lower, upper));
+}
+BENCHMARK(BM_CableFeasibilityMonteCarloPerCableLimits)
+    ->ArgsProduct({{1000000}, {1, 2}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

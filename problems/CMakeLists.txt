@@ -32,4 +32,10 @@ if(REHABOPT_WITH_CERES)
 endif()
 # std::sqrt without errno: the only difference is that a negative argument does not set
 # errno; it lets the lane loops of the 4-cable and the spatial kernels vectorise.
-set_source_files_properties(cable_robot/four_cable_lanes.cpp cable_robot/spatial_cable_robot.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+set_source_files_properties(cable_robot/spatial_cable_robot.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# And for the 4-cable kernel, GCC's partial-redundancy elimination off: with per-cable
+# tension limits it turns the tension test's selects into branches, and the loop over the
+# wrenches' points stays scalar (1.6x slower, GCC 12; bench/compare.sh). It moves no
+# arithmetic, so the verdicts are the same bits.
+set_source_files_properties(cable_robot/four_cable_lanes.cpp PROPERTIES COMPILE_OPTIONS
+                            "-fno-math-errno;$<$<CXX_COMPILER_ID:GNU>:-fno-tree-pre>")
