@@ -21,11 +21,13 @@
 
 #include "engine/run.hpp"
 #include "engine/study.hpp"
+#include "evaluators/cable_robot/cable_evaluators.hpp"
 #include "evaluators/cable_robot/workspace_tests.hpp"
 #include "evaluators/exoskeleton/arm_analyses.hpp"
 #include "evaluators/monte_carlo.hpp"
 #include "evaluators/registry.hpp"
 #include "problems/cable_robot/four_cable_lanes.hpp"
+#include "problems/cable_robot/interference.hpp"
 #include "problems/cable_robot/capacity_hyperplanes.hpp"
 #include "problems/cable_robot/spatial_cable_robot.hpp"
 #include "problems/cable_robot/tension.hpp"
@@ -492,6 +494,36 @@ struct RingAtPose {
   cable_robot::CableRobotModel model;
   cable_robot::CableRobotData data;
 };
+
+// One pose's tests of a ring of range(0) cables (issue 32), the pose swept across the
+// platform's region: range(1) 0, wrench feasibility under the 8 corners of a load box (the
+// workspace evaluators' test: the 4-cable closed form, capacity hyperplanes above); 1, the
+// interference of every pair of cables, and of each cable with the platform's body; 2, the
+// same with four obstacles (two discs, a capsule, a square) beside the platform. The
+// platform placed (inverse kinematics) in each.
+void BM_CablePoseTests(benchmark::State& state) {
+  const auto m = RingOfCables(static_cast<int>(state.range(0)));
+  cable_robot::CableRobotData d(m);
+  cable_robot::InterferenceModel im;
+  if (state.range(1) == 2) {
+    im.obstacles = {{{{0.5, 0.0}}, 0.05}, {{{-0.4, 0.4}}, 0.05}, {{{0.3, -0.5}, {0.5, -0.5}}, 0.03},
+                    {{{-0.5, -0.3}, {-0.3, -0.3}, {-0.3, -0.5}, {-0.5, -0.5}}, 0.0}};
+  }
+  const cable_robot::InterferenceChecker checker(m, im);
+  const std::vector<Eigen::Vector3d> box = cable_robot::LoadCorners({20, 20}, 2);
+  double x = 0;
+  for (auto _ : state) {
+    const Eigen::Vector3d pose = NextPose(x);
+    cable_robot::InverseKinematics(m, d, pose);
+    if (state.range(1) == 0) {
+      benchmark::DoNotOptimize(cable_robot::AllTensionsFeasible(m, d, box));
+    } else {
+      benchmark::DoNotOptimize(checker.At(d, pose).clearance);
+    }
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_CablePoseTests)->ArgsProduct({{4, 6, 8}, {0, 1, 2}});
 
 void BM_CableTensionLpQp(benchmark::State& state) {
   const RingAtPose ring(static_cast<int>(state.range(0)));

@@ -265,6 +265,7 @@ const std::vector<EvaluatorSpec>& EvaluatorRegistry() {
       cable_robot::CableGeometrySpec(),
       cable_robot::TensionFeasibilitySpec(),
       cable_robot::CableWorkspaceCoverageSpec(),
+      cable_robot::CableInterferenceSpec(),
       cable_robot::WorkspaceAreaSpec(),
       cable_robot::GaitCableRatesSpec(),
       cable_robot::SpatialFrameSpec(),

@@ -6,7 +6,9 @@
 
 #include "evaluators/cable_robot/workspace_tests.hpp"
 #include "evaluators/monte_carlo.hpp"
+#include "evaluators/sigmoid.hpp"
 #include "problems/cable_robot/gait.hpp"
+#include "problems/cable_robot/interference.hpp"
 #include "problems/cable_robot/tension.hpp"
 
 namespace rehabopt::cable_robot {
@@ -223,6 +225,153 @@ class WorkspaceArea final : public CableEvaluator {
   std::uint64_t seed_;
 };
 
+// What one chunk of poses gave (summed in chunk order: the same for any thread count).
+struct InterferenceTally {
+  long long poses = 0, interfering = 0, cables = 0, platform = 0, obstacle = 0, free_and_feasible = 0;
+  double smooth = 0, clearance = INFINITY, penetration = 0;
+  void Add(const InterferenceTally& t) {
+    poses += t.poses, interfering += t.interfering, cables += t.cables, platform += t.platform, obstacle += t.obstacle;
+    free_and_feasible += t.free_and_feasible, smooth += t.smooth, clearance = std::min(clearance, t.clearance);
+    penetration = std::max(penetration, t.penetration);
+  }
+};
+
+class CableInterference final : public CableEvaluator {
+ public:
+  CableInterference(const Settings& s, const ProblemSpec& problem)
+      : CableEvaluator(
+            "cable_interference", problem,
+            {{"interfering", Quantity::kDimensionless,
+              "share of the required region's poses where a cable comes within min_clearance of another cable of its "
+              "layer or of an obstacle, runs through the platform, or the platform comes within it of an obstacle"},
+             {"standard_error", Quantity::kDimensionless, "Monte-Carlo standard error of interfering"},
+             {"cable_cable", Quantity::kDimensionless, "share of the poses where two cables of one layer interfere"},
+             {"cable_platform", Quantity::kDimensionless, "share of the poses where a cable runs through the platform's body"},
+             {"obstacle", Quantity::kDimensionless, "share of the poses where a cable or the platform touches an obstacle"},
+             {"min_clearance", Quantity::kLength,
+              "least clearance over the poses and the pairs of cables, and of cables or the platform with obstacles "
+              "(negative: overlapping; 0 when no pair is measured)"},
+             {"max_penetration", Quantity::kLength,
+              "greatest length of a cable inside the platform's body over the poses (0: none runs through it)"},
+             {"smooth", Quantity::kDimensionless,
+              "mean over the poses of a sigmoid of the least clearance's margin over min_clearance, times 2 sigmoid(-"
+              "penetration), both of width smooth_length"},
+             {"free_and_feasible", Quantity::kDimensionless,
+              "share of the poses that are interference-free and wrench-feasible under the load box"},
+             {"free_and_feasible_se", Quantity::kDimensionless, "Monte-Carlo standard error of free_and_feasible"}}),
+        corners_(LoadCorners(s.at("load"), s.at("load_moment")[0])),
+        x_(s.at("region_x")),
+        y_(s.at("region_y")),
+        theta_(s.at("region_theta")),
+        samples_(WholeValue(s, "samples")),
+        seed_(static_cast<std::uint64_t>(WholeValue(s, "seed"))),
+        min_clearance_(s.at("min_clearance")[0]),
+        width_(s.at("smooth_length")[0]),
+        model_(ReadInterference(s, PlanarLayoutOf(problem))) {}
+
+ protected:
+  EvalStatus Compute(const CableRobotModel& m, std::span<double> out) const override {
+    std::optional<InterferenceChecker> checker;
+    try {
+      checker.emplace(m, model_);
+    } catch (const std::invalid_argument& e) {
+      return EvalStatus::Failure(std::string("cable_interference: ") + e.what());
+    }
+    // The poses are drawn as cable_workspace_coverage draws them (x, y, theta): with the same
+    // seed and region both see the same poses.
+    const std::vector<InterferenceTally> tallies = ChunkResults<InterferenceTally>(
+        samples_, seed_, WorkspaceSampler::kFeasibleDraws, [&](long long first, long long last, CounterRng& rng, InterferenceTally& t) {
+          CableRobotData d(m);
+          for (long long i = first; i < last; ++i) {
+            const double x = rng.Uniform(x_[0], x_[1]), y = rng.Uniform(y_[0], y_[1]), theta = rng.Uniform(theta_[0], theta_[1]);
+            ++t.poses;
+            const Eigen::Vector3d pose(x, y, theta);
+            if (!PlacePlatform(m, d, pose)) {  // outside the frame: neither free nor feasible, nothing to measure
+              ++t.interfering;
+              continue;
+            }
+            const Interference f = checker->At(d, pose, min_clearance_);
+            const bool interferes = f.cables || f.cable_platform || f.obstacle;
+            t.interfering += interferes, t.cables += f.cables, t.platform += f.cable_platform, t.obstacle += f.obstacle;
+            t.smooth += (std::isfinite(f.clearance) ? Sigmoid((f.clearance - min_clearance_) / width_) : 1.0) *
+                        2 * Sigmoid(-f.penetration / width_);
+            t.clearance = std::min(t.clearance, f.clearance);
+            t.penetration = std::max(t.penetration, f.penetration);
+            t.free_and_feasible += !interferes && AllTensionsFeasible(m, d, corners_);
+          }
+        });
+    InterferenceTally all;
+    for (const InterferenceTally& t : tallies) all.Add(t);
+    const double n = static_cast<double>(all.poses);
+    auto share = [&](long long k) { return k / n; };
+    auto se = [&](long long k) { return std::sqrt(share(k) * (1 - share(k)) / n); };
+    out[0] = share(all.interfering), out[1] = se(all.interfering);
+    out[2] = share(all.cables), out[3] = share(all.platform), out[4] = share(all.obstacle);
+    out[5] = std::isfinite(all.clearance) ? all.clearance : 0.0;
+    out[6] = all.penetration;
+    out[7] = all.smooth / n;
+    out[8] = share(all.free_and_feasible), out[9] = se(all.free_and_feasible);
+    return EvalStatus::Ok();
+  }
+
+ private:
+  // The settings' interference model; throws SettingError naming the setting.
+  static InterferenceModel ReadInterference(const Settings& s, const PlanarLayout& layout) {
+    InterferenceModel model;
+    model.cable_diameter = s.at("cable_diameter")[0];
+    const std::vector<double>& layers = s.at("cable_layers");
+    for (const double l : layers) {
+      if (l != std::floor(l) || l < 0 || l > 63) {
+        throw SettingError("cable_layers", "cable_layers must be whole numbers from 0 to 63, got " + std::to_string(l));
+      }
+    }
+    if (layers.size() == 1) {
+      model.layers.assign(layout.cables, static_cast<int>(layers[0]));
+    } else {
+      model.layers.assign(layers.begin(), layers.end());
+    }
+    const std::vector<double>& rows = s.at("obstacles_file");  // obstacle, x, y, radius per row
+    for (std::size_t r = 0; r + 3 < rows.size(); r += 4) {
+      const bool same = r > 0 && rows[r] == rows[r - 4];
+      if (!same) {
+        for (std::size_t q = 0; q < r; q += 4) {
+          if (rows[q] == rows[r]) {
+            throw SettingError("obstacles_file", "obstacle " + std::to_string(static_cast<long long>(rows[r])) +
+                                                     ": its rows must be consecutive (row " + std::to_string(r / 4 + 1) + ")");
+          }
+        }
+        if (model.obstacles.size() == kMaxObstacles) {
+          throw SettingError("obstacles_file", "more than " + std::to_string(kMaxObstacles) + " obstacles");
+        }
+        model.obstacles.push_back({{}, rows[r + 3]});
+      } else if (rows[r + 3] != model.obstacles.back().radius) {
+        throw SettingError("obstacles_file", "obstacle " + std::to_string(static_cast<long long>(rows[r])) +
+                                                 ": every row of an obstacle gives the same radius (row " +
+                                                 std::to_string(r / 4 + 1) + ")");
+      }
+      if (model.obstacles.back().points.size() == kMaxObstaclePoints) {
+        throw SettingError("obstacles_file", "an obstacle of more than " + std::to_string(kMaxObstaclePoints) + " points");
+      }
+      model.obstacles.back().points.emplace_back(rows[r + 1], rows[r + 2]);
+    }
+    try {
+      model.Check(layout.cables);
+    } catch (const std::invalid_argument& e) {
+      const std::string what = e.what();
+      throw SettingError(what.rfind("cable_", 0) == 0 ? what.substr(0, what.find(' ')) : "obstacles_file", what);
+    }
+    return model;
+  }
+  static constexpr std::size_t kMaxObstacles = 64, kMaxObstaclePoints = 64;  // bounds each pose's work
+
+  std::vector<Eigen::Vector3d> corners_;
+  std::vector<double> x_, y_, theta_;
+  long long samples_;
+  std::uint64_t seed_;
+  double min_clearance_, width_;
+  InterferenceModel model_;
+};
+
 class GaitRates final : public CableEvaluator {
  public:
   GaitRates(const Settings& s, const ProblemSpec& problem)
@@ -312,6 +461,36 @@ EvaluatorSpec WorkspaceAreaSpec() {
                NumberSetting("load_moment", Quantity::kTorque, 2.0, "external moment +-Mz", 0)},
               MonteCarloSettings(4000, "Monte-Carlo samples (standard error ~1 % of the frame)")),
           [](const Settings& s, const ProblemSpec& p) { return std::make_unique<WorkspaceArea>(s, p); }, /*monte_carlo=*/true};
+}
+
+EvaluatorSpec CableInterferenceSpec() {
+  return {"cable_interference",
+          "Monte-Carlo share of the required region where cables interfere with each other, the platform or obstacles "
+          "(common random numbers), the least clearance and a smooth companion",
+          PlanarProblemKinds(),
+          JoinSettings(
+              JoinSettings(RegionSettings(),
+                           {NumberSetting("cable_diameter", Quantity::kLength, 0.004,
+                                          "every cable's diameter (an assumption: the paper gives none)", 1e-4, 0.1),
+                            ListSetting("cable_layers", Quantity::kDimensionless, {0},
+                                        "each cable's layer (a height; cables of different layers pass over each other): "
+                                        "one for every cable, or one per cable, whole numbers 0-63",
+                                        0, 63),
+                            NumberSetting("min_clearance", Quantity::kLength, 0.0,
+                                          "the least clearance a pair may keep: below it they interfere", 0, 0.5),
+                            NumberSetting("smooth_length", Quantity::kLength, 0.005, "the smooth output's sigmoid width", 1e-5, 1),
+                            TableSetting("obstacles_file",
+                                         {{"obstacle", Quantity::kDimensionless, 1, 1e6, std::nullopt, true},
+                                          {"x", Quantity::kLength, -100, 100, std::nullopt},
+                                          {"y", Quantity::kLength, -100, 100, std::nullopt},
+                                          {"radius", Quantity::kLength, 0, 10, 0.0}},
+                                         "obstacles, one point per row with the obstacle's number: one row a disc, two a "
+                                         "capsule, three or more a simple polygon in order, each grown by its radius"),
+                            NumbersSetting("load", Quantity::kForce, {20.0, 20.0}, "external load box +-Fx, +-Fy (free_and_feasible)", 0),
+                            NumberSetting("load_moment", Quantity::kTorque, 2.0, "external moment +-Mz", 0)}),
+              MonteCarloSettings(4096, "Monte-Carlo poses")),
+          [](const Settings& s, const ProblemSpec& p) { return std::make_unique<CableInterference>(s, p); },
+          /*monte_carlo=*/true};
 }
 
 EvaluatorSpec GaitCableRatesSpec() {

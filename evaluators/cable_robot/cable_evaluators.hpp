@@ -29,6 +29,11 @@ EvaluatorSpec CableWorkspaceCoverageSpec();
 // range (a slice when the range is one angle), and the area where the paper's test and
 // wrench closure disagree.
 EvaluatorSpec WorkspaceAreaSpec();
+// `cable_interference`: Monte-Carlo shares of the required region's poses where cables
+// interfere with each other (within a layer), run through the platform, or the cables or
+// the platform touch obstacles (problems/cable_robot/interference.hpp), the least clearance,
+// a smooth companion, and the share both interference-free and wrench-feasible.
+EvaluatorSpec CableInterferenceSpec();
 // `gait_cable_rates`: peak cable speed and acceleration and the tension range along Eq. 12.
 EvaluatorSpec GaitCableRatesSpec();
 

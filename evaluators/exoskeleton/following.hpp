@@ -11,14 +11,12 @@
 #include "evaluators/exoskeleton/connected_postures.hpp"
 #include "evaluators/monte_carlo.hpp"
 #include "evaluators/registry.hpp"
+#include "evaluators/sigmoid.hpp"
 #include "problems/exoskeleton/arm_follower.hpp"
 #include "problems/exoskeleton/arm_targets.hpp"
 #include "problems/exoskeleton/body_clearance.hpp"
 
 namespace rehabopt::exoskeleton {
-
-// The smooth outputs' factor for a margin over its width.
-inline double Sigmoid(double x) { return 1.0 / (1.0 + std::exp(-x)); }
 
 // What one posture, or one target (a posture or a path), gave.
 struct PostureOutcome {

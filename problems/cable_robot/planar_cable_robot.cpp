@@ -64,10 +64,10 @@ CableRobotModel PlanarLayout::RobotFrom(std::span<const double> p) const {
 }
 
 namespace {
-
 double Cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+}  // namespace
 
-// Andrew's monotone chain; counter-clockwise, no collinear points.
+// Andrew's monotone chain.
 Eigen::Matrix2Xd ConvexHull(const Eigen::Matrix2Xd& pts) {
   std::vector<Eigen::Vector2d> p(pts.cols());
   for (int i = 0; i < pts.cols(); ++i) p[i] = pts.col(i);
@@ -86,8 +86,6 @@ Eigen::Matrix2Xd ConvexHull(const Eigen::Matrix2Xd& pts) {
   for (std::size_t i = 0; i + 1 < k; ++i) out.col(static_cast<Eigen::Index>(i)) = h[i];
   return out;
 }
-
-}  // namespace
 
 CableRobotModel CableRobotModel::Make(Eigen::Matrix2Xd anchors, Eigen::Matrix2Xd attachments, double t_min,
                                       double t_max, Eigen::VectorXd t_lower, Eigen::VectorXd t_upper) {

@@ -15,6 +15,10 @@
 
 namespace rehabopt::cable_robot {
 
+// The convex hull of points (columns), counter-clockwise, without collinear points: fewer
+// than 3 columns when the points are collinear or coincide.
+Eigen::Matrix2Xd ConvexHull(const Eigen::Matrix2Xd& points);
+
 struct CableRobotModel {
   Eigen::Matrix2Xd anchors;      // A_i in the frame, one column per cable (m)
   Eigen::Matrix2Xd attachments;  // P_i in the platform frame

@@ -4,15 +4,17 @@
 #include <cmath>
 
 namespace rehabopt {
+namespace {
 
-double SegmentDistance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& q0,
-                       const Eigen::Vector3d& q1) {
+template <int N>
+double Distance(const Eigen::Matrix<double, N, 1>& p0, const Eigen::Matrix<double, N, 1>& p1,
+                const Eigen::Matrix<double, N, 1>& q0, const Eigen::Matrix<double, N, 1>& q1) {
   // Points p0 + s u and q0 + t v, s and t in [0, 1]: the squared distance is a convex
   // quadratic in (s, t), least either inside (both derivatives 0) or on an edge of the
   // square. Take s from the unconstrained minimum (or 0 for parallel segments), t as the
   // best for that s clamped, then s as the best for that t clamped: on a convex quadratic
   // over a square this reaches the minimum (the edge the clamped t names holds it).
-  const Eigen::Vector3d u = p1 - p0, v = q1 - q0, w = p0 - q0;
+  const Eigen::Matrix<double, N, 1> u = p1 - p0, v = q1 - q0, w = p0 - q0;
   const double uu = u.squaredNorm(), vv = v.squaredNorm(), uv = u.dot(v), uw = u.dot(w), vw = v.dot(w);
   constexpr double kTiny = 1e-300;
   if (uu <= kTiny && vv <= kTiny) return w.norm();
@@ -32,6 +34,18 @@ double SegmentDistance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, con
     }
   }
   return (w + s * u - t * v).norm();
+}
+
+}  // namespace
+
+double SegmentDistance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& q0,
+                       const Eigen::Vector3d& q1) {
+  return Distance<3>(p0, p1, q0, q1);
+}
+
+double PlanarSegmentDistance(const Eigen::Vector2d& p0, const Eigen::Vector2d& p1, const Eigen::Vector2d& q0,
+                             const Eigen::Vector2d& q1) {
+  return Distance<2>(p0, p1, q0, q1);
 }
 
 }  // namespace rehabopt

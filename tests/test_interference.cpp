@@ -1,0 +1,346 @@
+// Interference of planar cable robots (problems/cable_robot/interference.hpp) and the
+// `cable_interference` evaluator: the planar segment distance against brute force, hand-built
+// crossing, touching and through-the-platform cases worked on paper, layers, obstacles of
+// each shape, bad models refused, and the evaluator's shares against the checker on the same
+// poses, on 1 and 2 threads.
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "evaluators/monte_carlo.hpp"
+#include "evaluators/registry.hpp"
+#include "problems/cable_robot/interference.hpp"
+#include "problems/cable_robot/planar_cable_robot.hpp"
+#include "problems/common/capsule.hpp"
+#include "problems/registry.hpp"
+
+namespace rehabopt::cable_robot {
+namespace {
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+// The paper's rectangle: anchors (+-1, +-1) m, attachments (+-0.1, +-0.25) m, cables 1-4
+// rear left, rear right, front right, front left.
+CableRobotModel Paper() { return CableRobotModel::Rectangle(1, 1, 0.1, 0.25, 10, 500); }
+
+Interference At(const CableRobotModel& m, const InterferenceModel& im, const Vector3d& pose, double threshold = 0) {
+  CableRobotData d(m);
+  EXPECT_TRUE(InverseKinematics(m, d, pose));
+  return InterferenceChecker(m, im).At(d, pose, threshold);
+}
+
+TEST(Interference, PlanarSegmentDistanceAgreesWithBruteForce) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Vector2d p0(u(rng), u(rng)), q0(u(rng), u(rng));
+    Vector2d p1(u(rng), u(rng)), q1(u(rng), u(rng));
+    if (trial % 10 == 0) q1 = q0 + 0.7 * (p1 - p0);  // parallel
+    if (trial % 10 == 1) p1 = p0;                     // a point
+    const double d = PlanarSegmentDistance(p0, p1, q0, q1);
+    double brute = INFINITY;
+    constexpr int kSteps = 400;
+    for (int i = 0; i <= kSteps; ++i) {
+      for (int j = 0; j <= kSteps; ++j) {
+        brute = std::min(brute, (p0 + (p1 - p0) * (double(i) / kSteps) - q0 - (q1 - q0) * (double(j) / kSteps)).norm());
+      }
+    }
+    EXPECT_LE(d, brute + 1e-12) << trial;
+    EXPECT_GE(d, brute - ((p1 - p0).norm() + (q1 - q0).norm()) / (2 * kSteps) - 1e-12) << trial;
+    // The same as the spatial distance in the plane z = 0.
+    EXPECT_EQ(d, SegmentDistance({p0.x(), p0.y(), 0}, {p1.x(), p1.y(), 0}, {q0.x(), q0.y(), 0}, {q1.x(), q1.y(), 0}));
+  }
+}
+
+// At home the paper's cables fan out from the platform: the nearest pair are the two rear
+// ones at their attachments, 0.2 m apart, less one diameter. Crossed (cables 1 and 2 to each
+// other's anchors) they meet: minus one diameter. On two layers they pass.
+TEST(Interference, CablesOfOneLayerCrossAndOfTwoPass) {
+  const CableRobotModel paper = Paper();
+  InterferenceModel im;
+  im.cable_diameter = 0.004;
+  const Interference home = At(paper, im, Vector3d::Zero());
+  EXPECT_NEAR(home.clearance, 0.2 - 0.004, 1e-15);
+  EXPECT_EQ(home.kind, Interference::kCables);
+  EXPECT_EQ(home.first, 0);
+  EXPECT_EQ(home.second, 1);
+  EXPECT_FALSE(home.cables || home.cable_platform || home.obstacle);
+  EXPECT_TRUE(At(paper, im, Vector3d::Zero(), 0.25).cables);  // a wider threshold
+
+  Eigen::Matrix2Xd anchors = paper.anchors;
+  anchors.col(0).swap(anchors.col(1));
+  const CableRobotModel crossed = CableRobotModel::Make(anchors, paper.attachments, 10, 500);
+  const Interference x = At(crossed, im, Vector3d::Zero());
+  EXPECT_NEAR(x.clearance, -0.004, 1e-15);
+  EXPECT_TRUE(x.cables);
+  EXPECT_EQ(x.first, 0);
+  EXPECT_EQ(x.second, 1);
+  im.layers = {0, 1, 0, 0};
+  const Interference layered = At(crossed, im, Vector3d::Zero());
+  EXPECT_FALSE(layered.cables);
+  EXPECT_GT(layered.clearance, 0.1);
+}
+
+// A cable from the attachment (0.1, -0.25) to the anchor (-1, 1) enters the platform
+// [-0.1, 0.1] x [-0.25, 0.25] and leaves it through x = -0.1 at t = 0.2 / 1.1 of its length
+// (1.1, 1.25): 0.3027... m inside. A fifth cable from the platform's centre leaves it after
+// 0.25 m. The paper's corner cables leave their corners outwards, at home and turned.
+TEST(Interference, ACableThroughThePlatformIsMeasuredByItsLengthInside) {
+  const CableRobotModel paper = Paper();
+  Eigen::Matrix2Xd anchors = paper.anchors;
+  anchors.col(1) << -1, 1;
+  anchors.col(3) << -1, 0.5;  // cable 4 leaves its corner (-0.1, 0.25) outwards
+  const CableRobotModel through = CableRobotModel::Make(anchors, paper.attachments, 10, 500);
+  InterferenceModel im;
+  im.layers = {0, 1, 2, 3};  // cable 2 crosses cable 1: only the platform is asked about here
+  const Interference i = At(through, im, Vector3d::Zero());
+  const double inside = 0.2 / 1.1 * std::hypot(1.1, 1.25);
+  EXPECT_TRUE(i.cable_platform);
+  EXPECT_NEAR(i.penetration, inside, 1e-14);
+  EXPECT_EQ(i.penetrating, 1);
+  EXPECT_EQ(i.kind, Interference::kNone);  // no pair on one layer, no obstacle
+
+  Eigen::Matrix2Xd a5(2, 5), p5(2, 5);
+  a5 << paper.anchors, Eigen::Vector2d(0, -1);
+  p5 << paper.attachments, Eigen::Vector2d(0, 0);
+  const CableRobotModel centre = CableRobotModel::Make(a5, p5, 10, 500);
+  im.layers = {0, 1, 2, 3, 4};
+  const Interference c = At(centre, im, Vector3d::Zero());
+  EXPECT_TRUE(c.cable_platform);
+  EXPECT_NEAR(c.penetration, 0.25, 1e-15);
+  EXPECT_EQ(c.penetrating, 4);
+  // Moved to 1 mm inside the rear edge, the fifth cable runs 1 mm through it: the length
+  // inside shrinks with the distance, to 0 on the edge.
+  for (const double y : {-0.249, -0.25}) {
+    p5.col(4) << 0, y;
+    const Interference edge = At(CableRobotModel::Make(a5, p5, 10, 500), im, Vector3d::Zero());
+    EXPECT_NEAR(edge.penetration, y + 0.25, 1e-15);
+    EXPECT_EQ(edge.cable_platform, y > -0.25);
+  }
+  im.layers.clear();
+  EXPECT_FALSE(At(paper, im, {0.02, -0.01, 0.3}).cable_platform);
+}
+
+// Obstacles: a disc 0.015 / 1.1715 = 12.80 mm from cable 2's line (P (0.1, -0.25), A (1, -1)),
+// of radius 10 mm, clears the 4 mm cable by 0.80 mm; a square that cable 3 crosses touches
+// it; a disc inside the platform touches the platform (its radius deep); a capsule beside
+// the platform clears it. The distance to a polygon is 0 for a segment inside it that
+// crosses no edge.
+TEST(Interference, ObstaclesOfEachShapeAreMeasured) {
+  const CableRobotModel paper = Paper();
+  InterferenceModel im;
+  im.obstacles = {{{{0.5, -0.6}}, 0.01}};
+  const double gap = 0.015 / std::hypot(0.9, 0.75) - 0.01 - 0.002;
+  const Interference disc = At(paper, im, Vector3d::Zero());
+  EXPECT_NEAR(disc.clearance, gap, 1e-15);
+  EXPECT_EQ(disc.kind, Interference::kCableObstacle);
+  EXPECT_EQ(disc.first, 1);
+  EXPECT_EQ(disc.second, 0);
+  EXPECT_FALSE(disc.obstacle);
+  EXPECT_TRUE(At(paper, im, Vector3d::Zero(), 0.001).obstacle);
+
+  // Cable 3 runs from (0.1, 0.25) to (1, 1), through this square.
+  im.obstacles = {{{{0.3, 0.3}, {0.9, 0.3}, {0.9, 0.95}, {0.3, 0.95}}, 0.0}};
+  EXPECT_TRUE(At(paper, im, Vector3d::Zero()).obstacle);
+  const std::vector<Vector2d> square{{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  EXPECT_EQ(DistanceToObstacle({0.2, 0.2}, {0.8, 0.7}, square), 0.0);
+  EXPECT_NEAR(DistanceToObstacle({1.5, 0}, {1.5, 1}, square), 0.5, 1e-15);
+  EXPECT_NEAR(DistanceToObstacle({-1, 0.5}, {2, 0.5}, square), 0.0, 1e-15);
+  im.obstacles = {{{{0.0, 0.0}}, 0.01}};
+  const Interference inner = At(paper, im, Vector3d::Zero());
+  EXPECT_TRUE(inner.obstacle);
+  EXPECT_EQ(inner.kind, Interference::kPlatformObstacle);
+  EXPECT_NEAR(inner.clearance, -0.01, 1e-15);
+  // A capsule 50 mm beside the platform's right edge x = 0.1 at y in [-0.1, 0.1], radius 20 mm:
+  // the platform clears it by 30 mm, and it is the nearest.
+  im.obstacles = {{{{0.15, -0.1}, {0.15, 0.1}}, 0.02}};
+  const Interference capsule = At(paper, im, Vector3d::Zero());
+  EXPECT_NEAR(capsule.clearance, 0.03, 1e-15);
+  EXPECT_EQ(capsule.kind, Interference::kPlatformObstacle);
+}
+
+TEST(Interference, BadModelsAreRefusedNamingWhatIsWrong) {
+  auto refusal = [](const InterferenceModel& im) {
+    try {
+      im.Check(4);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  InterferenceModel im;
+  im.cable_diameter = 0;
+  EXPECT_NE(refusal(im).find("cable_diameter must be > 0"), std::string::npos);
+  im.cable_diameter = 0.004, im.layers = {0, 1};
+  EXPECT_NE(refusal(im).find("2 layers for 4 cables"), std::string::npos);
+  im.layers.clear();
+  im.obstacles = {{{{0, 0}}, 0.0}};
+  EXPECT_NE(refusal(im).find("obstacle 1 is a disc of radius 0"), std::string::npos);
+  im.obstacles = {{{{0, 0}, {1, 0}, {2, 0}}, 0.0}};
+  EXPECT_NE(refusal(im).find("no area"), std::string::npos);
+  im.obstacles = {{{{0, 0}, {2, 2}, {2, 0}, {0, 1}}, 0.0}};  // a bow tie (area -1)
+  EXPECT_NE(refusal(im).find("not a simple polygon: its edges 1 and 3 meet"), std::string::npos);
+  im.obstacles = {{{{0, 0}, {1, 0}, {1, 0}, {0, 1}}, 0.0}};
+  EXPECT_NE(refusal(im).find("repeats the vertex (1000, 0) mm"), std::string::npos);
+  im.obstacles = {{{{0, NAN}}, 0.1}};
+  EXPECT_NE(refusal(im).find("not finite"), std::string::npos);
+  im.obstacles = {{{{0, 0}, {1, 0}, {0, 1}}, 0.0}};
+  EXPECT_EQ(refusal(im), "accepted");
+}
+
+// The least clearance between cables against brute force on random 6-cable layouts and
+// poses: each pair's distance from 200 points along each cable, less one diameter. The
+// attachments lie on a circle (each on the platform's outline) and each anchor in roughly
+// its attachment's direction, turned enough that some cables cross.
+TEST(Interference, TheLeastClearanceAgreesWithBruteForce) {
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> turn(-0.6, 0.6), reach(1.0, 1.5), small(-0.05, 0.05);
+  InterferenceModel im;
+  int compared = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    Eigen::Matrix2Xd a(2, 6), p(2, 6);
+    for (int i = 0; i < 6; ++i) {
+      const double phi = 2 * 3.141592653589793 * i / 6, psi = phi + turn(rng), r = reach(rng);
+      p.col(i) << 0.15 * std::cos(phi), 0.15 * std::sin(phi);
+      a.col(i) << r * std::cos(psi), r * std::sin(psi);
+    }
+    CableRobotModel m;
+    try {
+      m = CableRobotModel::Make(a, p, 10, 500);
+    } catch (const std::invalid_argument&) {
+      continue;
+    }
+    const Vector3d pose(small(rng), small(rng), small(rng));
+    CableRobotData d(m);
+    if (!InverseKinematics(m, d, pose)) continue;
+    im.layers.assign(6, 0);
+    const Interference got = InterferenceChecker(m, im).At(d, pose);
+    double brute = INFINITY;
+    constexpr int kSteps = 200;
+    for (int i = 0; i < 6; ++i) {
+      for (int j = i + 1; j < 6; ++j) {
+        for (int s = 0; s <= kSteps; ++s) {
+          for (int t = 0; t <= kSteps; ++t) {
+            const Vector2d x = d.p.col(i) + (a.col(i) - d.p.col(i)) * (double(s) / kSteps);
+            const Vector2d y = d.p.col(j) + (a.col(j) - d.p.col(j)) * (double(t) / kSteps);
+            brute = std::min(brute, (x - y).norm() - im.cable_diameter);
+          }
+        }
+      }
+    }
+    ++compared;
+    EXPECT_LE(got.clearance, brute + 1e-12) << trial;
+    EXPECT_GE(got.clearance, brute - 3.0 / kSteps) << trial;  // half a step of two cables up to 3 m
+  }
+  EXPECT_GT(compared, 10);
+}
+
+Settings Defaults() { return FindEvaluator("cable_interference")->Defaults(); }
+
+std::vector<double> Eval(const Settings& s, const ProblemSpec& problem, const std::vector<double>& p) {
+  const auto e = FindEvaluator("cable_interference")->Make(s, problem);
+  std::vector<double> out(e->outputs().size());
+  const EvalStatus status = e->Eval(p, out);
+  EXPECT_TRUE(status.ok()) << status.message;
+  return out;
+}
+
+std::size_t Output(const std::string& name) {
+  const auto e = FindEvaluator("cable_interference")->Make(Defaults());
+  for (std::size_t i = 0; i < e->outputs().size(); ++i) {
+    if (e->outputs()[i].name == name) return i;
+  }
+  throw std::invalid_argument(name);
+}
+
+// The evaluator over the paper's rectangle: a region of one pose gives shares of 0 or 1 and
+// that pose's clearance; a disc obstacle that cable 2 passes in part of a region is counted
+// against the checker on the same poses (drawn as cable_workspace_coverage draws them: its
+// fraction is free_and_feasible where nothing interferes); 1 and 2 threads agree.
+TEST(CableInterference, TheSharesAreThoseOfTheCheckerOnTheSamePoses) {
+  const auto problem = SmallestProblem("cable_robot.planar_rectangle");
+  const std::vector<double> p{1, 1, 0.1, 0.25, 10, 500};
+  Settings s = Defaults();
+  s["region_x"] = {0, 0}, s["region_y"] = {0, 0}, s["region_theta"] = {0, 0};
+  const std::vector<double> home = Eval(s, *problem, p);
+  EXPECT_EQ(home[Output("interfering")], 0.0);
+  EXPECT_NEAR(home[Output("min_clearance")], 0.2 - 0.004, 1e-15);
+  EXPECT_NEAR(home[Output("smooth")], 1 / (1 + std::exp(-(0.2 - 0.004) / 0.005)), 1e-15);
+
+  s["region_x"] = {-0.1, 0.1}, s["region_y"] = {-0.1, 0.1}, s["region_theta"] = {-0.2, 0.2};
+  s["samples"] = {3000};
+  const std::vector<double> clear = Eval(s, *problem, p);
+  EXPECT_EQ(clear[Output("interfering")], 0.0);
+  Settings coverage = FindEvaluator("cable_workspace_coverage")->Defaults();
+  for (const char* k : {"region_x", "region_y", "region_theta", "samples", "seed", "load", "load_moment"}) coverage[k] = s[k];
+  const auto c = FindEvaluator("cable_workspace_coverage")->Make(coverage, *problem);
+  std::vector<double> fraction(c->outputs().size());
+  ASSERT_TRUE(c->Eval(p, fraction).ok());
+  EXPECT_EQ(clear[Output("free_and_feasible")], fraction[0]);
+  EXPECT_GT(fraction[0], 0.2);
+
+  // A disc at (0.5, -0.6) of radius 20 mm: cable 2 passes it at some poses, not at others.
+  s["obstacles_file"] = {1, 0.5, -0.6, 0.02};
+  const std::vector<double> one = [&] {
+    tbb::global_control t(tbb::global_control::max_allowed_parallelism, 1);
+    return Eval(s, *problem, p);
+  }();
+  const std::vector<double> two = [&] {
+    tbb::global_control t(tbb::global_control::max_allowed_parallelism, 2);
+    return Eval(s, *problem, p);
+  }();
+  EXPECT_EQ(one, two);
+  EXPECT_GT(one[Output("obstacle")], 0.05);
+  EXPECT_LT(one[Output("obstacle")], 0.95);
+  EXPECT_EQ(one[Output("interfering")], one[Output("obstacle")]);
+  EXPECT_LT(one[Output("min_clearance")], 0.0);
+  EXPECT_NEAR(one[Output("standard_error")], std::sqrt(one[0] * (1 - one[0]) / 3000), 1e-15);
+  EXPECT_LT(one[Output("free_and_feasible")], fraction[0]);
+  // The recount: the checker on the poses the evaluator draws, drawn here with the engine's
+  // stream (CounterRng at sample 0: every pose takes x, y, theta in turn).
+  const CableRobotModel m = Paper();
+  InterferenceModel im;
+  im.obstacles = {{{{0.5, -0.6}}, 0.02}};
+  const InterferenceChecker checker(m, im);
+  CableRobotData d(m);
+  CounterRng rng = StreamAt(1, 0, 3);
+  int touching = 0;
+  for (int i = 0; i < 3000; ++i) {
+    if (i % kMonteCarloChunk == 0) rng = StreamAt(1, i, 3);
+    const double x = rng.Uniform(-0.1, 0.1), y = rng.Uniform(-0.1, 0.1), t = rng.Uniform(-0.2, 0.2);
+    ASSERT_TRUE(PlacePlatform(m, d, {x, y, t}));
+    touching += checker.At(d, {x, y, t}).obstacle;
+  }
+  EXPECT_EQ(one[Output("obstacle")], touching / 3000.0);
+}
+
+// Bad settings are refused by name: layers that are not whole or not one per cable, an
+// obstacle whose rows are apart or whose radius changes, a bow-tie polygon.
+TEST(CableInterference, BadSettingsAreRefusedNamingTheSetting) {
+  const auto problem = SmallestProblem("cable_robot.planar_rectangle");
+  auto refused = [&](const std::string& key, const std::vector<double>& value) {
+    Settings s = Defaults();
+    s[key] = value;
+    try {
+      FindEvaluator("cable_interference")->Make(s, *problem);
+    } catch (const SettingError& e) {
+      return e.setting() + ": " + e.what();
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(refused("cable_layers", {0.5}).find("cable_layers: cable_layers must be whole"), std::string::npos);
+  EXPECT_NE(refused("cable_layers", {0, 1}).find("cable_layers: cable_layers gives 2 layers for 4 cables"), std::string::npos);
+  EXPECT_NE(refused("obstacles_file", {1, 0, 0, 0.1, 2, 1, 1, 0.1, 1, 2, 2, 0.1}).find("must be consecutive (row 3)"),
+            std::string::npos);
+  EXPECT_NE(refused("obstacles_file", {1, 0, 0, 0.1, 1, 1, 1, 0.2}).find("the same radius (row 2)"), std::string::npos);
+  EXPECT_NE(refused("obstacles_file", {1, 0, 0, 0, 1, 2, 2, 0, 1, 2, 0, 0, 1, 0, 1, 0}).find("obstacles_file: obstacle 1 is not a simple"),
+            std::string::npos);
+  EXPECT_EQ(refused("obstacles_file", {1, 0, 0, 0, 1, 1, 0, 0, 1, 0, 1, 0}), "accepted");
+}
+
+}  // namespace
+}  // namespace rehabopt::cable_robot
