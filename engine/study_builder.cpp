@@ -137,10 +137,12 @@ void StudyBuilder::CheckSettingsAtStart() {
                src.what + ": " + e.what() + (s_.design.empty() ? "" : " (at the design's initial point)"));
     }
   };
-  for (const auto& [i, src] : evaluator_sources_) {
+  for (const auto& [index, src] : evaluator_sources_) {
+    const std::size_t i = index;  // a structured binding is not for a lambda to capture (Clang 14)
     check(src, [&](std::span<const double> p) { s_.evaluators[i].evaluator->CheckDesign(p); });
   }
-  for (const auto& [i, src] : analysis_sources_) {
+  for (const auto& [index, src] : analysis_sources_) {
+    const std::size_t i = index;
     check(src, [&](std::span<const double> p) { s_.analyses[i].analysis->CheckDesign(p); });
   }
 }

@@ -212,9 +212,11 @@ class Compatibility final : public Evaluator {
   // Shares, kept per mechanism and body: a person's depend on the design's link lengths and
   // adjustments only through the fit (the follower matches orientations and the body is the
   // person's; tested), so a study that varies only the links follows each person once. The
-  // same numbers as Shares, bit for bit.
+  // same numbers as Shares, bit for bit. Not while MPI ranks share this evaluation's sums:
+  // each rank's kept shares are its own, and every rank must make the same sums in turn.
   std::vector<double> KeptShares(std::span<const double> p, const ArmDimensions& dims, double clavicle, double upper_arm,
                                  double forearm) const {
+    if (ThreadPieceSharing()) return Shares(dims, clavicle > 0 ? clavicle : NAN, upper_arm, forearm);
     std::vector<double> key(p.begin(), p.end());
     for (const std::size_t i : fit_only_) key[i] = 0;
     key.insert(key.end(), {clavicle, upper_arm, forearm});
