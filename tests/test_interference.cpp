@@ -1,5 +1,5 @@
 // Interference of planar cable robots (problems/cable_robot/interference.hpp) and the
-// `cable_interference` evaluator: the planar segment distance against brute force, hand-built
+// `cable_interference` evaluator: the planar segment distance against the spatial one, hand-built
 // crossing, touching and through-the-platform cases worked on paper, layers, obstacles of
 // each shape, bad models refused, and the evaluator's shares against the checker on the same
 // poses, on 1 and 2 threads.
@@ -33,7 +33,10 @@ Interference At(const CableRobotModel& m, const InterferenceModel& im, const Vec
   return InterferenceChecker(m, im).At(d, pose, threshold);
 }
 
-TEST(Interference, PlanarSegmentDistanceAgreesWithBruteForce) {
+// The planar distance is the spatial one (tested against brute force in test_body_clearance)
+// in the plane z = 0, bit for bit, on random, parallel and point-like segments; crossing
+// segments are 0 apart.
+TEST(Interference, PlanarSegmentDistanceIsTheSpatialOneInThePlane) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-1, 1);
   for (int trial = 0; trial < 200; ++trial) {
@@ -41,19 +44,11 @@ TEST(Interference, PlanarSegmentDistanceAgreesWithBruteForce) {
     Vector2d p1(u(rng), u(rng)), q1(u(rng), u(rng));
     if (trial % 10 == 0) q1 = q0 + 0.7 * (p1 - p0);  // parallel
     if (trial % 10 == 1) p1 = p0;                     // a point
-    const double d = PlanarSegmentDistance(p0, p1, q0, q1);
-    double brute = INFINITY;
-    constexpr int kSteps = 400;
-    for (int i = 0; i <= kSteps; ++i) {
-      for (int j = 0; j <= kSteps; ++j) {
-        brute = std::min(brute, (p0 + (p1 - p0) * (double(i) / kSteps) - q0 - (q1 - q0) * (double(j) / kSteps)).norm());
-      }
-    }
-    EXPECT_LE(d, brute + 1e-12) << trial;
-    EXPECT_GE(d, brute - ((p1 - p0).norm() + (q1 - q0).norm()) / (2 * kSteps) - 1e-12) << trial;
-    // The same as the spatial distance in the plane z = 0.
-    EXPECT_EQ(d, SegmentDistance({p0.x(), p0.y(), 0}, {p1.x(), p1.y(), 0}, {q0.x(), q0.y(), 0}, {q1.x(), q1.y(), 0}));
+    EXPECT_EQ(PlanarSegmentDistance(p0, p1, q0, q1),
+              SegmentDistance({p0.x(), p0.y(), 0}, {p1.x(), p1.y(), 0}, {q0.x(), q0.y(), 0}, {q1.x(), q1.y(), 0}))
+        << trial;
   }
+  EXPECT_NEAR(PlanarSegmentDistance({-1, 0}, {1, 0}, {0, -1}, {0, 1}), 0.0, 1e-15);
 }
 
 // At home the paper's cables fan out from the platform: the nearest pair are the two rear
