@@ -179,6 +179,8 @@ TEST(Interference, BadModelsAreRefusedNamingWhatIsWrong) {
   EXPECT_NE(refusal(im).find("no area"), std::string::npos);
   im.obstacles = {{{{0, 0}, {2, 2}, {2, 0}, {0, 1}}, 0.0}};  // a bow tie (area -1)
   EXPECT_NE(refusal(im).find("not a simple polygon: its edges 1 and 3 meet"), std::string::npos);
+  im.obstacles = {{{{0, 0}, {1, 1}, {1, 0}, {0, 1}}, 0.0}};  // a symmetric one, of no area: said as a bow tie
+  EXPECT_NE(refusal(im).find("not a simple polygon: its edges 1 and 3 meet"), std::string::npos);
   im.obstacles = {{{{0, 0}, {1, 0}, {1, 0}, {0, 1}}, 0.0}};
   EXPECT_NE(refusal(im).find("repeats the vertex (1000, 0) mm"), std::string::npos);
   im.obstacles = {{{{0, NAN}}, 0.1}};

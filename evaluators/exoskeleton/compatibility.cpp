@@ -212,22 +212,28 @@ class Compatibility final : public Evaluator {
   // Shares, kept per mechanism and body: a person's depend on the design's link lengths and
   // adjustments only through the fit (the follower matches orientations and the body is the
   // person's; tested), so a study that varies only the links follows each person once. The
-  // same numbers as Shares, bit for bit. Not while MPI ranks share this evaluation's sums:
+  // same numbers as Shares, bit for bit. `alike`: this evaluation's, so that people alike are
+  // followed once in it. While MPI ranks share this evaluation's sums only those are used:
   // each rank's kept shares are its own, and every rank must make the same sums in turn.
+  using SharesByKey = std::map<std::vector<double>, std::vector<double>>;
   std::vector<double> KeptShares(std::span<const double> p, const ArmDimensions& dims, double clavicle, double upper_arm,
-                                 double forearm) const {
-    if (ThreadPieceSharing()) return Shares(dims, clavicle > 0 ? clavicle : NAN, upper_arm, forearm);
+                                 double forearm, SharesByKey& alike) const {
     std::vector<double> key(p.begin(), p.end());
     for (const std::size_t i : fit_only_) key[i] = 0;
     key.insert(key.end(), {clavicle, upper_arm, forearm});
-    {
+    if (const auto it = alike.find(key); it != alike.end()) return it->second;
+    const bool keep = ThreadPieceSharing() == nullptr;
+    if (keep) {
       const std::lock_guard<std::mutex> lock(kept_mutex_);
-      if (const auto it = kept_.find(key); it != kept_.end()) return it->second;
+      if (const auto it = kept_.find(key); it != kept_.end()) return alike[key] = it->second;
     }
     std::vector<double> shares = Shares(dims, clavicle > 0 ? clavicle : NAN, upper_arm, forearm);
-    const std::lock_guard<std::mutex> lock(kept_mutex_);
-    if (kept_.size() >= kKeptMechanisms) kept_.clear();  // a bound on memory, not a policy: any entry is exact
-    kept_.emplace(std::move(key), shares);
+    alike[key] = shares;
+    if (keep) {
+      const std::lock_guard<std::mutex> lock(kept_mutex_);
+      if (kept_.size() >= kKeptMechanisms) kept_.clear();  // a bound on memory, not a policy: any entry is exact
+      kept_.emplace(std::move(key), shares);
+    }
     return shares;
   }
 
@@ -242,7 +248,9 @@ class Compatibility final : public Evaluator {
     const std::size_t shares = out.size() - kPopulationOutputs;
     if (people_.empty()) {  // the design's own arm: one person who fits
       const bool sized = f_.limits.clearance;  // the body is the design's own arm
-      const std::vector<double> one = KeptShares(p, dims, 0.0, sized ? dims.upper_arm : 0.0, sized ? dims.forearm : 0.0);
+      SharesByKey alike;
+      const std::vector<double> one =
+          KeptShares(p, dims, 0.0, sized ? dims.upper_arm : 0.0, sized ? dims.forearm : 0.0, alike);
       std::copy(one.begin(), one.end(), out.begin());
       out[shares] = one[0], out[shares + 1] = one[2], out[shares + 2] = 0, out[shares + 3] = 1;
       out[shares + 4] = out[shares + 5] = 0;
@@ -252,6 +260,7 @@ class Compatibility final : public Evaluator {
     // averaged (the nearest singularity: the least), fraction and smooth over everyone.
     std::fill(out.begin(), out.end(), 0.0);
     std::vector<double> singular_set;  // the first person's: the GH axes are everyone's
+    SharesByKey alike;
     double worst = INFINITY, worst_smooth = INFINITY, nearest = INFINITY, least_clearance = INFINITY;
     double needed_upper = 0, needed_forearm = 0;
     int worst_person = 0, fitting = 0;
@@ -261,7 +270,7 @@ class Compatibility final : public Evaluator {
       // one upper arm and forearm.
       const bool sized = f_.limits.clearance;
       const std::vector<double> s =
-          KeptShares(p, dims, person.clavicle, sized ? person.upper_arm : 0.0, sized ? person.forearm : 0.0);
+          KeptShares(p, dims, person.clavicle, sized ? person.upper_arm : 0.0, sized ? person.forearm : 0.0, alike);
       if (k == 0) singular_set.assign(s.begin() + 4, s.begin() + 4 + kSingularSetOutputs);
       const double margin_upper = dims.upper_arm_adjustment - std::abs(person.upper_arm - dims.upper_arm);
       const double margin_forearm = dims.forearm_adjustment - std::abs(person.forearm - dims.forearm);
@@ -314,7 +323,7 @@ class Compatibility final : public Evaluator {
   std::vector<std::size_t> fit_only_;
   static constexpr std::size_t kKeptMechanisms = 4096;
   mutable std::mutex kept_mutex_;
-  mutable std::map<std::vector<double>, std::vector<double>> kept_;
+  mutable SharesByKey kept_;
 };
 
 }  // namespace

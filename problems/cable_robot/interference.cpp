@@ -89,8 +89,7 @@ void InterferenceModel::Check(int cables) const {
       if (a == b) throw std::invalid_argument(which + " repeats the vertex " + Point(a));
       area += 0.5 * Cross(a, b);
     }
-    if (!(std::abs(area) > 1e-12)) throw std::invalid_argument(which + " is a polygon of no area");
-    for (std::size_t i = 0; i < n; ++i) {  // edges that are not neighbours may not meet
+    for (std::size_t i = 0; i < n; ++i) {  // edges that are not neighbours may not meet (a bow tie may have no area)
       for (std::size_t j = i + 2; j < n; ++j) {
         if (i == 0 && j == n - 1) continue;
         if (SegmentsMeet(o.points[i], o.points[i + 1], o.points[j], o.points[(j + 1) % n])) {
@@ -99,6 +98,7 @@ void InterferenceModel::Check(int cables) const {
         }
       }
     }
+    if (!(std::abs(area) > 1e-12)) throw std::invalid_argument(which + " is a polygon of no area");
   }
 }
 
