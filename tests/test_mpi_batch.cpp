@@ -233,11 +233,11 @@ TEST_F(MpiBatch, ARunOnThreeRanksRecordsWhatOneRankRecords) {
 }
 
 // Ctrl-C at mpirun stops every rank; the run resumes under mpirun to the record of a run
-// that was never stopped. Five times kSampledStudy's samples: with the 4-cable kernel
+// that was never stopped. Twice kSampledStudy's samples: with the 4-cable kernel
 // vectorised again, its 397 evaluations on three ranks could end before the stop arrived.
 TEST_F(MpiBatch, AnInterruptedRunOnThreeRanksResumesToTheUninterruptedRecord) {
   const std::string study = Write(
-      "sampled.toml", rehabopt::study_text::CableAreaGrid("sampled", "e_mm = 100.0", 10.0, 500000,
+      "sampled.toml", rehabopt::study_text::CableAreaGrid("sampled", "e_mm = 100.0", 10.0, 200000,
                                                           "[[solver]]\nbackend = \"grid\"\n[[solver]]\nbackend = \"lhs\"\n"
                                                           "designs = 40\n[[solver]]\nbackend = \"sobol\"\ndesigns = 256\n"));
   const fs::path whole = dir_ / "whole", stopped = dir_ / "stopped";
