@@ -52,6 +52,41 @@ inline void WaitForRows(const fs::path& results, int rows) {
   }
 }
 
+// Holds the write lock of a results folder's record (BEGIN IMMEDIATE) for its lifetime, as
+// another process writing to it would.
+class RecordWriteLock {
+ public:
+  explicit RecordWriteLock(const fs::path& results) {
+    EXPECT_EQ(sqlite3_open_v2((results / "record.sqlite").c_str(), &db_, SQLITE_OPEN_READWRITE, nullptr), SQLITE_OK);
+    sqlite3_busy_timeout(db_, 5000);  // while the run writes
+    EXPECT_EQ(sqlite3_exec(db_, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(db_);
+  }
+  ~RecordWriteLock() {
+    sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    sqlite3_close(db_);
+  }
+  RecordWriteLock(const RecordWriteLock&) = delete;
+  RecordWriteLock& operator=(const RecordWriteLock&) = delete;
+
+ private:
+  sqlite3* db_ = nullptr;
+};
+
+// Waits (at most `seconds`) until `file` holds `text` `times` times; whether it did.
+inline bool WaitForText(const fs::path& file, const std::string& text, int times, int seconds) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(seconds);
+  auto count = [&] {
+    const std::string all = Slurp(file);
+    int n = 0;
+    for (auto at = all.find(text); at != std::string::npos; at = all.find(text, at + 1)) ++n;
+    return n;
+  };
+  while (count() < times && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return count() >= times;
+}
+
 // A table of the record without what legitimately differs between runs: wall times, row ids.
 inline nlohmann::json ComparableRecord(const fs::path& results, const std::string& table) {
   nlohmann::json rows = rehabopt::RecordJson(rehabopt::ReadRecord(results, table));

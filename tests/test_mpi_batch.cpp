@@ -233,19 +233,24 @@ TEST_F(MpiBatch, ARunOnThreeRanksRecordsWhatOneRankRecords) {
 }
 
 // Ctrl-C at mpirun stops every rank; the run resumes under mpirun to the record of a run
-// that was never stopped. Twice kSampledStudy's samples: with the 4-cable kernel
-// vectorised again, its 397 evaluations on three ranks could end before the stop arrived.
+// that was never stopped. Open MPI's mpirun passes a Ctrl-C on as SIGTERM a second later
+// (SIGKILL a second after that): from its first row until every rank has had the stop,
+// the test holds the record's write lock, so that rank 0 cannot record (nor the run end)
+// before the stop lands, however fast this build is. The record waits up to 5 s for a lock.
 TEST_F(MpiBatch, AnInterruptedRunOnThreeRanksResumesToTheUninterruptedRecord) {
-  const std::string study = Write(
-      "sampled.toml", rehabopt::study_text::CableAreaGrid("sampled", "e_mm = 100.0", 10.0, 200000,
-                                                          "[[solver]]\nbackend = \"grid\"\n[[solver]]\nbackend = \"lhs\"\n"
-                                                          "designs = 40\n[[solver]]\nbackend = \"sobol\"\ndesigns = 256\n"));
+  const std::string study = Write("sampled.toml", kSampledStudy + "[[solver]]\nbackend = \"sobol\"\ndesigns = 256\n");
   const fs::path whole = dir_ / "whole", stopped = dir_ / "stopped";
   ASSERT_EQ(Exit("run " + study + " --threads 1 --progress off --results-dir " + whole.string()), 0) << LastErr();
   UnderMpirun(3);
   const pid_t mpirun = Spawn({"run", study, "--threads", "1", "--progress", "off", "--results-dir", stopped.string()});
   rehabopt_test::WaitForRows(stopped, 1);
-  kill(mpirun, SIGINT);
+  {
+    const rehabopt_test::RecordWriteLock lock(stopped);
+    EXPECT_LT(rehabopt_test::CountRows(stopped, "evaluations"), 397) << "the run ended before the lock";
+    kill(mpirun, SIGINT);
+    EXPECT_TRUE(rehabopt_test::WaitForText(dir_ / "err", "stopping after the current evaluations", 3, 4))
+        << rehabopt_test::Slurp(dir_ / "err");
+  }
   int status = 0;
   waitpid(mpirun, &status, 0);
   const int kept = rehabopt_test::CountRows(stopped, "evaluations");
