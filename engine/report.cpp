@@ -434,6 +434,7 @@ Report MakeReport(const std::vector<fs::path>& requested) {
       DesignMaps(h, s);
       ParetoPlot(h, s);
     }
+    RobotLayouts(h, s);
     Analyses(h, s);
     md << SummaryMarkdown(s.summary) << '\n';
   }

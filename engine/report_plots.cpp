@@ -113,11 +113,13 @@ std::string SliceTitle(const std::string& table) {
 
 // The cable workspace analysis at each design: per slice, the samples, the boundary of each
 // workspace (the paper's region exactly, the others as the contour of their tests), the
-// frame and the required region, on equal axes; with several designs, their wrench-feasible
-// workspaces and frames on the same axes.
+// frame and the required region, on equal axes; with several designs, their feasible and
+// interference-free workspaces and frames on the same axes.
 void CableWorkspacePlots(Html& h, const StudyResults& s, const std::vector<const SummaryAnalysis*>& entries) {
-  static const char* kWorkspaces[] = {"paper", "closure", "feasible"};
-  static const char* kNames[] = {"the paper's test", "wrench closure", "wrench feasible"};
+  // The samples' columns, numbered in the boundaries' table from 1 in this order.
+  static const char* kWorkspaces[] = {"paper", "closure", "feasible", "free", "free_feasible"};
+  static const char* kNames[] = {"the paper's test", "wrench closure", "wrench feasible", "interference-free",
+                                 "feasible and interference-free"};
   auto table_file = [](const SummaryAnalysis& entry, const std::string& suffix) {
     for (const std::string& name : entry.files) {
       if (name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) return name;
@@ -152,12 +154,15 @@ void CableWorkspacePlots(Html& h, const StudyResults& s, const std::vector<const
       plot.EqualAspect();
       plot.Add("frame (the anchors)", closed(frame), {Marker::kNone, "#444444", 1, 1.4, true});
       plot.Add("required region", closed(region), {Marker::kNone, kFailed, 1, 1, true, 1.0, 0.35});
-      for (int w = 0; w < 3; ++w) {
+      bool paper = false;
+      for (int w = 0; w < static_cast<int>(std::size(kWorkspaces)); ++w) {
         const int member = samples.Col(kWorkspaces[w]);
+        if (member < 0) continue;  // the paper's test only for the paper's robot
+        paper = paper || w == 0;
         const std::string colour = kPalette[w];
         Points inside, boundary;
         for (const auto& r : samples.rows) {
-          if (member >= 0 && r[member] == 1.0) inside.push_back({r[0], r[1]});
+          if (r[member] == 1.0) inside.push_back({r[0], r[1]});
         }
         for (const auto& r : bounds.rows) {
           if (r[0] != w + 1) continue;
@@ -165,26 +170,29 @@ void CableWorkspacePlots(Html& h, const StudyResults& s, const std::vector<const
           boundary.push_back({r[3], r[4]});
           boundary.push_back({NAN, NAN});  // segments, not one line
         }
-        plot.Add("", Thin(inside, kMaxCloudPoints / 3), {Marker::kDot, colour, 1.0, 0, false, 0.2});
+        plot.Add("", Thin(inside, kMaxCloudPoints / 5), {Marker::kDot, colour, 1.0, 0, false, 0.2});
         plot.Add(std::string(kNames[w]) + " (" + std::to_string(inside.size()) + " samples)", boundary,
-                 {Marker::kNone, colour, 1, 1.8});
-        if (w == 2) overlay[slice].push_back({at, boundary});
+                 {Marker::kNone, colour, 1, w == 4 ? 2.6 : 1.6});
+        if (w == 4) overlay[slice].push_back({at, boundary});
       }
-      h.Figure(plot, "The Monte-Carlo samples inside each workspace (light) and its boundary: the paper's test "
-                     "region exactly (a convex polygon), wrench closure and wrench feasibility as the contour of their "
-                     "tests on an 81 x 81 grid over the frame; the frame and the required region.");
+      h.Figure(plot, std::string("The Monte-Carlo samples inside each workspace (light) and its boundary: ") +
+                         (paper ? "the paper's test region exactly (a convex polygon), the others" : "each") +
+                         " as the contour of its test on an 81 x 81 grid over the frame; the frame and the required "
+                         "region. Interference-free: no two cables of a layer within min_clearance, no cable through "
+                         "the platform, no cable or the platform on an obstacle, at every orientation.");
     }
   }
   if (entries.size() < 2) return;
   for (const std::string& slice : slices) {
-    SvgPlot plot("Wrench-feasible workspace at " + SliceTitle(slice) + ": every design", "x (mm)", "y (mm)", 460, 440);
+    SvgPlot plot("Feasible and interference-free workspace at " + SliceTitle(slice) + ": every design", "x (mm)", "y (mm)",
+                 460, 440);
     plot.EqualAspect();
     for (std::size_t k = 0; k < entries.size(); ++k) {
       const std::string colour = k == 0 && s.summary.Reference() ? kReference : kPalette[k % std::size(kPalette)];
       plot.Add("", frames[k].second, {Marker::kNone, colour, 1, 0.8, true, 0.6});
       plot.Add(overlay[slice][k].first + ": workspace and frame", overlay[slice][k].second, {Marker::kNone, colour, 1, 1.8});
     }
-    h.Figure(plot, "Each design's wrench-feasible workspace (thick) and frame (thin) on the same axes.");
+    h.Figure(plot, "Each design's feasible and interference-free workspace (thick) and frame (thin) on the same axes.");
   }
 }
 
@@ -362,6 +370,70 @@ void ParetoPlot(Html& h, const StudyResults& s) {
   }
   h.Figure(plot, "Every evaluation in the space of the first two objectives: the front (non-dominated feasible "
                  "designs) joined, dominated feasible designs light, infeasible ones as crosses.");
+}
+
+// A drawing table's columns (cable_robot.layout's "layout"): each row a segment of a part at
+// a pose, with a radius (a disc when its ends coincide) and whether it interferes.
+const std::vector<std::string> kDrawingColumns = {"pose", "part", "item", "x0_mm", "y0_mm", "x1_mm",
+                                                  "y1_mm", "radius_mm", "interfering"};
+
+void RobotLayouts(Html& h, const StudyResults& s) {
+  struct Part {
+    const char* name;
+    const char* colour;
+    double width;
+  };
+  static const Part kParts[] = {{"frame", "#444444", 1.2}, {"cables", "#1f77b4", 1.4}, {"platform", "#000000", 1.8},
+                                {"obstacles", "#8c564b", 1.4}};
+  static const char* kInterfering = "#d62728";
+  bool headed = false;
+  for (const SummaryAnalysis& a : s.summary.analyses) {
+    for (const std::string& file : a.files) {
+      if (a.error) continue;
+      const Csv t = ReadCsv(s.dir / file);
+      if (t.columns != kDrawingColumns || t.rows.empty()) continue;
+      if (!headed) {
+        h.Tag("h3", "Robot layout");
+        headed = true;
+      }
+      h.Tag("h4", a.at);
+      std::set<double> poses;
+      for (const auto& r : t.rows) poses.insert(r[0]);
+      for (const double pose : poses) {
+        SvgPlot plot("Pose " + CellText(pose) + " (top view)", "x (mm)", "y (mm)", 460, 440);
+        plot.EqualAspect();
+        int interfering = 0;
+        for (int part = 1; part <= 4; ++part) {
+          for (const bool flagged : {false, true}) {
+            Points lines;
+            for (const auto& r : t.rows) {
+              if (r[0] != pose || r[1] != part || (r[8] != 0) != flagged) continue;
+              if (r[3] == r[5] && r[4] == r[6] && r[7] > 0) {  // a disc
+                for (int k = 0; k <= 32; ++k) {
+                  const double phi = 2 * M_PI * k / 32;
+                  lines.push_back({r[3] + r[7] * std::cos(phi), r[4] + r[7] * std::sin(phi)});
+                }
+              } else {
+                lines.push_back({r[3], r[4]});
+                lines.push_back({r[5], r[6]});
+              }
+              lines.push_back({NAN, NAN});
+              interfering += flagged && part == 2;
+            }
+            if (lines.empty()) continue;
+            const Part& p = kParts[part - 1];
+            plot.Add(std::string(flagged ? "interfering " : "") + p.name, lines,
+                     {Marker::kNone, flagged ? kInterfering : p.colour, 1, flagged ? p.width + 1.2 : p.width});
+          }
+        }
+        h.Figure(plot, "Top view at pose " + CellText(pose) + " of " + a.name + ": the frame (the anchors' hull), " +
+                           "the cables from their attachments to their anchors, the platform's body (the attachments' " +
+                           "convex hull) and the obstacles (capsules and polygons drawn as their core; grown by their "
+                           "radius in the model); " + std::to_string(interfering) +
+                           " cables interfere (red), by the analysis's interference settings.");
+      }
+    }
+  }
 }
 
 void Analyses(Html& h, const StudyResults& s) {

@@ -11,6 +11,9 @@ void HistoryPlots(Html& h, const StudyResults& s);
 void DesignMaps(Html& h, const StudyResults& s);
 // The first two objectives of a multi-objective study.
 void ParetoPlot(Html& h, const StudyResults& s);
+// "Robot layout": every drawing table of the analyses (evaluators/analysis.hpp), one top
+// view per design and pose, on equal axes, what interferes in red.
+void RobotLayouts(Html& h, const StudyResults& s);
 // Every analysis at every design: its values and its tables as plots.
 void Analyses(Html& h, const StudyResults& s);
 

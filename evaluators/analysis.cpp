@@ -38,6 +38,7 @@ const std::vector<AnalysisSpec>& AnalysisRegistry() {
       cable_robot::GaitAnalysisSpec(),
       cable_robot::WorkspaceAnalysisSpec(),
       cable_robot::OrientationRangeAnalysisSpec(),
+      cable_robot::LayoutAnalysisSpec(),
       cable_robot::SpatialWorkspaceAnalysisSpec(),
       cable_robot::SpatialGaitAnalysisSpec(),
   };

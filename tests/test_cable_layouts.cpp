@@ -16,6 +16,7 @@
 #include "ipopt_small_qp.hpp"
 #include "problems/cable_robot/gait.hpp"
 #include "problems/cable_robot/tension.hpp"
+#include "planar_parameters.hpp"
 #include "study_text.hpp"
 
 namespace rehabopt {
@@ -30,17 +31,7 @@ std::shared_ptr<const ProblemSpec> Planar(int cables) {
   return FindProblem("cable_robot.planar")->MakeProblem({{"cables", cables}});
 }
 
-// The general parameter vector of a robot: each cable's anchor and attachment, then the
-// common limits, then each cable's.
-std::vector<double> GeneralParameters(const CableRobotModel& m) {
-  std::vector<double> p;
-  for (int i = 0; i < m.num_cables(); ++i) {
-    p.insert(p.end(), {m.anchors(0, i), m.anchors(1, i), m.attachments(0, i), m.attachments(1, i)});
-  }
-  p.insert(p.end(), {m.t_min, m.t_max});
-  for (int i = 0; i < m.num_cables(); ++i) p.insert(p.end(), {m.t_lower[i], m.t_upper[i]});
-  return p;
-}
+using rehabopt_test::GeneralParameters;
 
 // The paper's robot (b = 1000 mm; cable_paper.toml) and a smaller, shifted one.
 const std::vector<std::vector<double>> kRectangles{{1.0, 1.0, 0.1, 0.25, 10.0, 500.0}, {0.6, 0.45, 0.05, 0.2, 10.0, 500.0}};
@@ -89,6 +80,7 @@ TEST(CableLayouts, TheRectangleAsAGeneralLayoutGivesEveryAnalysissNumbers) {
     Settings s = spec.Defaults();
     if (s.count("samples") && spec.name == "cable_robot.workspace") s["samples"] = {1000};
     if (s.count("nodes")) s["nodes"] = {9};
+    if (s.count("paper_outputs")) s["paper_outputs"] = {1};  // "auto" leaves them out of the general layout
     const auto p = kRectangles[0];
     const AnalysisOutput a = spec.Make(s, *rectangle)->Run(p);
     const AnalysisOutput b =
@@ -101,7 +93,7 @@ TEST(CableLayouts, TheRectangleAsAGeneralLayoutGivesEveryAnalysissNumbers) {
     }
     ++compared;
   }
-  EXPECT_EQ(compared, 3);
+  EXPECT_EQ(compared, 4);
 }
 
 // A pentagon frame (radius 1 m) and harness (radius 0.15 m, each point turned by 25 deg,

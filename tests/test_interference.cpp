@@ -7,16 +7,19 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <map>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "evaluators/analysis.hpp"
 #include "evaluators/monte_carlo.hpp"
 #include "evaluators/registry.hpp"
 #include "problems/cable_robot/interference.hpp"
 #include "problems/cable_robot/planar_cable_robot.hpp"
 #include "problems/common/capsule.hpp"
 #include "problems/registry.hpp"
+#include "planar_parameters.hpp"
 
 namespace rehabopt::cable_robot {
 namespace {
@@ -337,6 +340,146 @@ TEST(CableInterference, BadSettingsAreRefusedNamingTheSetting) {
   EXPECT_NE(refused("obstacles_file", {1, 0, 0, 0, 1, 2, 2, 0, 1, 2, 0, 0, 1, 0, 1, 0}).find("obstacles_file: obstacle 1 is not a simple"),
             std::string::npos);
   EXPECT_EQ(refused("obstacles_file", {1, 0, 0, 0, 1, 1, 0, 0, 1, 0, 1, 0}), "accepted");
+}
+
+}  // namespace
+}  // namespace rehabopt::cable_robot
+
+// The analyses' interference: the workspace analysis's interference-free samples are those
+// of an independent check (two cables of one layer cross by the orientation test, a cable
+// runs through the platform by points along it inside the attachments' box), and the layout
+// flags what crosses.
+namespace rehabopt::cable_robot {
+namespace {
+using Eigen::Vector2d;
+
+
+// The paper's rectangle with cables 1 and 2 to each other's anchors (they cross near home).
+CableRobotModel Crossed() {
+  const CableRobotModel paper = Paper();
+  Eigen::Matrix2Xd anchors = paper.anchors;
+  anchors.col(0).swap(anchors.col(1));
+  return CableRobotModel::Make(anchors, paper.attachments, 10, 500);
+}
+
+AnalysisOutput RunAnalysis(const std::string& kind, const std::vector<double>& p, const Settings& overrides) {
+  const auto problem = FindProblem("cable_robot.planar")->MakeProblem({{"cables", 4}});
+  Settings s = FindAnalysis(kind)->Defaults();
+  for (const auto& [k, v] : overrides) s[k] = v;
+  return FindAnalysis(kind)->Make(s, *problem)->Run(p);
+}
+
+// Segments a-b and c-d cross (each one's ends strictly on either side of the other's line).
+bool Cross(const Vector2d& a, const Vector2d& b, const Vector2d& c, const Vector2d& d) {
+  auto side = [](const Vector2d& p, const Vector2d& q, const Vector2d& r) {
+    const double z = (q - p).x() * (r - p).y() - (q - p).y() * (r - p).x();
+    return (z > 0) - (z < 0);
+  };
+  return side(a, b, c) * side(a, b, d) < 0 && side(c, d, a) * side(c, d, b) < 0;
+}
+
+// Free by the independent check at (x, y, theta): inside the frame, no two cables crossing,
+// none with one of 1000 points along it inside the platform's box (|u| < 0.1, |v| < 0.25 m).
+bool IndependentlyFree(const CableRobotModel& m, double x, double y, double theta) {
+  CableRobotData d(m);
+  if (!PlacePlatform(m, d, {x, y, theta})) return false;
+  for (int i = 0; i < 4; ++i) {
+    for (int j = i + 1; j < 4; ++j) {
+      if (Cross(d.p.col(i), m.anchors.col(i), d.p.col(j), m.anchors.col(j))) return false;
+    }
+    for (int k = 1; k < 1000; ++k) {
+      const Vector2d q = d.p.col(i) + (m.anchors.col(i) - d.p.col(i)) * (k / 1000.0) - Vector2d(x, y);
+      const double u = std::cos(theta) * q.x() + std::sin(theta) * q.y(), v = -std::sin(theta) * q.x() + std::cos(theta) * q.y();
+      if (std::abs(u) < 0.1 - 1e-9 && std::abs(v) < 0.25 - 1e-9) return false;
+    }
+  }
+  return true;
+}
+
+// Every sample of the slice and the turned total workspace: `free` as the independent check
+// says (a thin cable, 0.1 mm: the two differ only within 0.1 mm of touching, which no sample
+// of these comes near), `free_feasible` both; the areas count them. Without paper_outputs
+// the general layout reports no paper's test; with it, it does.
+TEST(InterferenceAnalyses, TheWorkspacesFreeOfInterferenceAreThoseOfAnIndependentCheck) {
+  const CableRobotModel m = Crossed();
+  const std::vector<double> p = rehabopt_test::GeneralParameters(m);
+  const Settings s{{"samples", {3000}}, {"slices", {0.0}}, {"total_theta", {-0.1, 0.1}}, {"theta_steps", {3}},
+                   {"cable_diameter", {1e-4}}};
+  const AnalysisOutput out = RunAnalysis("cable_robot.workspace", p, s);
+  const std::map<std::string, double> v(out.values.begin(), out.values.end());
+  const double box = 4.0;  // the frame's 2 m x 2 m
+  int tables = 0;
+  for (const AnalysisTable& t : out.tables) {
+    const std::vector<double> thetas = t.name == "slice_0deg" ? std::vector<double>{0.0}
+                                       : t.name == "total_m5p72958_5p72958deg" ? std::vector<double>{-0.1, 0.0, 0.1}
+                                                                               : std::vector<double>{};
+    if (thetas.empty()) continue;
+    ++tables;
+    ASSERT_EQ(t.columns, (std::vector<std::string>{"x_mm", "y_mm", "closure", "feasible", "free", "free_feasible"}));
+    int free = 0, free_feasible = 0, blocked = 0;
+    for (const auto& r : t.rows) {
+      bool expected = true;
+      for (const double theta : thetas) expected = expected && IndependentlyFree(m, r[0] * 1e-3, r[1] * 1e-3, theta);
+      EXPECT_EQ(r[4] == 1, expected) << t.name << " at (" << r[0] << ", " << r[1] << ") mm";
+      EXPECT_EQ(r[5], r[3] * r[4]);
+      free += r[4] == 1, free_feasible += r[5] == 1, blocked += r[3] == 1 && r[4] == 0;
+    }
+    EXPECT_GT(blocked, 100) << "closed and feasible, but crossed: " << t.name;
+    EXPECT_DOUBLE_EQ(v.at(t.name + "_free_area_m2"), box * free / 3000);
+    EXPECT_DOUBLE_EQ(v.at(t.name + "_free_feasible_area_m2"), box * free_feasible / 3000);
+  }
+  EXPECT_EQ(tables, 2);
+  for (const auto& [k, value] : v) EXPECT_EQ(k.find("paper"), std::string::npos) << k;
+  Settings with_paper = s;
+  with_paper["paper_outputs"] = {1};
+  const AnalysisOutput paper = RunAnalysis("cable_robot.workspace", p, with_paper);
+  const std::map<std::string, double> vp(paper.values.begin(), paper.values.end());
+  EXPECT_TRUE(vp.count("slice_0deg_paper_area_m2") && vp.count("slice_0deg_disagreement_area_m2"));
+  EXPECT_EQ(vp.at("slice_0deg_free_area_m2"), v.at("slice_0deg_free_area_m2"));
+}
+
+// The layout at home: cables 1 and 2 cross (0 apart: clearance minus one diameter) and are
+// flagged, 3 and 4 not; the platform's edges are its attachments' box, turned with the pose.
+// Poses of unequal counts, or more than 16, are refused by name.
+TEST(InterferenceAnalyses, TheLayoutDrawsThePoseAndFlagsWhatCrosses) {
+  const std::vector<double> p = rehabopt_test::GeneralParameters(Crossed());
+  const AnalysisOutput out =
+      RunAnalysis("cable_robot.layout", p, {{"pose_x", {0.0, 0.0}}, {"pose_y", {0.0, 0.0}}, {"pose_theta", {0.0, M_PI / 2}}});
+  const std::map<std::string, double> v(out.values.begin(), out.values.end());
+  EXPECT_EQ(v.at("pose_1_interfering_cables"), 2);
+  EXPECT_NEAR(v.at("pose_1_min_clearance_mm"), -4.0, 1e-9);
+  EXPECT_EQ(v.at("pose_1_max_penetration_mm"), 0.0);
+  ASSERT_EQ(out.tables.size(), 1u);
+  const AnalysisTable& t = out.tables[0];
+  int cables = 0, platform = 0;
+  for (const auto& r : t.rows) {
+    if (r[0] == 1 && r[1] == 2) {
+      ++cables;
+      EXPECT_EQ(r[8], r[2] <= 2 ? 1 : 0) << "cable " << r[2];
+      EXPECT_EQ(r[7], 2.0);  // half the 4 mm diameter
+    }
+    if (r[1] == 3) {
+      ++platform;
+      // Every corner of the body at (+-100, +-250) mm, or turned a quarter: (-+250, +-100).
+      const double a = std::abs(r[3]), b = std::abs(r[4]);
+      if (r[0] == 1) EXPECT_TRUE(std::abs(a - 100) < 1e-9 && std::abs(b - 250) < 1e-9) << a << " " << b;
+      if (r[0] == 2) EXPECT_TRUE(std::abs(a - 250) < 1e-9 && std::abs(b - 100) < 1e-9) << a << " " << b;
+    }
+  }
+  EXPECT_EQ(cables, 4);
+  EXPECT_EQ(platform, 8);
+  auto refused = [&](const Settings& s) {
+    try {
+      RunAnalysis("cable_robot.layout", p, s);
+    } catch (const SettingError& e) {
+      return e.setting() + ": " + e.what();
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(refused({{"pose_x", {0.0, 0.1}}}).find("pose_y: pose_x, pose_y and pose_theta give one value per pose"),
+            std::string::npos);
+  const std::vector<double> many(17, 0.0);
+  EXPECT_EQ(refused({{"pose_x", many}, {"pose_y", many}, {"pose_theta", many}}), "pose_x: at most 16 poses");
 }
 
 }  // namespace

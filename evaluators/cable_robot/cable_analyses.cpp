@@ -1,5 +1,6 @@
 #include "evaluators/cable_robot/cable_analyses.hpp"
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <numbers>
 
@@ -8,6 +9,7 @@
 #include "evaluators/cable_robot/workspace_tests.hpp"
 #include "evaluators/monte_carlo.hpp"
 #include "problems/cable_robot/gait.hpp"
+#include "problems/cable_robot/interference.hpp"
 #include "problems/cable_robot/paper_test_region.hpp"
 #include "problems/cable_robot/tension.hpp"
 
@@ -95,7 +97,10 @@ class Workspace final : public Analysis {
         seed_(static_cast<std::uint64_t>(WholeValue(s, "seed"))),
         corners_(LoadCorners(s.at("load"), s.at("load_moment")[0])),
         region_x_(s.at("region_x")),
-        region_y_(s.at("region_y")) {
+        region_y_(s.at("region_y")),
+        paper_(PaperOutputs(s, problem)),
+        interference_(InterferenceModelFrom(s, layout_)),
+        min_clearance_(s.at("min_clearance")[0]) {
     // Every workspace (each slice and the total one) tabulates its samples.
     if (static_cast<double>(slices_.size() + 1) * static_cast<double>(samples_) > kMaxTableRows) {
       throw SettingError("samples", "samples x (slices + 1) must be at most " + std::to_string(long(kMaxTableRows)) +
@@ -126,6 +131,30 @@ class Workspace final : public Analysis {
   }
 
  private:
+  // The workspaces a point can be in: the paper's test and wrench closure and feasibility
+  // (ClassifyPoint's events), interference-free at every orientation, and both of the last.
+  enum : unsigned { kFree = 16u, kFreeAndFeasible = 32u };
+  struct Kind {
+    unsigned event;
+    const char* column;  // in the samples' table, and the area's name
+    bool paper;          // the paper's test, or how the others differ from it
+  };
+  static constexpr Kind kKinds[] = {{kPaperTest, "paper", true},        {kWrenchClosure, "closure", false},
+                                    {kWrenchFeasible, "feasible", false}, {kFree, "free", false},
+                                    {kFreeAndFeasible, "free_feasible", false}};
+
+  // kFree and kFreeAndFeasible added to ClassifyPoint's events of a point.
+  static unsigned WithInterference(const CableRobotModel& m, CableRobotData& d, const InterferenceChecker& checker,
+                                   double clearance, double x, double y, const std::vector<double>& thetas, unsigned events) {
+    for (const double theta : thetas) {
+      const Eigen::Vector3d pose(x, y, theta);
+      if (!PlacePlatform(m, d, pose)) return events;
+      const Interference f = checker.At(d, pose, clearance);
+      if (f.cables || f.cable_platform || f.obstacle) return events;
+    }
+    return events | kFree | (events & kWrenchFeasible ? kFreeAndFeasible : 0u);
+  }
+
   // One workspace: samples over the frame's bounding box, every orientation of `thetas`.
   void Sample(const CableRobotModel& m, const std::string& name, const std::vector<double>& thetas, std::uint64_t seed,
               AnalysisOutput& out) const {
@@ -133,38 +162,58 @@ class Workspace final : public Analysis {
     std::vector<std::array<double, 2>> xy(samples_);
     std::vector<unsigned> events(samples_);
     const WorkspaceSampler sampler(m);
+    const InterferenceChecker checker(m, interference_);
     ForEachRange(samples_, seed, WorkspaceSampler::kClassifyDraws, [&](long long first, long long last, CounterRng& rng) {
       sampler.ClassifyBlock(rng, last - first, lo, hi, thetas, corners_, events.data() + first, xy.data() + first, true);
+      CableRobotData d(m);
+      for (long long i = first; i < last; ++i) {
+        events[i] = WithInterference(m, d, checker, min_clearance_, xy[i][0], xy[i][1], thetas, events[i]);
+      }
     });
-    AnalysisTable table{name, {"x_mm", "y_mm", "paper", "closure", "feasible"}, {}};
-    std::array<long long, 6> hits{};  // paper, closure, feasible, disagree; then each way round
+    std::vector<Kind> kinds;
+    for (const Kind& k : kKinds) {
+      if (paper_ || !k.paper) kinds.push_back(k);
+    }
+    AnalysisTable table{name, {"x_mm", "y_mm"}, {}};
+    unsigned drawn = 0;
+    for (const Kind& k : kinds) table.columns.push_back(k.column), drawn |= k.event;
+    std::vector<long long> hits(kinds.size());
+    std::array<long long, 3> paper_hits{};  // disagreement, then each way round
     for (long long i = 0; i < samples_; ++i) {
-      for (int e = 0; e < 4; ++e) hits[e] += (events[i] >> e) & 1u;
-      hits[4] += (events[i] & kPaperTest) && !(events[i] & kWrenchClosure);
-      hits[5] += (events[i] & kWrenchClosure) && !(events[i] & kPaperTest);
-      if (events[i] & (kPaperTest | kWrenchClosure | kWrenchFeasible)) {
-        table.rows.push_back({xy[i][0] / kMm, xy[i][1] / kMm, double(events[i] & kPaperTest ? 1 : 0),
-                              double(events[i] & kWrenchClosure ? 1 : 0), double(events[i] & kWrenchFeasible ? 1 : 0)});
+      for (std::size_t k = 0; k < kinds.size(); ++k) hits[k] += (events[i] & kinds[k].event) != 0;
+      paper_hits[0] += (events[i] & kTestsDisagree) != 0;
+      paper_hits[1] += (events[i] & kPaperTest) && !(events[i] & kWrenchClosure);
+      paper_hits[2] += (events[i] & kWrenchClosure) && !(events[i] & kPaperTest);
+      if (events[i] & drawn) {
+        std::vector<double> row{xy[i][0] / kMm, xy[i][1] / kMm};
+        for (const Kind& k : kinds) row.push_back(events[i] & k.event ? 1 : 0);
+        table.rows.push_back(std::move(row));
       }
     }
     const double box = (hi - lo).prod();
-    const char* labels[6] = {"paper", "closure", "feasible", "disagreement", "paper_without_closure", "closure_without_paper"};
-    for (int e = 0; e < 6; ++e) {
-      const double f = static_cast<double>(hits[e]) / samples_;
-      out.values.emplace_back(name + "_" + labels[e] + "_area_m2", box * f);
-      out.values.emplace_back(name + "_" + labels[e] + "_area_se_m2", box * std::sqrt(f * (1 - f) / samples_));
+    auto area = [&](const std::string& label, long long n) {
+      const double f = static_cast<double>(n) / samples_;
+      out.values.emplace_back(name + "_" + label + "_area_m2", box * f);
+      out.values.emplace_back(name + "_" + label + "_area_se_m2", box * std::sqrt(f * (1 - f) / samples_));
+    };
+    for (std::size_t k = 0; k < kinds.size(); ++k) area(kinds[k].column, hits[k]);
+    if (paper_) {
+      area("disagreement", paper_hits[0]);
+      area("paper_without_closure", paper_hits[1]);
+      area("closure_without_paper", paper_hits[2]);
     }
     // The paper's test region is a convex polygon (problems/cable_robot/paper_test_region.hpp):
     // its extents and area exactly, not from the samples.
-    const ConvexPolygon region = PaperTestRegion(m, thetas);
-    out.values.emplace_back(name + "_paper_exact_area_m2", region.Area());
+    const ConvexPolygon region = paper_ ? PaperTestRegion(m, thetas) : ConvexPolygon{};
+    if (paper_) out.values.emplace_back(name + "_paper_exact_area_m2", region.Area());
     if (!region.vertices.empty()) {
       out.values.emplace_back(name + "_paper_x_extent_mm", (region.Upper().x() - region.Lower().x()) / kMm);
       out.values.emplace_back(name + "_paper_y_extent_mm", (region.Upper().y() - region.Lower().y()) / kMm);
     }
     out.tables.push_back(std::move(table));
-    // The boundaries for the plots: the paper's region exactly, the others as the contour of
-    // their tests on a grid over the frame (each crossing bisected along its cell edge).
+    // The boundaries for the plots, numbered as kKinds from 1: the paper's region exactly, the
+    // others as the contour of their tests on a grid over the frame (each crossing bisected
+    // along its cell edge).
     AnalysisTable boundaries{name + "_boundaries", {"workspace", "x0_mm", "y0_mm", "x1_mm", "y1_mm"}, {}};
     auto add = [&](double workspace, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
       boundaries.rows.push_back({workspace, a.x() / kMm, a.y() / kMm, b.x() / kMm, b.y() / kMm});
@@ -173,15 +222,24 @@ class Workspace final : public Analysis {
       add(1, region.vertices[k], region.vertices[(k + 1) % region.vertices.size()]);
     }
     CableRobotData d(m);
-    for (const auto& [workspace, event] : {std::pair{2.0, kWrenchClosure}, std::pair{3.0, kWrenchFeasible}}) {
-      const unsigned bit = event;
+    for (std::size_t k = 1; k < std::size(kKinds); ++k) {
+      const unsigned bit = kKinds[k].event;
       for (const Segment& s : BoundaryContour(lo, hi, kContourNodes, [&](const Eigen::Vector2d& q) {
-             return (ClassifyPoint(m, d, q.x(), q.y(), thetas, corners_) & bit) != 0;
+             const unsigned e = ClassifyPoint(m, d, q.x(), q.y(), thetas, corners_);
+             return ((bit & (kFree | kFreeAndFeasible) ? WithInterference(m, d, checker, min_clearance_, q.x(), q.y(), thetas, e)
+                                                        : e) &
+                     bit) != 0;
            })) {
-        add(workspace, s.a, s.b);
+        add(static_cast<double>(k + 1), s.a, s.b);
       }
     }
     out.tables.push_back(std::move(boundaries));
+  }
+
+  // Whether the paper's test and its areas are reported: "auto" for the paper's rectangle only.
+  static bool PaperOutputs(const Settings& s, const ProblemSpec& problem) {
+    const int choice = static_cast<int>(s.at("paper_outputs")[0]);
+    return choice == 1 || (choice == 0 && problem.kind == "cable_robot.planar_rectangle");
   }
 
   PlanarLayout layout_;
@@ -191,6 +249,9 @@ class Workspace final : public Analysis {
   std::uint64_t seed_;
   std::vector<Eigen::Vector3d> corners_;
   std::vector<double> region_x_, region_y_;
+  bool paper_;
+  InterferenceModel interference_;
+  double min_clearance_;
   static constexpr int kContourNodes = 81;  // per axis of the frame's box
 };
 
@@ -248,6 +309,86 @@ class OrientationRange final : public Analysis {
   double step_, limit_;
 };
 
+// The robot drawn: the frame, the cables, the platform's body and the obstacles at chosen
+// poses, with what interferes flagged (the interference model of cable_interference).
+class Layout final : public Analysis {
+ public:
+  Layout(const Settings& s, const ProblemSpec& problem)
+      : layout_(PlanarLayoutOf(problem)),
+        x_(s.at("pose_x")),
+        y_(s.at("pose_y")),
+        theta_(s.at("pose_theta")),
+        interference_(InterferenceModelFrom(s, layout_)),
+        min_clearance_(s.at("min_clearance")[0]) {
+    if (y_.size() != x_.size() || theta_.size() != x_.size()) {
+      throw SettingError(y_.size() != x_.size() ? "pose_y" : "pose_theta",
+                         "pose_x, pose_y and pose_theta give one value per pose: " + std::to_string(x_.size()) + ", " +
+                             std::to_string(y_.size()) + " and " + std::to_string(theta_.size()) + " values");
+    }
+    if (x_.size() > kMaxPoses) throw SettingError("pose_x", "at most " + std::to_string(kMaxPoses) + " poses");
+  }
+
+  AnalysisOutput Run(std::span<const double> p) const override {
+    const CableRobotModel m = layout_.RobotFrom(p);
+    const InterferenceChecker checker(m, interference_);
+    const Eigen::Matrix2Xd body = ConvexHull(m.attachments);
+    CableRobotData d(m);
+    AnalysisOutput out;
+    AnalysisTable table{"layout", {"pose", "part", "item", "x0_mm", "y0_mm", "x1_mm", "y1_mm", "radius_mm", "interfering"}, {}};
+    for (std::size_t k = 0; k < x_.size(); ++k) {
+      const Eigen::Vector3d pose(x_[k], y_[k], theta_[k]);
+      const std::string name = "pose_" + std::to_string(k + 1) + "_";
+      const double pose_number = static_cast<double>(k + 1);
+      auto add = [&](double part, Eigen::Index item, const Eigen::Vector2d& a, const Eigen::Vector2d& b, double radius,
+                     bool interfering) {
+        table.rows.push_back({pose_number, part, static_cast<double>(item + 1), a.x() / kMm, a.y() / kMm, b.x() / kMm,
+                              b.y() / kMm, radius / kMm, interfering ? 1.0 : 0.0});
+      };
+      for (Eigen::Index e = 0; e < m.hull.cols(); ++e) {
+        add(kFrame, e, m.hull.col(e), m.hull.col((e + 1) % m.hull.cols()), 0, false);
+      }
+      if (!InverseKinematics(m, d, pose)) {
+        throw std::invalid_argument("pose " + std::to_string(k + 1) + ": a cable of zero length");
+      }
+      InterferingParts parts;
+      const Interference f = checker.At(d, pose, min_clearance_, &parts);
+      int interfering = 0;
+      for (int i = 0; i < m.num_cables(); ++i) {
+        add(kCable, i, d.p.col(i), m.anchors.col(i), 0.5 * interference_.cable_diameter, parts.cables[i] != 0);
+        interfering += parts.cables[i] != 0;
+      }
+      const Eigen::Rotation2Dd turn(pose.z());
+      for (Eigen::Index e = 0; e < body.cols(); ++e) {
+        const Eigen::Vector2d a = turn * Eigen::Vector2d(body.col(e)) + pose.head<2>();
+        const Eigen::Vector2d b = turn * Eigen::Vector2d(body.col((e + 1) % body.cols())) + pose.head<2>();
+        add(kPlatform, e, a, b, 0, parts.platform);
+      }
+      for (std::size_t o = 0; o < interference_.obstacles.size(); ++o) {
+        const Obstacle& ob = interference_.obstacles[o];
+        const std::size_t n = ob.points.size();
+        for (std::size_t e = 0; e < (n < 3 ? 1 : n); ++e) {
+          add(kObstacle, static_cast<Eigen::Index>(o), ob.points[e], ob.points[n == 2 ? 1 : (e + 1) % n], ob.radius,
+              parts.obstacles[o] != 0);
+        }
+      }
+      out.values.emplace_back(name + "inside_frame", InsideFrame(m, d) ? 1.0 : 0.0);
+      out.values.emplace_back(name + "interfering_cables", interfering);
+      if (std::isfinite(f.clearance)) out.values.emplace_back(name + "min_clearance_mm", f.clearance / kMm);
+      out.values.emplace_back(name + "max_penetration_mm", f.penetration / kMm);
+    }
+    out.tables.push_back(std::move(table));
+    return out;
+  }
+
+ private:
+  static constexpr double kFrame = 1, kCable = 2, kPlatform = 3, kObstacle = 4;  // the table's parts
+  static constexpr std::size_t kMaxPoses = 16;
+  PlanarLayout layout_;
+  std::vector<double> x_, y_, theta_;
+  InterferenceModel interference_;
+  double min_clearance_;
+};
+
 }  // namespace
 
 AnalysisSpec GaitAnalysisSpec() {
@@ -262,9 +403,10 @@ AnalysisSpec GaitAnalysisSpec() {
 
 AnalysisSpec WorkspaceAnalysisSpec() {
   return {"cable_robot.workspace",
-          "Monte-Carlo workspace slices and the total-orientation workspace (Fig. 5)",
+          "Monte-Carlo workspace slices and the total-orientation workspace (Fig. 5 for the paper's robot): wrench "
+          "closure, wrench feasibility, interference-free and both",
           PlanarProblemKinds(),
-          {ListSetting("slices", Quantity::kAngle, {0.0, 5 * kDeg, 15 * kDeg}, "constant orientations"),
+          JoinSettings({ListSetting("slices", Quantity::kAngle, {0.0, 5 * kDeg, 15 * kDeg}, "constant orientations"),
            IntervalSetting("total_theta", Quantity::kAngle, -5 * kDeg, 5 * kDeg, "range for the total-orientation workspace"),
            CountSetting("theta_steps", 11, 1, "orientations checked across total_theta", 1000),
            CountSetting("samples", 20000, 1, "samples per workspace (the paper's 20,000), each a row; x (slices + 1) at "
@@ -274,8 +416,24 @@ AnalysisSpec WorkspaceAnalysisSpec() {
            NumberSetting("load_moment", Quantity::kTorque, 2.0, "load moment +-Mz", 0),
            IntervalSetting("region_x", Quantity::kLength, -12.5 * kMm, 12.5 * kMm,
                            "required region in x, drawn on the plots (the paper's ~25 mm square)"),
-           IntervalSetting("region_y", Quantity::kLength, -12.5 * kMm, 12.5 * kMm, "required region in y, drawn")},
+           IntervalSetting("region_y", Quantity::kLength, -12.5 * kMm, 12.5 * kMm, "required region in y, drawn"),
+           ChoiceSetting("paper_outputs", {"auto", "on", "off"}, 0,
+                         "the paper's test (section 2.2) and its areas: auto reports them for the paper's robot "
+                         "(cable_robot.planar_rectangle) only")},
+                       InterferenceSettings()),
           [](const Settings& s, const ProblemSpec& p) { return std::make_unique<Workspace>(s, p); }};
+}
+
+AnalysisSpec LayoutAnalysisSpec() {
+  return {"cable_robot.layout",
+          "the robot drawn at chosen poses: frame, cables, the platform's body (the attachments' convex hull) and "
+          "obstacles, with the cables and parts that interfere",
+          PlanarProblemKinds(),
+          JoinSettings({ListSetting("pose_x", Quantity::kLength, {0.0}, "each pose's x (one value per pose, at most 16)"),
+                        ListSetting("pose_y", Quantity::kLength, {0.0}, "each pose's y"),
+                        ListSetting("pose_theta", Quantity::kAngle, {0.0}, "each pose's orientation")},
+                       InterferenceSettings()),
+          [](const Settings& s, const ProblemSpec& p) { return std::make_unique<Layout>(s, p); }};
 }
 
 AnalysisSpec OrientationRangeAnalysisSpec() {

@@ -267,7 +267,7 @@ class CableInterference final : public CableEvaluator {
         seed_(static_cast<std::uint64_t>(WholeValue(s, "seed"))),
         min_clearance_(s.at("min_clearance")[0]),
         width_(s.at("smooth_length")[0]),
-        model_(ReadInterference(s, PlanarLayoutOf(problem))) {}
+        model_(InterferenceModelFrom(s, PlanarLayoutOf(problem))) {}
 
  protected:
   EvalStatus Compute(const CableRobotModel& m, std::span<double> out) const override {
@@ -315,55 +315,6 @@ class CableInterference final : public CableEvaluator {
   }
 
  private:
-  // The settings' interference model; throws SettingError naming the setting.
-  static InterferenceModel ReadInterference(const Settings& s, const PlanarLayout& layout) {
-    InterferenceModel model;
-    model.cable_diameter = s.at("cable_diameter")[0];
-    const std::vector<double>& layers = s.at("cable_layers");
-    for (const double l : layers) {
-      if (l != std::floor(l) || l < 0 || l > 63) {
-        throw SettingError("cable_layers", "cable_layers must be whole numbers from 0 to 63, got " + std::to_string(l));
-      }
-    }
-    if (layers.size() == 1) {
-      model.layers.assign(layout.cables, static_cast<int>(layers[0]));
-    } else {
-      model.layers.assign(layers.begin(), layers.end());
-    }
-    const std::vector<double>& rows = s.at("obstacles_file");  // obstacle, x, y, radius per row
-    for (std::size_t r = 0; r + 3 < rows.size(); r += 4) {
-      const bool same = r > 0 && rows[r] == rows[r - 4];
-      if (!same) {
-        for (std::size_t q = 0; q < r; q += 4) {
-          if (rows[q] == rows[r]) {
-            throw SettingError("obstacles_file", "obstacle " + std::to_string(static_cast<long long>(rows[r])) +
-                                                     ": its rows must be consecutive (row " + std::to_string(r / 4 + 1) + ")");
-          }
-        }
-        if (model.obstacles.size() == kMaxObstacles) {
-          throw SettingError("obstacles_file", "more than " + std::to_string(kMaxObstacles) + " obstacles");
-        }
-        model.obstacles.push_back({{}, rows[r + 3]});
-      } else if (rows[r + 3] != model.obstacles.back().radius) {
-        throw SettingError("obstacles_file", "obstacle " + std::to_string(static_cast<long long>(rows[r])) +
-                                                 ": every row of an obstacle gives the same radius (row " +
-                                                 std::to_string(r / 4 + 1) + ")");
-      }
-      if (model.obstacles.back().points.size() == kMaxObstaclePoints) {
-        throw SettingError("obstacles_file", "an obstacle of more than " + std::to_string(kMaxObstaclePoints) + " points");
-      }
-      model.obstacles.back().points.emplace_back(rows[r + 1], rows[r + 2]);
-    }
-    try {
-      model.Check(layout.cables);
-    } catch (const std::invalid_argument& e) {
-      const std::string what = e.what();
-      throw SettingError(what.rfind("cable_", 0) == 0 ? what.substr(0, what.find(' ')) : "obstacles_file", what);
-    }
-    return model;
-  }
-  static constexpr std::size_t kMaxObstacles = 64, kMaxObstaclePoints = 64;  // bounds each pose's work
-
   std::vector<Eigen::Vector3d> corners_;
   std::vector<double> x_, y_, theta_;
   long long samples_;
@@ -425,6 +376,72 @@ std::vector<Eigen::Vector3d> LoadCorners(const std::vector<double>& load, double
   return corners;
 }
 
+InterferenceModel InterferenceModelFrom(const Settings& s, const PlanarLayout& layout) {
+  constexpr std::size_t kMaxObstacles = 64, kMaxObstaclePoints = 64;  // bounds each pose's work
+  InterferenceModel model;
+  model.cable_diameter = s.at("cable_diameter")[0];
+  const std::vector<double>& layers = s.at("cable_layers");
+  for (const double l : layers) {
+    if (l != std::floor(l) || l < 0 || l > 63) {
+      throw SettingError("cable_layers", "cable_layers must be whole numbers from 0 to 63, got " + std::to_string(l));
+    }
+  }
+  if (layers.size() == 1) {
+    model.layers.assign(layout.cables, static_cast<int>(layers[0]));
+  } else {
+    model.layers.assign(layers.begin(), layers.end());
+  }
+  const std::vector<double>& rows = s.at("obstacles_file");  // obstacle, x, y, radius per row
+  for (std::size_t r = 0; r + 3 < rows.size(); r += 4) {
+    const bool same = r > 0 && rows[r] == rows[r - 4];
+    if (!same) {
+      for (std::size_t q = 0; q < r; q += 4) {
+        if (rows[q] == rows[r]) {
+          throw SettingError("obstacles_file", "obstacle " + std::to_string(static_cast<long long>(rows[r])) +
+                                                   ": its rows must be consecutive (row " + std::to_string(r / 4 + 1) + ")");
+        }
+      }
+      if (model.obstacles.size() == kMaxObstacles) {
+        throw SettingError("obstacles_file", "more than " + std::to_string(kMaxObstacles) + " obstacles");
+      }
+      model.obstacles.push_back({{}, rows[r + 3]});
+    } else if (rows[r + 3] != model.obstacles.back().radius) {
+      throw SettingError("obstacles_file", "obstacle " + std::to_string(static_cast<long long>(rows[r])) +
+                                               ": every row of an obstacle gives the same radius (row " +
+                                               std::to_string(r / 4 + 1) + ")");
+    }
+    if (model.obstacles.back().points.size() == kMaxObstaclePoints) {
+      throw SettingError("obstacles_file", "an obstacle of more than " + std::to_string(kMaxObstaclePoints) + " points");
+    }
+    model.obstacles.back().points.emplace_back(rows[r + 1], rows[r + 2]);
+  }
+  try {
+    model.Check(layout.cables);
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    throw SettingError(what.rfind("cable_", 0) == 0 ? what.substr(0, what.find(' ')) : "obstacles_file", what);
+  }
+  return model;
+}
+
+std::vector<SettingSpec> InterferenceSettings() {
+  return {NumberSetting("cable_diameter", Quantity::kLength, 0.004, "every cable's diameter (an assumption: the paper gives none)",
+                        1e-4, 0.1),
+          ListSetting("cable_layers", Quantity::kDimensionless, {0},
+                      "each cable's layer (a height; cables of different layers pass over each other): one for every "
+                      "cable, or one per cable, whole numbers 0-63",
+                      0, 63),
+          NumberSetting("min_clearance", Quantity::kLength, 0.0, "the least clearance a pair may keep: below it they interfere",
+                        0, 0.5),
+          TableSetting("obstacles_file",
+                       {{"obstacle", Quantity::kDimensionless, 1, 1e6, std::nullopt, true},
+                        {"x", Quantity::kLength, -100, 100, std::nullopt},
+                        {"y", Quantity::kLength, -100, 100, std::nullopt},
+                        {"radius", Quantity::kLength, 0, 10, 0.0}},
+                       "obstacles, one point per row with the obstacle's number: one row a disc, two a capsule, three or "
+                       "more a simple polygon in order, each grown by its radius")};
+}
+
 EvaluatorSpec CableGeometrySpec() {
   return {"cable_geometry", "frame footprint, width and depth", PlanarProblemKinds(), {},
           [](const Settings&, const ProblemSpec& p) { return std::make_unique<Geometry>(p); }};
@@ -469,23 +486,8 @@ EvaluatorSpec CableInterferenceSpec() {
           "(common random numbers), the least clearance and a smooth companion",
           PlanarProblemKinds(),
           JoinSettings(
-              JoinSettings(RegionSettings(),
-                           {NumberSetting("cable_diameter", Quantity::kLength, 0.004,
-                                          "every cable's diameter (an assumption: the paper gives none)", 1e-4, 0.1),
-                            ListSetting("cable_layers", Quantity::kDimensionless, {0},
-                                        "each cable's layer (a height; cables of different layers pass over each other): "
-                                        "one for every cable, or one per cable, whole numbers 0-63",
-                                        0, 63),
-                            NumberSetting("min_clearance", Quantity::kLength, 0.0,
-                                          "the least clearance a pair may keep: below it they interfere", 0, 0.5),
-                            NumberSetting("smooth_length", Quantity::kLength, 0.005, "the smooth output's sigmoid width", 1e-5, 1),
-                            TableSetting("obstacles_file",
-                                         {{"obstacle", Quantity::kDimensionless, 1, 1e6, std::nullopt, true},
-                                          {"x", Quantity::kLength, -100, 100, std::nullopt},
-                                          {"y", Quantity::kLength, -100, 100, std::nullopt},
-                                          {"radius", Quantity::kLength, 0, 10, 0.0}},
-                                         "obstacles, one point per row with the obstacle's number: one row a disc, two a "
-                                         "capsule, three or more a simple polygon in order, each grown by its radius"),
+              JoinSettings(JoinSettings(RegionSettings(), InterferenceSettings()),
+                           {NumberSetting("smooth_length", Quantity::kLength, 0.005, "the smooth output's sigmoid width", 1e-5, 1),
                             NumbersSetting("load", Quantity::kForce, {20.0, 20.0}, "external load box +-Fx, +-Fy (free_and_feasible)", 0),
                             NumberSetting("load_moment", Quantity::kTorque, 2.0, "external moment +-Mz", 0)}),
               MonteCarloSettings(4096, "Monte-Carlo poses")),

@@ -6,6 +6,7 @@
 // the feasible wrenches form a convex set) and, along the gait of Eq. 12, the pelvis's
 // inertial wrench (m a_x, m a_y, I epsilon) times a load factor.
 #include "evaluators/registry.hpp"
+#include "problems/cable_robot/interference.hpp"
 #include "problems/cable_robot/planar_cable_robot.hpp"
 
 namespace rehabopt::cable_robot {
@@ -15,6 +16,12 @@ std::vector<std::string> PlanarProblemKinds();
 
 // The 8 corners of the load box (Fx, Fy, Mz) = (+-load[0], +-load[1], +-moment).
 std::vector<Eigen::Vector3d> LoadCorners(const std::vector<double>& load, double moment);
+
+// The settings of an interference model (cable_diameter, cable_layers, min_clearance,
+// obstacles_file), which the interference evaluator and the analyses share.
+std::vector<SettingSpec> InterferenceSettings();
+// Their model for a robot of `layout`; throws SettingError naming the setting.
+InterferenceModel InterferenceModelFrom(const Settings& s, const PlanarLayout& layout);
 
 // `cable_geometry`: footprint (the frame's area), width and depth.
 EvaluatorSpec CableGeometrySpec();

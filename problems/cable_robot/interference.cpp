@@ -125,14 +125,26 @@ InterferenceChecker::InterferenceChecker(const CableRobotModel& robot, Interfere
   }
 }
 
-Interference InterferenceChecker::At(const CableRobotData& d, const Eigen::Vector3d& pose, double threshold) const {
+Interference InterferenceChecker::At(const CableRobotData& d, const Eigen::Vector3d& pose, double threshold,
+                                      InterferingParts* parts) const {
+  constexpr double kThrough = 1e-9;  // m inside the body: not the round-off of a cable that leaves along an edge
   Interference out;
   const int m = static_cast<int>(anchors_.cols());
   const double diameter = model_.cable_diameter;
+  if (parts) {
+    parts->cables.assign(m, 0), parts->obstacles.assign(model_.obstacles.size(), 0);
+    parts->platform = false;
+  }
   auto consider = [&](double clearance, Interference::Kind kind, int first, int second) {
     if (clearance < out.clearance) out.clearance = clearance, out.kind = kind, out.first = first, out.second = second;
     bool& flag = kind == Interference::kCables ? out.cables : out.obstacle;
     flag = flag || clearance < threshold;
+    if (parts && clearance < threshold) {
+      if (first >= 0) parts->cables[first] = 1;
+      if (kind == Interference::kCables) parts->cables[second] = 1;
+      if (kind != Interference::kCables) parts->obstacles[second] = 1;
+      if (kind == Interference::kPlatformObstacle) parts->platform = true;
+    }
   };
   // Cables of one layer with each other (two from one attachment point or one post meet
   // there: on one layer they interfere, stacked on two they may).
@@ -153,8 +165,9 @@ Interference InterferenceChecker::At(const CableRobotData& d, const Eigen::Vecto
       const Eigen::Vector2d from = attachments_.col(i);
       const double inside = LengthInside(body_lines_, from, anchor - from);
       if (inside > out.penetration) out.penetration = inside, out.penetrating = i;
+      if (parts && inside > kThrough) parts->cables[i] = 1, parts->platform = true;
     }
-    out.cable_platform = out.penetration > 1e-9;  // not the round-off of a cable that leaves along an edge
+    out.cable_platform = out.penetration > kThrough;
   }
   if (model_.obstacles.empty()) return out;
   // The body in the frame at this pose, as its outline (a point or a segment when the

@@ -51,14 +51,23 @@ struct Interference {
   bool cable_platform = false;            // a cable more than 1e-9 m inside the body
 };
 
+// Which parts take part in an interference at a pose (for drawing it): each cable, each
+// obstacle and the platform.
+struct InterferingParts {
+  std::vector<char> cables, obstacles;
+  bool platform = false;
+};
+
 class InterferenceChecker {
  public:
   // Throws as InterferenceModel::Check.
   InterferenceChecker(const CableRobotModel& robot, InterferenceModel model);
 
   // At the pose whose cables `data` holds (after InverseKinematics), with a pair counted as
-  // interfering when its clearance is below `threshold` (m, >= 0).
-  Interference At(const CableRobotData& data, const Eigen::Vector3d& pose, double threshold = 0.0) const;
+  // interfering when its clearance is below `threshold` (m, >= 0); every part of each
+  // interference into `parts` when it is given.
+  Interference At(const CableRobotData& data, const Eigen::Vector3d& pose, double threshold = 0.0,
+                  InterferingParts* parts = nullptr) const;
 
   const InterferenceModel& model() const { return model_; }
   static const char* KindName(Interference::Kind kind);
