@@ -404,7 +404,7 @@ Report MakeReport(const std::vector<fs::path>& requested) {
   const auto [shared, rest] = Comparison(studies);
   if (studies.size() > 1 && shared[0].size() > 1) {
     h.Tag("h2", "Optimal geometries compared with the published ones");
-    h.Tag("p", "Each study's best feasible design next to its reference (the paper's choice): first what every column "
+    h.Tag("p", "Each study's best feasible design next to its reference: first what every column "
                "has, then what only some have. Monte-Carlo estimates are given ± one standard error.",
           "class=\"note\"");
     h.Raw("<div class=\"scroll\">");

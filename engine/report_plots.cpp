@@ -334,7 +334,7 @@ void DesignMaps(Html& h, const StudyResults& s) {
                                     "history's colour), diamond: the reference."
                                   : "Every evaluated design (probes left out): the feasible ones, coloured by their "
                                     "objective, show the feasible region; stars: each run's best (in its history's "
-                                    "colour), diamond: the reference (the paper's choice).");
+                                    "colour), diamond: the study's reference.");
   };
   if (names.size() == 1) {
     plot_pair(names[0], "", true);

@@ -33,9 +33,11 @@ for study in "$src"/studies/*.toml; do
   name=$(basename "$study" .toml)
   if grep -q '^\[sweep\]' "$study"; then
     "$cli" batch "$study" --output-dir "$work/results" >"$work/$name.out" 2>"$work/$name.err" || fail "$name: batch failed"
-    dirs=$(find "$work/results" -mindepth 2 -maxdepth 2 -type d -path "*/$name.*/*")
-    # The batch's own report puts the sweep's studies side by side.
-    batch_report=$(find "$work/results/batch" -name report.html | head -1)
+    dirs=$(find "$work/results/batch" -mindepth 3 -maxdepth 3 -type d -path "*/runs/$name.*")
+    [[ -n $dirs ]] || fail "$name: the batch wrote no study folders"
+    # The batch's own report (batch/<id>/report.html) puts the sweep's studies side by side.
+    batch_report=$(dirname "$(dirname "$(echo "$dirs" | head -1)")")/report.html
+    [[ -f $batch_report ]] || batch_report=
     [[ -n $batch_report ]] || fail "$name: the batch wrote no report.html"
     "$check" "$batch_report" "$work/shots/$name-batch.png" || fail "$name: the batch report did not render"
     grep -q 'Optimal geometries compared with the published ones' "$batch_report" || fail "$name: no comparison in the batch report"
@@ -49,8 +51,14 @@ for study in "$src"/studies/*.toml; do
     [[ -f $dir/report.html ]] || fail "$name: the run wrote no report.html in $dir"
     "$check" "$dir/report.html" "$work/shots/$(basename "$(dirname "$dir")")-$(basename "$dir").png" || fail "$name: report did not render"
     "$round_trip" "$dir" || fail "$name: summary.json does not read back as written"
+    if grep -q '^kind = "cable_robot.layout"' "$study"; then
+      grep -q '<h3>Robot layout</h3>' "$dir/report.html" || fail "$name: no Robot layout section in $dir"
+    fi
   done
 done
+# The crossed cables of cable_planar_6_interference's reference (one layer) are drawn red.
+grep -q 'interfering cables' "$work"/results/batch/*/runs/cable_planar_6_interference.cable_layers-0/report.html ||
+  fail "cable_planar_6_interference: the reference's crossed cables are not drawn as interfering"
 
 changed=$(find "$src" \( -path "$src/build*" -o -path "$src/.git" \) -prune -o -newer "$marker" -print)
 [[ -z $changed ]] || fail "the runs changed files outside the output directory: $changed"
