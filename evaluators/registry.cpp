@@ -270,6 +270,7 @@ const std::vector<EvaluatorSpec>& EvaluatorRegistry() {
       cable_robot::GaitCableRatesSpec(),
       cable_robot::SpatialFrameSpec(),
       cable_robot::SpatialWorkspaceSpec(),
+      cable_robot::SpatialInterferenceSpec(),
   };
   return registry;
 }

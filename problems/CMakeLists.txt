@@ -22,6 +22,7 @@ add_library(rehabopt_problems
   cable_robot/paper_test_region.cpp
   cable_robot/four_cable_lanes.cpp
   cable_robot/interference.cpp
+  cable_robot/spatial_interference.cpp
   cable_robot/gait.cpp)
 add_library(rehabopt::problems ALIAS rehabopt_problems)
 target_include_directories(rehabopt_problems PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>

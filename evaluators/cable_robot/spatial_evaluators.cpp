@@ -2,11 +2,15 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
+#include <optional>
 #include <numbers>
 #include <stdexcept>
 
 #include "evaluators/monte_carlo.hpp"
+#include "evaluators/sigmoid.hpp"
 #include "problems/cable_robot/spatial_cable_robot.hpp"
+#include "problems/cable_robot/spatial_interference.hpp"
 
 namespace rehabopt::cable_robot {
 namespace {
@@ -55,6 +59,18 @@ class Frame final : public SpatialEvaluator {
   }
 };
 
+// The pose box of the region_* settings: x, y, z, roll, pitch, yaw.
+struct PoseBox {
+  explicit PoseBox(const Settings& s) {
+    int k = 0;
+    for (const char* axis : {"region_x", "region_y", "region_z", "region_roll", "region_pitch", "region_yaw"}) {
+      lo[k] = s.at(axis)[0], hi[k] = s.at(axis)[1];
+      ++k;
+    }
+  }
+  double lo[6], hi[6];
+};
+
 class Workspace final : public SpatialEvaluator {
  public:
   Workspace(const Settings& s, const ProblemSpec& problem)
@@ -63,13 +79,8 @@ class Workspace final : public SpatialEvaluator {
                           {"standard_error", Quantity::kDimensionless, "Monte-Carlo standard error of fraction"}}),
         samples_(WholeValue(s, "samples")),
         seed_(static_cast<std::uint64_t>(WholeValue(s, "seed"))),
-        load_(SpatialLoadOf(s)) {
-    int k = 0;
-    for (const char* axis : {"region_x", "region_y", "region_z", "region_roll", "region_pitch", "region_yaw"}) {
-      lo_[k] = s.at(axis)[0], hi_[k] = s.at(axis)[1];
-      ++k;
-    }
-  }
+        load_(SpatialLoadOf(s)),
+        box_(s) {}
 
  protected:
   EvalStatus Compute(const SpatialCableRobot& robot, std::span<double> out) const override {
@@ -82,7 +93,7 @@ class Workspace final : public SpatialEvaluator {
       for (long long first = 0; first < n; first += kLanes) {
         const int count = static_cast<int>(std::min<long long>(kLanes, n - first));
         for (int l = 0; l < count; ++l) {
-          for (int k = 0; k < 6; ++k) pose[k][l] = rng.Uniform(lo_[k], hi_[k]);
+          for (int k = 0; k < 6; ++k) pose[k][l] = rng.Uniform(box_.lo[k], box_.hi[k]);
         }
         lanes.Test(pose, count, feasible);
         for (int l = 0; l < count; ++l) events[first + l] = feasible[l] ? 1u : 0u;
@@ -97,8 +108,141 @@ class Workspace final : public SpatialEvaluator {
   long long samples_;
   std::uint64_t seed_;
   WrenchBox load_;
-  double lo_[6], hi_[6];
+  PoseBox box_;
 };
+
+// What one chunk of poses gave (summed in chunk order: the same for any thread count).
+struct SpatialInterferenceTally {
+  long long poses = 0, interfering = 0, cables = 0, platform = 0, obstacle = 0, free_and_feasible = 0;
+  double smooth = 0, clearance = INFINITY, penetration = 0;
+  void Add(const SpatialInterferenceTally& t) {
+    poses += t.poses, interfering += t.interfering, cables += t.cables, platform += t.platform, obstacle += t.obstacle;
+    free_and_feasible += t.free_and_feasible, smooth += t.smooth, clearance = std::min(clearance, t.clearance);
+    penetration = std::max(penetration, t.penetration);
+  }
+};
+
+class Interference final : public SpatialEvaluator {
+ public:
+  Interference(const Settings& s, const ProblemSpec& problem)
+      : SpatialEvaluator(
+            "spatial_interference", problem,
+            {{"interfering", Quantity::kDimensionless,
+              "share of the pose box where two cables come within min_clearance, a cable runs through the platform, or "
+              "a cable or the platform comes within it of an obstacle"},
+             {"standard_error", Quantity::kDimensionless, "Monte-Carlo standard error of interfering"},
+             {"cable_cable", Quantity::kDimensionless, "share of the poses where two cables interfere"},
+             {"cable_platform", Quantity::kDimensionless, "share of the poses where a cable runs through the platform's body"},
+             {"obstacle", Quantity::kDimensionless, "share of the poses where a cable or the platform touches an obstacle"},
+             {"min_clearance", Quantity::kLength,
+              "least clearance over the poses and pairs (negative: overlapping; 0 when no pair is measured)"},
+             {"max_penetration", Quantity::kLength, "greatest length of a cable inside the platform's body over the poses"},
+             {"smooth", Quantity::kDimensionless,
+              "mean over the poses of a sigmoid of the least clearance's margin over min_clearance, times 2 sigmoid(-"
+              "penetration), both of width smooth_length"},
+             {"free_and_feasible", Quantity::kDimensionless,
+              "share of the poses that are interference-free and wrench-feasible under the load box"},
+             {"free_and_feasible_se", Quantity::kDimensionless, "Monte-Carlo standard error of free_and_feasible"}}),
+        samples_(WholeValue(s, "samples")),
+        seed_(static_cast<std::uint64_t>(WholeValue(s, "seed"))),
+        load_(SpatialLoadOf(s)),
+        box_(s),
+        min_clearance_(s.at("min_clearance")[0]),
+        width_(s.at("smooth_length")[0]),
+        model_(ModelFrom(s)) {}
+
+ protected:
+  EvalStatus Compute(const SpatialCableRobot& robot, std::span<double> out) const override {
+    const SpatialInterferenceChecker checker(robot, model_);
+    // The poses are drawn as spatial_workspace draws them (x, y, z, roll, pitch, yaw): with
+    // the same seed and region both see the same poses.
+    const std::vector<SpatialInterferenceTally> tallies = ChunkResults<SpatialInterferenceTally>(
+        samples_, seed_, 6, [&](long long first, long long last, CounterRng& rng, SpatialInterferenceTally& t) {
+          SpatialCableData d(robot);
+          for (long long i = first; i < last; ++i) {
+            double q[6];
+            for (int k = 0; k < 6; ++k) q[k] = rng.Uniform(box_.lo[k], box_.hi[k]);
+            ++t.poses;
+            const Eigen::Vector3d position(q[0], q[1], q[2]);
+            const Eigen::Matrix3d rotation = RollPitchYaw(q[3], q[4], q[5]);
+            const SpatialInterference f = checker.At(position, rotation, min_clearance_);
+            const bool interferes = f.cables || f.cable_platform || f.obstacle;
+            t.interfering += interferes, t.cables += f.cables, t.platform += f.cable_platform, t.obstacle += f.obstacle;
+            t.smooth += (std::isfinite(f.clearance) ? Sigmoid((f.clearance - min_clearance_) / width_) : 1.0) *
+                        2 * Sigmoid(-f.penetration / width_);
+            t.clearance = std::min(t.clearance, f.clearance);
+            t.penetration = std::max(t.penetration, f.penetration);
+            t.free_and_feasible += !interferes && InverseKinematics(robot, d, position, rotation) &&
+                                   WrenchBoxFeasible(robot, d, load_.centre, load_.half);
+          }
+        });
+    SpatialInterferenceTally all;
+    for (const SpatialInterferenceTally& t : tallies) all.Add(t);
+    const double n = static_cast<double>(all.poses);
+    auto share = [&](long long k) { return k / n; };
+    auto se = [&](long long k) { return std::sqrt(share(k) * (1 - share(k)) / n); };
+    out[0] = share(all.interfering), out[1] = se(all.interfering);
+    out[2] = share(all.cables), out[3] = share(all.platform), out[4] = share(all.obstacle);
+    out[5] = std::isfinite(all.clearance) ? all.clearance : 0.0;
+    out[6] = all.penetration;
+    out[7] = all.smooth / n;
+    out[8] = share(all.free_and_feasible), out[9] = se(all.free_and_feasible);
+    return EvalStatus::Ok();
+  }
+
+ private:
+  // The settings' model; throws SettingError naming the setting.
+  static SpatialInterferenceModel ModelFrom(const Settings& s) {
+    constexpr std::size_t kMaxObstacles = 64;  // bounds each pose's work
+    SpatialInterferenceModel model;
+    model.cable_diameter = s.at("cable_diameter")[0];
+    const std::vector<double>& rows = s.at("obstacles_file");  // obstacle, x, y, z, radius, cables_only per row
+    constexpr std::size_t kRow = 6;
+    for (std::size_t r = 0; r + kRow - 1 < rows.size(); r += kRow) {
+      const bool same = r > 0 && rows[r] == rows[r - kRow];
+      if (!same) {
+        for (std::size_t q = 0; q < r; q += kRow) {
+          if (rows[q] == rows[r]) {
+            throw SettingError("obstacles_file", "obstacle " + std::to_string(static_cast<long long>(rows[r])) +
+                                                     ": its rows must be consecutive (row " + std::to_string(r / kRow + 1) + ")");
+          }
+        }
+        if (model.obstacles.size() == kMaxObstacles) {
+          throw SettingError("obstacles_file", "more than " + std::to_string(kMaxObstacles) + " obstacles");
+        }
+        model.obstacles.push_back({{}, rows[r + 4], rows[r + 5] != 0});
+      } else if (rows[r + 4] != model.obstacles.back().radius || (rows[r + 5] != 0) != model.obstacles.back().cables_only) {
+        throw SettingError("obstacles_file", "obstacle " + std::to_string(static_cast<long long>(rows[r])) +
+                                                 ": every row of an obstacle gives the same radius and cables_only (row " +
+                                                 std::to_string(r / kRow + 1) + ")");
+      }
+      model.obstacles.back().points.emplace_back(rows[r + 1], rows[r + 2], rows[r + 3]);
+    }
+    try {
+      model.Check();
+    } catch (const std::invalid_argument& e) {
+      const std::string what = e.what();
+      throw SettingError(what.rfind("cable_", 0) == 0 ? "cable_diameter" : "obstacles_file", what);
+    }
+    return model;
+  }
+
+  long long samples_;
+  std::uint64_t seed_;
+  WrenchBox load_;
+  PoseBox box_;
+  double min_clearance_, width_;
+  SpatialInterferenceModel model_;
+};
+
+std::vector<SettingSpec> PoseBoxSettings() {
+  return {IntervalSetting("region_x", Quantity::kLength, -25 * kMm, 25 * kMm, "required positions in x"),
+          IntervalSetting("region_y", Quantity::kLength, -25 * kMm, 25 * kMm, "required positions in y"),
+          IntervalSetting("region_z", Quantity::kLength, -25 * kMm, 25 * kMm, "required positions in z"),
+          IntervalSetting("region_roll", Quantity::kAngle, -5 * kDeg, 5 * kDeg, "required roll (about x)"),
+          IntervalSetting("region_pitch", Quantity::kAngle, -5 * kDeg, 5 * kDeg, "required pitch (about y)"),
+          IntervalSetting("region_yaw", Quantity::kAngle, -5 * kDeg, 5 * kDeg, "required yaw (about z)")};
+}
 
 }  // namespace
 
@@ -115,14 +259,36 @@ EvaluatorSpec SpatialWorkspaceSpec() {
           "numbers)",
           SpatialProblemKinds(),
           JoinSettings(
-              {IntervalSetting("region_x", Quantity::kLength, -25 * kMm, 25 * kMm, "required positions in x"),
-               IntervalSetting("region_y", Quantity::kLength, -25 * kMm, 25 * kMm, "required positions in y"),
-               IntervalSetting("region_z", Quantity::kLength, -25 * kMm, 25 * kMm, "required positions in z"),
-               IntervalSetting("region_roll", Quantity::kAngle, -5 * kDeg, 5 * kDeg, "required roll (about x)"),
-               IntervalSetting("region_pitch", Quantity::kAngle, -5 * kDeg, 5 * kDeg, "required pitch (about y)"),
-               IntervalSetting("region_yaw", Quantity::kAngle, -5 * kDeg, 5 * kDeg, "required yaw (about z)")},
+              PoseBoxSettings(),
               JoinSettings(SpatialLoadSettings(), MonteCarloSettings(4096, "Monte-Carlo samples of the pose box"))),
           [](const Settings& s, const ProblemSpec& p) { return std::make_unique<Workspace>(s, p); }, /*monte_carlo=*/true};
+}
+
+EvaluatorSpec SpatialInterferenceSpec() {
+  return {"spatial_interference",
+          "Monte-Carlo share of a pose box where cables interfere with each other, the platform or obstacles (spheres, "
+          "capsules), the least clearance and a smooth companion (common random numbers)",
+          SpatialProblemKinds(),
+          JoinSettings(
+              JoinSettings(PoseBoxSettings(),
+                           {NumberSetting("cable_diameter", Quantity::kLength, 0.004,
+                                          "every cable's diameter (an assumption: no paper gives one)", 1e-4, 0.1),
+                            NumberSetting("min_clearance", Quantity::kLength, 0.0,
+                                          "the least clearance a pair may keep: below it they interfere", 0, 0.5),
+                            NumberSetting("smooth_length", Quantity::kLength, 0.005, "the smooth output's sigmoid width", 1e-5, 1),
+                            TableSetting("obstacles_file",
+                                         {{"obstacle", Quantity::kDimensionless, 1, 1e6, std::nullopt, true},
+                                          {"x", Quantity::kLength, -100, 100, std::nullopt},
+                                          {"y", Quantity::kLength, -100, 100, std::nullopt},
+                                          {"z", Quantity::kLength, -100, 100, std::nullopt},
+                                          {"radius", Quantity::kLength, 0, 10, std::nullopt},
+                                          {"cables_only", Quantity::kDimensionless, 0, 1, 0.0, true}},
+                                         "obstacles, one point per row with the obstacle's number: one row a sphere, two a "
+                                         "capsule (a post, a rail, a limb), of its radius; cables_only = 1: the platform "
+                                         "may touch it (the wearer's legs)")}),
+              JoinSettings(SpatialLoadSettings(), MonteCarloSettings(4096, "Monte-Carlo poses"))),
+          [](const Settings& s, const ProblemSpec& p) { return std::make_unique<Interference>(s, p); },
+          /*monte_carlo=*/true};
 }
 
 std::vector<SettingSpec> SpatialLoadSettings() {

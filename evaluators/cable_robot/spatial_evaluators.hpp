@@ -20,6 +20,11 @@ EvaluatorSpec SpatialFrameSpec();
 // per pose by the capacity hyperplanes; common random numbers, deterministic for any
 // thread count.
 EvaluatorSpec SpatialWorkspaceSpec();
+// `spatial_interference`: Monte-Carlo shares of a pose box where cables interfere with each
+// other, run through the platform, or the cables or the platform touch obstacles
+// (problems/cable_robot/spatial_interference.hpp), the least clearance, a smooth companion,
+// and the share both interference-free and wrench-feasible.
+EvaluatorSpec SpatialInterferenceSpec();
 
 // The load box's settings, shared by the spatial evaluators and analyses (load_centre,
 // load_centre_moment, load, load_moment), and the box they set.

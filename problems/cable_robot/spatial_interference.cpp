@@ -1,0 +1,131 @@
+#include "problems/cable_robot/spatial_interference.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "problems/common/capsule.hpp"
+
+namespace rehabopt::cable_robot {
+
+void SpatialInterferenceModel::Check() const {
+  if (!(cable_diameter > 0) || !std::isfinite(cable_diameter)) {
+    throw std::invalid_argument("cable_diameter must be > 0, got " + std::to_string(cable_diameter * 1e3) + " mm");
+  }
+  for (std::size_t k = 0; k < obstacles.size(); ++k) {
+    const SpatialObstacle& o = obstacles[k];
+    const std::string which = "obstacle " + std::to_string(k + 1);
+    if (o.points.empty() || o.points.size() > 2) {
+      throw std::invalid_argument(which + " has " + std::to_string(o.points.size()) +
+                                  " points: one (a sphere) or two (a capsule)");
+    }
+    for (const Eigen::Vector3d& p : o.points) {
+      if (!p.allFinite()) throw std::invalid_argument(which + " has a coordinate that is not finite");
+    }
+    if (!(o.radius > 0) || !std::isfinite(o.radius)) {
+      throw std::invalid_argument(which + ": radius must be > 0, got " + std::to_string(o.radius * 1e3) + " mm");
+    }
+  }
+}
+
+Eigen::Matrix4Xd ConvexHullPlanes(const Eigen::Matrix3Xd& points) {
+  const Eigen::Index n = points.cols();
+  const double extent = n > 0 ? (points.rowwise().maxCoeff() - points.rowwise().minCoeff()).norm() : 0.0;
+  const double tol = 1e-9 * std::max(extent, 1e-300);
+  std::vector<Eigen::Vector4d> planes;
+  // Every plane through three points with all points on its inner side is a face's (at most
+  // C(12, 3) = 220 triples for the largest robot, once per robot).
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index j = i + 1; j < n; ++j) {
+      for (Eigen::Index k = j + 1; k < n; ++k) {
+        Eigen::Vector3d normal = (points.col(j) - points.col(i)).cross(points.col(k) - points.col(i));
+        if (!(normal.norm() > tol * extent)) continue;  // collinear
+        normal.normalize();
+        const Eigen::VectorXd side = normal.transpose() * points - Eigen::RowVectorXd::Constant(n, normal.dot(points.col(i)));
+        if (side.minCoeff() < -tol) normal = -normal;
+        if ((normal.transpose() * points).minCoeff() - normal.dot(points.col(i)) < -tol) continue;  // points on both sides
+        const Eigen::Vector4d plane(normal.x(), normal.y(), normal.z(), normal.dot(points.col(i)));
+        const bool seen = std::any_of(planes.begin(), planes.end(),
+                                      [&](const Eigen::Vector4d& q) { return (q - plane).cwiseAbs().maxCoeff() <= tol; });
+        if (!seen) planes.push_back(plane);
+      }
+    }
+  }
+  // One plane holding every point: flat, no body.
+  for (const Eigen::Vector4d& q : planes) {
+    if ((q.head<3>().transpose() * points).maxCoeff() - q[3] <= tol) return {};
+  }
+  Eigen::Matrix4Xd out(4, static_cast<Eigen::Index>(planes.size()));
+  for (std::size_t f = 0; f < planes.size(); ++f) out.col(static_cast<Eigen::Index>(f)) = planes[f];
+  return out;
+}
+
+namespace {
+
+// The length of the segment p + t d, t in [0, 1], strictly inside the convex body of the
+// planes (inside: n . x > c), by clipping t against each plane.
+double LengthInside(const Eigen::Matrix4Xd& planes, const Eigen::Vector3d& p, const Eigen::Vector3d& d) {
+  double lo = 0, hi = 1;
+  for (Eigen::Index k = 0; k < planes.cols() && lo < hi; ++k) {
+    const Eigen::Vector3d n = planes.col(k).head<3>();
+    const double f0 = n.dot(p) - planes(3, k), f1 = n.dot(d);
+    if (f1 > 0) {
+      lo = std::max(lo, -f0 / f1);
+    } else if (f1 < 0) {
+      hi = std::min(hi, -f0 / f1);
+    } else if (f0 <= 0) {
+      return 0;
+    }
+  }
+  return hi > lo ? (hi - lo) * d.norm() : 0.0;
+}
+
+}  // namespace
+
+SpatialInterferenceChecker::SpatialInterferenceChecker(const SpatialCableRobot& robot, SpatialInterferenceModel model)
+    : anchors_(robot.anchors), attachments_(robot.attachments), model_(std::move(model)) {
+  model_.Check();
+  body_planes_ = ConvexHullPlanes(attachments_);
+  centroid_ = attachments_.rowwise().mean();
+  bounding_radius_ = (attachments_.colwise() - centroid_).colwise().norm().maxCoeff();
+}
+
+SpatialInterference SpatialInterferenceChecker::At(const Eigen::Vector3d& position, const Eigen::Matrix3d& rotation,
+                                                   double threshold) const {
+  constexpr double kThrough = 1e-9;  // m inside the body: not the round-off of a cable that leaves along a face
+  SpatialInterference out;
+  const int m = static_cast<int>(anchors_.cols());
+  const double diameter = model_.cable_diameter;
+  const Eigen::Matrix3Xd p = (rotation * attachments_).colwise() + position;  // the attachments in the frame
+  auto consider = [&](double clearance, bool& flag) {
+    out.clearance = std::min(out.clearance, clearance);
+    flag = flag || clearance < threshold;
+  };
+  for (int i = 0; i < m; ++i) {
+    for (int j = i + 1; j < m; ++j) {
+      consider(SegmentDistance(p.col(i), anchors_.col(i), p.col(j), anchors_.col(j)) - diameter, out.cables);
+    }
+  }
+  if (body_planes_.cols() > 0) {
+    for (int i = 0; i < m; ++i) {  // in the platform's frame: R^T (A - x) for the anchor
+      const Eigen::Vector3d anchor = rotation.transpose() * (anchors_.col(i) - position);
+      const double inside = LengthInside(body_planes_, attachments_.col(i), anchor - attachments_.col(i));
+      if (inside > out.penetration) out.penetration = inside, out.penetrating = i;
+    }
+    out.cable_platform = out.penetration > kThrough;
+  }
+  const Eigen::Vector3d centre = rotation * centroid_ + position;
+  for (const SpatialObstacle& o : model_.obstacles) {
+    const Eigen::Vector3d& a = o.points.front();
+    const Eigen::Vector3d& b = o.points.back();
+    for (int i = 0; i < m; ++i) {
+      consider(SegmentDistance(p.col(i), anchors_.col(i), a, b) - o.radius - 0.5 * diameter, out.obstacle);
+    }
+    if (!o.cables_only) consider(SegmentDistance(centre, centre, a, b) - o.radius - bounding_radius_, out.obstacle);
+  }
+  return out;
+}
+
+}  // namespace rehabopt::cable_robot

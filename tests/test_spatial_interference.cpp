@@ -1,0 +1,177 @@
+// Interference of spatial cable robots (problems/cable_robot/spatial_interference.hpp) and
+// the `spatial_interference` evaluator: the convex hull's faces, a cable through the
+// harness worked on paper, the least clearance as the minimum over every pair and obstacle,
+// the evaluator's shares on 1 and 2 threads and against spatial_workspace where nothing
+// interferes, and bad settings refused by name.
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "evaluators/registry.hpp"
+#include "problems/cable_robot/spatial_interference.hpp"
+#include "problems/common/capsule.hpp"
+#include "problems/registry.hpp"
+#include "spatial_box.hpp"
+
+namespace rehabopt::cable_robot {
+namespace {
+using Eigen::Vector3d;
+
+// The faces of a cube's corners are its six sides, each with its inward normal; a
+// tetrahedron has four; points in one plane span no body.
+TEST(SpatialInterference, TheHullOfACubeHasSixFacesAndAFlatSetNone) {
+  Eigen::Matrix3Xd cube(3, 8);
+  for (int k = 0; k < 8; ++k) cube.col(k) << (k & 1 ? 0.1 : -0.1), (k & 2 ? 0.1 : -0.1), (k & 4 ? 0.1 : -0.1);
+  const Eigen::Matrix4Xd faces = ConvexHullPlanes(cube);
+  ASSERT_EQ(faces.cols(), 6);
+  for (Eigen::Index f = 0; f < 6; ++f) {
+    EXPECT_NEAR(faces.col(f).head<3>().cwiseAbs().sum(), 1.0, 1e-15);  // an axis
+    EXPECT_NEAR(faces(3, f), -0.1, 1e-15);                               // n . x > -0.1 inside
+  }
+  Eigen::Matrix3Xd tetra(3, 4);
+  tetra << 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1;
+  EXPECT_EQ(ConvexHullPlanes(tetra).cols(), 4);
+  Eigen::Matrix3Xd flat = cube.leftCols(4);  // the four corners of z = -0.1
+  EXPECT_EQ(ConvexHullPlanes(flat).cols(), 0);
+}
+
+// The box robot (tests/spatial_box.hpp) at home: its nearest cables are the upper and the
+// lower one of a corner, 0.1 m apart at the harness, less one diameter; none interferes.
+// Cable 1 taken to a lower post across the frame, (0.6, 0.5, -0.5) m, enters the harness at
+// its attachment (-0.18, -0.12, 0.05) on the top face and leaves through the bottom
+// (z = -0.05) at t = 0.1 / 0.55 of its length sqrt(0.78^2 + 0.62^2 + 0.55^2).
+TEST(SpatialInterference, TheBoxRobotAtHomeAndACableThroughItsHarness) {
+  SpatialInterferenceModel model;
+  const SpatialInterference home = SpatialInterferenceChecker(SpatialBox(), model).At(Vector3d::Zero(), Eigen::Matrix3d::Identity());
+  EXPECT_NEAR(home.clearance, 0.1 - 0.004, 1e-15);
+  EXPECT_FALSE(home.cables || home.cable_platform || home.obstacle);
+  EXPECT_EQ(home.penetration, 0.0);
+
+  const SpatialCableRobot box = SpatialBox();
+  Eigen::Matrix3Xd anchors = box.anchors;
+  anchors.col(0) << 0.6, 0.5, -0.5;
+  const SpatialCableRobot through = SpatialCableRobot::Make(anchors, box.attachments, 10, 500);
+  const SpatialInterference f = SpatialInterferenceChecker(through, model).At(Vector3d::Zero(), Eigen::Matrix3d::Identity());
+  EXPECT_NEAR(f.penetration, 0.1 / 0.55 * std::sqrt(0.78 * 0.78 + 0.62 * 0.62 + 0.55 * 0.55), 1e-12);
+  EXPECT_EQ(f.penetrating, 0);
+  EXPECT_TRUE(f.cable_platform);
+}
+
+// On random layouts and poses, with a sphere and a capsule: the least clearance is the least
+// of every pair's (their segments' distance less one diameter), every cable's against each
+// obstacle (less its radius and half a diameter) and the platform's bounding sphere's, put
+// together here from the robot and the pose; `threshold` flags each kind.
+TEST(SpatialInterference, TheLeastClearanceIsThatOfEveryPairAndObstacle) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  SpatialInterferenceModel model;
+  // About as far from cables 1 and 6 as the nearest two cables are from each other.
+  model.obstacles = {{{Vector3d(-0.29, -0.42, 0.425)}, 0.05}, {{Vector3d(0.484, -0.206, -0.5), Vector3d(0.484, -0.206, -0.15)}, 0.03}};
+  int cable_pairs_nearest = 0, obstacles_nearest = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const SpatialCableRobot box = SpatialBox();
+    Eigen::Matrix3Xd a = box.anchors, b = box.attachments;
+    for (int i = 0; i < 8; ++i) a.col(i) += 0.15 * Vector3d(u(rng), u(rng), u(rng)), b.col(i) += 0.03 * Vector3d(u(rng), u(rng), u(rng));
+    const SpatialCableRobot robot = SpatialCableRobot::Make(a, b, 10, 500);
+    const Vector3d position = 0.05 * Vector3d(u(rng), u(rng), u(rng));
+    const Eigen::Matrix3d rotation = RollPitchYaw(0.2 * u(rng), 0.2 * u(rng), 0.2 * u(rng));
+    const SpatialInterference f = SpatialInterferenceChecker(robot, model).At(position, rotation, 0.02);
+    const Eigen::Matrix3Xd p = (rotation * b).colwise() + position;
+    double cables = INFINITY, obstacles = INFINITY;
+    for (int i = 0; i < 8; ++i) {
+      for (int j = i + 1; j < 8; ++j) cables = std::min(cables, SegmentDistance(p.col(i), a.col(i), p.col(j), a.col(j)) - 0.004);
+      for (const SpatialObstacle& o : model.obstacles) {
+        obstacles = std::min(obstacles, SegmentDistance(p.col(i), a.col(i), o.points.front(), o.points.back()) - o.radius - 0.002);
+      }
+    }
+    const Vector3d centre = rotation * b.rowwise().mean() + position;
+    const double radius = (b.colwise() - Eigen::Vector3d(b.rowwise().mean())).colwise().norm().maxCoeff();
+    for (const SpatialObstacle& o : model.obstacles) {
+      obstacles = std::min(obstacles, SegmentDistance(centre, centre, o.points.front(), o.points.back()) - o.radius - radius);
+    }
+    EXPECT_NEAR(f.clearance, std::min(cables, obstacles), 1e-15) << trial;
+    // A sphere round the harness itself, for the cables only: it changes nothing here.
+    SpatialInterferenceModel worn = model;
+    worn.obstacles.push_back({{position}, 0.01, true});
+    EXPECT_EQ(SpatialInterferenceChecker(robot, worn).At(position, rotation, 0.02).clearance, f.clearance) << trial;
+    EXPECT_EQ(f.cables, cables < 0.02) << trial;
+    EXPECT_EQ(f.obstacle, obstacles < 0.02) << trial;
+    cable_pairs_nearest += cables < obstacles, obstacles_nearest += obstacles <= cables;
+  }
+  EXPECT_GT(cable_pairs_nearest, 10);  // both kinds are exercised
+  EXPECT_GT(obstacles_nearest, 10);
+}
+
+std::vector<double> Eval(const std::string& evaluator, const Settings& s) {
+  const auto problem = FindProblem("cable_robot.spatial")->MakeProblem({{"cables", 8}});
+  const auto e = FindEvaluator(evaluator)->Make(s, *problem);
+  std::vector<double> out(e->outputs().size());
+  const EvalStatus status = e->Eval(SpatialParameterVector(SpatialBox()), out);
+  EXPECT_TRUE(status.ok()) << status.message;
+  return out;
+}
+
+// The box robot over the default pose box: nothing interferes, and the share both free and
+// feasible is spatial_workspace's fraction (the same poses). A sphere of 40 mm at 0.3 m along
+// cable 1 (upper rear left): touched at some poses, not at others; the shares are the same
+// on 1 and 2 threads.
+TEST(SpatialInterferenceEvaluator, TheSharesOnOneAndTwoThreadsAndAgainstTheWorkspace) {
+  Settings s = FindEvaluator("spatial_interference")->Defaults();
+  s["samples"] = {2000};
+  const std::vector<double> clear = Eval("spatial_interference", s);
+  EXPECT_EQ(clear[0], 0.0);
+  EXPECT_NEAR(clear[5], 0.1 - 0.004, 0.03);  // the pair of a corner, the harness turned a little
+  Settings w = FindEvaluator("spatial_workspace")->Defaults();
+  w["samples"] = {2000};
+  const std::vector<double> fraction = Eval("spatial_workspace", w);
+  EXPECT_EQ(clear[8], fraction[0]);
+  EXPECT_GT(fraction[0], 0.5);
+
+  const SpatialCableRobot box = SpatialBox();
+  const Vector3d along = box.attachments.col(0) + 0.3 * (box.anchors.col(0) - box.attachments.col(0)).normalized();
+  const Vector3d beside = along + Vector3d(0.0, 0.0, 0.041);  // 41 mm above the cable at home
+  s["obstacles_file"] = {1, beside.x(), beside.y(), beside.z(), 0.04, 0};
+  const std::vector<double> one = [&] {
+    tbb::global_control t(tbb::global_control::max_allowed_parallelism, 1);
+    return Eval("spatial_interference", s);
+  }();
+  const std::vector<double> two = [&] {
+    tbb::global_control t(tbb::global_control::max_allowed_parallelism, 2);
+    return Eval("spatial_interference", s);
+  }();
+  EXPECT_EQ(one, two);
+  EXPECT_GT(one[4], 0.05);  // obstacle
+  EXPECT_LT(one[4], 0.95);
+  EXPECT_EQ(one[0], one[4]);
+  EXPECT_LT(one[5], 0.0);
+  EXPECT_LT(one[8], fraction[0]);
+}
+
+TEST(SpatialInterferenceEvaluator, BadSettingsAreRefusedNamingTheSetting) {
+  const auto problem = FindProblem("cable_robot.spatial")->MakeProblem({{"cables", 8}});
+  auto refused = [&](const std::vector<double>& rows) {
+    Settings s = FindEvaluator("spatial_interference")->Defaults();
+    s["obstacles_file"] = rows;
+    try {
+      FindEvaluator("spatial_interference")->Make(s, *problem);
+    } catch (const SettingError& e) {
+      return e.setting() + ": " + e.what();
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(refused({1, 0, 0, 0, 0.1, 0, 1, 1, 0, 0, 0.1, 0, 1, 0, 1, 0, 0.1, 0}),
+            "obstacles_file: obstacle 1 has 3 points: one (a sphere) or two (a capsule)");
+  EXPECT_EQ(refused({1, 0, 0, 0, 0.0, 0}), "obstacles_file: obstacle 1: radius must be > 0, got 0.000000 mm");
+  EXPECT_EQ(refused({1, 0, 0, 0, 0.1, 0, 2, 0, 0, 0, 0.1, 0, 1, 1, 1, 1, 0.1, 0}),
+            "obstacles_file: obstacle 1: its rows must be consecutive (row 3)");
+  EXPECT_EQ(refused({1, 0, 0, 0, 0.1, 0, 1, 0, 0, 1, 0.1, 1}),
+            "obstacles_file: obstacle 1: every row of an obstacle gives the same radius and cables_only (row 2)");
+  EXPECT_EQ(refused({1, 0, 0, 0, 0.1, 1}), "accepted");
+}
+
+}  // namespace
+}  // namespace rehabopt::cable_robot
