@@ -30,6 +30,7 @@
 #include "problems/cable_robot/interference.hpp"
 #include "problems/cable_robot/capacity_hyperplanes.hpp"
 #include "problems/cable_robot/spatial_cable_robot.hpp"
+#include "problems/cable_robot/spatial_interference.hpp"
 #include "problems/cable_robot/tension.hpp"
 #include "problems/cable_robot/tension_lp.hpp"
 #include "ipopt_small_qp.hpp"  // tests/: the peer
@@ -629,6 +630,22 @@ void BM_SpatialWrenchBox_hyperplanes(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(cable_robot::WrenchBoxFeasible(s.robot, s.data, s.centre, s.half));
 }
 BENCHMARK(BM_SpatialWrenchBox_hyperplanes)->Unit(benchmark::kMicrosecond);
+
+// The interference test at the same pose, beside the wrench box's: 0, cables and the
+// platform's body only; 1, with two capsules (legs) and a sphere.
+void BM_SpatialInterference(benchmark::State& state) {
+  const SpatialAtPose s;
+  cable_robot::SpatialInterferenceModel model;
+  if (state.range(0) == 1) {
+    model.obstacles = {{{{-0.09, 0, -0.1}, {-0.09, 0, -0.85}}, 0.07, true},
+                       {{{0.09, 0, -0.1}, {0.09, 0, -0.85}}, 0.07, true},
+                       {{{0.4, 0.3, 0.3}}, 0.05, false}};
+  }
+  const cable_robot::SpatialInterferenceChecker checker(s.robot, model);
+  const Eigen::Matrix3d r = cable_robot::RollPitchYaw(0.03, -0.02, 0.05);
+  for (auto _ : state) benchmark::DoNotOptimize(checker.At({0.01, -0.02, 0.015}, r).clearance);
+}
+BENCHMARK(BM_SpatialInterference)->Arg(0)->Arg(1);
 
 void BM_SpatialWrenchBox_lp_per_corner(benchmark::State& state) {
   const SpatialAtPose s;
