@@ -268,6 +268,7 @@ const std::vector<EvaluatorSpec>& EvaluatorRegistry() {
       cable_robot::CableInterferenceSpec(),
       cable_robot::WorkspaceAreaSpec(),
       cable_robot::GaitCableRatesSpec(),
+      cable_robot::CableTrajectorySpec(),
       cable_robot::SpatialFrameSpec(),
       cable_robot::SpatialWorkspaceSpec(),
       cable_robot::SpatialInterferenceSpec(),

@@ -362,6 +362,136 @@ class GaitRates final : public CableEvaluator {
   Loads loads_;
 };
 
+// One row of a trajectory: the pose, its first and second time derivatives, and the wrench
+// the cables must apply besides the platform's inertia.
+struct TrajectoryPoint {
+  double t;
+  GaitState state;
+  Eigen::Vector3d wrench;
+};
+
+// The points of trajectory_file (t, x, y, theta, Fx, Fy, Mz per row), their derivatives from
+// the quadratic through each row and its neighbours (the first and last rows: through the
+// first or last three); the paper's gait (Eq. 12, exact derivatives) at gait_samples times
+// when the file is not given. Throws SettingError naming the row for a time that does not
+// increase, fewer than 3 rows or more than kMaxTrajectoryRows.
+std::vector<TrajectoryPoint> TrajectoryFrom(const Settings& s) {
+  constexpr std::size_t kColumns = 7, kMaxTrajectoryRows = 100000;
+  const std::vector<double>& cells = s.at("trajectory_file");
+  std::vector<TrajectoryPoint> out;
+  if (cells.empty()) {
+    const int n = static_cast<int>(WholeValue(s, "gait_samples"));
+    for (int k = 0; k < n; ++k) {
+      const double t = kPaperGaitPeriod * k / n;
+      out.push_back({t, PaperGait(t), Eigen::Vector3d::Zero()});
+    }
+    return out;
+  }
+  const std::size_t rows = cells.size() / kColumns;
+  if (rows < 3) {
+    throw SettingError("trajectory_file", "trajectory_file: a trajectory needs at least 3 rows, got " + std::to_string(rows));
+  }
+  if (rows > kMaxTrajectoryRows) {
+    throw SettingError("trajectory_file", "trajectory_file: at most " + std::to_string(kMaxTrajectoryRows) + " rows, got " +
+                                              std::to_string(rows));
+  }
+  auto cell = [&](std::size_t r, std::size_t c) { return cells[r * kColumns + c]; };
+  for (std::size_t r = 1; r < rows; ++r) {
+    if (!(cell(r, 0) > cell(r - 1, 0))) {
+      throw SettingError("trajectory_file", "trajectory_file: data row " + std::to_string(r + 1) + ": t = " +
+                                                std::to_string(cell(r, 0)) + " s is not after data row " +
+                                                std::to_string(r) + "'s " + std::to_string(cell(r - 1, 0)) +
+                                                " s (time must increase)");
+    }
+  }
+  for (std::size_t r = 0; r < rows; ++r) {
+    // The quadratic through rows a, a + 1, a + 2 (Lagrange), differentiated at row r.
+    const std::size_t a = r == 0 ? 0 : (r + 1 == rows ? rows - 3 : r - 1);
+    const double t0 = cell(a, 0), t1 = cell(a + 1, 0), t2 = cell(a + 2, 0), t = cell(r, 0);
+    TrajectoryPoint p{t, {}, Eigen::Vector3d(cell(r, 4), cell(r, 5), cell(r, 6))};
+    for (int k = 0; k < 3; ++k) {
+      const double f0 = cell(a, 1 + k), f1 = cell(a + 1, 1 + k), f2 = cell(a + 2, 1 + k);
+      const double c0 = f0 / ((t0 - t1) * (t0 - t2)), c1 = f1 / ((t1 - t0) * (t1 - t2)), c2 = f2 / ((t2 - t0) * (t2 - t1));
+      p.state.pose[k] = cell(r, 1 + k);
+      p.state.twist[k] = c0 * (2 * t - t1 - t2) + c1 * (2 * t - t0 - t2) + c2 * (2 * t - t0 - t1);
+      p.state.acceleration[k] = 2 * (c0 + c1 + c2);
+    }
+    out.push_back(p);
+  }
+  return out;
+}
+
+class CableTrajectory final : public CableEvaluator {
+ public:
+  CableTrajectory(const Settings& s, const ProblemSpec& problem)
+      : CableEvaluator(
+            "cable_trajectory", problem,
+            {{"margin", Quantity::kForce,
+              "smallest tension margin along the trajectory under each pose's wrench (negative: some pose infeasible)"},
+             {"feasible", Quantity::kDimensionless, "share of the poses that are wrench-feasible"},
+             {"interference_free", Quantity::kDimensionless, "share of the poses free of interference"},
+             {"min_clearance", Quantity::kLength, "least clearance along the trajectory (0 when no pair is measured)"},
+             {"max_penetration", Quantity::kLength, "greatest length of a cable inside the platform's body"},
+             {"peak_speed", Quantity::kSpeed, "largest |cable speed| along the trajectory"},
+             {"peak_acceleration", Quantity::kAcceleration, "largest |cable acceleration| along the trajectory"},
+             {"speed_reserve", Quantity::kSpeed, "max_cable_speed less peak_speed (negative: a motor too slow)"},
+             {"acceleration_reserve", Quantity::kAcceleration, "max_cable_acceleration less peak_acceleration"},
+             {"peak_tension", Quantity::kForce, "largest minimum-norm tension along the trajectory"}}),
+        points_(TrajectoryFrom(s)),
+        mass_(s.at("mass")[0]),
+        inertia_(s.at("inertia")[0]),
+        factor_(s.at("load_factor")[0]),
+        max_speed_(s.at("max_cable_speed")[0]),
+        max_acceleration_(s.at("max_cable_acceleration")[0]),
+        min_clearance_(s.at("min_clearance")[0]),
+        model_(InterferenceModelFrom(s, PlanarLayoutOf(problem))) {}
+
+ protected:
+  EvalStatus Compute(const CableRobotModel& m, std::span<double> out) const override {
+    std::optional<InterferenceChecker> checker;
+    try {
+      checker.emplace(m, model_);
+    } catch (const std::invalid_argument& e) {
+      return EvalStatus::Failure(std::string("cable_trajectory: ") + e.what());
+    }
+    CableRobotData d(m);
+    Eigen::VectorXd v(m.num_cables()), a(m.num_cables());
+    double margin = INFINITY, vmax = 0, amax = 0, tmax = 0, clearance = INFINITY, penetration = 0;
+    long long feasible = 0, free = 0;
+    for (const TrajectoryPoint& p : points_) {
+      const GaitState& g = p.state;
+      const Eigen::Vector3d wrench =
+          factor_ * Eigen::Vector3d(mass_ * g.acceleration.x(), mass_ * g.acceleration.y(), inertia_ * g.acceleration.z()) +
+          p.wrench;
+      double here = INFINITY;
+      if (EvalStatus st = PoseMargin(m, d, g.pose, {wrench}, here); !st.ok()) {
+        return EvalStatus::Failure(st.message + " (t = " + std::to_string(p.t) + " s)");
+      }
+      margin = std::min(margin, here);
+      feasible += here >= 0;
+      CableRates(d, g.twist, g.acceleration, v, a);
+      vmax = std::max(vmax, v.cwiseAbs().maxCoeff());
+      amax = std::max(amax, a.cwiseAbs().maxCoeff());
+      const TensionResult t = DistributeTensions(m, d, wrench);
+      if (t.tensions.size()) tmax = std::max(tmax, t.tensions.maxCoeff());
+      const Interference f = checker->At(d, g.pose, min_clearance_);
+      free += !(f.cables || f.cable_platform || f.obstacle);
+      clearance = std::min(clearance, f.clearance);
+      penetration = std::max(penetration, f.penetration);
+    }
+    const double n = static_cast<double>(points_.size());
+    out[0] = margin, out[1] = feasible / n, out[2] = free / n;
+    out[3] = std::isfinite(clearance) ? clearance : 0.0, out[4] = penetration;
+    out[5] = vmax, out[6] = amax, out[7] = max_speed_ - vmax, out[8] = max_acceleration_ - amax, out[9] = tmax;
+    return EvalStatus::Ok();
+  }
+
+ private:
+  std::vector<TrajectoryPoint> points_;
+  double mass_, inertia_, factor_, max_speed_, max_acceleration_, min_clearance_;
+  InterferenceModel model_;
+};
+
 }  // namespace
 
 std::vector<std::string> PlanarProblemKinds() { return {"cable_robot.planar_rectangle", "cable_robot.planar"}; }
@@ -493,6 +623,34 @@ EvaluatorSpec CableInterferenceSpec() {
               MonteCarloSettings(4096, "Monte-Carlo poses")),
           [](const Settings& s, const ProblemSpec& p) { return std::make_unique<CableInterference>(s, p); },
           /*monte_carlo=*/true};
+}
+
+EvaluatorSpec CableTrajectorySpec() {
+  return {"cable_trajectory",
+          "a trajectory of the platform (a CSV of timed poses and wrenches, or the paper's gait): tension margin, "
+          "interference and cable speeds and accelerations against the motors' limits at every pose",
+          PlanarProblemKinds(),
+          JoinSettings(
+                  {TableSetting("trajectory_file",
+                                {{"t", Quantity::kTime, 0, 1e5, std::nullopt},
+                                 {"x", Quantity::kLength, -100, 100, std::nullopt},
+                                 {"y", Quantity::kLength, -100, 100, std::nullopt},
+                                 {"theta", Quantity::kAngle, -4 * std::numbers::pi, 4 * std::numbers::pi, std::nullopt},
+                                 {"Fx", Quantity::kForce, -1e6, 1e6, 0.0},
+                                 {"Fy", Quantity::kForce, -1e6, 1e6, 0.0},
+                                 {"Mz", Quantity::kTorque, -1e5, 1e5, 0.0}},
+                                "the platform's poses in time order (3 to 100,000 rows) and the wrench the cables must "
+                                "apply besides its inertia (Fx, Fy, Mz; 0 when left out); none: the paper's gait (Eq. 12) "
+                                "at gait_samples times"),
+                   NumberSetting("mass", Quantity::kMass, 15.0, "the platform's moved mass (the pelvis's; assumption)", 0),
+                   NumberSetting("inertia", Quantity::kInertia, 0.5, "its moment of inertia about the vertical (assumption)", 0),
+                   NumberSetting("load_factor", Quantity::kDimensionless, 1.5, "margin factor on the inertial wrench", 0, 100),
+                   CountSetting("gait_samples", 200, 1, "time samples of the paper's gait when no file is given", 1e5),
+                   NumberSetting("max_cable_speed", Quantity::kSpeed, 1.0, "the motors' largest cable speed", 0),
+                   NumberSetting("max_cable_acceleration", Quantity::kAcceleration, 10.0,
+                                 "the motors' largest cable acceleration", 0)},
+                  InterferenceSettings()),
+          [](const Settings& s, const ProblemSpec& p) { return std::make_unique<CableTrajectory>(s, p); }};
 }
 
 EvaluatorSpec GaitCableRatesSpec() {

@@ -41,6 +41,11 @@ EvaluatorSpec WorkspaceAreaSpec();
 // the platform touch obstacles (problems/cable_robot/interference.hpp), the least clearance,
 // a smooth companion, and the share both interference-free and wrench-feasible.
 EvaluatorSpec CableInterferenceSpec();
+// `cable_trajectory`: along a trajectory CSV (timed poses, optional wrenches; derivatives by
+// the quadratic through neighbouring rows) or the paper's gait: the tension margin under the
+// inertial wrench (times load_factor) plus the row's, the shares of feasible and
+// interference-free poses, and the cable speeds and accelerations against the motors' limits.
+EvaluatorSpec CableTrajectorySpec();
 // `gait_cable_rates`: peak cable speed and acceleration and the tension range along Eq. 12.
 EvaluatorSpec GaitCableRatesSpec();
 

@@ -1,0 +1,120 @@
+// `cable_trajectory`: the paper's gait as its built-in trajectory gives tension_feasibility's
+// gait margin and gait_cable_rates's peaks bit for bit; the gait written as a CSV of poses
+// (on uneven times) gives them within the finite differences' error; a row's wrench is
+// balanced as the tension test balances it pose by pose; bad trajectories are refused by row.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "evaluators/registry.hpp"
+#include "problems/cable_robot/gait.hpp"
+#include "problems/cable_robot/interference.hpp"
+#include "problems/cable_robot/planar_cable_robot.hpp"
+#include "problems/cable_robot/tension.hpp"
+#include "problems/registry.hpp"
+
+namespace rehabopt::cable_robot {
+namespace {
+
+const std::vector<double> kPaper{1, 1, 0.1, 0.25, 10, 500};  // cable_paper.toml's robot (b = 1000 mm)
+
+std::vector<double> Eval(const std::string& evaluator, const Settings& overrides = {}) {
+  const EvaluatorSpec* spec = FindEvaluator(evaluator);
+  Settings s = spec->Defaults();
+  for (const auto& [k, v] : overrides) s[k] = v;
+  const auto e = spec->Make(s, *SmallestProblem("cable_robot.planar_rectangle"));
+  std::vector<double> out(e->outputs().size());
+  const EvalStatus status = e->Eval(kPaper, out);
+  EXPECT_TRUE(status.ok()) << status.message;
+  return out;
+}
+
+std::size_t Output(const std::string& evaluator, const std::string& name) {
+  const auto e = FindEvaluator(evaluator)->Make(FindEvaluator(evaluator)->Defaults());
+  for (std::size_t k = 0; k < e->outputs().size(); ++k) {
+    if (e->outputs()[k].name == name) return k;
+  }
+  ADD_FAILURE() << name;
+  return 0;
+}
+
+// The gait's rows (t, x, y, theta, Fx, Fy, Mz) at `times`.
+std::vector<double> GaitRows(const std::vector<double>& times, const Eigen::Vector3d& wrench = Eigen::Vector3d::Zero()) {
+  std::vector<double> cells;
+  for (const double t : times) {
+    const Eigen::Vector3d p = PaperGait(t).pose;
+    cells.insert(cells.end(), {t, p.x(), p.y(), p.z(), wrench.x(), wrench.y(), wrench.z()});
+  }
+  return cells;
+}
+
+TEST(CableTrajectory, ThePapersGaitIsItsBuiltInTrajectoryWithItsNumbersUnchanged) {
+  const std::vector<double> gait = Eval("cable_trajectory");
+  EXPECT_EQ(gait[Output("cable_trajectory", "margin")], Eval("tension_feasibility")[2]);  // gait_margin
+  const std::vector<double> rates = Eval("gait_cable_rates");
+  EXPECT_EQ(gait[Output("cable_trajectory", "peak_speed")], rates[0]);
+  EXPECT_EQ(gait[Output("cable_trajectory", "peak_acceleration")], rates[1]);
+  EXPECT_EQ(gait[Output("cable_trajectory", "feasible")], 1.0);
+  EXPECT_EQ(gait[Output("cable_trajectory", "interference_free")], 1.0);
+  EXPECT_NEAR(gait[Output("cable_trajectory", "speed_reserve")], 1.0 - rates[0], 1e-15);
+}
+
+// Two periods of the gait, sampled every 1 ms with each time moved by up to 0.3 ms: the
+// speeds from the quadratic through neighbouring rows are within O(h^2) of the exact ones
+// (about 1e-6 m/s here), the accelerations within O(h) at the ends (about 1e-2 m/s^2).
+TEST(CableTrajectory, TheGaitAsACsvOfPosesGivesItsNumbersWithinTheDifferencesError) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> jitter(-3e-4, 3e-4);
+  std::vector<double> times;
+  for (int k = 0; k <= 4000; ++k) times.push_back(1e-3 * k + (k > 0 && k < 4000 ? jitter(rng) : 0.0));
+  const std::vector<double> csv = Eval("cable_trajectory", {{"trajectory_file", GaitRows(times)}});
+  const std::vector<double> exact = Eval("cable_trajectory", {{"gait_samples", {4000}}});
+  EXPECT_NEAR(csv[Output("cable_trajectory", "peak_speed")], exact[Output("cable_trajectory", "peak_speed")], 1e-5);
+  EXPECT_NEAR(csv[Output("cable_trajectory", "peak_acceleration")], exact[Output("cable_trajectory", "peak_acceleration")],
+              2e-2);
+  EXPECT_NEAR(csv[Output("cable_trajectory", "margin")], exact[Output("cable_trajectory", "margin")], 0.05);
+  EXPECT_EQ(csv[Output("cable_trajectory", "feasible")], 1.0);
+}
+
+// A row's wrench (60 N along x and 4 N m, without inertia: mass and inertia 0) is what the
+// tension test balances at each pose: the margin is the least of SmallestTensionMargin's.
+TEST(CableTrajectory, ARowsWrenchIsBalancedAsTheTensionTestBalancesIt) {
+  std::vector<double> times;
+  for (int k = 0; k < 50; ++k) times.push_back(0.04 * k);
+  const Eigen::Vector3d w(60, 0, 4);
+  const std::vector<double> out =
+      Eval("cable_trajectory", {{"trajectory_file", GaitRows(times, w)}, {"mass", {0}}, {"inertia", {0}}});
+  const CableRobotModel m = CableRobotModel::Rectangle(1, 1, 0.1, 0.25, 10, 500);
+  CableRobotData d(m);
+  double least = INFINITY;
+  for (const double t : times) {
+    ASSERT_TRUE(PlacePlatform(m, d, PaperGait(t).pose));
+    least = std::min(least, *SmallestTensionMargin(m, d, {w}));
+  }
+  EXPECT_EQ(out[Output("cable_trajectory", "margin")], least);
+  EXPECT_LT(least, Eval("cable_trajectory", {{"trajectory_file", GaitRows(times)}, {"mass", {0}}, {"inertia", {0}}})[0]);
+}
+
+TEST(CableTrajectory, BadTrajectoriesAreRefusedByRow) {
+  auto refused = [](const std::vector<double>& cells) {
+    Settings s = FindEvaluator("cable_trajectory")->Defaults();
+    s["trajectory_file"] = cells;
+    try {
+      FindEvaluator("cable_trajectory")->Make(s, *SmallestProblem("cable_robot.planar_rectangle"));
+    } catch (const SettingError& e) {
+      return e.setting() + ": " + e.what();
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(refused(GaitRows({0.0, 0.1, 0.1, 0.3})),
+            "trajectory_file: trajectory_file: data row 3: t = 0.100000 s is not after data row 2's 0.100000 s (time must "
+            "increase)");
+  EXPECT_EQ(refused(GaitRows({0.0, 0.1})), "trajectory_file: trajectory_file: a trajectory needs at least 3 rows, got 2");
+  EXPECT_EQ(refused(GaitRows({0.0, 0.1, 0.2})), "accepted");
+}
+
+}  // namespace
+}  // namespace rehabopt::cable_robot
