@@ -272,6 +272,7 @@ const std::vector<EvaluatorSpec>& EvaluatorRegistry() {
       cable_robot::SpatialFrameSpec(),
       cable_robot::SpatialWorkspaceSpec(),
       cable_robot::SpatialInterferenceSpec(),
+      cable_robot::SpatialTrajectorySpec(),
   };
   return registry;
 }

@@ -56,7 +56,7 @@ TEST(CableLayouts, TheRectangleAsAGeneralLayoutGivesEveryEvaluatorsNumbers) {
       ++compared;
     }
   }
-  EXPECT_EQ(compared, 12);  // 6 evaluators, 2 robots
+  EXPECT_EQ(compared, 14);  // 7 evaluators, 2 robots
 }
 
 // Equal rows, a NaN (a point outside a workspace) equal to a NaN.

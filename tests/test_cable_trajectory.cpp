@@ -5,16 +5,20 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "evaluators/analysis.hpp"
 #include "evaluators/registry.hpp"
 #include "problems/cable_robot/gait.hpp"
 #include "problems/cable_robot/interference.hpp"
 #include "problems/cable_robot/planar_cable_robot.hpp"
+#include "problems/cable_robot/spatial_gait.hpp"
 #include "problems/cable_robot/tension.hpp"
 #include "problems/registry.hpp"
+#include "spatial_box.hpp"
 
 namespace rehabopt::cable_robot {
 namespace {
@@ -114,6 +118,49 @@ TEST(CableTrajectory, BadTrajectoriesAreRefusedByRow) {
             "increase)");
   EXPECT_EQ(refused(GaitRows({0.0, 0.1})), "trajectory_file: trajectory_file: a trajectory needs at least 3 rows, got 2");
   EXPECT_EQ(refused(GaitRows({0.0, 0.1, 0.2})), "accepted");
+}
+
+// The spatial evaluator on tests/spatial_box.hpp's robot.
+std::vector<double> SpatialEval(const Settings& overrides = {}) {
+  const EvaluatorSpec* spec = FindEvaluator("spatial_trajectory");
+  Settings s = spec->Defaults();
+  for (const auto& [k, v] : overrides) s[k] = v;
+  const auto e = spec->Make(s, *FindProblem("cable_robot.spatial")->MakeProblem({{"cables", 8}}));
+  std::vector<double> out(e->outputs().size());
+  const EvalStatus status = e->Eval(SpatialParameterVector(SpatialBox()), out);
+  EXPECT_TRUE(status.ok()) << status.message;
+  return out;
+}
+
+// Without a file, spatial_trajectory follows the 3-D gait as the cable_robot.spatial_gait
+// analysis does (its defaults, 201 steps): the same margin, bit for bit, and peak speed. The
+// gait written as a CSV (6-D poses every 1 ms, times moved by up to 0.3 ms) gives them within
+// the differences' error, the angular rates through the roll-pitch-yaw rates.
+TEST(SpatialTrajectory, TheGaitBuiltInAndAsACsvGiveTheGaitAnalysissNumbers) {
+  const AnalysisSpec* gait = FindAnalysis("cable_robot.spatial_gait");
+  const auto problem = FindProblem("cable_robot.spatial")->MakeProblem({{"cables", 8}});
+  const AnalysisOutput a = gait->Make(gait->Defaults(), *problem)->Run(SpatialParameterVector(SpatialBox()));
+  const std::map<std::string, double> v(a.values.begin(), a.values.end());
+  const std::vector<double> built_in = SpatialEval();
+  EXPECT_EQ(built_in[0], v.at("tension_margin_N"));
+  EXPECT_NEAR(built_in[5] * 1e3, v.at("peak_speed_mm_s"), 1e-9);
+  EXPECT_EQ(built_in[2], 1.0);  // the box robot's cables interfere nowhere along it
+
+  SpatialGait g;
+  g.amplitude = Eigen::Vector3d::Constant(0.025), g.angle_amplitude = Eigen::Vector3d::Constant(5 * M_PI / 180);
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> jitter(-3e-4, 3e-4);
+  std::vector<double> cells;
+  for (int k = 0; k <= 2000; ++k) {
+    const double t = 1e-3 * k + (k > 0 && k < 2000 ? jitter(rng) : 0.0);
+    const SpatialGaitState s = g.At(t);
+    cells.insert(cells.end(), {t, s.position.x(), s.position.y(), s.position.z(), s.angles[0], s.angles[1], s.angles[2]});
+    cells.insert(cells.end(), 6, 0.0);
+  }
+  const std::vector<double> csv = SpatialEval({{"trajectory_file", cells}});
+  const std::vector<double> fine = SpatialEval({{"gait_samples", {2000}}});
+  EXPECT_NEAR(csv[5], fine[5], 1e-5);   // peak speed, m/s
+  EXPECT_NEAR(csv[0], fine[0], 0.05);   // margin, N (the inertial wrench from second differences)
 }
 
 }  // namespace

@@ -539,8 +539,8 @@ TEST(TypedSettings, DefaultsFitTheirDeclarationsAndMakeRefusesWhatDoesNot) {
     EXPECT_EQ(e.monte_carlo, has("samples") && has("seed")) << e.name;
     monte_carlo += e.monte_carlo;
   }
-  EXPECT_EQ(monte_carlo, 6);  // workspace_coverage, compatibility, cable_workspace_coverage, cable_interference,
-                              // workspace_area, spatial_workspace
+  EXPECT_EQ(monte_carlo, 7);  // workspace_coverage, compatibility, cable_workspace_coverage, cable_interference,
+                              // workspace_area, spatial_workspace, spatial_interference
   for (const AnalysisSpec& a : AnalysisRegistry()) check(a.settings, a.name);
   EXPECT_GT(settings, 60);
   const EvaluatorSpec* coverage = FindEvaluator("cable_workspace_coverage");

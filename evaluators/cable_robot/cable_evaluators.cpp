@@ -4,6 +4,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "evaluators/cable_robot/trajectory.hpp"
 #include "evaluators/cable_robot/workspace_tests.hpp"
 #include "evaluators/monte_carlo.hpp"
 #include "evaluators/sigmoid.hpp"
@@ -370,13 +371,9 @@ struct TrajectoryPoint {
   Eigen::Vector3d wrench;
 };
 
-// The points of trajectory_file (t, x, y, theta, Fx, Fy, Mz per row), their derivatives from
-// the quadratic through each row and its neighbours (the first and last rows: through the
-// first or last three); the paper's gait (Eq. 12, exact derivatives) at gait_samples times
-// when the file is not given. Throws SettingError naming the row for a time that does not
-// increase, fewer than 3 rows or more than kMaxTrajectoryRows.
+// The points of trajectory_file (t, x, y, theta, Fx, Fy, Mz per row; trajectory.hpp); the
+// paper's gait (Eq. 12, exact derivatives) at gait_samples times when the file is not given.
 std::vector<TrajectoryPoint> TrajectoryFrom(const Settings& s) {
-  constexpr std::size_t kColumns = 7, kMaxTrajectoryRows = 100000;
   const std::vector<double>& cells = s.at("trajectory_file");
   std::vector<TrajectoryPoint> out;
   if (cells.empty()) {
@@ -387,36 +384,10 @@ std::vector<TrajectoryPoint> TrajectoryFrom(const Settings& s) {
     }
     return out;
   }
-  const std::size_t rows = cells.size() / kColumns;
-  if (rows < 3) {
-    throw SettingError("trajectory_file", "trajectory_file: a trajectory needs at least 3 rows, got " + std::to_string(rows));
-  }
-  if (rows > kMaxTrajectoryRows) {
-    throw SettingError("trajectory_file", "trajectory_file: at most " + std::to_string(kMaxTrajectoryRows) + " rows, got " +
-                                              std::to_string(rows));
-  }
-  auto cell = [&](std::size_t r, std::size_t c) { return cells[r * kColumns + c]; };
-  for (std::size_t r = 1; r < rows; ++r) {
-    if (!(cell(r, 0) > cell(r - 1, 0))) {
-      throw SettingError("trajectory_file", "trajectory_file: data row " + std::to_string(r + 1) + ": t = " +
-                                                std::to_string(cell(r, 0)) + " s is not after data row " +
-                                                std::to_string(r) + "'s " + std::to_string(cell(r - 1, 0)) +
-                                                " s (time must increase)");
-    }
-  }
-  for (std::size_t r = 0; r < rows; ++r) {
-    // The quadratic through rows a, a + 1, a + 2 (Lagrange), differentiated at row r.
-    const std::size_t a = r == 0 ? 0 : (r + 1 == rows ? rows - 3 : r - 1);
-    const double t0 = cell(a, 0), t1 = cell(a + 1, 0), t2 = cell(a + 2, 0), t = cell(r, 0);
-    TrajectoryPoint p{t, {}, Eigen::Vector3d(cell(r, 4), cell(r, 5), cell(r, 6))};
-    for (int k = 0; k < 3; ++k) {
-      const double f0 = cell(a, 1 + k), f1 = cell(a + 1, 1 + k), f2 = cell(a + 2, 1 + k);
-      const double c0 = f0 / ((t0 - t1) * (t0 - t2)), c1 = f1 / ((t1 - t0) * (t1 - t2)), c2 = f2 / ((t2 - t0) * (t2 - t1));
-      p.state.pose[k] = cell(r, 1 + k);
-      p.state.twist[k] = c0 * (2 * t - t1 - t2) + c1 * (2 * t - t0 - t2) + c2 * (2 * t - t0 - t1);
-      p.state.acceleration[k] = 2 * (c0 + c1 + c2);
-    }
-    out.push_back(p);
+  for (const TrajectoryRow& r : ReadTrajectory(cells, 3, 3, "trajectory_file")) {
+    out.push_back({r.t,
+                   {Eigen::Vector3d(r.pose.data()), Eigen::Vector3d(r.rate.data()), Eigen::Vector3d(r.acceleration.data())},
+                   Eigen::Vector3d(r.wrench.data())});
   }
   return out;
 }

@@ -1,16 +1,20 @@
 #include "evaluators/cable_robot/spatial_evaluators.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <optional>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 
+#include "evaluators/cable_robot/trajectory.hpp"
 #include "evaluators/monte_carlo.hpp"
 #include "evaluators/sigmoid.hpp"
 #include "problems/cable_robot/spatial_cable_robot.hpp"
+#include "problems/cable_robot/spatial_gait.hpp"
 #include "problems/cable_robot/spatial_interference.hpp"
+#include "problems/cable_robot/tension_distribution.hpp"
 
 namespace rehabopt::cable_robot {
 namespace {
@@ -111,6 +115,62 @@ class Workspace final : public SpatialEvaluator {
   PoseBox box_;
 };
 
+// The interference settings' model; throws SettingError naming the setting.
+SpatialInterferenceModel SpatialInterferenceModelFrom(const Settings& s) {
+  constexpr std::size_t kMaxObstacles = 64;  // bounds each pose's work
+  SpatialInterferenceModel model;
+  model.cable_diameter = s.at("cable_diameter")[0];
+  const std::vector<double>& rows = s.at("obstacles_file");  // obstacle, x, y, z, radius, cables_only per row
+  constexpr std::size_t kRow = 6;
+  for (std::size_t r = 0; r + kRow - 1 < rows.size(); r += kRow) {
+    const bool same = r > 0 && rows[r] == rows[r - kRow];
+    if (!same) {
+      for (std::size_t q = 0; q < r; q += kRow) {
+        if (rows[q] == rows[r]) {
+          throw SettingError("obstacles_file", "obstacle " + std::to_string(static_cast<long long>(rows[r])) +
+                                                   ": its rows must be consecutive (row " + std::to_string(r / kRow + 1) + ")");
+        }
+      }
+      if (model.obstacles.size() == kMaxObstacles) {
+        throw SettingError("obstacles_file", "more than " + std::to_string(kMaxObstacles) + " obstacles");
+      }
+      model.obstacles.push_back({{}, rows[r + 4], rows[r + 5] != 0});
+    } else if (rows[r + 4] != model.obstacles.back().radius || (rows[r + 5] != 0) != model.obstacles.back().cables_only) {
+      throw SettingError("obstacles_file", "obstacle " + std::to_string(static_cast<long long>(rows[r])) +
+                                               ": every row of an obstacle gives the same radius and cables_only (row " +
+                                               std::to_string(r / kRow + 1) + ")");
+    }
+    model.obstacles.back().points.emplace_back(rows[r + 1], rows[r + 2], rows[r + 3]);
+  }
+  try {
+    model.Check();
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    throw SettingError(what.rfind("cable_", 0) == 0 ? "cable_diameter" : "obstacles_file", what);
+  }
+  return model;
+}
+
+
+// cable_diameter, min_clearance and obstacles_file, as spatial_interference and
+// spatial_trajectory read them.
+std::vector<SettingSpec> SpatialInterferenceSettings() {
+  return {NumberSetting("cable_diameter", Quantity::kLength, 0.004, "every cable's diameter (an assumption: no paper gives one)",
+                        1e-4, 0.1),
+          NumberSetting("min_clearance", Quantity::kLength, 0.0, "the least clearance a pair may keep: below it they interfere",
+                        0, 0.5),
+          TableSetting("obstacles_file",
+                       {{"obstacle", Quantity::kDimensionless, 1, 1e6, std::nullopt, true},
+                        {"x", Quantity::kLength, -100, 100, std::nullopt},
+                        {"y", Quantity::kLength, -100, 100, std::nullopt},
+                        {"z", Quantity::kLength, -100, 100, std::nullopt},
+                        {"radius", Quantity::kLength, 0, 10, std::nullopt},
+                        {"cables_only", Quantity::kDimensionless, 0, 1, 0.0, true}},
+                       "obstacles, one point per row with the obstacle's number: one row a sphere, two a capsule (a "
+                       "post, a rail, a limb), of its radius; cables_only = 1: the platform may touch it (the wearer's "
+                       "legs)")};
+}
+
 // What one chunk of poses gave (summed in chunk order: the same for any thread count).
 struct SpatialInterferenceTally {
   long long poses = 0, interfering = 0, cables = 0, platform = 0, obstacle = 0, free_and_feasible = 0;
@@ -149,7 +209,7 @@ class Interference final : public SpatialEvaluator {
         box_(s),
         min_clearance_(s.at("min_clearance")[0]),
         width_(s.at("smooth_length")[0]),
-        model_(ModelFrom(s)) {}
+        model_(SpatialInterferenceModelFrom(s)) {}
 
  protected:
   EvalStatus Compute(const SpatialCableRobot& robot, std::span<double> out) const override {
@@ -191,47 +251,119 @@ class Interference final : public SpatialEvaluator {
   }
 
  private:
-  // The settings' model; throws SettingError naming the setting.
-  static SpatialInterferenceModel ModelFrom(const Settings& s) {
-    constexpr std::size_t kMaxObstacles = 64;  // bounds each pose's work
-    SpatialInterferenceModel model;
-    model.cable_diameter = s.at("cable_diameter")[0];
-    const std::vector<double>& rows = s.at("obstacles_file");  // obstacle, x, y, z, radius, cables_only per row
-    constexpr std::size_t kRow = 6;
-    for (std::size_t r = 0; r + kRow - 1 < rows.size(); r += kRow) {
-      const bool same = r > 0 && rows[r] == rows[r - kRow];
-      if (!same) {
-        for (std::size_t q = 0; q < r; q += kRow) {
-          if (rows[q] == rows[r]) {
-            throw SettingError("obstacles_file", "obstacle " + std::to_string(static_cast<long long>(rows[r])) +
-                                                     ": its rows must be consecutive (row " + std::to_string(r / kRow + 1) + ")");
-          }
-        }
-        if (model.obstacles.size() == kMaxObstacles) {
-          throw SettingError("obstacles_file", "more than " + std::to_string(kMaxObstacles) + " obstacles");
-        }
-        model.obstacles.push_back({{}, rows[r + 4], rows[r + 5] != 0});
-      } else if (rows[r + 4] != model.obstacles.back().radius || (rows[r + 5] != 0) != model.obstacles.back().cables_only) {
-        throw SettingError("obstacles_file", "obstacle " + std::to_string(static_cast<long long>(rows[r])) +
-                                                 ": every row of an obstacle gives the same radius and cables_only (row " +
-                                                 std::to_string(r / kRow + 1) + ")");
-      }
-      model.obstacles.back().points.emplace_back(rows[r + 1], rows[r + 2], rows[r + 3]);
-    }
-    try {
-      model.Check();
-    } catch (const std::invalid_argument& e) {
-      const std::string what = e.what();
-      throw SettingError(what.rfind("cable_", 0) == 0 ? "cable_diameter" : "obstacles_file", what);
-    }
-    return model;
-  }
-
   long long samples_;
   std::uint64_t seed_;
   WrenchBox load_;
   PoseBox box_;
   double min_clearance_, width_;
+  SpatialInterferenceModel model_;
+};
+
+// A trajectory of a spatial platform: the rows of trajectory_file (t, x, y, z, roll, pitch,
+// yaw, Fx, Fy, Fz, Mx, My, Mz; trajectory.hpp), or the gait of spatial_gait.hpp at
+// gait_samples + 1 times over a stride (as the cable_robot.spatial_gait analysis samples it).
+struct SpatialTrajectoryPoint {
+  double t;
+  SpatialGaitState state;
+  Wrench6 wrench;
+};
+
+std::vector<SpatialTrajectoryPoint> SpatialTrajectoryFrom(const Settings& s) {
+  std::vector<SpatialTrajectoryPoint> out;
+  const std::vector<double>& cells = s.at("trajectory_file");
+  if (cells.empty()) {
+    SpatialGait gait;
+    gait.amplitude << s.at("amplitude")[0], s.at("amplitude")[1], s.at("amplitude")[2];
+    gait.angle_amplitude << s.at("angle_amplitude")[0], s.at("angle_amplitude")[1], s.at("angle_amplitude")[2];
+    gait.period = s.at("period")[0];
+    const int n = static_cast<int>(WholeValue(s, "gait_samples"));
+    for (int k = 0; k <= n; ++k) {
+      const double t = gait.period * k / n;
+      out.push_back({t, gait.At(t), Wrench6::Zero()});
+    }
+    return out;
+  }
+  for (const TrajectoryRow& r : ReadTrajectory(cells, 6, 6, "trajectory_file")) {
+    SpatialTrajectoryPoint p{r.t, {}, Wrench6(r.wrench.data())};
+    SpatialGaitState& g = p.state;
+    g.position = Eigen::Vector3d(r.pose.data()), g.velocity = Eigen::Vector3d(r.rate.data());
+    g.acceleration = Eigen::Vector3d(r.acceleration.data());
+    g.angles = Eigen::Vector3d(r.pose.data() + 3);
+    g.rotation = RollPitchYaw(g.angles[0], g.angles[1], g.angles[2]);
+    AngularRates(g.angles, Eigen::Vector3d(r.rate.data() + 3), Eigen::Vector3d(r.acceleration.data() + 3), g.omega, g.alpha);
+    out.push_back(p);
+  }
+  return out;
+}
+
+class Trajectory final : public SpatialEvaluator {
+ public:
+  Trajectory(const Settings& s, const ProblemSpec& problem)
+      : SpatialEvaluator(
+            "spatial_trajectory", problem,
+            {{"margin", Quantity::kForce,
+              "smallest tension margin along the trajectory (the LP's; negative: some pose infeasible)"},
+             {"feasible", Quantity::kDimensionless, "share of the poses whose wrench tensions within the limits balance"},
+             {"interference_free", Quantity::kDimensionless, "share of the poses free of interference"},
+             {"min_clearance", Quantity::kLength, "least clearance along the trajectory (0 when no pair is measured)"},
+             {"max_penetration", Quantity::kLength, "greatest length of a cable inside the platform's body"},
+             {"peak_speed", Quantity::kSpeed, "largest |cable speed| along the trajectory"},
+             {"speed_reserve", Quantity::kSpeed, "max_cable_speed less peak_speed (negative: a motor too slow)"},
+             {"peak_tension", Quantity::kForce, "largest tension of the distribution along the trajectory"}}),
+        points_(SpatialTrajectoryFrom(s)),
+        mass_(s.at("mass")[0]),
+        max_speed_(s.at("max_cable_speed")[0]),
+        min_clearance_(s.at("min_clearance")[0]),
+        model_(SpatialInterferenceModelFrom(s)) {
+    inertia_ = Eigen::Vector3d(s.at("inertia")[0], s.at("inertia")[1], s.at("inertia")[2]).asDiagonal();
+    gravity_ << s.at("gravity")[0], s.at("gravity")[1], s.at("gravity")[2];
+    support_ << s.at("support")[0], s.at("support")[1], s.at("support")[2];
+  }
+
+ protected:
+  EvalStatus Compute(const SpatialCableRobot& robot, std::span<double> out) const override {
+    std::optional<SpatialInterferenceChecker> checker;
+    try {
+      checker.emplace(robot, model_);
+    } catch (const std::invalid_argument& e) {
+      return EvalStatus::Failure(std::string("spatial_trajectory: ") + e.what());
+    }
+    SpatialCableData d(robot);
+    double margin = INFINITY, vmax = 0, tmax = 0, clearance = INFINITY, penetration = 0;
+    long long feasible = 0, free = 0;
+    for (const SpatialTrajectoryPoint& p : points_) {
+      const SpatialGaitState& g = p.state;
+      if (!InverseKinematics(robot, d, g.position, g.rotation)) {
+        return EvalStatus::Failure("a cable has zero length at t = " + std::to_string(p.t) + " s");
+      }
+      vmax = std::max(vmax, CableSpeeds(d, g.velocity, g.omega).cwiseAbs().maxCoeff());
+      // As cable_robot.spatial_gait: the weight, the inertial force, the support force and
+      // the moment that turns the platform, and the row's wrench.
+      const Eigen::Matrix3d inertia = g.rotation * inertia_ * g.rotation.transpose();
+      Wrench6 w;
+      w << mass_ * (g.acceleration - gravity_) + support_, inertia * g.alpha + g.omega.cross(inertia * g.omega);
+      w += p.wrench;
+      const TensionResult tr = DistributeTensions(Eigen::MatrixXd(d.structure), w, robot.t_lower, robot.t_upper);
+      margin = std::min(margin, tr.margin);
+      feasible += tr.feasible();
+      if (tr.feasible()) tmax = std::max(tmax, tr.tensions.maxCoeff());
+      const SpatialInterference f = checker->At(g.position, g.rotation, min_clearance_);
+      free += !(f.cables || f.cable_platform || f.obstacle);
+      clearance = std::min(clearance, f.clearance);
+      penetration = std::max(penetration, f.penetration);
+    }
+    const double n = static_cast<double>(points_.size());
+    out[0] = margin, out[1] = feasible / n, out[2] = free / n;
+    out[3] = std::isfinite(clearance) ? clearance : 0.0, out[4] = penetration;
+    out[5] = vmax, out[6] = max_speed_ - vmax, out[7] = tmax;
+    return EvalStatus::Ok();
+  }
+
+ private:
+  std::vector<SpatialTrajectoryPoint> points_;
+  double mass_, max_speed_, min_clearance_;
+  Eigen::Matrix3d inertia_;
+  Eigen::Vector3d gravity_, support_;
   SpatialInterferenceModel model_;
 };
 
@@ -271,24 +403,51 @@ EvaluatorSpec SpatialInterferenceSpec() {
           SpatialProblemKinds(),
           JoinSettings(
               JoinSettings(PoseBoxSettings(),
-                           {NumberSetting("cable_diameter", Quantity::kLength, 0.004,
-                                          "every cable's diameter (an assumption: no paper gives one)", 1e-4, 0.1),
-                            NumberSetting("min_clearance", Quantity::kLength, 0.0,
-                                          "the least clearance a pair may keep: below it they interfere", 0, 0.5),
-                            NumberSetting("smooth_length", Quantity::kLength, 0.005, "the smooth output's sigmoid width", 1e-5, 1),
-                            TableSetting("obstacles_file",
-                                         {{"obstacle", Quantity::kDimensionless, 1, 1e6, std::nullopt, true},
-                                          {"x", Quantity::kLength, -100, 100, std::nullopt},
-                                          {"y", Quantity::kLength, -100, 100, std::nullopt},
-                                          {"z", Quantity::kLength, -100, 100, std::nullopt},
-                                          {"radius", Quantity::kLength, 0, 10, std::nullopt},
-                                          {"cables_only", Quantity::kDimensionless, 0, 1, 0.0, true}},
-                                         "obstacles, one point per row with the obstacle's number: one row a sphere, two a "
-                                         "capsule (a post, a rail, a limb), of its radius; cables_only = 1: the platform "
-                                         "may touch it (the wearer's legs)")}),
+                           JoinSettings(SpatialInterferenceSettings(),
+                                        {NumberSetting("smooth_length", Quantity::kLength, 0.005,
+                                                       "the smooth output's sigmoid width", 1e-5, 1)})),
               JoinSettings(SpatialLoadSettings(), MonteCarloSettings(4096, "Monte-Carlo poses"))),
           [](const Settings& s, const ProblemSpec& p) { return std::make_unique<Interference>(s, p); },
           /*monte_carlo=*/true};
+}
+
+EvaluatorSpec SpatialTrajectorySpec() {
+  return {"spatial_trajectory",
+          "a trajectory of the platform (a CSV of timed 6-D poses and wrenches, or the 3-D gait): tension margin, "
+          "interference and cable speeds against the motors' limit at every pose",
+          SpatialProblemKinds(),
+          JoinSettings(
+              {TableSetting("trajectory_file",
+                            {{"t", Quantity::kTime, 0, 1e5, std::nullopt},
+                             {"x", Quantity::kLength, -100, 100, std::nullopt},
+                             {"y", Quantity::kLength, -100, 100, std::nullopt},
+                             {"z", Quantity::kLength, -100, 100, std::nullopt},
+                             {"roll", Quantity::kAngle, -4 * std::numbers::pi, 4 * std::numbers::pi, std::nullopt},
+                             {"pitch", Quantity::kAngle, -4 * std::numbers::pi, 4 * std::numbers::pi, std::nullopt},
+                             {"yaw", Quantity::kAngle, -4 * std::numbers::pi, 4 * std::numbers::pi, std::nullopt},
+                             {"Fx", Quantity::kForce, -1e6, 1e6, 0.0},
+                             {"Fy", Quantity::kForce, -1e6, 1e6, 0.0},
+                             {"Fz", Quantity::kForce, -1e6, 1e6, 0.0},
+                             {"Mx", Quantity::kTorque, -1e5, 1e5, 0.0},
+                             {"My", Quantity::kTorque, -1e5, 1e5, 0.0},
+                             {"Mz", Quantity::kTorque, -1e5, 1e5, 0.0}},
+                            "the platform's poses in time order (3 to 100,000 rows) and the wrench the cables must "
+                            "apply besides its weight, inertia and support (0 when left out); none: the 3-D gait below"),
+               NumbersSetting("amplitude", Quantity::kLength, {25 * kMm, 25 * kMm, 25 * kMm},
+                              "the gait's amplitudes of x, y, z (without a file)", 0, 0.5),
+               NumbersSetting("angle_amplitude", Quantity::kAngle, {5 * kDeg, 5 * kDeg, 5 * kDeg},
+                              "the gait's amplitudes of roll, pitch, yaw", 0, 45 * kDeg),
+               NumberSetting("period", Quantity::kTime, 2.0, "the gait's stride", 0.1, 100),
+               CountSetting("gait_samples", 200, 2, "time steps of the gait over one stride", 1e5),
+               NumberSetting("mass", Quantity::kMass, 15.0, "platform (pelvis and harness) mass (assumption)", 0, 1000),
+               NumbersSetting("inertia", Quantity::kInertia, {0.2, 0.2, 0.5},
+                              "principal moments of inertia about the platform's x, y, z (assumption)", 0, 100),
+               NumbersSetting("gravity", Quantity::kAcceleration, {0.0, 0.0, -9.81}, "gravity in the frame (z up)"),
+               NumbersSetting("support", Quantity::kForce, {0.0, 0.0, 0.0},
+                              "a constant force the cables apply besides the platform's weight (e.g. body-weight support)"),
+               NumberSetting("max_cable_speed", Quantity::kSpeed, 1.0, "the motors' largest cable speed", 0)},
+              SpatialInterferenceSettings()),
+          [](const Settings& s, const ProblemSpec& p) { return std::make_unique<Trajectory>(s, p); }};
 }
 
 std::vector<SettingSpec> SpatialLoadSettings() {

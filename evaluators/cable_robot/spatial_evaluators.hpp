@@ -25,6 +25,11 @@ EvaluatorSpec SpatialWorkspaceSpec();
 // (problems/cable_robot/spatial_interference.hpp), the least clearance, a smooth companion,
 // and the share both interference-free and wrench-feasible.
 EvaluatorSpec SpatialInterferenceSpec();
+// `spatial_trajectory`: along a trajectory CSV of 6-D poses and wrenches (derivatives as
+// cable_trajectory's) or the 3-D gait (spatial_gait.hpp): the tension margin under the
+// weight, inertia, support and the row's wrench, the shares of feasible and
+// interference-free poses, and the cable speeds against the motors' limit.
+EvaluatorSpec SpatialTrajectorySpec();
 
 // The load box's settings, shared by the spatial evaluators and analyses (load_centre,
 // load_centre_moment, load, load_moment), and the box they set.
