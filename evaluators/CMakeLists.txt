@@ -14,6 +14,7 @@ add_library(rehabopt_evaluators
   cable_robot/spatial_analyses.cpp
   cable_robot/spatial_evaluators.cpp
   cable_robot/cable_analyses.cpp
+  cable_robot/interference_shared.cpp
   cable_robot/trajectory.cpp
   cable_robot/workspace_tests.cpp
   analysis.cpp

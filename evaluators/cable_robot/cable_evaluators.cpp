@@ -4,10 +4,10 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "evaluators/cable_robot/interference_shared.hpp"
 #include "evaluators/cable_robot/trajectory.hpp"
 #include "evaluators/cable_robot/workspace_tests.hpp"
 #include "evaluators/monte_carlo.hpp"
-#include "evaluators/sigmoid.hpp"
 #include "problems/cable_robot/gait.hpp"
 #include "problems/cable_robot/interference.hpp"
 #include "problems/cable_robot/tension.hpp"
@@ -226,40 +226,11 @@ class WorkspaceArea final : public CableEvaluator {
   std::uint64_t seed_;
 };
 
-// What one chunk of poses gave (summed in chunk order: the same for any thread count).
-struct InterferenceTally {
-  long long poses = 0, interfering = 0, cables = 0, platform = 0, obstacle = 0, free_and_feasible = 0;
-  double smooth = 0, clearance = INFINITY, penetration = 0;
-  void Add(const InterferenceTally& t) {
-    poses += t.poses, interfering += t.interfering, cables += t.cables, platform += t.platform, obstacle += t.obstacle;
-    free_and_feasible += t.free_and_feasible, smooth += t.smooth, clearance = std::min(clearance, t.clearance);
-    penetration = std::max(penetration, t.penetration);
-  }
-};
-
 class CableInterference final : public CableEvaluator {
  public:
   CableInterference(const Settings& s, const ProblemSpec& problem)
-      : CableEvaluator(
-            "cable_interference", problem,
-            {{"interfering", Quantity::kDimensionless,
-              "share of the required region's poses where a cable comes within min_clearance of another cable of its "
-              "layer or of an obstacle, runs through the platform, or the platform comes within it of an obstacle"},
-             {"standard_error", Quantity::kDimensionless, "Monte-Carlo standard error of interfering"},
-             {"cable_cable", Quantity::kDimensionless, "share of the poses where two cables of one layer interfere"},
-             {"cable_platform", Quantity::kDimensionless, "share of the poses where a cable runs through the platform's body"},
-             {"obstacle", Quantity::kDimensionless, "share of the poses where a cable or the platform touches an obstacle"},
-             {"min_clearance", Quantity::kLength,
-              "least clearance over the poses and the pairs of cables, and of cables or the platform with obstacles "
-              "(negative: overlapping; 0 when no pair is measured)"},
-             {"max_penetration", Quantity::kLength,
-              "greatest length of a cable inside the platform's body over the poses (0: none runs through it)"},
-             {"smooth", Quantity::kDimensionless,
-              "mean over the poses of a sigmoid of the least clearance's margin over min_clearance, times 2 sigmoid(-"
-              "penetration), both of width smooth_length"},
-             {"free_and_feasible", Quantity::kDimensionless,
-              "share of the poses that are interference-free and wrench-feasible under the load box"},
-             {"free_and_feasible_se", Quantity::kDimensionless, "Monte-Carlo standard error of free_and_feasible"}}),
+      : CableEvaluator("cable_interference", problem,
+                       InterferenceOutputs("the required region's poses", "two cables of one layer")),
         corners_(LoadCorners(s.at("load"), s.at("load_moment")[0])),
         x_(s.at("region_x")),
         y_(s.at("region_y")),
@@ -272,12 +243,7 @@ class CableInterference final : public CableEvaluator {
 
  protected:
   EvalStatus Compute(const CableRobotModel& m, std::span<double> out) const override {
-    std::optional<InterferenceChecker> checker;
-    try {
-      checker.emplace(m, model_);
-    } catch (const std::invalid_argument& e) {
-      return EvalStatus::Failure(std::string("cable_interference: ") + e.what());
-    }
+    const InterferenceChecker checker(m, model_);  // the model was checked for this many cables
     // The poses are drawn as cable_workspace_coverage draws them (x, y, theta): with the same
     // seed and region both see the same poses.
     const std::vector<InterferenceTally> tallies = ChunkResults<InterferenceTally>(
@@ -285,33 +251,19 @@ class CableInterference final : public CableEvaluator {
           CableRobotData d(m);
           for (long long i = first; i < last; ++i) {
             const double x = rng.Uniform(x_[0], x_[1]), y = rng.Uniform(y_[0], y_[1]), theta = rng.Uniform(theta_[0], theta_[1]);
-            ++t.poses;
             const Eigen::Vector3d pose(x, y, theta);
-            if (!PlacePlatform(m, d, pose)) {  // outside the frame: neither free nor feasible, nothing to measure
-              ++t.interfering;
+            if (!PlacePlatform(m, d, pose)) {
+              t.CountOutside();
               continue;
             }
-            const Interference f = checker->At(d, pose, min_clearance_);
-            const bool interferes = f.cables || f.cable_platform || f.obstacle;
-            t.interfering += interferes, t.cables += f.cables, t.platform += f.cable_platform, t.obstacle += f.obstacle;
-            t.smooth += (std::isfinite(f.clearance) ? Sigmoid((f.clearance - min_clearance_) / width_) : 1.0) *
-                        2 * Sigmoid(-f.penetration / width_);
-            t.clearance = std::min(t.clearance, f.clearance);
-            t.penetration = std::max(t.penetration, f.penetration);
-            t.free_and_feasible += !interferes && AllTensionsFeasible(m, d, corners_);
+            const Interference f = checker.At(d, pose, min_clearance_);
+            t.Count(f.cables, f.cable_platform, f.obstacle, f.clearance, f.penetration, min_clearance_, width_,
+                    [&] { return AllTensionsFeasible(m, d, corners_); });
           }
         });
     InterferenceTally all;
     for (const InterferenceTally& t : tallies) all.Add(t);
-    const double n = static_cast<double>(all.poses);
-    auto share = [&](long long k) { return k / n; };
-    auto se = [&](long long k) { return std::sqrt(share(k) * (1 - share(k)) / n); };
-    out[0] = share(all.interfering), out[1] = se(all.interfering);
-    out[2] = share(all.cables), out[3] = share(all.platform), out[4] = share(all.obstacle);
-    out[5] = std::isfinite(all.clearance) ? all.clearance : 0.0;
-    out[6] = all.penetration;
-    out[7] = all.smooth / n;
-    out[8] = share(all.free_and_feasible), out[9] = se(all.free_and_feasible);
+    all.Write(out);
     return EvalStatus::Ok();
   }
 
@@ -395,19 +347,7 @@ std::vector<TrajectoryPoint> TrajectoryFrom(const Settings& s) {
 class CableTrajectory final : public CableEvaluator {
  public:
   CableTrajectory(const Settings& s, const ProblemSpec& problem)
-      : CableEvaluator(
-            "cable_trajectory", problem,
-            {{"margin", Quantity::kForce,
-              "smallest tension margin along the trajectory under each pose's wrench (negative: some pose infeasible)"},
-             {"feasible", Quantity::kDimensionless, "share of the poses that are wrench-feasible"},
-             {"interference_free", Quantity::kDimensionless, "share of the poses free of interference"},
-             {"min_clearance", Quantity::kLength, "least clearance along the trajectory (0 when no pair is measured)"},
-             {"max_penetration", Quantity::kLength, "greatest length of a cable inside the platform's body"},
-             {"peak_speed", Quantity::kSpeed, "largest |cable speed| along the trajectory"},
-             {"peak_acceleration", Quantity::kAcceleration, "largest |cable acceleration| along the trajectory"},
-             {"speed_reserve", Quantity::kSpeed, "max_cable_speed less peak_speed (negative: a motor too slow)"},
-             {"acceleration_reserve", Quantity::kAcceleration, "max_cable_acceleration less peak_acceleration"},
-             {"peak_tension", Quantity::kForce, "largest minimum-norm tension along the trajectory"}}),
+      : CableEvaluator("cable_trajectory", problem, TrajectoryOutputs(/*with_accelerations=*/true)),
         points_(TrajectoryFrom(s)),
         mass_(s.at("mass")[0]),
         inertia_(s.at("inertia")[0]),
@@ -419,12 +359,7 @@ class CableTrajectory final : public CableEvaluator {
 
  protected:
   EvalStatus Compute(const CableRobotModel& m, std::span<double> out) const override {
-    std::optional<InterferenceChecker> checker;
-    try {
-      checker.emplace(m, model_);
-    } catch (const std::invalid_argument& e) {
-      return EvalStatus::Failure(std::string("cable_trajectory: ") + e.what());
-    }
+    const InterferenceChecker checker(m, model_);  // the model was checked for this many cables
     CableRobotData d(m);
     Eigen::VectorXd v(m.num_cables()), a(m.num_cables());
     double margin = INFINITY, vmax = 0, amax = 0, tmax = 0, clearance = INFINITY, penetration = 0;
@@ -445,7 +380,7 @@ class CableTrajectory final : public CableEvaluator {
       amax = std::max(amax, a.cwiseAbs().maxCoeff());
       const TensionResult t = DistributeTensions(m, d, wrench);
       if (t.tensions.size()) tmax = std::max(tmax, t.tensions.maxCoeff());
-      const Interference f = checker->At(d, g.pose, min_clearance_);
+      const Interference f = checker.At(d, g.pose, min_clearance_);
       free += !(f.cables || f.cable_platform || f.obstacle);
       clearance = std::min(clearance, f.clearance);
       penetration = std::max(penetration, f.penetration);
@@ -492,29 +427,10 @@ InterferenceModel InterferenceModelFrom(const Settings& s, const PlanarLayout& l
   } else {
     model.layers.assign(layers.begin(), layers.end());
   }
-  const std::vector<double>& rows = s.at("obstacles_file");  // obstacle, x, y, radius per row
-  for (std::size_t r = 0; r + 3 < rows.size(); r += 4) {
-    const bool same = r > 0 && rows[r] == rows[r - 4];
-    if (!same) {
-      for (std::size_t q = 0; q < r; q += 4) {
-        if (rows[q] == rows[r]) {
-          throw SettingError("obstacles_file", "obstacle " + std::to_string(static_cast<long long>(rows[r])) +
-                                                   ": its rows must be consecutive (row " + std::to_string(r / 4 + 1) + ")");
-        }
-      }
-      if (model.obstacles.size() == kMaxObstacles) {
-        throw SettingError("obstacles_file", "more than " + std::to_string(kMaxObstacles) + " obstacles");
-      }
-      model.obstacles.push_back({{}, rows[r + 3]});
-    } else if (rows[r + 3] != model.obstacles.back().radius) {
-      throw SettingError("obstacles_file", "obstacle " + std::to_string(static_cast<long long>(rows[r])) +
-                                               ": every row of an obstacle gives the same radius (row " +
-                                               std::to_string(r / 4 + 1) + ")");
-    }
-    if (model.obstacles.back().points.size() == kMaxObstaclePoints) {
-      throw SettingError("obstacles_file", "an obstacle of more than " + std::to_string(kMaxObstaclePoints) + " points");
-    }
-    model.obstacles.back().points.emplace_back(rows[r + 1], rows[r + 2]);
+  // obstacle, x, y, radius per row
+  for (const auto& rows : ObstacleRows(s.at("obstacles_file"), 4, 3, "radius", kMaxObstacles, kMaxObstaclePoints)) {
+    model.obstacles.push_back({{}, rows.front()[3]});
+    for (const double* row : rows) model.obstacles.back().points.emplace_back(row[1], row[2]);
   }
   try {
     model.Check(layout.cables);

@@ -136,16 +136,7 @@ std::string Cable(const char* what, int i, const char* unit) {
 class Gait final : public Analysis {
  public:
   Gait(const Settings& s, const ProblemSpec& problem)
-      : shape_(SpatialShapeOf(problem)),
-        mass_(s.at("mass")[0]),
-        samples_(static_cast<int>(WholeValue(s, "samples"))) {
-    gait_.amplitude << s.at("amplitude")[0], s.at("amplitude")[1], s.at("amplitude")[2];
-    gait_.angle_amplitude << s.at("angle_amplitude")[0], s.at("angle_amplitude")[1], s.at("angle_amplitude")[2];
-    gait_.period = s.at("period")[0];
-    inertia_ = Eigen::Vector3d(s.at("inertia")[0], s.at("inertia")[1], s.at("inertia")[2]).asDiagonal();
-    gravity_ << s.at("gravity")[0], s.at("gravity")[1], s.at("gravity")[2];
-    support_ << s.at("support")[0], s.at("support")[1], s.at("support")[2];
-  }
+      : shape_(SpatialShapeOf(problem)), gait_(SpatialGaitOf(s)), body_(s), samples_(static_cast<int>(WholeValue(s, "samples"))) {}
 
   AnalysisOutput Run(std::span<const double> p) const override {
     const SpatialCableRobot robot = SpatialRobotFrom(shape_, p);
@@ -167,12 +158,8 @@ class Gait final : public Analysis {
         throw std::invalid_argument("a cable has zero length along the gait at t = " + std::to_string(t) + " s");
       }
       const Eigen::VectorXd v = CableSpeeds(d, g.velocity, g.omega);
-      // What the cables apply: the platform's weight and inertial force, the support force,
-      // and the moment that turns it (about its reference point, taken as its centre of mass).
-      const Eigen::Matrix3d inertia = g.rotation * inertia_ * g.rotation.transpose();
-      Wrench6 w;
-      w << mass_ * (g.acceleration - gravity_) + support_, inertia * g.alpha + g.omega.cross(inertia * g.omega);
-      const TensionResult tr = DistributeTensions(Eigen::MatrixXd(d.structure), w, robot.t_lower, robot.t_upper);
+      const TensionResult tr =
+          DistributeTensions(Eigen::MatrixXd(d.structure), body_.WrenchAlong(g), robot.t_lower, robot.t_upper);
       pelvis.rows.push_back({t, g.position.x() / kMm, g.position.y() / kMm, g.position.z() / kMm, g.angles[0] / kDeg,
                              g.angles[1] / kDeg, g.angles[2] / kDeg});
       std::vector<double> row{t};
@@ -205,9 +192,7 @@ class Gait final : public Analysis {
  private:
   SpatialShape shape_;
   SpatialGait gait_;
-  double mass_;
-  Eigen::Matrix3d inertia_;
-  Eigen::Vector3d gravity_, support_;
+  PlatformBody body_;
   int samples_;
 };
 
@@ -241,18 +226,8 @@ AnalysisSpec SpatialGaitAnalysisSpec() {
   return {"cable_robot.spatial_gait",
           "cable lengths, speeds and tensions along a 3-D gait-scale pelvis motion (Eq. 12 extended; an assumption)",
           SpatialProblemKinds(),
-          {NumbersSetting("amplitude", Quantity::kLength, {25 * kMm, 25 * kMm, 25 * kMm},
-                          "amplitudes of x (lateral), y (forward), z (vertical)", 0, 0.5),
-           NumbersSetting("angle_amplitude", Quantity::kAngle, {5 * kDeg, 5 * kDeg, 5 * kDeg},
-                          "amplitudes of roll, pitch, yaw", 0, 45 * kDeg),
-           NumberSetting("period", Quantity::kTime, 2.0, "one stride (Eq. 12: 2 s)", 0.1, 100),
-           NumberSetting("mass", Quantity::kMass, 15.0, "platform (pelvis and harness) mass (assumption)", 0, 1000),
-           NumbersSetting("inertia", Quantity::kInertia, {0.2, 0.2, 0.5},
-                          "principal moments of inertia about the platform's x, y, z (assumption)", 0, 100),
-           NumbersSetting("gravity", Quantity::kAcceleration, {0.0, 0.0, -9.81}, "gravity in the frame (z up)"),
-           NumbersSetting("support", Quantity::kForce, {0.0, 0.0, 0.0},
-                          "a constant force the cables apply besides the platform's weight (e.g. body-weight support)"),
-           CountSetting("samples", 200, 2, "time steps over one stride, each a row", kMaxTableRows)},
+          JoinSettings(SpatialGaitSettings(""),
+                       {CountSetting("samples", 200, 2, "time steps over one stride, each a row", kMaxTableRows)}),
           [](const Settings& s, const ProblemSpec& p) { return std::make_unique<Gait>(s, p); }};
 }
 

@@ -5,12 +5,11 @@
 #include <array>
 #include <cmath>
 #include <numbers>
-#include <optional>
 #include <stdexcept>
 
+#include "evaluators/cable_robot/interference_shared.hpp"
 #include "evaluators/cable_robot/trajectory.hpp"
 #include "evaluators/monte_carlo.hpp"
-#include "evaluators/sigmoid.hpp"
 #include "problems/cable_robot/spatial_cable_robot.hpp"
 #include "problems/cable_robot/spatial_gait.hpp"
 #include "problems/cable_robot/spatial_interference.hpp"
@@ -120,27 +119,10 @@ SpatialInterferenceModel SpatialInterferenceModelFrom(const Settings& s) {
   constexpr std::size_t kMaxObstacles = 64;  // bounds each pose's work
   SpatialInterferenceModel model;
   model.cable_diameter = s.at("cable_diameter")[0];
-  const std::vector<double>& rows = s.at("obstacles_file");  // obstacle, x, y, z, radius, cables_only per row
-  constexpr std::size_t kRow = 6;
-  for (std::size_t r = 0; r + kRow - 1 < rows.size(); r += kRow) {
-    const bool same = r > 0 && rows[r] == rows[r - kRow];
-    if (!same) {
-      for (std::size_t q = 0; q < r; q += kRow) {
-        if (rows[q] == rows[r]) {
-          throw SettingError("obstacles_file", "obstacle " + std::to_string(static_cast<long long>(rows[r])) +
-                                                   ": its rows must be consecutive (row " + std::to_string(r / kRow + 1) + ")");
-        }
-      }
-      if (model.obstacles.size() == kMaxObstacles) {
-        throw SettingError("obstacles_file", "more than " + std::to_string(kMaxObstacles) + " obstacles");
-      }
-      model.obstacles.push_back({{}, rows[r + 4], rows[r + 5] != 0});
-    } else if (rows[r + 4] != model.obstacles.back().radius || (rows[r + 5] != 0) != model.obstacles.back().cables_only) {
-      throw SettingError("obstacles_file", "obstacle " + std::to_string(static_cast<long long>(rows[r])) +
-                                               ": every row of an obstacle gives the same radius and cables_only (row " +
-                                               std::to_string(r / kRow + 1) + ")");
-    }
-    model.obstacles.back().points.emplace_back(rows[r + 1], rows[r + 2], rows[r + 3]);
+  // obstacle, x, y, z, radius, cables_only per row
+  for (const auto& rows : ObstacleRows(s.at("obstacles_file"), 6, 4, "radius and cables_only", kMaxObstacles, kMaxObstacles)) {
+    model.obstacles.push_back({{}, rows.front()[4], rows.front()[5] != 0});
+    for (const double* row : rows) model.obstacles.back().points.emplace_back(row[1], row[2], row[3]);
   }
   try {
     model.Check();
@@ -150,7 +132,6 @@ SpatialInterferenceModel SpatialInterferenceModelFrom(const Settings& s) {
   }
   return model;
 }
-
 
 // cable_diameter, min_clearance and obstacles_file, as spatial_interference and
 // spatial_trajectory read them.
@@ -171,38 +152,10 @@ std::vector<SettingSpec> SpatialInterferenceSettings() {
                        "legs)")};
 }
 
-// What one chunk of poses gave (summed in chunk order: the same for any thread count).
-struct SpatialInterferenceTally {
-  long long poses = 0, interfering = 0, cables = 0, platform = 0, obstacle = 0, free_and_feasible = 0;
-  double smooth = 0, clearance = INFINITY, penetration = 0;
-  void Add(const SpatialInterferenceTally& t) {
-    poses += t.poses, interfering += t.interfering, cables += t.cables, platform += t.platform, obstacle += t.obstacle;
-    free_and_feasible += t.free_and_feasible, smooth += t.smooth, clearance = std::min(clearance, t.clearance);
-    penetration = std::max(penetration, t.penetration);
-  }
-};
-
 class Interference final : public SpatialEvaluator {
  public:
   Interference(const Settings& s, const ProblemSpec& problem)
-      : SpatialEvaluator(
-            "spatial_interference", problem,
-            {{"interfering", Quantity::kDimensionless,
-              "share of the pose box where two cables come within min_clearance, a cable runs through the platform, or "
-              "a cable or the platform comes within it of an obstacle"},
-             {"standard_error", Quantity::kDimensionless, "Monte-Carlo standard error of interfering"},
-             {"cable_cable", Quantity::kDimensionless, "share of the poses where two cables interfere"},
-             {"cable_platform", Quantity::kDimensionless, "share of the poses where a cable runs through the platform's body"},
-             {"obstacle", Quantity::kDimensionless, "share of the poses where a cable or the platform touches an obstacle"},
-             {"min_clearance", Quantity::kLength,
-              "least clearance over the poses and pairs (negative: overlapping; 0 when no pair is measured)"},
-             {"max_penetration", Quantity::kLength, "greatest length of a cable inside the platform's body over the poses"},
-             {"smooth", Quantity::kDimensionless,
-              "mean over the poses of a sigmoid of the least clearance's margin over min_clearance, times 2 sigmoid(-"
-              "penetration), both of width smooth_length"},
-             {"free_and_feasible", Quantity::kDimensionless,
-              "share of the poses that are interference-free and wrench-feasible under the load box"},
-             {"free_and_feasible_se", Quantity::kDimensionless, "Monte-Carlo standard error of free_and_feasible"}}),
+      : SpatialEvaluator("spatial_interference", problem, InterferenceOutputs("the pose box", "two cables")),
         samples_(WholeValue(s, "samples")),
         seed_(static_cast<std::uint64_t>(WholeValue(s, "seed"))),
         load_(SpatialLoadOf(s)),
@@ -216,37 +169,23 @@ class Interference final : public SpatialEvaluator {
     const SpatialInterferenceChecker checker(robot, model_);
     // The poses are drawn as spatial_workspace draws them (x, y, z, roll, pitch, yaw): with
     // the same seed and region both see the same poses.
-    const std::vector<SpatialInterferenceTally> tallies = ChunkResults<SpatialInterferenceTally>(
-        samples_, seed_, 6, [&](long long first, long long last, CounterRng& rng, SpatialInterferenceTally& t) {
+    const std::vector<InterferenceTally> tallies = ChunkResults<InterferenceTally>(
+        samples_, seed_, 6, [&](long long first, long long last, CounterRng& rng, InterferenceTally& t) {
           SpatialCableData d(robot);
           for (long long i = first; i < last; ++i) {
             double q[6];
             for (int k = 0; k < 6; ++k) q[k] = rng.Uniform(box_.lo[k], box_.hi[k]);
-            ++t.poses;
             const Eigen::Vector3d position(q[0], q[1], q[2]);
             const Eigen::Matrix3d rotation = RollPitchYaw(q[3], q[4], q[5]);
             const SpatialInterference f = checker.At(position, rotation, min_clearance_);
-            const bool interferes = f.cables || f.cable_platform || f.obstacle;
-            t.interfering += interferes, t.cables += f.cables, t.platform += f.cable_platform, t.obstacle += f.obstacle;
-            t.smooth += (std::isfinite(f.clearance) ? Sigmoid((f.clearance - min_clearance_) / width_) : 1.0) *
-                        2 * Sigmoid(-f.penetration / width_);
-            t.clearance = std::min(t.clearance, f.clearance);
-            t.penetration = std::max(t.penetration, f.penetration);
-            t.free_and_feasible += !interferes && InverseKinematics(robot, d, position, rotation) &&
-                                   WrenchBoxFeasible(robot, d, load_.centre, load_.half);
+            t.Count(f.cables, f.cable_platform, f.obstacle, f.clearance, f.penetration, min_clearance_, width_, [&] {
+              return InverseKinematics(robot, d, position, rotation) && WrenchBoxFeasible(robot, d, load_.centre, load_.half);
+            });
           }
         });
-    SpatialInterferenceTally all;
-    for (const SpatialInterferenceTally& t : tallies) all.Add(t);
-    const double n = static_cast<double>(all.poses);
-    auto share = [&](long long k) { return k / n; };
-    auto se = [&](long long k) { return std::sqrt(share(k) * (1 - share(k)) / n); };
-    out[0] = share(all.interfering), out[1] = se(all.interfering);
-    out[2] = share(all.cables), out[3] = share(all.platform), out[4] = share(all.obstacle);
-    out[5] = std::isfinite(all.clearance) ? all.clearance : 0.0;
-    out[6] = all.penetration;
-    out[7] = all.smooth / n;
-    out[8] = share(all.free_and_feasible), out[9] = se(all.free_and_feasible);
+    InterferenceTally all;
+    for (const InterferenceTally& t : tallies) all.Add(t);
+    all.Write(out);
     return EvalStatus::Ok();
   }
 
@@ -272,10 +211,7 @@ std::vector<SpatialTrajectoryPoint> SpatialTrajectoryFrom(const Settings& s) {
   std::vector<SpatialTrajectoryPoint> out;
   const std::vector<double>& cells = s.at("trajectory_file");
   if (cells.empty()) {
-    SpatialGait gait;
-    gait.amplitude << s.at("amplitude")[0], s.at("amplitude")[1], s.at("amplitude")[2];
-    gait.angle_amplitude << s.at("angle_amplitude")[0], s.at("angle_amplitude")[1], s.at("angle_amplitude")[2];
-    gait.period = s.at("period")[0];
+    const SpatialGait gait = SpatialGaitOf(s);
     const int n = static_cast<int>(WholeValue(s, "gait_samples"));
     for (int k = 0; k <= n; ++k) {
       const double t = gait.period * k / n;
@@ -299,35 +235,16 @@ std::vector<SpatialTrajectoryPoint> SpatialTrajectoryFrom(const Settings& s) {
 class Trajectory final : public SpatialEvaluator {
  public:
   Trajectory(const Settings& s, const ProblemSpec& problem)
-      : SpatialEvaluator(
-            "spatial_trajectory", problem,
-            {{"margin", Quantity::kForce,
-              "smallest tension margin along the trajectory (the LP's; negative: some pose infeasible)"},
-             {"feasible", Quantity::kDimensionless, "share of the poses whose wrench tensions within the limits balance"},
-             {"interference_free", Quantity::kDimensionless, "share of the poses free of interference"},
-             {"min_clearance", Quantity::kLength, "least clearance along the trajectory (0 when no pair is measured)"},
-             {"max_penetration", Quantity::kLength, "greatest length of a cable inside the platform's body"},
-             {"peak_speed", Quantity::kSpeed, "largest |cable speed| along the trajectory"},
-             {"speed_reserve", Quantity::kSpeed, "max_cable_speed less peak_speed (negative: a motor too slow)"},
-             {"peak_tension", Quantity::kForce, "largest tension of the distribution along the trajectory"}}),
+      : SpatialEvaluator("spatial_trajectory", problem, TrajectoryOutputs(/*with_accelerations=*/false)),
         points_(SpatialTrajectoryFrom(s)),
-        mass_(s.at("mass")[0]),
+        body_(s),
         max_speed_(s.at("max_cable_speed")[0]),
         min_clearance_(s.at("min_clearance")[0]),
-        model_(SpatialInterferenceModelFrom(s)) {
-    inertia_ = Eigen::Vector3d(s.at("inertia")[0], s.at("inertia")[1], s.at("inertia")[2]).asDiagonal();
-    gravity_ << s.at("gravity")[0], s.at("gravity")[1], s.at("gravity")[2];
-    support_ << s.at("support")[0], s.at("support")[1], s.at("support")[2];
-  }
+        model_(SpatialInterferenceModelFrom(s)) {}
 
  protected:
   EvalStatus Compute(const SpatialCableRobot& robot, std::span<double> out) const override {
-    std::optional<SpatialInterferenceChecker> checker;
-    try {
-      checker.emplace(robot, model_);
-    } catch (const std::invalid_argument& e) {
-      return EvalStatus::Failure(std::string("spatial_trajectory: ") + e.what());
-    }
+    const SpatialInterferenceChecker checker(robot, model_);
     SpatialCableData d(robot);
     double margin = INFINITY, vmax = 0, tmax = 0, clearance = INFINITY, penetration = 0;
     long long feasible = 0, free = 0;
@@ -337,17 +254,12 @@ class Trajectory final : public SpatialEvaluator {
         return EvalStatus::Failure("a cable has zero length at t = " + std::to_string(p.t) + " s");
       }
       vmax = std::max(vmax, CableSpeeds(d, g.velocity, g.omega).cwiseAbs().maxCoeff());
-      // As cable_robot.spatial_gait: the weight, the inertial force, the support force and
-      // the moment that turns the platform, and the row's wrench.
-      const Eigen::Matrix3d inertia = g.rotation * inertia_ * g.rotation.transpose();
-      Wrench6 w;
-      w << mass_ * (g.acceleration - gravity_) + support_, inertia * g.alpha + g.omega.cross(inertia * g.omega);
-      w += p.wrench;
+      const Wrench6 w = body_.WrenchAlong(g) + p.wrench;  // as cable_robot.spatial_gait, and the row's
       const TensionResult tr = DistributeTensions(Eigen::MatrixXd(d.structure), w, robot.t_lower, robot.t_upper);
       margin = std::min(margin, tr.margin);
       feasible += tr.feasible();
       if (tr.feasible()) tmax = std::max(tmax, tr.tensions.maxCoeff());
-      const SpatialInterference f = checker->At(g.position, g.rotation, min_clearance_);
+      const SpatialInterference f = checker.At(g.position, g.rotation, min_clearance_);
       free += !(f.cables || f.cable_platform || f.obstacle);
       clearance = std::min(clearance, f.clearance);
       penetration = std::max(penetration, f.penetration);
@@ -361,9 +273,8 @@ class Trajectory final : public SpatialEvaluator {
 
  private:
   std::vector<SpatialTrajectoryPoint> points_;
-  double mass_, max_speed_, min_clearance_;
-  Eigen::Matrix3d inertia_;
-  Eigen::Vector3d gravity_, support_;
+  PlatformBody body_;
+  double max_speed_, min_clearance_;
   SpatialInterferenceModel model_;
 };
 
@@ -433,21 +344,45 @@ EvaluatorSpec SpatialTrajectorySpec() {
                              {"Mz", Quantity::kTorque, -1e5, 1e5, 0.0}},
                             "the platform's poses in time order (3 to 100,000 rows) and the wrench the cables must "
                             "apply besides its weight, inertia and support (0 when left out); none: the 3-D gait below"),
-               NumbersSetting("amplitude", Quantity::kLength, {25 * kMm, 25 * kMm, 25 * kMm},
-                              "the gait's amplitudes of x, y, z (without a file)", 0, 0.5),
-               NumbersSetting("angle_amplitude", Quantity::kAngle, {5 * kDeg, 5 * kDeg, 5 * kDeg},
-                              "the gait's amplitudes of roll, pitch, yaw", 0, 45 * kDeg),
-               NumberSetting("period", Quantity::kTime, 2.0, "the gait's stride", 0.1, 100),
-               CountSetting("gait_samples", 200, 2, "time steps of the gait over one stride", 1e5),
-               NumberSetting("mass", Quantity::kMass, 15.0, "platform (pelvis and harness) mass (assumption)", 0, 1000),
-               NumbersSetting("inertia", Quantity::kInertia, {0.2, 0.2, 0.5},
-                              "principal moments of inertia about the platform's x, y, z (assumption)", 0, 100),
-               NumbersSetting("gravity", Quantity::kAcceleration, {0.0, 0.0, -9.81}, "gravity in the frame (z up)"),
-               NumbersSetting("support", Quantity::kForce, {0.0, 0.0, 0.0},
-                              "a constant force the cables apply besides the platform's weight (e.g. body-weight support)"),
+               CountSetting("gait_samples", 200, 2, "time steps of the gait over one stride (without a file)", 1e5),
                NumberSetting("max_cable_speed", Quantity::kSpeed, 1.0, "the motors' largest cable speed", 0)},
-              SpatialInterferenceSettings()),
+              JoinSettings(SpatialGaitSettings(" of the gait without a file"), SpatialInterferenceSettings())),
           [](const Settings& s, const ProblemSpec& p) { return std::make_unique<Trajectory>(s, p); }};
+}
+
+std::vector<SettingSpec> SpatialGaitSettings(const std::string& which) {
+  return {NumbersSetting("amplitude", Quantity::kLength, {25 * kMm, 25 * kMm, 25 * kMm},
+                         "amplitudes of x (lateral), y (forward), z (vertical)" + which, 0, 0.5),
+          NumbersSetting("angle_amplitude", Quantity::kAngle, {5 * kDeg, 5 * kDeg, 5 * kDeg},
+                         "amplitudes of roll, pitch, yaw" + which, 0, 45 * kDeg),
+          NumberSetting("period", Quantity::kTime, 2.0, "one stride (Eq. 12: 2 s)" + which, 0.1, 100),
+          NumberSetting("mass", Quantity::kMass, 15.0, "platform (pelvis and harness) mass (assumption)", 0, 1000),
+          NumbersSetting("inertia", Quantity::kInertia, {0.2, 0.2, 0.5},
+                         "principal moments of inertia about the platform's x, y, z (assumption)", 0, 100),
+          NumbersSetting("gravity", Quantity::kAcceleration, {0.0, 0.0, -9.81}, "gravity in the frame (z up)"),
+          NumbersSetting("support", Quantity::kForce, {0.0, 0.0, 0.0},
+                         "a constant force the cables apply besides the platform's weight (e.g. body-weight support)")};
+}
+
+SpatialGait SpatialGaitOf(const Settings& s) {
+  SpatialGait gait;
+  gait.amplitude << s.at("amplitude")[0], s.at("amplitude")[1], s.at("amplitude")[2];
+  gait.angle_amplitude << s.at("angle_amplitude")[0], s.at("angle_amplitude")[1], s.at("angle_amplitude")[2];
+  gait.period = s.at("period")[0];
+  return gait;
+}
+
+PlatformBody::PlatformBody(const Settings& s) : mass(s.at("mass")[0]) {
+  inertia = Eigen::Vector3d(s.at("inertia")[0], s.at("inertia")[1], s.at("inertia")[2]).asDiagonal();
+  gravity << s.at("gravity")[0], s.at("gravity")[1], s.at("gravity")[2];
+  support << s.at("support")[0], s.at("support")[1], s.at("support")[2];
+}
+
+Wrench6 PlatformBody::WrenchAlong(const SpatialGaitState& g) const {
+  const Eigen::Matrix3d in_frame = g.rotation * inertia * g.rotation.transpose();
+  Wrench6 w;
+  w << mass * (g.acceleration - gravity) + support, in_frame * g.alpha + g.omega.cross(in_frame * g.omega);
+  return w;
 }
 
 std::vector<SettingSpec> SpatialLoadSettings() {

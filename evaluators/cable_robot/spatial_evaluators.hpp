@@ -5,6 +5,7 @@
 // roll, pitch, yaw (spatial_cable_robot.hpp).
 #include "evaluators/registry.hpp"
 #include "problems/cable_robot/spatial_cable_robot.hpp"
+#include "problems/cable_robot/spatial_gait.hpp"
 
 namespace rehabopt::cable_robot {
 
@@ -38,5 +39,23 @@ struct WrenchBox {
   Wrench6 centre, half;
 };
 WrenchBox SpatialLoadOf(const Settings& s);
+
+// The 3-D gait's settings (amplitude, angle_amplitude, period) and the platform's (mass,
+// inertia, gravity, support), which the gait analysis and spatial_trajectory share.
+std::vector<SettingSpec> SpatialGaitSettings(const std::string& which);
+SpatialGait SpatialGaitOf(const Settings& s);
+
+// The platform moved along a gait: its mass, principal inertia, gravity and a constant
+// support force, from the settings.
+struct PlatformBody {
+  explicit PlatformBody(const Settings& s);
+  // What the cables apply: the weight and the inertial force, the support force, and the
+  // moment that turns the platform (about its reference point, taken as its centre of mass).
+  Wrench6 WrenchAlong(const SpatialGaitState& g) const;
+
+  double mass;
+  Eigen::Matrix3d inertia;  // principal, in the platform's frame
+  Eigen::Vector3d gravity, support;
+};
 
 }  // namespace rehabopt::cable_robot

@@ -43,4 +43,24 @@ std::vector<TrajectoryRow> ReadTrajectory(const std::vector<double>& cells, int 
   return out;
 }
 
+std::vector<OutputSpec> TrajectoryOutputs(bool with_accelerations) {
+  std::vector<OutputSpec> out{
+      {"margin", Quantity::kForce,
+       "smallest tension margin along the trajectory under each pose's wrench (negative: some pose infeasible)"},
+      {"feasible", Quantity::kDimensionless, "share of the poses that are wrench-feasible"},
+      {"interference_free", Quantity::kDimensionless, "share of the poses free of interference"},
+      {"min_clearance", Quantity::kLength, "least clearance along the trajectory (0 when no pair is measured)"},
+      {"max_penetration", Quantity::kLength, "greatest length of a cable inside the platform's body"},
+      {"peak_speed", Quantity::kSpeed, "largest |cable speed| along the trajectory"}};
+  if (with_accelerations) {
+    out.push_back({"peak_acceleration", Quantity::kAcceleration, "largest |cable acceleration| along the trajectory"});
+  }
+  out.push_back({"speed_reserve", Quantity::kSpeed, "max_cable_speed less peak_speed (negative: a motor too slow)"});
+  if (with_accelerations) {
+    out.push_back({"acceleration_reserve", Quantity::kAcceleration, "max_cable_acceleration less peak_acceleration"});
+  }
+  out.push_back({"peak_tension", Quantity::kForce, "largest tension of the distribution along the trajectory"});
+  return out;
+}
+
 }  // namespace rehabopt::cable_robot

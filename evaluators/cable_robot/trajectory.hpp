@@ -6,6 +6,8 @@
 // derivatives at the ends.
 #include <vector>
 
+#include "evaluators/evaluator.hpp"
+
 namespace rehabopt::cable_robot {
 
 struct TrajectoryRow {
@@ -19,5 +21,10 @@ struct TrajectoryRow {
 inline constexpr std::size_t kMaxTrajectoryRows = 100000;
 std::vector<TrajectoryRow> ReadTrajectory(const std::vector<double>& cells, int coordinates, int wrench_columns,
                                           const char* setting);
+
+// The trajectory evaluators' outputs: margin, feasible, interference_free, min_clearance,
+// max_penetration, peak_speed, [peak_acceleration], speed_reserve, [acceleration_reserve],
+// peak_tension (the bracketed ones `with_accelerations`).
+std::vector<OutputSpec> TrajectoryOutputs(bool with_accelerations);
 
 }  // namespace rehabopt::cable_robot

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "problems/common/capsule.hpp"
+#include "problems/common/convex_clip.hpp"
 
 namespace rehabopt::cable_robot {
 namespace {
@@ -34,24 +35,6 @@ std::string Point(const Eigen::Vector2d& p) {
   char text[64];
   std::snprintf(text, sizeof text, "(%g, %g) mm", p.x() * 1e3, p.y() * 1e3);
   return text;
-}
-
-// The length of the segment p + t d, t in [0, 1], strictly inside the convex polygon of
-// edge lines (nx, ny, c) (inside: nx x + ny y > c), by clipping t against each line.
-double LengthInside(const Eigen::Matrix3Xd& lines, const Eigen::Vector2d& p, const Eigen::Vector2d& d) {
-  double lo = 0, hi = 1;
-  for (Eigen::Index k = 0; k < lines.cols() && lo < hi; ++k) {
-    const double f0 = lines(0, k) * p.x() + lines(1, k) * p.y() - lines(2, k);
-    const double f1 = lines(0, k) * d.x() + lines(1, k) * d.y();
-    if (f1 > 0) {
-      lo = std::max(lo, -f0 / f1);
-    } else if (f1 < 0) {
-      hi = std::min(hi, -f0 / f1);
-    } else if (f0 <= 0) {
-      return 0;
-    }
-  }
-  return hi > lo ? (hi - lo) * d.norm() : 0.0;
 }
 
 }  // namespace
@@ -163,7 +146,7 @@ Interference InterferenceChecker::At(const CableRobotData& d, const Eigen::Vecto
       const Eigen::Vector2d rel = anchors_.col(i) - pose.head<2>();
       const Eigen::Vector2d anchor(c * rel.x() + s * rel.y(), -s * rel.x() + c * rel.y());
       const Eigen::Vector2d from = attachments_.col(i);
-      const double inside = LengthInside(body_lines_, from, anchor - from);
+      const double inside = LengthInsideConvex<2>(body_lines_, from, Eigen::Vector2d(anchor - from));
       if (inside > out.penetration) out.penetration = inside, out.penetrating = i;
       if (parts && inside > kThrough) parts->cables[i] = 1, parts->platform = true;
     }

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "problems/common/capsule.hpp"
+#include "problems/common/convex_clip.hpp"
 
 namespace rehabopt::cable_robot {
 
@@ -62,28 +63,6 @@ Eigen::Matrix4Xd ConvexHullPlanes(const Eigen::Matrix3Xd& points) {
   return out;
 }
 
-namespace {
-
-// The length of the segment p + t d, t in [0, 1], strictly inside the convex body of the
-// planes (inside: n . x > c), by clipping t against each plane.
-double LengthInside(const Eigen::Matrix4Xd& planes, const Eigen::Vector3d& p, const Eigen::Vector3d& d) {
-  double lo = 0, hi = 1;
-  for (Eigen::Index k = 0; k < planes.cols() && lo < hi; ++k) {
-    const Eigen::Vector3d n = planes.col(k).head<3>();
-    const double f0 = n.dot(p) - planes(3, k), f1 = n.dot(d);
-    if (f1 > 0) {
-      lo = std::max(lo, -f0 / f1);
-    } else if (f1 < 0) {
-      hi = std::min(hi, -f0 / f1);
-    } else if (f0 <= 0) {
-      return 0;
-    }
-  }
-  return hi > lo ? (hi - lo) * d.norm() : 0.0;
-}
-
-}  // namespace
-
 SpatialInterferenceChecker::SpatialInterferenceChecker(const SpatialCableRobot& robot, SpatialInterferenceModel model)
     : anchors_(robot.anchors), attachments_(robot.attachments), model_(std::move(model)) {
   model_.Check();
@@ -111,7 +90,7 @@ SpatialInterference SpatialInterferenceChecker::At(const Eigen::Vector3d& positi
   if (body_planes_.cols() > 0) {
     for (int i = 0; i < m; ++i) {  // in the platform's frame: R^T (A - x) for the anchor
       const Eigen::Vector3d anchor = rotation.transpose() * (anchors_.col(i) - position);
-      const double inside = LengthInside(body_planes_, attachments_.col(i), anchor - attachments_.col(i));
+      const double inside = LengthInsideConvex<3>(body_planes_, Eigen::Vector3d(attachments_.col(i)), Eigen::Vector3d(anchor - attachments_.col(i)));
       if (inside > out.penetration) out.penetration = inside, out.penetrating = i;
     }
     out.cable_platform = out.penetration > kThrough;
