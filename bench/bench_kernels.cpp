@@ -500,8 +500,10 @@ struct RingAtPose {
 // platform's region: range(1) 0, wrench feasibility under the 8 corners of a load box (the
 // workspace evaluators' test: the 4-cable closed form, capacity hyperplanes above); 1, the
 // interference of every pair of cables, and of each cable with the platform's body; 2, the
-// same with four obstacles (two discs, a capsule, a square) beside the platform. The
-// platform placed (inverse kinematics) in each.
+// same with four obstacles (two discs, a capsule, a square) beside the platform; 3, the
+// workspace's test with interference: wrench feasibility and the interference of 1. The
+// platform placed (inverse kinematics) in each: 3 against 0 is what interference costs a
+// workspace evaluation.
 void BM_CablePoseTests(benchmark::State& state) {
   const auto m = RingOfCables(static_cast<int>(state.range(0)));
   cable_robot::CableRobotData d(m);
@@ -516,15 +518,12 @@ void BM_CablePoseTests(benchmark::State& state) {
   for (auto _ : state) {
     const Eigen::Vector3d pose = NextPose(x);
     cable_robot::InverseKinematics(m, d, pose);
-    if (state.range(1) == 0) {
-      benchmark::DoNotOptimize(cable_robot::AllTensionsFeasible(m, d, box));
-    } else {
-      benchmark::DoNotOptimize(checker.At(d, pose).clearance);
-    }
+    if (state.range(1) != 1 && state.range(1) != 2) benchmark::DoNotOptimize(cable_robot::AllTensionsFeasible(m, d, box));
+    if (state.range(1) != 0) benchmark::DoNotOptimize(checker.At(d, pose).clearance);
   }
   state.SetItemsProcessed(state.iterations());
 }
-BENCHMARK(BM_CablePoseTests)->ArgsProduct({{4, 6, 8}, {0, 1, 2}});
+BENCHMARK(BM_CablePoseTests)->ArgsProduct({{4, 6, 8}, {0, 1, 2, 3}});
 
 void BM_CableTensionLpQp(benchmark::State& state) {
   const RingAtPose ring(static_cast<int>(state.range(0)));

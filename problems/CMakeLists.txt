@@ -3,7 +3,6 @@ add_library(rehabopt_problems
   common/dh.cpp
   common/quintic.cpp
   common/mobility.cpp
-  common/capsule.cpp
   registry.cpp
   exoskeleton/gh_joint.cpp
   exoskeleton/arm.cpp

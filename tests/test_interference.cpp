@@ -239,6 +239,76 @@ TEST(Interference, TheLeastClearanceAgreesWithBruteForce) {
   EXPECT_GT(compared, 10);
 }
 
+// The checker skips the exact distance of pairs whose bounding boxes are too far apart to
+// matter; against every pair measured, in the checker's order with its tie rule, it must give
+// the same least clearance to the bit, the same pair and the same flags. Random 6-cable
+// layouts with discs, capsules and squares among the cables, kept at least 0.12 m from the
+// platform (obstacles from 0.4 m out, the platform within 0.23 m of the centre), so that the
+// cables decide whenever the least clearance is below that.
+TEST(Interference, SkippingFarPairsChangesNoBit) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> turn(-0.6, 0.6), reach(1.0, 1.5), small(-0.05, 0.05), out(0.4, 1.1),
+      angle(-3.14159, 3.14159), size(0.005, 0.05), unit(0, 1);
+  int compared = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    Eigen::Matrix2Xd a(2, 6), p(2, 6);
+    for (int i = 0; i < 6; ++i) {
+      const double phi = 2 * 3.141592653589793 * i / 6, psi = phi + turn(rng), r = reach(rng);
+      p.col(i) << 0.15 * std::cos(phi), 0.15 * std::sin(phi);
+      a.col(i) << r * std::cos(psi), r * std::sin(psi);
+    }
+    CableRobotModel m;
+    try {
+      m = CableRobotModel::Make(a, p, 10, 500);
+    } catch (const std::invalid_argument&) {
+      continue;
+    }
+    InterferenceModel im;
+    im.layers = {0, 0, 1, 0, 1, 1};
+    for (int k = 0; k < 4; ++k) {
+      const double r = out(rng), phi = angle(rng);
+      const Vector2d c(r * std::cos(phi), r * std::sin(phi)), e(0.1 * unit(rng), 0.1 * unit(rng));
+      if (k % 3 == 0) im.obstacles.push_back({{c}, size(rng)});
+      if (k % 3 == 1) im.obstacles.push_back({{c, c + e}, size(rng)});
+      if (k % 3 == 2) im.obstacles.push_back({{c, c + Vector2d(0.1, 0), c + Vector2d(0.1, 0.1), c + Vector2d(0, 0.1)}, 0.0});
+    }
+    const Vector3d pose(small(rng), small(rng), small(rng));
+    CableRobotData d(m);
+    if (!InverseKinematics(m, d, pose)) continue;
+    for (const double threshold : {0.0, 0.03}) {
+      Interference want;
+      auto consider = [&](double clearance, Interference::Kind kind, int first, int second) {
+        if (clearance < want.clearance) want.clearance = clearance, want.kind = kind, want.first = first, want.second = second;
+        (kind == Interference::kCables ? want.cables : want.obstacle) |= clearance < threshold;
+      };
+      for (int i = 0; i < 6; ++i) {
+        for (int j = i + 1; j < 6; ++j) {
+          if (im.layers[i] != im.layers[j]) continue;
+          consider(PlanarSegmentDistance(d.p.col(i), a.col(i), d.p.col(j), a.col(j)) - im.cable_diameter,
+                   Interference::kCables, i, j);
+        }
+      }
+      for (std::size_t k = 0; k < im.obstacles.size(); ++k) {
+        for (int i = 0; i < 6; ++i) {
+          consider(DistanceToObstacle(d.p.col(i), a.col(i), im.obstacles[k].points) - im.obstacles[k].radius -
+                       0.5 * im.cable_diameter,
+                   Interference::kCableObstacle, i, static_cast<int>(k));
+        }
+      }
+      const Interference got = InterferenceChecker(m, im).At(d, pose, threshold);
+      EXPECT_EQ(got.cables, want.cables) << trial;
+      if (!(want.clearance < 0.12)) continue;
+      ++compared;
+      EXPECT_EQ(got.clearance, want.clearance) << trial;
+      EXPECT_EQ(got.kind, want.kind) << trial;
+      EXPECT_EQ(got.first, want.first) << trial;
+      EXPECT_EQ(got.second, want.second) << trial;
+      EXPECT_EQ(got.obstacle, want.obstacle) << trial;
+    }
+  }
+  EXPECT_GT(compared, 200);
+}
+
 Settings Defaults() { return FindEvaluator("cable_interference")->Defaults(); }
 
 std::vector<double> Eval(const Settings& s, const ProblemSpec& problem, const std::vector<double>& p) {
@@ -462,8 +532,11 @@ TEST(InterferenceAnalyses, TheLayoutDrawsThePoseAndFlagsWhatCrosses) {
       ++platform;
       // Every corner of the body at (+-100, +-250) mm, or turned a quarter: (-+250, +-100).
       const double a = std::abs(r[3]), b = std::abs(r[4]);
-      if (r[0] == 1) EXPECT_TRUE(std::abs(a - 100) < 1e-9 && std::abs(b - 250) < 1e-9) << a << " " << b;
-      if (r[0] == 2) EXPECT_TRUE(std::abs(a - 250) < 1e-9 && std::abs(b - 100) < 1e-9) << a << " " << b;
+      if (r[0] == 1) {
+        EXPECT_TRUE(std::abs(a - 100) < 1e-9 && std::abs(b - 250) < 1e-9) << a << " " << b;
+      } else if (r[0] == 2) {
+        EXPECT_TRUE(std::abs(a - 250) < 1e-9 && std::abs(b - 100) < 1e-9) << a << " " << b;
+      }
     }
   }
   EXPECT_EQ(cables, 4);

@@ -31,6 +31,26 @@ bool SegmentsMeet(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eige
   return PlanarSegmentDistance(a, b, c, d) <= 1e-12 * std::max({1.0, (b - a).norm(), (d - c).norm()});
 }
 
+using Box = InterferenceChecker::Box;
+
+Box BoxOf(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return {a.array().min(b.array()), a.array().max(b.array())}; }
+
+template <typename Points>
+Box BoxOf(const Points& points) {
+  Box box{points[0].array(), points[0].array()};
+  for (const Eigen::Vector2d& p : points) box.lo = box.lo.min(p.array()), box.hi = box.hi.max(p.array());
+  return box;
+}
+
+// Whether the boxes are more than `margin` apart (with 1 nm to spare: the exact distances are
+// rounded, and a skipped pair must not be one that would have set the least clearance).
+bool FartherThan(const Box& a, const Box& b, double margin) {
+  constexpr double kSpare = 1e-9;
+  const Eigen::Array2d gap = (a.lo - b.hi).max(b.lo - a.hi).max(0.0);
+  const double reach = margin + kSpare;
+  return gap.matrix().squaredNorm() > reach * reach;
+}
+
 std::string Point(const Eigen::Vector2d& p) {
   char text[64];
   std::snprintf(text, sizeof text, "(%g, %g) mm", p.x() * 1e3, p.y() * 1e3);
@@ -98,6 +118,7 @@ InterferenceChecker::InterferenceChecker(const CableRobotModel& robot, Interfere
     : anchors_(robot.anchors), attachments_(robot.attachments), model_(std::move(model)) {
   model_.Check(robot.num_cables());
   if (model_.layers.empty()) model_.layers.assign(robot.num_cables(), 0);
+  for (const Obstacle& o : model_.obstacles) obstacle_boxes_.push_back(BoxOf(o.points));
   body_ = ConvexHull(robot.attachments);
   if (body_.cols() >= 3) {
     body_lines_.resize(3, body_.cols());
@@ -129,11 +150,17 @@ Interference InterferenceChecker::At(const CableRobotData& d, const Eigen::Vecto
       if (kind == Interference::kPlatformObstacle) parts->platform = true;
     }
   };
+  // A pair is skipped when its boxes are farther apart than it would need to be to lower
+  // the least clearance so far or to fall below the threshold: its clearance is no less.
+  auto bound = [&] { return std::max(out.clearance, threshold); };
+  auto cable_box = [&](int i) { return BoxOf(d.p.col(i), anchors_.col(i)); };
   // Cables of one layer with each other (two from one attachment point or one post meet
   // there: on one layer they interfere, stacked on two they may).
   for (int i = 0; i < m; ++i) {
+    const Box around = cable_box(i);
     for (int j = i + 1; j < m; ++j) {
       if (model_.layers[i] != model_.layers[j]) continue;
+      if (FartherThan(around, cable_box(j), bound() + diameter)) continue;
       consider(PlanarSegmentDistance(Eigen::Vector2d(d.p.col(i)), Eigen::Vector2d(anchors_.col(i)),
                                Eigen::Vector2d(d.p.col(j)), Eigen::Vector2d(anchors_.col(j))) - diameter,
                Interference::kCables, i, j);
@@ -160,13 +187,17 @@ Interference InterferenceChecker::At(const CableRobotData& d, const Eigen::Vecto
     const Eigen::Vector2d b = body_.cols() > 0 ? Eigen::Vector2d(body_.col(k)) : Eigen::Vector2d(attachments_.col(0));
     body[k] = Eigen::Vector2d(c * b.x() - s * b.y(), s * b.x() + c * b.y()) + pose.head<2>();
   }
+  const Box body_box = BoxOf(body);
   for (std::size_t k = 0; k < model_.obstacles.size(); ++k) {
     const Obstacle& o = model_.obstacles[k];
     const int obstacle = static_cast<int>(k);
+    const Box& around = obstacle_boxes_[k];
     for (int i = 0; i < m; ++i) {
+      if (FartherThan(cable_box(i), around, bound() + o.radius + 0.5 * diameter)) continue;
       const double gap = DistanceToObstacle(d.p.col(i), anchors_.col(i), o.points);
       consider(gap - o.radius - 0.5 * diameter, Interference::kCableObstacle, i, obstacle);
     }
+    if (FartherThan(body_box, around, bound() + o.radius)) continue;
     double gap = INFINITY;
     for (std::size_t e = 0; e < body.size() && gap > 0; ++e) {
       gap = std::min(gap, DistanceToObstacle(body[e], body[(e + 1) % body.size()], o.points));

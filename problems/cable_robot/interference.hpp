@@ -72,11 +72,19 @@ class InterferenceChecker {
   const InterferenceModel& model() const { return model_; }
   static const char* KindName(Interference::Kind kind);
 
+  // An axis-aligned box around a part: no points of two parts are closer than their boxes'
+  // gap, so a pair whose boxes are too far apart to lower the least clearance (or to fall
+  // below the threshold) skips the exact distance, with the same result to the bit.
+  struct Box {
+    Eigen::Array2d lo, hi;
+  };
+
  private:
   Eigen::Matrix2Xd anchors_, attachments_;  // the robot's (frame; platform frame)
   InterferenceModel model_;
   Eigen::Matrix2Xd body_;        // the attachments' convex hull, platform frame (fewer than 3 columns: no body)
   Eigen::Matrix3Xd body_lines_;  // its edges as (nx, ny, c): inside when nx x + ny y > c
+  std::vector<Box> obstacle_boxes_;  // each obstacle's points' box (before its radius)
 };
 
 // The least distance from the segment a-b to an obstacle's points (a point, a segment, or the
