@@ -47,7 +47,8 @@ std::string InUnit(double si, const Unit& u) {
 void ListSettings(const std::vector<SettingSpec>& settings) {
   for (const auto& s : settings) {
     std::cout << "    setting " << Spelled(s.name, s.quantity) << "  " << s.description << "\n            "
-              << SettingSummary(s) << '\n';
+              << SettingSummary(s) << (s.requirement ? "; a requirement ([requirements] may state it)" : "")
+              << (s.formerly.empty() ? "" : "; formerly " + s.formerly) << '\n';
   }
 }
 

@@ -6,6 +6,7 @@ add_library(rehabopt_engine
   study_solvers.cpp
   study_settings.cpp
   study_sweep.cpp
+  study_requirements.cpp
   csv_table.cpp
   study_spec.cpp
   study_spec_reader.cpp

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "engine/csv_table.hpp"
+#include "engine/study_requirements.hpp"
 #include "engine/study_builder.hpp"
 #include "engine/study_sweep.hpp"
 #include "solvers/sampling.hpp"
@@ -82,6 +83,7 @@ std::vector<Study> ParseStudies(std::string_view text, const std::string& file_n
   Reader reader(file_name);
   std::optional<StudySpec> spec = ReadStudySpec(reader, text, file_name);
   if (!spec) throw StudyError(reader.issues());
+  PutRequirements(reader, *spec);
   const std::vector<std::string> spec_issues = reader.issues();
   reader.issues().clear();
   const std::vector<SweepAxis> axes = ReadSweep(reader, *spec);

@@ -18,9 +18,10 @@ namespace rehabopt::study_loading {
 
 // The settings of the tables of a study whose evaluator or analysis declares the setting
 // `key` (its name with a unit of its quantity): where a swept setting goes. `spec` gets the
-// declaration.
+// declaration; `each`, if given, each table's.
 template <typename Spec>
-auto SettingTables(Spec& study, const std::string& key, const SettingSpec** spec) {
+auto SettingTables(Spec& study, const std::string& key, const SettingSpec** spec,
+                   std::vector<const SettingSpec*>* each = nullptr) {
   using Entries = std::conditional_t<std::is_const_v<Spec>, const std::vector<SpecEntry>, std::vector<SpecEntry>>;
   std::vector<Entries*> tables;
   const UnitName un = SplitUnitName(key);
@@ -29,6 +30,7 @@ auto SettingTables(Spec& study, const std::string& key, const SettingSpec** spec
       if (ss.name == un.base && ss.quantity == un.unit.quantity) {
         tables.push_back(&settings);
         if (spec) *spec = &ss;
+        if (each) each->push_back(&ss);
       }
     }
   };

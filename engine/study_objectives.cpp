@@ -192,7 +192,27 @@ std::optional<Metric> StudyBuilder::MetricByLabel(const std::string& label, cons
       r_.Error(at, "metric '" + label + "': unknown evaluator '" + ev_name + "' for problem " + s_.problem->kind);
       return std::nullopt;
     }
-    s_.evaluators.push_back({spec, spec->Defaults(), spec->Make(spec->Defaults(), *s_.problem)});
+    // A metric's own evaluator: its defaults, and the study's [requirements] it declares.
+    std::vector<SpecEntry> given;
+    if (spec_.requirements) {
+      for (const SpecEntry& q : spec_.requirements->values) {
+        const UnitName un = SplitUnitName(q.key);
+        for (const SettingSpec& ss : spec->settings) {
+          if (ss.requirement && ss.name == un.base && ss.quantity == un.unit.quantity) given.push_back(q);
+        }
+      }
+    }
+    std::map<std::string, Where> where;
+    const auto settings = ReadSettings(given, "[comparison] metric " + label, {}, spec->settings,
+                                       "evaluator " + spec->name, nullptr, where);
+    if (!settings) return std::nullopt;
+    try {
+      s_.evaluators.push_back({spec, *settings, spec->Make(*settings, *s_.problem)});
+    } catch (const SettingError& e) {
+      auto w = where.find(e.setting());
+      r_.Error(w != where.end() ? w->second : at, "[comparison] metric " + label + ": " + e.what());
+      return std::nullopt;
+    }
     uses.push_back(static_cast<int>(s_.evaluators.size() - 1));
   }
   const Evaluator& e = *s_.evaluators[uses[0]].evaluator;

@@ -45,7 +45,19 @@ std::optional<Settings> StudyBuilder::ReadSettings(const std::vector<SpecEntry>&
     const std::string& k = entry.key;
     const SpecValue& node = entry.value;
     const UnitName un = SplitUnitName(k);
-    const auto it = std::find_if(specs.begin(), specs.end(), [&](const SettingSpec& ss) { return ss.name == un.base; });
+    auto it = std::find_if(specs.begin(), specs.end(), [&](const SettingSpec& ss) { return ss.name == un.base; });
+    if (it == specs.end()) {  // a setting's earlier name: read as the new one, which the resolved study writes
+      it = std::find_if(specs.begin(), specs.end(), [&](const SettingSpec& ss) { return ss.formerly == un.base; });
+      if (it != specs.end() && it->quantity == un.unit.quantity) {
+        const std::string now = WithUnit(it->name, un.unit);
+        r_.Warning(entry.key_at, "'" + k + "' in " + what + " (" + owner + ") is now '" + now + "'; read as that");
+        if (resolved) {
+          for (SpecEntry& e : *resolved) {
+            if (e.key == k) e.key = now;
+          }
+        }
+      }
+    }
     if (it == specs.end() || it->quantity != un.unit.quantity) {
       r_.Error(entry.key_at, "unknown key '" + k + "' in " + what + " (" + owner + "); valid keys: " + Join(allowed));
       ok = false;

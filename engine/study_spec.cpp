@@ -235,6 +235,7 @@ std::string SpecText(const StudySpec& s) {
     }
     block(s.sweep->at, "sweep", l);
   }
+  if (s.requirements) block(s.requirements->at, "requirements", Lines().Add(s.requirements->values));
   list(s.design, "design", [&](std::size_t k) {
     const DesignSection& d = s.design.items[k];
     Lines l;

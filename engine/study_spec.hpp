@@ -138,6 +138,13 @@ struct SolverSection : SpecTable {
   friend bool operator==(const SolverSection&, const SolverSection&) = default;
 };
 
+// [requirements]: settings stated once for every evaluator and analysis that declares them
+// (engine/study_requirements.hpp).
+struct RequirementsSection : SpecTable {
+  std::vector<SpecEntry> values;
+  friend bool operator==(const RequirementsSection&, const RequirementsSection&) = default;
+};
+
 // [reference]: a label and one value per design variable (keys the design decides).
 struct ReferenceSection : SpecTable {
   std::optional<Written<std::string>> label;
@@ -192,6 +199,7 @@ struct StudySpec : SpecTable {  // at: the file itself
   std::optional<StudySection> study;
   std::optional<ProblemSection> problem;
   std::optional<SweepSection> sweep;
+  std::optional<RequirementsSection> requirements;
   SpecTables<DesignSection> design;
   SpecTables<ObjectiveSection> objective;
   SpecTables<ResidualSection> residual;

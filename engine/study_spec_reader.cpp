@@ -65,7 +65,7 @@ class SpecReader {
     spec_.at = WhereOf(root_.source());
     CheckKeys(root_, "the study file",
               {"study", "problem", "design", "objective", "residual", "constraint", "solver", "reference",
-               "comparison", "pareto", "analysis", "verification", "run", "sweep"});
+               "comparison", "pareto", "analysis", "verification", "run", "sweep", "requirements"});
     if (const toml::table* t = Table(root_, "study", true)) ReadStudy(*t);
     if (const toml::table* t = Table(root_, "problem", true)) {
       ProblemSection& p = spec_.problem.emplace();
@@ -74,6 +74,11 @@ class SpecReader {
       p.values = EntriesOf(*t, {"kind"});
     }
     if (const toml::table* t = Table(root_, "sweep", false)) ReadSweep(*t);
+    if (const toml::table* t = Table(root_, "requirements", false)) {
+      RequirementsSection& q = spec_.requirements.emplace();
+      q.at = WhereOf(t->source());
+      q.values = EntriesOf(*t);
+    }
     ReadDesign();
     ReadEvaluatorTables();
     ReadSolvers();

@@ -51,30 +51,30 @@ std::string UnitText(const Unit& u) {
 
 SettingSpec NumberSetting(std::string name, Quantity q, double value, std::string description, double lower,
                           double upper) {
-  return {std::move(name), q, {value}, std::move(description), SettingType::kNumber, lower, upper, {}, {}};
+  return {std::move(name), q, {value}, std::move(description), SettingType::kNumber, lower, upper, {}, {}, false, {}};
 }
 
 SettingSpec CountSetting(std::string name, double value, double lower, std::string description, double upper) {
-  return {std::move(name), Quantity::kDimensionless, {value}, std::move(description), SettingType::kWhole, lower, upper, {}, {}};
+  return {std::move(name), Quantity::kDimensionless, {value}, std::move(description), SettingType::kWhole, lower, upper, {}, {}, false, {}};
 }
 
 SettingSpec SeedSetting(std::string description) {
-  return {"seed", Quantity::kDimensionless, {1}, std::move(description), SettingType::kWhole, 0, kMaxSeedSetting, {}, {}};
+  return {"seed", Quantity::kDimensionless, {1}, std::move(description), SettingType::kWhole, 0, kMaxSeedSetting, {}, {}, false, {}};
 }
 
 SettingSpec IntervalSetting(std::string name, Quantity q, double lower_value, double upper_value, std::string description,
                             double lower, double upper) {
-  return {std::move(name), q, {lower_value, upper_value}, std::move(description), SettingType::kInterval, lower, upper, {}, {}};
+  return {std::move(name), q, {lower_value, upper_value}, std::move(description), SettingType::kInterval, lower, upper, {}, {}, false, {}};
 }
 
 SettingSpec NumbersSetting(std::string name, Quantity q, std::vector<double> values, std::string description,
                            double lower, double upper) {
-  return {std::move(name), q, std::move(values), std::move(description), SettingType::kNumbers, lower, upper, {}, {}};
+  return {std::move(name), q, std::move(values), std::move(description), SettingType::kNumbers, lower, upper, {}, {}, false, {}};
 }
 
 SettingSpec ListSetting(std::string name, Quantity q, std::vector<double> values, std::string description, double lower,
                         double upper) {
-  return {std::move(name), q, std::move(values), std::move(description), SettingType::kList, lower, upper, {}, {}};
+  return {std::move(name), q, std::move(values), std::move(description), SettingType::kList, lower, upper, {}, {}, false, {}};
 }
 
 std::vector<SettingSpec> MonteCarloSettings(double samples, std::string samples_description) {
@@ -83,7 +83,7 @@ std::vector<SettingSpec> MonteCarloSettings(double samples, std::string samples_
 }
 
 SettingSpec TableSetting(std::string name, std::vector<TableColumn> columns, std::string description) {
-  SettingSpec spec{std::move(name), Quantity::kDimensionless, {}, std::move(description), SettingType::kTable, -kUnbounded, kUnbounded, {}, {}};
+  SettingSpec spec{std::move(name), Quantity::kDimensionless, {}, std::move(description), SettingType::kTable, -kUnbounded, kUnbounded, {}, {}, false, {}};
   spec.columns = std::move(columns);
   return spec;
 }
@@ -91,8 +91,18 @@ SettingSpec TableSetting(std::string name, std::vector<TableColumn> columns, std
 SettingSpec ChoiceSetting(std::string name, std::vector<std::string> choices, std::size_t default_index,
                           std::string description) {
   SettingSpec spec{std::move(name), Quantity::kDimensionless, {static_cast<double>(default_index)}, std::move(description),
-                   SettingType::kChoice, 0, static_cast<double>(choices.size()) - 1, {}, {}};
+                   SettingType::kChoice, 0, static_cast<double>(choices.size()) - 1, {}, {}, false, {}};
   spec.choices = std::move(choices);
+  return spec;
+}
+
+std::vector<SettingSpec> Requirements(std::vector<SettingSpec> specs) {
+  for (SettingSpec& spec : specs) spec.requirement = true;
+  return specs;
+}
+
+SettingSpec Formerly(std::string old_name, SettingSpec spec) {
+  spec.formerly = std::move(old_name);
   return spec;
 }
 

@@ -57,7 +57,17 @@ struct SettingSpec {
   double upper = std::numeric_limits<double>::infinity();
   std::vector<TableColumn> columns;  // kTable: the file's columns, in the order of the values
   std::vector<std::string> choices;  // kChoice: the words, the value being one's index
+  // What the robot must do (a region, a load, a motion, obstacles), as against how finely it is
+  // looked at (samples, nodes, steps): a study may state it once, in [requirements], for every
+  // evaluator and analysis that declares it. One default per name and problem kind (tested).
+  bool requirement = false;
+  std::string formerly;  // an earlier name, still read (with a warning naming the new one)
 };
+
+// `specs`, each marked a requirement.
+std::vector<SettingSpec> Requirements(std::vector<SettingSpec> specs);
+// `spec`, read under its earlier name `old_name` too.
+SettingSpec Formerly(std::string old_name, SettingSpec spec);
 
 // The largest whole number a count setting may be: 10^8 (samples, nodes, steps); seeds go
 // to 2^53 - 1, the largest whole number a double holds exactly.

@@ -473,7 +473,7 @@ bool IndependentlyFree(const CableRobotModel& m, double x, double y, double thet
 TEST(InterferenceAnalyses, TheWorkspacesFreeOfInterferenceAreThoseOfAnIndependentCheck) {
   const CableRobotModel m = Crossed();
   const std::vector<double> p = rehabopt_test::GeneralParameters(m);
-  const Settings s{{"samples", {3000}}, {"slices", {0.0}}, {"total_theta", {-0.1, 0.1}}, {"theta_steps", {3}},
+  const Settings s{{"samples", {3000}}, {"slices", {0.0}}, {"region_theta", {-0.1, 0.1}}, {"theta_steps", {3}},
                    {"cable_diameter", {1e-4}}};
   const AnalysisOutput out = RunAnalysis("cable_robot.workspace", p, s);
   const std::map<std::string, double> v(out.values.begin(), out.values.end());

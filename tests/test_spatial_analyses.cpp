@@ -148,8 +148,8 @@ TEST(SpatialWorkspaceAnalysis, VolumesAreTheGeneralTestsOnTheSameSamples) {
   // workspace under the study's loads is empty): +-2 deg here.
   const double a = 2 * kDeg;
   const Settings changes{{"samples", {3000}},          {"orientation", {0.0, 3 * kDeg, 0.0}},
-                         {"total_roll", {-a, a}},      {"total_pitch", {-a, a}},
-                         {"total_yaw", {-a, a}},       {"orientation_steps", {2}},
+                         {"region_roll", {-a, a}},      {"region_pitch", {-a, a}},
+                         {"region_yaw", {-a, a}},       {"orientation_steps", {2}},
                          {"load_centre", {0.0, 0.0, 150.0}},
                          {"load", {50.0, 50.0, 50.0}}, {"load_moment", {5.0, 5.0, 5.0}}};
   const auto analysis = Make("cable_robot.spatial_workspace", changes);
@@ -231,9 +231,9 @@ TEST(SpatialWorkspaceAnalysis, AFlatFrameNeedsItsRegion) {
     FAIL() << "ran";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("no extent along z"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("region_z_mm"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("sample_z_mm"), std::string::npos) << e.what();
   }
-  s["region_z"] = {-0.6, 1.0};
+  s["sample_z"] = {-0.6, 1.0};
   const AnalysisOutput out = spec->Make(s, *problem)->Run(SpatialParameterVector(robot));
   // x: the hexagon's 1.6 m, y: 1.6 m sin 60 deg, z: the region's 1.6 m.
   EXPECT_DOUBLE_EQ(Value(out, "sampled_box_volume_m3"), 1.6 * 1.6 * 1.6 * std::sqrt(3) / 2);

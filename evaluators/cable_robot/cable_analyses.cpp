@@ -91,7 +91,7 @@ class Workspace final : public Analysis {
  public:
   Workspace(const Settings& s, const ProblemSpec& problem)
       : layout_(PlanarLayoutOf(problem)), slices_(s.at("slices")),
-        total_(s.at("total_theta")),
+        total_(s.at("region_theta")),
         steps_(static_cast<int>(WholeValue(s, "theta_steps"))),
         samples_(WholeValue(s, "samples")),
         seed_(static_cast<std::uint64_t>(WholeValue(s, "seed"))),
@@ -395,9 +395,11 @@ AnalysisSpec GaitAnalysisSpec() {
   return {"cable_robot.gait",
           "cable lengths, speeds, accelerations and tensions along the gait of Eq. 12 (Fig. 6)",
           PlanarProblemKinds(),
-          {NumberSetting("mass", Quantity::kMass, 15.0, "effective pelvis mass (assumption)", 0),
-           NumberSetting("inertia", Quantity::kInertia, 0.5, "pelvis moment of inertia about the vertical (assumption)", 0),
-           CountSetting("samples", 400, 2, "time steps over one period (2 s), each a row", kMaxTableRows)},
+          JoinSettings(
+              Requirements(
+                  {NumberSetting("mass", Quantity::kMass, 15.0, "effective pelvis mass (assumption)", 0),
+                   NumberSetting("inertia", Quantity::kInertia, 0.5, "pelvis moment of inertia about the vertical (assumption)", 0)}),
+              {CountSetting("samples", 400, 2, "time steps over one period (2 s), each a row", kMaxTableRows)}),
           [](const Settings& s, const ProblemSpec& p) { return std::make_unique<Gait>(s, p); }};
 }
 
@@ -406,21 +408,26 @@ AnalysisSpec WorkspaceAnalysisSpec() {
           "Monte-Carlo workspace slices and the total-orientation workspace (Fig. 5 for the paper's robot): wrench "
           "closure, wrench feasibility, interference-free and both",
           PlanarProblemKinds(),
-          JoinSettings({ListSetting("slices", Quantity::kAngle, {0.0, 5 * kDeg, 15 * kDeg}, "constant orientations"),
-           IntervalSetting("total_theta", Quantity::kAngle, -5 * kDeg, 5 * kDeg, "range for the total-orientation workspace"),
-           CountSetting("theta_steps", 11, 1, "orientations checked across total_theta", 1000),
+          JoinSettings(
+              JoinSettings(
+                  Requirements(
+                      {Formerly("total_theta", IntervalSetting("region_theta", Quantity::kAngle, -5 * kDeg, 5 * kDeg,
+                                                               "required orientations: the total-orientation workspace's")),
+                       NumbersSetting("load", Quantity::kForce, {20.0, 20.0},
+                                      "load box +-Fx, +-Fy for the wrench-feasible workspace", 0),
+                       NumberSetting("load_moment", Quantity::kTorque, 2.0, "load moment +-Mz", 0),
+                       IntervalSetting("region_x", Quantity::kLength, -12.5 * kMm, 12.5 * kMm,
+                                       "required region in x, drawn on the plots (the paper's ~25 mm square)"),
+                       IntervalSetting("region_y", Quantity::kLength, -12.5 * kMm, 12.5 * kMm, "required region in y, drawn")}),
+                  {ListSetting("slices", Quantity::kAngle, {0.0, 5 * kDeg, 15 * kDeg}, "constant orientations"),
+           CountSetting("theta_steps", 11, 1, "orientations checked across region_theta", 1000),
            CountSetting("samples", 20000, 1, "samples per workspace (the paper's 20,000), each a row; x (slices + 1) at "
                                              "most 10^6", kMaxTableRows),
            SeedSetting("seed of the samples"),
-           NumbersSetting("load", Quantity::kForce, {20.0, 20.0}, "load box +-Fx, +-Fy for the wrench-feasible workspace", 0),
-           NumberSetting("load_moment", Quantity::kTorque, 2.0, "load moment +-Mz", 0),
-           IntervalSetting("region_x", Quantity::kLength, -12.5 * kMm, 12.5 * kMm,
-                           "required region in x, drawn on the plots (the paper's ~25 mm square)"),
-           IntervalSetting("region_y", Quantity::kLength, -12.5 * kMm, 12.5 * kMm, "required region in y, drawn"),
            ChoiceSetting("paper_outputs", {"auto", "on", "off"}, 0,
                          "the paper's test (section 2.2) and its areas: auto reports them for the paper's robot "
-                         "(cable_robot.planar_rectangle) only")},
-                       InterferenceSettings()),
+                         "(cable_robot.planar_rectangle) only")}),
+              InterferenceSettings()),
           [](const Settings& s, const ProblemSpec& p) { return std::make_unique<Workspace>(s, p); }};
 }
 

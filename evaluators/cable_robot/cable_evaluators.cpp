@@ -101,19 +101,22 @@ struct Loads {
 };
 
 std::vector<SettingSpec> LoadSettings() {
-  return {NumbersSetting("load", Quantity::kForce, {20.0, 20.0}, "external load box +-Fx, +-Fy on the platform", 0),
-          NumberSetting("load_moment", Quantity::kTorque, 2.0, "external moment +-Mz on the platform", 0),
-          NumberSetting("mass", Quantity::kMass, 15.0, "effective pelvis mass moved along the gait (assumption)", 0),
-          NumberSetting("inertia", Quantity::kInertia, 0.5, "pelvis moment of inertia about the vertical (assumption)", 0),
-          NumberSetting("load_factor", Quantity::kDimensionless, 1.5, "margin factor on the gait's inertial wrench", 0, 100),
-          CountSetting("gait_samples", 200, 1, "time samples over one gait period (2 s)", 1e5)};
+  return JoinSettings(
+      Requirements(
+          {NumbersSetting("load", Quantity::kForce, {20.0, 20.0}, "external load box +-Fx, +-Fy on the platform", 0),
+           NumberSetting("load_moment", Quantity::kTorque, 2.0, "external moment +-Mz on the platform", 0),
+           NumberSetting("mass", Quantity::kMass, 15.0, "effective pelvis mass moved along the gait (assumption)", 0),
+           NumberSetting("inertia", Quantity::kInertia, 0.5, "pelvis moment of inertia about the vertical (assumption)", 0),
+           NumberSetting("load_factor", Quantity::kDimensionless, 1.5, "margin factor on the gait's inertial wrench", 0,
+                         100)}),
+      {CountSetting("gait_samples", 200, 1, "time samples over one gait period (2 s)", 1e5)});
 }
 
 std::vector<SettingSpec> RegionSettings() {
-  return {IntervalSetting("region_x", Quantity::kLength, -12.5 * kMm, 12.5 * kMm,
+  return Requirements({IntervalSetting("region_x", Quantity::kLength, -12.5 * kMm, 12.5 * kMm,
                           "required region in x (the paper's ~25 mm square)"),
           IntervalSetting("region_y", Quantity::kLength, -12.5 * kMm, 12.5 * kMm, "required region in y"),
-          IntervalSetting("region_theta", Quantity::kAngle, -5 * kDeg, 5 * kDeg, "required orientations")};
+          IntervalSetting("region_theta", Quantity::kAngle, -5 * kDeg, 5 * kDeg, "required orientations")});
 }
 
 class TensionFeasibility final : public CableEvaluator {
@@ -199,7 +202,7 @@ class WorkspaceArea final : public CableEvaluator {
                         {"feasible_area_se", Quantity::kArea, "standard error of feasible_area"},
                         {"disagreement_area_se", Quantity::kArea, "standard error of disagreement_area"}}),
         corners_(LoadCorners(s.at("load"), s.at("load_moment")[0])),
-        thetas_(Linspace(s.at("theta")[0], s.at("theta")[1], static_cast<int>(WholeValue(s, "theta_steps")))),
+        thetas_(Linspace(s.at("region_theta")[0], s.at("region_theta")[1], static_cast<int>(WholeValue(s, "theta_steps")))),
         samples_(WholeValue(s, "samples")),
         seed_(static_cast<std::uint64_t>(WholeValue(s, "seed"))) {}
 
@@ -442,7 +445,7 @@ InterferenceModel InterferenceModelFrom(const Settings& s, const PlanarLayout& l
 }
 
 std::vector<SettingSpec> InterferenceSettings() {
-  return {NumberSetting("cable_diameter", Quantity::kLength, 0.004, "every cable's diameter (an assumption: the paper gives none)",
+  return Requirements({NumberSetting("cable_diameter", Quantity::kLength, 0.004, "every cable's diameter (an assumption: the paper gives none)",
                         1e-4, 0.1),
           ListSetting("cable_layers", Quantity::kDimensionless, {0},
                       "each cable's layer (a height; cables of different layers pass over each other): one for every "
@@ -456,7 +459,7 @@ std::vector<SettingSpec> InterferenceSettings() {
                         {"y", Quantity::kLength, -100, 100, std::nullopt},
                         {"radius", Quantity::kLength, 0, 10, 0.0}},
                        "obstacles, one point per row with the obstacle's number: one row a disc, two a capsule, three or "
-                       "more a simple polygon in order, each grown by its radius")};
+                       "more a simple polygon in order, each grown by its radius")});
 }
 
 EvaluatorSpec CableGeometrySpec() {
@@ -478,8 +481,10 @@ EvaluatorSpec CableWorkspaceCoverageSpec() {
           "Monte-Carlo share of the required region that is wrench-feasible (common random numbers)",
           PlanarProblemKinds(),
           JoinSettings(JoinSettings(RegionSettings(),
-                                    {NumbersSetting("load", Quantity::kForce, {20.0, 20.0}, "external load box +-Fx, +-Fy", 0),
-                                     NumberSetting("load_moment", Quantity::kTorque, 2.0, "external moment +-Mz", 0)}),
+                                    Requirements({NumbersSetting("load", Quantity::kForce, {20.0, 20.0},
+                                                                 "external load box +-Fx, +-Fy", 0),
+                                                  NumberSetting("load_moment", Quantity::kTorque, 2.0,
+                                                                "external moment +-Mz", 0)})),
                        MonteCarloSettings(4096, "Monte-Carlo samples")),
           [](const Settings& s, const ProblemSpec& p) { return std::make_unique<Coverage>(s, p); }, /*monte_carlo=*/true};
 }
@@ -489,10 +494,13 @@ EvaluatorSpec WorkspaceAreaSpec() {
           "Monte-Carlo areas of the paper's, the wrench-closure and the wrench-feasible workspace",
           PlanarProblemKinds(),
           JoinSettings(
-              {IntervalSetting("theta", Quantity::kAngle, 0.0, 0.0, "orientations every point must pass [lower, upper]"),
-               CountSetting("theta_steps", 1, 1, "orientations checked across the range", 1000),
-               NumbersSetting("load", Quantity::kForce, {20.0, 20.0}, "external load box +-Fx, +-Fy (feasible workspace)", 0),
-               NumberSetting("load_moment", Quantity::kTorque, 2.0, "external moment +-Mz", 0)},
+              JoinSettings(
+                  Requirements({Formerly("theta", IntervalSetting("region_theta", Quantity::kAngle, -5 * kDeg, 5 * kDeg,
+                                                                  "required orientations: every point must pass them all")),
+                                NumbersSetting("load", Quantity::kForce, {20.0, 20.0},
+                                               "external load box +-Fx, +-Fy (feasible workspace)", 0),
+                                NumberSetting("load_moment", Quantity::kTorque, 2.0, "external moment +-Mz", 0)}),
+                  {CountSetting("theta_steps", 11, 1, "orientations checked across region_theta", 1000)}),
               MonteCarloSettings(4000, "Monte-Carlo samples (standard error ~1 % of the frame)")),
           [](const Settings& s, const ProblemSpec& p) { return std::make_unique<WorkspaceArea>(s, p); }, /*monte_carlo=*/true};
 }
@@ -503,10 +511,12 @@ EvaluatorSpec CableInterferenceSpec() {
           "(common random numbers), the least clearance and a smooth companion",
           PlanarProblemKinds(),
           JoinSettings(
-              JoinSettings(JoinSettings(RegionSettings(), InterferenceSettings()),
-                           {NumberSetting("smooth_length", Quantity::kLength, 0.005, "the smooth output's sigmoid width", 1e-5, 1),
-                            NumbersSetting("load", Quantity::kForce, {20.0, 20.0}, "external load box +-Fx, +-Fy (free_and_feasible)", 0),
-                            NumberSetting("load_moment", Quantity::kTorque, 2.0, "external moment +-Mz", 0)}),
+              JoinSettings(JoinSettings(JoinSettings(RegionSettings(), InterferenceSettings()),
+                                        {NumberSetting("smooth_length", Quantity::kLength, 0.005,
+                                                       "the smooth output's sigmoid width", 1e-5, 1)}),
+                           Requirements({NumbersSetting("load", Quantity::kForce, {20.0, 20.0},
+                                                        "external load box +-Fx, +-Fy (free_and_feasible)", 0),
+                                         NumberSetting("load_moment", Quantity::kTorque, 2.0, "external moment +-Mz", 0)})),
               MonteCarloSettings(4096, "Monte-Carlo poses")),
           [](const Settings& s, const ProblemSpec& p) { return std::make_unique<CableInterference>(s, p); },
           /*monte_carlo=*/true};
@@ -518,7 +528,7 @@ EvaluatorSpec CableTrajectorySpec() {
           "interference and cable speeds and accelerations against the motors' limits at every pose",
           PlanarProblemKinds(),
           JoinSettings(
-                  {TableSetting("trajectory_file",
+                  Requirements({TableSetting("trajectory_file",
                                 {{"t", Quantity::kTime, 0, 1e5, std::nullopt},
                                  {"x", Quantity::kLength, -100, 100, std::nullopt},
                                  {"y", Quantity::kLength, -100, 100, std::nullopt},
@@ -532,11 +542,11 @@ EvaluatorSpec CableTrajectorySpec() {
                    NumberSetting("mass", Quantity::kMass, 15.0, "the platform's moved mass (the pelvis's; assumption)", 0),
                    NumberSetting("inertia", Quantity::kInertia, 0.5, "its moment of inertia about the vertical (assumption)", 0),
                    NumberSetting("load_factor", Quantity::kDimensionless, 1.5, "margin factor on the inertial wrench", 0, 100),
-                   CountSetting("gait_samples", 200, 1, "time samples of the paper's gait when no file is given", 1e5),
                    NumberSetting("max_cable_speed", Quantity::kSpeed, 1.0, "the motors' largest cable speed", 0),
                    NumberSetting("max_cable_acceleration", Quantity::kAcceleration, 10.0,
-                                 "the motors' largest cable acceleration", 0)},
-                  InterferenceSettings()),
+                                 "the motors' largest cable acceleration", 0)}),
+                  JoinSettings({CountSetting("gait_samples", 200, 1, "time samples of the paper's gait when no file is given", 1e5)},
+                               InterferenceSettings())),
           [](const Settings& s, const ProblemSpec& p) { return std::make_unique<CableTrajectory>(s, p); }};
 }
 

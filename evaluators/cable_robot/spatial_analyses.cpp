@@ -35,13 +35,13 @@ class Workspace final : public Analysis {
         samples_(WholeValue(s, "samples")),
         seed_(static_cast<std::uint64_t>(WholeValue(s, "seed"))),
         load_(SpatialLoadOf(s)),
-        region_{s.at("region_x"), s.at("region_y"), s.at("region_z")} {
+        sample_{s.at("sample_x"), s.at("sample_y"), s.at("sample_z")} {
     const std::vector<double>& o = s.at("orientation");
     orientations_.push_back({o[0], o[1], o[2]});
     const int steps = static_cast<int>(WholeValue(s, "orientation_steps"));
-    for (double roll : Grid(s.at("total_roll"), steps)) {
-      for (double pitch : Grid(s.at("total_pitch"), steps)) {
-        for (double yaw : Grid(s.at("total_yaw"), steps)) orientations_.push_back({roll, pitch, yaw});
+    for (double roll : Grid(s.at("region_roll"), steps)) {
+      for (double pitch : Grid(s.at("region_pitch"), steps)) {
+        for (double yaw : Grid(s.at("region_yaw"), steps)) orientations_.push_back({roll, pitch, yaw});
       }
     }
     // Both workspaces tabulate their positions; every sample is checked at 1 + steps^3
@@ -61,11 +61,11 @@ class Workspace final : public Analysis {
     const SpatialCableRobot robot = SpatialRobotFrom(shape_, p);
     Eigen::Vector3d lo = robot.anchors.rowwise().minCoeff(), hi = robot.anchors.rowwise().maxCoeff();
     for (int k = 0; k < 3; ++k) {
-      if (region_[k][0] != 0 || region_[k][1] != 0) {
-        lo[k] = region_[k][0], hi[k] = region_[k][1];
+      if (sample_[k][0] != 0 || sample_[k][1] != 0) {
+        lo[k] = sample_[k][0], hi[k] = sample_[k][1];
       } else if (!(hi[k] > lo[k])) {
         throw std::invalid_argument(std::string("the anchors have no extent along ") + "xyz"[k] +
-                                    " (they lie in one plane): set region_" + "xyz"[k] + "_mm to the positions to sample");
+                                    " (they lie in one plane): set sample_" + "xyz"[k] + "_mm to the positions to sample");
       }
     }
     std::vector<Eigen::Vector3d> position(samples_);
@@ -124,7 +124,7 @@ class Workspace final : public Analysis {
   long long samples_;
   std::uint64_t seed_;
   WrenchBox load_;
-  std::vector<double> region_[3];  // [0, 0]: the anchors' extent
+  std::vector<double> sample_[3];  // [0, 0]: the anchors' extent
   // Roll, pitch, yaw: the constant-orientation workspace's, then the total one's grid.
   std::vector<std::array<double, 3>> orientations_;
 };
@@ -203,21 +203,27 @@ AnalysisSpec SpatialWorkspaceAnalysisSpec() {
           "Monte-Carlo constant-orientation and total-orientation workspaces over a box of positions, with volumes",
           SpatialProblemKinds(),
           JoinSettings(
-              {IntervalSetting("region_x", Quantity::kLength, 0, 0,
-                               "positions sampled in x; [0, 0]: the anchors' extent (their bounding box)"),
-               IntervalSetting("region_y", Quantity::kLength, 0, 0, "positions sampled in y; [0, 0]: the anchors' extent"),
-               IntervalSetting("region_z", Quantity::kLength, 0, 0, "positions sampled in z; [0, 0]: the anchors' extent"),
-               NumbersSetting("orientation", Quantity::kAngle, {0.0, 0.0, 0.0},
-                              "roll, pitch, yaw of the constant-orientation workspace"),
-               IntervalSetting("total_roll", Quantity::kAngle, -5 * kDeg, 5 * kDeg,
-                               "roll range of the total-orientation workspace"),
-               IntervalSetting("total_pitch", Quantity::kAngle, -5 * kDeg, 5 * kDeg, "its pitch range"),
-               IntervalSetting("total_yaw", Quantity::kAngle, -5 * kDeg, 5 * kDeg, "its yaw range"),
+              JoinSettings(
+                  Requirements({Formerly("total_roll", IntervalSetting("region_roll", Quantity::kAngle, -5 * kDeg, 5 * kDeg,
+                                                                       "required roll: the total-orientation workspace's")),
+                                Formerly("total_pitch", IntervalSetting("region_pitch", Quantity::kAngle, -5 * kDeg,
+                                                                        5 * kDeg, "required pitch")),
+                                Formerly("total_yaw", IntervalSetting("region_yaw", Quantity::kAngle, -5 * kDeg, 5 * kDeg,
+                                                                      "required yaw"))}),
+                  {Formerly("region_x", IntervalSetting("sample_x", Quantity::kLength, 0, 0,
+                                                        "positions sampled in x; [0, 0]: the anchors' extent (their "
+                                                        "bounding box)")),
+                   Formerly("region_y", IntervalSetting("sample_y", Quantity::kLength, 0, 0,
+                                                        "positions sampled in y; [0, 0]: the anchors' extent")),
+                   Formerly("region_z", IntervalSetting("sample_z", Quantity::kLength, 0, 0,
+                                                        "positions sampled in z; [0, 0]: the anchors' extent")),
+                   NumbersSetting("orientation", Quantity::kAngle, {0.0, 0.0, 0.0},
+                                  "roll, pitch, yaw of the constant-orientation workspace"),
                CountSetting("orientation_steps", 3, 1,
                             "grid steps per angle across the ranges (corners included from 2; 1: the middle)", 21),
                CountSetting("samples", 20000, 1, "positions sampled over the region, each a row",
                             kMaxTableRows / 2),
-               SeedSetting("seed of the samples")},
+               SeedSetting("seed of the samples")}),
               SpatialLoadSettings()),
           [](const Settings& s, const ProblemSpec& p) { return std::make_unique<Workspace>(s, p); }};
 }

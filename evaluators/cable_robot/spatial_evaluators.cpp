@@ -136,7 +136,7 @@ SpatialInterferenceModel SpatialInterferenceModelFrom(const Settings& s) {
 // cable_diameter, min_clearance and obstacles_file, as spatial_interference and
 // spatial_trajectory read them.
 std::vector<SettingSpec> SpatialInterferenceSettings() {
-  return {NumberSetting("cable_diameter", Quantity::kLength, 0.004, "every cable's diameter (an assumption: no paper gives one)",
+  return Requirements({NumberSetting("cable_diameter", Quantity::kLength, 0.004, "every cable's diameter (an assumption: no paper gives one)",
                         1e-4, 0.1),
           NumberSetting("min_clearance", Quantity::kLength, 0.0, "the least clearance a pair may keep: below it they interfere",
                         0, 0.5),
@@ -149,7 +149,7 @@ std::vector<SettingSpec> SpatialInterferenceSettings() {
                         {"cables_only", Quantity::kDimensionless, 0, 1, 0.0, true}},
                        "obstacles, one point per row with the obstacle's number: one row a sphere, two a capsule (a "
                        "post, a rail, a limb), of its radius; cables_only = 1: the platform may touch it (the wearer's "
-                       "legs)")};
+                       "legs)")});
 }
 
 class Interference final : public SpatialEvaluator {
@@ -279,12 +279,12 @@ class Trajectory final : public SpatialEvaluator {
 };
 
 std::vector<SettingSpec> PoseBoxSettings() {
-  return {IntervalSetting("region_x", Quantity::kLength, -25 * kMm, 25 * kMm, "required positions in x"),
+  return Requirements({IntervalSetting("region_x", Quantity::kLength, -25 * kMm, 25 * kMm, "required positions in x"),
           IntervalSetting("region_y", Quantity::kLength, -25 * kMm, 25 * kMm, "required positions in y"),
           IntervalSetting("region_z", Quantity::kLength, -25 * kMm, 25 * kMm, "required positions in z"),
           IntervalSetting("region_roll", Quantity::kAngle, -5 * kDeg, 5 * kDeg, "required roll (about x)"),
           IntervalSetting("region_pitch", Quantity::kAngle, -5 * kDeg, 5 * kDeg, "required pitch (about y)"),
-          IntervalSetting("region_yaw", Quantity::kAngle, -5 * kDeg, 5 * kDeg, "required yaw (about z)")};
+          IntervalSetting("region_yaw", Quantity::kAngle, -5 * kDeg, 5 * kDeg, "required yaw (about z)")});
 }
 
 }  // namespace
@@ -328,7 +328,7 @@ EvaluatorSpec SpatialTrajectorySpec() {
           "interference and cable speeds against the motors' limit at every pose",
           SpatialProblemKinds(),
           JoinSettings(
-              {TableSetting("trajectory_file",
+              Requirements({TableSetting("trajectory_file",
                             {{"t", Quantity::kTime, 0, 1e5, std::nullopt},
                              {"x", Quantity::kLength, -100, 100, std::nullopt},
                              {"y", Quantity::kLength, -100, 100, std::nullopt},
@@ -344,14 +344,14 @@ EvaluatorSpec SpatialTrajectorySpec() {
                              {"Mz", Quantity::kTorque, -1e5, 1e5, 0.0}},
                             "the platform's poses in time order (3 to 100,000 rows) and the wrench the cables must "
                             "apply besides its weight, inertia and support (0 when left out); none: the 3-D gait below"),
-               CountSetting("gait_samples", 200, 2, "time steps of the gait over one stride (without a file)", 1e5),
-               NumberSetting("max_cable_speed", Quantity::kSpeed, 1.0, "the motors' largest cable speed", 0)},
-              JoinSettings(SpatialGaitSettings(" of the gait without a file"), SpatialInterferenceSettings())),
+                            NumberSetting("max_cable_speed", Quantity::kSpeed, 1.0, "the motors' largest cable speed", 0)}),
+              JoinSettings({CountSetting("gait_samples", 200, 2, "time steps of the gait over one stride (without a file)", 1e5)},
+                           JoinSettings(SpatialGaitSettings(" of the gait without a file"), SpatialInterferenceSettings()))),
           [](const Settings& s, const ProblemSpec& p) { return std::make_unique<Trajectory>(s, p); }};
 }
 
 std::vector<SettingSpec> SpatialGaitSettings(const std::string& which) {
-  return {NumbersSetting("amplitude", Quantity::kLength, {25 * kMm, 25 * kMm, 25 * kMm},
+  return Requirements({NumbersSetting("amplitude", Quantity::kLength, {25 * kMm, 25 * kMm, 25 * kMm},
                          "amplitudes of x (lateral), y (forward), z (vertical)" + which, 0, 0.5),
           NumbersSetting("angle_amplitude", Quantity::kAngle, {5 * kDeg, 5 * kDeg, 5 * kDeg},
                          "amplitudes of roll, pitch, yaw" + which, 0, 45 * kDeg),
@@ -361,7 +361,7 @@ std::vector<SettingSpec> SpatialGaitSettings(const std::string& which) {
                          "principal moments of inertia about the platform's x, y, z (assumption)", 0, 100),
           NumbersSetting("gravity", Quantity::kAcceleration, {0.0, 0.0, -9.81}, "gravity in the frame (z up)"),
           NumbersSetting("support", Quantity::kForce, {0.0, 0.0, 0.0},
-                         "a constant force the cables apply besides the platform's weight (e.g. body-weight support)")};
+                         "a constant force the cables apply besides the platform's weight (e.g. body-weight support)")});
 }
 
 SpatialGait SpatialGaitOf(const Settings& s) {
@@ -386,11 +386,11 @@ Wrench6 PlatformBody::WrenchAlong(const SpatialGaitState& g) const {
 }
 
 std::vector<SettingSpec> SpatialLoadSettings() {
-  return {NumbersSetting("load_centre", Quantity::kForce, {0.0, 0.0, 0.0},
+  return Requirements({NumbersSetting("load_centre", Quantity::kForce, {0.0, 0.0, 0.0},
                          "centre of the force box the cables apply (e.g. body-weight support along +z)"),
           NumbersSetting("load_centre_moment", Quantity::kTorque, {0.0, 0.0, 0.0}, "centre of the moment box"),
           NumbersSetting("load", Quantity::kForce, {20.0, 20.0, 20.0}, "force box half-widths +-Fx, +-Fy, +-Fz", 0),
-          NumbersSetting("load_moment", Quantity::kTorque, {2.0, 2.0, 2.0}, "moment box half-widths +-Mx, +-My, +-Mz", 0)};
+          NumbersSetting("load_moment", Quantity::kTorque, {2.0, 2.0, 2.0}, "moment box half-widths +-Mx, +-My, +-Mz", 0)});
 }
 
 WrenchBox SpatialLoadOf(const Settings& s) {
