@@ -45,6 +45,7 @@ TEST(CableLayouts, TheRectangleAsAGeneralLayoutGivesEveryEvaluatorsNumbers) {
     ASSERT_TRUE(spec.Evaluates("cable_robot.planar")) << spec.name;
     Settings s = spec.Defaults();
     if (s.count("samples")) s["samples"] = {2000};
+    if (s.count("paper_outputs")) s["paper_outputs"] = {1};  // "auto" leaves them out of the general layout
     const auto a = spec.Make(s, *rectangle), b = spec.Make(s, *general);
     EXPECT_EQ(b->num_parameters(), 26);  // 4 x 4 coordinates, 2 common limits, 4 x 2 per-cable ones
     for (const auto& p : kRectangles) {
@@ -69,6 +70,33 @@ bool SameRows(const std::vector<std::vector<double>>& a, const std::vector<std::
     }
   }
   return true;
+}
+
+// workspace_area reports the paper's test and its areas for the paper's robot (and when
+// asked), not for a layout of one's own, whose other areas are the same numbers.
+TEST(CableLayouts, ThePapersAreasAreReportedForThePapersRobotOnly) {
+  const auto rectangle = SmallestProblem("cable_robot.planar_rectangle");
+  const auto general = Planar(4);
+  const EvaluatorSpec& spec = *FindEvaluator("workspace_area");
+  Settings s = spec.Defaults();
+  s["samples"] = {2000};
+  auto names = [](const Evaluator& e) {
+    std::vector<std::string> out;
+    for (const OutputSpec& o : e.outputs()) out.push_back(o.name);
+    return out;
+  };
+  const auto paper = spec.Make(s, *rectangle), own = spec.Make(s, *general);
+  EXPECT_EQ(names(*paper), (std::vector<std::string>{"paper_area", "closure_area", "feasible_area", "disagreement_area",
+                                                     "paper_area_se", "closure_area_se", "feasible_area_se",
+                                                     "disagreement_area_se"}));
+  EXPECT_EQ(names(*own), (std::vector<std::string>{"closure_area", "feasible_area", "closure_area_se", "feasible_area_se"}));
+  s["paper_outputs"] = {2};
+  EXPECT_EQ(names(*spec.Make(s, *rectangle)), names(*own));
+  const auto& p = kRectangles[0];
+  std::vector<double> a(paper->num_outputs()), b(own->num_outputs());
+  ASSERT_TRUE(paper->Eval(p, a).ok());
+  ASSERT_TRUE(own->Eval(GeneralParameters(cable_robot::PlanarLayout::Rectangle().RobotFrom(p)), b).ok());
+  EXPECT_EQ(b, (std::vector<double>{a[1], a[2], a[5], a[6]}));
 }
 
 TEST(CableLayouts, TheRectangleAsAGeneralLayoutGivesEveryAnalysissNumbers) {

@@ -236,12 +236,6 @@ class Workspace final : public Analysis {
     out.tables.push_back(std::move(boundaries));
   }
 
-  // Whether the paper's test and its areas are reported: "auto" for the paper's rectangle only.
-  static bool PaperOutputs(const Settings& s, const ProblemSpec& problem) {
-    const int choice = static_cast<int>(s.at("paper_outputs")[0]);
-    return choice == 1 || (choice == 0 && problem.kind == "cable_robot.planar_rectangle");
-  }
-
   PlanarLayout layout_;
   std::vector<double> slices_, total_;
   int steps_;
@@ -424,9 +418,7 @@ AnalysisSpec WorkspaceAnalysisSpec() {
            CountSetting("samples", 20000, 1, "samples per workspace (the paper's 20,000), each a row; x (slices + 1) at "
                                              "most 10^6", kMaxTableRows),
            SeedSetting("seed of the samples"),
-           ChoiceSetting("paper_outputs", {"auto", "on", "off"}, 0,
-                         "the paper's test (section 2.2) and its areas: auto reports them for the paper's robot "
-                         "(cable_robot.planar_rectangle) only")}),
+           PaperOutputsSetting()}),
               InterferenceSettings()),
           [](const Settings& s, const ProblemSpec& p) { return std::make_unique<Workspace>(s, p); }};
 }

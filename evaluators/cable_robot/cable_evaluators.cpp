@@ -192,15 +192,8 @@ class Coverage final : public CableEvaluator {
 class WorkspaceArea final : public CableEvaluator {
  public:
   WorkspaceArea(const Settings& s, const ProblemSpec& problem)
-      : CableEvaluator("workspace_area", problem,
-                       {{"paper_area", Quantity::kArea, "the paper's controllable workspace (section 2.2)"},
-                        {"closure_area", Quantity::kArea, "wrench-closure workspace"},
-                        {"feasible_area", Quantity::kArea, "wrench-feasible workspace under the load box"},
-                        {"disagreement_area", Quantity::kArea, "where the paper's test and wrench closure differ"},
-                        {"paper_area_se", Quantity::kArea, "standard error of paper_area"},
-                        {"closure_area_se", Quantity::kArea, "standard error of closure_area"},
-                        {"feasible_area_se", Quantity::kArea, "standard error of feasible_area"},
-                        {"disagreement_area_se", Quantity::kArea, "standard error of disagreement_area"}}),
+      : CableEvaluator("workspace_area", problem, Outputs(PaperOutputs(s, problem))),
+        paper_(PaperOutputs(s, problem)),
         corners_(LoadCorners(s.at("load"), s.at("load_moment")[0])),
         thetas_(Linspace(s.at("region_theta")[0], s.at("region_theta")[1], static_cast<int>(WholeValue(s, "theta_steps")))),
         samples_(WholeValue(s, "samples")),
@@ -215,14 +208,33 @@ class WorkspaceArea final : public CableEvaluator {
                                               [&](CounterRng& rng, long long n, unsigned* events) {
       sampler.ClassifyBlock(rng, n, lo, hi, thetas_, corners_, events);
     });
-    for (int e = 0; e < 4; ++e) {  // event bits in order: paper, closure, feasible, disagree
-      out[e] = box * c.Fraction(e);
-      out[4 + e] = box * c.StandardError(e);
+    // Event bits in order: paper, closure, feasible, disagree; without the paper's outputs
+    // only closure and feasible.
+    const std::vector<int> events = paper_ ? std::vector<int>{0, 1, 2, 3} : std::vector<int>{1, 2};
+    const std::size_t n = events.size();
+    for (std::size_t k = 0; k < n; ++k) {
+      out[k] = box * c.Fraction(events[k]);
+      out[n + k] = box * c.StandardError(events[k]);
     }
     return EvalStatus::Ok();
   }
 
  private:
+  static std::vector<OutputSpec> Outputs(bool paper) {
+    std::vector<OutputSpec> areas, errors;
+    auto add = [&](const char* name, const char* description) {
+      areas.push_back({name, Quantity::kArea, description});
+      errors.push_back({std::string(name) + "_se", Quantity::kArea, std::string("standard error of ") + name});
+    };
+    if (paper) add("paper_area", "the paper's controllable workspace (section 2.2)");
+    add("closure_area", "wrench-closure workspace");
+    add("feasible_area", "wrench-feasible workspace under the load box");
+    if (paper) add("disagreement_area", "where the paper's test and wrench closure differ");
+    areas.insert(areas.end(), errors.begin(), errors.end());
+    return areas;
+  }
+
+  bool paper_;
   std::vector<Eigen::Vector3d> corners_;
   std::vector<double> thetas_;
   long long samples_;
@@ -403,6 +415,17 @@ class CableTrajectory final : public CableEvaluator {
 
 }  // namespace
 
+SettingSpec PaperOutputsSetting() {
+  return ChoiceSetting("paper_outputs", {"auto", "on", "off"}, 0,
+                       "the paper's test (section 2.2) and its areas: auto reports them for the paper's robot "
+                       "(cable_robot.planar_rectangle) only");
+}
+
+bool PaperOutputs(const Settings& s, const ProblemSpec& problem) {
+  const int choice = static_cast<int>(s.at("paper_outputs")[0]);
+  return choice == 1 || (choice == 0 && problem.kind == "cable_robot.planar_rectangle");
+}
+
 std::vector<std::string> PlanarProblemKinds() { return {"cable_robot.planar_rectangle", "cable_robot.planar"}; }
 
 std::vector<Eigen::Vector3d> LoadCorners(const std::vector<double>& load, double moment) {
@@ -491,7 +514,7 @@ EvaluatorSpec CableWorkspaceCoverageSpec() {
 
 EvaluatorSpec WorkspaceAreaSpec() {
   return {"workspace_area",
-          "Monte-Carlo areas of the paper's, the wrench-closure and the wrench-feasible workspace",
+          "Monte-Carlo areas of the wrench-closure and the wrench-feasible workspace (and the paper's, for its robot)",
           PlanarProblemKinds(),
           JoinSettings(
               JoinSettings(
@@ -500,7 +523,8 @@ EvaluatorSpec WorkspaceAreaSpec() {
                                 NumbersSetting("load", Quantity::kForce, {20.0, 20.0},
                                                "external load box +-Fx, +-Fy (feasible workspace)", 0),
                                 NumberSetting("load_moment", Quantity::kTorque, 2.0, "external moment +-Mz", 0)}),
-                  {CountSetting("theta_steps", 11, 1, "orientations checked across region_theta", 1000)}),
+                  {CountSetting("theta_steps", 11, 1, "orientations checked across region_theta", 1000),
+                   PaperOutputsSetting()}),
               MonteCarloSettings(4000, "Monte-Carlo samples (standard error ~1 % of the frame)")),
           [](const Settings& s, const ProblemSpec& p) { return std::make_unique<WorkspaceArea>(s, p); }, /*monte_carlo=*/true};
 }

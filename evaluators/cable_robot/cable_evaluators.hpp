@@ -23,6 +23,12 @@ std::vector<SettingSpec> InterferenceSettings();
 // Their model for a robot of `layout`; throws SettingError naming the setting.
 InterferenceModel InterferenceModelFrom(const Settings& s, const PlanarLayout& layout);
 
+// `paper_outputs` ("auto", "on", "off"): whether paper 001's own test (section 2.2) and its
+// areas are reported; "auto" for the paper's rectangle (cable_robot.planar_rectangle) only,
+// so that a robot of one's own gets no rows about the paper's.
+SettingSpec PaperOutputsSetting();
+bool PaperOutputs(const Settings& s, const ProblemSpec& problem);
+
 // `cable_geometry`: footprint (the frame's area), width and depth.
 EvaluatorSpec CableGeometrySpec();
 // `tension_feasibility`: the smallest tension margin over a grid of the required region
@@ -31,10 +37,10 @@ EvaluatorSpec TensionFeasibilitySpec();
 // `cable_workspace_coverage`: Monte-Carlo fraction of the required region (x, y, theta)
 // that is wrench-feasible under the load box; common random numbers (fixed seed).
 EvaluatorSpec CableWorkspaceCoverageSpec();
-// `workspace_area`: Monte-Carlo areas of the paper's controllable workspace, the
-// wrench-closure and the wrench-feasible workspace over the frame, for every theta of a
-// range (a slice when the range is one angle), and the area where the paper's test and
-// wrench closure disagree.
+// `workspace_area`: Monte-Carlo areas of the wrench-closure and the wrench-feasible
+// workspace over the frame, for every theta of a range (a slice when the range is one
+// angle), and with paper_outputs those of the paper's controllable workspace and where the
+// paper's test and wrench closure disagree.
 EvaluatorSpec WorkspaceAreaSpec();
 // `cable_interference`: Monte-Carlo shares of the required region's poses where cables
 // interfere with each other (within a layer), run through the platform, or the cables or
