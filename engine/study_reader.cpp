@@ -26,7 +26,9 @@ std::string At(const std::string& file, const Where& at, const std::string& mess
 
 void Reader::Error(const Where& at, const std::string& message, bool unavailable) {
   if (unavailable) ++unavailable_;
-  issues_.push_back(At(file_, at, message));
+  // Once: a [requirements] key read by several tables fails the same way in each.
+  std::string issue = At(file_, at, message);
+  if (std::find(issues_.begin(), issues_.end(), issue) == issues_.end()) issues_.push_back(std::move(issue));
 }
 
 void Reader::Warning(const Where& at, const std::string& message) {

@@ -15,6 +15,7 @@
 #include "problems/cable_robot/gait.hpp"
 #include "problems/cable_robot/interference.hpp"
 #include "problems/cable_robot/planar_cable_robot.hpp"
+#include "problems/cable_robot/spatial_cable_robot.hpp"
 #include "problems/cable_robot/spatial_gait.hpp"
 #include "problems/cable_robot/tension.hpp"
 #include "problems/registry.hpp"
@@ -160,7 +161,40 @@ TEST(SpatialTrajectory, TheGaitBuiltInAndAsACsvGiveTheGaitAnalysissNumbers) {
   const std::vector<double> csv = SpatialEval({{"trajectory_file", cells}});
   const std::vector<double> fine = SpatialEval({{"gait_samples", {2000}}});
   EXPECT_NEAR(csv[5], fine[5], 1e-5);   // peak speed, m/s
+  EXPECT_NEAR(csv[6], fine[6], 1e-3 * fine[6]);  // peak acceleration, m/s^2 (from second differences)
   EXPECT_NEAR(csv[0], fine[0], 0.05);   // margin, N (the inertial wrench from second differences)
+}
+
+// The spatial cable speeds and accelerations against central differences of the cable
+// lengths (inverse kinematics alone) along the 3-D gait, at 40 times of a stride: a step of
+// 1e-4 s leaves truncation errors of h^2 / 6 = 2e-9 of the third derivative (speeds) and
+// h^2 / 12 of the fourth (accelerations), and round-off of about 1e-16 / h^2 = 1e-8 m/s^2.
+TEST(SpatialTrajectory, CableSpeedsAndAccelerationsAreTheLengthsDerivatives) {
+  const SpatialCableRobot robot = SpatialBox();
+  SpatialGait g;
+  g.amplitude << 0.03, 0.05, 0.02;
+  g.angle_amplitude << 0.1, 0.08, 0.12;
+  SpatialCableData d(robot);
+  auto lengths = [&](double t) {
+    const SpatialGaitState s = g.At(t);
+    EXPECT_TRUE(InverseKinematics(robot, d, s.position, s.rotation));
+    return Eigen::VectorXd(d.length);
+  };
+  constexpr double h = 1e-4;
+  double largest = 0;
+  for (int k = 0; k < 40; ++k) {
+    const double t = g.period * (k + 0.37) / 40;
+    const Eigen::VectorXd before = lengths(t - h), after = lengths(t + h), at = lengths(t);
+    const SpatialGaitState s = g.At(t);
+    ASSERT_TRUE(InverseKinematics(robot, d, s.position, s.rotation));
+    const Eigen::VectorXd speed = CableSpeeds(d, s.velocity, s.omega);
+    const Eigen::VectorXd accel = CableAccelerations(d, s.velocity, s.omega, s.acceleration, s.alpha);
+    const Eigen::VectorXd fd_speed = (after - before) / (2 * h), fd_accel = (after - 2 * at + before) / (h * h);
+    EXPECT_LT((speed - fd_speed).cwiseAbs().maxCoeff(), 1e-7) << t;
+    EXPECT_LT((accel - fd_accel).cwiseAbs().maxCoeff(), 1e-5) << t;
+    largest = std::max(largest, accel.cwiseAbs().maxCoeff());
+  }
+  EXPECT_GT(largest, 0.1);  // m/s^2: the comparison is not of zeros
 }
 
 }  // namespace

@@ -235,10 +235,11 @@ std::vector<SpatialTrajectoryPoint> SpatialTrajectoryFrom(const Settings& s) {
 class Trajectory final : public SpatialEvaluator {
  public:
   Trajectory(const Settings& s, const ProblemSpec& problem)
-      : SpatialEvaluator("spatial_trajectory", problem, TrajectoryOutputs(/*with_accelerations=*/false)),
+      : SpatialEvaluator("spatial_trajectory", problem, TrajectoryOutputs(/*with_accelerations=*/true)),
         points_(SpatialTrajectoryFrom(s)),
         body_(s),
         max_speed_(s.at("max_cable_speed")[0]),
+        max_acceleration_(s.at("max_cable_acceleration")[0]),
         min_clearance_(s.at("min_clearance")[0]),
         model_(SpatialInterferenceModelFrom(s)) {}
 
@@ -246,7 +247,7 @@ class Trajectory final : public SpatialEvaluator {
   EvalStatus Compute(const SpatialCableRobot& robot, std::span<double> out) const override {
     const SpatialInterferenceChecker checker(robot, model_);
     SpatialCableData d(robot);
-    double margin = INFINITY, vmax = 0, tmax = 0, clearance = INFINITY, penetration = 0;
+    double margin = INFINITY, vmax = 0, amax = 0, tmax = 0, clearance = INFINITY, penetration = 0;
     long long feasible = 0, free = 0;
     for (const SpatialTrajectoryPoint& p : points_) {
       const SpatialGaitState& g = p.state;
@@ -254,6 +255,7 @@ class Trajectory final : public SpatialEvaluator {
         return EvalStatus::Failure("a cable has zero length at t = " + std::to_string(p.t) + " s");
       }
       vmax = std::max(vmax, CableSpeeds(d, g.velocity, g.omega).cwiseAbs().maxCoeff());
+      amax = std::max(amax, CableAccelerations(d, g.velocity, g.omega, g.acceleration, g.alpha).cwiseAbs().maxCoeff());
       const Wrench6 w = body_.WrenchAlong(g) + p.wrench;  // as cable_robot.spatial_gait, and the row's
       const TensionResult tr = DistributeTensions(Eigen::MatrixXd(d.structure), w, robot.t_lower, robot.t_upper);
       margin = std::min(margin, tr.margin);
@@ -267,14 +269,14 @@ class Trajectory final : public SpatialEvaluator {
     const double n = static_cast<double>(points_.size());
     out[0] = margin, out[1] = feasible / n, out[2] = free / n;
     out[3] = std::isfinite(clearance) ? clearance : 0.0, out[4] = penetration;
-    out[5] = vmax, out[6] = max_speed_ - vmax, out[7] = tmax;
+    out[5] = vmax, out[6] = amax, out[7] = max_speed_ - vmax, out[8] = max_acceleration_ - amax, out[9] = tmax;
     return EvalStatus::Ok();
   }
 
  private:
   std::vector<SpatialTrajectoryPoint> points_;
   PlatformBody body_;
-  double max_speed_, min_clearance_;
+  double max_speed_, max_acceleration_, min_clearance_;
   SpatialInterferenceModel model_;
 };
 
@@ -325,7 +327,7 @@ EvaluatorSpec SpatialInterferenceSpec() {
 EvaluatorSpec SpatialTrajectorySpec() {
   return {"spatial_trajectory",
           "a trajectory of the platform (a CSV of timed 6-D poses and wrenches, or the 3-D gait): tension margin, "
-          "interference and cable speeds against the motors' limit at every pose",
+          "interference and cable speeds and accelerations against the motors' limits at every pose",
           SpatialProblemKinds(),
           JoinSettings(
               Requirements({TableSetting("trajectory_file",
@@ -344,7 +346,9 @@ EvaluatorSpec SpatialTrajectorySpec() {
                              {"Mz", Quantity::kTorque, -1e5, 1e5, 0.0}},
                             "the platform's poses in time order (3 to 100,000 rows) and the wrench the cables must "
                             "apply besides its weight, inertia and support (0 when left out); none: the 3-D gait below"),
-                            NumberSetting("max_cable_speed", Quantity::kSpeed, 1.0, "the motors' largest cable speed", 0)}),
+                            NumberSetting("max_cable_speed", Quantity::kSpeed, 1.0, "the motors' largest cable speed", 0),
+                            NumberSetting("max_cable_acceleration", Quantity::kAcceleration, 10.0,
+                                          "the motors' largest cable acceleration", 0)}),
               JoinSettings({CountSetting("gait_samples", 200, 2, "time steps of the gait over one stride (without a file)", 1e5)},
                            JoinSettings(SpatialGaitSettings(" of the gait without a file"), SpatialInterferenceSettings()))),
           [](const Settings& s, const ProblemSpec& p) { return std::make_unique<Trajectory>(s, p); }};

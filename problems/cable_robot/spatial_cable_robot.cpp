@@ -361,6 +361,18 @@ Eigen::VectorXd CableSpeeds(const SpatialCableData& d, const Eigen::Vector3d& v,
   return -(d.structure.transpose() * twist);
 }
 
+Eigen::VectorXd CableAccelerations(const SpatialCableData& d, const Eigen::Vector3d& v, const Eigen::Vector3d& omega,
+                                   const Eigen::Vector3d& a, const Eigen::Vector3d& alpha) {
+  Eigen::VectorXd out(d.length.size());
+  for (Eigen::Index i = 0; i < out.size(); ++i) {
+    const Eigen::Vector3d r = d.r.col(i), u = d.u.col(i);
+    const Eigen::Vector3d p1 = v + omega.cross(r), p2 = a + alpha.cross(r) + omega.cross(omega.cross(r));
+    const double l1 = -u.dot(p1);
+    out[i] = -u.dot(p2) + (p1.squaredNorm() - l1 * l1) / d.length[i];
+  }
+  return out;
+}
+
 bool WrenchBoxFeasible(const SpatialCableRobot& robot, const SpatialCableData& d, const Wrench6& centre,
                        const Wrench6& half) {
   double s[6][kMax][kLanes];  // every lane the same matrix: the other lanes' results go unused

@@ -78,6 +78,11 @@ bool InverseKinematics(const SpatialCableRobot& robot, SpatialCableData& data, c
 // Cable speeds for the platform twist (v of p, angular velocity omega, both in the frame),
 // after InverseKinematics: l'_i = -u_i . (v + omega x r_i), i.e. -S^T [v; omega].
 Eigen::VectorXd CableSpeeds(const SpatialCableData& data, const Eigen::Vector3d& v, const Eigen::Vector3d& omega);
+// Cable accelerations for that twist and its derivative (a of p, angular acceleration alpha),
+// the planar Eqs. 5-11 in space: with P'_i = v + omega x r_i and
+// P''_i = a + alpha x r_i + omega x (omega x r_i), l''_i = -u_i . P''_i + (|P'_i|^2 - l'_i^2) / l_i.
+Eigen::VectorXd CableAccelerations(const SpatialCableData& data, const Eigen::Vector3d& v, const Eigen::Vector3d& omega,
+                                   const Eigen::Vector3d& a, const Eigen::Vector3d& alpha);
 
 using Wrench6 = Eigen::Matrix<double, 6, 1>;  // force, then moment about the platform's point
 
