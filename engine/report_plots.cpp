@@ -464,7 +464,20 @@ void Analyses(Html& h, const StudyResults& s) {
         done.push_back(a);
         continue;
       }
-      for (const std::string& f : a->files) AnalysisPlots(h, s.dir, f, kind);
+      // A table of the same rows as an earlier one (a workspace free of interference where
+      // nothing interferes) is said, not drawn again.
+      std::vector<std::pair<std::string, std::vector<std::vector<double>>>> drawn;
+      for (const std::string& f : a->files) {
+        std::vector<std::vector<double>> rows = ReadCsv(s.dir / f).rows;
+        const auto same = std::find_if(drawn.begin(), drawn.end(), [&](const auto& d) { return !rows.empty() && d.second == rows; });
+        if (same != drawn.end()) {
+          h.Tag("p", f + ": the same " + std::to_string(rows.size()) + " rows as " + same->first + " (not drawn again).",
+                "class=\"note\"");
+          continue;
+        }
+        AnalysisPlots(h, s.dir, f, kind);
+        drawn.emplace_back(f, std::move(rows));
+      }
     }
     if (!done.empty()) CableWorkspacePlots(h, s, done);
   }

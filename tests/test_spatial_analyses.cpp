@@ -17,6 +17,7 @@
 #include "problems/cable_robot/gait.hpp"
 #include "problems/cable_robot/spatial_cable_robot.hpp"
 #include "problems/cable_robot/spatial_gait.hpp"
+#include "problems/cable_robot/spatial_interference.hpp"
 #include "problems/cable_robot/tension_distribution.hpp"
 #include "spatial_box.hpp"
 
@@ -138,6 +139,32 @@ TEST(SpatialGaitAnalysis, SpeedsAreTheLengthsDerivativesAndTensionsCarryTheWeigh
   }
 }
 
+// Whether the box robot balances the study's wrench box, (0, 0, 150) N +- (50, 50, 50) N
+// and +-(5, 5, 5) N m, at a pose: the general capacity hyperplanes, independently of the
+// analysis's lanes.
+struct BoxFeasible {
+  explicit BoxFeasible(const SpatialCableRobot& r) : robot(r), d(r) {
+    centre << 0, 0, 150, 0, 0, 0;
+    half << 50, 50, 50, 5, 5, 5;
+  }
+  bool operator()(const Eigen::Vector3d& x, const Eigen::Matrix3d& r) const {
+    if (!InverseKinematics(robot, d, x, r)) return false;
+    const double tol = 1e-12 * (1 + robot.t_max);
+    return CapacityMarginOfBox(CapacityHyperplanesOf(d.structure, robot.t_min - tol, robot.t_max + tol), centre,
+                               half) >= 0;
+  }
+  const SpatialCableRobot& robot;
+  mutable SpatialCableData d;
+  Wrench6 centre, half;
+};
+
+const AnalysisTable& TableOf(const AnalysisOutput& out, const std::string& name) {
+  for (const AnalysisTable& t : out.tables) {
+    if (t.name == name) return t;
+  }
+  throw std::invalid_argument("no table " + name);
+}
+
 // The workspace analysis: the same positions (its stream: 3 draws per sample, StreamAt)
 // classified by the general capacity hyperplanes (capacity_hyperplanes.hpp) at the constant
 // orientation and at each of the grid's 8 orientations give the same volumes; the tables
@@ -163,8 +190,9 @@ TEST(SpatialWorkspaceAnalysis, VolumesAreTheGeneralTestsOnTheSameSamples) {
     again = analysis->Run(SpatialParameterVector(robot));
   }
   EXPECT_EQ(out.values, again.values);
-  ASSERT_EQ(out.tables.size(), 2u);
+  ASSERT_EQ(out.tables.size(), 4u);  // each orientation's feasible, and feasible and free, workspace
   EXPECT_EQ(out.tables[0].rows, again.tables[0].rows);
+  const AnalysisTable& constant_table = TableOf(out, "constant_orientation");
   const Eigen::Vector3d lo = robot.anchors.rowwise().minCoeff(), hi = robot.anchors.rowwise().maxCoeff();
   const double box = (hi - lo).prod();
   std::vector<Eigen::Matrix3d> grid;
@@ -173,16 +201,7 @@ TEST(SpatialWorkspaceAnalysis, VolumesAreTheGeneralTestsOnTheSameSamples) {
       for (double yaw : {-a, a}) grid.push_back(RollPitchYaw(roll, pitch, yaw));
     }
   }
-  Wrench6 centre, half;
-  centre << 0, 0, 150, 0, 0, 0;
-  half << 50, 50, 50, 5, 5, 5;
-  SpatialCableData d(robot);
-  auto feasible = [&](const Eigen::Vector3d& x, const Eigen::Matrix3d& r) {
-    if (!InverseKinematics(robot, d, x, r)) return false;
-    const double tol = 1e-12 * (1 + robot.t_max);
-    return CapacityMarginOfBox(CapacityHyperplanesOf(d.structure, robot.t_min - tol, robot.t_max + tol), centre,
-                               half) >= 0;
-  };
+  const BoxFeasible feasible(robot);
   long long constant = 0, total = 0;
   std::size_t row = 0;
   for (long long i = 0; i < 3000; ++i) {
@@ -191,23 +210,85 @@ TEST(SpatialWorkspaceAnalysis, VolumesAreTheGeneralTestsOnTheSameSamples) {
     for (int k = 0; k < 3; ++k) x[k] = rng.Uniform(lo[k], hi[k]);
     if (feasible(x, RollPitchYaw(0, 3 * kDeg, 0))) {
       ++constant;
-      ASSERT_LT(row, out.tables[0].rows.size());
-      EXPECT_NEAR(out.tables[0].rows[row][0], 1000 * x.x(), 1e-9);
-      EXPECT_NEAR(out.tables[0].rows[row][2], 1000 * x.z(), 1e-9);
+      ASSERT_LT(row, constant_table.rows.size());
+      EXPECT_NEAR(constant_table.rows[row][0], 1000 * x.x(), 1e-9);
+      EXPECT_NEAR(constant_table.rows[row][2], 1000 * x.z(), 1e-9);
       ++row;
     }
     bool every = true;
     for (const Eigen::Matrix3d& r : grid) every = every && feasible(x, r);
     total += every;
   }
-  EXPECT_EQ(row, out.tables[0].rows.size());
-  EXPECT_EQ(static_cast<long long>(out.tables[1].rows.size()), total);
+  EXPECT_EQ(row, constant_table.rows.size());
+  EXPECT_EQ(static_cast<long long>(TableOf(out, "total_orientation").rows.size()), total);
   EXPECT_DOUBLE_EQ(Value(out, "constant_orientation_volume_m3"), box * constant / 3000.0);
   EXPECT_DOUBLE_EQ(Value(out, "total_orientation_volume_m3"), box * total / 3000.0);
   const double f = total / 3000.0;
   EXPECT_DOUBLE_EQ(Value(out, "total_orientation_volume_se_m3"), box * std::sqrt(f * (1 - f) / 3000));
   EXPECT_GT(total, 20);
   EXPECT_GT(constant, total);  // one orientation holds more than all eight
+}
+
+// The workspaces free of interference: a post (a capsule of 30 mm from (300, 0, -700) to
+// (300, 0, 900) mm) through the box robot's frame, 10 mm of clearance asked. On the analysis's
+// samples, the free share is the checker's (spatial_interference.hpp, tested against brute
+// force) at the constant orientation and at all 8 of the grid's, and the free and feasible
+// tables hold exactly the positions that are both.
+TEST(SpatialWorkspaceAnalysis, TheWorkspacesFreeOfInterferenceAreTheCheckersOnTheSameSamples) {
+  const SpatialCableRobot robot = SpatialBox();
+  const double a = 2 * kDeg;
+  const Settings changes{{"samples", {2000}},       {"region_roll", {-a, a}},
+                         {"region_pitch", {-a, a}}, {"region_yaw", {-a, a}},
+                         {"orientation_steps", {2}}, {"load_centre", {0.0, 0.0, 150.0}},
+                         {"load", {50.0, 50.0, 50.0}}, {"load_moment", {5.0, 5.0, 5.0}},
+                         {"min_clearance", {0.01}},
+                         {"obstacles_file", {1, 0.3, 0.0, -0.7, 0.03, 0, 1, 0.3, 0.0, 0.9, 0.03, 0}}};
+  const AnalysisOutput out = Make("cable_robot.spatial_workspace", changes)->Run(SpatialParameterVector(robot));
+  SpatialInterferenceModel model;
+  model.obstacles = {{{Eigen::Vector3d(0.3, 0, -0.7), Eigen::Vector3d(0.3, 0, 0.9)}, 0.03, false}};
+  const SpatialInterferenceChecker checker(robot, model);
+  auto free = [&](const Eigen::Vector3d& x, const Eigen::Matrix3d& r) {
+    const SpatialInterference f = checker.At(x, r, 0.01);
+    return !(f.cables || f.cable_platform || f.obstacle);
+  };
+  std::vector<Eigen::Matrix3d> grid;
+  for (double roll : {-a, a}) {
+    for (double pitch : {-a, a}) {
+      for (double yaw : {-a, a}) grid.push_back(RollPitchYaw(roll, pitch, yaw));
+    }
+  }
+  const BoxFeasible feasible(robot);
+  const Eigen::Vector3d lo = robot.anchors.rowwise().minCoeff(), hi = robot.anchors.rowwise().maxCoeff();
+  const double box = (hi - lo).prod();
+  long long counts[4] = {0, 0, 0, 0};  // constant free, constant both, total free, total both
+  std::vector<Eigen::Vector3d> both[2];
+  for (long long i = 0; i < 2000; ++i) {
+    CounterRng rng = StreamAt(1, i, 3);
+    Eigen::Vector3d x;
+    for (int k = 0; k < 3; ++k) x[k] = rng.Uniform(lo[k], hi[k]);
+    const Eigen::Matrix3d level = Eigen::Matrix3d::Identity();
+    const bool free0 = free(x, level), feasible0 = feasible(x, level);
+    bool every_free = true, every_feasible = true;
+    for (const Eigen::Matrix3d& r : grid) every_free = every_free && free(x, r), every_feasible = every_feasible && feasible(x, r);
+    counts[0] += free0, counts[1] += free0 && feasible0, counts[2] += every_free, counts[3] += every_free && every_feasible;
+    if (free0 && feasible0) both[0].push_back(x);
+    if (every_free && every_feasible) both[1].push_back(x);
+  }
+  EXPECT_DOUBLE_EQ(Value(out, "constant_orientation_free_volume_m3"), box * counts[0] / 2000.0);
+  EXPECT_DOUBLE_EQ(Value(out, "constant_orientation_free_feasible_volume_m3"), box * counts[1] / 2000.0);
+  EXPECT_DOUBLE_EQ(Value(out, "total_orientation_free_volume_m3"), box * counts[2] / 2000.0);
+  EXPECT_DOUBLE_EQ(Value(out, "total_orientation_free_feasible_volume_m3"), box * counts[3] / 2000.0);
+  const char* tables[2] = {"constant_orientation_free_feasible", "total_orientation_free_feasible"};
+  for (int w = 0; w < 2; ++w) {
+    const AnalysisTable& t = TableOf(out, tables[w]);
+    ASSERT_EQ(t.rows.size(), both[w].size()) << tables[w];
+    for (std::size_t k = 0; k < t.rows.size(); ++k) EXPECT_NEAR(t.rows[k][1], 1000 * both[w][k].y(), 1e-9);
+  }
+  // The post takes part of the frame, not all of it; the tilted platform meets it sooner.
+  EXPECT_GT(counts[0], 200);
+  EXPECT_LT(counts[0], 1900);
+  EXPECT_LE(counts[2], counts[0]);
+  EXPECT_GT(counts[3], 0);
 }
 
 // A suspended robot's anchors in one plane have no extent across it to sample by default:
@@ -242,7 +323,7 @@ TEST(SpatialWorkspaceAnalysis, AFlatFrameNeedsItsRegion) {
 
 TEST(SpatialWorkspaceAnalysis, TooManyPoseChecksAreRefused) {
   try {
-    Make("cable_robot.spatial_workspace", {{"samples", {400000}}, {"orientation_steps", {21}}});
+    Make("cable_robot.spatial_workspace", {{"samples", {200000}}, {"orientation_steps", {21}}});
     FAIL() << "accepted";
   } catch (const SettingError& e) {
     EXPECT_EQ(e.setting(), "samples");

@@ -35,7 +35,9 @@ class Workspace final : public Analysis {
         samples_(WholeValue(s, "samples")),
         seed_(static_cast<std::uint64_t>(WholeValue(s, "seed"))),
         load_(SpatialLoadOf(s)),
-        sample_{s.at("sample_x"), s.at("sample_y"), s.at("sample_z")} {
+        sample_{s.at("sample_x"), s.at("sample_y"), s.at("sample_z")},
+        interference_(SpatialInterferenceModelFrom(s)),
+        min_clearance_(s.at("min_clearance")[0]) {
     const std::vector<double>& o = s.at("orientation");
     orientations_.push_back({o[0], o[1], o[2]});
     const int steps = static_cast<int>(WholeValue(s, "orientation_steps"));
@@ -44,11 +46,11 @@ class Workspace final : public Analysis {
         for (double yaw : Grid(s.at("region_yaw"), steps)) orientations_.push_back({roll, pitch, yaw});
       }
     }
-    // Both workspaces tabulate their positions; every sample is checked at 1 + steps^3
+    // Four workspaces tabulate their positions; every sample is checked at 1 + steps^3
     // orientations at most.
-    if (2.0 * static_cast<double>(samples_) > kMaxTableRows) {
-      throw SettingError("samples", "samples must be at most " + std::to_string(long(kMaxTableRows / 2)) +
-                                        " (two tables of a row per sample), got " + std::to_string(samples_));
+    if (4.0 * static_cast<double>(samples_) > kMaxTableRows) {
+      throw SettingError("samples", "samples must be at most " + std::to_string(long(kMaxTableRows / 4)) +
+                                        " (four tables of a row per sample), got " + std::to_string(samples_));
     }
     const double checks = static_cast<double>(samples_) * static_cast<double>(orientations_.size());
     if (checks > kMaxPoseChecks) {
@@ -69,7 +71,16 @@ class Workspace final : public Analysis {
       }
     }
     std::vector<Eigen::Vector3d> position(samples_);
-    std::vector<unsigned char> inside(samples_);  // bit 0: constant orientation, bit 1: every orientation
+    // Bits 0 and 1: wrench-feasible at the constant orientation, at every orientation of the
+    // grid; bits 2 and 3: free of interference there.
+    std::vector<unsigned char> inside(samples_);
+    const SpatialInterferenceChecker checker(robot, interference_);
+    std::vector<Eigen::Matrix3d> rotations;
+    for (const auto& o : orientations_) rotations.push_back(RollPitchYaw(o[0], o[1], o[2]));
+    auto free_at = [&](const Eigen::Vector3d& x, std::size_t o) {
+      const SpatialInterference f = checker.At(x, rotations[o], min_clearance_);
+      return !(f.cables || f.cable_platform || f.obstacle);
+    };
     // Each position at its orientations, kLanes at a time: the constant one first, then the
     // grid's until one fails.
     const SpatialLanes lanes(robot, load_.centre, load_.half);
@@ -96,25 +107,40 @@ class Workspace final : public Analysis {
             }
           }
         }
-        inside[i] = static_cast<unsigned char>((constant ? 1 : 0) | (every ? 2 : 0));
+        bool every_free = true;
+        for (std::size_t o = 1; o < orientations_.size() && every_free; ++o) every_free = free_at(x, o);
+        inside[i] = static_cast<unsigned char>((constant ? 1 : 0) | (every ? 2 : 0) | (free_at(x, 0) ? 4 : 0) |
+                                               (every_free ? 8 : 0));
       }
     });
     AnalysisOutput out;
     const double box = (hi - lo).prod();
     out.values.emplace_back("sampled_box_volume_m3", box);
+    // Each orientation's workspaces: wrench-feasible (tabulated), interference-free, and both
+    // (tabulated).
     const char* names[2] = {"constant_orientation", "total_orientation"};
     for (int w = 0; w < 2; ++w) {
-      AnalysisTable table{names[w], {"x_mm", "y_mm", "z_mm"}, {}};
-      long long hits = 0;
-      for (long long i = 0; i < samples_; ++i) {
-        if (!(inside[i] >> w & 1)) continue;
-        ++hits;
-        table.rows.push_back({position[i].x() / kMm, position[i].y() / kMm, position[i].z() / kMm});
+      const unsigned feasible = 1u << w, free = 4u << w;
+      const struct {
+        std::string name;
+        unsigned bits;
+        bool table;
+      } kinds[] = {{names[w], feasible, true},
+                   {std::string(names[w]) + "_free", free, false},
+                   {std::string(names[w]) + "_free_feasible", feasible | free, true}};
+      for (const auto& k : kinds) {
+        AnalysisTable table{k.name, {"x_mm", "y_mm", "z_mm"}, {}};
+        long long hits = 0;
+        for (long long i = 0; i < samples_; ++i) {
+          if ((inside[i] & k.bits) != k.bits) continue;
+          ++hits;
+          if (k.table) table.rows.push_back({position[i].x() / kMm, position[i].y() / kMm, position[i].z() / kMm});
+        }
+        const double f = static_cast<double>(hits) / samples_;
+        out.values.emplace_back(k.name + "_volume_m3", box * f);
+        out.values.emplace_back(k.name + "_volume_se_m3", box * std::sqrt(f * (1 - f) / samples_));
+        if (k.table) out.tables.push_back(std::move(table));
       }
-      const double f = static_cast<double>(hits) / samples_;
-      out.values.emplace_back(std::string(names[w]) + "_volume_m3", box * f);
-      out.values.emplace_back(std::string(names[w]) + "_volume_se_m3", box * std::sqrt(f * (1 - f) / samples_));
-      out.tables.push_back(std::move(table));
     }
     return out;
   }
@@ -125,6 +151,8 @@ class Workspace final : public Analysis {
   std::uint64_t seed_;
   WrenchBox load_;
   std::vector<double> sample_[3];  // [0, 0]: the anchors' extent
+  SpatialInterferenceModel interference_;
+  double min_clearance_;
   // Roll, pitch, yaw: the constant-orientation workspace's, then the total one's grid.
   std::vector<std::array<double, 3>> orientations_;
 };
@@ -200,7 +228,8 @@ class Gait final : public Analysis {
 
 AnalysisSpec SpatialWorkspaceAnalysisSpec() {
   return {"cable_robot.spatial_workspace",
-          "Monte-Carlo constant-orientation and total-orientation workspaces over a box of positions, with volumes",
+          "Monte-Carlo constant-orientation and total-orientation workspaces over a box of positions, with volumes: "
+          "wrench-feasible, interference-free and both",
           SpatialProblemKinds(),
           JoinSettings(
               JoinSettings(
@@ -222,9 +251,9 @@ AnalysisSpec SpatialWorkspaceAnalysisSpec() {
                CountSetting("orientation_steps", 3, 1,
                             "grid steps per angle across the ranges (corners included from 2; 1: the middle)", 21),
                CountSetting("samples", 20000, 1, "positions sampled over the region, each a row",
-                            kMaxTableRows / 2),
+                            kMaxTableRows / 4),
                SeedSetting("seed of the samples")}),
-              SpatialLoadSettings()),
+              JoinSettings(SpatialLoadSettings(), SpatialInterferenceSettings())),
           [](const Settings& s, const ProblemSpec& p) { return std::make_unique<Workspace>(s, p); }};
 }
 

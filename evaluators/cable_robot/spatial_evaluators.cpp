@@ -114,7 +114,8 @@ class Workspace final : public SpatialEvaluator {
   PoseBox box_;
 };
 
-// The interference settings' model; throws SettingError naming the setting.
+}  // namespace
+
 SpatialInterferenceModel SpatialInterferenceModelFrom(const Settings& s) {
   constexpr std::size_t kMaxObstacles = 64;  // bounds each pose's work
   SpatialInterferenceModel model;
@@ -133,8 +134,6 @@ SpatialInterferenceModel SpatialInterferenceModelFrom(const Settings& s) {
   return model;
 }
 
-// cable_diameter, min_clearance and obstacles_file, as spatial_interference and
-// spatial_trajectory read them.
 std::vector<SettingSpec> SpatialInterferenceSettings() {
   return Requirements({NumberSetting("cable_diameter", Quantity::kLength, 0.004, "every cable's diameter (an assumption: no paper gives one)",
                         1e-4, 0.1),
@@ -151,6 +150,8 @@ std::vector<SettingSpec> SpatialInterferenceSettings() {
                        "post, a rail, a limb), of its radius; cables_only = 1: the platform may touch it (the wearer's "
                        "legs)")});
 }
+
+namespace {
 
 class Interference final : public SpatialEvaluator {
  public:

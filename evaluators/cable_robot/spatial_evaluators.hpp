@@ -6,6 +6,7 @@
 #include "evaluators/registry.hpp"
 #include "problems/cable_robot/spatial_cable_robot.hpp"
 #include "problems/cable_robot/spatial_gait.hpp"
+#include "problems/cable_robot/spatial_interference.hpp"
 
 namespace rehabopt::cable_robot {
 
@@ -31,6 +32,12 @@ EvaluatorSpec SpatialInterferenceSpec();
 // weight, inertia, support and the row's wrench, the shares of feasible and
 // interference-free poses, and the cable speeds against the motors' limit.
 EvaluatorSpec SpatialTrajectorySpec();
+
+// The interference settings (cable_diameter, min_clearance, obstacles_file), shared by
+// spatial_interference, spatial_trajectory and the spatial analyses, and their model
+// (throws SettingError naming the setting).
+std::vector<SettingSpec> SpatialInterferenceSettings();
+SpatialInterferenceModel SpatialInterferenceModelFrom(const Settings& s);
 
 // The load box's settings, shared by the spatial evaluators and analyses (load_centre,
 // load_centre_moment, load, load_moment), and the box they set.
