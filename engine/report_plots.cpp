@@ -1,7 +1,9 @@
 #include "engine/report_plots.hpp"
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <set>
 
@@ -373,11 +375,21 @@ void ParetoPlot(Html& h, const StudyResults& s) {
 }
 
 // A drawing table's columns (cable_robot.layout's "layout"): each row a segment of a part at
-// a pose, with a radius (a disc when its ends coincide) and whether it interferes.
+// a pose, with a radius (a disc when its ends coincide) and whether it interferes; a spatial
+// robot's (cable_robot.spatial_layout's) with z after each end's y.
 const std::vector<std::string> kDrawingColumns = {"pose", "part", "item", "x0_mm", "y0_mm", "x1_mm",
                                                   "y1_mm", "radius_mm", "interfering"};
+const std::vector<std::string> kSpatialDrawingColumns = {"pose",  "part",  "item",  "x0_mm",     "y0_mm",      "z0_mm",
+                                                         "x1_mm", "y1_mm", "z1_mm", "radius_mm", "interfering"};
 
-void RobotLayouts(Html& h, const StudyResults& s) {
+// One view of a drawing table's pose: each row's ends in 3-D (z = 0 for a planar robot)
+// projected to the plot's two axes.
+struct LayoutView {
+  std::string title, x_label, y_label, caption;
+  std::function<std::pair<double, double>(const Eigen::Vector3d&)> project;
+};
+
+void DrawLayoutView(Html& h, const Csv& t, bool spatial, double pose, const LayoutView& view) {
   struct Part {
     const char* name;
     const char* colour;
@@ -386,12 +398,49 @@ void RobotLayouts(Html& h, const StudyResults& s) {
   static const Part kParts[] = {{"frame", "#444444", 1.2}, {"cables", "#1f77b4", 1.4}, {"platform", "#000000", 1.8},
                                 {"obstacles", "#8c564b", 1.4}};
   static const char* kInterfering = "#d62728";
+  const int z0 = spatial ? 5 : -1, x1 = spatial ? 6 : 5, y1 = spatial ? 7 : 6, z1 = spatial ? 8 : -1;
+  const int radius = spatial ? 9 : 7, flag = spatial ? 10 : 8;
+  SvgPlot plot(view.title, view.x_label, view.y_label, 460, 440);
+  plot.EqualAspect();
+  int interfering = 0;
+  for (int part = 1; part <= 4; ++part) {
+    for (const bool flagged : {false, true}) {
+      Points lines;
+      for (const auto& r : t.rows) {
+        if (r[0] != pose || r[1] != part || (r[flag] != 0) != flagged) continue;
+        const Eigen::Vector3d a(r[3], r[4], z0 < 0 ? 0.0 : r[z0]), b(r[x1], r[y1], z1 < 0 ? 0.0 : r[z1]);
+        const auto [ax, ay] = view.project(a);
+        const auto [bx, by] = view.project(b);
+        if (a == b && r[radius] > 0) {  // a disc, or a sphere seen from anywhere
+          for (int k = 0; k <= 32; ++k) {
+            const double phi = 2 * M_PI * k / 32;
+            lines.push_back({ax + r[radius] * std::cos(phi), ay + r[radius] * std::sin(phi)});
+          }
+        } else {
+          lines.push_back({ax, ay});
+          lines.push_back({bx, by});
+        }
+        lines.push_back({NAN, NAN});
+        interfering += flagged && part == 2;
+      }
+      if (lines.empty()) continue;
+      const Part& p = kParts[part - 1];
+      plot.Add(std::string(flagged ? "interfering " : "") + p.name, lines,
+               {Marker::kNone, flagged ? kInterfering : p.colour, 1, flagged ? p.width + 1.2 : p.width});
+    }
+  }
+  h.Figure(plot, view.caption + std::to_string(interfering) + " cables interfere (red), by the analysis's interference "
+                                                           "settings.");
+}
+
+void RobotLayouts(Html& h, const StudyResults& s) {
   bool headed = false;
   for (const SummaryAnalysis& a : s.summary.analyses) {
     for (const std::string& file : a.files) {
       if (a.error) continue;
       const Csv t = ReadCsv(s.dir / file);
-      if (t.columns != kDrawingColumns || t.rows.empty()) continue;
+      const bool spatial = t.columns == kSpatialDrawingColumns;
+      if ((!spatial && t.columns != kDrawingColumns) || t.rows.empty()) continue;
       if (!headed) {
         h.Tag("h3", "Robot layout");
         headed = true;
@@ -400,37 +449,37 @@ void RobotLayouts(Html& h, const StudyResults& s) {
       std::set<double> poses;
       for (const auto& r : t.rows) poses.insert(r[0]);
       for (const double pose : poses) {
-        SvgPlot plot("Pose " + CellText(pose) + " (top view)", "x (mm)", "y (mm)", 460, 440);
-        plot.EqualAspect();
-        int interfering = 0;
-        for (int part = 1; part <= 4; ++part) {
-          for (const bool flagged : {false, true}) {
-            Points lines;
-            for (const auto& r : t.rows) {
-              if (r[0] != pose || r[1] != part || (r[8] != 0) != flagged) continue;
-              if (r[3] == r[5] && r[4] == r[6] && r[7] > 0) {  // a disc
-                for (int k = 0; k <= 32; ++k) {
-                  const double phi = 2 * M_PI * k / 32;
-                  lines.push_back({r[3] + r[7] * std::cos(phi), r[4] + r[7] * std::sin(phi)});
-                }
-              } else {
-                lines.push_back({r[3], r[4]});
-                lines.push_back({r[5], r[6]});
-              }
-              lines.push_back({NAN, NAN});
-              interfering += flagged && part == 2;
-            }
-            if (lines.empty()) continue;
-            const Part& p = kParts[part - 1];
-            plot.Add(std::string(flagged ? "interfering " : "") + p.name, lines,
-                     {Marker::kNone, flagged ? kInterfering : p.colour, 1, flagged ? p.width + 1.2 : p.width});
-          }
+        const std::string at = "pose " + CellText(pose) + " of " + a.name;
+        if (!spatial) {
+          DrawLayoutView(h, t, false, pose,
+                         {"Pose " + CellText(pose) + " (top view)", "x (mm)", "y (mm)",
+                          "Top view at " + at + ": the frame (the anchors' hull), the cables from their attachments "
+                          "to their anchors, the platform's body (the attachments' convex hull) and the obstacles "
+                          "(capsules and polygons drawn as their core; grown by their radius in the model); ",
+                          [](const Eigen::Vector3d& x) { return std::pair(x.x(), x.y()); }});
+          continue;
         }
-        h.Figure(plot, "Top view at pose " + CellText(pose) + " of " + a.name + ": the frame (the anchors' hull), " +
-                           "the cables from their attachments to their anchors, the platform's body (the attachments' " +
-                           "convex hull) and the obstacles (capsules and polygons drawn as their core; grown by their "
-                           "radius in the model); " + std::to_string(interfering) +
-                           " cables interfere (red), by the analysis's interference settings.");
+        const std::string parts = ": the frame (the anchors' bounding box), the cables from their attachments to "
+                                  "their anchors, the platform's body (the attachments' convex hull) and the obstacles "
+                                  "(spheres, and capsules drawn as their core; grown by their radius in the model); ";
+        // Seen from the front right and above: azimuth 60 deg, elevation 25 deg.
+        const double az = 60 * M_PI / 180, el = 25 * M_PI / 180;
+        const LayoutView views[] = {
+            {"Pose " + CellText(pose) + " (top view)", "x (mm)", "y (mm)", "Top view (x, y) at " + at + parts,
+             [](const Eigen::Vector3d& x) { return std::pair(x.x(), x.y()); }},
+            {"Pose " + CellText(pose) + " (front view)", "x (mm)", "z (mm)", "Front view (x, z) at " + at + parts,
+             [](const Eigen::Vector3d& x) { return std::pair(x.x(), x.z()); }},
+            {"Pose " + CellText(pose) + " (side view)", "y (mm)", "z (mm)", "Side view (y, z) at " + at + parts,
+             [](const Eigen::Vector3d& x) { return std::pair(x.y(), x.z()); }},
+            {"Pose " + CellText(pose) + " (oblique view)", "across the view (mm)", "up the view (mm)",
+             "Oblique view at " + at + ", seen from the front right and above (azimuth 60\u00b0 from x, elevation "
+             "25\u00b0)" + parts,
+             [az, el](const Eigen::Vector3d& x) {
+               return std::pair(-std::sin(az) * x.x() + std::cos(az) * x.y(),
+                                -std::cos(az) * std::sin(el) * x.x() - std::sin(az) * std::sin(el) * x.y() +
+                                    std::cos(el) * x.z());
+             }}};
+        for (const LayoutView& v : views) DrawLayoutView(h, t, true, pose, v);
       }
     }
   }

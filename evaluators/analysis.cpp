@@ -40,6 +40,7 @@ const std::vector<AnalysisSpec>& AnalysisRegistry() {
       cable_robot::OrientationRangeAnalysisSpec(),
       cable_robot::LayoutAnalysisSpec(),
       cable_robot::SpatialWorkspaceAnalysisSpec(),
+      cable_robot::SpatialLayoutAnalysisSpec(),
       cable_robot::SpatialGaitAnalysisSpec(),
   };
   return registry;

@@ -15,8 +15,10 @@ namespace rehabopt {
 
 // A table the report draws by its columns: x_mm, y_mm (and z_mm) a point cloud; t_s first a
 // trajectory; exactly pose, part, item, x0_mm, y0_mm, x1_mm, y1_mm, radius_mm, interfering a
-// drawing of the robot ("Robot layout"), one segment per row, the parts numbered 1 frame,
-// 2 cables, 3 platform, 4 obstacles, a segment of equal ends and a radius > 0 a disc.
+// drawing of a planar robot ("Robot layout", a top view), and with z0_mm after y0_mm and
+// z1_mm after y1_mm of a spatial one (three projections and an oblique view): one segment
+// per row, the parts numbered 1 frame, 2 cables, 3 platform, 4 obstacles, a segment of
+// equal ends and a radius > 0 a disc (a sphere).
 struct AnalysisTable {
   std::string name;                  // part of the CSV file name
   std::vector<std::string> columns;  // with units: "t_s", "l1_mm", "paper" (0/1)

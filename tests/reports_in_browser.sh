@@ -54,6 +54,11 @@ for study in "$src"/studies/*.toml; do
     if grep -q '^kind = "cable_robot.layout"' "$study"; then
       grep -q '<h3>Robot layout</h3>' "$dir/report.html" || fail "$name: no Robot layout section in $dir"
     fi
+    if grep -q '^kind = "cable_robot.spatial_layout"' "$study"; then  # three projections and an oblique view
+      for view in top front side oblique; do
+        grep -q "Pose 1 ($view view)" "$dir/report.html" || fail "$name: no $view view in Robot layout in $dir"
+      done
+    fi
   done
 done
 # The crossed cables of cable_planar_6_interference's reference (one layer) are drawn red.

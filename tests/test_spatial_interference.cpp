@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "evaluators/analysis.hpp"
 #include "evaluators/registry.hpp"
 #include "problems/cable_robot/spatial_interference.hpp"
 #include "problems/common/capsule.hpp"
@@ -59,6 +60,90 @@ TEST(SpatialInterference, TheBoxRobotAtHomeAndACableThroughItsHarness) {
   EXPECT_NEAR(f.penetration, 0.1 / 0.55 * std::sqrt(0.78 * 0.78 + 0.62 * 0.62 + 0.55 * 0.55), 1e-12);
   EXPECT_EQ(f.penetrating, 0);
   EXPECT_TRUE(f.cable_platform);
+}
+
+// The platform's body as drawn: the box harness's 12 edges (each along one axis, of its
+// 360, 240 or 100 mm); a flat harness of seven points on a circle and one at its centre,
+// the seven in turn (the centre is inside).
+TEST(SpatialInterference, TheBodysEdgesAreTheHullsEdges) {
+  const SpatialCableRobot box = SpatialBox();
+  SpatialInterferenceModel model;
+  const auto edges = SpatialInterferenceChecker(box, model).BodyEdges();
+  ASSERT_EQ(edges.size(), 12u);
+  int along[3] = {0, 0, 0};
+  for (const auto& [i, j] : edges) {
+    const Vector3d d = (box.attachments.col(i) - box.attachments.col(j)).cwiseAbs();
+    int axes = 0;
+    for (int k = 0; k < 3; ++k) axes += d[k] > 1e-12;
+    ASSERT_EQ(axes, 1) << i << " " << j;
+    for (int k = 0; k < 3; ++k) along[k] += d[k] > 1e-12;
+    EXPECT_NEAR(d.maxCoeff(), d[0] > 1e-12 ? 0.36 : d[1] > 1e-12 ? 0.24 : 0.1, 1e-12);
+  }
+  EXPECT_EQ(along[0], 4);
+  EXPECT_EQ(along[1], 4);
+  EXPECT_EQ(along[2], 4);
+
+  Eigen::Matrix3Xd flat(3, 8);
+  for (int i = 0; i < 7; ++i) flat.col(i) << 0.2 * std::cos(2 * M_PI * i / 7), 0.2 * std::sin(2 * M_PI * i / 7), 0.0;
+  flat.col(7).setZero();
+  const SpatialCableRobot hung = SpatialCableRobot::Make(box.anchors, flat, 10, 500);
+  const auto outline = SpatialInterferenceChecker(hung, model).BodyEdges();
+  ASSERT_EQ(outline.size(), 7u);
+  for (const auto& [i, j] : outline) {
+    EXPECT_NE(i, 7);
+    EXPECT_TRUE(j == (i + 1) % 7 || i == (j + 1) % 7) << i << " " << j;  // neighbours on the circle
+  }
+}
+
+// The spatial layout analysis: the frame's 12 edges, the 8 cables, the harness's 12 edges and
+// a sphere on cable 3's line, cable 3 and the sphere flagged; poses of unequal counts and
+// more than 16 refused.
+TEST(SpatialInterference, TheLayoutDrawsTheRobotAndFlagsWhatTouches) {
+  const SpatialCableRobot box = SpatialBox();
+  const Vector3d mid = 0.5 * (box.attachments.col(2) + box.anchors.col(2));  // cable 3 at home
+  const AnalysisSpec* spec = FindAnalysis("cable_robot.spatial_layout");
+  Settings s = spec->Defaults();
+  s["obstacles_file"] = {1, mid.x(), mid.y(), mid.z(), 0.01, 0};
+  const auto problem = FindProblem("cable_robot.spatial")->MakeProblem({{"cables", 8}});
+  const AnalysisOutput out = spec->Make(s, *problem)->Run(SpatialParameterVector(box));
+  ASSERT_EQ(out.tables.size(), 1u);
+  const AnalysisTable& t = out.tables[0];
+  EXPECT_EQ(t.columns.size(), 11u);
+  int count[5] = {0, 0, 0, 0, 0}, flagged_cables = 0;
+  for (const auto& r : t.rows) {
+    ++count[static_cast<int>(r[1])];
+    if (r[1] == 2 && r[10] == 1) {
+      ++flagged_cables;
+      EXPECT_EQ(r[2], 3);
+      EXPECT_NEAR(r[6], 600, 1e-9);  // its anchor, (600, 500, 800) mm
+      EXPECT_NEAR(r[8], 800, 1e-9);
+    }
+    if (r[1] == 4) {
+      EXPECT_EQ(r[10], 1);
+    }
+    if (r[1] == 1) {  // a frame edge runs along one axis
+      EXPECT_EQ((r[3] != r[6]) + (r[4] != r[7]) + (r[5] != r[8]), 1);
+    }
+  }
+  EXPECT_EQ(count[1], 12);
+  EXPECT_EQ(count[2], 8);
+  EXPECT_EQ(count[3], 12);
+  EXPECT_EQ(count[4], 1);
+  EXPECT_EQ(flagged_cables, 1);
+  auto refusal = [&](const Settings& bad) {
+    try {
+      spec->Make(bad, *problem);
+    } catch (const SettingError& e) {
+      return e.setting();
+    }
+    return std::string("accepted");
+  };
+  Settings unequal = spec->Defaults();
+  unequal["pose_z"] = {0.0, 0.01};
+  EXPECT_EQ(refusal(unequal), "pose_z");
+  Settings many = spec->Defaults();
+  for (const char* k : {"pose_x", "pose_y", "pose_z", "pose_roll", "pose_pitch", "pose_yaw"}) many[k].assign(17, 0.0);
+  EXPECT_EQ(refusal(many), "pose_x");
 }
 
 // On random layouts and poses, with a sphere and a capsule: the least clearance is the least

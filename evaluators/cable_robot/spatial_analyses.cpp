@@ -224,7 +224,109 @@ class Gait final : public Analysis {
   int samples_;
 };
 
+// The robot drawn at chosen poses: the frame (the anchors' bounding box), the cables, the
+// platform's body (the attachments' hull) and the obstacles, with what interferes.
+class Layout final : public Analysis {
+ public:
+  Layout(const Settings& s, const ProblemSpec& problem)
+      : shape_(SpatialShapeOf(problem)), interference_(SpatialInterferenceModelFrom(s)),
+        min_clearance_(s.at("min_clearance")[0]) {
+    const char* names[6] = {"pose_x", "pose_y", "pose_z", "pose_roll", "pose_pitch", "pose_yaw"};
+    for (int k = 0; k < 6; ++k) pose_[k] = s.at(names[k]);
+    for (int k = 1; k < 6; ++k) {
+      if (pose_[k].size() != pose_[0].size()) {
+        throw SettingError(names[k], std::string("pose_x ... pose_yaw give one value per pose: pose_x has ") +
+                                         std::to_string(pose_[0].size()) + ", " + names[k] + " " +
+                                         std::to_string(pose_[k].size()));
+      }
+    }
+    if (pose_[0].size() > kMaxPoses) throw SettingError("pose_x", "at most " + std::to_string(kMaxPoses) + " poses");
+  }
+
+  AnalysisOutput Run(std::span<const double> p) const override {
+    const SpatialCableRobot robot = SpatialRobotFrom(shape_, p);
+    const SpatialInterferenceChecker checker(robot, interference_);
+    const std::vector<std::pair<int, int>> body = checker.BodyEdges();
+    const Eigen::Vector3d lo = robot.anchors.rowwise().minCoeff(), hi = robot.anchors.rowwise().maxCoeff();
+    SpatialCableData d(robot);
+    AnalysisOutput out;
+    AnalysisTable table{"layout",
+                        {"pose", "part", "item", "x0_mm", "y0_mm", "z0_mm", "x1_mm", "y1_mm", "z1_mm", "radius_mm",
+                         "interfering"},
+                        {}};
+    for (std::size_t k = 0; k < pose_[0].size(); ++k) {
+      const Eigen::Vector3d position(pose_[0][k], pose_[1][k], pose_[2][k]);
+      const Eigen::Matrix3d rotation = RollPitchYaw(pose_[3][k], pose_[4][k], pose_[5][k]);
+      const double pose_number = static_cast<double>(k + 1);
+      auto add = [&](double part, std::size_t item, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius,
+                     bool interfering) {
+        table.rows.push_back({pose_number, part, static_cast<double>(item + 1), a.x() / kMm, a.y() / kMm, a.z() / kMm,
+                              b.x() / kMm, b.y() / kMm, b.z() / kMm, radius / kMm, interfering ? 1.0 : 0.0});
+      };
+      // The bounding box's 12 edges: between corners that differ in one coordinate.
+      std::size_t edge = 0;
+      for (int c = 0; c < 8; ++c) {
+        for (int axis = 0; axis < 3; ++axis) {
+          if (c >> axis & 1) continue;
+          auto corner = [&](int bits) {
+            return Eigen::Vector3d(bits & 1 ? hi.x() : lo.x(), bits & 2 ? hi.y() : lo.y(), bits & 4 ? hi.z() : lo.z());
+          };
+          add(kFrame, edge++, corner(c), corner(c | 1 << axis), 0, false);
+        }
+      }
+      if (!InverseKinematics(robot, d, position, rotation)) {
+        throw std::invalid_argument("pose " + std::to_string(k + 1) + ": a cable of zero length");
+      }
+      SpatialInterferingParts parts;
+      const SpatialInterference f = checker.At(position, rotation, min_clearance_, &parts);
+      const Eigen::Matrix3Xd attached = (rotation * robot.attachments).colwise() + position;
+      int interfering = 0;
+      for (int i = 0; i < robot.num_cables(); ++i) {
+        add(kCable, static_cast<std::size_t>(i), attached.col(i), robot.anchors.col(i), 0.5 * interference_.cable_diameter,
+            parts.cables[i] != 0);
+        interfering += parts.cables[i] != 0;
+      }
+      for (std::size_t e = 0; e < body.size(); ++e) {
+        add(kPlatform, e, attached.col(body[e].first), attached.col(body[e].second), 0, parts.platform);
+      }
+      for (std::size_t o = 0; o < interference_.obstacles.size(); ++o) {
+        const SpatialObstacle& ob = interference_.obstacles[o];
+        add(kObstacle, o, ob.points.front(), ob.points.back(), ob.radius, parts.obstacles[o] != 0);
+      }
+      const std::string name = "pose_" + std::to_string(k + 1) + "_";
+      out.values.emplace_back(name + "interfering_cables", interfering);
+      if (std::isfinite(f.clearance)) out.values.emplace_back(name + "min_clearance_mm", f.clearance / kMm);
+      out.values.emplace_back(name + "max_penetration_mm", f.penetration / kMm);
+    }
+    out.tables.push_back(std::move(table));
+    return out;
+  }
+
+ private:
+  static constexpr double kFrame = 1, kCable = 2, kPlatform = 3, kObstacle = 4;  // the table's parts
+  static constexpr std::size_t kMaxPoses = 16;
+  SpatialShape shape_;
+  std::vector<double> pose_[6];  // x, y, z, roll, pitch, yaw of each pose
+  SpatialInterferenceModel interference_;
+  double min_clearance_;
+};
+
 }  // namespace
+
+AnalysisSpec SpatialLayoutAnalysisSpec() {
+  return {"cable_robot.spatial_layout",
+          "the robot drawn at chosen poses: frame (the anchors' bounding box), cables, the platform's body (the "
+          "attachments' convex hull) and obstacles, with the cables and parts that interfere",
+          SpatialProblemKinds(),
+          JoinSettings({ListSetting("pose_x", Quantity::kLength, {0.0}, "each pose's x (one value per pose, at most 16)"),
+                        ListSetting("pose_y", Quantity::kLength, {0.0}, "each pose's y"),
+                        ListSetting("pose_z", Quantity::kLength, {0.0}, "each pose's z"),
+                        ListSetting("pose_roll", Quantity::kAngle, {0.0}, "each pose's roll"),
+                        ListSetting("pose_pitch", Quantity::kAngle, {0.0}, "each pose's pitch"),
+                        ListSetting("pose_yaw", Quantity::kAngle, {0.0}, "each pose's yaw")},
+                       SpatialInterferenceSettings()),
+          [](const Settings& s, const ProblemSpec& p) { return std::make_unique<Layout>(s, p); }};
+}
 
 AnalysisSpec SpatialWorkspaceAnalysisSpec() {
   return {"cable_robot.spatial_workspace",

@@ -10,6 +10,9 @@ namespace rehabopt::cable_robot {
 // total-orientation workspace); their volumes with standard errors, and the positions
 // inside each as tables (plotted as three projections).
 AnalysisSpec SpatialWorkspaceAnalysisSpec();
+// `cable_robot.spatial_layout`: the robot at chosen poses as a drawing table (analysis.hpp's
+// columns with z), what interferes flagged by spatial_interference's model.
+AnalysisSpec SpatialLayoutAnalysisSpec();
 // `cable_robot.spatial_gait`: cable lengths, speeds and minimum-norm tensions along the
 // gait-scale pelvis motion (spatial_gait.hpp), for the platform's weight and inertia and a
 // support force; peaks and the smallest tension margin.

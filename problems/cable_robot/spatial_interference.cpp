@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "problems/cable_robot/planar_cable_robot.hpp"
 #include "problems/common/capsule.hpp"
 #include "problems/common/convex_clip.hpp"
 
@@ -72,19 +73,31 @@ SpatialInterferenceChecker::SpatialInterferenceChecker(const SpatialCableRobot& 
 }
 
 SpatialInterference SpatialInterferenceChecker::At(const Eigen::Vector3d& position, const Eigen::Matrix3d& rotation,
-                                                   double threshold) const {
+                                                   double threshold, SpatialInterferingParts* parts) const {
   constexpr double kThrough = 1e-9;  // m inside the body: not the round-off of a cable that leaves along a face
   SpatialInterference out;
   const int m = static_cast<int>(anchors_.cols());
   const double diameter = model_.cable_diameter;
   const Eigen::Matrix3Xd p = (rotation * attachments_).colwise() + position;  // the attachments in the frame
-  auto consider = [&](double clearance, bool& flag) {
+  if (parts) {
+    parts->cables.assign(m, 0), parts->obstacles.assign(model_.obstacles.size(), 0);
+    parts->platform = false;
+  }
+  // A clearance of a pair; `cable` and `obstacle` name its parts for `parts` (-1: none; an
+  // obstacle's pair with no cable is the platform's).
+  auto consider = [&](double clearance, bool& flag, int cable, int other_cable, int obstacle) {
     out.clearance = std::min(out.clearance, clearance);
     flag = flag || clearance < threshold;
+    if (parts && clearance < threshold) {
+      if (cable >= 0) parts->cables[cable] = 1;
+      if (other_cable >= 0) parts->cables[other_cable] = 1;
+      if (obstacle >= 0) parts->obstacles[obstacle] = 1;
+      if (obstacle >= 0 && cable < 0) parts->platform = true;
+    }
   };
   for (int i = 0; i < m; ++i) {
     for (int j = i + 1; j < m; ++j) {
-      consider(SegmentDistance(p.col(i), anchors_.col(i), p.col(j), anchors_.col(j)) - diameter, out.cables);
+      consider(SegmentDistance(p.col(i), anchors_.col(i), p.col(j), anchors_.col(j)) - diameter, out.cables, i, j, -1);
     }
   }
   if (body_planes_.cols() > 0) {
@@ -92,19 +105,81 @@ SpatialInterference SpatialInterferenceChecker::At(const Eigen::Vector3d& positi
       const Eigen::Vector3d anchor = rotation.transpose() * (anchors_.col(i) - position);
       const double inside = LengthInsideConvex<3>(body_planes_, Eigen::Vector3d(attachments_.col(i)), Eigen::Vector3d(anchor - attachments_.col(i)));
       if (inside > out.penetration) out.penetration = inside, out.penetrating = i;
+      if (parts && inside > kThrough) parts->cables[i] = 1, parts->platform = true;
     }
     out.cable_platform = out.penetration > kThrough;
   }
   const Eigen::Vector3d centre = rotation * centroid_ + position;
-  for (const SpatialObstacle& o : model_.obstacles) {
+  for (std::size_t k = 0; k < model_.obstacles.size(); ++k) {
+    const SpatialObstacle& o = model_.obstacles[k];
+    const int obstacle = static_cast<int>(k);
     const Eigen::Vector3d& a = o.points.front();
     const Eigen::Vector3d& b = o.points.back();
     for (int i = 0; i < m; ++i) {
-      consider(SegmentDistance(p.col(i), anchors_.col(i), a, b) - o.radius - 0.5 * diameter, out.obstacle);
+      consider(SegmentDistance(p.col(i), anchors_.col(i), a, b) - o.radius - 0.5 * diameter, out.obstacle, i, -1, obstacle);
     }
-    if (!o.cables_only) consider(SegmentDistance(centre, centre, a, b) - o.radius - bounding_radius_, out.obstacle);
+    if (!o.cables_only) {
+      consider(SegmentDistance(centre, centre, a, b) - o.radius - bounding_radius_, out.obstacle, -1, -1, obstacle);
+    }
   }
   return out;
+}
+
+std::vector<std::pair<int, int>> SpatialInterferenceChecker::BodyEdges() const {
+  const int m = static_cast<int>(attachments_.cols());
+  const double extent = (attachments_.rowwise().maxCoeff() - attachments_.rowwise().minCoeff()).norm();
+  const double tol = 1e-9 * std::max(extent, 1e-300);
+  std::vector<std::pair<int, int>> edges;
+  if (body_planes_.cols() > 0) {  // an edge of the hull lies on two of its faces
+    for (int i = 0; i < m; ++i) {
+      for (int j = i + 1; j < m; ++j) {
+        int faces = 0;
+        for (Eigen::Index f = 0; f < body_planes_.cols(); ++f) {
+          const Eigen::Vector3d n = body_planes_.col(f).head<3>();
+          const double c = body_planes_(3, f);
+          faces += std::abs(n.dot(attachments_.col(i)) - c) <= tol && std::abs(n.dot(attachments_.col(j)) - c) <= tol;
+        }
+        if (faces >= 2) edges.emplace_back(i, j);
+      }
+    }
+    return edges;
+  }
+  // Flat: the outline in its plane, the attachments in turn around their centroid (those
+  // inside the outline are left out by the planar hull).
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  for (int j = 1; j < m && normal.norm() <= tol * extent; ++j) {
+    for (int k = j + 1; k < m && normal.norm() <= tol * extent; ++k) {
+      normal = (attachments_.col(j) - attachments_.col(0)).cross(attachments_.col(k) - attachments_.col(0));
+    }
+  }
+  if (!(normal.norm() > tol * extent)) {  // collinear: the segment between the farthest two
+    int a = 0, b = 0;
+    for (int i = 0; i < m; ++i) {
+      for (int j = i + 1; j < m; ++j) {
+        if ((attachments_.col(i) - attachments_.col(j)).norm() > (attachments_.col(a) - attachments_.col(b)).norm()) a = i, b = j;
+      }
+    }
+    if (a != b) edges.emplace_back(a, b);
+    return edges;
+  }
+  const Eigen::Vector3d e1 = (attachments_.col(1) - attachments_.col(0)).normalized(), e2 = normal.normalized().cross(e1);
+  Eigen::Matrix2Xd flat(2, m);
+  for (int i = 0; i < m; ++i) {
+    const Eigen::Vector3d r = attachments_.col(i) - centroid_;
+    flat.col(i) << r.dot(e1), r.dot(e2);
+  }
+  const Eigen::Matrix2Xd hull = ConvexHull(flat);
+  std::vector<int> order;
+  for (Eigen::Index h = 0; h < hull.cols(); ++h) {
+    for (int i = 0; i < m; ++i) {
+      if ((flat.col(i) - hull.col(h)).norm() <= tol) {
+        order.push_back(i);
+        break;
+      }
+    }
+  }
+  for (std::size_t k = 0; k < order.size(); ++k) edges.emplace_back(order[k], order[(k + 1) % order.size()]);
+  return edges;
 }
 
 }  // namespace rehabopt::cable_robot

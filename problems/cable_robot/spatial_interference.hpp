@@ -11,6 +11,7 @@
 // an obstacle the platform may touch (the wearer's own legs, which leave the harness) is
 // checked against the cables only.
 #include <Eigen/Core>
+#include <utility>
 #include <vector>
 
 #include "problems/cable_robot/spatial_cable_robot.hpp"
@@ -42,14 +43,27 @@ struct SpatialInterference {
   bool cable_platform = false;            // a cable more than 1e-9 m inside the body
 };
 
+// Which parts take part in an interference at a pose (for drawing it): each cable, each
+// obstacle and the platform.
+struct SpatialInterferingParts {
+  std::vector<char> cables, obstacles;
+  bool platform = false;
+};
+
 class SpatialInterferenceChecker {
  public:
   // Throws as SpatialInterferenceModel::Check.
   SpatialInterferenceChecker(const SpatialCableRobot& robot, SpatialInterferenceModel model);
 
   // At the pose (position, rotation of the platform), with a pair counted as interfering
-  // when its clearance is below `threshold` (m, >= 0).
-  SpatialInterference At(const Eigen::Vector3d& position, const Eigen::Matrix3d& rotation, double threshold = 0.0) const;
+  // when its clearance is below `threshold` (m, >= 0); every part of each interference into
+  // `parts` when it is given.
+  SpatialInterference At(const Eigen::Vector3d& position, const Eigen::Matrix3d& rotation, double threshold = 0.0,
+                         SpatialInterferingParts* parts = nullptr) const;
+
+  // The platform's body as drawn: the edges of the attachments' convex hull (index pairs of
+  // attachments; a flat body's outline in order around it).
+  std::vector<std::pair<int, int>> BodyEdges() const;
 
  private:
   Eigen::Matrix3Xd anchors_, attachments_;  // the robot's (frame; platform frame)
