@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <random>
 #include <string>
@@ -93,6 +94,56 @@ TEST(SpatialInterference, TheBodysEdgesAreTheHullsEdges) {
     EXPECT_NE(i, 7);
     EXPECT_TRUE(j == (i + 1) % 7 || i == (j + 1) % 7) << i << " " << j;  // neighbours on the circle
   }
+}
+
+// The distance from a segment to a convex solid against brute force: a 200 x 300 x 100 mm
+// box turned by a random rotation, random segments near it, each against the least
+// point-to-box distance (clamping, in the box's own frame) over 2001 points along it; a
+// segment through the box is at 0. A checker with the box as an obstacle (grown by 10 mm)
+// measures a cable's clearance as that distance less the radius and half a diameter.
+TEST(SpatialInterference, TheDistanceToAConvexSolidIsBruteForces) {
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const Vector3d lo(0, 0, 0), hi(0.2, 0.3, 0.1);
+  int compared = 0, touching = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const Eigen::Matrix3d turn = Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized().toRotationMatrix();
+    std::vector<Vector3d> corners;
+    for (int k = 0; k < 8; ++k) corners.push_back(turn * Vector3d(k & 1 ? hi.x() : 0, k & 2 ? hi.y() : 0, k & 4 ? hi.z() : 0));
+    const ConvexSolid box(corners);
+    ASSERT_EQ(box.planes.cols(), 6);
+    ASSERT_EQ(box.triangles.size(), 12u);
+    const Vector3d a = turn * Vector3d(0.1 + 0.3 * u(rng), 0.15 + 0.3 * u(rng), 0.05 + 0.3 * u(rng));
+    const Vector3d b = turn * Vector3d(0.1 + 0.3 * u(rng), 0.15 + 0.3 * u(rng), 0.05 + 0.3 * u(rng));
+    double brute = INFINITY;
+    constexpr int kSteps = 2000;
+    for (int k = 0; k <= kSteps; ++k) {
+      const Vector3d x = turn.transpose() * (a + (b - a) * (double(k) / kSteps));  // in the box's frame
+      brute = std::min(brute, (x - x.cwiseMax(lo).cwiseMin(hi)).norm());
+    }
+    const double got = box.DistanceTo(a, b);
+    EXPECT_LE(got, brute + 1e-12) << trial;
+    EXPECT_GE(got, brute - (b - a).norm() / kSteps) << trial;  // half a step either way at most
+    ++compared;
+    touching += brute == 0;
+  }
+  EXPECT_GT(touching, 20);           // segments through the box
+  EXPECT_GT(compared - touching, 20);  // and beside it
+
+  const SpatialCableRobot robot = SpatialBox();
+  const Vector3d mid = 0.5 * (robot.attachments.col(2) + robot.anchors.col(2));  // on cable 3 at home
+  const Vector3d across = (robot.anchors.col(2) - robot.attachments.col(2)).cross(Vector3d::UnitZ()).normalized();
+  SpatialInterferenceModel model;
+  std::vector<Vector3d> deck;  // a 20 mm cube 30 mm beside the cable's middle
+  for (int k = 0; k < 8; ++k) deck.push_back(mid + 0.03 * across + Vector3d(k & 1 ? 0.01 : -0.01, k & 2 ? 0.01 : -0.01, k & 4 ? 0.01 : -0.01));
+  model.obstacles = {{deck, 0.01, true}};
+  SpatialInterferingParts parts;
+  const SpatialInterference f = SpatialInterferenceChecker(robot, model).At(Vector3d::Zero(), Eigen::Matrix3d::Identity(), 0, &parts);
+  const double gap = ConvexSolid(deck).DistanceTo(robot.attachments.col(2), robot.anchors.col(2));
+  EXPECT_GT(gap, 0.03 - 0.01 * std::sqrt(3.0));
+  EXPECT_LT(gap, 0.03);
+  EXPECT_NEAR(f.clearance, gap - 0.01 - 0.002, 1e-15);  // the nearest pair: the cables are 96 mm apart
+  EXPECT_EQ(parts.cables[2], f.clearance < 0);
 }
 
 // The spatial layout analysis: the frame's 12 edges, the 8 cables, the harness's 12 edges and
@@ -249,7 +300,10 @@ TEST(SpatialInterferenceEvaluator, BadSettingsAreRefusedNamingTheSetting) {
     return std::string("accepted");
   };
   EXPECT_EQ(refused({1, 0, 0, 0, 0.1, 0, 1, 1, 0, 0, 0.1, 0, 1, 0, 1, 0, 0.1, 0}),
-            "obstacles_file: obstacle 1 has 3 points: one (a sphere) or two (a capsule)");
+            "obstacles_file: obstacle 1 has 3 points: one (a sphere), two (a capsule) or four and more (a convex solid)");
+  EXPECT_EQ(refused({1, 0, 0, 0, 0, 0, 1, 1, 0, 0, 0, 0, 1, 0, 1, 0, 0, 0, 1, 1, 1, 0, 0, 0}),
+            "obstacles_file: obstacle 1's points lie in one plane: a solid has volume");
+  EXPECT_EQ(refused({1, 0, 0, 0, 0, 0, 1, 1, 0, 0, 0, 0, 1, 0, 1, 0, 0, 0, 1, 0, 0, 1, 0, 0}), "accepted");
   EXPECT_EQ(refused({1, 0, 0, 0, 0.0, 0}), "obstacles_file: obstacle 1: radius must be > 0, got 0.000000 mm");
   EXPECT_EQ(refused({1, 0, 0, 0, 0.1, 0, 2, 0, 0, 0, 0.1, 0, 1, 1, 1, 1, 0.1, 0}),
             "obstacles_file: obstacle 1: its rows must be consecutive (row 3)");

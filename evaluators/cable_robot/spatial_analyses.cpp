@@ -291,7 +291,14 @@ class Layout final : public Analysis {
       }
       for (std::size_t o = 0; o < interference_.obstacles.size(); ++o) {
         const SpatialObstacle& ob = interference_.obstacles[o];
-        add(kObstacle, o, ob.points.front(), ob.points.back(), ob.radius, parts.obstacles[o] != 0);
+        if (ob.points.size() <= 2) {
+          add(kObstacle, o, ob.points.front(), ob.points.back(), ob.radius, parts.obstacles[o] != 0);
+          continue;
+        }
+        const ConvexSolid solid(ob.points);  // a solid: its hull's edges
+        for (const auto& [i, j] : HullEdges(solid.points, solid.planes)) {
+          add(kObstacle, o, solid.points.col(i), solid.points.col(j), ob.radius, parts.obstacles[o] != 0);
+        }
       }
       const std::string name = "pose_" + std::to_string(k + 1) + "_";
       out.values.emplace_back(name + "interfering_cables", interfering);

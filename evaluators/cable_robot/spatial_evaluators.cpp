@@ -147,8 +147,8 @@ std::vector<SettingSpec> SpatialInterferenceSettings() {
                         {"radius", Quantity::kLength, 0, 10, std::nullopt},
                         {"cables_only", Quantity::kDimensionless, 0, 1, 0.0, true}},
                        "obstacles, one point per row with the obstacle's number: one row a sphere, two a capsule (a "
-                       "post, a rail, a limb), of its radius; cables_only = 1: the platform may touch it (the wearer's "
-                       "legs)")});
+                       "post, a rail, a limb), four or more a convex solid (their hull: a box's 8 corners), grown by "
+                       "its radius; cables_only = 1: the platform may touch it (the wearer's legs)")});
 }
 
 namespace {

@@ -19,15 +19,21 @@ void SpatialInterferenceModel::Check() const {
   for (std::size_t k = 0; k < obstacles.size(); ++k) {
     const SpatialObstacle& o = obstacles[k];
     const std::string which = "obstacle " + std::to_string(k + 1);
-    if (o.points.empty() || o.points.size() > 2) {
+    if (o.points.empty() || o.points.size() == 3) {
       throw std::invalid_argument(which + " has " + std::to_string(o.points.size()) +
-                                  " points: one (a sphere) or two (a capsule)");
+                                  " points: one (a sphere), two (a capsule) or four and more (a convex solid)");
     }
     for (const Eigen::Vector3d& p : o.points) {
       if (!p.allFinite()) throw std::invalid_argument(which + " has a coordinate that is not finite");
     }
-    if (!(o.radius > 0) || !std::isfinite(o.radius)) {
-      throw std::invalid_argument(which + ": radius must be > 0, got " + std::to_string(o.radius * 1e3) + " mm");
+    if (!std::isfinite(o.radius) || o.radius < 0 || (o.points.size() <= 2 && o.radius == 0)) {
+      throw std::invalid_argument(which + ": radius must be " + (o.points.size() <= 2 ? "> 0" : ">= 0") + ", got " +
+                                  std::to_string(o.radius * 1e3) + " mm");
+    }
+    if (o.points.size() >= 4) {
+      Eigen::Matrix3Xd m(3, static_cast<Eigen::Index>(o.points.size()));
+      for (std::size_t i = 0; i < o.points.size(); ++i) m.col(static_cast<Eigen::Index>(i)) = o.points[i];
+      if (ConvexHullPlanes(m).cols() == 0) throw std::invalid_argument(which + "'s points lie in one plane: a solid has volume");
     }
   }
 }
@@ -70,6 +76,9 @@ SpatialInterferenceChecker::SpatialInterferenceChecker(const SpatialCableRobot& 
   body_planes_ = ConvexHullPlanes(attachments_);
   centroid_ = attachments_.rowwise().mean();
   bounding_radius_ = (attachments_.colwise() - centroid_).colwise().norm().maxCoeff();
+  for (const SpatialObstacle& o : model_.obstacles) {
+    solids_.push_back(o.points.size() >= 4 ? std::optional<ConvexSolid>(ConvexSolid(o.points)) : std::nullopt);
+  }
 }
 
 SpatialInterference SpatialInterferenceChecker::At(const Eigen::Vector3d& position, const Eigen::Matrix3d& rotation,
@@ -115,29 +124,31 @@ SpatialInterference SpatialInterferenceChecker::At(const Eigen::Vector3d& positi
     const int obstacle = static_cast<int>(k);
     const Eigen::Vector3d& a = o.points.front();
     const Eigen::Vector3d& b = o.points.back();
+    auto distance = [&](const Eigen::Vector3d& x, const Eigen::Vector3d& y) {
+      return solids_[k] ? solids_[k]->DistanceTo(x, y) : SegmentDistance(x, y, a, b);
+    };
     for (int i = 0; i < m; ++i) {
-      consider(SegmentDistance(p.col(i), anchors_.col(i), a, b) - o.radius - 0.5 * diameter, out.obstacle, i, -1, obstacle);
+      consider(distance(p.col(i), anchors_.col(i)) - o.radius - 0.5 * diameter, out.obstacle, i, -1, obstacle);
     }
-    if (!o.cables_only) {
-      consider(SegmentDistance(centre, centre, a, b) - o.radius - bounding_radius_, out.obstacle, -1, -1, obstacle);
-    }
+    if (!o.cables_only) consider(distance(centre, centre) - o.radius - bounding_radius_, out.obstacle, -1, -1, obstacle);
   }
   return out;
 }
 
-std::vector<std::pair<int, int>> SpatialInterferenceChecker::BodyEdges() const {
-  const int m = static_cast<int>(attachments_.cols());
-  const double extent = (attachments_.rowwise().maxCoeff() - attachments_.rowwise().minCoeff()).norm();
+std::vector<std::pair<int, int>> HullEdges(const Eigen::Matrix3Xd& points, const Eigen::Matrix4Xd& planes) {
+  const int m = static_cast<int>(points.cols());
+  const double extent = (points.rowwise().maxCoeff() - points.rowwise().minCoeff()).norm();
   const double tol = 1e-9 * std::max(extent, 1e-300);
+  const Eigen::Vector3d centroid = points.rowwise().mean();
   std::vector<std::pair<int, int>> edges;
-  if (body_planes_.cols() > 0) {  // an edge of the hull lies on two of its faces
+  if (planes.cols() > 0) {  // an edge of the hull lies on two of its faces
     for (int i = 0; i < m; ++i) {
       for (int j = i + 1; j < m; ++j) {
         int faces = 0;
-        for (Eigen::Index f = 0; f < body_planes_.cols(); ++f) {
-          const Eigen::Vector3d n = body_planes_.col(f).head<3>();
-          const double c = body_planes_(3, f);
-          faces += std::abs(n.dot(attachments_.col(i)) - c) <= tol && std::abs(n.dot(attachments_.col(j)) - c) <= tol;
+        for (Eigen::Index f = 0; f < planes.cols(); ++f) {
+          const Eigen::Vector3d n = planes.col(f).head<3>();
+          const double c = planes(3, f);
+          faces += std::abs(n.dot(points.col(i)) - c) <= tol && std::abs(n.dot(points.col(j)) - c) <= tol;
         }
         if (faces >= 2) edges.emplace_back(i, j);
       }
@@ -149,23 +160,23 @@ std::vector<std::pair<int, int>> SpatialInterferenceChecker::BodyEdges() const {
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();
   for (int j = 1; j < m && normal.norm() <= tol * extent; ++j) {
     for (int k = j + 1; k < m && normal.norm() <= tol * extent; ++k) {
-      normal = (attachments_.col(j) - attachments_.col(0)).cross(attachments_.col(k) - attachments_.col(0));
+      normal = (points.col(j) - points.col(0)).cross(points.col(k) - points.col(0));
     }
   }
   if (!(normal.norm() > tol * extent)) {  // collinear: the segment between the farthest two
     int a = 0, b = 0;
     for (int i = 0; i < m; ++i) {
       for (int j = i + 1; j < m; ++j) {
-        if ((attachments_.col(i) - attachments_.col(j)).norm() > (attachments_.col(a) - attachments_.col(b)).norm()) a = i, b = j;
+        if ((points.col(i) - points.col(j)).norm() > (points.col(a) - points.col(b)).norm()) a = i, b = j;
       }
     }
     if (a != b) edges.emplace_back(a, b);
     return edges;
   }
-  const Eigen::Vector3d e1 = (attachments_.col(1) - attachments_.col(0)).normalized(), e2 = normal.normalized().cross(e1);
+  const Eigen::Vector3d e1 = (points.col(1) - points.col(0)).normalized(), e2 = normal.normalized().cross(e1);
   Eigen::Matrix2Xd flat(2, m);
   for (int i = 0; i < m; ++i) {
-    const Eigen::Vector3d r = attachments_.col(i) - centroid_;
+    const Eigen::Vector3d r = points.col(i) - centroid;
     flat.col(i) << r.dot(e1), r.dot(e2);
   }
   const Eigen::Matrix2Xd hull = ConvexHull(flat);
@@ -180,6 +191,60 @@ std::vector<std::pair<int, int>> SpatialInterferenceChecker::BodyEdges() const {
   }
   for (std::size_t k = 0; k < order.size(); ++k) edges.emplace_back(order[k], order[(k + 1) % order.size()]);
   return edges;
+}
+
+std::vector<std::pair<int, int>> SpatialInterferenceChecker::BodyEdges() const { return HullEdges(attachments_, body_planes_); }
+
+ConvexSolid::ConvexSolid(const std::vector<Eigen::Vector3d>& corners) : points(3, static_cast<Eigen::Index>(corners.size())) {
+  for (std::size_t i = 0; i < corners.size(); ++i) points.col(static_cast<Eigen::Index>(i)) = corners[i];
+  planes = ConvexHullPlanes(points);
+  const double extent = (points.rowwise().maxCoeff() - points.rowwise().minCoeff()).norm();
+  for (Eigen::Index f = 0; f < planes.cols(); ++f) {
+    // The face's points in turn around their centroid, as a fan of triangles.
+    const Eigen::Vector3d n = planes.col(f).head<3>();
+    std::vector<Eigen::Vector3d> face;
+    for (Eigen::Index i = 0; i < points.cols(); ++i) {
+      if (std::abs(n.dot(points.col(i)) - planes(3, f)) <= 1e-9 * extent) face.push_back(points.col(i));
+    }
+    Eigen::Vector3d mid = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& q : face) mid += q / static_cast<double>(face.size());
+    const Eigen::Vector3d far = *std::max_element(face.begin(), face.end(), [&](const auto& x, const auto& y) {
+      return (x - mid).squaredNorm() < (y - mid).squaredNorm();
+    });
+    const Eigen::Vector3d e1 = (far - mid).normalized(), e2 = n.cross(e1);
+    std::sort(face.begin(), face.end(), [&](const Eigen::Vector3d& x, const Eigen::Vector3d& y) {
+      return std::atan2((x - mid).dot(e2), (x - mid).dot(e1)) < std::atan2((y - mid).dot(e2), (y - mid).dot(e1));
+    });
+    for (std::size_t k = 1; k + 1 < face.size(); ++k) triangles.push_back({face[0], face[k], face[k + 1]});
+  }
+}
+
+namespace {
+
+// The least distance from point p to the triangle (a, b, c) when p's projection falls inside
+// it, else +infinity (the edges then hold the least distance).
+double AboveTriangle(const Eigen::Vector3d& p, const std::array<Eigen::Vector3d, 3>& t) {
+  const Eigen::Vector3d n = (t[1] - t[0]).cross(t[2] - t[0]);
+  const double nn = n.squaredNorm();
+  if (!(nn > 0)) return INFINITY;
+  for (int k = 0; k < 3; ++k) {  // on the inner side of every edge
+    if ((t[(k + 1) % 3] - t[k]).cross(p - t[k]).dot(n) < 0) return INFINITY;
+  }
+  return std::abs((p - t[0]).dot(n)) / std::sqrt(nn);
+}
+
+}  // namespace
+
+double ConvexSolid::DistanceTo(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
+  if (LengthInsideConvex<3>(planes, a, Eigen::Vector3d(b - a)) > 0) return 0;
+  auto inside = [&](const Eigen::Vector3d& x) { return ((planes.topRows<3>().transpose() * x).array() >= planes.row(3).transpose().array()).all(); };
+  if (inside(a) || inside(b)) return 0;
+  double d = INFINITY;
+  for (const auto& t : triangles) {
+    d = std::min({d, AboveTriangle(a, t), AboveTriangle(b, t)});
+    for (int k = 0; k < 3; ++k) d = std::min(d, SegmentDistance(a, b, t[k], t[(k + 1) % 3]));
+  }
+  return d;
 }
 
 }  // namespace rehabopt::cable_robot

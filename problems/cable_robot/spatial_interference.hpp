@@ -5,12 +5,15 @@
 // interfere when their segments come closer than one diameter. The platform's body is the
 // convex hull of its attachments (an assumption, as for the planar robots; attachments in
 // one plane span no body, and nothing runs through it); a cable interferes with it when a
-// length of it lies inside. An obstacle is a sphere (one point) or a capsule (two: a post,
-// a rail, a limb), of a radius. Against the obstacles the platform is its attachments'
-// bounding sphere (about their centroid): conservative, it touches no later than the body;
-// an obstacle the platform may touch (the wearer's own legs, which leave the harness) is
-// checked against the cables only.
+// length of it lies inside. An obstacle is a sphere (one point), a capsule (two: a post, a
+// rail, a limb) or a convex solid (four or more points: their convex hull, e.g. a box's
+// eight corners for a treadmill's deck or a seat), grown by its radius. Against the
+// obstacles the platform is its attachments' bounding sphere (about their centroid):
+// conservative, it touches no later than the body; an obstacle the platform may touch (the
+// wearer's own legs, which leave the harness) is checked against the cables only.
 #include <Eigen/Core>
+#include <array>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -19,17 +22,30 @@
 namespace rehabopt::cable_robot {
 
 struct SpatialObstacle {
-  std::vector<Eigen::Vector3d> points;  // in the frame: one (a sphere) or two (a capsule)
-  double radius = 0;
-  bool cables_only = false;  // the platform may touch it
+  std::vector<Eigen::Vector3d> points;  // in the frame: one (a sphere), two (a capsule), four or more (a convex solid)
+  double radius = 0;                    // > 0 for a sphere or capsule; >= 0 what a solid is grown by
+  bool cables_only = false;             // the platform may touch it
 };
 
 struct SpatialInterferenceModel {
   double cable_diameter = 0.004;
   std::vector<SpatialObstacle> obstacles;
   // Throws std::invalid_argument naming what is wrong: a diameter not > 0, an obstacle of
-  // no or more than two points, a non-finite coordinate, a radius not > 0.
+  // no or three points, a non-finite coordinate, a sphere's or capsule's radius not > 0, a
+  // negative radius, a solid's points in one plane.
   void Check() const;
+};
+
+// A convex solid as its faces' planes (inside: n . x > c) and their triangles, for the
+// distance from a segment to it: 0 when the segment meets it, else the least over the
+// triangles (an end against a face, or an edge against an edge).
+struct ConvexSolid {
+  explicit ConvexSolid(const std::vector<Eigen::Vector3d>& points);
+  double DistanceTo(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const;
+
+  Eigen::Matrix4Xd planes;
+  std::vector<std::array<Eigen::Vector3d, 3>> triangles;
+  Eigen::Matrix3Xd points;
 };
 
 struct SpatialInterference {
@@ -64,6 +80,7 @@ class SpatialInterferenceChecker {
   // The platform's body as drawn: the edges of the attachments' convex hull (index pairs of
   // attachments; a flat body's outline in order around it).
   std::vector<std::pair<int, int>> BodyEdges() const;
+  const SpatialInterferenceModel& model() const { return model_; }
 
  private:
   Eigen::Matrix3Xd anchors_, attachments_;  // the robot's (frame; platform frame)
@@ -71,7 +88,13 @@ class SpatialInterferenceChecker {
   Eigen::Matrix4Xd body_planes_;  // the body's faces (nx, ny, nz, c): inside when n . x > c; none when flat
   Eigen::Vector3d centroid_;      // of the attachments, platform frame
   double bounding_radius_ = 0;    // the attachments' farthest distance from it
+  std::vector<std::optional<ConvexSolid>> solids_;  // each obstacle's, when it is a solid
 };
+
+// The edges of the convex hull of `points` (columns) whose faces are `planes`
+// (ConvexHullPlanes): the index pairs on two faces; for points in one plane (no faces) the
+// outline in turn around them, or the farthest two when they lie on a line.
+std::vector<std::pair<int, int>> HullEdges(const Eigen::Matrix3Xd& points, const Eigen::Matrix4Xd& planes);
 
 // The faces of the convex hull of `points` (columns) as planes (nx, ny, nz, c) with a unit
 // inward normal: a point is inside when n . x > c for every face. None (0 columns) when
