@@ -17,6 +17,7 @@
 #include "problems/cable_robot/spatial_interference.hpp"
 #include "problems/common/capsule.hpp"
 #include "problems/registry.hpp"
+#include "ipopt_small_qp.hpp"
 #include "spatial_box.hpp"
 
 namespace rehabopt::cable_robot {
@@ -197,17 +198,45 @@ TEST(SpatialInterference, TheLayoutDrawsTheRobotAndFlagsWhatTouches) {
   EXPECT_EQ(refusal(many), "pose_x");
 }
 
+// The distance from the convex hull of `vertices` (columns) to an obstacle's core segment,
+// as a QP solved by Ipopt (the independent method): min |r|^2 over r = V lambda - (a + t (b - a)),
+// lambda >= 0 summing to 1, t in [0, 1].
+double BodyDistance(const Eigen::Matrix3Xd& vertices, const SpatialObstacle& o) {
+  const Eigen::Index m = vertices.cols(), n = 3 + m + 1;
+  const Vector3d a = o.points.front(), d = o.points.back() - a;
+  SmallQp qp;
+  qp.h = Eigen::VectorXd::Zero(n);
+  qp.h.head<3>().setConstant(2);
+  qp.c = Eigen::VectorXd::Zero(n);
+  qp.C = Eigen::MatrixXd::Zero(4, n);
+  qp.C.block(0, 0, 3, 3).setIdentity();
+  qp.C.block(0, 3, 3, m) = -vertices;
+  qp.C.block(0, 3 + m, 3, 1) = d;
+  qp.C.block(3, 3, 1, m).setOnes();
+  qp.cl = qp.cu = Eigen::Vector4d(-a.x(), -a.y(), -a.z(), 1);
+  qp.xl = Eigen::VectorXd::Zero(n), qp.xu = Eigen::VectorXd::Ones(n);
+  qp.xl.head<3>().setConstant(-1e3), qp.xu.head<3>().setConstant(1e3);
+  qp.x0 = Eigen::VectorXd::Constant(n, 1.0 / static_cast<double>(m));
+  const SmallQpResult r = SolveSmallQp(qp);
+  EXPECT_TRUE(r.solved) << r.message;
+  return r.x.head<3>().norm();
+}
+
 // On random layouts and poses, with a sphere and a capsule: the least clearance is the least
 // of every pair's (their segments' distance less one diameter), every cable's against each
-// obstacle (less its radius and half a diameter) and the platform's bounding sphere's, put
-// together here from the robot and the pose; `threshold` flags each kind.
+// obstacle (less its radius and half a diameter) and the platform body's (the attachments'
+// hull, by Ipopt: BodyDistance), put together here from the robot and the pose; `threshold`
+// flags each kind.
 TEST(SpatialInterference, TheLeastClearanceIsThatOfEveryPairAndObstacle) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-1, 1);
   SpatialInterferenceModel model;
   // About as far from cables 1 and 6 as the nearest two cables are from each other.
-  model.obstacles = {{{Vector3d(-0.29, -0.42, 0.425)}, 0.05}, {{Vector3d(0.484, -0.206, -0.5), Vector3d(0.484, -0.206, -0.15)}, 0.03}};
-  int cable_pairs_nearest = 0, obstacles_nearest = 0;
+  // And a rail under the harness, nearer its body than its bounding sphere's 0.22 m.
+  model.obstacles = {{{Vector3d(-0.29, -0.42, 0.425)}, 0.05},
+                     {{Vector3d(0.484, -0.206, -0.5), Vector3d(0.484, -0.206, -0.15)}, 0.03},
+                     {{Vector3d(-0.3, 0, -0.19), Vector3d(0.3, 0, -0.19)}, 0.03}};
+  int cable_pairs_nearest = 0, obstacles_nearest = 0, body_nearest = 0;
   for (int trial = 0; trial < 200; ++trial) {
     const SpatialCableRobot box = SpatialBox();
     Eigen::Matrix3Xd a = box.anchors, b = box.attachments;
@@ -224,12 +253,11 @@ TEST(SpatialInterference, TheLeastClearanceIsThatOfEveryPairAndObstacle) {
         obstacles = std::min(obstacles, SegmentDistance(p.col(i), a.col(i), o.points.front(), o.points.back()) - o.radius - 0.002);
       }
     }
-    const Vector3d centre = rotation * b.rowwise().mean() + position;
-    const double radius = (b.colwise() - Eigen::Vector3d(b.rowwise().mean())).colwise().norm().maxCoeff();
-    for (const SpatialObstacle& o : model.obstacles) {
-      obstacles = std::min(obstacles, SegmentDistance(centre, centre, o.points.front(), o.points.back()) - o.radius - radius);
-    }
-    EXPECT_NEAR(f.clearance, std::min(cables, obstacles), 1e-15) << trial;
+    double body = INFINITY;
+    for (const SpatialObstacle& o : model.obstacles) body = std::min(body, BodyDistance(p, o) - o.radius);
+    body_nearest += body < std::min(cables, obstacles);
+    obstacles = std::min(obstacles, body);
+    EXPECT_NEAR(f.clearance, std::min(cables, obstacles), 1e-7) << trial;  // Ipopt's tolerance
     // A sphere round the harness itself, for the cables only: it changes nothing here.
     SpatialInterferenceModel worn = model;
     worn.obstacles.push_back({{position}, 0.01, true});
@@ -240,6 +268,7 @@ TEST(SpatialInterference, TheLeastClearanceIsThatOfEveryPairAndObstacle) {
   }
   EXPECT_GT(cable_pairs_nearest, 10);  // both kinds are exercised
   EXPECT_GT(obstacles_nearest, 10);
+  EXPECT_GT(body_nearest, 10) << "the platform's body is the nearest to an obstacle";
 }
 
 std::vector<double> Eval(const std::string& evaluator, const Settings& s) {

@@ -296,7 +296,7 @@ class Layout final : public Analysis {
           continue;
         }
         const ConvexSolid solid(ob.points);  // a solid: its hull's edges
-        for (const auto& [i, j] : HullEdges(solid.points, solid.planes)) {
+        for (const auto& [i, j] : solid.edges) {
           add(kObstacle, o, solid.points.col(i), solid.points.col(j), ob.radius, parts.obstacles[o] != 0);
         }
       }

@@ -79,6 +79,7 @@ SpatialInterferenceChecker::SpatialInterferenceChecker(const SpatialCableRobot& 
   for (const SpatialObstacle& o : model_.obstacles) {
     solids_.push_back(o.points.size() >= 4 ? std::optional<ConvexSolid>(ConvexSolid(o.points)) : std::nullopt);
   }
+  if (body_planes_.cols() > 0) body_.emplace(attachments_);
 }
 
 SpatialInterference SpatialInterferenceChecker::At(const Eigen::Vector3d& position, const Eigen::Matrix3d& rotation,
@@ -130,7 +131,30 @@ SpatialInterference SpatialInterferenceChecker::At(const Eigen::Vector3d& positi
     for (int i = 0; i < m; ++i) {
       consider(distance(p.col(i), anchors_.col(i)) - o.radius - 0.5 * diameter, out.obstacle, i, -1, obstacle);
     }
-    if (!o.cables_only) consider(distance(centre, centre) - o.radius - bounding_radius_, out.obstacle, -1, -1, obstacle);
+    if (o.cables_only) continue;
+    // The platform: its bounding sphere's clearance is no more than the body's, so the body's
+    // exact distance is needed only when the sphere's could lower the least clearance or fall
+    // below the threshold.
+    const double sphere = distance(centre, centre) - o.radius - bounding_radius_;
+    if (!body_ || !(sphere < std::max(out.clearance, threshold))) {
+      if (!body_) consider(sphere, out.obstacle, -1, -1, obstacle);
+      continue;
+    }
+    // In the platform's frame: the obstacle's core (or a solid's edges) against the body, and
+    // the body's edges against a solid.
+    auto local = [&](const Eigen::Vector3d& x) { return Eigen::Vector3d(rotation.transpose() * (x - position)); };
+    double gap = INFINITY;
+    if (!solids_[k]) {
+      gap = body_->DistanceTo(local(a), local(b));
+    } else {
+      const ConvexSolid& s = *solids_[k];
+      for (const auto& [i, j] : s.edges) gap = std::min(gap, body_->DistanceTo(local(s.points.col(i)), local(s.points.col(j))));
+      for (const auto& [i, j] : body_->edges) {
+        if (gap == 0) break;
+        gap = std::min(gap, s.DistanceTo(rotation * body_->points.col(i) + position, rotation * body_->points.col(j) + position));
+      }
+    }
+    consider(gap - o.radius, out.obstacle, -1, -1, obstacle);
   }
   return out;
 }
@@ -195,9 +219,19 @@ std::vector<std::pair<int, int>> HullEdges(const Eigen::Matrix3Xd& points, const
 
 std::vector<std::pair<int, int>> SpatialInterferenceChecker::BodyEdges() const { return HullEdges(attachments_, body_planes_); }
 
-ConvexSolid::ConvexSolid(const std::vector<Eigen::Vector3d>& corners) : points(3, static_cast<Eigen::Index>(corners.size())) {
-  for (std::size_t i = 0; i < corners.size(); ++i) points.col(static_cast<Eigen::Index>(i)) = corners[i];
+namespace {
+Eigen::Matrix3Xd Columns(const std::vector<Eigen::Vector3d>& corners) {
+  Eigen::Matrix3Xd m(3, static_cast<Eigen::Index>(corners.size()));
+  for (std::size_t i = 0; i < corners.size(); ++i) m.col(static_cast<Eigen::Index>(i)) = corners[i];
+  return m;
+}
+}  // namespace
+
+ConvexSolid::ConvexSolid(const std::vector<Eigen::Vector3d>& corners) : ConvexSolid(Columns(corners)) {}
+
+ConvexSolid::ConvexSolid(const Eigen::Matrix3Xd& corners) : points(corners) {
   planes = ConvexHullPlanes(points);
+  edges = HullEdges(points, planes);
   const double extent = (points.rowwise().maxCoeff() - points.rowwise().minCoeff()).norm();
   for (Eigen::Index f = 0; f < planes.cols(); ++f) {
     // The face's points in turn around their centroid, as a fan of triangles.

@@ -8,9 +8,9 @@
 // length of it lies inside. An obstacle is a sphere (one point), a capsule (two: a post, a
 // rail, a limb) or a convex solid (four or more points: their convex hull, e.g. a box's
 // eight corners for a treadmill's deck or a seat), grown by its radius. Against the
-// obstacles the platform is its attachments' bounding sphere (about their centroid):
-// conservative, it touches no later than the body; an obstacle the platform may touch (the
-// wearer's own legs, which leave the harness) is checked against the cables only.
+// obstacles the platform is its body, exactly; a flat platform (no body) is its attachments'
+// bounding sphere about their centroid (conservative). An obstacle the platform may touch
+// (the wearer's own legs, which leave the harness) is checked against the cables only.
 #include <Eigen/Core>
 #include <array>
 #include <optional>
@@ -41,17 +41,20 @@ struct SpatialInterferenceModel {
 // triangles (an end against a face, or an edge against an edge).
 struct ConvexSolid {
   explicit ConvexSolid(const std::vector<Eigen::Vector3d>& points);
+  explicit ConvexSolid(const Eigen::Matrix3Xd& points);
   double DistanceTo(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const;
 
+  Eigen::Matrix3Xd points;
   Eigen::Matrix4Xd planes;
   std::vector<std::array<Eigen::Vector3d, 3>> triangles;
-  Eigen::Matrix3Xd points;
+  std::vector<std::pair<int, int>> edges;  // the hull's (HullEdges), as indices into points
 };
 
 struct SpatialInterference {
   // The least clearance (m), +infinity when no pair is measured: two cables' distance less
   // one diameter; a cable and an obstacle, their distance less the radius and half the
-  // diameter; the platform's bounding sphere and an obstacle, their distance less both radii.
+  // diameter; the platform and an obstacle, their distance less the radius (a flat
+  // platform's bounding sphere: less its radius too).
   double clearance = INFINITY;
   double penetration = 0;  // the greatest length of a cable inside the platform's body (m)
   int penetrating = -1;    // that cable
@@ -89,6 +92,7 @@ class SpatialInterferenceChecker {
   Eigen::Vector3d centroid_;      // of the attachments, platform frame
   double bounding_radius_ = 0;    // the attachments' farthest distance from it
   std::vector<std::optional<ConvexSolid>> solids_;  // each obstacle's, when it is a solid
+  std::optional<ConvexSolid> body_;                 // the platform's body, platform frame (none when flat)
 };
 
 // The edges of the convex hull of `points` (columns) whose faces are `planes`
