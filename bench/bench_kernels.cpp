@@ -631,7 +631,9 @@ void BM_SpatialWrenchBox_hyperplanes(benchmark::State& state) {
 BENCHMARK(BM_SpatialWrenchBox_hyperplanes)->Unit(benchmark::kMicrosecond);
 
 // The interference test at the same pose, beside the wrench box's: 0, cables and the
-// platform's body only; 1, with two capsules (legs) and a sphere.
+// platform's body only; 1, with two capsules (legs) and a sphere; 2, with a treadmill deck
+// (a box, 1.0 x 0.6 x 0.1 m) 100 mm under the harness, near enough that the body's exact
+// distance to it is worked out.
 void BM_SpatialInterference(benchmark::State& state) {
   const SpatialAtPose s;
   cable_robot::SpatialInterferenceModel model;
@@ -640,11 +642,16 @@ void BM_SpatialInterference(benchmark::State& state) {
                        {{{0.09, 0, -0.1}, {0.09, 0, -0.85}}, 0.07, true},
                        {{{0.4, 0.3, 0.3}}, 0.05, false}};
   }
+  if (state.range(0) == 2) {
+    std::vector<Eigen::Vector3d> deck;
+    for (int k = 0; k < 8; ++k) deck.emplace_back(k & 1 ? 0.5 : -0.5, k & 2 ? 0.3 : -0.3, k & 4 ? -0.15 : -0.25);
+    model.obstacles = {{deck, 0.0, false}};
+  }
   const cable_robot::SpatialInterferenceChecker checker(s.robot, model);
   const Eigen::Matrix3d r = cable_robot::RollPitchYaw(0.03, -0.02, 0.05);
   for (auto _ : state) benchmark::DoNotOptimize(checker.At({0.01, -0.02, 0.015}, r).clearance);
 }
-BENCHMARK(BM_SpatialInterference)->Arg(0)->Arg(1);
+BENCHMARK(BM_SpatialInterference)->Arg(0)->Arg(1)->Arg(2);
 
 void BM_SpatialWrenchBox_lp_per_corner(benchmark::State& state) {
   const SpatialAtPose s;

@@ -113,7 +113,7 @@ TEST(SpatialInterference, TheDistanceToAConvexSolidIsBruteForces) {
     for (int k = 0; k < 8; ++k) corners.push_back(turn * Vector3d(k & 1 ? hi.x() : 0, k & 2 ? hi.y() : 0, k & 4 ? hi.z() : 0));
     const ConvexSolid box(corners);
     ASSERT_EQ(box.planes.cols(), 6);
-    ASSERT_EQ(box.triangles.size(), 12u);
+    ASSERT_EQ(box.faces.size(), 6u);
     const Vector3d a = turn * Vector3d(0.1 + 0.3 * u(rng), 0.15 + 0.3 * u(rng), 0.05 + 0.3 * u(rng));
     const Vector3d b = turn * Vector3d(0.1 + 0.3 * u(rng), 0.15 + 0.3 * u(rng), 0.05 + 0.3 * u(rng));
     double brute = INFINITY;

@@ -125,17 +125,21 @@ SpatialInterference SpatialInterferenceChecker::At(const Eigen::Vector3d& positi
     const int obstacle = static_cast<int>(k);
     const Eigen::Vector3d& a = o.points.front();
     const Eigen::Vector3d& b = o.points.back();
-    auto distance = [&](const Eigen::Vector3d& x, const Eigen::Vector3d& y) {
-      return solids_[k] ? solids_[k]->DistanceTo(x, y) : SegmentDistance(x, y, a, b);
+    // A solid's distance is worked out only as far as it could matter: below the least
+    // clearance so far or the threshold, plus the radii (the same result).
+    auto distance = [&](const Eigen::Vector3d& x, const Eigen::Vector3d& y, double radii) {
+      return solids_[k] ? solids_[k]->DistanceTo(x, y, std::max(out.clearance, threshold) + radii)
+                        : SegmentDistance(x, y, a, b);
     };
     for (int i = 0; i < m; ++i) {
-      consider(distance(p.col(i), anchors_.col(i)) - o.radius - 0.5 * diameter, out.obstacle, i, -1, obstacle);
+      const double radii = o.radius + 0.5 * diameter;
+      consider(distance(p.col(i), anchors_.col(i), radii) - radii, out.obstacle, i, -1, obstacle);
     }
     if (o.cables_only) continue;
     // The platform: its bounding sphere's clearance is no more than the body's, so the body's
     // exact distance is needed only when the sphere's could lower the least clearance or fall
     // below the threshold.
-    const double sphere = distance(centre, centre) - o.radius - bounding_radius_;
+    const double sphere = distance(centre, centre, o.radius + bounding_radius_) - o.radius - bounding_radius_;
     if (!body_ || !(sphere < std::max(out.clearance, threshold))) {
       if (!body_) consider(sphere, out.obstacle, -1, -1, obstacle);
       continue;
@@ -143,15 +147,19 @@ SpatialInterference SpatialInterferenceChecker::At(const Eigen::Vector3d& positi
     // In the platform's frame: the obstacle's core (or a solid's edges) against the body, and
     // the body's edges against a solid.
     auto local = [&](const Eigen::Vector3d& x) { return Eigen::Vector3d(rotation.transpose() * (x - position)); };
+    const double matters = std::max(out.clearance, threshold) + o.radius;  // a gap at least this changes nothing
     double gap = INFINITY;
     if (!solids_[k]) {
-      gap = body_->DistanceTo(local(a), local(b));
+      gap = body_->DistanceTo(local(a), local(b), matters);
     } else {
       const ConvexSolid& s = *solids_[k];
-      for (const auto& [i, j] : s.edges) gap = std::min(gap, body_->DistanceTo(local(s.points.col(i)), local(s.points.col(j))));
+      for (const auto& [i, j] : s.edges) {
+        gap = std::min(gap, body_->DistanceTo(local(s.points.col(i)), local(s.points.col(j)), std::min(gap, matters)));
+      }
       for (const auto& [i, j] : body_->edges) {
         if (gap == 0) break;
-        gap = std::min(gap, s.DistanceTo(rotation * body_->points.col(i) + position, rotation * body_->points.col(j) + position));
+        gap = std::min(gap, s.DistanceTo(rotation * body_->points.col(i) + position,
+                                         rotation * body_->points.col(j) + position, std::min(gap, matters)));
       }
     }
     consider(gap - o.radius, out.obstacle, -1, -1, obstacle);
@@ -229,12 +237,13 @@ Eigen::Matrix3Xd Columns(const std::vector<Eigen::Vector3d>& corners) {
 
 ConvexSolid::ConvexSolid(const std::vector<Eigen::Vector3d>& corners) : ConvexSolid(Columns(corners)) {}
 
-ConvexSolid::ConvexSolid(const Eigen::Matrix3Xd& corners) : points(corners) {
+ConvexSolid::ConvexSolid(const Eigen::Matrix3Xd& corners)
+    : points(corners), lo(corners.rowwise().minCoeff()), hi(corners.rowwise().maxCoeff()) {
   planes = ConvexHullPlanes(points);
   edges = HullEdges(points, planes);
-  const double extent = (points.rowwise().maxCoeff() - points.rowwise().minCoeff()).norm();
+  const double extent = (hi - lo).norm();
   for (Eigen::Index f = 0; f < planes.cols(); ++f) {
-    // The face's points in turn around their centroid, as a fan of triangles.
+    // The face's points in turn around their centroid.
     const Eigen::Vector3d n = planes.col(f).head<3>();
     std::vector<Eigen::Vector3d> face;
     for (Eigen::Index i = 0; i < points.cols(); ++i) {
@@ -249,36 +258,35 @@ ConvexSolid::ConvexSolid(const Eigen::Matrix3Xd& corners) : points(corners) {
     std::sort(face.begin(), face.end(), [&](const Eigen::Vector3d& x, const Eigen::Vector3d& y) {
       return std::atan2((x - mid).dot(e2), (x - mid).dot(e1)) < std::atan2((y - mid).dot(e2), (y - mid).dot(e1));
     });
-    for (std::size_t k = 1; k + 1 < face.size(); ++k) triangles.push_back({face[0], face[k], face[k + 1]});
+    faces.push_back(std::move(face));
   }
 }
 
-namespace {
-
-// The least distance from point p to the triangle (a, b, c) when p's projection falls inside
-// it, else +infinity (the edges then hold the least distance).
-double AboveTriangle(const Eigen::Vector3d& p, const std::array<Eigen::Vector3d, 3>& t) {
-  const Eigen::Vector3d n = (t[1] - t[0]).cross(t[2] - t[0]);
-  const double nn = n.squaredNorm();
-  if (!(nn > 0)) return INFINITY;
-  for (int k = 0; k < 3; ++k) {  // on the inner side of every edge
-    if ((t[(k + 1) % 3] - t[k]).cross(p - t[k]).dot(n) < 0) return INFINITY;
-  }
-  return std::abs((p - t[0]).dot(n)) / std::sqrt(nn);
-}
-
-}  // namespace
-
-double ConvexSolid::DistanceTo(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
+double ConvexSolid::DistanceTo(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double bound) const {
+  const Eigen::Vector3d gap = (lo - a.cwiseMax(b)).cwiseMax(a.cwiseMin(b) - hi).cwiseMax(0.0);
+  if (gap.squaredNorm() >= bound * bound) return gap.norm();  // no nearer than the boxes
   if (LengthInsideConvex<3>(planes, a, Eigen::Vector3d(b - a)) > 0) return 0;
-  auto inside = [&](const Eigen::Vector3d& x) { return ((planes.topRows<3>().transpose() * x).array() >= planes.row(3).transpose().array()).all(); };
-  if (inside(a) || inside(b)) return 0;
   double d = INFINITY;
-  for (const auto& t : triangles) {
-    d = std::min({d, AboveTriangle(a, t), AboveTriangle(b, t)});
-    for (int k = 0; k < 3; ++k) d = std::min(d, SegmentDistance(a, b, t[k], t[(k + 1) % 3]));
+  bool inside_a = true, inside_b = true;
+  for (Eigen::Index f = 0; f < planes.cols(); ++f) {
+    const Eigen::Vector3d n = planes.col(f).head<3>();
+    const double ha = n.dot(a) - planes(3, f), hb = n.dot(b) - planes(3, f);  // > 0: the inner side
+    inside_a = inside_a && ha >= 0, inside_b = inside_b && hb >= 0;
+    if (ha >= 0 && hb >= 0) continue;  // the face is behind both ends: not the nearest
+    const std::vector<Eigen::Vector3d>& loop = faces[static_cast<std::size_t>(f)];
+    // An end above the face (its projection inside the polygon: on one side of every edge).
+    for (const auto& [p, h] : {std::pair<const Eigen::Vector3d&, double>(a, ha), {b, hb}}) {
+      if (h >= 0) continue;
+      int left = 0, right = 0;
+      for (std::size_t k = 0; k < loop.size(); ++k) {
+        const double side = (loop[(k + 1) % loop.size()] - loop[k]).cross(p - loop[k]).dot(n);
+        left += side > 0, right += side < 0;
+      }
+      if (left == 0 || right == 0) d = std::min(d, -h);
+    }
+    for (std::size_t k = 0; k < loop.size(); ++k) d = std::min(d, SegmentDistance(a, b, loop[k], loop[(k + 1) % loop.size()]));
   }
-  return d;
+  return inside_a || inside_b ? 0.0 : d;
 }
 
 }  // namespace rehabopt::cable_robot

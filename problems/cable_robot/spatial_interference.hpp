@@ -36,18 +36,23 @@ struct SpatialInterferenceModel {
   void Check() const;
 };
 
-// A convex solid as its faces' planes (inside: n . x > c) and their triangles, for the
-// distance from a segment to it: 0 when the segment meets it, else the least over the
-// triangles (an end against a face, or an edge against an edge).
+// A convex solid as its faces (planes, inside: n . x > c, and their corners in turn), for
+// the distance from a segment to it: 0 when the segment meets it, else the least over the
+// faces the segment sees (an end of it has the face's plane between it and the solid: the
+// nearest point lies on one of them) of an end against the face and an edge of the face
+// against the segment.
 struct ConvexSolid {
   explicit ConvexSolid(const std::vector<Eigen::Vector3d>& points);
   explicit ConvexSolid(const Eigen::Matrix3Xd& points);
-  double DistanceTo(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const;
+  // The distance from the segment a-b, or a value of at least `bound` when it is no less
+  // (its bounding box's gap to the solid's says so).
+  double DistanceTo(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double bound = INFINITY) const;
 
   Eigen::Matrix3Xd points;
   Eigen::Matrix4Xd planes;
-  std::vector<std::array<Eigen::Vector3d, 3>> triangles;
-  std::vector<std::pair<int, int>> edges;  // the hull's (HullEdges), as indices into points
+  std::vector<std::vector<Eigen::Vector3d>> faces;  // each plane's corners in turn round it
+  std::vector<std::pair<int, int>> edges;           // the hull's (HullEdges), as indices into points
+  Eigen::Vector3d lo, hi;                           // the bounding box
 };
 
 struct SpatialInterference {
