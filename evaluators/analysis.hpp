@@ -19,6 +19,11 @@ namespace rehabopt {
 // z1_mm after y1_mm of a spatial one (three projections and an oblique view): one segment
 // per row, the parts numbered 1 frame, 2 cables, 3 platform, 4 obstacles, a segment of
 // equal ends and a radius > 0 a disc (a sphere).
+// The parts of a drawing table, its `part` column.
+namespace drawing {
+inline constexpr double kFrame = 1, kCable = 2, kPlatform = 3, kObstacle = 4;
+}
+
 struct AnalysisTable {
   std::string name;                  // part of the CSV file name
   std::vector<std::string> columns;  // with units: "t_s", "l1_mm", "paper" (0/1)

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <map>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -192,28 +193,38 @@ TEST(Interference, BadModelsAreRefusedNamingWhatIsWrong) {
   EXPECT_EQ(refusal(im), "accepted");
 }
 
+// A random 6-cable layout: the attachments on a circle of 0.15 m (each on the platform's
+// outline), each anchor 1 to 1.5 m out in roughly its attachment's direction, turned up to
+// 0.6 rad, enough that some cables cross; none when the layout is not a robot.
+std::optional<CableRobotModel> RandomRing(std::mt19937& rng) {
+  std::uniform_real_distribution<double> turn(-0.6, 0.6), reach(1.0, 1.5);
+  Eigen::Matrix2Xd a(2, 6), p(2, 6);
+  for (int i = 0; i < 6; ++i) {
+    const double phi = 2 * 3.141592653589793 * i / 6, psi = phi + turn(rng), r = reach(rng);
+    p.col(i) << 0.15 * std::cos(phi), 0.15 * std::sin(phi);
+    a.col(i) << r * std::cos(psi), r * std::sin(psi);
+  }
+  try {
+    return CableRobotModel::Make(a, p, 10, 500);
+  } catch (const std::invalid_argument&) {
+    return std::nullopt;
+  }
+}
+
 // The least clearance between cables against brute force on random 6-cable layouts and
 // poses: each pair's distance from 200 points along each cable, less one diameter. The
 // attachments lie on a circle (each on the platform's outline) and each anchor in roughly
 // its attachment's direction, turned enough that some cables cross.
 TEST(Interference, TheLeastClearanceAgreesWithBruteForce) {
   std::mt19937 rng(4);
-  std::uniform_real_distribution<double> turn(-0.6, 0.6), reach(1.0, 1.5), small(-0.05, 0.05);
+  std::uniform_real_distribution<double> small(-0.05, 0.05);
   InterferenceModel im;
   int compared = 0;
   for (int trial = 0; trial < 60; ++trial) {
-    Eigen::Matrix2Xd a(2, 6), p(2, 6);
-    for (int i = 0; i < 6; ++i) {
-      const double phi = 2 * 3.141592653589793 * i / 6, psi = phi + turn(rng), r = reach(rng);
-      p.col(i) << 0.15 * std::cos(phi), 0.15 * std::sin(phi);
-      a.col(i) << r * std::cos(psi), r * std::sin(psi);
-    }
-    CableRobotModel m;
-    try {
-      m = CableRobotModel::Make(a, p, 10, 500);
-    } catch (const std::invalid_argument&) {
-      continue;
-    }
+    const std::optional<CableRobotModel> ring = RandomRing(rng);
+    if (!ring) continue;
+    const CableRobotModel& m = *ring;
+    const Eigen::Matrix2Xd& a = m.anchors;
     const Vector3d pose(small(rng), small(rng), small(rng));
     CableRobotData d(m);
     if (!InverseKinematics(m, d, pose)) continue;
@@ -247,22 +258,14 @@ TEST(Interference, TheLeastClearanceAgreesWithBruteForce) {
 // cables decide whenever the least clearance is below that.
 TEST(Interference, SkippingFarPairsChangesNoBit) {
   std::mt19937 rng(11);
-  std::uniform_real_distribution<double> turn(-0.6, 0.6), reach(1.0, 1.5), small(-0.05, 0.05), out(0.4, 1.1),
-      angle(-3.14159, 3.14159), size(0.005, 0.05), unit(0, 1);
+  std::uniform_real_distribution<double> small(-0.05, 0.05), out(0.4, 1.1), angle(-3.14159, 3.14159), size(0.005, 0.05),
+      unit(0, 1);
   int compared = 0;
   for (int trial = 0; trial < 300; ++trial) {
-    Eigen::Matrix2Xd a(2, 6), p(2, 6);
-    for (int i = 0; i < 6; ++i) {
-      const double phi = 2 * 3.141592653589793 * i / 6, psi = phi + turn(rng), r = reach(rng);
-      p.col(i) << 0.15 * std::cos(phi), 0.15 * std::sin(phi);
-      a.col(i) << r * std::cos(psi), r * std::sin(psi);
-    }
-    CableRobotModel m;
-    try {
-      m = CableRobotModel::Make(a, p, 10, 500);
-    } catch (const std::invalid_argument&) {
-      continue;
-    }
+    const std::optional<CableRobotModel> ring = RandomRing(rng);
+    if (!ring) continue;
+    const CableRobotModel& m = *ring;
+    const Eigen::Matrix2Xd& a = m.anchors;
     InterferenceModel im;
     im.layers = {0, 0, 1, 0, 1, 1};
     for (int k = 0; k < 4; ++k) {

@@ -6,6 +6,7 @@
 
 #include "evaluators/boundary_contour.hpp"
 #include "evaluators/cable_robot/cable_evaluators.hpp"
+#include "evaluators/cable_robot/interference_shared.hpp"
 #include "evaluators/cable_robot/workspace_tests.hpp"
 #include "evaluators/monte_carlo.hpp"
 #include "problems/cable_robot/gait.hpp"
@@ -339,7 +340,7 @@ class Layout final : public Analysis {
                               b.y() / kMm, radius / kMm, interfering ? 1.0 : 0.0});
       };
       for (Eigen::Index e = 0; e < m.hull.cols(); ++e) {
-        add(kFrame, e, m.hull.col(e), m.hull.col((e + 1) % m.hull.cols()), 0, false);
+        add(drawing::kFrame, e, m.hull.col(e), m.hull.col((e + 1) % m.hull.cols()), 0, false);
       }
       if (!InverseKinematics(m, d, pose)) {
         throw std::invalid_argument("pose " + std::to_string(k + 1) + ": a cable of zero length");
@@ -348,34 +349,31 @@ class Layout final : public Analysis {
       const Interference f = checker.At(d, pose, min_clearance_, &parts);
       int interfering = 0;
       for (int i = 0; i < m.num_cables(); ++i) {
-        add(kCable, i, d.p.col(i), m.anchors.col(i), 0.5 * interference_.cable_diameter, parts.cables[i] != 0);
+        add(drawing::kCable, i, d.p.col(i), m.anchors.col(i), 0.5 * interference_.cable_diameter, parts.cables[i] != 0);
         interfering += parts.cables[i] != 0;
       }
       const Eigen::Rotation2Dd turn(pose.z());
       for (Eigen::Index e = 0; e < body.cols(); ++e) {
         const Eigen::Vector2d a = turn * Eigen::Vector2d(body.col(e)) + pose.head<2>();
         const Eigen::Vector2d b = turn * Eigen::Vector2d(body.col((e + 1) % body.cols())) + pose.head<2>();
-        add(kPlatform, e, a, b, 0, parts.platform);
+        add(drawing::kPlatform, e, a, b, 0, parts.platform);
       }
       for (std::size_t o = 0; o < interference_.obstacles.size(); ++o) {
         const Obstacle& ob = interference_.obstacles[o];
         const std::size_t n = ob.points.size();
         for (std::size_t e = 0; e < (n < 3 ? 1 : n); ++e) {
-          add(kObstacle, static_cast<Eigen::Index>(o), ob.points[e], ob.points[n == 2 ? 1 : (e + 1) % n], ob.radius,
+          add(drawing::kObstacle, static_cast<Eigen::Index>(o), ob.points[e], ob.points[n == 2 ? 1 : (e + 1) % n], ob.radius,
               parts.obstacles[o] != 0);
         }
       }
       out.values.emplace_back(name + "inside_frame", InsideFrame(m, d) ? 1.0 : 0.0);
-      out.values.emplace_back(name + "interfering_cables", interfering);
-      if (std::isfinite(f.clearance)) out.values.emplace_back(name + "min_clearance_mm", f.clearance / kMm);
-      out.values.emplace_back(name + "max_penetration_mm", f.penetration / kMm);
+      AddPoseInterference(out, name, interfering, f.clearance, f.penetration);
     }
     out.tables.push_back(std::move(table));
     return out;
   }
 
  private:
-  static constexpr double kFrame = 1, kCable = 2, kPlatform = 3, kObstacle = 4;  // the table's parts
   static constexpr std::size_t kMaxPoses = 16;
   PlanarLayout layout_;
   std::vector<double> x_, y_, theta_;

@@ -43,6 +43,13 @@ std::vector<OutputSpec> InterferenceOutputs(const std::string& poses, const std:
           {"free_and_feasible_se", Quantity::kDimensionless, "Monte-Carlo standard error of free_and_feasible"}};
 }
 
+void AddPoseInterference(AnalysisOutput& out, const std::string& name, int interfering, double clearance,
+                         double penetration) {
+  out.values.emplace_back(name + "interfering_cables", interfering);
+  if (std::isfinite(clearance)) out.values.emplace_back(name + "min_clearance_mm", clearance * 1e3);
+  out.values.emplace_back(name + "max_penetration_mm", penetration * 1e3);
+}
+
 std::vector<std::vector<const double*>> ObstacleRows(const std::vector<double>& cells, std::size_t width,
                                                      std::size_t first_shared, const std::string& shared,
                                                      std::size_t max_obstacles, std::size_t max_points) {

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "evaluators/analysis.hpp"
 #include "evaluators/evaluator.hpp"
 #include "evaluators/sigmoid.hpp"
 
@@ -37,6 +38,11 @@ struct InterferenceTally {
   // The outputs of InterferenceOutputs, in order.
   void Write(std::span<double> out) const;
 };
+
+// A layout analysis's values for one pose (names starting `name`): how many cables interfere,
+// the least clearance (when a pair was measured) and the greatest penetration, in mm.
+void AddPoseInterference(AnalysisOutput& out, const std::string& name, int interfering, double clearance,
+                         double penetration);
 
 // interfering, standard_error, cable_cable, cable_platform, obstacle, min_clearance,
 // max_penetration, smooth, free_and_feasible, free_and_feasible_se; `poses` says which poses

@@ -7,6 +7,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "evaluators/cable_robot/interference_shared.hpp"
 #include "evaluators/cable_robot/spatial_evaluators.hpp"
 #include "evaluators/monte_carlo.hpp"
 #include "problems/cable_robot/spatial_cable_robot.hpp"
@@ -271,7 +272,7 @@ class Layout final : public Analysis {
           auto corner = [&](int bits) {
             return Eigen::Vector3d(bits & 1 ? hi.x() : lo.x(), bits & 2 ? hi.y() : lo.y(), bits & 4 ? hi.z() : lo.z());
           };
-          add(kFrame, edge++, corner(c), corner(c | 1 << axis), 0, false);
+          add(drawing::kFrame, edge++, corner(c), corner(c | 1 << axis), 0, false);
         }
       }
       if (!InverseKinematics(robot, d, position, rotation)) {
@@ -282,35 +283,31 @@ class Layout final : public Analysis {
       const Eigen::Matrix3Xd attached = (rotation * robot.attachments).colwise() + position;
       int interfering = 0;
       for (int i = 0; i < robot.num_cables(); ++i) {
-        add(kCable, static_cast<std::size_t>(i), attached.col(i), robot.anchors.col(i), 0.5 * interference_.cable_diameter,
+        add(drawing::kCable, static_cast<std::size_t>(i), attached.col(i), robot.anchors.col(i), 0.5 * interference_.cable_diameter,
             parts.cables[i] != 0);
         interfering += parts.cables[i] != 0;
       }
       for (std::size_t e = 0; e < body.size(); ++e) {
-        add(kPlatform, e, attached.col(body[e].first), attached.col(body[e].second), 0, parts.platform);
+        add(drawing::kPlatform, e, attached.col(body[e].first), attached.col(body[e].second), 0, parts.platform);
       }
       for (std::size_t o = 0; o < interference_.obstacles.size(); ++o) {
         const SpatialObstacle& ob = interference_.obstacles[o];
         if (ob.points.size() <= 2) {
-          add(kObstacle, o, ob.points.front(), ob.points.back(), ob.radius, parts.obstacles[o] != 0);
+          add(drawing::kObstacle, o, ob.points.front(), ob.points.back(), ob.radius, parts.obstacles[o] != 0);
           continue;
         }
         const ConvexSolid solid(ob.points);  // a solid: its hull's edges
         for (const auto& [i, j] : solid.edges) {
-          add(kObstacle, o, solid.points.col(i), solid.points.col(j), ob.radius, parts.obstacles[o] != 0);
+          add(drawing::kObstacle, o, solid.points.col(i), solid.points.col(j), ob.radius, parts.obstacles[o] != 0);
         }
       }
-      const std::string name = "pose_" + std::to_string(k + 1) + "_";
-      out.values.emplace_back(name + "interfering_cables", interfering);
-      if (std::isfinite(f.clearance)) out.values.emplace_back(name + "min_clearance_mm", f.clearance / kMm);
-      out.values.emplace_back(name + "max_penetration_mm", f.penetration / kMm);
+      AddPoseInterference(out, "pose_" + std::to_string(k + 1) + "_", interfering, f.clearance, f.penetration);
     }
     out.tables.push_back(std::move(table));
     return out;
   }
 
  private:
-  static constexpr double kFrame = 1, kCable = 2, kPlatform = 3, kObstacle = 4;  // the table's parts
   static constexpr std::size_t kMaxPoses = 16;
   SpatialShape shape_;
   std::vector<double> pose_[6];  // x, y, z, roll, pitch, yaw of each pose
