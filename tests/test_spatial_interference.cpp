@@ -138,7 +138,7 @@ TEST(SpatialInterference, TheDistanceToAConvexSolidIsBruteForces) {
   std::vector<Vector3d> deck;  // a 20 mm cube 30 mm beside the cable's middle
   for (int k = 0; k < 8; ++k) deck.push_back(mid + 0.03 * across + Vector3d(k & 1 ? 0.01 : -0.01, k & 2 ? 0.01 : -0.01, k & 4 ? 0.01 : -0.01));
   model.obstacles = {{deck, 0.01, true}};
-  SpatialInterferingParts parts;
+  InterferingParts parts;
   const SpatialInterference f = SpatialInterferenceChecker(robot, model).At(Vector3d::Zero(), Eigen::Matrix3d::Identity(), 0, &parts);
   const double gap = ConvexSolid(deck).DistanceTo(robot.attachments.col(2), robot.anchors.col(2));
   EXPECT_GT(gap, 0.03 - 0.01 * std::sqrt(3.0));

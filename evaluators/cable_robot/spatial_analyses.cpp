@@ -278,7 +278,7 @@ class Layout final : public Analysis {
       if (!InverseKinematics(robot, d, position, rotation)) {
         throw std::invalid_argument("pose " + std::to_string(k + 1) + ": a cable of zero length");
       }
-      SpatialInterferingParts parts;
+      InterferingParts parts;
       const SpatialInterference f = checker.At(position, rotation, min_clearance_, &parts);
       const Eigen::Matrix3Xd attached = (rotation * robot.attachments).colwise() + position;
       int interfering = 0;

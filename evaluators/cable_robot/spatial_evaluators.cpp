@@ -153,9 +153,9 @@ std::vector<SettingSpec> SpatialInterferenceSettings() {
 
 namespace {
 
-class Interference final : public SpatialEvaluator {
+class InterferenceShares final : public SpatialEvaluator {
  public:
-  Interference(const Settings& s, const ProblemSpec& problem)
+  InterferenceShares(const Settings& s, const ProblemSpec& problem)
       : SpatialEvaluator("spatial_interference", problem, InterferenceOutputs("the pose box", "two cables")),
         samples_(WholeValue(s, "samples")),
         seed_(static_cast<std::uint64_t>(WholeValue(s, "seed"))),
@@ -321,7 +321,7 @@ EvaluatorSpec SpatialInterferenceSpec() {
                                         {NumberSetting("smooth_length", Quantity::kLength, 0.005,
                                                        "the smooth output's sigmoid width", 1e-5, 1)})),
               JoinSettings(SpatialLoadSettings(), MonteCarloSettings(4096, "Monte-Carlo poses"))),
-          [](const Settings& s, const ProblemSpec& p) { return std::make_unique<Interference>(s, p); },
+          [](const Settings& s, const ProblemSpec& p) { return std::make_unique<InterferenceShares>(s, p); },
           /*monte_carlo=*/true};
 }
 

@@ -83,7 +83,7 @@ SpatialInterferenceChecker::SpatialInterferenceChecker(const SpatialCableRobot& 
 }
 
 SpatialInterference SpatialInterferenceChecker::At(const Eigen::Vector3d& position, const Eigen::Matrix3d& rotation,
-                                                   double threshold, SpatialInterferingParts* parts) const {
+                                                   double threshold, InterferingParts* parts) const {
   constexpr double kThrough = 1e-9;  // m inside the body: not the round-off of a cable that leaves along a face
   SpatialInterference out;
   const int m = static_cast<int>(anchors_.cols());

@@ -17,6 +17,7 @@
 #include <utility>
 #include <vector>
 
+#include "problems/cable_robot/interference.hpp"  // InterferingParts
 #include "problems/cable_robot/spatial_cable_robot.hpp"
 
 namespace rehabopt::cable_robot {
@@ -67,13 +68,6 @@ struct SpatialInterference {
   bool cable_platform = false;            // a cable more than 1e-9 m inside the body
 };
 
-// Which parts take part in an interference at a pose (for drawing it): each cable, each
-// obstacle and the platform.
-struct SpatialInterferingParts {
-  std::vector<char> cables, obstacles;
-  bool platform = false;
-};
-
 class SpatialInterferenceChecker {
  public:
   // Throws as SpatialInterferenceModel::Check.
@@ -83,7 +77,7 @@ class SpatialInterferenceChecker {
   // when its clearance is below `threshold` (m, >= 0); every part of each interference into
   // `parts` when it is given.
   SpatialInterference At(const Eigen::Vector3d& position, const Eigen::Matrix3d& rotation, double threshold = 0.0,
-                         SpatialInterferingParts* parts = nullptr) const;
+                         InterferingParts* parts = nullptr) const;
 
   // The platform's body as drawn: the edges of the attachments' convex hull (index pairs of
   // attachments; a flat body's outline in order around it).
