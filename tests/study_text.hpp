@@ -55,9 +55,9 @@ backend = "grid"
 )";
 
 // A grid over the cable robot's frame height b (500…1500 mm, every `grid_step_mm`) for its
-// Monte-Carlo wrench-closure area: about 5 ms of work per 100,000 samples per node, so
-// that runs can be stopped mid-way. `e_mm` is the [problem]'s e line, or a [sweep] table
-// over e; `solvers` are the [[solver]] tables.
+// Monte-Carlo wrench-closure area at theta = 0 (one orientation): about 5 ms of work per
+// 100,000 samples per node, so that runs can be stopped mid-way. `e_mm` is the [problem]'s
+// e line, or a [sweep] table over e; `solvers` are the [[solver]] tables.
 inline std::string CableAreaGrid(const std::string& name, const std::string& e_mm, double grid_step_mm, int samples,
                                  const std::string& solvers = "[[solver]]\nbackend = \"grid\"\n") {
   return "[study]\nname = \"" + name + R"("
@@ -77,6 +77,7 @@ grid_step = )" + std::to_string(grid_step_mm) + R"(
 evaluator = "workspace_area"
 output = "closure_area_m2"
 sense = "maximize"
+region_theta_deg = [0.0, 0.0]
 samples = )" + std::to_string(samples) + "\n" + solvers;
 }
 

@@ -46,6 +46,7 @@ grid_step = 25.0
 evaluator = "workspace_area"
 output = "closure_area_m2"
 sense = "maximize"
+region_theta_deg = [0.0, 0.0]
 samples = )" + std::to_string(samples) + R"(
 [[solver]]
 backend = "grid"
