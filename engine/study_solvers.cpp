@@ -191,6 +191,7 @@ void StudyBuilder::ReadPoints(const InputText& input, const Where& at, SolverRun
 
 ProblemShape StudyBuilder::ShapeFromFile() const {
   ProblemShape shape;
+  shape.least_squares = !spec_.residual.items.empty();
   for (const ConstraintSection& c : spec_.constraint.items) {
     ++(c.lower && c.upper && c.lower->value == c.upper->value ? shape.equality_constraints
                                                               : shape.inequality_constraints);

@@ -4,6 +4,7 @@
 #include <glog/logging.h>
 
 #include <cmath>
+#include <limits>
 
 #include "solvers/point_cache.hpp"
 
@@ -18,6 +19,9 @@ std::string Apply(const std::map<std::string, SolverOptions::OptionValue>& optio
     const auto* s = std::get_if<std::string>(&value);
     const double number = i ? static_cast<double>(*i) : (d ? *d : std::nan(""));
     if (name == "max_num_iterations" && i) {
+      if (*i < 0 || *i > std::numeric_limits<int>::max()) {
+        return "max_num_iterations must be an integer from 0 to " + std::to_string(std::numeric_limits<int>::max());
+      }
       o.max_num_iterations = static_cast<int>(*i);
     } else if (name == "function_tolerance" && !s) {
       o.function_tolerance = number;
@@ -87,10 +91,6 @@ std::string CheckCeresOptions(const std::map<std::string, SolverOptions::OptionV
 }
 
 void CeresSolver::Validate(const OptimizationProblem& problem, const SolverOptions& options) const {
-  if (problem.num_residuals() == 0) {
-    throw InvalidProblemError("ceres: unsupported: ceres solves least-squares problems; write the objective as "
-                              "[[residual]] tables, or use ipopt or nlopt:<method>");
-  }
   if (problem.maximize()) throw InvalidProblemError("ceres: a least-squares objective is minimised");
   const std::string why = CheckCeresOptions(options.backend_options);
   if (!why.empty()) throw InvalidProblemError("ceres: " + why);

@@ -14,7 +14,8 @@ class CeresSolver final : public Solver {
   std::string name() const override { return "ceres"; }
   SolverCapabilities capabilities() const override {
     return {.inequality_constraints = false, .equality_constraints = false, .needs_finite_bounds = false,
-            .needs_budget = false, .uses_gradient = true, .can_skip_failures = true, .reentrant = true};
+            .needs_budget = false, .uses_gradient = true, .can_skip_failures = true, .reentrant = true,
+            .least_squares_only = true};
   }
 
  protected:

@@ -4,6 +4,7 @@
 #include <IpTNLP.hpp>
 
 #include <cmath>
+#include <limits>
 
 #include "solvers/point_cache.hpp"
 
@@ -18,8 +19,10 @@ double ToIpopt(double bound) {
 // Sets one option; Ipopt says false for an unknown name or a value out of its range.
 bool SetOption(Ipopt::OptionsList& list, const std::string& name, const SolverOptions::OptionValue& v) {
   if (const auto* i = std::get_if<std::int64_t>(&v)) {
-    // TOML writes 1 for a number Ipopt wants as real: try both.
-    return list.SetIntegerValue(name, static_cast<Ipopt::Index>(*i)) ||
+    // TOML writes 1 for a number Ipopt wants as real: try both. An integer Ipopt::Index
+    // cannot hold is no integer option's value (cast, 2^32 + 1 would be 1).
+    const bool fits = *i >= std::numeric_limits<Ipopt::Index>::min() && *i <= std::numeric_limits<Ipopt::Index>::max();
+    return (fits && list.SetIntegerValue(name, static_cast<Ipopt::Index>(*i))) ||
            list.SetNumericValue(name, static_cast<double>(*i));
   }
   if (const auto* d = std::get_if<double>(&v)) return list.SetNumericValue(name, *d);
@@ -151,6 +154,18 @@ std::string CheckIpoptOptions(const std::map<std::string, SolverOptions::OptionV
     if (name == "linear_solver" && !(text && *text == "mumps")) {
       return "Ipopt option linear_solver: this build has MUMPS only (Debian's Ipopt; the HSL and Pardiso solvers are "
              "not distributed with it): use \"mumps\" or leave it out";
+    }
+    // Values that need HSL routines Debian's Ipopt lacks: Ipopt prints "Abort" and ends the
+    // process when it meets them, so every run and resume would die without a summary.
+    if ((name == "nlp_scaling_method" && text && *text == "equilibration-based") ||
+        (name == "linear_system_scaling" && text && *text == "mc19") ||
+        (name == "dependency_detector" && text && *text != "none" && *text != "mumps")) {
+      return "Ipopt option " + name + " = \"" + *text + "\" needs an HSL routine (MC19, MA28), which this build's "
+             "Ipopt does not have (only MUMPS): leave it out or choose another value";
+    }
+    if (name == "warm_start_init_point" && !(text && *text == "no")) {
+      return "Ipopt option warm_start_init_point: a warm start needs the multipliers of an earlier solve, which a "
+             "study does not give Ipopt; leave it out (\"no\")";
     }
     if (name == "hessian_approximation" && !(text && *text == "limited-memory")) {
       return "Ipopt option hessian_approximation: rehabopt gives Ipopt first derivatives only, so it must be "

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <optional>
 #include <type_traits>
 #include <nlopt.hpp>
@@ -150,8 +151,10 @@ std::string CheckNloptOptions(const NloptAlgorithmInfo& info, const Options& opt
       const auto v = Get<double>(options, key);
       if (!v || !(*v >= 0)) return "local_xtol_rel must be a number >= 0";
     } else if ((key == "local_max_evaluations" && info.needs_local) || (key == "population" && info.stochastic)) {
+      // Checked at their true width: NLopt takes them as int and unsigned, where 2^32 + 1 is 1.
+      const std::int64_t most = key == "population" ? kMaxNloptPopulation : std::numeric_limits<int>::max();
       const auto v = Get<std::int64_t>(options, key);
-      if (!v || *v < 0) return key + " must be an integer >= 0";
+      if (!v || *v < 0 || *v > most) return key + " must be an integer from 0 to " + std::to_string(most);
     } else {
       return "nlopt:" + std::string(info.name) + " takes no option '" + key + "'" +
              (info.needs_local ? " (it takes local_algorithm, local_xtol_rel, local_max_evaluations)"
@@ -181,7 +184,9 @@ SolveResult NloptSolver::DoSolve(EvaluationContext& context) const {
   if (o.xtol_rel > 0) opt.set_xtol_rel(o.xtol_rel);
   if (o.ftol_rel > 0) opt.set_ftol_rel(o.ftol_rel);
   if (o.ftol_abs > 0) opt.set_ftol_abs(o.ftol_abs);
-  if (o.max_evaluations > 0) opt.set_maxeval(o.max_evaluations);
+  // No maxeval of NLopt's own: NLopt counts its calls, and asks for the objective and each
+  // constraint at one point separately, and for the point it just had; the budget counts
+  // the evaluations the record has (PointCache stops NLopt when it is used up).
   if (o.max_time_seconds > 0) opt.set_maxtime(o.max_time_seconds);
   if (info_.stochastic) nlopt::srand(static_cast<unsigned long>(o.seed));  // NLopt's RNG is global
   if (const auto population = Get<std::int64_t>(o.backend_options, "population")) {
@@ -233,6 +238,11 @@ SolveResult NloptSolver::DoSolve(EvaluationContext& context) const {
   // Our own stops first: they carry the reason NLopt does not know.
   if (cache.error()) std::rethrow_exception(cache.error());
   if (context.stop()) return context.Finish(*context.stop(), context.stop_message());
+  if (cache.stuck()) {
+    return context.Finish(Termination::kRoundoffLimited,
+                          "NLopt asked for the design it had just been given " + std::to_string(PointCache::kMaxRepeats) +
+                              " times in a row (its steps no longer change the point)");
+  }
   if (code == nlopt::FORCED_STOP || !failure.empty()) {
     return context.Finish(Termination::kSolverFailure,
                           "NLopt: " + (failure.empty() ? std::string("forced stop") : failure));

@@ -2,6 +2,7 @@
 // NLopt back-end (C++ API). Constraints lb <= g <= ub become g - ub <= 0, lb - g <= 0 or
 // g - lb = 0. Exceptions from the problem never cross NLopt's C callbacks: the callback
 // captures them, forces a stop, and the run ends with the evaluator's own message.
+#include <cstdint>
 #include <string_view>
 #include <vector>
 
@@ -19,6 +20,10 @@ struct NloptAlgorithmInfo {
 };
 const std::vector<NloptAlgorithmInfo>& NloptAlgorithms();
 const NloptAlgorithmInfo* FindNloptAlgorithm(std::string_view name);
+
+// The largest population a stochastic NLopt method may be given: NLopt keeps a few vectors
+// per member, so 2^31 members end the run in bad_alloc.
+inline constexpr std::int64_t kMaxNloptPopulation = 100000;
 
 // "" when the options fit the algorithm: local_algorithm (a local LN_/LD_ method, required
 // by the AUGLAG and MLSL families), local_xtol_rel, local_max_evaluations, population.

@@ -9,8 +9,9 @@ namespace rehabopt {
 
 bool PointCache::At(const double* x, int n, bool need_gradient) {
   const bool same = static_cast<int>(x_.size()) == n && std::equal(x, x + n, x_.begin());
-  if (same && valid_ && (has_gradient_ || !need_gradient)) return true;
+  if (same && valid_ && (has_gradient_ || !need_gradient)) return ++repeats_ < kMaxRepeats;
   if (must_stop() || context_.remaining_evaluations() == 0) return false;
+  repeats_ = 0;
   x_.assign(x, x + n);
   valid_ = false;
   const std::span<const double> xs(x, static_cast<std::size_t>(n));

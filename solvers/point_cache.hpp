@@ -25,7 +25,11 @@ class PointCache {
   const Eigen::MatrixXd& residual_jacobian() const { return derivatives_.residuals; }
   std::exception_ptr error() const { return error_; }
   // An evaluator exception or a stop condition: the back-end must end the run.
-  bool must_stop() const { return error_ || context_.stop().has_value(); }
+  bool must_stop() const { return error_ || context_.stop().has_value() || stuck(); }
+  // The back-end asked for the point it just had kMaxRepeats times in a row: it makes no
+  // progress, and since such requests cost no evaluation, no budget would ever end it.
+  static constexpr long long kMaxRepeats = 100000;
+  bool stuck() const { return repeats_ >= kMaxRepeats; }
 
  private:
   EvaluationContext& context_;
@@ -37,6 +41,7 @@ class PointCache {
   std::vector<double> residuals_;
   PointDerivatives derivatives_;
   std::exception_ptr error_;
+  long long repeats_ = 0;  // requests for x_ since it was evaluated
 };
 
 }  // namespace rehabopt

@@ -302,6 +302,10 @@ std::vector<std::string> ExplainUnsupported(const SolverCapabilities& caps, cons
     why.push_back("uses gradients, which a penalty value does not have (on_evaluation_failure = \"penalty\"); use a "
                   "derivative-free back-end or \"abort\"");
   }
+  if (caps.least_squares_only && !shape.least_squares) {
+    why.push_back("solves least-squares problems only; write the objective as [[residual]] tables, or use ipopt or "
+                  "nlopt:<method>");
+  }
   if (caps.needs_budget && options.max_evaluations <= 0 && options.max_time_seconds <= 0) {
     why.push_back("stops only on a budget; set max_evaluations or max_time_s");
   }
@@ -347,6 +351,7 @@ SolveResult Solver::Solve(const OptimizationProblem& problem, const SolverOption
       ++shape.inequality_constraints;
     }
   }
+  shape.least_squares = problem.num_residuals() > 0;
   const std::vector<std::string> unsupported = ExplainUnsupported(capabilities(), shape, options);
   Check(unsupported.empty(), who, unsupported.empty() ? "" : unsupported.front());
   Validate(problem, options);

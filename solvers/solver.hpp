@@ -126,6 +126,7 @@ struct SolverCapabilities {
   bool uses_gradient = false;
   bool can_skip_failures = false;
   bool reentrant = true;  // several instances may run at once in one process
+  bool least_squares_only = false;  // needs [[residual]] tables (Ceres)
 };
 
 // What a back-end must handle in a problem, for the capability check; known before anything
@@ -134,6 +135,7 @@ struct ProblemShape {
   int inequality_constraints = 0;
   int equality_constraints = 0;
   bool infinite_bounds = false;
+  bool least_squares = false;  // the objective is a sum of squared residuals
 };
 
 // Every reason a back-end with `caps` cannot solve a problem of `shape` with `options`, one

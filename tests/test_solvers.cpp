@@ -17,6 +17,7 @@
 #include "solvers/nlopt_solver.hpp"
 #include "solvers/multistart.hpp"
 #include "solvers/pareto.hpp"
+#include "solvers/point_cache.hpp"
 #include "solvers/registry.hpp"
 
 namespace rehabopt {
@@ -169,6 +170,37 @@ TEST(Solvers, NloptFamiliesWithALocalOptimiser) {
   o.backend_options = {{"population", std::int64_t{50}}};
   EXPECT_NO_THROW(SolveWith("nlopt:GN_ISRES", Hs71(), o));
   EXPECT_THROW(SolveWith("nlopt:LN_COBYLA", Hs71(), o), InvalidProblemError);
+}
+
+// max_evaluations counts what the record gets. Once its population has collapsed, ISRES
+// asks for the designs it just had again and again; counted against NLopt's own budget,
+// those requests once ended the run far short of what was asked (the GH joint's study:
+// 362,726 evaluations of 1,000,000).
+TEST(Solvers, TheBudgetCountsTheRecordedEvaluations) {
+  SolverOptions o;
+  o.max_evaluations = 100000;
+  o.xtol_rel = 0;  // the budget alone ends it
+  const SolveResult r = SolveWith("nlopt:GN_ISRES", CircleEquality(), o);
+  EXPECT_EQ(r.termination, Termination::kMaxEvaluations) << r.BriefReport();
+  EXPECT_EQ(r.num_evaluations, 100000);
+  EXPECT_EQ(r.history.size(), 100000u);
+  EXPECT_EQ(r.message, "max_evaluations = 100000");
+}
+
+// A back-end that only asks for the design it has is stopped: its requests cost no
+// evaluation, so no budget would end it.
+TEST(Solvers, ABackendAskingForOneDesignForeverIsStopped) {
+  const FunctionProblem p = Rosenbrock();
+  SolverOptions o;
+  EvaluationContext context(p, o, {});
+  PointCache cache(context);
+  const double x[2] = {0.5, 0.5};
+  long long answered = 0;
+  while (cache.At(x, 2, false) && answered <= PointCache::kMaxRepeats) ++answered;
+  EXPECT_EQ(answered, PointCache::kMaxRepeats);  // the first request and kMaxRepeats - 1 repeats
+  EXPECT_TRUE(cache.stuck());
+  EXPECT_TRUE(cache.must_stop());
+  EXPECT_EQ(context.num_evaluations(), 1);
 }
 
 TEST(Solvers, EqualityConstraintAndMaximisation) {
@@ -413,6 +445,32 @@ TEST(Solvers, IpoptOptionsAreChecked) {
   EXPECT_NE(CheckBackendOptions("ipopt", {{"tol", -1.0}}), "");
   EXPECT_EQ(CheckBackendOptions("ipopt", {{"tol", 1e-9}, {"mu_strategy", std::string("adaptive")}}), "");
   EXPECT_NE(CheckBackendOptions("nlopt:LN_COBYLA", {{"tol", 1e-9}}), "");
+}
+
+// Integer options are checked at the width the back-end takes them: 2^32 + 1 cast to int or
+// unsigned would run as 1. Options that end the process or fail only when run are refused.
+TEST(Solvers, BackendOptionsThatWouldKillOrChangeARunAreRefused) {
+  const std::int64_t wide = (std::int64_t{1} << 32) + 1;
+  const auto refused = [](const std::string& backend, const std::string& key, SolverOptions::OptionValue v,
+                          const std::string& text) {
+    std::map<std::string, SolverOptions::OptionValue> o{{key, v}};
+    if (backend == "nlopt:AUGLAG" && key != "local_algorithm") o["local_algorithm"] = std::string("LN_COBYLA");
+    const std::string why = CheckBackendOptions(backend, o);
+    EXPECT_NE(why.find(text), std::string::npos) << backend << " " << key << ": '" << why << "'";
+  };
+  refused("ipopt", "max_iter", wide, "does not accept option 'max_iter'");
+  refused("ceres", "max_num_iterations", wide, "max_num_iterations must be an integer from 0 to 2147483647");
+  refused("nlopt:GN_ISRES", "population", wide, "population must be an integer from 0 to 100000");
+  refused("nlopt:GN_ISRES", "population", std::int64_t{2147483647}, "from 0 to 100000");
+  refused("nlopt:AUGLAG", "local_max_evaluations", wide, "from 0 to 2147483647");
+  refused("ipopt", "nlp_scaling_method", std::string("equilibration-based"), "needs an HSL routine");
+  refused("ipopt", "linear_system_scaling", std::string("mc19"), "needs an HSL routine");
+  refused("ipopt", "warm_start_init_point", std::string("yes"), "multipliers of an earlier solve");
+  // What stays accepted at its limits.
+  EXPECT_EQ(CheckBackendOptions("ipopt", {{"max_iter", std::int64_t{2147483647}}}), "");
+  EXPECT_EQ(CheckBackendOptions("ipopt", {{"nlp_scaling_method", std::string("gradient-based")}}), "");
+  EXPECT_EQ(CheckBackendOptions("nlopt:GN_ISRES", {{"population", std::int64_t{100000}}}), "");
+  EXPECT_EQ(CheckBackendOptions("ceres", {{"max_num_iterations", std::int64_t{2147483647}}}), "");
 }
 
 TEST(Solvers, InvalidInputIsRejectedBeforeAnyEvaluation) {

@@ -450,6 +450,8 @@ TEST(Study, ResidualsMakeALeastSquaresStudy) {
   ExpectError(Replace(kValid, objective, Replace(residual, "target = 150.0\n", "")), 19, {"missing key 'target'"});
   ExpectError(Replace(Replace(kValid, objective, residual), "nlopt:LN_COBYLA", "ceres"), 32,
               {"unsupported: use ipopt or nlopt:"});
+  // A plain objective is refused at check by the one capability check, not when Ceres runs.
+  ExpectError(Replace(study_text::kGhGrid, "backend = \"grid\"", "backend = \"ceres\""), 23, {"solves least-squares problems only"});
 }
 
 TEST(Study, SeveralObjectivesMakeAParetoStudy) {
