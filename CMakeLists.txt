@@ -14,10 +14,11 @@ option(REHABOPT_BUILD_BENCH "Build the benchmarks (bench/: Google Benchmark, Oro
 # Optional back-ends: without one, `rehabopt` still names it and exits 3 with how to enable it.
 option(REHABOPT_WITH_IPOPT "Build the Ipopt back-end (Debian: coinor-libipopt-dev)" ON)
 option(REHABOPT_WITH_CERES "Build the Ceres back-end (Debian: libceres-dev)" ON)
+option(REHABOPT_WITH_PAGMO "Build the pagmo2 back-ends (Debian: libpagmo-dev)" ON)
 # `mpirun ... rehabopt batch`: a batch handed out to MPI ranks. Without it, rehabopt still
 # recognises mpirun and says how to enable it.
 option(REHABOPT_WITH_MPI "Build MPI batches (Debian: libopenmpi-dev openmpi-bin)" ON)
-if(REHABOPT_BUILD_TESTS AND NOT (REHABOPT_WITH_IPOPT AND REHABOPT_WITH_CERES AND REHABOPT_WITH_MPI))
+if(REHABOPT_BUILD_TESTS AND NOT (REHABOPT_WITH_IPOPT AND REHABOPT_WITH_CERES AND REHABOPT_WITH_PAGMO AND REHABOPT_WITH_MPI))
   message(FATAL_ERROR "The test suite covers every back-end and MPI: configure with REHABOPT_BUILD_TESTS=OFF "
                       "when leaving one out.")
 endif()
@@ -35,6 +36,9 @@ list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 find_package(GLPK REQUIRED)  # the tension margin LP of robots with more than n + 1 cables
 if(REHABOPT_WITH_CERES)
   find_package(Ceres 2.1 REQUIRED)
+endif()
+if(REHABOPT_WITH_PAGMO)
+  find_package(pagmo 2.18 REQUIRED)
 endif()
 if(REHABOPT_WITH_MPI)
   set(MPI_CXX_SKIP_MPICXX ON)  # the C API from C++; not the removed C++ bindings

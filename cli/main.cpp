@@ -94,6 +94,7 @@ void List() {
     std::cout << "  " << b.name << "  " << b.description;
     if (!b.available) std::cout << "  [unavailable: " << b.how_to_enable << "]";
     std::cout << '\n';
+    for (const std::string& o : b.options) std::cout << "    option  " << o << '\n';
   }
 }
 // `rehabopt check FILE...`: each file's errors, all at once; the exit code is the most

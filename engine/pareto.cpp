@@ -39,7 +39,7 @@ class Scalarized final : public OptimizationProblem {
   void Evaluate(std::span<const double> x, PointValue& v) const override {
     base_.Evaluate(x, v);
     if (!v.status.ok()) return;
-    const std::vector<double> f = MinimisedObjectives(s_, base_, v);
+    const std::vector<double> f = base_.MinimisedObjectives(v);
     std::vector<double> n(f.size());
     for (std::size_t k = 0; k < f.size(); ++k) n[k] = (f[k] - ideal_[k]) / span_[k];
     if (epsilon_.empty()) {
@@ -65,12 +65,6 @@ SolveResult StoppedEarly(EvaluationContext& record, const std::string& done) {
 }
 
 }  // namespace
-
-std::vector<double> MinimisedObjectives(const Study& s, const StudyProblem& p, const PointValue& v) {
-  std::vector<double> f;
-  for (const auto& [m, maximize] : s.objectives) f.push_back((maximize ? -1.0 : 1.0) * v.outputs[p.OutputIndex(m)]);
-  return f;
-}
 
 SolveResult ParetoSweep(const Study& s, const StudyProblem& base, const SolverOptions& options,
                         const std::function<std::unique_ptr<Solver>()>& make_solver, EvaluationObserver observer) {
@@ -113,7 +107,7 @@ SolveResult ParetoSweep(const Study& s, const StudyProblem& base, const SolverOp
                            failure ? failure_message
                                    : "no feasible design when optimising " + s.objectives[a].first.label + " alone");
     }
-    const std::vector<double> f = MinimisedObjectives(s, base, *best);
+    const std::vector<double> f = base.MinimisedObjectives(*best);
     for (int j = 0; j < k; ++j) ideal[j] = std::min(ideal[j], f[j]), nadir[j] = std::max(nadir[j], f[j]);
   }
   std::vector<double> span(k);

@@ -9,9 +9,6 @@
 
 namespace rehabopt {
 
-// The study's objectives at a point, each turned into one to minimise (maximised ones negated).
-std::vector<double> MinimisedObjectives(const Study& study, const StudyProblem& problem, const PointValue& value);
-
 // Solves the anchors (each objective alone), then the sub-problems of [pareto] with
 // `make_solver()`'s back-end; every evaluation goes into one record, in the base problem's
 // terms (objective: the first objective; constraints: the study's), with

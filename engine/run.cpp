@@ -162,10 +162,10 @@ struct FrontCandidate {
 };
 
 // The non-dominated members of pool[subset], in the study's objectives.
-std::vector<std::size_t> FrontOf(const Study& s, const StudyProblem& p, const std::vector<FrontCandidate>& pool,
+std::vector<std::size_t> FrontOf(const StudyProblem& p, const std::vector<FrontCandidate>& pool,
                                  const std::vector<std::size_t>& subset) {
   std::vector<std::vector<double>> f;
-  for (std::size_t i : subset) f.push_back(MinimisedObjectives(s, p, pool[i].value));
+  for (std::size_t i : subset) f.push_back(p.MinimisedObjectives(pool[i].value));
   std::vector<std::size_t> out;
   for (int k : NonDominated(f, std::vector<bool>(f.size(), true))) out.push_back(subset[k]);
   return out;
@@ -249,7 +249,7 @@ SummaryRun MakeRun(const Study& study, const StudyProblem& problem, const Solver
     }
   }
   if (!study.objectives.empty()) {
-    rj.pareto_front_size = static_cast<std::int64_t>(FrontOf(study, problem, c.front_pool, mine).size());
+    rj.pareto_front_size = static_cast<std::int64_t>(FrontOf(problem, c.front_pool, mine).size());
   }
   return rj;
 }
@@ -289,12 +289,53 @@ SummaryPoint MakeReference(const Study& study, const StudyProblem& problem, cons
   return rp;
 }
 
+// The hypervolume of the front over every run's feasible evaluations, and of each run's own,
+// in the objectives' units (minimised), up to one reference point: each objective's worst on
+// the whole front, a tenth of its span further out (a tenth of its size, or 0.1, for a front
+// of one value).
+std::optional<ParetoSummary::Hypervolume> FrontHypervolume(const Study& study, const StudyProblem& problem,
+                                                            const Collected& c) {
+  const auto minimised = [&](const PointValue& v) {
+    std::vector<double> f;
+    for (const auto& [m, maximize] : study.objectives) {
+      f.push_back((maximize ? -1.0 : 1.0) * FromSi(v.outputs[problem.OutputIndex(m)], m.unit));
+    }
+    return f;
+  };
+  const auto front_of = [&](const std::vector<std::size_t>& subset) {
+    std::vector<std::vector<double>> f;
+    for (std::size_t i : FrontOf(problem, c.front_pool, subset)) f.push_back(minimised(c.front_pool[i].value));
+    return f;
+  };
+  std::vector<std::size_t> all(c.front_pool.size());
+  std::iota(all.begin(), all.end(), std::size_t{0});
+  const std::vector<std::vector<double>> front = front_of(all);
+  if (front.empty()) return std::nullopt;
+  ParetoSummary::Hypervolume hv;
+  std::vector<double> reference;
+  for (std::size_t k = 0; k < study.objectives.size(); ++k) {
+    double lo = front[0][k], hi = front[0][k];
+    for (const auto& f : front) lo = std::min(lo, f[k]), hi = std::max(hi, f[k]);
+    const double margin = hi > lo ? 0.1 * (hi - lo) : (hi != 0 ? 0.1 * std::abs(hi) : 0.1);
+    reference.push_back(hi + margin);
+    const auto& [m, maximize] = study.objectives[k];
+    hv.reference[m.label] = maximize ? -reference.back() : reference.back();
+  }
+  const std::optional<double> value = Hypervolume(front, reference);
+  if (!value) return std::nullopt;
+  hv.value = *value;
+  std::map<std::string, std::vector<std::size_t>> by_run;
+  for (std::size_t i = 0; i < c.front_pool.size(); ++i) by_run[c.front_pool[i].run].push_back(i);
+  for (const auto& [run, subset] : by_run) hv.runs[run] = *Hypervolume(front_of(subset), reference);
+  return hv;
+}
+
 // The Pareto front over every run's feasible evaluations, along the first objective.
 ParetoSummary MakePareto(const Study& study, const StudyProblem& problem, const Collected& c, const PointValue* reference,
                          std::optional<ReferenceDominance>& dominance) {
   std::vector<std::size_t> all(c.front_pool.size());
   std::iota(all.begin(), all.end(), std::size_t{0});
-  const std::vector<std::size_t> front = FrontOf(study, problem, c.front_pool, all);
+  const std::vector<std::size_t> front = FrontOf(problem, c.front_pool, all);
   ParetoSummary p;
   p.method = study.pareto.method == ParetoSettings::Method::kWeightedSum ? "weighted_sum" : "epsilon_constraint";
   p.points = study.pareto.points;
@@ -307,6 +348,7 @@ ParetoSummary MakePareto(const Study& study, const StudyProblem& problem, const 
       member.objectives[m.label] = FromSi(fc.value.outputs[problem.OutputIndex(m)], m.unit);
     }
   }
+  p.hypervolume = FrontHypervolume(study, problem, c);
   const std::string first = study.objectives[0].first.label;
   const bool first_max = study.objectives[0].second;
   std::stable_sort(p.front.begin(), p.front.end(), [&](const FrontMember& a, const FrontMember& b) {
@@ -315,10 +357,10 @@ ParetoSummary MakePareto(const Study& study, const StudyProblem& problem, const 
   });
   if (reference && dominance) {
     // Which members of the front beat the reference in every objective at once.
-    const std::vector<double> fr = MinimisedObjectives(study, problem, *reference);
+    const std::vector<double> fr = problem.MinimisedObjectives(*reference);
     auto& by = dominance->dominating_front_points.emplace();
     for (std::size_t i : front) {
-      if (Dominates(MinimisedObjectives(study, problem, c.front_pool[i].value), fr)) {
+      if (Dominates(problem.MinimisedObjectives(c.front_pool[i].value), fr)) {
         by.push_back({c.front_pool[i].run, DesignValues(study, c.front_pool[i].x), {}});
       }
     }
@@ -359,6 +401,9 @@ std::pair<long long, bool> ExpectedEvaluations(const Study& study, const SolverR
   }
   if (run.sampler == Sampler::kLhs || run.sampler == Sampler::kSobol) return {run.designs, true};
   if (run.sampler == Sampler::kPoints) return {run.points.rows(), true};
+  if (const auto planned = PlannedEvaluations(run.backend, run.options.backend_options, static_cast<int>(study.design.size()))) {
+    return {std::min<long long>(*planned, run.options.max_evaluations), true};
+  }
   return {run.options.max_evaluations, false};
 }
 
@@ -443,7 +488,9 @@ StudyOutcome RunInFolder(Study& study, const RunOptions& options, const std::fil
   for (std::size_t k = 0; k < study.solvers.size() && !interrupted; ++k) {
     const SolverRun& run = study.solvers[k];
     // Optimisers sweep the front of a multi-objective study; sampling back-ends just sample.
-    const bool sweep = !study.objectives.empty() && !IsSamplingBackend(run.backend);
+    // Multi-objective back-ends (pagmo:nsga2, ...) search the front themselves.
+    const bool sweep = !study.objectives.empty() && !IsSamplingBackend(run.backend) &&
+                       !(!run.multistart() && BackendCapabilities(run.backend).multi_objective);
     // Under mpirun, a multi-start's starts go to the ranks (not a sweep's: its problems are
     // the front's, which the other ranks do not build).
     const std::unique_ptr<StartRunner> starts =

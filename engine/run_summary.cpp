@@ -237,6 +237,9 @@ json ToJson(const RunSummary& s) {
                    {"objectives", Array(s.pareto->objectives, GoalJson)},
                    {"feasible_evaluations", s.pareto->feasible_evaluations},
                    {"front", Array(s.pareto->front, Member)}};
+    if (const auto& hv = s.pareto->hypervolume) {
+      j["pareto"]["hypervolume"] = {{"value", hv->value}, {"reference", Values(hv->reference)}, {"runs", Values(hv->runs)}};
+    }
   }
   if (const auto& d = s.reference_dominance) {
     json dj{{"reference", d->reference}, {"metrics", Array(d->metrics, GoalJson)}, {"dominated", d->dominated},
@@ -319,7 +322,11 @@ RunSummary RunSummaryFromJson(const json& j, const std::string& where) {
   if (n.Has("pareto")) {
     const JsonNode p = n["pareto"];
     s.pareto = ParetoSummary{p["method"].Str(), static_cast<int>(p["points"].Int()), p["objectives"].Map(ReadSummaryGoal),
-                             p["feasible_evaluations"].Int(), p["front"].Map(ReadMember)};
+                             p["feasible_evaluations"].Int(), p["front"].Map(ReadMember), {}};
+    if (p.Has("hypervolume")) {
+      const JsonNode hv = p["hypervolume"];
+      s.pareto->hypervolume = ParetoSummary::Hypervolume{hv["value"].Num(), hv["reference"].Values(), hv["runs"].Values()};
+    }
   }
   if (n.Has("reference_dominance")) {
     const JsonNode d = n["reference_dominance"];

@@ -160,6 +160,16 @@ struct ParetoSummary {
   std::vector<SummaryGoal> objectives;
   std::int64_t feasible_evaluations = 0;
   std::vector<FrontMember> front;  // along the first objective
+  // The front's hypervolume (pagmo's) in the objectives' units, up to `reference` (each
+  // objective's worst value on the front, a tenth of the front's span further out), and
+  // each run's own front's up to the same point. Absent in a build without pagmo.
+  struct Hypervolume {
+    double value = 0.0;
+    NamedValues reference;  // by objective
+    NamedValues runs;       // by run
+    bool operator==(const Hypervolume&) const = default;
+  };
+  std::optional<Hypervolume> hypervolume;
   bool operator==(const ParetoSummary&) const = default;
 };
 

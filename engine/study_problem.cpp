@@ -243,4 +243,15 @@ void StudyProblem::EvaluateWithGradient(std::span<const double> x, PointValue& v
   }
 }
 
+int StudyProblem::num_objectives() const {
+  return study_.objectives.empty() ? 1 : static_cast<int>(study_.objectives.size());
+}
+
+std::vector<double> StudyProblem::MinimisedObjectives(const PointValue& value) const {
+  if (study_.objectives.empty()) return OptimizationProblem::MinimisedObjectives(value);
+  std::vector<double> f;
+  for (const auto& [m, maximize] : study_.objectives) f.push_back((maximize ? -1.0 : 1.0) * value.outputs[OutputIndex(m)]);
+  return f;
+}
+
 }  // namespace rehabopt

@@ -35,6 +35,9 @@ class StudyProblem final : public OptimizationProblem {
 
   void Evaluate(std::span<const double> x, PointValue& value) const override;
   int num_residuals() const override { return static_cast<int>(study_.residuals.size()); }
+  // A multi-objective study's objectives ([[objective]] tables), from the point's outputs.
+  int num_objectives() const override;
+  std::vector<double> MinimisedObjectives(const PointValue& value) const override;
   void EvaluateWithGradient(std::span<const double> x, PointValue& value, PointDerivatives& d) const override;
   void Prefetch(const std::vector<Eigen::VectorXd>& xs) const override;
 

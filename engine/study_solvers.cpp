@@ -126,6 +126,17 @@ void StudyBuilder::ReadSolvers() {
     std::string why;
     if (!o.IsValid(&why)) r_.Error(t.at, what + ": " + why);
     CheckBackend(run, t, what);
+    // A back-end whose own options say how many evaluations it makes (pagmo's population
+    // and generations) has that budget unless max_evaluations says otherwise.
+    if (const auto planned = PlannedEvaluations(run.backend, o.backend_options, static_cast<int>(s_.design.size()))) {
+      if (*planned > StudyLimits::kEvaluations) {
+        r_.Error(t.options_table ? t.options_table->at : t.at,
+                 what + ": population and generations make " + std::to_string(*planned) +
+                     " evaluations, more than the limit of " + std::to_string(StudyLimits::kEvaluations));
+      } else if (!t.max_evaluations) {
+        o.max_evaluations = static_cast<int>(*planned);
+      }
+    }
     // "No limit" is the largest budget: what a run keeps in memory stays bounded.
     if (o.max_evaluations == 0) o.max_evaluations = static_cast<int>(StudyLimits::kEvaluations);
     SolverSection& rt = Resolved().solver.items[k];
@@ -192,6 +203,7 @@ void StudyBuilder::ReadPoints(const InputText& input, const Where& at, SolverRun
 ProblemShape StudyBuilder::ShapeFromFile() const {
   ProblemShape shape;
   shape.least_squares = !spec_.residual.items.empty();
+  shape.objectives = std::max<int>(1, static_cast<int>(spec_.objective.items.size()));
   for (const ConstraintSection& c : spec_.constraint.items) {
     ++(c.lower && c.upper && c.lower->value == c.upper->value ? shape.equality_constraints
                                                               : shape.inequality_constraints);
@@ -205,6 +217,11 @@ void StudyBuilder::CheckBackend(const SolverRun& run, const SolverSection& t, co
   if (multistart) {
     if (run.local.empty() || IsSamplingBackend(run.local) || run.local == kMultiStart) {
       r_.Error(at, what + ": multistart needs local = \"<back-end>\", an optimiser such as \"nlopt:LN_COBYLA\" or \"ipopt\"");
+      return;
+    }
+    if (run.local.starts_with("pagmo:")) {
+      r_.Error(t.local ? t.local->at : at, what + ": local = \"" + run.local + "\": a pagmo algorithm starts from a "
+                                           "random population, not from a start point; run it as a back-end of its own");
       return;
     }
     if (!run.sampler) {

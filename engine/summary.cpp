@@ -1,4 +1,5 @@
 // Renders summary.json for people: a terminal table (rehabopt run) and summary.md.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -177,11 +178,32 @@ std::vector<std::pair<std::string, Rows>> AnalysisTables(const RunSummary& s) {
   return out;
 }
 
+// "; hypervolume 0.12 up to (a 1.1, b 3.3); each run's own front: nsga2 0.11, ..." or "".
+std::string HypervolumeText(const ParetoSummary& p) {
+  if (!p.hypervolume) return "";
+  std::string reference, runs;
+  for (const auto& [name, v] : p.hypervolume->reference) reference += (reference.empty() ? "" : ", ") + name + " " + CellText(v);
+  for (const auto& [run, v] : p.hypervolume->runs) runs += (runs.empty() ? "" : ", ") + run + " " + CellText(v);
+  return ". Hypervolume " + CellText(p.hypervolume->value) + " up to (" + reference + "); each run's own front: " + runs;
+}
+
+// The front's size and where its members come from: each contributing run, with the
+// sweep's settings for the runs that swept it ("epsilon_constraint:nlopt:LN_COBYLA").
 std::string FrontHeading(const RunSummary& s) {
   const ParetoSummary& p = *s.pareto;
+  std::vector<std::pair<std::string, int>> from;
+  for (const FrontMember& m : p.front) {
+    auto it = std::find_if(from.begin(), from.end(), [&](const auto& f) { return f.first == m.run; });
+    if (it == from.end()) it = from.insert(from.end(), {m.run, 0});
+    ++it->second;
+  }
+  std::string sources;
+  for (const auto& [run, n] : from) sources += (sources.empty() ? "" : ", ") + std::to_string(n) + " from " + run;
+  const bool swept = std::any_of(s.runs.begin(), s.runs.end(), [&](const SummaryRun& r) { return r.backend.starts_with(p.method + ":"); });
   return "Pareto front: " + std::to_string(p.front.size()) + " non-dominated of " +
-         std::to_string(p.feasible_evaluations) + " feasible evaluations (" + p.method + ", " +
-         std::to_string(p.points) + " points per objective axis; every member in summary.json)";
+         std::to_string(p.feasible_evaluations) + " feasible evaluations (" + (sources.empty() ? "none" : sources) +
+         (swept ? "; " + p.method + " over " + std::to_string(p.points) + " points per objective axis" : "") +
+         "; every member in summary.json)" + HypervolumeText(p);
 }
 
 }  // namespace

@@ -11,7 +11,7 @@ cd "$(dirname "$0")/.."
 
 packages=(
   build-essential cmake ninja-build pkg-config
-  libeigen3-dev libnlopt-cxx-dev coinor-libipopt-dev libceres-dev libtbb-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libboost-dev libsqlite3-dev libmuparser-dev libglpk-dev
+  libeigen3-dev libnlopt-cxx-dev coinor-libipopt-dev libceres-dev libpagmo-dev libtbb-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libboost-dev libsqlite3-dev libmuparser-dev libglpk-dev
   libopenmpi-dev openmpi-bin
   libgtest-dev libbenchmark-dev liborocos-kdl-dev
 )

@@ -7,6 +7,10 @@
 #include <map>
 #include <numeric>
 
+#if REHABOPT_HAVE_PAGMO
+#include <pagmo/utils/hypervolume.hpp>
+#endif
+
 namespace rehabopt {
 
 bool Dominates(const std::vector<double>& a, const std::vector<double>& b) {
@@ -95,6 +99,22 @@ std::vector<std::vector<double>> SimplexWeights(int objectives, int divisions) {
   };
   if (divisions > 0) fill(0, divisions);
   return out;
+}
+
+std::optional<double> Hypervolume(const std::vector<std::vector<double>>& front, const std::vector<double>& reference) {
+#if REHABOPT_HAVE_PAGMO
+  std::vector<std::vector<double>> inside;
+  for (const auto& f : front) {
+    bool below = f.size() == reference.size();
+    for (std::size_t k = 0; below && k < f.size(); ++k) below = f[k] < reference[k];
+    if (below) inside.push_back(f);
+  }
+  if (inside.empty()) return 0.0;
+  return pagmo::hypervolume(inside, /*verify=*/true).compute(reference);
+#else
+  (void)front, (void)reference;
+  return std::nullopt;
+#endif
 }
 
 }  // namespace rehabopt

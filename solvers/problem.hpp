@@ -48,6 +48,13 @@ class OptimizationProblem {
   virtual bool thread_safe() const { return false; }
   virtual bool has_gradient() const { return false; }
 
+  // A multi-objective problem: how many objectives, and their values at a point, each to be
+  // minimised (maximised ones negated). One objective: the objective itself.
+  virtual int num_objectives() const { return 1; }
+  virtual std::vector<double> MinimisedObjectives(const PointValue& value) const {
+    return {maximize() ? -value.objective : value.objective};
+  }
+
   // > 0 for a least-squares problem: the objective is the sum of the residuals' squares.
   virtual int num_residuals() const { return 0; }
   int num_variables() const { return static_cast<int>(lower().size()); }

@@ -17,6 +17,7 @@ struct BackendInfo {
   std::string description;
   bool available;
   std::string how_to_enable;  // when not available
+  std::vector<std::string> options;  // "name: kind, range; what it does" (pagmo's algorithms)
 };
 std::vector<BackendInfo> ListBackends();
 
@@ -42,6 +43,12 @@ SolverCapabilities BackendCapabilities(std::string_view backend);
 // "" when the back-end accepts these options ([solver] options = {...}), else why not.
 std::string CheckBackendOptions(std::string_view backend,
                                 const std::map<std::string, SolverOptions::OptionValue>& options);
+
+// How many evaluations a back-end makes when nothing stops it early, where its own options
+// say (pagmo: population and generations); none for the others.
+std::optional<long long> PlannedEvaluations(std::string_view backend,
+                                            const std::map<std::string, SolverOptions::OptionValue>& options,
+                                            int variables);
 
 // Builds an optimiser back-end (sampling back-ends need their points: see sampling.hpp).
 std::unique_ptr<Solver> MakeSolver(std::string_view backend);

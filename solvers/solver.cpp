@@ -302,6 +302,14 @@ std::vector<std::string> ExplainUnsupported(const SolverCapabilities& caps, cons
     why.push_back("uses gradients, which a penalty value does not have (on_evaluation_failure = \"penalty\"); use a "
                   "derivative-free back-end or \"abort\"");
   }
+  if (caps.multi_objective && shape.objectives < 2) {
+    why.push_back("is a multi-objective method: it needs two or more [[objective]] tables (the problem has " +
+                  std::to_string(shape.objectives) + ")");
+  }
+  if (caps.multi_objective && options.on_failure == SolverOptions::OnFailure::kPenalty) {
+    why.push_back("cannot give a failed evaluation one penalty in several objectives; use on_evaluation_failure = "
+                  "\"skip\" (a failed design then counts as worse than every other) or \"abort\"");
+  }
   if (caps.least_squares_only && !shape.least_squares) {
     why.push_back("solves least-squares problems only; write the objective as [[residual]] tables, or use ipopt or "
                   "nlopt:<method>");
@@ -352,6 +360,7 @@ SolveResult Solver::Solve(const OptimizationProblem& problem, const SolverOption
     }
   }
   shape.least_squares = problem.num_residuals() > 0;
+  shape.objectives = problem.num_objectives();
   const std::vector<std::string> unsupported = ExplainUnsupported(capabilities(), shape, options);
   Check(unsupported.empty(), who, unsupported.empty() ? "" : unsupported.front());
   Validate(problem, options);

@@ -127,6 +127,7 @@ struct SolverCapabilities {
   bool can_skip_failures = false;
   bool reentrant = true;  // several instances may run at once in one process
   bool least_squares_only = false;  // needs [[residual]] tables (Ceres)
+  bool multi_objective = false;     // needs two or more objectives, and finds their front itself
 };
 
 // What a back-end must handle in a problem, for the capability check; known before anything
@@ -136,6 +137,7 @@ struct ProblemShape {
   int equality_constraints = 0;
   bool infinite_bounds = false;
   bool least_squares = false;  // the objective is a sum of squared residuals
+  int objectives = 1;
 };
 
 // Every reason a back-end with `caps` cannot solve a problem of `shape` with `options`, one
@@ -173,6 +175,7 @@ class EvaluationContext {
   std::optional<Termination> stop() const;
   const std::string& stop_message() const;
   int num_evaluations() const { return static_cast<int>(history_.size()); }
+  const Evaluation& evaluation(int index) const { return history_.at(static_cast<std::size_t>(index)); }
   int remaining_evaluations() const;  // INT_MAX when unlimited
   double elapsed_seconds() const;
 

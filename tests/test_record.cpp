@@ -25,7 +25,12 @@ using nlohmann::json;
 
 // A grid and then COBYLA over the cable robot's frame height b, each evaluation a
 // Monte-Carlo workspace (about 20 ms with 400,000 samples): slow enough to be stopped mid-way.
-std::string SlowStudy(int samples) {
+std::string SlowStudy(int samples, const std::string& solvers = R"([[solver]]
+backend = "grid"
+[[solver]]
+backend = "nlopt:LN_COBYLA"
+max_evaluations = 40
+)") {
   return R"([study]
 name = "record_slow"
 seed = 7
@@ -47,13 +52,7 @@ evaluator = "workspace_area"
 output = "closure_area_m2"
 sense = "maximize"
 region_theta_deg = [0.0, 0.0]
-samples = )" + std::to_string(samples) + R"(
-[[solver]]
-backend = "grid"
-[[solver]]
-backend = "nlopt:LN_COBYLA"
-max_evaluations = 40
-)";
+samples = )" + std::to_string(samples) + "\n" + solvers;
 }
 
 
@@ -66,8 +65,9 @@ class Record : public rehabopt_test::CliTest {
 
   // Starts `rehabopt run` into `results`, sends `signal` once `rows` evaluations are
   // recorded, and returns the exit status.
-  int RunAndStop(const fs::path& results, int signal, int rows) {
-    const pid_t pid = Spawn({"run", study_, "--threads", "1", "--progress", "off", "--results-dir", results.string()});
+  int RunAndStop(const fs::path& results, int signal, int rows, const std::string& study = "") {
+    const pid_t pid = Spawn({"run", study.empty() ? study_ : study, "--threads", "1", "--progress", "off",
+                             "--results-dir", results.string()});
     rehabopt_test::WaitForRows(results, rows);
     kill(pid, signal);
     int status = 0;
@@ -75,17 +75,21 @@ class Record : public rehabopt_test::CliTest {
     return status;
   }
 
+  // Runs `study` whole and killed (SIGKILL) once `rows` evaluations are recorded, resumes the
+  // killed one, and compares: the resumed record is the whole run's.
+  void ExpectKilledRunResumes(const std::string& study, int rows, std::size_t runs, const std::string& name);
+
   std::string study_;
 };
 
-TEST_F(Record, KilledRunResumesToTheUninterruptedRecord) {
-  const fs::path whole = dir_ / "whole", killed = dir_ / "killed";
-  ASSERT_EQ(Exit("run " + study_ + " --threads 1 --progress off --results-dir " + whole.string()), 0) << LastErr();
-  const int status = RunAndStop(killed, SIGKILL, 12);
+void Record::ExpectKilledRunResumes(const std::string& study, int rows, std::size_t runs, const std::string& name) {
+  const fs::path whole = dir_ / (name + "_whole"), killed = dir_ / (name + "_killed");
+  ASSERT_EQ(Exit("run " + study + " --threads 1 --progress off --results-dir " + whole.string()), 0) << LastErr();
+  const int status = RunAndStop(killed, SIGKILL, rows, study);
   ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << "the run ended before it was killed";
   EXPECT_FALSE(fs::exists(killed / "summary.json"));
   const int kept = rehabopt_test::CountRows(killed, "evaluations");
-  EXPECT_GE(kept, 12);  // every evaluation that had finished is in the record
+  EXPECT_GE(kept, rows);  // every evaluation that had finished is in the record
 
   ASSERT_EQ(Exit("run --resume " + killed.string() + " --threads 1 --progress off --format json"), 0) << LastErr();
   const json summary = json::parse(LastOut());
@@ -100,10 +104,27 @@ TEST_F(Record, KilledRunResumesToTheUninterruptedRecord) {
   // same evaluations, computed in the same order, as the run that was never stopped.
   EXPECT_EQ(rehabopt_test::ComparableRecord(killed, "history"), rehabopt_test::ComparableRecord(whole, "history"));
   EXPECT_EQ(rehabopt_test::ComparableRecord(killed, "evaluations"), rehabopt_test::ComparableRecord(whole, "evaluations"));
-  for (std::size_t k = 0; k < 2; ++k) {
+  ASSERT_EQ(summary["runs"].size(), runs);
+  for (std::size_t k = 0; k < runs; ++k) {
     EXPECT_EQ(summary["runs"][k]["best"]["design"], whole_summary["runs"][k]["best"]["design"]);
     EXPECT_EQ(summary["runs"][k]["evaluations"], whole_summary["runs"][k]["evaluations"]);
   }
+}
+
+TEST_F(Record, KilledRunResumesToTheUninterruptedRecord) { ExpectKilledRunResumes(study_, 12, 2, "grid_cobyla"); }
+
+// pagmo: the same seed makes the same populations, so the resumed run asks for the designs
+// the killed one had and is served them: CMA-ES one design at a time, the ant colony a
+// generation at a time (pagmo's batch evaluator).
+TEST_F(Record, KilledPagmoRunResumesToTheUninterruptedRecord) {
+  const std::string study = Write("slow_pagmo.toml", SlowStudy(400000, R"([[solver]]
+backend = "pagmo:cmaes"
+options = { population = 8, generations = 3 }
+[[solver]]
+backend = "pagmo:gaco"
+options = { population = 8, generations = 5, ker = 8 }
+)"));
+  ExpectKilledRunResumes(study, 44, 2, "pagmo");
 }
 
 TEST_F(Record, CtrlCStopsCleanlyAndSaysHowToResume) {
