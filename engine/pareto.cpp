@@ -12,15 +12,18 @@ namespace {
 // ideal and nadir values.
 class Scalarized final : public OptimizationProblem {
  public:
+  // `start`: where a local back-end starts (empty: the study's initial design).
   Scalarized(const Study& s, const StudyProblem& base, std::vector<double> weights, std::vector<double> epsilon,
-             std::vector<double> ideal, std::vector<double> span)
+             std::vector<double> ideal, std::vector<double> span, std::vector<double> start = {})
       : s_(s), base_(base), weights_(std::move(weights)), epsilon_(std::move(epsilon)), ideal_(std::move(ideal)),
-        span_(std::move(span)) {}
+        span_(std::move(span)), start_(std::move(start)) {}
 
   std::vector<std::string> variable_names() const override { return base_.variable_names(); }
   Eigen::VectorXd lower() const override { return base_.lower(); }
   Eigen::VectorXd upper() const override { return base_.upper(); }
-  Eigen::VectorXd initial() const override { return base_.initial(); }
+  Eigen::VectorXd initial() const override {
+    return start_.empty() ? base_.initial() : Eigen::Map<const Eigen::VectorXd>(start_.data(), static_cast<Eigen::Index>(start_.size()));
+  }
   Eigen::VectorXd constraint_lower() const override {
     Eigen::VectorXd l = base_.constraint_lower();
     l.conservativeResize(l.size() + static_cast<Eigen::Index>(epsilon_.size()));
@@ -54,7 +57,7 @@ class Scalarized final : public OptimizationProblem {
  private:
   const Study& s_;
   const StudyProblem& base_;
-  std::vector<double> weights_, epsilon_, ideal_, span_;
+  std::vector<double> weights_, epsilon_, ideal_, span_, start_;
 };
 
 // A sweep that stopped before its last sub-problem: interrupted, or out of evaluations.
@@ -65,6 +68,56 @@ SolveResult StoppedEarly(EvaluationContext& record, const std::string& done) {
 }
 
 }  // namespace
+
+// A sub-problem's evaluations in the base problem's terms (its objective: the study's first;
+// its constraints: the study's), for the record.
+void ToBaseTerms(const Study& s, const StudyProblem& base, std::vector<Evaluation>& history) {
+  for (Evaluation& e : history) {
+    e.value.constraints.resize(static_cast<std::size_t>(base.num_constraints()));
+    if (e.value.status.ok()) e.value.objective = e.value.outputs[base.OutputIndex(s.objective)];
+  }
+}
+
+SolveResult PolishFront(const Study& s, const StudyProblem& base, const SolverOptions& options,
+                        const std::function<std::unique_ptr<Solver>()>& make_solver,
+                        const std::vector<std::pair<std::vector<double>, PointValue>>& members,
+                        EvaluationObserver observer) {
+  EvaluationContext record(base, options, std::move(observer));
+  const std::size_t k = s.objectives.size();
+  // Normalised between the members' best and worst values, as the sweep's between its anchors.
+  std::vector<double> ideal(k, INFINITY), nadir(k, -INFINITY), span(k);
+  for (const auto& [x, v] : members) {
+    const std::vector<double> f = base.MinimisedObjectives(v);
+    for (std::size_t j = 0; j < k; ++j) ideal[j] = std::min(ideal[j], f[j]), nadir[j] = std::max(nadir[j], f[j]);
+  }
+  for (std::size_t j = 0; j < k; ++j) {
+    const double d = nadir[j] - ideal[j];
+    span[j] = d > 1e-12 * (1.0 + std::abs(ideal[j])) ? d : 1.0;
+  }
+  int member = 0, failed = 0;
+  for (const auto& [x, v] : members) {
+    if (InterruptRequested()) {
+      return record.Finish(Termination::kInterrupted,
+                           "interrupted on request (Ctrl-C) after " + std::to_string(member) + " members");
+    }
+    // The other objectives kept at least as good as the member's own values.
+    const std::vector<double> f = base.MinimisedObjectives(v);
+    std::vector<double> eps;
+    for (std::size_t j = 1; j < k; ++j) eps.push_back((f[j] - ideal[j]) / span[j]);
+    SolveResult r = make_solver()->Solve(Scalarized(s, base, {}, eps, ideal, span, x), options);
+    ToBaseTerms(s, base, r.history);
+    record.Adopt(std::move(r.history), member++);
+    // A failed evaluation ends that member's solve only; an evaluator's error (a bug or bad
+    // input) or an interrupt ends the polishing.
+    if (r.termination == Termination::kEvaluatorError || r.termination == Termination::kInterrupted) {
+      return record.Finish(r.termination, "member " + std::to_string(member - 1) + ": " + r.message);
+    }
+    failed += IsFailure(r.termination) ? 1 : 0;
+  }
+  return record.Finish(Termination::kConverged,
+                       std::to_string(member) + " front members polished" +
+                           (failed ? " (" + std::to_string(failed) + " ended by a failed evaluation)" : ""));
+}
 
 SolveResult ParetoSweep(const Study& s, const StudyProblem& base, const SolverOptions& options,
                         const std::function<std::unique_ptr<Solver>()>& make_solver, EvaluationObserver observer) {
@@ -87,10 +140,7 @@ SolveResult ParetoSweep(const Study& s, const StudyProblem& base, const SolverOp
       failure = r.termination;
       failure_message = "sub-problem " + std::to_string(sub) + ": " + r.message;
     }
-    for (Evaluation& e : r.history) {
-      e.value.constraints.resize(static_cast<std::size_t>(base.num_constraints()));
-      if (e.value.status.ok()) e.value.objective = e.value.outputs[base.OutputIndex(s.objective)];
-    }
+    ToBaseTerms(s, base, r.history);
     record.Adopt(std::move(r.history), sub++);
     return best;
   };

@@ -16,4 +16,13 @@ namespace rehabopt {
 SolveResult ParetoSweep(const Study& study, const StudyProblem& problem, const SolverOptions& options,
                         const std::function<std::unique_ptr<Solver>()>& make_solver, EvaluationObserver observer);
 
+// Polishes front members: from each, an epsilon-constraint local solve with `make_solver()`'s
+// back-end that minimises the first objective while keeping every other at least as good as
+// the member's (normalised between the members' best and worst values). One record, in the
+// base problem's terms, Evaluation::start = the member's index.
+SolveResult PolishFront(const Study& study, const StudyProblem& problem, const SolverOptions& options,
+                        const std::function<std::unique_ptr<Solver>()>& make_solver,
+                        const std::vector<std::pair<std::vector<double>, PointValue>>& members,
+                        EvaluationObserver observer);
+
 }  // namespace rehabopt

@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <map>
@@ -347,6 +348,47 @@ void DesignMaps(Html& h, const StudyResults& s) {
   }
 }
 
+// Each run's front against the others: its own front's hypervolume (all up to one reference
+// point), how many members of the combined front it found, and along which stretch of the
+// first objective it is the one that dominates.
+void FrontComparison(Html& h, const StudyResults& s) {
+  const ParetoSummary& p = *s.summary.pareto;
+  if (!p.hypervolume || p.front.empty()) return;
+  const std::string first = p.objectives[0].metric;
+  const bool first_max = p.objectives[0].maximize;
+  constexpr int kStretches = ParetoSummary::kFrontStretches;
+  double lo = INFINITY, hi = -INFINITY;
+  for (const FrontMember& m : p.front) lo = std::min(lo, ValueOr(m.objectives, first)), hi = std::max(hi, ValueOr(m.objectives, first));
+  // Stretch b in the objective's own terms: from its best end.
+  const auto ends = [&](int b) {
+    const double from = first_max ? hi - (hi - lo) * b / kStretches : lo + (hi - lo) * b / kStretches;
+    const double to = first_max ? hi - (hi - lo) * (b + 1) / kStretches : lo + (hi - lo) * (b + 1) / kStretches;
+    return CellText(from) + " to " + CellText(to);
+  };
+  std::vector<std::vector<std::string>> rows{{"run", "own front's hypervolume", "members of the combined front",
+                                              "stretches of " + first + " where its front is the best"}};
+  for (const SummaryRun& r : s.summary.runs) {
+    const auto hv = p.hypervolume->runs.find(r.backend);
+    if (hv == p.hypervolume->runs.end()) continue;
+    const int members = static_cast<int>(
+        std::count_if(p.front.begin(), p.front.end(), [&](const FrontMember& m) { return m.run == r.backend; }));
+    std::string where;
+    const auto mine = p.hypervolume->stretches.find(r.backend);
+    for (int b = 0; mine != p.hypervolume->stretches.end() && b < kStretches; ++b) {
+      bool best = true;
+      for (const auto& [run, v] : p.hypervolume->stretches) best = best && (run == r.backend || v[b] < mine->second[b]);
+      if (best) where += (where.empty() ? "" : ", ") + ends(b);
+    }
+    rows.push_back({r.backend, CellText(hv->second), std::to_string(members), where.empty() ? "none" : where});
+  }
+  std::string reference;
+  for (const auto& [name, v] : p.hypervolume->reference) reference += (reference.empty() ? "" : ", ") + name + " = " + CellText(v);
+  h.Tag("p", "Fronts compared: the combined front's hypervolume is " + CellText(p.hypervolume->value) +
+                 ", each run's own front's below, all up to (" + reference +
+                 ") (each objective's worst value on the combined front, a tenth of its span further out).");
+  h.Table(rows);
+}
+
 // The first two objectives: every feasible evaluation, the infeasible ones, the front.
 void ParetoPlot(Html& h, const StudyResults& s) {
   if (!s.summary.pareto) return;
@@ -365,13 +407,26 @@ void ParetoPlot(Html& h, const StudyResults& s) {
   for (const FrontMember& m : p.front) front.push_back({ValueOr(m.objectives, a), ValueOr(m.objectives, b)});
   plot.Add("infeasible", Thin(infeasible, kMaxCloudPoints), {Marker::kCross, kInfeasible, 2, 0, false, 0.5});
   plot.Add("feasible, dominated", Thin(feasible, kMaxCloudPoints), {Marker::kDot, "#9ecae1", 2, 0, false, 0.7});
-  plot.Add("Pareto front (" + std::to_string(front.size()) + " designs)", front, {Marker::kDot, kFailed, 2.6, 1.2});
+  plot.Add("Pareto front (" + std::to_string(front.size()) + " designs)", front, {Marker::kNone, "#333333", 0, 1.2});
+  // Which run found each stretch of the front: its members in the run's colour.
+  for (std::size_t k = 0; k < s.summary.runs.size(); ++k) {
+    Points mine;
+    for (const FrontMember& m : p.front) {
+      if (m.run == s.summary.runs[k].backend) mine.push_back({ValueOr(m.objectives, a), ValueOr(m.objectives, b)});
+    }
+    if (!mine.empty()) {
+      plot.Add(s.summary.runs[k].backend + " (" + std::to_string(mine.size()) + ")", mine,
+               {Marker::kDot, RunColour(k), 2.6, 0});
+    }
+  }
   for (const SummaryPoint& pt : s.summary.points) {
     if (!pt.reference || !pt.ok) continue;
     plot.Add(pt.label, {{ValueOr(pt.metrics, a), ValueOr(pt.metrics, b)}}, {Marker::kDiamond, kReference, 7});
   }
   h.Figure(plot, "Every evaluation in the space of the first two objectives: the front (non-dominated feasible "
-                 "designs) joined, dominated feasible designs light, infeasible ones as crosses.");
+                 "designs) joined, its members in the colour of the run that found them, dominated feasible designs "
+                 "light, infeasible ones as crosses.");
+  FrontComparison(h, s);
 }
 
 // A drawing table's columns (cable_robot.layout's "layout"): each row a segment of a part at

@@ -171,6 +171,25 @@ std::vector<std::size_t> FrontOf(const StudyProblem& p, const std::vector<FrontC
   return out;
 }
 
+// Up to `count` members of the front over every run's feasible evaluations, evenly spread
+// along the first objective (both ends included), with their values.
+std::vector<std::pair<std::vector<double>, PointValue>> PolishMembers(const StudyProblem& p,
+                                                                      const std::vector<FrontCandidate>& pool, int count) {
+  std::vector<std::size_t> all(pool.size());
+  std::iota(all.begin(), all.end(), std::size_t{0});
+  std::vector<std::size_t> front = FrontOf(p, pool, all);
+  std::stable_sort(front.begin(), front.end(), [&](std::size_t a, std::size_t b) {
+    return p.MinimisedObjectives(pool[a].value)[0] < p.MinimisedObjectives(pool[b].value)[0];
+  });
+  std::vector<std::pair<std::vector<double>, PointValue>> out;
+  const std::size_t n = front.size(), want = std::min<std::size_t>(n, static_cast<std::size_t>(count));
+  for (std::size_t i = 0; i < want; ++i) {
+    const std::size_t at = want == 1 ? 0 : (i * (n - 1) + (want - 1) / 2) / (want - 1);
+    out.emplace_back(pool[front[at]].x, pool[front[at]].value);
+  }
+  return out;
+}
+
 // Is `a` at least as good as `b` in every metric and better in one?
 bool DominatesInMetrics(const Study& s, const StudyProblem& p, const PointValue& a, const PointValue& b) {
   bool strictly = false;
@@ -324,9 +343,24 @@ std::optional<ParetoSummary::Hypervolume> FrontHypervolume(const Study& study, c
   const std::optional<double> value = Hypervolume(front, reference);
   if (!value) return std::nullopt;
   hv.value = *value;
+  // A stretch [a, b) of the first (minimised) objective: each point's first objective raised
+  // to a, the reference's lowered to b; what lies beyond b adds nothing.
+  double lo = front[0][0], hi = front[0][0];
+  for (const auto& f : front) lo = std::min(lo, f[0]), hi = std::max(hi, f[0]);
+  const auto stretch = [&](std::vector<std::vector<double>> points, int b) {
+    const double a = lo + (hi - lo) * b / ParetoSummary::kFrontStretches;
+    std::vector<double> r = reference;
+    r[0] = b + 1 == ParetoSummary::kFrontStretches ? reference[0] : lo + (hi - lo) * (b + 1) / ParetoSummary::kFrontStretches;
+    for (auto& f : points) f[0] = std::max(f[0], a);
+    return *Hypervolume(points, r);
+  };
   std::map<std::string, std::vector<std::size_t>> by_run;
   for (std::size_t i = 0; i < c.front_pool.size(); ++i) by_run[c.front_pool[i].run].push_back(i);
-  for (const auto& [run, subset] : by_run) hv.runs[run] = *Hypervolume(front_of(subset), reference);
+  for (const auto& [run, subset] : by_run) {
+    const std::vector<std::vector<double>> own = front_of(subset);
+    hv.runs[run] = *Hypervolume(own, reference);
+    for (int b = 0; b < ParetoSummary::kFrontStretches; ++b) hv.stretches[run].push_back(stretch(own, b));
+  }
   return hv;
 }
 
@@ -517,6 +551,32 @@ StudyOutcome RunInFolder(Study& study, const RunOptions& options, const std::fil
     runs.push_back(MakeRun(study, problem, run, label, r, collected));
     if (runs.back().best) points.push_back(*runs.back().best);
     interrupted = r.termination == Termination::kInterrupted;
+  }
+
+  // A multi-objective study's front polished: spread members refined by epsilon-constraint
+  // solves (engine/pareto.hpp), recorded as one more run after the study's own.
+  if (!study.objectives.empty() && study.pareto.polish_points > 0 && !interrupted) {
+    const auto members = PolishMembers(problem, collected.front_pool, study.pareto.polish_points);
+    if (!members.empty()) {
+      SolverRun polish;
+      polish.backend = study.pareto.polish_backend;
+      polish.options = study.solvers.front().options;
+      polish.options.max_evaluations = study.pareto.polish_evaluations;
+      polish.options.backend_options.clear();
+      polish.options.on_failure = SolverOptions::OnFailure::kAbort;  // ends that member's solve only
+      const int k = static_cast<int>(study.solvers.size());
+      const std::string label = "polish:" + polish.backend;
+      const long long before = record->computed() + record->served();
+      const Progress progress(options.progress, label, static_cast<long long>(members.size()) * polish.options.max_evaluations,
+                              false, [&record, before] { return record->computed() + record->served() - before; });
+      record->BeginRun(k);
+      const EvaluationObserver write = [&](const Evaluation& e) { record->Append(k, label, e, problem); };
+      const SolveResult r = PolishFront(study, problem, polish.options, [&] { return MakeSolver(polish.backend); },
+                                        members, write);
+      record->Flush();
+      runs.push_back(MakeRun(study, problem, polish, label, r, collected));
+      interrupted = r.termination == Termination::kInterrupted;
+    }
   }
 
   RunSummary summary = SummaryHeader(study, threads, started, outcome.results_dir);

@@ -238,7 +238,10 @@ json ToJson(const RunSummary& s) {
                    {"feasible_evaluations", s.pareto->feasible_evaluations},
                    {"front", Array(s.pareto->front, Member)}};
     if (const auto& hv = s.pareto->hypervolume) {
-      j["pareto"]["hypervolume"] = {{"value", hv->value}, {"reference", Values(hv->reference)}, {"runs", Values(hv->runs)}};
+      json stretches = json::object();
+      for (const auto& [run, v] : hv->stretches) stretches[run] = Array(v, Number);
+      j["pareto"]["hypervolume"] = {{"value", hv->value}, {"reference", Values(hv->reference)}, {"runs", Values(hv->runs)},
+                                    {"stretches", stretches}};
     }
   }
   if (const auto& d = s.reference_dominance) {
@@ -325,7 +328,10 @@ RunSummary RunSummaryFromJson(const json& j, const std::string& where) {
                              p["feasible_evaluations"].Int(), p["front"].Map(ReadMember), {}};
     if (p.Has("hypervolume")) {
       const JsonNode hv = p["hypervolume"];
-      s.pareto->hypervolume = ParetoSummary::Hypervolume{hv["value"].Num(), hv["reference"].Values(), hv["runs"].Values()};
+      s.pareto->hypervolume = ParetoSummary::Hypervolume{hv["value"].Num(), hv["reference"].Values(), hv["runs"].Values(), {}};
+      for (const auto& [run, v] : hv["stretches"].Entries()) {
+        s.pareto->hypervolume->stretches[run] = v.Map([](const JsonNode& x) { return x.Num(); });
+      }
     }
   }
   if (n.Has("reference_dominance")) {

@@ -167,8 +167,12 @@ struct ParetoSummary {
     double value = 0.0;
     NamedValues reference;  // by objective
     NamedValues runs;       // by run
+    // Where each run's front is better: its hypervolume within each of kFrontStretches equal
+    // stretches of the first objective's range on the combined front (from its best end).
+    std::map<std::string, std::vector<double>> stretches;  // by run
     bool operator==(const Hypervolume&) const = default;
   };
+  static constexpr int kFrontStretches = 5;
   std::optional<Hypervolume> hypervolume;
   bool operator==(const ParetoSummary&) const = default;
 };

@@ -76,6 +76,12 @@ struct ParetoSettings {
   enum class Method { kWeightedSum, kEpsilonConstraint };
   Method method = Method::kWeightedSum;
   int points = 11;  // per objective axis (weights or epsilon levels), anchors included
+  // After the runs, up to polish_points members of the front, spread along the first
+  // objective, are each refined by an epsilon-constraint local solve from them (0: none).
+  int polish_points = 11;
+  // Derivative-free: objectives with kinks (the GH margin at its largest) stall gradient methods.
+  std::string polish_backend = "nlopt:LN_COBYLA";
+  int polish_evaluations = 200;  // per member
 };
 
 struct SolverRun {

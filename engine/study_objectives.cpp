@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "solvers/registry.hpp"
+
 namespace rehabopt::study_loading {
 
 std::optional<Metric> StudyBuilder::Output(int evaluator, const EvaluatorSection& t) {
@@ -72,6 +74,9 @@ void StudyBuilder::ReadPareto(std::size_t num_objectives) {
       ParetoSection& p = Resolved().pareto.emplace();
       p.method = Written<std::string>{"weighted_sum", {}};
       p.points = Written<std::int64_t>{s_.pareto.points, {}};
+      p.polish_points = Written<std::int64_t>{s_.pareto.polish_points, {}};
+      p.polish_backend = Written<std::string>{s_.pareto.polish_backend, {}};
+      p.polish_evaluations = Written<std::int64_t>{s_.pareto.polish_evaluations, {}};
     }
     return;
   }
@@ -101,9 +106,37 @@ void StudyBuilder::ReadPareto(std::size_t num_objectives) {
                  std::to_string(s_.pareto.points) + " make more than " +
                  std::to_string(StudyLimits::kParetoSubproblems) + " sub-problems; use fewer points");
   }
+  // Polishing: by default as many front members as the sweep has points per axis.
+  s_.pareto.polish_points = t.polish_points ? static_cast<int>(t.polish_points->value) : s_.pareto.points;
+  if (t.polish_evaluations) s_.pareto.polish_evaluations = static_cast<int>(t.polish_evaluations->value);
+  if (t.polish_backend) s_.pareto.polish_backend = t.polish_backend->value;
+  if (static_cast<long long>(s_.pareto.polish_points) * s_.pareto.polish_evaluations > StudyLimits::kEvaluations) {
+    r_.Error(t.polish_evaluations ? t.polish_evaluations->at : t.at,
+             "[pareto]: polish_points x polish_evaluations = " +
+                 std::to_string(static_cast<long long>(s_.pareto.polish_points) * s_.pareto.polish_evaluations) +
+                 " evaluations, more than a run's limit of " + std::to_string(StudyLimits::kEvaluations));
+  }
+  // A local optimiser that keeps the other objectives at least as good: inequality constraints.
+  const Where polish_at = t.polish_backend ? t.polish_backend->at : t.at;
+  try {
+    const SolverCapabilities caps = BackendCapabilities(s_.pareto.polish_backend);
+    if (IsSamplingBackend(s_.pareto.polish_backend) || s_.pareto.polish_backend == kMultiStart || caps.needs_budget ||
+        caps.multi_objective || !caps.inequality_constraints) {
+      r_.Error(polish_at, "[pareto] polish_backend must be a local optimiser that handles inequality constraints, such "
+                          "as \"nlopt:LN_COBYLA\" or \"ipopt\", got \"" + s_.pareto.polish_backend + "\"");
+    }
+  } catch (const BackendUnavailableError& e) {
+    r_.Error(polish_at, std::string("[pareto] polish_backend: ") + e.what(), /*unavailable=*/true);
+  } catch (const std::exception& e) {
+    r_.Error(polish_at, std::string("[pareto] polish_backend: ") + e.what());
+  }
   ParetoSection& resolved = *Resolved().pareto;
   resolved.method = Written<std::string>{method, t.method ? t.method->at : Where{}};
   resolved.points = Written<std::int64_t>{s_.pareto.points, t.points ? t.points->at : Where{}};
+  resolved.polish_points = Written<std::int64_t>{s_.pareto.polish_points, t.polish_points ? t.polish_points->at : Where{}};
+  resolved.polish_backend = Written<std::string>{s_.pareto.polish_backend, t.polish_backend ? t.polish_backend->at : Where{}};
+  resolved.polish_evaluations =
+      Written<std::int64_t>{s_.pareto.polish_evaluations, t.polish_evaluations ? t.polish_evaluations->at : Where{}};
 }
 
 void StudyBuilder::ReadResiduals() {

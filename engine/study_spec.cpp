@@ -277,7 +277,12 @@ std::string SpecText(const StudySpec& s) {
     l.Add("kind", s.analysis.items[k].kind).Add(s.analysis.items[k].settings);
     return l;
   });
-  if (s.pareto) block(s.pareto->at, "pareto", Lines().Add("method", s.pareto->method).Add("points", s.pareto->points));
+  if (s.pareto) {
+    block(s.pareto->at, "pareto",
+          Lines().Add("method", s.pareto->method).Add("points", s.pareto->points)
+              .Add("polish_points", s.pareto->polish_points).Add("polish_backend", s.pareto->polish_backend)
+              .Add("polish_evaluations", s.pareto->polish_evaluations));
+  }
   if (s.reference) block(s.reference->at, "reference", Lines().Add("label", s.reference->label).Add(s.reference->values));
   if (s.comparison) {
     Lines l;

@@ -120,8 +120,8 @@ struct AnalysisSection : SpecTable {
 };
 
 struct ParetoSection : SpecTable {
-  std::optional<Written<std::string>> method;
-  std::optional<Written<std::int64_t>> points;
+  std::optional<Written<std::string>> method, polish_backend;
+  std::optional<Written<std::int64_t>> points, polish_points, polish_evaluations;
   friend bool operator==(const ParetoSection&, const ParetoSection&) = default;
 };
 

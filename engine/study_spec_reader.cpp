@@ -328,9 +328,12 @@ class SpecReader {
     if (const toml::table* t = Table(root_, "pareto", false)) {
       ParetoSection& p = spec_.pareto.emplace();
       p.at = WhereOf(t->source());
-      CheckKeys(*t, "[pareto]", {"method", "points"});
+      CheckKeys(*t, "[pareto]", {"method", "points", "polish_points", "polish_backend", "polish_evaluations"});
       p.method = String(*t, "method", "[pareto]", false);
       p.points = Integer(*t, "points", "[pareto]", 2, StudyLimits::kParetoPoints);
+      p.polish_points = Integer(*t, "polish_points", "[pareto]", 0, StudyLimits::kParetoPoints);
+      p.polish_backend = String(*t, "polish_backend", "[pareto]", false);
+      p.polish_evaluations = Integer(*t, "polish_evaluations", "[pareto]", 1, StudyLimits::kEvaluations);
     }
     if (const toml::table* t = Table(root_, "reference", false)) {
       ReferenceSection& ref = spec_.reference.emplace();

@@ -237,6 +237,92 @@ TEST_F(RunSummaryTest, AParetoStudyReadsBackAsWritten) {
   ExpectRoundTrip(outcome);
 }
 
+// The GH joint's two objectives have a closed-form front. |det J(0)| = m = cos(alpha) cos(beta),
+// and the singular flexion angle z = 180 deg - atan(m / sin(beta)); at a given m, z is largest
+// at alpha = 0, sin(beta) = sqrt(1 - m^2), z = 180 deg - asin(m). The margin is the distance of
+// the nearest zero (z or z - 180 deg) to [0, 135] deg: min(45 deg - asin(m), asin(m)), largest,
+// 22.5 deg, at m = sin(22.5 deg). The front: margin = 45 deg - asin(m) for m from sin(22.5 deg)
+// to sin(45 deg) (mu_max >= 0.85 holds on it). Each reported member's distance to that curve,
+// objectives normalised by the front's extent (0.324 in m, 22.5 deg): the front of a 5-degree
+// grid and an epsilon-constraint sweep keeps members 0.043 off it along the margin's ridge at
+// 22.5 deg (a kink: the sweep's last level sits on it); polishing its 11 members halves that
+// (0.021 measured): every member within 0.025.
+double WorstDistanceToTheGhFront(const ParetoSummary& p) {
+  const double m0 = std::sin(std::numbers::pi / 8), m1 = std::sin(std::numbers::pi / 4);
+  double worst = 0;
+  for (const FrontMember& f : p.front) {
+    const double m = f.objectives.at("manipulability.min_abs_det"), g = f.objectives.at("singular_flexion_angle.margin_deg");
+    double d = INFINITY;
+    for (int i = 0; i <= 20000; ++i) {
+      const double mc = m0 + (m1 - m0) * i / 20000;
+      d = std::min(d, std::hypot((m - mc) / (m1 - m0), (g - (45 - std::asin(mc) * 180 / std::numbers::pi)) / 22.5));
+    }
+    worst = std::max(worst, d);
+  }
+  return worst;
+}
+
+TEST_F(RunSummaryTest, PolishingBringsTheFrontOntoTheClosedForm) {
+  const std::string study = R"([study]
+name = "gh_front"
+[problem]
+kind = "exoskeleton.gh_joint"
+[[design]]
+name = "alpha_deg"
+lower = 0.0
+upper = 90.0
+initial = 30.0
+grid_step = 5.0
+[[design]]
+name = "beta_deg"
+lower = 0.0
+upper = 90.0
+initial = 45.0
+grid_step = 5.0
+[[objective]]
+evaluator = "manipulability"
+output = "min_abs_det"
+sense = "maximize"
+flexion_deg = [0.0, 0.0]
+[[objective]]
+evaluator = "singular_flexion_angle"
+output = "margin_deg"
+sense = "maximize"
+motion_range_deg = [0.0, 135.0]
+[[constraint]]
+evaluator = "manipulability"
+output = "mu_max"
+lower = 0.85
+flexion_deg = [0.0, 135.0]
+[[constraint]]
+evaluator = "singular_flexion_angle"
+output = "margin_deg"
+lower = 0.0
+motion_range_deg = [0.0, 135.0]
+[[solver]]
+backend = "nlopt:LN_COBYLA"
+xtol_rel = 1e-10
+max_evaluations = 2000
+[[solver]]
+backend = "grid"
+on_evaluation_failure = "skip"
+[pareto]
+method = "epsilon_constraint"
+points = 11
+)";
+  const StudyOutcome raw = Run((study + "polish_points = 0\n").c_str(), "gh_front_raw");
+  const StudyOutcome polished = Run(study.c_str(), "gh_front_polished");
+  ASSERT_TRUE(raw.summary.pareto && polished.summary.pareto);
+  EXPECT_GT(WorstDistanceToTheGhFront(*raw.summary.pareto), 0.04);
+  EXPECT_LT(WorstDistanceToTheGhFront(*polished.summary.pareto), 0.025);
+  ASSERT_EQ(polished.summary.runs.size(), 3u);
+  EXPECT_EQ(polished.summary.runs[2].backend, "polish:nlopt:LN_COBYLA");
+  EXPECT_EQ(polished.summary.runs[2].message, "11 front members polished");
+  ASSERT_TRUE(polished.summary.pareto->hypervolume);
+  EXPECT_EQ(polished.summary.pareto->hypervolume->runs.size(), 3u);
+  ExpectRoundTrip(polished);
+}
+
 TEST_F(RunSummaryTest, ADamagedSummaryNamesItsFileAndKey) {
   const StudyOutcome outcome = Run(kTwoObjectives, "damaged");
   const json written = ToJson(outcome.summary);
