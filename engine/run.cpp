@@ -575,6 +575,7 @@ StudyOutcome RunInFolder(Study& study, const RunOptions& options, const std::fil
                                         members, write);
       record->Flush();
       runs.push_back(MakeRun(study, problem, polish, label, r, collected));
+      if (runs.back().best) points.push_back(*runs.back().best);
       interrupted = r.termination == Termination::kInterrupted;
     }
   }

@@ -78,14 +78,6 @@ int Population(const PagmoAlgorithmInfo& info, const Options& o) {
 }
 unsigned Generations(const Options& o) { return Count(o, "generations", 100); }
 
-// Two independent 32-bit seeds (pagmo's width) from the run's 64-bit seed: splitmix64.
-unsigned Seed32(std::uint64_t seed, std::uint64_t salt) {
-  std::uint64_t z = seed + 0x9e3779b97f4a7c15ULL * (salt + 1);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return static_cast<unsigned>(z ^ (z >> 31));
-}
-
 // The algorithm with the study's options; pagmo's constructors check their own ranges
 // (std::invalid_argument). `objectives`: moead's default weights depend on it.
 pagmo::algorithm MakeAlgorithm(const PagmoAlgorithmInfo& info, const Options& o, unsigned seed, int objectives) {
@@ -450,6 +442,13 @@ long long PagmoPlannedEvaluations(const PagmoAlgorithmInfo& info, const Options&
   return population;
 }
 
+unsigned PagmoSeed(std::uint64_t seed, int stream) {
+  std::uint64_t z = seed + 0x9e3779b97f4a7c15ULL * (static_cast<std::uint64_t>(stream) + 1);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return static_cast<unsigned>(z ^ (z >> 31));
+}
+
 double InfeasibleFitness(double violation) {
   // violation / (1 + violation) keeps the order of violations from 0 to +inf within [0, 1].
   return kInfeasibleBase * (1.0 + (std::isinf(violation) ? 1.0 : violation / (1.0 + violation)));
@@ -491,8 +490,8 @@ SolveResult PagmoSolver::DoSolve(EvaluationContext& context) const {
     if (state.native && problem.get_nc() > 0) problem.set_c_tol(o.constraint_tolerance);
     pagmo::population population(problem, pagmo::bfe(pagmo::member_bfe{}),
                                  static_cast<pagmo::population::size_type>(Population(info_, o.backend_options)),
-                                 Seed32(o.seed, 0));
-    const pagmo::algorithm algorithm = MakeAlgorithm(info_, o.backend_options, Seed32(o.seed, 1), state.objectives);
+                                 PagmoSeed(o.seed, 0));
+    const pagmo::algorithm algorithm = MakeAlgorithm(info_, o.backend_options, PagmoSeed(o.seed, 1), state.objectives);
     algorithm.evolve(population);
   } catch (const StopRun&) {
     if (state.error) std::rethrow_exception(state.error);

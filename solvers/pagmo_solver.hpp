@@ -59,6 +59,10 @@ std::string CheckPagmoOptions(const PagmoAlgorithmInfo& info,
 long long PagmoPlannedEvaluations(const PagmoAlgorithmInfo& info,
                                   const std::map<std::string, SolverOptions::OptionValue>& options, int variables);
 
+// The 32-bit seeds pagmo gets from the run's seed: stream 0 the initial population's, 1 the
+// algorithm's (splitmix64 of the seed and the stream).
+unsigned PagmoSeed(std::uint64_t seed, int stream);
+
 // The feasibility-first value of an infeasible design of constraint violation `violation`
 // (+inf for a failed evaluation): above any feasible objective, growing with the violation.
 double InfeasibleFitness(double violation);
