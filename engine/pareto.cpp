@@ -13,9 +13,9 @@ namespace {
 class Scalarized final : public OptimizationProblem {
  public:
   // `start`: where a local back-end starts (empty: the study's initial design).
-  Scalarized(const Study& s, const StudyProblem& base, std::vector<double> weights, std::vector<double> epsilon,
+  Scalarized(const StudyProblem& base, std::vector<double> weights, std::vector<double> epsilon,
              std::vector<double> ideal, std::vector<double> span, std::vector<double> start = {})
-      : s_(s), base_(base), weights_(std::move(weights)), epsilon_(std::move(epsilon)), ideal_(std::move(ideal)),
+      : base_(base), weights_(std::move(weights)), epsilon_(std::move(epsilon)), ideal_(std::move(ideal)),
         span_(std::move(span)), start_(std::move(start)) {}
 
   std::vector<std::string> variable_names() const override { return base_.variable_names(); }
@@ -55,7 +55,6 @@ class Scalarized final : public OptimizationProblem {
   }
 
  private:
-  const Study& s_;
   const StudyProblem& base_;
   std::vector<double> weights_, epsilon_, ideal_, span_, start_;
 };
@@ -104,7 +103,7 @@ SolveResult PolishFront(const Study& s, const StudyProblem& base, const SolverOp
     const std::vector<double> f = base.MinimisedObjectives(v);
     std::vector<double> eps;
     for (std::size_t j = 1; j < k; ++j) eps.push_back((f[j] - ideal[j]) / span[j]);
-    SolveResult r = make_solver()->Solve(Scalarized(s, base, {}, eps, ideal, span, x), options);
+    SolveResult r = make_solver()->Solve(Scalarized(base, {}, eps, ideal, span, x), options);
     ToBaseTerms(s, base, r.history);
     record.Adopt(std::move(r.history), member++);
     // A failed evaluation ends that member's solve only; an evaluator's error (a bug or bad
@@ -150,7 +149,7 @@ SolveResult ParetoSweep(const Study& s, const StudyProblem& base, const SolverOp
   for (int a = 0; a < k; ++a) {
     std::vector<double> w(k, 0.0);
     w[a] = 1.0;
-    const auto best = solve(Scalarized(s, base, w, {}, std::vector<double>(k, 0.0), std::vector<double>(k, 1.0)));
+    const auto best = solve(Scalarized(base, w, {}, std::vector<double>(k, 0.0), std::vector<double>(k, 1.0)));
     if (!best && stopped() && !failure) return StoppedEarly(record, "the anchors");
     if (!best) {
       return record.Finish(failure.value_or(Termination::kSolverFailure),
@@ -170,7 +169,7 @@ SolveResult ParetoSweep(const Study& s, const StudyProblem& base, const SolverOp
   if (s.pareto.method == ParetoSettings::Method::kWeightedSum) {
     const auto weights = SimplexWeights(k, divisions);
     for (std::size_t i = static_cast<std::size_t>(k); i < weights.size() && !stopped(); ++i) {
-      solve(Scalarized(s, base, weights[i], {}, ideal, span));
+      solve(Scalarized(base, weights[i], {}, ideal, span));
     }
   } else {
     // Levels 0, 1/d, ..., 1 of every objective but the first, in normalised units.
@@ -178,7 +177,7 @@ SolveResult ParetoSweep(const Study& s, const StudyProblem& base, const SolverOp
     while (!stopped()) {
       std::vector<double> eps;
       for (int l : level) eps.push_back(static_cast<double>(l) / divisions);
-      solve(Scalarized(s, base, {}, eps, ideal, span));
+      solve(Scalarized(base, {}, eps, ideal, span));
       int j = 0;
       while (j < k - 1 && ++level[j] > divisions) level[j++] = 0;
       if (j == k - 1) break;

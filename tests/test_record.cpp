@@ -119,12 +119,12 @@ TEST_F(Record, KilledRunResumesToTheUninterruptedRecord) { ExpectKilledRunResume
 TEST_F(Record, KilledPagmoRunResumesToTheUninterruptedRecord) {
   const std::string study = Write("slow_pagmo.toml", SlowStudy(400000, R"([[solver]]
 backend = "pagmo:cmaes"
-options = { population = 8, generations = 3 }
+options = { population = 5, generations = 1 }
 [[solver]]
 backend = "pagmo:gaco"
-options = { population = 8, generations = 5, ker = 8 }
+options = { population = 8, generations = 4, ker = 8 }
 )"));
-  ExpectKilledRunResumes(study, 44, 2, "pagmo");
+  ExpectKilledRunResumes(study, 26, 2, "pagmo");  // CMA-ES's 10 and two of the colony's 5 batches
 }
 
 TEST_F(Record, CtrlCStopsCleanlyAndSaysHowToResume) {
