@@ -92,18 +92,11 @@ Termination FromNlopt(nlopt::result r) {
   }
 }
 
-// One constraint component as NLopt sees it: sign * (g[index] - bound) (<= or == 0).
-struct Component {
-  int index;
-  double sign;
-  double bound;
-};
-
 // What the callbacks share: the point cache and how constraints map to NLopt's.
 struct CallbackState {
   PointCache* cache;
   double sign;  // -1 when maximising
-  std::vector<Component> inequalities, equalities;
+  ConstraintComponents constraints;
   nlopt::opt* opt;
 };
 
@@ -122,14 +115,14 @@ double Objective(unsigned n, const double* x, double* grad, void* data) {
 template <bool kEquality>
 void Constraints(unsigned m, double* result, unsigned n, const double* x, double* grad, void* data) {
   auto* s = static_cast<CallbackState*>(data);
-  const auto& comps = kEquality ? s->equalities : s->inequalities;
+  const auto& comps = kEquality ? s->constraints.equalities : s->constraints.inequalities;
   if (!s->cache->At(x, static_cast<int>(n), grad != nullptr)) {
     s->opt->force_stop();
     for (unsigned k = 0; k < m; ++k) result[k] = HUGE_VAL;
     return;
   }
   for (unsigned k = 0; k < m; ++k) {
-    const Component& c = comps[k];
+    const ConstraintComponent& c = comps[k];
     result[k] = c.sign * (s->cache->constraints()[c.index] - c.bound);
     if (grad) {
       for (unsigned i = 0; i < n; ++i) grad[k * n + i] = c.sign * s->cache->jacobian()(c.index, i);
@@ -201,24 +194,15 @@ SolveResult NloptSolver::DoSolve(EvaluationContext& context) const {
   }
 
   PointCache cache(context);
-  CallbackState state{&cache, p.maximize() ? -1.0 : 1.0, {}, {}, &opt};
-  const Eigen::VectorXd cl = p.constraint_lower(), cu = p.constraint_upper();
-  for (int i = 0; i < cl.size(); ++i) {
-    if (cl[i] == cu[i]) {
-      state.equalities.push_back({i, 1.0, cl[i]});
-      continue;
-    }
-    if (std::isfinite(cu[i])) state.inequalities.push_back({i, 1.0, cu[i]});
-    if (std::isfinite(cl[i])) state.inequalities.push_back({i, -1.0, cl[i]});
-  }
+  CallbackState state{&cache, p.maximize() ? -1.0 : 1.0, SplitConstraints(p), &opt};
   opt.set_min_objective(Objective, &state);
-  if (!state.inequalities.empty()) {
+  if (!state.constraints.inequalities.empty()) {
     opt.add_inequality_mconstraint(Constraints<false>, &state,
-                                   std::vector<double>(state.inequalities.size(), o.constraint_tolerance));
+                                   std::vector<double>(state.constraints.inequalities.size(), o.constraint_tolerance));
   }
-  if (!state.equalities.empty()) {
+  if (!state.constraints.equalities.empty()) {
     opt.add_equality_mconstraint(Constraints<true>, &state,
-                                 std::vector<double>(state.equalities.size(), o.constraint_tolerance));
+                                 std::vector<double>(state.constraints.equalities.size(), o.constraint_tolerance));
   }
 
   std::vector<double> x(x0.data(), x0.data() + n);

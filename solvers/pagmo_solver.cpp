@@ -159,12 +159,7 @@ struct State {
   EvaluationContext* context = nullptr;
   bool native = false;  // pagmo's own constraint vector
   int objectives = 1;
-  struct Component {  // sign * (g[index] - bound), <= 0 or == 0
-    int index;
-    double sign;
-    double bound;
-  };
-  std::vector<Component> equalities, inequalities;
+  ConstraintComponents constraints;  // native: pagmo's constraint vector
   std::exception_ptr error;
 };
 
@@ -216,8 +211,8 @@ class ContextProblem {
     return {{lo.data(), lo.data() + lo.size()}, {hi.data(), hi.data() + hi.size()}};
   }
   pagmo::vector_double::size_type get_nobj() const { return static_cast<std::size_t>(s_->objectives); }
-  pagmo::vector_double::size_type get_nec() const { return s_->equalities.size(); }
-  pagmo::vector_double::size_type get_nic() const { return s_->inequalities.size(); }
+  pagmo::vector_double::size_type get_nec() const { return s_->constraints.equalities.size(); }
+  pagmo::vector_double::size_type get_nic() const { return s_->constraints.inequalities.size(); }
   std::string get_name() const { return "rehabopt study"; }
   pagmo::thread_safety get_thread_safety() const { return pagmo::thread_safety::none; }
 
@@ -230,14 +225,14 @@ class ContextProblem {
     const bool penalty = !e.value.status.ok() && o.on_failure == SolverOptions::OnFailure::kPenalty;
     if (s_->native) {
       if (!e.value.status.ok() && !penalty) {  // skipped: worse than anything, every constraint broken
-        f.insert(f.end(), 1 + s_->equalities.size() + s_->inequalities.size(), kInfeasibleBase);
+        f.insert(f.end(), 1 + s_->constraints.equalities.size() + s_->constraints.inequalities.size(), kInfeasibleBase);
         return;
       }
       f.push_back(penalty ? (p.maximize() ? -o.failure_penalty : o.failure_penalty)
                           : p.MinimisedObjectives(e.value)[0]);
       // A penalised design sits on its constraints' bounds, as with the other back-ends.
-      for (const auto* list : {&s_->equalities, &s_->inequalities}) {
-        for (const State::Component& c : *list) f.push_back(penalty ? 0.0 : c.sign * (e.value.constraints[c.index] - c.bound));
+      for (const auto* list : {&s_->constraints.equalities, &s_->constraints.inequalities}) {
+        for (const ConstraintComponent& c : *list) f.push_back(penalty ? 0.0 : c.sign * (e.value.constraints[c.index] - c.bound));
       }
       return;
     }
@@ -473,17 +468,7 @@ SolveResult PagmoSolver::DoSolve(EvaluationContext& context) const {
   state.context = &context;
   state.native = info_.native_constraints;
   state.objectives = info_.multi_objective ? p.num_objectives() : 1;
-  if (state.native) {
-    const Eigen::VectorXd cl = p.constraint_lower(), cu = p.constraint_upper();
-    for (int i = 0; i < cl.size(); ++i) {
-      if (cl[i] == cu[i]) {
-        state.equalities.push_back({i, 1.0, cl[i]});
-        continue;
-      }
-      if (std::isfinite(cu[i])) state.inequalities.push_back({i, 1.0, cu[i]});
-      if (std::isfinite(cl[i])) state.inequalities.push_back({i, -1.0, cl[i]});
-    }
-  }
+  if (state.native) state.constraints = SplitConstraints(p);
   const long long planned = PagmoPlannedEvaluations(info_, o.backend_options, p.num_variables());
   try {
     pagmo::problem problem{ContextProblem(&state)};

@@ -33,6 +33,21 @@ struct PointDerivatives {
   }
 };
 
+// One side of a constraint as back-ends that take g(x) <= 0 and h(x) == 0 see it:
+// sign * (g[index] - bound).
+struct ConstraintComponent {
+  int index;
+  double sign;
+  double bound;
+};
+struct ConstraintComponents {
+  std::vector<ConstraintComponent> equalities, inequalities;  // == 0; <= 0
+};
+
+class OptimizationProblem;
+// lb == ub: one equality; otherwise an inequality for each finite bound.
+ConstraintComponents SplitConstraints(const OptimizationProblem& problem);
+
 class OptimizationProblem {
  public:
   virtual ~OptimizationProblem() = default;

@@ -276,6 +276,20 @@ SolveResult EvaluationContext::Finish(Termination termination, std::string messa
   return r;
 }
 
+ConstraintComponents SplitConstraints(const OptimizationProblem& problem) {
+  ConstraintComponents out;
+  const Eigen::VectorXd cl = problem.constraint_lower(), cu = problem.constraint_upper();
+  for (int i = 0; i < cl.size(); ++i) {
+    if (cl[i] == cu[i]) {
+      out.equalities.push_back({i, 1.0, cl[i]});
+      continue;
+    }
+    if (std::isfinite(cu[i])) out.inequalities.push_back({i, 1.0, cu[i]});
+    if (std::isfinite(cl[i])) out.inequalities.push_back({i, -1.0, cl[i]});
+  }
+  return out;
+}
+
 namespace {
 void Check(bool ok, const std::string& solver, const std::string& what) {
   if (!ok) throw InvalidProblemError(solver + ": " + what);

@@ -13,6 +13,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -328,14 +329,20 @@ TEST_F(ResultsFolders, ExportStreamsALargeRecordInBoundedMemory) {
   sqlite3_close(db);
   constexpr int kRows = 4 << 16;
   ASSERT_EQ(rehabopt_test::CountRows(run, "history"), kRows);
+  // Under ASan the child keeps at most 16 MB of freed memory in quarantine (256 MB by
+  // default), so that its peak is the program's, not the sanitizer's.
+  const char* asan = std::getenv("ASAN_OPTIONS");
+  const std::string saved = asan ? asan : "";
+  if (kAddressSanitizer) setenv("ASAN_OPTIONS", (saved + (saved.empty() ? "" : ":") + "quarantine_size_mb=16").c_str(), 1);
   const pid_t pid = Spawn({"export", run.string(), "--format", "json"});  // stdout to /dev/null
+  if (kAddressSanitizer) asan ? setenv("ASAN_OPTIONS", saved.c_str(), 1) : unsetenv("ASAN_OPTIONS");
   int status = 0;
   rusage usage{};
   ASSERT_EQ(wait4(pid, &status, 0, &usage), pid);
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << LastErr();
-  // The JSON is about 200 MB; streamed, the process holds a chunk of it (under ASan, its
-  // quarantine of freed memory, up to 256 MB, too).
-  constexpr long kBoundKiB = (kAddressSanitizer ? 480 : 160) * 1024;
+  // The JSON is about 200 MB; streamed, the process holds a chunk of it beside what any run
+  // of the program holds (50 MB in Release, 85 MB under ASan: its libraries, TBB, pagmo).
+  constexpr long kBoundKiB = (kAddressSanitizer ? 240 : 160) * 1024;
   EXPECT_LT(usage.ru_maxrss, kBoundKiB) << "peak RSS in KiB";
   ASSERT_EQ(Exit("export " + run.string() + " --format json --output " + (dir_ / "all.json").string()), 0);
   std::ifstream all(dir_ / "all.json");
