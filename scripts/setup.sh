@@ -38,15 +38,17 @@ case "${1:-}" in
   run)  "$build_dir/cli/rehabopt" run studies/exo_gh_optimal.toml ;;
   test)
     ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)"
-    # The second configuration: every test but the one that builds a third copy, and the two
+    # The second configuration: every test but the one that builds a third copy, the two
     # that run every shipped study end to end (their numbers and their pages in Chromium:
-    # about a third of the sanitized time), which the Release pass above runs.
+    # about a third of the sanitized time), and the killed pagmo run (a resume that rests on
+    # pagmo's determinism; the back-end's memory is test_pagmo's, sanitized too), which the
+    # Release pass above runs.
     sanitize_dir=${REHABOPT_SANITIZE_BUILD_DIR:-build-sanitize}
     CC=clang-14 CXX=clang++-14 cmake -S . -B "$sanitize_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DREHABOPT_SANITIZE=ON -DREHABOPT_FUZZ=ON -DREHABOPT_BUILD_BENCH=OFF
     cmake --build "$sanitize_dir" -j "$(nproc)"
     ctest --test-dir "$sanitize_dir" --output-on-failure -j "$(nproc)" -LE second-build \
-      -E '^(DocClaims\.EveryQuotedNumberIsWhatTheShippedRunPrints|Reports\.RenderInHeadlessChromium)$'
+      -E '^(DocClaims\.EveryQuotedNumberIsWhatTheShippedRunPrints|Reports\.RenderInHeadlessChromium|Record\.KilledPagmoRunResumesToTheUninterruptedRecord)$'
     ;;
   "")   ;;
   *)    echo "usage: scripts/setup.sh [run|test]" >&2; exit 2 ;;
