@@ -352,13 +352,13 @@ std::optional<ParetoSummary::Hypervolume> FrontHypervolume(const Study& study, c
     std::vector<double> r = reference;
     r[0] = b + 1 == ParetoSummary::kFrontStretches ? reference[0] : lo + (hi - lo) * (b + 1) / ParetoSummary::kFrontStretches;
     for (auto& f : points) f[0] = std::max(f[0], a);
-    return *Hypervolume(points, r);
+    return Hypervolume(points, r).value_or(NAN);
   };
   std::map<std::string, std::vector<std::size_t>> by_run;
   for (std::size_t i = 0; i < c.front_pool.size(); ++i) by_run[c.front_pool[i].run].push_back(i);
   for (const auto& [run, subset] : by_run) {
     const std::vector<std::vector<double>> own = front_of(subset);
-    hv.runs[run] = *Hypervolume(own, reference);
+    hv.runs[run] = Hypervolume(own, reference).value_or(NAN);
     for (int b = 0; b < ParetoSummary::kFrontStretches; ++b) hv.stretches[run].push_back(stretch(own, b));
   }
   return hv;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <cmath>
 #include <functional>
 #include <iterator>
 #include <map>
@@ -103,11 +104,19 @@ std::vector<std::vector<double>> SimplexWeights(int objectives, int divisions) {
 
 std::optional<double> Hypervolume(const std::vector<std::vector<double>>& front, const std::vector<double>& reference) {
 #if REHABOPT_HAVE_PAGMO
+  // Undefined for an unbounded front or reference: none, rather than pagmo's exception.
+  for (double r : reference) {
+    if (!std::isfinite(r)) return std::nullopt;
+  }
   std::vector<std::vector<double>> inside;
   for (const auto& f : front) {
     bool below = f.size() == reference.size();
     for (std::size_t k = 0; below && k < f.size(); ++k) below = f[k] < reference[k];
-    if (below) inside.push_back(f);
+    if (!below) continue;
+    for (double v : f) {
+      if (!std::isfinite(v)) return std::nullopt;
+    }
+    inside.push_back(f);
   }
   if (inside.empty()) return 0.0;
   return pagmo::hypervolume(inside, /*verify=*/true).compute(reference);

@@ -16,7 +16,7 @@ std::vector<int> NonDominated(const std::vector<std::vector<double>>& objectives
 
 // The hypervolume dominated by `front` (minimised objectives) up to `reference`, computed
 // by pagmo's hypervolume utilities; points not strictly better than the reference in every
-// objective add nothing. None when this build has no pagmo.
+// objective add nothing. None when this build has no pagmo, or for a non-finite value.
 std::optional<double> Hypervolume(const std::vector<std::vector<double>>& front, const std::vector<double>& reference);
 
 // Every weight vector with `objectives` components in {0, 1/d, ..., 1} summing to 1

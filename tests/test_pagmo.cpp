@@ -235,6 +235,8 @@ TEST(Pagmo, HypervolumesAgreeWithClosedForms) {
   EXPECT_DOUBLE_EQ(*Hypervolume({{1, 3}, {2, 2}, {3, 1}}, {4, 4}), 3 + 2 + 1);
   EXPECT_DOUBLE_EQ(*Hypervolume({{1, 3}, {2, 2}, {3, 1}, {5, 0}}, {4, 4}), 6);  // beyond the reference: nothing
   EXPECT_DOUBLE_EQ(*Hypervolume({}, {4, 4}), 0);
+  EXPECT_FALSE(Hypervolume({{-kInf, 3}, {2, 2}}, {4, 4}));  // unbounded: none, not an exception
+  EXPECT_FALSE(Hypervolume({{1, 3}}, {kInf, 4}));
   const pagmo::zdt zdt(1, 10);
   const Problem p(10, 0.0, 1.0, 2, [&](std::span<const double> x, PointValue& v) {
     v.outputs = zdt.fitness(pagmo::vector_double(x.begin(), x.end()));
